@@ -1,0 +1,125 @@
+//! Ball state as a structure of arrays (physics.md §1.1).
+//!
+//! Every per-ball quantity lives in its own `Vec`, indexed by the ball's *index* (its
+//! position in the arrays). The user-facing identifier is [`Balls::id`].
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// Bit flag in [`Balls::fixity`]: the translational velocity is held at its current value.
+pub const FIX_TRANSLATION: u8 = 1;
+/// Bit flag in [`Balls::fixity`]: the angular velocity is held at its current value.
+pub const FIX_ROTATION: u8 = 2;
+
+/// All balls of a model, structure-of-arrays, SI units, f64.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+pub struct Balls {
+    /// User identifier of each ball (PFC `b_id`); unique.
+    pub id: Vec<u64>,
+    /// Centre position x [m].
+    pub position: Vec<DVec3>,
+    /// Translational velocity v [m/s], half a step out of phase with the position.
+    pub velocity: Vec<DVec3>,
+    /// Angular velocity ω [rad/s], half a step out of phase with the position.
+    pub angular_velocity: Vec<DVec3>,
+    /// Summed contact force on the ball, F (excludes gravity and damping) [N].
+    pub force: Vec<DVec3>,
+    /// Summed contact moment on the ball about its centre, M [N·m].
+    pub moment: Vec<DVec3>,
+    /// Radius R [m].
+    pub radius: Vec<f64>,
+    /// Gravitational mass m = ρ(4/3)πR³ [kg].
+    pub mass: Vec<f64>,
+    /// Moment of inertia I = (2/5)mR² [kg·m²].
+    pub inertia: Vec<f64>,
+    /// Inertial mass used in the law of motion [kg]; equals `mass` unless density scaling is on.
+    pub inertial_mass: Vec<f64>,
+    /// Inertial moment used in the law of motion [kg·m²]; equals `inertia` unless density scaling is on.
+    pub inertial_inertia: Vec<f64>,
+    /// Fixity flags ([`FIX_TRANSLATION`], [`FIX_ROTATION`]): fixed components keep their prescribed velocity.
+    pub fixity: Vec<u8>,
+    /// Externally applied force F_applied [N] (physics.md §1.1), held constant by the engine.
+    pub applied_force: Vec<DVec3>,
+}
+
+impl Balls {
+    /// An empty set of balls.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of balls.
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+
+    /// True when there are no balls.
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+
+    /// Adds a ball of radius `radius` [m] and solid density `density` [kg/m³] at rest; returns its index.
+    pub fn push(&mut self, id: u64, position: DVec3, radius: f64, density: f64) -> usize {
+        let mass = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let inertia = 0.4 * mass * radius * radius;
+        self.id.push(id);
+        self.position.push(position);
+        self.velocity.push(DVec3::ZERO);
+        self.angular_velocity.push(DVec3::ZERO);
+        self.force.push(DVec3::ZERO);
+        self.moment.push(DVec3::ZERO);
+        self.radius.push(radius);
+        self.mass.push(mass);
+        self.inertia.push(inertia);
+        self.inertial_mass.push(mass);
+        self.inertial_inertia.push(inertia);
+        self.fixity.push(0);
+        self.applied_force.push(DVec3::ZERO);
+        self.id.len() - 1
+    }
+
+    /// Keeps the balls for which `keep(index)` is true, preserving their order.
+    pub fn retain_indices(&mut self, keep: &[bool]) {
+        fn filt<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut k = 0;
+            for i in 0..v.len() {
+                if keep[i] {
+                    v[k] = v[i];
+                    k += 1;
+                }
+            }
+            v.truncate(k);
+        }
+        filt(&mut self.id, keep);
+        filt(&mut self.position, keep);
+        filt(&mut self.velocity, keep);
+        filt(&mut self.angular_velocity, keep);
+        filt(&mut self.force, keep);
+        filt(&mut self.moment, keep);
+        filt(&mut self.radius, keep);
+        filt(&mut self.mass, keep);
+        filt(&mut self.inertia, keep);
+        filt(&mut self.inertial_mass, keep);
+        filt(&mut self.inertial_inertia, keep);
+        filt(&mut self.fixity, keep);
+        filt(&mut self.applied_force, keep);
+    }
+
+    /// Sets radius `r` [m] of ball `i`, keeping its density: mass and inertia are updated.
+    pub fn set_radius(&mut self, i: usize, r: f64) {
+        let density = self.mass[i] / (4.0 / 3.0 * std::f64::consts::PI * self.radius[i].powi(3));
+        self.radius[i] = r;
+        self.mass[i] = density * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+        self.inertia[i] = 0.4 * self.mass[i] * r * r;
+        self.inertial_mass[i] = self.mass[i];
+        self.inertial_inertia[i] = self.inertia[i];
+    }
+
+    /// Total solid volume Σ(4/3)πR³ [m³].
+    pub fn solid_volume(&self) -> f64 {
+        self.radius
+            .iter()
+            .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
+            .sum()
+    }
+}

@@ -1,0 +1,274 @@
+//! Contact detection: a cell list with a skin (physics.md §1.1 step 2).
+//!
+//! Candidate pairs are all ball pairs closer than R_A + R_B + margin + skin. The list is rebuilt only
+//! when some ball (or wall) has moved far enough to make a new pair possible. The new candidate list is
+//! merged with the old arena so that every surviving contact keeps its history; intact bonds are kept
+//! whatever the distance. Output order is (end1, end2) ascending, independent of the thread count.
+
+use crate::contacts::{BallContact, WallContact, HAS_BOND};
+use crate::law::bond::Bond;
+use crate::law::linear::StiffnessConvention;
+use crate::walls::Wall;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Candidate ball–ball pairs (i < j) within `R_i + R_j + extra`, sorted by (i, j).
+pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64) -> Vec<(u32, u32)> {
+    let n = x.len();
+    if n < 2 {
+        return Vec::new();
+    }
+    let rmax = r.iter().cloned().fold(0.0, f64::max);
+    let cell = (2.0 * rmax + extra).max(1e-12);
+    let (mut lo, mut hi) = (x[0], x[0]);
+    for p in x {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    // Limit the grid to ~8 cells per ball on very sparse scenes.
+    let mut size = cell;
+    let cap = (8 * n).max(64) as f64;
+    while ((hi - lo) / size + DVec3::ONE).element_product() > cap {
+        size *= 1.5;
+    }
+    let dims = ((hi - lo) / size).floor().as_uvec3() + glam::UVec3::ONE;
+    let (nx, ny, nz) = (dims.x as usize, dims.y as usize, dims.z as usize);
+    let cell_of = |p: DVec3| -> (usize, usize, usize) {
+        let c = ((p - lo) / size).floor();
+        (
+            (c.x as usize).min(nx - 1),
+            (c.y as usize).min(ny - 1),
+            (c.z as usize).min(nz - 1),
+        )
+    };
+    let flat = |(i, j, k): (usize, usize, usize)| (k * ny + j) * nx + i;
+    // Counting sort of balls into cells (stable: ascending index inside a cell).
+    let ncell = nx * ny * nz;
+    let mut start = vec![0u32; ncell + 1];
+    let cells: Vec<usize> = x.iter().map(|p| flat(cell_of(*p))).collect();
+    for &c in &cells {
+        start[c + 1] += 1;
+    }
+    for c in 0..ncell {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut sorted = vec![0u32; n];
+    for (i, &c) in cells.iter().enumerate() {
+        sorted[fill[c] as usize] = i as u32;
+        fill[c] += 1;
+    }
+    const CHUNK: usize = 512;
+    let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|ch| {
+            let mut out = Vec::new();
+            let mut row: Vec<u32> = Vec::new();
+            for i in ch * CHUNK..((ch + 1) * CHUNK).min(n) {
+                let (ci, cj, ck) = cell_of(x[i]);
+                row.clear();
+                for dk in ck.saturating_sub(1)..=(ck + 1).min(nz - 1) {
+                    for dj in cj.saturating_sub(1)..=(cj + 1).min(ny - 1) {
+                        for di in ci.saturating_sub(1)..=(ci + 1).min(nx - 1) {
+                            let c = flat((di, dj, dk));
+                            for &j in &sorted[start[c] as usize..start[c + 1] as usize] {
+                                if (j as usize) <= i {
+                                    continue;
+                                }
+                                let cut = r[i] + r[j as usize] + extra;
+                                if x[i].distance_squared(x[j as usize]) < cut * cut {
+                                    row.push(j);
+                                }
+                            }
+                        }
+                    }
+                }
+                row.sort_unstable();
+                out.extend(row.iter().map(|&j| (i as u32, j)));
+            }
+            out
+        })
+        .collect();
+    chunks.concat()
+}
+
+/// Merges the new candidate list with the old arena (both sorted by (a, b)). Surviving pairs keep their
+/// history; old pairs with an intact bond are kept even when they left the candidate list; old pairs
+/// with a broken bond that leave are returned in `dropped_bonds` so their crack state is not lost.
+#[allow(clippy::too_many_arguments)]
+pub fn merge_ball_contacts(
+    old: &[BallContact],
+    old_bonds: &[Bond],
+    pairs: &[(u32, u32)],
+    x: &[DVec3],
+    r: &[f64],
+    model: &StiffnessConvention,
+    friction: f64,
+    dropped_bonds: &mut Vec<(u32, u32, Bond)>,
+    dropped_energy: &mut f64,
+) -> (Vec<BallContact>, Vec<Bond>) {
+    let mut out = Vec::with_capacity(pairs.len() + 16);
+    let mut bonds = Vec::with_capacity(pairs.len() + 16);
+    let (mut i, mut j) = (0, 0);
+    let fresh = |(a, b): (u32, u32)| {
+        let (ra, rb) = (r[a as usize], r[b as usize]);
+        let (kn, ks) = model.ball_ball(ra, rb);
+        let mut c = BallContact::new(a, b, kn, ks, friction);
+        let d = x[b as usize] - x[a as usize];
+        c.normal = d.normalize_or(DVec3::X);
+        c.gap = d.length() - ra - rb;
+        c
+    };
+    while i < old.len() || j < pairs.len() {
+        let ko = old.get(i).map(|c| (c.a, c.b));
+        let kp = pairs.get(j).copied();
+        match (ko, kp) {
+            (Some(o), Some(p)) if o == p => {
+                out.push(old[i]);
+                bonds.push(old_bonds[i]);
+                i += 1;
+                j += 1;
+            }
+            (Some(o), Some(p)) if o < p => {
+                keep_or_drop(&old[i], &old_bonds[i], &mut out, &mut bonds, dropped_bonds, dropped_energy);
+                i += 1;
+            }
+            (Some(_), None) => {
+                keep_or_drop(&old[i], &old_bonds[i], &mut out, &mut bonds, dropped_bonds, dropped_energy);
+                i += 1;
+            }
+            (_, Some(p)) => {
+                out.push(fresh(p));
+                bonds.push(Bond::NONE);
+                j += 1;
+            }
+            (None, None) => unreachable!(),
+        }
+    }
+    (out, bonds)
+}
+
+fn keep_or_drop(
+    c: &BallContact,
+    b: &Bond,
+    out: &mut Vec<BallContact>,
+    bonds: &mut Vec<Bond>,
+    dropped_bonds: &mut Vec<(u32, u32, Bond)>,
+    dropped_energy: &mut f64,
+) {
+    if c.flags & HAS_BOND != 0 && b.is_bonded() {
+        out.push(*c);
+        bonds.push(*b);
+    } else {
+        if c.flags & HAS_BOND != 0 {
+            dropped_bonds.push((c.a, c.b, *b));
+        }
+        *dropped_energy += c.slip_energy + c.dashpot_energy;
+        // A far pair that still had forces cannot exist (it would be inside the list), so the
+        // remaining strain energy is zero.
+    }
+}
+
+/// Candidate ball–wall pairs (ball, wall) within R + `extra`, sorted by (ball, wall), merged with the
+/// old wall arena to keep history.
+#[allow(clippy::too_many_arguments)]
+pub fn wall_contacts(
+    old: &[WallContact],
+    x: &[DVec3],
+    r: &[f64],
+    walls: &[Wall],
+    model: &StiffnessConvention,
+    extra: f64,
+    dropped_energy: &mut f64,
+) -> Vec<WallContact> {
+    const CHUNK: usize = 1024;
+    let n = x.len();
+    let pairs: Vec<(u32, u32)> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|ch| {
+            let mut out = Vec::new();
+            for i in ch * CHUNK..((ch + 1) * CHUNK).min(n) {
+                for (w, wall) in walls.iter().enumerate() {
+                    if let Some((cp, _)) = wall.shape.closest_point(x[i]) {
+                        if (cp - x[i]).length() < r[i] + extra {
+                            out.push((i as u32, w as u32));
+                        }
+                    }
+                }
+            }
+            out
+        })
+        .collect::<Vec<_>>()
+        .concat();
+    let mut out = Vec::with_capacity(pairs.len());
+    let mut k = 0;
+    for (b, w) in pairs {
+        while k < old.len() && (old[k].ball, old[k].wall) < (b, w) {
+            *dropped_energy += old[k].slip_energy + old[k].dashpot_energy;
+            k += 1;
+        }
+        if k < old.len() && (old[k].ball, old[k].wall) == (b, w) {
+            out.push(old[k]);
+            k += 1;
+        } else {
+            let wall = &walls[w as usize];
+            let (kn, ks) = model.ball_wall(r[b as usize], wall.kn, wall.ks);
+            out.push(WallContact::new(b, w, kn, ks, wall.friction));
+        }
+    }
+    for c in &old[k..] {
+        *dropped_energy += c.slip_energy + c.dashpot_energy;
+    }
+    out
+}
+
+/// Per-ball index lists for the gather step: `a_start` (contacts where the ball is end1, contiguous
+/// since the arena is sorted by end1), `b_start`/`b_list` (contacts where it is end2, ascending) and
+/// `w_start` (its wall contacts, contiguous).
+#[derive(Debug, Clone, Default)]
+pub struct Adjacency {
+    /// Offsets into the ball–ball arena by end1, length N + 1.
+    pub a_start: Vec<u32>,
+    /// Offsets into `b_list`, length N + 1.
+    pub b_start: Vec<u32>,
+    /// Contact indices where the ball is end2.
+    pub b_list: Vec<u32>,
+    /// Offsets into the wall arena, length N + 1.
+    pub w_start: Vec<u32>,
+}
+
+impl Adjacency {
+    /// Builds the lists for `n` balls.
+    pub fn build(n: usize, contacts: &[BallContact], wall_contacts: &[WallContact]) -> Self {
+        let mut a_start = vec![0u32; n + 1];
+        let mut b_start = vec![0u32; n + 1];
+        for c in contacts {
+            a_start[c.a as usize + 1] += 1;
+            b_start[c.b as usize + 1] += 1;
+        }
+        for i in 0..n {
+            a_start[i + 1] += a_start[i];
+            b_start[i + 1] += b_start[i];
+        }
+        let mut fill = b_start.clone();
+        let mut b_list = vec![0u32; contacts.len()];
+        for (k, c) in contacts.iter().enumerate() {
+            let f = &mut fill[c.b as usize];
+            b_list[*f as usize] = k as u32;
+            *f += 1;
+        }
+        let mut w_start = vec![0u32; n + 1];
+        for c in wall_contacts {
+            w_start[c.ball as usize + 1] += 1;
+        }
+        for i in 0..n {
+            w_start[i + 1] += w_start[i];
+        }
+        Self {
+            a_start,
+            b_start,
+            b_list,
+            w_start,
+        }
+    }
+}

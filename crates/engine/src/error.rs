@@ -1,0 +1,84 @@
+//! Engine errors: each names the quantity, the value and what was allowed.
+
+use thiserror::Error;
+
+/// Everything that can go wrong inside the engine.
+#[derive(Debug, Error)]
+pub enum EngineError {
+    /// A parameter is outside its allowed range.
+    #[error("invalid value for `{key}`: {value} (allowed: {allowed})")]
+    InvalidParameter {
+        /// Name of the parameter.
+        key: String,
+        /// Offending value, formatted.
+        value: String,
+        /// Allowed range, in words.
+        allowed: String,
+    },
+    /// A ball has a bad property.
+    #[error("ball {id}: `{key}` = {value} (allowed: {allowed})")]
+    InvalidBall {
+        /// Ball identifier.
+        id: u64,
+        /// Name of the property.
+        key: &'static str,
+        /// Offending value.
+        value: String,
+        /// Allowed range.
+        allowed: String,
+    },
+    /// Two balls have the same identifier.
+    #[error("ball id {0} is used twice")]
+    DuplicateBall(u64),
+    /// Two balls overlap more than the allowed limit at the start.
+    #[error("balls {id1} and {id2} overlap by {overlap:.3e} m = {ratio:.3} of the smaller radius (limit `max_overlap_ratio` = {limit})")]
+    Overlap {
+        /// First ball.
+        id1: u64,
+        /// Second ball.
+        id2: u64,
+        /// Overlap [m].
+        overlap: f64,
+        /// Overlap / min radius.
+        ratio: f64,
+        /// Limit.
+        limit: f64,
+    },
+    /// The prescribed timestep exceeds the critical one.
+    #[error("`timestep` = {dt:.4e} s exceeds the critical timestep {critical:.4e} s (limited by ball {ball}); use a smaller value or \"auto\"")]
+    TimestepTooLarge {
+        /// Prescribed Δt [s].
+        dt: f64,
+        /// Critical Δt [s].
+        critical: f64,
+        /// Ball that limits it.
+        ball: u64,
+    },
+    /// A ball's state stopped being finite.
+    #[error("non-finite {quantity} on ball {id} at step {step}: the run is unstable (timestep too large or bad input)")]
+    NonFinite {
+        /// Which quantity.
+        quantity: &'static str,
+        /// Ball identifier.
+        id: u64,
+        /// Step.
+        step: u64,
+    },
+    /// A checkpoint could not be read or written.
+    #[error("checkpoint {path}: {reason}")]
+    Checkpoint {
+        /// File.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// Shorthand for an [`EngineError::InvalidParameter`].
+pub fn invalid(key: &str, value: impl std::fmt::Display, allowed: &str) -> EngineError {
+    EngineError::InvalidParameter {
+        key: key.to_string(),
+        value: value.to_string(),
+        allowed: allowed.to_string(),
+    }
+}

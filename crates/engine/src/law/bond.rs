@@ -1,0 +1,260 @@
+//! Parallel bond, Potyondy–Cundall / PFC4 `pb` and PFC5 `linearpbond` (physics.md §3).
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Strength model of the parallel bond (physics.md §3.4).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "form", rename_all = "snake_case")]
+pub enum BondStrength {
+    /// PFC4 `pb` as the paper used it: breaks when σ̄ ≥ σ̄_c (tension) or τ̄ ≥ τ̄_c (shear).
+    Pfc4 {
+        /// Normal (tensile) strength σ̄_c (`pb_nstren`) [Pa].
+        normal_strength: f64,
+        /// Shear strength τ̄_c (`pb_sstren`) [Pa].
+        shear_strength: f64,
+    },
+    /// PFC5 `linearpbond`: tension if σ̄ > σ̄_c; else shear if τ̄ > c̄ − σ tan φ̄, σ = −F̄_n/Ā (tension +).
+    Pfc5 {
+        /// Tensile strength σ̄_c (`pb_ten`) [Pa].
+        tensile_strength: f64,
+        /// Cohesion c̄ (`pb_coh`) [Pa].
+        cohesion: f64,
+        /// Friction angle φ̄ (`pb_fa`) [deg].
+        friction_angle_deg: f64,
+    },
+}
+
+/// Parameters of the parallel bond, shared by all bonds of a model.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct BondModel {
+    /// Radius multiplier λ̄ (`pb_rad`): R̄ = λ̄·min(R_A, R_B) [-].
+    pub radius_multiplier: f64,
+    /// Normal stiffness per unit area k̄_n (`pb_kn`) [Pa/m].
+    pub kn: f64,
+    /// Shear stiffness per unit area k̄_s (`pb_ks`) [Pa/m].
+    pub ks: f64,
+    /// Strength model.
+    pub strength: BondStrength,
+    /// Moment-contribution factor β̄ (`pb_mfac` / `pb_mcf`), 0 ≤ β̄ ≤ 1 [-].
+    pub moment_factor: f64,
+}
+
+/// State of a bond.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+pub enum BondState {
+    /// No bond on this contact (pb_state 0).
+    Unbonded,
+    /// Intact (pb_state 3).
+    Bonded,
+    /// Broken in tension (pb_state 1).
+    BrokenTension,
+    /// Broken in shear (pb_state 2).
+    BrokenShear,
+}
+
+impl BondState {
+    /// Name used in output files: `bonded`, `broken_tension`, `broken_shear`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            BondState::Unbonded => "unbonded",
+            BondState::Bonded => "bonded",
+            BondState::BrokenTension => "broken_tension",
+            BondState::BrokenShear => "broken_shear",
+        }
+    }
+}
+
+/// One parallel bond: geometry and carried forces and moments (physics.md §3.1–3.2).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct Bond {
+    /// State.
+    pub state: BondState,
+    /// Bond radius R̄ [m].
+    pub radius: f64,
+    /// Normal force F̄_n (compression +) [N].
+    pub fn_: f64,
+    /// Shear force on B, F̄_s (⊥ n) [N].
+    pub fs: DVec3,
+    /// Twisting moment on B about n, M̄_t [N·m].
+    pub mt: f64,
+    /// Bending moment on B, M̄_b (⊥ n) [N·m].
+    pub mb: DVec3,
+}
+
+/// Why a bond broke.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+pub enum CrackMode {
+    /// σ̄ reached the tensile strength.
+    Tension,
+    /// τ̄ reached the shear strength.
+    Shear,
+}
+
+impl CrackMode {
+    /// `tension` or `shear`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            CrackMode::Tension => "tension",
+            CrackMode::Shear => "shear",
+        }
+    }
+}
+
+impl Bond {
+    /// The empty slot of a contact that carries no bond.
+    pub const NONE: Bond = Bond {
+        state: BondState::Unbonded,
+        radius: 0.0,
+        fn_: 0.0,
+        fs: DVec3::ZERO,
+        mt: 0.0,
+        mb: DVec3::ZERO,
+    };
+
+    /// A new intact bond with zero force, R̄ = λ̄·min(ra, rb) (physics.md §3.1).
+    pub fn new(model: &BondModel, ra: f64, rb: f64) -> Self {
+        Self {
+            state: BondState::Bonded,
+            radius: model.radius_multiplier * ra.min(rb),
+            fn_: 0.0,
+            fs: DVec3::ZERO,
+            mt: 0.0,
+            mb: DVec3::ZERO,
+        }
+    }
+
+    /// Cross-section area Ā = πR̄² [m²].
+    #[inline]
+    pub fn area(&self) -> f64 {
+        PI * self.radius * self.radius
+    }
+
+    /// Second moment of area Ī = ¼πR̄⁴ [m⁴].
+    #[inline]
+    pub fn inertia(&self) -> f64 {
+        0.25 * PI * self.radius.powi(4)
+    }
+
+    /// Polar moment of area J̄ = ½πR̄⁴ [m⁴].
+    #[inline]
+    pub fn polar(&self) -> f64 {
+        0.5 * PI * self.radius.powi(4)
+    }
+
+    /// True while intact.
+    #[inline]
+    pub fn is_bonded(&self) -> bool {
+        self.state == BondState::Bonded
+    }
+
+    /// Incremental force and moment update (physics.md §3.2). `fs` and `mb` must already be rotated
+    /// into the current contact plane. `ddn` Δδ_n [m], `dds` Δδ_s [m], `dtheta` Δθ = (ω_B − ω_A)Δt [rad].
+    #[inline]
+    pub fn update(&mut self, model: &BondModel, n: DVec3, ddn: f64, dds: DVec3, dtheta: DVec3) {
+        let a = self.area();
+        let i = self.inertia();
+        let j = 2.0 * i;
+        let twist = dtheta.dot(n);
+        let bend = dtheta - twist * n;
+        self.fn_ -= model.kn * a * ddn;
+        self.fs -= model.ks * a * dds;
+        self.mt -= model.ks * j * twist;
+        self.mb -= model.kn * i * bend;
+    }
+
+    /// Largest tensile stress σ̄ and shear stress τ̄ at the bond periphery [Pa] (physics.md §3.3).
+    #[inline]
+    pub fn stresses(&self, model: &BondModel) -> (f64, f64) {
+        let a = self.area();
+        let i = self.inertia();
+        let j = 2.0 * i;
+        let b = model.moment_factor;
+        let sigma = -self.fn_ / a + b * self.mb.length() * self.radius / i;
+        let tau = self.fs.length() / a + b * self.mt.abs() * self.radius / j;
+        (sigma, tau)
+    }
+
+    /// Checks the strength (physics.md §3.4); returns the failure mode and (σ̄, τ̄) if the bond breaks.
+    #[inline]
+    pub fn check_failure(&self, model: &BondModel) -> Option<(CrackMode, f64, f64)> {
+        let (sigma, tau) = self.stresses(model);
+        match model.strength {
+            BondStrength::Pfc4 {
+                normal_strength,
+                shear_strength,
+            } => {
+                if sigma >= normal_strength {
+                    Some((CrackMode::Tension, sigma, tau))
+                } else if tau >= shear_strength {
+                    Some((CrackMode::Shear, sigma, tau))
+                } else {
+                    None
+                }
+            }
+            BondStrength::Pfc5 {
+                tensile_strength,
+                cohesion,
+                friction_angle_deg,
+            } => {
+                if sigma > tensile_strength {
+                    return Some((CrackMode::Tension, sigma, tau));
+                }
+                let mean = (-self.fn_ / self.area()).min(tensile_strength);
+                let tau_c = cohesion - mean * friction_angle_deg.to_radians().tan();
+                (tau > tau_c).then_some((CrackMode::Shear, sigma, tau))
+            }
+        }
+    }
+
+    /// Breaks the bond: forces, moments and stiffness vanish (physics.md §3.5).
+    pub fn break_with(&mut self, mode: CrackMode) {
+        self.state = match mode {
+            CrackMode::Tension => BondState::BrokenTension,
+            CrackMode::Shear => BondState::BrokenShear,
+        };
+        self.fn_ = 0.0;
+        self.fs = DVec3::ZERO;
+        self.mt = 0.0;
+        self.mb = DVec3::ZERO;
+    }
+
+    /// Strain energy E_pb = F̄_n²/(2k̄_nĀ) + |F̄_s|²/(2k̄_sĀ) + M̄_t²/(2k̄_sJ̄) + |M̄_b|²/(2k̄_nĪ) [J] (§8.1).
+    pub fn strain_energy(&self, model: &BondModel) -> f64 {
+        if !self.is_bonded() {
+            return 0.0;
+        }
+        let a = self.area();
+        let i = self.inertia();
+        let j = 2.0 * i;
+        let q = |x: f64, k: f64| if k > 0.0 { x / (2.0 * k) } else { 0.0 };
+        q(self.fn_ * self.fn_, model.kn * a)
+            + q(self.fs.length_squared(), model.ks * a)
+            + q(self.mt * self.mt, model.ks * j)
+            + q(self.mb.length_squared(), model.kn * i)
+    }
+}
+
+/// A broken bond: one crack of the paper's crack count (physics.md §3.5).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct Crack {
+    /// Step at which the bond broke.
+    pub step: u64,
+    /// Time at which the bond broke [s].
+    pub time: f64,
+    /// Identifier of ball A (end1).
+    pub id1: u64,
+    /// Identifier of ball B (end2).
+    pub id2: u64,
+    /// Contact point at break x_C [m].
+    pub position: DVec3,
+    /// Failure mode.
+    pub mode: CrackMode,
+    /// Tensile stress σ̄ at break [Pa].
+    pub sigma: f64,
+    /// Shear stress τ̄ at break [Pa].
+    pub tau: f64,
+    /// Strain energy the bond held when it broke [J].
+    pub energy: f64,
+}

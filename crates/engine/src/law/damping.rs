@@ -1,0 +1,89 @@
+//! Damping laws: local (non-viscous) damping of the unbalanced force (physics.md §1.2) and optional
+//! viscous contact dashpots (§1.3).
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// Local damping, component by component: F_i ← F_i − α|F_i| sign(v_i) (P&C04 eq. 3).
+/// Returns the damped force; `alpha` is α [-], `v` the velocity at t − Δt/2.
+#[inline]
+pub fn local_damping(f: DVec3, v: DVec3, alpha: f64) -> DVec3 {
+    #[inline]
+    fn c(f: f64, v: f64, a: f64) -> f64 {
+        if v > 0.0 {
+            f - a * f.abs()
+        } else if v < 0.0 {
+            f + a * f.abs()
+        } else {
+            f
+        }
+    }
+    DVec3::new(c(f.x, v.x, alpha), c(f.y, v.y, alpha), c(f.z, v.z, alpha))
+}
+
+/// Which parts of the dashpot act (PFC5 `dp_mode`).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DashpotMode {
+    /// Full normal and shear dashpots (dp_mode 0).
+    #[default]
+    Full,
+    /// The normal dashpot cannot pull: F_n + F^d_n ≥ 0 (dp_mode 1).
+    NoTension,
+    /// The shear dashpot is off while the contact slides (dp_mode 2).
+    NoShearWhileSliding,
+    /// Both restrictions (dp_mode 3).
+    Both,
+}
+
+/// Viscous dashpots c_n = 2β_n√(m_c k_n), c_s = 2β_s√(m_c k_s) (physics.md §1.3).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct Dashpot {
+    /// Normal critical damping ratio β_n (`dp_nratio`) [-].
+    pub normal_ratio: f64,
+    /// Shear critical damping ratio β_s (`dp_sratio`) [-].
+    pub shear_ratio: f64,
+    /// Mode.
+    pub mode: DashpotMode,
+}
+
+impl Dashpot {
+    /// The damping ratio β that gives restitution coefficient `e` (Kawaguchi 1992):
+    /// β = −ln e / √(π² + ln² e).
+    pub fn ratio_for_restitution(e: f64) -> f64 {
+        let l = e.ln();
+        -l / (std::f64::consts::PI.powi(2) + l * l).sqrt()
+    }
+
+    /// Dashpot force on B [N] from the normal relative speed `vn` (opening +) [m/s] along `n`, the
+    /// tangential relative velocity `vs` [m/s], the contact mass m_c [kg], the stiffnesses [N/m], the
+    /// linear normal force `fn_lin` [N] (compression +) and the slip flag.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn force(
+        &self,
+        n: DVec3,
+        vn: f64,
+        vs: DVec3,
+        mc: f64,
+        kn: f64,
+        ks: f64,
+        fn_lin: f64,
+        slip: bool,
+    ) -> DVec3 {
+        let cn = 2.0 * self.normal_ratio * (mc * kn).sqrt();
+        let cs = 2.0 * self.shear_ratio * (mc * ks).sqrt();
+        // Normal dashpot force, compression + (like F_n): −c_n·v_n.
+        let mut fdn = -cn * vn;
+        if matches!(self.mode, DashpotMode::NoTension | DashpotMode::Both) && fn_lin + fdn < 0.0 {
+            fdn = -fn_lin;
+        }
+        let shear_on = !(slip
+            && matches!(
+                self.mode,
+                DashpotMode::NoShearWhileSliding | DashpotMode::Both
+            ));
+        let fds = if shear_on { -cs * vs } else { DVec3::ZERO };
+        fdn * n + fds
+    }
+}

@@ -1,0 +1,35 @@
+//! Contact laws, one module per channel: the linear model with friction, the parallel bond, and the
+//! damping laws (local and viscous). Each channel is an enum or a plain parameter struct, as in
+//! LAMMPS's granular sub-models.
+
+pub mod bond;
+pub mod damping;
+pub mod linear;
+
+use glam::DVec3;
+
+/// Rotates a vector stored in the old contact plane into the new one (physics.md §3.6):
+/// (1) the minimal rotation that takes `n0` to `n1`, (2) a spin `spin` [rad] about `n1`
+/// (½(ω_A + ω_B)·n₁Δt), (3) re-projection onto the plane ⊥ `n1`.
+#[inline]
+pub fn rotate_into_plane(v: DVec3, n0: DVec3, n1: DVec3, spin: f64) -> DVec3 {
+    // Rodrigues with the unnormalised axis c = n0 × n1 (|c| = sin θ): no division by a small sine,
+    // since (1 − cos θ)/sin²θ = 1/(1 + cos θ).
+    let c = n0.cross(n1);
+    let cos = n0.dot(n1);
+    let mut r = if cos > -0.999_999 {
+        v * cos + c.cross(v) + c * (c.dot(v) / (1.0 + cos))
+    } else {
+        v
+    };
+    if spin != 0.0 {
+        let s2 = spin * spin;
+        let (sin, cos) = if spin.abs() < 1e-2 {
+            (spin * (1.0 - s2 / 6.0), 1.0 - 0.5 * s2 + s2 * s2 / 24.0)
+        } else {
+            spin.sin_cos()
+        };
+        r = r * cos + n1.cross(r) * sin;
+    }
+    r - r.dot(n1) * n1
+}

@@ -1,0 +1,42 @@
+//! # soildem-engine
+//!
+//! A small 3D discrete element engine: spheres, the linear contact model with Coulomb friction, the
+//! Potyondy–Cundall parallel bond, planar walls with servo control, local and viscous damping, an
+//! automatic critical timestep, energy bookkeeping and checkpoints. It knows nothing of soil tests;
+//! the virtual laboratory is built on top of it.
+//!
+//! Conventions follow the project's physics specification: SI units; contact normal from end1 (A) to
+//! end2 (B); stored forces act on B; normal forces are compression-positive; bond normal stress σ̄ is
+//! tension-positive.
+//!
+//! The calculation cycle ([`Simulation::step`]) is:
+//! 1. move the walls (prescribed velocity or servo),
+//! 2. detect contacts (cell list with a skin, rebuilt only when needed),
+//! 3. apply the force–displacement laws to every contact (linear, bond, dashpot),
+//! 4. sum the forces on each ball and apply local damping,
+//! 5. apply the law of motion (central differences).
+
+pub mod balls;
+pub mod checkpoint;
+pub mod config;
+pub mod contacts;
+pub mod detect;
+pub mod energy;
+pub mod error;
+pub mod law;
+pub mod motion;
+pub mod sim;
+pub mod timestep;
+pub mod walls;
+
+pub use balls::{Balls, FIX_ROTATION, FIX_TRANSLATION};
+pub use config::{EngineConfig, Timestep};
+pub use contacts::{BallContact, WallContact};
+pub use energy::Energy;
+pub use error::EngineError;
+pub use glam::DVec3;
+pub use law::bond::{Bond, BondModel, BondState, BondStrength, Crack, CrackMode};
+pub use law::damping::{Dashpot, DashpotMode};
+pub use law::linear::{LinearModel, StiffnessConvention};
+pub use sim::{Simulation, State};
+pub use walls::{Servo, ServoTarget, Wall, WallShape};

@@ -1,0 +1,727 @@
+//! The model and its calculation cycle (physics.md §1.1).
+
+use crate::balls::Balls;
+use crate::config::{EngineConfig, Timestep};
+use crate::contacts::{
+    ball_ball_force, ball_wall_force, BallContact, BallView, StepParams, WallContact, ACTIVE,
+    HAS_BOND,
+};
+use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts, Adjacency};
+use crate::energy::Energy;
+use crate::error::{invalid, EngineError};
+use crate::law::bond::{Bond, Crack};
+use crate::walls::Wall;
+use glam::DVec3;
+use rand_pcg::Pcg64;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// The persistent state of a model: everything a checkpoint holds.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct State {
+    /// Configuration.
+    pub config: EngineConfig,
+    /// Balls.
+    pub balls: Balls,
+    /// Walls.
+    pub walls: Vec<Wall>,
+    /// Ball–ball contacts, sorted by (end1, end2).
+    pub contacts: Vec<BallContact>,
+    /// Bond slot of each ball–ball contact (same length as `contacts`).
+    pub bonds: Vec<Bond>,
+    /// Ball–wall contacts, sorted by (ball, wall).
+    pub wall_contacts: Vec<WallContact>,
+    /// Broken bonds whose contact was deleted: (end1 index, end2 index, bond).
+    pub retired_bonds: Vec<(u32, u32, Bond)>,
+    /// Cracks not yet taken by [`Simulation::take_cracks`].
+    pub cracks: Vec<Crack>,
+    /// Total number of cracks so far.
+    pub crack_count: u64,
+    /// Ball positions at the last neighbour rebuild [m].
+    pub reference_positions: Vec<DVec3>,
+    /// Wall reference points at the last rebuild [m].
+    pub reference_walls: Vec<DVec3>,
+    /// Largest ball displacement since the last rebuild [m].
+    pub max_displacement: f64,
+    /// Steps done.
+    pub step: u64,
+    /// Simulated time [s].
+    pub time: f64,
+    /// Current timestep Δt [s].
+    pub dt: f64,
+    /// Neighbour skin [m].
+    pub skin: f64,
+    /// Energy accumulators.
+    pub energy: Energy,
+    /// Dissipated energy of deleted contacts (slip, dashpot) [J].
+    pub retired_energy: (f64, f64),
+    /// Number of neighbour rebuilds so far.
+    pub rebuilds: u64,
+    /// The model's random number generator (used by the lab for generation).
+    pub rng: Pcg64,
+}
+
+/// A DEM model: state plus the derived data (adjacency, thread pool) the cycle needs.
+pub struct Simulation {
+    /// The persistent state.
+    pub state: State,
+    adjacency: Adjacency,
+    pool: Arc<rayon::ThreadPool>,
+}
+
+const CHUNK: usize = 256;
+
+impl Simulation {
+    /// Builds a model, checks every input and detects the initial contacts.
+    pub fn new(config: EngineConfig, balls: Balls, walls: Vec<Wall>) -> Result<Self, EngineError> {
+        config.validate()?;
+        validate_balls(&balls)?;
+        let mut walls = walls;
+        for w in &mut walls {
+            validate_wall(w)?;
+        }
+        let rmin = balls.radius.iter().cloned().fold(f64::INFINITY, f64::min);
+        let skin = config
+            .skin
+            .unwrap_or(if rmin.is_finite() { 0.2 * rmin } else { 1e-3 });
+        let n = balls.len();
+        let state = State {
+            rng: <Pcg64 as rand_pcg::rand_core::SeedableRng>::seed_from_u64(config.seed),
+            config,
+            reference_positions: balls.position.clone(),
+            reference_walls: walls.iter().map(|w| w.shape.origin()).collect(),
+            balls,
+            walls,
+            contacts: Vec::new(),
+            bonds: Vec::new(),
+            wall_contacts: Vec::new(),
+            retired_bonds: Vec::new(),
+            cracks: Vec::new(),
+            crack_count: 0,
+            max_displacement: 0.0,
+            step: 0,
+            time: 0.0,
+            dt: 0.0,
+            skin,
+            energy: Energy::default(),
+            retired_energy: (0.0, 0.0),
+            rebuilds: 0,
+        };
+        let mut sim = Self::from_state(state)?;
+        sim.rebuild();
+        sim.check_overlaps()?;
+        let _ = n;
+        sim.choose_timestep(true)?;
+        sim.state.energy.initial = sim.stored_energy() + sim.kinetic_energy();
+        Ok(sim)
+    }
+
+    /// Wraps a state (e.g. from a checkpoint), building the derived data.
+    pub fn from_state(state: State) -> Result<Self, EngineError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(state.config.threads)
+            .build()
+            .map_err(|e| invalid("simulation.threads", state.config.threads, &e.to_string()))?;
+        let adjacency = Adjacency::build(state.balls.len(), &state.contacts, &state.wall_contacts);
+        Ok(Self {
+            state,
+            adjacency,
+            pool: Arc::new(pool),
+        })
+    }
+
+    /// Changes the number of worker threads (results do not depend on it).
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), EngineError> {
+        if threads == 0 {
+            return Err(invalid("simulation.threads", 0, ">= 1"));
+        }
+        self.state.config.threads = threads;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| invalid("simulation.threads", threads, &e.to_string()))?;
+        self.pool = Arc::new(pool);
+        Ok(())
+    }
+
+    /// Balls.
+    pub fn balls(&self) -> &Balls {
+        &self.state.balls
+    }
+    /// Balls, mutable (change velocities, fixity, radii between steps; call [`Self::refresh`] after
+    /// moving or resizing balls).
+    pub fn balls_mut(&mut self) -> &mut Balls {
+        &mut self.state.balls
+    }
+    /// Walls.
+    pub fn walls(&self) -> &[Wall] {
+        &self.state.walls
+    }
+    /// Walls, mutable (velocities, servos, geometry).
+    pub fn walls_mut(&mut self) -> &mut [Wall] {
+        &mut self.state.walls
+    }
+    /// Ball–ball contacts with their bond slots.
+    pub fn contacts(&self) -> impl Iterator<Item = (&BallContact, &Bond)> {
+        self.state.contacts.iter().zip(self.state.bonds.iter())
+    }
+    /// Ball–wall contacts.
+    pub fn wall_contacts(&self) -> &[WallContact] {
+        &self.state.wall_contacts
+    }
+    /// Current timestep Δt [s].
+    pub fn dt(&self) -> f64 {
+        self.state.dt
+    }
+    /// Steps done.
+    pub fn step_count(&self) -> u64 {
+        self.state.step
+    }
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.state.time
+    }
+    /// Total number of broken bonds (cracks) so far.
+    pub fn crack_count(&self) -> u64 {
+        self.state.crack_count
+    }
+    /// Takes the cracks recorded since the last call.
+    pub fn take_cracks(&mut self) -> Vec<Crack> {
+        std::mem::take(&mut self.state.cracks)
+    }
+
+    /// All bonds ever installed, intact or broken: (end1 index, end2 index, bond).
+    pub fn bonds(&self) -> Vec<(u32, u32, Bond)> {
+        let mut v: Vec<(u32, u32, Bond)> = self
+            .state
+            .contacts
+            .iter()
+            .zip(&self.state.bonds)
+            .filter(|(c, _)| c.flags & HAS_BOND != 0)
+            .map(|(c, b)| (c.a, c.b, *b))
+            .chain(self.state.retired_bonds.iter().copied())
+            .collect();
+        v.sort_by_key(|(a, b, _)| (*a, *b));
+        v
+    }
+
+    /// Number of intact bonds.
+    pub fn intact_bond_count(&self) -> usize {
+        self.state
+            .contacts
+            .iter()
+            .zip(&self.state.bonds)
+            .filter(|(c, b)| c.flags & HAS_BOND != 0 && b.is_bonded())
+            .count()
+    }
+
+    /// Active contacts (overlapping, or carrying an intact bond) of each ball, walls included.
+    pub fn contact_counts(&self) -> Vec<u32> {
+        let mut n = vec![0u32; self.state.balls.len()];
+        for (c, b) in self.state.contacts.iter().zip(&self.state.bonds) {
+            if c.flags & ACTIVE != 0 || (c.flags & HAS_BOND != 0 && b.is_bonded()) {
+                n[c.a as usize] += 1;
+                n[c.b as usize] += 1;
+            }
+        }
+        for c in &self.state.wall_contacts {
+            if c.is_active() {
+                n[c.ball as usize] += 1;
+            }
+        }
+        n
+    }
+
+    /// Index of the ball with identifier `id`.
+    pub fn ball_index(&self, id: u64) -> Option<usize> {
+        self.state.balls.id.iter().position(|&x| x == id)
+    }
+
+    /// Installs a parallel bond on every ball–ball pair whose gap is at most `gap` [m] and that has no
+    /// bond yet (physics.md §5.3); returns the number of new bonds. Needs `config.bond`.
+    pub fn install_bonds(&mut self, gap: f64) -> Result<usize, EngineError> {
+        let model = self
+            .state
+            .config
+            .bond
+            .ok_or_else(|| invalid("bond", "missing", "a [bond] model is needed to install bonds"))?;
+        if !(gap.is_finite() && gap >= 0.0) {
+            return Err(invalid("bond.gap", gap, ">= 0 m"));
+        }
+        if gap > self.state.config.detection_margin {
+            self.state.config.detection_margin = gap;
+            self.rebuild();
+        }
+        let s = &mut self.state;
+        let mut count = 0;
+        for (c, b) in s.contacts.iter_mut().zip(s.bonds.iter_mut()) {
+            if c.flags & HAS_BOND != 0 {
+                continue;
+            }
+            let (ia, ib) = (c.a as usize, c.b as usize);
+            let (ra, rb) = (s.balls.radius[ia], s.balls.radius[ib]);
+            let g = s.balls.position[ia].distance(s.balls.position[ib]) - ra - rb;
+            if g <= gap {
+                c.flags |= HAS_BOND;
+                *b = Bond::new(&model, ra, rb);
+                count += 1;
+            }
+        }
+        self.choose_timestep(false)?;
+        self.state.energy.initial += 0.0;
+        Ok(count)
+    }
+
+    /// Recomputes the contacts and the timestep after balls were moved, added or resized by hand.
+    pub fn refresh(&mut self) -> Result<(), EngineError> {
+        validate_balls(&self.state.balls)?;
+        if self.state.reference_positions.len() != self.state.balls.len() {
+            // Ball count changed: contacts refer to old indices, so start afresh (bonds are lost).
+            self.state.contacts.clear();
+            self.state.bonds.clear();
+            self.state.wall_contacts.clear();
+            self.state.retired_bonds.clear();
+        }
+        self.rebuild();
+        self.choose_timestep(false)
+    }
+
+    /// Keeps only the balls for which `keep[i]` is true; contacts and bonds of removed balls vanish.
+    pub fn retain_balls(&mut self, keep: &[bool]) -> Result<(), EngineError> {
+        let n = self.state.balls.len();
+        if keep.len() != n {
+            return Err(invalid("keep", keep.len(), &format!("one flag per ball ({n})")));
+        }
+        let mut new_index = vec![u32::MAX; n];
+        let mut k = 0u32;
+        for i in 0..n {
+            if keep[i] {
+                new_index[i] = k;
+                k += 1;
+            }
+        }
+        self.state.balls.retain_indices(keep);
+        let s = &mut self.state;
+        let mut contacts = Vec::new();
+        let mut bonds = Vec::new();
+        for (c, b) in s.contacts.iter().zip(&s.bonds) {
+            let (a, bb) = (new_index[c.a as usize], new_index[c.b as usize]);
+            if a != u32::MAX && bb != u32::MAX {
+                let mut c = *c;
+                c.a = a;
+                c.b = bb;
+                contacts.push(c);
+                bonds.push(*b);
+            }
+        }
+        s.contacts = contacts;
+        s.bonds = bonds;
+        s.wall_contacts.retain(|c| new_index[c.ball as usize] != u32::MAX);
+        for c in &mut s.wall_contacts {
+            c.ball = new_index[c.ball as usize];
+        }
+        s.retired_bonds.retain(|(a, b, _)| {
+            new_index[*a as usize] != u32::MAX && new_index[*b as usize] != u32::MAX
+        });
+        for (a, b, _) in &mut s.retired_bonds {
+            *a = new_index[*a as usize];
+            *b = new_index[*b as usize];
+        }
+        s.reference_positions = s.balls.position.clone();
+        self.rebuild();
+        self.choose_timestep(false)
+    }
+
+    /// Advances `n` steps.
+    pub fn run(&mut self, n: u64) -> Result<(), EngineError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// One calculation cycle (physics.md §1.1).
+    pub fn step(&mut self) -> Result<(), EngineError> {
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| {
+            self.move_walls();
+            if self.needs_rebuild() {
+                self.rebuild();
+                if matches!(self.state.config.timestep, Timestep::Auto { .. })
+                    || self.state.config.density_scaling
+                {
+                    self.choose_timestep(false)?;
+                }
+            }
+            self.contact_forces();
+            self.sum_wall_forces();
+            self.integrate()?;
+            self.state.step += 1;
+            self.state.time += self.state.dt;
+            Ok(())
+        })
+    }
+
+    /// (1) Walls: servo velocities from last step's forces, then translation.
+    fn move_walls(&mut self) {
+        let dt = self.state.dt;
+        for w in &mut self.state.walls {
+            w.update_velocity(dt);
+            let d = w.velocity * dt;
+            w.shape.translate(d);
+            w.displacement += d;
+        }
+    }
+
+    fn needs_rebuild(&self) -> bool {
+        let s = &self.state;
+        let wall_move = s
+            .walls
+            .iter()
+            .zip(&s.reference_walls)
+            .map(|(w, r)| (w.shape.origin() - *r).length())
+            .fold(0.0, f64::max);
+        let d = s.max_displacement;
+        d + d.max(wall_move) > s.skin
+    }
+
+    /// (2) Detection: candidate pairs within the margin plus the skin, merged with the old arena.
+    pub(crate) fn rebuild(&mut self) {
+        let s = &mut self.state;
+        let extra = s.config.detection_margin + s.skin;
+        let pairs = candidate_pairs(&s.balls.position, &s.balls.radius, extra);
+        let mut retired = 0.0;
+        let (contacts, bonds) = merge_ball_contacts(
+            &s.contacts,
+            &s.bonds,
+            &pairs,
+            &s.balls.position,
+            &s.balls.radius,
+            &s.config.contact.stiffness,
+            s.config.contact.friction,
+            &mut s.retired_bonds,
+            &mut retired,
+        );
+        s.contacts = contacts;
+        s.bonds = bonds;
+        let mut retired_w = 0.0;
+        s.wall_contacts = wall_contacts(
+            &s.wall_contacts,
+            &s.balls.position,
+            &s.balls.radius,
+            &s.walls,
+            &s.config.contact.stiffness,
+            extra,
+            &mut retired_w,
+        );
+        s.retired_energy.0 += retired + retired_w;
+        s.reference_positions.clone_from(&s.balls.position);
+        s.reference_walls = s.walls.iter().map(|w| w.shape.origin()).collect();
+        s.max_displacement = 0.0;
+        s.rebuilds += 1;
+        self.adjacency = Adjacency::build(s.balls.len(), &s.contacts, &s.wall_contacts);
+    }
+
+    /// (3) Force–displacement law on every contact; bonds that break become cracks.
+    fn contact_forces(&mut self) {
+        let s = &mut self.state;
+        let view = BallView {
+            x: &s.balls.position,
+            v: &s.balls.velocity,
+            w: &s.balls.angular_velocity,
+            r: &s.balls.radius,
+            m: &s.balls.inertial_mass,
+            id: &s.balls.id,
+        };
+        let params = StepParams {
+            dt: s.dt,
+            step: s.step,
+            time: s.time,
+            bond: s.config.bond.as_ref(),
+            dashpot: s.config.dashpot.as_ref(),
+        };
+        let cracks: Vec<Crack> = s
+            .contacts
+            .par_iter_mut()
+            .zip(s.bonds.par_iter_mut())
+            .with_min_len(CHUNK)
+            .filter_map(|(c, b)| ball_ball_force(c, b, &view, &params))
+            .collect();
+        let walls = &s.walls;
+        s.wall_contacts
+            .par_iter_mut()
+            .with_min_len(CHUNK)
+            .for_each(|c| ball_wall_force(c, walls, &view, &params));
+        s.crack_count += cracks.len() as u64;
+        s.energy.bond_break += cracks.iter().map(|c| c.energy).sum::<f64>();
+        s.cracks.extend(cracks);
+    }
+
+    /// Force and summed normal stiffness on each wall; work done by moving walls.
+    fn sum_wall_forces(&mut self) {
+        let s = &mut self.state;
+        for w in &mut s.walls {
+            w.force = DVec3::ZERO;
+            w.contact_stiffness = 0.0;
+            w.contact_count = 0;
+        }
+        for c in &s.wall_contacts {
+            if c.flags & ACTIVE != 0 {
+                let w = &mut s.walls[c.wall as usize];
+                w.force += c.force;
+                w.contact_stiffness += c.kn;
+                w.contact_count += 1;
+            }
+        }
+        if s.config.track_energy {
+            let dt = s.dt;
+            for w in &s.walls {
+                s.energy.boundary_work += -w.force.dot(w.velocity) * dt;
+            }
+        }
+    }
+
+    /// (4)+(5) Sum forces, damp, and apply the law of motion; see [`crate::motion`].
+    fn integrate(&mut self) -> Result<(), EngineError> {
+        let s = &mut self.state;
+        let out = crate::motion::integrate(
+            &mut s.balls,
+            &s.contacts,
+            &s.wall_contacts,
+            &self.adjacency,
+            &s.reference_positions,
+            &s.config,
+            s.dt,
+        );
+        if let Some(i) = out.bad_ball {
+            return Err(EngineError::NonFinite {
+                quantity: "velocity or position",
+                id: s.balls.id[i],
+                step: s.step,
+            });
+        }
+        s.max_displacement = out.max_displacement;
+        if s.config.track_energy {
+            s.energy.kinetic = out.kinetic;
+            s.energy.local_damping += out.damping;
+            s.energy.body_work += out.body_work;
+            s.energy.boundary_work += out.boundary_work;
+        }
+        Ok(())
+    }
+
+    /// Strain energy now stored in contacts and bonds [J].
+    pub fn stored_energy(&self) -> f64 {
+        let (c, b) = self.strain_energies();
+        c + b
+    }
+
+    fn strain_energies(&self) -> (f64, f64) {
+        let s = &self.state;
+        let mut ec = 0.0;
+        let mut eb = 0.0;
+        for (c, b) in s.contacts.iter().zip(&s.bonds) {
+            ec += c.strain_energy();
+            if let (true, Some(m)) = (c.flags & HAS_BOND != 0, &s.config.bond) {
+                eb += b.strain_energy(m);
+            }
+        }
+        for c in &s.wall_contacts {
+            ec += c.strain_energy();
+        }
+        (ec, eb)
+    }
+
+    /// Kinetic energy Σ½m_i v² + ½I_i ω² with the current (half-step) velocities [J].
+    pub fn kinetic_energy(&self) -> f64 {
+        let b = &self.state.balls;
+        (0..b.len())
+            .map(|i| {
+                0.5 * b.inertial_mass[i] * b.velocity[i].length_squared()
+                    + 0.5 * b.inertial_inertia[i] * b.angular_velocity[i].length_squared()
+            })
+            .sum()
+    }
+
+    /// The energy budget now (stored terms evaluated now, dissipation accumulated).
+    pub fn energy(&self) -> Energy {
+        let s = &self.state;
+        let mut e = s.energy;
+        let (ec, eb) = self.strain_energies();
+        e.contact_strain = ec;
+        e.bond_strain = eb;
+        let mut slip = s.retired_energy.0;
+        let mut dash = s.retired_energy.1;
+        for c in &s.contacts {
+            slip += c.slip_energy;
+            dash += c.dashpot_energy;
+        }
+        for c in &s.wall_contacts {
+            slip += c.slip_energy;
+            dash += c.dashpot_energy;
+        }
+        e.slip = slip;
+        e.dashpot = dash;
+        e.bond_break = self.bond_break_energy();
+        e
+    }
+
+    fn bond_break_energy(&self) -> f64 {
+        self.state.energy.bond_break
+    }
+
+    /// Critical timestep and the ball that limits it (see [`crate::timestep`]).
+    pub fn critical_timestep(&self) -> (f64, Option<usize>) {
+        crate::timestep::critical(&self.state)
+    }
+
+    fn choose_timestep(&mut self, first: bool) -> Result<(), EngineError> {
+        let (crit, ball) = self.critical_timestep();
+        let cfg = self.state.config.clone();
+        match cfg.timestep {
+            Timestep::Auto { safety } => {
+                self.state.dt = if crit.is_finite() { safety * crit } else { 1e-4 };
+            }
+            Timestep::Fixed(dt) => {
+                self.state.dt = dt;
+                if cfg.density_scaling {
+                    crate::timestep::scale_density(&mut self.state, dt / 0.8);
+                } else if first && dt > crit {
+                    return Err(EngineError::TimestepTooLarge {
+                        dt,
+                        critical: crit,
+                        ball: ball.map(|i| self.state.balls.id[i]).unwrap_or(0),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn check_overlaps(&self) -> Result<(), EngineError> {
+        let s = &self.state;
+        let limit = s.config.max_overlap_ratio;
+        for c in &s.contacts {
+            let (ia, ib) = (c.a as usize, c.b as usize);
+            let (ra, rb) = (s.balls.radius[ia], s.balls.radius[ib]);
+            let ov = ra + rb - s.balls.position[ia].distance(s.balls.position[ib]);
+            let ratio = ov / ra.min(rb);
+            if ratio > limit {
+                return Err(EngineError::Overlap {
+                    id1: s.balls.id[ia],
+                    id2: s.balls.id[ib],
+                    overlap: ov,
+                    ratio,
+                    limit,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+fn validate_balls(b: &Balls) -> Result<(), EngineError> {
+    let mut ids: Vec<u64> = b.id.clone();
+    ids.sort_unstable();
+    if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+        return Err(EngineError::DuplicateBall(w[0]));
+    }
+    for i in 0..b.len() {
+        let bad = |key: &'static str, value: String, allowed: &str| EngineError::InvalidBall {
+            id: b.id[i],
+            key,
+            value,
+            allowed: allowed.to_string(),
+        };
+        let r = b.radius[i];
+        if !(r.is_finite() && r > 0.0) {
+            return Err(bad("radius", r.to_string(), "> 0 m"));
+        }
+        if !(b.mass[i].is_finite() && b.mass[i] > 0.0) {
+            return Err(bad("density", format!("mass {}", b.mass[i]), "> 0 kg/m3"));
+        }
+        if !b.position[i].is_finite() {
+            return Err(bad("position", format!("{}", b.position[i]), "finite"));
+        }
+        if !b.velocity[i].is_finite() {
+            return Err(bad("velocity", format!("{}", b.velocity[i]), "finite"));
+        }
+        if !b.angular_velocity[i].is_finite() {
+            return Err(bad("angular_velocity", format!("{}", b.angular_velocity[i]), "finite"));
+        }
+    }
+    Ok(())
+}
+
+fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
+    use crate::walls::{ServoTarget, WallShape};
+    let key = |k: &str| format!("wall {}: {}", w.id, k);
+    let unit = |v: DVec3, k: &str| -> Result<DVec3, EngineError> {
+        let l = v.length();
+        if !(l.is_finite() && l > 0.0) {
+            return Err(invalid(&key(k), v, "non-zero finite vector"));
+        }
+        Ok(v / l)
+    };
+    match &mut w.shape {
+        WallShape::Plane { point, normal } => {
+            if !point.is_finite() {
+                return Err(invalid(&key("point"), *point, "finite"));
+            }
+            *normal = unit(*normal, "normal")?;
+        }
+        WallShape::Rectangle {
+            center,
+            normal,
+            axis_u,
+            half_u,
+            half_v,
+        } => {
+            if !center.is_finite() {
+                return Err(invalid(&key("center"), *center, "finite"));
+            }
+            *normal = unit(*normal, "normal")?;
+            let u = *axis_u - axis_u.dot(*normal) * *normal;
+            *axis_u = unit(u, "axis_u (must not be parallel to the normal)")?;
+            for (k, v) in [("half_u", *half_u), ("half_v", *half_v)] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(invalid(&key(k), v, "> 0 m"));
+                }
+            }
+        }
+    }
+    for (k, v) in [("kn", w.kn), ("ks", w.ks), ("friction", w.friction)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(invalid(&key(k), v, ">= 0"));
+        }
+    }
+    if !w.velocity.is_finite() {
+        return Err(invalid(&key("velocity"), w.velocity, "finite"));
+    }
+    if let Some(s) = &mut w.servo {
+        if !(s.gain_factor > 0.0 && s.gain_factor <= 1.0) {
+            return Err(invalid(&key("servo.gain_factor"), s.gain_factor, "0 < alpha <= 1"));
+        }
+        if !(s.max_velocity.is_finite() && s.max_velocity > 0.0) {
+            return Err(invalid(&key("servo.max_velocity"), s.max_velocity, "> 0 m/s"));
+        }
+        let t = match s.target {
+            ServoTarget::Force(f) | ServoTarget::Stress(f) => f,
+        };
+        if !t.is_finite() {
+            return Err(invalid(&key("servo target"), t, "finite"));
+        }
+        if matches!(s.target, ServoTarget::Stress(_)) {
+            if s.area <= 0.0 {
+                if let Some(a) = w.shape.area() {
+                    s.area = a;
+                }
+            }
+            if !(s.area.is_finite() && s.area > 0.0) {
+                return Err(invalid(&key("servo.area"), s.area, "> 0 m2 (required for a plane with a target stress)"));
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,101 @@
+//! Critical timestep and density scaling (physics.md §1.4).
+
+use crate::balls::FIX_TRANSLATION;
+use crate::contacts::{ACTIVE, HAS_BOND};
+use crate::sim::State;
+
+/// Translational and rotational stiffness sums K_tran, K_rot of every ball (physics.md §1.4,
+/// recommended rule). Contacts count when overlapping or bonded. A ball without any such contact is
+/// given one hypothetical contact with an equal ball (or the stiffest wall), so that it stays stable
+/// when it first touches.
+pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
+    let n = s.balls.len();
+    let mut kt = vec![0.0; n];
+    let mut kr = vec![0.0; n];
+    let bond = s.config.bond.as_ref();
+    let dash = s
+        .config
+        .dashpot
+        .map(|d| {
+            let b = d.normal_ratio.max(d.shear_ratio);
+            let f = (1.0 + b * b).sqrt() - b;
+            1.0 / (f * f)
+        })
+        .unwrap_or(1.0);
+    for (c, b) in s.contacts.iter().zip(&s.bonds) {
+        let bonded = c.flags & HAS_BOND != 0 && b.is_bonded();
+        if c.flags & ACTIVE == 0 && !bonded {
+            continue;
+        }
+        let (mut t, mut ks_tot, mut rot) = ((c.kn + c.ks) * dash, c.ks * dash, 0.0);
+        if let (true, Some(m)) = (bonded, bond) {
+            let a = b.area();
+            let i = b.inertia();
+            t += (m.kn + m.ks) * a;
+            ks_tot += m.ks * a;
+            rot += m.kn * i + m.ks * 2.0 * i;
+        }
+        for (idx, r) in [(c.a as usize, s.balls.radius[c.a as usize]), (c.b as usize, s.balls.radius[c.b as usize])] {
+            kt[idx] += t;
+            kr[idx] += rot + ks_tot * r * r;
+        }
+    }
+    for c in &s.wall_contacts {
+        if c.flags & ACTIVE != 0 {
+            let r = s.balls.radius[c.ball as usize];
+            kt[c.ball as usize] += (c.kn + c.ks) * dash;
+            kr[c.ball as usize] += c.ks * dash * r * r;
+        }
+    }
+    let wall_k = s.walls.iter().map(|w| {
+        let (kn, ks) = s.config.contact.stiffness.ball_wall(1.0, w.kn, w.ks);
+        kn + ks
+    });
+    let wall_k = wall_k.fold(0.0, f64::max);
+    for i in 0..n {
+        if kt[i] == 0.0 {
+            let r = s.balls.radius[i];
+            let (kn, ks) = s.config.contact.stiffness.ball_ball(r, r);
+            let k = ((kn + ks).max(wall_k)) * dash;
+            kt[i] = k;
+            kr[i] = k * r * r;
+        }
+    }
+    (kt, kr)
+}
+
+/// Critical timestep min_i min(√(m_i/K_tran,i), √(I_i/K_rot,i)) [s] over the balls that are free to
+/// move, and the index of the limiting ball. Infinite when nothing constrains it.
+pub fn critical(s: &State) -> (f64, Option<usize>) {
+    let (kt, kr) = stiffness_sums(s);
+    let b = &s.balls;
+    let mut best = (f64::INFINITY, None);
+    for i in 0..b.len() {
+        if b.fixity[i] & FIX_TRANSLATION != 0 && b.fixity[i] & crate::balls::FIX_ROTATION != 0 {
+            continue;
+        }
+        let mut t = f64::INFINITY;
+        if b.fixity[i] & FIX_TRANSLATION == 0 && kt[i] > 0.0 {
+            t = t.min((b.inertial_mass[i] / kt[i]).sqrt());
+        }
+        if b.fixity[i] & crate::balls::FIX_ROTATION == 0 && kr[i] > 0.0 {
+            t = t.min((b.inertial_inertia[i] / kr[i]).sqrt());
+        }
+        if t < best.0 {
+            best = (t, Some(i));
+        }
+    }
+    best
+}
+
+/// Density scaling: raises each ball's inertial mass and inertia so that its own critical timestep is
+/// at least `dt_target` [s]; gravitational mass stays unchanged.
+pub fn scale_density(s: &mut State, dt_target: f64) {
+    let (kt, kr) = stiffness_sums(s);
+    let b = &mut s.balls;
+    let d2 = dt_target * dt_target;
+    for i in 0..b.len() {
+        b.inertial_mass[i] = b.mass[i].max(kt[i] * d2);
+        b.inertial_inertia[i] = b.inertia[i].max(kr[i] * d2);
+    }
+}
