@@ -217,10 +217,8 @@ pub fn ball_ball_force(
     let gap = dist - ra - rb;
     let bonded = c.flags & HAS_BOND != 0 && bond.is_bonded();
     if gap > 0.0 && !bonded {
-        // Apart and unbonded: nothing acts; the linear history is lost (its energy counts as slip).
-        if c.flags & ACTIVE != 0 {
-            c.slip_energy += c.strain_energy();
-        }
+        // Apart and unbonded: nothing acts and the linear history is cleared. (The strain energy of
+        // the last overlapping step is already in the balls' kinetic energy: no loss to book.)
         c.flags &= !(ACTIVE | SLIP);
         c.fn_ = 0.0;
         c.fs = DVec3::ZERO;
@@ -252,9 +250,6 @@ pub fn ball_ball_force(
     };
     let lin = linear_update(c.kn, c.ks, c.mu, -gap, fs_rot, dds, ddn, c.flags & ACTIVE == 0);
     c.slip_energy += lin.slip_energy;
-    if c.flags & ACTIVE != 0 && gap > 0.0 {
-        c.slip_energy += c.strain_energy();
-    }
     c.fn_ = lin.fn_;
     c.fs = lin.fs;
     c.flags = (c.flags & HAS_BOND)
@@ -318,9 +313,6 @@ pub fn ball_wall_force(c: &mut WallContact, walls: &[Wall], balls: &BallView, p:
     };
     let gap = dist - ra;
     if gap > 0.0 || dist == 0.0 {
-        if c.flags & ACTIVE != 0 {
-            c.slip_energy += c.strain_energy();
-        }
         c.flags = 0;
         c.fn_ = 0.0;
         c.fs = DVec3::ZERO;

@@ -113,7 +113,7 @@ impl Simulation {
         sim.check_overlaps()?;
         let _ = n;
         sim.choose_timestep(true)?;
-        sim.state.energy.initial = sim.stored_energy() + sim.kinetic_energy();
+        sim.state.energy.initial = sim.overlap_energy() + sim.kinetic_energy();
         Ok(sim)
     }
 
@@ -509,6 +509,50 @@ impl Simulation {
             s.energy.boundary_work += out.boundary_work;
         }
         Ok(())
+    }
+
+    /// Restarts the energy bookkeeping from now: accumulated terms are zeroed and the initial energy
+    /// becomes the present stored + kinetic energy.
+    pub fn reset_energy(&mut self) {
+        let s = &mut self.state;
+        s.energy = Energy {
+            kinetic: s.energy.kinetic,
+            ..Energy::default()
+        };
+        s.retired_energy = (0.0, 0.0);
+        for c in &mut s.contacts {
+            c.slip_energy = 0.0;
+            c.dashpot_energy = 0.0;
+        }
+        for c in &mut s.wall_contacts {
+            c.slip_energy = 0.0;
+            c.dashpot_energy = 0.0;
+        }
+        self.state.energy.initial = self.energy().mechanical();
+    }
+
+    /// Strain energy ½k_nU² of the overlaps present before the first step [J].
+    fn overlap_energy(&self) -> f64 {
+        let s = &self.state;
+        let b = &s.balls;
+        let mut e = 0.0;
+        for c in &s.contacts {
+            let (ia, ib) = (c.a as usize, c.b as usize);
+            let u = b.radius[ia] + b.radius[ib] - b.position[ia].distance(b.position[ib]);
+            if u > 0.0 {
+                e += 0.5 * c.kn * u * u;
+            }
+        }
+        for c in &s.wall_contacts {
+            let i = c.ball as usize;
+            if let Some((cp, _)) = s.walls[c.wall as usize].shape.closest_point(b.position[i]) {
+                let u = b.radius[i] - cp.distance(b.position[i]);
+                if u > 0.0 {
+                    e += 0.5 * c.kn * u * u;
+                }
+            }
+        }
+        e
     }
 
     /// Strain energy now stored in contacts and bonds [J].

@@ -6,7 +6,6 @@ use std::f64::consts::PI;
 
 /// Strength model of the parallel bond (physics.md §3.4).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
-#[serde(tag = "form", rename_all = "snake_case")]
 pub enum BondStrength {
     /// PFC4 `pb` as the paper used it: breaks when σ̄ ≥ σ̄_c (tension) or τ̄ ≥ τ̄_c (shear).
     Pfc4 {

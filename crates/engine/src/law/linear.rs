@@ -5,7 +5,6 @@ use serde::{Deserialize, Serialize};
 
 /// How the linear stiffnesses of a contact are obtained (physics.md §2.2).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
-#[serde(tag = "convention", rename_all = "snake_case")]
 pub enum StiffnessConvention {
     /// Contact-level values, the same on every ball–ball contact: k_n [N/m], k_s [N/m].
     Contact {

@@ -1,0 +1,200 @@
+//! The linear contact model against analytic results: oscillation period and energy conservation,
+//! local-damping decay, viscous restitution and Coulomb sliding (physics.md §1.2, §1.3, §2, §8.4).
+
+mod common;
+use common::*;
+use soildem_engine::*;
+use std::f64::consts::PI;
+
+const R: f64 = 0.001;
+const RHO: f64 = 2600.0;
+const KN: f64 = 1.0e5;
+
+fn mass() -> f64 {
+    RHO * 4.0 / 3.0 * PI * R.powi(3)
+}
+
+/// A ball squeezed between two planes (overlap u0 on each) oscillates along x as a mass on a spring
+/// of stiffness 2k_n: the linear law never loses contact for amplitudes below u0.
+fn squeezed(alpha: f64, dt: f64, v0: f64, x0: f64) -> Simulation {
+    let u0 = 1e-5;
+    let mut cfg = config(KN, 0.5 * KN, 0.5, dt);
+    cfg.local_damping = alpha;
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::new(x0, 0.0, 0.0), R, RHO);
+    balls.velocity[0] = DVec3::new(v0, 0.0, 0.0);
+    let walls = vec![
+        plane(1, DVec3::new(-(R - u0), 0.0, 0.0), DVec3::X, KN, 0.5 * KN, 0.0),
+        plane(2, DVec3::new(R - u0, 0.0, 0.0), -DVec3::X, KN, 0.5 * KN, 0.0),
+    ];
+    Simulation::new(cfg, balls, walls).unwrap()
+}
+
+#[test]
+fn oscillation_period_and_energy_conservation() {
+    let omega = (2.0 * KN / mass()).sqrt();
+    let period = 2.0 * PI / omega;
+    let dt = period / 4000.0;
+    let v0 = 2e-6 * omega; // amplitude 2 µm < overlap 10 µm
+    let mut sim = squeezed(0.0, dt, v0, 0.0);
+    let e0 = {
+        sim.step().unwrap();
+        sim.energy().mechanical()
+    };
+    let mut crossings = Vec::new();
+    let mut prev = sim.balls().position[0].x;
+    let mut max_dev: f64 = 0.0;
+    let periods = 50.0;
+    let steps = (periods * period / dt) as usize;
+    for _ in 0..steps {
+        sim.step().unwrap();
+        let x = sim.balls().position[0].x;
+        if prev < 0.0 && x >= 0.0 {
+            // Linear interpolation of the upward zero crossing.
+            crossings.push(sim.time() - dt * x / (x - prev));
+        }
+        prev = x;
+        let e = sim.energy().mechanical();
+        max_dev = max_dev.max((e - e0).abs() / e0);
+    }
+    let measured = (crossings.last().unwrap() - crossings[0]) / (crossings.len() - 1) as f64;
+    let rel = (measured - period).abs() / period;
+    eprintln!("period rel error {rel:e}, energy drift {max_dev:e}");
+    assert!(crossings.len() >= 49, "{} crossings", crossings.len());
+    // Leapfrog shifts the frequency by (ωΔt)²/24 ≈ 1e-7 here.
+    assert!(rel < 1e-5, "period {measured} vs {period} (rel {rel:e})");
+    assert!(max_dev < 1e-6, "energy drift {max_dev:e} over {periods} periods");
+}
+
+#[test]
+fn local_damping_half_cycle_decay() {
+    for alpha in [0.1, 0.3, 0.7] {
+        let omega = (2.0 * KN / mass()).sqrt();
+        let dt = 2.0 * PI / omega / 20000.0;
+        // Released from rest at amplitude 5 µm.
+        let mut sim = squeezed(alpha, dt, 0.0, 5e-6);
+        let mut peaks = Vec::new();
+        let mut prev_v = 0.0;
+        for _ in 0..40000 {
+            sim.step().unwrap();
+            let v = sim.balls().velocity[0].x;
+            if (prev_v < 0.0 && v >= 0.0) || (prev_v > 0.0 && v <= 0.0) {
+                peaks.push(sim.balls().position[0].x.abs());
+            }
+            prev_v = v;
+        }
+        let expected = ((1.0 - alpha) / (1.0 + alpha)).sqrt();
+        assert!(peaks.len() >= 3);
+        for w in peaks.windows(2).take(3) {
+            let r = w[1] / w[0];
+            eprintln!("alpha {alpha}: half-cycle ratio {r:.5} (analytic {expected:.5})");
+            assert!((r - expected).abs() < 2e-3, "alpha {alpha}: ratio {r} vs {expected}");
+        }
+    }
+}
+
+#[test]
+fn viscous_restitution_of_a_drop() {
+    for e in [0.5, 0.9] {
+        let beta = Dashpot::ratio_for_restitution(e);
+        let omega = (KN / mass()).sqrt();
+        let dt = PI / omega / 5000.0;
+        let mut cfg = config(KN, 0.5 * KN, 0.0, dt);
+        cfg.dashpot = Some(Dashpot {
+            normal_ratio: beta,
+            shear_ratio: 0.0,
+            mode: DashpotMode::Full,
+        });
+        let mut balls = Balls::new();
+        balls.push(1, DVec3::new(0.0, 0.0, R + 1e-6), R, RHO);
+        let v_in = 0.1;
+        balls.velocity[0] = DVec3::new(0.0, 0.0, -v_in);
+        let walls = vec![plane(1, DVec3::ZERO, DVec3::Z, KN, 0.5 * KN, 0.0)];
+        let mut sim = Simulation::new(cfg, balls, walls).unwrap();
+        sim.run(20000).unwrap();
+        let v_out = sim.balls().velocity[0].z;
+        let measured = v_out / v_in;
+        eprintln!("restitution: target {e}, measured {measured:.5}");
+        // Full dashpot (dp_mode 0): Kawaguchi's e(β) holds for the linear spring-dashpot.
+        assert!((measured - e).abs() < 2e-3, "e = {e}: measured {measured}");
+        assert!(sim.wall_contacts().iter().all(|c| !c.is_active()));
+    }
+}
+
+/// A ball sliding on a floor: with spin fixed it decelerates at μg and stops after v0/(μg); with
+/// spin free it starts rolling at 5/7 v0 (solid sphere, no rolling resistance).
+#[test]
+fn coulomb_sliding_on_a_wall() {
+    let g = 9.81;
+    let mu = 0.3;
+    let v0 = 0.2;
+    for spin_free in [false, true] {
+        let dt = 1e-6;
+        let mut cfg = config(KN, 0.5 * KN, mu, dt);
+        cfg.gravity = DVec3::new(0.0, 0.0, -g);
+        let mut balls = Balls::new();
+        let m = mass();
+        let z0 = R - m * g / KN; // static overlap
+        balls.push(1, DVec3::new(0.0, 0.0, z0), R, RHO);
+        balls.velocity[0] = DVec3::new(v0, 0.0, 0.0);
+        if !spin_free {
+            balls.fixity[0] = FIX_ROTATION;
+        }
+        let walls = vec![plane(1, DVec3::ZERO, DVec3::Z, KN, 0.5 * KN, mu)];
+        let mut sim = Simulation::new(cfg, balls, walls).unwrap();
+        if spin_free {
+            // Sliding lasts 2v0/(7μg) ≈ 19.4 ms, then it rolls.
+            sim.run(40_000).unwrap();
+            let v = sim.balls().velocity[0].x;
+            let w = sim.balls().angular_velocity[0].y;
+            assert!((v - 5.0 / 7.0 * v0).abs() < 1e-3 * v0, "rolling speed {v}");
+            assert!((w * R - v).abs() < 1e-3 * v0, "rolling without slip: ωR = {}", w * R);
+        } else {
+            let t_stop = v0 / (mu * g);
+            let steps = (0.5 * t_stop / dt) as u64;
+            sim.run(steps).unwrap();
+            let v = sim.balls().velocity[0].x;
+            let expected = v0 - mu * g * sim.time();
+            assert!((v - expected).abs() < 1e-3 * v0, "v {v} vs {expected}");
+            let x = sim.balls().position[0].x;
+            let xe = v0 * sim.time() - 0.5 * mu * g * sim.time().powi(2);
+            assert!((x - xe).abs() < 1e-3 * xe, "x {x} vs {xe}");
+            // Slip energy = friction work μmg·x.
+            let slip = sim.energy().slip;
+            eprintln!("sliding: v {v:.6} vs {expected:.6}, slip energy {slip:e} vs {:e}", mu * m * g * x);
+            let we = mu * m * g * x;
+            assert!((slip - we).abs() < 1e-2 * we, "slip energy {slip} vs {we}");
+        }
+    }
+}
+
+#[test]
+fn timestep_above_critical_is_rejected() {
+    let cfg = config(KN, 0.5 * KN, 0.5, 1e-3);
+    let mut balls = Balls::new();
+    balls.push(7, DVec3::ZERO, R, RHO);
+    balls.push(8, DVec3::new(2.0 * R, 0.0, 0.0), R, RHO);
+    let err = Simulation::new(cfg, balls, vec![]).err().expect("must fail");
+    let msg = err.to_string();
+    assert!(msg.contains("timestep") && msg.contains("critical"), "{msg}");
+}
+
+#[test]
+fn overlapping_balls_are_rejected() {
+    let cfg = config(KN, 0.5 * KN, 0.5, 1e-7);
+    let mut balls = Balls::new();
+    balls.push(7, DVec3::ZERO, R, RHO);
+    balls.push(8, DVec3::new(1.0 * R, 0.0, 0.0), R, RHO);
+    let msg = Simulation::new(cfg, balls, vec![]).err().unwrap().to_string();
+    assert!(msg.contains("7") && msg.contains("8") && msg.contains("overlap"), "{msg}");
+}
+
+#[test]
+fn negative_radius_is_rejected() {
+    let cfg = config(KN, 0.5 * KN, 0.5, 1e-7);
+    let mut balls = Balls::new();
+    balls.push(3, DVec3::ZERO, R, RHO);
+    balls.radius[0] = -1.0;
+    let msg = Simulation::new(cfg, balls, vec![]).err().unwrap().to_string();
+    assert!(msg.contains("ball 3") && msg.contains("radius"), "{msg}");
+}

@@ -1,0 +1,245 @@
+//! Parallel-bond failure thresholds of a two-ball pair (physics.md §8.1) and the bonded cantilever
+//! against beam theory (§8.2).
+
+mod common;
+use common::*;
+use soildem_engine::*;
+use std::f64::consts::PI;
+
+const R: f64 = 0.001;
+const RHO: f64 = 2600.0;
+const KBN: f64 = 1.0e9; // k̄n [Pa/m]
+const KBS: f64 = 5.0e8; // k̄s [Pa/m]
+
+/// Two touching balls, both driven (fixed) at the given velocities and spins, bonded with a
+/// bond-only model (k_n = k_s = 0) so that the bond alone is measured.
+fn pair(
+    sn: f64,
+    ss: f64,
+    va: DVec3,
+    wa: DVec3,
+    vb: DVec3,
+    wb: DVec3,
+    dt: f64,
+) -> Simulation {
+    let mut cfg = config(0.0, 0.0, 0.5, dt);
+    cfg.bond = Some(bond_model(1.0, KBN, KBS, sn, ss, 1.0));
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::ZERO, R, RHO);
+    balls.push(2, DVec3::new(2.0 * R, 0.0, 0.0), R, RHO);
+    balls.velocity[0] = va;
+    balls.angular_velocity[0] = wa;
+    balls.velocity[1] = vb;
+    balls.angular_velocity[1] = wb;
+    balls.fixity = vec![FIX_TRANSLATION | FIX_ROTATION; 2];
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    assert_eq!(sim.install_bonds(1e-9).unwrap(), 1);
+    sim
+}
+
+/// Runs until the first crack; returns it.
+fn run_to_break(sim: &mut Simulation, max_steps: u64) -> Crack {
+    for _ in 0..max_steps {
+        sim.step().unwrap();
+        if let Some(c) = sim.take_cracks().pop() {
+            return c;
+        }
+    }
+    panic!("no break within {max_steps} steps");
+}
+
+fn bond(sim: &Simulation) -> Bond {
+    sim.bonds()[0].2
+}
+
+const AREA: f64 = PI * R * R;
+
+#[test]
+fn axial_pull_force_and_tensile_break() {
+    let (sn, v, dt) = (1.0e6, 0.01, 1e-6);
+    let mut sim = pair(sn, 1e12, DVec3::ZERO, DVec3::ZERO, DVec3::X * v, DVec3::ZERO, dt);
+    sim.run(1000).unwrap();
+    // After 1000 steps the contact sees the opening of the first 1000 (the last move is not yet felt).
+    let delta = v * dt * 1000.0;
+    let f = bond(&sim).fn_;
+    let expected = -KBN * AREA * delta;
+    assert!((f - expected).abs() < 1e-9 * expected.abs(), "F̄n {f} vs {expected}");
+    let crack = run_to_break(&mut sim, 200_000);
+    assert_eq!(crack.mode, CrackMode::Tension);
+    let delta_star = sn / KBN; // 1 mm
+    let t_break = crack.time;
+    assert!((t_break - delta_star / v).abs() <= 1.01 * dt, "break at {t_break}, expected {}", delta_star / v);
+    assert!((crack.sigma - sn).abs() < 1e-3 * sn, "σ̄ at break {}", crack.sigma);
+    assert_eq!((crack.id1, crack.id2), (1, 2));
+    assert_eq!(bond(&sim).state, BondState::BrokenTension);
+    assert_eq!(sim.intact_bond_count(), 0);
+}
+
+#[test]
+fn bending_moment_and_break() {
+    // Opposite spins about y: pure relative bending θ = 2ωt, no shear at the contact point.
+    let (sn, w, dt) = (1.0e6, 1.0, 1e-6);
+    let mut sim = pair(sn, 1e12, DVec3::ZERO, -DVec3::Y * w, DVec3::ZERO, DVec3::Y * w, dt);
+    sim.run(1000).unwrap();
+    let theta = 2.0 * w * dt * 1000.0;
+    let b = bond(&sim);
+    let i = PI * R.powi(4) / 4.0;
+    let expected = KBN * i * theta;
+    assert!((b.mb.length() - expected).abs() < 1e-9 * expected, "M̄b {} vs {expected}", b.mb.length());
+    assert!(b.fs.length() < 1e-12 * KBS * AREA * R, "shear appeared: {}", b.fs.length());
+    let crack = run_to_break(&mut sim, 2_000_000);
+    assert_eq!(crack.mode, CrackMode::Tension);
+    let theta_star = sn / (KBN * R);
+    let t_star = theta_star / (2.0 * w);
+    assert!((crack.time - t_star).abs() <= 1.01 * dt, "break at {} vs {t_star}", crack.time);
+}
+
+#[test]
+fn twisting_moment_and_shear_break() {
+    let (ss, w, dt) = (1.0e6, 1.0, 1e-6);
+    let mut sim = pair(1e12, ss, DVec3::ZERO, -DVec3::X * w, DVec3::ZERO, DVec3::X * w, dt);
+    sim.run(1000).unwrap();
+    let theta = 2.0 * w * dt * 1000.0;
+    let j = PI * R.powi(4) / 2.0;
+    let expected = -KBS * j * theta;
+    let b = bond(&sim);
+    assert!((b.mt - expected).abs() < 1e-9 * expected.abs(), "M̄t {} vs {expected}", b.mt);
+    let crack = run_to_break(&mut sim, 4_000_000);
+    assert_eq!(crack.mode, CrackMode::Shear);
+    let t_star = ss / (KBS * R) / (2.0 * w);
+    assert!((crack.time - t_star).abs() <= 1.01 * dt, "break at {} vs {t_star}", crack.time);
+    assert!((crack.tau - ss).abs() < 1e-3 * ss);
+}
+
+#[test]
+fn pure_shear_break() {
+    // B slides along y with spins held at zero: τ̄ = k̄s·u, break at u* = τ̄c/k̄s = 2 µm.
+    let (ss, v, dt) = (1.0e3, 1e-3, 1e-6);
+    let mut sim = pair(1e12, ss, DVec3::ZERO, DVec3::ZERO, DVec3::Y * v, DVec3::ZERO, dt);
+    let crack = run_to_break(&mut sim, 100_000);
+    assert_eq!(crack.mode, CrackMode::Shear);
+    let t_star = ss / KBS / v;
+    assert!((crack.time - t_star).abs() <= 1.01 * dt, "break at {} vs {t_star}", crack.time);
+}
+
+#[test]
+fn pfc5_shear_strength_rises_with_compression() {
+    let model = BondModel {
+        radius_multiplier: 1.0,
+        kn: KBN,
+        ks: KBS,
+        strength: BondStrength::Pfc5 {
+            tensile_strength: 1e6,
+            cohesion: 1e6,
+            friction_angle_deg: 30.0,
+        },
+        moment_factor: 1.0,
+    };
+    let mut b = Bond::new(&model, R, R);
+    let a = b.area();
+    b.fn_ = 2e5 * a; // 0.2 MPa compression
+    let tau_c = 1e6 + 2e5 * 30f64.to_radians().tan();
+    b.fs = DVec3::Y * (0.999 * tau_c * a);
+    assert!(b.check_failure(&model).is_none());
+    b.fs = DVec3::Y * (1.001 * tau_c * a);
+    assert_eq!(b.check_failure(&model).unwrap().0, CrackMode::Shear);
+}
+
+/// A straight chain of N bonded balls, the first clamped, loaded at the tip, settled with local
+/// damping (bond-only: k_n = k_s = 0). Beam: E = k̄n·2r, I = πR̄⁴/4, A = πR̄², L = (N−1)·2r.
+fn cantilever(n: usize, tip_force: DVec3) -> Simulation {
+    let r = 0.001;
+    let mut cfg = config(0.0, 0.0, 0.0, 1.0);
+    cfg.timestep = Timestep::Auto { safety: 0.8 };
+    cfg.local_damping = 0.7;
+    cfg.bond = Some(bond_model(1.0, 1e9, 1e9, 1e15, 1e15, 1.0));
+    let mut balls = Balls::new();
+    for i in 0..n {
+        balls.push(i as u64 + 1, DVec3::new(2.0 * r * i as f64, 0.0, 0.0), r, RHO);
+    }
+    balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
+    balls.applied_force[n - 1] = tip_force;
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    assert_eq!(sim.install_bonds(1e-9).unwrap(), n - 1);
+    sim.run(300_000).unwrap();
+    sim
+}
+
+#[test]
+fn bonded_cantilever_matches_beam_theory() {
+    let (n, r, kb) = (21usize, 0.001f64, 1.0e9f64);
+    let links = (n - 1) as f64;
+    let e = kb * 2.0 * r;
+    let i = PI * r.powi(4) / 4.0;
+    let a = PI * r * r;
+    let l = 2.0 * r * links;
+
+    // Transverse tip force F: Δy = FL³/(3EI), θz = FL²/(2EI).
+    let f = 1e-5;
+    let sim = cantilever(n, DVec3::Y * f);
+    let dy = sim.balls().position[n - 1].y;
+    let th = sim.balls().position[n - 1].y - sim.balls().position[n - 2].y;
+    let dy_beam = f * l.powi(3) / (3.0 * e * i);
+    // The chain is a row of Timoshenko links with the joint at each contact point: bending gives
+    // (ℓ²F/k̄nĪ)(n³/3 − n/12), shear n·F/(k̄sĀ).
+    let kt = kb * i;
+    let ell = 2.0 * r;
+    let dy_chain = ell * ell * f / kt * (links.powi(3) / 3.0 - links / 12.0) + links * f / (kb * a);
+    let rel_beam = (dy - dy_beam) / dy_beam;
+    let rel_chain = (dy - dy_chain) / dy_chain;
+    eprintln!("cantilever Δy {dy:.6e}: beam {dy_beam:.6e} ({rel_beam:+.2e}), chain {dy_chain:.6e} ({rel_chain:+.2e})");
+    assert!(rel_beam.abs() < 2e-3, "tip deflection vs beam theory: {rel_beam:e}");
+    assert!(rel_chain.abs() < 1e-4, "tip deflection vs discrete chain: {rel_chain:e}");
+    // Slope of the last link against θ = FL²/(2EI) at x = L − ℓ/2.
+    let x = l - ell / 2.0;
+    let slope_beam = f * x * (l - x / 2.0) / (e * i);
+    let slope = th / ell;
+    assert!(((slope - slope_beam) / slope_beam).abs() < 5e-3, "slope {slope:e} vs {slope_beam:e}");
+
+    // Axial tip force P: Δx = PL/(EA), exact for the chain.
+    let p = 1e-3;
+    let sim = cantilever(n, DVec3::X * p);
+    let dx = sim.balls().position[n - 1].x - l;
+    let dx_beam = p * l / (e * a);
+    assert!(((dx - dx_beam) / dx_beam).abs() < 1e-6, "axial {dx:e} vs {dx_beam:e}");
+}
+
+/// Torsion of the same chain: θ_x = T·L/(GJ), with a twisting rate imposed at the tip.
+#[test]
+fn bonded_chain_torsion() {
+    let n = 11usize;
+    let r = 0.001;
+    let kbs = 1.0e9;
+    let mut cfg = config(0.0, 0.0, 0.0, 1e-6);
+    cfg.bond = Some(bond_model(1.0, 1e9, kbs, 1e15, 1e15, 1.0));
+    cfg.local_damping = 0.0;
+    let mut balls = Balls::new();
+    for i in 0..n {
+        balls.push(i as u64 + 1, DVec3::new(2.0 * r * i as f64, 0.0, 0.0), r, RHO);
+    }
+    // Clamp both ends; twist the tip slowly and measure the reaction torque in every bond.
+    balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
+    balls.fixity[n - 1] = FIX_TRANSLATION | FIX_ROTATION;
+    for i in 1..n - 1 {
+        balls.fixity[i] = FIX_TRANSLATION; // only spins are free
+    }
+    let w = 0.01;
+    balls.angular_velocity[n - 1] = DVec3::X * w;
+    let mut cfg2 = cfg.clone();
+    cfg2.local_damping = 0.7;
+    let mut sim = Simulation::new(cfg2, balls, vec![]).unwrap();
+    sim.install_bonds(1e-9).unwrap();
+    sim.run(200_000).unwrap();
+    // Stop the twist and let the chain settle.
+    sim.balls_mut().angular_velocity[n - 1] = DVec3::ZERO;
+    sim.run(200_000).unwrap();
+    let theta = w * (200_000.0 - 1.0) * 1e-6;
+    let g = kbs * 2.0 * r;
+    let j = PI * r.powi(4) / 2.0;
+    let l = 2.0 * r * (n - 1) as f64;
+    let t_beam = g * j * theta / l;
+    for (_, _, b) in sim.bonds() {
+        let rel = (b.mt.abs() - t_beam) / t_beam;
+        assert!(rel.abs() < 0.01, "bond torque {} vs GJθ/L {t_beam} (rel {rel:e})", b.mt);
+    }
+}

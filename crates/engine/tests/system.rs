@@ -1,0 +1,178 @@
+//! Whole-model properties: servo convergence (physics.md §8.7), thread-count determinism,
+//! checkpoint/restart, energy balance of a settling pack.
+
+mod common;
+use common::*;
+use soildem_engine::*;
+
+const R: f64 = 0.003;
+const RHO: f64 = 2600.0;
+
+/// A wall servo pressing on fixed balls of known total stiffness K: with gain G = α/(KΔt) the force
+/// error shrinks by (1 − α) every step.
+#[test]
+fn servo_converges_geometrically() {
+    let kn = 2e4;
+    let dt = 1e-5;
+    let mut balls = Balls::new();
+    for (k, x) in [-0.01, 0.0, 0.01].iter().enumerate() {
+        balls.push(k as u64 + 1, DVec3::new(*x, 0.0, 0.0), R, RHO);
+    }
+    balls.fixity = vec![FIX_TRANSLATION | FIX_ROTATION; 3];
+    let mut top = Wall::new(
+        1,
+        WallShape::Rectangle {
+            center: DVec3::new(0.0, 0.0, R - 1e-6),
+            normal: -DVec3::Z,
+            axis_u: DVec3::X,
+            half_u: 0.05,
+            half_v: 0.05,
+        },
+        kn,
+        kn / 2.0,
+        0.0,
+    );
+    let target = 1.0; // N
+    for alpha in [0.2, 0.5, 0.8] {
+        top.servo = Some(Servo {
+            target: ServoTarget::Force(target),
+            gain_factor: alpha,
+            max_velocity: 10.0,
+            area: 0.0,
+        });
+        let cfg = config(kn, kn / 2.0, 0.5, dt);
+        let mut sim = Simulation::new(cfg, balls.clone(), vec![top.clone()]).unwrap();
+        sim.step().unwrap();
+        let mut errs = vec![target - sim.walls()[0].normal_force()];
+        for _ in 0..12 {
+            sim.step().unwrap();
+            errs.push(target - sim.walls()[0].normal_force());
+        }
+        for w in errs.windows(2) {
+            let ratio = w[1] / w[0];
+            assert!((ratio - (1.0 - alpha)).abs() < 1e-6, "alpha {alpha}: ratio {ratio}");
+        }
+        assert_eq!(sim.walls()[0].contact_count, 3);
+    }
+}
+
+/// A small bonded pack in a box with gravity: used for determinism and restart checks.
+fn pack_sim(threads: usize) -> Simulation {
+    let mut cfg = config(2e4, 1e4, 0.6, 1e-5);
+    cfg.gravity = DVec3::new(0.0, 0.0, -9.81);
+    cfg.local_damping = 0.3;
+    cfg.threads = threads;
+    cfg.bond = Some(bond_model(0.5, 2e6, 1e6, 8e3, 4e3, 1.0));
+    let mut balls = Balls::new();
+    let mut id = 1;
+    // A jittered cubic lattice, deterministic.
+    let mut h: u64 = 12345;
+    let mut rnd = || {
+        h ^= h << 13;
+        h ^= h >> 7;
+        h ^= h << 17;
+        (h % 1000) as f64 / 1000.0 - 0.5
+    };
+    for k in 0..10 {
+        for j in 0..8 {
+            for i in 0..8 {
+                let p = DVec3::new(
+                    0.004 + 0.0062 * i as f64 + 2e-4 * rnd(),
+                    0.004 + 0.0062 * j as f64 + 2e-4 * rnd(),
+                    0.004 + 0.0062 * k as f64,
+                );
+                let r = R * (1.0 + 0.05 * rnd());
+                balls.push(id, p, r, RHO);
+                id += 1;
+            }
+        }
+    }
+    let l = 0.053;
+    let walls = vec![
+        plane(1, DVec3::ZERO, DVec3::Z, 2e4, 1e4, 0.3),
+        plane(2, DVec3::ZERO, DVec3::X, 2e4, 1e4, 0.3),
+        plane(3, DVec3::new(l, 0.0, 0.0), -DVec3::X, 2e4, 1e4, 0.3),
+        plane(4, DVec3::ZERO, DVec3::Y, 2e4, 1e4, 0.3),
+        plane(5, DVec3::new(0.0, l, 0.0), -DVec3::Y, 2e4, 1e4, 0.3),
+    ];
+    let mut sim = Simulation::new(cfg, balls, walls).unwrap();
+    sim.run(3000).unwrap();
+    sim.install_bonds(2e-4).unwrap();
+    sim
+}
+
+fn fingerprint(sim: &Simulation) -> Vec<u64> {
+    let b = sim.balls();
+    let mut v = Vec::new();
+    for i in 0..b.len() {
+        for q in [b.position[i], b.velocity[i], b.angular_velocity[i], b.force[i]] {
+            v.extend([q.x.to_bits(), q.y.to_bits(), q.z.to_bits()]);
+        }
+    }
+    for (_, _, bond) in sim.bonds() {
+        v.push(bond.fn_.to_bits());
+    }
+    v.push(sim.energy().slip.to_bits());
+    v
+}
+
+#[test]
+fn bit_identical_for_one_and_two_threads() {
+    let mut a = pack_sim(1);
+    let mut b = pack_sim(2);
+    a.run(2000).unwrap();
+    b.run(2000).unwrap();
+    assert!(a.state.rebuilds > 2, "the test should cross neighbour rebuilds");
+    assert_eq!(fingerprint(&a), fingerprint(&b));
+    assert_eq!(a.crack_count(), b.crack_count());
+}
+
+#[test]
+fn restart_from_checkpoint_is_bit_identical() {
+    let dir = std::env::temp_dir().join(format!("soildem-ckpt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("state.ckpt");
+    let mut full = pack_sim(1);
+    let mut half = pack_sim(2);
+    half.run(1000).unwrap();
+    half.save_checkpoint(&path).unwrap();
+    drop(half);
+    let mut resumed = Simulation::load_checkpoint(&path, Some(1)).unwrap();
+    resumed.run(1000).unwrap();
+    full.run(2000).unwrap();
+    assert_eq!(fingerprint(&full), fingerprint(&resumed));
+    assert_eq!(full.step_count(), resumed.step_count());
+    // A corrupt file is an error, not a panic.
+    std::fs::write(&path, b"SOILDEMC\x01\x00\x00\x00garbage").unwrap();
+    assert!(Simulation::load_checkpoint(&path, None).is_err());
+    std::fs::write(&path, b"nonsense").unwrap();
+    let msg = Simulation::load_checkpoint(&path, None).err().unwrap().to_string();
+    assert!(msg.contains("magic"), "{msg}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Undamped pack falling and settling in a box: the energy balance closes. Frictionless, the
+/// residual is the leapfrog's O(Δt²) error; with friction and bonds, the trapezoidal slip-energy
+/// estimate and the contact-impulse timing of impacts leave a few percent of the dissipated energy.
+#[test]
+fn energy_balance_of_a_settling_pack() {
+    for (mu, tol) in [(0.0, 1e-3), (0.6, 3e-2)] {
+        let mut sim = pack_sim(1);
+        sim.state.config.local_damping = 0.0;
+        sim.state.config.contact.friction = mu;
+        for c in &mut sim.state.contacts {
+            c.mu = mu;
+        }
+        for c in &mut sim.state.wall_contacts {
+            c.mu = mu;
+        }
+        sim.reset_energy();
+        sim.run(6000).unwrap();
+        let e = sim.energy();
+        let scale = e.body_work.abs().max(e.mechanical());
+        let rel = e.residual().abs() / scale;
+        eprintln!("mu {mu}: residual/work = {rel:.2e} (slip {:.3e} J, body work {:.3e} J, bond strain {:.3e} J)", e.slip, e.body_work, e.bond_strain);
+        assert!(e.body_work > 0.0 && e.bond_strain > 0.0);
+        assert!(rel < tol, "mu {mu}: energy residual {rel:e}");
+    }
+}
