@@ -43,12 +43,10 @@ pub struct BallContact {
     pub fn_: f64,
     /// Linear shear force on B, F_s [N].
     pub fs: DVec3,
-    /// Total force on B this step (linear + bond + dashpot) [N].
-    pub force: DVec3,
-    /// Moment of this contact on A about A's centre [N·m].
-    pub torque_a: DVec3,
-    /// Moment of this contact on B about B's centre [N·m].
-    pub torque_b: DVec3,
+    /// Normal dashpot coefficient c_n = 2β_n√(m_c k_n) [N·s/m] (0 without dashpots).
+    pub cn: f64,
+    /// Shear dashpot coefficient c_s = 2β_s√(m_c k_s) [N·s/m].
+    pub cs: f64,
     /// Energy dissipated by friction slip at this contact so far [J].
     pub slip_energy: f64,
     /// Energy dissipated by the dashpot at this contact so far [J].
@@ -69,9 +67,8 @@ impl BallContact {
             mu,
             fn_: 0.0,
             fs: DVec3::ZERO,
-            force: DVec3::ZERO,
-            torque_a: DVec3::ZERO,
-            torque_b: DVec3::ZERO,
+            cn: 0.0,
+            cs: 0.0,
             slip_energy: 0.0,
             dashpot_energy: 0.0,
         }
@@ -91,6 +88,18 @@ impl BallContact {
     pub fn strain_energy(&self) -> f64 {
         spring_energy(self.fn_, self.kn) + spring_energy(self.fs.length_squared().sqrt(), self.ks)
     }
+}
+
+/// What a ball–ball contact exerts this step; kept apart from the contact's state so that the
+/// per-ball gather reads a compact array.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ContactForce {
+    /// Total force on B (linear + bond + dashpot) [N].
+    pub force: DVec3,
+    /// Moment on A about A's centre [N·m].
+    pub torque_a: DVec3,
+    /// Moment on B about B's centre [N·m].
+    pub torque_b: DVec3,
 }
 
 /// A ball–wall contact: end1 = ball, end2 = wall.
@@ -198,6 +207,8 @@ pub struct StepParams<'a> {
     pub bond: Option<&'a BondModel>,
     /// Dashpot, if any.
     pub dashpot: Option<&'a Dashpot>,
+    /// Book the dissipated energies.
+    pub track_energy: bool,
 }
 
 /// Force–displacement update of one ball–ball contact and its bond slot. Returns a crack when the bond
@@ -206,6 +217,7 @@ pub struct StepParams<'a> {
 pub fn ball_ball_force(
     c: &mut BallContact,
     bond: &mut Bond,
+    out: &mut ContactForce,
     balls: &BallView,
     p: &StepParams,
 ) -> Option<Crack> {
@@ -222,20 +234,20 @@ pub fn ball_ball_force(
         c.flags &= !(ACTIVE | SLIP);
         c.fn_ = 0.0;
         c.fs = DVec3::ZERO;
-        c.force = DVec3::ZERO;
-        c.torque_a = DVec3::ZERO;
-        c.torque_b = DVec3::ZERO;
+        *out = ContactForce::default();
         c.gap = gap;
         if dist > 0.0 {
             c.normal = d / dist;
         }
         return None;
     }
-    let n = d / dist;
+    let n = d * (1.0 / dist);
     let n0 = c.normal;
-    let xc = xa + (ra + 0.5 * gap) * n;
+    // Lever arms: x_C − x_A = la·n and x_C − x_B = −lb·n (contact point mid-gap).
+    let la = ra + 0.5 * gap;
+    let lb = rb + 0.5 * gap;
     let (wa, wb) = (balls.w[ia], balls.w[ib]);
-    let vrel = (balls.v[ib] + wb.cross(xc - xb)) - (balls.v[ia] + wa.cross(xc - xa));
+    let vrel = balls.v[ib] - balls.v[ia] - (wb * lb + wa * la).cross(n);
     let vn = vrel.dot(n);
     let vs = vrel - vn * n;
     let ddn = vn * p.dt;
@@ -259,9 +271,10 @@ pub fn ball_ball_force(
 
     // Dashpot (physics.md §1.3), only while touching.
     if let (Some(dp), true) = (p.dashpot, gap <= 0.0) {
-        let mc = balls.m[ia] * balls.m[ib] / (balls.m[ia] + balls.m[ib]);
-        let fd = dp.force(n, vn, vs, mc, c.kn, c.ks, c.fn_, lin.slip);
-        c.dashpot_energy -= fd.dot(vrel) * p.dt;
+        let fd = dp.force_with(n, vn, vs, c.cn, c.cs, c.fn_, lin.slip);
+        if p.track_energy {
+            c.dashpot_energy -= fd.dot(vrel) * p.dt;
+        }
         f += fd;
     }
 
@@ -279,7 +292,7 @@ pub fn ball_ball_force(
                 time: p.time,
                 id1: balls.id[ia],
                 id2: balls.id[ib],
-                position: xc,
+                position: xa + la * n,
                 mode,
                 sigma,
                 tau,
@@ -293,9 +306,10 @@ pub fn ball_ball_force(
     }
     c.normal = n;
     c.gap = gap;
-    c.force = f;
-    c.torque_b = mbar + (xc - xb).cross(f);
-    c.torque_a = -mbar + (xc - xa).cross(-f);
+    let nxf = n.cross(f);
+    out.force = f;
+    out.torque_b = mbar - lb * nxf;
+    out.torque_a = -mbar - la * nxf;
     crack
 }
 
@@ -350,7 +364,9 @@ pub fn ball_wall_force(c: &mut WallContact, walls: &[Wall], balls: &BallView, p:
     let mut f = c.fn_ * n + c.fs;
     if let Some(dp) = p.dashpot {
         let fd = dp.force(n, vn, vs, balls.m[ia], c.kn, c.ks, c.fn_, lin.slip);
-        c.dashpot_energy -= fd.dot(vrel) * p.dt;
+        if p.track_energy {
+            c.dashpot_energy -= fd.dot(vrel) * p.dt;
+        }
         f += fd;
     }
     c.normal = n;

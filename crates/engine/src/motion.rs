@@ -3,7 +3,7 @@
 
 use crate::balls::{Balls, FIX_ROTATION, FIX_TRANSLATION};
 use crate::config::EngineConfig;
-use crate::contacts::{BallContact, WallContact};
+use crate::contacts::{ContactForce, WallContact};
 use crate::detect::Adjacency;
 use crate::law::damping::local_damping;
 use glam::DVec3;
@@ -47,7 +47,7 @@ const CHUNK: usize = 512;
 /// and added in chunk order, so the result does not depend on the number of threads.
 pub fn integrate(
     balls: &mut Balls,
-    contacts: &[BallContact],
+    contacts: &[ContactForce],
     wall_contacts: &[WallContact],
     adj: &Adjacency,
     reference: &[DVec3],

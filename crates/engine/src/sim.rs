@@ -3,8 +3,8 @@
 use crate::balls::Balls;
 use crate::config::{EngineConfig, Timestep};
 use crate::contacts::{
-    ball_ball_force, ball_wall_force, BallContact, BallView, StepParams, WallContact, ACTIVE,
-    HAS_BOND,
+    ball_ball_force, ball_wall_force, BallContact, BallView, ContactForce, StepParams, WallContact,
+    ACTIVE, HAS_BOND,
 };
 use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts, Adjacency};
 use crate::energy::Energy;
@@ -67,6 +67,8 @@ pub struct Simulation {
     /// The persistent state.
     pub state: State,
     adjacency: Adjacency,
+    /// Per-contact force output of the current step (derived; recomputed every step).
+    forces: Vec<ContactForce>,
     pool: Arc<rayon::ThreadPool>,
 }
 
@@ -124,11 +126,15 @@ impl Simulation {
             .build()
             .map_err(|e| invalid("simulation.threads", state.config.threads, &e.to_string()))?;
         let adjacency = Adjacency::build(state.balls.len(), &state.contacts, &state.wall_contacts);
-        Ok(Self {
+        let forces = vec![ContactForce::default(); state.contacts.len()];
+        let mut sim = Self {
             state,
             adjacency,
+            forces,
             pool: Arc::new(pool),
-        })
+        };
+        sim.update_dashpots();
+        Ok(sim)
     }
 
     /// Changes the number of worker threads (results do not depend on it).
@@ -335,16 +341,22 @@ impl Simulation {
 
     /// Advances `n` steps.
     pub fn run(&mut self, n: u64) -> Result<(), EngineError> {
-        for _ in 0..n {
-            self.step()?;
-        }
-        Ok(())
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| {
+            for _ in 0..n {
+                self.cycle()?;
+            }
+            Ok(())
+        })
     }
 
     /// One calculation cycle (physics.md §1.1).
     pub fn step(&mut self) -> Result<(), EngineError> {
-        let pool = Arc::clone(&self.pool);
-        pool.install(|| {
+        self.run(1)
+    }
+
+    fn cycle(&mut self) -> Result<(), EngineError> {
+        {
             self.move_walls();
             if self.needs_rebuild() {
                 self.rebuild();
@@ -360,7 +372,7 @@ impl Simulation {
             self.state.step += 1;
             self.state.time += self.state.dt;
             Ok(())
-        })
+        }
     }
 
     /// (1) Walls: servo velocities from last step's forces, then translation.
@@ -421,6 +433,21 @@ impl Simulation {
         s.max_displacement = 0.0;
         s.rebuilds += 1;
         self.adjacency = Adjacency::build(s.balls.len(), &s.contacts, &s.wall_contacts);
+        self.forces.clear();
+        self.forces.resize(self.state.contacts.len(), ContactForce::default());
+        self.update_dashpots();
+    }
+
+    /// Dashpot coefficients of every ball–ball contact from the current inertial masses.
+    fn update_dashpots(&mut self) {
+        let s = &mut self.state;
+        if let Some(dp) = s.config.dashpot {
+            let m = &s.balls.inertial_mass;
+            for c in &mut s.contacts {
+                let (ma, mb) = (m[c.a as usize], m[c.b as usize]);
+                (c.cn, c.cs) = dp.coefficients(ma * mb / (ma + mb), c.kn, c.ks);
+            }
+        }
     }
 
     /// (3) Force–displacement law on every contact; bonds that break become cracks.
@@ -440,13 +467,15 @@ impl Simulation {
             time: s.time,
             bond: s.config.bond.as_ref(),
             dashpot: s.config.dashpot.as_ref(),
+            track_energy: s.config.track_energy,
         };
         let cracks: Vec<Crack> = s
             .contacts
             .par_iter_mut()
             .zip(s.bonds.par_iter_mut())
+            .zip(self.forces.par_iter_mut())
             .with_min_len(CHUNK)
-            .filter_map(|(c, b)| ball_ball_force(c, b, &view, &params))
+            .filter_map(|((c, b), f)| ball_ball_force(c, b, f, &view, &params))
             .collect();
         let walls = &s.walls;
         s.wall_contacts
@@ -487,7 +516,7 @@ impl Simulation {
         let s = &mut self.state;
         let out = crate::motion::integrate(
             &mut s.balls,
-            &s.contacts,
+            &self.forces,
             &s.wall_contacts,
             &self.adjacency,
             &s.reference_positions,
@@ -631,6 +660,7 @@ impl Simulation {
                 self.state.dt = dt;
                 if cfg.density_scaling {
                     crate::timestep::scale_density(&mut self.state, dt / 0.8);
+                    self.update_dashpots();
                 } else if first && dt > crit {
                     return Err(EngineError::TimestepTooLarge {
                         dt,

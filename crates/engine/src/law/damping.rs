@@ -71,8 +71,32 @@ impl Dashpot {
         fn_lin: f64,
         slip: bool,
     ) -> DVec3 {
-        let cn = 2.0 * self.normal_ratio * (mc * kn).sqrt();
-        let cs = 2.0 * self.shear_ratio * (mc * ks).sqrt();
+        let (cn, cs) = self.coefficients(mc, kn, ks);
+        self.force_with(n, vn, vs, cn, cs, fn_lin, slip)
+    }
+
+    /// Coefficients (c_n, c_s) [N·s/m] for contact mass `mc` [kg] and stiffnesses [N/m].
+    #[inline]
+    pub fn coefficients(&self, mc: f64, kn: f64, ks: f64) -> (f64, f64) {
+        (
+            2.0 * self.normal_ratio * (mc * kn).sqrt(),
+            2.0 * self.shear_ratio * (mc * ks).sqrt(),
+        )
+    }
+
+    /// Dashpot force on B [N] with precomputed coefficients `cn`, `cs` [N·s/m].
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn force_with(
+        &self,
+        n: DVec3,
+        vn: f64,
+        vs: DVec3,
+        cn: f64,
+        cs: f64,
+        fn_lin: f64,
+        slip: bool,
+    ) -> DVec3 {
         // Normal dashpot force, compression + (like F_n): −c_n·v_n.
         let mut fdn = -cn * vn;
         if matches!(self.mode, DashpotMode::NoTension | DashpotMode::Both) && fn_lin + fdn < 0.0 {

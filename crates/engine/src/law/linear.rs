@@ -93,7 +93,7 @@ pub struct LinearUpdate {
 /// `overlap` is U = −g [m]; `fs_rot` the previous shear force already rotated into the current contact
 /// plane; `dds` the shear displacement increment Δδ_s [m]; `newly_active` scales the shear increment by
 /// the fraction of the step spent in contact, with `ddn` the normal increment Δδ_n [m].
-#[inline]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn linear_update(
     kn: f64,

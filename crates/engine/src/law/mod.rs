@@ -11,13 +11,17 @@ use glam::DVec3;
 /// Rotates a vector stored in the old contact plane into the new one (physics.md §3.6):
 /// (1) the minimal rotation that takes `n0` to `n1`, (2) a spin `spin` [rad] about `n1`
 /// (½(ω_A + ω_B)·n₁Δt), (3) re-projection onto the plane ⊥ `n1`.
-#[inline]
+#[inline(always)]
 pub fn rotate_into_plane(v: DVec3, n0: DVec3, n1: DVec3, spin: f64) -> DVec3 {
     // Rodrigues with the unnormalised axis c = n0 × n1 (|c| = sin θ): no division by a small sine,
     // since (1 − cos θ)/sin²θ = 1/(1 + cos θ).
     let c = n0.cross(n1);
     let cos = n0.dot(n1);
-    let mut r = if cos > -0.999_999 {
+    let mut r = if cos > 0.99 {
+        // 1/(1 + cos θ) = ½(1 + (1 − cos θ)/2 + …): exact to O(θ⁶), no division.
+        let h = 1.0 - cos;
+        v * cos + c.cross(v) + c * (c.dot(v) * 0.5 * (1.0 + 0.5 * h + 0.25 * h * h))
+    } else if cos > -0.999_999 {
         v * cos + c.cross(v) + c * (c.dot(v) / (1.0 + cos))
     } else {
         v
