@@ -1,0 +1,277 @@
+//! Micro-parameters of a bonded-particle material (the paper's Table 1) and their conversion to
+//! the engine's models.
+
+use serde::{Deserialize, Serialize};
+use soildem_engine::{
+    BondModel, BondStrength, EngineError, LinearModel, StiffnessConvention,
+};
+
+/// How the linear stiffness values are entered (physics.md §2.2, §7).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum StiffnessInput {
+    /// `kn`, `ks` are contact values, the same on every contact (reproduces Table 1).
+    #[default]
+    Contact,
+    /// `kn`, `ks` are PFC4 ball values; contacts combine them in series (equal balls: k/2).
+    BallSeries,
+    /// PFC5 deformability: k_n = π·min(R)²·E_c/(R_A + R_B), k_s = k_n/κ, from `emod` and `kratio`.
+    Deformability,
+}
+
+/// Strength form of the parallel bond (physics.md §3.4).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum StrengthForm {
+    /// PFC4 `pb` (the paper): constant σ̄_c and τ̄_c.
+    #[default]
+    Pfc4,
+    /// PFC5 `linearpbond`: τ̄_c = c̄ − σ tan φ̄ with c̄ = `shear_strength`.
+    Pfc5,
+}
+
+/// Linear contact micro-parameters.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContactParams {
+    /// Stiffness input convention.
+    pub stiffness_input: StiffnessInput,
+    /// Normal stiffness k_n [N/m] (contact or ball value, see `stiffness_input`).
+    pub kn: f64,
+    /// Shear stiffness k_s [N/m].
+    pub ks: f64,
+    /// Contact modulus E_c [Pa] (used by `deformability`).
+    pub emod: f64,
+    /// Stiffness ratio κ = k_n/k_s [-] (used by `deformability`).
+    pub kratio: f64,
+    /// Ball–ball friction coefficient μ [-].
+    pub friction: f64,
+}
+
+/// Parallel-bond micro-parameters (the paper's pb_* properties).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct BondParams {
+    /// Radius multiplier λ̄ (`pb_rad`) [-].
+    pub radius_multiplier: f64,
+    /// Normal stiffness k̄_n (`pb_kn`) [Pa/m].
+    pub kn: f64,
+    /// Shear stiffness k̄_s (`pb_ks`) [Pa/m].
+    pub ks: f64,
+    /// Normal strength σ̄_c (`pb_nstren`) [Pa].
+    pub normal_strength: f64,
+    /// Shear strength τ̄_c (`pb_sstren`), or cohesion c̄ with `pfc5` [Pa].
+    pub shear_strength: f64,
+    /// Bond friction angle φ̄ (`pfc5` only) [deg].
+    pub friction_angle: f64,
+    /// Moment-contribution factor β̄ [-].
+    pub moment_factor: f64,
+    /// Strength form.
+    pub strength: StrengthForm,
+    /// Bond gap g_b [m]: ball pairs with gap ≤ g_b are bonded (physics.md §5.3).
+    pub gap: f64,
+}
+
+/// Walls' contact properties. The paper gives none (physics.md §4.1): by default walls take the
+/// balls' k_n, k_s and are frictionless.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct WallParams {
+    /// Wall normal stiffness [N/m]; `None` uses the ball–ball k_n.
+    pub kn: Option<f64>,
+    /// Wall shear stiffness [N/m]; `None` uses the ball–ball k_s.
+    pub ks: Option<f64>,
+    /// Wall friction μ_w [-].
+    pub friction: f64,
+}
+
+/// A complete bonded-particle material.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Material {
+    /// Solid (grain) density ρ_s [kg/m³].
+    pub density: f64,
+    /// Local damping α [-] (PFC4 default 0.7).
+    pub local_damping: f64,
+    /// Linear contact.
+    pub contact: ContactParams,
+    /// Parallel bond.
+    pub bond: BondParams,
+    /// Walls.
+    pub wall: WallParams,
+}
+
+impl Default for ContactParams {
+    fn default() -> Self {
+        Self {
+            stiffness_input: StiffnessInput::Contact,
+            kn: 2.0e4,
+            ks: 1.0e4,
+            emod: 2.2e6,
+            kratio: 2.0,
+            friction: 0.6,
+        }
+    }
+}
+
+impl Default for BondParams {
+    fn default() -> Self {
+        Self {
+            radius_multiplier: 0.5,
+            kn: 2.0e6,
+            ks: 1.0e6,
+            normal_strength: 8.0e3,
+            shear_strength: 4.0e3,
+            friction_angle: 0.0,
+            moment_factor: 1.0,
+            strength: StrengthForm::Pfc4,
+            gap: 1.0e-4,
+        }
+    }
+}
+
+impl Default for WallParams {
+    fn default() -> Self {
+        Self {
+            kn: None,
+            ks: None,
+            friction: 0.0,
+        }
+    }
+}
+
+impl Default for Material {
+    /// The direct shear column of Table 1.
+    fn default() -> Self {
+        Self::direct_shear()
+    }
+}
+
+impl Material {
+    /// Table 1, "Shear box (DEM)": k_n = 2e4, k_s = 1e4 N/m, μ = 0.6, λ̄ = 0.5, k̄_n = 2e6,
+    /// k̄_s = 1e6 Pa/m, σ̄_c = 8e3, τ̄_c = 4e3 Pa, ρ_s = 1560/(1 − 0.40) = 2600 kg/m³.
+    pub fn direct_shear() -> Self {
+        Self {
+            density: 2600.0,
+            local_damping: 0.7,
+            contact: ContactParams::default(),
+            bond: BondParams::default(),
+            wall: WallParams::default(),
+        }
+    }
+
+    /// Table 1, "Triaxial (DEM)": k_n = 3.14e4, k_s = 1.57e4 N/m, μ = 0.6, λ̄ = 1, k̄_n = 5e6,
+    /// k̄_s = 2.5e6 Pa/m, σ̄_c = 2e4, τ̄_c = 1e4 Pa, ρ_s = 1850/(1 − 0.3736) = 2953 kg/m³.
+    pub fn triaxial() -> Self {
+        Self {
+            density: 1850.0 / (1.0 - 0.3736),
+            local_damping: 0.7,
+            contact: ContactParams {
+                kn: 3.14e4,
+                ks: 1.57e4,
+                emod: 1.0e6,
+                ..ContactParams::default()
+            },
+            bond: BondParams {
+                radius_multiplier: 1.0,
+                kn: 5.0e6,
+                ks: 2.5e6,
+                normal_strength: 2.0e4,
+                shear_strength: 1.0e4,
+                gap: 1.0e-3,
+                ..BondParams::default()
+            },
+            wall: WallParams::default(),
+        }
+    }
+
+    /// The engine's linear model.
+    pub fn linear_model(&self) -> LinearModel {
+        let c = &self.contact;
+        let stiffness = match c.stiffness_input {
+            StiffnessInput::Contact => StiffnessConvention::Contact { kn: c.kn, ks: c.ks },
+            StiffnessInput::BallSeries => StiffnessConvention::BallSeries { kn: c.kn, ks: c.ks },
+            StiffnessInput::Deformability => StiffnessConvention::Deformability {
+                emod: c.emod,
+                kratio: c.kratio,
+            },
+        };
+        LinearModel {
+            stiffness,
+            friction: c.friction,
+        }
+    }
+
+    /// The engine's bond model.
+    pub fn bond_model(&self) -> BondModel {
+        let b = &self.bond;
+        BondModel {
+            radius_multiplier: b.radius_multiplier,
+            kn: b.kn,
+            ks: b.ks,
+            strength: match b.strength {
+                StrengthForm::Pfc4 => BondStrength::Pfc4 {
+                    normal_strength: b.normal_strength,
+                    shear_strength: b.shear_strength,
+                },
+                StrengthForm::Pfc5 => BondStrength::Pfc5 {
+                    tensile_strength: b.normal_strength,
+                    cohesion: b.shear_strength,
+                    friction_angle_deg: b.friction_angle,
+                },
+            },
+            moment_factor: b.moment_factor,
+        }
+    }
+
+    /// Wall (k_n, k_s) [N/m] for balls of mean radius `r_mean` [m]. Unless set explicitly, walls take
+    /// the ball–ball values; with `deformability` the PFC5 ball–facet value k_n = πR̄E_c (L = R).
+    pub fn wall_stiffness(&self, r_mean: f64) -> (f64, f64) {
+        let (kn, ks) = match self.contact.stiffness_input {
+            StiffnessInput::Deformability => {
+                let kn = std::f64::consts::PI * r_mean * self.contact.emod;
+                (kn, kn / self.contact.kratio)
+            }
+            _ => (self.contact.kn, self.contact.ks),
+        };
+        (self.wall.kn.unwrap_or(kn), self.wall.ks.unwrap_or(ks))
+    }
+
+    /// Checks the values; errors name the key (`material.<key>`), the value and the allowed range.
+    pub fn validate(&self) -> Result<(), EngineError> {
+        let bad = |k: &str, v: f64, allowed: &str| {
+            Err(soildem_engine::error::invalid(&format!("material.{k}"), v, allowed))
+        };
+        let pos = |k: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { bad(k, v, "> 0") };
+        let nonneg = |k: &str, v: f64| if v.is_finite() && v >= 0.0 { Ok(()) } else { bad(k, v, ">= 0") };
+        pos("density", self.density)?;
+        if !(0.0..1.0).contains(&self.local_damping) {
+            return bad("local_damping", self.local_damping, "0 <= alpha < 1");
+        }
+        nonneg("contact.kn", self.contact.kn)?;
+        nonneg("contact.ks", self.contact.ks)?;
+        nonneg("contact.emod", self.contact.emod)?;
+        pos("contact.kratio", self.contact.kratio)?;
+        nonneg("contact.friction", self.contact.friction)?;
+        pos("bond.radius_multiplier", self.bond.radius_multiplier)?;
+        nonneg("bond.kn", self.bond.kn)?;
+        nonneg("bond.ks", self.bond.ks)?;
+        nonneg("bond.normal_strength", self.bond.normal_strength)?;
+        nonneg("bond.shear_strength", self.bond.shear_strength)?;
+        if !(0.0..90.0).contains(&self.bond.friction_angle) {
+            return bad("bond.friction_angle", self.bond.friction_angle, "0 <= phi < 90 deg");
+        }
+        if !(0.0..=1.0).contains(&self.bond.moment_factor) {
+            return bad("bond.moment_factor", self.bond.moment_factor, "0 <= beta <= 1");
+        }
+        nonneg("bond.gap", self.bond.gap)?;
+        nonneg("wall.friction", self.wall.friction)?;
+        if let Some(k) = self.wall.kn {
+            nonneg("wall.kn", k)?;
+        }
+        if let Some(k) = self.wall.ks {
+            nonneg("wall.ks", k)?;
+        }
+        Ok(())
+    }
+}

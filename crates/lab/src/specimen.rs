@@ -1,0 +1,440 @@
+//! Specimens: seeded sphere packs in a box, made by gravitational settling (the paper's method,
+//! physics.md §5.1) or by radius expansion (§5.2), with floater elimination; saved as files so that
+//! one specimen serves many tests.
+
+use crate::error::LabError;
+use crate::material::Material;
+use crate::rig::{box_walls, BoxWalls};
+use glam::DVec3;
+use rand_core::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
+use soildem_engine::{Balls, EngineConfig, Simulation, Timestep};
+
+/// How a specimen is generated.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Balls rain into the box under gravity (α = 0.7) in successive fillings until the box holds the
+    /// target solid volume; balls above the top are removed (the paper, §2.3).
+    Settle,
+    /// Balls placed at low density grow by a common factor to the exact target porosity and are
+    /// cycled to equilibrium (Potyondy–Cundall genesis).
+    Expand,
+}
+
+/// Specimen generation parameters.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SpecimenConfig {
+    /// Generation method.
+    pub method: Method,
+    /// Smallest radius R_min [m].
+    pub radius_min: f64,
+    /// Largest radius R_max [m]; radii are uniform in [R_min, R_max] (equal: mono-sized).
+    pub radius_max: f64,
+    /// Target porosity n [-].
+    pub porosity: f64,
+    /// Seed of the random generator (positions and radii).
+    pub seed: u64,
+    /// Friction μ used while the specimen forms [-] (lower gives a denser pack).
+    pub genesis_friction: f64,
+    /// Floater elimination: balls with fewer contacts are grown or removed; 0 disables [-].
+    pub min_coordination: u32,
+    /// Equilibrium criterion: mean unbalanced-force ratio [-].
+    pub equilibrium_ratio: f64,
+    /// Safety cap on the number of genesis steps.
+    pub max_steps: u64,
+}
+
+impl Default for SpecimenConfig {
+    /// The direct-shear specimen: r uniform in 2.55–3.45 mm, n = 0.40, gravitational settling.
+    fn default() -> Self {
+        Self {
+            method: Method::Settle,
+            radius_min: 2.55e-3,
+            radius_max: 3.45e-3,
+            porosity: 0.40,
+            seed: 1,
+            genesis_friction: 0.3,
+            min_coordination: 0,
+            equilibrium_ratio: 1e-3,
+            max_steps: 200_000,
+        }
+    }
+}
+
+impl SpecimenConfig {
+    /// Checks the values (keys named `specimen.<key>`).
+    pub fn validate(&self) -> Result<(), LabError> {
+        let bad = |k: &str, v: f64, a: &str| Err(LabError::config(&format!("specimen.{k}"), v, a));
+        if !(self.radius_min.is_finite() && self.radius_min > 0.0) {
+            return bad("radius_min", self.radius_min, "> 0 m");
+        }
+        if !(self.radius_max.is_finite() && self.radius_max >= self.radius_min) {
+            return bad("radius_max", self.radius_max, ">= radius_min");
+        }
+        if !(self.porosity > 0.2 && self.porosity < 0.9) {
+            return bad("porosity", self.porosity, "0.2 < n < 0.9");
+        }
+        if !(self.genesis_friction.is_finite() && self.genesis_friction >= 0.0) {
+            return bad("genesis_friction", self.genesis_friction, ">= 0");
+        }
+        if self.min_coordination > 6 {
+            return bad("min_coordination", self.min_coordination as f64, "0..=6");
+        }
+        if !(self.equilibrium_ratio > 0.0 && self.equilibrium_ratio < 1.0) {
+            return bad("equilibrium_ratio", self.equilibrium_ratio, "0 < r < 1");
+        }
+        if self.max_steps == 0 {
+            return bad("max_steps", 0.0, ">= 1");
+        }
+        Ok(())
+    }
+
+    /// Mean ball volume E[(4/3)πR³] for R uniform in [R_min, R_max] [m³].
+    pub fn mean_ball_volume(&self) -> f64 {
+        let (a, b) = (self.radius_min, self.radius_max);
+        4.0 / 3.0 * std::f64::consts::PI * (a + b) * (a * a + b * b) / 4.0
+    }
+}
+
+/// What was achieved (written into the specimen file and every result).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+pub struct SpecimenReport {
+    /// Number of balls.
+    pub balls: usize,
+    /// Porosity of the box n = 1 − V_solid/V_box [-].
+    pub porosity: f64,
+    /// Mean coordination number C_n (ball and wall contacts per ball) [-].
+    pub coordination_number: f64,
+    /// Bulk density ρ_b = ρ_s(1 − n) [kg/m³].
+    pub bulk_density: f64,
+    /// Balls with fewer than `min_coordination` contacts left at the end.
+    pub floaters: usize,
+    /// Genesis steps run.
+    pub steps: u64,
+    /// Generation method.
+    pub method: String,
+}
+
+/// A sphere pack in the box [0, size.x] × [0, size.y] × [0, size.z].
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Specimen {
+    /// Box size L_x, L_y, L_z [m].
+    pub size: DVec3,
+    /// Solid density ρ_s [kg/m³].
+    pub density: f64,
+    /// Ball identifiers.
+    pub ids: Vec<u64>,
+    /// Ball centres [m].
+    pub positions: Vec<DVec3>,
+    /// Ball radii [m].
+    pub radii: Vec<f64>,
+    /// How it was made and what it is.
+    pub report: SpecimenReport,
+}
+
+fn uniform(rng: &mut Pcg64) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// Mean unbalanced-force ratio Σ|F_unbal| / Σ|F_contact| (PFC `model solve` convention).
+pub fn unbalanced_ratio(sim: &Simulation) -> f64 {
+    let b = sim.balls();
+    let g = sim.state.config.gravity;
+    let mut unbal = 0.0;
+    for i in 0..b.len() {
+        if b.fixity[i] == 0 {
+            unbal += (b.force[i] + b.mass[i] * g).length();
+        }
+    }
+    let mut contact = 0.0;
+    for (c, _) in sim.contacts() {
+        contact += c.fn_.abs();
+    }
+    for c in sim.wall_contacts() {
+        contact += c.fn_.abs();
+    }
+    if contact > 0.0 {
+        unbal / contact
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Cycles until the unbalanced-force ratio is below `ratio` (checked every 200 steps) or `max`
+/// steps are done; returns the steps run.
+pub fn solve(sim: &mut Simulation, ratio: f64, max: u64, progress: &mut dyn FnMut(u64)) -> Result<u64, LabError> {
+    let mut done = 0;
+    while done < max {
+        let n = 200.min(max - done);
+        sim.run(n)?;
+        done += n;
+        progress(done);
+        if unbalanced_ratio(sim) < ratio {
+            break;
+        }
+    }
+    Ok(done)
+}
+
+fn engine_config(material: &Material, friction: f64, gravity: bool) -> EngineConfig {
+    let mut lin = material.linear_model();
+    lin.friction = friction;
+    EngineConfig {
+        timestep: Timestep::Auto { safety: 0.8 },
+        gravity: if gravity { DVec3::new(0.0, 0.0, -9.81) } else { DVec3::ZERO },
+        local_damping: 0.7,
+        contact: lin,
+        bond: Some(material.bond_model()),
+        detection_margin: material.bond.gap,
+        track_energy: false,
+        max_overlap_ratio: 0.5,
+        threads: 1,
+        ..EngineConfig::default()
+    }
+}
+
+/// Places `radii` at random without overlap in the region [lo, hi] (ball fully inside); returns the
+/// positions, or an error if the region is too full.
+fn random_positions(radii: &[f64], lo: DVec3, hi: DVec3, rng: &mut Pcg64) -> Result<Vec<DVec3>, LabError> {
+    let rmax = radii.iter().cloned().fold(0.0, f64::max);
+    let cell = 2.0 * rmax;
+    let dims = ((hi - lo) / cell).ceil().as_uvec3().max(glam::UVec3::ONE);
+    let (nx, ny, nz) = (dims.x as usize, dims.y as usize, dims.z as usize);
+    let mut grid: Vec<Vec<usize>> = vec![Vec::new(); nx * ny * nz];
+    let cell_of = |p: DVec3| {
+        let c = ((p - lo) / cell).floor();
+        (
+            (c.x.max(0.0) as usize).min(nx - 1),
+            (c.y.max(0.0) as usize).min(ny - 1),
+            (c.z.max(0.0) as usize).min(nz - 1),
+        )
+    };
+    let mut pos: Vec<DVec3> = Vec::with_capacity(radii.len());
+    for (k, &r) in radii.iter().enumerate() {
+        let mut placed = false;
+        for _ in 0..20_000 {
+            let p = DVec3::new(
+                lo.x + r + (hi.x - lo.x - 2.0 * r) * uniform(rng),
+                lo.y + r + (hi.y - lo.y - 2.0 * r) * uniform(rng),
+                lo.z + r + (hi.z - lo.z - 2.0 * r) * uniform(rng),
+            );
+            let (ci, cj, ck) = cell_of(p);
+            let mut ok = true;
+            'search: for z in ck.saturating_sub(1)..=(ck + 1).min(nz - 1) {
+                for y in cj.saturating_sub(1)..=(cj + 1).min(ny - 1) {
+                    for x in ci.saturating_sub(1)..=(ci + 1).min(nx - 1) {
+                        for &j in &grid[(z * ny + y) * nx + x] {
+                            if pos[j].distance_squared(p) < (r + radii[j]).powi(2) {
+                                ok = false;
+                                break 'search;
+                            }
+                        }
+                    }
+                }
+            }
+            if ok {
+                grid[(ck * ny + cj) * nx + ci].push(k);
+                pos.push(p);
+                placed = true;
+                break;
+            }
+        }
+        if !placed {
+            return Err(LabError::Generation(format!(
+                "could not place ball {} of {} without overlap: the region is too full",
+                k + 1,
+                radii.len()
+            )));
+        }
+    }
+    Ok(pos)
+}
+
+fn draw_radii(cfg: &SpecimenConfig, n: usize, rng: &mut Pcg64) -> Vec<f64> {
+    (0..n)
+        .map(|_| cfg.radius_min + (cfg.radius_max - cfg.radius_min) * uniform(rng))
+        .collect()
+}
+
+/// Generates a specimen in a box of size `size` [m] from `material` and `cfg`. `progress` receives
+/// the genesis steps done so far.
+pub fn generate(
+    cfg: &SpecimenConfig,
+    material: &Material,
+    size: DVec3,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Specimen, LabError> {
+    cfg.validate()?;
+    material.validate()?;
+    if !(size.is_finite() && size.min_element() > 2.0 * cfg.radius_max) {
+        return Err(LabError::config("specimen box", size, "every side > 2 R_max"));
+    }
+    let mut rng = Pcg64::seed_from_u64(cfg.seed);
+    let v_box = size.element_product();
+    let n_target = ((1.0 - cfg.porosity) * v_box / cfg.mean_ball_volume()).round() as usize;
+    let r_mean = 0.5 * (cfg.radius_min + cfg.radius_max);
+    let (wkn, wks) = material.wall_stiffness(r_mean);
+    let mut steps = 0;
+    let sim = match cfg.method {
+        Method::Expand => {
+            let radii = draw_radii(cfg, n_target, &mut rng);
+            // Start at porosity 0.75 with shrunken radii, then grow to the target (physics.md §5.2).
+            let shrink = ((1.0 - 0.75) / (1.0 - cfg.porosity)).cbrt();
+            let small: Vec<f64> = radii.iter().map(|r| r * shrink).collect();
+            let pos = random_positions(&small, DVec3::ZERO, size, &mut rng)?;
+            let mut balls = Balls::new();
+            for (i, (p, r)) in pos.iter().zip(&small).enumerate() {
+                balls.push(i as u64 + 1, *p, *r, material.density);
+            }
+            let walls = box_walls(size, wkn, wks, material.wall.friction, BoxWalls::Closed);
+            let mut sim = Simulation::new(engine_config(material, cfg.genesis_friction, false), balls, walls)?;
+            // Grow in a few increments so that the overlaps stay moderate.
+            let stages = 5;
+            for s in 1..=stages {
+                let f = shrink + (1.0 - shrink) * s as f64 / stages as f64;
+                for (i, r) in radii.iter().enumerate() {
+                    sim.balls_mut().set_radius(i, r * f);
+                }
+                sim.refresh()?;
+                steps += solve(&mut sim, cfg.equilibrium_ratio.max(1e-2), 4000, &mut |d| progress(steps + d))?;
+            }
+            steps += solve(&mut sim, cfg.equilibrium_ratio, cfg.max_steps, &mut |d| progress(steps + d))?;
+            sim
+        }
+        Method::Settle => {
+            // Fill a region above the box and let it rain in; repeat until the box holds the target.
+            let mut balls = Balls::new();
+            let mut sim: Option<Simulation> = None;
+            let solid_target = (1.0 - cfg.porosity) * v_box;
+            let mut next_id = 1u64;
+            for _round in 0..8 {
+                let (have, top) = match &sim {
+                    Some(s) => solid_in_box(s.balls(), size.z),
+                    None => (0.0, 0.0),
+                };
+                if have >= solid_target * 0.999 {
+                    break;
+                }
+                let need = ((solid_target - have) / cfg.mean_ball_volume() * 1.08).ceil() as usize;
+                let need = need.max(1);
+                let radii = draw_radii(cfg, need, &mut rng);
+                // Loose cloud at porosity ~0.7 above the current surface.
+                let h = need as f64 * cfg.mean_ball_volume() / (0.3 * size.x * size.y);
+                let lo = DVec3::new(0.0, 0.0, top + cfg.radius_max);
+                let hi = DVec3::new(size.x, size.y, top + cfg.radius_max + h + 2.0 * cfg.radius_max);
+                let pos = random_positions(&radii, lo, hi, &mut rng)?;
+                let mut s = match sim.take() {
+                    Some(s) => s,
+                    None => {
+                        let walls = box_walls(
+                            DVec3::new(size.x, size.y, size.z * 50.0),
+                            wkn,
+                            wks,
+                            material.wall.friction,
+                            BoxWalls::OpenTop,
+                        );
+                        Simulation::new(
+                            engine_config(material, cfg.genesis_friction, true),
+                            Balls::new(),
+                            walls,
+                        )?
+                    }
+                };
+                for (p, r) in pos.iter().zip(&radii) {
+                    s.balls_mut().push(next_id, *p, *r, material.density);
+                    next_id += 1;
+                }
+                s.refresh()?;
+                steps += solve(&mut s, cfg.equilibrium_ratio, cfg.max_steps, &mut |d| progress(steps + d))?;
+                sim = Some(s);
+            }
+            let mut s = sim.expect("at least one filling");
+            // Trim: keep the balls whose centre lies inside the box.
+            let keep: Vec<bool> = s.balls().position.iter().map(|p| p.z <= size.z).collect();
+            s.retain_balls(&keep)?;
+            balls.clone_from(s.balls());
+            let _ = balls;
+            s
+        }
+    };
+    let mut sim = sim;
+    let floaters = eliminate_floaters(&mut sim, cfg, &mut steps, progress)?;
+    let b = sim.balls();
+    let solid: f64 = solid_in_box(b, size.z).0;
+    let porosity = 1.0 - solid / v_box;
+    let counts = sim.contact_counts();
+    let cn = counts.iter().map(|&c| c as f64).sum::<f64>() / counts.len().max(1) as f64;
+    Ok(Specimen {
+        size,
+        density: material.density,
+        ids: b.id.clone(),
+        positions: b.position.clone(),
+        radii: b.radius.clone(),
+        report: SpecimenReport {
+            balls: b.len(),
+            porosity,
+            coordination_number: cn,
+            bulk_density: material.density * (1.0 - porosity),
+            floaters,
+            steps,
+            method: format!("{:?}", cfg.method).to_lowercase(),
+        },
+    })
+}
+
+/// Solid volume of the balls below height `h` (spherical caps cut at z = h) [m³], and the top of
+/// the highest ball [m].
+pub fn solid_in_box(b: &Balls, h: f64) -> (f64, f64) {
+    let mut v = 0.0;
+    let mut top: f64 = 0.0;
+    for (p, &r) in b.position.iter().zip(&b.radius) {
+        top = top.max(p.z + r);
+        let d = h - p.z; // distance from the centre up to the cut
+        let full = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+        v += if d >= r {
+            full
+        } else if d <= -r {
+            0.0
+        } else {
+            // Part below the plane = full − cap of height r − d.
+            let hc = r - d;
+            full - std::f64::consts::PI * hc * hc * (3.0 * r - hc) / 3.0
+        };
+    }
+    (v, top)
+}
+
+/// Floater elimination (physics.md §5.2 step 4): balls with fewer than `min_coordination` contacts
+/// grow by 2 % (up to 5 times) and the model re-equilibrates; returns the floaters left.
+fn eliminate_floaters(
+    sim: &mut Simulation,
+    cfg: &SpecimenConfig,
+    steps: &mut u64,
+    progress: &mut dyn FnMut(u64),
+) -> Result<usize, LabError> {
+    if cfg.min_coordination == 0 {
+        return Ok(0);
+    }
+    let mut left = 0;
+    for _ in 0..5 {
+        let counts = sim.contact_counts();
+        let floaters: Vec<usize> = (0..counts.len())
+            .filter(|&i| counts[i] < cfg.min_coordination)
+            .collect();
+        left = floaters.len();
+        if floaters.is_empty() {
+            break;
+        }
+        for &i in &floaters {
+            let r = sim.balls().radius[i];
+            sim.balls_mut().set_radius(i, r * 1.02);
+        }
+        sim.refresh()?;
+        let s0 = *steps;
+        *steps += solve(sim, cfg.equilibrium_ratio, 5000, &mut |d| progress(s0 + d))?;
+    }
+    Ok(left)
+}

@@ -1,0 +1,99 @@
+//! Specimen files: `NAME.csv` holds the packing in the engine's `id,x,y,z,radius` format (so a scene
+//! can load it with `[packing] file`), `NAME.json` the box, the density and the generation report.
+//! Both are written to temporary names and renamed, CSV first, so a crash never leaves a JSON that
+//! points to a missing or partial packing.
+
+use crate::error::LabError;
+use crate::specimen::Specimen;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(Serialize, Deserialize)]
+struct Meta {
+    format: String,
+    size: [f64; 3],
+    density: f64,
+    packing: String,
+    report: crate::specimen::SpecimenReport,
+}
+
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), LabError> {
+    let tmp = PathBuf::from(format!("{}.part", path.display()));
+    let mut f = std::fs::File::create(&tmp).map_err(|e| LabError::io(&tmp, e))?;
+    f.write_all(bytes).map_err(|e| LabError::io(&tmp, e))?;
+    f.sync_all().map_err(|e| LabError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| LabError::io(path, e))
+}
+
+/// Writes the packing CSV at `stem.csv` and the metadata at `stem.json`; returns both paths.
+pub fn save(spec: &Specimen, stem: &Path) -> Result<(PathBuf, PathBuf), LabError> {
+    let csv = stem.with_extension("csv");
+    let json = stem.with_extension("json");
+    let mut text = String::from("id,x,y,z,radius\n");
+    for i in 0..spec.ids.len() {
+        let p = spec.positions[i];
+        text.push_str(&format!("{},{:e},{:e},{:e},{:e}\n", spec.ids[i], p.x, p.y, p.z, spec.radii[i]));
+    }
+    write_atomic(&csv, text.as_bytes())?;
+    let meta = Meta {
+        format: "soildem-specimen-1".into(),
+        size: spec.size.to_array(),
+        density: spec.density,
+        packing: csv.file_name().unwrap().to_string_lossy().into_owned(),
+        report: spec.report.clone(),
+    };
+    let j = serde_json::to_string_pretty(&meta).map_err(|e| LabError::io(&json, e))?;
+    write_atomic(&json, j.as_bytes())?;
+    Ok((csv, json))
+}
+
+/// Reads a packing CSV (`id,x,y,z,radius` header, SI units): (ids, positions, radii).
+pub fn read_packing(path: &Path) -> Result<(Vec<u64>, Vec<DVec3>, Vec<f64>), LabError> {
+    let text = std::fs::read_to_string(path).map_err(|e| LabError::io(path, e))?;
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or("").trim();
+    if header.replace(' ', "") != "id,x,y,z,radius" {
+        return Err(LabError::io(path, format!("header must be `id,x,y,z,radius`, found `{header}`")));
+    }
+    let (mut ids, mut pos, mut rad) = (Vec::new(), Vec::new(), Vec::new());
+    for (k, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        let row = k + 2;
+        if f.len() != 5 {
+            return Err(LabError::io(path, format!("line {row}: expected 5 fields, found {}", f.len())));
+        }
+        let id: u64 = f[0].parse().map_err(|_| LabError::io(path, format!("line {row}: bad id `{}`", f[0])))?;
+        let mut v = [0.0; 4];
+        for j in 0..4 {
+            v[j] = f[j + 1].parse().map_err(|_| LabError::io(path, format!("line {row}: bad number `{}`", f[j + 1])))?;
+        }
+        ids.push(id);
+        pos.push(DVec3::new(v[0], v[1], v[2]));
+        rad.push(v[3]);
+    }
+    Ok((ids, pos, rad))
+}
+
+/// Loads a specimen from `stem.json` (and the packing it names).
+pub fn load(json: &Path) -> Result<Specimen, LabError> {
+    let text = std::fs::read_to_string(json).map_err(|e| LabError::io(json, e))?;
+    let meta: Meta = serde_json::from_str(&text).map_err(|e| LabError::io(json, e))?;
+    if meta.format != "soildem-specimen-1" {
+        return Err(LabError::io(json, format!("unknown format `{}`", meta.format)));
+    }
+    let csv = json.parent().unwrap_or(Path::new(".")).join(&meta.packing);
+    let (ids, positions, radii) = read_packing(&csv)?;
+    Ok(Specimen {
+        size: DVec3::from_array(meta.size),
+        density: meta.density,
+        ids,
+        positions,
+        radii,
+        report: meta.report,
+    })
+}
