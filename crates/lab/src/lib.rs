@@ -7,6 +7,7 @@
 pub mod error;
 pub mod material;
 pub mod measure;
+pub mod observer;
 pub mod rig;
 pub mod specimen;
 pub mod specimen_io;
