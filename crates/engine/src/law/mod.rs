@@ -37,3 +37,38 @@ pub fn rotate_into_plane(v: DVec3, n0: DVec3, n1: DVec3, spin: f64) -> DVec3 {
     }
     r - r.dot(n1) * n1
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rodrigues(v: DVec3, axis: DVec3, angle: f64) -> DVec3 {
+        let k = axis.normalize();
+        v * angle.cos() + k.cross(v) * angle.sin() + k * k.dot(v) * (1.0 - angle.cos())
+    }
+
+    #[test]
+    fn tilt_follows_the_minimal_rotation() {
+        let n0 = DVec3::X;
+        for angle in [1e-6f64, 1e-3, 0.05, 0.3, 1.0] {
+            let n1 = DVec3::new(angle.cos(), angle.sin(), 0.0);
+            for v in [DVec3::Y, DVec3::Z, DVec3::new(0.0, 0.3, -0.7)] {
+                let r = rotate_into_plane(v, n0, n1, 0.0);
+                let exact = rodrigues(v, DVec3::Z, angle);
+                assert!((r - exact).length() < 1e-12 * v.length().max(1.0), "angle {angle}: {r} vs {exact}");
+                assert!(r.dot(n1).abs() < 1e-14);
+            }
+        }
+    }
+
+    #[test]
+    fn spin_rotates_about_the_normal() {
+        let n = DVec3::new(1.0, 2.0, 2.0) / 3.0;
+        let v = n.cross(DVec3::Z).normalize() * 2.5;
+        for spin in [1e-5, 5e-3, 0.02, 0.5] {
+            let r = rotate_into_plane(v, n, n, spin);
+            let exact = rodrigues(v, n, spin);
+            assert!((r - exact).length() < 1e-12, "spin {spin}: {r} vs {exact}");
+        }
+    }
+}

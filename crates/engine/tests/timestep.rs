@@ -1,0 +1,61 @@
+//! Critical timestep (physics.md §1.4, §8.3) and the non-finite-state error.
+
+mod common;
+use common::*;
+use soildem_engine::*;
+
+/// Two balls in contact, one fixed: K_tran = k_n + k_s, K_rot = k_s·R² for the free one.
+#[test]
+fn critical_timestep_of_a_pair() {
+    let (kn, ks, r, rho) = (1e5, 4e4, 0.001, 2600.0);
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::ZERO, r, rho);
+    balls.push(2, DVec3::new(2.0 * r - 1e-7, 0.0, 0.0), r, rho);
+    balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
+    let mut sim = Simulation::new(config(kn, ks, 0.5, 1e-8), balls, vec![]).unwrap();
+    sim.step().unwrap();
+    let m = sim.balls().mass[1];
+    let i = sim.balls().inertia[1];
+    let expected = (m / (kn + ks)).sqrt().min((i / (ks * r * r)).sqrt());
+    let (dt, ball) = sim.critical_timestep();
+    assert!((dt - expected).abs() < 1e-12 * expected, "{dt} vs {expected}");
+    assert_eq!(ball, Some(1));
+}
+
+/// A free ball bonded between two fixed ones on a line: a mass on springs of total stiffness 2k
+/// (bond springs k = k̄nĀ pull both ways, unlike the no-tension contact). Leapfrog
+/// is stable for Δt < 2/ω = 2√(m/2k); beyond it the state blows up and the engine reports the ball
+/// and the step instead of writing NaN.
+#[test]
+fn leapfrog_stability_limit_and_nan_error() {
+    let (r, rho) = (0.001f64, 2600.0);
+    let kbn = 1e9;
+    let kn = kbn * std::f64::consts::PI * r * r;
+    let build = |dt: f64| {
+        let mut balls = Balls::new();
+        balls.push(1, DVec3::new(-2.0 * r + 1e-6, 0.0, 0.0), r, rho);
+        balls.push(2, DVec3::new(1e-7, 0.0, 0.0), r, rho);
+        balls.push(3, DVec3::new(2.0 * r - 1e-6, 0.0, 0.0), r, rho);
+        balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
+        balls.fixity[2] = FIX_TRANSLATION | FIX_ROTATION;
+        balls.fixity[1] = FIX_ROTATION;
+        let mut cfg = config(0.0, 0.0, 0.0, dt);
+        cfg.bond = Some(bond_model(1.0, kbn, 0.0, f64::MAX, f64::MAX, 1.0));
+        // Bypass the critical-timestep check: build with a safe dt, then set the one under test.
+        cfg.timestep = Timestep::Fixed(1e-9);
+        let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+        assert_eq!(sim.install_bonds(1e-5).unwrap(), 2);
+        sim.state.dt = dt;
+        sim.balls_mut().velocity[1] = DVec3::new(1e-3, 0.0, 0.0);
+        sim
+    };
+    let m = rho * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let limit = 2.0 * (m / (2.0 * kn)).sqrt();
+    let mut stable = build(0.99 * limit);
+    stable.run(20_000).unwrap();
+    assert!(stable.balls().position[1].x.abs() < 1e-5, "bounded below the limit");
+    let mut unstable = build(1.01 * limit);
+    let err = unstable.run(1_000_000).err().expect("must blow up above the limit");
+    let msg = err.to_string();
+    assert!(msg.contains("ball 2") && msg.contains("step"), "{msg}");
+}
