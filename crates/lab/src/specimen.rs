@@ -56,10 +56,10 @@ impl Default for SpecimenConfig {
             radius_max: 3.45e-3,
             porosity: 0.40,
             seed: 1,
-            genesis_friction: 0.3,
+            genesis_friction: 0.0,
             min_coordination: 0,
             equilibrium_ratio: 1e-3,
-            max_steps: 200_000,
+            max_steps: 60_000,
         }
     }
 }
@@ -315,7 +315,9 @@ pub fn generate(
                     Some(s) => solid_in_box(s.balls(), size.z),
                     None => (0.0, 0.0),
                 };
-                if have >= solid_target * 0.999 {
+                // Done when the box holds the target, or when it is full to the brim (a bed looser than
+                // the target cannot get denser by adding balls on top).
+                if have >= solid_target * 0.999 || top > size.z + 2.0 * cfg.radius_max {
                     break;
                 }
                 let need = ((solid_target - have) / cfg.mean_ball_volume() * 1.08).ceil() as usize;
