@@ -8,7 +8,7 @@
 use crate::law::bond::{Bond, BondModel, Crack};
 use crate::law::damping::Dashpot;
 use crate::law::linear::linear_update;
-use crate::law::rotate_into_plane;
+use crate::law::{rotate_into_plane, FrameRotation};
 use crate::walls::Wall;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -255,10 +255,10 @@ pub fn ball_ball_force(
     let spin = 0.5 * (wa + wb).dot(n) * p.dt;
 
     // Linear part (physics.md §2.1).
-    let fs_rot = if c.fs != DVec3::ZERO {
-        rotate_into_plane(c.fs, n0, n, spin)
-    } else {
-        DVec3::ZERO
+    let rot = (c.fs != DVec3::ZERO || bonded).then(|| FrameRotation::new(n0, n, spin));
+    let fs_rot = match (&rot, c.fs != DVec3::ZERO) {
+        (Some(r), true) => r.apply(c.fs),
+        _ => DVec3::ZERO,
     };
     let lin = linear_update(c.kn, c.ks, c.mu, -gap, fs_rot, dds, ddn, c.flags & ACTIVE == 0);
     c.slip_energy += lin.slip_energy;
@@ -283,8 +283,9 @@ pub fn ball_ball_force(
     let mut mbar = DVec3::ZERO;
     if bonded {
         let model = p.bond.expect("bonded contact without a bond model");
-        bond.fs = rotate_into_plane(bond.fs, n0, n, spin);
-        bond.mb = rotate_into_plane(bond.mb, n0, n, spin);
+        let r = rot.expect("prepared for bonded contacts");
+        bond.fs = r.apply(bond.fs);
+        bond.mb = r.apply(bond.mb);
         bond.update(model, n, ddn, dds, (wb - wa) * p.dt);
         if let Some((mode, sigma, tau)) = bond.check_failure(model) {
             crack = Some(Crack {

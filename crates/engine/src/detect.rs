@@ -105,7 +105,7 @@ pub fn merge_ball_contacts(
     model: &StiffnessConvention,
     friction: f64,
     dropped_bonds: &mut Vec<(u32, u32, Bond)>,
-    dropped_energy: &mut f64,
+    dropped_energy: &mut (f64, f64),
 ) -> (Vec<BallContact>, Vec<Bond>) {
     let mut out = Vec::with_capacity(pairs.len() + 16);
     let mut bonds = Vec::with_capacity(pairs.len() + 16);
@@ -154,7 +154,7 @@ fn keep_or_drop(
     out: &mut Vec<BallContact>,
     bonds: &mut Vec<Bond>,
     dropped_bonds: &mut Vec<(u32, u32, Bond)>,
-    dropped_energy: &mut f64,
+    dropped_energy: &mut (f64, f64),
 ) {
     if c.flags & HAS_BOND != 0 && b.is_bonded() {
         out.push(*c);
@@ -163,7 +163,8 @@ fn keep_or_drop(
         if c.flags & HAS_BOND != 0 {
             dropped_bonds.push((c.a, c.b, *b));
         }
-        *dropped_energy += c.slip_energy + c.dashpot_energy;
+        dropped_energy.0 += c.slip_energy;
+        dropped_energy.1 += c.dashpot_energy;
         // A far pair that still had forces cannot exist (it would be inside the list), so the
         // remaining strain energy is zero.
     }
@@ -179,7 +180,7 @@ pub fn wall_contacts(
     walls: &[Wall],
     model: &StiffnessConvention,
     extra: f64,
-    dropped_energy: &mut f64,
+    dropped_energy: &mut (f64, f64),
 ) -> Vec<WallContact> {
     const CHUNK: usize = 1024;
     let n = x.len();
@@ -204,7 +205,8 @@ pub fn wall_contacts(
     let mut k = 0;
     for (b, w) in pairs {
         while k < old.len() && (old[k].ball, old[k].wall) < (b, w) {
-            *dropped_energy += old[k].slip_energy + old[k].dashpot_energy;
+            dropped_energy.0 += old[k].slip_energy;
+            dropped_energy.1 += old[k].dashpot_energy;
             k += 1;
         }
         if k < old.len() && (old[k].ball, old[k].wall) == (b, w) {
@@ -217,7 +219,8 @@ pub fn wall_contacts(
         }
     }
     for c in &old[k..] {
-        *dropped_energy += c.slip_energy + c.dashpot_energy;
+        dropped_energy.0 += c.slip_energy;
+        dropped_energy.1 += c.dashpot_energy;
     }
     out
 }

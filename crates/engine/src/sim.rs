@@ -115,7 +115,8 @@ impl Simulation {
         sim.check_overlaps()?;
         let _ = n;
         sim.choose_timestep(true)?;
-        sim.state.energy.initial = sim.overlap_energy() + sim.kinetic_energy();
+        sim.state.energy.kinetic = sim.kinetic_energy();
+        sim.state.energy.initial = sim.overlap_energy() + sim.state.energy.kinetic;
         Ok(sim)
     }
 
@@ -274,8 +275,8 @@ impl Simulation {
                 count += 1;
             }
         }
-        self.choose_timestep(false)?;
-        self.state.energy.initial += 0.0;
+        // Bonds stiffen the model: a fixed timestep must still be below the critical one.
+        self.choose_timestep(true)?;
         Ok(count)
     }
 
@@ -403,7 +404,7 @@ impl Simulation {
         let s = &mut self.state;
         let extra = s.config.detection_margin + s.skin;
         let pairs = candidate_pairs(&s.balls.position, &s.balls.radius, extra);
-        let mut retired = 0.0;
+        let mut retired = (0.0, 0.0);
         let (contacts, bonds) = merge_ball_contacts(
             &s.contacts,
             &s.bonds,
@@ -417,7 +418,6 @@ impl Simulation {
         );
         s.contacts = contacts;
         s.bonds = bonds;
-        let mut retired_w = 0.0;
         s.wall_contacts = wall_contacts(
             &s.wall_contacts,
             &s.balls.position,
@@ -425,9 +425,10 @@ impl Simulation {
             &s.walls,
             &s.config.contact.stiffness,
             extra,
-            &mut retired_w,
+            &mut retired,
         );
-        s.retired_energy.0 += retired + retired_w;
+        s.retired_energy.0 += retired.0;
+        s.retired_energy.1 += retired.1;
         s.reference_positions.clone_from(&s.balls.position);
         s.reference_walls = s.walls.iter().map(|w| w.shape.origin()).collect();
         s.max_displacement = 0.0;
@@ -642,6 +643,30 @@ impl Simulation {
 
     fn bond_break_energy(&self) -> f64 {
         self.state.energy.bond_break
+    }
+
+    /// Approximate memory held by the model [bytes]: state vectors, contacts, bonds and the derived
+    /// per-step buffers.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let s = &self.state;
+        let b = &s.balls;
+        let v3 = size_of::<DVec3>();
+        let balls = b.id.capacity() * 8
+            + (b.position.capacity() + b.velocity.capacity() + b.angular_velocity.capacity()) * v3
+            + (b.force.capacity() + b.moment.capacity() + b.applied_force.capacity()) * v3
+            + (b.radius.capacity() + b.mass.capacity() + b.inertia.capacity()) * 8
+            + (b.inertial_mass.capacity() + b.inertial_inertia.capacity()) * 8
+            + b.fixity.capacity()
+            + s.reference_positions.capacity() * v3;
+        let contacts = s.contacts.capacity() * size_of::<BallContact>()
+            + s.bonds.capacity() * size_of::<Bond>()
+            + s.wall_contacts.capacity() * size_of::<WallContact>()
+            + self.forces.capacity() * size_of::<ContactForce>();
+        let adj = &self.adjacency;
+        let derived =
+            (adj.a_start.capacity() + adj.b_start.capacity() + adj.b_list.capacity() + adj.w_start.capacity()) * 4;
+        balls + contacts + derived
     }
 
     /// Critical timestep and the ball that limits it (see [`crate::timestep`]).

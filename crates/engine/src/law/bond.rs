@@ -72,6 +72,10 @@ pub struct Bond {
     pub state: BondState,
     /// Bond radius R̄ [m].
     pub radius: f64,
+    /// Cross-section area Ā = πR̄² [m²].
+    pub area: f64,
+    /// Second moment of area Ī = ¼πR̄⁴ [m⁴] (the polar moment is J̄ = 2Ī).
+    pub inertia: f64,
     /// Normal force F̄_n (compression +) [N].
     pub fn_: f64,
     /// Shear force on B, F̄_s (⊥ n) [N].
@@ -106,6 +110,8 @@ impl Bond {
     pub const NONE: Bond = Bond {
         state: BondState::Unbonded,
         radius: 0.0,
+        area: 0.0,
+        inertia: 0.0,
         fn_: 0.0,
         fs: DVec3::ZERO,
         mt: 0.0,
@@ -114,9 +120,12 @@ impl Bond {
 
     /// A new intact bond with zero force, R̄ = λ̄·min(ra, rb) (physics.md §3.1).
     pub fn new(model: &BondModel, ra: f64, rb: f64) -> Self {
+        let radius = model.radius_multiplier * ra.min(rb);
         Self {
             state: BondState::Bonded,
-            radius: model.radius_multiplier * ra.min(rb),
+            radius,
+            area: PI * radius * radius,
+            inertia: 0.25 * PI * radius.powi(4),
             fn_: 0.0,
             fs: DVec3::ZERO,
             mt: 0.0,
@@ -127,19 +136,19 @@ impl Bond {
     /// Cross-section area Ā = πR̄² [m²].
     #[inline]
     pub fn area(&self) -> f64 {
-        PI * self.radius * self.radius
+        self.area
     }
 
     /// Second moment of area Ī = ¼πR̄⁴ [m⁴].
     #[inline]
     pub fn inertia(&self) -> f64 {
-        0.25 * PI * self.radius.powi(4)
+        self.inertia
     }
 
     /// Polar moment of area J̄ = ½πR̄⁴ [m⁴].
     #[inline]
     pub fn polar(&self) -> f64 {
-        0.5 * PI * self.radius.powi(4)
+        2.0 * self.inertia
     }
 
     /// True while intact.
@@ -163,15 +172,16 @@ impl Bond {
         self.mb -= model.kn * i * bend;
     }
 
-    /// Largest tensile stress σ̄ and shear stress τ̄ at the bond periphery [Pa] (physics.md §3.3).
+    /// Largest tensile stress σ̄ and shear stress τ̄ at the bond periphery [Pa] (physics.md §3.3):
+    /// σ̄ = −F̄_n/Ā + β̄|M̄_b|R̄/Ī and τ̄ = |F̄_s|/Ā + β̄|M̄_t|R̄/J̄, evaluated as
+    /// (−F̄_n + 4β̄|M̄_b|/R̄)/Ā and (|F̄_s| + 2β̄|M̄_t|/R̄)/Ā since ĀR̄/Ī = 4/R̄ and ĀR̄/J̄ = 2/R̄.
     #[inline]
     pub fn stresses(&self, model: &BondModel) -> (f64, f64) {
-        let a = self.area();
-        let i = self.inertia();
-        let j = 2.0 * i;
+        let inv_r = 1.0 / self.radius;
+        let inv_a = inv_r * inv_r * (1.0 / PI);
         let b = model.moment_factor;
-        let sigma = -self.fn_ / a + b * self.mb.length() * self.radius / i;
-        let tau = self.fs.length() / a + b * self.mt.abs() * self.radius / j;
+        let sigma = (-self.fn_ + 4.0 * b * self.mb.length() * inv_r) * inv_a;
+        let tau = (self.fs.length() + 2.0 * b * self.mt.abs() * inv_r) * inv_a;
         (sigma, tau)
     }
 

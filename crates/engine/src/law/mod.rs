@@ -8,34 +8,60 @@ pub mod linear;
 
 use glam::DVec3;
 
-/// Rotates a vector stored in the old contact plane into the new one (physics.md §3.6):
-/// (1) the minimal rotation that takes `n0` to `n1`, (2) a spin `spin` [rad] about `n1`
-/// (½(ω_A + ω_B)·n₁Δt), (3) re-projection onto the plane ⊥ `n1`.
-#[inline(always)]
-pub fn rotate_into_plane(v: DVec3, n0: DVec3, n1: DVec3, spin: f64) -> DVec3 {
-    // Rodrigues with the unnormalised axis c = n0 × n1 (|c| = sin θ): no division by a small sine,
-    // since (1 − cos θ)/sin²θ = 1/(1 + cos θ).
-    let c = n0.cross(n1);
-    let cos = n0.dot(n1);
-    let mut r = if cos > 0.99 {
-        // 1/(1 + cos θ) = ½(1 + (1 − cos θ)/2 + …): exact to O(θ⁶), no division.
-        let h = 1.0 - cos;
-        v * cos + c.cross(v) + c * (c.dot(v) * 0.5 * (1.0 + 0.5 * h + 0.25 * h * h))
-    } else if cos > -0.999_999 {
-        v * cos + c.cross(v) + c * (c.dot(v) / (1.0 + cos))
-    } else {
-        v
-    };
-    if spin != 0.0 {
-        let s2 = spin * spin;
-        let (sin, cos) = if spin.abs() < 1e-2 {
+/// The rotation of a contact frame over one step (physics.md §3.6): (1) the minimal rotation that
+/// takes the old normal `n0` to the new one `n1`, (2) a spin about `n1` by ½(ω_A + ω_B)·n₁Δt,
+/// (3) re-projection onto the plane ⊥ `n1`. Prepared once per contact, applied to every stored
+/// vector (linear shear force, bond shear force, bond bending moment).
+#[derive(Debug, Clone, Copy)]
+pub struct FrameRotation {
+    c: DVec3,
+    cos: f64,
+    k: f64,
+    n1: DVec3,
+    spin_sin: f64,
+    spin_cos: f64,
+}
+
+impl FrameRotation {
+    /// Prepares the rotation from `n0` to `n1` followed by a spin `spin` [rad] about `n1`.
+    #[inline(always)]
+    pub fn new(n0: DVec3, n1: DVec3, spin: f64) -> Self {
+        // Rodrigues with the unnormalised axis c = n0 × n1 (|c| = sin θ): no division by a small
+        // sine, since (1 − cos θ)/sin²θ = 1/(1 + cos θ).
+        let c = n0.cross(n1);
+        let cos = n0.dot(n1);
+        let k = if cos > 0.99 {
+            // 1/(1 + cos θ) as a series in h = 1 − cos θ (h ≤ 0.01): relative error < h³/16.
+            let h = 1.0 - cos;
+            0.5 * (1.0 + 0.5 * h + 0.25 * h * h + 0.125 * h * h * h)
+        } else if cos > -0.999_999 {
+            1.0 / (1.0 + cos)
+        } else {
+            0.0
+        };
+        let (spin_sin, spin_cos) = if spin.abs() < 1e-2 {
+            let s2 = spin * spin;
             (spin * (1.0 - s2 / 6.0), 1.0 - 0.5 * s2 + s2 * s2 / 24.0)
         } else {
             spin.sin_cos()
         };
-        r = r * cos + n1.cross(r) * sin;
+        Self { c, cos: if k == 0.0 { 1.0 } else { cos }, k, n1, spin_sin, spin_cos }
     }
-    r - r.dot(n1) * n1
+
+    /// Applies the rotation to `v` (a vector of the old contact plane).
+    #[inline(always)]
+    pub fn apply(&self, v: DVec3) -> DVec3 {
+        let c = self.c;
+        let r = v * self.cos + c.cross(v) + c * (c.dot(v) * self.k);
+        let r = r * self.spin_cos + self.n1.cross(r) * self.spin_sin;
+        r - r.dot(self.n1) * self.n1
+    }
+}
+
+/// Rotates one vector into the new contact plane; see [`FrameRotation`].
+#[inline(always)]
+pub fn rotate_into_plane(v: DVec3, n0: DVec3, n1: DVec3, spin: f64) -> DVec3 {
+    FrameRotation::new(n0, n1, spin).apply(v)
 }
 
 #[cfg(test)]

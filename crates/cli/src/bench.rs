@@ -1,0 +1,166 @@
+//! `soildem bench`: the speed benchmark that mirrors the LAMMPS/LIGGGHTS inputs in `bench/peers`.
+//!
+//! A settled pack (CSV `id,x,y,z,radius`, R = 3 mm, ρ = 2600 kg/m³) in a box of six planes at
+//! x = 0, LX, y = 0, LY, z = 0, H (inward normals); linear contacts kn = 2e4 N/m, ks = 1e4 N/m,
+//! μ = 0.6 (balls and walls alike); viscous dashpots with β_n = β_s for restitution e = 0.5; no local
+//! damping; gravity (0, 0, −9.81) m/s²; Δt = 1e-5 s; energy tracking off. `--bonded` adds parallel
+//! bonds on every pair within 0.1 mm (k̄n = 2e6 Pa/m, k̄s = 1e6 Pa/m, unbreakable strengths 1e12 Pa).
+
+use crate::convert::load_packing;
+use anyhow::{bail, Context, Result};
+use soildem_engine::{
+    Balls, BondModel, BondStrength, DVec3, Dashpot, DashpotMode, EngineConfig, LinearModel,
+    Simulation, StiffnessConvention, Timestep, Wall, WallShape,
+};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Options of `soildem bench`.
+#[derive(Debug, Clone)]
+pub struct BenchOptions {
+    /// Pack CSV file.
+    pub pack: PathBuf,
+    /// Box size along x [m].
+    pub lx: f64,
+    /// Box size along y [m].
+    pub ly: f64,
+    /// Box height along z [m].
+    pub h: f64,
+    /// Timed steps [-].
+    pub steps: u64,
+    /// Worker threads [-].
+    pub threads: usize,
+    /// Install parallel bonds.
+    pub bonded: bool,
+    /// Untimed warm-up steps [-].
+    pub warmup: u64,
+}
+
+/// Contact normal stiffness kn [N/m].
+pub const KN: f64 = 2e4;
+/// Contact shear stiffness ks [N/m].
+pub const KS: f64 = 1e4;
+/// Friction coefficient μ [-].
+pub const MU: f64 = 0.6;
+/// Timestep Δt [s].
+pub const DT: f64 = 1e-5;
+/// Ball density ρ [kg/m³].
+pub const DENSITY: f64 = 2600.0;
+/// Bond installation gap [m].
+pub const BOND_GAP: f64 = 1e-4;
+/// Bond normal stiffness k̄n [Pa/m].
+pub const BOND_KN: f64 = 2e6;
+/// Bond shear stiffness k̄s [Pa/m].
+pub const BOND_KS: f64 = 1e6;
+
+/// Approximate heap memory of the model [bytes] (the engine's own estimate: ball vectors,
+/// contacts, bonds, wall contacts and the derived per-step buffers).
+pub fn model_bytes(sim: &Simulation) -> usize {
+    sim.memory_bytes()
+}
+
+/// Runs the benchmark and prints the `RESULT` line and a human-readable line to stdout.
+pub fn bench(o: &BenchOptions) -> Result<()> {
+    let pack = &o.pack;
+    if !pack.is_file() {
+        bail!(
+            "pack file {} not found (--pack needs a CSV with the header id,x,y,z,radius)",
+            pack.display()
+        );
+    }
+    for (k, v) in [("--lx", o.lx), ("--ly", o.ly), ("--h", o.h)] {
+        if !(v.is_finite() && v > 0.0) {
+            bail!("invalid value for `{k}`: {v} (allowed: > 0 m)");
+        }
+    }
+    if o.threads == 0 {
+        bail!("invalid value for `--threads`: 0 (allowed: >= 1)");
+    }
+    if o.steps == 0 {
+        bail!("invalid value for `--steps`: 0 (allowed: >= 1)");
+    }
+    let mut balls = Balls::new();
+    load_packing(pack, DENSITY, &mut balls)?;
+    let n = balls.len();
+    let beta = Dashpot::ratio_for_restitution(0.5);
+    let config = EngineConfig {
+        timestep: Timestep::Fixed(DT),
+        gravity: DVec3::new(0.0, 0.0, -9.81),
+        local_damping: 0.0,
+        dashpot: Some(Dashpot {
+            normal_ratio: beta,
+            shear_ratio: beta,
+            mode: DashpotMode::Full,
+        }),
+        contact: LinearModel {
+            stiffness: StiffnessConvention::Contact { kn: KN, ks: KS },
+            friction: MU,
+        },
+        bond: o.bonded.then_some(BondModel {
+            radius_multiplier: 1.0,
+            kn: BOND_KN,
+            ks: BOND_KS,
+            strength: BondStrength::Pfc4 {
+                normal_strength: 1e12,
+                shear_strength: 1e12,
+            },
+            moment_factor: 1.0,
+        }),
+        detection_margin: if o.bonded { BOND_GAP } else { 0.0 },
+        skin: None,
+        density_scaling: false,
+        track_energy: false,
+        max_overlap_ratio: 0.1,
+        threads: o.threads,
+        seed: 1,
+    };
+    let plane = |id: u64, point: DVec3, normal: DVec3| {
+        Wall::new(id, WallShape::Plane { point, normal }, KN, KS, MU)
+    };
+    let walls = vec![
+        plane(1, DVec3::ZERO, DVec3::X),
+        plane(2, DVec3::new(o.lx, 0.0, 0.0), -DVec3::X),
+        plane(3, DVec3::ZERO, DVec3::Y),
+        plane(4, DVec3::new(0.0, o.ly, 0.0), -DVec3::Y),
+        plane(5, DVec3::ZERO, DVec3::Z),
+        plane(6, DVec3::new(0.0, 0.0, o.h), -DVec3::Z),
+    ];
+    let t_setup = Instant::now();
+    let mut sim = Simulation::new(config, balls, walls).context("bench model")?;
+    let mut bonds = 0;
+    if o.bonded {
+        bonds = sim.install_bonds(BOND_GAP)?;
+        let (crit, _) = sim.critical_timestep();
+        if DT > crit {
+            bail!("bonded bench: dt = {DT:e} s exceeds the critical timestep {crit:.4e} s");
+        }
+    }
+    let setup = t_setup.elapsed().as_secs_f64();
+    sim.run(o.warmup)?;
+    let t0 = Instant::now();
+    sim.run(o.steps)?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let contacts = sim
+        .contacts()
+        .filter(|(c, b)| c.is_active() || b.is_bonded())
+        .count();
+    let bytes = model_bytes(&sim);
+    let per_ball = bytes as f64 / n as f64;
+    let psps = n as f64 * o.steps as f64 / seconds;
+    let (crit, _) = sim.critical_timestep();
+    println!(
+        "RESULT n={n} threads={} bonded={} steps={} seconds={seconds:.6} psps={psps:.6e} contacts={contacts} bytes_per_ball={per_ball:.0}",
+        o.threads, o.bonded, o.steps
+    );
+    println!(
+        "soildem bench: {n} balls, {bonds} bonds, {contacts} active ball-ball contacts, {} warm-up + {} timed steps \
+         on {} thread(s) in {seconds:.3} s = {:.3} M particle-steps/s; setup {setup:.3} s; dt = {DT:e} s \
+         (critical {crit:.3e} s); model memory ~{:.1} MiB ({per_ball:.0} B/ball)",
+        o.warmup,
+        o.steps,
+        o.threads,
+        psps / 1e6,
+        bytes as f64 / (1024.0 * 1024.0)
+    );
+    Ok(())
+}

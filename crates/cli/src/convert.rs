@@ -1,0 +1,240 @@
+//! Conversion of a validated [`Scene`] into engine types, and the packing CSV reader.
+
+use crate::scene::{
+    BallEntry, ConventionName, DashpotModeName, Scene, StrengthName, TimestepSpec, WallEntry,
+    WallKind,
+};
+use anyhow::{bail, Context, Result};
+use soildem_engine::{
+    Balls, BondModel, BondStrength, DVec3, Dashpot, DashpotMode, EngineConfig, LinearModel, Servo,
+    ServoTarget, StiffnessConvention, Timestep, Wall, WallShape, FIX_ROTATION, FIX_TRANSLATION,
+};
+use std::path::{Path, PathBuf};
+
+/// Everything [`soildem_engine::Simulation::new`] needs, plus the bond installation gap.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// Engine configuration.
+    pub config: EngineConfig,
+    /// Balls from `[[ball]]` entries followed by the packing's balls.
+    pub balls: Balls,
+    /// Walls in the order of the `[[wall]]` entries.
+    pub walls: Vec<Wall>,
+    /// Bond installation gap [m], when the scene has a `[bond]` table.
+    pub bond_gap: Option<f64>,
+    /// The packing file actually read, if any.
+    pub packing_file: Option<PathBuf>,
+}
+
+fn v3(a: [f64; 3]) -> DVec3 {
+    DVec3::from_array(a)
+}
+
+/// The engine configuration a scene describes (threads as given in the scene).
+pub fn engine_config(scene: &Scene) -> EngineConfig {
+    let s = &scene.simulation;
+    let c = &scene.contact;
+    let timestep = match s.timestep {
+        TimestepSpec::Auto => Timestep::Auto {
+            safety: s.safety_factor.unwrap_or(0.8),
+        },
+        TimestepSpec::Fixed(dt) => Timestep::Fixed(dt),
+    };
+    let stiffness = match c.convention {
+        ConventionName::Contact => StiffnessConvention::Contact {
+            kn: c.kn.unwrap_or(0.0),
+            ks: c.ks.unwrap_or(0.0),
+        },
+        ConventionName::BallSeries => StiffnessConvention::BallSeries {
+            kn: c.kn.unwrap_or(0.0),
+            ks: c.ks.unwrap_or(0.0),
+        },
+        ConventionName::Deformability => StiffnessConvention::Deformability {
+            emod: c.emod.unwrap_or(0.0),
+            kratio: c.kratio.unwrap_or(1.0),
+        },
+    };
+    let (bn, bs) = (
+        c.dashpot_normal_ratio.unwrap_or(0.0),
+        c.dashpot_shear_ratio.unwrap_or(0.0),
+    );
+    let dashpot = (bn > 0.0 || bs > 0.0).then_some(Dashpot {
+        normal_ratio: bn,
+        shear_ratio: bs,
+        mode: match c.dashpot_mode {
+            DashpotModeName::Full => DashpotMode::Full,
+            DashpotModeName::NoTension => DashpotMode::NoTension,
+            DashpotModeName::NoShearWhileSliding => DashpotMode::NoShearWhileSliding,
+            DashpotModeName::Both => DashpotMode::Both,
+        },
+    });
+    let bond = scene.bond.as_ref().map(|b| BondModel {
+        radius_multiplier: b.radius_multiplier,
+        kn: b.kn,
+        ks: b.ks,
+        moment_factor: b.moment_factor,
+        strength: match b.strength {
+            StrengthName::Pfc4 => BondStrength::Pfc4 {
+                normal_strength: b.normal_strength.unwrap_or(0.0),
+                shear_strength: b.shear_strength.unwrap_or(0.0),
+            },
+            StrengthName::Pfc5 => BondStrength::Pfc5 {
+                tensile_strength: b.tensile_strength.unwrap_or(0.0),
+                cohesion: b.cohesion.unwrap_or(0.0),
+                friction_angle_deg: b.friction_angle.unwrap_or(0.0),
+            },
+        },
+    });
+    EngineConfig {
+        timestep,
+        gravity: v3(s.gravity),
+        local_damping: s.local_damping,
+        dashpot,
+        contact: LinearModel {
+            stiffness,
+            friction: c.friction,
+        },
+        bond,
+        detection_margin: scene.bond.as_ref().map(|b| b.gap).unwrap_or(0.0),
+        skin: s.skin,
+        density_scaling: s.density_scaling,
+        track_energy: true,
+        max_overlap_ratio: s.max_overlap_ratio,
+        threads: s.threads,
+        seed: s.seed,
+    }
+}
+
+fn push_ball(balls: &mut Balls, b: &BallEntry) {
+    let i = balls.push(b.id, v3(b.position), b.radius, b.density);
+    balls.velocity[i] = v3(b.velocity);
+    balls.angular_velocity[i] = v3(b.angular_velocity);
+    balls.applied_force[i] = v3(b.applied_force);
+    let ft = b.fix_translation.unwrap_or(b.fixed);
+    let fr = b.fix_rotation.unwrap_or(b.fixed);
+    balls.fixity[i] = if ft { FIX_TRANSLATION } else { 0 } | if fr { FIX_ROTATION } else { 0 };
+}
+
+/// The engine wall of a validated `[[wall]]` entry.
+pub fn wall(w: &WallEntry) -> Wall {
+    let shape = match w.kind {
+        WallKind::Plane => WallShape::Plane {
+            point: v3(w.point.unwrap_or_default()),
+            normal: v3(w.normal),
+        },
+        WallKind::Rectangle => WallShape::Rectangle {
+            center: v3(w.center.unwrap_or_default()),
+            normal: v3(w.normal),
+            axis_u: v3(w.axis_u.unwrap_or_default()),
+            half_u: w.half_u.unwrap_or(0.0),
+            half_v: w.half_v.unwrap_or(0.0),
+        },
+    };
+    let mut wall = Wall::new(w.id, shape, w.kn, w.ks, w.friction);
+    wall.velocity = v3(w.velocity);
+    wall.servo = w.servo.as_ref().map(|s| Servo {
+        target: match (s.target_stress, s.target_force) {
+            (Some(t), _) => ServoTarget::Stress(t),
+            (None, f) => ServoTarget::Force(f.unwrap_or(0.0)),
+        },
+        gain_factor: s.gain_factor,
+        max_velocity: s.max_velocity,
+        area: s.area.unwrap_or(0.0),
+    });
+    wall
+}
+
+/// Builds the engine model; `scene_dir` is the directory relative packing paths are taken from.
+pub fn build(scene: &Scene, scene_dir: &Path) -> Result<Model> {
+    let mut balls = Balls::new();
+    for b in &scene.balls {
+        push_ball(&mut balls, b);
+    }
+    let mut packing_file = None;
+    if let Some(p) = &scene.packing {
+        let path = resolve(scene_dir, &p.file);
+        load_packing(&path, p.density, &mut balls)?;
+        packing_file = Some(path);
+    }
+    let mut ids: Vec<u64> = balls.id.clone();
+    ids.sort_unstable();
+    if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+        bail!(
+            "ball id {} is used twice (in [[ball]] entries and/or the packing file)",
+            w[0]
+        );
+    }
+    Ok(Model {
+        config: engine_config(scene),
+        balls,
+        walls: scene.walls.iter().map(wall).collect(),
+        bond_gap: scene.bond.as_ref().map(|b| b.gap),
+        packing_file,
+    })
+}
+
+/// `file` taken relative to `dir` unless it is absolute.
+pub fn resolve(dir: &Path, file: &str) -> PathBuf {
+    let p = Path::new(file);
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        dir.join(p)
+    }
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PackRow {
+    id: u64,
+    x: f64,
+    y: f64,
+    z: f64,
+    radius: f64,
+}
+
+/// Appends the balls of a packing CSV (header `id,x,y,z,radius`, SI units) of solid density
+/// `density` [kg/m³] to `balls`, at rest and free; returns the number read.
+pub fn load_packing(path: &Path, density: f64, balls: &mut Balls) -> Result<usize> {
+    let ctx = || format!("packing file {}", path.display());
+    let file = std::fs::File::open(path).with_context(|| format!("cannot open {}", ctx()))?;
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(std::io::BufReader::new(file));
+    let headers = rdr.headers().with_context(ctx)?.clone();
+    let want = ["id", "x", "y", "z", "radius"];
+    if headers.iter().collect::<Vec<_>>() != want {
+        bail!(
+            "{}: header is `{}`, expected `id,x,y,z,radius`",
+            ctx(),
+            headers.iter().collect::<Vec<_>>().join(",")
+        );
+    }
+    let mut n = 0;
+    for (k, row) in rdr.deserialize::<PackRow>().enumerate() {
+        let line = k + 2;
+        let r = row.with_context(|| format!("{}: line {line}", ctx()))?;
+        if !(r.radius.is_finite() && r.radius > 0.0) {
+            bail!(
+                "{}: line {line}: ball {}: `radius` = {} (allowed: > 0 m)",
+                ctx(),
+                r.id,
+                r.radius
+            );
+        }
+        if !(r.x.is_finite() && r.y.is_finite() && r.z.is_finite()) {
+            bail!(
+                "{}: line {line}: ball {}: position is not finite",
+                ctx(),
+                r.id
+            );
+        }
+        balls.push(r.id, DVec3::new(r.x, r.y, r.z), r.radius, density);
+        n += 1;
+    }
+    if n == 0 {
+        bail!("{}: no balls", ctx());
+    }
+    Ok(n)
+}

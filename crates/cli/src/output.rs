@@ -1,0 +1,351 @@
+//! CSV output of `soildem run`: `history.csv`, `bonds.csv`, `cracks.csv`, `energy.csv`, `walls.csv`.
+//!
+//! Each file is written as `NAME.csv.part` while the run goes on and renamed to `NAME.csv` only when
+//! the run ends successfully ([`Writers::finish`]), so an interrupted run never leaves a file that
+//! looks complete. Column names are a stable interface (see `docs/scene-files.md`).
+
+use crate::vtk::VtkSeries;
+use anyhow::{Context, Result};
+use soildem_engine::{Crack, Simulation};
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Header of `history.csv`: one row per output step per ball (SI units; f, m = summed contact force and moment).
+pub const HISTORY_HEADER: &str = "step,time,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,mx,my,mz";
+/// Header of `bonds.csv`: one row per output step per bond (fn > 0 compression [N], fs = |F̄s| [N], mt = M̄t, mb = |M̄b| [N·m]).
+pub const BONDS_HEADER: &str = "step,time,id1,id2,state,fn,fs,mt,mb";
+/// Header of `cracks.csv`: one row per broken bond (x, y, z [m], sigma, tau [Pa]).
+pub const CRACKS_HEADER: &str = "step,time,id1,id2,x,y,z,mode,sigma,tau";
+/// Header of `energy.csv`: one row per output step, energies in J.
+pub const ENERGY_HEADER: &str = "step,time,kinetic,contact_strain,bond_strain,slip,local_damping,dashpot,bond_break,boundary_work,body_work,residual";
+/// Header of `walls.csv`: one row per output step per wall (force of the balls on the wall [N], reference point [m]).
+pub const WALLS_HEADER: &str = "step,time,wall,fx,fy,fz,x,y,z";
+
+/// Formats a number so that it reads back to the same `f64` bit pattern, compactly.
+pub fn num(out: &mut String, v: f64) {
+    let a = v.abs();
+    if v == 0.0 {
+        out.push('0');
+    } else if (1e-4..1e15).contains(&a) {
+        let _ = write!(out, "{v}");
+    } else {
+        let _ = write!(out, "{v:e}");
+    }
+}
+
+/// Final output names of a run, relative to the output directory.
+pub const OUTPUT_FILES: [&str; 7] = [
+    "history.csv",
+    "bonds.csv",
+    "cracks.csv",
+    "energy.csv",
+    "walls.csv",
+    "run.json",
+    "series.pvd",
+];
+
+/// Removes the outputs of an earlier run from `dir` (final files and VTK frames, not checkpoints),
+/// so that a new run that fails leaves no complete-looking file from another run.
+pub fn clear_old_outputs(dir: &Path) -> Result<()> {
+    for name in OUTPUT_FILES {
+        let p = dir.join(name);
+        if p.exists() {
+            std::fs::remove_file(&p)
+                .with_context(|| format!("cannot remove old output {}", p.display()))?;
+        }
+    }
+    let vtk = dir.join("vtk");
+    if let Ok(entries) = std::fs::read_dir(&vtk) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let frame = ["balls_", "bonds_", "walls_"]
+                .iter()
+                .any(|p| name.starts_with(p));
+            if frame && name.ends_with(".vtp") {
+                std::fs::remove_file(e.path())
+                    .with_context(|| format!("cannot remove old output {}", e.path().display()))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One CSV file being written as `NAME.part`.
+pub struct PartFile {
+    /// Final path `DIR/NAME` [-].
+    pub path: PathBuf,
+    part: PathBuf,
+    w: BufWriter<File>,
+}
+
+impl PartFile {
+    /// Creates `DIR/NAME.part` (replacing an old one) and writes `header` as its first line.
+    pub fn create(dir: &Path, name: &str, header: &str) -> Result<Self> {
+        let path = dir.join(name);
+        let part = dir.join(format!("{name}.part"));
+        let f = File::create(&part).with_context(|| format!("cannot create {}", part.display()))?;
+        let mut w = BufWriter::with_capacity(1 << 16, f);
+        writeln!(w, "{header}").with_context(|| format!("cannot write {}", part.display()))?;
+        Ok(Self { path, part, w })
+    }
+
+    /// Appends text.
+    pub fn write(&mut self, s: &str) -> Result<()> {
+        self.w
+            .write_all(s.as_bytes())
+            .with_context(|| format!("cannot write {}", self.part.display()))
+    }
+
+    /// Flushes buffered rows to the `.part` file.
+    pub fn flush(&mut self) -> Result<()> {
+        self.w
+            .flush()
+            .with_context(|| format!("cannot write {}", self.part.display()))
+    }
+
+    /// Flushes, syncs and renames `NAME.part` to `NAME`.
+    pub fn finish(mut self) -> Result<PathBuf> {
+        self.flush()?;
+        self.w
+            .get_ref()
+            .sync_all()
+            .with_context(|| format!("cannot sync {}", self.part.display()))?;
+        std::fs::rename(&self.part, &self.path).with_context(|| {
+            format!(
+                "cannot rename {} to {}",
+                self.part.display(),
+                self.path.display()
+            )
+        })?;
+        Ok(self.path)
+    }
+}
+
+/// All output writers of a run.
+pub struct Writers {
+    dir: PathBuf,
+    history: PartFile,
+    bonds: PartFile,
+    cracks: PartFile,
+    energy: PartFile,
+    walls: PartFile,
+    vtk: Option<VtkSeries>,
+    buf: String,
+}
+
+impl Writers {
+    /// Opens every `.part` file in `dir` (which must exist); `vtk` adds the VTK series.
+    pub fn create(dir: &Path, vtk: Option<VtkSeries>) -> Result<Self> {
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            history: PartFile::create(dir, "history.csv", HISTORY_HEADER)?,
+            bonds: PartFile::create(dir, "bonds.csv", BONDS_HEADER)?,
+            cracks: PartFile::create(dir, "cracks.csv", CRACKS_HEADER)?,
+            energy: PartFile::create(dir, "energy.csv", ENERGY_HEADER)?,
+            walls: PartFile::create(dir, "walls.csv", WALLS_HEADER)?,
+            vtk,
+            buf: String::with_capacity(1 << 16),
+        })
+    }
+
+    /// Writes the rows of the current step to every per-step file (and a VTK frame).
+    pub fn output(&mut self, sim: &Simulation) -> Result<()> {
+        let step = sim.step_count();
+        let mut prefix = String::new();
+        let _ = write!(prefix, "{step},");
+        num(&mut prefix, sim.time());
+        prefix.push(',');
+
+        // history.csv
+        let b = sim.balls();
+        let buf = &mut self.buf;
+        buf.clear();
+        for i in 0..b.len() {
+            buf.push_str(&prefix);
+            let _ = write!(buf, "{}", b.id[i]);
+            for v in [
+                b.position[i],
+                b.velocity[i],
+                b.angular_velocity[i],
+                b.force[i],
+                b.moment[i],
+            ] {
+                for c in v.to_array() {
+                    buf.push(',');
+                    num(buf, c);
+                }
+            }
+            buf.push('\n');
+            if buf.len() > 1 << 20 {
+                self.history.write(buf)?;
+                buf.clear();
+            }
+        }
+        self.history.write(buf)?;
+
+        // bonds.csv
+        buf.clear();
+        for (a, bb, bond) in sim.bonds() {
+            buf.push_str(&prefix);
+            let _ = write!(
+                buf,
+                "{},{},{}",
+                b.id[a as usize],
+                b.id[bb as usize],
+                bond.state.as_str()
+            );
+            for c in [bond.fn_, bond.fs.length(), bond.mt, bond.mb.length()] {
+                buf.push(',');
+                num(buf, c);
+            }
+            buf.push('\n');
+            if buf.len() > 1 << 20 {
+                self.bonds.write(buf)?;
+                buf.clear();
+            }
+        }
+        self.bonds.write(buf)?;
+
+        // energy.csv
+        buf.clear();
+        let mut e = sim.energy();
+        if step == 0 {
+            // The engine fills the kinetic term during the first step; before it, compute it here.
+            e.kinetic = sim.kinetic_energy();
+        }
+        buf.push_str(&prefix);
+        let terms = [
+            e.kinetic,
+            e.contact_strain,
+            e.bond_strain,
+            e.slip,
+            e.local_damping,
+            e.dashpot,
+            e.bond_break,
+            e.boundary_work,
+            e.body_work,
+            e.residual(),
+        ];
+        for (k, c) in terms.iter().enumerate() {
+            if k > 0 {
+                buf.push(',');
+            }
+            num(buf, *c);
+        }
+        buf.push('\n');
+        self.energy.write(buf)?;
+
+        // walls.csv
+        buf.clear();
+        for w in sim.walls() {
+            buf.push_str(&prefix);
+            let _ = write!(buf, "{}", w.id);
+            for c in w
+                .force
+                .to_array()
+                .into_iter()
+                .chain(w.shape.origin().to_array())
+            {
+                buf.push(',');
+                num(buf, c);
+            }
+            buf.push('\n');
+        }
+        self.walls.write(buf)?;
+
+        if let Some(v) = &mut self.vtk {
+            v.write_step(sim)?;
+        }
+        Ok(())
+    }
+
+    /// Appends cracks (bonds broken during the last step) to `cracks.csv`.
+    pub fn cracks(&mut self, cracks: &[Crack]) -> Result<()> {
+        let buf = &mut self.buf;
+        buf.clear();
+        for c in cracks {
+            let _ = write!(buf, "{},", c.step);
+            num(buf, c.time);
+            let _ = write!(buf, ",{},{}", c.id1, c.id2);
+            for v in c.position.to_array() {
+                buf.push(',');
+                num(buf, v);
+            }
+            let _ = write!(buf, ",{},", c.mode.as_str());
+            num(buf, c.sigma);
+            buf.push(',');
+            num(buf, c.tau);
+            buf.push('\n');
+        }
+        self.cracks.write(buf)
+    }
+
+    /// Flushes every `.part` file (before a checkpoint).
+    pub fn flush(&mut self) -> Result<()> {
+        for f in [
+            &mut self.history,
+            &mut self.bonds,
+            &mut self.cracks,
+            &mut self.energy,
+            &mut self.walls,
+        ] {
+            f.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Renames every `.part` file to its final name; returns the output files relative to the
+    /// output directory.
+    pub fn finish(self) -> Result<Vec<String>> {
+        let mut files = Vec::new();
+        for f in [
+            self.history,
+            self.bonds,
+            self.cracks,
+            self.energy,
+            self.walls,
+        ] {
+            let p = f.finish()?;
+            files.push(rel(&self.dir, &p));
+        }
+        if let Some(v) = self.vtk {
+            files.extend(v.finish()?);
+        }
+        Ok(files)
+    }
+}
+
+/// `p` relative to `dir`, with `/` separators.
+pub fn rel(dir: &Path, p: &Path) -> String {
+    p.strip_prefix(dir)
+        .unwrap_or(p)
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect::<Vec<_>>()
+        .join("/")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::num;
+
+    #[test]
+    fn numbers_round_trip() {
+        for v in [
+            0.0,
+            1.0,
+            -2.5e-7,
+            1e-300,
+            123456.789,
+            1e20,
+            f64::MIN_POSITIVE,
+            0.1 + 0.2,
+        ] {
+            let mut s = String::new();
+            num(&mut s, v);
+            assert_eq!(s.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{s}");
+        }
+    }
+}

@@ -1,0 +1,422 @@
+//! `soildem run`: runs a scene file, writes its outputs, checkpoints and resumes.
+
+use crate::convert;
+use crate::output::Writers;
+use crate::scene::Scene;
+use crate::vtk::VtkSeries;
+use anyhow::{anyhow, bail, Context, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use soildem_engine::{Simulation, Timestep};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Options of `soildem run`.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Scene file.
+    pub scene: PathBuf,
+    /// Output directory overriding `[output] directory`.
+    pub out: Option<PathBuf>,
+    /// Worker threads overriding `simulation.threads` [-].
+    pub threads: Option<usize>,
+    /// Write `DIR/checkpoint.bin` every this many steps [steps].
+    pub checkpoint_every: Option<u64>,
+    /// Continue from this checkpoint.
+    pub resume: Option<PathBuf>,
+    /// Print nothing but errors.
+    pub quiet: bool,
+}
+
+/// Largest number of steps run in one engine call [steps].
+const CHUNK: u64 = 256;
+
+/// Name of the checkpoint file in the output directory.
+pub const CHECKPOINT: &str = "checkpoint.bin";
+/// Name of the checkpoint's companion file (step, time, scene fingerprint) in the output directory.
+pub const CHECKPOINT_INFO: &str = "checkpoint.json";
+
+/// When the run ends.
+#[derive(Debug, Clone, Copy)]
+enum End {
+    /// After this step count [steps].
+    Steps(u64),
+    /// Once the simulated time reaches this duration [s] (within half a timestep).
+    Duration(f64),
+}
+
+impl End {
+    fn done(&self, sim: &Simulation) -> bool {
+        match *self {
+            End::Steps(n) => sim.step_count() >= n,
+            End::Duration(d) => sim.time() >= d - 0.5 * sim.dt(),
+        }
+    }
+
+    /// Fraction of the run from (`step0`, `time0`) to the end that is done.
+    fn fraction(&self, sim: &Simulation, step0: u64, time0: f64) -> f64 {
+        match *self {
+            End::Steps(n) => (sim.step_count() - step0) as f64 / (n - step0).max(1) as f64,
+            End::Duration(d) => (sim.time() - time0) / (d - time0).max(f64::MIN_POSITIVE),
+        }
+    }
+
+    /// How many steps can safely be run in one go without passing the end (at least 1). For a
+    /// duration, the last few steps are taken one at a time, so the run stops at exactly the step a
+    /// step-by-step check would stop at.
+    fn safe_chunk(&self, sim: &Simulation) -> u64 {
+        match *self {
+            End::Steps(n) => n.saturating_sub(sim.step_count()).max(1),
+            End::Duration(d) => {
+                let r = (d - sim.time()) / sim.dt() - 0.5;
+                let fixed = matches!(sim.state.config.timestep, Timestep::Fixed(_));
+                // A fixed Δt only drifts by rounding; an automatic one can change at rebuilds.
+                let k = if fixed { r - 2.0 } else { r / 4.0 - 1.0 };
+                if k >= 1.0 {
+                    k as u64
+                } else {
+                    1
+                }
+            }
+        }
+    }
+
+    fn remaining(&self, sim: &Simulation) -> u64 {
+        match *self {
+            End::Steps(n) => n.saturating_sub(sim.step_count()),
+            End::Duration(d) => ((d - sim.time()) / sim.dt()).round().max(0.0) as u64,
+        }
+    }
+}
+
+/// FNV-1a 64-bit hash of `bytes` (scene fingerprint in `checkpoint.json`).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// Progress report: a bar on a terminal, a few log lines otherwise.
+enum Progress {
+    Bar(ProgressBar),
+    Log { next: u32, t0: Instant },
+    Quiet,
+}
+
+impl Progress {
+    fn new(total: u64, quiet: bool) -> Self {
+        if quiet {
+            Progress::Quiet
+        } else if std::io::stderr().is_terminal() {
+            let pb = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+            pb.set_style(
+                ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:40}] {pos}/{len} steps  {per_sec}  ETA {eta}",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+            );
+            Progress::Bar(pb)
+        } else {
+            Progress::Log {
+                next: 1,
+                t0: Instant::now(),
+            }
+        }
+    }
+
+    /// Called after every chunk of steps; `frac` is the fraction of the run done, `remaining` the estimated steps left.
+    fn update(
+        &mut self,
+        step: u64,
+        time: f64,
+        frac: impl Fn() -> f64,
+        remaining: impl Fn() -> u64,
+    ) {
+        match self {
+            Progress::Bar(pb) => {
+                pb.set_length(step + remaining());
+                pb.set_position(step);
+            }
+            Progress::Log { next, t0 } => {
+                if *next > 3 {
+                    return;
+                }
+                let f = frac();
+                if f * 4.0 < *next as f64 {
+                    return;
+                }
+                let el = t0.elapsed().as_secs_f64();
+                let eta = el * (1.0 - f) / f.max(1e-9);
+                eprintln!(
+                    "step {step} ({:.0}%), t = {time:.6e} s, elapsed {el:.1} s, ETA {eta:.1} s",
+                    100.0 * f
+                );
+                *next += 1;
+            }
+            Progress::Quiet => {}
+        }
+    }
+
+    fn finish(&self) {
+        if let Progress::Bar(pb) = self {
+            pb.finish_and_clear();
+        }
+    }
+}
+
+/// The output directory: `--out`, else `[output] directory`, else `out/<scene stem>`.
+fn output_dir(opts: &RunOptions, scene: &Scene) -> PathBuf {
+    if let Some(o) = &opts.out {
+        return o.clone();
+    }
+    if let Some(d) = &scene.output.directory {
+        return PathBuf::from(d);
+    }
+    let stem = opts
+        .scene
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scene".into());
+    Path::new("out").join(stem)
+}
+
+/// Builds a fresh model from the scene: balls, walls, bonds; checks the timestep after bonding.
+fn fresh(
+    scene: &Scene,
+    scene_path: &Path,
+    threads: usize,
+) -> Result<(Simulation, usize, Option<PathBuf>)> {
+    let dir = scene_path.parent().unwrap_or(Path::new("."));
+    let mut model = convert::build(scene, dir)?;
+    if model.balls.is_empty() {
+        bail!("the scene has no balls: add [[ball]] entries or a [packing] table");
+    }
+    model.config.threads = threads;
+    let mut sim = Simulation::new(model.config, model.balls, model.walls)?;
+    let mut bonds = 0;
+    if let Some(gap) = model.bond_gap {
+        bonds = sim.install_bonds(gap)?;
+    }
+    if let (Timestep::Fixed(dt), false) =
+        (sim.state.config.timestep, sim.state.config.density_scaling)
+    {
+        let (crit, ball) = sim.critical_timestep();
+        if dt > crit {
+            bail!(
+                "`simulation.timestep` = {dt:.4e} s exceeds the critical timestep {crit:.4e} s of the bonded \
+                 model (limited by ball {}); use a smaller value or \"auto\"",
+                ball.map(|i| sim.balls().id[i]).unwrap_or(0)
+            );
+        }
+    }
+    Ok((sim, bonds, model.packing_file))
+}
+
+fn write_json_atomic(path: &Path, v: &serde_json::Value) -> Result<()> {
+    let mut text = serde_json::to_string_pretty(v)?;
+    text.push('\n');
+    soildem_engine::checkpoint::write_atomic(path, text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Runs a scene as `soildem run` does; returns the output directory.
+pub fn run(opts: &RunOptions) -> Result<PathBuf> {
+    let scene_text = std::fs::read(&opts.scene)
+        .with_context(|| format!("cannot read scene file {}", opts.scene.display()))?;
+    let mut scene = Scene::load(&opts.scene)?;
+    let scene_ctx = || format!("scene file {}", opts.scene.display());
+    if let Some(t) = opts.threads {
+        if t == 0 {
+            bail!("invalid value for `--threads`: 0 (allowed: >= 1)");
+        }
+        scene.simulation.threads = t;
+    }
+    if opts.checkpoint_every == Some(0) {
+        bail!("invalid value for `--checkpoint-every`: 0 (allowed: >= 1 steps)");
+    }
+    let threads = scene.simulation.threads;
+    let dir = output_dir(opts, &scene);
+    let fingerprint = format!("{:016x}", fnv1a(&scene_text));
+
+    let (mut sim, bonds_installed, packing_file) = match &opts.resume {
+        None => fresh(&scene, &opts.scene, threads).with_context(scene_ctx)?,
+        Some(ck) => {
+            let sim = Simulation::load_checkpoint(ck, Some(threads))?;
+            let mut cfg = convert::engine_config(&scene);
+            cfg.threads = sim.state.config.threads;
+            cfg.detection_margin = sim.state.config.detection_margin;
+            if cfg != sim.state.config {
+                eprintln!(
+                    "warning: the scene's [simulation]/[contact]/[bond] settings differ from those in {}; \
+                     the checkpoint's are used",
+                    ck.display()
+                );
+            }
+            let n = sim.bonds().len();
+            (sim, n, None)
+        }
+    };
+    let end = match (scene.simulation.steps, scene.simulation.duration) {
+        (Some(n), _) => End::Steps(n),
+        (None, Some(d)) => End::Duration(d),
+        (None, None) => unreachable!("validated"),
+    };
+    if let End::Steps(n) = end {
+        if sim.step_count() > n {
+            bail!(
+                "the checkpoint is at step {}, past the scene's end (`simulation.steps` = {n})",
+                sim.step_count()
+            );
+        }
+    }
+    let (critical, _) = sim.critical_timestep();
+    let start_step = sim.step_count();
+    let interval = scene.output.interval;
+    std::fs::create_dir_all(&dir)
+        .with_context(|| format!("cannot create output directory {}", dir.display()))?;
+    crate::output::clear_old_outputs(&dir)?;
+    let vtk = if scene.output.vtk {
+        Some(VtkSeries::new(&dir, &sim)?)
+    } else {
+        None
+    };
+    let mut writers = Writers::create(&dir, vtk)?;
+    writers.output(&sim)?;
+    let mut last_out = start_step;
+
+    let total = end.remaining(&sim);
+    if !opts.quiet {
+        eprintln!(
+            "{}: {} balls, {} walls, {} bonds, dt = {:.4e} s (critical {}), {} steps from step {}, {} thread(s) -> {}",
+            opts.scene.display(),
+            sim.balls().len(),
+            sim.walls().len(),
+            bonds_installed,
+            sim.dt(),
+            if critical.is_finite() {
+                format!("{critical:.4e} s")
+            } else {
+                "none: no free ball".into()
+            },
+            total,
+            start_step,
+            threads,
+            dir.display()
+        );
+    }
+    let mut progress = Progress::new(total, opts.quiet);
+    let start_time = sim.time();
+    let t0 = Instant::now();
+    let checkpoint = dir.join(CHECKPOINT);
+    while !end.done(&sim) {
+        // Run up to the next output, checkpoint or end in one engine call (one thread-pool entry),
+        // in chunks of at most CHUNK steps so that the progress report stays alive.
+        let step = sim.step_count();
+        let mut k = (interval - step % interval)
+            .min(CHUNK)
+            .min(end.safe_chunk(&sim));
+        if let Some(n) = opts.checkpoint_every {
+            k = k.min(n - step % n);
+        }
+        if let Err(e) = sim.run(k) {
+            progress.finish();
+            let _ = writers.cracks(&sim.take_cracks());
+            let _ = writers.flush();
+            return Err(anyhow!(e)).context(format!(
+                "the run stopped at step {}; partial output left as *.part in {}",
+                sim.step_count(),
+                dir.display()
+            ));
+        }
+        let cracks = sim.take_cracks();
+        if !cracks.is_empty() {
+            writers.cracks(&cracks)?;
+        }
+        let step = sim.step_count();
+        if step % interval == 0 {
+            writers.output(&sim)?;
+            last_out = step;
+        }
+        if let Some(n) = opts.checkpoint_every {
+            if step % n == 0 {
+                writers.flush()?;
+                sim.save_checkpoint(&checkpoint)?;
+                let info = serde_json::json!({
+                    "step": step,
+                    "time": sim.time(),
+                    "checkpoint": CHECKPOINT,
+                    "scene_file": opts.scene.display().to_string(),
+                    "scene_fingerprint": fingerprint,
+                    "soildem_version": env!("CARGO_PKG_VERSION"),
+                });
+                write_json_atomic(&dir.join(CHECKPOINT_INFO), &info)?;
+            }
+        }
+        progress.update(
+            step,
+            sim.time(),
+            || end.fraction(&sim, start_step, start_time),
+            || end.remaining(&sim),
+        );
+    }
+    let final_step = sim.step_count();
+    if last_out != final_step {
+        writers.output(&sim)?;
+    }
+    progress.finish();
+    let wall_time = t0.elapsed().as_secs_f64();
+    let mut files = writers.finish()?;
+    files.push("run.json".into());
+    if opts.checkpoint_every.is_some() && checkpoint.exists() {
+        files.push(CHECKPOINT.into());
+        files.push(CHECKPOINT_INFO.into());
+    }
+
+    // Resolved scene: every default filled in.
+    scene.output.directory = Some(dir.display().to_string());
+    scene.simulation.skin = Some(sim.state.skin);
+    let steps_run = final_step - start_step;
+    let report = serde_json::json!({
+        "soildem_version": env!("CARGO_PKG_VERSION"),
+        "scene_file": opts.scene.display().to_string(),
+        "scene_fingerprint": fingerprint,
+        "scene": scene,
+        "engine_config": sim.state.config,
+        "seed": sim.state.config.seed,
+        "threads": threads,
+        "balls": sim.balls().len(),
+        "walls": sim.walls().len(),
+        "bonds": sim.bonds().len(),
+        "intact_bonds": sim.intact_bond_count(),
+        "packing_file": packing_file.map(|p| p.display().to_string()),
+        "resumed_from": opts.resume.as_ref().map(|p| p.display().to_string()),
+        "start_step": start_step,
+        "steps": steps_run,
+        "final_step": final_step,
+        "final_time": sim.time(),
+        "timestep": sim.dt(),
+        "critical_timestep": critical,
+        "crack_count": sim.crack_count(),
+        "neighbour_rebuilds": sim.state.rebuilds,
+        "wall_time_s": wall_time,
+        "steps_per_second": if wall_time > 0.0 { steps_run as f64 / wall_time } else { 0.0 },
+        "output_directory": dir.display().to_string(),
+        "outputs": files,
+    });
+    write_json_atomic(&dir.join("run.json"), &report)?;
+    if !opts.quiet {
+        eprintln!(
+            "done: {} steps in {:.2} s, t = {:.6e} s, {} crack(s); output in {}",
+            steps_run,
+            wall_time,
+            sim.time(),
+            sim.crack_count(),
+            dir.display()
+        );
+    }
+    Ok(dir)
+}

@@ -1,0 +1,470 @@
+//! Scene files: the TOML schema of `soildem run` and its validation.
+//!
+//! Every table uses `deny_unknown_fields`, so a misspelt key is an error that names the key and its
+//! line. After parsing, [`Scene::validate`] checks the values that the TOML types cannot express
+//! (signs, ranges, keys that belong together) and fills in the defaults that depend on other keys.
+//! The checks live in [`crate::validate`], the conversion to engine types in [`crate::convert`].
+//! The reference is `docs/scene-files.md`.
+
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A whole scene file.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// `[simulation]`: timestep, length of the run, gravity, damping, threads.
+    pub simulation: SimulationSection,
+    /// `[contact]`: the linear contact model between balls.
+    pub contact: ContactSection,
+    /// `[bond]`: parallel bonds installed at the start (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bond: Option<BondSection>,
+    /// `[[ball]]` entries.
+    #[serde(default, rename = "ball")]
+    pub balls: Vec<BallEntry>,
+    /// `[[wall]]` entries.
+    #[serde(default, rename = "wall")]
+    pub walls: Vec<WallEntry>,
+    /// `[packing]`: balls loaded from a CSV file (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub packing: Option<PackingSection>,
+    /// `[output]`: what is written and how often.
+    #[serde(default)]
+    pub output: OutputSection,
+}
+
+/// `simulation.timestep`: a fixed Δt [s] or `"auto"`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum TimestepSpec {
+    /// Δt = safety_factor × the critical timestep, recomputed at every neighbour rebuild.
+    #[default]
+    Auto,
+    /// A fixed Δt [s].
+    Fixed(f64),
+}
+
+impl Serialize for TimestepSpec {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            TimestepSpec::Auto => s.serialize_str("auto"),
+            TimestepSpec::Fixed(v) => s.serialize_f64(*v),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for TimestepSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = TimestepSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a timestep in seconds or the string \"auto\"")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> std::result::Result<Self::Value, E> {
+                Ok(TimestepSpec::Fixed(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> std::result::Result<Self::Value, E> {
+                Ok(TimestepSpec::Fixed(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> std::result::Result<Self::Value, E> {
+                Ok(TimestepSpec::Fixed(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(
+                self,
+                v: &str,
+            ) -> std::result::Result<Self::Value, E> {
+                if v == "auto" {
+                    Ok(TimestepSpec::Auto)
+                } else {
+                    Err(E::invalid_value(serde::de::Unexpected::Str(v), &self))
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `[simulation]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSection {
+    /// Timestep Δt [s] or `"auto"` (default `"auto"`).
+    #[serde(default)]
+    pub timestep: TimestepSpec,
+    /// Safety factor f_s of the automatic timestep, 0 < f_s ≤ 1 [-] (default 0.8; only with `"auto"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety_factor: Option<f64>,
+    /// Simulated duration [s]; exactly one of `duration` and `steps`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+    /// Number of steps [-]; exactly one of `duration` and `steps`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps: Option<u64>,
+    /// Gravitational acceleration g [m/s²] (default [0, 0, 0]).
+    #[serde(default)]
+    pub gravity: [f64; 3],
+    /// Local damping coefficient α, 0 ≤ α < 1 [-] (default 0.7).
+    #[serde(default = "default_local_damping")]
+    pub local_damping: f64,
+    /// Worker threads ≥ 1 (default 1; `--threads` overrides). Results do not depend on it.
+    #[serde(default = "default_threads")]
+    pub threads: usize,
+    /// Density scaling for quasi-static runs (needs a fixed timestep) (default false).
+    #[serde(default)]
+    pub density_scaling: bool,
+    /// Neighbour-list skin [m] (default 0.2 × the smallest radius).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skin: Option<f64>,
+    /// Largest initial overlap of two balls as a fraction of the smaller radius [-] (default 0.1).
+    #[serde(default = "default_overlap")]
+    pub max_overlap_ratio: f64,
+    /// Seed of the model's random number generator (default 1).
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+}
+
+fn default_local_damping() -> f64 {
+    0.7
+}
+fn default_threads() -> usize {
+    1
+}
+fn default_overlap() -> f64 {
+    0.1
+}
+fn default_seed() -> u64 {
+    1
+}
+
+/// `contact.convention`: how the linear stiffnesses are given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ConventionName {
+    /// Contact-level `kn`, `ks` [N/m] on every ball–ball contact.
+    #[default]
+    Contact,
+    /// PFC4 ball-level `kn`, `ks` [N/m] combined in series (equal balls: k/2).
+    BallSeries,
+    /// PFC5 deformability: `emod` [Pa] and `kratio` [-].
+    Deformability,
+}
+
+/// `contact.dashpot_mode` (PFC5 `dp_mode`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DashpotModeName {
+    /// Full normal and shear dashpots (dp_mode 0).
+    #[default]
+    Full,
+    /// The normal dashpot cannot pull (dp_mode 1).
+    NoTension,
+    /// No shear dashpot while the contact slides (dp_mode 2).
+    NoShearWhileSliding,
+    /// Both restrictions (dp_mode 3).
+    Both,
+}
+
+/// `[contact]`: the linear model with Coulomb friction and optional viscous dashpots.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSection {
+    /// Stiffness convention (default `"contact"`).
+    #[serde(default)]
+    pub convention: ConventionName,
+    /// Normal stiffness k_n [N/m] (`contact`, `ball_series`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kn: Option<f64>,
+    /// Shear stiffness k_s [N/m] (`contact`, `ball_series`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ks: Option<f64>,
+    /// Effective modulus E* [Pa] (`deformability`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub emod: Option<f64>,
+    /// Stiffness ratio κ* = k_n/k_s [-] (`deformability`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kratio: Option<f64>,
+    /// Ball–ball friction coefficient μ ≥ 0 [-] (default 0).
+    #[serde(default)]
+    pub friction: f64,
+    /// Normal dashpot critical damping ratio β_n, 0 ≤ β_n < 1 [-] (default 0 = none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dashpot_normal_ratio: Option<f64>,
+    /// Shear dashpot critical damping ratio β_s, 0 ≤ β_s < 1 [-] (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dashpot_shear_ratio: Option<f64>,
+    /// Coefficient of restitution e, 0 < e ≤ 1 [-]: sets β_n = −ln e/√(π² + ln²e) (and β_s, unless given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<f64>,
+    /// Dashpot mode (default `"full"`).
+    #[serde(default)]
+    pub dashpot_mode: DashpotModeName,
+}
+
+/// `bond.strength`: the bond's failure criterion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum StrengthName {
+    /// PFC4 `pb`: `normal_strength`, `shear_strength` [Pa].
+    #[default]
+    Pfc4,
+    /// PFC5 `linearpbond`: `tensile_strength`, `cohesion` [Pa], `friction_angle` [deg].
+    Pfc5,
+}
+
+/// `[bond]`: parallel bond parameters and the installation gap.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BondSection {
+    /// Installation gap [m] ≥ 0: ball pairs whose gap is at most this are bonded at the start.
+    pub gap: f64,
+    /// Radius multiplier λ̄ > 0 [-] (default 1).
+    #[serde(default = "one")]
+    pub radius_multiplier: f64,
+    /// Normal stiffness per unit area k̄_n ≥ 0 [Pa/m].
+    pub kn: f64,
+    /// Shear stiffness per unit area k̄_s ≥ 0 [Pa/m].
+    pub ks: f64,
+    /// Moment-contribution factor β̄, 0 ≤ β̄ ≤ 1 [-] (default 1).
+    #[serde(default = "one")]
+    pub moment_factor: f64,
+    /// Strength model (default `"pfc4"`).
+    #[serde(default)]
+    pub strength: StrengthName,
+    /// σ̄_c [Pa] (`pfc4`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal_strength: Option<f64>,
+    /// τ̄_c [Pa] (`pfc4`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shear_strength: Option<f64>,
+    /// Tensile strength σ̄_c [Pa] (`pfc5`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tensile_strength: Option<f64>,
+    /// Cohesion c̄ [Pa] (`pfc5`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cohesion: Option<f64>,
+    /// Friction angle φ̄, 0 ≤ φ̄ < 90 [deg] (`pfc5`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction_angle: Option<f64>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// One `[[ball]]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BallEntry {
+    /// Identifier, unique among all balls [-].
+    pub id: u64,
+    /// Centre [m].
+    pub position: [f64; 3],
+    /// Radius R > 0 [m].
+    pub radius: f64,
+    /// Solid density ρ > 0 [kg/m³].
+    pub density: f64,
+    /// Initial velocity [m/s] (default 0).
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Initial angular velocity [rad/s] (default 0).
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+    /// Hold velocity and angular velocity at their given values (default false).
+    #[serde(default)]
+    pub fixed: bool,
+    /// Hold the velocity only (default: the value of `fixed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fix_translation: Option<bool>,
+    /// Hold the angular velocity only (default: the value of `fixed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fix_rotation: Option<bool>,
+    /// Constant external force on the ball [N] (default 0).
+    #[serde(default)]
+    pub applied_force: [f64; 3],
+}
+
+/// `wall.kind`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallKind {
+    /// Infinite plane: `point`, `normal`.
+    Plane,
+    /// Finite rectangle: `center`, `normal`, `axis_u`, `half_u`, `half_v`.
+    Rectangle,
+}
+
+/// One `[[wall]]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallEntry {
+    /// Identifier, unique among walls [-].
+    pub id: u64,
+    /// Geometry kind.
+    pub kind: WallKind,
+    /// A point of the plane [m] (`plane`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<[f64; 3]>,
+    /// Normal towards the balls [-], normalised on input.
+    pub normal: [f64; 3],
+    /// Centre [m] (`rectangle`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<[f64; 3]>,
+    /// In-plane axis u [-] (`rectangle`); projected onto the plane and normalised.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis_u: Option<[f64; 3]>,
+    /// Half size along u [m] (`rectangle`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_u: Option<f64>,
+    /// Half size along v = n × u [m] (`rectangle`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_v: Option<f64>,
+    /// Normal stiffness of ball–wall contacts k_n ≥ 0 [N/m].
+    pub kn: f64,
+    /// Shear stiffness of ball–wall contacts k_s ≥ 0 [N/m].
+    pub ks: f64,
+    /// Friction coefficient μ ≥ 0 [-] (default 0).
+    #[serde(default)]
+    pub friction: f64,
+    /// Prescribed velocity [m/s] (default 0); with a servo only its in-plane part is used.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Optional servo along the normal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub servo: Option<ServoEntry>,
+}
+
+/// `[wall.servo]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServoEntry {
+    /// Target compressive stress [Pa] (exactly one of `target_stress` and `target_force`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_stress: Option<f64>,
+    /// Target compressive force [N].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_force: Option<f64>,
+    /// Gain factor α, 0 < α ≤ 1 [-] (default 0.5).
+    #[serde(default = "default_gain")]
+    pub gain_factor: f64,
+    /// Largest wall speed > 0 [m/s].
+    pub max_velocity: f64,
+    /// Area turning a stress into a force [m²] (default: the rectangle's area; required for planes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub area: Option<f64>,
+}
+
+fn default_gain() -> f64 {
+    0.5
+}
+
+/// `[packing]`: balls from a CSV file with the header `id,x,y,z,radius` (SI units).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PackingSection {
+    /// CSV file; a relative path is taken from the scene file's directory.
+    pub file: String,
+    /// Solid density of every packed ball ρ > 0 [kg/m³].
+    pub density: f64,
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// Output interval ≥ 1 [steps] (default 1000). Rows are written at step 0, every interval and at the end.
+    #[serde(default = "default_interval")]
+    pub interval: u64,
+    /// Output directory, relative to the working directory (default `out/<scene file stem>`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub directory: Option<String>,
+    /// Also write VTK files for ParaView (default false).
+    #[serde(default)]
+    pub vtk: bool,
+}
+
+fn default_interval() -> u64 {
+    1000
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        Self {
+            interval: default_interval(),
+            directory: None,
+            vtk: false,
+        }
+    }
+}
+
+impl Scene {
+    /// Reads, parses and validates a scene file; errors carry the file name.
+    pub fn load(path: &Path) -> Result<Scene> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read scene file {}", path.display()))?;
+        Self::parse(&text).with_context(|| format!("scene file {}", path.display()))
+    }
+
+    /// Parses and validates scene text.
+    pub fn parse(text: &str) -> Result<Scene> {
+        let mut scene: Scene = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
+        scene.validate()?;
+        Ok(scene)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MIN: &str = "[simulation]\nsteps = 10\n[contact]\nkn = 1.0\nks = 1.0\n";
+
+    #[test]
+    fn minimal_scene_parses_with_defaults() {
+        let s = Scene::parse(MIN).unwrap();
+        assert_eq!(s.simulation.timestep, TimestepSpec::Auto);
+        assert_eq!(s.simulation.safety_factor, Some(0.8));
+        assert_eq!(s.output.interval, 1000);
+    }
+
+    #[test]
+    fn timestep_number_or_auto() {
+        let s = Scene::parse(&MIN.replace("steps = 10", "steps = 10\ntimestep = 1e-6")).unwrap();
+        assert_eq!(s.simulation.timestep, TimestepSpec::Fixed(1e-6));
+        let e = Scene::parse(&MIN.replace("steps = 10", "steps = 10\ntimestep = \"fast\""))
+            .unwrap_err();
+        assert!(format!("{e:#}").contains("auto"), "{e:#}");
+    }
+
+    #[test]
+    fn steps_and_duration_are_exclusive() {
+        let e = Scene::parse(&MIN.replace("steps = 10", "steps = 10\nduration = 1.0")).unwrap_err();
+        assert!(e.to_string().contains("not both"));
+        let e = Scene::parse(&MIN.replace("steps = 10", "")).unwrap_err();
+        assert!(e.to_string().contains("simulation.steps"));
+    }
+
+    #[test]
+    fn convention_keys_are_checked() {
+        let e = Scene::parse(&MIN.replace("kn = 1.0", "kn = 1.0\nemod = 1e8")).unwrap_err();
+        assert!(e.to_string().contains("contact.emod"), "{e}");
+        let e = Scene::parse(&MIN.replace("ks = 1.0\n", "")).unwrap_err();
+        assert!(e.to_string().contains("contact.ks"), "{e}");
+    }
+
+    #[test]
+    fn restitution_sets_ratios() {
+        let s = Scene::parse(&format!("{MIN}restitution = 0.5\n")).unwrap();
+        let b = s.contact.dashpot_normal_ratio.unwrap();
+        assert!((b - 0.2155).abs() < 1e-3, "{b}");
+        assert_eq!(s.contact.dashpot_shear_ratio, Some(b));
+    }
+
+    #[test]
+    fn plane_servo_with_stress_needs_area() {
+        let w = "[[wall]]\nid = 1\nkind = \"plane\"\npoint = [0,0,0]\nnormal = [0,0,1]\nkn = 1.0\nks = 1.0\n[wall.servo]\ntarget_stress = 1e3\nmax_velocity = 0.1\n";
+        let e = Scene::parse(&format!("{MIN}{w}")).unwrap_err();
+        assert!(e.to_string().contains("servo.area"), "{e}");
+    }
+}

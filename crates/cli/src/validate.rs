@@ -1,0 +1,348 @@
+//! Validation of a parsed [`Scene`]: signs, ranges and keys that belong together. Every error names
+//! the key (and the ball or wall), the value and the allowed range.
+
+use crate::scene::{ConventionName, Scene, StrengthName, TimestepSpec, WallKind};
+use anyhow::{bail, Context, Result};
+
+fn finite_vec(v: [f64; 3]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+fn need(key: &str, v: Option<f64>, why: &str) -> Result<f64> {
+    v.with_context(|| format!("missing key `{key}` ({why})"))
+}
+
+fn forbid(key: &str, present: bool, why: &str) -> Result<()> {
+    if present {
+        bail!("key `{key}` is not allowed here ({why})");
+    }
+    Ok(())
+}
+
+fn check(key: &str, v: f64, ok: bool, allowed: &str) -> Result<()> {
+    if !(v.is_finite() && ok) {
+        bail!("invalid value for `{key}`: {v} (allowed: {allowed})");
+    }
+    Ok(())
+}
+
+impl Scene {
+    /// Checks values and key combinations and fills in the defaults that depend on other keys.
+    pub fn validate(&mut self) -> Result<()> {
+        let s = &mut self.simulation;
+        match s.timestep {
+            TimestepSpec::Fixed(dt) => {
+                check("simulation.timestep", dt, dt > 0.0, "> 0 s or \"auto\"")?;
+                forbid(
+                    "simulation.safety_factor",
+                    s.safety_factor.is_some(),
+                    "it applies only with timestep = \"auto\"",
+                )?;
+            }
+            TimestepSpec::Auto => {
+                let f = *s.safety_factor.get_or_insert(0.8);
+                check(
+                    "simulation.safety_factor",
+                    f,
+                    f > 0.0 && f <= 1.0,
+                    "0 < f_s <= 1",
+                )?;
+            }
+        }
+        match (s.duration, s.steps) {
+            (Some(_), Some(_)) => {
+                bail!("give either `simulation.duration` or `simulation.steps`, not both")
+            }
+            (None, None) => bail!(
+                "missing key `simulation.steps` or `simulation.duration` (one of them is required)"
+            ),
+            (Some(d), None) => check("simulation.duration", d, d > 0.0, "> 0 s")?,
+            (None, Some(n)) => {
+                if n == 0 {
+                    bail!("invalid value for `simulation.steps`: 0 (allowed: >= 1)");
+                }
+            }
+        }
+        if !finite_vec(s.gravity) {
+            bail!(
+                "invalid value for `simulation.gravity`: {:?} (allowed: finite vector)",
+                s.gravity
+            );
+        }
+        let a = s.local_damping;
+        check(
+            "simulation.local_damping",
+            a,
+            (0.0..1.0).contains(&a),
+            "0 <= alpha < 1",
+        )?;
+        if s.threads == 0 {
+            bail!("invalid value for `simulation.threads`: 0 (allowed: >= 1)");
+        }
+        if s.density_scaling && s.timestep == TimestepSpec::Auto {
+            bail!("`simulation.density_scaling` = true needs a fixed `simulation.timestep`");
+        }
+        if let Some(k) = s.skin {
+            check("simulation.skin", k, k > 0.0, "> 0 m")?;
+        }
+        let o = s.max_overlap_ratio;
+        check("simulation.max_overlap_ratio", o, o >= 0.0, ">= 0")?;
+
+        self.validate_contact()?;
+        self.validate_bond()?;
+        self.validate_balls()?;
+        self.validate_walls()?;
+        if let Some(p) = &self.packing {
+            check("packing.density", p.density, p.density > 0.0, "> 0 kg/m3")?;
+            if p.file.trim().is_empty() {
+                bail!("invalid value for `packing.file`: empty path");
+            }
+        }
+        if self.output.interval == 0 {
+            bail!("invalid value for `output.interval`: 0 (allowed: >= 1 steps)");
+        }
+        if let Some(d) = &self.output.directory {
+            if d.trim().is_empty() {
+                bail!("invalid value for `output.directory`: empty path");
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_contact(&mut self) -> Result<()> {
+        let c = &mut self.contact;
+        match c.convention {
+            ConventionName::Contact | ConventionName::BallSeries => {
+                let why = "required with convention = \"contact\" or \"ball_series\"";
+                let kn = need("contact.kn", c.kn, why)?;
+                let ks = need("contact.ks", c.ks, why)?;
+                check("contact.kn", kn, kn >= 0.0, ">= 0 N/m")?;
+                check("contact.ks", ks, ks >= 0.0, ">= 0 N/m")?;
+                let why = "only with convention = \"deformability\"";
+                forbid("contact.emod", c.emod.is_some(), why)?;
+                forbid("contact.kratio", c.kratio.is_some(), why)?;
+            }
+            ConventionName::Deformability => {
+                let why = "required with convention = \"deformability\"";
+                let e = need("contact.emod", c.emod, why)?;
+                let k = need("contact.kratio", c.kratio, why)?;
+                check("contact.emod", e, e >= 0.0, ">= 0 Pa")?;
+                check("contact.kratio", k, k > 0.0, "> 0")?;
+                let why = "not with convention = \"deformability\" (use emod and kratio)";
+                forbid("contact.kn", c.kn.is_some(), why)?;
+                forbid("contact.ks", c.ks.is_some(), why)?;
+            }
+        }
+        check("contact.friction", c.friction, c.friction >= 0.0, ">= 0")?;
+        if let Some(e) = c.restitution {
+            check("contact.restitution", e, e > 0.0 && e <= 1.0, "0 < e <= 1")?;
+            forbid(
+                "contact.dashpot_normal_ratio",
+                c.dashpot_normal_ratio.is_some(),
+                "give either `restitution` or `dashpot_normal_ratio`",
+            )?;
+            let beta = soildem_engine::Dashpot::ratio_for_restitution(e);
+            c.dashpot_normal_ratio = Some(beta);
+            c.dashpot_shear_ratio.get_or_insert(beta);
+        }
+        for (k, v) in [
+            ("contact.dashpot_normal_ratio", c.dashpot_normal_ratio),
+            ("contact.dashpot_shear_ratio", c.dashpot_shear_ratio),
+        ] {
+            if let Some(v) = v {
+                check(k, v, (0.0..1.0).contains(&v), "0 <= beta < 1")?;
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_bond(&self) -> Result<()> {
+        let Some(b) = &self.bond else { return Ok(()) };
+        check("bond.gap", b.gap, b.gap >= 0.0, ">= 0 m")?;
+        check(
+            "bond.radius_multiplier",
+            b.radius_multiplier,
+            b.radius_multiplier > 0.0,
+            "> 0",
+        )?;
+        check("bond.kn", b.kn, b.kn >= 0.0, ">= 0 Pa/m")?;
+        check("bond.ks", b.ks, b.ks >= 0.0, ">= 0 Pa/m")?;
+        let m = b.moment_factor;
+        check(
+            "bond.moment_factor",
+            m,
+            (0.0..=1.0).contains(&m),
+            "0 <= beta <= 1",
+        )?;
+        match b.strength {
+            StrengthName::Pfc4 => {
+                let why = "required with strength = \"pfc4\"";
+                let n = need("bond.normal_strength", b.normal_strength, why)?;
+                let s = need("bond.shear_strength", b.shear_strength, why)?;
+                check("bond.normal_strength", n, n >= 0.0, ">= 0 Pa")?;
+                check("bond.shear_strength", s, s >= 0.0, ">= 0 Pa")?;
+                let why = "only with strength = \"pfc5\"";
+                forbid("bond.tensile_strength", b.tensile_strength.is_some(), why)?;
+                forbid("bond.cohesion", b.cohesion.is_some(), why)?;
+                forbid("bond.friction_angle", b.friction_angle.is_some(), why)?;
+            }
+            StrengthName::Pfc5 => {
+                let why = "required with strength = \"pfc5\"";
+                let t = need("bond.tensile_strength", b.tensile_strength, why)?;
+                let c = need("bond.cohesion", b.cohesion, why)?;
+                let f = need("bond.friction_angle", b.friction_angle, why)?;
+                check("bond.tensile_strength", t, t >= 0.0, ">= 0 Pa")?;
+                check("bond.cohesion", c, c >= 0.0, ">= 0 Pa")?;
+                check(
+                    "bond.friction_angle",
+                    f,
+                    (0.0..90.0).contains(&f),
+                    "0 <= phi < 90 deg",
+                )?;
+                let why = "only with strength = \"pfc4\"";
+                forbid("bond.normal_strength", b.normal_strength.is_some(), why)?;
+                forbid("bond.shear_strength", b.shear_strength.is_some(), why)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_balls(&self) -> Result<()> {
+        let mut ids = std::collections::HashSet::new();
+        for b in &self.balls {
+            let key = |k: &str| format!("ball {}: `{k}`", b.id);
+            if !ids.insert(b.id) {
+                bail!("ball id {} is used by two [[ball]] entries", b.id);
+            }
+            if !(b.radius.is_finite() && b.radius > 0.0) {
+                bail!("{} = {} (allowed: > 0 m)", key("radius"), b.radius);
+            }
+            if !(b.density.is_finite() && b.density > 0.0) {
+                bail!("{} = {} (allowed: > 0 kg/m3)", key("density"), b.density);
+            }
+            for (k, v) in [
+                ("position", b.position),
+                ("velocity", b.velocity),
+                ("angular_velocity", b.angular_velocity),
+                ("applied_force", b.applied_force),
+            ] {
+                if !finite_vec(v) {
+                    bail!("{} = {:?} (allowed: finite vector)", key(k), v);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_walls(&self) -> Result<()> {
+        let mut ids = std::collections::HashSet::new();
+        for w in &self.walls {
+            let key = |k: &str| format!("wall {}: `{k}`", w.id);
+            if !ids.insert(w.id) {
+                bail!("wall id {} is used by two [[wall]] entries", w.id);
+            }
+            let nonzero = |k: &str, v: [f64; 3]| -> Result<()> {
+                if !finite_vec(v) || v.iter().all(|x| *x == 0.0) {
+                    bail!("{} = {:?} (allowed: finite non-zero vector)", key(k), v);
+                }
+                Ok(())
+            };
+            nonzero("normal", w.normal)?;
+            let missing = |k: &str, kind: &str| {
+                format!("{} is missing (required for kind = \"{kind}\")", key(k))
+            };
+            let extra =
+                |k: &str, kind: &str| format!("{} is not allowed for kind = \"{kind}\"", key(k));
+            match w.kind {
+                WallKind::Plane => {
+                    let p = w.point.with_context(|| missing("point", "plane"))?;
+                    if !finite_vec(p) {
+                        bail!("{} = {:?} (allowed: finite)", key("point"), p);
+                    }
+                    for (k, present) in [
+                        ("center", w.center.is_some()),
+                        ("axis_u", w.axis_u.is_some()),
+                        ("half_u", w.half_u.is_some()),
+                        ("half_v", w.half_v.is_some()),
+                    ] {
+                        if present {
+                            bail!(extra(k, "plane"));
+                        }
+                    }
+                }
+                WallKind::Rectangle => {
+                    let c = w.center.with_context(|| missing("center", "rectangle"))?;
+                    if !finite_vec(c) {
+                        bail!("{} = {:?} (allowed: finite)", key("center"), c);
+                    }
+                    let u = w.axis_u.with_context(|| missing("axis_u", "rectangle"))?;
+                    nonzero("axis_u", u)?;
+                    for (k, v) in [("half_u", w.half_u), ("half_v", w.half_v)] {
+                        let v = v.with_context(|| missing(k, "rectangle"))?;
+                        if !(v.is_finite() && v > 0.0) {
+                            bail!("{} = {v} (allowed: > 0 m)", key(k));
+                        }
+                    }
+                    if w.point.is_some() {
+                        bail!(extra("point", "rectangle"));
+                    }
+                }
+            }
+            for (k, v) in [("kn", w.kn), ("ks", w.ks), ("friction", w.friction)] {
+                if !(v.is_finite() && v >= 0.0) {
+                    bail!("{} = {v} (allowed: >= 0)", key(k));
+                }
+            }
+            if !finite_vec(w.velocity) {
+                bail!(
+                    "{} = {:?} (allowed: finite vector)",
+                    key("velocity"),
+                    w.velocity
+                );
+            }
+            if let Some(s) = &w.servo {
+                match (s.target_stress, s.target_force) {
+                    (Some(_), Some(_)) => bail!(
+                        "{}: give either `target_stress` or `target_force`, not both",
+                        key("servo")
+                    ),
+                    (None, None) => bail!(
+                        "{}: missing key `target_stress` or `target_force`",
+                        key("servo")
+                    ),
+                    (Some(t), None) | (None, Some(t)) => {
+                        if !t.is_finite() {
+                            bail!("{} target = {t} (allowed: finite)", key("servo"));
+                        }
+                    }
+                }
+                if !(s.gain_factor > 0.0 && s.gain_factor <= 1.0) {
+                    bail!(
+                        "{} = {} (allowed: 0 < alpha <= 1)",
+                        key("servo.gain_factor"),
+                        s.gain_factor
+                    );
+                }
+                if !(s.max_velocity.is_finite() && s.max_velocity > 0.0) {
+                    bail!(
+                        "{} = {} (allowed: > 0 m/s)",
+                        key("servo.max_velocity"),
+                        s.max_velocity
+                    );
+                }
+                if let Some(a) = s.area {
+                    if !(a.is_finite() && a > 0.0) {
+                        bail!("{} = {a} (allowed: > 0 m2)", key("servo.area"));
+                    }
+                }
+                if s.target_stress.is_some() && s.area.is_none() && w.kind == WallKind::Plane {
+                    bail!(
+                        "{} is missing (required for a plane wall with a target stress)",
+                        key("servo.area")
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,286 @@
+//! VTK output for ParaView: XML PolyData (`.vtp`, ASCII) frames and a `.pvd` time-series collection.
+//!
+//! Each output step writes up to three files into `DIR/vtk/`:
+//! - `balls_STEP.vtp`: one vertex per ball; point data `id`, `radius` [m], `velocity` [m/s],
+//!   `angular_velocity` [rad/s], `force` [N] (summed contact force);
+//! - `bonds_STEP.vtp` (when the scene has bonds): one line per bond between the two ball centres;
+//!   cell data `normal_force` [N] (compression +), `shear_force` [N] (|F̄s|) and `state`
+//!   (PFC `pb_state`: 3 bonded, 1 broken in tension, 2 broken in shear);
+//! - `walls_STEP.vtp` (when the scene has walls): one quad per wall (a plane is drawn as a square
+//!   around its point, large enough to cover the model); cell data `id`, `force` [N].
+//!
+//! `DIR/series.pvd` lists them with their simulated time [s]; parts 0, 1, 2 are balls, bonds, walls.
+//! It is kept as `series.pvd.part` during the run and renamed at a successful end.
+
+use crate::output::rel;
+use anyhow::{Context, Result};
+use soildem_engine::{BondState, DVec3, Simulation, WallShape};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// A VTK time series being written.
+pub struct VtkSeries {
+    dir: PathBuf,
+    entries: Vec<(f64, u32, &'static str, String)>,
+    plane_half: f64,
+    files: Vec<String>,
+}
+
+fn fmt(out: &mut String, v: f64) {
+    crate::output::num(out, v);
+}
+
+fn array_f64(out: &mut String, name: &str, comps: usize, vals: impl Iterator<Item = f64>) {
+    let _ = writeln!(
+        out,
+        "<DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"{comps}\" format=\"ascii\">"
+    );
+    for (k, v) in vals.enumerate() {
+        if k > 0 {
+            out.push(if k % (3 * comps.max(1)) == 0 {
+                '\n'
+            } else {
+                ' '
+            });
+        }
+        fmt(out, v);
+    }
+    out.push_str("\n</DataArray>\n");
+}
+
+fn array_int(out: &mut String, ty: &str, name: &str, vals: impl Iterator<Item = i64>) {
+    let _ = writeln!(
+        out,
+        "<DataArray type=\"{ty}\" Name=\"{name}\" format=\"ascii\">"
+    );
+    for (k, v) in vals.enumerate() {
+        if k > 0 {
+            out.push(if k % 12 == 0 { '\n' } else { ' ' });
+        }
+        let _ = write!(out, "{v}");
+    }
+    out.push_str("\n</DataArray>\n");
+}
+
+fn points(out: &mut String, p: &[DVec3]) {
+    out.push_str("<Points>\n");
+    array_f64(out, "Points", 3, p.iter().flat_map(|v| v.to_array()));
+    out.push_str("</Points>\n");
+}
+
+fn header(out: &mut String, np: usize, nv: usize, nl: usize, npoly: usize) {
+    out.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData>\n");
+    let _ = writeln!(
+        out,
+        "<Piece NumberOfPoints=\"{np}\" NumberOfVerts=\"{nv}\" NumberOfLines=\"{nl}\" NumberOfStrips=\"0\" NumberOfPolys=\"{npoly}\">"
+    );
+}
+
+fn footer(out: &mut String) {
+    out.push_str("</Piece>\n</PolyData>\n</VTKFile>\n");
+}
+
+fn cells(out: &mut String, tag: &str, size: usize, n: usize, conn: impl Iterator<Item = i64>) {
+    let _ = writeln!(out, "<{tag}>");
+    array_int(out, "Int64", "connectivity", conn);
+    array_int(out, "Int64", "offsets", (1..=n).map(|k| (k * size) as i64));
+    let _ = writeln!(out, "</{tag}>");
+}
+
+/// Two unit vectors spanning the plane normal to `n`.
+fn plane_axes(n: DVec3) -> (DVec3, DVec3) {
+    let t = if n.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+    let u = (t - t.dot(n) * n).normalize();
+    (u, n.cross(u))
+}
+
+impl VtkSeries {
+    /// Starts a series in `dir` (creating `dir/vtk`); planes are drawn with a half size that covers
+    /// the balls of `sim` as they are now.
+    pub fn new(dir: &Path, sim: &Simulation) -> Result<Self> {
+        let sub = dir.join("vtk");
+        std::fs::create_dir_all(&sub)
+            .with_context(|| format!("cannot create {}", sub.display()))?;
+        let b = sim.balls();
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        let mut rmax: f64 = 0.0;
+        for i in 0..b.len() {
+            lo = lo.min(b.position[i] - DVec3::splat(b.radius[i]));
+            hi = hi.max(b.position[i] + DVec3::splat(b.radius[i]));
+            rmax = rmax.max(b.radius[i]);
+        }
+        let diag = if b.is_empty() {
+            1.0
+        } else {
+            (hi - lo).length()
+        };
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            entries: Vec::new(),
+            plane_half: diag.max(10.0 * rmax),
+            files: Vec::new(),
+        })
+    }
+
+    fn save(
+        &mut self,
+        name: String,
+        text: &str,
+        time: f64,
+        part: u32,
+        label: &'static str,
+    ) -> Result<()> {
+        let path = self.dir.join("vtk").join(&name);
+        std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
+        let r = rel(&self.dir, &path);
+        self.entries.push((time, part, label, r.clone()));
+        self.files.push(r);
+        Ok(())
+    }
+
+    /// Writes the frame of the current step and updates `series.pvd.part`.
+    pub fn write_step(&mut self, sim: &Simulation) -> Result<()> {
+        let step = sim.step_count();
+        let time = sim.time();
+        let b = sim.balls();
+        let n = b.len();
+
+        let mut s = String::new();
+        header(&mut s, n, n, 0, 0);
+        s.push_str("<PointData Scalars=\"radius\" Vectors=\"velocity\">\n");
+        array_int(&mut s, "Int64", "id", b.id.iter().map(|&x| x as i64));
+        array_f64(&mut s, "radius", 1, b.radius.iter().copied());
+        array_f64(
+            &mut s,
+            "velocity",
+            3,
+            b.velocity.iter().flat_map(|v| v.to_array()),
+        );
+        array_f64(
+            &mut s,
+            "angular_velocity",
+            3,
+            b.angular_velocity.iter().flat_map(|v| v.to_array()),
+        );
+        array_f64(
+            &mut s,
+            "force",
+            3,
+            b.force.iter().flat_map(|v| v.to_array()),
+        );
+        s.push_str("</PointData>\n");
+        points(&mut s, &b.position);
+        cells(&mut s, "Verts", 1, n, 0..n as i64);
+        footer(&mut s);
+        self.save(format!("balls_{step:09}.vtp"), &s, time, 0, "balls")?;
+
+        if sim.state.config.bond.is_some() {
+            let bonds = sim.bonds();
+            let nb = bonds.len();
+            let mut s = String::new();
+            header(&mut s, n, 0, nb, 0);
+            s.push_str("<CellData Scalars=\"normal_force\">\n");
+            array_f64(
+                &mut s,
+                "normal_force",
+                1,
+                bonds.iter().map(|(_, _, x)| x.fn_),
+            );
+            array_f64(
+                &mut s,
+                "shear_force",
+                1,
+                bonds.iter().map(|(_, _, x)| x.fs.length()),
+            );
+            array_int(
+                &mut s,
+                "Int32",
+                "state",
+                bonds.iter().map(|(_, _, x)| match x.state {
+                    BondState::Unbonded => 0,
+                    BondState::BrokenTension => 1,
+                    BondState::BrokenShear => 2,
+                    BondState::Bonded => 3,
+                }),
+            );
+            s.push_str("</CellData>\n");
+            points(&mut s, &b.position);
+            cells(
+                &mut s,
+                "Lines",
+                2,
+                nb,
+                bonds.iter().flat_map(|(a, c, _)| [*a as i64, *c as i64]),
+            );
+            footer(&mut s);
+            self.save(format!("bonds_{step:09}.vtp"), &s, time, 1, "bonds")?;
+        }
+
+        let walls = sim.walls();
+        if !walls.is_empty() {
+            let nw = walls.len();
+            let mut pts = Vec::with_capacity(4 * nw);
+            for w in walls {
+                let (c, u, v) = match w.shape {
+                    WallShape::Plane { point, normal } => {
+                        let (u, v) = plane_axes(normal);
+                        (point, u * self.plane_half, v * self.plane_half)
+                    }
+                    WallShape::Rectangle {
+                        center,
+                        normal,
+                        axis_u,
+                        half_u,
+                        half_v,
+                    } => (center, axis_u * half_u, normal.cross(axis_u) * half_v),
+                };
+                pts.extend([c - u - v, c + u - v, c + u + v, c - u + v]);
+            }
+            let mut s = String::new();
+            header(&mut s, 4 * nw, 0, 0, nw);
+            s.push_str("<CellData Scalars=\"id\" Vectors=\"force\">\n");
+            array_int(&mut s, "Int64", "id", walls.iter().map(|w| w.id as i64));
+            array_f64(
+                &mut s,
+                "force",
+                3,
+                walls.iter().flat_map(|w| w.force.to_array()),
+            );
+            s.push_str("</CellData>\n");
+            points(&mut s, &pts);
+            cells(&mut s, "Polys", 4, nw, 0..(4 * nw) as i64);
+            footer(&mut s);
+            self.save(format!("walls_{step:09}.vtp"), &s, time, 2, "walls")?;
+        }
+        self.write_pvd(&self.dir.join("series.pvd.part"))
+    }
+
+    fn write_pvd(&self, path: &Path) -> Result<()> {
+        let mut s = String::from(
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n<Collection>\n",
+        );
+        for (time, part, label, file) in &self.entries {
+            s.push_str("<DataSet timestep=\"");
+            fmt(&mut s, *time);
+            let _ = writeln!(
+                s,
+                "\" group=\"\" part=\"{part}\" name=\"{label}\" file=\"{file}\"/>"
+            );
+        }
+        s.push_str("</Collection>\n</VTKFile>\n");
+        std::fs::write(path, s).with_context(|| format!("cannot write {}", path.display()))
+    }
+
+    /// Writes `series.pvd` (removing the `.part` copy); returns every VTK file written, relative to
+    /// the output directory.
+    pub fn finish(self) -> Result<Vec<String>> {
+        let part = self.dir.join("series.pvd.part");
+        let pvd = self.dir.join("series.pvd");
+        self.write_pvd(&part)?;
+        std::fs::rename(&part, &pvd)
+            .with_context(|| format!("cannot rename {} to {}", part.display(), pvd.display()))?;
+        let mut files = vec!["series.pvd".to_string()];
+        files.extend(self.files);
+        Ok(files)
+    }
+}

@@ -1,0 +1,441 @@
+//! End-to-end tests of `soildem run`: outputs and their headers, scene errors, VTK, resume.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_soildem");
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name)
+}
+
+/// The two-ball pull, made fast: pulled at 1 m/s it breaks at step 1000 (δ* = 1 mm).
+fn fast_pull(steps: u64) -> String {
+    let text = std::fs::read_to_string(example("two_ball_pull.toml")).unwrap();
+    let text = text
+        .replace("steps = 200000", &format!("steps = {steps}"))
+        .replace("velocity = [0.01, 0.0, 0.0]", "velocity = [1.0, 0.0, 0.0]");
+    assert!(text.contains(&format!("steps = {steps}")));
+    text
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn soildem(args: &[&str], cwd: &Path) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run soildem")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn first_line(p: &Path) -> String {
+    read(p).lines().next().unwrap_or_default().to_string()
+}
+
+/// Runs a scene expected to fail; returns its stderr.
+fn fails(scene_text: &str) -> String {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = write(tmp.path(), "bad.toml", scene_text);
+    let o = soildem(&["run", scene.to_str().unwrap(), "--out", "o"], tmp.path());
+    let err = stderr(&o);
+    assert!(
+        !o.status.success(),
+        "expected failure, got success; stderr: {err}"
+    );
+    assert!(err.contains("error:"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+#[test]
+fn two_ball_pull_writes_every_file_with_exact_headers() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = write(tmp.path(), "pull.toml", &fast_pull(1500));
+    let o = soildem(
+        &["run", scene.to_str().unwrap(), "--out", "res"],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let d = tmp.path().join("res");
+    let headers = [
+        ("history.csv", "step,time,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,mx,my,mz"),
+        ("bonds.csv", "step,time,id1,id2,state,fn,fs,mt,mb"),
+        ("cracks.csv", "step,time,id1,id2,x,y,z,mode,sigma,tau"),
+        (
+            "energy.csv",
+            "step,time,kinetic,contact_strain,bond_strain,slip,local_damping,dashpot,bond_break,boundary_work,body_work,residual",
+        ),
+        ("walls.csv", "step,time,wall,fx,fy,fz,x,y,z"),
+    ];
+    for (name, header) in headers {
+        assert_eq!(first_line(&d.join(name)), header, "{name}");
+        assert!(
+            !d.join(format!("{name}.part")).exists(),
+            "{name}.part left behind"
+        );
+    }
+    // Output at step 0, every 100 steps and at the end: 16 output steps, 2 balls.
+    let history = read(&d.join("history.csv"));
+    assert_eq!(history.lines().count(), 1 + 16 * 2);
+    assert!(history.lines().nth(1).unwrap().starts_with("0,0,1,"));
+    // One crack, in tension, at step 1000, σ̄ ≈ σ̄c = 1 MPa; ids are ball ids.
+    let cracks = read(&d.join("cracks.csv"));
+    let rows: Vec<&str> = cracks.lines().skip(1).collect();
+    assert_eq!(rows.len(), 1, "{cracks}");
+    let f: Vec<&str> = rows[0].split(',').collect();
+    assert_eq!(f.len(), 10);
+    let step: u64 = f[0].parse().unwrap();
+    assert!((999..=1001).contains(&step), "break step {step}");
+    assert_eq!((f[2], f[3], f[7]), ("1", "2", "tension"));
+    let sigma: f64 = f[8].parse().unwrap();
+    assert!((sigma / 1e6 - 1.0).abs() < 2e-3, "sigma {sigma}");
+    let bonds = read(&d.join("bonds.csv"));
+    assert!(bonds.lines().nth(1).unwrap().starts_with("0,0,1,2,bonded,"));
+    assert!(bonds
+        .lines()
+        .last()
+        .unwrap()
+        .contains(",1,2,broken_tension,"));
+    // run.json: resolved config, version, counts, outputs.
+    let run: serde_json::Value = serde_json::from_str(&read(&d.join("run.json"))).unwrap();
+    assert_eq!(run["soildem_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(run["steps"], 1500);
+    assert_eq!(run["crack_count"], 1);
+    assert_eq!(run["timestep"], 1e-6);
+    assert_eq!(run["seed"], 1);
+    assert!(run["wall_time_s"].as_f64().unwrap() >= 0.0);
+    assert!(run.get("critical_timestep").is_some());
+    assert_eq!(run["scene"]["simulation"]["max_overlap_ratio"], 0.1);
+    assert_eq!(run["scene"]["bond"]["strength"], "pfc4");
+    let outputs: Vec<&str> = run["outputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    for (name, _) in headers {
+        assert!(outputs.contains(&name), "{outputs:?}");
+    }
+    assert!(outputs.contains(&"run.json"));
+}
+
+#[test]
+fn unknown_key_is_rejected_naming_it() {
+    let text = fast_pull(10).replace(
+        "local_damping = 0.0",
+        "local_damping = 0.0\nlocal_dampnig = 0.1",
+    );
+    let err = fails(&text);
+    assert!(err.contains("local_dampnig"), "{err}");
+    assert!(err.contains("bad.toml"), "file name missing: {err}");
+    let err = fails(&fast_pull(10).replace("fixed = true", "fixd = true"));
+    assert!(err.contains("fixd"), "{err}");
+}
+
+#[test]
+fn negative_radius_is_rejected_naming_the_ball() {
+    let text = fast_pull(10).replacen(
+        "position = [0.002, 0.0, 0.0]\nradius = 0.001",
+        "position = [0.002, 0.0, 0.0]\nradius = -0.001",
+        1,
+    );
+    assert!(text.contains("radius = -0.001"));
+    let err = fails(&text);
+    assert!(err.contains("ball 2") && err.contains("radius"), "{err}");
+}
+
+#[test]
+fn timestep_above_critical_is_rejected() {
+    // Ball 2 free: the bond limits the timestep to ~1e-4 s.
+    let text = fast_pull(10)
+        .replace("timestep = 1.0e-6", "timestep = 1.0e-3")
+        .replace(
+            "velocity = [1.0, 0.0, 0.0]\nfixed = true",
+            "velocity = [1.0, 0.0, 0.0]",
+        );
+    let err = fails(&text);
+    assert!(err.contains("critical timestep"), "{err}");
+    // A free ball with contact stiffness only: rejected by the engine's own check.
+    let text = "[simulation]\ntimestep = 1.0\nsteps = 10\n[contact]\nkn = 1e5\nks = 5e4\n\
+                [[ball]]\nid = 7\nposition = [0, 0, 0]\nradius = 0.001\ndensity = 2600\n";
+    let err = fails(text);
+    assert!(
+        err.contains("critical timestep") && err.contains("ball 7"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_toml_syntax_gives_a_line_number() {
+    let text = fast_pull(10).replace("kn = 1.0e5               # N/m", "kn = = 1.0e5");
+    let line = text.lines().position(|l| l.starts_with("kn = =")).unwrap() + 1;
+    let err = fails(&text);
+    assert!(
+        err.contains(&format!("line {line}")),
+        "expected line {line}: {err}"
+    );
+}
+
+#[test]
+fn scene_level_checks_name_the_key() {
+    let err = fails(&fast_pull(10).replace("steps = 10", "steps = 10\nduration = 0.1"));
+    assert!(err.contains("duration") && err.contains("steps"), "{err}");
+    let err = fails(&fast_pull(10).replace("interval = 100 ", "interval = 0 "));
+    assert!(err.contains("output.interval"), "{err}");
+    let err = fails(&fast_pull(10).replacen("density = 2600.0", "density = -1.0", 1));
+    assert!(err.contains("ball 1") && err.contains("density"), "{err}");
+    let err = fails(&fast_pull(10).replace("ks = 5.0e4               # N/m\n", ""));
+    assert!(err.contains("contact.ks"), "{err}");
+    let err = fails(&fast_pull(10).replace("local_damping = 0.0", "local_damping = 1.5"));
+    assert!(err.contains("simulation.local_damping"), "{err}");
+    let err = fails(&format!(
+        "{}\n[packing]\nfile = \"missing.csv\"\ndensity = 2600.0\n",
+        fast_pull(10)
+    ));
+    assert!(err.contains("missing.csv"), "{err}");
+}
+
+#[test]
+fn non_finite_state_names_ball_and_step_and_keeps_part_files() {
+    let text = fast_pull(100).replace(
+        "velocity = [1.0, 0.0, 0.0]\nfixed = true",
+        "applied_force = [1.0e308, 0.0, 0.0]",
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = write(tmp.path(), "nan.toml", &text);
+    let o = soildem(&["run", scene.to_str().unwrap(), "--out", "o"], tmp.path());
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("ball 2") && err.contains("step"), "{err}");
+    let d = tmp.path().join("o");
+    assert!(d.join("history.csv.part").exists());
+    assert!(!d.join("history.csv").exists());
+    assert!(!d.join("run.json").exists());
+}
+
+#[test]
+fn vtk_files_exist_and_the_pvd_references_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = fast_pull(250).replace(
+        "directory = \"out/pull\"",
+        "directory = \"vtkout\"\nvtk = true",
+    );
+    let scene = write(tmp.path(), "pull.toml", &text);
+    let o = soildem(&["run", scene.to_str().unwrap()], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let d = tmp.path().join("vtkout");
+    let pvd = read(&d.join("series.pvd"));
+    assert!(pvd.contains("type=\"Collection\""));
+    let files: Vec<&str> = pvd
+        .split("file=\"")
+        .skip(1)
+        .map(|s| &s[..s.find('"').unwrap()])
+        .collect();
+    // Steps 0, 100, 200 and the final 250: balls and bonds at each.
+    assert_eq!(files.len(), 8, "{pvd}");
+    for f in &files {
+        let text = read(&d.join(f));
+        assert!(text.contains("<VTKFile type=\"PolyData\""), "{f}");
+    }
+    let balls = read(&d.join("vtk/balls_000000250.vtp"));
+    for name in ["radius", "velocity", "force", "id"] {
+        assert!(balls.contains(&format!("Name=\"{name}\"")), "{name}");
+    }
+    let bonds = read(&d.join("vtk/bonds_000000250.vtp"));
+    assert!(bonds.contains("Name=\"normal_force\"") && bonds.contains("Name=\"state\""));
+    let on_disk = std::fs::read_dir(d.join("vtk")).unwrap().count();
+    assert_eq!(on_disk, files.len());
+    let run: serde_json::Value = serde_json::from_str(&read(&d.join("run.json"))).unwrap();
+    let outputs = run["outputs"].as_array().unwrap();
+    assert!(outputs.iter().any(|v| v == "series.pvd"));
+    assert!(outputs.iter().any(|v| v == "vtk/balls_000000250.vtp"));
+}
+
+/// A 3 × 3 × 3 cube of bonded balls with a spin, thrown at a plane: contacts, wall contacts and
+/// bonds that break, so that a resume has real history to carry.
+fn tumbling_cube(steps: u64) -> String {
+    let mut s = format!(
+        "[simulation]\ntimestep = \"auto\"\nsteps = {steps}\ngravity = [0.0, 0.0, -9.81]\nlocal_damping = 0.1\n\
+         [contact]\nkn = 1.0e4\nks = 5.0e3\nfriction = 0.5\nrestitution = 0.6\n\
+         [bond]\ngap = 1.0e-5\nkn = 2.0e8\nks = 1.0e8\nnormal_strength = 8.0e3\nshear_strength = 8.0e3\n\
+         [[wall]]\nid = 1\nkind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.1, 1.0]\nkn = 1.0e4\nks = 5.0e3\nfriction = 0.3\n\
+         [output]\ninterval = 500\n"
+    );
+    let mut id = 0;
+    for i in 0..3 {
+        for j in 0..3 {
+            for k in 0..3 {
+                id += 1;
+                let (x, y, z) = (
+                    i as f64 * 0.002,
+                    j as f64 * 0.002,
+                    0.0015 + k as f64 * 0.002,
+                );
+                // Rigid spin about y plus a downward throw.
+                let (vx, vz) = (30.0 * (z - 0.0035), -0.5 - 30.0 * (x - 0.002));
+                s += &format!(
+                    "[[ball]]\nid = {id}\nposition = [{x}, {y}, {z}]\nradius = 0.001\ndensity = 2600.0\n\
+                     velocity = [{vx}, 0.0, {vz}]\nangular_velocity = [0.0, 30.0, 0.0]\n"
+                );
+            }
+        }
+    }
+    s
+}
+
+fn last_rows(csv: &str, step: &str) -> Vec<String> {
+    csv.lines()
+        .filter(|l| l.split(',').next() == Some(step))
+        .map(str::to_string)
+        .collect()
+}
+
+fn run_ok(args: &[&str], cwd: &Path) {
+    let o = soildem(args, cwd);
+    assert!(o.status.success(), "soildem {args:?}: {}", stderr(&o));
+}
+
+fn json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&read(p)).unwrap()
+}
+
+#[test]
+fn resume_from_checkpoint_is_bit_identical() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    let full = write(t, "full.toml", &tumbling_cube(3000));
+    let short = write(t, "short.toml", &tumbling_cube(250));
+    let mid = write(t, "mid.toml", &tumbling_cube(1700));
+    let (full, short, mid) = (
+        full.to_str().unwrap(),
+        short.to_str().unwrap(),
+        mid.to_str().unwrap(),
+    );
+    run_ok(&["run", full, "--out", "full", "-q"], t);
+    // Leg 1 ends at 250 with its last checkpoint at 160, during the impact (bonds breaking).
+    run_ok(
+        &[
+            "run",
+            short,
+            "--out",
+            "leg1",
+            "--checkpoint-every",
+            "160",
+            "-q",
+        ],
+        t,
+    );
+    assert_eq!(json(&t.join("leg1/checkpoint.json"))["step"], 160);
+    // Leg 2 resumes at 160 on two threads, ends at 1700, checkpoints at 1200 (not an output step).
+    run_ok(
+        &[
+            "run",
+            mid,
+            "--out",
+            "leg2",
+            "--resume",
+            "leg1/checkpoint.bin",
+            "--threads",
+            "2",
+            "--checkpoint-every",
+            "1200",
+            "-q",
+        ],
+        t,
+    );
+    // Leg 3 resumes at 1200 and runs to the end.
+    run_ok(
+        &[
+            "run",
+            full,
+            "--out",
+            "leg3",
+            "--resume",
+            "leg2/checkpoint.bin",
+            "-q",
+        ],
+        t,
+    );
+    let (a, b, c) = (t.join("full"), t.join("leg2"), t.join("leg3"));
+    // The resumed CSVs start at the checkpoint's step.
+    let h2 = read(&b.join("history.csv"));
+    assert!(
+        h2.lines().nth(1).unwrap().starts_with("160,"),
+        "{}",
+        h2.lines().nth(1).unwrap()
+    );
+    for name in ["history.csv", "bonds.csv", "walls.csv", "energy.csv"] {
+        let (x, y, z) = (
+            read(&a.join(name)),
+            read(&b.join(name)),
+            read(&c.join(name)),
+        );
+        for s in ["500", "1000", "1500"] {
+            assert!(!last_rows(&x, s).is_empty(), "{name}: no rows at {s}");
+            assert_eq!(
+                last_rows(&x, s),
+                last_rows(&y, s),
+                "{name} at step {s} (leg 2)"
+            );
+        }
+        for s in ["1500", "2000", "2500", "3000"] {
+            assert_eq!(
+                last_rows(&x, s),
+                last_rows(&z, s),
+                "{name} at step {s} (leg 3)"
+            );
+        }
+    }
+    let cracks_from = |p: &Path, from: u64| -> Vec<String> {
+        read(&p.join("cracks.csv"))
+            .lines()
+            .skip(1)
+            .filter(|l| l.split(',').next().unwrap().parse::<u64>().unwrap() >= from)
+            .map(str::to_string)
+            .collect()
+    };
+    assert!(
+        !cracks_from(&a, 160).is_empty(),
+        "the test scene should break bonds after step 160"
+    );
+    assert_eq!(cracks_from(&a, 160), cracks_from(&b, 0));
+    let (ra, rc) = (json(&a.join("run.json")), json(&c.join("run.json")));
+    assert_eq!(ra["crack_count"], rc["crack_count"]);
+    assert_eq!(ra["final_time"], rc["final_time"]);
+    assert_eq!(rc["start_step"], 1200);
+    assert_eq!(rc["steps"], 1800);
+}
+
+#[test]
+fn resume_rejects_a_file_that_is_not_a_checkpoint() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = write(tmp.path(), "pull.toml", &fast_pull(10));
+    let o = soildem(
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--resume",
+            "pull.toml",
+            "--out",
+            "o",
+        ],
+        tmp.path(),
+    );
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("checkpoint"), "{}", stderr(&o));
+}
