@@ -215,7 +215,11 @@ pub fn wall_contacts(
         } else {
             let wall = &walls[w as usize];
             let (kn, ks) = model.ball_wall(r[b as usize], wall.kn, wall.ks);
-            out.push(WallContact::new(b, w, kn, ks, wall.friction));
+            let mut c = WallContact::new(b, w, kn, ks, wall.friction);
+            if let Some((cp, _)) = wall.shape.closest_point(x[b as usize]) {
+                c.gap = (cp - x[b as usize]).length() - r[b as usize];
+            }
+            out.push(c);
         }
     }
     for c in &old[k..] {

@@ -24,7 +24,8 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
         .unwrap_or(1.0);
     for (c, b) in s.contacts.iter().zip(&s.bonds) {
         let bonded = c.flags & HAS_BOND != 0 && b.is_bonded();
-        if c.flags & ACTIVE == 0 && !bonded {
+        // Overlapping pairs count even before their first force update.
+        if c.flags & ACTIVE == 0 && c.gap > 0.0 && !bonded {
             continue;
         }
         let (mut t, mut ks_tot, mut rot) = ((c.kn + c.ks) * dash, c.ks * dash, 0.0);
@@ -41,7 +42,7 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
         }
     }
     for c in &s.wall_contacts {
-        if c.flags & ACTIVE != 0 {
+        if c.flags & ACTIVE != 0 || c.gap <= 0.0 {
             let r = s.balls.radius[c.ball as usize];
             kt[c.ball as usize] += (c.kn + c.ks) * dash;
             kr[c.ball as usize] += c.ks * dash * r * r;
