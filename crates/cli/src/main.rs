@@ -1,15 +1,27 @@
 //! `soildem`: the command-line interface of the soildem DEM laboratory.
 //!
+//! - `soildem shear`: the direct shear envelope (the paper's Table 1 defaults);
+//! - `soildem triaxial`: the triaxial envelope;
+//! - `soildem config shear|triaxial`: the full default configuration, commented;
+//! - `soildem specimen shear|triaxial`: makes a specimen file;
 //! - `soildem run SCENE.toml`: runs a scene file (see `docs/scene-files.md`);
 //! - `soildem bench --pack PACK.csv ...`: the speed benchmark.
 //!
 //! Every error is printed to stderr as one message (with its causes) and gives a non-zero exit.
 
 mod bench;
+mod commented;
+mod config_cmd;
+mod config_docs;
 mod convert;
+mod labout;
+mod labrun;
 mod output;
 mod run;
 mod scene;
+mod shear_cmd;
+mod specimen_cmd;
+mod triaxial_cmd;
 mod validate;
 mod vtk;
 
@@ -25,8 +37,96 @@ struct Cli {
     command: Command,
 }
 
+/// Which virtual test a `config` or `specimen` command is about.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum TestKind {
+    /// The direct shear box.
+    Shear,
+    /// The triaxial test.
+    Triaxial,
+}
+
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The direct shear envelope: generates the specimen, shears it at each normal stress (tests run
+    /// side by side), fits τ = c + σ tan φ and prints c and φ.
+    ///
+    /// Defaults reproduce the paper's Table 1 "Shear box (DEM)" column; `soildem config shear`
+    /// prints them. Writes DIR/<test>/history.csv, cracks.csv, result.json, DIR/summary.json and
+    /// DIR/run.json (the resolved configuration and every assumption).
+    Shear {
+        /// TOML file overriding any subset of the defaults (unknown keys are errors).
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, value_name = "DIR", default_value = "out/shear")]
+        out: PathBuf,
+        /// Normal stresses σ_n [Pa] (default 48700 54100 66700 79400).
+        #[arg(long = "normal-stress", value_name = "PA", num_args = 1..)]
+        normal_stresses: Vec<f64>,
+        /// Tests run side by side (default: the machine's cores).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// Use a specimen made by `soildem specimen shear` (its .json) instead of generating one.
+        #[arg(long, value_name = "FILE.json")]
+        specimen: Option<PathBuf>,
+        /// Write VTK snapshots (ParaView) of every test.
+        #[arg(long)]
+        vtk: bool,
+        /// Print nothing but errors and the result line.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// The triaxial envelope: one specimen, isotropic consolidation to each σ3, strain-controlled
+    /// loading; fits the Mohr–Coulomb envelope (MIT s–t) and prints c and φ.
+    ///
+    /// Defaults reproduce the paper's Table 1 "Triaxial (DEM)" column; `soildem config triaxial`
+    /// prints them.
+    Triaxial {
+        /// TOML file overriding any subset of the defaults (unknown keys are errors).
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, value_name = "DIR", default_value = "out/triaxial")]
+        out: PathBuf,
+        /// Confining stresses σ3 [Pa] (default 48700 54100 66700 79400).
+        #[arg(long = "confining-stress", value_name = "PA", num_args = 1..)]
+        confining_stresses: Vec<f64>,
+        /// Tests run side by side (default: the machine's cores).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// Use a specimen made by `soildem specimen triaxial` (its .json).
+        #[arg(long, value_name = "FILE.json")]
+        specimen: Option<PathBuf>,
+        /// Write VTK snapshots (ParaView) of every test.
+        #[arg(long)]
+        vtk: bool,
+        /// Print nothing but errors and the result line.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Prints the full default configuration of a test as TOML, every key commented with its unit
+    /// and its symbol in the paper. Save it, edit any subset, and pass it with --config.
+    Config {
+        /// Which test.
+        #[arg(value_enum)]
+        test: TestKind,
+    },
+    /// Makes a specimen (packing CSV + JSON report) once, to test it many times with --specimen.
+    Specimen {
+        /// For which test (its box and defaults).
+        #[arg(value_enum)]
+        test: TestKind,
+        /// TOML file overriding the test's defaults (its `specimen` and `material` tables matter).
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Output stem: writes STEM.csv and STEM.json.
+        #[arg(long, value_name = "STEM", default_value = "specimen")]
+        out: PathBuf,
+        /// Print nothing but errors and the result line.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Run a scene file and write its outputs (history, bonds, cracks, energy, walls, run.json, VTK).
     ///
     /// The scene format is documented in docs/scene-files.md. Outputs go to `[output] directory`
@@ -95,6 +195,47 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Shear {
+            config,
+            out,
+            normal_stresses,
+            threads,
+            specimen,
+            vtk,
+            quiet,
+        } => shear_cmd::shear(&shear_cmd::ShearOptions {
+            config,
+            out,
+            normal_stresses,
+            threads,
+            specimen,
+            vtk,
+            quiet,
+        }),
+        Command::Triaxial {
+            config,
+            out,
+            confining_stresses,
+            threads,
+            specimen,
+            vtk,
+            quiet,
+        } => triaxial_cmd::triaxial(&triaxial_cmd::TriaxialOptions {
+            config,
+            out,
+            confining_stresses,
+            threads,
+            specimen,
+            vtk,
+            quiet,
+        }),
+        Command::Config { test } => config_cmd::print(matches!(test, TestKind::Shear)),
+        Command::Specimen {
+            test,
+            config,
+            out,
+            quiet,
+        } => specimen_cmd::specimen(matches!(test, TestKind::Shear), config.as_deref(), &out, quiet),
         Command::Run {
             scene,
             out,

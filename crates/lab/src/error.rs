@@ -19,6 +19,9 @@ pub enum LabError {
     /// The engine refused or failed.
     #[error(transparent)]
     Engine(#[from] EngineError),
+    /// An analysis (fit) failed.
+    #[error(transparent)]
+    Analysis(#[from] soildem_analysis::error::AnalysisError),
     /// Specimen generation failed.
     #[error("specimen generation: {0}")]
     Generation(String),

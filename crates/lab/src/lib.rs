@@ -9,9 +9,14 @@ pub mod material;
 pub mod measure;
 pub mod observer;
 pub mod rig;
+pub mod shear;
+pub mod shear_rig;
 pub mod specimen;
 pub mod specimen_io;
 
 pub use error::LabError;
 pub use material::Material;
 pub use specimen::{generate, Method, Specimen, SpecimenConfig, SpecimenReport};
+pub mod triaxial;
+pub mod triaxial_config;
+pub mod triaxial_rig;

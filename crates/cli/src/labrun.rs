@@ -1,0 +1,164 @@
+//! Running several virtual tests side by side: a worker pool over the tests, one progress bar per
+//! test on a terminal (plain log lines otherwise), optional VTK snapshots through the lab's observer.
+
+use crate::vtk::VtkSeries;
+use anyhow::{Context, Result};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::de::DeserializeOwned;
+use soildem_engine::Simulation;
+use soildem_lab::observer::Observer;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// Reads a TOML configuration that overrides any subset of the defaults; unknown keys are errors.
+pub fn load_config<T: DeserializeOwned>(path: &Path) -> Result<T> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e))
+}
+
+/// Progress of one test: a bar, periodic log lines, or nothing.
+pub struct TestObserver {
+    name: String,
+    bar: Option<ProgressBar>,
+    t0: Instant,
+    next_log: f64,
+    phase: String,
+    vtk: Option<(PathBuf, Option<VtkSeries>)>,
+    vtk_error: Option<anyhow::Error>,
+    quiet: bool,
+}
+
+impl TestObserver {
+    /// The name labels the bar and the log lines; `vtk_dir` enables VTK snapshots.
+    pub fn new(name: &str, multi: Option<&MultiProgress>, vtk_dir: Option<PathBuf>, quiet: bool) -> Self {
+        let bar = multi.map(|m| {
+            let pb = m.add(ProgressBar::new(1000));
+            pb.set_style(
+                ProgressStyle::with_template(
+                    "{prefix:>14} {msg:<14} [{bar:30}] {percent:>3}%  {elapsed_precise}  ETA {eta}",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+            );
+            pb.set_prefix(name.to_string());
+            pb
+        });
+        Self {
+            name: name.to_string(),
+            bar,
+            t0: Instant::now(),
+            next_log: 0.0,
+            phase: String::new(),
+            vtk: vtk_dir.map(|d| (d, None)),
+            vtk_error: None,
+            quiet,
+        }
+    }
+
+    /// Closes the VTK series (writing its .pvd) and the bar; returns the first VTK error, if any.
+    pub fn finish(mut self) -> Result<()> {
+        if let Some(bar) = &self.bar {
+            bar.finish_with_message("done");
+        }
+        if let Some(e) = self.vtk_error.take() {
+            return Err(e);
+        }
+        if let Some((_, Some(series))) = self.vtk.take() {
+            series.finish()?;
+        }
+        Ok(())
+    }
+}
+
+impl Observer for TestObserver {
+    fn progress(&mut self, phase: &str, fraction: f64) {
+        if phase != self.phase {
+            self.phase = phase.to_string();
+            self.next_log = 0.0;
+            if let Some(bar) = &self.bar {
+                bar.set_message(phase.to_string());
+                bar.reset_eta();
+            }
+        }
+        let f = fraction.clamp(0.0, 1.0);
+        if let Some(bar) = &self.bar {
+            bar.set_position((f * 1000.0) as u64);
+        } else if !self.quiet && f >= self.next_log {
+            let el = self.t0.elapsed().as_secs_f64();
+            eprintln!("[{}] {} {:.0}% (elapsed {:.1} s)", self.name, phase, 100.0 * f, el);
+            self.next_log = (f + 0.25).min(1.0).max(self.next_log + 0.25);
+        }
+    }
+
+    fn snapshot(&mut self, sim: &Simulation, _phase: &str) {
+        if self.vtk_error.is_some() {
+            return;
+        }
+        if let Some((dir, series)) = &mut self.vtk {
+            let r = (|| -> Result<()> {
+                if series.is_none() {
+                    *series = Some(VtkSeries::new(dir, sim)?);
+                }
+                series.as_mut().unwrap().write_step(sim)
+            })();
+            if let Err(e) = r {
+                self.vtk_error = Some(e);
+            }
+        }
+    }
+
+    fn note(&mut self, message: &str) {
+        match &self.bar {
+            Some(bar) => bar.println(format!("[{}] {}", self.name, message)),
+            None if !self.quiet => eprintln!("[{}] {}", self.name, message),
+            None => {}
+        }
+    }
+}
+
+/// A multi-bar display when stderr is a terminal and not quiet.
+pub fn multi_progress(quiet: bool) -> Option<MultiProgress> {
+    (!quiet && std::io::stderr().is_terminal())
+        .then(|| MultiProgress::with_draw_target(ProgressDrawTarget::stderr()))
+}
+
+/// Runs `job(i)` for i in 0..n on `workers` threads, in order of i; results keep that order.
+pub fn run_parallel<T: Send>(
+    n: usize,
+    workers: usize,
+    job: impl Fn(usize) -> Result<T> + Sync,
+) -> Vec<Result<T>> {
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<T>>>> = Mutex::new((0..n).map(|_| None).collect());
+    std::thread::scope(|s| {
+        for _ in 0..workers.clamp(1, n.max(1)) {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                if i >= n {
+                    break;
+                }
+                let r = job(i);
+                results.lock().unwrap()[i] = Some(r);
+            });
+        }
+    });
+    results
+        .into_inner()
+        .unwrap()
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|| Err(anyhow::anyhow!("test did not run"))))
+        .collect()
+}
+
+/// Number of worker threads to use: the option, or the machine's cores.
+pub fn workers(threads: Option<usize>) -> usize {
+    threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1)
+}
+
+/// A name for a test at stress `s` [Pa], e.g. `sigma_48700Pa`.
+pub fn test_name(prefix: &str, s: f64) -> String {
+    format!("{prefix}_{:.0}Pa", s)
+}

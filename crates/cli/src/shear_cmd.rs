@@ -1,0 +1,190 @@
+//! `soildem shear`: the direct shear envelope (paper §2.3, Table 1 "Shear box (DEM)").
+
+use crate::labout::{ensure_dir, write_cracks, write_json, Table};
+use crate::labrun::{load_config, multi_progress, run_parallel, test_name, workers, TestObserver};
+use anyhow::{bail, Result};
+use serde_json::json;
+use soildem_lab::shear::{
+    generate_shear_specimen, run_shear_test, shear_envelope_fit, ShearConfig, ShearResult,
+};
+use soildem_lab::{specimen_io, Specimen};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Options of `soildem shear`.
+pub struct ShearOptions {
+    /// TOML file overriding any subset of the defaults.
+    pub config: Option<PathBuf>,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Normal stresses σ_n [Pa] (override the config's list).
+    pub normal_stresses: Vec<f64>,
+    /// Tests run side by side (default: the machine's cores).
+    pub threads: Option<usize>,
+    /// A specimen made by `soildem specimen shear` (its `.json`).
+    pub specimen: Option<PathBuf>,
+    /// Write VTK snapshots of every test.
+    pub vtk: bool,
+    /// Print nothing but errors and the result line.
+    pub quiet: bool,
+}
+
+/// Loads the configuration (defaults overridden by the file and the options) and validates it.
+pub fn resolve_config(config: Option<&Path>, stresses: &[f64]) -> Result<ShearConfig> {
+    let mut cfg: ShearConfig = match config {
+        Some(p) => load_config(p)?,
+        None => ShearConfig::default(),
+    };
+    if !stresses.is_empty() {
+        cfg.normal_stresses = stresses.to_vec();
+    }
+    cfg.validate()?;
+    Ok(cfg)
+}
+
+/// Gets the specimen: loaded from a file, or generated from the configuration.
+pub fn specimen_for(cfg: &ShearConfig, file: Option<&Path>, quiet: bool) -> Result<Specimen> {
+    if let Some(f) = file {
+        return Ok(specimen_io::load(f)?);
+    }
+    let t0 = Instant::now();
+    let mut obs = TestObserver::new("specimen", multi_progress(quiet).as_ref(), None, quiet);
+    let cap = cfg.specimen.max_steps as f64;
+    let s = generate_shear_specimen(cfg, &mut |d| {
+        soildem_lab::observer::Observer::progress(&mut obs, "generation", d as f64 / cap)
+    })?;
+    obs.finish()?;
+    if !quiet {
+        eprintln!(
+            "specimen: {} balls, porosity {:.4}, coordination {:.2}, bulk density {:.0} kg/m3 ({:.1} s)",
+            s.report.balls,
+            s.report.porosity,
+            s.report.coordination_number,
+            s.report.bulk_density,
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    Ok(s)
+}
+
+fn write_test(dir: &Path, r: &ShearResult) -> Result<()> {
+    ensure_dir(dir)?;
+    let mut cols: Vec<String> = [
+        "step", "shear_displacement", "shear_stress", "shear_stress_corrected", "normal_stress",
+        "normal_stress_corrected", "platen_displacement", "intact_bonds", "cracks",
+        "cracks_tension", "cracks_shear", "unbalanced_ratio",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for k in 0..r.measurement_centers.len() {
+        for q in ["porosity", "coordination_number", "sliding_fraction"] {
+            cols.push(format!("sphere{}_{q}", k + 1));
+        }
+    }
+    let refs: Vec<&str> = cols.iter().map(String::as_str).collect();
+    let mut t = Table::new(&refs);
+    for h in &r.history {
+        let mut row = vec![
+            h.step as f64, h.shear_displacement, h.shear_stress, h.shear_stress_corrected,
+            h.normal_stress, h.normal_stress_corrected, h.platen_displacement,
+            h.intact_bonds as f64, h.cracks as f64, h.cracks_tension as f64, h.cracks_shear as f64,
+            h.unbalanced_ratio,
+        ];
+        for s in &h.spheres {
+            row.push(s.porosity);
+            row.push(s.coordination_number.unwrap_or(f64::NAN));
+            row.push(s.sliding_fraction.unwrap_or(f64::NAN));
+        }
+        t.row(&row);
+    }
+    t.write(dir, "history.csv")?;
+    write_json(&dir.join("result.json"), r)
+}
+
+/// Runs the envelope and writes `DIR/<test>/…`, `DIR/summary.json` and `DIR/run.json`.
+pub fn shear(o: &ShearOptions) -> Result<()> {
+    let t0 = Instant::now();
+    let cfg = resolve_config(o.config.as_deref(), &o.normal_stresses)?;
+    ensure_dir(&o.out)?;
+    let specimen = specimen_for(&cfg, o.specimen.as_deref(), o.quiet)?;
+    let multi = multi_progress(o.quiet);
+    let n = cfg.normal_stresses.len();
+    let names: Vec<String> = cfg.normal_stresses.iter().map(|&s| test_name("sigma", s)).collect();
+    let results = run_parallel(n, workers(o.threads), |i| {
+        let dir = o.out.join(&names[i]);
+        ensure_dir(&dir)?;
+        let vtk = o.vtk.then(|| dir.join("vtk"));
+        let mut obs = TestObserver::new(&names[i], multi.as_ref(), vtk, o.quiet);
+        let r = run_shear_test(&specimen, &cfg, cfg.normal_stresses[i], &mut obs);
+        obs.finish()?;
+        let r = r?;
+        write_test(&dir, &r)?;
+        write_cracks(&dir, &r.cracks)?;
+        Ok(r)
+    });
+    let mut ok = Vec::new();
+    for (i, r) in results.into_iter().enumerate() {
+        match r {
+            Ok(r) => ok.push(r),
+            Err(e) => bail!("shear test at sigma_n = {} Pa failed: {e:#}", cfg.normal_stresses[i]),
+        }
+    }
+    let env = if ok.len() >= 2 { Some(shear_envelope_fit(&ok)?) } else { None };
+    let tests: Vec<_> = ok
+        .iter()
+        .zip(&names)
+        .map(|(r, name)| {
+            json!({
+                "name": name,
+                "normal_stress_pa": r.normal_stress_target,
+                "peak_shear_stress_pa": r.peak_shear_stress,
+                "peak_displacement_m": r.peak_displacement,
+                "residual_shear_stress_pa": r.residual_shear_stress,
+                "peak_shear_stress_corrected_pa": r.peak_shear_stress_corrected,
+                "residual_shear_stress_corrected_pa": r.residual_shear_stress_corrected,
+                "cracks": r.cracks.len(),
+                "bonds_installed": r.bonds_installed,
+                "max_servo_error": r.max_servo_error,
+                "inertial_number": r.inertial_number,
+            })
+        })
+        .collect();
+    let summary = json!({
+        "test": "direct_shear",
+        "tests": tests,
+        "cohesion_pa": env.as_ref().map(|e| e.peak.cohesion),
+        "friction_angle_deg": env.as_ref().map(|e| e.peak.friction_angle_deg),
+        "r_squared": env.as_ref().map(|e| e.peak.r_squared),
+        "fit": "least squares tau_peak = c + sigma_n tan(phi) on the nominal area",
+        "envelopes": env.as_ref(),
+    });
+    write_json(&o.out.join("summary.json"), &summary)?;
+    let run = json!({
+        "soildem_version": env!("CARGO_PKG_VERSION"),
+        "command": "shear",
+        "config": &cfg,
+        "specimen": &specimen.report,
+        "specimen_file": o.specimen.as_ref().map(|p| p.display().to_string()),
+        "assumptions": ok.first().map(|r| &r.assumptions),
+        "tests": names,
+        "wall_time_s": t0.elapsed().as_secs_f64(),
+    });
+    write_json(&o.out.join("run.json"), &run)?;
+    match &env {
+        Some(e) => println!(
+            "direct shear envelope: c = {:.1} Pa, phi = {:.2} deg (R2 = {:.3}, {} tests) -> {}",
+            e.peak.cohesion,
+            e.peak.friction_angle_deg,
+            e.peak.r_squared,
+            ok.len(),
+            o.out.join("summary.json").display()
+        ),
+        None => println!(
+            "direct shear: one test, peak shear stress {:.1} Pa (an envelope needs two or more) -> {}",
+            ok[0].peak_shear_stress,
+            o.out.join("summary.json").display()
+        ),
+    }
+    Ok(())
+}

@@ -1,0 +1,176 @@
+//! `soildem triaxial`: the triaxial envelope (paper §2.4, Table 1 "Triaxial (DEM)").
+
+use crate::labout::{ensure_dir, write_cracks, write_json, Table};
+use crate::labrun::{load_config, multi_progress, run_parallel, test_name, workers, TestObserver};
+use anyhow::{bail, Result};
+use serde_json::json;
+use soildem_lab::specimen_io;
+use soildem_lab::triaxial::{
+    generate_triaxial_specimen, run_triaxial_test, triaxial_envelope_fit, TriaxialConfig,
+    TriaxialResult,
+};
+use soildem_lab::Specimen;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Options of `soildem triaxial`.
+pub struct TriaxialOptions {
+    /// TOML file overriding any subset of the defaults.
+    pub config: Option<PathBuf>,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Confining stresses σ3 [Pa] (override the config's list).
+    pub confining_stresses: Vec<f64>,
+    /// Tests run side by side (default: the machine's cores).
+    pub threads: Option<usize>,
+    /// A specimen made by `soildem specimen` (its `.json`), instead of generating one.
+    pub specimen: Option<PathBuf>,
+    /// Write VTK snapshots of every test.
+    pub vtk: bool,
+    /// Print nothing but errors and the result line.
+    pub quiet: bool,
+}
+
+/// Loads the configuration (defaults overridden by the file and the options) and validates it.
+pub fn resolve_config(config: Option<&Path>, stresses: &[f64]) -> Result<TriaxialConfig> {
+    let mut cfg: TriaxialConfig = match config {
+        Some(p) => load_config(p)?,
+        None => TriaxialConfig::default(),
+    };
+    if !stresses.is_empty() {
+        cfg.confining_stresses = stresses.to_vec();
+    }
+    cfg.validate()?;
+    Ok(cfg)
+}
+
+/// Gets the specimen: loaded from a file, or generated from the configuration.
+pub fn specimen_for(cfg: &TriaxialConfig, file: Option<&Path>, quiet: bool) -> Result<Specimen> {
+    if let Some(f) = file {
+        return Ok(specimen_io::load(f)?);
+    }
+    let t0 = Instant::now();
+    let mut obs = TestObserver::new("specimen", multi_progress(quiet).as_ref(), None, quiet);
+    let cap = cfg.specimen.max_steps as f64;
+    let s = generate_triaxial_specimen(cfg, &mut |d| {
+        soildem_lab::observer::Observer::progress(&mut obs, "generation", d as f64 / cap)
+    })?;
+    obs.finish()?;
+    if !quiet {
+        eprintln!(
+            "specimen: {} balls, porosity {:.4}, coordination {:.2}, bulk density {:.0} kg/m3 ({:.1} s)",
+            s.report.balls,
+            s.report.porosity,
+            s.report.coordination_number,
+            s.report.bulk_density,
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    Ok(s)
+}
+
+fn write_test(dir: &Path, r: &TriaxialResult) -> Result<()> {
+    ensure_dir(dir)?;
+    let mut t = Table::new(&[
+        "step", "time", "axial_strain", "volumetric_strain", "radial_strain", "sigma1", "sigma3",
+        "sigma_xx", "sigma_yy", "deviator", "servo_error", "cracks", "cracks_tension",
+        "cracks_shear", "intact_bonds", "coordination_number", "height",
+    ]);
+    for h in &r.history {
+        t.row(&[
+            h.step as f64, h.time, h.axial_strain, h.volumetric_strain, h.radial_strain, h.sigma1,
+            h.sigma3, h.sigma_xx, h.sigma_yy, h.deviator, h.servo_error, h.cracks as f64,
+            h.tension_cracks as f64, h.shear_cracks as f64, h.intact_bonds as f64,
+            h.coordination_number, h.height,
+        ]);
+    }
+    t.write(dir, "history.csv")?;
+    write_json(&dir.join("result.json"), r)
+}
+
+/// Runs the envelope and writes `DIR/<test>/…`, `DIR/summary.json` and `DIR/run.json`.
+pub fn triaxial(o: &TriaxialOptions) -> Result<()> {
+    let t0 = Instant::now();
+    let cfg = resolve_config(o.config.as_deref(), &o.confining_stresses)?;
+    ensure_dir(&o.out)?;
+    let specimen = specimen_for(&cfg, o.specimen.as_deref(), o.quiet)?;
+    let multi = multi_progress(o.quiet);
+    let n = cfg.confining_stresses.len();
+    let names: Vec<String> = cfg.confining_stresses.iter().map(|&s| test_name("sigma3", s)).collect();
+    let results = run_parallel(n, workers(o.threads), |i| {
+        let s3 = cfg.confining_stresses[i];
+        let dir = o.out.join(&names[i]);
+        ensure_dir(&dir)?;
+        let vtk = o.vtk.then(|| dir.join("vtk"));
+        let mut obs = TestObserver::new(&names[i], multi.as_ref(), vtk, o.quiet);
+        let r = run_triaxial_test(&specimen, &cfg, s3, &mut obs);
+        obs.finish()?;
+        let r = r?;
+        write_test(&dir, &r)?;
+        write_cracks(&dir, &r.crack_records)?;
+        Ok(r)
+    });
+    let mut ok = Vec::new();
+    for (i, r) in results.into_iter().enumerate() {
+        match r {
+            Ok(r) => ok.push(r),
+            Err(e) => bail!("triaxial test at sigma3 = {} Pa failed: {e:#}", cfg.confining_stresses[i]),
+        }
+    }
+    let env = if ok.len() >= 2 { Some(triaxial_envelope_fit(&ok)?) } else { None };
+    let tests: Vec<_> = ok
+        .iter()
+        .zip(&names)
+        .map(|(r, name)| {
+            json!({
+                "name": name,
+                "confining_stress_pa": r.confining_stress,
+                "peak_deviator_pa": r.peak_deviator,
+                "peak_axial_strain": r.peak_axial_strain,
+                "e50_pa": r.e50,
+                "poisson_ratio": r.poisson_ratio,
+                "e0_pa": r.e0,
+                "cracks": r.cracks,
+                "cracks_tension": r.tension_cracks,
+                "cracks_shear": r.shear_cracks,
+                "bonds_installed": r.bonds_installed,
+            })
+        })
+        .collect();
+    let summary = json!({
+        "test": "triaxial",
+        "tests": tests,
+        "cohesion_pa": env.as_ref().map(|e| e.fit.cohesion),
+        "friction_angle_deg": env.as_ref().map(|e| e.fit.friction_angle_deg),
+        "r_squared": env.as_ref().map(|e| e.fit.regression.r_squared),
+        "fit": "MIT s-t: t = a + s tan(alpha), sin(phi) = tan(alpha), c = a / cos(phi)",
+        "pair_tangents": env.as_ref().map(|e| &e.pair_tangents),
+    });
+    write_json(&o.out.join("summary.json"), &summary)?;
+    let run = json!({
+        "soildem_version": env!("CARGO_PKG_VERSION"),
+        "command": "triaxial",
+        "config": &cfg,
+        "specimen": &specimen.report,
+        "specimen_file": o.specimen.as_ref().map(|p| p.display().to_string()),
+        "assumptions": ok.first().map(|r| &r.assumptions),
+        "tests": names,
+        "wall_time_s": t0.elapsed().as_secs_f64(),
+    });
+    write_json(&o.out.join("run.json"), &run)?;
+    match &env {
+        Some(e) => println!(
+            "triaxial envelope: c = {:.1} Pa, phi = {:.2} deg (s-t fit, {} tests) -> {}",
+            e.fit.cohesion,
+            e.fit.friction_angle_deg,
+            ok.len(),
+            o.out.join("summary.json").display()
+        ),
+        None => println!(
+            "triaxial: one test, peak deviator {:.1} Pa (an envelope needs two or more) -> {}",
+            ok[0].peak_deviator,
+            o.out.join("summary.json").display()
+        ),
+    }
+    Ok(())
+}

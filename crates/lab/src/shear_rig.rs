@@ -1,0 +1,485 @@
+//! The direct shear box rig and procedure (physics.md §4.3): walls of the two half boxes, platen
+//! servo, consolidation, shearing and the records.
+//!
+//! Walls (one-sided rectangles, normals towards the balls), with L the box side and h the half height:
+//! - lower half (moves in +x at v): bottom plate z = 0; side walls x = 0, x = L, y = 0, y = L from
+//!   below the bottom up to the shear plane z = h; a flange at z = h facing up, left of the lower box
+//!   (x ∈ [−δ_max, 0] at the start), which carries the upper-box balls over the strip the lower box has
+//!   uncovered;
+//! - upper half (fixed): side walls x = 0, x = L, y = 0, y = L from z = h up to well above the platen; a
+//!   flange at z = h facing down, right of the upper box (x ∈ [L, L + δ_max]), which closes the strip of
+//!   the lower box that has moved out from under the upper box; the top platen (L × L), servo-controlled in
+//!   z to σ_n on A₀ = L² with the engine's [`Servo`].
+//!
+//! The side walls of the two halves meet exactly at the shear plane and the flanges close the two strips
+//! that open as the halves slide, so no ball can escape. Walls interact only with balls, so their
+//! overlaps are harmless.
+
+// Units are written in brackets, `[m]`, as in the rest of the workspace; rustdoc would read them as links.
+#![allow(rustdoc::broken_intra_doc_links)]
+
+use crate::error::LabError;
+use crate::measure;
+use crate::observer::Observer;
+use crate::shear::{
+    BondTiming, Reading, ShearConfig, ShearRecord, ShearResult, SlidingRule, SphereRecord,
+    SHEAR_BAND_DIAMETERS,
+};
+use crate::specimen::{unbalanced_ratio, Specimen};
+use glam::DVec3;
+use soildem_analysis::curves::peak_and_residual;
+use soildem_engine::{
+    Balls, Crack, CrackMode, EngineConfig, Servo, ServoTarget, Simulation, Timestep, Wall, WallShape,
+};
+
+/// The servo error is checked every this many steps while shearing (and consolidating) [-].
+pub const SERVO_CHECK_STEPS: u64 = 10;
+
+/// Wall identifiers of the lower half: bottom, x−, x+, y−, y+, flange.
+pub const LOWER_WALL_IDS: [u64; 6] = [11, 12, 13, 14, 15, 16];
+/// Wall identifiers of the upper half: x−, x+, y−, y+, flange, platen.
+pub const UPPER_WALL_IDS: [u64; 6] = [21, 22, 23, 24, 25, 26];
+/// Identifier of the top platen.
+pub const PLATEN_ID: u64 = 26;
+
+/// The shear box walls for a box side `l` [m], half height `h` [m], largest shear displacement
+/// `travel` [m], platen start height `z_top` [m] and margin `m` [m] (how far walls reach past the box
+/// edges where that is harmless). Order: [`LOWER_WALL_IDS`] then [`UPPER_WALL_IDS`]; no velocities or servo.
+/// Walls get normal stiffness `kn`, shear stiffness `ks` [N/m] and friction `mu` [-].
+#[allow(clippy::too_many_arguments)]
+pub fn shear_box_walls(l: f64, h: f64, travel: f64, z_top: f64, m: f64, kn: f64, ks: f64, mu: f64) -> Vec<Wall> {
+    let rect = |id, center, normal, axis_u, half_u, half_v| {
+        Wall::new(id, WallShape::Rectangle { center, normal, axis_u, half_u, half_v }, kn, ks, mu)
+    };
+    let c = 0.5 * l;
+    let half_plan = c + m;
+    // Lower side walls: z from −m to h; upper side walls: z from h to z_top + 2h.
+    let (zl, hl) = (0.5 * (h - m), 0.5 * (h + m));
+    let z_up = z_top + 2.0 * h;
+    let (zu, hu) = (0.5 * (h + z_up), 0.5 * (z_up - h));
+    let flange = 0.5 * (travel + m);
+    let (x, y, z) = (DVec3::X, DVec3::Y, DVec3::Z);
+    vec![
+        rect(11, DVec3::new(c, c, 0.0), z, x, half_plan, half_plan),
+        rect(12, DVec3::new(0.0, c, zl), x, y, half_plan, hl),
+        rect(13, DVec3::new(l, c, zl), -x, y, half_plan, hl),
+        rect(14, DVec3::new(c, 0.0, zl), y, z, hl, half_plan),
+        rect(15, DVec3::new(c, l, zl), -y, z, hl, half_plan),
+        rect(16, DVec3::new(-flange, c, h), z, x, flange, half_plan),
+        rect(21, DVec3::new(0.0, c, zu), x, y, half_plan, hu),
+        rect(22, DVec3::new(l, c, zu), -x, y, half_plan, hu),
+        rect(23, DVec3::new(c, 0.0, zu), y, z, hu, half_plan),
+        rect(24, DVec3::new(c, l, zu), -y, z, hu, half_plan),
+        rect(25, DVec3::new(l + flange, c, h), -z, x, flange, half_plan),
+        rect(26, DVec3::new(c, c, z_top), -z, x, c, c),
+    ]
+}
+
+/// What the procedure keeps about the rig.
+struct Rig {
+    l: f64,
+    area0: f64,
+    lower: Vec<usize>,
+    upper: Vec<usize>,
+    platen: usize,
+    sigma_n: f64,
+    centers: Vec<DVec3>,
+    radius_s: f64,
+    rule: SlidingRule,
+    cracks: Vec<Crack>,
+    platen_z0: f64,
+    step0: u64,
+}
+
+impl Rig {
+    fn normal_force(&self, sim: &Simulation) -> f64 {
+        sim.walls()[self.platen].normal_force()
+    }
+    fn servo_error(&self, sim: &Simulation) -> f64 {
+        (self.normal_force(sim) / self.area0 - self.sigma_n).abs() / self.sigma_n
+    }
+    fn shear_displacement(&self, sim: &Simulation) -> f64 {
+        sim.walls()[self.lower[0]].displacement.x
+    }
+    fn collect_cracks(&mut self, sim: &mut Simulation) {
+        self.cracks.extend(sim.take_cracks());
+    }
+
+    /// One record of the curve.
+    fn record(&mut self, sim: &mut Simulation) -> Result<ShearRecord, LabError> {
+        self.collect_cracks(sim);
+        let delta = self.shear_displacement(sim);
+        let fx: f64 = self.upper.iter().map(|&i| sim.walls()[i].force.x).sum();
+        let fz = self.normal_force(sim);
+        let area_c = self.l * (self.l - delta);
+        let tension = self.cracks.iter().filter(|c| c.mode == CrackMode::Tension).count() as u64;
+        let b = sim.balls();
+        let counts = sim.contact_counts();
+        let (mut points, mut slipping) = (Vec::new(), Vec::new());
+        for (c, bond) in sim.contacts() {
+            if !(c.is_active() && c.fn_ > 0.0) {
+                continue;
+            }
+            if self.rule == SlidingRule::ExcludeBonded && bond.is_bonded() {
+                continue;
+            }
+            let ra = b.radius[c.a as usize];
+            points.push(b.position[c.a as usize] + (ra + 0.5 * c.gap) * c.normal);
+            slipping.push(c.fs.length() >= (1.0 - 0.001) * c.mu * c.fn_);
+        }
+        let merr = |e: measure::MeasureError| LabError::config("shear.measurement_spheres", e.to_string(), "finite ball data");
+        let mut spheres = Vec::with_capacity(self.centers.len());
+        for &c in &self.centers {
+            spheres.push(SphereRecord {
+                porosity: measure::porosity(c, self.radius_s, &b.position, &b.radius).map_err(merr)?,
+                coordination_number: measure::coordination_number(c, self.radius_s, &b.position, &counts).map_err(merr)?,
+                sliding_fraction: measure::sliding_fraction(c, self.radius_s, &points, &slipping).map_err(merr)?,
+            });
+        }
+        Ok(ShearRecord {
+            shear_displacement: delta,
+            step: sim.step_count() - self.step0,
+            shear_stress: fx / self.area0,
+            shear_stress_corrected: fx / area_c,
+            normal_stress: fz / self.area0,
+            normal_stress_corrected: fz / area_c,
+            platen_displacement: sim.walls()[self.platen].shape.origin().z - self.platen_z0,
+            intact_bonds: sim.intact_bond_count(),
+            cracks: self.cracks.len() as u64,
+            cracks_tension: tension,
+            cracks_shear: self.cracks.len() as u64 - tension,
+            unbalanced_ratio: unbalanced_ratio(sim),
+            spheres,
+        })
+    }
+}
+
+/// Effective solid density ρ_s·Σm_inertial/Σm [kg/m³] (equals ρ_s without density scaling).
+fn effective_density(sim: &Simulation, rho: f64) -> f64 {
+    let b = sim.balls();
+    let (mi, m): (f64, f64) = (b.inertial_mass.iter().sum(), b.mass.iter().sum());
+    if m > 0.0 {
+        rho * mi / m
+    } else {
+        rho
+    }
+}
+
+/// Runs one direct shear test on `specimen` at normal stress `normal_stress` = σ_n [Pa]: bond (before or
+/// after the load), consolidate under the platen servo, then move the lower half by `shear_displacement`
+/// at `shear_velocity`, recording every `output_interval`. `observer` gets progress for the phases
+/// "consolidation" and "shearing" and a snapshot at the end of consolidation and at every record.
+///
+/// # Errors
+/// An invalid configuration or σ_n, a specimen whose box is not L × L × 2h, or an engine failure.
+pub fn run_shear_test(
+    specimen: &Specimen,
+    cfg: &ShearConfig,
+    normal_stress: f64,
+    observer: &mut dyn Observer,
+) -> Result<ShearResult, LabError> {
+    cfg.validate()?;
+    if !(normal_stress.is_finite() && normal_stress > 0.0) {
+        return Err(LabError::config("shear.normal_stress", normal_stress, "finite and > 0 Pa"));
+    }
+    let size = cfg.specimen_size();
+    if (specimen.size - size).abs().max_element() > 1e-6 * size.max_element() {
+        return Err(LabError::config(
+            "specimen.size",
+            specimen.size,
+            &format!("the shear box L × L × 2h = {size} m (box_side, half_height, reading)"),
+        ));
+    }
+    let n = specimen.ids.len();
+    if n == 0 || specimen.positions.len() != n || specimen.radii.len() != n {
+        return Err(LabError::config("specimen", n, "a non-empty specimen with one position and radius per ball"));
+    }
+    let (l, h) = (size.x, cfg.half_height);
+    let mat = &cfg.material;
+    let mut balls = Balls::new();
+    for i in 0..n {
+        balls.push(specimen.ids[i], specimen.positions[i], specimen.radii[i], mat.density);
+    }
+    let rmax = specimen.radii.iter().cloned().fold(0.0, f64::max);
+    let rmin = specimen.radii.iter().cloned().fold(f64::INFINITY, f64::min);
+    let r_mean = specimen.radii.iter().sum::<f64>() / n as f64;
+    let z_top = specimen.positions.iter().zip(&specimen.radii).map(|(p, r)| p.z + r).fold(0.0, f64::max);
+    let (wkn, wks) = mat.wall_stiffness(r_mean);
+    let mut walls = shear_box_walls(l, h, cfg.shear_displacement, z_top, 2.0 * rmax, wkn, wks, mat.wall.friction);
+    let platen = walls.len() - 1;
+    let mu_plate = cfg.plate_friction_effective();
+    walls[0].friction = mu_plate;
+    walls[platen].friction = mu_plate;
+    walls[platen].servo = Some(Servo {
+        target: ServoTarget::Stress(normal_stress),
+        gain_factor: cfg.servo_gain,
+        max_velocity: cfg.servo_max_velocity,
+        area: l * l,
+    });
+    let engine = EngineConfig {
+        timestep: if cfg.density_scaling { Timestep::Fixed(cfg.timestep) } else { Timestep::Auto { safety: 0.8 } },
+        gravity: if cfg.gravity { DVec3::new(0.0, 0.0, -9.81) } else { DVec3::ZERO },
+        local_damping: mat.local_damping,
+        dashpot: None,
+        contact: mat.linear_model(),
+        bond: Some(mat.bond_model()),
+        detection_margin: mat.bond.gap,
+        skin: None,
+        density_scaling: cfg.density_scaling,
+        track_energy: false,
+        max_overlap_ratio: 0.5,
+        threads: cfg.threads,
+        seed: cfg.specimen.seed,
+    };
+    let mut sim = Simulation::new(engine, balls, walls)?;
+    let mut rig = Rig {
+        l,
+        area0: l * l,
+        lower: (0..6).collect(),
+        upper: (6..12).collect(),
+        platen,
+        sigma_n: normal_stress,
+        centers: cfg.measurement_centers(),
+        radius_s: cfg.measurement_radius,
+        rule: cfg.sliding_rule,
+        cracks: Vec::new(),
+        platen_z0: z_top,
+        step0: 0,
+    };
+    let mut bonds_installed = 0;
+    if cfg.bond_timing == BondTiming::BeforeLoad {
+        bonds_installed = sim.install_bonds(mat.bond.gap)?;
+    }
+
+    // Consolidation: servo until |σ − σ_n|/σ_n < tol and the unbalanced-force ratio is small.
+    observer.progress("consolidation", 0.0);
+    let max = cfg.consolidation_max_steps;
+    let mut converged = false;
+    while sim.step_count() < max {
+        let k = SERVO_CHECK_STEPS.min(max - sim.step_count());
+        sim.run(k)?;
+        if sim.step_count() % 200 == 0 {
+            observer.progress("consolidation", sim.step_count() as f64 / max as f64);
+        }
+        if rig.servo_error(&sim) < cfg.consolidation_tolerance && unbalanced_ratio(&sim) < cfg.equilibrium_ratio {
+            converged = true;
+            break;
+        }
+    }
+    let consolidation_steps = sim.step_count();
+    let consolidation_time = sim.time();
+    let consolidation_error = rig.servo_error(&sim);
+    let consolidation_unbalanced_ratio = unbalanced_ratio(&sim);
+    let z_consolidated = sim.walls()[platen].shape.origin().z;
+    if !converged {
+        observer.note(&format!(
+            "shear σ_n = {normal_stress} Pa: consolidation stopped at the cap of {max} steps \
+             (error {consolidation_error:.2e}, unbalanced ratio {consolidation_unbalanced_ratio:.2e})"
+        ));
+    }
+    if cfg.bond_timing == BondTiming::AfterLoad {
+        bonds_installed = sim.install_bonds(mat.bond.gap)?;
+    }
+    observer.progress("consolidation", 1.0);
+    observer.snapshot(&sim, "consolidation");
+
+    // Shearing: the lower half moves in +x; the upper half stays; the servo holds σ_n.
+    for &i in &rig.lower {
+        sim.walls_mut()[i].velocity = DVec3::new(cfg.shear_velocity, 0.0, 0.0);
+    }
+    rig.platen_z0 = z_consolidated;
+    rig.step0 = sim.step_count();
+    let t0 = sim.time();
+    let rho = mat.density;
+    let inertial = |sim: &Simulation| {
+        let rho_eff = effective_density(sim, rho);
+        let d = 2.0 * r_mean;
+        let rate = cfg.shear_velocity / (SHEAR_BAND_DIAMETERS * d);
+        (rate * d * (rho_eff / normal_stress).sqrt(), rho_eff)
+    };
+    let (mut inertial_number, mut rho_eff) = inertial(&sim);
+    let mut history = vec![rig.record(&mut sim)?];
+    observer.snapshot(&sim, "shearing");
+    let (d_max, dd) = (cfg.shear_displacement, cfg.output_interval);
+    let (mut max_err, mut sum_err, mut checks) = (0.0f64, 0.0, 0u64);
+    let mut k_out = 1u64;
+    loop {
+        let delta = rig.shear_displacement(&sim);
+        if delta >= d_max * (1.0 - 1e-9) {
+            break;
+        }
+        let target = (k_out as f64 * dd).min(d_max);
+        let steps = (((target - delta) / (cfg.shear_velocity * sim.dt())) - 1e-6).ceil().max(1.0) as u64;
+        let mut done = 0;
+        while done < steps {
+            let k = SERVO_CHECK_STEPS.min(steps - done);
+            sim.run(k)?;
+            done += k;
+            let e = rig.servo_error(&sim);
+            max_err = max_err.max(e);
+            sum_err += e;
+            checks += 1;
+        }
+        if rig.shear_displacement(&sim) >= target * (1.0 - 1e-9) {
+            k_out += 1;
+            let rec = rig.record(&mut sim)?;
+            history.push(rec);
+            let (i, r) = inertial(&sim);
+            inertial_number = inertial_number.max(i);
+            rho_eff = rho_eff.max(r);
+            observer.progress("shearing", (rig.shear_displacement(&sim) / d_max).min(1.0));
+            observer.snapshot(&sim, "shearing");
+        }
+    }
+    rig.collect_cracks(&mut sim);
+
+    let delta: Vec<f64> = history.iter().map(|r| r.shear_displacement).collect();
+    let col = |f: fn(&ShearRecord) -> f64| history.iter().map(f).collect::<Vec<f64>>();
+    let aerr = |e: soildem_analysis::AnalysisError| LabError::config("shear.output_interval", dd, &e.to_string());
+    let nominal = peak_and_residual(&delta, &col(|r| r.shear_stress)).map_err(aerr)?;
+    let corrected = peak_and_residual(&delta, &col(|r| r.shear_stress_corrected)).map_err(aerr)?;
+    let sigma_c = peak_and_residual(&delta, &col(|r| r.normal_stress_corrected)).map_err(aerr)?;
+    let shearing_steps = sim.step_count() - rig.step0;
+    let mut result = ShearResult {
+        normal_stress_target: normal_stress,
+        box_side: l,
+        half_height: h,
+        peak_shear_stress: nominal.peak_tau,
+        peak_displacement: nominal.peak_displacement,
+        peak_shear_stress_corrected: corrected.peak_tau,
+        peak_displacement_corrected: corrected.peak_displacement,
+        peak_normal_stress_corrected: history[corrected.peak_index].normal_stress_corrected,
+        residual_shear_stress: nominal.residual_tau,
+        residual_shear_stress_corrected: corrected.residual_tau,
+        residual_normal_stress_corrected: sigma_c.residual_tau,
+        history,
+        cracks: std::mem::take(&mut rig.cracks),
+        bonds_installed,
+        consolidation_steps,
+        consolidation_time,
+        consolidation_converged: converged,
+        consolidation_settlement: z_top - z_consolidated,
+        consolidation_error,
+        consolidation_unbalanced_ratio,
+        shearing_steps,
+        shearing_time: sim.time() - t0,
+        timestep: sim.dt(),
+        max_servo_error: max_err,
+        mean_servo_error: if checks > 0 { sum_err / checks as f64 } else { 0.0 },
+        inertial_number,
+        effective_density: rho_eff,
+        measurement_centers: rig.centers.clone(),
+        measurement_radius: cfg.measurement_radius,
+        specimen: specimen.report.clone(),
+        assumptions: Vec::new(),
+    };
+    result.assumptions = assumptions(cfg, &result, (rmin, rmax), (wkn, wks));
+    observer.progress("shearing", 1.0);
+    Ok(result)
+}
+
+/// Every choice the paper leaves open, in words, with the values this run used.
+fn assumptions(cfg: &ShearConfig, r: &ShearResult, (rmin, rmax): (f64, f64), (wkn, wks): (f64, f64)) -> Vec<String> {
+    let m = &cfg.material;
+    let mut a = Vec::new();
+    a.push(match cfg.reading {
+        Reading::Physical => format!(
+            "reading = physical: the stated box {:.0} x {:.0} x (2 x {:.0}) mm filled to n = {} gives {} balls of \
+             R = {}-{} mm; Table 1's 1859 balls would fill only about 95 x 95 x 40 mm (physics.md §7)",
+            r.box_side * 1e3, r.box_side * 1e3, r.half_height * 1e3, cfg.specimen.porosity, r.specimen.balls,
+            rmin * 1e3, rmax * 1e3
+        ),
+        Reading::PaperCount => format!(
+            "reading = paper_count: box side scaled to L = {:.1} mm so that {} balls give n = {} in a box of height \
+             {:.0} mm (the paper's 200 mm box would need about 8,300; physics.md §7)",
+            r.box_side * 1e3, cfg.paper_ball_count, cfg.specimen.porosity, 2e3 * r.half_height
+        ),
+    });
+    a.push(format!(
+        "specimen generation: {} (method {:?}, genesis friction {}, seed {}); the paper used gravitational \
+         settling, radius expansion reaches the target porosity exactly and is faster",
+        r.specimen.method, cfg.specimen.method, cfg.specimen.genesis_friction, cfg.specimen.seed
+    ));
+    a.push(format!(
+        "contact stiffness: Table 1 values entered as {:?} (kn = {} N/m, ks = {} N/m), mu = {}; bonds PFC4 pb \
+         form {:?}, lambda = {}, kn_bar = {} Pa/m, ks_bar = {} Pa/m, sigma_c = {} Pa, tau_c = {} Pa, beta = {}",
+        m.contact.stiffness_input, m.contact.kn, m.contact.ks, m.contact.friction, m.bond.strength,
+        m.bond.radius_multiplier, m.bond.kn, m.bond.ks, m.bond.normal_strength, m.bond.shear_strength,
+        m.bond.moment_factor
+    ));
+    a.push(format!(
+        "walls (paper gives none): kn = {wkn} N/m, ks = {wks} N/m (the ball values); side walls and flanges \
+         friction {}; bottom plate and platen friction {} (rough plates, as a real box's serrated plates: with \
+         smooth plates a 200 x 20 mm half cannot carry the interface shear to the far end and fails by passive \
+         wedges at the end walls, so tau would scale with 1/L)",
+        m.wall.friction,
+        cfg.plate_friction_effective()
+    ));
+    a.push(format!(
+        "shear velocity 300 mm/min read as v = {} m/s of the lower half in +x (paper Fig. 5b); the upper half and \
+         the platen are fixed in x and y; stop at delta = {} m",
+        cfg.shear_velocity, cfg.shear_displacement
+    ));
+    a.push(
+        "area: the servo holds sigma_n on the nominal area A0 = L^2; both tau = Fx/A0 and the corrected \
+         tau_c = Fx/(L(L - delta)) are recorded (the paper does not say which); Fx is the x force of the balls on the \
+         upper half's walls"
+            .into(),
+    );
+    a.push(format!(
+        "bond timing: {} (physics.md §5.3; the paper does not say); bonds on every ball pair with gap <= {} m, \
+         created with zero force; {} bonds",
+        match cfg.bond_timing {
+            BondTiming::BeforeLoad => "before_load (after generation, before the normal load)",
+            BondTiming::AfterLoad => "after_load (after consolidation, before shearing)",
+        },
+        m.bond.gap,
+        r.bonds_installed
+    ));
+    a.push(if cfg.density_scaling {
+        format!(
+            "density scaling with a fixed timestep dt = {} s (inertial masses raised so dt is stable, gravity \
+             uses the true mass); effective density up to {:.0} kg/m3 against {} kg/m3; inertial number \
+             I = gamma_dot d sqrt(rho_eff/sigma_n) with gamma_dot = v/({} d_mean) is {:.2e} (quasi-static below 1e-3)",
+            cfg.timestep, r.effective_density, m.density, SHEAR_BAND_DIAMETERS, r.inertial_number
+        )
+    } else {
+        format!(
+            "no density scaling: automatic timestep (0.8 of critical), dt = {:.3e} s; inertial number {:.2e}",
+            r.timestep, r.inertial_number
+        )
+    });
+    a.push(format!(
+        "platen servo (the paper's FISH servo is unpublished): PFC5 form v = G(F_target - F), G = alpha/(K_c dt), \
+         alpha = {}, |v| <= {} m/s; consolidation until |sigma - sigma_n|/sigma_n < {} and unbalanced ratio < {} \
+         (converged: {}, {} steps)",
+        cfg.servo_gain, cfg.servo_max_velocity, cfg.consolidation_tolerance, cfg.equilibrium_ratio,
+        r.consolidation_converged, r.consolidation_steps
+    ));
+    a.push(format!(
+        "local damping alpha = {} (PFC4 default, paper silent); gravity {}",
+        m.local_damping,
+        if cfg.gravity { "on (9.81 m/s2)" } else { "off" }
+    ));
+    a.push(
+        "box: side walls of the halves meet at the shear plane; flanges at the shear plane (lower half, facing \
+         up, left; upper half, facing down, right) close the strips that open as the halves slide"
+            .into(),
+    );
+    a.push(format!(
+        "measurement spheres: {} of radius {} m on the shear plane at x = L k/(count+1), y = L/2 (fixed in space); \
+         sliding fraction {} (slip when |Fs| >= 0.999 mu Fn, Fn > 0)",
+        cfg.measurement_spheres,
+        cfg.measurement_radius,
+        match cfg.sliding_rule {
+            SlidingRule::IncludeBonded => "includes contacts with an intact parallel bond (PFC4 wording)",
+            SlidingRule::ExcludeBonded => "excludes contacts with an intact parallel bond",
+        }
+    ));
+    a.push(
+        "peak = largest recorded tau; residual = displacement-weighted mean over the last 20 % of the shear \
+         displacement; envelope fits use the target sigma_n (nominal) or the corrected-area sigma_c"
+            .into(),
+    );
+    a
+}
