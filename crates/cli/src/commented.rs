@@ -61,7 +61,11 @@ pub fn commented_toml<T: Serialize>(
     // Keys that are unset by default (optional values) do not appear above: list them.
     let unset: Vec<&(&str, &str)> = docs
         .iter()
-        .filter(|(k, _)| !printed.iter().any(|p| p == k || p.starts_with(&format!("{k}."))))
+        .filter(|(k, _)| {
+            !printed
+                .iter()
+                .any(|p| p == k || p.starts_with(&format!("{k}.")))
+        })
         .collect();
     if !unset.is_empty() {
         out.push_str("\n# Optional keys, unset by default:\n");

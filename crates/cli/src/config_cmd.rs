@@ -21,7 +21,10 @@ pub fn text(shear: bool) -> Result<(String, Vec<String>)> {
             commented_toml(&TriaxialConfig::default(), TRIAXIAL_DOCS, &mut missing)?,
         )
     };
-    Ok((format!("# {title}\n# Units: SI (m, kg, s, N, Pa).\n\n{body}"), missing))
+    Ok((
+        format!("# {title}\n# Units: SI (m, kg, s, N, Pa).\n\n{body}"),
+        missing,
+    ))
 }
 
 /// Prints it.
@@ -39,9 +42,16 @@ mod tests {
     fn every_config_key_is_documented() {
         for shear in [true, false] {
             let (t, missing) = text(shear).unwrap();
-            assert!(missing.is_empty(), "undocumented keys: {missing:?} (run scripts/gen_config_docs.py)");
+            assert!(
+                missing.is_empty(),
+                "undocumented keys: {missing:?} (run scripts/gen_config_docs.py)"
+            );
             // The printed defaults parse back to the defaults.
-            let body: String = t.lines().filter(|l| !l.starts_with('#')).collect::<Vec<_>>().join("\n");
+            let body: String = t
+                .lines()
+                .filter(|l| !l.starts_with('#'))
+                .collect::<Vec<_>>()
+                .join("\n");
             if shear {
                 let back: ShearConfig = toml::from_str(&body).unwrap();
                 assert_eq!(back, ShearConfig::default());

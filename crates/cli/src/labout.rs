@@ -75,7 +75,8 @@ pub fn write_cracks(dir: &Path, cracks: &[Crack]) -> Result<()> {
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
     let text = serde_json::to_string_pretty(value)?;
     let part = path.with_extension("json.part");
-    std::fs::write(&part, text.as_bytes()).with_context(|| format!("cannot write {}", part.display()))?;
+    std::fs::write(&part, text.as_bytes())
+        .with_context(|| format!("cannot write {}", part.display()))?;
     std::fs::rename(&part, path).with_context(|| format!("cannot rename {}", part.display()))?;
     Ok(())
 }

@@ -15,7 +15,8 @@ use std::time::Instant;
 
 /// Reads a TOML configuration that overrides any subset of the defaults; unknown keys are errors.
 pub fn load_config<T: DeserializeOwned>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e))
 }
 
@@ -33,7 +34,12 @@ pub struct TestObserver {
 
 impl TestObserver {
     /// The name labels the bar and the log lines; `vtk_dir` enables VTK snapshots.
-    pub fn new(name: &str, multi: Option<&MultiProgress>, vtk_dir: Option<PathBuf>, quiet: bool) -> Self {
+    pub fn new(
+        name: &str,
+        multi: Option<&MultiProgress>,
+        vtk_dir: Option<PathBuf>,
+        quiet: bool,
+    ) -> Self {
         let bar = multi.map(|m| {
             let pb = m.add(ProgressBar::new(1000));
             pb.set_style(
@@ -88,7 +94,13 @@ impl Observer for TestObserver {
             bar.set_position((f * 1000.0) as u64);
         } else if !self.quiet && f >= self.next_log {
             let el = self.t0.elapsed().as_secs_f64();
-            eprintln!("[{}] {} {:.0}% (elapsed {:.1} s)", self.name, phase, 100.0 * f, el);
+            eprintln!(
+                "[{}] {} {:.0}% (elapsed {:.1} s)",
+                self.name,
+                phase,
+                100.0 * f,
+                el
+            );
             self.next_log = (f + 0.25).min(1.0).max(self.next_log + 0.25);
         }
     }
@@ -155,7 +167,13 @@ pub fn run_parallel<T: Send>(
 
 /// Number of worker threads to use: the option, or the machine's cores.
 pub fn workers(threads: Option<usize>) -> usize {
-    threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1)
+    threads
+        .unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        })
+        .max(1)
 }
 
 /// A name for a test at stress `s` [Pa], e.g. `sigma_48700Pa`.

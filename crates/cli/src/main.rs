@@ -235,7 +235,12 @@ fn main() -> ExitCode {
             config,
             out,
             quiet,
-        } => specimen_cmd::specimen(matches!(test, TestKind::Shear), config.as_deref(), &out, quiet),
+        } => specimen_cmd::specimen(
+            matches!(test, TestKind::Shear),
+            config.as_deref(),
+            &out,
+            quiet,
+        ),
         Command::Run {
             scene,
             out,

@@ -70,9 +70,18 @@ pub fn specimen_for(cfg: &ShearConfig, file: Option<&Path>, quiet: bool) -> Resu
 fn write_test(dir: &Path, r: &ShearResult) -> Result<()> {
     ensure_dir(dir)?;
     let mut cols: Vec<String> = [
-        "step", "shear_displacement", "shear_stress", "shear_stress_corrected", "normal_stress",
-        "normal_stress_corrected", "platen_displacement", "intact_bonds", "cracks",
-        "cracks_tension", "cracks_shear", "unbalanced_ratio",
+        "step",
+        "shear_displacement",
+        "shear_stress",
+        "shear_stress_corrected",
+        "normal_stress",
+        "normal_stress_corrected",
+        "platen_displacement",
+        "intact_bonds",
+        "cracks",
+        "cracks_tension",
+        "cracks_shear",
+        "unbalanced_ratio",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -86,9 +95,17 @@ fn write_test(dir: &Path, r: &ShearResult) -> Result<()> {
     let mut t = Table::new(&refs);
     for h in &r.history {
         let mut row = vec![
-            h.step as f64, h.shear_displacement, h.shear_stress, h.shear_stress_corrected,
-            h.normal_stress, h.normal_stress_corrected, h.platen_displacement,
-            h.intact_bonds as f64, h.cracks as f64, h.cracks_tension as f64, h.cracks_shear as f64,
+            h.step as f64,
+            h.shear_displacement,
+            h.shear_stress,
+            h.shear_stress_corrected,
+            h.normal_stress,
+            h.normal_stress_corrected,
+            h.platen_displacement,
+            h.intact_bonds as f64,
+            h.cracks as f64,
+            h.cracks_tension as f64,
+            h.cracks_shear as f64,
             h.unbalanced_ratio,
         ];
         for s in &h.spheres {
@@ -110,7 +127,11 @@ pub fn shear(o: &ShearOptions) -> Result<()> {
     let specimen = specimen_for(&cfg, o.specimen.as_deref(), o.quiet)?;
     let multi = multi_progress(o.quiet);
     let n = cfg.normal_stresses.len();
-    let names: Vec<String> = cfg.normal_stresses.iter().map(|&s| test_name("sigma", s)).collect();
+    let names: Vec<String> = cfg
+        .normal_stresses
+        .iter()
+        .map(|&s| test_name("sigma", s))
+        .collect();
     let results = run_parallel(n, workers(o.threads), |i| {
         let dir = o.out.join(&names[i]);
         ensure_dir(&dir)?;
@@ -127,10 +148,17 @@ pub fn shear(o: &ShearOptions) -> Result<()> {
     for (i, r) in results.into_iter().enumerate() {
         match r {
             Ok(r) => ok.push(r),
-            Err(e) => bail!("shear test at sigma_n = {} Pa failed: {e:#}", cfg.normal_stresses[i]),
+            Err(e) => bail!(
+                "shear test at sigma_n = {} Pa failed: {e:#}",
+                cfg.normal_stresses[i]
+            ),
         }
     }
-    let env = if ok.len() >= 2 { Some(shear_envelope_fit(&ok)?) } else { None };
+    let env = if ok.len() >= 2 {
+        Some(shear_envelope_fit(&ok)?)
+    } else {
+        None
+    };
     let tests: Vec<_> = ok
         .iter()
         .zip(&names)

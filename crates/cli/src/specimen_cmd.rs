@@ -15,9 +15,17 @@ pub fn specimen(shear: bool, config: Option<&Path>, stem: &Path, quiet: bool) ->
         std::fs::create_dir_all(parent)?;
     }
     let spec = if shear {
-        crate::shear_cmd::specimen_for(&crate::shear_cmd::resolve_config(config, &[])?, None, quiet)?
+        crate::shear_cmd::specimen_for(
+            &crate::shear_cmd::resolve_config(config, &[])?,
+            None,
+            quiet,
+        )?
     } else {
-        crate::triaxial_cmd::specimen_for(&crate::triaxial_cmd::resolve_config(config, &[])?, None, quiet)?
+        crate::triaxial_cmd::specimen_for(
+            &crate::triaxial_cmd::resolve_config(config, &[])?,
+            None,
+            quiet,
+        )?
     };
     let (csv, json) = specimen_io::save(&spec, stem)?;
     let mut obs = TestObserver::new("specimen", multi_progress(true).as_ref(), None, quiet);

@@ -72,16 +72,43 @@ pub fn specimen_for(cfg: &TriaxialConfig, file: Option<&Path>, quiet: bool) -> R
 fn write_test(dir: &Path, r: &TriaxialResult) -> Result<()> {
     ensure_dir(dir)?;
     let mut t = Table::new(&[
-        "step", "time", "axial_strain", "volumetric_strain", "radial_strain", "sigma1", "sigma3",
-        "sigma_xx", "sigma_yy", "deviator", "servo_error", "cracks", "cracks_tension",
-        "cracks_shear", "intact_bonds", "coordination_number", "height",
+        "step",
+        "time",
+        "axial_strain",
+        "volumetric_strain",
+        "radial_strain",
+        "sigma1",
+        "sigma3",
+        "sigma_xx",
+        "sigma_yy",
+        "deviator",
+        "servo_error",
+        "cracks",
+        "cracks_tension",
+        "cracks_shear",
+        "intact_bonds",
+        "coordination_number",
+        "height",
     ]);
     for h in &r.history {
         t.row(&[
-            h.step as f64, h.time, h.axial_strain, h.volumetric_strain, h.radial_strain, h.sigma1,
-            h.sigma3, h.sigma_xx, h.sigma_yy, h.deviator, h.servo_error, h.cracks as f64,
-            h.tension_cracks as f64, h.shear_cracks as f64, h.intact_bonds as f64,
-            h.coordination_number, h.height,
+            h.step as f64,
+            h.time,
+            h.axial_strain,
+            h.volumetric_strain,
+            h.radial_strain,
+            h.sigma1,
+            h.sigma3,
+            h.sigma_xx,
+            h.sigma_yy,
+            h.deviator,
+            h.servo_error,
+            h.cracks as f64,
+            h.tension_cracks as f64,
+            h.shear_cracks as f64,
+            h.intact_bonds as f64,
+            h.coordination_number,
+            h.height,
         ]);
     }
     t.write(dir, "history.csv")?;
@@ -96,7 +123,11 @@ pub fn triaxial(o: &TriaxialOptions) -> Result<()> {
     let specimen = specimen_for(&cfg, o.specimen.as_deref(), o.quiet)?;
     let multi = multi_progress(o.quiet);
     let n = cfg.confining_stresses.len();
-    let names: Vec<String> = cfg.confining_stresses.iter().map(|&s| test_name("sigma3", s)).collect();
+    let names: Vec<String> = cfg
+        .confining_stresses
+        .iter()
+        .map(|&s| test_name("sigma3", s))
+        .collect();
     let results = run_parallel(n, workers(o.threads), |i| {
         let s3 = cfg.confining_stresses[i];
         let dir = o.out.join(&names[i]);
@@ -114,10 +145,17 @@ pub fn triaxial(o: &TriaxialOptions) -> Result<()> {
     for (i, r) in results.into_iter().enumerate() {
         match r {
             Ok(r) => ok.push(r),
-            Err(e) => bail!("triaxial test at sigma3 = {} Pa failed: {e:#}", cfg.confining_stresses[i]),
+            Err(e) => bail!(
+                "triaxial test at sigma3 = {} Pa failed: {e:#}",
+                cfg.confining_stresses[i]
+            ),
         }
     }
-    let env = if ok.len() >= 2 { Some(triaxial_envelope_fit(&ok)?) } else { None };
+    let env = if ok.len() >= 2 {
+        Some(triaxial_envelope_fit(&ok)?)
+    } else {
+        None
+    };
     let tests: Vec<_> = ok
         .iter()
         .zip(&names)

@@ -19,21 +19,43 @@ fn main() {
         timestep: Timestep::Fixed(1e-5),
         gravity: DVec3::new(0.0, 0.0, -9.81),
         local_damping: 0.0,
-        dashpot: Some(Dashpot { normal_ratio: Dashpot::ratio_for_restitution(0.5), shear_ratio: 0.5 * Dashpot::ratio_for_restitution(0.5), mode: DashpotMode::Full }),
-        contact: LinearModel { stiffness: StiffnessConvention::Contact { kn: 2e4, ks: 1e4 }, friction: 0.6 },
-        bond: Some(BondModel { radius_multiplier: 1.0, kn: 2e6, ks: 1e6, strength: BondStrength::Pfc4 { normal_strength: 1e12, shear_strength: 1e12 }, moment_factor: 1.0 }),
+        dashpot: Some(Dashpot {
+            normal_ratio: Dashpot::ratio_for_restitution(0.5),
+            shear_ratio: 0.5 * Dashpot::ratio_for_restitution(0.5),
+            mode: DashpotMode::Full,
+        }),
+        contact: LinearModel {
+            stiffness: StiffnessConvention::Contact { kn: 2e4, ks: 1e4 },
+            friction: 0.6,
+        },
+        bond: Some(BondModel {
+            radius_multiplier: 1.0,
+            kn: 2e6,
+            ks: 1e6,
+            strength: BondStrength::Pfc4 {
+                normal_strength: 1e12,
+                shear_strength: 1e12,
+            },
+            moment_factor: 1.0,
+        }),
         track_energy: false,
         threads,
         ..EngineConfig::default()
     };
     let p = |id, point, normal| Wall::new(id, WallShape::Plane { point, normal }, 2e4, 1e4, 0.6);
     let walls = vec![
-        p(1, DVec3::ZERO, DVec3::X), p(2, DVec3::new(l, 0.0, 0.0), -DVec3::X),
-        p(3, DVec3::ZERO, DVec3::Y), p(4, DVec3::new(0.0, l, 0.0), -DVec3::Y),
-        p(5, DVec3::ZERO, DVec3::Z), p(6, DVec3::new(0.0, 0.0, h), -DVec3::Z),
+        p(1, DVec3::ZERO, DVec3::X),
+        p(2, DVec3::new(l, 0.0, 0.0), -DVec3::X),
+        p(3, DVec3::ZERO, DVec3::Y),
+        p(4, DVec3::new(0.0, l, 0.0), -DVec3::Y),
+        p(5, DVec3::ZERO, DVec3::Z),
+        p(6, DVec3::new(0.0, 0.0, h), -DVec3::Z),
     ];
     let mut sim = Simulation::new(cfg, balls, walls).unwrap();
-    if bonded { let nb = sim.install_bonds(1e-4).unwrap(); eprintln!("bonds {nb}"); }
+    if bonded {
+        let nb = sim.install_bonds(1e-4).unwrap();
+        eprintln!("bonds {nb}");
+    }
     sim.run(20).unwrap();
     let t = Instant::now();
     sim.run(steps).unwrap();

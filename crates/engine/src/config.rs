@@ -105,7 +105,12 @@ impl EngineConfig {
             return Err(invalid("simulation.gravity", self.gravity, "finite vector"));
         }
         let a = self.local_damping;
-        check("simulation.local_damping", a, (0.0..1.0).contains(&a), "0 <= alpha < 1")?;
+        check(
+            "simulation.local_damping",
+            a,
+            (0.0..1.0).contains(&a),
+            "0 <= alpha < 1",
+        )?;
         if let Some(dp) = &self.dashpot {
             for (k, v) in [
                 ("contact.dashpot_normal_ratio", dp.normal_ratio),
@@ -115,7 +120,8 @@ impl EngineConfig {
             }
         }
         match self.contact.stiffness {
-            StiffnessConvention::Contact { kn, ks } | StiffnessConvention::BallSeries { kn, ks } => {
+            StiffnessConvention::Contact { kn, ks }
+            | StiffnessConvention::BallSeries { kn, ks } => {
                 check("contact.kn", kn, kn >= 0.0, ">= 0 N/m")?;
                 check("contact.ks", ks, ks >= 0.0, ">= 0 N/m")?;
             }
@@ -146,15 +152,30 @@ impl EngineConfig {
                     normal_strength,
                     shear_strength,
                 } => {
-                    check("bond.normal_strength", normal_strength, normal_strength >= 0.0, ">= 0 Pa")?;
-                    check("bond.shear_strength", shear_strength, shear_strength >= 0.0, ">= 0 Pa")?;
+                    check(
+                        "bond.normal_strength",
+                        normal_strength,
+                        normal_strength >= 0.0,
+                        ">= 0 Pa",
+                    )?;
+                    check(
+                        "bond.shear_strength",
+                        shear_strength,
+                        shear_strength >= 0.0,
+                        ">= 0 Pa",
+                    )?;
                 }
                 BondStrength::Pfc5 {
                     tensile_strength,
                     cohesion,
                     friction_angle_deg,
                 } => {
-                    check("bond.tensile_strength", tensile_strength, tensile_strength >= 0.0, ">= 0 Pa")?;
+                    check(
+                        "bond.tensile_strength",
+                        tensile_strength,
+                        tensile_strength >= 0.0,
+                        ">= 0 Pa",
+                    )?;
                     check("bond.cohesion", cohesion, cohesion >= 0.0, ">= 0 Pa")?;
                     check(
                         "bond.friction_angle",

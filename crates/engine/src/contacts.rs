@@ -260,7 +260,16 @@ pub fn ball_ball_force(
         (Some(r), true) => r.apply(c.fs),
         _ => DVec3::ZERO,
     };
-    let lin = linear_update(c.kn, c.ks, c.mu, -gap, fs_rot, dds, ddn, c.flags & ACTIVE == 0);
+    let lin = linear_update(
+        c.kn,
+        c.ks,
+        c.mu,
+        -gap,
+        fs_rot,
+        dds,
+        ddn,
+        c.flags & ACTIVE == 0,
+    );
     c.slip_energy += lin.slip_energy;
     c.fn_ = lin.fn_;
     c.fs = lin.fs;

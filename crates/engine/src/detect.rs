@@ -130,11 +130,25 @@ pub fn merge_ball_contacts(
                 j += 1;
             }
             (Some(o), Some(p)) if o < p => {
-                keep_or_drop(&old[i], &old_bonds[i], &mut out, &mut bonds, dropped_bonds, dropped_energy);
+                keep_or_drop(
+                    &old[i],
+                    &old_bonds[i],
+                    &mut out,
+                    &mut bonds,
+                    dropped_bonds,
+                    dropped_energy,
+                );
                 i += 1;
             }
             (Some(_), None) => {
-                keep_or_drop(&old[i], &old_bonds[i], &mut out, &mut bonds, dropped_bonds, dropped_energy);
+                keep_or_drop(
+                    &old[i],
+                    &old_bonds[i],
+                    &mut out,
+                    &mut bonds,
+                    dropped_bonds,
+                    dropped_energy,
+                );
                 i += 1;
             }
             (_, Some(p)) => {

@@ -70,7 +70,13 @@ pub fn integrate(
         applied_force,
         ..
     } = balls;
-    let (mass, im, ii, fixity, applied) = (&*mass, &*inertial_mass, &*inertial_inertia, &*fixity, &*applied_force);
+    let (mass, im, ii, fixity, applied) = (
+        &*mass,
+        &*inertial_mass,
+        &*inertial_inertia,
+        &*fixity,
+        &*applied_force,
+    );
     let parts: Vec<MotionReport> = position
         .par_chunks_mut(CHUNK)
         .zip(velocity.par_chunks_mut(CHUNK))
@@ -133,7 +139,8 @@ pub fn integrate(
                 if energy {
                     let vm = 0.5 * (v0 + v1);
                     let wm = 0.5 * (w0 + w1);
-                    rep.kinetic += 0.5 * im[i] * vm.length_squared() + 0.5 * ii[i] * wm.length_squared();
+                    rep.kinetic +=
+                        0.5 * im[i] * vm.length_squared() + 0.5 * ii[i] * wm.length_squared();
                     rep.damping -= (fw.dot(vm) + mw.dot(wm)) * dt;
                     rep.body_work += body.dot(vm) * dt;
                 }
@@ -146,5 +153,7 @@ pub fn integrate(
             rep
         })
         .collect();
-    parts.into_iter().fold(MotionReport::default(), MotionReport::add)
+    parts
+        .into_iter()
+        .fold(MotionReport::default(), MotionReport::add)
 }

@@ -248,11 +248,13 @@ impl Simulation {
     /// Installs a parallel bond on every ball–ball pair whose gap is at most `gap` [m] and that has no
     /// bond yet (physics.md §5.3); returns the number of new bonds. Needs `config.bond`.
     pub fn install_bonds(&mut self, gap: f64) -> Result<usize, EngineError> {
-        let model = self
-            .state
-            .config
-            .bond
-            .ok_or_else(|| invalid("bond", "missing", "a [bond] model is needed to install bonds"))?;
+        let model = self.state.config.bond.ok_or_else(|| {
+            invalid(
+                "bond",
+                "missing",
+                "a [bond] model is needed to install bonds",
+            )
+        })?;
         if !(gap.is_finite() && gap >= 0.0) {
             return Err(invalid("bond.gap", gap, ">= 0 m"));
         }
@@ -298,7 +300,11 @@ impl Simulation {
     pub fn retain_balls(&mut self, keep: &[bool]) -> Result<(), EngineError> {
         let n = self.state.balls.len();
         if keep.len() != n {
-            return Err(invalid("keep", keep.len(), &format!("one flag per ball ({n})")));
+            return Err(invalid(
+                "keep",
+                keep.len(),
+                &format!("one flag per ball ({n})"),
+            ));
         }
         let mut new_index = vec![u32::MAX; n];
         let mut k = 0u32;
@@ -324,7 +330,8 @@ impl Simulation {
         }
         s.contacts = contacts;
         s.bonds = bonds;
-        s.wall_contacts.retain(|c| new_index[c.ball as usize] != u32::MAX);
+        s.wall_contacts
+            .retain(|c| new_index[c.ball as usize] != u32::MAX);
         for c in &mut s.wall_contacts {
             c.ball = new_index[c.ball as usize];
         }
@@ -435,7 +442,8 @@ impl Simulation {
         s.rebuilds += 1;
         self.adjacency = Adjacency::build(s.balls.len(), &s.contacts, &s.wall_contacts);
         self.forces.clear();
-        self.forces.resize(self.state.contacts.len(), ContactForce::default());
+        self.forces
+            .resize(self.state.contacts.len(), ContactForce::default());
         self.update_dashpots();
     }
 
@@ -664,8 +672,11 @@ impl Simulation {
             + s.wall_contacts.capacity() * size_of::<WallContact>()
             + self.forces.capacity() * size_of::<ContactForce>();
         let adj = &self.adjacency;
-        let derived =
-            (adj.a_start.capacity() + adj.b_start.capacity() + adj.b_list.capacity() + adj.w_start.capacity()) * 4;
+        let derived = (adj.a_start.capacity()
+            + adj.b_start.capacity()
+            + adj.b_list.capacity()
+            + adj.w_start.capacity())
+            * 4;
         balls + contacts + derived
     }
 
@@ -679,7 +690,11 @@ impl Simulation {
         let cfg = self.state.config.clone();
         match cfg.timestep {
             Timestep::Auto { safety } => {
-                self.state.dt = if crit.is_finite() { safety * crit } else { 1e-4 };
+                self.state.dt = if crit.is_finite() {
+                    safety * crit
+                } else {
+                    1e-4
+                };
             }
             Timestep::Fixed(dt) => {
                 self.state.dt = dt;
@@ -747,7 +762,11 @@ fn validate_balls(b: &Balls) -> Result<(), EngineError> {
             return Err(bad("velocity", format!("{}", b.velocity[i]), "finite"));
         }
         if !b.angular_velocity[i].is_finite() {
-            return Err(bad("angular_velocity", format!("{}", b.angular_velocity[i]), "finite"));
+            return Err(bad(
+                "angular_velocity",
+                format!("{}", b.angular_velocity[i]),
+                "finite",
+            ));
         }
     }
     Ok(())
@@ -800,10 +819,18 @@ fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
     }
     if let Some(s) = &mut w.servo {
         if !(s.gain_factor > 0.0 && s.gain_factor <= 1.0) {
-            return Err(invalid(&key("servo.gain_factor"), s.gain_factor, "0 < alpha <= 1"));
+            return Err(invalid(
+                &key("servo.gain_factor"),
+                s.gain_factor,
+                "0 < alpha <= 1",
+            ));
         }
         if !(s.max_velocity.is_finite() && s.max_velocity > 0.0) {
-            return Err(invalid(&key("servo.max_velocity"), s.max_velocity, "> 0 m/s"));
+            return Err(invalid(
+                &key("servo.max_velocity"),
+                s.max_velocity,
+                "> 0 m/s",
+            ));
         }
         let t = match s.target {
             ServoTarget::Force(f) | ServoTarget::Stress(f) => f,
@@ -818,7 +845,11 @@ fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
                 }
             }
             if !(s.area.is_finite() && s.area > 0.0) {
-                return Err(invalid(&key("servo.area"), s.area, "> 0 m2 (required for a plane with a target stress)"));
+                return Err(invalid(
+                    &key("servo.area"),
+                    s.area,
+                    "> 0 m2 (required for a plane with a target stress)",
+                ));
             }
         }
     }

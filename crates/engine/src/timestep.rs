@@ -36,7 +36,10 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
             ks_tot += m.ks * a;
             rot += m.kn * i + m.ks * 2.0 * i;
         }
-        for (idx, r) in [(c.a as usize, s.balls.radius[c.a as usize]), (c.b as usize, s.balls.radius[c.b as usize])] {
+        for (idx, r) in [
+            (c.a as usize, s.balls.radius[c.a as usize]),
+            (c.b as usize, s.balls.radius[c.b as usize]),
+        ] {
             kt[idx] += t;
             kr[idx] += rot + ks_tot * r * r;
         }

@@ -24,8 +24,22 @@ fn squeezed(alpha: f64, dt: f64, v0: f64, x0: f64) -> Simulation {
     balls.push(1, DVec3::new(x0, 0.0, 0.0), R, RHO);
     balls.velocity[0] = DVec3::new(v0, 0.0, 0.0);
     let walls = vec![
-        plane(1, DVec3::new(-(R - u0), 0.0, 0.0), DVec3::X, KN, 0.5 * KN, 0.0),
-        plane(2, DVec3::new(R - u0, 0.0, 0.0), -DVec3::X, KN, 0.5 * KN, 0.0),
+        plane(
+            1,
+            DVec3::new(-(R - u0), 0.0, 0.0),
+            DVec3::X,
+            KN,
+            0.5 * KN,
+            0.0,
+        ),
+        plane(
+            2,
+            DVec3::new(R - u0, 0.0, 0.0),
+            -DVec3::X,
+            KN,
+            0.5 * KN,
+            0.0,
+        ),
     ];
     Simulation::new(cfg, balls, walls).unwrap()
 }
@@ -63,7 +77,10 @@ fn oscillation_period_and_energy_conservation() {
     assert!(crossings.len() >= 49, "{} crossings", crossings.len());
     // Leapfrog shifts the frequency by (ωΔt)²/24 ≈ 1e-7 here.
     assert!(rel < 1e-5, "period {measured} vs {period} (rel {rel:e})");
-    assert!(max_dev < 1e-6, "energy drift {max_dev:e} over {periods} periods");
+    assert!(
+        max_dev < 1e-6,
+        "energy drift {max_dev:e} over {periods} periods"
+    );
 }
 
 #[test]
@@ -88,7 +105,10 @@ fn local_damping_half_cycle_decay() {
         for w in peaks.windows(2).take(3) {
             let r = w[1] / w[0];
             eprintln!("alpha {alpha}: half-cycle ratio {r:.5} (analytic {expected:.5})");
-            assert!((r - expected).abs() < 2e-3, "alpha {alpha}: ratio {r} vs {expected}");
+            assert!(
+                (r - expected).abs() < 2e-3,
+                "alpha {alpha}: ratio {r} vs {expected}"
+            );
         }
     }
 }
@@ -148,7 +168,11 @@ fn coulomb_sliding_on_a_wall() {
             let v = sim.balls().velocity[0].x;
             let w = sim.balls().angular_velocity[0].y;
             assert!((v - 5.0 / 7.0 * v0).abs() < 1e-3 * v0, "rolling speed {v}");
-            assert!((w * R - v).abs() < 1e-3 * v0, "rolling without slip: ωR = {}", w * R);
+            assert!(
+                (w * R - v).abs() < 1e-3 * v0,
+                "rolling without slip: ωR = {}",
+                w * R
+            );
         } else {
             let t_stop = v0 / (mu * g);
             let steps = (0.5 * t_stop / dt) as u64;
@@ -161,7 +185,10 @@ fn coulomb_sliding_on_a_wall() {
             assert!((x - xe).abs() < 1e-3 * xe, "x {x} vs {xe}");
             // Slip energy = friction work μmg·x.
             let slip = sim.energy().slip;
-            eprintln!("sliding: v {v:.6} vs {expected:.6}, slip energy {slip:e} vs {:e}", mu * m * g * x);
+            eprintln!(
+                "sliding: v {v:.6} vs {expected:.6}, slip energy {slip:e} vs {:e}",
+                mu * m * g * x
+            );
             let we = mu * m * g * x;
             assert!((slip - we).abs() < 1e-2 * we, "slip energy {slip} vs {we}");
         }
@@ -174,9 +201,14 @@ fn timestep_above_critical_is_rejected() {
     let mut balls = Balls::new();
     balls.push(7, DVec3::ZERO, R, RHO);
     balls.push(8, DVec3::new(2.0 * R, 0.0, 0.0), R, RHO);
-    let err = Simulation::new(cfg, balls, vec![]).err().expect("must fail");
+    let err = Simulation::new(cfg, balls, vec![])
+        .err()
+        .expect("must fail");
     let msg = err.to_string();
-    assert!(msg.contains("timestep") && msg.contains("critical"), "{msg}");
+    assert!(
+        msg.contains("timestep") && msg.contains("critical"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -185,8 +217,14 @@ fn overlapping_balls_are_rejected() {
     let mut balls = Balls::new();
     balls.push(7, DVec3::ZERO, R, RHO);
     balls.push(8, DVec3::new(1.0 * R, 0.0, 0.0), R, RHO);
-    let msg = Simulation::new(cfg, balls, vec![]).err().unwrap().to_string();
-    assert!(msg.contains("7") && msg.contains("8") && msg.contains("overlap"), "{msg}");
+    let msg = Simulation::new(cfg, balls, vec![])
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        msg.contains("7") && msg.contains("8") && msg.contains("overlap"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -195,6 +233,9 @@ fn negative_radius_is_rejected() {
     let mut balls = Balls::new();
     balls.push(3, DVec3::ZERO, R, RHO);
     balls.radius[0] = -1.0;
-    let msg = Simulation::new(cfg, balls, vec![]).err().unwrap().to_string();
+    let msg = Simulation::new(cfg, balls, vec![])
+        .err()
+        .unwrap()
+        .to_string();
     assert!(msg.contains("ball 3") && msg.contains("radius"), "{msg}");
 }

@@ -13,15 +13,7 @@ const KBS: f64 = 5.0e8; // k̄s [Pa/m]
 
 /// Two touching balls, both driven (fixed) at the given velocities and spins, bonded with a
 /// bond-only model (k_n = k_s = 0) so that the bond alone is measured.
-fn pair(
-    sn: f64,
-    ss: f64,
-    va: DVec3,
-    wa: DVec3,
-    vb: DVec3,
-    wb: DVec3,
-    dt: f64,
-) -> Simulation {
+fn pair(sn: f64, ss: f64, va: DVec3, wa: DVec3, vb: DVec3, wb: DVec3, dt: f64) -> Simulation {
     let mut cfg = config(0.0, 0.0, 0.5, dt);
     cfg.bond = Some(bond_model(1.0, KBN, KBS, sn, ss, 1.0));
     let mut balls = Balls::new();
@@ -57,19 +49,38 @@ const AREA: f64 = PI * R * R;
 #[test]
 fn axial_pull_force_and_tensile_break() {
     let (sn, v, dt) = (1.0e6, 0.01, 1e-6);
-    let mut sim = pair(sn, 1e12, DVec3::ZERO, DVec3::ZERO, DVec3::X * v, DVec3::ZERO, dt);
+    let mut sim = pair(
+        sn,
+        1e12,
+        DVec3::ZERO,
+        DVec3::ZERO,
+        DVec3::X * v,
+        DVec3::ZERO,
+        dt,
+    );
     sim.run(1000).unwrap();
     // After 1000 steps the contact sees the opening of the first 1000 (the last move is not yet felt).
     let delta = v * dt * 1000.0;
     let f = bond(&sim).fn_;
     let expected = -KBN * AREA * delta;
-    assert!((f - expected).abs() < 1e-9 * expected.abs(), "F̄n {f} vs {expected}");
+    assert!(
+        (f - expected).abs() < 1e-9 * expected.abs(),
+        "F̄n {f} vs {expected}"
+    );
     let crack = run_to_break(&mut sim, 200_000);
     assert_eq!(crack.mode, CrackMode::Tension);
     let delta_star = sn / KBN; // 1 mm
     let t_break = crack.time;
-    assert!((t_break - delta_star / v).abs() <= 1.01 * dt, "break at {t_break}, expected {}", delta_star / v);
-    assert!((crack.sigma - sn).abs() < 1e-3 * sn, "σ̄ at break {}", crack.sigma);
+    assert!(
+        (t_break - delta_star / v).abs() <= 1.01 * dt,
+        "break at {t_break}, expected {}",
+        delta_star / v
+    );
+    assert!(
+        (crack.sigma - sn).abs() < 1e-3 * sn,
+        "σ̄ at break {}",
+        crack.sigma
+    );
     assert_eq!((crack.id1, crack.id2), (1, 2));
     assert_eq!(bond(&sim).state, BondState::BrokenTension);
     assert_eq!(sim.intact_bond_count(), 0);
@@ -79,35 +90,71 @@ fn axial_pull_force_and_tensile_break() {
 fn bending_moment_and_break() {
     // Opposite spins about y: pure relative bending θ = 2ωt, no shear at the contact point.
     let (sn, w, dt) = (1.0e6, 1.0, 1e-6);
-    let mut sim = pair(sn, 1e12, DVec3::ZERO, -DVec3::Y * w, DVec3::ZERO, DVec3::Y * w, dt);
+    let mut sim = pair(
+        sn,
+        1e12,
+        DVec3::ZERO,
+        -DVec3::Y * w,
+        DVec3::ZERO,
+        DVec3::Y * w,
+        dt,
+    );
     sim.run(1000).unwrap();
     let theta = 2.0 * w * dt * 1000.0;
     let b = bond(&sim);
     let i = PI * R.powi(4) / 4.0;
     let expected = KBN * i * theta;
-    assert!((b.mb.length() - expected).abs() < 1e-9 * expected, "M̄b {} vs {expected}", b.mb.length());
-    assert!(b.fs.length() < 1e-12 * KBS * AREA * R, "shear appeared: {}", b.fs.length());
+    assert!(
+        (b.mb.length() - expected).abs() < 1e-9 * expected,
+        "M̄b {} vs {expected}",
+        b.mb.length()
+    );
+    assert!(
+        b.fs.length() < 1e-12 * KBS * AREA * R,
+        "shear appeared: {}",
+        b.fs.length()
+    );
     let crack = run_to_break(&mut sim, 2_000_000);
     assert_eq!(crack.mode, CrackMode::Tension);
     let theta_star = sn / (KBN * R);
     let t_star = theta_star / (2.0 * w);
-    assert!((crack.time - t_star).abs() <= 1.01 * dt, "break at {} vs {t_star}", crack.time);
+    assert!(
+        (crack.time - t_star).abs() <= 1.01 * dt,
+        "break at {} vs {t_star}",
+        crack.time
+    );
 }
 
 #[test]
 fn twisting_moment_and_shear_break() {
     let (ss, w, dt) = (1.0e6, 1.0, 1e-6);
-    let mut sim = pair(1e12, ss, DVec3::ZERO, -DVec3::X * w, DVec3::ZERO, DVec3::X * w, dt);
+    let mut sim = pair(
+        1e12,
+        ss,
+        DVec3::ZERO,
+        -DVec3::X * w,
+        DVec3::ZERO,
+        DVec3::X * w,
+        dt,
+    );
     sim.run(1000).unwrap();
     let theta = 2.0 * w * dt * 1000.0;
     let j = PI * R.powi(4) / 2.0;
     let expected = -KBS * j * theta;
     let b = bond(&sim);
-    assert!((b.mt - expected).abs() < 1e-9 * expected.abs(), "M̄t {} vs {expected}", b.mt);
+    assert!(
+        (b.mt - expected).abs() < 1e-9 * expected.abs(),
+        "M̄t {} vs {expected}",
+        b.mt
+    );
     let crack = run_to_break(&mut sim, 4_000_000);
     assert_eq!(crack.mode, CrackMode::Shear);
     let t_star = ss / (KBS * R) / (2.0 * w);
-    assert!((crack.time - t_star).abs() <= 1.01 * dt, "break at {} vs {t_star}", crack.time);
+    assert!(
+        (crack.time - t_star).abs() <= 1.01 * dt,
+        "break at {} vs {t_star}",
+        crack.time
+    );
     assert!((crack.tau - ss).abs() < 1e-3 * ss);
 }
 
@@ -115,11 +162,23 @@ fn twisting_moment_and_shear_break() {
 fn pure_shear_break() {
     // B slides along y with spins held at zero: τ̄ = k̄s·u, break at u* = τ̄c/k̄s = 2 µm.
     let (ss, v, dt) = (1.0e3, 1e-3, 1e-6);
-    let mut sim = pair(1e12, ss, DVec3::ZERO, DVec3::ZERO, DVec3::Y * v, DVec3::ZERO, dt);
+    let mut sim = pair(
+        1e12,
+        ss,
+        DVec3::ZERO,
+        DVec3::ZERO,
+        DVec3::Y * v,
+        DVec3::ZERO,
+        dt,
+    );
     let crack = run_to_break(&mut sim, 100_000);
     assert_eq!(crack.mode, CrackMode::Shear);
     let t_star = ss / KBS / v;
-    assert!((crack.time - t_star).abs() <= 1.01 * dt, "break at {} vs {t_star}", crack.time);
+    assert!(
+        (crack.time - t_star).abs() <= 1.01 * dt,
+        "break at {} vs {t_star}",
+        crack.time
+    );
 }
 
 #[test]
@@ -155,7 +214,12 @@ fn cantilever(n: usize, tip_force: DVec3) -> Simulation {
     cfg.bond = Some(bond_model(1.0, 1e9, 1e9, 1e15, 1e15, 1.0));
     let mut balls = Balls::new();
     for i in 0..n {
-        balls.push(i as u64 + 1, DVec3::new(2.0 * r * i as f64, 0.0, 0.0), r, RHO);
+        balls.push(
+            i as u64 + 1,
+            DVec3::new(2.0 * r * i as f64, 0.0, 0.0),
+            r,
+            RHO,
+        );
     }
     balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
     balls.applied_force[n - 1] = tip_force;
@@ -188,20 +252,32 @@ fn bonded_cantilever_matches_beam_theory() {
     let rel_beam = (dy - dy_beam) / dy_beam;
     let rel_chain = (dy - dy_chain) / dy_chain;
     eprintln!("cantilever Δy {dy:.6e}: beam {dy_beam:.6e} ({rel_beam:+.2e}), chain {dy_chain:.6e} ({rel_chain:+.2e})");
-    assert!(rel_beam.abs() < 2e-3, "tip deflection vs beam theory: {rel_beam:e}");
-    assert!(rel_chain.abs() < 1e-4, "tip deflection vs discrete chain: {rel_chain:e}");
+    assert!(
+        rel_beam.abs() < 2e-3,
+        "tip deflection vs beam theory: {rel_beam:e}"
+    );
+    assert!(
+        rel_chain.abs() < 1e-4,
+        "tip deflection vs discrete chain: {rel_chain:e}"
+    );
     // Slope of the last link against θ = FL²/(2EI) at x = L − ℓ/2.
     let x = l - ell / 2.0;
     let slope_beam = f * x * (l - x / 2.0) / (e * i);
     let slope = th / ell;
-    assert!(((slope - slope_beam) / slope_beam).abs() < 5e-3, "slope {slope:e} vs {slope_beam:e}");
+    assert!(
+        ((slope - slope_beam) / slope_beam).abs() < 5e-3,
+        "slope {slope:e} vs {slope_beam:e}"
+    );
 
     // Axial tip force P: Δx = PL/(EA), exact for the chain.
     let p = 1e-3;
     let sim = cantilever(n, DVec3::X * p);
     let dx = sim.balls().position[n - 1].x - l;
     let dx_beam = p * l / (e * a);
-    assert!(((dx - dx_beam) / dx_beam).abs() < 1e-6, "axial {dx:e} vs {dx_beam:e}");
+    assert!(
+        ((dx - dx_beam) / dx_beam).abs() < 1e-6,
+        "axial {dx:e} vs {dx_beam:e}"
+    );
 }
 
 /// Torsion of the same chain: θ_x = T·L/(GJ), with a twisting rate imposed at the tip.
@@ -215,7 +291,12 @@ fn bonded_chain_torsion() {
     cfg.local_damping = 0.0;
     let mut balls = Balls::new();
     for i in 0..n {
-        balls.push(i as u64 + 1, DVec3::new(2.0 * r * i as f64, 0.0, 0.0), r, RHO);
+        balls.push(
+            i as u64 + 1,
+            DVec3::new(2.0 * r * i as f64, 0.0, 0.0),
+            r,
+            RHO,
+        );
     }
     // Clamp both ends; twist the tip slowly and measure the reaction torque in every bond.
     balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
@@ -240,6 +321,10 @@ fn bonded_chain_torsion() {
     let t_beam = g * j * theta / l;
     for (_, _, b) in sim.bonds() {
         let rel = (b.mt.abs() - t_beam) / t_beam;
-        assert!(rel.abs() < 0.01, "bond torque {} vs GJθ/L {t_beam} (rel {rel:e})", b.mt);
+        assert!(
+            rel.abs() < 0.01,
+            "bond torque {} vs GJθ/L {t_beam} (rel {rel:e})",
+            b.mt
+        );
     }
 }

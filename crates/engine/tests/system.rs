@@ -50,7 +50,10 @@ fn servo_converges_geometrically() {
         }
         for w in errs.windows(2) {
             let ratio = w[1] / w[0];
-            assert!((ratio - (1.0 - alpha)).abs() < 1e-6, "alpha {alpha}: ratio {ratio}");
+            assert!(
+                (ratio - (1.0 - alpha)).abs() < 1e-6,
+                "alpha {alpha}: ratio {ratio}"
+            );
         }
         assert_eq!(sim.walls()[0].contact_count, 3);
     }
@@ -105,7 +108,12 @@ fn fingerprint(sim: &Simulation) -> Vec<u64> {
     let b = sim.balls();
     let mut v = Vec::new();
     for i in 0..b.len() {
-        for q in [b.position[i], b.velocity[i], b.angular_velocity[i], b.force[i]] {
+        for q in [
+            b.position[i],
+            b.velocity[i],
+            b.angular_velocity[i],
+            b.force[i],
+        ] {
             v.extend([q.x.to_bits(), q.y.to_bits(), q.z.to_bits()]);
         }
     }
@@ -122,7 +130,10 @@ fn bit_identical_for_one_and_two_threads() {
     let mut b = pack_sim(2);
     a.run(2000).unwrap();
     b.run(2000).unwrap();
-    assert!(a.state.rebuilds > 2, "the test should cross neighbour rebuilds");
+    assert!(
+        a.state.rebuilds > 2,
+        "the test should cross neighbour rebuilds"
+    );
     assert_eq!(fingerprint(&a), fingerprint(&b));
     assert_eq!(a.crack_count(), b.crack_count());
 }
@@ -146,7 +157,10 @@ fn restart_from_checkpoint_is_bit_identical() {
     std::fs::write(&path, b"SOILDEMC\x01\x00\x00\x00garbage").unwrap();
     assert!(Simulation::load_checkpoint(&path, None).is_err());
     std::fs::write(&path, b"nonsense").unwrap();
-    let msg = Simulation::load_checkpoint(&path, None).err().unwrap().to_string();
+    let msg = Simulation::load_checkpoint(&path, None)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(msg.contains("magic"), "{msg}");
     std::fs::remove_dir_all(&dir).ok();
 }

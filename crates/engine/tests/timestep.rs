@@ -18,7 +18,10 @@ fn critical_timestep_of_a_pair() {
     let i = sim.balls().inertia[1];
     let expected = (m / (kn + ks)).sqrt().min((i / (ks * r * r)).sqrt());
     let (dt, ball) = sim.critical_timestep();
-    assert!((dt - expected).abs() < 1e-12 * expected, "{dt} vs {expected}");
+    assert!(
+        (dt - expected).abs() < 1e-12 * expected,
+        "{dt} vs {expected}"
+    );
     assert_eq!(ball, Some(1));
 }
 
@@ -53,9 +56,15 @@ fn leapfrog_stability_limit_and_nan_error() {
     let limit = 2.0 * (m / (2.0 * kn)).sqrt();
     let mut stable = build(0.99 * limit);
     stable.run(20_000).unwrap();
-    assert!(stable.balls().position[1].x.abs() < 1e-5, "bounded below the limit");
+    assert!(
+        stable.balls().position[1].x.abs() < 1e-5,
+        "bounded below the limit"
+    );
     let mut unstable = build(1.01 * limit);
-    let err = unstable.run(1_000_000).err().expect("must blow up above the limit");
+    let err = unstable
+        .run(1_000_000)
+        .err()
+        .expect("must blow up above the limit");
     let msg = err.to_string();
     assert!(msg.contains("ball 2") && msg.contains("step"), "{msg}");
 }

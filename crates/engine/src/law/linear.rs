@@ -60,7 +60,9 @@ impl StiffnessConvention {
             }
         }
         match *self {
-            StiffnessConvention::BallSeries { kn, ks } => (series(kn, wall_kn), series(ks, wall_ks)),
+            StiffnessConvention::BallSeries { kn, ks } => {
+                (series(kn, wall_kn), series(ks, wall_ks))
+            }
             _ => (wall_kn, wall_ks),
         }
     }

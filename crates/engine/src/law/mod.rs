@@ -45,7 +45,14 @@ impl FrameRotation {
         } else {
             spin.sin_cos()
         };
-        Self { c, cos: if k == 0.0 { 1.0 } else { cos }, k, n1, spin_sin, spin_cos }
+        Self {
+            c,
+            cos: if k == 0.0 { 1.0 } else { cos },
+            k,
+            n1,
+            spin_sin,
+            spin_cos,
+        }
     }
 
     /// Applies the rotation to `v` (a vector of the old contact plane).
@@ -81,7 +88,10 @@ mod tests {
             for v in [DVec3::Y, DVec3::Z, DVec3::new(0.0, 0.3, -0.7)] {
                 let r = rotate_into_plane(v, n0, n1, 0.0);
                 let exact = rodrigues(v, DVec3::Z, angle);
-                assert!((r - exact).length() < 1e-12 * v.length().max(1.0), "angle {angle}: {r} vs {exact}");
+                assert!(
+                    (r - exact).length() < 1e-12 * v.length().max(1.0),
+                    "angle {angle}: {r} vs {exact}"
+                );
                 assert!(r.dot(n1).abs() < 1e-14);
             }
         }
