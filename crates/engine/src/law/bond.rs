@@ -188,6 +188,27 @@ impl Bond {
     /// Checks the strength (physics.md §3.4); returns the failure mode and (σ̄, τ̄) if the bond breaks.
     #[inline]
     pub fn check_failure(&self, model: &BondModel) -> Option<(CrackMode, f64, f64)> {
+        if let BondStrength::Pfc4 {
+            normal_strength,
+            shear_strength,
+        } = model.strength
+        {
+            // Fast path without square roots for bonds clearly inside both limits:
+            // σ̄Ā = −F̄n + 4β̄|M̄b|/R̄ < σ̄cĀ and τ̄Ā = |F̄s| + 2β̄|M̄t|/R̄ < τ̄cĀ, squared, with a
+            // relative margin so that it never disagrees with the exact test below.
+            const MARGIN: f64 = 1.0 - 1e-9;
+            let a = self.area;
+            let b = model.moment_factor;
+            let p = (normal_strength * a + self.fn_) * self.radius;
+            let q = shear_strength * a - 2.0 * b * self.mt.abs() / self.radius;
+            if p > 0.0
+                && q > 0.0
+                && 16.0 * b * b * self.mb.length_squared() < p * p * MARGIN
+                && self.fs.length_squared() < q * q * MARGIN
+            {
+                return None;
+            }
+        }
         let (sigma, tau) = self.stresses(model);
         match model.strength {
             BondStrength::Pfc4 {
@@ -266,4 +287,54 @@ pub struct Crack {
     pub tau: f64,
     /// Strain energy the bond held when it broke [J].
     pub energy: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn exact(b: &Bond, m: &BondModel) -> Option<CrackMode> {
+        let (sigma, tau) = b.stresses(m);
+        match m.strength {
+            BondStrength::Pfc4 {
+                normal_strength,
+                shear_strength,
+            } => {
+                if sigma >= normal_strength {
+                    Some(CrackMode::Tension)
+                } else if tau >= shear_strength {
+                    Some(CrackMode::Shear)
+                } else {
+                    None
+                }
+            }
+            _ => unreachable!(),
+        }
+    }
+
+    proptest! {
+        /// The square-root-free fast path never disagrees with the exact strength test.
+        #[test]
+        fn fast_path_agrees_with_exact_test(
+            fnr in -2.0f64..2.0, fsr in 0.0f64..2.0, mtr in -2.0f64..2.0, mbr in 0.0f64..2.0,
+            beta in 0.0f64..=1.0, ang in 0.0f64..6.28,
+        ) {
+            let m = BondModel {
+                radius_multiplier: 0.5,
+                kn: 1e6,
+                ks: 5e5,
+                strength: BondStrength::Pfc4 { normal_strength: 8e3, shear_strength: 4e3 },
+                moment_factor: beta,
+            };
+            let mut b = Bond::new(&m, 0.003, 0.0025);
+            let (a, r) = (b.area, b.radius);
+            // Scale each load to the order of its limit so that both sides of the thresholds occur.
+            b.fn_ = fnr * 8e3 * a;
+            b.fs = DVec3::new(0.0, ang.cos(), ang.sin()) * (fsr * 4e3 * a);
+            b.mt = mtr * 4e3 * a * r / 2.0;
+            b.mb = DVec3::new(0.0, ang.sin(), -ang.cos()) * (mbr * 8e3 * a * r / 4.0);
+            prop_assert_eq!(b.check_failure(&m).map(|x| x.0), exact(&b, &m));
+        }
+    }
 }
