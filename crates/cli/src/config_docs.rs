@@ -10,7 +10,7 @@ pub const SHEAR_DOCS: &[(&str, &str)] = &[
     ("shear_displacement", "Total shear displacement δ_max [m] (paper: 30 mm)."),
     ("reading", "Reading of the paper's box size against its particle count."),
     ("paper_ball_count", "Particle count used by `reading = paper_count` [-] (Table 1: 1859)."),
-    ("specimen", "Specimen generation (radius expansion by default; `settle` is the paper's literal method)."),
+    ("specimen", "Specimen generation: radius expansion to n = 0.40 with genesis friction 0.05 by default, which locks in an isotropic stress σ₀ ≈ 12 kPa ≈ 0.25·σ_n,min (physics.md §5.2 step 3). Frictionless expansion leaves the 200 mm box unjammed at n = 0.40 (it never equilibrates); μ = 0.3 locks in ≈ 76 kPa, more than σ_n. `settle` is the paper's literal method."),
     ("specimen.method", "Generation method."),
     ("specimen.radius_min", "Smallest radius R_min [m]."),
     ("specimen.radius_max", "Largest radius R_max [m]; radii are uniform in [R_min, R_max] (equal: mono-sized)."),

@@ -29,6 +29,8 @@ pub struct TestObserver {
     phase: String,
     vtk: Option<(PathBuf, Option<VtkSeries>)>,
     vtk_error: Option<anyhow::Error>,
+    vtk_every: usize,
+    snapshots: usize,
     quiet: bool,
 }
 
@@ -60,8 +62,16 @@ impl TestObserver {
             phase: String::new(),
             vtk: vtk_dir.map(|d| (d, None)),
             vtk_error: None,
+            vtk_every: 1,
+            snapshots: 0,
             quiet,
         }
+    }
+
+    /// Writes only every `n`-th snapshot (the first always) to VTK.
+    pub fn with_vtk_every(mut self, n: usize) -> Self {
+        self.vtk_every = n.max(1);
+        self
     }
 
     /// Closes the VTK series (writing its .pvd) and the bar; returns the first VTK error, if any.
@@ -106,7 +116,9 @@ impl Observer for TestObserver {
     }
 
     fn snapshot(&mut self, sim: &Simulation, _phase: &str) {
-        if self.vtk_error.is_some() {
+        let k = self.snapshots;
+        self.snapshots += 1;
+        if self.vtk_error.is_some() || k % self.vtk_every != 0 {
             return;
         }
         if let Some((dir, series)) = &mut self.vtk {

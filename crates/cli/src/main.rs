@@ -73,6 +73,9 @@ enum Command {
         /// Write VTK snapshots (ParaView) of every test.
         #[arg(long)]
         vtk: bool,
+        /// With --vtk: write every N-th output record as a frame.
+        #[arg(long, value_name = "N", default_value_t = 10)]
+        vtk_every: usize,
         /// Print nothing but errors and the result line.
         #[arg(long, short)]
         quiet: bool,
@@ -101,6 +104,9 @@ enum Command {
         /// Write VTK snapshots (ParaView) of every test.
         #[arg(long)]
         vtk: bool,
+        /// With --vtk: write every N-th output record as a frame.
+        #[arg(long, value_name = "N", default_value_t = 10)]
+        vtk_every: usize,
         /// Print nothing but errors and the result line.
         #[arg(long, short)]
         quiet: bool,
@@ -202,6 +208,7 @@ fn main() -> ExitCode {
             threads,
             specimen,
             vtk,
+            vtk_every,
             quiet,
         } => shear_cmd::shear(&shear_cmd::ShearOptions {
             config,
@@ -210,6 +217,7 @@ fn main() -> ExitCode {
             threads,
             specimen,
             vtk,
+            vtk_every,
             quiet,
         }),
         Command::Triaxial {
@@ -219,6 +227,7 @@ fn main() -> ExitCode {
             threads,
             specimen,
             vtk,
+            vtk_every,
             quiet,
         } => triaxial_cmd::triaxial(&triaxial_cmd::TriaxialOptions {
             config,
@@ -227,6 +236,7 @@ fn main() -> ExitCode {
             threads,
             specimen,
             vtk,
+            vtk_every,
             quiet,
         }),
         Command::Config { test } => config_cmd::print(matches!(test, TestKind::Shear)),

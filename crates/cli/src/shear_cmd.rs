@@ -25,6 +25,8 @@ pub struct ShearOptions {
     pub specimen: Option<PathBuf>,
     /// Write VTK snapshots of every test.
     pub vtk: bool,
+    /// Write every n-th output record as a VTK frame.
+    pub vtk_every: usize,
     /// Print nothing but errors and the result line.
     pub quiet: bool,
 }
@@ -136,7 +138,8 @@ pub fn shear(o: &ShearOptions) -> Result<()> {
         let dir = o.out.join(&names[i]);
         ensure_dir(&dir)?;
         let vtk = o.vtk.then(|| dir.join("vtk"));
-        let mut obs = TestObserver::new(&names[i], multi.as_ref(), vtk, o.quiet);
+        let mut obs =
+            TestObserver::new(&names[i], multi.as_ref(), vtk, o.quiet).with_vtk_every(o.vtk_every);
         let r = run_shear_test(&specimen, &cfg, cfg.normal_stresses[i], &mut obs);
         obs.finish()?;
         let r = r?;

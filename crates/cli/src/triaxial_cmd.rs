@@ -27,6 +27,8 @@ pub struct TriaxialOptions {
     pub specimen: Option<PathBuf>,
     /// Write VTK snapshots of every test.
     pub vtk: bool,
+    /// Write every n-th output record as a VTK frame.
+    pub vtk_every: usize,
     /// Print nothing but errors and the result line.
     pub quiet: bool,
 }
@@ -133,7 +135,8 @@ pub fn triaxial(o: &TriaxialOptions) -> Result<()> {
         let dir = o.out.join(&names[i]);
         ensure_dir(&dir)?;
         let vtk = o.vtk.then(|| dir.join("vtk"));
-        let mut obs = TestObserver::new(&names[i], multi.as_ref(), vtk, o.quiet);
+        let mut obs =
+            TestObserver::new(&names[i], multi.as_ref(), vtk, o.quiet).with_vtk_every(o.vtk_every);
         let r = run_triaxial_test(&specimen, &cfg, s3, &mut obs);
         obs.finish()?;
         let r = r?;

@@ -4,7 +4,7 @@
 //! `sigma` (σ_n, Pa; default 48.7e3), `dt` (s), `dmax` (m), `reading` (physical | paper_count),
 //! `method` (expand | settle), `timing` (before_load | after_load), `scale` (bond strength factor),
 //! `l`, `h`, `rs` (box side, half height, sphere radius, m), `r` (rmin,rmax, m), `kbar` (bond stiffness
-//! factor), `gain` (servo α), `mu_gen` (genesis friction), `mu_plate` (plate
+//! factor), `kn` (contact stiffness factor), `seed`, `n` (porosity), `gain` (servo α), `mu_gen` (genesis friction), `mu_plate` (plate
 //! friction), `spec` (specimen file stem: loaded if it exists, else generated and saved), `envelope` (number of tests run at once: runs all four stresses and fits the envelope),
 //! `out` (write the result JSON there).
 use soildem_lab::observer::{Observer, Silent};
@@ -35,9 +35,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "sigma" => sigma = v.parse()?,
             "dt" => cfg.timestep = v.parse()?,
             "dmax" => cfg.shear_displacement = v.parse()?,
-            "reading" => cfg.reading = if v == "paper_count" { Reading::PaperCount } else { Reading::Physical },
-            "method" => cfg.specimen.method = if v == "settle" { Method::Settle } else { Method::Expand },
-            "timing" => cfg.bond_timing = if v == "after_load" { BondTiming::AfterLoad } else { BondTiming::BeforeLoad },
+            "reading" => {
+                cfg.reading = if v == "paper_count" {
+                    Reading::PaperCount
+                } else {
+                    Reading::Physical
+                }
+            }
+            "method" => {
+                cfg.specimen.method = if v == "settle" {
+                    Method::Settle
+                } else {
+                    Method::Expand
+                }
+            }
+            "timing" => {
+                cfg.bond_timing = if v == "after_load" {
+                    BondTiming::AfterLoad
+                } else {
+                    BondTiming::BeforeLoad
+                }
+            }
             "scale" => {
                 let f: f64 = v.parse()?;
                 cfg.material.bond.normal_strength *= f;
@@ -57,6 +75,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 cfg.material.bond.ks *= f;
             }
             "mu_gen" => cfg.specimen.genesis_friction = v.parse()?,
+            "kn" => {
+                let f: f64 = v.parse()?;
+                cfg.material.contact.kn *= f;
+                cfg.material.contact.ks *= f;
+            }
+            "seed" => cfg.specimen.seed = v.parse()?,
+            "n" => cfg.specimen.porosity = v.parse()?,
             "gain" => cfg.servo_gain = v.parse()?,
             "envelope" => envelope = v.parse()?,
             "out" => out = Some(v.to_string()),
@@ -67,7 +92,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let t = Instant::now();
     let spec = match &cache {
-        Some(p) if p.with_extension("json").exists() => soildem_lab::specimen_io::load(&p.with_extension("json"))?,
+        Some(p) if p.with_extension("json").exists() => {
+            soildem_lab::specimen_io::load(&p.with_extension("json"))?
+        }
         _ => {
             let s = generate_shear_specimen(&cfg, &mut |_| {})?;
             if let Some(p) = &cache {
@@ -117,8 +144,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for h in r.history.iter().step_by((r.history.len() / 15).max(1)) {
         println!(
             "  d={:.4} tau={:7.0} sig={:7.0} dz={:+.2e} bonds={} cracks={} sph={:?}",
-            h.shear_displacement, h.shear_stress, h.normal_stress, h.platen_displacement, h.intact_bonds, h.cracks,
-            h.spheres.iter().map(|s| (s.porosity, s.coordination_number, s.sliding_fraction)).collect::<Vec<_>>()
+            h.shear_displacement,
+            h.shear_stress,
+            h.normal_stress,
+            h.platen_displacement,
+            h.intact_bonds,
+            h.cracks,
+            h.spheres
+                .iter()
+                .map(|s| (s.porosity, s.coordination_number, s.sliding_fraction))
+                .collect::<Vec<_>>()
         );
     }
     if let Some(p) = out {

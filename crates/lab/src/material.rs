@@ -2,9 +2,7 @@
 //! the engine's models.
 
 use serde::{Deserialize, Serialize};
-use soildem_engine::{
-    BondModel, BondStrength, EngineError, LinearModel, StiffnessConvention,
-};
+use soildem_engine::{BondModel, BondStrength, EngineError, LinearModel, StiffnessConvention};
 
 /// How the linear stiffness values are entered (physics.md §2.2, §7).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
@@ -240,10 +238,26 @@ impl Material {
     /// Checks the values; errors name the key (`material.<key>`), the value and the allowed range.
     pub fn validate(&self) -> Result<(), EngineError> {
         let bad = |k: &str, v: f64, allowed: &str| {
-            Err(soildem_engine::error::invalid(&format!("material.{k}"), v, allowed))
+            Err(soildem_engine::error::invalid(
+                &format!("material.{k}"),
+                v,
+                allowed,
+            ))
         };
-        let pos = |k: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { bad(k, v, "> 0") };
-        let nonneg = |k: &str, v: f64| if v.is_finite() && v >= 0.0 { Ok(()) } else { bad(k, v, ">= 0") };
+        let pos = |k: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                bad(k, v, "> 0")
+            }
+        };
+        let nonneg = |k: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                bad(k, v, ">= 0")
+            }
+        };
         pos("density", self.density)?;
         if !(0.0..1.0).contains(&self.local_damping) {
             return bad("local_damping", self.local_damping, "0 <= alpha < 1");
@@ -259,10 +273,18 @@ impl Material {
         nonneg("bond.normal_strength", self.bond.normal_strength)?;
         nonneg("bond.shear_strength", self.bond.shear_strength)?;
         if !(0.0..90.0).contains(&self.bond.friction_angle) {
-            return bad("bond.friction_angle", self.bond.friction_angle, "0 <= phi < 90 deg");
+            return bad(
+                "bond.friction_angle",
+                self.bond.friction_angle,
+                "0 <= phi < 90 deg",
+            );
         }
         if !(0.0..=1.0).contains(&self.bond.moment_factor) {
-            return bad("bond.moment_factor", self.bond.moment_factor, "0 <= beta <= 1");
+            return bad(
+                "bond.moment_factor",
+                self.bond.moment_factor,
+                "0 <= beta <= 1",
+            );
         }
         nonneg("bond.gap", self.bond.gap)?;
         nonneg("wall.friction", self.wall.friction)?;

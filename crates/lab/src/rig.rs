@@ -38,13 +38,34 @@ pub fn box_walls(size: DVec3, kn: f64, ks: f64, friction: f64, which: BoxWalls) 
     };
     let mut w = vec![
         rect(1, DVec3::new(0.0, c.y, c.z), DVec3::X, DVec3::Y, c.y, c.z),
-        rect(2, DVec3::new(size.x, c.y, c.z), -DVec3::X, DVec3::Y, c.y, c.z),
+        rect(
+            2,
+            DVec3::new(size.x, c.y, c.z),
+            -DVec3::X,
+            DVec3::Y,
+            c.y,
+            c.z,
+        ),
         rect(3, DVec3::new(c.x, 0.0, c.z), DVec3::Y, DVec3::Z, c.z, c.x),
-        rect(4, DVec3::new(c.x, size.y, c.z), -DVec3::Y, DVec3::Z, c.z, c.x),
+        rect(
+            4,
+            DVec3::new(c.x, size.y, c.z),
+            -DVec3::Y,
+            DVec3::Z,
+            c.z,
+            c.x,
+        ),
         rect(5, DVec3::new(c.x, c.y, 0.0), DVec3::Z, DVec3::X, c.x, c.y),
     ];
     if which == BoxWalls::Closed {
-        w.push(rect(6, DVec3::new(c.x, c.y, size.z), -DVec3::Z, DVec3::X, c.x, c.y));
+        w.push(rect(
+            6,
+            DVec3::new(c.x, c.y, size.z),
+            -DVec3::Z,
+            DVec3::X,
+            c.x,
+            c.y,
+        ));
     }
     w
 }

@@ -83,7 +83,10 @@ pub struct ShearConfig {
     pub reading: Reading,
     /// Particle count used by `reading = paper_count` [-] (Table 1: 1859).
     pub paper_ball_count: usize,
-    /// Specimen generation (radius expansion by default; `settle` is the paper's literal method).
+    /// Specimen generation: radius expansion to n = 0.40 with genesis friction 0.05 by default, which locks in
+    /// an isotropic stress σ₀ ≈ 12 kPa ≈ 0.25·σ_n,min (physics.md §5.2 step 3). Frictionless expansion leaves
+    /// the 200 mm box unjammed at n = 0.40 (it never equilibrates); μ = 0.3 locks in ≈ 76 kPa, more than σ_n.
+    /// `settle` is the paper's literal method.
     pub specimen: SpecimenConfig,
     /// Micro-parameters (Table 1 shear box column).
     pub material: Material,
@@ -133,6 +136,7 @@ impl Default for ShearConfig {
             paper_ball_count: PAPER_BALL_COUNT,
             specimen: SpecimenConfig {
                 method: Method::Expand,
+                genesis_friction: 0.05,
                 ..SpecimenConfig::default()
             },
             material: Material::direct_shear(),
@@ -145,7 +149,7 @@ impl Default for ShearConfig {
             consolidation_max_steps: 50_000,
             gravity: true,
             density_scaling: true,
-            timestep: 1.0e-4,
+            timestep: 1.5e-4,
             output_interval: 1.0e-4,
             measurement_spheres: 3,
             measurement_radius: 0.018,
@@ -177,14 +181,26 @@ impl ShearConfig {
         positive("box_side", self.box_side)?;
         positive("half_height", self.half_height)?;
         if self.half_height < d_max {
-            return Err(bad("half_height", self.half_height, &format!(">= one largest diameter 2 R_max = {d_max} m")));
+            return Err(bad(
+                "half_height",
+                self.half_height,
+                &format!(">= one largest diameter 2 R_max = {d_max} m"),
+            ));
         }
         if self.normal_stresses.is_empty() {
-            return Err(bad("normal_stresses", &self.normal_stresses, "at least one stress, each > 0 Pa"));
+            return Err(bad(
+                "normal_stresses",
+                &self.normal_stresses,
+                "at least one stress, each > 0 Pa",
+            ));
         }
         for &s in &self.normal_stresses {
             if !(s.is_finite() && s > 0.0) {
-                return Err(bad("normal_stresses", &self.normal_stresses, "each σ_n finite and > 0 Pa"));
+                return Err(bad(
+                    "normal_stresses",
+                    &self.normal_stresses,
+                    "each σ_n finite and > 0 Pa",
+                ));
             }
         }
         positive("shear_velocity", self.shear_velocity)?;
@@ -193,11 +209,19 @@ impl ShearConfig {
         }
         let l = self.box_side_effective();
         if !(l.is_finite() && l >= 2.0 * d_max) {
-            return Err(bad("box_side", l, &format!(">= two largest diameters 4 R_max = {} m", 2.0 * d_max)));
+            return Err(bad(
+                "box_side",
+                l,
+                &format!(">= two largest diameters 4 R_max = {} m", 2.0 * d_max),
+            ));
         }
         let s = self.shear_displacement;
         if !(s.is_finite() && s > 0.0 && s <= 0.5 * l) {
-            return Err(bad("shear_displacement", s, &format!("0 < δ_max <= L/2 = {} m", 0.5 * l)));
+            return Err(bad(
+                "shear_displacement",
+                s,
+                &format!("0 < δ_max <= L/2 = {} m", 0.5 * l),
+            ));
         }
         if !(self.servo_gain > 0.0 && self.servo_gain <= 1.0) {
             return Err(bad("servo_gain", self.servo_gain, "0 < α <= 1"));
@@ -219,10 +243,18 @@ impl ShearConfig {
         }
         let o = self.output_interval;
         if !(o.is_finite() && o > 0.0 && o <= s) {
-            return Err(bad("output_interval", o, &format!("0 < Δδ <= shear_displacement = {s} m")));
+            return Err(bad(
+                "output_interval",
+                o,
+                &format!("0 < Δδ <= shear_displacement = {s} m"),
+            ));
         }
         if self.measurement_spheres > 50 {
-            return Err(bad("measurement_spheres", self.measurement_spheres, "0..=50"));
+            return Err(bad(
+                "measurement_spheres",
+                self.measurement_spheres,
+                "0..=50",
+            ));
         }
         if self.measurement_spheres > 0 {
             let rs = self.measurement_radius;
@@ -239,7 +271,11 @@ impl ShearConfig {
         }
         if let Some(mu) = self.plate_friction {
             if !(mu.is_finite() && mu >= 0.0) {
-                return Err(bad("plate_friction", mu, ">= 0 (or omit it to use the ball friction)"));
+                return Err(bad(
+                    "plate_friction",
+                    mu,
+                    ">= 0 (or omit it to use the ball friction)",
+                ));
             }
         }
         if self.threads == 0 {
@@ -268,7 +304,8 @@ impl ShearConfig {
 
     /// Friction μ_p of the bottom plate and the platen [-]: `plate_friction`, or the ball–ball μ.
     pub fn plate_friction_effective(&self) -> f64 {
-        self.plate_friction.unwrap_or(self.material.contact.friction)
+        self.plate_friction
+            .unwrap_or(self.material.contact.friction)
     }
 
     /// Centres of the measurement spheres, (L·k/(count + 1), L/2, h) for k = 1..=count [m].
@@ -283,7 +320,10 @@ impl ShearConfig {
 
 /// Generates the specimen of a shear test: `cfg.specimen` in the box L × L × 2h with `cfg.material`.
 /// `progress` receives the genesis steps done so far.
-pub fn generate_shear_specimen(cfg: &ShearConfig, progress: &mut dyn FnMut(u64)) -> Result<Specimen, LabError> {
+pub fn generate_shear_specimen(
+    cfg: &ShearConfig,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Specimen, LabError> {
     cfg.validate()?;
     generate(&cfg.specimen, &cfg.material, cfg.specimen_size(), progress)
 }
@@ -315,6 +355,8 @@ pub struct ShearRecord {
     pub normal_stress: f64,
     /// Normal stress on the corrected area, σ_c = F_z/(L(L − δ)) [Pa].
     pub normal_stress_corrected: f64,
+    /// Lateral stress σ_yy on the four y walls (both halves), (ΣF_n)/(2·L·H) with H the platen height [Pa].
+    pub lateral_stress: f64,
     /// Platen displacement since the start of shearing, + up (dilation) [m] (paper Fig. 6b).
     pub platen_displacement: f64,
     /// Intact parallel bonds [-].
@@ -372,6 +414,10 @@ pub struct ShearResult {
     pub consolidation_settlement: f64,
     /// Normal-stress error |σ − σ_n|/σ_n at the end of consolidation [-].
     pub consolidation_error: f64,
+    /// Lateral stress σ_yy locked in the specimen as it enters the box (first servo check) [Pa].
+    pub initial_lateral_stress: f64,
+    /// Lateral stress σ_yy at the end of consolidation [Pa]; σ_yy/σ_n is the at-rest ratio K₀.
+    pub consolidation_lateral_stress: f64,
     /// Unbalanced-force ratio at the end of consolidation [-].
     pub consolidation_unbalanced_ratio: f64,
     /// Shearing steps [-].
@@ -420,7 +466,10 @@ pub fn shear_envelope_fit(results: &[ShearResult]) -> Result<ShearEnvelope, LabE
         fit_direct_shear(&sig, &tau).map_err(|e| {
             bad(
                 "normal_stresses",
-                results.iter().map(|r| r.normal_stress_target).collect::<Vec<_>>(),
+                results
+                    .iter()
+                    .map(|r| r.normal_stress_target)
+                    .collect::<Vec<_>>(),
                 &format!("two or more distinct stresses with finite results ({e})"),
             )
         })
@@ -430,7 +479,10 @@ pub fn shear_envelope_fit(results: &[ShearResult]) -> Result<ShearEnvelope, LabE
     Ok(ShearEnvelope {
         peak: fit(sn.clone(), col(&|r| r.peak_shear_stress))?,
         residual: fit(sn, col(&|r| r.residual_shear_stress))?,
-        peak_corrected: fit(col(&|r| r.peak_normal_stress_corrected), col(&|r| r.peak_shear_stress_corrected))?,
+        peak_corrected: fit(
+            col(&|r| r.peak_normal_stress_corrected),
+            col(&|r| r.peak_shear_stress_corrected),
+        )?,
         residual_corrected: fit(
             col(&|r| r.residual_normal_stress_corrected),
             col(&|r| r.residual_shear_stress_corrected),
@@ -473,7 +525,9 @@ pub fn run_shear_envelope(
             });
         }
     });
-    let slots = slots.into_inner().map_err(|_| LabError::Generation("a shear test thread panicked".into()))?;
+    let slots = slots
+        .into_inner()
+        .map_err(|_| LabError::Generation("a shear test thread panicked".into()))?;
     slots
         .into_iter()
         .map(|s| s.unwrap_or_else(|| Err(LabError::Generation("a shear test did not run".into()))))

@@ -29,7 +29,8 @@ use crate::specimen::{unbalanced_ratio, Specimen};
 use glam::DVec3;
 use soildem_analysis::curves::peak_and_residual;
 use soildem_engine::{
-    Balls, Crack, CrackMode, EngineConfig, Servo, ServoTarget, Simulation, Timestep, Wall, WallShape,
+    Balls, Crack, CrackMode, EngineConfig, Servo, ServoTarget, Simulation, Timestep, Wall,
+    WallShape,
 };
 
 /// The servo error is checked every this many steps while shearing (and consolidating) [-].
@@ -47,9 +48,30 @@ pub const PLATEN_ID: u64 = 26;
 /// edges where that is harmless). Order: [`LOWER_WALL_IDS`] then [`UPPER_WALL_IDS`]; no velocities or servo.
 /// Walls get normal stiffness `kn`, shear stiffness `ks` [N/m] and friction `mu` [-].
 #[allow(clippy::too_many_arguments)]
-pub fn shear_box_walls(l: f64, h: f64, travel: f64, z_top: f64, m: f64, kn: f64, ks: f64, mu: f64) -> Vec<Wall> {
+pub fn shear_box_walls(
+    l: f64,
+    h: f64,
+    travel: f64,
+    z_top: f64,
+    m: f64,
+    kn: f64,
+    ks: f64,
+    mu: f64,
+) -> Vec<Wall> {
     let rect = |id, center, normal, axis_u, half_u, half_v| {
-        Wall::new(id, WallShape::Rectangle { center, normal, axis_u, half_u, half_v }, kn, ks, mu)
+        Wall::new(
+            id,
+            WallShape::Rectangle {
+                center,
+                normal,
+                axis_u,
+                half_u,
+                half_v,
+            },
+            kn,
+            ks,
+            mu,
+        )
     };
     let c = 0.5 * l;
     let half_plan = c + m;
@@ -101,6 +123,16 @@ impl Rig {
     fn shear_displacement(&self, sim: &Simulation) -> f64 {
         sim.walls()[self.lower[0]].displacement.x
     }
+    /// σ_yy on the y walls of both halves [Pa].
+    fn lateral_stress(&self, sim: &Simulation) -> f64 {
+        let w = sim.walls();
+        let f: f64 = [self.lower[3], self.lower[4], self.upper[2], self.upper[3]]
+            .iter()
+            .map(|&i| w[i].normal_force())
+            .sum();
+        let height = w[self.platen].shape.origin().z;
+        f / (2.0 * self.l * height)
+    }
     fn collect_cracks(&mut self, sim: &mut Simulation) {
         self.cracks.extend(sim.take_cracks());
     }
@@ -112,7 +144,11 @@ impl Rig {
         let fx: f64 = self.upper.iter().map(|&i| sim.walls()[i].force.x).sum();
         let fz = self.normal_force(sim);
         let area_c = self.l * (self.l - delta);
-        let tension = self.cracks.iter().filter(|c| c.mode == CrackMode::Tension).count() as u64;
+        let tension = self
+            .cracks
+            .iter()
+            .filter(|c| c.mode == CrackMode::Tension)
+            .count() as u64;
         let b = sim.balls();
         let counts = sim.contact_counts();
         let (mut points, mut slipping) = (Vec::new(), Vec::new());
@@ -127,13 +163,27 @@ impl Rig {
             points.push(b.position[c.a as usize] + (ra + 0.5 * c.gap) * c.normal);
             slipping.push(c.fs.length() >= (1.0 - 0.001) * c.mu * c.fn_);
         }
-        let merr = |e: measure::MeasureError| LabError::config("shear.measurement_spheres", e.to_string(), "finite ball data");
+        let merr = |e: measure::MeasureError| {
+            LabError::config(
+                "shear.measurement_spheres",
+                e.to_string(),
+                "finite ball data",
+            )
+        };
         let mut spheres = Vec::with_capacity(self.centers.len());
         for &c in &self.centers {
             spheres.push(SphereRecord {
-                porosity: measure::porosity(c, self.radius_s, &b.position, &b.radius).map_err(merr)?,
-                coordination_number: measure::coordination_number(c, self.radius_s, &b.position, &counts).map_err(merr)?,
-                sliding_fraction: measure::sliding_fraction(c, self.radius_s, &points, &slipping).map_err(merr)?,
+                porosity: measure::porosity(c, self.radius_s, &b.position, &b.radius)
+                    .map_err(merr)?,
+                coordination_number: measure::coordination_number(
+                    c,
+                    self.radius_s,
+                    &b.position,
+                    &counts,
+                )
+                .map_err(merr)?,
+                sliding_fraction: measure::sliding_fraction(c, self.radius_s, &points, &slipping)
+                    .map_err(merr)?,
             });
         }
         Ok(ShearRecord {
@@ -143,6 +193,7 @@ impl Rig {
             shear_stress_corrected: fx / area_c,
             normal_stress: fz / self.area0,
             normal_stress_corrected: fz / area_c,
+            lateral_stress: self.lateral_stress(sim),
             platen_displacement: sim.walls()[self.platen].shape.origin().z - self.platen_z0,
             intact_bonds: sim.intact_bond_count(),
             cracks: self.cracks.len() as u64,
@@ -180,7 +231,11 @@ pub fn run_shear_test(
 ) -> Result<ShearResult, LabError> {
     cfg.validate()?;
     if !(normal_stress.is_finite() && normal_stress > 0.0) {
-        return Err(LabError::config("shear.normal_stress", normal_stress, "finite and > 0 Pa"));
+        return Err(LabError::config(
+            "shear.normal_stress",
+            normal_stress,
+            "finite and > 0 Pa",
+        ));
     }
     let size = cfg.specimen_size();
     if (specimen.size - size).abs().max_element() > 1e-6 * size.max_element() {
@@ -192,20 +247,43 @@ pub fn run_shear_test(
     }
     let n = specimen.ids.len();
     if n == 0 || specimen.positions.len() != n || specimen.radii.len() != n {
-        return Err(LabError::config("specimen", n, "a non-empty specimen with one position and radius per ball"));
+        return Err(LabError::config(
+            "specimen",
+            n,
+            "a non-empty specimen with one position and radius per ball",
+        ));
     }
     let (l, h) = (size.x, cfg.half_height);
     let mat = &cfg.material;
     let mut balls = Balls::new();
     for i in 0..n {
-        balls.push(specimen.ids[i], specimen.positions[i], specimen.radii[i], mat.density);
+        balls.push(
+            specimen.ids[i],
+            specimen.positions[i],
+            specimen.radii[i],
+            mat.density,
+        );
     }
     let rmax = specimen.radii.iter().cloned().fold(0.0, f64::max);
     let rmin = specimen.radii.iter().cloned().fold(f64::INFINITY, f64::min);
     let r_mean = specimen.radii.iter().sum::<f64>() / n as f64;
-    let z_top = specimen.positions.iter().zip(&specimen.radii).map(|(p, r)| p.z + r).fold(0.0, f64::max);
+    let z_top = specimen
+        .positions
+        .iter()
+        .zip(&specimen.radii)
+        .map(|(p, r)| p.z + r)
+        .fold(0.0, f64::max);
     let (wkn, wks) = mat.wall_stiffness(r_mean);
-    let mut walls = shear_box_walls(l, h, cfg.shear_displacement, z_top, 2.0 * rmax, wkn, wks, mat.wall.friction);
+    let mut walls = shear_box_walls(
+        l,
+        h,
+        cfg.shear_displacement,
+        z_top,
+        2.0 * rmax,
+        wkn,
+        wks,
+        mat.wall.friction,
+    );
     let platen = walls.len() - 1;
     let mu_plate = cfg.plate_friction_effective();
     walls[0].friction = mu_plate;
@@ -217,8 +295,16 @@ pub fn run_shear_test(
         area: l * l,
     });
     let engine = EngineConfig {
-        timestep: if cfg.density_scaling { Timestep::Fixed(cfg.timestep) } else { Timestep::Auto { safety: 0.8 } },
-        gravity: if cfg.gravity { DVec3::new(0.0, 0.0, -9.81) } else { DVec3::ZERO },
+        timestep: if cfg.density_scaling {
+            Timestep::Fixed(cfg.timestep)
+        } else {
+            Timestep::Auto { safety: 0.8 }
+        },
+        gravity: if cfg.gravity {
+            DVec3::new(0.0, 0.0, -9.81)
+        } else {
+            DVec3::ZERO
+        },
         local_damping: mat.local_damping,
         dashpot: None,
         contact: mat.linear_model(),
@@ -255,13 +341,17 @@ pub fn run_shear_test(
     observer.progress("consolidation", 0.0);
     let max = cfg.consolidation_max_steps;
     let mut converged = false;
+    let mut initial_lateral_stress = None;
     while sim.step_count() < max {
         let k = SERVO_CHECK_STEPS.min(max - sim.step_count());
         sim.run(k)?;
+        initial_lateral_stress.get_or_insert_with(|| rig.lateral_stress(&sim));
         if sim.step_count() % 200 == 0 {
             observer.progress("consolidation", sim.step_count() as f64 / max as f64);
         }
-        if rig.servo_error(&sim) < cfg.consolidation_tolerance && unbalanced_ratio(&sim) < cfg.equilibrium_ratio {
+        if rig.servo_error(&sim) < cfg.consolidation_tolerance
+            && unbalanced_ratio(&sim) < cfg.equilibrium_ratio
+        {
             converged = true;
             break;
         }
@@ -270,6 +360,7 @@ pub fn run_shear_test(
     let consolidation_time = sim.time();
     let consolidation_error = rig.servo_error(&sim);
     let consolidation_unbalanced_ratio = unbalanced_ratio(&sim);
+    let consolidation_lateral_stress = rig.lateral_stress(&sim);
     let z_consolidated = sim.walls()[platen].shape.origin().z;
     if !converged {
         observer.note(&format!(
@@ -309,7 +400,9 @@ pub fn run_shear_test(
             break;
         }
         let target = (k_out as f64 * dd).min(d_max);
-        let steps = (((target - delta) / (cfg.shear_velocity * sim.dt())) - 1e-6).ceil().max(1.0) as u64;
+        let steps = (((target - delta) / (cfg.shear_velocity * sim.dt())) - 1e-6)
+            .ceil()
+            .max(1.0) as u64;
         let mut done = 0;
         while done < steps {
             let k = SERVO_CHECK_STEPS.min(steps - done);
@@ -335,7 +428,9 @@ pub fn run_shear_test(
 
     let delta: Vec<f64> = history.iter().map(|r| r.shear_displacement).collect();
     let col = |f: fn(&ShearRecord) -> f64| history.iter().map(f).collect::<Vec<f64>>();
-    let aerr = |e: soildem_analysis::AnalysisError| LabError::config("shear.output_interval", dd, &e.to_string());
+    let aerr = |e: soildem_analysis::AnalysisError| {
+        LabError::config("shear.output_interval", dd, &e.to_string())
+    };
     let nominal = peak_and_residual(&delta, &col(|r| r.shear_stress)).map_err(aerr)?;
     let corrected = peak_and_residual(&delta, &col(|r| r.shear_stress_corrected)).map_err(aerr)?;
     let sigma_c = peak_and_residual(&delta, &col(|r| r.normal_stress_corrected)).map_err(aerr)?;
@@ -361,11 +456,17 @@ pub fn run_shear_test(
         consolidation_settlement: z_top - z_consolidated,
         consolidation_error,
         consolidation_unbalanced_ratio,
+        initial_lateral_stress: initial_lateral_stress.unwrap_or(0.0),
+        consolidation_lateral_stress,
         shearing_steps,
         shearing_time: sim.time() - t0,
         timestep: sim.dt(),
         max_servo_error: max_err,
-        mean_servo_error: if checks > 0 { sum_err / checks as f64 } else { 0.0 },
+        mean_servo_error: if checks > 0 {
+            sum_err / checks as f64
+        } else {
+            0.0
+        },
         inertial_number,
         effective_density: rho_eff,
         measurement_centers: rig.centers.clone(),
@@ -379,13 +480,18 @@ pub fn run_shear_test(
 }
 
 /// Every choice the paper leaves open, in words, with the values this run used.
-fn assumptions(cfg: &ShearConfig, r: &ShearResult, (rmin, rmax): (f64, f64), (wkn, wks): (f64, f64)) -> Vec<String> {
+fn assumptions(
+    cfg: &ShearConfig,
+    r: &ShearResult,
+    (rmin, rmax): (f64, f64),
+    (wkn, wks): (f64, f64),
+) -> Vec<String> {
     let m = &cfg.material;
     let mut a = Vec::new();
     a.push(match cfg.reading {
         Reading::Physical => format!(
             "reading = physical: the stated box {:.0} x {:.0} x (2 x {:.0}) mm filled to n = {} gives {} balls of \
-             R = {}-{} mm; Table 1's 1859 balls would fill only about 95 x 95 x 40 mm (physics.md §7)",
+             R = {:.2}-{:.2} mm; Table 1's 1859 balls would fill only about 95 x 95 x 40 mm (physics.md §7)",
             r.box_side * 1e3, r.box_side * 1e3, r.half_height * 1e3, cfg.specimen.porosity, r.specimen.balls,
             rmin * 1e3, rmax * 1e3
         ),
@@ -396,13 +502,22 @@ fn assumptions(cfg: &ShearConfig, r: &ShearResult, (rmin, rmax): (f64, f64), (wk
         ),
     });
     a.push(format!(
-        "specimen generation: {} (method {:?}, genesis friction {}, seed {}); the paper used gravitational \
-         settling, radius expansion reaches the target porosity exactly and is faster",
-        r.specimen.method, cfg.specimen.method, cfg.specimen.genesis_friction, cfg.specimen.seed
+        "specimen generation: {} (genesis friction {}, seed {}); the paper used gravitational settling, radius \
+         expansion reaches the target porosity exactly and is faster; it locks in a lateral stress of {:.0} Pa as \
+         the specimen enters the box (K0 = {:.2} after consolidation); box porosity {:.3}, interior (spheres) {:.3}",
+        r.specimen.method,
+        cfg.specimen.genesis_friction,
+        cfg.specimen.seed,
+        r.initial_lateral_stress,
+        r.consolidation_lateral_stress / r.normal_stress_target,
+        r.specimen.porosity,
+        r.history.first().map_or(f64::NAN, |h| {
+            h.spheres.iter().map(|s| s.porosity).sum::<f64>() / h.spheres.len().max(1) as f64
+        })
     ));
     a.push(format!(
-        "contact stiffness: Table 1 values entered as {:?} (kn = {} N/m, ks = {} N/m), mu = {}; bonds PFC4 pb \
-         form {:?}, lambda = {}, kn_bar = {} Pa/m, ks_bar = {} Pa/m, sigma_c = {} Pa, tau_c = {} Pa, beta = {}",
+        "contact stiffness: Table 1 values entered as {:?} (kn = {} N/m, ks = {} N/m), mu = {}; parallel bonds \
+         {:?} strength form, lambda = {}, kn_bar = {} Pa/m, ks_bar = {} Pa/m, sigma_c = {} Pa, tau_c = {} Pa, beta = {}",
         m.contact.stiffness_input, m.contact.kn, m.contact.ks, m.contact.friction, m.bond.strength,
         m.bond.radius_multiplier, m.bond.kn, m.bond.ks, m.bond.normal_strength, m.bond.shear_strength,
         m.bond.moment_factor
@@ -468,7 +583,7 @@ fn assumptions(cfg: &ShearConfig, r: &ShearResult, (rmin, rmax): (f64, f64), (wk
     );
     a.push(format!(
         "measurement spheres: {} of radius {} m on the shear plane at x = L k/(count+1), y = L/2 (fixed in space); \
-         sliding fraction {} (slip when |Fs| >= 0.999 mu Fn, Fn > 0)",
+         sliding fraction over ball-ball contacts with Fn > 0 {} (slip when |Fs| >= 0.999 mu Fn)",
         cfg.measurement_spheres,
         cfg.measurement_radius,
         match cfg.sliding_rule {

@@ -165,7 +165,12 @@ pub fn unbalanced_ratio(sim: &Simulation) -> f64 {
 
 /// Cycles until the unbalanced-force ratio is below `ratio` (checked every 200 steps) or `max`
 /// steps are done; returns the steps run.
-pub fn solve(sim: &mut Simulation, ratio: f64, max: u64, progress: &mut dyn FnMut(u64)) -> Result<u64, LabError> {
+pub fn solve(
+    sim: &mut Simulation,
+    ratio: f64,
+    max: u64,
+    progress: &mut dyn FnMut(u64),
+) -> Result<u64, LabError> {
     let mut done = 0;
     while done < max {
         let n = 200.min(max - done);
@@ -184,7 +189,11 @@ fn engine_config(material: &Material, friction: f64, gravity: bool) -> EngineCon
     lin.friction = friction;
     EngineConfig {
         timestep: Timestep::Auto { safety: 0.8 },
-        gravity: if gravity { DVec3::new(0.0, 0.0, -9.81) } else { DVec3::ZERO },
+        gravity: if gravity {
+            DVec3::new(0.0, 0.0, -9.81)
+        } else {
+            DVec3::ZERO
+        },
         local_damping: 0.7,
         contact: lin,
         bond: Some(material.bond_model()),
@@ -198,7 +207,12 @@ fn engine_config(material: &Material, friction: f64, gravity: bool) -> EngineCon
 
 /// Places `radii` at random without overlap in the region [lo, hi] (ball fully inside); returns the
 /// positions, or an error if the region is too full.
-fn random_positions(radii: &[f64], lo: DVec3, hi: DVec3, rng: &mut Pcg64) -> Result<Vec<DVec3>, LabError> {
+fn random_positions(
+    radii: &[f64],
+    lo: DVec3,
+    hi: DVec3,
+    rng: &mut Pcg64,
+) -> Result<Vec<DVec3>, LabError> {
     let rmax = radii.iter().cloned().fold(0.0, f64::max);
     let cell = 2.0 * rmax;
     let dims = ((hi - lo) / cell).ceil().as_uvec3().max(glam::UVec3::ONE);
@@ -270,7 +284,11 @@ pub fn generate(
     cfg.validate()?;
     material.validate()?;
     if !(size.is_finite() && size.min_element() > 2.0 * cfg.radius_max) {
-        return Err(LabError::config("specimen box", size, "every side > 2 R_max"));
+        return Err(LabError::config(
+            "specimen box",
+            size,
+            "every side > 2 R_max",
+        ));
     }
     let mut rng = Pcg64::seed_from_u64(cfg.seed);
     let v_box = size.element_product();
@@ -290,7 +308,11 @@ pub fn generate(
                 balls.push(i as u64 + 1, *p, *r, material.density);
             }
             let walls = box_walls(size, wkn, wks, material.wall.friction, BoxWalls::Closed);
-            let mut sim = Simulation::new(engine_config(material, cfg.genesis_friction, false), balls, walls)?;
+            let mut sim = Simulation::new(
+                engine_config(material, cfg.genesis_friction, false),
+                balls,
+                walls,
+            )?;
             // Grow in a few increments so that the overlaps stay moderate.
             let stages = 5;
             for s in 1..=stages {
@@ -299,9 +321,13 @@ pub fn generate(
                     sim.balls_mut().set_radius(i, r * f);
                 }
                 sim.refresh()?;
-                steps += solve(&mut sim, cfg.equilibrium_ratio.max(1e-2), 4000, &mut |d| progress(steps + d))?;
+                steps += solve(&mut sim, cfg.equilibrium_ratio.max(1e-2), 4000, &mut |d| {
+                    progress(steps + d)
+                })?;
             }
-            steps += solve(&mut sim, cfg.equilibrium_ratio, cfg.max_steps, &mut |d| progress(steps + d))?;
+            steps += solve(&mut sim, cfg.equilibrium_ratio, cfg.max_steps, &mut |d| {
+                progress(steps + d)
+            })?;
             sim
         }
         Method::Settle => {
@@ -326,7 +352,11 @@ pub fn generate(
                 // Loose cloud at porosity ~0.7 above the current surface.
                 let h = need as f64 * cfg.mean_ball_volume() / (0.3 * size.x * size.y);
                 let lo = DVec3::new(0.0, 0.0, top + cfg.radius_max);
-                let hi = DVec3::new(size.x, size.y, top + cfg.radius_max + h + 2.0 * cfg.radius_max);
+                let hi = DVec3::new(
+                    size.x,
+                    size.y,
+                    top + cfg.radius_max + h + 2.0 * cfg.radius_max,
+                );
                 let pos = random_positions(&radii, lo, hi, &mut rng)?;
                 let mut s = match sim.take() {
                     Some(s) => s,
@@ -350,7 +380,9 @@ pub fn generate(
                     next_id += 1;
                 }
                 s.refresh()?;
-                steps += solve(&mut s, cfg.equilibrium_ratio, cfg.max_steps, &mut |d| progress(steps + d))?;
+                steps += solve(&mut s, cfg.equilibrium_ratio, cfg.max_steps, &mut |d| {
+                    progress(steps + d)
+                })?;
                 sim = Some(s);
             }
             let mut s = sim.expect("at least one filling");

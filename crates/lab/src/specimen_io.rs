@@ -34,7 +34,10 @@ pub fn save(spec: &Specimen, stem: &Path) -> Result<(PathBuf, PathBuf), LabError
     let mut text = String::from("id,x,y,z,radius\n");
     for i in 0..spec.ids.len() {
         let p = spec.positions[i];
-        text.push_str(&format!("{},{:e},{:e},{:e},{:e}\n", spec.ids[i], p.x, p.y, p.z, spec.radii[i]));
+        text.push_str(&format!(
+            "{},{:e},{:e},{:e},{:e}\n",
+            spec.ids[i], p.x, p.y, p.z, spec.radii[i]
+        ));
     }
     write_atomic(&csv, text.as_bytes())?;
     let meta = Meta {
@@ -55,7 +58,10 @@ pub fn read_packing(path: &Path) -> Result<(Vec<u64>, Vec<DVec3>, Vec<f64>), Lab
     let mut lines = text.lines();
     let header = lines.next().unwrap_or("").trim();
     if header.replace(' ', "") != "id,x,y,z,radius" {
-        return Err(LabError::io(path, format!("header must be `id,x,y,z,radius`, found `{header}`")));
+        return Err(LabError::io(
+            path,
+            format!("header must be `id,x,y,z,radius`, found `{header}`"),
+        ));
     }
     let (mut ids, mut pos, mut rad) = (Vec::new(), Vec::new(), Vec::new());
     for (k, line) in lines.enumerate() {
@@ -65,12 +71,19 @@ pub fn read_packing(path: &Path) -> Result<(Vec<u64>, Vec<DVec3>, Vec<f64>), Lab
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
         let row = k + 2;
         if f.len() != 5 {
-            return Err(LabError::io(path, format!("line {row}: expected 5 fields, found {}", f.len())));
+            return Err(LabError::io(
+                path,
+                format!("line {row}: expected 5 fields, found {}", f.len()),
+            ));
         }
-        let id: u64 = f[0].parse().map_err(|_| LabError::io(path, format!("line {row}: bad id `{}`", f[0])))?;
+        let id: u64 = f[0]
+            .parse()
+            .map_err(|_| LabError::io(path, format!("line {row}: bad id `{}`", f[0])))?;
         let mut v = [0.0; 4];
         for j in 0..4 {
-            v[j] = f[j + 1].parse().map_err(|_| LabError::io(path, format!("line {row}: bad number `{}`", f[j + 1])))?;
+            v[j] = f[j + 1].parse().map_err(|_| {
+                LabError::io(path, format!("line {row}: bad number `{}`", f[j + 1]))
+            })?;
         }
         ids.push(id);
         pos.push(DVec3::new(v[0], v[1], v[2]));
@@ -84,7 +97,10 @@ pub fn load(json: &Path) -> Result<Specimen, LabError> {
     let text = std::fs::read_to_string(json).map_err(|e| LabError::io(json, e))?;
     let meta: Meta = serde_json::from_str(&text).map_err(|e| LabError::io(json, e))?;
     if meta.format != "soildem-specimen-1" {
-        return Err(LabError::io(json, format!("unknown format `{}`", meta.format)));
+        return Err(LabError::io(
+            json,
+            format!("unknown format `{}`", meta.format),
+        ));
     }
     let csv = json.parent().unwrap_or(Path::new(".")).join(&meta.packing);
     let (ids, positions, radii) = read_packing(&csv)?;

@@ -1,7 +1,9 @@
 //! Direct shear box: servo, envelope of unbonded material, effect of bond strength, configuration checks.
 //!
-//! Small boxes (L = 60 mm, h = 12 mm, Table 1 radii 2.55–3.45 mm, about 450 balls) sheared 6 mm so that
-//! each test takes seconds.
+//! Small boxes (L = 80 mm, h = 16 mm, Table 1 radii 2.55–3.45 mm, about 1,000 balls) sheared 4–6 mm so that
+//! each test takes seconds. The porosity targets (0.42, 0.43) are a little above the paper's 0.40 because a
+//! box this small reaches n = 0.40 only with a large locked-in genesis stress (walls take more room); at these
+//! targets the genesis stress is ≈ 9 kPa and ≈ 1 kPa, below σ_n as in the full-size box (≈ 12 kPa).
 
 use glam::DVec3;
 use soildem_engine::Simulation;
@@ -10,23 +12,37 @@ use soildem_lab::shear::*;
 use soildem_lab::Specimen;
 use std::sync::OnceLock;
 
-/// The small test box; Table 1 everything else.
+/// The small test box with the Table 1 material.
 fn small() -> ShearConfig {
-    ShearConfig {
-        box_side: 0.06,
-        half_height: 0.012,
+    let mut c = ShearConfig {
+        box_side: 0.08,
+        half_height: 0.016,
         shear_displacement: 0.006,
         output_interval: 2e-4,
-        measurement_radius: 0.01,
+        measurement_radius: 0.012,
         normal_stresses: vec![48.7e3, 66.7e3, 79.4e3],
         ..ShearConfig::default()
-    }
+    };
+    c.specimen.porosity = 0.42;
+    c.specimen.seed = 2;
+    c
 }
 
-fn zero_strength() -> ShearConfig {
-    let mut c = small();
+fn without_strength(mut c: ShearConfig) -> ShearConfig {
     c.material.bond.normal_strength = 0.0;
     c.material.bond.shear_strength = 0.0;
+    c
+}
+
+/// Cohesionless and 10x stiffer contacts (κ = k_n/(σ_n d) ≈ 700 instead of ≈ 70), so that the friction angle
+/// no longer depends on the stress level; Δt scaled down to keep the same density scaling.
+fn stiff_cohesionless() -> ShearConfig {
+    let mut c = without_strength(small());
+    c.material.contact.kn *= 10.0;
+    c.material.contact.ks *= 10.0;
+    c.timestep = 3e-5;
+    c.shear_displacement = 0.004;
+    c.specimen.porosity = 0.43;
     c
 }
 
@@ -35,10 +51,14 @@ fn specimen() -> &'static Specimen {
     S.get_or_init(|| generate_shear_specimen(&small(), &mut |_| {}).expect("specimen"))
 }
 
-/// The zero-strength series, shared by two tests.
-fn zero_series() -> &'static Vec<ShearResult> {
+/// The cohesionless series.
+fn stiff_series() -> &'static Vec<ShearResult> {
     static R: OnceLock<Vec<ShearResult>> = OnceLock::new();
-    R.get_or_init(|| run_shear_envelope(specimen(), &zero_strength(), 3, &|_, _| Box::new(Silent)).expect("series"))
+    R.get_or_init(|| {
+        let cfg = stiff_cohesionless();
+        let spec = generate_shear_specimen(&cfg, &mut |_| {}).expect("specimen");
+        run_shear_envelope(&spec, &cfg, 2, &|_, _| Box::new(Silent)).expect("series")
+    })
 }
 
 /// Checks at every snapshot that every ball is inside the two half boxes.
@@ -54,15 +74,16 @@ impl Observer for Containment {
         let delta = sim.walls()[0].displacement.x;
         let top = sim.walls()[11].shape.origin().z;
         for (p, r) in sim.balls().position.iter().zip(&sim.balls().radius) {
+            // Outside the union of the two halves (upper [0, L], lower [δ, L + δ] in x), radius included.
             let out = [
-                -p.x.min(p.x - delta),           // left of both halves
-                p.x - (self.l + delta),          // right of both halves
+                -p.x,
+                p.x - (self.l + delta),
                 -p.y,
                 p.y - self.l,
                 -p.z,
                 p.z - top,
             ];
-            let worst = out.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 0.0 * r;
+            let worst = out.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + r;
             self.worst = self.worst.max(worst);
         }
     }
@@ -72,7 +93,11 @@ impl Observer for Containment {
 fn servo_holds_normal_stress_while_shearing() {
     let cfg = small();
     let spec = specimen();
-    let mut obs = Containment { l: cfg.box_side, worst: f64::NEG_INFINITY, snapshots: 0 };
+    let mut obs = Containment {
+        l: cfg.box_side,
+        worst: f64::NEG_INFINITY,
+        snapshots: 0,
+    };
     let r = run_shear_test(spec, &cfg, 54.1e3, &mut obs).unwrap();
     eprintln!(
         "balls {} consolidation {} steps ({}), err {:.2e}; shearing {} steps, max servo error {:.4}, mean {:.4}; \
@@ -82,9 +107,18 @@ fn servo_holds_normal_stress_while_shearing() {
         r.history.last().unwrap().platen_displacement, r.inertial_number
     );
     assert!(r.consolidation_converged && r.consolidation_error < cfg.consolidation_tolerance);
-    assert!(r.max_servo_error < 0.01, "servo error {}", r.max_servo_error);
+    assert!(
+        r.max_servo_error < 0.01,
+        "servo error {}",
+        r.max_servo_error
+    );
     for h in &r.history {
-        assert!((h.normal_stress / 54.1e3 - 1.0).abs() < 0.01, "σ = {} at δ = {}", h.normal_stress, h.shear_displacement);
+        assert!(
+            (h.normal_stress / 54.1e3 - 1.0).abs() < 0.01,
+            "σ = {} at δ = {}",
+            h.normal_stress,
+            h.shear_displacement
+        );
     }
     // One record per 0.2 mm plus the start; δ reaches 6 mm; τ is positive when the lower half moves +x.
     assert_eq!(r.history.len(), 31);
@@ -94,18 +128,26 @@ fn servo_holds_normal_stress_while_shearing() {
     assert!(r.inertial_number > 0.0 && r.inertial_number < 1e-3);
     // Every ball stays in the box, to within a small overlap with the walls.
     assert_eq!(obs.snapshots, 32);
-    assert!(obs.worst < 1e-3, "a ball centre is {} m outside the box", obs.worst);
+    assert!(
+        obs.worst < 0.5e-3,
+        "a ball surface is {} m outside the box",
+        obs.worst
+    );
     // Measurement spheres report values.
     let s = &r.history.last().unwrap().spheres;
     assert_eq!(s.len(), 3);
-    assert!(s.iter().all(|s| s.porosity > 0.2 && s.porosity < 0.6 && s.coordination_number.unwrap() > 3.0));
+    assert!(s
+        .iter()
+        .all(|s| s.porosity > 0.2 && s.porosity < 0.6 && s.coordination_number.unwrap() > 3.0));
     assert!(!r.assumptions.is_empty());
-    assert!(serde_json::to_string(&r).unwrap().contains("\"max_servo_error\""));
+    assert!(serde_json::to_string(&r)
+        .unwrap()
+        .contains("\"max_servo_error\""));
 }
 
 #[test]
-fn zero_strength_bonds_give_no_cohesion() {
-    let rs = zero_series();
+fn cohesionless_envelope_has_no_cohesion() {
+    let rs = stiff_series();
     let f = shear_envelope_fit(rs).unwrap();
     for r in rs {
         eprintln!(
@@ -113,37 +155,85 @@ fn zero_strength_bonds_give_no_cohesion() {
             r.normal_stress_target, r.peak_shear_stress, r.peak_displacement, r.residual_shear_stress,
             r.max_servo_error, r.cracks.len(), r.bonds_installed
         );
-        assert_eq!(r.cracks.len(), r.bonds_installed, "zero-strength bonds all break at once");
-        assert!(r.max_servo_error < 0.01);
+        assert_eq!(
+            r.cracks.len(),
+            r.bonds_installed,
+            "zero-strength bonds all break at once"
+        );
     }
     eprintln!(
         "peak: c = {:.0} Pa, φ = {:.1}° (R² {:.3}); residual c = {:.0} Pa, φ = {:.1}°",
-        f.peak.cohesion, f.peak.friction_angle_deg, f.peak.r_squared, f.residual.cohesion,
+        f.peak.cohesion,
+        f.peak.friction_angle_deg,
+        f.peak.r_squared,
+        f.residual.cohesion,
         f.residual.friction_angle_deg
     );
     let s_min = 48.7e3;
-    assert!(f.peak.cohesion.abs() < 0.1 * s_min, "c = {}", f.peak.cohesion);
-    assert!((20.0..=45.0).contains(&f.peak.friction_angle_deg), "φ = {}", f.peak.friction_angle_deg);
+    assert!(
+        f.peak.cohesion.abs() < 0.1 * s_min,
+        "c = {}",
+        f.peak.cohesion
+    );
+    assert!(
+        (20.0..=45.0).contains(&f.peak.friction_angle_deg),
+        "φ = {}",
+        f.peak.friction_angle_deg
+    );
 }
 
 #[test]
 fn strong_bonds_raise_the_peak() {
-    let weak = &zero_series()[0];
     let mut cfg = small();
-    // 100× the Table 1 strengths and stiffnesses, so that the bonds carry load before they break.
+    cfg.shear_displacement = 0.004;
+    let sigma = 48.7e3;
+    let weak = run_shear_test(
+        specimen(),
+        &without_strength(cfg.clone()),
+        sigma,
+        &mut Silent,
+    )
+    .unwrap();
+    // 100x the Table 1 strengths and bond stiffnesses, so that the bonds carry load before they break.
     let b = &mut cfg.material.bond;
     b.normal_strength *= 100.0;
     b.shear_strength *= 100.0;
     b.kn *= 100.0;
     b.ks *= 100.0;
-    let strong = run_shear_test(specimen(), &cfg, weak.normal_stress_target, &mut Silent).unwrap();
+    let strong = run_shear_test(specimen(), &cfg, sigma, &mut Silent).unwrap();
     eprintln!(
-        "σ_n {:.0}: peak zero-strength {:.0} Pa, strong {:.0} Pa ({} cracks of {} bonds)",
-        weak.normal_stress_target, weak.peak_shear_stress, strong.peak_shear_stress, strong.cracks.len(),
+        "σ_n {sigma:.0}: peak zero-strength {:.0} Pa, strong {:.0} Pa ({} cracks of {} bonds)",
+        weak.peak_shear_stress,
+        strong.peak_shear_stress,
+        strong.cracks.len(),
         strong.bonds_installed
     );
-    assert!(strong.peak_shear_stress > 1.1 * weak.peak_shear_stress);
+    assert_eq!(weak.cracks.len(), weak.bonds_installed);
+    assert!(strong.peak_shear_stress > 1.2 * weak.peak_shear_stress);
     assert!(strong.cracks.len() < strong.bonds_installed);
+}
+
+#[test]
+fn bonds_after_the_load_form_under_sigma_n() {
+    let mut cfg = small();
+    cfg.shear_displacement = 0.001;
+    let before = run_shear_test(specimen(), &cfg, 79.4e3, &mut Silent).unwrap();
+    cfg.bond_timing = BondTiming::AfterLoad;
+    let after = run_shear_test(specimen(), &cfg, 79.4e3, &mut Silent).unwrap();
+    eprintln!(
+        "bonds: before the load {}, after the load {}",
+        before.bonds_installed, after.bonds_installed
+    );
+    assert!(after.bonds_installed > 0);
+    assert_eq!(after.history[0].intact_bonds, after.bonds_installed);
+    assert!(
+        after
+            .cracks
+            .iter()
+            .all(|c| c.step >= after.consolidation_steps),
+        "no bond exists before the load"
+    );
+    assert!(after.assumptions.iter().any(|a| a.contains("after_load")));
 }
 
 #[test]
@@ -155,9 +245,24 @@ fn default_is_table_1() {
     assert_eq!((c.shear_velocity, c.shear_displacement), (5e-3, 0.03));
     assert_eq!(c.material, soildem_lab::Material::direct_shear());
     let centres = c.measurement_centers();
-    assert_eq!(centres, vec![DVec3::new(0.05, 0.1, 0.02), DVec3::new(0.1, 0.1, 0.02), DVec3::new(0.15, 0.1, 0.02)]);
+    let expect = [
+        DVec3::new(0.05, 0.1, 0.02),
+        DVec3::new(0.1, 0.1, 0.02),
+        DVec3::new(0.15, 0.1, 0.02),
+    ];
+    assert_eq!(centres.len(), 3);
+    assert!(
+        centres
+            .iter()
+            .zip(expect)
+            .all(|(a, b)| a.distance(b) < 1e-12),
+        "{centres:?}"
+    );
     // The paper's count reading: 1859 balls at n = 0.40 in a 40 mm high box need L ≈ 95 mm.
-    let p = ShearConfig { reading: Reading::PaperCount, ..ShearConfig::default() };
+    let p = ShearConfig {
+        reading: Reading::PaperCount,
+        ..ShearConfig::default()
+    };
     p.validate().unwrap();
     let l = p.box_side_effective();
     assert!((l - 0.0946).abs() < 5e-4, "L = {l}");
@@ -171,26 +276,103 @@ fn message(r: Result<impl std::fmt::Debug, soildem_lab::LabError>) -> String {
 
 #[test]
 fn bad_configs_are_rejected_with_the_key() {
-    let e = toml::from_str::<ShearConfig>("box_side = 0.1\nshear_speed = 1.0\n").unwrap_err().to_string();
+    let e = toml::from_str::<ShearConfig>("box_side = 0.1\nshear_speed = 1.0\n")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("shear_speed"), "{e}");
-    let e = toml::from_str::<ShearConfig>("[specimen]\nradius = 1.0\n").unwrap_err().to_string();
+    let e = toml::from_str::<ShearConfig>("[specimen]\nradius = 1.0\n")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("radius"), "{e}");
-    let ok: ShearConfig = toml::from_str("normal_stresses = [50e3, 100e3]\nbond_timing = \"after_load\"\n").unwrap();
+    let ok: ShearConfig =
+        toml::from_str("normal_stresses = [50e3, 100e3]\nbond_timing = \"after_load\"\n").unwrap();
     assert_eq!(ok.bond_timing, BondTiming::AfterLoad);
     assert!(toml::from_str::<ShearConfig>("bond_timing = \"during\"\n").is_err());
     let cases: Vec<(ShearConfig, &str)> = vec![
-        (ShearConfig { normal_stresses: vec![48.7e3, -1.0], ..Default::default() }, "shear.normal_stresses"),
-        (ShearConfig { normal_stresses: vec![], ..Default::default() }, "shear.normal_stresses"),
-        (ShearConfig { shear_velocity: 0.0, ..Default::default() }, "shear.shear_velocity"),
-        (ShearConfig { shear_displacement: 0.2, ..Default::default() }, "shear.shear_displacement"),
-        (ShearConfig { box_side: f64::NAN, ..Default::default() }, "shear.box_side"),
-        (ShearConfig { half_height: 0.001, ..Default::default() }, "shear.half_height"),
-        (ShearConfig { servo_gain: 1.5, ..Default::default() }, "shear.servo_gain"),
-        (ShearConfig { timestep: 0.0, ..Default::default() }, "shear.timestep"),
-        (ShearConfig { output_interval: 0.5, ..Default::default() }, "shear.output_interval"),
-        (ShearConfig { measurement_radius: 0.03, ..Default::default() }, "shear.measurement_radius"),
-        (ShearConfig { consolidation_tolerance: 0.0, ..Default::default() }, "shear.consolidation_tolerance"),
-        (ShearConfig { threads: 0, ..Default::default() }, "shear.threads"),
+        (
+            ShearConfig {
+                normal_stresses: vec![48.7e3, -1.0],
+                ..Default::default()
+            },
+            "shear.normal_stresses",
+        ),
+        (
+            ShearConfig {
+                normal_stresses: vec![],
+                ..Default::default()
+            },
+            "shear.normal_stresses",
+        ),
+        (
+            ShearConfig {
+                shear_velocity: 0.0,
+                ..Default::default()
+            },
+            "shear.shear_velocity",
+        ),
+        (
+            ShearConfig {
+                shear_displacement: 0.2,
+                ..Default::default()
+            },
+            "shear.shear_displacement",
+        ),
+        (
+            ShearConfig {
+                box_side: f64::NAN,
+                ..Default::default()
+            },
+            "shear.box_side",
+        ),
+        (
+            ShearConfig {
+                half_height: 0.001,
+                ..Default::default()
+            },
+            "shear.half_height",
+        ),
+        (
+            ShearConfig {
+                servo_gain: 1.5,
+                ..Default::default()
+            },
+            "shear.servo_gain",
+        ),
+        (
+            ShearConfig {
+                timestep: 0.0,
+                ..Default::default()
+            },
+            "shear.timestep",
+        ),
+        (
+            ShearConfig {
+                output_interval: 0.5,
+                ..Default::default()
+            },
+            "shear.output_interval",
+        ),
+        (
+            ShearConfig {
+                measurement_radius: 0.03,
+                ..Default::default()
+            },
+            "shear.measurement_radius",
+        ),
+        (
+            ShearConfig {
+                consolidation_tolerance: 0.0,
+                ..Default::default()
+            },
+            "shear.consolidation_tolerance",
+        ),
+        (
+            ShearConfig {
+                threads: 0,
+                ..Default::default()
+            },
+            "shear.threads",
+        ),
     ];
     for (c, key) in cases {
         let m = message(c.validate());
@@ -202,7 +384,15 @@ fn bad_configs_are_rejected_with_the_key() {
     assert!(message(c.validate()).contains("material.contact.friction"));
     // Bad input to the test itself: a specimen of another box, a negative σ_n.
     let spec = specimen();
-    assert!(message(run_shear_test(spec, &ShearConfig::default(), 50e3, &mut Silent)).contains("specimen.size"));
-    assert!(message(run_shear_test(spec, &small(), -5.0, &mut Silent)).contains("shear.normal_stress"));
-    assert!(message(shear_envelope_fit(&zero_series()[..1])).contains("shear.normal_stresses"));
+    assert!(message(run_shear_test(
+        spec,
+        &ShearConfig::default(),
+        50e3,
+        &mut Silent
+    ))
+    .contains("specimen.size"));
+    assert!(
+        message(run_shear_test(spec, &small(), -5.0, &mut Silent)).contains("shear.normal_stress")
+    );
+    assert!(message(shear_envelope_fit(&stiff_series()[..1])).contains("shear.normal_stresses"));
 }

@@ -1,0 +1,242 @@
+//! End-to-end checks of `soildem shear`, `soildem triaxial`, `soildem config` and
+//! `soildem specimen` on tiny specimens (seconds each).
+
+use std::path::Path;
+use std::process::Command;
+
+fn soildem() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_soildem"))
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("soildem-lab-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(path: &Path, text: &str) {
+    std::fs::write(path, text).unwrap();
+}
+
+const TINY_SHEAR: &str = r#"
+box_side = 0.05
+half_height = 0.012
+shear_displacement = 0.002
+output_interval = 0.0005
+measurement_radius = 0.008
+normal_stresses = [50000.0, 80000.0]
+[specimen]
+radius_min = 0.0025
+radius_max = 0.0035
+porosity = 0.42
+"#;
+
+const TINY_TRIAXIAL: &str = r#"
+size = [0.2, 0.2, 0.4]
+confining_stresses = [50000.0, 80000.0]
+final_axial_strain = 0.01
+output_interval = 0.002
+[specimen]
+radius_min = 0.02
+radius_max = 0.026
+"#;
+
+fn header(path: &Path) -> String {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .to_string()
+}
+
+#[test]
+fn shear_envelope_writes_its_files() {
+    let d = tmp("shear");
+    let cfg = d.join("tiny.toml");
+    write(&cfg, TINY_SHEAR);
+    let out = d.join("out");
+    let o = soildem()
+        .args(["shear", "--quiet", "--threads", "2", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{}{}",
+        stdout,
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.contains("c = ") && stdout.contains("phi = "),
+        "{stdout}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["test"], "direct_shear");
+    assert_eq!(summary["tests"].as_array().unwrap().len(), 2);
+    for key in [
+        "normal_stress_pa",
+        "peak_shear_stress_pa",
+        "residual_shear_stress_pa",
+        "cracks",
+    ] {
+        assert!(summary["tests"][0].get(key).is_some(), "missing {key}");
+    }
+    for key in ["cohesion_pa", "friction_angle_deg", "r_squared"] {
+        assert!(summary[key].is_number(), "missing {key}");
+    }
+    let h = header(&out.join("sigma_50000Pa/history.csv"));
+    assert!(
+        h.starts_with("step,shear_displacement,shear_stress,shear_stress_corrected,normal_stress"),
+        "{h}"
+    );
+    assert!(h.contains("sphere1_porosity"), "{h}");
+    assert_eq!(
+        header(&out.join("sigma_50000Pa/cracks.csv")),
+        "step,time,id1,id2,x,y,z,mode,sigma,tau"
+    );
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert!(run["assumptions"].as_array().is_some_and(|a| !a.is_empty()));
+    assert_eq!(run["config"]["box_side"], 0.05);
+    // No temporary file is left behind.
+    for e in walk(&out) {
+        assert!(!e.ends_with(".part"), "left over: {e}");
+    }
+}
+
+fn walk(dir: &Path) -> Vec<String> {
+    let mut v = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            v.extend(walk(&p));
+        } else {
+            v.push(p.display().to_string());
+        }
+    }
+    v
+}
+
+#[test]
+fn triaxial_envelope_writes_its_files() {
+    let d = tmp("triaxial");
+    let cfg = d.join("tiny.toml");
+    write(&cfg, TINY_TRIAXIAL);
+    let out = d.join("out");
+    let o = soildem()
+        .args(["triaxial", "--quiet", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{}{}",
+        stdout,
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["test"], "triaxial");
+    for key in [
+        "confining_stress_pa",
+        "peak_deviator_pa",
+        "e50_pa",
+        "poisson_ratio",
+        "cracks",
+    ] {
+        assert!(summary["tests"][0].get(key).is_some(), "missing {key}");
+    }
+    assert!(summary["cohesion_pa"].is_number() && summary["friction_angle_deg"].is_number());
+    let h = header(&out.join("sigma3_50000Pa/history.csv"));
+    assert!(
+        h.starts_with("step,time,axial_strain,volumetric_strain"),
+        "{h}"
+    );
+}
+
+#[test]
+fn config_prints_commented_defaults() {
+    for test in ["shear", "triaxial"] {
+        let o = soildem().args(["config", test]).output().unwrap();
+        assert!(o.status.success());
+        let text = String::from_utf8(o.stdout).unwrap();
+        assert!(
+            text.contains("[N/m]") && text.contains("[Pa/m]"),
+            "units are commented"
+        );
+        assert!(text.contains("normal_strength") && text.contains("radius_multiplier"));
+    }
+}
+
+#[test]
+fn bad_config_is_rejected_naming_the_key() {
+    let d = tmp("bad");
+    let f = d.join("bad.toml");
+    write(&f, "box_side = 0.05\nshear_speed = 1.0\n");
+    let o = soildem()
+        .args(["shear", "--quiet", "--config"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("shear_speed"), "{err}");
+    write(&f, "normal_stresses = [-5.0]\n");
+    let o = soildem()
+        .args(["shear", "--quiet", "--config"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("normal_stresses") && err.contains("-5"),
+        "{err}"
+    );
+    write(&f, "[material.bond]\nkn = -1.0\n");
+    let o = soildem()
+        .args(["triaxial", "--quiet", "--config"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bond.kn"), "{err}");
+}
+
+#[test]
+fn specimen_file_round_trips_into_a_test() {
+    let d = tmp("spec");
+    let cfg = d.join("tiny.toml");
+    write(&cfg, TINY_SHEAR);
+    let stem = d.join("ds");
+    let o = soildem()
+        .args(["specimen", "shear", "--quiet", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&stem)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(header(&stem.with_extension("csv")), "id,x,y,z,radius");
+    let o = soildem()
+        .args(["shear", "--quiet", "--normal-stress", "60000", "--config"])
+        .arg(&cfg)
+        .arg("--specimen")
+        .arg(stem.with_extension("json"))
+        .arg("--out")
+        .arg(d.join("out"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(d.join("out/sigma_60000Pa/history.csv").is_file());
+}
