@@ -13,6 +13,55 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
+/// Options shared by `soildem shear` and `soildem triaxial`.
+pub struct EnvelopeOptions {
+    /// TOML file overriding any subset of the defaults.
+    pub config: Option<PathBuf>,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Stresses of the envelope [Pa] (σ_n or σ3; override the config's list when not empty).
+    pub stresses: Vec<f64>,
+    /// Tests run side by side (default: the machine's cores).
+    pub threads: Option<usize>,
+    /// A specimen made by `soildem specimen` (its `.json`), instead of generating one.
+    pub specimen: Option<PathBuf>,
+    /// Write VTK snapshots of every test.
+    pub vtk: bool,
+    /// Write every n-th output record as a VTK frame.
+    pub vtk_every: usize,
+    /// Print nothing but errors and the result line.
+    pub quiet: bool,
+}
+
+/// Loads a specimen file, or generates one with `generate` (which reports genesis steps, out of
+/// `max_steps`) behind a progress display, and logs what was made.
+pub fn obtain_specimen(
+    file: Option<&Path>,
+    max_steps: u64,
+    quiet: bool,
+    generate: impl FnOnce(&mut dyn FnMut(u64)) -> Result<soildem_lab::Specimen, soildem_lab::LabError>,
+) -> Result<soildem_lab::Specimen> {
+    if let Some(f) = file {
+        return Ok(soildem_lab::specimen_io::load(f)?);
+    }
+    let t0 = Instant::now();
+    let mut obs = TestObserver::new("specimen", multi_progress(quiet).as_ref(), None, quiet);
+    let cap = max_steps.max(1) as f64;
+    let s = generate(&mut |d| obs.progress("generation", d as f64 / cap))?;
+    obs.finish()?;
+    if !quiet {
+        eprintln!(
+            "specimen: {} balls, porosity {:.4}, coordination {:.2}, bulk density {:.0} kg/m3 ({:.1} s)",
+            s.report.balls,
+            s.report.porosity,
+            s.report.coordination_number,
+            s.report.bulk_density,
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    Ok(s)
+}
+
 /// Reads a TOML configuration that overrides any subset of the defaults; unknown keys are errors.
 pub fn load_config<T: DeserializeOwned>(path: &Path) -> Result<T> {
     let text =
@@ -118,7 +167,7 @@ impl Observer for TestObserver {
     fn snapshot(&mut self, sim: &Simulation, _phase: &str) {
         let k = self.snapshots;
         self.snapshots += 1;
-        if self.vtk_error.is_some() || k % self.vtk_every != 0 {
+        if self.vtk_error.is_some() || !k.is_multiple_of(self.vtk_every) {
             return;
         }
         if let Some((dir, series)) = &mut self.vtk {

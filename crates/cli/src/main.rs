@@ -210,10 +210,10 @@ fn main() -> ExitCode {
             vtk,
             vtk_every,
             quiet,
-        } => shear_cmd::shear(&shear_cmd::ShearOptions {
+        } => shear_cmd::shear(&labrun::EnvelopeOptions {
             config,
             out,
-            normal_stresses,
+            stresses: normal_stresses,
             threads,
             specimen,
             vtk,
@@ -229,10 +229,10 @@ fn main() -> ExitCode {
             vtk,
             vtk_every,
             quiet,
-        } => triaxial_cmd::triaxial(&triaxial_cmd::TriaxialOptions {
+        } => triaxial_cmd::triaxial(&labrun::EnvelopeOptions {
             config,
             out,
-            confining_stresses,
+            stresses: confining_stresses,
             threads,
             specimen,
             vtk,

@@ -1,37 +1,19 @@
 //! `soildem triaxial`: the triaxial envelope (paper §2.4, Table 1 "Triaxial (DEM)").
 
 use crate::labout::{ensure_dir, write_cracks, write_json, Table};
-use crate::labrun::{load_config, multi_progress, run_parallel, test_name, workers, TestObserver};
+use crate::labrun::{
+    load_config, multi_progress, obtain_specimen, run_parallel, test_name, workers,
+    EnvelopeOptions, TestObserver,
+};
 use anyhow::{bail, Result};
 use serde_json::json;
-use soildem_lab::specimen_io;
 use soildem_lab::triaxial::{
     generate_triaxial_specimen, run_triaxial_test, triaxial_envelope_fit, TriaxialConfig,
     TriaxialResult,
 };
 use soildem_lab::Specimen;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
-
-/// Options of `soildem triaxial`.
-pub struct TriaxialOptions {
-    /// TOML file overriding any subset of the defaults.
-    pub config: Option<PathBuf>,
-    /// Output directory.
-    pub out: PathBuf,
-    /// Confining stresses σ3 [Pa] (override the config's list).
-    pub confining_stresses: Vec<f64>,
-    /// Tests run side by side (default: the machine's cores).
-    pub threads: Option<usize>,
-    /// A specimen made by `soildem specimen` (its `.json`), instead of generating one.
-    pub specimen: Option<PathBuf>,
-    /// Write VTK snapshots of every test.
-    pub vtk: bool,
-    /// Write every n-th output record as a VTK frame.
-    pub vtk_every: usize,
-    /// Print nothing but errors and the result line.
-    pub quiet: bool,
-}
 
 /// Loads the configuration (defaults overridden by the file and the options) and validates it.
 pub fn resolve_config(config: Option<&Path>, stresses: &[f64]) -> Result<TriaxialConfig> {
@@ -48,27 +30,9 @@ pub fn resolve_config(config: Option<&Path>, stresses: &[f64]) -> Result<Triaxia
 
 /// Gets the specimen: loaded from a file, or generated from the configuration.
 pub fn specimen_for(cfg: &TriaxialConfig, file: Option<&Path>, quiet: bool) -> Result<Specimen> {
-    if let Some(f) = file {
-        return Ok(specimen_io::load(f)?);
-    }
-    let t0 = Instant::now();
-    let mut obs = TestObserver::new("specimen", multi_progress(quiet).as_ref(), None, quiet);
-    let cap = cfg.specimen.max_steps as f64;
-    let s = generate_triaxial_specimen(cfg, &mut |d| {
-        soildem_lab::observer::Observer::progress(&mut obs, "generation", d as f64 / cap)
-    })?;
-    obs.finish()?;
-    if !quiet {
-        eprintln!(
-            "specimen: {} balls, porosity {:.4}, coordination {:.2}, bulk density {:.0} kg/m3 ({:.1} s)",
-            s.report.balls,
-            s.report.porosity,
-            s.report.coordination_number,
-            s.report.bulk_density,
-            t0.elapsed().as_secs_f64()
-        );
-    }
-    Ok(s)
+    obtain_specimen(file, cfg.specimen.max_steps, quiet, |p| {
+        generate_triaxial_specimen(cfg, p)
+    })
 }
 
 fn write_test(dir: &Path, r: &TriaxialResult) -> Result<()> {
@@ -118,9 +82,9 @@ fn write_test(dir: &Path, r: &TriaxialResult) -> Result<()> {
 }
 
 /// Runs the envelope and writes `DIR/<test>/…`, `DIR/summary.json` and `DIR/run.json`.
-pub fn triaxial(o: &TriaxialOptions) -> Result<()> {
+pub fn triaxial(o: &EnvelopeOptions) -> Result<()> {
     let t0 = Instant::now();
-    let cfg = resolve_config(o.config.as_deref(), &o.confining_stresses)?;
+    let cfg = resolve_config(o.config.as_deref(), &o.stresses)?;
     ensure_dir(&o.out)?;
     let specimen = specimen_for(&cfg, o.specimen.as_deref(), o.quiet)?;
     let multi = multi_progress(o.quiet);

@@ -63,8 +63,7 @@ fn leapfrog_stability_limit_and_nan_error() {
     let mut unstable = build(1.01 * limit);
     let err = unstable
         .run(1_000_000)
-        .err()
-        .expect("must blow up above the limit");
+        .expect_err("must blow up above the limit");
     let msg = err.to_string();
     assert!(msg.contains("ball 2") && msg.contains("step"), "{msg}");
 }

@@ -52,8 +52,11 @@ pub fn save(spec: &Specimen, stem: &Path) -> Result<(PathBuf, PathBuf), LabError
     Ok((csv, json))
 }
 
+/// A packing read from CSV: ball ids, centres [m], radii [m].
+pub type Packing = (Vec<u64>, Vec<DVec3>, Vec<f64>);
+
 /// Reads a packing CSV (`id,x,y,z,radius` header, SI units): (ids, positions, radii).
-pub fn read_packing(path: &Path) -> Result<(Vec<u64>, Vec<DVec3>, Vec<f64>), LabError> {
+pub fn read_packing(path: &Path) -> Result<Packing, LabError> {
     let text = std::fs::read_to_string(path).map_err(|e| LabError::io(path, e))?;
     let mut lines = text.lines();
     let header = lines.next().unwrap_or("").trim();

@@ -318,7 +318,7 @@ mod tests {
         #[test]
         fn fast_path_agrees_with_exact_test(
             fnr in -2.0f64..2.0, fsr in 0.0f64..2.0, mtr in -2.0f64..2.0, mbr in 0.0f64..2.0,
-            beta in 0.0f64..=1.0, ang in 0.0f64..6.28,
+            beta in 0.0f64..=1.0, ang in 0.0f64..std::f64::consts::TAU,
         ) {
             let m = BondModel {
                 radius_multiplier: 0.5,
