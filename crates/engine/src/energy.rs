@@ -1,4 +1,5 @@
-//! Energy bookkeeping (issue: kinetic, contact strain, bond strain, slip, damping, boundary work).
+//! Energy bookkeeping: kinetic, contact strain, bond strain, friction slip, damping, bond breakage,
+//! boundary and body work, and the balance residual.
 
 use serde::{Deserialize, Serialize};
 
