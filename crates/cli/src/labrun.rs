@@ -226,6 +226,41 @@ pub fn run_parallel<T: Send>(
         .collect()
 }
 
+/// Runs one test per stress of an envelope side by side: each gets its folder `out/<name>`, an
+/// observer (progress bar, optional VTK), and `write` stores its files. Returns the results in the
+/// order of the stresses, or the first failure naming its stress.
+pub fn run_envelope<R: Send>(
+    o: &EnvelopeOptions,
+    label: &str,
+    stresses: &[f64],
+    names: &[String],
+    test: impl Fn(f64, &mut TestObserver) -> Result<R, soildem_lab::LabError> + Sync,
+    write: impl Fn(&Path, &R) -> Result<()> + Sync,
+) -> Result<Vec<R>> {
+    let multi = multi_progress(o.quiet);
+    let results = run_parallel(stresses.len(), workers(o.threads), |i| {
+        let dir = o.out.join(&names[i]);
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create {}", dir.display()))?;
+        let vtk = o.vtk.then(|| dir.join("vtk"));
+        let mut obs =
+            TestObserver::new(&names[i], multi.as_ref(), vtk, o.quiet).with_vtk_every(o.vtk_every);
+        let r = test(stresses[i], &mut obs);
+        obs.finish()?;
+        let r = r?;
+        write(&dir, &r)?;
+        Ok(r)
+    });
+    let mut ok = Vec::with_capacity(results.len());
+    for (i, r) in results.into_iter().enumerate() {
+        match r {
+            Ok(r) => ok.push(r),
+            Err(e) => anyhow::bail!("{label} test at {} Pa failed: {e:#}", stresses[i]),
+        }
+    }
+    Ok(ok)
+}
+
 /// Number of worker threads to use: the option, or the machine's cores.
 pub fn workers(threads: Option<usize>) -> usize {
     threads

@@ -1,11 +1,8 @@
 //! `soildem shear`: the direct shear envelope (paper §2.3, Table 1 "Shear box (DEM)").
 
 use crate::labout::{ensure_dir, write_cracks, write_json, Table};
-use crate::labrun::{
-    load_config, multi_progress, obtain_specimen, run_parallel, test_name, workers,
-    EnvelopeOptions, TestObserver,
-};
-use anyhow::{bail, Result};
+use crate::labrun::{load_config, obtain_specimen, run_envelope, test_name, EnvelopeOptions};
+use anyhow::Result;
 use serde_json::json;
 use soildem_lab::shear::{
     generate_shear_specimen, run_shear_test, shear_envelope_fit, ShearConfig, ShearResult,
@@ -92,36 +89,22 @@ pub fn shear(o: &EnvelopeOptions) -> Result<()> {
     let cfg = resolve_config(o.config.as_deref(), &o.stresses)?;
     ensure_dir(&o.out)?;
     let specimen = specimen_for(&cfg, o.specimen.as_deref(), o.quiet)?;
-    let multi = multi_progress(o.quiet);
-    let n = cfg.normal_stresses.len();
     let names: Vec<String> = cfg
         .normal_stresses
         .iter()
         .map(|&s| test_name("sigma", s))
         .collect();
-    let results = run_parallel(n, workers(o.threads), |i| {
-        let dir = o.out.join(&names[i]);
-        ensure_dir(&dir)?;
-        let vtk = o.vtk.then(|| dir.join("vtk"));
-        let mut obs =
-            TestObserver::new(&names[i], multi.as_ref(), vtk, o.quiet).with_vtk_every(o.vtk_every);
-        let r = run_shear_test(&specimen, &cfg, cfg.normal_stresses[i], &mut obs);
-        obs.finish()?;
-        let r = r?;
-        write_test(&dir, &r)?;
-        write_cracks(&dir, &r.cracks)?;
-        Ok(r)
-    });
-    let mut ok = Vec::new();
-    for (i, r) in results.into_iter().enumerate() {
-        match r {
-            Ok(r) => ok.push(r),
-            Err(e) => bail!(
-                "shear test at sigma_n = {} Pa failed: {e:#}",
-                cfg.normal_stresses[i]
-            ),
-        }
-    }
+    let ok = run_envelope(
+        o,
+        "shear",
+        &cfg.normal_stresses,
+        &names,
+        |stress, obs| run_shear_test(&specimen, &cfg, stress, obs),
+        |dir, r| {
+            write_test(dir, r)?;
+            write_cracks(dir, &r.cracks)
+        },
+    )?;
     let env = if ok.len() >= 2 {
         Some(shear_envelope_fit(&ok)?)
     } else {

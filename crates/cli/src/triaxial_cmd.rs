@@ -1,11 +1,8 @@
 //! `soildem triaxial`: the triaxial envelope (paper §2.4, Table 1 "Triaxial (DEM)").
 
 use crate::labout::{ensure_dir, write_cracks, write_json, Table};
-use crate::labrun::{
-    load_config, multi_progress, obtain_specimen, run_parallel, test_name, workers,
-    EnvelopeOptions, TestObserver,
-};
-use anyhow::{bail, Result};
+use crate::labrun::{load_config, obtain_specimen, run_envelope, test_name, EnvelopeOptions};
+use anyhow::Result;
 use serde_json::json;
 use soildem_lab::triaxial::{
     generate_triaxial_specimen, run_triaxial_test, triaxial_envelope_fit, TriaxialConfig,
@@ -87,37 +84,22 @@ pub fn triaxial(o: &EnvelopeOptions) -> Result<()> {
     let cfg = resolve_config(o.config.as_deref(), &o.stresses)?;
     ensure_dir(&o.out)?;
     let specimen = specimen_for(&cfg, o.specimen.as_deref(), o.quiet)?;
-    let multi = multi_progress(o.quiet);
-    let n = cfg.confining_stresses.len();
     let names: Vec<String> = cfg
         .confining_stresses
         .iter()
         .map(|&s| test_name("sigma3", s))
         .collect();
-    let results = run_parallel(n, workers(o.threads), |i| {
-        let s3 = cfg.confining_stresses[i];
-        let dir = o.out.join(&names[i]);
-        ensure_dir(&dir)?;
-        let vtk = o.vtk.then(|| dir.join("vtk"));
-        let mut obs =
-            TestObserver::new(&names[i], multi.as_ref(), vtk, o.quiet).with_vtk_every(o.vtk_every);
-        let r = run_triaxial_test(&specimen, &cfg, s3, &mut obs);
-        obs.finish()?;
-        let r = r?;
-        write_test(&dir, &r)?;
-        write_cracks(&dir, &r.crack_records)?;
-        Ok(r)
-    });
-    let mut ok = Vec::new();
-    for (i, r) in results.into_iter().enumerate() {
-        match r {
-            Ok(r) => ok.push(r),
-            Err(e) => bail!(
-                "triaxial test at sigma3 = {} Pa failed: {e:#}",
-                cfg.confining_stresses[i]
-            ),
-        }
-    }
+    let ok = run_envelope(
+        o,
+        "triaxial",
+        &cfg.confining_stresses,
+        &names,
+        |stress, obs| run_triaxial_test(&specimen, &cfg, stress, obs),
+        |dir, r| {
+            write_test(dir, r)?;
+            write_cracks(dir, &r.crack_records)
+        },
+    )?;
     let env = if ok.len() >= 2 {
         Some(triaxial_envelope_fit(&ok)?)
     } else {
