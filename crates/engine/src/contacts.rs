@@ -31,7 +31,8 @@ pub struct BallContact {
     pub flags: u8,
     /// Unit normal n from A to B, last step [-].
     pub normal: DVec3,
-    /// Gap g = d − (R_A + R_B), last step [m].
+    /// Gap g = d − (R_A + R_B), last step [m]; +∞ for an unbonded pair found apart (its exact gap is
+    /// not computed).
     pub gap: f64,
     /// Normal stiffness k_n [N/m].
     pub kn: f64,
@@ -225,22 +226,23 @@ pub fn ball_ball_force(
     let (xa, xb) = (balls.x[ia], balls.x[ib]);
     let (ra, rb) = (balls.r[ia], balls.r[ib]);
     let d = xb - xa;
-    let dist = d.length();
-    let gap = dist - ra - rb;
     let bonded = c.flags & HAS_BOND != 0 && bond.is_bonded();
-    if gap > 0.0 && !bonded {
+    let rsum = ra + rb;
+    if !bonded && d.length_squared() > rsum * rsum {
         // Apart and unbonded: nothing acts and the linear history is cleared. (The strain energy of
-        // the last overlapping step is already in the balls' kinetic energy: no loss to book.)
-        c.flags &= !(ACTIVE | SLIP);
-        c.fn_ = 0.0;
-        c.fs = DVec3::ZERO;
-        *out = ContactForce::default();
-        c.gap = gap;
-        if dist > 0.0 {
-            c.normal = d / dist;
+        // the last overlapping step is already in the balls' kinetic energy: no loss to book.) The
+        // exact gap is not needed for such a pair; its output stays zero once written.
+        if c.flags & (ACTIVE | SLIP) != 0 || c.fs != DVec3::ZERO || c.fn_ != 0.0 {
+            c.flags &= !(ACTIVE | SLIP);
+            c.fn_ = 0.0;
+            c.fs = DVec3::ZERO;
+            *out = ContactForce::default();
         }
+        c.gap = f64::INFINITY;
         return None;
     }
+    let dist = d.length();
+    let gap = dist - ra - rb;
     let n = d * (1.0 / dist);
     let n0 = c.normal;
     // Lever arms: x_C − x_A = la·n and x_C − x_B = −lb·n (contact point mid-gap).
