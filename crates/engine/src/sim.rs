@@ -87,7 +87,6 @@ impl Simulation {
         let skin = config
             .skin
             .unwrap_or(if rmin.is_finite() { 0.2 * rmin } else { 1e-3 });
-        let n = balls.len();
         let state = State {
             rng: <Pcg64 as rand_pcg::rand_core::SeedableRng>::seed_from_u64(config.seed),
             config,
@@ -113,7 +112,6 @@ impl Simulation {
         let mut sim = Self::from_state(state)?;
         sim.rebuild();
         sim.check_overlaps()?;
-        let _ = n;
         sim.choose_timestep(true)?;
         sim.state.energy.kinetic = sim.kinetic_energy();
         sim.state.energy.initial = sim.overlap_energy() + sim.state.energy.kinetic;
@@ -645,12 +643,7 @@ impl Simulation {
         }
         e.slip = slip;
         e.dashpot = dash;
-        e.bond_break = self.bond_break_energy();
         e
-    }
-
-    fn bond_break_energy(&self) -> f64 {
-        self.state.energy.bond_break
     }
 
     /// Approximate memory held by the model [bytes]: state vectors, contacts, bonds and the derived

@@ -332,7 +332,6 @@ pub fn generate(
         }
         Method::Settle => {
             // Fill a region above the box and let it rain in; repeat until the box holds the target.
-            let mut balls = Balls::new();
             let mut sim: Option<Simulation> = None;
             let solid_target = (1.0 - cfg.porosity) * v_box;
             let mut next_id = 1u64;
@@ -389,8 +388,6 @@ pub fn generate(
             // Trim: keep the balls whose centre lies inside the box.
             let keep: Vec<bool> = s.balls().position.iter().map(|p| p.z <= size.z).collect();
             s.retain_balls(&keep)?;
-            balls.clone_from(s.balls());
-            let _ = balls;
             s
         }
     };
