@@ -212,16 +212,17 @@ pub struct StepParams<'a> {
     pub track_energy: bool,
 }
 
-/// Force–displacement update of one ball–ball contact and its bond slot. Returns a crack when the bond
-/// broke on this step.
+/// Force–displacement update of one ball–ball contact and its bond slot. Returns what the contact
+/// exerts, or `None` when nothing acts (apart and unbonded); a bond that breaks on this step is pushed
+/// to `cracks`.
 #[inline]
 pub fn ball_ball_force(
     c: &mut BallContact,
     bond: &mut Bond,
-    out: &mut ContactForce,
     balls: &BallView,
     p: &StepParams,
-) -> Option<Crack> {
+    cracks: &mut Vec<Crack>,
+) -> Option<ContactForce> {
     let (ia, ib) = (c.a as usize, c.b as usize);
     let (xa, xb) = (balls.x[ia], balls.x[ib]);
     let (ra, rb) = (balls.r[ia], balls.r[ib]);
@@ -231,12 +232,11 @@ pub fn ball_ball_force(
     if !bonded && d.length_squared() > rsum * rsum {
         // Apart and unbonded: nothing acts and the linear history is cleared. (The strain energy of
         // the last overlapping step is already in the balls' kinetic energy: no loss to book.) The
-        // exact gap is not needed for such a pair; its output stays zero once written.
+        // exact gap is not needed for such a pair.
         if c.flags & (ACTIVE | SLIP) != 0 || c.fs != DVec3::ZERO || c.fn_ != 0.0 {
             c.flags &= !(ACTIVE | SLIP);
             c.fn_ = 0.0;
             c.fs = DVec3::ZERO;
-            *out = ContactForce::default();
         }
         c.gap = f64::INFINITY;
         return None;
@@ -290,7 +290,6 @@ pub fn ball_ball_force(
     }
 
     // Parallel bond (physics.md §3.2–3.5).
-    let mut crack = None;
     let mut mbar = DVec3::ZERO;
     if bonded {
         let model = p.bond.expect("bonded contact without a bond model");
@@ -299,7 +298,7 @@ pub fn ball_ball_force(
         bond.mb = r.apply(bond.mb);
         bond.update(model, n, ddn, dds, (wb - wa) * p.dt);
         if let Some((mode, sigma, tau)) = bond.check_failure(model) {
-            crack = Some(Crack {
+            cracks.push(Crack {
                 step: p.step,
                 time: p.time,
                 id1: balls.id[ia],
@@ -319,10 +318,11 @@ pub fn ball_ball_force(
     c.normal = n;
     c.gap = gap;
     let nxf = n.cross(f);
-    out.force = f;
-    out.torque_b = mbar - lb * nxf;
-    out.torque_a = -mbar - la * nxf;
-    crack
+    Some(ContactForce {
+        force: f,
+        torque_b: mbar - lb * nxf,
+        torque_a: -mbar - la * nxf,
+    })
 }
 
 /// Force–displacement update of one ball–wall contact (linear model, no bonds).

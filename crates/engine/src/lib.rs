@@ -17,6 +17,7 @@
 //! 5. apply the law of motion (central differences).
 
 pub mod balls;
+pub mod blocks;
 pub mod checkpoint;
 pub mod config;
 pub mod contacts;

@@ -2,9 +2,8 @@
 //! forces, apply local damping, and integrate with the central-difference scheme (physics.md §1.1–1.2).
 
 use crate::balls::{Balls, FIX_ROTATION, FIX_TRANSLATION};
+use crate::blocks::{Blocks, CrossForce, BLOCK};
 use crate::config::EngineConfig;
-use crate::contacts::{ContactForce, WallContact};
-use crate::detect::Adjacency;
 use crate::law::damping::local_damping;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -41,15 +40,16 @@ impl MotionReport {
     }
 }
 
-const CHUNK: usize = 512;
+const CHUNK: usize = BLOCK;
 
-/// Gathers forces and moves every ball one step. Partial sums are taken over fixed chunks of balls
-/// and added in chunk order, so the result does not depend on the number of threads.
+/// Completes each ball's force sum with its cross contributions (see [`crate::blocks`]) and moves
+/// every ball one step. `balls.force`/`balls.moment` hold the block sums on entry and the full contact
+/// sums on return. Partial energy sums are taken over fixed chunks of balls and added in chunk order,
+/// so the result does not depend on the number of threads.
 pub fn integrate(
     balls: &mut Balls,
-    contacts: &[ContactForce],
-    wall_contacts: &[WallContact],
-    adj: &Adjacency,
+    cross: &[CrossForce],
+    blocks: &Blocks,
     reference: &[DVec3],
     cfg: &EngineConfig,
     dt: f64,
@@ -89,21 +89,15 @@ pub fn integrate(
             let mut dmax2: f64 = 0.0;
             for k in 0..xs.len() {
                 let i = ch * CHUNK + k;
-                // (4) Sum of contact forces and moments, in a fixed order.
-                let mut f = DVec3::ZERO;
-                let mut m = DVec3::ZERO;
-                for c in &contacts[adj.a_start[i] as usize..adj.a_start[i + 1] as usize] {
-                    f -= c.force;
-                    m += c.torque_a;
-                }
-                for &ci in &adj.b_list[adj.b_start[i] as usize..adj.b_start[i + 1] as usize] {
-                    let c = &contacts[ci as usize];
+                // (4) Sum of contact forces and moments: the block's own sum, then the cross
+                // contributions in ascending contact order.
+                let mut f = fs[k];
+                let mut m = ms[k];
+                let (s0, s1) = (blocks.cross_b_start[i], blocks.cross_b_start[i + 1]);
+                for &slot in &blocks.cross_list[s0 as usize..s1 as usize] {
+                    let c = &cross[slot as usize];
                     f += c.force;
-                    m += c.torque_b;
-                }
-                for c in &wall_contacts[adj.w_start[i] as usize..adj.w_start[i + 1] as usize] {
-                    f -= c.force;
-                    m += c.torque_a;
+                    m += c.torque;
                 }
                 fs[k] = f;
                 ms[k] = m;

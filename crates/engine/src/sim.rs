@@ -1,19 +1,16 @@
 //! The model and its calculation cycle (physics.md §1.1).
 
 use crate::balls::Balls;
+use crate::blocks::{contact_pass, Blocks, CrossForce, ForcePass};
 use crate::config::{EngineConfig, Timestep};
-use crate::contacts::{
-    ball_ball_force, ball_wall_force, BallContact, BallView, ContactForce, StepParams, WallContact,
-    ACTIVE, HAS_BOND,
-};
-use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts, Adjacency};
+use crate::contacts::{BallContact, BallView, StepParams, WallContact, ACTIVE, HAS_BOND};
+use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts};
 use crate::energy::Energy;
 use crate::error::{invalid, EngineError};
 use crate::law::bond::{Bond, Crack};
 use crate::walls::Wall;
 use glam::DVec3;
 use rand_pcg::Pcg64;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -62,17 +59,15 @@ pub struct State {
     pub rng: Pcg64,
 }
 
-/// A DEM model: state plus the derived data (adjacency, thread pool) the cycle needs.
+/// A DEM model: state plus the derived data (block partition, thread pool) the cycle needs.
 pub struct Simulation {
     /// The persistent state.
     pub state: State,
-    adjacency: Adjacency,
-    /// Per-contact force output of the current step (derived; recomputed every step).
-    forces: Vec<ContactForce>,
+    blocks: Blocks,
+    /// Forces of the cross contacts of the current step (derived; recomputed every step).
+    cross: Vec<CrossForce>,
     pool: Arc<rayon::ThreadPool>,
 }
-
-const CHUNK: usize = 256;
 
 impl Simulation {
     /// Builds a model, checks every input and detects the initial contacts.
@@ -124,12 +119,12 @@ impl Simulation {
             .num_threads(state.config.threads)
             .build()
             .map_err(|e| invalid("simulation.threads", state.config.threads, &e.to_string()))?;
-        let adjacency = Adjacency::build(state.balls.len(), &state.contacts, &state.wall_contacts);
-        let forces = vec![ContactForce::default(); state.contacts.len()];
+        let blocks = Blocks::build(state.balls.len(), &state.contacts, &state.wall_contacts);
+        let cross = vec![CrossForce::default(); blocks.cross_len()];
         let mut sim = Self {
             state,
-            adjacency,
-            forces,
+            blocks,
+            cross,
             pool: Arc::new(pool),
         };
         sim.update_dashpots();
@@ -438,10 +433,10 @@ impl Simulation {
         s.reference_walls = s.walls.iter().map(|w| w.shape.origin()).collect();
         s.max_displacement = 0.0;
         s.rebuilds += 1;
-        self.adjacency = Adjacency::build(s.balls.len(), &s.contacts, &s.wall_contacts);
-        self.forces.clear();
-        self.forces
-            .resize(self.state.contacts.len(), ContactForce::default());
+        self.blocks = Blocks::build(s.balls.len(), &s.contacts, &s.wall_contacts);
+        self.cross.clear();
+        self.cross
+            .resize(self.blocks.cross_len(), CrossForce::default());
         self.update_dashpots();
     }
 
@@ -476,19 +471,15 @@ impl Simulation {
             dashpot: s.config.dashpot.as_ref(),
             track_energy: s.config.track_energy,
         };
-        let cracks: Vec<Crack> = s
-            .contacts
-            .par_iter_mut()
-            .zip(s.bonds.par_iter_mut())
-            .zip(self.forces.par_iter_mut())
-            .with_min_len(CHUNK)
-            .filter_map(|((c, b), f)| ball_ball_force(c, b, f, &view, &params))
-            .collect();
-        let walls = &s.walls;
-        s.wall_contacts
-            .par_iter_mut()
-            .with_min_len(CHUNK)
-            .for_each(|c| ball_wall_force(c, walls, &view, &params));
+        let out = ForcePass {
+            contacts: &mut s.contacts,
+            bonds: &mut s.bonds,
+            wall_contacts: &mut s.wall_contacts,
+            cross: &mut self.cross,
+            force: &mut s.balls.force,
+            moment: &mut s.balls.moment,
+        };
+        let cracks = contact_pass(out, &self.blocks, &s.walls, &view, &params);
         s.crack_count += cracks.len() as u64;
         s.energy.bond_break += cracks.iter().map(|c| c.energy).sum::<f64>();
         s.cracks.extend(cracks);
@@ -523,9 +514,8 @@ impl Simulation {
         let s = &mut self.state;
         let out = crate::motion::integrate(
             &mut s.balls,
-            &self.forces,
-            &s.wall_contacts,
-            &self.adjacency,
+            &self.cross,
+            &self.blocks,
             &s.reference_positions,
             &s.config,
             s.dt,
@@ -663,13 +653,8 @@ impl Simulation {
         let contacts = s.contacts.capacity() * size_of::<BallContact>()
             + s.bonds.capacity() * size_of::<Bond>()
             + s.wall_contacts.capacity() * size_of::<WallContact>()
-            + self.forces.capacity() * size_of::<ContactForce>();
-        let adj = &self.adjacency;
-        let derived = (adj.a_start.capacity()
-            + adj.b_start.capacity()
-            + adj.b_list.capacity()
-            + adj.w_start.capacity())
-            * 4;
+            + self.cross.capacity() * size_of::<CrossForce>();
+        let derived = self.blocks.memory_bytes();
         balls + contacts + derived
     }
 

@@ -134,6 +134,10 @@ fn bit_identical_for_one_and_two_threads() {
         a.state.rebuilds > 2,
         "the test should cross neighbour rebuilds"
     );
+    assert!(
+        a.balls().len() > soildem_engine::blocks::BLOCK,
+        "the test should span several blocks (contacts whose force crosses a block)"
+    );
     assert_eq!(fingerprint(&a), fingerprint(&b));
     assert_eq!(a.crack_count(), b.crack_count());
 }

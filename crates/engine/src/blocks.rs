@@ -1,0 +1,226 @@
+//! Steps (3) and (4) of the cycle over a fixed partition of the balls into blocks (physics.md §1.1).
+//!
+//! The balls are cut into blocks of [`BLOCK`] consecutive indices; a ball–ball contact belongs to the
+//! block of its end1 (the arena is sorted by end1, so each block owns a contiguous run of contacts),
+//! a ball–wall contact to the block of its ball. One task per block applies the force–displacement
+//! laws to its contacts and adds each result at once to the two balls' sums when both are in the block.
+//! A contact whose end2 lies in a later block (a *cross* contact) leaves its force on end2 in a slot of
+//! a small buffer instead; the law of motion adds those slots to end2's sum in ascending contact order.
+//!
+//! The partition depends only on the number of balls, never on the number of threads, and every sum
+//! is taken in one fixed order, so results are bit-identical for any thread count.
+
+use crate::contacts::{ball_ball_force, ball_wall_force, BallContact, BallView, StepParams};
+use crate::contacts::{WallContact, ACTIVE};
+use crate::law::bond::{Bond, Crack};
+use crate::walls::Wall;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Balls per block [-] (fixed: it must not depend on the thread count).
+pub const BLOCK: usize = 512;
+
+/// What a cross contact leaves for its end2 ball: the force on B [N] and the moment on B about its
+/// centre [N·m].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CrossForce {
+    /// Force on B [N].
+    pub force: DVec3,
+    /// Moment on B about B's centre [N·m].
+    pub torque: DVec3,
+}
+
+/// The block partition of the current contact arenas (derived data, rebuilt with the contact list).
+#[derive(Debug, Clone, Default)]
+pub struct Blocks {
+    /// Offsets into the ball–ball arena of each block's contacts, length blocks + 1.
+    pub contact_start: Vec<u32>,
+    /// Offsets into the ball–wall arena of each block's contacts, length blocks + 1.
+    pub wall_start: Vec<u32>,
+    /// Offsets into the cross buffer of each block's cross contacts, length blocks + 1.
+    pub cross_start: Vec<u32>,
+    /// Offsets into `cross_list` by end2 ball, length N + 1.
+    pub cross_b_start: Vec<u32>,
+    /// Cross slots where the ball is end2, ascending (= ascending contact index).
+    pub cross_list: Vec<u32>,
+}
+
+/// Number of blocks for `n` balls.
+pub fn block_count(n: usize) -> usize {
+    n.div_ceil(BLOCK)
+}
+
+impl Blocks {
+    /// Builds the partition for `n` balls and the given arenas (sorted by end1 / by ball).
+    pub fn build(n: usize, contacts: &[BallContact], wall_contacts: &[WallContact]) -> Self {
+        let nb = block_count(n);
+        let mut contact_start = vec![0u32; nb + 1];
+        let mut cross_start = vec![0u32; nb + 1];
+        let mut cross_b_start = vec![0u32; n + 1];
+        for c in contacts {
+            let k = c.a as usize / BLOCK;
+            contact_start[k + 1] += 1;
+            if c.b as usize / BLOCK != k {
+                cross_start[k + 1] += 1;
+                cross_b_start[c.b as usize + 1] += 1;
+            }
+        }
+        let mut wall_start = vec![0u32; nb + 1];
+        for c in wall_contacts {
+            wall_start[c.ball as usize / BLOCK + 1] += 1;
+        }
+        for k in 0..nb {
+            contact_start[k + 1] += contact_start[k];
+            cross_start[k + 1] += cross_start[k];
+            wall_start[k + 1] += wall_start[k];
+        }
+        for i in 0..n {
+            cross_b_start[i + 1] += cross_b_start[i];
+        }
+        let mut fill = cross_b_start.clone();
+        let mut cross_list = vec![0u32; cross_start[nb] as usize];
+        let mut slot = 0u32;
+        for c in contacts {
+            if c.b as usize / BLOCK != c.a as usize / BLOCK {
+                let f = &mut fill[c.b as usize];
+                cross_list[*f as usize] = slot;
+                *f += 1;
+                slot += 1;
+            }
+        }
+        Self {
+            contact_start,
+            wall_start,
+            cross_start,
+            cross_b_start,
+            cross_list,
+        }
+    }
+
+    /// Number of cross slots.
+    pub fn cross_len(&self) -> usize {
+        self.cross_start.last().map_or(0, |&s| s as usize)
+    }
+
+    /// Heap memory [bytes].
+    pub fn memory_bytes(&self) -> usize {
+        (self.contact_start.capacity()
+            + self.wall_start.capacity()
+            + self.cross_start.capacity()
+            + self.cross_b_start.capacity()
+            + self.cross_list.capacity())
+            * 4
+    }
+}
+
+/// Cuts `s` into consecutive pieces at `offsets` (offsets[0] = 0, last = len).
+fn split_at_offsets<'a, T>(mut s: &'a mut [T], offsets: &[u32]) -> Vec<&'a mut [T]> {
+    let mut out = Vec::with_capacity(offsets.len().saturating_sub(1));
+    for w in offsets.windows(2) {
+        let (head, tail) = std::mem::take(&mut s).split_at_mut((w[1] - w[0]) as usize);
+        out.push(head);
+        s = tail;
+    }
+    out
+}
+
+/// The mutable arenas and sums one step of contact forces writes.
+pub struct ForcePass<'a> {
+    /// Ball–ball contacts.
+    pub contacts: &'a mut [BallContact],
+    /// Bond slots, parallel to `contacts`.
+    pub bonds: &'a mut [Bond],
+    /// Ball–wall contacts.
+    pub wall_contacts: &'a mut [WallContact],
+    /// Cross buffer (length [`Blocks::cross_len`]).
+    pub cross: &'a mut [CrossForce],
+    /// Per-ball contact force sums, without the cross contributions [N].
+    pub force: &'a mut [DVec3],
+    /// Per-ball contact moment sums, without the cross contributions [N·m].
+    pub moment: &'a mut [DVec3],
+}
+
+/// Step (3): every contact's force–displacement law, summed per block into `force`/`moment` (plus the
+/// cross buffer). Returns the cracks of this step in contact order.
+pub fn contact_pass(
+    out: ForcePass,
+    blocks: &Blocks,
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+) -> Vec<Crack> {
+    let contacts = split_at_offsets(out.contacts, &blocks.contact_start);
+    let bonds = split_at_offsets(out.bonds, &blocks.contact_start);
+    let wall_contacts = split_at_offsets(out.wall_contacts, &blocks.wall_start);
+    let cross = split_at_offsets(out.cross, &blocks.cross_start);
+    let jobs: Vec<_> = contacts
+        .into_iter()
+        .zip(bonds)
+        .zip(wall_contacts)
+        .zip(cross)
+        .zip(
+            out.force
+                .chunks_mut(BLOCK)
+                .zip(out.moment.chunks_mut(BLOCK)),
+        )
+        .enumerate()
+        .collect();
+    let cracks: Vec<Vec<Crack>> = jobs
+        .into_par_iter()
+        .map(|(k, ((((c, b), w), x), (f, m)))| {
+            block_forces(k * BLOCK, c, b, w, x, f, m, walls, balls, p)
+        })
+        .collect();
+    cracks.concat()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn block_forces(
+    base: usize,
+    contacts: &mut [BallContact],
+    bonds: &mut [Bond],
+    wall_contacts: &mut [WallContact],
+    cross: &mut [CrossForce],
+    f: &mut [DVec3],
+    m: &mut [DVec3],
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+) -> Vec<Crack> {
+    f.fill(DVec3::ZERO);
+    m.fill(DVec3::ZERO);
+    let end = base + f.len();
+    let mut cracks = Vec::new();
+    let mut slot = 0;
+    for (c, bond) in contacts.iter_mut().zip(bonds) {
+        let (ia, ib) = (c.a as usize - base, c.b as usize);
+        let local = ib < end;
+        match ball_ball_force(c, bond, balls, p, &mut cracks) {
+            Some(cf) => {
+                f[ia] -= cf.force;
+                m[ia] += cf.torque_a;
+                if local {
+                    f[ib - base] += cf.force;
+                    m[ib - base] += cf.torque_b;
+                } else {
+                    cross[slot] = CrossForce {
+                        force: cf.force,
+                        torque: cf.torque_b,
+                    };
+                }
+            }
+            None if !local => cross[slot] = CrossForce::default(),
+            None => {}
+        }
+        slot += usize::from(!local);
+    }
+    for c in wall_contacts {
+        ball_wall_force(c, walls, balls, p);
+        if c.flags & ACTIVE != 0 {
+            let i = c.ball as usize - base;
+            f[i] -= c.force;
+            m[i] += c.torque_a;
+        }
+    }
+    cracks
+}
