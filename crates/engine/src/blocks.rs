@@ -1,6 +1,6 @@
 //! Steps (3) and (4) of the cycle over a fixed partition of the balls into blocks (physics.md §1.1).
 //!
-//! The balls are cut into blocks of [`BLOCK`] consecutive indices; a ball–ball contact belongs to the
+//! The balls are cut into blocks of [`block_size`] consecutive indices; a ball–ball contact belongs to the
 //! block of its end1 (the arena is sorted by end1, so each block owns a contiguous run of contacts),
 //! a ball–wall contact to the block of its ball. One task per block applies the force–displacement
 //! laws to its contacts and adds each result at once to the two balls' sums when both are in the block.
@@ -17,8 +17,18 @@ use crate::walls::Wall;
 use glam::DVec3;
 use rayon::prelude::*;
 
-/// Balls per block [-] (fixed: it must not depend on the thread count).
-pub const BLOCK: usize = 512;
+/// Smallest block [balls].
+pub const MIN_BLOCK: usize = 512;
+/// Largest block [balls].
+pub const MAX_BLOCK: usize = 16384;
+
+/// Balls per block for a model of `n` balls: about n/16 (a power of two in
+/// [`MIN_BLOCK`], [`MAX_BLOCK`]), so that a block spans several layers of a spatially ordered pack
+/// and few contacts cross blocks, while there are blocks enough for the threads. It depends on `n`
+/// only, never on the thread count.
+pub fn block_size(n: usize) -> usize {
+    (n / 16).next_power_of_two().clamp(MIN_BLOCK, MAX_BLOCK)
+}
 
 /// What a cross contact leaves for its end2 ball: the force on B [N] and the moment on B about its
 /// centre [N·m].
@@ -33,6 +43,8 @@ pub struct CrossForce {
 /// The block partition of the current contact arenas (derived data, rebuilt with the contact list).
 #[derive(Debug, Clone, Default)]
 pub struct Blocks {
+    /// Balls per block [-].
+    pub size: usize,
     /// Offsets into the ball–ball arena of each block's contacts, length blocks + 1.
     pub contact_start: Vec<u32>,
     /// Offsets into the ball–wall arena of each block's contacts, length blocks + 1.
@@ -45,29 +57,25 @@ pub struct Blocks {
     pub cross_list: Vec<u32>,
 }
 
-/// Number of blocks for `n` balls.
-pub fn block_count(n: usize) -> usize {
-    n.div_ceil(BLOCK)
-}
-
 impl Blocks {
     /// Builds the partition for `n` balls and the given arenas (sorted by end1 / by ball).
     pub fn build(n: usize, contacts: &[BallContact], wall_contacts: &[WallContact]) -> Self {
-        let nb = block_count(n);
+        let size = block_size(n);
+        let nb = n.div_ceil(size);
         let mut contact_start = vec![0u32; nb + 1];
         let mut cross_start = vec![0u32; nb + 1];
         let mut cross_b_start = vec![0u32; n + 1];
         for c in contacts {
-            let k = c.a as usize / BLOCK;
+            let k = c.a as usize / size;
             contact_start[k + 1] += 1;
-            if c.b as usize / BLOCK != k {
+            if c.b as usize / size != k {
                 cross_start[k + 1] += 1;
                 cross_b_start[c.b as usize + 1] += 1;
             }
         }
         let mut wall_start = vec![0u32; nb + 1];
         for c in wall_contacts {
-            wall_start[c.ball as usize / BLOCK + 1] += 1;
+            wall_start[c.ball as usize / size + 1] += 1;
         }
         for k in 0..nb {
             contact_start[k + 1] += contact_start[k];
@@ -81,7 +89,7 @@ impl Blocks {
         let mut cross_list = vec![0u32; cross_start[nb] as usize];
         let mut slot = 0u32;
         for c in contacts {
-            if c.b as usize / BLOCK != c.a as usize / BLOCK {
+            if c.b as usize / size != c.a as usize / size {
                 let f = &mut fill[c.b as usize];
                 cross_list[*f as usize] = slot;
                 *f += 1;
@@ -89,6 +97,7 @@ impl Blocks {
             }
         }
         Self {
+            size,
             contact_start,
             wall_start,
             cross_start,
@@ -160,15 +169,15 @@ pub fn contact_pass(
         .zip(cross)
         .zip(
             out.force
-                .chunks_mut(BLOCK)
-                .zip(out.moment.chunks_mut(BLOCK)),
+                .chunks_mut(blocks.size)
+                .zip(out.moment.chunks_mut(blocks.size)),
         )
         .enumerate()
         .collect();
     let cracks: Vec<Vec<Crack>> = jobs
         .into_par_iter()
         .map(|(k, ((((c, b), w), x), (f, m)))| {
-            block_forces(k * BLOCK, c, b, w, x, f, m, walls, balls, p)
+            block_forces(k * blocks.size, c, b, w, x, f, m, walls, balls, p)
         })
         .collect();
     cracks.concat()

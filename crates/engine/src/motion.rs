@@ -2,7 +2,7 @@
 //! forces, apply local damping, and integrate with the central-difference scheme (physics.md §1.1–1.2).
 
 use crate::balls::{Balls, FIX_ROTATION, FIX_TRANSLATION};
-use crate::blocks::{Blocks, CrossForce, BLOCK};
+use crate::blocks::{Blocks, CrossForce};
 use crate::config::EngineConfig;
 use crate::law::damping::local_damping;
 use glam::DVec3;
@@ -40,11 +40,9 @@ impl MotionReport {
     }
 }
 
-const CHUNK: usize = BLOCK;
-
 /// Completes each ball's force sum with its cross contributions (see [`crate::blocks`]) and moves
 /// every ball one step. `balls.force`/`balls.moment` hold the block sums on entry and the full contact
-/// sums on return. Partial energy sums are taken over fixed chunks of balls and added in chunk order,
+/// sums on return. Partial energy sums are taken over the blocks and added in block order,
 /// so the result does not depend on the number of threads.
 pub fn integrate(
     balls: &mut Balls,
@@ -57,6 +55,7 @@ pub fn integrate(
     let alpha = cfg.local_damping;
     let g = cfg.gravity;
     let energy = cfg.track_energy;
+    let chunk = blocks.size;
     let Balls {
         position,
         velocity,
@@ -78,17 +77,17 @@ pub fn integrate(
         &*applied_force,
     );
     let parts: Vec<MotionReport> = position
-        .par_chunks_mut(CHUNK)
-        .zip(velocity.par_chunks_mut(CHUNK))
-        .zip(angular_velocity.par_chunks_mut(CHUNK))
-        .zip(force.par_chunks_mut(CHUNK))
-        .zip(moment.par_chunks_mut(CHUNK))
+        .par_chunks_mut(chunk)
+        .zip(velocity.par_chunks_mut(chunk))
+        .zip(angular_velocity.par_chunks_mut(chunk))
+        .zip(force.par_chunks_mut(chunk))
+        .zip(moment.par_chunks_mut(chunk))
         .enumerate()
         .map(|(ch, ((((xs, vs), ws), fs), ms))| {
             let mut rep = MotionReport::default();
             let mut dmax2: f64 = 0.0;
             for k in 0..xs.len() {
-                let i = ch * CHUNK + k;
+                let i = ch * chunk + k;
                 // (4) Sum of contact forces and moments: the block's own sum, then the cross
                 // contributions in ascending contact order.
                 let mut f = fs[k];

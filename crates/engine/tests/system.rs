@@ -135,7 +135,7 @@ fn bit_identical_for_one_and_two_threads() {
         "the test should cross neighbour rebuilds"
     );
     assert!(
-        a.balls().len() > soildem_engine::blocks::BLOCK,
+        a.balls().len() > soildem_engine::blocks::block_size(a.balls().len()),
         "the test should span several blocks (contacts whose force crosses a block)"
     );
     assert_eq!(fingerprint(&a), fingerprint(&b));

@@ -126,10 +126,12 @@ fn servo_holds_normal_stress_while_shearing() {
     assert!(r.peak_shear_stress > 0.3 * 54.1e3 && r.peak_shear_stress < 1.5 * 54.1e3);
     assert!(r.peak_shear_stress_corrected >= r.peak_shear_stress);
     assert!(r.inertial_number > 0.0 && r.inertial_number < 1e-3);
-    // Every ball stays in the box, to within a small overlap with the walls.
+    // Every ball stays in the box, to within a small overlap with the walls: at σ = 54 kPa a wall ball
+    // carries ≈ σ(2R)² ≈ 2 N on average, an overlap of ≈ 0.1 mm with k_n = 2·10⁴ N/m; force chains
+    // carry several times the mean, so the bound is a quarter of the smallest radius (0.64 mm).
     assert_eq!(obs.snapshots, 32);
     assert!(
-        obs.worst < 0.5e-3,
+        obs.worst < 0.25 * 2.55e-3,
         "a ball surface is {} m outside the box",
         obs.worst
     );

@@ -4,19 +4,15 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-/// Local damping, component by component: F_i ← F_i − α|F_i| sign(v_i) (P&C04 eq. 3).
-/// Returns the damped force; `alpha` is α [-], `v` the velocity at t − Δt/2.
+/// Local damping, component by component: F_i ← F_i − α|F_i| sign(v_i) (P&C04 eq. 3), sign(0) = 0.
+/// Returns the damped force; `alpha` is α [-], `v` the velocity at t − Δt/2. Written without branches
+/// (the sign of a velocity component is unpredictable).
 #[inline]
 pub fn local_damping(f: DVec3, v: DVec3, alpha: f64) -> DVec3 {
-    #[inline]
+    #[inline(always)]
     fn c(f: f64, v: f64, a: f64) -> f64 {
-        if v > 0.0 {
-            f - a * f.abs()
-        } else if v < 0.0 {
-            f + a * f.abs()
-        } else {
-            f
-        }
+        let sign = f64::from(u8::from(v > 0.0)) - f64::from(u8::from(v < 0.0));
+        f - a * f.abs() * sign
     }
     DVec3::new(c(f.x, v.x, alpha), c(f.y, v.y, alpha), c(f.z, v.z, alpha))
 }
