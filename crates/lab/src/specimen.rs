@@ -267,6 +267,29 @@ fn random_positions(
     Ok(pos)
 }
 
+/// The permutation that sorts `pos` along a Morton (Z-order) curve over cells of size `cell` [m];
+/// ties (same cell) keep their order.
+pub fn spatial_order(pos: &[DVec3], cell: f64) -> Vec<usize> {
+    fn spread(v: u64) -> u64 {
+        // Inserts two zero bits between the low 21 bits of v.
+        let mut x = v & 0x1f_ffff;
+        x = (x | x << 32) & 0x1f_0000_0000_ffff;
+        x = (x | x << 16) & 0x1f_0000_ff00_00ff;
+        x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+        x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+        x = (x | x << 2) & 0x1249_2492_4924_9249;
+        x
+    }
+    let lo = pos.iter().fold(DVec3::INFINITY, |a, p| a.min(*p));
+    let key = |p: DVec3| {
+        let c = ((p - lo) / cell).floor().max(DVec3::ZERO).as_u64vec3();
+        spread(c.x) | spread(c.y) << 1 | spread(c.z) << 2
+    };
+    let mut order: Vec<usize> = (0..pos.len()).collect();
+    order.sort_by_key(|&k| key(pos[k]));
+    order
+}
+
 fn draw_radii(cfg: &SpecimenConfig, n: usize, rng: &mut Pcg64) -> Vec<f64> {
     (0..n)
         .map(|_| cfg.radius_min + (cfg.radius_max - cfg.radius_min) * uniform(rng))
@@ -303,6 +326,12 @@ pub fn generate(
             let shrink = ((1.0 - 0.75) / (1.0 - cfg.porosity)).cbrt();
             let small: Vec<f64> = radii.iter().map(|r| r * shrink).collect();
             let pos = random_positions(&small, DVec3::ZERO, size, &mut rng)?;
+            // Number the balls in space-filling-curve order: neighbours get nearby indices, which
+            // keeps the engine's contact sums within its blocks and its memory accesses local.
+            let order = spatial_order(&pos, 2.0 * cfg.radius_max);
+            let radii: Vec<f64> = order.iter().map(|&k| radii[k]).collect();
+            let small: Vec<f64> = order.iter().map(|&k| small[k]).collect();
+            let pos: Vec<DVec3> = order.iter().map(|&k| pos[k]).collect();
             let mut balls = Balls::new();
             for (i, (p, r)) in pos.iter().zip(&small).enumerate() {
                 balls.push(i as u64 + 1, *p, *r, material.density);
@@ -468,4 +497,55 @@ fn eliminate_floaters(
         *steps += solve(sim, cfg.equilibrium_ratio, 5000, &mut |d| progress(s0 + d))?;
     }
     Ok(left)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Morton order is a permutation and keeps neighbours close in index: on a shuffled
+    /// 16³ lattice, the mean index distance of face neighbours drops from ≈ N/3 to a few dozen.
+    #[test]
+    fn spatial_order_keeps_neighbours_close() {
+        let n = 16usize;
+        let mut pos: Vec<DVec3> = (0..n * n * n)
+            .map(|k| DVec3::new((k % n) as f64, (k / n % n) as f64, (k / (n * n)) as f64))
+            .collect();
+        let mut rng = Pcg64::seed_from_u64(7);
+        for i in (1..pos.len()).rev() {
+            let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+            pos.swap(i, j);
+        }
+        let mean_gap = |p: &[DVec3]| {
+            let index: std::collections::HashMap<[i64; 3], usize> = p
+                .iter()
+                .enumerate()
+                .map(|(i, q)| ([q.x as i64, q.y as i64, q.z as i64], i))
+                .collect();
+            let (mut sum, mut count) = (0usize, 0usize);
+            for (i, q) in p.iter().enumerate() {
+                let c = [q.x as i64, q.y as i64, q.z as i64];
+                for d in 0..3 {
+                    let mut nb = c;
+                    nb[d] += 1;
+                    if let Some(&j) = index.get(&nb) {
+                        sum += i.abs_diff(j);
+                        count += 1;
+                    }
+                }
+            }
+            sum as f64 / count as f64
+        };
+        let before = mean_gap(&pos);
+        let order = spatial_order(&pos, 1.0);
+        let mut seen = vec![false; pos.len()];
+        for &k in &order {
+            assert!(!seen[k]);
+            seen[k] = true;
+        }
+        let sorted: Vec<DVec3> = order.iter().map(|&k| pos[k]).collect();
+        let after = mean_gap(&sorted);
+        assert!(before > 1000.0, "shuffled: {before}");
+        assert!(after < 200.0, "Morton order: {after} (shuffled {before})");
+    }
 }
