@@ -92,7 +92,7 @@ impl BallContact {
 }
 
 /// What a ball–ball contact exerts this step; kept apart from the contact's state so that the
-/// per-ball gather reads a compact array.
+/// block sums of [`crate::blocks`] take it straight from the law.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ContactForce {
     /// Total force on B (linear + bond + dashpot) [N].
