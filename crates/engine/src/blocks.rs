@@ -10,7 +10,8 @@
 //! The partition depends only on the number of balls, never on the number of threads, and every sum
 //! is taken in one fixed order, so results are bit-identical for any thread count.
 
-use crate::contacts::{ball_ball_force, ball_wall_force, BallContact, BallView, StepParams};
+use crate::contacts::{ball_ball_geometry, ball_wall_force, engaged_force, BallContact, BallView};
+use crate::contacts::{Geometry, StepParams};
 use crate::contacts::{WallContact, ACTIVE};
 use crate::law::bond::{Bond, Crack};
 use crate::walls::Wall;
@@ -200,28 +201,47 @@ fn block_forces(
     m.fill(DVec3::ZERO);
     let end = base + f.len();
     let mut cracks = Vec::new();
-    let mut slot = 0;
-    for (c, bond) in contacts.iter_mut().zip(bonds) {
-        let (ia, ib) = (c.a as usize - base, c.b as usize);
-        let local = ib < end;
-        match ball_ball_force(c, bond, balls, p, &mut cracks) {
-            Some(cf) => {
-                f[ia] -= cf.force;
-                m[ia] += cf.torque_a;
-                if local {
-                    f[ib - base] += cf.force;
-                    m[ib - base] += cf.torque_b;
-                } else {
-                    cross[slot] = CrossForce {
-                        force: cf.force,
-                        torque: cf.torque_b,
-                    };
+    // In groups of GROUP contacts: first the geometry of each pair (the square roots and divisions
+    // of the group are independent and overlap), then the laws of the engaged ones, summed in
+    // contact order.
+    const GROUP: usize = 32;
+    let mut geo = [Geometry::default(); GROUP];
+    let mut which = [(0u32, 0u32); GROUP];
+    let mut slot = 0u32;
+    for g0 in (0..contacts.len()).step_by(GROUP) {
+        let g1 = (g0 + GROUP).min(contacts.len());
+        let mut n = 0;
+        for k in g0..g1 {
+            let c = &mut contacts[k];
+            let cross_pair = c.b as usize >= end;
+            match ball_ball_geometry(c, &bonds[k], balls) {
+                Some(g) => {
+                    geo[n] = g;
+                    which[n] = (k as u32, if cross_pair { slot } else { u32::MAX });
+                    n += 1;
                 }
+                None if cross_pair => cross[slot as usize] = CrossForce::default(),
+                None => {}
             }
-            None if !local => cross[slot] = CrossForce::default(),
-            None => {}
+            slot += u32::from(cross_pair);
         }
-        slot += usize::from(!local);
+        for (g, &(k, s)) in geo[..n].iter().zip(&which[..n]) {
+            let (c, bond) = (&mut contacts[k as usize], &mut bonds[k as usize]);
+            let cf = engaged_force(c, bond, g, balls, p, &mut cracks);
+            let ia = c.a as usize - base;
+            f[ia] -= cf.force;
+            m[ia] += cf.torque_a;
+            if s == u32::MAX {
+                let ib = c.b as usize - base;
+                f[ib] += cf.force;
+                m[ib] += cf.torque_b;
+            } else {
+                cross[s as usize] = CrossForce {
+                    force: cf.force,
+                    torque: cf.torque_b,
+                };
+            }
+        }
     }
     for c in wall_contacts {
         ball_wall_force(c, walls, balls, p);

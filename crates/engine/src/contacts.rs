@@ -212,27 +212,27 @@ pub struct StepParams<'a> {
     pub track_energy: bool,
 }
 
-/// Force–displacement update of one ball–ball contact and its bond slot. Returns what the contact
-/// exerts, or `None` when nothing acts (apart and unbonded); a bond that breaks on this step is pushed
-/// to `cracks`.
-#[inline]
-pub fn ball_ball_force(
-    c: &mut BallContact,
-    bond: &mut Bond,
-    balls: &BallView,
-    p: &StepParams,
-    cracks: &mut Vec<Crack>,
-) -> Option<ContactForce> {
+/// Where an engaged pair stands this step: unit normal n from A to B and gap g = d − (R_A + R_B).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Geometry {
+    /// Unit normal from A to B [-].
+    pub n: DVec3,
+    /// Gap g [m] (negative: overlap).
+    pub gap: f64,
+}
+
+/// The first half of a ball–ball contact's update: returns the geometry when the pair is engaged
+/// (overlapping or touching, or bonded). A pair that is apart and unbonded exerts nothing: its linear
+/// history is cleared here (the strain energy of its last overlapping step is already in the balls'
+/// kinetic energy: no loss to book), its gap is set to +∞ (not computed) and `None` is returned.
+#[inline(always)]
+pub fn ball_ball_geometry(c: &mut BallContact, bond: &Bond, balls: &BallView) -> Option<Geometry> {
     let (ia, ib) = (c.a as usize, c.b as usize);
-    let (xa, xb) = (balls.x[ia], balls.x[ib]);
     let (ra, rb) = (balls.r[ia], balls.r[ib]);
-    let d = xb - xa;
+    let d = balls.x[ib] - balls.x[ia];
     let bonded = c.flags & HAS_BOND != 0 && bond.is_bonded();
     let rsum = ra + rb;
     if !bonded && d.length_squared() > rsum * rsum {
-        // Apart and unbonded: nothing acts and the linear history is cleared. (The strain energy of
-        // the last overlapping step is already in the balls' kinetic energy: no loss to book.) The
-        // exact gap is not needed for such a pair.
         if c.flags & (ACTIVE | SLIP) != 0 || c.fs != DVec3::ZERO || c.fn_ != 0.0 {
             c.flags &= !(ACTIVE | SLIP);
             c.fn_ = 0.0;
@@ -242,8 +242,42 @@ pub fn ball_ball_force(
         return None;
     }
     let dist = d.length();
-    let gap = dist - ra - rb;
-    let n = d * (1.0 / dist);
+    Some(Geometry {
+        n: d * (1.0 / dist),
+        gap: dist - ra - rb,
+    })
+}
+
+/// Force–displacement update of one ball–ball contact and its bond slot. Returns what the contact
+/// exerts, or `None` when nothing acts (apart and unbonded, see [`ball_ball_geometry`]); a bond that
+/// breaks on this step is pushed to `cracks`.
+#[inline]
+pub fn ball_ball_force(
+    c: &mut BallContact,
+    bond: &mut Bond,
+    balls: &BallView,
+    p: &StepParams,
+    cracks: &mut Vec<Crack>,
+) -> Option<ContactForce> {
+    let g = ball_ball_geometry(c, bond, balls)?;
+    Some(engaged_force(c, bond, &g, balls, p, cracks))
+}
+
+/// The second half of a ball–ball contact's update, for an engaged pair of geometry `g` (see
+/// [`ball_ball_geometry`]): the linear law, the dashpot, the parallel bond and the moments.
+#[inline(always)]
+pub fn engaged_force(
+    c: &mut BallContact,
+    bond: &mut Bond,
+    g: &Geometry,
+    balls: &BallView,
+    p: &StepParams,
+    cracks: &mut Vec<Crack>,
+) -> ContactForce {
+    let (ia, ib) = (c.a as usize, c.b as usize);
+    let (ra, rb) = (balls.r[ia], balls.r[ib]);
+    let bonded = c.flags & HAS_BOND != 0 && bond.is_bonded();
+    let (n, gap) = (g.n, g.gap);
     let n0 = c.normal;
     // Lever arms: x_C − x_A = la·n and x_C − x_B = −lb·n (contact point mid-gap).
     let la = ra + 0.5 * gap;
@@ -303,7 +337,7 @@ pub fn ball_ball_force(
                 time: p.time,
                 id1: balls.id[ia],
                 id2: balls.id[ib],
-                position: xa + la * n,
+                position: balls.x[ia] + la * n,
                 mode,
                 sigma,
                 tau,
@@ -318,11 +352,11 @@ pub fn ball_ball_force(
     c.normal = n;
     c.gap = gap;
     let nxf = n.cross(f);
-    Some(ContactForce {
+    ContactForce {
         force: f,
         torque_b: mbar - lb * nxf,
         torque_a: -mbar - la * nxf,
-    })
+    }
 }
 
 /// Force–displacement update of one ball–wall contact (linear model, no bonds).
