@@ -10,9 +10,9 @@
 //! The partition depends only on the number of balls, never on the number of threads, and every sum
 //! is taken in one fixed order, so results are bit-identical for any thread count.
 
-use crate::contacts::{ball_ball_geometry, ball_wall_force, engaged_force, BallContact, BallView};
-use crate::contacts::{Geometry, StepParams};
-use crate::contacts::{WallContact, ACTIVE};
+use crate::contacts::WallContact;
+use crate::contacts::{ball_ball_geometry, ball_wall_geometry, engaged_force, wall_engaged_force};
+use crate::contacts::{BallContact, BallView, Geometry, StepParams, WallGeometry};
 use crate::law::bond::{Bond, Crack};
 use crate::walls::Wall;
 use glam::DVec3;
@@ -205,6 +205,7 @@ fn block_forces(
     // of the group are independent and overlap), then the laws of the engaged ones, summed in
     // contact order.
     const GROUP: usize = 32;
+    let bonded_model = p.bond.is_some();
     let mut geo = [Geometry::default(); GROUP];
     let mut which = [(0u32, 0u32); GROUP];
     let mut slot = 0u32;
@@ -212,6 +213,22 @@ fn block_forces(
         let g1 = (g0 + GROUP).min(contacts.len());
         let mut n = 0;
         for k in g0..g1 {
+            #[cfg(target_arch = "x86_64")]
+            if let Some(ahead) = contacts.get(k + 24) {
+                // SAFETY: a prefetch only hints the cache; the pointer is valid.
+                unsafe {
+                    use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+                    let p = ahead as *const BallContact as *const i8;
+                    _mm_prefetch(p, _MM_HINT_T0);
+                    _mm_prefetch(p.add(64), _MM_HINT_T0);
+                    _mm_prefetch(p.add(128), _MM_HINT_T0);
+                    if bonded_model {
+                        let q = &bonds[k + 24] as *const Bond as *const i8;
+                        _mm_prefetch(q, _MM_HINT_T0);
+                        _mm_prefetch(q.add(64), _MM_HINT_T0);
+                    }
+                }
+            }
             let c = &mut contacts[k];
             let cross_pair = c.b as usize >= end;
             match ball_ball_geometry(c, &bonds[k], balls) {
@@ -243,9 +260,22 @@ fn block_forces(
             }
         }
     }
-    for c in wall_contacts {
-        ball_wall_force(c, walls, balls, p);
-        if c.flags & ACTIVE != 0 {
+    // Wall contacts the same way: geometry of a group, then the laws of those that touch.
+    let mut wgeo = [WallGeometry::default(); GROUP];
+    let mut wwhich = [0usize; GROUP];
+    for w0 in (0..wall_contacts.len()).step_by(GROUP) {
+        let w1 = (w0 + GROUP).min(wall_contacts.len());
+        let mut n = 0;
+        for (k, c) in wall_contacts.iter_mut().enumerate().take(w1).skip(w0) {
+            if let Some(g) = ball_wall_geometry(c, walls, balls) {
+                wgeo[n] = g;
+                wwhich[n] = k;
+                n += 1;
+            }
+        }
+        for (g, &k) in wgeo[..n].iter().zip(&wwhich[..n]) {
+            let c = &mut wall_contacts[k];
+            wall_engaged_force(c, g, walls, balls, p);
             let i = c.ball as usize - base;
             f[i] -= c.force;
             m[i] += c.torque_a;

@@ -238,7 +238,10 @@ pub fn ball_ball_geometry(c: &mut BallContact, bond: &Bond, balls: &BallView) ->
             c.fn_ = 0.0;
             c.fs = DVec3::ZERO;
         }
-        c.gap = f64::INFINITY;
+        // Written only when it changes, so that the cache lines of idle pairs stay clean.
+        if c.gap != f64::INFINITY {
+            c.gap = f64::INFINITY;
+        }
         return None;
     }
     let dist = d.length();
@@ -359,19 +362,32 @@ pub fn engaged_force(
     }
 }
 
-/// Force–displacement update of one ball–wall contact (linear model, no bonds).
-#[inline]
-pub fn ball_wall_force(c: &mut WallContact, walls: &[Wall], balls: &BallView, p: &StepParams) {
-    let ia = c.ball as usize;
-    let wall = &walls[c.wall as usize];
-    let xa = balls.x[ia];
-    let ra = balls.r[ia];
-    let hit = wall.shape.closest_point(xa);
-    let (cp, dist) = match hit {
+/// Where a ball touching a wall stands: the contact point x_C on the wall [m], the distance from the
+/// ball's centre to it [m] and the gap g = distance − R [m] (≤ 0).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct WallGeometry {
+    /// Contact point x_C [m].
+    pub point: DVec3,
+    /// Distance from the ball's centre to x_C [m].
+    pub dist: f64,
+    /// Gap g [m].
+    pub gap: f64,
+}
+
+/// The first half of a ball–wall contact's update: the geometry when the ball touches the wall;
+/// otherwise the contact is cleared (nothing acts) and `None` is returned.
+#[inline(always)]
+pub fn ball_wall_geometry(
+    c: &mut WallContact,
+    walls: &[Wall],
+    balls: &BallView,
+) -> Option<WallGeometry> {
+    let xa = balls.x[c.ball as usize];
+    let (point, dist) = match walls[c.wall as usize].shape.closest_point(xa) {
         Some((cp, _)) => (cp, (cp - xa).length()),
         None => (xa, f64::INFINITY),
     };
-    let gap = dist - ra;
+    let gap = dist - balls.r[c.ball as usize];
     if gap > 0.0 || dist == 0.0 {
         c.flags = 0;
         c.fn_ = 0.0;
@@ -379,8 +395,37 @@ pub fn ball_wall_force(c: &mut WallContact, walls: &[Wall], balls: &BallView, p:
         c.force = DVec3::ZERO;
         c.torque_a = DVec3::ZERO;
         c.gap = gap;
-        return;
+        return None;
     }
+    Some(WallGeometry { point, dist, gap })
+}
+
+/// Force–displacement update of one ball–wall contact (linear model, no bonds).
+#[inline]
+pub fn ball_wall_force(c: &mut WallContact, walls: &[Wall], balls: &BallView, p: &StepParams) {
+    if let Some(g) = ball_wall_geometry(c, walls, balls) {
+        wall_engaged_force(c, &g, walls, balls, p);
+    }
+}
+
+/// The second half of a ball–wall contact's update, for a ball touching the wall with geometry `g`
+/// (see [`ball_wall_geometry`]).
+#[inline(always)]
+pub fn wall_engaged_force(
+    c: &mut WallContact,
+    g: &WallGeometry,
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+) {
+    let ia = c.ball as usize;
+    let wall = &walls[c.wall as usize];
+    let xa = balls.x[ia];
+    let WallGeometry {
+        point: cp,
+        dist,
+        gap,
+    } = *g;
     let n = (cp - xa) / dist;
     let n0 = if c.flags & ACTIVE != 0 { c.normal } else { n };
     let wa = balls.w[ia];

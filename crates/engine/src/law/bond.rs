@@ -193,18 +193,18 @@ impl Bond {
             shear_strength,
         } = model.strength
         {
-            // Fast path without square roots for bonds clearly inside both limits:
-            // σ̄Ā = −F̄n + 4β̄|M̄b|/R̄ < σ̄cĀ and τ̄Ā = |F̄s| + 2β̄|M̄t|/R̄ < τ̄cĀ, squared, with a
+            // Fast path without square roots or divisions for bonds clearly inside both limits:
+            // σ̄ĀR̄ = −F̄nR̄ + 4β̄|M̄b| < σ̄cĀR̄ and τ̄ĀR̄ = |F̄s|R̄ + 2β̄|M̄t| < τ̄cĀR̄, squared, with a
             // relative margin so that it never disagrees with the exact test below.
             const MARGIN: f64 = 1.0 - 1e-9;
-            let a = self.area;
+            let (a, r) = (self.area, self.radius);
             let b = model.moment_factor;
-            let p = (normal_strength * a + self.fn_) * self.radius;
-            let q = shear_strength * a - 2.0 * b * self.mt.abs() / self.radius;
+            let p = (normal_strength * a + self.fn_) * r;
+            let q = shear_strength * a * r - 2.0 * b * self.mt.abs();
             if p > 0.0
                 && q > 0.0
                 && 16.0 * b * b * self.mb.length_squared() < p * p * MARGIN
-                && self.fs.length_squared() < q * q * MARGIN
+                && self.fs.length_squared() * (r * r) < q * q * MARGIN
             {
                 return None;
             }
