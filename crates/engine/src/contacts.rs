@@ -251,21 +251,6 @@ pub fn ball_ball_geometry(c: &mut BallContact, bond: &Bond, balls: &BallView) ->
     })
 }
 
-/// Force–displacement update of one ball–ball contact and its bond slot. Returns what the contact
-/// exerts, or `None` when nothing acts (apart and unbonded, see [`ball_ball_geometry`]); a bond that
-/// breaks on this step is pushed to `cracks`.
-#[inline]
-pub fn ball_ball_force(
-    c: &mut BallContact,
-    bond: &mut Bond,
-    balls: &BallView,
-    p: &StepParams,
-    cracks: &mut Vec<Crack>,
-) -> Option<ContactForce> {
-    let g = ball_ball_geometry(c, bond, balls)?;
-    Some(engaged_force(c, bond, &g, balls, p, cracks))
-}
-
 /// The second half of a ball–ball contact's update, for an engaged pair of geometry `g` (see
 /// [`ball_ball_geometry`]): the linear law, the dashpot, the parallel bond and the moments.
 #[inline(always)]
@@ -398,14 +383,6 @@ pub fn ball_wall_geometry(
         return None;
     }
     Some(WallGeometry { point, dist, gap })
-}
-
-/// Force–displacement update of one ball–wall contact (linear model, no bonds).
-#[inline]
-pub fn ball_wall_force(c: &mut WallContact, walls: &[Wall], balls: &BallView, p: &StepParams) {
-    if let Some(g) = ball_wall_geometry(c, walls, balls) {
-        wall_engaged_force(c, &g, walls, balls, p);
-    }
 }
 
 /// The second half of a ball–wall contact's update, for a ball touching the wall with geometry `g`
