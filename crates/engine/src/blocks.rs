@@ -123,17 +123,6 @@ impl Blocks {
     }
 }
 
-/// Cuts `s` into consecutive pieces at `offsets` (offsets[0] = 0, last = len).
-fn split_at_offsets<'a, T>(mut s: &'a mut [T], offsets: &[u32]) -> Vec<&'a mut [T]> {
-    let mut out = Vec::with_capacity(offsets.len().saturating_sub(1));
-    for w in offsets.windows(2) {
-        let (head, tail) = std::mem::take(&mut s).split_at_mut((w[1] - w[0]) as usize);
-        out.push(head);
-        s = tail;
-    }
-    out
-}
-
 /// The mutable arenas and sums one step of contact forces writes.
 pub struct ForcePass<'a> {
     /// Ball–ball contacts.
@@ -159,44 +148,63 @@ pub fn contact_pass(
     balls: &BallView,
     p: &StepParams,
 ) -> Vec<Crack> {
-    let contacts = split_at_offsets(out.contacts, &blocks.contact_start);
-    let bonds = split_at_offsets(out.bonds, &blocks.contact_start);
-    let wall_contacts = split_at_offsets(out.wall_contacts, &blocks.wall_start);
-    let cross = split_at_offsets(out.cross, &blocks.cross_start);
-    let jobs: Vec<_> = contacts
-        .into_iter()
-        .zip(bonds)
-        .zip(wall_contacts)
-        .zip(cross)
-        .zip(
-            out.force
-                .chunks_mut(blocks.size)
-                .zip(out.moment.chunks_mut(blocks.size)),
-        )
-        .enumerate()
-        .collect();
+    // One job per block: the block's runs of the arenas and of the sums.
+    let mut rest = out;
+    let mut jobs = Vec::with_capacity(blocks.contact_start.len().saturating_sub(1));
+    for k in 0..blocks.contact_start.len().saturating_sub(1) {
+        let len = |o: &[u32]| (o[k + 1] - o[k]) as usize;
+        let balls_in = blocks.size.min(rest.force.len());
+        let (contacts, c) =
+            std::mem::take(&mut rest.contacts).split_at_mut(len(&blocks.contact_start));
+        let (bonds, b) = std::mem::take(&mut rest.bonds).split_at_mut(len(&blocks.contact_start));
+        let (wall_contacts, w) =
+            std::mem::take(&mut rest.wall_contacts).split_at_mut(len(&blocks.wall_start));
+        let (cross, x) = std::mem::take(&mut rest.cross).split_at_mut(len(&blocks.cross_start));
+        let (force, f) = std::mem::take(&mut rest.force).split_at_mut(balls_in);
+        let (moment, m) = std::mem::take(&mut rest.moment).split_at_mut(balls_in);
+        jobs.push((
+            k * blocks.size,
+            ForcePass {
+                contacts,
+                bonds,
+                wall_contacts,
+                cross,
+                force,
+                moment,
+            },
+        ));
+        rest = ForcePass {
+            contacts: c,
+            bonds: b,
+            wall_contacts: w,
+            cross: x,
+            force: f,
+            moment: m,
+        };
+    }
     let cracks: Vec<Vec<Crack>> = jobs
         .into_par_iter()
-        .map(|(k, ((((c, b), w), x), (f, m)))| {
-            block_forces(k * blocks.size, c, b, w, x, f, m, walls, balls, p)
-        })
+        .map(|(base, job)| block_forces(base, job, walls, balls, p))
         .collect();
     cracks.concat()
 }
 
-#[allow(clippy::too_many_arguments)]
+/// One block's contacts; `base` is the index of the block's first ball.
 fn block_forces(
     base: usize,
-    contacts: &mut [BallContact],
-    bonds: &mut [Bond],
-    wall_contacts: &mut [WallContact],
-    cross: &mut [CrossForce],
-    f: &mut [DVec3],
-    m: &mut [DVec3],
+    job: ForcePass,
     walls: &[Wall],
     balls: &BallView,
     p: &StepParams,
 ) -> Vec<Crack> {
+    let ForcePass {
+        contacts,
+        bonds,
+        wall_contacts,
+        cross,
+        force: f,
+        moment: m,
+    } = job;
     f.fill(DVec3::ZERO);
     m.fill(DVec3::ZERO);
     let end = base + f.len();
