@@ -11,12 +11,15 @@
 //! is taken in one fixed order, so results are bit-identical for any thread count.
 
 use crate::contacts::WallContact;
-use crate::contacts::{ball_ball_geometry, ball_wall_geometry, engaged_force, wall_engaged_force};
-use crate::contacts::{BallContact, BallView, Geometry, StepParams, WallGeometry};
+use crate::contacts::{ball_ball_geometry, ball_wall_geometry, wall_engaged_force};
+use crate::contacts::{BallContact, BallView, StepParams, WallGeometry};
+use crate::lanes::Lanes;
 use crate::law::bond::{Bond, Crack};
+use crate::pairs::{engaged_lanes, BlockSums, Engaged, GROUP};
 use crate::walls::Wall;
 use glam::DVec3;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Smallest block [balls].
 pub const MIN_BLOCK: usize = 512;
@@ -189,8 +192,62 @@ pub fn contact_pass(
     cracks.concat()
 }
 
-/// One block's contacts; `base` is the index of the block's first ball.
+/// Whether the contact laws may run eight contacts at a time on processors with AVX-512 (default
+/// true). Results are bit-identical either way; the switch exists to show that.
+static VECTOR_LANES: AtomicBool = AtomicBool::new(true);
+
+/// Lets the contact laws use eight-lane vector instructions where the processor has them (`true`,
+/// the default) or evaluates them one contact at a time (`false`). Process-wide; results are
+/// bit-identical either way.
+pub fn set_vector_lanes(enabled: bool) {
+    VECTOR_LANES.store(enabled, Ordering::Relaxed);
+}
+
+/// True when this process evaluates the contact laws eight contacts at a time.
+pub fn vector_lanes() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        VECTOR_LANES.load(Ordering::Relaxed) && std::arch::is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// One block's contacts; `base` is the index of the block's first ball. The laws run eight
+/// contacts at a time where the processor allows it ([`vector_lanes`]), else one at a time.
 fn block_forces(
+    base: usize,
+    job: ForcePass,
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+) -> Vec<Crack> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if vector_lanes() {
+            // SAFETY: the processor has the instructions enabled for this call.
+            return unsafe { block_forces_avx512(base, job, walls, balls, p) };
+        }
+    }
+    block_forces_body::<f64>(base, job, walls, balls, p)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn block_forces_avx512(
+    base: usize,
+    job: ForcePass,
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+) -> Vec<Crack> {
+    block_forces_body::<crate::lanes::Z8>(base, job, walls, balls, p)
+}
+
+#[inline(always)]
+fn block_forces_body<L: Lanes>(
     base: usize,
     job: ForcePass,
     walls: &[Wall],
@@ -212,14 +269,12 @@ fn block_forces(
     // In groups of GROUP contacts: first the geometry of each pair (the square roots and divisions
     // of the group are independent and overlap), then the laws of the engaged ones, summed in
     // contact order.
-    const GROUP: usize = 32;
     let bonded_model = p.bond.is_some();
-    let mut geo = [Geometry::default(); GROUP];
-    let mut which = [(0u32, 0u32); GROUP];
+    let mut group = Engaged::default();
     let mut slot = 0u32;
     for g0 in (0..contacts.len()).step_by(GROUP) {
         let g1 = (g0 + GROUP).min(contacts.len());
-        let mut n = 0;
+        group.len = 0;
         for k in g0..g1 {
             #[cfg(target_arch = "x86_64")]
             if let Some(ahead) = contacts.get(k + 24) {
@@ -241,31 +296,31 @@ fn block_forces(
             let cross_pair = c.b as usize >= end;
             match ball_ball_geometry(c, &bonds[k], balls) {
                 Some(g) => {
-                    geo[n] = g;
-                    which[n] = (k as u32, if cross_pair { slot } else { u32::MAX });
-                    n += 1;
+                    group.push(k as u32, if cross_pair { slot } else { u32::MAX }, &g);
                 }
                 None if cross_pair => cross[slot as usize] = CrossForce::default(),
                 None => {}
             }
             slot += u32::from(cross_pair);
         }
-        for (g, &(k, s)) in geo[..n].iter().zip(&which[..n]) {
-            let (c, bond) = (&mut contacts[k as usize], &mut bonds[k as usize]);
-            let cf = engaged_force(c, bond, g, balls, p, &mut cracks);
-            let ia = c.a as usize - base;
-            f[ia] -= cf.force;
-            m[ia] += cf.torque_a;
-            if s == u32::MAX {
-                let ib = c.b as usize - base;
-                f[ib] += cf.force;
-                m[ib] += cf.torque_b;
-            } else {
-                cross[s as usize] = CrossForce {
-                    force: cf.force,
-                    torque: cf.torque_b,
-                };
-            }
+        let mut sums = BlockSums {
+            base,
+            force: &mut *f,
+            moment: &mut *m,
+            cross: &mut *cross,
+        };
+        group.pad(L::N);
+        for l0 in (0..group.len).step_by(L::N) {
+            engaged_lanes::<L>(
+                &group,
+                l0,
+                contacts,
+                bonds,
+                balls,
+                p,
+                &mut sums,
+                &mut cracks,
+            );
         }
     }
     // Wall contacts the same way: geometry of a group, then the laws of those that touch.

@@ -5,10 +5,10 @@
 //! (ball, wall). A contact exists from the moment its gap is within the detection margin (plus the
 //! neighbour skin); its linear part is active only while the balls overlap, its bond while intact.
 
-use crate::law::bond::{Bond, BondModel, Crack};
+use crate::law::bond::{Bond, BondModel};
 use crate::law::damping::Dashpot;
 use crate::law::linear::linear_update;
-use crate::law::{rotate_into_plane, FrameRotation};
+use crate::law::rotate_into_plane;
 use crate::walls::Wall;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -89,18 +89,6 @@ impl BallContact {
     pub fn strain_energy(&self) -> f64 {
         spring_energy(self.fn_, self.kn) + spring_energy(self.fs.length_squared().sqrt(), self.ks)
     }
-}
-
-/// What a ball–ball contact exerts this step; kept apart from the contact's state so that the
-/// block sums of [`crate::blocks`] take it straight from the law.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct ContactForce {
-    /// Total force on B (linear + bond + dashpot) [N].
-    pub force: DVec3,
-    /// Moment on A about A's centre [N·m].
-    pub torque_a: DVec3,
-    /// Moment on B about B's centre [N·m].
-    pub torque_b: DVec3,
 }
 
 /// A ball–wall contact: end1 = ball, end2 = wall.
@@ -251,102 +239,6 @@ pub fn ball_ball_geometry(c: &mut BallContact, bond: &Bond, balls: &BallView) ->
     })
 }
 
-/// The second half of a ball–ball contact's update, for an engaged pair of geometry `g` (see
-/// [`ball_ball_geometry`]): the linear law, the dashpot, the parallel bond and the moments.
-#[inline(always)]
-pub fn engaged_force(
-    c: &mut BallContact,
-    bond: &mut Bond,
-    g: &Geometry,
-    balls: &BallView,
-    p: &StepParams,
-    cracks: &mut Vec<Crack>,
-) -> ContactForce {
-    let (ia, ib) = (c.a as usize, c.b as usize);
-    let (ra, rb) = (balls.r[ia], balls.r[ib]);
-    let bonded = c.flags & HAS_BOND != 0 && bond.is_bonded();
-    let (n, gap) = (g.n, g.gap);
-    let n0 = c.normal;
-    // Lever arms: x_C − x_A = la·n and x_C − x_B = −lb·n (contact point mid-gap).
-    let la = ra + 0.5 * gap;
-    let lb = rb + 0.5 * gap;
-    let (wa, wb) = (balls.w[ia], balls.w[ib]);
-    let vrel = balls.v[ib] - balls.v[ia] - (wb * lb + wa * la).cross(n);
-    let vn = vrel.dot(n);
-    let vs = vrel - vn * n;
-    let ddn = vn * p.dt;
-    let dds = vs * p.dt;
-    let spin = 0.5 * (wa + wb).dot(n) * p.dt;
-
-    // Linear part (physics.md §2.1).
-    let rot = (c.fs != DVec3::ZERO || bonded).then(|| FrameRotation::new(n0, n, spin));
-    let fs_rot = match (&rot, c.fs != DVec3::ZERO) {
-        (Some(r), true) => r.apply(c.fs),
-        _ => DVec3::ZERO,
-    };
-    let lin = linear_update(
-        c.kn,
-        c.ks,
-        c.mu,
-        -gap,
-        fs_rot,
-        dds,
-        ddn,
-        c.flags & ACTIVE == 0,
-    );
-    c.slip_energy += lin.slip_energy;
-    c.fn_ = lin.fn_;
-    c.fs = lin.fs;
-    c.flags = (c.flags & HAS_BOND)
-        | if gap <= 0.0 { ACTIVE } else { 0 }
-        | if lin.slip { SLIP } else { 0 };
-    let mut f = (c.fn_) * n + c.fs;
-
-    // Dashpot (physics.md §1.3), only while touching.
-    if let (Some(dp), true) = (p.dashpot, gap <= 0.0) {
-        let fd = dp.force_with(n, vn, vs, c.cn, c.cs, c.fn_, lin.slip);
-        if p.track_energy {
-            c.dashpot_energy -= fd.dot(vrel) * p.dt;
-        }
-        f += fd;
-    }
-
-    // Parallel bond (physics.md §3.2–3.5).
-    let mut mbar = DVec3::ZERO;
-    if bonded {
-        let model = p.bond.expect("bonded contact without a bond model");
-        let r = rot.expect("prepared for bonded contacts");
-        bond.fs = r.apply(bond.fs);
-        bond.mb = r.apply(bond.mb);
-        bond.update(model, n, ddn, dds, (wb - wa) * p.dt);
-        if let Some((mode, sigma, tau)) = bond.check_failure(model) {
-            cracks.push(Crack {
-                step: p.step,
-                time: p.time,
-                id1: balls.id[ia],
-                id2: balls.id[ib],
-                position: balls.x[ia] + la * n,
-                mode,
-                sigma,
-                tau,
-                energy: bond.strain_energy(model),
-            });
-            bond.break_with(mode);
-        } else {
-            f += bond.fn_ * n + bond.fs;
-            mbar = bond.mt * n + bond.mb;
-        }
-    }
-    c.normal = n;
-    c.gap = gap;
-    let nxf = n.cross(f);
-    ContactForce {
-        force: f,
-        torque_b: mbar - lb * nxf,
-        torque_a: -mbar - la * nxf,
-    }
-}
-
 /// Where a ball touching a wall stands: the contact point x_C on the wall [m], the distance from the
 /// ball's centre to it [m] and the gap g = distance − R [m] (≤ 0).
 #[derive(Debug, Clone, Copy, Default)]
@@ -415,7 +307,7 @@ pub fn wall_engaged_force(
     } else {
         DVec3::ZERO
     };
-    let lin = linear_update(
+    let (fn_, fs, slip, slip_energy) = linear_update(
         c.kn,
         c.ks,
         c.mu,
@@ -425,13 +317,13 @@ pub fn wall_engaged_force(
         vn * p.dt,
         c.flags & ACTIVE == 0,
     );
-    c.slip_energy += lin.slip_energy;
-    c.fn_ = lin.fn_;
-    c.fs = lin.fs;
-    c.flags = ACTIVE | if lin.slip { SLIP } else { 0 };
+    c.slip_energy += slip_energy;
+    c.fn_ = fn_;
+    c.fs = fs;
+    c.flags = ACTIVE | if slip { SLIP } else { 0 };
     let mut f = c.fn_ * n + c.fs;
     if let Some(dp) = p.dashpot {
-        let fd = dp.force(n, vn, vs, balls.m[ia], c.kn, c.ks, c.fn_, lin.slip);
+        let fd = dp.force(n, vn, vs, balls.m[ia], c.kn, c.ks, c.fn_, slip);
         if p.track_energy {
             c.dashpot_energy -= fd.dot(vrel) * p.dt;
         }

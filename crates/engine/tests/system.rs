@@ -5,9 +5,6 @@ mod common;
 use common::*;
 use soildem_engine::*;
 
-const R: f64 = 0.003;
-const RHO: f64 = 2600.0;
-
 /// A wall servo pressing on fixed balls of known total stiffness K: with gain G = α/(KΔt) the force
 /// error shrinks by (1 − α) every step.
 #[test]
@@ -57,71 +54,6 @@ fn servo_converges_geometrically() {
         }
         assert_eq!(sim.walls()[0].contact_count, 3);
     }
-}
-
-/// A small bonded pack in a box with gravity: used for determinism and restart checks.
-fn pack_sim(threads: usize) -> Simulation {
-    let mut cfg = config(2e4, 1e4, 0.6, 1e-5);
-    cfg.gravity = DVec3::new(0.0, 0.0, -9.81);
-    cfg.local_damping = 0.3;
-    cfg.threads = threads;
-    cfg.bond = Some(bond_model(0.5, 2e6, 1e6, 8e3, 4e3, 1.0));
-    let mut balls = Balls::new();
-    let mut id = 1;
-    // A jittered cubic lattice, deterministic.
-    let mut h: u64 = 12345;
-    let mut rnd = || {
-        h ^= h << 13;
-        h ^= h >> 7;
-        h ^= h << 17;
-        (h % 1000) as f64 / 1000.0 - 0.5
-    };
-    for k in 0..10 {
-        for j in 0..8 {
-            for i in 0..8 {
-                let p = DVec3::new(
-                    0.004 + 0.0062 * i as f64 + 2e-4 * rnd(),
-                    0.004 + 0.0062 * j as f64 + 2e-4 * rnd(),
-                    0.004 + 0.0062 * k as f64,
-                );
-                let r = R * (1.0 + 0.05 * rnd());
-                balls.push(id, p, r, RHO);
-                id += 1;
-            }
-        }
-    }
-    let l = 0.053;
-    let walls = vec![
-        plane(1, DVec3::ZERO, DVec3::Z, 2e4, 1e4, 0.3),
-        plane(2, DVec3::ZERO, DVec3::X, 2e4, 1e4, 0.3),
-        plane(3, DVec3::new(l, 0.0, 0.0), -DVec3::X, 2e4, 1e4, 0.3),
-        plane(4, DVec3::ZERO, DVec3::Y, 2e4, 1e4, 0.3),
-        plane(5, DVec3::new(0.0, l, 0.0), -DVec3::Y, 2e4, 1e4, 0.3),
-    ];
-    let mut sim = Simulation::new(cfg, balls, walls).unwrap();
-    sim.run(3000).unwrap();
-    sim.install_bonds(2e-4).unwrap();
-    sim
-}
-
-fn fingerprint(sim: &Simulation) -> Vec<u64> {
-    let b = sim.balls();
-    let mut v = Vec::new();
-    for i in 0..b.len() {
-        for q in [
-            b.position[i],
-            b.velocity[i],
-            b.angular_velocity[i],
-            b.force[i],
-        ] {
-            v.extend([q.x.to_bits(), q.y.to_bits(), q.z.to_bits()]);
-        }
-    }
-    for (_, _, bond) in sim.bonds() {
-        v.push(bond.fn_.to_bits());
-    }
-    v.push(sim.energy().slip.to_bits());
-    v
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! Parallel bond, Potyondy–Cundall / PFC4 `pb` and PFC5 `linearpbond` (physics.md §3).
 
+use crate::lanes::{Real, V3};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -86,6 +87,71 @@ pub struct Bond {
     pub mb: DVec3,
 }
 
+/// The forces and moments a bond carries, for one bond or lanes of bonds ([`Real`]); the units and
+/// signs of [`Bond`]'s fields.
+#[derive(Debug, Clone, Copy)]
+pub struct BondLoads<T> {
+    /// Normal force F̄_n (compression +) [N].
+    pub fn_: T,
+    /// Shear force on B, F̄_s [N].
+    pub fs: V3<T>,
+    /// Twisting moment on B, M̄_t [N·m].
+    pub mt: T,
+    /// Bending moment on B, M̄_b [N·m].
+    pub mb: V3<T>,
+}
+
+impl<T: Real> BondLoads<T> {
+    /// Incremental update (physics.md §3.2) of a bond of area Ā `area` [m²] and second moment Ī
+    /// `inertia` [m⁴]; see [`Bond::update`].
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn update(
+        &mut self,
+        model: &BondModel,
+        area: T,
+        inertia: T,
+        n: V3<T>,
+        ddn: T,
+        dds: V3<T>,
+        dtheta: V3<T>,
+    ) {
+        let (kn, ks) = (T::splat(model.kn), T::splat(model.ks));
+        let j = T::splat(2.0) * inertia;
+        let twist = dtheta.dot(n);
+        let bend = dtheta - n.scale(twist);
+        self.fn_ = self.fn_ - kn * area * ddn;
+        self.fs = self.fs - dds.scale(ks * area);
+        self.mt = self.mt - ks * j * twist;
+        self.mb = self.mb - bend.scale(kn * inertia);
+    }
+
+    /// True where the bond is clearly inside both PFC4 strength limits, decided without square
+    /// roots or divisions: σ̄ĀR̄ = −F̄nR̄ + 4β̄|M̄b| < σ̄cĀR̄ and τ̄ĀR̄ = |F̄s|R̄ + 2β̄|M̄t| < τ̄cĀR̄,
+    /// squared, with a relative margin so that it never disagrees with the exact test of
+    /// [`Bond::check_failure`]. Never true for the PFC5 strength (no fast path).
+    #[inline(always)]
+    pub fn surely_intact(&self, model: &BondModel, area: T, radius: T) -> T::Mask {
+        const MARGIN: f64 = 1.0 - 1e-9;
+        let (ns, ss) = match model.strength {
+            BondStrength::Pfc4 {
+                normal_strength,
+                shear_strength,
+            } => (normal_strength, shear_strength),
+            // A NaN strength compares false everywhere: the exact test decides.
+            BondStrength::Pfc5 { .. } => (f64::NAN, f64::NAN),
+        };
+        let (a, r, zero, margin) = (area, radius, T::splat(0.0), T::splat(MARGIN));
+        let b = T::splat(model.moment_factor);
+        let p = (T::splat(ns) * a + self.fn_) * r;
+        let q = T::splat(ss) * a * r - T::splat(2.0) * b * self.mt.abs();
+        p.gt(zero)
+            & q.gt(zero)
+            & (T::splat(16.0) * b * b * self.mb.dot(self.mb)).lt(p * p * margin)
+            & (self.fs.dot(self.fs) * (r * r)).lt(q * q * margin)
+    }
+}
+
 /// Why a bond broke.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
 pub enum CrackMode {
@@ -161,15 +227,22 @@ impl Bond {
     /// into the current contact plane. `ddn` Δδ_n [m], `dds` Δδ_s [m], `dtheta` Δθ = (ω_B − ω_A)Δt [rad].
     #[inline]
     pub fn update(&mut self, model: &BondModel, n: DVec3, ddn: f64, dds: DVec3, dtheta: DVec3) {
-        let a = self.area();
-        let i = self.inertia();
-        let j = 2.0 * i;
-        let twist = dtheta.dot(n);
-        let bend = dtheta - twist * n;
-        self.fn_ -= model.kn * a * ddn;
-        self.fs -= model.ks * a * dds;
-        self.mt -= model.ks * j * twist;
-        self.mb -= model.kn * i * bend;
+        let mut l = BondLoads {
+            fn_: self.fn_,
+            fs: self.fs.into(),
+            mt: self.mt,
+            mb: self.mb.into(),
+        };
+        l.update(
+            model,
+            self.area,
+            self.inertia,
+            n.into(),
+            ddn,
+            dds.into(),
+            dtheta.into(),
+        );
+        (self.fn_, self.fs, self.mt, self.mb) = (l.fn_, l.fs.into(), l.mt, l.mb.into());
     }
 
     /// Largest tensile stress σ̄ and shear stress τ̄ at the bond periphery [Pa] (physics.md §3.3):
@@ -188,26 +261,14 @@ impl Bond {
     /// Checks the strength (physics.md §3.4); returns the failure mode and (σ̄, τ̄) if the bond breaks.
     #[inline]
     pub fn check_failure(&self, model: &BondModel) -> Option<(CrackMode, f64, f64)> {
-        if let BondStrength::Pfc4 {
-            normal_strength,
-            shear_strength,
-        } = model.strength
-        {
-            // Fast path without square roots or divisions for bonds clearly inside both limits:
-            // σ̄ĀR̄ = −F̄nR̄ + 4β̄|M̄b| < σ̄cĀR̄ and τ̄ĀR̄ = |F̄s|R̄ + 2β̄|M̄t| < τ̄cĀR̄, squared, with a
-            // relative margin so that it never disagrees with the exact test below.
-            const MARGIN: f64 = 1.0 - 1e-9;
-            let (a, r) = (self.area, self.radius);
-            let b = model.moment_factor;
-            let p = (normal_strength * a + self.fn_) * r;
-            let q = shear_strength * a * r - 2.0 * b * self.mt.abs();
-            if p > 0.0
-                && q > 0.0
-                && 16.0 * b * b * self.mb.length_squared() < p * p * MARGIN
-                && self.fs.length_squared() * (r * r) < q * q * MARGIN
-            {
-                return None;
-            }
+        let loads = BondLoads {
+            fn_: self.fn_,
+            fs: self.fs.into(),
+            mt: self.mt,
+            mb: self.mb.into(),
+        };
+        if loads.surely_intact(model, self.area, self.radius) {
+            return None;
         }
         let (sigma, tau) = self.stresses(model);
         match model.strength {

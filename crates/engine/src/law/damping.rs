@@ -1,6 +1,7 @@
 //! Damping laws: local (non-viscous) damping of the unbalanced force (physics.md §1.2) and optional
 //! viscous contact dashpots (§1.3).
 
+use crate::lanes::{Real, V3};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -93,17 +94,35 @@ impl Dashpot {
         fn_lin: f64,
         slip: bool,
     ) -> DVec3 {
+        self.force_lanes(n.into(), vn, vs.into(), cn, cs, fn_lin, slip)
+            .into()
+    }
+
+    /// [`Dashpot::force_with`] for one contact or eight lanes.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn force_lanes<T: Real>(
+        &self,
+        n: V3<T>,
+        vn: T,
+        vs: V3<T>,
+        cn: T,
+        cs: T,
+        fn_lin: T,
+        slip: T::Mask,
+    ) -> V3<T> {
         // Normal dashpot force, compression + (like F_n): −c_n·v_n.
         let mut fdn = -cn * vn;
-        if matches!(self.mode, DashpotMode::NoTension | DashpotMode::Both) && fn_lin + fdn < 0.0 {
-            fdn = -fn_lin;
+        if matches!(self.mode, DashpotMode::NoTension | DashpotMode::Both) {
+            fdn = T::select((fn_lin + fdn).lt(T::splat(0.0)), -fn_lin, fdn);
         }
-        let shear_on = !(slip
-            && matches!(
-                self.mode,
-                DashpotMode::NoShearWhileSliding | DashpotMode::Both
-            ));
-        let fds = if shear_on { -cs * vs } else { DVec3::ZERO };
-        fdn * n + fds
+        let mut fds = vs.scale(-cs);
+        if matches!(
+            self.mode,
+            DashpotMode::NoShearWhileSliding | DashpotMode::Both
+        ) {
+            fds = V3::select(slip, V3::splat(0.0), fds);
+        }
+        n.scale(fdn) + fds
     }
 }

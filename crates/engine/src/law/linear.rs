@@ -1,5 +1,6 @@
 //! Linear contact model with Coulomb friction (physics.md §2), and its stiffness conventions (§2.2).
 
+use crate::lanes::{Real, V3};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -77,24 +78,72 @@ pub struct LinearModel {
     pub friction: f64,
 }
 
-/// Result of one linear force update of a contact.
+/// Result of one linear force update of a contact (or of eight lanes of contacts).
 #[derive(Debug, Clone, Copy)]
-pub struct LinearUpdate {
+pub struct LinearUpdate<T: Real = f64> {
     /// Normal force F_n (compression +) [N].
-    pub fn_: f64,
+    pub fn_: T,
     /// Shear force on B, F_s [N].
-    pub fs: DVec3,
+    pub fs: V3<T>,
     /// True when the Coulomb limit was reached (the contact slides).
-    pub slip: bool,
+    pub slip: T::Mask,
     /// Energy dissipated by slip this step, ΔE_μ ≥ 0 [J].
-    pub slip_energy: f64,
+    pub slip_energy: T,
 }
 
 /// Linear force–displacement law, absolute normal force (lin_mode 0; physics.md §2.1).
 ///
 /// `overlap` is U = −g [m]; `fs_rot` the previous shear force already rotated into the current contact
 /// plane; `dds` the shear displacement increment Δδ_s [m]; `newly_active` scales the shear increment by
-/// the fraction of the step spent in contact, with `ddn` the normal increment Δδ_n [m].
+/// the fraction of the step spent in contact, with `ddn` the normal increment Δδ_n [m]. Without
+/// overlap nothing acts.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn linear_law<T: Real>(
+    kn: T,
+    ks: T,
+    mu: T,
+    overlap: T,
+    fs_rot: V3<T>,
+    dds: V3<T>,
+    ddn: T,
+    newly_active: T::Mask,
+) -> LinearUpdate<T> {
+    let (zero, one) = (T::splat(0.0), T::splat(1.0));
+    let touching = overlap.gt(zero);
+    let scaled = newly_active & ddn.lt(zero);
+    let mut dds = dds;
+    if T::any(scaled) {
+        // −U/Δδ_n, clamped to [0, 1]: fraction of the approach done in contact.
+        let corr = -overlap / ddn;
+        let corr = T::select(corr.lt(zero), zero, corr);
+        let corr = T::select(corr.gt(one), one, corr);
+        dds = V3::select(scaled, dds.scale(corr), dds);
+    }
+    let fn_ = kn * overlap;
+    let trial = fs_rot - dds.scale(ks);
+    let limit = mu * fn_;
+    let t2 = trial.dot(trial);
+    let slides = touching & t2.gt(limit * limit);
+    let mut fs = V3::select(touching, trial, V3::splat(0.0));
+    let mut slip_energy = zero;
+    if T::any(slides) {
+        let fs_slip = trial.scale(limit / t2.sqrt());
+        // Slip displacement = total − elastic; dissipated work −½(F_old + F_new)·Δδ_slip.
+        let elastic = V3::select(ks.gt(zero), (fs_rot - fs_slip).div_by(ks), V3::splat(0.0));
+        let e = T::splat(-0.5) * (fs_rot + fs_slip).dot(dds - elastic);
+        fs = V3::select(slides, fs_slip, fs);
+        slip_energy = T::select(slides & e.gt(zero), e, zero);
+    }
+    LinearUpdate {
+        fn_: T::select(touching, fn_, zero),
+        fs,
+        slip: slides,
+        slip_energy,
+    }
+}
+
+/// [`linear_law`] for one contact in glam vectors: (F_n [N], F_s [N], slip, ΔE_μ [J]).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn linear_update(
@@ -103,50 +152,19 @@ pub fn linear_update(
     mu: f64,
     overlap: f64,
     fs_rot: DVec3,
-    mut dds: DVec3,
+    dds: DVec3,
     ddn: f64,
     newly_active: bool,
-) -> LinearUpdate {
-    if overlap <= 0.0 {
-        return LinearUpdate {
-            fn_: 0.0,
-            fs: DVec3::ZERO,
-            slip: false,
-            slip_energy: 0.0,
-        };
-    }
-    if newly_active && ddn < 0.0 {
-        let corr = (-overlap / ddn).clamp(0.0, 1.0);
-        // −U/Δδ_n: fraction of the approach done in contact.
-        dds *= corr;
-    }
-    let fn_ = kn * overlap;
-    let trial = fs_rot - ks * dds;
-    let limit = mu * fn_;
-    let t2 = trial.length_squared();
-    if t2 > limit * limit {
-        let tl = t2.sqrt();
-        let fs = trial * (limit / tl);
-        // Slip displacement = total − elastic; dissipated work −½(F_old + F_new)·Δδ_slip.
-        let elastic = if ks > 0.0 {
-            (fs_rot - fs) / ks
-        } else {
-            DVec3::ZERO
-        };
-        let slip_d = dds - elastic;
-        let e = -0.5 * (fs_rot + fs).dot(slip_d);
-        LinearUpdate {
-            fn_,
-            fs,
-            slip: true,
-            slip_energy: e.max(0.0),
-        }
-    } else {
-        LinearUpdate {
-            fn_,
-            fs: trial,
-            slip: false,
-            slip_energy: 0.0,
-        }
-    }
+) -> (f64, DVec3, bool, f64) {
+    let l = linear_law(
+        kn,
+        ks,
+        mu,
+        overlap,
+        fs_rot.into(),
+        dds.into(),
+        ddn,
+        newly_active,
+    );
+    (l.fn_, l.fs.into(), l.slip, l.slip_energy)
 }

@@ -6,48 +6,51 @@ pub mod bond;
 pub mod damping;
 pub mod linear;
 
+use crate::lanes::{Lanes, Real, V3};
 use glam::DVec3;
 
 /// The rotation of a contact frame over one step (physics.md §3.6): (1) the minimal rotation that
 /// takes the old normal `n0` to the new one `n1`, (2) a spin about `n1` by ½(ω_A + ω_B)·n₁Δt,
 /// (3) re-projection onto the plane ⊥ `n1`. Prepared once per contact, applied to every stored
-/// vector (linear shear force, bond shear force, bond bending moment).
+/// vector (linear shear force, bond shear force, bond bending moment). Generic over [`Real`]: one
+/// contact (`f64`) or eight lanes.
 #[derive(Debug, Clone, Copy)]
-pub struct FrameRotation {
-    c: DVec3,
-    cos: f64,
-    k: f64,
-    n1: DVec3,
-    spin_sin: f64,
-    spin_cos: f64,
+pub struct FrameRotation<T = f64> {
+    c: V3<T>,
+    cos: T,
+    k: T,
+    n1: V3<T>,
+    spin_sin: T,
+    spin_cos: T,
 }
 
-impl FrameRotation {
+impl<T: Real> FrameRotation<T> {
     /// Prepares the rotation from `n0` to `n1` followed by a spin `spin` [rad] about `n1`.
     #[inline(always)]
-    pub fn new(n0: DVec3, n1: DVec3, spin: f64) -> Self {
+    pub fn of(n0: V3<T>, n1: V3<T>, spin: T) -> Self {
         // Rodrigues with the unnormalised axis c = n0 × n1 (|c| = sin θ): no division by a small
         // sine, since (1 − cos θ)/sin²θ = 1/(1 + cos θ).
         let c = n0.cross(n1);
         let cos = n0.dot(n1);
-        let k = if cos > 0.99 {
-            // 1/(1 + cos θ) as a series in h = 1 − cos θ (h ≤ 0.01): relative error < h³/16.
-            let h = 1.0 - cos;
-            0.5 * (1.0 + 0.5 * h + 0.25 * h * h + 0.125 * h * h * h)
-        } else if cos > -0.999_999 {
-            1.0 / (1.0 + cos)
-        } else {
-            0.0
-        };
-        let (spin_sin, spin_cos) = if spin.abs() < 1e-2 {
-            let s2 = spin * spin;
-            (spin * (1.0 - s2 / 6.0), 1.0 - 0.5 * s2 + s2 * s2 / 24.0)
-        } else {
-            spin.sin_cos()
-        };
+        let one = T::splat(1.0);
+        // 1/(1 + cos θ) as a series in h = 1 − cos θ when h ≤ 0.01 (relative error < h³/16).
+        let h = one - cos;
+        let series = T::splat(0.5)
+            * (one + T::splat(0.5) * h + T::splat(0.25) * h * h + T::splat(0.125) * h * h * h);
+        let near = cos.gt(T::splat(0.99));
+        let mut k = series;
+        if T::any(!near) {
+            let far = T::select(
+                cos.gt(T::splat(-0.999_999)),
+                one / (one + cos),
+                T::splat(0.0),
+            );
+            k = T::select(near, series, far);
+        }
+        let (spin_sin, spin_cos) = spin.small_sin_cos();
         Self {
             c,
-            cos: if k == 0.0 { 1.0 } else { cos },
+            cos: T::select(k.eq(T::splat(0.0)), one, cos),
             k,
             n1,
             spin_sin,
@@ -57,11 +60,41 @@ impl FrameRotation {
 
     /// Applies the rotation to `v` (a vector of the old contact plane).
     #[inline(always)]
-    pub fn apply(&self, v: DVec3) -> DVec3 {
+    pub fn rotate(&self, v: V3<T>) -> V3<T> {
         let c = self.c;
-        let r = v * self.cos + c.cross(v) + c * (c.dot(v) * self.k);
-        let r = r * self.spin_cos + self.n1.cross(r) * self.spin_sin;
-        r - r.dot(self.n1) * self.n1
+        let r = v.scale(self.cos) + c.cross(v) + c.scale(c.dot(v) * self.k);
+        let r = r.scale(self.spin_cos) + self.n1.cross(r).scale(self.spin_sin);
+        r - self.n1.scale(r.dot(self.n1))
+    }
+}
+
+impl FrameRotation<f64> {
+    /// Prepares the rotation from `n0` to `n1` followed by a spin `spin` [rad] about `n1`.
+    #[inline(always)]
+    pub fn new(n0: DVec3, n1: DVec3, spin: f64) -> Self {
+        Self::of(n0.into(), n1.into(), spin)
+    }
+
+    /// Applies the rotation to `v` (a vector of the old contact plane).
+    #[inline(always)]
+    pub fn apply(&self, v: DVec3) -> DVec3 {
+        self.rotate(v.into()).into()
+    }
+}
+
+impl<T: Lanes> FrameRotation<T> {
+    /// The rotation of lane `l`.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> FrameRotation<f64> {
+        let v = |a: &V3<T>| V3::from(a.lane(l));
+        FrameRotation {
+            c: v(&self.c),
+            cos: self.cos.get(l),
+            k: self.k.get(l),
+            n1: v(&self.n1),
+            spin_sin: self.spin_sin.get(l),
+            spin_cos: self.spin_cos.get(l),
+        }
     }
 }
 

@@ -1,0 +1,549 @@
+//! Lane types for the contact laws: one formula, evaluated on one contact (`f64`) or on eight
+//! contacts at once (`Z8`, AVX-512, on processors that have it).
+//!
+//! The laws of [`crate::law`] are written once, generic over [`Real`]. A `Z8` operation is the same
+//! IEEE operation applied lane by lane (no fused multiply–add, no approximate reciprocal), so a
+//! contact gives bit-identical results whether it is computed alone or in a lane of eight.
+//! Branches become [`Real::select`]: both sides are computed and one is kept.
+
+use glam::DVec3;
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+/// A number, or a lane of numbers, the contact laws compute with.
+pub trait Real:
+    Copy
+    + std::fmt::Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// Result of a comparison (one flag per lane).
+    type Mask: Copy
+        + std::fmt::Debug
+        + BitAnd<Output = Self::Mask>
+        + BitOr<Output = Self::Mask>
+        + Not<Output = Self::Mask>;
+    /// Every lane `v`.
+    fn splat(v: f64) -> Self;
+    /// Square root (correctly rounded).
+    fn sqrt(self) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// `self < o`.
+    fn lt(self, o: Self) -> Self::Mask;
+    /// `self <= o`.
+    fn le(self, o: Self) -> Self::Mask;
+    /// `self > o`.
+    fn gt(self, o: Self) -> Self::Mask;
+    /// `self == o`.
+    fn eq(self, o: Self) -> Self::Mask;
+    /// `a` where `m` holds, else `b`.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// True when `m` holds in some lane (used to skip work that no lane needs).
+    fn any(m: Self::Mask) -> bool;
+    /// (sin, cos) of a small rotation angle [rad]: the series to fourth order below 10⁻² rad, the
+    /// library functions above.
+    fn small_sin_cos(self) -> (Self, Self);
+}
+
+/// A [`Real`] of `N` lanes that can be filled and read lane by lane.
+pub trait Lanes: Real {
+    /// Number of lanes.
+    const N: usize;
+    /// Lanes `f(0) … f(N − 1)`.
+    fn from_fn(f: impl Fn(usize) -> f64) -> Self;
+    /// Flags `f(0) … f(N − 1)`.
+    fn mask_from_fn(f: impl Fn(usize) -> bool) -> Self::Mask;
+    /// Lane `l`.
+    fn get(self, l: usize) -> f64;
+    /// Flag of lane `l`.
+    fn mask_get(m: Self::Mask, l: usize) -> bool;
+    /// Lanes `a[0] … a[N − 1]`.
+    fn load(a: &[f64]) -> Self;
+    /// Writes the lanes to `out[0] … out[N − 1]`.
+    fn write(self, out: &mut [f64; 8]);
+    /// Lanes `*base.add(idx[l])`.
+    ///
+    /// # Safety
+    /// Every `base.add(idx[l])`, l < N, must point to an initialised f64 of one allocation.
+    unsafe fn gather(base: *const f64, idx: &[i32; 8]) -> Self;
+}
+
+impl Lanes for f64 {
+    const N: usize = 1;
+    #[inline(always)]
+    fn from_fn(f: impl Fn(usize) -> f64) -> Self {
+        f(0)
+    }
+    #[inline(always)]
+    fn mask_from_fn(f: impl Fn(usize) -> bool) -> bool {
+        f(0)
+    }
+    #[inline(always)]
+    fn get(self, _l: usize) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn mask_get(m: bool, _l: usize) -> bool {
+        m
+    }
+    #[inline(always)]
+    fn load(a: &[f64]) -> Self {
+        a[0]
+    }
+    #[inline(always)]
+    fn write(self, out: &mut [f64; 8]) {
+        out[0] = self;
+    }
+    #[inline(always)]
+    unsafe fn gather(base: *const f64, idx: &[i32; 8]) -> Self {
+        // SAFETY: the caller's contract.
+        unsafe { *base.add(idx[0] as usize) }
+    }
+}
+
+/// The series sin θ ≈ θ(1 − θ²/6), cos θ ≈ 1 − θ²/2 + θ⁴/24 (relative error < 10⁻¹² below 10⁻² rad).
+#[inline(always)]
+fn sin_cos_series<T: Real>(a: T) -> (T, T) {
+    let s2 = a * a;
+    (
+        a * (T::splat(1.0) - s2 / T::splat(6.0)),
+        T::splat(1.0) - T::splat(0.5) * s2 + s2 * s2 / T::splat(24.0),
+    )
+}
+
+/// Below this angle [rad] [`Real::small_sin_cos`] uses the series.
+const SERIES_ANGLE: f64 = 1e-2;
+
+impl Real for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> bool {
+        self < o
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> bool {
+        self <= o
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> bool {
+        self > o
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> bool {
+        self == o
+    }
+    #[inline(always)]
+    fn select(m: bool, a: Self, b: Self) -> Self {
+        if m {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn any(m: bool) -> bool {
+        m
+    }
+    #[inline(always)]
+    fn small_sin_cos(self) -> (Self, Self) {
+        if self.abs() < SERIES_ANGLE {
+            sin_cos_series(self)
+        } else {
+            self.sin_cos()
+        }
+    }
+}
+
+/// A 3-vector of [`Real`]s, with the same operation order as glam's `DVec3` (so that `V3<f64>` and
+/// `DVec3` give identical results).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct V3<T> {
+    /// x component.
+    pub x: T,
+    /// y component.
+    pub y: T,
+    /// z component.
+    pub z: T,
+}
+
+impl<T: Real> V3<T> {
+    /// (x, y, z).
+    #[inline(always)]
+    pub fn new(x: T, y: T, z: T) -> Self {
+        Self { x, y, z }
+    }
+    /// Every component `v`.
+    #[inline(always)]
+    pub fn splat(v: f64) -> Self {
+        Self::new(T::splat(v), T::splat(v), T::splat(v))
+    }
+    /// Scalar product (x x' + y y') + z z'.
+    #[inline(always)]
+    pub fn dot(self, o: Self) -> T {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+    /// Vector product.
+    #[inline(always)]
+    pub fn cross(self, o: Self) -> Self {
+        Self::new(
+            self.y * o.z - o.y * self.z,
+            self.z * o.x - o.z * self.x,
+            self.x * o.y - o.x * self.y,
+        )
+    }
+    /// Every component times `s`.
+    #[inline(always)]
+    pub fn scale(self, s: T) -> Self {
+        Self::new(self.x * s, self.y * s, self.z * s)
+    }
+    /// Every component divided by `s`.
+    #[inline(always)]
+    pub fn div_by(self, s: T) -> Self {
+        Self::new(self.x / s, self.y / s, self.z / s)
+    }
+    /// True where all three components are zero (−0 counts as zero).
+    #[inline(always)]
+    pub fn is_zero(self) -> T::Mask {
+        let z = T::splat(0.0);
+        self.x.eq(z) & self.y.eq(z) & self.z.eq(z)
+    }
+    /// `a` where `m` holds, else `b`.
+    #[inline(always)]
+    pub fn select(m: T::Mask, a: Self, b: Self) -> Self {
+        Self::new(
+            T::select(m, a.x, b.x),
+            T::select(m, a.y, b.y),
+            T::select(m, a.z, b.z),
+        )
+    }
+}
+
+impl<T: Real> Add for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self::new(self.x + o.x, self.y + o.y, self.z + o.z)
+    }
+}
+
+impl<T: Real> Sub for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self::new(self.x - o.x, self.y - o.y, self.z - o.z)
+    }
+}
+
+impl<T: Real> Neg for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Self::new(-self.x, -self.y, -self.z)
+    }
+}
+
+impl From<DVec3> for V3<f64> {
+    #[inline(always)]
+    fn from(v: DVec3) -> Self {
+        Self::new(v.x, v.y, v.z)
+    }
+}
+
+impl From<V3<f64>> for DVec3 {
+    #[inline(always)]
+    fn from(v: V3<f64>) -> Self {
+        DVec3::new(v.x, v.y, v.z)
+    }
+}
+
+impl<T: Lanes> V3<T> {
+    /// Lanes from `T::N` vectors `f(0) … f(N − 1)`.
+    #[inline(always)]
+    pub fn from_fn(f: impl Fn(usize) -> DVec3) -> Self {
+        Self::new(
+            T::from_fn(|l| f(l).x),
+            T::from_fn(|l| f(l).y),
+            T::from_fn(|l| f(l).z),
+        )
+    }
+
+    /// Lane `l` as a vector.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> DVec3 {
+        DVec3::new(self.x.get(l), self.y.get(l), self.z.get(l))
+    }
+
+    /// Lanes `(*base.add(idx[l]), *base.add(idx[l] + 1), *base.add(idx[l] + 2))`.
+    ///
+    /// # Safety
+    /// As [`Lanes::gather`], for all three components.
+    #[inline(always)]
+    pub unsafe fn gather(base: *const f64, idx: &[i32; 8]) -> Self {
+        // SAFETY: the caller's contract.
+        unsafe {
+            Self::new(
+                T::gather(base, idx),
+                T::gather(base.add(1), idx),
+                T::gather(base.add(2), idx),
+            )
+        }
+    }
+
+    /// The lanes as eight vectors (the first `T::N` meaningful).
+    #[inline(always)]
+    pub fn write(self) -> [DVec3; 8] {
+        let (mut x, mut y, mut z) = ([0.0; 8], [0.0; 8], [0.0; 8]);
+        self.x.write(&mut x);
+        self.y.write(&mut y);
+        self.z.write(&mut z);
+        std::array::from_fn(|l| DVec3::new(x[l], y[l], z[l]))
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub use avx512::{K8, Z8};
+
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    //! Eight lanes in one AVX-512 register. Every operation is `#[inline(always)]` and only ever
+    //! reached from code compiled with `avx512f` enabled, run on a processor that has it.
+    use super::{sin_cos_series, Lanes, Real, SERIES_ANGLE};
+    use std::arch::x86_64::*;
+    use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+    /// Eight f64 lanes.
+    #[derive(Debug, Clone, Copy)]
+    pub struct Z8(pub __m512d);
+
+    /// Eight flags.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub struct K8(pub __mmask8);
+
+    macro_rules! binop {
+        ($tr:ident, $f:ident, $intr:ident) => {
+            impl $tr for Z8 {
+                type Output = Z8;
+                #[inline(always)]
+                fn $f(self, o: Z8) -> Z8 {
+                    // SAFETY: see the module doc.
+                    Z8(unsafe { $intr(self.0, o.0) })
+                }
+            }
+        };
+    }
+    binop!(Add, add, _mm512_add_pd);
+    binop!(Sub, sub, _mm512_sub_pd);
+    binop!(Mul, mul, _mm512_mul_pd);
+    binop!(Div, div, _mm512_div_pd);
+
+    impl Neg for Z8 {
+        type Output = Z8;
+        #[inline(always)]
+        fn neg(self) -> Z8 {
+            // SAFETY: see the module doc. Flips the sign bit (−0 ↔ +0 as scalar negation).
+            Z8(unsafe {
+                _mm512_castsi512_pd(_mm512_xor_si512(
+                    _mm512_castpd_si512(self.0),
+                    _mm512_set1_epi64(i64::MIN),
+                ))
+            })
+        }
+    }
+
+    impl BitAnd for K8 {
+        type Output = K8;
+        #[inline(always)]
+        fn bitand(self, o: K8) -> K8 {
+            K8(self.0 & o.0)
+        }
+    }
+    impl BitOr for K8 {
+        type Output = K8;
+        #[inline(always)]
+        fn bitor(self, o: K8) -> K8 {
+            K8(self.0 | o.0)
+        }
+    }
+    impl Not for K8 {
+        type Output = K8;
+        #[inline(always)]
+        fn not(self) -> K8 {
+            K8(!self.0)
+        }
+    }
+
+    macro_rules! cmp {
+        ($f:ident, $pred:ident) => {
+            #[inline(always)]
+            fn $f(self, o: Z8) -> K8 {
+                // SAFETY: see the module doc. Ordered predicates: NaN compares false, as in Rust.
+                K8(unsafe { _mm512_cmp_pd_mask::<$pred>(self.0, o.0) })
+            }
+        };
+    }
+
+    impl Real for Z8 {
+        type Mask = K8;
+        #[inline(always)]
+        fn splat(v: f64) -> Self {
+            // SAFETY: see the module doc.
+            Z8(unsafe { _mm512_set1_pd(v) })
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            // SAFETY: see the module doc.
+            Z8(unsafe { _mm512_sqrt_pd(self.0) })
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            // SAFETY: see the module doc.
+            Z8(unsafe { _mm512_abs_pd(self.0) })
+        }
+        cmp!(lt, _CMP_LT_OQ);
+        cmp!(le, _CMP_LE_OQ);
+        cmp!(gt, _CMP_GT_OQ);
+        cmp!(eq, _CMP_EQ_OQ);
+        #[inline(always)]
+        fn select(m: K8, a: Self, b: Self) -> Self {
+            // SAFETY: see the module doc. Lanes whose bit is set come from `a`.
+            Z8(unsafe { _mm512_mask_blend_pd(m.0, b.0, a.0) })
+        }
+        #[inline(always)]
+        fn any(m: K8) -> bool {
+            m.0 != 0
+        }
+        #[inline(always)]
+        fn small_sin_cos(self) -> (Self, Self) {
+            let (s, c) = sin_cos_series(self);
+            let big = !self.abs().lt(Z8::splat(SERIES_ANGLE));
+            if big.0 == 0 {
+                return (s, c);
+            }
+            let (mut sa, mut ca) = ([0.0; 8], [0.0; 8]);
+            for l in 0..8 {
+                (sa[l], ca[l]) = (s.get(l), c.get(l));
+                if Self::mask_get(big, l) {
+                    (sa[l], ca[l]) = self.get(l).sin_cos();
+                }
+            }
+            (Z8::from_fn(|l| sa[l]), Z8::from_fn(|l| ca[l]))
+        }
+    }
+
+    impl Lanes for Z8 {
+        const N: usize = 8;
+        #[inline(always)]
+        fn from_fn(f: impl Fn(usize) -> f64) -> Self {
+            // SAFETY: see the module doc.
+            Z8(unsafe { _mm512_setr_pd(f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7)) })
+        }
+        #[inline(always)]
+        fn mask_from_fn(f: impl Fn(usize) -> bool) -> K8 {
+            let mut m = 0u8;
+            for l in 0..8 {
+                m |= u8::from(f(l)) << l;
+            }
+            K8(m)
+        }
+        #[inline(always)]
+        fn get(self, l: usize) -> f64 {
+            let mut a = [0.0; 8];
+            self.write(&mut a);
+            a[l]
+        }
+        #[inline(always)]
+        fn mask_get(m: K8, l: usize) -> bool {
+            m.0 >> l & 1 != 0
+        }
+        #[inline(always)]
+        fn load(a: &[f64]) -> Self {
+            assert!(a.len() >= 8);
+            // SAFETY: see the module doc; `a` holds eight f64 (checked).
+            Z8(unsafe { _mm512_loadu_pd(a.as_ptr()) })
+        }
+        #[inline(always)]
+        fn write(self, out: &mut [f64; 8]) {
+            // SAFETY: see the module doc; `out` holds eight f64.
+            unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        unsafe fn gather(base: *const f64, idx: &[i32; 8]) -> Self {
+            // SAFETY: the caller's contract, and the module doc.
+            Z8(unsafe {
+                _mm512_i32gather_pd::<8>(_mm256_loadu_si256(idx.as_ptr() as *const __m256i), base)
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn v3_follows_glam() {
+        let (a, b) = (DVec3::new(0.1, -2.0, 3.3), DVec3::new(-4.4, 0.5, 1e-3));
+        let (va, vb) = (V3::from(a), V3::from(b));
+        assert_eq!(DVec3::from(va.cross(vb)), a.cross(b));
+        assert_eq!(va.dot(vb).to_bits(), a.dot(b).to_bits());
+        assert_eq!(DVec3::from(va.scale(0.7) - vb), a * 0.7 - b);
+    }
+
+    #[test]
+    fn small_angles_follow_the_library() {
+        for t in [1e-3f64, 0.2, -5e-3, -1.0, 0.0, 1e-2, 9e-3, 3.0] {
+            let (s, c) = t.small_sin_cos();
+            assert!(
+                (s - t.sin()).abs() < 1e-12 && (c - t.cos()).abs() < 1e-12,
+                "{t}"
+            );
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn eight_lanes_match_one_bit_for_bit() {
+        if !std::arch::is_x86_feature_detected!("avx512f") {
+            return;
+        }
+        #[target_feature(enable = "avx512f")]
+        fn check() {
+            let a = [0.3, -1.7, 2.5e-9, 4.0, -0.0, 1e300, 7.25, -3.5];
+            let b = [1.1, 2.2, -3.3e-7, 0.5, 2.0, 1e-300, -7.25, 9.0];
+            let (za, zb) = (Z8::from_fn(|l| a[l]), Z8::from_fn(|l| b[l]));
+            let z = (za * zb + za) / (zb - za).abs().sqrt();
+            let zn = -za;
+            let zs = Z8::select(za.lt(zb) | za.eq(zb), za, zb);
+            let t = [1e-3, 0.2, -5e-3, -1.0, 0.0, 1e-2, 9e-3, 3.0];
+            let (s8, c8) = Z8::from_fn(|l| t[l]).small_sin_cos();
+            for l in 0..8 {
+                let s = (a[l] * b[l] + a[l]) / (b[l] - a[l]).abs().sqrt();
+                assert_eq!(z.get(l).to_bits(), s.to_bits(), "lane {l}");
+                assert_eq!(zn.get(l).to_bits(), (-a[l]).to_bits());
+                assert_eq!(zs.get(l).to_bits(), a[l].min(b[l]).to_bits());
+                let (s, c) = t[l].small_sin_cos();
+                assert_eq!(
+                    (s8.get(l).to_bits(), c8.get(l).to_bits()),
+                    (s.to_bits(), c.to_bits())
+                );
+            }
+        }
+        // SAFETY: the processor has AVX-512F (checked above).
+        unsafe { check() }
+    }
+}

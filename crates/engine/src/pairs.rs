@@ -1,0 +1,409 @@
+//! The laws of engaged ball–ball pairs, eight at a time (physics.md §2, §1.3, §3).
+//!
+//! [`pair_law`] is the linear law with its frame rotation and the dashpot, written once over
+//! [`Real`]; [`engaged_lanes`] gathers up to eight engaged contacts into lanes, evaluates it, and
+//! then, contact by contact and in contact order, stores the new state, applies the parallel bond
+//! where one is intact and adds the result to the block's sums. Lanes compute exactly what one
+//! contact alone would (see [`crate::lanes`]), so the grouping never changes a result.
+
+use crate::blocks::CrossForce;
+use crate::contacts::{BallContact, BallView, Geometry, StepParams, ACTIVE, HAS_BOND, SLIP};
+use crate::lanes::{Lanes, Real, V3};
+use crate::law::bond::{Bond, BondLoads, Crack};
+use crate::law::damping::Dashpot;
+use crate::law::linear::{linear_law, LinearUpdate};
+use crate::law::FrameRotation;
+use glam::DVec3;
+
+/// What the law of an engaged pair reads.
+#[derive(Debug, Clone, Copy)]
+pub struct PairState<T: Real> {
+    /// Unit normal n from A to B, this step [-].
+    pub n: V3<T>,
+    /// Gap g [m] (negative: overlap).
+    pub gap: T,
+    /// Unit normal of the last step [-].
+    pub n0: V3<T>,
+    /// Linear shear force of the last step [N].
+    pub fs: V3<T>,
+    /// Radii R_A, R_B [m].
+    pub ra: T,
+    /// Radius R_B [m].
+    pub rb: T,
+    /// Velocity of A [m/s].
+    pub va: V3<T>,
+    /// Velocity of B [m/s].
+    pub vb: V3<T>,
+    /// Angular velocity of A [rad/s].
+    pub wa: V3<T>,
+    /// Angular velocity of B [rad/s].
+    pub wb: V3<T>,
+    /// Normal stiffness k_n [N/m].
+    pub kn: T,
+    /// Shear stiffness k_s [N/m].
+    pub ks: T,
+    /// Friction coefficient μ [-].
+    pub mu: T,
+    /// Normal dashpot coefficient c_n [N·s/m].
+    pub cn: T,
+    /// Shear dashpot coefficient c_s [N·s/m].
+    pub cs: T,
+    /// The linear part did not overlap on the last step.
+    pub newly_active: T::Mask,
+}
+
+/// What the law of an engaged pair gives (without the bond).
+#[derive(Debug, Clone, Copy)]
+pub struct PairLaw<T: Real> {
+    /// The linear part.
+    pub lin: LinearUpdate<T>,
+    /// Force on B, linear + dashpot [N].
+    pub force: V3<T>,
+    /// Moment on A about its centre [N·m].
+    pub torque_a: V3<T>,
+    /// Moment on B about its centre [N·m].
+    pub torque_b: V3<T>,
+    /// Dashpot power × Δt, F_d·v_rel Δt (0 unless touching) [J].
+    pub dashpot_work: T,
+    /// The frame rotation of this step.
+    pub rot: FrameRotation<T>,
+    /// Normal displacement increment Δδ_n [m].
+    pub ddn: T,
+    /// Shear displacement increment Δδ_s [m].
+    pub dds: V3<T>,
+    /// Lever arm from A's centre to the contact point [m].
+    pub la: T,
+    /// Lever arm from B's centre to the contact point [m].
+    pub lb: T,
+}
+
+/// The linear law, its frame rotation and the dashpot of an engaged pair (one contact or lanes).
+#[inline(always)]
+pub fn pair_law<T: Real>(s: &PairState<T>, dt: f64, dashpot: Option<&Dashpot>) -> PairLaw<T> {
+    let (n, gap) = (s.n, s.gap);
+    let half = T::splat(0.5);
+    let dt = T::splat(dt);
+    // Lever arms: x_C − x_A = la·n and x_C − x_B = −lb·n (contact point mid-gap).
+    let la = s.ra + half * gap;
+    let lb = s.rb + half * gap;
+    let vrel = s.vb - s.va - (s.wb.scale(lb) + s.wa.scale(la)).cross(n);
+    let vn = vrel.dot(n);
+    let vs = vrel - n.scale(vn);
+    let ddn = vn * dt;
+    let dds = vs.scale(dt);
+    let spin = half * (s.wa + s.wb).dot(n) * dt;
+
+    // Linear part (physics.md §2.1), its shear force carried into the new frame (§3.6).
+    let rot = FrameRotation::of(s.n0, n, spin);
+    let fs_rot = V3::select(s.fs.is_zero(), V3::splat(0.0), rot.rotate(s.fs));
+    let lin = linear_law(s.kn, s.ks, s.mu, -gap, fs_rot, dds, ddn, s.newly_active);
+    let mut force = n.scale(lin.fn_) + lin.fs;
+
+    // Dashpot (physics.md §1.3), only while touching.
+    let mut dashpot_work = T::splat(0.0);
+    if let Some(dp) = dashpot {
+        let touching = gap.le(T::splat(0.0));
+        let fd = dp.force_lanes(n, vn, vs, s.cn, s.cs, lin.fn_, lin.slip);
+        dashpot_work = T::select(touching, fd.dot(vrel) * dt, dashpot_work);
+        force = V3::select(touching, force + fd, force);
+    }
+    let nxf = n.cross(force);
+    PairLaw {
+        lin,
+        force,
+        torque_a: V3::splat(-0.0) - nxf.scale(la),
+        torque_b: V3::splat(0.0) - nxf.scale(lb),
+        dashpot_work,
+        rot,
+        ddn,
+        dds,
+        la,
+        lb,
+    }
+}
+
+/// Contacts per group of the geometry pass.
+pub const GROUP: usize = 32;
+
+/// The engaged contacts of one group: contact index, cross slot (or `u32::MAX`) and geometry, as
+/// columns that load straight into lanes. Entries past `len` repeat the first (lane padding).
+pub struct Engaged {
+    /// Number of engaged contacts.
+    pub len: usize,
+    k: [u32; GROUP + 8],
+    slot: [u32; GROUP + 8],
+    nx: [f64; GROUP + 8],
+    ny: [f64; GROUP + 8],
+    nz: [f64; GROUP + 8],
+    gap: [f64; GROUP + 8],
+}
+
+impl Default for Engaged {
+    fn default() -> Self {
+        Self {
+            len: 0,
+            k: [0; GROUP + 8],
+            slot: [0; GROUP + 8],
+            nx: [0.0; GROUP + 8],
+            ny: [0.0; GROUP + 8],
+            nz: [0.0; GROUP + 8],
+            gap: [0.0; GROUP + 8],
+        }
+    }
+}
+
+impl Engaged {
+    /// Appends contact `k` with cross slot `slot` and geometry `g`.
+    #[inline(always)]
+    pub fn push(&mut self, k: u32, slot: u32, g: &Geometry) {
+        let i = self.len;
+        self.k[i] = k;
+        self.slot[i] = slot;
+        (self.nx[i], self.ny[i], self.nz[i], self.gap[i]) = (g.n.x, g.n.y, g.n.z, g.gap);
+        self.len += 1;
+    }
+
+    /// Fills the entries up to the next multiple of `lanes` with copies of the first.
+    #[inline(always)]
+    pub fn pad(&mut self, lanes: usize) {
+        if self.len == 0 {
+            return;
+        }
+        for i in self.len..self.len.next_multiple_of(lanes) {
+            self.k[i] = self.k[0];
+            self.slot[i] = self.slot[0];
+            (self.nx[i], self.ny[i], self.nz[i], self.gap[i]) =
+                (self.nx[0], self.ny[0], self.nz[0], self.gap[0]);
+        }
+    }
+}
+
+/// Offsets of the f64 fields of [`BallContact`], in f64 units.
+const STRIDE: usize = std::mem::size_of::<BallContact>() / 8;
+const OFF_NORMAL: usize = std::mem::offset_of!(BallContact, normal) / 8;
+const OFF_FS: usize = std::mem::offset_of!(BallContact, fs) / 8;
+const OFF_KN: usize = std::mem::offset_of!(BallContact, kn) / 8;
+const OFF_KS: usize = std::mem::offset_of!(BallContact, ks) / 8;
+const OFF_MU: usize = std::mem::offset_of!(BallContact, mu) / 8;
+const OFF_CN: usize = std::mem::offset_of!(BallContact, cn) / 8;
+const OFF_CS: usize = std::mem::offset_of!(BallContact, cs) / 8;
+const BOND_STRIDE: usize = std::mem::size_of::<Bond>() / 8;
+const OFF_B_FN: usize = std::mem::offset_of!(Bond, fn_) / 8;
+const OFF_B_FS: usize = std::mem::offset_of!(Bond, fs) / 8;
+const OFF_B_MT: usize = std::mem::offset_of!(Bond, mt) / 8;
+const OFF_B_MB: usize = std::mem::offset_of!(Bond, mb) / 8;
+const OFF_B_AREA: usize = std::mem::offset_of!(Bond, area) / 8;
+const OFF_B_INERTIA: usize = std::mem::offset_of!(Bond, inertia) / 8;
+const OFF_B_RADIUS: usize = std::mem::offset_of!(Bond, radius) / 8;
+const _: () = assert!(
+    std::mem::size_of::<Bond>().is_multiple_of(8)
+        && std::mem::align_of::<Bond>() == 8
+        && std::mem::offset_of!(Bond, fs).is_multiple_of(8)
+        && std::mem::offset_of!(Bond, mb).is_multiple_of(8)
+        && std::mem::offset_of!(Bond, fn_).is_multiple_of(8)
+        && std::mem::offset_of!(Bond, mt).is_multiple_of(8)
+        && std::mem::offset_of!(Bond, area).is_multiple_of(8)
+        && std::mem::offset_of!(Bond, inertia).is_multiple_of(8)
+        && std::mem::offset_of!(Bond, radius).is_multiple_of(8)
+);
+const _: () = assert!(
+    std::mem::size_of::<BallContact>().is_multiple_of(8)
+        && std::mem::align_of::<BallContact>() == 8
+        && std::mem::offset_of!(BallContact, normal).is_multiple_of(8)
+        && std::mem::offset_of!(BallContact, fs).is_multiple_of(8)
+);
+
+/// Where one block's sums go.
+pub struct BlockSums<'a> {
+    /// Index of the block's first ball.
+    pub base: usize,
+    /// Contact force sums of the block's balls [N].
+    pub force: &'a mut [DVec3],
+    /// Contact moment sums of the block's balls [N·m].
+    pub moment: &'a mut [DVec3],
+    /// The block's cross slots.
+    pub cross: &'a mut [CrossForce],
+}
+
+/// The engaged contacts `group[l0 .. l0 + L::N]` (fewer at the end of the group): updates the
+/// contacts and their bonds, adds the forces to `sums` in contact order, and appends any crack to
+/// `cracks`. The group must be padded to a multiple of `L::N` ([`Engaged::pad`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn engaged_lanes<L: Lanes>(
+    group: &Engaged,
+    l0: usize,
+    contacts: &mut [BallContact],
+    bonds: &mut [Bond],
+    balls: &BallView,
+    p: &StepParams,
+    sums: &mut BlockSums,
+    cracks: &mut Vec<Crack>,
+) {
+    let len = (group.len - l0).min(L::N);
+    debug_assert!(len > 0 && L::N <= 8);
+    // Gather: contact fields at index k, ball fields at a and b (in f64 units).
+    let (mut ic, mut ia, mut ib, mut ia3, mut ib3) =
+        ([0i32; 8], [0i32; 8], [0i32; 8], [0i32; 8], [0i32; 8]);
+    for l in 0..L::N {
+        let k = group.k[l0 + l] as usize;
+        let c = &contacts[k];
+        assert!(k * STRIDE < i32::MAX as usize && (c.b as usize) < balls.r.len());
+        (ic[l], ia[l], ib[l]) = ((k * STRIDE) as i32, c.a as i32, c.b as i32);
+        (ia3[l], ib3[l]) = (3 * c.a as i32, 3 * c.b as i32);
+    }
+    let cp = contacts.as_ptr() as *const f64;
+    let (xr, xv, xw) = (
+        balls.r.as_ptr(),
+        balls.v.as_ptr() as *const f64,
+        balls.w.as_ptr() as *const f64,
+    );
+    let n = V3::new(
+        L::load(&group.nx[l0..]),
+        L::load(&group.ny[l0..]),
+        L::load(&group.nz[l0..]),
+    );
+    // SAFETY: every index was taken from a contact of the arena (k < contacts.len(), a < b <
+    // balls.len(), checked above); the offsets name f64 fields of `BallContact` (asserted at compile
+    // time), and `DVec3` is three f64 in a row.
+    let state = unsafe {
+        PairState::<L> {
+            n,
+            gap: L::load(&group.gap[l0..]),
+            n0: V3::gather(cp.add(OFF_NORMAL), &ic),
+            fs: V3::gather(cp.add(OFF_FS), &ic),
+            ra: L::gather(xr, &ia),
+            rb: L::gather(xr, &ib),
+            va: V3::gather(xv, &ia3),
+            vb: V3::gather(xv, &ib3),
+            wa: V3::gather(xw, &ia3),
+            wb: V3::gather(xw, &ib3),
+            kn: L::gather(cp.add(OFF_KN), &ic),
+            ks: L::gather(cp.add(OFF_KS), &ic),
+            mu: L::gather(cp.add(OFF_MU), &ic),
+            cn: L::gather(cp.add(OFF_CN), &ic),
+            cs: L::gather(cp.add(OFF_CS), &ic),
+            newly_active: L::mask_from_fn(|l| {
+                contacts[group.k[l0 + l] as usize].flags & ACTIVE == 0
+            }),
+        }
+    };
+    let law = pair_law(&state, p.dt, p.dashpot);
+    let (mut fn_, mut slip_energy, mut dashpot_work) = ([0.0; 8], [0.0; 8], [0.0; 8]);
+    law.lin.fn_.write(&mut fn_);
+    law.lin.slip_energy.write(&mut slip_energy);
+    law.dashpot_work.write(&mut dashpot_work);
+    let fs = law.lin.fs.write();
+
+    // Parallel bonds (physics.md §3.2–3.5) of the lanes that carry an intact one.
+    let mut bonded = [false; 8];
+    for (l, b) in bonded.iter_mut().enumerate().take(len) {
+        let k = group.k[l0 + l] as usize;
+        *b = contacts[k].flags & HAS_BOND != 0 && bonds[k].is_bonded();
+    }
+    let bonded_lanes = L::mask_from_fn(|l| bonded[l]);
+    let (mut force, mut torque_a, mut torque_b) = (law.force, law.torque_a, law.torque_b);
+    let mut loads = None;
+    if L::any(bonded_lanes) {
+        let model = p.bond.expect("bonded contact without a bond model");
+        let mut ix = [0i32; 8];
+        for (l, x) in ix.iter_mut().enumerate().take(L::N) {
+            *x = (group.k[l0 + l] as usize * BOND_STRIDE) as i32;
+        }
+        assert!(bonds.len() == contacts.len() && contacts.len() * BOND_STRIDE < i32::MAX as usize);
+        let bp = bonds.as_ptr() as *const f64;
+        // SAFETY: the bond arena is parallel to the contact arena (checked) and the offsets name
+        // f64 fields of `Bond` (asserted at compile time).
+        let (mut b, area, inertia, radius) = unsafe {
+            (
+                BondLoads {
+                    fn_: L::gather(bp.add(OFF_B_FN), &ix),
+                    fs: V3::gather(bp.add(OFF_B_FS), &ix),
+                    mt: L::gather(bp.add(OFF_B_MT), &ix),
+                    mb: V3::gather(bp.add(OFF_B_MB), &ix),
+                },
+                L::gather(bp.add(OFF_B_AREA), &ix),
+                L::gather(bp.add(OFF_B_INERTIA), &ix),
+                L::gather(bp.add(OFF_B_RADIUS), &ix),
+            )
+        };
+        b.fs = law.rot.rotate(b.fs);
+        b.mb = law.rot.rotate(b.mb);
+        let dtheta = (state.wb - state.wa).scale(L::splat(p.dt));
+        b.update(model, area, inertia, n, law.ddn, law.dds, dtheta);
+        let intact = b.surely_intact(model, area, radius);
+        let fb = law.force + (n.scale(b.fn_) + b.fs);
+        let mbar = n.scale(b.mt) + b.mb;
+        let nxf = n.cross(fb);
+        force = V3::select(bonded_lanes, fb, force);
+        torque_b = V3::select(bonded_lanes, mbar - nxf.scale(law.lb), torque_b);
+        torque_a = V3::select(bonded_lanes, -mbar - nxf.scale(law.la), torque_a);
+        let (mut bfn, mut bmt) = ([0.0; 8], [0.0; 8]);
+        b.fn_.write(&mut bfn);
+        b.mt.write(&mut bmt);
+        loads = Some((model, bfn, b.fs.write(), bmt, b.mb.write(), intact));
+    }
+    let (force, torque_a, torque_b) = (force.write(), torque_a.write(), torque_b.write());
+
+    // Store, bond, sum: contact by contact, in order.
+    for l in 0..len {
+        let (k, s) = (group.k[l0 + l] as usize, group.slot[l0 + l]);
+        let (ia, ib) = (ia[l] as usize, ib[l] as usize);
+        let (c, bond) = (&mut contacts[k], &mut bonds[k]);
+        let (n, gap) = (
+            DVec3::new(group.nx[l0 + l], group.ny[l0 + l], group.nz[l0 + l]),
+            group.gap[l0 + l],
+        );
+        let slip = L::mask_get(law.lin.slip, l);
+        c.slip_energy += slip_energy[l];
+        c.fn_ = fn_[l];
+        c.fs = fs[l];
+        let touching = gap <= 0.0;
+        if p.track_energy && p.dashpot.is_some() && touching {
+            c.dashpot_energy -= dashpot_work[l];
+        }
+        c.flags =
+            (c.flags & HAS_BOND) | if touching { ACTIVE } else { 0 } | if slip { SLIP } else { 0 };
+        let (mut f, mut ta, mut tb) = (force[l], torque_a[l], torque_b[l]);
+        if let (true, Some((model, bfn, bfs, bmt, bmb, intact))) = (bonded[l], &loads) {
+            (bond.fn_, bond.fs, bond.mt, bond.mb) = (bfn[l], bfs[l], bmt[l], bmb[l]);
+            if !L::mask_get(*intact, l) {
+                if let Some((mode, sigma, tau)) = bond.check_failure(model) {
+                    cracks.push(Crack {
+                        step: p.step,
+                        time: p.time,
+                        id1: balls.id[ia],
+                        id2: balls.id[ib],
+                        position: balls.x[ia] + law.la.get(l) * n,
+                        mode,
+                        sigma,
+                        tau,
+                        energy: bond.strain_energy(model),
+                    });
+                    bond.break_with(mode);
+                    // A broken bond carries nothing this step: the linear part alone.
+                    (f, ta, tb) = (
+                        law.force.lane(l),
+                        law.torque_a.lane(l),
+                        law.torque_b.lane(l),
+                    );
+                }
+            }
+        }
+        c.normal = n;
+        c.gap = gap;
+        let i = ia - sums.base;
+        sums.force[i] -= f;
+        sums.moment[i] += ta;
+        if s == u32::MAX {
+            let j = ib - sums.base;
+            sums.force[j] += f;
+            sums.moment[j] += tb;
+        } else {
+            sums.cross[s as usize] = CrossForce {
+                force: f,
+                torque: tb,
+            };
+        }
+    }
+}
