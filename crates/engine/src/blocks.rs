@@ -18,7 +18,6 @@ use crate::law::bond::{Bond, Crack};
 use crate::pairs::{engaged_lanes, BlockSums, Engaged, GROUP};
 use crate::walls::Wall;
 use glam::DVec3;
-use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Smallest block [balls].
@@ -59,6 +58,9 @@ pub struct Blocks {
     pub cross_b_start: Vec<u32>,
     /// Cross slots where the ball is end2, ascending (= ascending contact index).
     pub cross_list: Vec<u32>,
+    /// For each block, the lowest block with a contact into it (the block itself when none): the
+    /// blocks whose contact laws read this block's balls.
+    pub cross_from: Vec<u32>,
 }
 
 impl Blocks {
@@ -69,12 +71,15 @@ impl Blocks {
         let mut contact_start = vec![0u32; nb + 1];
         let mut cross_start = vec![0u32; nb + 1];
         let mut cross_b_start = vec![0u32; n + 1];
+        let mut cross_from: Vec<u32> = (0..nb as u32).collect();
         for c in contacts {
             let k = c.a as usize / size;
             contact_start[k + 1] += 1;
-            if c.b as usize / size != k {
+            let kb = c.b as usize / size;
+            if kb != k {
                 cross_start[k + 1] += 1;
                 cross_b_start[c.b as usize + 1] += 1;
+                cross_from[kb] = cross_from[kb].min(k as u32);
             }
         }
         let mut wall_start = vec![0u32; nb + 1];
@@ -107,6 +112,7 @@ impl Blocks {
             cross_start,
             cross_b_start,
             cross_list,
+            cross_from,
         }
     }
 
@@ -121,7 +127,8 @@ impl Blocks {
             + self.wall_start.capacity()
             + self.cross_start.capacity()
             + self.cross_b_start.capacity()
-            + self.cross_list.capacity())
+            + self.cross_list.capacity()
+            + self.cross_from.capacity())
             * 4
     }
 }
@@ -140,56 +147,6 @@ pub struct ForcePass<'a> {
     pub force: &'a mut [DVec3],
     /// Per-ball contact moment sums, without the cross contributions [N·m].
     pub moment: &'a mut [DVec3],
-}
-
-/// Step (3): every contact's force–displacement law, summed per block into `force`/`moment` (plus the
-/// cross buffer). Returns the cracks of this step in contact order.
-pub fn contact_pass(
-    out: ForcePass,
-    blocks: &Blocks,
-    walls: &[Wall],
-    balls: &BallView,
-    p: &StepParams,
-) -> Vec<Crack> {
-    // One job per block: the block's runs of the arenas and of the sums.
-    let mut rest = out;
-    let mut jobs = Vec::with_capacity(blocks.contact_start.len().saturating_sub(1));
-    for k in 0..blocks.contact_start.len().saturating_sub(1) {
-        let len = |o: &[u32]| (o[k + 1] - o[k]) as usize;
-        let balls_in = blocks.size.min(rest.force.len());
-        let (contacts, c) =
-            std::mem::take(&mut rest.contacts).split_at_mut(len(&blocks.contact_start));
-        let (bonds, b) = std::mem::take(&mut rest.bonds).split_at_mut(len(&blocks.contact_start));
-        let (wall_contacts, w) =
-            std::mem::take(&mut rest.wall_contacts).split_at_mut(len(&blocks.wall_start));
-        let (cross, x) = std::mem::take(&mut rest.cross).split_at_mut(len(&blocks.cross_start));
-        let (force, f) = std::mem::take(&mut rest.force).split_at_mut(balls_in);
-        let (moment, m) = std::mem::take(&mut rest.moment).split_at_mut(balls_in);
-        jobs.push((
-            k * blocks.size,
-            ForcePass {
-                contacts,
-                bonds,
-                wall_contacts,
-                cross,
-                force,
-                moment,
-            },
-        ));
-        rest = ForcePass {
-            contacts: c,
-            bonds: b,
-            wall_contacts: w,
-            cross: x,
-            force: f,
-            moment: m,
-        };
-    }
-    let cracks: Vec<Vec<Crack>> = jobs
-        .into_par_iter()
-        .map(|(base, job)| block_forces(base, job, walls, balls, p))
-        .collect();
-    cracks.concat()
 }
 
 /// Whether the contact laws may run eight contacts at a time on processors with AVX-512 (default
@@ -217,9 +174,9 @@ pub fn vector_lanes() -> bool {
 
 /// One block's contacts; `base` is the index of the block's first ball. The laws run eight
 /// contacts at a time where the processor allows it ([`vector_lanes`]), else one at a time.
-fn block_forces(
+pub(crate) fn block_forces(
     base: usize,
-    job: ForcePass,
+    job: &mut ForcePass,
     walls: &[Wall],
     balls: &BallView,
     p: &StepParams,
@@ -238,7 +195,7 @@ fn block_forces(
 #[target_feature(enable = "avx512f")]
 unsafe fn block_forces_avx512(
     base: usize,
-    job: ForcePass,
+    job: &mut ForcePass,
     walls: &[Wall],
     balls: &BallView,
     p: &StepParams,
@@ -249,7 +206,7 @@ unsafe fn block_forces_avx512(
 #[inline(always)]
 fn block_forces_body<L: Lanes>(
     base: usize,
-    job: ForcePass,
+    job: &mut ForcePass,
     walls: &[Wall],
     balls: &BallView,
     p: &StepParams,
@@ -262,6 +219,13 @@ fn block_forces_body<L: Lanes>(
         force: f,
         moment: m,
     } = job;
+    let (contacts, bonds, wall_contacts, cross): (
+        &mut [BallContact],
+        &mut [Bond],
+        &mut [WallContact],
+        &mut [CrossForce],
+    ) = (contacts, bonds, wall_contacts, cross);
+    let (f, m): (&mut [DVec3], &mut [DVec3]) = (f, m);
     f.fill(DVec3::ZERO);
     m.fill(DVec3::ZERO);
     let end = base + f.len();

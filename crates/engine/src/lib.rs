@@ -28,6 +28,7 @@ pub mod lanes;
 pub mod law;
 pub mod motion;
 pub mod pairs;
+pub mod pass;
 pub mod sim;
 pub mod timestep;
 pub mod walls;

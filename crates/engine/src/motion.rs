@@ -1,12 +1,11 @@
 //! Steps (4) and (5) of the cycle: sum the contact forces on each ball, add gravity and applied
 //! forces, apply local damping, and integrate with the central-difference scheme (physics.md §1.1–1.2).
 
-use crate::balls::{Balls, FIX_ROTATION, FIX_TRANSLATION};
+use crate::balls::{FIX_ROTATION, FIX_TRANSLATION};
 use crate::blocks::{Blocks, CrossForce};
 use crate::config::EngineConfig;
 use crate::law::damping::local_damping;
 use glam::DVec3;
-use rayon::prelude::*;
 
 /// What one integration pass reports.
 #[derive(Debug, Default, Clone, Copy)]
@@ -26,7 +25,8 @@ pub struct MotionReport {
 }
 
 impl MotionReport {
-    fn add(mut self, o: MotionReport) -> MotionReport {
+    /// Combines the reports of two sets of balls (sums; largest displacement; lowest bad ball).
+    pub fn combine(mut self, o: MotionReport) -> MotionReport {
         self.kinetic += o.kinetic;
         self.damping += o.damping;
         self.body_work += o.body_work;
@@ -40,113 +40,115 @@ impl MotionReport {
     }
 }
 
-/// Completes each ball's force sum with its cross contributions (see [`crate::blocks`]) and moves
-/// every ball one step. `balls.force`/`balls.moment` hold the block sums on entry and the full contact
-/// sums on return. Partial energy sums are taken over the blocks and added in block order,
-/// so the result does not depend on the number of threads.
-pub fn integrate(
-    balls: &mut Balls,
-    cross: &[CrossForce],
+/// What the law of motion reads besides the block's own balls.
+pub struct MotionParams<'a> {
+    /// Local damping α, gravity, energy tracking.
+    pub cfg: &'a EngineConfig,
+    /// Timestep Δt [s].
+    pub dt: f64,
+    /// Positions at the last neighbour rebuild [m].
+    pub reference: &'a [DVec3],
+    /// Gravitational masses [kg].
+    pub mass: &'a [f64],
+    /// Inertial masses (density-scaled) [kg].
+    pub inertial_mass: &'a [f64],
+    /// Inertial moments of inertia (density-scaled) [kg·m²].
+    pub inertial_inertia: &'a [f64],
+    /// Fixity flags.
+    pub fixity: &'a [u8],
+    /// Applied forces [N].
+    pub applied: &'a [DVec3],
+}
+
+/// One block of balls, `base..base + old.0.len()`: positions, velocities and angular velocities at
+/// the start of the step (`old`), and where their new values go (`new`).
+pub struct MotionBlock<'a> {
+    /// Index of the block's first ball.
+    pub base: usize,
+    /// x(t) [m], v(t − Δt/2) [m/s], ω(t − Δt/2) [rad/s] of the block's balls.
+    pub old: (&'a [DVec3], &'a [DVec3], &'a [DVec3]),
+    /// x(t + Δt), v(t + Δt/2), ω(t + Δt/2), written here.
+    pub new: (&'a mut [DVec3], &'a mut [DVec3], &'a mut [DVec3]),
+    /// Block sums of the contact forces [N] on entry; the full sums on return.
+    pub force: &'a mut [DVec3],
+    /// Block sums of the contact moments [N·m] on entry; the full sums on return.
+    pub moment: &'a mut [DVec3],
+}
+
+/// Steps (4) and (5) for one block: completes each ball's force sum with its cross contributions
+/// (`cross(slot)`, see [`crate::blocks`], in ascending contact order), adds gravity and applied
+/// forces, applies local damping and moves the balls one step.
+pub fn integrate_block<'c>(
+    b: MotionBlock,
     blocks: &Blocks,
-    reference: &[DVec3],
-    cfg: &EngineConfig,
-    dt: f64,
+    cross: impl Fn(u32) -> &'c CrossForce,
+    p: &MotionParams,
 ) -> MotionReport {
-    let alpha = cfg.local_damping;
-    let g = cfg.gravity;
-    let energy = cfg.track_energy;
-    let chunk = blocks.size;
-    let Balls {
-        position,
-        velocity,
-        angular_velocity,
-        force,
-        moment,
-        mass,
-        inertial_mass,
-        inertial_inertia,
-        fixity,
-        applied_force,
-        ..
-    } = balls;
-    let (mass, im, ii, fixity, applied) = (
-        &*mass,
-        &*inertial_mass,
-        &*inertial_inertia,
-        &*fixity,
-        &*applied_force,
-    );
-    let parts: Vec<MotionReport> = position
-        .par_chunks_mut(chunk)
-        .zip(velocity.par_chunks_mut(chunk))
-        .zip(angular_velocity.par_chunks_mut(chunk))
-        .zip(force.par_chunks_mut(chunk))
-        .zip(moment.par_chunks_mut(chunk))
-        .enumerate()
-        .map(|(ch, ((((xs, vs), ws), fs), ms))| {
-            let mut rep = MotionReport::default();
-            let mut dmax2: f64 = 0.0;
-            for k in 0..xs.len() {
-                let i = ch * chunk + k;
-                // (4) Sum of contact forces and moments: the block's own sum, then the cross
-                // contributions in ascending contact order.
-                let mut f = fs[k];
-                let mut m = ms[k];
-                let (s0, s1) = (blocks.cross_b_start[i], blocks.cross_b_start[i + 1]);
-                for &slot in &blocks.cross_list[s0 as usize..s1 as usize] {
-                    let c = &cross[slot as usize];
-                    f += c.force;
-                    m += c.torque;
-                }
-                fs[k] = f;
-                ms[k] = m;
-                let body = mass[i] * g + applied[i];
-                let ftot = f + body;
-                let v0 = vs[k];
-                let w0 = ws[k];
-                // (5) Law of motion.
-                let (v1, fw) = if fixity[i] & FIX_TRANSLATION != 0 {
-                    if energy {
-                        rep.boundary_work -= ftot.dot(v0) * dt;
-                    }
-                    (v0, DVec3::ZERO)
-                } else {
-                    let fd = local_damping(ftot, v0, alpha);
-                    let v1 = v0 + fd * (dt / im[i]);
-                    (v1, fd - ftot)
-                };
-                let (w1, mw) = if fixity[i] & FIX_ROTATION != 0 {
-                    if energy {
-                        rep.boundary_work -= m.dot(w0) * dt;
-                    }
-                    (w0, DVec3::ZERO)
-                } else {
-                    let md = local_damping(m, w0, alpha);
-                    let w1 = w0 + md * (dt / ii[i]);
-                    (w1, md - m)
-                };
-                let x1 = xs[k] + v1 * dt;
-                if !(v1.is_finite() && w1.is_finite() && x1.is_finite()) && rep.bad_ball.is_none() {
-                    rep.bad_ball = Some(i);
-                }
-                if energy {
-                    let vm = 0.5 * (v0 + v1);
-                    let wm = 0.5 * (w0 + w1);
-                    rep.kinetic +=
-                        0.5 * im[i] * vm.length_squared() + 0.5 * ii[i] * wm.length_squared();
-                    rep.damping -= (fw.dot(vm) + mw.dot(wm)) * dt;
-                    rep.body_work += body.dot(vm) * dt;
-                }
-                vs[k] = v1;
-                ws[k] = w1;
-                xs[k] = x1;
-                dmax2 = dmax2.max(x1.distance_squared(reference[i]));
+    let alpha = p.cfg.local_damping;
+    let g = p.cfg.gravity;
+    let energy = p.cfg.track_energy;
+    let dt = p.dt;
+    let (im, ii) = (p.inertial_mass, p.inertial_inertia);
+    let (xs, vs, ws) = b.old;
+    let (xn, vn, wn) = b.new;
+    let (fs, ms) = (b.force, b.moment);
+    let mut rep = MotionReport::default();
+    let mut dmax2: f64 = 0.0;
+    for k in 0..xs.len() {
+        let i = b.base + k;
+        // (4) Sum of contact forces and moments: the block's own sum, then the cross
+        // contributions in ascending contact order.
+        let mut f = fs[k];
+        let mut m = ms[k];
+        let (s0, s1) = (blocks.cross_b_start[i], blocks.cross_b_start[i + 1]);
+        for &slot in &blocks.cross_list[s0 as usize..s1 as usize] {
+            let c = cross(slot);
+            f += c.force;
+            m += c.torque;
+        }
+        fs[k] = f;
+        ms[k] = m;
+        let body = p.mass[i] * g + p.applied[i];
+        let ftot = f + body;
+        let v0 = vs[k];
+        let w0 = ws[k];
+        // (5) Law of motion.
+        let (v1, fw) = if p.fixity[i] & FIX_TRANSLATION != 0 {
+            if energy {
+                rep.boundary_work -= ftot.dot(v0) * dt;
             }
-            rep.max_displacement = dmax2.sqrt();
-            rep
-        })
-        .collect();
-    parts
-        .into_iter()
-        .fold(MotionReport::default(), MotionReport::add)
+            (v0, DVec3::ZERO)
+        } else {
+            let fd = local_damping(ftot, v0, alpha);
+            let v1 = v0 + fd * (dt / im[i]);
+            (v1, fd - ftot)
+        };
+        let (w1, mw) = if p.fixity[i] & FIX_ROTATION != 0 {
+            if energy {
+                rep.boundary_work -= m.dot(w0) * dt;
+            }
+            (w0, DVec3::ZERO)
+        } else {
+            let md = local_damping(m, w0, alpha);
+            let w1 = w0 + md * (dt / ii[i]);
+            (w1, md - m)
+        };
+        let x1 = xs[k] + v1 * dt;
+        if !(v1.is_finite() && w1.is_finite() && x1.is_finite()) && rep.bad_ball.is_none() {
+            rep.bad_ball = Some(i);
+        }
+        if energy {
+            let vm = 0.5 * (v0 + v1);
+            let wm = 0.5 * (w0 + w1);
+            rep.kinetic += 0.5 * im[i] * vm.length_squared() + 0.5 * ii[i] * wm.length_squared();
+            rep.damping -= (fw.dot(vm) + mw.dot(wm)) * dt;
+            rep.body_work += body.dot(vm) * dt;
+        }
+        vn[k] = v1;
+        wn[k] = w1;
+        xn[k] = x1;
+        dmax2 = dmax2.max(x1.distance_squared(p.reference[i]));
+    }
+    rep.max_displacement = dmax2.sqrt();
+    rep
 }

@@ -1,13 +1,15 @@
 //! The model and its calculation cycle (physics.md §1.1).
 
 use crate::balls::Balls;
-use crate::blocks::{contact_pass, Blocks, CrossForce, ForcePass};
+use crate::blocks::{Blocks, CrossForce, ForcePass};
 use crate::config::{EngineConfig, Timestep};
 use crate::contacts::{BallContact, BallView, StepParams, WallContact, ACTIVE, HAS_BOND};
 use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts};
 use crate::energy::Energy;
 use crate::error::{invalid, EngineError};
 use crate::law::bond::{Bond, Crack};
+use crate::motion::MotionParams;
+use crate::pass::{step_pass, NextState};
 use crate::walls::Wall;
 use glam::DVec3;
 use rand_pcg::Pcg64;
@@ -66,6 +68,8 @@ pub struct Simulation {
     blocks: Blocks,
     /// Forces of the cross contacts of the current step (derived; recomputed every step).
     cross: Vec<CrossForce>,
+    /// The second set of x, v, ω the law of motion writes into (swapped in every step).
+    next: [Vec<DVec3>; 3],
     pool: Arc<rayon::ThreadPool>,
 }
 
@@ -125,6 +129,7 @@ impl Simulation {
             state,
             blocks,
             cross,
+            next: Default::default(),
             pool: Arc::new(pool),
         };
         sim.update_dashpots();
@@ -367,9 +372,9 @@ impl Simulation {
                     self.choose_timestep(false)?;
                 }
             }
-            self.contact_forces();
+            let moved = self.forces_and_motion();
             self.sum_wall_forces();
-            self.integrate()?;
+            moved?;
             self.state.step += 1;
             self.state.time += self.state.dt;
             Ok(())
@@ -452,16 +457,23 @@ impl Simulation {
         }
     }
 
-    /// (3) Force–displacement law on every contact; bonds that break become cracks.
-    fn contact_forces(&mut self) {
+    /// (3) Force–displacement law on every contact (bonds that break become cracks), then (4)+(5)
+    /// the force sums, damping and the law of motion, in one pass; see [`crate::pass`].
+    fn forces_and_motion(&mut self) -> Result<(), EngineError> {
         let s = &mut self.state;
+        let n = s.balls.len();
+        for v in &mut self.next {
+            v.resize(n, DVec3::ZERO);
+        }
+        let [nx, nv, nw] = &mut self.next;
+        let b = &mut s.balls;
         let view = BallView {
-            x: &s.balls.position,
-            v: &s.balls.velocity,
-            w: &s.balls.angular_velocity,
-            r: &s.balls.radius,
-            m: &s.balls.inertial_mass,
-            id: &s.balls.id,
+            x: &b.position,
+            v: &b.velocity,
+            w: &b.angular_velocity,
+            r: &b.radius,
+            m: &b.inertial_mass,
+            id: &b.id,
         };
         let params = StepParams {
             dt: s.dt,
@@ -471,18 +483,52 @@ impl Simulation {
             dashpot: s.config.dashpot.as_ref(),
             track_energy: s.config.track_energy,
         };
+        let motion = MotionParams {
+            cfg: &s.config,
+            dt: s.dt,
+            reference: &s.reference_positions,
+            mass: &b.mass,
+            inertial_mass: &b.inertial_mass,
+            inertial_inertia: &b.inertial_inertia,
+            fixity: &b.fixity,
+            applied: &b.applied_force,
+        };
         let out = ForcePass {
             contacts: &mut s.contacts,
             bonds: &mut s.bonds,
             wall_contacts: &mut s.wall_contacts,
             cross: &mut self.cross,
-            force: &mut s.balls.force,
-            moment: &mut s.balls.moment,
+            force: &mut b.force,
+            moment: &mut b.moment,
         };
-        let cracks = contact_pass(out, &self.blocks, &s.walls, &view, &params);
+        let next = NextState {
+            x: nx,
+            v: nv,
+            w: nw,
+        };
+        let (cracks, report) =
+            step_pass(out, next, &self.blocks, &s.walls, &view, &params, &motion);
+        std::mem::swap(&mut b.position, nx);
+        std::mem::swap(&mut b.velocity, nv);
+        std::mem::swap(&mut b.angular_velocity, nw);
         s.crack_count += cracks.len() as u64;
         s.energy.bond_break += cracks.iter().map(|c| c.energy).sum::<f64>();
         s.cracks.extend(cracks);
+        if let Some(i) = report.bad_ball {
+            return Err(EngineError::NonFinite {
+                quantity: "velocity or position",
+                id: s.balls.id[i],
+                step: s.step,
+            });
+        }
+        s.max_displacement = report.max_displacement;
+        if s.config.track_energy {
+            s.energy.kinetic = report.kinetic;
+            s.energy.local_damping += report.damping;
+            s.energy.body_work += report.body_work;
+            s.energy.boundary_work += report.boundary_work;
+        }
+        Ok(())
     }
 
     /// Force and summed normal stiffness on each wall; work done by moving walls.
@@ -507,34 +553,6 @@ impl Simulation {
                 s.energy.boundary_work += -w.force.dot(w.velocity) * dt;
             }
         }
-    }
-
-    /// (4)+(5) Sum forces, damp, and apply the law of motion; see [`crate::motion`].
-    fn integrate(&mut self) -> Result<(), EngineError> {
-        let s = &mut self.state;
-        let out = crate::motion::integrate(
-            &mut s.balls,
-            &self.cross,
-            &self.blocks,
-            &s.reference_positions,
-            &s.config,
-            s.dt,
-        );
-        if let Some(i) = out.bad_ball {
-            return Err(EngineError::NonFinite {
-                quantity: "velocity or position",
-                id: s.balls.id[i],
-                step: s.step,
-            });
-        }
-        s.max_displacement = out.max_displacement;
-        if s.config.track_energy {
-            s.energy.kinetic = out.kinetic;
-            s.energy.local_damping += out.damping;
-            s.energy.body_work += out.body_work;
-            s.energy.boundary_work += out.boundary_work;
-        }
-        Ok(())
     }
 
     /// Restarts the energy bookkeeping from now: accumulated terms are zeroed and the initial energy
@@ -653,7 +671,8 @@ impl Simulation {
         let contacts = s.contacts.capacity() * size_of::<BallContact>()
             + s.bonds.capacity() * size_of::<Bond>()
             + s.wall_contacts.capacity() * size_of::<WallContact>()
-            + self.cross.capacity() * size_of::<CrossForce>();
+            + self.cross.capacity() * size_of::<CrossForce>()
+            + self.next.iter().map(Vec::capacity).sum::<usize>() * v3;
         let derived = self.blocks.memory_bytes();
         balls + contacts + derived
     }

@@ -1,0 +1,193 @@
+//! Steps (3)–(5) of the cycle in one parallel pass over the blocks (physics.md §1.1).
+//!
+//! Every thread of the pool first takes blocks in ascending order and applies their contact laws
+//! ([`crate::blocks`]), then takes blocks again in ascending order and moves their balls
+//! ([`crate::motion`]). A block's balls move once the contact laws of every block that reads them
+//! are done: the block itself and the blocks from [`Blocks::cross_from`] up (a contact is owned by
+//! its end1, the lower index, so no later block reads them). The new positions and velocities go to
+//! a second set of arrays, swapped in afterwards, so the contact laws always read the state at the
+//! start of the step. Each block's work is the same whichever thread does it and the results are
+//! combined in block order: bit-identical for any thread count.
+
+use crate::blocks::{block_forces, Blocks, CrossForce, ForcePass};
+use crate::contacts::{BallView, StepParams};
+use crate::law::bond::Crack;
+use crate::motion::{integrate_block, MotionBlock, MotionParams, MotionReport};
+use crate::walls::Wall;
+use glam::DVec3;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, OnceLock};
+
+/// Where the new ball state of a step goes: x(t + Δt) [m], v(t + Δt/2) [m/s], ω(t + Δt/2) [rad/s].
+pub struct NextState<'a> {
+    /// New positions [m].
+    pub x: &'a mut [DVec3],
+    /// New velocities [m/s].
+    pub v: &'a mut [DVec3],
+    /// New angular velocities [rad/s].
+    pub w: &'a mut [DVec3],
+}
+
+/// What a block's contact laws hand to its law of motion.
+struct Contacted<'a> {
+    cracks: Vec<Crack>,
+    cross: &'a [CrossForce],
+    sums: Mutex<Option<(&'a mut [DVec3], &'a mut [DVec3])>>,
+}
+
+/// Steps (3)–(5) for all balls: the contact laws summed per block into `out.force`/`out.moment` (full
+/// sums on return), the law of motion writing the new state into `next`. Returns the cracks of the
+/// step in contact order and the motion report.
+pub fn step_pass(
+    out: ForcePass,
+    next: NextState,
+    blocks: &Blocks,
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+    motion: &MotionParams,
+) -> (Vec<Crack>, MotionReport) {
+    let nb = blocks.contact_start.len().saturating_sub(1);
+    // Cut the arenas and the ball arrays into per-block pieces.
+    let mut rest = out;
+    let mut next = next;
+    let mut jobs = Vec::with_capacity(nb);
+    let mut moves = Vec::with_capacity(nb);
+    for k in 0..nb {
+        let len = |o: &[u32]| (o[k + 1] - o[k]) as usize;
+        let balls_in = blocks.size.min(rest.force.len());
+        let (contacts, c) =
+            std::mem::take(&mut rest.contacts).split_at_mut(len(&blocks.contact_start));
+        let (bonds, b) = std::mem::take(&mut rest.bonds).split_at_mut(len(&blocks.contact_start));
+        let (wall_contacts, w) =
+            std::mem::take(&mut rest.wall_contacts).split_at_mut(len(&blocks.wall_start));
+        let (cross, x) = std::mem::take(&mut rest.cross).split_at_mut(len(&blocks.cross_start));
+        let (force, f) = std::mem::take(&mut rest.force).split_at_mut(balls_in);
+        let (moment, m) = std::mem::take(&mut rest.moment).split_at_mut(balls_in);
+        jobs.push(Mutex::new(Some(ForcePass {
+            contacts,
+            bonds,
+            wall_contacts,
+            cross,
+            force,
+            moment,
+        })));
+        rest = ForcePass {
+            contacts: c,
+            bonds: b,
+            wall_contacts: w,
+            cross: x,
+            force: f,
+            moment: m,
+        };
+        let (nx, x2) = std::mem::take(&mut next.x).split_at_mut(balls_in);
+        let (nv, v2) = std::mem::take(&mut next.v).split_at_mut(balls_in);
+        let (nw, w2) = std::mem::take(&mut next.w).split_at_mut(balls_in);
+        moves.push(Mutex::new(Some((nx, nv, nw))));
+        next = NextState {
+            x: x2,
+            v: v2,
+            w: w2,
+        };
+    }
+    let contacted: Vec<OnceLock<Contacted>> = (0..nb).map(|_| OnceLock::new()).collect();
+    let reports: Vec<OnceLock<MotionReport>> = (0..nb).map(|_| OnceLock::new()).collect();
+    let (next_contact, next_move) = (AtomicUsize::new(0), AtomicUsize::new(0));
+
+    let work = || {
+        // (3) Contact laws, block by block.
+        loop {
+            let k = next_contact.fetch_add(1, Ordering::Relaxed);
+            if k >= nb {
+                break;
+            }
+            let mut job = take(&jobs[k]);
+            let cracks = block_forces(k * blocks.size, &mut job, walls, balls, p);
+            let ForcePass {
+                cross,
+                force,
+                moment,
+                ..
+            } = job;
+            let done = Contacted {
+                cracks,
+                cross,
+                sums: Mutex::new(Some((force, moment))),
+            };
+            if contacted[k].set(done).is_err() {
+                unreachable!("block {k} handed over twice");
+            }
+        }
+        // (4)–(5) Law of motion, block by block, once the blocks that read it are done.
+        loop {
+            let k = next_move.fetch_add(1, Ordering::Relaxed);
+            if k >= nb {
+                break;
+            }
+            for c in &contacted[blocks.cross_from[k] as usize..=k] {
+                wait_for(c);
+            }
+            let done = contacted[k].get().expect("waited for");
+            let (force, moment) = take(&done.sums);
+            let (nx, nv, nw) = take(&moves[k]);
+            let base = k * blocks.size;
+            let end = base + force.len();
+            let block = MotionBlock {
+                base,
+                old: (
+                    &balls.x[base..end],
+                    &balls.v[base..end],
+                    &balls.w[base..end],
+                ),
+                new: (nx, nv, nw),
+                force,
+                moment,
+            };
+            let cross = |slot: u32| {
+                // The block j that owns the slot (j < k, done), then its piece of the buffer.
+                let j = blocks.cross_start.partition_point(|&s| s <= slot) - 1;
+                let piece = contacted[j].get().expect("waited for").cross;
+                &piece[(slot - blocks.cross_start[j]) as usize]
+            };
+            let report = integrate_block(block, blocks, cross, motion);
+            if reports[k].set(report).is_err() {
+                unreachable!("block {k} moved twice");
+            }
+        }
+    };
+    if rayon::current_num_threads() > 1 && nb > 1 {
+        rayon::broadcast(|_| work());
+    } else {
+        work();
+    }
+    let mut cracks = Vec::new();
+    let mut report = MotionReport::default();
+    for (c, r) in contacted.into_iter().zip(reports) {
+        let c = c.into_inner().expect("every block contacted");
+        cracks.extend(c.cracks);
+        report = report.combine(r.into_inner().expect("every block moved"));
+    }
+    (cracks, report)
+}
+
+/// Takes the one-time hand-over out of its slot.
+fn take<T>(slot: &Mutex<Option<T>>) -> T {
+    slot.lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .take()
+        .expect("each piece is taken once")
+}
+
+/// Spins (then yields) until another thread has finished block `c`. Only blocks already taken by
+/// a running thread are waited for, and the contact laws never wait: no deadlock.
+fn wait_for<T>(c: &OnceLock<T>) {
+    let mut spins = 0u32;
+    while c.get().is_none() {
+        if spins < 1 << 12 {
+            std::hint::spin_loop();
+            spins += 1;
+        } else {
+            std::thread::yield_now();
+        }
+    }
+}
