@@ -26,7 +26,7 @@ pub struct PairState<T: Real> {
     pub n0: V3<T>,
     /// Linear shear force of the last step [N].
     pub fs: V3<T>,
-    /// Radii R_A, R_B [m].
+    /// Radius R_A [m].
     pub ra: T,
     /// Radius R_B [m].
     pub rb: T,
@@ -178,40 +178,40 @@ impl Engaged {
     }
 }
 
-/// Offsets of the f64 fields of [`BallContact`], in f64 units.
-const STRIDE: usize = std::mem::size_of::<BallContact>() / 8;
-const OFF_NORMAL: usize = std::mem::offset_of!(BallContact, normal) / 8;
-const OFF_FS: usize = std::mem::offset_of!(BallContact, fs) / 8;
-const OFF_KN: usize = std::mem::offset_of!(BallContact, kn) / 8;
-const OFF_KS: usize = std::mem::offset_of!(BallContact, ks) / 8;
-const OFF_MU: usize = std::mem::offset_of!(BallContact, mu) / 8;
-const OFF_CN: usize = std::mem::offset_of!(BallContact, cn) / 8;
-const OFF_CS: usize = std::mem::offset_of!(BallContact, cs) / 8;
-const BOND_STRIDE: usize = std::mem::size_of::<Bond>() / 8;
-const OFF_B_FN: usize = std::mem::offset_of!(Bond, fn_) / 8;
-const OFF_B_FS: usize = std::mem::offset_of!(Bond, fs) / 8;
-const OFF_B_MT: usize = std::mem::offset_of!(Bond, mt) / 8;
-const OFF_B_MB: usize = std::mem::offset_of!(Bond, mb) / 8;
-const OFF_B_AREA: usize = std::mem::offset_of!(Bond, area) / 8;
-const OFF_B_INERTIA: usize = std::mem::offset_of!(Bond, inertia) / 8;
-const OFF_B_RADIUS: usize = std::mem::offset_of!(Bond, radius) / 8;
-const _: () = assert!(
-    std::mem::size_of::<Bond>().is_multiple_of(8)
-        && std::mem::align_of::<Bond>() == 8
-        && std::mem::offset_of!(Bond, fs).is_multiple_of(8)
-        && std::mem::offset_of!(Bond, mb).is_multiple_of(8)
-        && std::mem::offset_of!(Bond, fn_).is_multiple_of(8)
-        && std::mem::offset_of!(Bond, mt).is_multiple_of(8)
-        && std::mem::offset_of!(Bond, area).is_multiple_of(8)
-        && std::mem::offset_of!(Bond, inertia).is_multiple_of(8)
-        && std::mem::offset_of!(Bond, radius).is_multiple_of(8)
-);
-const _: () = assert!(
-    std::mem::size_of::<BallContact>().is_multiple_of(8)
-        && std::mem::align_of::<BallContact>() == 8
-        && std::mem::offset_of!(BallContact, normal).is_multiple_of(8)
-        && std::mem::offset_of!(BallContact, fs).is_multiple_of(8)
-);
+/// Offset of an f64 field in f64 units (its alignment checked at compile time).
+macro_rules! f64_offset {
+    ($t:ty, $f:ident) => {{
+        let off = std::mem::offset_of!($t, $f);
+        assert!(off.is_multiple_of(8));
+        off / 8
+    }};
+}
+
+/// Size of an 8-aligned record in f64 units (checked at compile time).
+macro_rules! f64_stride {
+    ($t:ty) => {{
+        assert!(std::mem::size_of::<$t>().is_multiple_of(8) && std::mem::align_of::<$t>() == 8);
+        std::mem::size_of::<$t>() / 8
+    }};
+}
+
+/// Where the f64 fields of the arenas' records lie, in f64 units, for the lane gathers.
+const STRIDE: usize = f64_stride!(BallContact);
+const OFF_NORMAL: usize = f64_offset!(BallContact, normal);
+const OFF_FS: usize = f64_offset!(BallContact, fs);
+const OFF_KN: usize = f64_offset!(BallContact, kn);
+const OFF_KS: usize = f64_offset!(BallContact, ks);
+const OFF_MU: usize = f64_offset!(BallContact, mu);
+const OFF_CN: usize = f64_offset!(BallContact, cn);
+const OFF_CS: usize = f64_offset!(BallContact, cs);
+const BOND_STRIDE: usize = f64_stride!(Bond);
+const OFF_B_FN: usize = f64_offset!(Bond, fn_);
+const OFF_B_FS: usize = f64_offset!(Bond, fs);
+const OFF_B_MT: usize = f64_offset!(Bond, mt);
+const OFF_B_MB: usize = f64_offset!(Bond, mb);
+const OFF_B_AREA: usize = f64_offset!(Bond, area);
+const OFF_B_INERTIA: usize = f64_offset!(Bond, inertia);
+const OFF_B_RADIUS: usize = f64_offset!(Bond, radius);
 
 /// Where one block's sums go.
 pub struct BlockSums<'a> {
