@@ -15,7 +15,7 @@ use crate::law::bond::Crack;
 use crate::motion::{integrate_block, MotionBlock, MotionParams, MotionReport};
 use crate::walls::Wall;
 use glam::DVec3;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock};
 
 /// Where the new ball state of a step goes: x(t + Δt) [m], v(t + Δt/2) [m/s], ω(t + Δt/2) [rad/s].
@@ -93,8 +93,11 @@ pub fn step_pass(
     let contacted: Vec<OnceLock<Contacted>> = (0..nb).map(|_| OnceLock::new()).collect();
     let reports: Vec<OnceLock<MotionReport>> = (0..nb).map(|_| OnceLock::new()).collect();
     let (next_contact, next_move) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let failed = AtomicBool::new(false);
 
     let work = || {
+        // A thread that panics tells the others, which would otherwise wait for it forever.
+        let _flag = PanicFlag(&failed);
         // (3) Contact laws, block by block.
         loop {
             let k = next_contact.fetch_add(1, Ordering::Relaxed);
@@ -125,7 +128,7 @@ pub fn step_pass(
                 break;
             }
             for c in &contacted[blocks.cross_from[k] as usize..=k] {
-                wait_for(c);
+                wait_for(c, &failed);
             }
             let done = contacted[k].get().expect("waited for");
             let (force, moment) = take(&done.sums);
@@ -178,11 +181,27 @@ fn take<T>(slot: &Mutex<Option<T>>) -> T {
         .expect("each piece is taken once")
 }
 
+/// Sets its flag when dropped by a panicking thread.
+struct PanicFlag<'a>(&'a AtomicBool);
+
+impl Drop for PanicFlag<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.store(true, Ordering::Release);
+        }
+    }
+}
+
 /// Spins (then yields) until another thread has finished block `c`. Only blocks already taken by
-/// a running thread are waited for, and the contact laws never wait: no deadlock.
-fn wait_for<T>(c: &OnceLock<T>) {
+/// a running thread are waited for, and the contact laws never wait: no deadlock. If that thread
+/// panicked (`failed`), this one panics too instead of waiting forever.
+fn wait_for<T>(c: &OnceLock<T>, failed: &AtomicBool) {
     let mut spins = 0u32;
     while c.get().is_none() {
+        assert!(
+            !failed.load(Ordering::Acquire),
+            "another thread of the step failed"
+        );
         if spins < 1 << 12 {
             std::hint::spin_loop();
             spins += 1;
