@@ -11,11 +11,11 @@
 //! is taken in one fixed order, so results are bit-identical for any thread count.
 
 use crate::contacts::WallContact;
-use crate::contacts::{ball_ball_geometry, ball_wall_geometry, wall_engaged_force};
+use crate::contacts::{ball_ball_geometry, ball_wall_geometry};
 use crate::contacts::{BallContact, BallView, StepParams, WallGeometry};
 use crate::lanes::Lanes;
 use crate::law::bond::{Bond, Crack};
-use crate::pairs::{engaged_lanes, BlockSums, Engaged, GROUP};
+use crate::pairs::{engaged_lanes, wall_lanes, BlockSums, Engaged, GROUP};
 use crate::walls::Wall;
 use glam::DVec3;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -300,9 +300,19 @@ fn block_forces_body<L: Lanes>(
                 n += 1;
             }
         }
-        for (g, &k) in wgeo[..n].iter().zip(&wwhich[..n]) {
-            let c = &mut wall_contacts[k];
-            wall_engaged_force(c, g, walls, balls, p);
+        for l0 in (0..n).step_by(L::N) {
+            let l1 = (l0 + L::N).min(n);
+            wall_lanes::<L>(
+                &wwhich[l0..l1],
+                &wgeo[l0..l1],
+                wall_contacts,
+                walls,
+                balls,
+                p,
+            );
+        }
+        for &k in &wwhich[..n] {
+            let c = &wall_contacts[k];
             let i = c.ball as usize - base;
             f[i] -= c.force;
             m[i] += c.torque_a;

@@ -5,10 +5,11 @@
 //! (ball, wall). A contact exists from the moment its gap is within the detection margin (plus the
 //! neighbour skin); its linear part is active only while the balls overlap, its bond while intact.
 
+use crate::lanes::{Real, V3};
 use crate::law::bond::{Bond, BondModel};
 use crate::law::damping::Dashpot;
-use crate::law::linear::linear_update;
-use crate::law::rotate_into_plane;
+use crate::law::linear::{linear_law, LinearUpdate};
+use crate::law::FrameRotation;
 use crate::walls::Wall;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -277,61 +278,91 @@ pub fn ball_wall_geometry(
     Some(WallGeometry { point, dist, gap })
 }
 
-/// The second half of a ball–wall contact's update, for a ball touching the wall with geometry `g`
-/// (see [`ball_wall_geometry`]).
+/// What the law of a ball touching a wall reads (one contact or lanes).
+#[derive(Debug, Clone, Copy)]
+pub struct WallState<T: Real> {
+    /// Ball centre x_A [m].
+    pub xa: V3<T>,
+    /// Contact point x_C on the wall [m].
+    pub cp: V3<T>,
+    /// Distance |x_C − x_A| [m].
+    pub dist: T,
+    /// Gap g = distance − R [m] (≤ 0).
+    pub gap: T,
+    /// Unit normal of the last step [-].
+    pub n0: V3<T>,
+    /// The contact touched on the last step.
+    pub active: T::Mask,
+    /// Shear force of the last step [N].
+    pub fs: V3<T>,
+    /// Ball velocity [m/s].
+    pub va: V3<T>,
+    /// Ball angular velocity [rad/s].
+    pub wa: V3<T>,
+    /// Wall velocity [m/s].
+    pub vw: V3<T>,
+    /// Normal stiffness k_n [N/m].
+    pub kn: T,
+    /// Shear stiffness k_s [N/m].
+    pub ks: T,
+    /// Friction coefficient μ [-].
+    pub mu: T,
+    /// Inertial mass of the ball (the contact mass) [kg].
+    pub m: T,
+}
+
+/// What the law of a ball touching a wall gives.
+#[derive(Debug, Clone, Copy)]
+pub struct WallLaw<T: Real> {
+    /// The linear part.
+    pub lin: LinearUpdate<T>,
+    /// Unit normal from the ball to the wall [-].
+    pub n: V3<T>,
+    /// Total force on the wall [N].
+    pub force: V3<T>,
+    /// Moment on the ball about its centre [N·m].
+    pub torque: V3<T>,
+    /// Dashpot power × Δt, F_d·v_rel Δt [J].
+    pub dashpot_work: T,
+}
+
+/// The law of a ball touching a wall (physics.md §2, §1.3): the linear law with its frame
+/// rotation, and the dashpot. One contact or lanes of contacts.
 #[inline(always)]
-pub fn wall_engaged_force(
-    c: &mut WallContact,
-    g: &WallGeometry,
-    walls: &[Wall],
-    balls: &BallView,
-    p: &StepParams,
-) {
-    let ia = c.ball as usize;
-    let wall = &walls[c.wall as usize];
-    let xa = balls.x[ia];
-    let WallGeometry {
-        point: cp,
-        dist,
-        gap,
-    } = *g;
-    let n = (cp - xa) / dist;
-    let n0 = if c.flags & ACTIVE != 0 { c.normal } else { n };
-    let wa = balls.w[ia];
-    let vrel = wall.velocity - (balls.v[ia] + wa.cross(cp - xa));
+pub fn wall_law<T: Real>(s: &WallState<T>, dt: f64, dashpot: Option<&Dashpot>) -> WallLaw<T> {
+    let dt = T::splat(dt);
+    let r = s.cp - s.xa;
+    let n = r.div_by(s.dist);
+    let n0 = V3::select(s.active, s.n0, n);
+    let vrel = s.vw - (s.va + s.wa.cross(r));
     let vn = vrel.dot(n);
-    let vs = vrel - vn * n;
-    let spin = 0.5 * wa.dot(n) * p.dt;
-    let fs_rot = if c.fs != DVec3::ZERO {
-        rotate_into_plane(c.fs, n0, n, spin)
-    } else {
-        DVec3::ZERO
-    };
-    let (fn_, fs, slip, slip_energy) = linear_update(
-        c.kn,
-        c.ks,
-        c.mu,
-        -gap,
+    let vs = vrel - n.scale(vn);
+    let spin = T::splat(0.5) * s.wa.dot(n) * dt;
+    let rotated = FrameRotation::of(n0, n, spin).rotate(s.fs);
+    let fs_rot = V3::select(s.fs.is_zero(), V3::splat(0.0), rotated);
+    let lin = linear_law(
+        s.kn,
+        s.ks,
+        s.mu,
+        -s.gap,
         fs_rot,
-        vs * p.dt,
-        vn * p.dt,
-        c.flags & ACTIVE == 0,
+        vs.scale(dt),
+        vn * dt,
+        !s.active,
     );
-    c.slip_energy += slip_energy;
-    c.fn_ = fn_;
-    c.fs = fs;
-    c.flags = ACTIVE | if slip { SLIP } else { 0 };
-    let mut f = c.fn_ * n + c.fs;
-    if let Some(dp) = p.dashpot {
-        let fd = dp.force(n, vn, vs, balls.m[ia], c.kn, c.ks, c.fn_, slip);
-        if p.track_energy {
-            c.dashpot_energy -= fd.dot(vrel) * p.dt;
-        }
-        f += fd;
+    let mut force = n.scale(lin.fn_) + lin.fs;
+    let mut dashpot_work = T::splat(0.0);
+    if let Some(dp) = dashpot {
+        let (cn, cs) = dp.coefficients_lanes(s.m, s.kn, s.ks);
+        let fd = dp.force_lanes(n, vn, vs, cn, cs, lin.fn_, lin.slip);
+        dashpot_work = fd.dot(vrel) * dt;
+        force = force + fd;
     }
-    c.normal = n;
-    c.gap = gap;
-    c.point = cp;
-    c.force = f;
-    c.torque_a = (cp - xa).cross(-f);
+    WallLaw {
+        lin,
+        n,
+        force,
+        torque: r.cross(-force),
+        dashpot_work,
+    }
 }

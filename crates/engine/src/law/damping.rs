@@ -52,53 +52,26 @@ impl Dashpot {
         -l / (std::f64::consts::PI.powi(2) + l * l).sqrt()
     }
 
-    /// Dashpot force on B [N] from the normal relative speed `vn` (opening +) [m/s] along `n`, the
-    /// tangential relative velocity `vs` [m/s], the contact mass m_c [kg], the stiffnesses [N/m], the
-    /// linear normal force `fn_lin` [N] (compression +) and the slip flag.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    pub fn force(
-        &self,
-        n: DVec3,
-        vn: f64,
-        vs: DVec3,
-        mc: f64,
-        kn: f64,
-        ks: f64,
-        fn_lin: f64,
-        slip: bool,
-    ) -> DVec3 {
-        let (cn, cs) = self.coefficients(mc, kn, ks);
-        self.force_with(n, vn, vs, cn, cs, fn_lin, slip)
-    }
-
     /// Coefficients (c_n, c_s) [N·s/m] for contact mass `mc` [kg] and stiffnesses [N/m].
     #[inline]
     pub fn coefficients(&self, mc: f64, kn: f64, ks: f64) -> (f64, f64) {
+        self.coefficients_lanes(mc, kn, ks)
+    }
+
+    /// [`Dashpot::coefficients`] for one contact or eight lanes.
+    #[inline(always)]
+    pub fn coefficients_lanes<T: Real>(&self, mc: T, kn: T, ks: T) -> (T, T) {
+        let two = T::splat(2.0);
         (
-            2.0 * self.normal_ratio * (mc * kn).sqrt(),
-            2.0 * self.shear_ratio * (mc * ks).sqrt(),
+            two * T::splat(self.normal_ratio) * (mc * kn).sqrt(),
+            two * T::splat(self.shear_ratio) * (mc * ks).sqrt(),
         )
     }
 
-    /// Dashpot force on B [N] with precomputed coefficients `cn`, `cs` [N·s/m].
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    pub fn force_with(
-        &self,
-        n: DVec3,
-        vn: f64,
-        vs: DVec3,
-        cn: f64,
-        cs: f64,
-        fn_lin: f64,
-        slip: bool,
-    ) -> DVec3 {
-        self.force_lanes(n.into(), vn, vs.into(), cn, cs, fn_lin, slip)
-            .into()
-    }
-
-    /// [`Dashpot::force_with`] for one contact or eight lanes.
+    /// Dashpot force on B [N] (one contact or eight lanes) from the unit normal `n`, the normal
+    /// relative speed `vn` (opening +) [m/s], the tangential relative velocity `vs` [m/s], the
+    /// coefficients `cn`, `cs` [N·s/m] (see [`Dashpot::coefficients`]), the linear normal force
+    /// `fn_lin` [N] (compression +) and the slip flag.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub fn force_lanes<T: Real>(

@@ -1,7 +1,6 @@
 //! Linear contact model with Coulomb friction (physics.md §2), and its stiffness conventions (§2.2).
 
 use crate::lanes::{Real, V3};
-use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 /// How the linear stiffnesses of a contact are obtained (physics.md §2.2).
@@ -141,30 +140,4 @@ pub fn linear_law<T: Real>(
         slip: slides,
         slip_energy,
     }
-}
-
-/// [`linear_law`] for one contact in glam vectors: (F_n [N], F_s [N], slip, ΔE_μ [J]).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub fn linear_update(
-    kn: f64,
-    ks: f64,
-    mu: f64,
-    overlap: f64,
-    fs_rot: DVec3,
-    dds: DVec3,
-    ddn: f64,
-    newly_active: bool,
-) -> (f64, DVec3, bool, f64) {
-    let l = linear_law(
-        kn,
-        ks,
-        mu,
-        overlap,
-        fs_rot.into(),
-        dds.into(),
-        ddn,
-        newly_active,
-    );
-    (l.fn_, l.fs.into(), l.slip, l.slip_energy)
 }
