@@ -2,7 +2,7 @@
 //!
 //! The balls are cut into blocks of [`block_size`] consecutive indices; a ball–ball contact belongs to the
 //! block of its end1 (the arena is sorted by end1, so each block owns a contiguous run of contacts),
-//! a ball–wall contact to the block of its ball. [`block_forces`] applies the force–displacement laws
+//! a ball–wall contact to the block of its ball. `block_forces` applies the force–displacement laws
 //! to one block's contacts (the single pass of [`crate::pass`] runs it for every block) and adds each
 //! result at once to the two balls' sums when both are in the block.
 //! A contact whose end2 lies in a later block (a *cross* contact) leaves its force on end2 in a slot of
