@@ -12,7 +12,7 @@
 //! is taken in one fixed order, so results are bit-identical for any thread count.
 
 use crate::contacts::WallContact;
-use crate::contacts::{ball_ball_geometry, ball_wall_geometry};
+use crate::contacts::{ball_ball_approach, ball_wall_geometry, release_idle};
 use crate::contacts::{BallContact, BallView, StepParams, WallGeometry};
 use crate::lanes::Lanes;
 use crate::law::bond::{Bond, Crack};
@@ -236,10 +236,12 @@ fn block_forces_body<L: Lanes>(
     // contact order.
     let bonded_model = p.bond.is_some();
     let mut group = Engaged::default();
+    let mut idle = [(0u32, 0u32); GROUP];
     let mut slot = 0u32;
     for g0 in (0..contacts.len()).step_by(GROUP) {
         let g1 = (g0 + GROUP).min(contacts.len());
         group.len = 0;
+        let mut n_idle = 0;
         for k in g0..g1 {
             #[cfg(target_arch = "x86_64")]
             if let Some(ahead) = contacts.get(k + 24) {
@@ -257,16 +259,21 @@ fn block_forces_body<L: Lanes>(
                     }
                 }
             }
-            let c = &mut contacts[k];
+            let c = &contacts[k];
             let cross_pair = c.b as usize >= end;
-            match ball_ball_geometry(c, &bonds[k], balls) {
-                Some(g) => {
-                    group.push(k as u32, if cross_pair { slot } else { u32::MAX }, &g);
-                }
-                None if cross_pair => cross[slot as usize] = CrossForce::default(),
-                None => {}
-            }
+            let slot_of = if cross_pair { slot } else { u32::MAX };
+            let (d, engaged) = ball_ball_approach(c, &bonds[k], balls);
+            group.push_if(engaged, k as u32, slot_of, d);
+            idle[n_idle] = (k as u32, slot_of);
+            n_idle += usize::from(!engaged);
             slot += u32::from(cross_pair);
+        }
+        // Pairs apart exert nothing: their history is cleared, their cross slots zeroed.
+        for &(k, s) in &idle[..n_idle] {
+            release_idle(&mut contacts[k as usize]);
+            if s != u32::MAX {
+                cross[s as usize] = CrossForce::default();
+            }
         }
         let mut sums = BlockSums {
             base,

@@ -201,43 +201,40 @@ pub struct StepParams<'a> {
     pub track_energy: bool,
 }
 
-/// Where an engaged pair stands this step: unit normal n from A to B and gap g = d − (R_A + R_B).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Geometry {
-    /// Unit normal from A to B [-].
-    pub n: DVec3,
-    /// Gap g [m] (negative: overlap).
-    pub gap: f64,
-}
-
-/// The first half of a ball–ball contact's update: returns the geometry when the pair is engaged
-/// (overlapping or touching, or bonded). A pair that is apart and unbonded exerts nothing: its linear
-/// history is cleared here (the strain energy of its last overlapping step is already in the balls'
-/// kinetic energy: no loss to book), its gap is set to +∞ (not computed) and `None` is returned.
+/// The first half of a ball–ball contact's update: the centre-to-centre vector d = x_B − x_A [m]
+/// and whether the pair is engaged (overlapping or touching, or bonded). Only the squared distance
+/// is computed here; the normal and the gap of engaged pairs follow in lanes ([`pair_geometry`]).
 #[inline(always)]
-pub fn ball_ball_geometry(c: &mut BallContact, bond: &Bond, balls: &BallView) -> Option<Geometry> {
+pub fn ball_ball_approach(c: &BallContact, bond: &Bond, balls: &BallView) -> (DVec3, bool) {
     let (ia, ib) = (c.a as usize, c.b as usize);
-    let (ra, rb) = (balls.r[ia], balls.r[ib]);
+    let rsum = balls.r[ia] + balls.r[ib];
     let d = balls.x[ib] - balls.x[ia];
     let bonded = c.flags & HAS_BOND != 0 && bond.is_bonded();
-    let rsum = ra + rb;
-    if !bonded && d.length_squared() > rsum * rsum {
-        if c.flags & (ACTIVE | SLIP) != 0 || c.fs != DVec3::ZERO || c.fn_ != 0.0 {
-            c.flags &= !(ACTIVE | SLIP);
-            c.fn_ = 0.0;
-            c.fs = DVec3::ZERO;
-        }
-        // Written only when it changes, so that the cache lines of idle pairs stay clean.
-        if c.gap != f64::INFINITY {
-            c.gap = f64::INFINITY;
-        }
-        return None;
+    (d, bonded || !(d.length_squared() > rsum * rsum))
+}
+
+/// A pair that is apart and unbonded exerts nothing: its linear history is cleared (the strain
+/// energy of its last overlapping step is already in the balls' kinetic energy: no loss to book)
+/// and its gap is set to +∞ (not computed). Fields are written only when they change, so that the
+/// cache lines of idle pairs stay clean.
+#[inline(always)]
+pub fn release_idle(c: &mut BallContact) {
+    if c.flags & (ACTIVE | SLIP) != 0 || c.fs != DVec3::ZERO || c.fn_ != 0.0 {
+        c.flags &= !(ACTIVE | SLIP);
+        c.fn_ = 0.0;
+        c.fs = DVec3::ZERO;
     }
-    let dist = d.length();
-    Some(Geometry {
-        n: d * (1.0 / dist),
-        gap: dist - ra - rb,
-    })
+    if c.gap != f64::INFINITY {
+        c.gap = f64::INFINITY;
+    }
+}
+
+/// Unit normal n = d/|d| from A to B [-] and gap g = |d| − R_A − R_B [m] of an engaged pair with
+/// centre-to-centre vector `d` (one contact or lanes).
+#[inline(always)]
+pub fn pair_geometry<T: Real>(d: V3<T>, ra: T, rb: T) -> (V3<T>, T) {
+    let dist = d.dot(d).sqrt();
+    (d.scale(T::splat(1.0) / dist), dist - ra - rb)
 }
 
 /// Where a ball touching a wall stands: the contact point x_C on the wall [m], the distance from the

@@ -7,7 +7,7 @@
 //! contact alone would (see [`crate::lanes`]), so the grouping never changes a result.
 
 use crate::blocks::CrossForce;
-use crate::contacts::{wall_law, BallContact, BallView, Geometry, StepParams, WallContact};
+use crate::contacts::{pair_geometry, wall_law, BallContact, BallView, StepParams, WallContact};
 use crate::contacts::{WallGeometry, WallState, ACTIVE, HAS_BOND, SLIP};
 use crate::lanes::{Lanes, Real, V3};
 use crate::law::bond::{Bond, BondLoads, Crack};
@@ -127,17 +127,17 @@ pub fn pair_law<T: Real>(s: &PairState<T>, dt: f64, dashpot: Option<&Dashpot>) -
 /// Contacts per group of the geometry pass.
 pub const GROUP: usize = 32;
 
-/// The engaged contacts of one group: contact index, cross slot (or `u32::MAX`) and geometry, as
-/// columns that load straight into lanes. Entries past `len` repeat the first (lane padding).
+/// The engaged contacts of one group: contact index, cross slot (or `u32::MAX`) and centre-to-centre
+/// vector d = x_B − x_A, as columns that load straight into lanes. Entries past `len` repeat the
+/// first (lane padding).
 pub struct Engaged {
     /// Number of engaged contacts.
     pub len: usize,
     k: [u32; GROUP + 8],
     slot: [u32; GROUP + 8],
-    nx: [f64; GROUP + 8],
-    ny: [f64; GROUP + 8],
-    nz: [f64; GROUP + 8],
-    gap: [f64; GROUP + 8],
+    dx: [f64; GROUP + 8],
+    dy: [f64; GROUP + 8],
+    dz: [f64; GROUP + 8],
 }
 
 impl Default for Engaged {
@@ -146,23 +146,23 @@ impl Default for Engaged {
             len: 0,
             k: [0; GROUP + 8],
             slot: [0; GROUP + 8],
-            nx: [0.0; GROUP + 8],
-            ny: [0.0; GROUP + 8],
-            nz: [0.0; GROUP + 8],
-            gap: [0.0; GROUP + 8],
+            dx: [0.0; GROUP + 8],
+            dy: [0.0; GROUP + 8],
+            dz: [0.0; GROUP + 8],
         }
     }
 }
 
 impl Engaged {
-    /// Appends contact `k` with cross slot `slot` and geometry `g`.
+    /// Writes contact `k` with cross slot `slot` and vector `d` after the last entry, and keeps it
+    /// when `keep` (a branch-free append; the group holds at most [`GROUP`] contacts).
     #[inline(always)]
-    pub fn push(&mut self, k: u32, slot: u32, g: &Geometry) {
+    pub fn push_if(&mut self, keep: bool, k: u32, slot: u32, d: DVec3) {
         let i = self.len;
         self.k[i] = k;
         self.slot[i] = slot;
-        (self.nx[i], self.ny[i], self.nz[i], self.gap[i]) = (g.n.x, g.n.y, g.n.z, g.gap);
-        self.len += 1;
+        (self.dx[i], self.dy[i], self.dz[i]) = (d.x, d.y, d.z);
+        self.len += usize::from(keep);
     }
 
     /// Fills the entries up to the next multiple of `lanes` with copies of the first.
@@ -174,8 +174,7 @@ impl Engaged {
         for i in self.len..self.len.next_multiple_of(lanes) {
             self.k[i] = self.k[0];
             self.slot[i] = self.slot[0];
-            (self.nx[i], self.ny[i], self.nz[i], self.gap[i]) =
-                (self.nx[0], self.ny[0], self.nz[0], self.gap[0]);
+            (self.dx[i], self.dy[i], self.dz[i]) = (self.dx[0], self.dy[0], self.dz[0]);
         }
     }
 }
@@ -260,22 +259,24 @@ pub fn engaged_lanes<L: Lanes>(
         balls.v.as_ptr() as *const f64,
         balls.w.as_ptr() as *const f64,
     );
-    let n = V3::new(
-        L::load(&group.nx[l0..]),
-        L::load(&group.ny[l0..]),
-        L::load(&group.nz[l0..]),
+    let d = V3::new(
+        L::load(&group.dx[l0..]),
+        L::load(&group.dy[l0..]),
+        L::load(&group.dz[l0..]),
     );
     // SAFETY: every index was taken from a contact of the arena (k < contacts.len(), a < b <
     // balls.len(), checked above); the offsets name f64 fields of `BallContact` (asserted at compile
     // time), and `DVec3` is three f64 in a row.
+    let (ra, rb) = unsafe { (L::gather(xr, &ia), L::gather(xr, &ib)) };
+    let (n, gap) = pair_geometry(d, ra, rb);
     let state = unsafe {
         PairState::<L> {
             n,
-            gap: L::load(&group.gap[l0..]),
+            gap,
             n0: V3::gather(cp.add(OFF_NORMAL), &ic),
             fs: V3::gather(cp.add(OFF_FS), &ic),
-            ra: L::gather(xr, &ia),
-            rb: L::gather(xr, &ib),
+            ra,
+            rb,
             va: V3::gather(xv, &ia3),
             vb: V3::gather(xv, &ib3),
             wa: V3::gather(xw, &ia3),
@@ -296,6 +297,8 @@ pub fn engaged_lanes<L: Lanes>(
     law.lin.slip_energy.write(&mut slip_energy);
     law.dashpot_work.write(&mut dashpot_work);
     let fs = law.lin.fs.write();
+    let (normal, mut gaps) = (n.write(), [0.0; 8]);
+    gap.write(&mut gaps);
 
     // Parallel bonds (physics.md §3.2–3.5) of the lanes that carry an intact one.
     let mut bonded = [false; 8];
@@ -352,10 +355,7 @@ pub fn engaged_lanes<L: Lanes>(
         let (k, s) = (group.k[l0 + l] as usize, group.slot[l0 + l]);
         let (ia, ib) = (ia[l] as usize, ib[l] as usize);
         let (c, bond) = (&mut contacts[k], &mut bonds[k]);
-        let (n, gap) = (
-            DVec3::new(group.nx[l0 + l], group.ny[l0 + l], group.nz[l0 + l]),
-            group.gap[l0 + l],
-        );
+        let (n, gap) = (normal[l], gaps[l]);
         let slip = L::mask_get(law.lin.slip, l);
         c.slip_energy += slip_energy[l];
         c.fn_ = fn_[l];
