@@ -11,8 +11,9 @@
 //! The partition depends only on the number of balls, never on the number of threads, and every sum
 //! is taken in one fixed order, so results are bit-identical for any thread count.
 
+use crate::approach::{approach, Idle, Span};
 use crate::contacts::WallContact;
-use crate::contacts::{ball_ball_approach, ball_wall_geometry, release_idle};
+use crate::contacts::{ball_wall_geometry, release_idle};
 use crate::contacts::{BallContact, BallView, StepParams, WallGeometry};
 use crate::lanes::Lanes;
 use crate::law::bond::{Bond, Crack};
@@ -189,7 +190,7 @@ pub(crate) fn block_forces(
             return unsafe { block_forces_avx512(base, job, walls, balls, p) };
         }
     }
-    block_forces_body::<f64>(base, job, walls, balls, p)
+    block_forces_body::<f64>(base, job, walls, balls, p, approach)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -201,7 +202,21 @@ unsafe fn block_forces_avx512(
     balls: &BallView,
     p: &StepParams,
 ) -> Vec<Crack> {
-    block_forces_body::<crate::lanes::Z8>(base, job, walls, balls, p)
+    block_forces_body::<crate::lanes::Z8>(base, job, walls, balls, p, approach_avx512_checked)
+}
+
+/// [`crate::approach::approach_avx512`] for a caller compiled with `avx512f`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn approach_avx512_checked(
+    s: &Span,
+    balls: &BallView,
+    slot: &mut u32,
+    group: &mut Engaged,
+    idle: &mut Idle,
+) {
+    // SAFETY: only reached from `block_forces_avx512`, run where the processor has AVX-512.
+    unsafe { crate::approach::approach_avx512(s, balls, slot, group, idle) }
 }
 
 #[inline(always)]
@@ -211,6 +226,7 @@ fn block_forces_body<L: Lanes>(
     walls: &[Wall],
     balls: &BallView,
     p: &StepParams,
+    sort: impl Fn(&Span, &BallView, &mut u32, &mut Engaged, &mut Idle),
 ) -> Vec<Crack> {
     let ForcePass {
         contacts,
@@ -234,42 +250,21 @@ fn block_forces_body<L: Lanes>(
     // In groups of GROUP contacts: first the geometry of each pair (the square roots and divisions
     // of the group are independent and overlap), then the laws of the engaged ones, summed in
     // contact order.
-    let bonded_model = p.bond.is_some();
     let mut group = Engaged::default();
-    let mut idle = [(0u32, 0u32); GROUP];
+    let mut idle = Idle::default();
     let mut slot = 0u32;
     for g0 in (0..contacts.len()).step_by(GROUP) {
-        let g1 = (g0 + GROUP).min(contacts.len());
-        group.len = 0;
-        let mut n_idle = 0;
-        for k in g0..g1 {
-            #[cfg(target_arch = "x86_64")]
-            if let Some(ahead) = contacts.get(k + 24) {
-                // SAFETY: a prefetch only hints the cache; the pointer is valid.
-                unsafe {
-                    use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-                    let p = ahead as *const BallContact as *const i8;
-                    _mm_prefetch(p, _MM_HINT_T0);
-                    _mm_prefetch(p.add(64), _MM_HINT_T0);
-                    _mm_prefetch(p.add(128), _MM_HINT_T0);
-                    if bonded_model {
-                        let q = &bonds[k + 24] as *const Bond as *const i8;
-                        _mm_prefetch(q, _MM_HINT_T0);
-                        _mm_prefetch(q.add(64), _MM_HINT_T0);
-                    }
-                }
-            }
-            let c = &contacts[k];
-            let cross_pair = c.b as usize >= end;
-            let slot_of = if cross_pair { slot } else { u32::MAX };
-            let (d, engaged) = ball_ball_approach(c, &bonds[k], balls);
-            group.push_if(engaged, k as u32, slot_of, d);
-            idle[n_idle] = (k as u32, slot_of);
-            n_idle += usize::from(!engaged);
-            slot += u32::from(cross_pair);
-        }
+        let span = Span {
+            contacts,
+            bonds,
+            g0,
+            g1: (g0 + GROUP).min(contacts.len()),
+            end,
+            bond_model: p.bond.is_some(),
+        };
+        sort(&span, balls, &mut slot, &mut group, &mut idle);
         // Pairs apart exert nothing: their history is cleared, their cross slots zeroed.
-        for &(k, s) in &idle[..n_idle] {
+        for (&k, &s) in idle.k[..idle.len].iter().zip(&idle.slot) {
             release_idle(&mut contacts[k as usize]);
             if s != u32::MAX {
                 cross[s as usize] = CrossForce::default();

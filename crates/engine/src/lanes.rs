@@ -304,14 +304,37 @@ impl<T: Lanes> V3<T> {
         }
     }
 
-    /// The lanes as eight vectors (the first `T::N` meaningful).
+    /// The lanes as three columns of eight components (the first `T::N` meaningful).
     #[inline(always)]
-    pub fn write(self) -> [DVec3; 8] {
-        let (mut x, mut y, mut z) = ([0.0; 8], [0.0; 8], [0.0; 8]);
-        self.x.write(&mut x);
-        self.y.write(&mut y);
-        self.z.write(&mut z);
-        std::array::from_fn(|l| DVec3::new(x[l], y[l], z[l]))
+    pub fn write(self) -> Columns {
+        let mut c = Columns {
+            x: [0.0; 8],
+            y: [0.0; 8],
+            z: [0.0; 8],
+        };
+        self.x.write(&mut c.x);
+        self.y.write(&mut c.y);
+        self.z.write(&mut c.z);
+        c
+    }
+}
+
+/// Eight vectors stored as three columns, as [`V3::write`] leaves them.
+#[derive(Debug, Clone, Copy)]
+pub struct Columns {
+    /// x components.
+    pub x: [f64; 8],
+    /// y components.
+    pub y: [f64; 8],
+    /// z components.
+    pub z: [f64; 8],
+}
+
+impl Columns {
+    /// Vector `l`.
+    #[inline(always)]
+    pub fn at(&self, l: usize) -> DVec3 {
+        DVec3::new(self.x[l], self.y[l], self.z[l])
     }
 }
 

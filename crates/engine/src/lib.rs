@@ -16,6 +16,7 @@
 //! 4. sum the forces on each ball and apply local damping,
 //! 5. apply the law of motion (central differences).
 
+pub mod approach;
 pub mod balls;
 pub mod blocks;
 pub mod checkpoint;

@@ -133,11 +133,16 @@ pub const GROUP: usize = 32;
 pub struct Engaged {
     /// Number of engaged contacts.
     pub len: usize,
-    k: [u32; GROUP + 8],
-    slot: [u32; GROUP + 8],
-    dx: [f64; GROUP + 8],
-    dy: [f64; GROUP + 8],
-    dz: [f64; GROUP + 8],
+    /// Contact indices.
+    pub k: [u32; GROUP + 8],
+    /// Cross slots (`u32::MAX`: none).
+    pub slot: [u32; GROUP + 8],
+    /// x components of d [m].
+    pub dx: [f64; GROUP + 8],
+    /// y components of d [m].
+    pub dy: [f64; GROUP + 8],
+    /// z components of d [m].
+    pub dz: [f64; GROUP + 8],
 }
 
 impl Default for Engaged {
@@ -355,20 +360,20 @@ pub fn engaged_lanes<L: Lanes>(
         let (k, s) = (group.k[l0 + l] as usize, group.slot[l0 + l]);
         let (ia, ib) = (ia[l] as usize, ib[l] as usize);
         let (c, bond) = (&mut contacts[k], &mut bonds[k]);
-        let (n, gap) = (normal[l], gaps[l]);
+        let (n, gap) = (normal.at(l), gaps[l]);
         let slip = L::mask_get(law.lin.slip, l);
         c.slip_energy += slip_energy[l];
         c.fn_ = fn_[l];
-        c.fs = fs[l];
+        c.fs = fs.at(l);
         let touching = gap <= 0.0;
         if p.track_energy && p.dashpot.is_some() && touching {
             c.dashpot_energy -= dashpot_work[l];
         }
         c.flags =
             (c.flags & HAS_BOND) | if touching { ACTIVE } else { 0 } | if slip { SLIP } else { 0 };
-        let (mut f, mut ta, mut tb) = (force[l], torque_a[l], torque_b[l]);
+        let (mut f, mut ta, mut tb) = (force.at(l), torque_a.at(l), torque_b.at(l));
         if let (true, Some((model, bfn, bfs, bmt, bmb, intact))) = (bonded[l], &loads) {
-            (bond.fn_, bond.fs, bond.mt, bond.mb) = (bfn[l], bfs[l], bmt[l], bmb[l]);
+            (bond.fn_, bond.fs, bond.mt, bond.mb) = (bfn[l], bfs.at(l), bmt[l], bmb.at(l));
             if !L::mask_get(*intact, l) {
                 if let Some((mode, sigma, tau)) = bond.check_failure(model) {
                     cracks.push(Crack {
@@ -459,7 +464,7 @@ pub fn wall_lanes<L: Lanes>(
         let c = &mut wall_contacts[k];
         c.slip_energy += slip_energy[l];
         c.fn_ = fn_[l];
-        c.fs = fs[l];
+        c.fs = fs.at(l);
         c.flags = ACTIVE
             | if L::mask_get(law.lin.slip, l) {
                 SLIP
@@ -469,10 +474,10 @@ pub fn wall_lanes<L: Lanes>(
         if p.track_energy && p.dashpot.is_some() {
             c.dashpot_energy -= work[l];
         }
-        c.normal = n[l];
+        c.normal = n.at(l);
         c.gap = geo[l].gap;
         c.point = geo[l].point;
-        c.force = force[l];
-        c.torque_a = torque[l];
+        c.force = force.at(l);
+        c.torque_a = torque.at(l);
     }
 }

@@ -1,0 +1,223 @@
+//! The first half of step (3) for ball–ball contacts: which pairs of a group are engaged
+//! (physics.md §1.1, §2.1, §3).
+//!
+//! A pair is engaged when its balls overlap or touch, or when it carries an intact bond; only the
+//! squared centre distance is compared here. Engaged pairs are appended, in contact order, to an
+//! [`Engaged`] group with their centre-to-centre vector (their normal and gap follow in lanes, see
+//! [`crate::contacts::pair_geometry`]); the others to an [`Idle`] list, whose history is then
+//! cleared. [`approach`] takes one contact at a time; on processors with AVX-512 the step runs
+//! `approach_avx512` instead, eight contacts at a time with the same IEEE operations, so the lists
+//! come out identical.
+
+use crate::contacts::{ball_ball_approach, BallContact, BallView, HAS_BOND};
+use crate::law::bond::Bond;
+use crate::pairs::{Engaged, GROUP};
+
+/// The pairs of a group found apart: contact index and cross slot (or `u32::MAX`).
+pub struct Idle {
+    /// Number of entries.
+    pub len: usize,
+    /// Contact indices.
+    pub k: [u32; GROUP + 8],
+    /// Cross slots.
+    pub slot: [u32; GROUP + 8],
+}
+
+impl Default for Idle {
+    fn default() -> Self {
+        Self {
+            len: 0,
+            k: [0; GROUP + 8],
+            slot: [0; GROUP + 8],
+        }
+    }
+}
+
+/// What the approach test of one group reads.
+pub struct Span<'a> {
+    /// The block's contacts (the group is `g0..g1` of them).
+    pub contacts: &'a [BallContact],
+    /// Their bond slots.
+    pub bonds: &'a [Bond],
+    /// First contact of the group.
+    pub g0: usize,
+    /// One past the last contact of the group (at most `g0 + GROUP`).
+    pub g1: usize,
+    /// One past the block's last ball: a contact whose end2 is at or beyond it is a cross contact.
+    pub end: usize,
+    /// True when the model has bonds (only then are bond slots read).
+    pub bond_model: bool,
+}
+
+/// Sorts the contacts `g0..g1` into `group` (engaged) and `idle`, one at a time; `slot` is the
+/// next cross slot of the block and advances past the group's cross contacts.
+#[inline(always)]
+pub fn approach(s: &Span, balls: &BallView, slot: &mut u32, group: &mut Engaged, idle: &mut Idle) {
+    group.len = 0;
+    idle.len = 0;
+    for k in s.g0..s.g1 {
+        let c = &s.contacts[k];
+        let cross_pair = c.b as usize >= s.end;
+        let slot_of = if cross_pair { *slot } else { u32::MAX };
+        let (d, engaged) = ball_ball_approach(c, &s.bonds[k], balls);
+        group.push_if(engaged, k as u32, slot_of, d);
+        let i = idle.len;
+        (idle.k[i], idle.slot[i]) = (k as u32, slot_of);
+        idle.len += usize::from(!engaged);
+        *slot += u32::from(cross_pair);
+    }
+}
+
+/// [`approach`], eight contacts at a time.
+///
+/// # Safety
+/// Only to be called from code compiled with `avx512f` enabled, on a processor that has it.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub unsafe fn approach_avx512(
+    s: &Span,
+    balls: &BallView,
+    slot: &mut u32,
+    group: &mut Engaged,
+    idle: &mut Idle,
+) {
+    use std::arch::x86_64::*;
+    const WORDS: usize = std::mem::size_of::<BallContact>() / 4;
+    const OFF_A: usize = std::mem::offset_of!(BallContact, a) / 4;
+    const OFF_B: usize = std::mem::offset_of!(BallContact, b) / 4;
+    const _: () = assert!(std::mem::size_of::<BallContact>().is_multiple_of(4));
+    group.len = 0;
+    idle.len = 0;
+    let n = balls.r.len();
+    assert!(s.g1 <= s.contacts.len() && s.g1 <= s.g0 + GROUP && s.bonds.len() == s.contacts.len());
+    assert!(s.contacts.len() * WORDS < i32::MAX as usize && 3 * n < i32::MAX as usize);
+    assert!(balls.x.len() == n && n > 0);
+    let cp = s.contacts.as_ptr() as *const i32;
+    let (xp, rp) = (balls.x.as_ptr() as *const f64, balls.r.as_ptr());
+    // SAFETY: the module's contract for the instructions; every index is checked below before it
+    // is used for a load (contacts by `last`, balls by the bound test on a and b).
+    unsafe {
+        let iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let last = _mm256_set1_epi32(s.g1 as i32 - 1);
+        let end1 = _mm256_set1_epi32(s.end as i32 - 1);
+        for k0 in (s.g0..s.g1).step_by(8) {
+            let valid = if s.g1 - k0 >= 8 {
+                0xffu8
+            } else {
+                (1u8 << (s.g1 - k0)) - 1
+            };
+            // The records 32 contacts ahead on their way to the cache.
+            let ahead = (k0 + 32).min(s.contacts.len() - 1);
+            let (p0, p1) = (
+                s.contacts.as_ptr().add(ahead) as *const i8,
+                s.contacts
+                    .as_ptr()
+                    .add((ahead + 7).min(s.contacts.len() - 1)) as *const i8,
+            );
+            let mut q = p0;
+            while q <= p1 {
+                _mm_prefetch::<_MM_HINT_T0>(q);
+                q = q.add(64);
+            }
+            // Contact indices, the spare lanes repeating the group's last contact.
+            let k = _mm256_min_epi32(_mm256_add_epi32(_mm256_set1_epi32(k0 as i32), iota), last);
+            let kw = _mm256_mullo_epi32(k, _mm256_set1_epi32(WORDS as i32));
+            let a = _mm256_i32gather_epi32::<4>(cp.add(OFF_A), kw);
+            let b = _mm256_i32gather_epi32::<4>(cp.add(OFF_B), kw);
+            let hi = _mm256_max_epu32(a, b);
+            let in_range =
+                _mm256_cmpeq_epi32(_mm256_min_epu32(hi, _mm256_set1_epi32(n as i32 - 1)), hi);
+            assert!(_mm256_movemask_ps(_mm256_castsi256_ps(in_range)) == 0xff);
+            let (a3, b3) = (
+                _mm256_mullo_epi32(a, _mm256_set1_epi32(3)),
+                _mm256_mullo_epi32(b, _mm256_set1_epi32(3)),
+            );
+            // d = x_B − x_A, |d|² = (dx² + dy²) + dz² and (R_A + R_B)², as `ball_ball_approach`.
+            let dx = _mm512_sub_pd(
+                _mm512_i32gather_pd::<8>(b3, xp),
+                _mm512_i32gather_pd::<8>(a3, xp),
+            );
+            let dy = _mm512_sub_pd(
+                _mm512_i32gather_pd::<8>(b3, xp.add(1)),
+                _mm512_i32gather_pd::<8>(a3, xp.add(1)),
+            );
+            let dz = _mm512_sub_pd(
+                _mm512_i32gather_pd::<8>(b3, xp.add(2)),
+                _mm512_i32gather_pd::<8>(a3, xp.add(2)),
+            );
+            let rsum = _mm512_add_pd(
+                _mm512_i32gather_pd::<8>(a, rp),
+                _mm512_i32gather_pd::<8>(b, rp),
+            );
+            let d2 = _mm512_add_pd(
+                _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                _mm512_mul_pd(dz, dz),
+            );
+            // Engaged: not (|d|² > rsum²) — NaN counts as engaged, as in the scalar test.
+            let apart = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(d2, _mm512_mul_pd(rsum, rsum));
+            let mut engaged = !apart & valid;
+            if s.bond_model {
+                for l in 0..(s.g1 - k0).min(8) {
+                    let j = k0 + l;
+                    let bonded = s.contacts[j].flags & HAS_BOND != 0 && s.bonds[j].is_bonded();
+                    engaged |= u8::from(bonded) << l;
+                }
+            }
+            let idle_lanes = !engaged & valid;
+            // Cross slots: the cross lanes take the next slots in order, the others u32::MAX.
+            let cross = (_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(b, end1)))
+                as u8)
+                & valid;
+            let slots64 = _mm512_mask_expand_epi64(
+                _mm512_set1_epi64(u32::MAX as i64),
+                cross,
+                _mm512_add_epi64(
+                    _mm512_set1_epi64(*slot as i64),
+                    _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7),
+                ),
+            );
+            *slot += cross.count_ones();
+            let k64 = _mm512_cvtepu32_epi64(k);
+            // Append the engaged lanes to the group, the idle ones to the idle list, in order.
+            let g = group.len;
+            assert!(g + 8 <= GROUP + 8 && idle.len + 8 <= GROUP + 8);
+            put_u32(group.k.as_mut_ptr().add(g), engaged, k64);
+            put_u32(group.slot.as_mut_ptr().add(g), engaged, slots64);
+            _mm512_storeu_pd(
+                group.dx.as_mut_ptr().add(g),
+                _mm512_maskz_compress_pd(engaged, dx),
+            );
+            _mm512_storeu_pd(
+                group.dy.as_mut_ptr().add(g),
+                _mm512_maskz_compress_pd(engaged, dy),
+            );
+            _mm512_storeu_pd(
+                group.dz.as_mut_ptr().add(g),
+                _mm512_maskz_compress_pd(engaged, dz),
+            );
+            group.len += engaged.count_ones() as usize;
+            let i = idle.len;
+            put_u32(idle.k.as_mut_ptr().add(i), idle_lanes, k64);
+            put_u32(idle.slot.as_mut_ptr().add(i), idle_lanes, slots64);
+            idle.len += idle_lanes.count_ones() as usize;
+        }
+    }
+}
+
+/// Stores the lanes of `v` selected by `m`, in order and narrowed to 32 bits, at `dst` (eight
+/// words are written).
+///
+/// # Safety
+/// As [`approach_avx512`]; `dst` must be valid for eight `u32`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn put_u32(dst: *mut u32, m: u8, v: std::arch::x86_64::__m512i) {
+    use std::arch::x86_64::*;
+    // SAFETY: the caller's contract.
+    unsafe {
+        _mm256_storeu_si256(
+            dst as *mut __m256i,
+            _mm512_cvtepi64_epi32(_mm512_maskz_compress_epi64(m, v)),
+        )
+    }
+}
