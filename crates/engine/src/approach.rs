@@ -60,7 +60,7 @@ pub fn approach(s: &Span, balls: &BallView, slot: &mut u32, group: &mut Engaged,
         let cross_pair = c.b as usize >= s.end;
         let slot_of = if cross_pair { *slot } else { u32::MAX };
         let (d, engaged) = ball_ball_approach(c, &s.bonds[k], balls);
-        group.push_if(engaged, k as u32, slot_of, d);
+        group.push_if(engaged, k as u32, slot_of, d, c.a, c.b);
         let i = idle.len;
         (idle.k[i], idle.slot[i]) = (k as u32, slot_of);
         idle.len += usize::from(!engaged);
@@ -194,6 +194,16 @@ pub unsafe fn approach_avx512(
             _mm512_storeu_pd(
                 group.dz.as_mut_ptr().add(g),
                 _mm512_maskz_compress_pd(engaged, dz),
+            );
+            put_u32(
+                group.a.as_mut_ptr().add(g),
+                engaged,
+                _mm512_cvtepu32_epi64(a),
+            );
+            put_u32(
+                group.b.as_mut_ptr().add(g),
+                engaged,
+                _mm512_cvtepu32_epi64(b),
             );
             group.len += engaged.count_ones() as usize;
             let i = idle.len;

@@ -143,6 +143,10 @@ pub struct Engaged {
     pub dy: [f64; GROUP + 8],
     /// z components of d [m].
     pub dz: [f64; GROUP + 8],
+    /// End1 ball indices.
+    pub a: [u32; GROUP + 8],
+    /// End2 ball indices.
+    pub b: [u32; GROUP + 8],
 }
 
 impl Default for Engaged {
@@ -154,19 +158,24 @@ impl Default for Engaged {
             dx: [0.0; GROUP + 8],
             dy: [0.0; GROUP + 8],
             dz: [0.0; GROUP + 8],
+            a: [0; GROUP + 8],
+            b: [0; GROUP + 8],
         }
     }
 }
 
 impl Engaged {
-    /// Writes contact `k` with cross slot `slot` and vector `d` after the last entry, and keeps it
-    /// when `keep` (a branch-free append; the group holds at most [`GROUP`] contacts).
+    /// Writes contact `k` (ends `a`, `b`) with cross slot `slot` and vector `d` after the last
+    /// entry, and keeps it when `keep` (a branch-free append; the group holds at most [`GROUP`]
+    /// contacts).
     #[inline(always)]
-    pub fn push_if(&mut self, keep: bool, k: u32, slot: u32, d: DVec3) {
+    #[allow(clippy::too_many_arguments)]
+    pub fn push_if(&mut self, keep: bool, k: u32, slot: u32, d: DVec3, a: u32, b: u32) {
         let i = self.len;
         self.k[i] = k;
         self.slot[i] = slot;
         (self.dx[i], self.dy[i], self.dz[i]) = (d.x, d.y, d.z);
+        (self.a[i], self.b[i]) = (a, b);
         self.len += usize::from(keep);
     }
 
@@ -180,6 +189,7 @@ impl Engaged {
             self.k[i] = self.k[0];
             self.slot[i] = self.slot[0];
             (self.dx[i], self.dy[i], self.dz[i]) = (self.dx[0], self.dy[0], self.dz[0]);
+            (self.a[i], self.b[i]) = (self.a[0], self.b[0]);
         }
     }
 }
@@ -251,13 +261,15 @@ pub fn engaged_lanes<L: Lanes>(
     // Gather: contact fields at index k, ball fields at a and b (in f64 units).
     let (mut ic, mut ia, mut ib, mut ia3, mut ib3) =
         ([0i32; 8], [0i32; 8], [0i32; 8], [0i32; 8], [0i32; 8]);
+    assert!(contacts.len() * STRIDE < i32::MAX as usize && 3 * balls.r.len() < i32::MAX as usize);
+    let (mut kmax, mut bmax) = (0, 0);
     for l in 0..L::N {
-        let k = group.k[l0 + l] as usize;
-        let c = &contacts[k];
-        assert!(k * STRIDE < i32::MAX as usize && (c.b as usize) < balls.r.len());
-        (ic[l], ia[l], ib[l]) = ((k * STRIDE) as i32, c.a as i32, c.b as i32);
-        (ia3[l], ib3[l]) = (3 * c.a as i32, 3 * c.b as i32);
+        let (k, a, b) = (group.k[l0 + l], group.a[l0 + l], group.b[l0 + l]);
+        (kmax, bmax) = (kmax.max(k), bmax.max(a.max(b)));
+        (ic[l], ia[l], ib[l]) = (k as i32 * STRIDE as i32, a as i32, b as i32);
+        (ia3[l], ib3[l]) = (3 * a as i32, 3 * b as i32);
     }
+    assert!((kmax as usize) < contacts.len() && (bmax as usize) < balls.r.len());
     let cp = contacts.as_ptr() as *const f64;
     let (xr, xv, xw) = (
         balls.r.as_ptr(),
