@@ -31,6 +31,7 @@ pub mod motion;
 pub mod pairs;
 pub mod pass;
 pub mod sim;
+pub mod team;
 pub mod timestep;
 pub mod walls;
 

@@ -1,6 +1,6 @@
 //! Steps (3)–(5) of the cycle in one parallel pass over the blocks (physics.md §1.1).
 //!
-//! Every thread of the pool first takes blocks in ascending order and applies their contact laws
+//! Every member of the thread team ([`crate::team`]) first takes blocks in ascending order and applies their contact laws
 //! ([`crate::blocks`]), then takes blocks again in ascending order and moves their balls
 //! ([`crate::motion`]). A block's balls move once the contact laws of every block that reads them
 //! are done: the block itself and the blocks from [`Blocks::cross_from`] up (a contact is owned by
@@ -13,6 +13,7 @@ use crate::blocks::{block_forces, Blocks, CrossForce, ForcePass};
 use crate::contacts::{BallView, StepParams};
 use crate::law::bond::Crack;
 use crate::motion::{integrate_block, MotionBlock, MotionParams, MotionReport};
+use crate::team::Team;
 use crate::walls::Wall;
 use glam::DVec3;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -35,10 +36,12 @@ struct Contacted<'a> {
     sums: Mutex<Option<(&'a mut [DVec3], &'a mut [DVec3])>>,
 }
 
-/// Steps (3)–(5) for all balls: the contact laws summed per block into `out.force`/`out.moment` (full
+/// Steps (3)–(5) for all balls, run by every member of `team`: the contact laws summed per block into `out.force`/`out.moment` (full
 /// sums on return), the law of motion writing the new state into `next`. Returns the cracks of the
 /// step in contact order and the motion report.
+#[allow(clippy::too_many_arguments)]
 pub fn step_pass(
+    team: &Team,
     out: ForcePass,
     next: NextState,
     blocks: &Blocks,
@@ -158,8 +161,8 @@ pub fn step_pass(
             }
         }
     };
-    if rayon::current_num_threads() > 1 && nb > 1 {
-        rayon::broadcast(|_| work());
+    if team.threads() > 1 && nb > 1 {
+        team.broadcast(&work);
     } else {
         work();
     }

@@ -10,6 +10,7 @@ use crate::error::{invalid, EngineError};
 use crate::law::bond::{Bond, Crack};
 use crate::motion::MotionParams;
 use crate::pass::{step_pass, NextState};
+use crate::team::Team;
 use crate::walls::Wall;
 use glam::DVec3;
 use rand_pcg::Pcg64;
@@ -71,6 +72,19 @@ pub struct Simulation {
     /// The second set of x, v, ω the law of motion writes into (swapped in every step).
     next: [Vec<DVec3>; 3],
     pool: Arc<rayon::ThreadPool>,
+    team: Arc<Team>,
+}
+
+/// The thread pool for detection and the team for the step's pass, `threads` members each (0: one
+/// per core).
+fn threads_for(threads: usize) -> Result<(Arc<rayon::ThreadPool>, Arc<Team>), EngineError> {
+    let fail = |e: &dyn std::fmt::Display| invalid("simulation.threads", threads, &e.to_string());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| fail(&e))?;
+    let team = Team::new(pool.current_num_threads()).map_err(|e| fail(&e))?;
+    Ok((Arc::new(pool), Arc::new(team)))
 }
 
 impl Simulation {
@@ -119,10 +133,7 @@ impl Simulation {
 
     /// Wraps a state (e.g. from a checkpoint), building the derived data.
     pub fn from_state(state: State) -> Result<Self, EngineError> {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(state.config.threads)
-            .build()
-            .map_err(|e| invalid("simulation.threads", state.config.threads, &e.to_string()))?;
+        let (pool, team) = threads_for(state.config.threads)?;
         let blocks = Blocks::build(state.balls.len(), &state.contacts, &state.wall_contacts);
         let cross = vec![CrossForce::default(); blocks.cross_len()];
         let mut sim = Self {
@@ -130,7 +141,8 @@ impl Simulation {
             blocks,
             cross,
             next: Default::default(),
-            pool: Arc::new(pool),
+            pool,
+            team,
         };
         sim.update_dashpots();
         Ok(sim)
@@ -141,12 +153,8 @@ impl Simulation {
         if threads == 0 {
             return Err(invalid("simulation.threads", 0, ">= 1"));
         }
+        (self.pool, self.team) = threads_for(threads)?;
         self.state.config.threads = threads;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| invalid("simulation.threads", threads, &e.to_string()))?;
-        self.pool = Arc::new(pool);
         Ok(())
     }
 
@@ -506,8 +514,16 @@ impl Simulation {
             v: nv,
             w: nw,
         };
-        let (cracks, report) =
-            step_pass(out, next, &self.blocks, &s.walls, &view, &params, &motion);
+        let (cracks, report) = step_pass(
+            &self.team,
+            out,
+            next,
+            &self.blocks,
+            &s.walls,
+            &view,
+            &params,
+            &motion,
+        );
         std::mem::swap(&mut b.position, nx);
         std::mem::swap(&mut b.velocity, nv);
         std::mem::swap(&mut b.angular_velocity, nw);
