@@ -14,10 +14,11 @@
 use crate::approach::{approach, Idle, Span};
 use crate::contacts::WallContact;
 use crate::contacts::{ball_wall_geometry, release_idle};
-use crate::contacts::{BallContact, BallView, StepParams, WallGeometry};
+use crate::contacts::{BallContact, BallView, StepParams};
 use crate::lanes::Lanes;
 use crate::law::bond::{Bond, Crack};
-use crate::pairs::{engaged_lanes, wall_lanes, BlockSums, Engaged, GROUP};
+use crate::pairs::{engaged_lanes, BlockSums, Engaged, GROUP};
+use crate::wall_lanes::{wall_lanes, WallGroup};
 use crate::walls::Wall;
 use glam::DVec3;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -291,31 +292,21 @@ fn block_forces_body<L: Lanes>(
         }
     }
     // Wall contacts the same way: geometry of a group, then the laws of those that touch.
-    let mut wgeo = [WallGeometry::default(); GROUP];
-    let mut wwhich = [0usize; GROUP];
+    let mut wgroup = WallGroup::default();
     for w0 in (0..wall_contacts.len()).step_by(GROUP) {
         let w1 = (w0 + GROUP).min(wall_contacts.len());
-        let mut n = 0;
+        wgroup.len = 0;
         for (k, c) in wall_contacts.iter_mut().enumerate().take(w1).skip(w0) {
             if let Some(g) = ball_wall_geometry(c, walls, balls) {
-                wgeo[n] = g;
-                wwhich[n] = k;
-                n += 1;
+                wgroup.push(k, c, &g);
             }
         }
-        for l0 in (0..n).step_by(L::N) {
-            let l1 = (l0 + L::N).min(n);
-            wall_lanes::<L>(
-                &wwhich[l0..l1],
-                &wgeo[l0..l1],
-                wall_contacts,
-                walls,
-                balls,
-                p,
-            );
+        wgroup.pad(L::N);
+        for l0 in (0..wgroup.len).step_by(L::N) {
+            wall_lanes::<L>(&wgroup, l0, wall_contacts, walls, balls, p);
         }
-        for &k in &wwhich[..n] {
-            let c = &wall_contacts[k];
+        for &k in &wgroup.k[..wgroup.len] {
+            let c = &wall_contacts[k as usize];
             let i = c.ball as usize - base;
             f[i] -= c.force;
             m[i] += c.torque_a;

@@ -338,6 +338,25 @@ impl Columns {
     }
 }
 
+/// Offset of an f64 field in f64 units (its alignment checked at compile time).
+macro_rules! f64_offset {
+    ($t:ty, $f:ident) => {{
+        let off = std::mem::offset_of!($t, $f);
+        assert!(off.is_multiple_of(8));
+        off / 8
+    }};
+}
+
+/// Size of an 8-aligned record in f64 units (checked at compile time).
+macro_rules! f64_stride {
+    ($t:ty) => {{
+        assert!(std::mem::size_of::<$t>().is_multiple_of(8) && std::mem::align_of::<$t>() == 8);
+        std::mem::size_of::<$t>() / 8
+    }};
+}
+pub(crate) use f64_offset;
+pub(crate) use f64_stride;
+
 #[cfg(target_arch = "x86_64")]
 pub use avx512::{K8, Z8};
 

@@ -33,6 +33,7 @@ pub mod pass;
 pub mod sim;
 pub mod team;
 pub mod timestep;
+pub mod wall_lanes;
 pub mod walls;
 
 pub use balls::{Balls, FIX_ROTATION, FIX_TRANSLATION};

@@ -7,14 +7,13 @@
 //! contact alone would (see [`crate::lanes`]), so the grouping never changes a result.
 
 use crate::blocks::CrossForce;
-use crate::contacts::{pair_geometry, wall_law, BallContact, BallView, StepParams, WallContact};
-use crate::contacts::{WallGeometry, WallState, ACTIVE, HAS_BOND, SLIP};
+use crate::contacts::{pair_geometry, BallContact, BallView, StepParams, ACTIVE, HAS_BOND, SLIP};
+use crate::lanes::{f64_offset, f64_stride};
 use crate::lanes::{Lanes, Real, V3};
 use crate::law::bond::{Bond, BondLoads, Crack};
 use crate::law::damping::Dashpot;
 use crate::law::linear::{linear_law, LinearUpdate};
 use crate::law::FrameRotation;
-use crate::walls::Wall;
 use glam::DVec3;
 
 /// What the law of an engaged pair reads.
@@ -192,23 +191,6 @@ impl Engaged {
             (self.a[i], self.b[i]) = (self.a[0], self.b[0]);
         }
     }
-}
-
-/// Offset of an f64 field in f64 units (its alignment checked at compile time).
-macro_rules! f64_offset {
-    ($t:ty, $f:ident) => {{
-        let off = std::mem::offset_of!($t, $f);
-        assert!(off.is_multiple_of(8));
-        off / 8
-    }};
-}
-
-/// Size of an 8-aligned record in f64 units (checked at compile time).
-macro_rules! f64_stride {
-    ($t:ty) => {{
-        assert!(std::mem::size_of::<$t>().is_multiple_of(8) && std::mem::align_of::<$t>() == 8);
-        std::mem::size_of::<$t>() / 8
-    }};
 }
 
 /// Where the f64 fields of the arenas' records lie, in f64 units, for the lane gathers.
@@ -424,72 +406,5 @@ pub fn engaged_lanes<L: Lanes>(
                 torque: tb,
             };
         }
-    }
-}
-
-/// Up to `L::N` wall contacts that touch, `which[i]` with geometry `geo[i]`: their law, and the new
-/// state stored contact by contact (the caller adds the forces to the block's sums).
-#[inline(always)]
-pub fn wall_lanes<L: Lanes>(
-    which: &[usize],
-    geo: &[WallGeometry],
-    wall_contacts: &mut [WallContact],
-    walls: &[Wall],
-    balls: &BallView,
-    p: &StepParams,
-) {
-    let cnt = which.len();
-    debug_assert!(cnt > 0 && cnt <= L::N && geo.len() == cnt);
-    // Spare lanes repeat the first contact (computed, then ignored).
-    let at = |l: usize| if l < cnt { l } else { 0 };
-    let wc = &*wall_contacts;
-    let c = |l: usize| &wc[which[at(l)]];
-    let ball = |l: usize| c(l).ball as usize;
-    let state = WallState::<L> {
-        xa: V3::<L>::from_fn(|l| balls.x[ball(l)]),
-        cp: V3::<L>::from_fn(|l| geo[at(l)].point),
-        dist: L::from_fn(|l| geo[at(l)].dist),
-        gap: L::from_fn(|l| geo[at(l)].gap),
-        n0: V3::<L>::from_fn(|l| c(l).normal),
-        active: L::mask_from_fn(|l| c(l).flags & ACTIVE != 0),
-        fs: V3::<L>::from_fn(|l| c(l).fs),
-        va: V3::<L>::from_fn(|l| balls.v[ball(l)]),
-        wa: V3::<L>::from_fn(|l| balls.w[ball(l)]),
-        vw: V3::<L>::from_fn(|l| walls[c(l).wall as usize].velocity),
-        kn: L::from_fn(|l| c(l).kn),
-        ks: L::from_fn(|l| c(l).ks),
-        mu: L::from_fn(|l| c(l).mu),
-        m: L::from_fn(|l| balls.m[ball(l)]),
-    };
-    let law = wall_law(&state, p.dt, p.dashpot);
-    let (mut fn_, mut slip_energy, mut work) = ([0.0; 8], [0.0; 8], [0.0; 8]);
-    law.lin.fn_.write(&mut fn_);
-    law.lin.slip_energy.write(&mut slip_energy);
-    law.dashpot_work.write(&mut work);
-    let (fs, n, force, torque) = (
-        law.lin.fs.write(),
-        law.n.write(),
-        law.force.write(),
-        law.torque.write(),
-    );
-    for (l, &k) in which.iter().enumerate() {
-        let c = &mut wall_contacts[k];
-        c.slip_energy += slip_energy[l];
-        c.fn_ = fn_[l];
-        c.fs = fs.at(l);
-        c.flags = ACTIVE
-            | if L::mask_get(law.lin.slip, l) {
-                SLIP
-            } else {
-                0
-            };
-        if p.track_energy && p.dashpot.is_some() {
-            c.dashpot_energy -= work[l];
-        }
-        c.normal = n.at(l);
-        c.gap = geo[l].gap;
-        c.point = geo[l].point;
-        c.force = force.at(l);
-        c.torque_a = torque.at(l);
     }
 }

@@ -1,0 +1,185 @@
+//! The laws of balls touching walls, eight contacts at a time (physics.md §2, §1.3, §4).
+//!
+//! The geometry pass of a block appends each touching wall contact to a [`WallGroup`] (contact
+//! index, ball, wall and the contact point, as columns); [`wall_lanes`] gathers the contact, ball
+//! and wall fields into lanes, evaluates [`wall_law`] and stores the new state contact by contact.
+//! Lanes compute exactly what one contact alone would (see [`crate::lanes`]).
+
+use crate::contacts::{wall_law, BallView, StepParams, WallContact, WallGeometry, WallState};
+use crate::contacts::{ACTIVE, SLIP};
+use crate::lanes::{f64_offset, f64_stride, Lanes, V3};
+use crate::pairs::GROUP;
+use crate::walls::Wall;
+
+/// The touching wall contacts of one group, as columns that load straight into lanes. Entries past
+/// `len` repeat the first (lane padding).
+pub struct WallGroup {
+    /// Number of entries.
+    pub len: usize,
+    /// Contact indices (into the block's wall arena).
+    pub k: [u32; GROUP + 8],
+    /// Ball indices.
+    pub ball: [u32; GROUP + 8],
+    /// Wall indices.
+    pub wall: [u32; GROUP + 8],
+    /// Contact point x_C, x [m].
+    pub px: [f64; GROUP + 8],
+    /// Contact point x_C, y [m].
+    pub py: [f64; GROUP + 8],
+    /// Contact point x_C, z [m].
+    pub pz: [f64; GROUP + 8],
+    /// Distance from the ball's centre to x_C [m].
+    pub dist: [f64; GROUP + 8],
+    /// Gap g [m] (≤ 0).
+    pub gap: [f64; GROUP + 8],
+}
+
+impl Default for WallGroup {
+    fn default() -> Self {
+        Self {
+            len: 0,
+            k: [0; GROUP + 8],
+            ball: [0; GROUP + 8],
+            wall: [0; GROUP + 8],
+            px: [0.0; GROUP + 8],
+            py: [0.0; GROUP + 8],
+            pz: [0.0; GROUP + 8],
+            dist: [0.0; GROUP + 8],
+            gap: [0.0; GROUP + 8],
+        }
+    }
+}
+
+impl WallGroup {
+    /// Appends contact `k` of `c` with geometry `g` (at most [`GROUP`] per group).
+    #[inline(always)]
+    pub fn push(&mut self, k: usize, c: &WallContact, g: &WallGeometry) {
+        let i = self.len;
+        (self.k[i], self.ball[i], self.wall[i]) = (k as u32, c.ball, c.wall);
+        (self.px[i], self.py[i], self.pz[i]) = (g.point.x, g.point.y, g.point.z);
+        (self.dist[i], self.gap[i]) = (g.dist, g.gap);
+        self.len += 1;
+    }
+
+    /// Fills the entries up to the next multiple of `lanes` with copies of the first.
+    #[inline(always)]
+    pub fn pad(&mut self, lanes: usize) {
+        if self.len == 0 {
+            return;
+        }
+        for i in self.len..self.len.next_multiple_of(lanes) {
+            (self.k[i], self.ball[i], self.wall[i]) = (self.k[0], self.ball[0], self.wall[0]);
+            (self.px[i], self.py[i], self.pz[i]) = (self.px[0], self.py[0], self.pz[0]);
+            (self.dist[i], self.gap[i]) = (self.dist[0], self.gap[0]);
+        }
+    }
+}
+
+/// Where the f64 fields of a wall contact and a wall lie, in f64 units, for the lane gathers.
+const STRIDE: usize = f64_stride!(WallContact);
+const OFF_NORMAL: usize = f64_offset!(WallContact, normal);
+const OFF_FS: usize = f64_offset!(WallContact, fs);
+const OFF_KN: usize = f64_offset!(WallContact, kn);
+const OFF_KS: usize = f64_offset!(WallContact, ks);
+const OFF_MU: usize = f64_offset!(WallContact, mu);
+const WALL_STRIDE: usize = f64_stride!(Wall);
+const OFF_VELOCITY: usize = f64_offset!(Wall, velocity);
+
+/// The wall contacts `group[l0 .. l0 + L::N]` (fewer at the end of the group): their law, and the
+/// new state stored contact by contact (the caller adds the forces to the block's sums). The group
+/// must be padded to a multiple of `L::N` ([`WallGroup::pad`]).
+#[inline(always)]
+pub fn wall_lanes<L: Lanes>(
+    group: &WallGroup,
+    l0: usize,
+    wall_contacts: &mut [WallContact],
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+) {
+    let cnt = (group.len - l0).min(L::N);
+    debug_assert!(cnt > 0 && L::N <= 8);
+    assert!(
+        wall_contacts.len() * STRIDE < i32::MAX as usize
+            && walls.len() * WALL_STRIDE < i32::MAX as usize
+            && 3 * balls.r.len() < i32::MAX as usize
+    );
+    let (mut ic, mut ib, mut ib3, mut iw) = ([0i32; 8], [0i32; 8], [0i32; 8], [0i32; 8]);
+    let (mut kmax, mut bmax, mut wmax) = (0, 0, 0);
+    for l in 0..L::N {
+        let (k, b, w) = (group.k[l0 + l], group.ball[l0 + l], group.wall[l0 + l]);
+        (kmax, bmax, wmax) = (kmax.max(k), bmax.max(b), wmax.max(w));
+        (ic[l], ib[l], ib3[l]) = (k as i32 * STRIDE as i32, b as i32, 3 * b as i32);
+        iw[l] = w as i32 * WALL_STRIDE as i32;
+    }
+    assert!(
+        (kmax as usize) < wall_contacts.len()
+            && (bmax as usize) < balls.r.len()
+            && (wmax as usize) < walls.len()
+    );
+    let cp = wall_contacts.as_ptr() as *const f64;
+    let wp = walls.as_ptr() as *const f64;
+    let (xx, xv, xw) = (
+        balls.x.as_ptr() as *const f64,
+        balls.v.as_ptr() as *const f64,
+        balls.w.as_ptr() as *const f64,
+    );
+    // SAFETY: every index was checked above against its arena (k, wall) or the ball arrays; the
+    // offsets name f64 fields of `WallContact` and `Wall` (asserted at compile time), and `DVec3`
+    // is three f64 in a row.
+    let state = unsafe {
+        WallState::<L> {
+            xa: V3::gather(xx, &ib3),
+            cp: V3::new(
+                L::load(&group.px[l0..]),
+                L::load(&group.py[l0..]),
+                L::load(&group.pz[l0..]),
+            ),
+            dist: L::load(&group.dist[l0..]),
+            gap: L::load(&group.gap[l0..]),
+            n0: V3::gather(cp.add(OFF_NORMAL), &ic),
+            active: L::mask_from_fn(|l| {
+                wall_contacts[group.k[l0 + l] as usize].flags & ACTIVE != 0
+            }),
+            fs: V3::gather(cp.add(OFF_FS), &ic),
+            va: V3::gather(xv, &ib3),
+            wa: V3::gather(xw, &ib3),
+            vw: V3::gather(wp.add(OFF_VELOCITY), &iw),
+            kn: L::gather(cp.add(OFF_KN), &ic),
+            ks: L::gather(cp.add(OFF_KS), &ic),
+            mu: L::gather(cp.add(OFF_MU), &ic),
+            m: L::gather(balls.m.as_ptr(), &ib),
+        }
+    };
+    let law = wall_law(&state, p.dt, p.dashpot);
+    let (mut fn_, mut slip_energy, mut work) = ([0.0; 8], [0.0; 8], [0.0; 8]);
+    law.lin.fn_.write(&mut fn_);
+    law.lin.slip_energy.write(&mut slip_energy);
+    law.dashpot_work.write(&mut work);
+    let (fs, n, force, torque) = (
+        law.lin.fs.write(),
+        law.n.write(),
+        law.force.write(),
+        law.torque.write(),
+    );
+    for l in 0..cnt {
+        let c = &mut wall_contacts[group.k[l0 + l] as usize];
+        c.slip_energy += slip_energy[l];
+        c.fn_ = fn_[l];
+        c.fs = fs.at(l);
+        c.flags = ACTIVE
+            | if L::mask_get(law.lin.slip, l) {
+                SLIP
+            } else {
+                0
+            };
+        if p.track_energy && p.dashpot.is_some() {
+            c.dashpot_energy -= work[l];
+        }
+        c.normal = n.at(l);
+        c.gap = group.gap[l0 + l];
+        c.point = glam::DVec3::new(group.px[l0 + l], group.py[l0 + l], group.pz[l0 + l]);
+        c.force = force.at(l);
+        c.torque_a = torque.at(l);
+    }
+}
