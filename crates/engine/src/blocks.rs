@@ -278,6 +278,7 @@ fn block_forces_body<L: Lanes>(
             cross: &mut *cross,
         };
         group.pad(L::N);
+        group.geometry::<L>(balls.r);
         for l0 in (0..group.len).step_by(L::N) {
             engaged_lanes::<L>(
                 &group,

@@ -146,6 +146,8 @@ pub struct Engaged {
     pub a: [u32; GROUP + 8],
     /// End2 ball indices.
     pub b: [u32; GROUP + 8],
+    /// Unit normal n, x, y, z, gap g [m] and radii R_A, R_B [m], after [`Engaged::geometry`].
+    n: [[f64; GROUP + 8]; 6],
 }
 
 impl Default for Engaged {
@@ -159,6 +161,7 @@ impl Default for Engaged {
             dz: [0.0; GROUP + 8],
             a: [0; GROUP + 8],
             b: [0; GROUP + 8],
+            n: [[0.0; GROUP + 8]; 6],
         }
     }
 }
@@ -176,6 +179,34 @@ impl Engaged {
         (self.dx[i], self.dy[i], self.dz[i]) = (d.x, d.y, d.z);
         (self.a[i], self.b[i]) = (a, b);
         self.len += usize::from(keep);
+    }
+
+    /// The normal, gap and radii of every entry (padded to a multiple of `L::N`), computed here
+    /// for the whole group so that the square roots and divisions of its lanes overlap.
+    #[inline(always)]
+    pub fn geometry<L: Lanes>(&mut self, r: &[f64]) {
+        for l0 in (0..self.len).step_by(L::N) {
+            let (mut ia, mut ib) = ([0i32; 8], [0i32; 8]);
+            let mut hi = 0;
+            for l in 0..L::N {
+                (ia[l], ib[l]) = (self.a[l0 + l] as i32, self.b[l0 + l] as i32);
+                hi = hi.max(self.a[l0 + l].max(self.b[l0 + l]));
+            }
+            assert!((hi as usize) < r.len() && r.len() < i32::MAX as usize);
+            let d = V3::new(
+                L::load(&self.dx[l0..]),
+                L::load(&self.dy[l0..]),
+                L::load(&self.dz[l0..]),
+            );
+            // SAFETY: the indices are below r.len() (checked).
+            let (ra, rb) = unsafe { (L::gather(r.as_ptr(), &ia), L::gather(r.as_ptr(), &ib)) };
+            let (n, gap) = pair_geometry(d, ra, rb);
+            let mut out = [0.0; 8];
+            for (col, v) in self.n.iter_mut().zip([n.x, n.y, n.z, gap, ra, rb]) {
+                v.write(&mut out);
+                col[l0..l0 + L::N].copy_from_slice(&out[..L::N]);
+            }
+        }
     }
 
     /// Fills the entries up to the next multiple of `lanes` with copies of the first.
@@ -253,21 +284,15 @@ pub fn engaged_lanes<L: Lanes>(
     }
     assert!((kmax as usize) < contacts.len() && (bmax as usize) < balls.r.len());
     let cp = contacts.as_ptr() as *const f64;
-    let (xr, xv, xw) = (
-        balls.r.as_ptr(),
+    let (xv, xw) = (
         balls.v.as_ptr() as *const f64,
         balls.w.as_ptr() as *const f64,
     );
-    let d = V3::new(
-        L::load(&group.dx[l0..]),
-        L::load(&group.dy[l0..]),
-        L::load(&group.dz[l0..]),
-    );
+    let col = |i: usize| L::load(&group.n[i][l0..]);
+    let (n, gap, ra, rb) = (V3::new(col(0), col(1), col(2)), col(3), col(4), col(5));
     // SAFETY: every index was taken from a contact of the arena (k < contacts.len(), a < b <
     // balls.len(), checked above); the offsets name f64 fields of `BallContact` (asserted at compile
     // time), and `DVec3` is three f64 in a row.
-    let (ra, rb) = unsafe { (L::gather(xr, &ia), L::gather(xr, &ib)) };
-    let (n, gap) = pair_geometry(d, ra, rb);
     let state = unsafe {
         PairState::<L> {
             n,
