@@ -53,14 +53,13 @@ pub struct Span<'a> {
 /// next cross slot of the block and advances past the group's cross contacts.
 #[inline(always)]
 pub fn approach(s: &Span, balls: &BallView, slot: &mut u32, group: &mut Engaged, idle: &mut Idle) {
-    group.len = 0;
-    idle.len = 0;
+    (group.len, group.bonded, idle.len) = (0, 0, 0);
     for k in s.g0..s.g1 {
         let c = &s.contacts[k];
         let cross_pair = c.b as usize >= s.end;
         let slot_of = if cross_pair { *slot } else { u32::MAX };
-        let (d, engaged) = ball_ball_approach(c, &s.bonds[k], balls);
-        group.push_if(engaged, k as u32, slot_of, d, c.a, c.b);
+        let (d, bonded, engaged) = ball_ball_approach(c, &s.bonds[k], balls);
+        group.push_if(engaged, k as u32, slot_of, d, c.a, c.b, bonded);
         let i = idle.len;
         (idle.k[i], idle.slot[i]) = (k as u32, slot_of);
         idle.len += usize::from(!engaged);
@@ -86,8 +85,7 @@ pub unsafe fn approach_avx512(
     const OFF_A: usize = std::mem::offset_of!(BallContact, a) / 4;
     const OFF_B: usize = std::mem::offset_of!(BallContact, b) / 4;
     const _: () = assert!(std::mem::size_of::<BallContact>().is_multiple_of(4));
-    group.len = 0;
-    idle.len = 0;
+    (group.len, group.bonded, idle.len) = (0, 0, 0);
     let n = balls.r.len();
     assert!(s.g1 <= s.contacts.len() && s.g1 <= s.g0 + GROUP && s.bonds.len() == s.contacts.len());
     assert!(s.contacts.len() * WORDS < i32::MAX as usize && 3 * n < i32::MAX as usize);
@@ -106,18 +104,12 @@ pub unsafe fn approach_avx512(
             } else {
                 (1u8 << (s.g1 - k0)) - 1
             };
-            // The records 32 contacts ahead on their way to the cache.
+            // The records 32 contacts ahead (and their bonds) on their way to the cache.
             let ahead = (k0 + 32).min(s.contacts.len() - 1);
-            let (p0, p1) = (
-                s.contacts.as_ptr().add(ahead) as *const i8,
-                s.contacts
-                    .as_ptr()
-                    .add((ahead + 7).min(s.contacts.len() - 1)) as *const i8,
-            );
-            let mut q = p0;
-            while q <= p1 {
-                _mm_prefetch::<_MM_HINT_T0>(q);
-                q = q.add(64);
+            let to = (ahead + 7).min(s.contacts.len() - 1);
+            prefetch(s.contacts.as_ptr().add(ahead), s.contacts.as_ptr().add(to));
+            if s.bond_model {
+                prefetch(s.bonds.as_ptr().add(ahead), s.bonds.as_ptr().add(to));
             }
             // Contact indices, the spare lanes repeating the group's last contact.
             let k = _mm256_min_epi32(_mm256_add_epi32(_mm256_set1_epi32(k0 as i32), iota), last);
@@ -156,12 +148,14 @@ pub unsafe fn approach_avx512(
             // Engaged: not (|d|² > rsum²) — NaN counts as engaged, as in the scalar test.
             let apart = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(d2, _mm512_mul_pd(rsum, rsum));
             let mut engaged = !apart & valid;
+            let mut bonded = 0u8;
             if s.bond_model {
                 for l in 0..(s.g1 - k0).min(8) {
                     let j = k0 + l;
-                    let bonded = s.contacts[j].flags & HAS_BOND != 0 && s.bonds[j].is_bonded();
-                    engaged |= u8::from(bonded) << l;
+                    let intact = s.contacts[j].flags & HAS_BOND != 0 && s.bonds[j].is_bonded();
+                    bonded |= u8::from(intact) << l;
                 }
+                engaged |= bonded;
             }
             let idle_lanes = !engaged & valid;
             // Cross slots: the cross lanes take the next slots in order, the others u32::MAX.
@@ -205,6 +199,13 @@ pub unsafe fn approach_avx512(
                 engaged,
                 _mm512_cvtepu32_epi64(b),
             );
+            // The bonded flags of the engaged lanes, in order (bit g on of the group's mask).
+            let (mut e, mut at) = (engaged, g);
+            while bonded != 0 && e != 0 {
+                let l = e.trailing_zeros();
+                group.bonded |= u64::from(bonded >> l & 1) << at;
+                (e, at) = (e & (e - 1), at + 1);
+            }
             group.len += engaged.count_ones() as usize;
             let i = idle.len;
             put_u32(idle.k.as_mut_ptr().add(i), idle_lanes, k64);
@@ -229,5 +230,26 @@ unsafe fn put_u32(dst: *mut u32, m: u8, v: std::arch::x86_64::__m512i) {
             dst as *mut __m256i,
             _mm512_cvtepi64_epi32(_mm512_maskz_compress_epi64(m, v)),
         )
+    }
+}
+
+/// Prefetches the cache lines from `from` to the end of `to`.
+///
+/// # Safety
+/// As [`approach_avx512`]; both pointers must lie in one allocation.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn prefetch<T>(from: *const T, to: *const T) {
+    use std::arch::x86_64::*;
+    // SAFETY: a prefetch only hints the cache; the pointers are in bounds (caller).
+    unsafe {
+        let (mut q, end) = (
+            from as *const i8,
+            (to as *const i8).add(std::mem::size_of::<T>()),
+        );
+        while q < end {
+            _mm_prefetch::<_MM_HINT_T0>(q);
+            q = q.add(64);
+        }
     }
 }

@@ -201,16 +201,17 @@ pub struct StepParams<'a> {
     pub track_energy: bool,
 }
 
-/// The first half of a ball–ball contact's update: the centre-to-centre vector d = x_B − x_A [m]
-/// and whether the pair is engaged (overlapping or touching, or bonded). Only the squared distance
-/// is computed here; the normal and the gap of engaged pairs follow in lanes ([`pair_geometry`]).
+/// The first half of a ball–ball contact's update: the centre-to-centre vector d = x_B − x_A [m],
+/// whether the pair carries an intact bond, and whether it is engaged (overlapping or touching, or
+/// bonded). Only the squared distance is computed here; the normal and the gap of engaged pairs
+/// follow in lanes ([`pair_geometry`]).
 #[inline(always)]
-pub fn ball_ball_approach(c: &BallContact, bond: &Bond, balls: &BallView) -> (DVec3, bool) {
+pub fn ball_ball_approach(c: &BallContact, bond: &Bond, balls: &BallView) -> (DVec3, bool, bool) {
     let (ia, ib) = (c.a as usize, c.b as usize);
     let rsum = balls.r[ia] + balls.r[ib];
     let d = balls.x[ib] - balls.x[ia];
     let bonded = c.flags & HAS_BOND != 0 && bond.is_bonded();
-    (d, bonded || !(d.length_squared() > rsum * rsum))
+    (d, bonded, bonded || !(d.length_squared() > rsum * rsum))
 }
 
 /// A pair that is apart and unbonded exerts nothing: its linear history is cleared (the strain

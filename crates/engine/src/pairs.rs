@@ -146,6 +146,8 @@ pub struct Engaged {
     pub a: [u32; GROUP + 8],
     /// End2 ball indices.
     pub b: [u32; GROUP + 8],
+    /// Bit i set: entry i carries an intact bond.
+    pub bonded: u64,
     /// Unit normal n, x, y, z, gap g [m] and radii R_A, R_B [m], after [`Engaged::geometry`].
     n: [[f64; GROUP + 8]; 6],
 }
@@ -161,19 +163,30 @@ impl Default for Engaged {
             dz: [0.0; GROUP + 8],
             a: [0; GROUP + 8],
             b: [0; GROUP + 8],
+            bonded: 0,
             n: [[0.0; GROUP + 8]; 6],
         }
     }
 }
 
 impl Engaged {
-    /// Writes contact `k` (ends `a`, `b`) with cross slot `slot` and vector `d` after the last
-    /// entry, and keeps it when `keep` (a branch-free append; the group holds at most [`GROUP`]
-    /// contacts).
+    /// Writes contact `k` (ends `a`, `b`, with an intact bond or not) with cross slot `slot` and
+    /// vector `d` after the last entry, and keeps it when `keep` (a branch-free append; the group
+    /// holds at most [`GROUP`] contacts).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub fn push_if(&mut self, keep: bool, k: u32, slot: u32, d: DVec3, a: u32, b: u32) {
+    pub fn push_if(
+        &mut self,
+        keep: bool,
+        k: u32,
+        slot: u32,
+        d: DVec3,
+        a: u32,
+        b: u32,
+        bonded: bool,
+    ) {
         let i = self.len;
+        self.bonded = (self.bonded & !(1 << i)) | (u64::from(bonded) << i);
         self.k[i] = k;
         self.slot[i] = slot;
         (self.dx[i], self.dy[i], self.dz[i]) = (d.x, d.y, d.z);
@@ -325,11 +338,8 @@ pub fn engaged_lanes<L: Lanes>(
     gap.write(&mut gaps);
 
     // Parallel bonds (physics.md §3.2–3.5) of the lanes that carry an intact one.
-    let mut bonded = [false; 8];
-    for (l, b) in bonded.iter_mut().enumerate().take(len) {
-        let k = group.k[l0 + l] as usize;
-        *b = contacts[k].flags & HAS_BOND != 0 && bonds[k].is_bonded();
-    }
+    let bits = (group.bonded >> l0) as u8 & (((1u16 << len) - 1) as u8);
+    let bonded: [bool; 8] = std::array::from_fn(|l| bits >> l & 1 != 0);
     let bonded_lanes = L::mask_from_fn(|l| bonded[l]);
     let (mut force, mut torque_a, mut torque_b) = (law.force, law.torque_a, law.torque_b);
     let mut loads = None;
