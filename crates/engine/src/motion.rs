@@ -84,6 +84,35 @@ pub fn integrate_block<'c>(
     cross: impl Fn(u32) -> &'c CrossForce,
     p: &MotionParams,
 ) -> MotionReport {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has the instructions enabled for this call.
+            return unsafe { integrate_block_avx2(b, blocks, cross, p) };
+        }
+    }
+    integrate_body(b, blocks, cross, p)
+}
+
+/// [`integrate_block`] compiled for AVX2 (the same IEEE operations: no fused multiply–add).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn integrate_block_avx2<'c>(
+    b: MotionBlock,
+    blocks: &Blocks,
+    cross: impl Fn(u32) -> &'c CrossForce,
+    p: &MotionParams,
+) -> MotionReport {
+    integrate_body(b, blocks, cross, p)
+}
+
+#[inline(always)]
+fn integrate_body<'c>(
+    b: MotionBlock,
+    blocks: &Blocks,
+    cross: impl Fn(u32) -> &'c CrossForce,
+    p: &MotionParams,
+) -> MotionReport {
     let alpha = p.cfg.local_damping;
     let g = p.cfg.gravity;
     let energy = p.cfg.track_energy;
