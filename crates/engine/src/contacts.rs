@@ -211,7 +211,9 @@ pub fn ball_ball_approach(c: &BallContact, bond: &Bond, balls: &BallView) -> (DV
     let rsum = balls.r[ia] + balls.r[ib];
     let d = balls.x[ib] - balls.x[ia];
     let bonded = c.flags & HAS_BOND != 0 && bond.is_bonded();
-    (d, bonded, bonded || !(d.length_squared() > rsum * rsum))
+    // Apart only when |d|² > (R_A + R_B)²: a NaN distance counts as engaged (and fails later).
+    let apart = d.length_squared() > rsum * rsum;
+    (d, bonded, bonded || !apart)
 }
 
 /// A pair that is apart and unbonded exerts nothing: its linear history is cleared (the strain

@@ -31,8 +31,10 @@ pub mod motion;
 pub mod pairs;
 pub mod pass;
 pub mod sim;
+mod sim_energy;
 pub mod team;
 pub mod timestep;
+pub mod validate;
 pub mod wall_lanes;
 pub mod walls;
 

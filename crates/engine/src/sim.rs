@@ -91,10 +91,10 @@ impl Simulation {
     /// Builds a model, checks every input and detects the initial contacts.
     pub fn new(config: EngineConfig, balls: Balls, walls: Vec<Wall>) -> Result<Self, EngineError> {
         config.validate()?;
-        validate_balls(&balls)?;
+        crate::validate::validate_balls(&balls)?;
         let mut walls = walls;
         for w in &mut walls {
-            validate_wall(w)?;
+            crate::validate::validate_wall(w)?;
         }
         let rmin = balls.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let skin = config
@@ -124,7 +124,7 @@ impl Simulation {
         };
         let mut sim = Self::from_state(state)?;
         sim.rebuild();
-        sim.check_overlaps()?;
+        crate::validate::check_overlaps(&sim.state)?;
         sim.choose_timestep(true)?;
         sim.state.energy.kinetic = sim.kinetic_energy();
         sim.state.energy.initial = sim.overlap_energy() + sim.state.energy.kinetic;
@@ -290,7 +290,7 @@ impl Simulation {
 
     /// Recomputes the contacts and the timestep after balls were moved, added or resized by hand.
     pub fn refresh(&mut self) -> Result<(), EngineError> {
-        validate_balls(&self.state.balls)?;
+        crate::validate::validate_balls(&self.state.balls)?;
         if self.state.reference_positions.len() != self.state.balls.len() {
             // Ball count changed: contacts refer to old indices, so start afresh (bonds are lost).
             self.state.contacts.clear();
@@ -571,105 +571,6 @@ impl Simulation {
         }
     }
 
-    /// Restarts the energy bookkeeping from now: accumulated terms are zeroed and the initial energy
-    /// becomes the present stored + kinetic energy.
-    pub fn reset_energy(&mut self) {
-        let s = &mut self.state;
-        s.energy = Energy {
-            kinetic: s.energy.kinetic,
-            ..Energy::default()
-        };
-        s.retired_energy = (0.0, 0.0);
-        for c in &mut s.contacts {
-            c.slip_energy = 0.0;
-            c.dashpot_energy = 0.0;
-        }
-        for c in &mut s.wall_contacts {
-            c.slip_energy = 0.0;
-            c.dashpot_energy = 0.0;
-        }
-        self.state.energy.initial = self.energy().mechanical();
-    }
-
-    /// Strain energy ½k_nU² of the overlaps present before the first step [J].
-    fn overlap_energy(&self) -> f64 {
-        let s = &self.state;
-        let b = &s.balls;
-        let mut e = 0.0;
-        for c in &s.contacts {
-            let (ia, ib) = (c.a as usize, c.b as usize);
-            let u = b.radius[ia] + b.radius[ib] - b.position[ia].distance(b.position[ib]);
-            if u > 0.0 {
-                e += 0.5 * c.kn * u * u;
-            }
-        }
-        for c in &s.wall_contacts {
-            let i = c.ball as usize;
-            if let Some((cp, _)) = s.walls[c.wall as usize].shape.closest_point(b.position[i]) {
-                let u = b.radius[i] - cp.distance(b.position[i]);
-                if u > 0.0 {
-                    e += 0.5 * c.kn * u * u;
-                }
-            }
-        }
-        e
-    }
-
-    /// Strain energy now stored in contacts and bonds [J].
-    pub fn stored_energy(&self) -> f64 {
-        let (c, b) = self.strain_energies();
-        c + b
-    }
-
-    fn strain_energies(&self) -> (f64, f64) {
-        let s = &self.state;
-        let mut ec = 0.0;
-        let mut eb = 0.0;
-        for (c, b) in s.contacts.iter().zip(&s.bonds) {
-            ec += c.strain_energy();
-            if let (true, Some(m)) = (c.flags & HAS_BOND != 0, &s.config.bond) {
-                eb += b.strain_energy(m);
-            }
-        }
-        for c in &s.wall_contacts {
-            ec += c.strain_energy();
-        }
-        (ec, eb)
-    }
-
-    /// Kinetic energy Σ½m_i v² + ½I_i ω² with the current (half-step) velocities [J].
-    pub fn kinetic_energy(&self) -> f64 {
-        let b = &self.state.balls;
-        (0..b.len())
-            .map(|i| {
-                0.5 * b.inertial_mass[i] * b.velocity[i].length_squared()
-                    + 0.5 * b.inertial_inertia[i] * b.angular_velocity[i].length_squared()
-            })
-            .sum()
-    }
-
-    /// The energy budget now (stored terms evaluated now, dissipation accumulated).
-    pub fn energy(&self) -> Energy {
-        let s = &self.state;
-        let mut e = s.energy;
-        let (ec, eb) = self.strain_energies();
-        e.contact_strain = ec;
-        e.bond_strain = eb;
-        let mut slip = s.retired_energy.0;
-        let mut dash = s.retired_energy.1;
-        for c in &s.contacts {
-            slip += c.slip_energy;
-            dash += c.dashpot_energy;
-        }
-        for c in &s.wall_contacts {
-            slip += c.slip_energy;
-            dash += c.dashpot_energy;
-        }
-        e.slip = slip;
-        e.dashpot = dash;
-        e
-    }
-
     /// Approximate memory held by the model [bytes]: state vectors, contacts, bonds and the derived
     /// per-step buffers.
     pub fn memory_bytes(&self) -> usize {
@@ -725,146 +626,4 @@ impl Simulation {
         }
         Ok(())
     }
-
-    fn check_overlaps(&self) -> Result<(), EngineError> {
-        let s = &self.state;
-        let limit = s.config.max_overlap_ratio;
-        for c in &s.contacts {
-            let (ia, ib) = (c.a as usize, c.b as usize);
-            let (ra, rb) = (s.balls.radius[ia], s.balls.radius[ib]);
-            let ov = ra + rb - s.balls.position[ia].distance(s.balls.position[ib]);
-            let ratio = ov / ra.min(rb);
-            if ratio > limit {
-                return Err(EngineError::Overlap {
-                    id1: s.balls.id[ia],
-                    id2: s.balls.id[ib],
-                    overlap: ov,
-                    ratio,
-                    limit,
-                });
-            }
-        }
-        Ok(())
-    }
-}
-
-fn validate_balls(b: &Balls) -> Result<(), EngineError> {
-    let mut ids: Vec<u64> = b.id.clone();
-    ids.sort_unstable();
-    if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
-        return Err(EngineError::DuplicateBall(w[0]));
-    }
-    for i in 0..b.len() {
-        let bad = |key: &'static str, value: String, allowed: &str| EngineError::InvalidBall {
-            id: b.id[i],
-            key,
-            value,
-            allowed: allowed.to_string(),
-        };
-        let r = b.radius[i];
-        if !(r.is_finite() && r > 0.0) {
-            return Err(bad("radius", r.to_string(), "> 0 m"));
-        }
-        if !(b.mass[i].is_finite() && b.mass[i] > 0.0) {
-            return Err(bad("density", format!("mass {}", b.mass[i]), "> 0 kg/m3"));
-        }
-        if !b.position[i].is_finite() {
-            return Err(bad("position", format!("{}", b.position[i]), "finite"));
-        }
-        if !b.velocity[i].is_finite() {
-            return Err(bad("velocity", format!("{}", b.velocity[i]), "finite"));
-        }
-        if !b.angular_velocity[i].is_finite() {
-            return Err(bad(
-                "angular_velocity",
-                format!("{}", b.angular_velocity[i]),
-                "finite",
-            ));
-        }
-    }
-    Ok(())
-}
-
-fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
-    use crate::walls::{ServoTarget, WallShape};
-    let key = |k: &str| format!("wall {}: {}", w.id, k);
-    let unit = |v: DVec3, k: &str| -> Result<DVec3, EngineError> {
-        let l = v.length();
-        if !(l.is_finite() && l > 0.0) {
-            return Err(invalid(&key(k), v, "non-zero finite vector"));
-        }
-        Ok(v / l)
-    };
-    match &mut w.shape {
-        WallShape::Plane { point, normal } => {
-            if !point.is_finite() {
-                return Err(invalid(&key("point"), *point, "finite"));
-            }
-            *normal = unit(*normal, "normal")?;
-        }
-        WallShape::Rectangle {
-            center,
-            normal,
-            axis_u,
-            half_u,
-            half_v,
-        } => {
-            if !center.is_finite() {
-                return Err(invalid(&key("center"), *center, "finite"));
-            }
-            *normal = unit(*normal, "normal")?;
-            let u = *axis_u - axis_u.dot(*normal) * *normal;
-            *axis_u = unit(u, "axis_u (must not be parallel to the normal)")?;
-            for (k, v) in [("half_u", *half_u), ("half_v", *half_v)] {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(invalid(&key(k), v, "> 0 m"));
-                }
-            }
-        }
-    }
-    for (k, v) in [("kn", w.kn), ("ks", w.ks), ("friction", w.friction)] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(invalid(&key(k), v, ">= 0"));
-        }
-    }
-    if !w.velocity.is_finite() {
-        return Err(invalid(&key("velocity"), w.velocity, "finite"));
-    }
-    if let Some(s) = &mut w.servo {
-        if !(s.gain_factor > 0.0 && s.gain_factor <= 1.0) {
-            return Err(invalid(
-                &key("servo.gain_factor"),
-                s.gain_factor,
-                "0 < alpha <= 1",
-            ));
-        }
-        if !(s.max_velocity.is_finite() && s.max_velocity > 0.0) {
-            return Err(invalid(
-                &key("servo.max_velocity"),
-                s.max_velocity,
-                "> 0 m/s",
-            ));
-        }
-        let t = match s.target {
-            ServoTarget::Force(f) | ServoTarget::Stress(f) => f,
-        };
-        if !t.is_finite() {
-            return Err(invalid(&key("servo target"), t, "finite"));
-        }
-        if matches!(s.target, ServoTarget::Stress(_)) {
-            if s.area <= 0.0 {
-                if let Some(a) = w.shape.area() {
-                    s.area = a;
-                }
-            }
-            if !(s.area.is_finite() && s.area > 0.0) {
-                return Err(invalid(
-                    &key("servo.area"),
-                    s.area,
-                    "> 0 m2 (required for a plane with a target stress)",
-                ));
-            }
-        }
-    }
-    Ok(())
 }

@@ -1,0 +1,107 @@
+//! The energy budget of a model (physics.md §7): stored terms evaluated on demand, dissipated
+//! terms accumulated by the cycle.
+
+use crate::contacts::HAS_BOND;
+use crate::energy::Energy;
+use crate::sim::Simulation;
+
+impl Simulation {
+    /// Restarts the energy bookkeeping from now: accumulated terms are zeroed and the initial energy
+    /// becomes the present stored + kinetic energy.
+    pub fn reset_energy(&mut self) {
+        let s = &mut self.state;
+        s.energy = Energy {
+            kinetic: s.energy.kinetic,
+            ..Energy::default()
+        };
+        s.retired_energy = (0.0, 0.0);
+        for c in &mut s.contacts {
+            c.slip_energy = 0.0;
+            c.dashpot_energy = 0.0;
+        }
+        for c in &mut s.wall_contacts {
+            c.slip_energy = 0.0;
+            c.dashpot_energy = 0.0;
+        }
+        self.state.energy.initial = self.energy().mechanical();
+    }
+
+    /// Strain energy ½k_nU² of the overlaps present before the first step [J].
+    pub(crate) fn overlap_energy(&self) -> f64 {
+        let s = &self.state;
+        let b = &s.balls;
+        let mut e = 0.0;
+        for c in &s.contacts {
+            let (ia, ib) = (c.a as usize, c.b as usize);
+            let u = b.radius[ia] + b.radius[ib] - b.position[ia].distance(b.position[ib]);
+            if u > 0.0 {
+                e += 0.5 * c.kn * u * u;
+            }
+        }
+        for c in &s.wall_contacts {
+            let i = c.ball as usize;
+            if let Some((cp, _)) = s.walls[c.wall as usize].shape.closest_point(b.position[i]) {
+                let u = b.radius[i] - cp.distance(b.position[i]);
+                if u > 0.0 {
+                    e += 0.5 * c.kn * u * u;
+                }
+            }
+        }
+        e
+    }
+
+    /// Strain energy now stored in contacts and bonds [J].
+    pub fn stored_energy(&self) -> f64 {
+        let (c, b) = self.strain_energies();
+        c + b
+    }
+
+    fn strain_energies(&self) -> (f64, f64) {
+        let s = &self.state;
+        let mut ec = 0.0;
+        let mut eb = 0.0;
+        for (c, b) in s.contacts.iter().zip(&s.bonds) {
+            ec += c.strain_energy();
+            if let (true, Some(m)) = (c.flags & HAS_BOND != 0, &s.config.bond) {
+                eb += b.strain_energy(m);
+            }
+        }
+        for c in &s.wall_contacts {
+            ec += c.strain_energy();
+        }
+        (ec, eb)
+    }
+
+    /// Kinetic energy Σ½m_i v² + ½I_i ω² with the current (half-step) velocities [J].
+    pub fn kinetic_energy(&self) -> f64 {
+        let b = &self.state.balls;
+        (0..b.len())
+            .map(|i| {
+                0.5 * b.inertial_mass[i] * b.velocity[i].length_squared()
+                    + 0.5 * b.inertial_inertia[i] * b.angular_velocity[i].length_squared()
+            })
+            .sum()
+    }
+
+    /// The energy budget now (stored terms evaluated now, dissipation accumulated).
+    pub fn energy(&self) -> Energy {
+        let s = &self.state;
+        let mut e = s.energy;
+        let (ec, eb) = self.strain_energies();
+        e.contact_strain = ec;
+        e.bond_strain = eb;
+        let mut slip = s.retired_energy.0;
+        let mut dash = s.retired_energy.1;
+        for c in &s.contacts {
+            slip += c.slip_energy;
+            dash += c.dashpot_energy;
+        }
+        for c in &s.wall_contacts {
+            slip += c.slip_energy;
+            dash += c.dashpot_energy;
+        }
+        e.slip = slip;
+        e.dashpot = dash;
+        e
+    }
+}

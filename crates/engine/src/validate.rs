@@ -1,0 +1,153 @@
+//! Input checks of a model: balls, walls and initial overlaps (bad input gives an error naming
+//! the key, the value and the allowed range).
+
+use crate::balls::Balls;
+use crate::error::{invalid, EngineError};
+use crate::sim::State;
+use crate::walls::Wall;
+use glam::DVec3;
+
+/// Every ball–ball overlap within the allowed ratio of the smaller radius.
+pub fn check_overlaps(s: &State) -> Result<(), EngineError> {
+    let limit = s.config.max_overlap_ratio;
+    for c in &s.contacts {
+        let (ia, ib) = (c.a as usize, c.b as usize);
+        let (ra, rb) = (s.balls.radius[ia], s.balls.radius[ib]);
+        let ov = ra + rb - s.balls.position[ia].distance(s.balls.position[ib]);
+        let ratio = ov / ra.min(rb);
+        if ratio > limit {
+            return Err(EngineError::Overlap {
+                id1: s.balls.id[ia],
+                id2: s.balls.id[ib],
+                overlap: ov,
+                ratio,
+                limit,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Unique ids, positive radii and masses, finite kinematics.
+pub fn validate_balls(b: &Balls) -> Result<(), EngineError> {
+    let mut ids: Vec<u64> = b.id.clone();
+    ids.sort_unstable();
+    if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+        return Err(EngineError::DuplicateBall(w[0]));
+    }
+    for i in 0..b.len() {
+        let bad = |key: &'static str, value: String, allowed: &str| EngineError::InvalidBall {
+            id: b.id[i],
+            key,
+            value,
+            allowed: allowed.to_string(),
+        };
+        let r = b.radius[i];
+        if !(r.is_finite() && r > 0.0) {
+            return Err(bad("radius", r.to_string(), "> 0 m"));
+        }
+        if !(b.mass[i].is_finite() && b.mass[i] > 0.0) {
+            return Err(bad("density", format!("mass {}", b.mass[i]), "> 0 kg/m3"));
+        }
+        if !b.position[i].is_finite() {
+            return Err(bad("position", format!("{}", b.position[i]), "finite"));
+        }
+        if !b.velocity[i].is_finite() {
+            return Err(bad("velocity", format!("{}", b.velocity[i]), "finite"));
+        }
+        if !b.angular_velocity[i].is_finite() {
+            return Err(bad(
+                "angular_velocity",
+                format!("{}", b.angular_velocity[i]),
+                "finite",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A well-formed wall (unit normal, positive sizes and stiffnesses, a sound servo); normalises
+/// its vectors in place.
+pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
+    use crate::walls::{ServoTarget, WallShape};
+    let key = |k: &str| format!("wall {}: {}", w.id, k);
+    let unit = |v: DVec3, k: &str| -> Result<DVec3, EngineError> {
+        let l = v.length();
+        if !(l.is_finite() && l > 0.0) {
+            return Err(invalid(&key(k), v, "non-zero finite vector"));
+        }
+        Ok(v / l)
+    };
+    match &mut w.shape {
+        WallShape::Plane { point, normal } => {
+            if !point.is_finite() {
+                return Err(invalid(&key("point"), *point, "finite"));
+            }
+            *normal = unit(*normal, "normal")?;
+        }
+        WallShape::Rectangle {
+            center,
+            normal,
+            axis_u,
+            half_u,
+            half_v,
+        } => {
+            if !center.is_finite() {
+                return Err(invalid(&key("center"), *center, "finite"));
+            }
+            *normal = unit(*normal, "normal")?;
+            let u = *axis_u - axis_u.dot(*normal) * *normal;
+            *axis_u = unit(u, "axis_u (must not be parallel to the normal)")?;
+            for (k, v) in [("half_u", *half_u), ("half_v", *half_v)] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(invalid(&key(k), v, "> 0 m"));
+                }
+            }
+        }
+    }
+    for (k, v) in [("kn", w.kn), ("ks", w.ks), ("friction", w.friction)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(invalid(&key(k), v, ">= 0"));
+        }
+    }
+    if !w.velocity.is_finite() {
+        return Err(invalid(&key("velocity"), w.velocity, "finite"));
+    }
+    if let Some(s) = &mut w.servo {
+        if !(s.gain_factor > 0.0 && s.gain_factor <= 1.0) {
+            return Err(invalid(
+                &key("servo.gain_factor"),
+                s.gain_factor,
+                "0 < alpha <= 1",
+            ));
+        }
+        if !(s.max_velocity.is_finite() && s.max_velocity > 0.0) {
+            return Err(invalid(
+                &key("servo.max_velocity"),
+                s.max_velocity,
+                "> 0 m/s",
+            ));
+        }
+        let t = match s.target {
+            ServoTarget::Force(f) | ServoTarget::Stress(f) => f,
+        };
+        if !t.is_finite() {
+            return Err(invalid(&key("servo target"), t, "finite"));
+        }
+        if matches!(s.target, ServoTarget::Stress(_)) {
+            if s.area <= 0.0 {
+                if let Some(a) = w.shape.area() {
+                    s.area = a;
+                }
+            }
+            if !(s.area.is_finite() && s.area > 0.0) {
+                return Err(invalid(
+                    &key("servo.area"),
+                    s.area,
+                    "> 0 m2 (required for a plane with a target stress)",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
