@@ -357,6 +357,22 @@ macro_rules! f64_stride {
 pub(crate) use f64_offset;
 pub(crate) use f64_stride;
 
+/// Gather offsets `scale · col[l0 + l]` for the `n` lanes l < n (a record of `scale` f64 per
+/// index). Panics unless every index is below `len` and `len · scale` fits an `i32`, so the offsets
+/// address the first `len` records of an array.
+#[inline(always)]
+pub fn offsets(col: &[u32], l0: usize, n: usize, scale: usize, len: usize) -> [i32; 8] {
+    assert!(n <= 8 && len.saturating_mul(scale) < i32::MAX as usize);
+    let (mut out, mut hi) = ([0i32; 8], 0u32);
+    for l in 0..n {
+        let i = col[l0 + l];
+        hi = hi.max(i);
+        out[l] = i as i32 * scale as i32;
+    }
+    assert!((hi as usize) < len, "index {hi} out of {len}");
+    out
+}
+
 #[cfg(target_arch = "x86_64")]
 pub use avx512::{K8, Z8};
 
@@ -536,6 +552,15 @@ mod avx512 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn offsets_scale_and_check_their_indices() {
+        let col = [4u32, 0, 9, 2, 7];
+        let o = offsets(&col, 1, 3, 17, 10);
+        assert_eq!(&o[..4], &[0, 153, 34, 0]);
+        assert!(std::panic::catch_unwind(|| offsets(&col, 0, 5, 3, 9)).is_err());
+        assert!(std::panic::catch_unwind(|| offsets(&col, 0, 1, 1 << 28, 10)).is_err());
+    }
 
     #[test]
     fn v3_follows_glam() {

@@ -8,7 +8,7 @@
 
 use crate::blocks::CrossForce;
 use crate::contacts::{pair_geometry, BallContact, BallView, StepParams, ACTIVE, HAS_BOND, SLIP};
-use crate::lanes::{f64_offset, f64_stride};
+use crate::lanes::{f64_offset, f64_stride, offsets};
 use crate::lanes::{Lanes, Real, V3};
 use crate::law::bond::{Bond, BondLoads, Crack};
 use crate::law::damping::Dashpot;
@@ -199,19 +199,14 @@ impl Engaged {
     #[inline(always)]
     pub fn geometry<L: Lanes>(&mut self, r: &[f64]) {
         for l0 in (0..self.len).step_by(L::N) {
-            let (mut ia, mut ib) = ([0i32; 8], [0i32; 8]);
-            let mut hi = 0;
-            for l in 0..L::N {
-                (ia[l], ib[l]) = (self.a[l0 + l] as i32, self.b[l0 + l] as i32);
-                hi = hi.max(self.a[l0 + l].max(self.b[l0 + l]));
-            }
-            assert!((hi as usize) < r.len() && r.len() < i32::MAX as usize);
+            let ia = offsets(&self.a, l0, L::N, 1, r.len());
+            let ib = offsets(&self.b, l0, L::N, 1, r.len());
             let d = V3::new(
                 L::load(&self.dx[l0..]),
                 L::load(&self.dy[l0..]),
                 L::load(&self.dz[l0..]),
             );
-            // SAFETY: the indices are below r.len() (checked).
+            // SAFETY: the indices are below r.len() (checked by `offsets`).
             let (ra, rb) = unsafe { (L::gather(r.as_ptr(), &ia), L::gather(r.as_ptr(), &ib)) };
             let (n, gap) = pair_geometry(d, ra, rb);
             let mut out = [0.0; 8];
@@ -285,17 +280,15 @@ pub fn engaged_lanes<L: Lanes>(
     let len = (group.len - l0).min(L::N);
     debug_assert!(len > 0 && L::N <= 8);
     // Gather: contact fields at index k, ball fields at a and b (in f64 units).
-    let (mut ic, mut ia, mut ib, mut ia3, mut ib3) =
-        ([0i32; 8], [0i32; 8], [0i32; 8], [0i32; 8], [0i32; 8]);
-    assert!(contacts.len() * STRIDE < i32::MAX as usize && 3 * balls.r.len() < i32::MAX as usize);
-    let (mut kmax, mut bmax) = (0, 0);
-    for l in 0..L::N {
-        let (k, a, b) = (group.k[l0 + l], group.a[l0 + l], group.b[l0 + l]);
-        (kmax, bmax) = (kmax.max(k), bmax.max(a.max(b)));
-        (ic[l], ia[l], ib[l]) = (k as i32 * STRIDE as i32, a as i32, b as i32);
-        (ia3[l], ib3[l]) = (3 * a as i32, 3 * b as i32);
-    }
-    assert!((kmax as usize) < contacts.len() && (bmax as usize) < balls.r.len());
+    let nballs = balls.r.len();
+    let ic = offsets(&group.k, l0, L::N, STRIDE, contacts.len());
+    let ball = |col: &[u32], scale| offsets(col, l0, L::N, scale, nballs);
+    let (ia, ib, ia3, ib3) = (
+        ball(&group.a, 1),
+        ball(&group.b, 1),
+        ball(&group.a, 3),
+        ball(&group.b, 3),
+    );
     let cp = contacts.as_ptr() as *const f64;
     let (xv, xw) = (
         balls.v.as_ptr() as *const f64,
@@ -303,9 +296,9 @@ pub fn engaged_lanes<L: Lanes>(
     );
     let col = |i: usize| L::load(&group.n[i][l0..]);
     let (n, gap, ra, rb) = (V3::new(col(0), col(1), col(2)), col(3), col(4), col(5));
-    // SAFETY: every index was taken from a contact of the arena (k < contacts.len(), a < b <
-    // balls.len(), checked above); the offsets name f64 fields of `BallContact` (asserted at compile
-    // time), and `DVec3` is three f64 in a row.
+    // SAFETY: the offsets address records of the contact arena and the ball arrays (checked by
+    // `offsets`); the field offsets name f64 fields of `BallContact` (asserted at compile time),
+    // and `DVec3` is three f64 in a row.
     let state = unsafe {
         PairState::<L> {
             n,
@@ -345,13 +338,9 @@ pub fn engaged_lanes<L: Lanes>(
     let mut loads = None;
     if L::any(bonded_lanes) {
         let model = p.bond.expect("bonded contact without a bond model");
-        let mut ix = [0i32; 8];
-        for (l, x) in ix.iter_mut().enumerate().take(L::N) {
-            *x = (group.k[l0 + l] as usize * BOND_STRIDE) as i32;
-        }
-        assert!(bonds.len() == contacts.len() && contacts.len() * BOND_STRIDE < i32::MAX as usize);
+        let ix = offsets(&group.k, l0, L::N, BOND_STRIDE, bonds.len());
         let bp = bonds.as_ptr() as *const f64;
-        // SAFETY: the bond arena is parallel to the contact arena (checked) and the offsets name
+        // SAFETY: the offsets address records of the bond arena (checked by `offsets`) and name
         // f64 fields of `Bond` (asserted at compile time).
         let (mut b, area, inertia, radius) = unsafe {
             (

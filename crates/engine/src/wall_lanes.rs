@@ -7,7 +7,7 @@
 
 use crate::contacts::{wall_law, BallView, StepParams, WallContact, WallGeometry, WallState};
 use crate::contacts::{ACTIVE, SLIP};
-use crate::lanes::{f64_offset, f64_stride, Lanes, V3};
+use crate::lanes::{f64_offset, f64_stride, offsets, Lanes, V3};
 use crate::pairs::GROUP;
 use crate::walls::Wall;
 
@@ -99,24 +99,13 @@ pub fn wall_lanes<L: Lanes>(
 ) {
     let cnt = (group.len - l0).min(L::N);
     debug_assert!(cnt > 0 && L::N <= 8);
-    assert!(
-        wall_contacts.len() * STRIDE < i32::MAX as usize
-            && walls.len() * WALL_STRIDE < i32::MAX as usize
-            && 3 * balls.r.len() < i32::MAX as usize
+    let n = balls.r.len();
+    let ic = offsets(&group.k, l0, L::N, STRIDE, wall_contacts.len());
+    let (ib, ib3) = (
+        offsets(&group.ball, l0, L::N, 1, n),
+        offsets(&group.ball, l0, L::N, 3, n),
     );
-    let (mut ic, mut ib, mut ib3, mut iw) = ([0i32; 8], [0i32; 8], [0i32; 8], [0i32; 8]);
-    let (mut kmax, mut bmax, mut wmax) = (0, 0, 0);
-    for l in 0..L::N {
-        let (k, b, w) = (group.k[l0 + l], group.ball[l0 + l], group.wall[l0 + l]);
-        (kmax, bmax, wmax) = (kmax.max(k), bmax.max(b), wmax.max(w));
-        (ic[l], ib[l], ib3[l]) = (k as i32 * STRIDE as i32, b as i32, 3 * b as i32);
-        iw[l] = w as i32 * WALL_STRIDE as i32;
-    }
-    assert!(
-        (kmax as usize) < wall_contacts.len()
-            && (bmax as usize) < balls.r.len()
-            && (wmax as usize) < walls.len()
-    );
+    let iw = offsets(&group.wall, l0, L::N, WALL_STRIDE, walls.len());
     let cp = wall_contacts.as_ptr() as *const f64;
     let wp = walls.as_ptr() as *const f64;
     let (xx, xv, xw) = (
@@ -124,9 +113,9 @@ pub fn wall_lanes<L: Lanes>(
         balls.v.as_ptr() as *const f64,
         balls.w.as_ptr() as *const f64,
     );
-    // SAFETY: every index was checked above against its arena (k, wall) or the ball arrays; the
-    // offsets name f64 fields of `WallContact` and `Wall` (asserted at compile time), and `DVec3`
-    // is three f64 in a row.
+    // SAFETY: the offsets address records of the wall-contact arena, the wall array and the ball
+    // arrays (checked by `offsets`); the field offsets name f64 fields of `WallContact` and `Wall`
+    // (asserted at compile time), and `DVec3` is three f64 in a row.
     let state = unsafe {
         WallState::<L> {
             xa: V3::gather(xx, &ib3),
