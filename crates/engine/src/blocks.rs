@@ -14,7 +14,7 @@
 use crate::approach::{approach, Idle, Span};
 use crate::contacts::WallContact;
 use crate::contacts::{ball_wall_geometry, release_idle};
-use crate::contacts::{BallContact, BallView, StepParams};
+use crate::contacts::{BallContact, BallView, StepParams, Tally};
 use crate::lanes::Lanes;
 use crate::law::bond::{Bond, Crack};
 use crate::pairs::{engaged_lanes, BlockSums, Engaged, GROUP};
@@ -142,6 +142,8 @@ pub struct ForcePass<'a> {
     pub contacts: &'a mut [BallContact],
     /// Bond slots, parallel to `contacts`.
     pub bonds: &'a mut [Bond],
+    /// Dissipated-energy tallies, parallel to `contacts`.
+    pub tallies: &'a mut [Tally],
     /// Ball–wall contacts.
     pub wall_contacts: &'a mut [WallContact],
     /// Cross buffer (length [`Blocks::cross_len`]).
@@ -232,11 +234,13 @@ fn block_forces_body<L: Lanes>(
     let ForcePass {
         contacts,
         bonds,
+        tallies,
         wall_contacts,
         cross,
         force: f,
         moment: m,
     } = job;
+    let tallies: &mut [Tally] = tallies;
     let (contacts, bonds, wall_contacts, cross): (
         &mut [BallContact],
         &mut [Bond],
@@ -285,6 +289,7 @@ fn block_forces_body<L: Lanes>(
                 l0,
                 contacts,
                 bonds,
+                tallies,
                 balls,
                 p,
                 &mut sums,

@@ -49,10 +49,6 @@ pub struct BallContact {
     pub cn: f64,
     /// Shear dashpot coefficient c_s = 2β_s√(m_c k_s) [N·s/m].
     pub cs: f64,
-    /// Energy dissipated by friction slip at this contact so far [J].
-    pub slip_energy: f64,
-    /// Energy dissipated by the dashpot at this contact so far [J].
-    pub dashpot_energy: f64,
 }
 
 impl BallContact {
@@ -71,8 +67,6 @@ impl BallContact {
             fs: DVec3::ZERO,
             cn: 0.0,
             cs: 0.0,
-            slip_energy: 0.0,
-            dashpot_energy: 0.0,
         }
     }
 
@@ -90,6 +84,16 @@ impl BallContact {
     pub fn strain_energy(&self) -> f64 {
         spring_energy(self.fn_, self.kn) + spring_energy(self.fs.length_squared().sqrt(), self.ks)
     }
+}
+
+/// The energy a ball–ball contact has dissipated so far, kept beside the contact arena (one per
+/// contact, same order) so that the records the cycle streams through stay small.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, PartialEq)]
+pub struct Tally {
+    /// By friction slip [J].
+    pub slip: f64,
+    /// By the dashpot [J].
+    pub dashpot: f64,
 }
 
 /// A ball–wall contact: end1 = ball, end2 = wall.

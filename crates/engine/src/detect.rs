@@ -5,7 +5,7 @@
 //! merged with the old arena so that every surviving contact keeps its history; intact bonds are kept
 //! whatever the distance. Output order is (end1, end2) ascending, independent of the thread count.
 
-use crate::contacts::{BallContact, WallContact, HAS_BOND};
+use crate::contacts::{BallContact, Tally, WallContact, HAS_BOND};
 use crate::law::bond::Bond;
 use crate::law::linear::StiffnessConvention;
 use crate::walls::Wall;
@@ -99,6 +99,7 @@ pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64) -> Vec<(u32, u32)> {
 pub fn merge_ball_contacts(
     old: &[BallContact],
     old_bonds: &[Bond],
+    old_tallies: &[Tally],
     pairs: &[(u32, u32)],
     x: &[DVec3],
     r: &[f64],
@@ -106,9 +107,10 @@ pub fn merge_ball_contacts(
     friction: f64,
     dropped_bonds: &mut Vec<(u32, u32, Bond)>,
     dropped_energy: &mut (f64, f64),
-) -> (Vec<BallContact>, Vec<Bond>) {
+) -> (Vec<BallContact>, Vec<Bond>, Vec<Tally>) {
     let mut out = Vec::with_capacity(pairs.len() + 16);
     let mut bonds = Vec::with_capacity(pairs.len() + 16);
+    let mut tallies = Vec::with_capacity(pairs.len() + 16);
     let (mut i, mut j) = (0, 0);
     let fresh = |(a, b): (u32, u32)| {
         let (ra, rb) = (r[a as usize], r[b as usize]);
@@ -126,15 +128,14 @@ pub fn merge_ball_contacts(
             (Some(o), Some(p)) if o == p => {
                 out.push(old[i]);
                 bonds.push(old_bonds[i]);
+                tallies.push(old_tallies[i]);
                 i += 1;
                 j += 1;
             }
             (Some(o), Some(p)) if o < p => {
                 keep_or_drop(
-                    &old[i],
-                    &old_bonds[i],
-                    &mut out,
-                    &mut bonds,
+                    (&old[i], &old_bonds[i], &old_tallies[i]),
+                    (&mut out, &mut bonds, &mut tallies),
                     dropped_bonds,
                     dropped_energy,
                 );
@@ -142,10 +143,8 @@ pub fn merge_ball_contacts(
             }
             (Some(_), None) => {
                 keep_or_drop(
-                    &old[i],
-                    &old_bonds[i],
-                    &mut out,
-                    &mut bonds,
+                    (&old[i], &old_bonds[i], &old_tallies[i]),
+                    (&mut out, &mut bonds, &mut tallies),
                     dropped_bonds,
                     dropped_energy,
                 );
@@ -154,31 +153,38 @@ pub fn merge_ball_contacts(
             (_, Some(p)) => {
                 out.push(fresh(p));
                 bonds.push(Bond::NONE);
+                tallies.push(Tally::default());
                 j += 1;
             }
             (None, None) => unreachable!(),
         }
     }
-    (out, bonds)
+    (out, bonds, tallies)
 }
 
+/// The arenas a merge writes: contacts, their bond slots and their energy tallies.
+type Arenas<'a> = (
+    &'a mut Vec<BallContact>,
+    &'a mut Vec<Bond>,
+    &'a mut Vec<Tally>,
+);
+
 fn keep_or_drop(
-    c: &BallContact,
-    b: &Bond,
-    out: &mut Vec<BallContact>,
-    bonds: &mut Vec<Bond>,
+    (c, b, t): (&BallContact, &Bond, &Tally),
+    (out, bonds, tallies): Arenas,
     dropped_bonds: &mut Vec<(u32, u32, Bond)>,
     dropped_energy: &mut (f64, f64),
 ) {
     if c.flags & HAS_BOND != 0 && b.is_bonded() {
         out.push(*c);
         bonds.push(*b);
+        tallies.push(*t);
     } else {
         if c.flags & HAS_BOND != 0 {
             dropped_bonds.push((c.a, c.b, *b));
         }
-        dropped_energy.0 += c.slip_energy;
-        dropped_energy.1 += c.dashpot_energy;
+        dropped_energy.0 += t.slip;
+        dropped_energy.1 += t.dashpot;
         // A far pair that still had forces cannot exist (it would be inside the list), so the
         // remaining strain energy is zero.
     }

@@ -7,7 +7,9 @@
 //! contact alone would (see [`crate::lanes`]), so the grouping never changes a result.
 
 use crate::blocks::CrossForce;
-use crate::contacts::{pair_geometry, BallContact, BallView, StepParams, ACTIVE, HAS_BOND, SLIP};
+use crate::contacts::{
+    pair_geometry, BallContact, BallView, StepParams, Tally, ACTIVE, HAS_BOND, SLIP,
+};
 use crate::lanes::{f64_offset, f64_stride, offsets};
 use crate::lanes::{Lanes, Real, V3};
 use crate::law::bond::{Bond, BondLoads, Crack};
@@ -272,6 +274,7 @@ pub fn engaged_lanes<L: Lanes>(
     l0: usize,
     contacts: &mut [BallContact],
     bonds: &mut [Bond],
+    tallies: &mut [Tally],
     balls: &BallView,
     p: &StepParams,
     sums: &mut BlockSums,
@@ -380,12 +383,16 @@ pub fn engaged_lanes<L: Lanes>(
         let (c, bond) = (&mut contacts[k], &mut bonds[k]);
         let (n, gap) = (normal.at(l), gaps[l]);
         let slip = L::mask_get(law.lin.slip, l);
-        c.slip_energy += slip_energy[l];
+        // Tallies are kept only with energy tracking on, and touched only when something was
+        // dissipated (slip energies are never −0, so skipping zeros changes no sum).
+        if p.track_energy && slip_energy[l] != 0.0 {
+            tallies[k].slip += slip_energy[l];
+        }
         c.fn_ = fn_[l];
         c.fs = fs.at(l);
         let touching = gap <= 0.0;
         if p.track_energy && p.dashpot.is_some() && touching {
-            c.dashpot_energy -= dashpot_work[l];
+            tallies[k].dashpot -= dashpot_work[l];
         }
         c.flags =
             (c.flags & HAS_BOND) | if touching { ACTIVE } else { 0 } | if slip { SLIP } else { 0 };

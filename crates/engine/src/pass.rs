@@ -62,6 +62,8 @@ pub fn step_pass(
         let (contacts, c) =
             std::mem::take(&mut rest.contacts).split_at_mut(len(&blocks.contact_start));
         let (bonds, b) = std::mem::take(&mut rest.bonds).split_at_mut(len(&blocks.contact_start));
+        let (tallies, t) =
+            std::mem::take(&mut rest.tallies).split_at_mut(len(&blocks.contact_start));
         let (wall_contacts, w) =
             std::mem::take(&mut rest.wall_contacts).split_at_mut(len(&blocks.wall_start));
         let (cross, x) = std::mem::take(&mut rest.cross).split_at_mut(len(&blocks.cross_start));
@@ -70,6 +72,7 @@ pub fn step_pass(
         jobs.push(Mutex::new(Some(ForcePass {
             contacts,
             bonds,
+            tallies,
             wall_contacts,
             cross,
             force,
@@ -78,6 +81,7 @@ pub fn step_pass(
         rest = ForcePass {
             contacts: c,
             bonds: b,
+            tallies: t,
             wall_contacts: w,
             cross: x,
             force: f,

@@ -3,7 +3,7 @@
 use crate::balls::Balls;
 use crate::blocks::{Blocks, CrossForce, ForcePass};
 use crate::config::{EngineConfig, Timestep};
-use crate::contacts::{BallContact, BallView, StepParams, WallContact, ACTIVE, HAS_BOND};
+use crate::contacts::{BallContact, BallView, StepParams, Tally, WallContact, ACTIVE, HAS_BOND};
 use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts};
 use crate::energy::Energy;
 use crate::error::{invalid, EngineError};
@@ -30,6 +30,8 @@ pub struct State {
     pub contacts: Vec<BallContact>,
     /// Bond slot of each ball–ball contact (same length as `contacts`).
     pub bonds: Vec<Bond>,
+    /// Energy dissipated at each ball–ball contact (same length as `contacts`).
+    pub tallies: Vec<Tally>,
     /// Ball–wall contacts, sorted by (ball, wall).
     pub wall_contacts: Vec<WallContact>,
     /// Broken bonds whose contact was deleted: (end1 index, end2 index, bond).
@@ -109,6 +111,7 @@ impl Simulation {
             walls,
             contacts: Vec::new(),
             bonds: Vec::new(),
+            tallies: Vec::new(),
             wall_contacts: Vec::new(),
             retired_bonds: Vec::new(),
             cracks: Vec::new(),
@@ -295,6 +298,7 @@ impl Simulation {
             // Ball count changed: contacts refer to old indices, so start afresh (bonds are lost).
             self.state.contacts.clear();
             self.state.bonds.clear();
+            self.state.tallies.clear();
             self.state.wall_contacts.clear();
             self.state.retired_bonds.clear();
         }
@@ -322,9 +326,8 @@ impl Simulation {
         }
         self.state.balls.retain_indices(keep);
         let s = &mut self.state;
-        let mut contacts = Vec::new();
-        let mut bonds = Vec::new();
-        for (c, b) in s.contacts.iter().zip(&s.bonds) {
+        let (mut contacts, mut bonds, mut tallies) = (Vec::new(), Vec::new(), Vec::new());
+        for ((c, b), t) in s.contacts.iter().zip(&s.bonds).zip(&s.tallies) {
             let (a, bb) = (new_index[c.a as usize], new_index[c.b as usize]);
             if a != u32::MAX && bb != u32::MAX {
                 let mut c = *c;
@@ -332,10 +335,12 @@ impl Simulation {
                 c.b = bb;
                 contacts.push(c);
                 bonds.push(*b);
+                tallies.push(*t);
             }
         }
         s.contacts = contacts;
         s.bonds = bonds;
+        s.tallies = tallies;
         s.wall_contacts
             .retain(|c| new_index[c.ball as usize] != u32::MAX);
         for c in &mut s.wall_contacts {
@@ -418,9 +423,10 @@ impl Simulation {
         let extra = s.config.detection_margin + s.skin;
         let pairs = candidate_pairs(&s.balls.position, &s.balls.radius, extra);
         let mut retired = (0.0, 0.0);
-        let (contacts, bonds) = merge_ball_contacts(
+        let (contacts, bonds, tallies) = merge_ball_contacts(
             &s.contacts,
             &s.bonds,
+            &s.tallies,
             &pairs,
             &s.balls.position,
             &s.balls.radius,
@@ -431,6 +437,7 @@ impl Simulation {
         );
         s.contacts = contacts;
         s.bonds = bonds;
+        s.tallies = tallies;
         s.wall_contacts = wall_contacts(
             &s.wall_contacts,
             &s.balls.position,
@@ -504,6 +511,7 @@ impl Simulation {
         let out = ForcePass {
             contacts: &mut s.contacts,
             bonds: &mut s.bonds,
+            tallies: &mut s.tallies,
             wall_contacts: &mut s.wall_contacts,
             cross: &mut self.cross,
             force: &mut b.force,
@@ -587,6 +595,7 @@ impl Simulation {
             + s.reference_positions.capacity() * v3;
         let contacts = s.contacts.capacity() * size_of::<BallContact>()
             + s.bonds.capacity() * size_of::<Bond>()
+            + s.tallies.capacity() * size_of::<Tally>()
             + s.wall_contacts.capacity() * size_of::<WallContact>()
             + self.cross.capacity() * size_of::<CrossForce>()
             + self.next.iter().map(Vec::capacity).sum::<usize>() * v3;

@@ -1,7 +1,7 @@
 //! The energy budget of a model (physics.md §7): stored terms evaluated on demand, dissipated
 //! terms accumulated by the cycle.
 
-use crate::contacts::HAS_BOND;
+use crate::contacts::{Tally, HAS_BOND};
 use crate::energy::Energy;
 use crate::sim::Simulation;
 
@@ -15,10 +15,7 @@ impl Simulation {
             ..Energy::default()
         };
         s.retired_energy = (0.0, 0.0);
-        for c in &mut s.contacts {
-            c.slip_energy = 0.0;
-            c.dashpot_energy = 0.0;
-        }
+        s.tallies.fill(Tally::default());
         for c in &mut s.wall_contacts {
             c.slip_energy = 0.0;
             c.dashpot_energy = 0.0;
@@ -92,9 +89,9 @@ impl Simulation {
         e.bond_strain = eb;
         let mut slip = s.retired_energy.0;
         let mut dash = s.retired_energy.1;
-        for c in &s.contacts {
-            slip += c.slip_energy;
-            dash += c.dashpot_energy;
+        for t in &s.tallies {
+            slip += t.slip;
+            dash += t.dashpot;
         }
         for c in &s.wall_contacts {
             slip += c.slip_energy;

@@ -153,7 +153,9 @@ pub fn wall_lanes<L: Lanes>(
     );
     for l in 0..cnt {
         let c = &mut wall_contacts[group.k[l0 + l] as usize];
-        c.slip_energy += slip_energy[l];
+        if p.track_energy {
+            c.slip_energy += slip_energy[l];
+        }
         c.fn_ = fn_[l];
         c.fs = fs.at(l);
         c.flags = ACTIVE
