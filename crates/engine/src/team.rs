@@ -95,6 +95,8 @@ impl Team {
         let job: Job = unsafe { std::mem::transmute::<&(dyn Fn() + Sync), Job>(f) };
         *s.job.lock().unwrap_or_else(|e| e.into_inner()) = Some(JobPtr(job));
         s.done.store(0, Ordering::Relaxed);
+        // A flag left by a job that panicked on the caller too (which then unwound past the check).
+        s.panicked.store(false, Ordering::Relaxed);
         s.generation.fetch_add(1, Ordering::Release);
         {
             let _guard = s.sleep.0.lock().unwrap_or_else(|e| e.into_inner());
