@@ -53,8 +53,10 @@ pub struct Span<'a> {
 /// next cross slot of the block and advances past the group's cross contacts.
 #[inline(always)]
 pub fn approach(s: &Span, balls: &BallView, slot: &mut u32, group: &mut Engaged, idle: &mut Idle) {
+    assert!(s.bonds.len() == s.contacts.len());
     (group.len, group.bonded, idle.len) = (0, 0, 0);
     for k in s.g0..s.g1 {
+        prefetch_ahead(s, k, 1);
         let c = &s.contacts[k];
         let cross_pair = c.b as usize >= s.end;
         let slot_of = if cross_pair { *slot } else { u32::MAX };
@@ -104,13 +106,7 @@ pub unsafe fn approach_avx512(
             } else {
                 (1u8 << (s.g1 - k0)) - 1
             };
-            // The records 32 contacts ahead (and their bonds) on their way to the cache.
-            let ahead = (k0 + 32).min(s.contacts.len() - 1);
-            let to = (ahead + 7).min(s.contacts.len() - 1);
-            prefetch(s.contacts.as_ptr().add(ahead), s.contacts.as_ptr().add(to));
-            if s.bond_model {
-                prefetch(s.bonds.as_ptr().add(ahead), s.bonds.as_ptr().add(to));
-            }
+            prefetch_ahead(s, k0, 8);
             // Contact indices, the spare lanes repeating the group's last contact.
             let k = _mm256_min_epi32(_mm256_add_epi32(_mm256_set1_epi32(k0 as i32), iota), last);
             let kw = _mm256_mullo_epi32(k, _mm256_set1_epi32(WORDS as i32));
@@ -233,10 +229,28 @@ unsafe fn put_u32(dst: *mut u32, m: u8, v: std::arch::x86_64::__m512i) {
     }
 }
 
+/// Puts the records of the `n` contacts 32 ahead of contact `k` (and their bond slots, in a bonded
+/// model) on their way to the cache. Only a hint: no effect on results.
+#[inline(always)]
+fn prefetch_ahead(s: &Span, k: usize, n: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let last = s.contacts.len() - 1;
+        let (from, to) = ((k + 32).min(last), (k + 31 + n).min(last));
+        // SAFETY: both indices are within the arenas (bonds are as long as the contacts).
+        unsafe {
+            prefetch(s.contacts.as_ptr().add(from), s.contacts.as_ptr().add(to));
+            if s.bond_model {
+                prefetch(s.bonds.as_ptr().add(from), s.bonds.as_ptr().add(to));
+            }
+        }
+    }
+}
+
 /// Prefetches the cache lines from `from` to the end of `to`.
 ///
 /// # Safety
-/// As [`approach_avx512`]; both pointers must lie in one allocation.
+/// Both pointers must lie in one allocation.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn prefetch<T>(from: *const T, to: *const T) {

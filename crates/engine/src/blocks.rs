@@ -252,9 +252,9 @@ fn block_forces_body<L: Lanes>(
     m.fill(DVec3::ZERO);
     let end = base + f.len();
     let mut cracks = Vec::new();
-    // In groups of GROUP contacts: first the geometry of each pair (the square roots and divisions
-    // of the group are independent and overlap), then the laws of the engaged ones, summed in
-    // contact order.
+    // In groups of GROUP contacts: first the approach test of each pair (engaged or idle), then the
+    // normals and gaps of the engaged ones (their square roots and divisions overlap), then their
+    // laws, summed in contact order.
     let mut group = Engaged::default();
     let mut idle = Idle::default();
     let mut slot = 0u32;
