@@ -330,8 +330,6 @@ pub fn engaged_lanes<L: Lanes>(
     law.lin.slip_energy.write(&mut slip_energy);
     law.dashpot_work.write(&mut dashpot_work);
     let fs = law.lin.fs.write();
-    let (normal, mut gaps) = (n.write(), [0.0; 8]);
-    gap.write(&mut gaps);
 
     // Parallel bonds (physics.md §3.2–3.5) of the lanes that carry an intact one.
     let bits = (group.bonded >> l0) as u8 & (((1u16 << len) - 1) as u8);
@@ -381,7 +379,8 @@ pub fn engaged_lanes<L: Lanes>(
         let (k, s) = (group.k[l0 + l] as usize, group.slot[l0 + l]);
         let (ia, ib) = (ia[l] as usize, ib[l] as usize);
         let (c, bond) = (&mut contacts[k], &mut bonds[k]);
-        let (n, gap) = (normal.at(l), gaps[l]);
+        let (j, g) = (l0 + l, &group.n);
+        let (n, gap) = (DVec3::new(g[0][j], g[1][j], g[2][j]), g[3][j]);
         let slip = L::mask_get(law.lin.slip, l);
         // Tallies are kept only with energy tracking on, and touched only when something was
         // dissipated (slip energies are never −0, so skipping zeros changes no sum).
