@@ -12,9 +12,9 @@
 //! is taken in one fixed order, so results are bit-identical for any thread count.
 
 use crate::approach::{approach, Idle, Span};
-use crate::contacts::WallContact;
 use crate::contacts::{ball_wall_geometry, release_idle};
 use crate::contacts::{BallContact, BallView, StepParams, Tally};
+use crate::contacts::{WallContact, ACTIVE};
 use crate::lanes::Lanes;
 use crate::law::bond::{Bond, Crack};
 use crate::pairs::{engaged_lanes, BlockSums, Engaged, GROUP};
@@ -44,6 +44,27 @@ pub struct CrossForce {
     pub force: DVec3,
     /// Moment on B about B's centre [N·m].
     pub torque: DVec3,
+}
+
+/// What one block's active contacts with one wall add up to (physics.md §4.2: the servo needs the
+/// force and the summed stiffness).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WallSum {
+    /// Force exerted by the balls on the wall [N].
+    pub force: DVec3,
+    /// Summed normal stiffness of the active contacts K^c [N/m].
+    pub stiffness: f64,
+    /// Number of active contacts.
+    pub count: u32,
+}
+
+impl WallSum {
+    /// Adds `o` to these sums.
+    pub fn add(&mut self, o: &WallSum) {
+        self.force += o.force;
+        self.stiffness += o.stiffness;
+        self.count += o.count;
+    }
 }
 
 /// The block partition of the current contact arenas (derived data, rebuilt with the contact list).
@@ -185,15 +206,16 @@ pub(crate) fn block_forces(
     walls: &[Wall],
     balls: &BallView,
     p: &StepParams,
+    wall_sums: &mut [WallSum],
 ) -> Vec<Crack> {
     #[cfg(target_arch = "x86_64")]
     {
         if vector_lanes() {
             // SAFETY: the processor has the instructions enabled for this call.
-            return unsafe { block_forces_avx512(base, job, walls, balls, p) };
+            return unsafe { block_forces_avx512(base, job, walls, balls, p, wall_sums) };
         }
     }
-    block_forces_body::<f64>(base, job, walls, balls, p, approach)
+    block_forces_body::<f64>(base, job, walls, balls, p, wall_sums, approach)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -204,8 +226,17 @@ unsafe fn block_forces_avx512(
     walls: &[Wall],
     balls: &BallView,
     p: &StepParams,
+    wall_sums: &mut [WallSum],
 ) -> Vec<Crack> {
-    block_forces_body::<crate::lanes::Z8>(base, job, walls, balls, p, approach_avx512_checked)
+    block_forces_body::<crate::lanes::Z8>(
+        base,
+        job,
+        walls,
+        balls,
+        p,
+        wall_sums,
+        approach_avx512_checked,
+    )
 }
 
 /// [`crate::approach::approach_avx512`] for a caller compiled with `avx512f`.
@@ -229,6 +260,7 @@ fn block_forces_body<L: Lanes>(
     walls: &[Wall],
     balls: &BallView,
     p: &StepParams,
+    wall_sums: &mut [WallSum],
     sort: impl Fn(&Span, &BallView, &mut u32, &mut Engaged, &mut Idle),
 ) -> Vec<Crack> {
     let ForcePass {
@@ -316,6 +348,13 @@ fn block_forces_body<L: Lanes>(
             let i = c.ball as usize - base;
             f[i] -= c.force;
             m[i] += c.torque_a;
+            if c.flags & ACTIVE != 0 {
+                wall_sums[c.wall as usize].add(&WallSum {
+                    force: c.force,
+                    stiffness: c.kn,
+                    count: 1,
+                });
+            }
         }
     }
     cracks

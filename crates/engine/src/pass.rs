@@ -1,23 +1,26 @@
 //! Steps (3)–(5) of the cycle in one parallel pass over the blocks (physics.md §1.1).
 //!
-//! Every member of the thread team ([`crate::team`]) first takes blocks in ascending order and applies their contact laws
-//! ([`crate::blocks`]), then takes blocks again in ascending order and moves their balls
-//! ([`crate::motion`]). A block's balls move once the contact laws of every block that reads them
+//! Each member of the thread team ([`crate::team`]) owns a contiguous run of blocks, cut so that
+//! the runs cost about the same (each block's time is measured and smoothed over the steps). A
+//! member first applies the contact laws of its blocks in ascending order ([`crate::blocks`]), then
+//! moves their balls ([`crate::motion`]); keeping the same blocks from step to step keeps each
+//! thread's balls and contacts in its own cache. A block's balls move once the contact laws of every block that reads them
 //! are done: the block itself and the blocks from [`Blocks::cross_from`] up (a contact is owned by
 //! its end1, the lower index, so no later block reads them). The new positions and velocities go to
 //! a second set of arrays, swapped in afterwards, so the contact laws always read the state at the
 //! start of the step. Each block's work is the same whichever thread does it and the results are
 //! combined in block order: bit-identical for any thread count.
 
-use crate::blocks::{block_forces, Blocks, CrossForce, ForcePass};
+use crate::blocks::{block_forces, Blocks, CrossForce, ForcePass, WallSum};
 use crate::contacts::{BallView, StepParams};
 use crate::law::bond::Crack;
 use crate::motion::{integrate_block, MotionBlock, MotionParams, MotionReport};
 use crate::team::Team;
 use crate::walls::Wall;
 use glam::DVec3;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Mutex, OnceLock};
+use std::time::Instant;
 
 /// Where the new ball state of a step goes: x(t + Δt) [m], v(t + Δt/2) [m/s], ω(t + Δt/2) [rad/s].
 pub struct NextState<'a> {
@@ -32,13 +35,15 @@ pub struct NextState<'a> {
 /// What a block's contact laws hand to its law of motion.
 struct Contacted<'a> {
     cracks: Vec<Crack>,
+    walls: Vec<WallSum>,
     cross: &'a [CrossForce],
     sums: Mutex<Option<(&'a mut [DVec3], &'a mut [DVec3])>>,
 }
 
 /// Steps (3)–(5) for all balls, run by every member of `team`: the contact laws summed per block into `out.force`/`out.moment` (full
 /// sums on return), the law of motion writing the new state into `next`. Returns the cracks of the
-/// step in contact order and the motion report.
+/// step in contact order, the motion report and each wall's force and stiffness sums (summed per
+/// block in contact order, then over the blocks in order).
 #[allow(clippy::too_many_arguments)]
 pub fn step_pass(
     team: &Team,
@@ -49,7 +54,8 @@ pub fn step_pass(
     balls: &BallView,
     p: &StepParams,
     motion: &MotionParams,
-) -> (Vec<Crack>, MotionReport) {
+    costs: &mut Vec<f64>,
+) -> (Vec<Crack>, MotionReport, Vec<WallSum>) {
     let nb = blocks.contact_start.len().saturating_sub(1);
     // Cut the arenas and the ball arrays into per-block pieces.
     let mut rest = out;
@@ -99,20 +105,30 @@ pub fn step_pass(
     }
     let contacted: Vec<OnceLock<Contacted>> = (0..nb).map(|_| OnceLock::new()).collect();
     let reports: Vec<OnceLock<MotionReport>> = (0..nb).map(|_| OnceLock::new()).collect();
-    let (next_contact, next_move) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let members = if team.threads() > 1 && nb > 1 {
+        team.threads()
+    } else {
+        1
+    };
+    if costs.len() != nb {
+        *costs = (0..nb).map(|k| estimated_cost(blocks, k)).collect();
+    }
+    let shares = shares(costs, members);
+    let timed = members > 1;
+    let spent: Vec<OnceLock<f64>> = (0..nb).map(|_| OnceLock::new()).collect();
+    let spent_moving: Vec<OnceLock<f64>> = (0..nb).map(|_| OnceLock::new()).collect();
     let failed = AtomicBool::new(false);
 
-    let work = || {
+    let work = |member: usize| {
         // A thread that panics tells the others, which would otherwise wait for it forever.
         let _flag = PanicFlag(&failed);
+        let mine = shares[member]..shares[member + 1];
         // (3) Contact laws, block by block.
-        loop {
-            let k = next_contact.fetch_add(1, Ordering::Relaxed);
-            if k >= nb {
-                break;
-            }
+        for k in mine.clone() {
+            let start = timed.then(Instant::now);
             let mut job = take(&jobs[k]);
-            let cracks = block_forces(k * blocks.size, &mut job, walls, balls, p);
+            let mut sums = vec![WallSum::default(); walls.len()];
+            let cracks = block_forces(k * blocks.size, &mut job, walls, balls, p, &mut sums);
             let ForcePass {
                 cross,
                 force,
@@ -121,22 +137,23 @@ pub fn step_pass(
             } = job;
             let done = Contacted {
                 cracks,
+                walls: sums,
                 cross,
                 sums: Mutex::new(Some((force, moment))),
             };
             if contacted[k].set(done).is_err() {
                 unreachable!("block {k} handed over twice");
             }
+            if let Some(t) = start {
+                let _ = spent[k].set(t.elapsed().as_secs_f64());
+            }
         }
         // (4)–(5) Law of motion, block by block, once the blocks that read it are done.
-        loop {
-            let k = next_move.fetch_add(1, Ordering::Relaxed);
-            if k >= nb {
-                break;
-            }
+        for k in mine.clone() {
             for c in &contacted[blocks.cross_from[k] as usize..=k] {
                 wait_for(c, &failed);
             }
+            let start = timed.then(Instant::now);
             let done = contacted[k].get().expect("waited for");
             let (force, moment) = take(&done.sums);
             let (nx, nv, nw) = take(&moves[k]);
@@ -163,21 +180,62 @@ pub fn step_pass(
             if reports[k].set(report).is_err() {
                 unreachable!("block {k} moved twice");
             }
+            if let Some(t) = start {
+                let _ = spent_moving[k].set(t.elapsed().as_secs_f64());
+            }
         }
     };
-    if team.threads() > 1 && nb > 1 {
+    if members > 1 {
         team.broadcast(&work);
     } else {
-        work();
+        work(0);
+    }
+    // Each block's measured time (contact laws plus motion, waits excluded) into its running cost.
+    for ((c, a), b) in costs.iter_mut().zip(&spent).zip(&spent_moving) {
+        if let (Some(a), Some(b)) = (a.get(), b.get()) {
+            *c += (a + b - *c) / 4.0;
+        }
     }
     let mut cracks = Vec::new();
     let mut report = MotionReport::default();
+    let mut wall_sums = vec![WallSum::default(); walls.len()];
     for (c, r) in contacted.into_iter().zip(reports) {
         let c = c.into_inner().expect("every block contacted");
         cracks.extend(c.cracks);
+        for (w, b) in wall_sums.iter_mut().zip(&c.walls) {
+            w.add(b);
+        }
         report = report.combine(r.into_inner().expect("every block moved"));
     }
-    (cracks, report)
+    (cracks, report, wall_sums)
+}
+
+/// A first guess at the time of block `k`'s part of the pass, in units of one ball's law of motion,
+/// used until the block has been timed.
+fn estimated_cost(blocks: &Blocks, k: usize) -> f64 {
+    let len = |o: &[u32]| (o[k + 1] - o[k]) as f64;
+    1e-8 * (blocks.size as f64 + len(&blocks.contact_start) + 2.0 * len(&blocks.wall_start))
+}
+
+/// The blocks of each member of the team: member t takes blocks `shares[t]..shares[t + 1]`, a
+/// contiguous run of about equal cost (`costs`: each block's measured time), so that the threads
+/// finish together and each keeps finding its balls and contacts in its own cache from one step to
+/// the next. Which member takes a block never changes a result.
+fn shares(costs: &[f64], members: usize) -> Vec<usize> {
+    let nb = costs.len();
+    let total: f64 = costs.iter().sum();
+    let mut shares = vec![0; members + 1];
+    let (mut k, mut done) = (0, 0.0);
+    for (t, share) in shares.iter_mut().enumerate().skip(1) {
+        // Blocks whose middle falls within this member's part of the total.
+        let goal = total * t as f64 / members as f64;
+        while k < nb && (done + costs[k] / 2.0 <= goal || t == members) {
+            done += costs[k];
+            k += 1;
+        }
+        *share = k;
+    }
+    shares
 }
 
 /// Takes the one-time hand-over out of its slot.
@@ -199,8 +257,8 @@ impl Drop for PanicFlag<'_> {
     }
 }
 
-/// Spins (then yields) until another thread has finished block `c`. Only blocks already taken by
-/// a running thread are waited for, and the contact laws never wait: no deadlock. If that thread
+/// Spins (then yields) until another thread has finished block `c`. Every block belongs to a
+/// member that runs, and the contact laws never wait: no deadlock. If that thread
 /// panicked (`failed`), this one panics too instead of waiting forever.
 fn wait_for<T>(c: &OnceLock<T>, failed: &AtomicBool) {
     let mut spins = 0u32;

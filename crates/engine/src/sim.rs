@@ -73,6 +73,9 @@ pub struct Simulation {
     cross: Vec<CrossForce>,
     /// The second set of x, v, ω the law of motion writes into (swapped in every step).
     next: [Vec<DVec3>; 3],
+    /// Measured time of each block's part of the pass [s], smoothed over the steps (derived; only
+    /// decides which thread takes which block, never a result).
+    block_costs: Vec<f64>,
     pool: Arc<rayon::ThreadPool>,
     team: Arc<Team>,
 }
@@ -144,6 +147,7 @@ impl Simulation {
             blocks,
             cross,
             next: Default::default(),
+            block_costs: Vec::new(),
             pool,
             team,
         };
@@ -385,9 +389,7 @@ impl Simulation {
                     self.choose_timestep(false)?;
                 }
             }
-            let moved = self.forces_and_motion();
-            self.sum_wall_forces();
-            moved?;
+            self.forces_and_motion()?;
             self.state.step += 1;
             self.state.time += self.state.dt;
             Ok(())
@@ -522,7 +524,7 @@ impl Simulation {
             v: nv,
             w: nw,
         };
-        let (cracks, report) = step_pass(
+        let (cracks, report, wall_sums) = step_pass(
             &self.team,
             out,
             next,
@@ -531,7 +533,13 @@ impl Simulation {
             &view,
             &params,
             &motion,
+            &mut self.block_costs,
         );
+        for (w, sum) in s.walls.iter_mut().zip(&wall_sums) {
+            w.force = sum.force;
+            w.contact_stiffness = sum.stiffness;
+            w.contact_count = sum.count;
+        }
         std::mem::swap(&mut b.position, nx);
         std::mem::swap(&mut b.velocity, nv);
         std::mem::swap(&mut b.angular_velocity, nw);
@@ -551,32 +559,12 @@ impl Simulation {
             s.energy.local_damping += report.damping;
             s.energy.body_work += report.body_work;
             s.energy.boundary_work += report.boundary_work;
+            // Work done on the walls by the balls, at the walls' velocities of this step.
+            for w in &s.walls {
+                s.energy.boundary_work += -w.force.dot(w.velocity) * s.dt;
+            }
         }
         Ok(())
-    }
-
-    /// Force and summed normal stiffness on each wall; work done by moving walls.
-    fn sum_wall_forces(&mut self) {
-        let s = &mut self.state;
-        for w in &mut s.walls {
-            w.force = DVec3::ZERO;
-            w.contact_stiffness = 0.0;
-            w.contact_count = 0;
-        }
-        for c in &s.wall_contacts {
-            if c.flags & ACTIVE != 0 {
-                let w = &mut s.walls[c.wall as usize];
-                w.force += c.force;
-                w.contact_stiffness += c.kn;
-                w.contact_count += 1;
-            }
-        }
-        if s.config.track_energy {
-            let dt = s.dt;
-            for w in &s.walls {
-                s.energy.boundary_work += -w.force.dot(w.velocity) * dt;
-            }
-        }
     }
 
     /// Approximate memory held by the model [bytes]: state vectors, contacts, bonds and the derived

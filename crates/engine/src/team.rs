@@ -18,7 +18,7 @@ const SPINS: u32 = 1 << 14;
 const YIELDS: u32 = 1 << 8;
 
 /// The job of the current generation: a closure borrowed for the duration of one broadcast.
-type Job = *const (dyn Fn() + Sync);
+type Job = *const (dyn Fn(usize) + Sync);
 
 struct Shared {
     /// Number of broadcasts so far; a change tells the workers that a job is ready.
@@ -31,6 +31,8 @@ struct Shared {
     panicked: AtomicBool,
     /// The team is being dropped.
     quit: AtomicBool,
+    /// Workers that are (about to be) asleep on `sleep`; a broadcast wakes them only when some are.
+    sleepers: AtomicUsize,
     /// Sleeping workers wait here.
     sleep: (Mutex<()>, Condvar),
 }
@@ -63,6 +65,7 @@ impl Team {
             done: AtomicUsize::new(0),
             panicked: AtomicBool::new(false),
             quit: AtomicBool::new(false),
+            sleepers: AtomicUsize::new(0),
             sleep: (Mutex::new(()), Condvar::new()),
         });
         let mut workers = Vec::new();
@@ -71,7 +74,7 @@ impl Team {
             workers.push(
                 std::thread::Builder::new()
                     .name(format!("soildem-team-{i}"))
-                    .spawn(move || work(&s))?,
+                    .spawn(move || work(&s, i))?,
             );
         }
         Ok(Self { shared, workers })
@@ -83,27 +86,26 @@ impl Team {
     }
 
     /// Runs `f` once on every member, the calling thread included, and returns when all are done.
+    /// Each member passes its own number: 0 for the caller, 1 … threads − 1 for the workers (always
+    /// the same thread for the same number, so a member can keep working on the same data).
     /// Panics if `f` panicked on any member (after all have stopped using it).
-    pub fn broadcast(&self, f: &(dyn Fn() + Sync)) {
+    pub fn broadcast(&self, f: &(dyn Fn(usize) + Sync)) {
         if self.workers.is_empty() {
-            f();
+            f(0);
             return;
         }
         let s = &*self.shared;
         // SAFETY: the lifetime is erased only for the duration of this call: `Wait` below does not
         // return (or unwind) before every worker has finished with the job.
-        let job: Job = unsafe { std::mem::transmute::<&(dyn Fn() + Sync), Job>(f) };
+        let job: Job = unsafe { std::mem::transmute::<&(dyn Fn(usize) + Sync), Job>(f) };
         *s.job.lock().unwrap_or_else(|e| e.into_inner()) = Some(JobPtr(job));
         s.done.store(0, Ordering::Relaxed);
         // A flag left by a job that panicked on the caller too (which then unwound past the check).
         s.panicked.store(false, Ordering::Relaxed);
-        s.generation.fetch_add(1, Ordering::Release);
-        {
-            let _guard = s.sleep.0.lock().unwrap_or_else(|e| e.into_inner());
-            s.sleep.1.notify_all();
-        }
+        s.generation.fetch_add(1, Ordering::SeqCst);
+        wake_sleepers(s);
         let wait = Wait(s, self.workers.len());
-        f();
+        f(0);
         drop(wait);
         if s.panicked.swap(false, Ordering::AcqRel) {
             panic!("a thread of the step's parallel pass panicked");
@@ -133,19 +135,25 @@ impl Drop for Team {
     fn drop(&mut self) {
         let s = &*self.shared;
         s.quit.store(true, Ordering::Release);
-        s.generation.fetch_add(1, Ordering::Release);
-        {
-            let _guard = s.sleep.0.lock().unwrap_or_else(|e| e.into_inner());
-            s.sleep.1.notify_all();
-        }
+        s.generation.fetch_add(1, Ordering::SeqCst);
+        wake_sleepers(s);
         for w in self.workers.drain(..) {
             let _ = w.join();
         }
     }
 }
 
-/// A worker: waits for each new generation, runs its job, reports it done.
-fn work(s: &Shared) {
+/// Wakes the workers asleep on the condition variable, if any (a notification is a system call,
+/// too dear for every step while the workers are awake and spinning).
+fn wake_sleepers(s: &Shared) {
+    if s.sleepers.load(Ordering::SeqCst) > 0 {
+        let _guard = s.sleep.0.lock().unwrap_or_else(|e| e.into_inner());
+        s.sleep.1.notify_all();
+    }
+}
+
+/// Worker `member`: waits for each new generation, runs its job, reports it done.
+fn work(s: &Shared, member: usize) {
     let mut seen = 0u64;
     loop {
         let mut spins = 0u32;
@@ -160,9 +168,14 @@ fn work(s: &Shared) {
                 std::thread::yield_now();
             } else {
                 let guard = s.sleep.0.lock().unwrap_or_else(|e| e.into_inner());
-                if s.generation.load(Ordering::Acquire) == seen {
+                // Announce the sleep before the last look at the generation: a broadcast that bumps
+                // it afterwards sees the announcement and notifies (under the lock, so not before
+                // this worker waits); one that bumped it before is seen here.
+                s.sleepers.fetch_add(1, Ordering::SeqCst);
+                if s.generation.load(Ordering::SeqCst) == seen {
                     drop(s.sleep.1.wait(guard));
                 }
+                s.sleepers.fetch_sub(1, Ordering::SeqCst);
             }
             spins = spins.saturating_add(1);
         };
@@ -174,7 +187,7 @@ fn work(s: &Shared) {
         if let Some(JobPtr(job)) = job {
             // SAFETY: `broadcast` keeps the closure alive until this worker reports done.
             let f = unsafe { &*job };
-            if catch_unwind(AssertUnwindSafe(f)).is_err() {
+            if catch_unwind(AssertUnwindSafe(|| f(member))).is_err() {
                 s.panicked.store(true, Ordering::Release);
             }
         }
@@ -191,11 +204,35 @@ mod tests {
         let team = Team::new(3).unwrap();
         for round in 1..=50usize {
             let count = AtomicUsize::new(0);
-            team.broadcast(&|| {
+            let members = AtomicUsize::new(0);
+            let caller = std::thread::current().id();
+            let caller_is_0 = AtomicBool::new(false);
+            team.broadcast(&|m| {
+                count.fetch_add(1, Ordering::Relaxed);
+                members.fetch_or(1 << m, Ordering::Relaxed);
+                if m == 0 && std::thread::current().id() == caller {
+                    caller_is_0.store(true, Ordering::Relaxed);
+                }
+            });
+            assert!(caller_is_0.load(Ordering::Relaxed), "round {round}");
+            assert_eq!(count.load(Ordering::Relaxed), 3, "round {round}");
+            assert_eq!(members.load(Ordering::Relaxed), 0b111, "round {round}");
+        }
+    }
+
+    #[test]
+    fn sleeping_workers_wake_for_the_next_job() {
+        let team = Team::new(2).unwrap();
+        for round in 1..=5usize {
+            // Long enough for the worker to spin, yield and fall asleep.
+            std::thread::sleep(std::time::Duration::from_millis(30));
+            let count = AtomicUsize::new(0);
+            team.broadcast(&|_| {
                 count.fetch_add(1, Ordering::Relaxed);
             });
-            assert_eq!(count.load(Ordering::Relaxed), 3, "round {round}");
+            assert_eq!(count.load(Ordering::Relaxed), 2, "round {round}");
         }
+        assert_eq!(team.shared.sleepers.load(Ordering::SeqCst), 0);
     }
 
     #[test]
@@ -203,7 +240,7 @@ mod tests {
         let team = Team::new(2).unwrap();
         let caller = std::thread::current().id();
         let r = catch_unwind(AssertUnwindSafe(|| {
-            team.broadcast(&|| {
+            team.broadcast(&|_| {
                 if std::thread::current().id() != caller {
                     panic!("worker fails");
                 }
@@ -212,7 +249,7 @@ mod tests {
         assert!(r.is_err());
         // The team still works afterwards.
         let count = AtomicUsize::new(0);
-        team.broadcast(&|| {
+        team.broadcast(&|_| {
             count.fetch_add(1, Ordering::Relaxed);
         });
         assert_eq!(count.load(Ordering::Relaxed), 2);
