@@ -28,6 +28,7 @@ pub mod error;
 pub mod lanes;
 pub mod law;
 pub mod motion;
+mod motion_lanes;
 pub mod pairs;
 pub mod pass;
 pub mod sim;

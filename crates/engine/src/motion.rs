@@ -86,6 +86,10 @@ pub fn integrate_block<'c>(
 ) -> MotionReport {
     #[cfg(target_arch = "x86_64")]
     {
+        if !p.cfg.track_energy && crate::blocks::vector_lanes() {
+            // SAFETY: the processor has the instructions enabled for this call.
+            return unsafe { integrate_block_avx512(b, blocks, cross, p) };
+        }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has the instructions enabled for this call.
             return unsafe { integrate_block_avx2(b, blocks, cross, p) };
@@ -106,6 +110,105 @@ unsafe fn integrate_block_avx2<'c>(
     integrate_body(b, blocks, cross, p)
 }
 
+/// [`integrate_block`] for models that do not track energy, eight balls at a time where none of
+/// them is fixed ([`crate::motion_lanes`]; bit-identical to the one-ball code).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn integrate_block_avx512<'c>(
+    b: MotionBlock,
+    blocks: &Blocks,
+    cross: impl Fn(u32) -> &'c CrossForce,
+    p: &MotionParams,
+) -> MotionReport {
+    use crate::motion_lanes::{move_eight, Group8, Out8};
+    let (xs, vs, ws) = b.old;
+    let (xn, vn, wn) = b.new;
+    let (fs, ms) = (b.force, b.moment);
+    let n = xs.len();
+    for k in 0..n {
+        add_cross(b.base + k, &mut fs[k], &mut ms[k], blocks, &cross);
+    }
+    let mut rep = MotionReport::default();
+    let mut dmax2: f64 = 0.0;
+    let g = p.cfg.gravity;
+    let flat = |v: &[DVec3]| -> &[f64] {
+        // SAFETY: `DVec3` is three `f64` without padding (`repr(C)`).
+        unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<f64>(), 3 * v.len()) }
+    };
+    let flat_mut = |v: &mut [DVec3]| -> &mut [f64] {
+        // SAFETY: as above; the borrow is exclusive.
+        unsafe { std::slice::from_raw_parts_mut(v.as_mut_ptr().cast::<f64>(), 3 * v.len()) }
+    };
+    const _: () = assert!(std::mem::size_of::<DVec3>() == 24);
+    let mut k = 0;
+    while k < n {
+        let i = b.base + k;
+        let group = k + 8 <= n && p.fixity[i..i + 8].iter().all(|&f| f == 0);
+        if group {
+            let at = |v: &[DVec3], from: usize| flat(&v[from..from + 8]);
+            let input = Group8 {
+                x: at(xs, k),
+                v: at(vs, k),
+                w: at(ws, k),
+                f: at(fs, k),
+                m: at(ms, k),
+                applied: at(p.applied, i),
+                reference: at(p.reference, i),
+                mass: &p.mass[i..i + 8],
+                im: &p.inertial_mass[i..i + 8],
+                ii: &p.inertial_inertia[i..i + 8],
+            };
+            let mut out = Out8 {
+                x: flat_mut(&mut xn[k..k + 8]),
+                v: flat_mut(&mut vn[k..k + 8]),
+                w: flat_mut(&mut wn[k..k + 8]),
+            };
+            if let Some(d2) = move_eight(&input, &mut out, g.to_array(), p.cfg.local_damping, p.dt)
+            {
+                dmax2 = dmax2.max(d2);
+                k += 8;
+                continue;
+            }
+        }
+        // One ball at a time: a fixed ball in the group, the last balls, or a state that is not
+        // finite (the one-ball code finds the ball).
+        let end = if group { k + 8 } else { k + 1 };
+        for k in k..end {
+            move_ball(
+                k,
+                b.base,
+                (xs, vs, ws),
+                (&mut *xn, &mut *vn, &mut *wn),
+                fs[k],
+                ms[k],
+                p,
+                &mut rep,
+                &mut dmax2,
+            );
+        }
+        k = end;
+    }
+    rep.max_displacement = dmax2.sqrt();
+    rep
+}
+
+/// Adds ball `i`'s cross contributions, in ascending contact order, to its block sums `f`, `m`.
+#[inline(always)]
+fn add_cross<'c>(
+    i: usize,
+    f: &mut DVec3,
+    m: &mut DVec3,
+    blocks: &Blocks,
+    cross: &impl Fn(u32) -> &'c CrossForce,
+) {
+    let (s0, s1) = (blocks.cross_b_start[i], blocks.cross_b_start[i + 1]);
+    for &slot in &blocks.cross_list[s0 as usize..s1 as usize] {
+        let c = cross(slot);
+        *f += c.force;
+        *m += c.torque;
+    }
+}
+
 #[inline(always)]
 fn integrate_body<'c>(
     b: MotionBlock,
@@ -113,71 +216,89 @@ fn integrate_body<'c>(
     cross: impl Fn(u32) -> &'c CrossForce,
     p: &MotionParams,
 ) -> MotionReport {
-    let alpha = p.cfg.local_damping;
-    let g = p.cfg.gravity;
-    let energy = p.cfg.track_energy;
-    let dt = p.dt;
-    let (im, ii) = (p.inertial_mass, p.inertial_inertia);
     let (xs, vs, ws) = b.old;
     let (xn, vn, wn) = b.new;
     let (fs, ms) = (b.force, b.moment);
     let mut rep = MotionReport::default();
     let mut dmax2: f64 = 0.0;
     for k in 0..xs.len() {
-        let i = b.base + k;
         // (4) Sum of contact forces and moments: the block's own sum, then the cross
         // contributions in ascending contact order.
-        let mut f = fs[k];
-        let mut m = ms[k];
-        let (s0, s1) = (blocks.cross_b_start[i], blocks.cross_b_start[i + 1]);
-        for &slot in &blocks.cross_list[s0 as usize..s1 as usize] {
-            let c = cross(slot);
-            f += c.force;
-            m += c.torque;
-        }
-        fs[k] = f;
-        ms[k] = m;
-        let body = p.mass[i] * g + p.applied[i];
-        let ftot = f + body;
-        let v0 = vs[k];
-        let w0 = ws[k];
-        // (5) Law of motion.
-        let (v1, fw) = if p.fixity[i] & FIX_TRANSLATION != 0 {
-            if energy {
-                rep.boundary_work -= ftot.dot(v0) * dt;
-            }
-            (v0, DVec3::ZERO)
-        } else {
-            let fd = local_damping(ftot, v0, alpha);
-            let v1 = v0 + fd * (dt / im[i]);
-            (v1, fd - ftot)
-        };
-        let (w1, mw) = if p.fixity[i] & FIX_ROTATION != 0 {
-            if energy {
-                rep.boundary_work -= m.dot(w0) * dt;
-            }
-            (w0, DVec3::ZERO)
-        } else {
-            let md = local_damping(m, w0, alpha);
-            let w1 = w0 + md * (dt / ii[i]);
-            (w1, md - m)
-        };
-        let x1 = xs[k] + v1 * dt;
-        if !(v1.is_finite() && w1.is_finite() && x1.is_finite()) && rep.bad_ball.is_none() {
-            rep.bad_ball = Some(i);
-        }
-        if energy {
-            let vm = 0.5 * (v0 + v1);
-            let wm = 0.5 * (w0 + w1);
-            rep.kinetic += 0.5 * im[i] * vm.length_squared() + 0.5 * ii[i] * wm.length_squared();
-            rep.damping -= (fw.dot(vm) + mw.dot(wm)) * dt;
-            rep.body_work += body.dot(vm) * dt;
-        }
-        vn[k] = v1;
-        wn[k] = w1;
-        xn[k] = x1;
-        dmax2 = dmax2.max(x1.distance_squared(p.reference[i]));
+        add_cross(b.base + k, &mut fs[k], &mut ms[k], blocks, &cross);
+        move_ball(
+            k,
+            b.base,
+            (xs, vs, ws),
+            (&mut *xn, &mut *vn, &mut *wn),
+            fs[k],
+            ms[k],
+            p,
+            &mut rep,
+            &mut dmax2,
+        );
     }
     rep.max_displacement = dmax2.sqrt();
     rep
+}
+
+/// (5) The law of motion of the block's ball `k` (model index `base + k`) under the full contact
+/// force `f` and moment `m`; reports into `rep`, the squared displacement into `dmax2`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn move_ball(
+    k: usize,
+    base: usize,
+    (xs, vs, ws): (&[DVec3], &[DVec3], &[DVec3]),
+    (xn, vn, wn): (&mut [DVec3], &mut [DVec3], &mut [DVec3]),
+    f: DVec3,
+    m: DVec3,
+    p: &MotionParams,
+    rep: &mut MotionReport,
+    dmax2: &mut f64,
+) {
+    let alpha = p.cfg.local_damping;
+    let g = p.cfg.gravity;
+    let energy = p.cfg.track_energy;
+    let dt = p.dt;
+    let (im, ii) = (p.inertial_mass, p.inertial_inertia);
+    let i = base + k;
+    let body = p.mass[i] * g + p.applied[i];
+    let ftot = f + body;
+    let v0 = vs[k];
+    let w0 = ws[k];
+    let (v1, fw) = if p.fixity[i] & FIX_TRANSLATION != 0 {
+        if energy {
+            rep.boundary_work -= ftot.dot(v0) * dt;
+        }
+        (v0, DVec3::ZERO)
+    } else {
+        let fd = local_damping(ftot, v0, alpha);
+        let v1 = v0 + fd * (dt / im[i]);
+        (v1, fd - ftot)
+    };
+    let (w1, mw) = if p.fixity[i] & FIX_ROTATION != 0 {
+        if energy {
+            rep.boundary_work -= m.dot(w0) * dt;
+        }
+        (w0, DVec3::ZERO)
+    } else {
+        let md = local_damping(m, w0, alpha);
+        let w1 = w0 + md * (dt / ii[i]);
+        (w1, md - m)
+    };
+    let x1 = xs[k] + v1 * dt;
+    if !(v1.is_finite() && w1.is_finite() && x1.is_finite()) && rep.bad_ball.is_none() {
+        rep.bad_ball = Some(i);
+    }
+    if energy {
+        let vm = 0.5 * (v0 + v1);
+        let wm = 0.5 * (w0 + w1);
+        rep.kinetic += 0.5 * im[i] * vm.length_squared() + 0.5 * ii[i] * wm.length_squared();
+        rep.damping -= (fw.dot(vm) + mw.dot(wm)) * dt;
+        rep.body_work += body.dot(vm) * dt;
+    }
+    vn[k] = v1;
+    wn[k] = w1;
+    xn[k] = x1;
+    *dmax2 = dmax2.max(x1.distance_squared(p.reference[i]));
 }

@@ -170,11 +170,18 @@ pub fn step_pass(
                 force,
                 moment,
             };
+            // The block j that owns the slot (j < k, done), then its piece of the buffer; the
+            // last block found is tried first (a ball's slots mostly come from one block).
+            let owner = std::cell::Cell::new((u32::MAX, 0u32, &[][..]));
             let cross = |slot: u32| {
-                // The block j that owns the slot (j < k, done), then its piece of the buffer.
-                let j = blocks.cross_start.partition_point(|&s| s <= slot) - 1;
-                let piece = contacted[j].get().expect("waited for").cross;
-                &piece[(slot - blocks.cross_start[j]) as usize]
+                let (mut lo, mut hi, mut piece) = owner.get();
+                if !(lo..hi).contains(&slot) {
+                    let j = blocks.cross_start.partition_point(|&s| s <= slot) - 1;
+                    piece = contacted[j].get().expect("waited for").cross;
+                    (lo, hi) = (blocks.cross_start[j], blocks.cross_start[j + 1]);
+                    owner.set((lo, hi, piece));
+                }
+                &piece[(slot - lo) as usize]
             };
             let report = integrate_block(block, blocks, cross, motion);
             if reports[k].set(report).is_err() {

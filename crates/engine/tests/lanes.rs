@@ -1,12 +1,23 @@
-//! The contact laws give bit-identical results whether they run eight contacts at a time (AVX-512)
-//! or one at a time. Alone in its own test binary: the switch is process-wide.
+//! The contact laws and the law of motion give bit-identical results whether they run eight
+//! contacts (balls) at a time (AVX-512) or one at a time. Alone in its own test binary: the switch
+//! is process-wide.
 
 mod common;
 use common::*;
+use std::sync::Mutex;
+
+/// The lane switch is process-wide: the tests of this file take turns.
+static SWITCH: Mutex<()> = Mutex::new(());
 
 /// The bonded test pack with its upper half thrown upwards: bonds stretch and break.
 fn torn_pack() -> soildem_engine::Simulation {
+    torn_pack_with(|_| {})
+}
+
+/// [`torn_pack`] after `change` has been applied to the settled, bonded pack.
+fn torn_pack_with(change: impl Fn(&mut soildem_engine::Simulation)) -> soildem_engine::Simulation {
     let mut sim = pack_sim(1);
+    change(&mut sim);
     let b = sim.balls_mut();
     for i in 0..b.len() {
         if b.position[i].z > 0.03 {
@@ -19,6 +30,7 @@ fn torn_pack() -> soildem_engine::Simulation {
 
 #[test]
 fn eight_lanes_and_one_lane_are_bit_identical() {
+    let _turn = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
     soildem_engine::blocks::set_vector_lanes(false);
     assert!(!soildem_engine::blocks::vector_lanes());
     let one = torn_pack();
@@ -35,4 +47,61 @@ fn eight_lanes_and_one_lane_are_bit_identical() {
         one.crack_count()
     );
     assert_eq!(one.crack_count(), eight.crack_count());
+}
+
+/// Without energy tracking the law of motion runs eight balls at a time; fixed balls (here every
+/// 13th, some translation, some rotation, some both) and an applied force take the one-ball path
+/// for their group, and the results agree bit for bit.
+#[test]
+fn eight_balls_and_one_ball_move_alike() {
+    use soildem_engine::balls::{FIX_ROTATION, FIX_TRANSLATION};
+    let change = |sim: &mut soildem_engine::Simulation| {
+        sim.state.config.track_energy = false;
+        let b = sim.balls_mut();
+        for i in (0..b.len()).step_by(13) {
+            b.fixity[i] = [
+                FIX_TRANSLATION,
+                FIX_ROTATION,
+                FIX_TRANSLATION | FIX_ROTATION,
+            ][i % 3];
+        }
+        for i in (5..b.len()).step_by(7) {
+            b.applied_force[i] = glam::DVec3::new(1e-3, -2e-3, 5e-3);
+        }
+    };
+    let _turn = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
+    soildem_engine::blocks::set_vector_lanes(false);
+    let one = torn_pack_with(change);
+    soildem_engine::blocks::set_vector_lanes(true);
+    let eight = torn_pack_with(change);
+    assert!(
+        one.crack_count() > 10,
+        "bonds should break: {}",
+        one.crack_count()
+    );
+    assert_eq!(fingerprint(&one), fingerprint(&eight));
+    assert_eq!(one.crack_count(), eight.crack_count());
+    // Ball 0 was fixed in translation and kept its velocity.
+    assert_eq!(one.balls().velocity[0], eight.balls().velocity[0]);
+}
+
+/// A ball whose state is not finite inside a group of eight is named as the one-ball code names
+/// it (the lowest index among those gone bad: the NaN spreads to its neighbours in the same step).
+#[test]
+fn a_non_finite_ball_in_a_group_of_eight_is_named() {
+    let _turn = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
+    let fail = |lanes: bool| {
+        soildem_engine::blocks::set_vector_lanes(lanes);
+        let mut sim = pack_sim(1);
+        sim.state.config.track_energy = false;
+        sim.balls_mut().velocity[101].y = f64::NAN;
+        let step = sim.state.step;
+        let msg = sim.run(10).expect_err("NaN must be reported").to_string();
+        assert!(msg.contains(&format!("at step {step}")), "{msg}");
+        msg
+    };
+    let one = fail(false);
+    let eight = fail(true);
+    assert!(one.contains("ball "), "{one}");
+    assert_eq!(one, eight);
 }
