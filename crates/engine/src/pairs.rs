@@ -12,7 +12,7 @@ use crate::contacts::{
 };
 use crate::lanes::{f64_offset, f64_stride, offsets};
 use crate::lanes::{Lanes, Real, V3};
-use crate::law::bond::{Bond, BondLoads, Crack};
+use crate::law::bond::{section, Bond, BondLoads, Crack};
 use crate::law::damping::Dashpot;
 use crate::law::linear::{linear_law, LinearUpdate};
 use crate::law::FrameRotation;
@@ -248,8 +248,6 @@ const OFF_B_FN: usize = f64_offset!(Bond, fn_);
 const OFF_B_FS: usize = f64_offset!(Bond, fs);
 const OFF_B_MT: usize = f64_offset!(Bond, mt);
 const OFF_B_MB: usize = f64_offset!(Bond, mb);
-const OFF_B_AREA: usize = f64_offset!(Bond, area);
-const OFF_B_INERTIA: usize = f64_offset!(Bond, inertia);
 const OFF_B_RADIUS: usize = f64_offset!(Bond, radius);
 
 /// Where one block's sums go.
@@ -343,7 +341,7 @@ pub fn engaged_lanes<L: Lanes>(
         let bp = bonds.as_ptr() as *const f64;
         // SAFETY: the offsets address records of the bond arena (checked by `offsets`) and name
         // f64 fields of `Bond` (asserted at compile time).
-        let (mut b, area, inertia, radius) = unsafe {
+        let (mut b, radius) = unsafe {
             (
                 BondLoads {
                     fn_: L::gather(bp.add(OFF_B_FN), &ix),
@@ -351,11 +349,10 @@ pub fn engaged_lanes<L: Lanes>(
                     mt: L::gather(bp.add(OFF_B_MT), &ix),
                     mb: V3::gather(bp.add(OFF_B_MB), &ix),
                 },
-                L::gather(bp.add(OFF_B_AREA), &ix),
-                L::gather(bp.add(OFF_B_INERTIA), &ix),
                 L::gather(bp.add(OFF_B_RADIUS), &ix),
             )
         };
+        let (area, inertia) = section(radius);
         b.fs = law.rot.rotate(b.fs);
         b.mb = law.rot.rotate(b.mb);
         let dtheta = (state.wb - state.wa).scale(L::splat(p.dt));

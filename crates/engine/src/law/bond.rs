@@ -66,6 +66,18 @@ impl BondState {
     }
 }
 
+/// The cross-section of a bond of radius R̄ `radius` [m] (one bond or lanes): area Ā = πR̄² [m²]
+/// and second moment of area Ī = ¼πR̄⁴ [m⁴] (physics.md §3.1). Computed where needed rather than
+/// stored, so that the bond records the cycle streams through stay small.
+#[inline(always)]
+pub fn section<T: Real>(radius: T) -> (T, T) {
+    let r2 = radius * radius;
+    (
+        T::splat(PI) * radius * radius,
+        T::splat(0.25 * PI) * (r2 * r2),
+    )
+}
+
 /// One parallel bond: geometry and carried forces and moments (physics.md §3.1–3.2).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub struct Bond {
@@ -73,10 +85,6 @@ pub struct Bond {
     pub state: BondState,
     /// Bond radius R̄ [m].
     pub radius: f64,
-    /// Cross-section area Ā = πR̄² [m²].
-    pub area: f64,
-    /// Second moment of area Ī = ¼πR̄⁴ [m⁴] (the polar moment is J̄ = 2Ī).
-    pub inertia: f64,
     /// Normal force F̄_n (compression +) [N].
     pub fn_: f64,
     /// Shear force on B, F̄_s (⊥ n) [N].
@@ -176,8 +184,6 @@ impl Bond {
     pub const NONE: Bond = Bond {
         state: BondState::Unbonded,
         radius: 0.0,
-        area: 0.0,
-        inertia: 0.0,
         fn_: 0.0,
         fs: DVec3::ZERO,
         mt: 0.0,
@@ -190,8 +196,6 @@ impl Bond {
         Self {
             state: BondState::Bonded,
             radius,
-            area: PI * radius * radius,
-            inertia: 0.25 * PI * radius.powi(4),
             fn_: 0.0,
             fs: DVec3::ZERO,
             mt: 0.0,
@@ -202,19 +206,19 @@ impl Bond {
     /// Cross-section area Ā = πR̄² [m²].
     #[inline]
     pub fn area(&self) -> f64 {
-        self.area
+        section(self.radius).0
     }
 
     /// Second moment of area Ī = ¼πR̄⁴ [m⁴].
     #[inline]
     pub fn inertia(&self) -> f64 {
-        self.inertia
+        section(self.radius).1
     }
 
     /// Polar moment of area J̄ = ½πR̄⁴ [m⁴].
     #[inline]
     pub fn polar(&self) -> f64 {
-        2.0 * self.inertia
+        2.0 * self.inertia()
     }
 
     /// True while intact.
@@ -233,10 +237,11 @@ impl Bond {
             mt: self.mt,
             mb: self.mb.into(),
         };
+        let (area, inertia) = section(self.radius);
         l.update(
             model,
-            self.area,
-            self.inertia,
+            area,
+            inertia,
             n.into(),
             ddn,
             dds.into(),
@@ -267,7 +272,7 @@ impl Bond {
             mt: self.mt,
             mb: self.mb.into(),
         };
-        if loads.surely_intact(model, self.area, self.radius) {
+        if loads.surely_intact(model, self.area(), self.radius) {
             return None;
         }
         let (sigma, tau) = self.stresses(model);
@@ -389,7 +394,7 @@ mod tests {
                 moment_factor: beta,
             };
             let mut b = Bond::new(&m, 0.003, 0.0025);
-            let (a, r) = (b.area, b.radius);
+            let (a, r) = (b.area(), b.radius);
             // Scale each load to the order of its limit so that both sides of the thresholds occur.
             b.fn_ = fnr * 8e3 * a;
             b.fs = DVec3::new(0.0, ang.cos(), ang.sin()) * (fsr * 4e3 * a);
