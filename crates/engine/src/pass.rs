@@ -4,9 +4,10 @@
 //! the runs cost about the same (each block's time is measured and smoothed over the steps). A
 //! member first applies the contact laws of its blocks in ascending order ([`crate::blocks`]), then
 //! moves their balls ([`crate::motion`]); keeping the same blocks from step to step keeps each
-//! thread's balls and contacts in its own cache. A block's balls move once the contact laws of every block that reads them
-//! are done: the block itself and the blocks from [`Blocks::cross_from`] up (a contact is owned by
-//! its end1, the lower index, so no later block reads them). The new positions and velocities go to
+//! thread's balls and contacts in its own cache. A block's balls move once the contact laws of
+//! every block that reads them are done: the block itself and the blocks from
+//! [`Blocks::cross_from`] up (a contact is owned by its end1, the lower index, so no later block
+//! reads them). The new positions and velocities go to
 //! a second set of arrays, swapped in afterwards, so the contact laws always read the state at the
 //! start of the step. Each block's work is the same whichever thread does it and the results are
 //! combined in block order: bit-identical for any thread count.
@@ -217,8 +218,8 @@ pub fn step_pass(
     (cracks, report, wall_sums)
 }
 
-/// A first guess at the time of block `k`'s part of the pass, in units of one ball's law of motion,
-/// used until the block has been timed.
+/// A first guess at the time of block `k`'s part of the pass [s] (of the order of 10 ns a ball,
+/// a ball–ball contact and half a wall contact), used until the block has been timed.
 fn estimated_cost(blocks: &Blocks, k: usize) -> f64 {
     let len = |o: &[u32]| (o[k + 1] - o[k]) as f64;
     1e-8 * (blocks.size as f64 + len(&blocks.contact_start) + 2.0 * len(&blocks.wall_start))
@@ -279,6 +280,29 @@ fn wait_for<T>(c: &OnceLock<T>, failed: &AtomicBool) {
             spins += 1;
         } else {
             std::thread::yield_now();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shares;
+
+    #[test]
+    fn shares_cover_every_block_once_in_runs_of_about_equal_cost() {
+        assert_eq!(shares(&[1.0; 4], 1), vec![0, 4]);
+        assert_eq!(shares(&[1.0; 4], 2), vec![0, 2, 4]);
+        // Front-loaded costs: the first member takes fewer blocks.
+        assert_eq!(shares(&[3.0, 1.0, 1.0, 1.0], 2), vec![0, 1, 4]);
+        assert_eq!(shares(&[1.0, 1.0, 1.0, 3.0], 2), vec![0, 3, 4]);
+        // More members than blocks: some get none, every block is still taken.
+        let s = shares(&[1.0; 3], 5);
+        assert_eq!((s[0], s[5]), (0, 3));
+        assert!(s.windows(2).all(|w| w[0] <= w[1]), "{s:?}");
+        for members in 1..6 {
+            let s = shares(&[0.5, 2.0, 0.1, 0.1, 7.0, 1.0], members);
+            assert_eq!((s[0], s[members]), (0, 6), "{s:?}");
+            assert!(s.windows(2).all(|w| w[0] <= w[1]), "{s:?}");
         }
     }
 }
