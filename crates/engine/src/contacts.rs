@@ -176,17 +176,80 @@ fn spring_energy(f: f64, k: f64) -> f64 {
 /// Read-only ball data the force step needs.
 pub struct BallView<'a> {
     /// Positions at t [m].
-    pub x: &'a [DVec3],
+    pub x: Column<'a>,
     /// Velocities at t − Δt/2 [m/s].
-    pub v: &'a [DVec3],
+    pub v: Column<'a>,
     /// Angular velocities at t − Δt/2 [rad/s].
-    pub w: &'a [DVec3],
+    pub w: Column<'a>,
     /// Radii [m].
     pub r: &'a [f64],
     /// Inertial masses [kg] (for the dashpot contact mass).
     pub m: &'a [f64],
     /// Ball identifiers (for crack records).
     pub id: &'a [u64],
+}
+
+/// A ball array that every thread of the step's pass reads while each block's law of motion
+/// updates its own balls in place ([`crate::pass`]: a block's balls move only once every block whose
+/// contact laws read them is done, so no read ever meets a write). It holds the array's exclusive
+/// borrow for its lifetime; reads go through [`Column::get`] and raw pointers, never through a
+/// shared reference that a block's update could invalidate.
+#[derive(Debug, Clone, Copy)]
+pub struct Column<'a> {
+    ptr: *mut DVec3,
+    len: usize,
+    _borrow: std::marker::PhantomData<&'a mut [DVec3]>,
+}
+
+// SAFETY: a `Column` is only read, and written block by block under the pass's ordering (see the
+// type's documentation); `DVec3` is plain data.
+unsafe impl Send for Column<'_> {}
+// SAFETY: as above.
+unsafe impl Sync for Column<'_> {}
+
+impl<'a> Column<'a> {
+    /// The column of `v`, borrowed exclusively for `'a`.
+    pub fn new(v: &'a mut [DVec3]) -> Self {
+        Self {
+            ptr: v.as_mut_ptr(),
+            len: v.len(),
+            _borrow: std::marker::PhantomData,
+        }
+    }
+
+    /// Number of balls.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when there are no balls.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Ball `i`'s value (panics when out of range).
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> DVec3 {
+        assert!(i < self.len, "ball index {i} out of range ({})", self.len);
+        // SAFETY: in range; no block's update overlaps this read (type documentation).
+        unsafe { self.ptr.add(i).read() }
+    }
+
+    /// The first element, for gathers (every offset is checked against [`Column::len`]).
+    pub fn as_ptr(&self) -> *const DVec3 {
+        self.ptr
+    }
+
+    /// Balls `range` for their block's law of motion to update in place.
+    ///
+    /// # Safety
+    /// No other thread may read or write these balls while the slice lives (the pass's ordering),
+    /// and no two slices of one column may overlap.
+    pub(crate) unsafe fn block_mut(&self, range: std::ops::Range<usize>) -> &'a mut [DVec3] {
+        assert!(range.start <= range.end && range.end <= self.len);
+        // SAFETY: in range; exclusive by the caller's contract.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr.add(range.start), range.len()) }
+    }
 }
 
 /// Everything else the ball–ball force step needs.
@@ -213,7 +276,7 @@ pub struct StepParams<'a> {
 pub fn ball_ball_approach(c: &BallContact, bond: &Bond, balls: &BallView) -> (DVec3, bool, bool) {
     let (ia, ib) = (c.a as usize, c.b as usize);
     let rsum = balls.r[ia] + balls.r[ib];
-    let d = balls.x[ib] - balls.x[ia];
+    let d = balls.x.get(ib) - balls.x.get(ia);
     let bonded = c.flags & HAS_BOND != 0 && bond.is_bonded();
     // Apart only when |d|² > (R_A + R_B)²: a NaN distance counts as engaged (and fails later).
     let apart = d.length_squared() > rsum * rsum;
@@ -264,7 +327,7 @@ pub fn ball_wall_geometry(
     walls: &[Wall],
     balls: &BallView,
 ) -> Option<WallGeometry> {
-    let xa = balls.x[c.ball as usize];
+    let xa = balls.x.get(c.ball as usize);
     let (point, dist) = match walls[c.wall as usize].shape.closest_point(xa) {
         Some((cp, _)) => (cp, (cp - xa).length()),
         None => (xa, f64::INFINITY),

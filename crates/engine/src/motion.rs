@@ -60,15 +60,13 @@ pub struct MotionParams<'a> {
     pub applied: &'a [DVec3],
 }
 
-/// One block of balls, `base..base + old.0.len()`: positions, velocities and angular velocities at
-/// the start of the step (`old`), and where their new values go (`new`).
+/// One block of balls, `base..base + state.0.len()`, moved in place.
 pub struct MotionBlock<'a> {
     /// Index of the block's first ball.
     pub base: usize,
-    /// x(t) [m], v(t − Δt/2) [m/s], ω(t − Δt/2) [rad/s] of the block's balls.
-    pub old: (&'a [DVec3], &'a [DVec3], &'a [DVec3]),
-    /// x(t + Δt), v(t + Δt/2), ω(t + Δt/2), written here.
-    pub new: (&'a mut [DVec3], &'a mut [DVec3], &'a mut [DVec3]),
+    /// x [m], v [m/s], ω [rad/s] of the block's balls: x(t), v(t − Δt/2), ω(t − Δt/2) on entry,
+    /// x(t + Δt), v(t + Δt/2), ω(t + Δt/2) on return.
+    pub state: (&'a mut [DVec3], &'a mut [DVec3], &'a mut [DVec3]),
     /// Block sums of the contact forces [N] on entry; the full sums on return.
     pub force: &'a mut [DVec3],
     /// Block sums of the contact moments [N·m] on entry; the full sums on return.
@@ -120,9 +118,8 @@ unsafe fn integrate_block_avx512<'c>(
     cross: impl Fn(u32) -> &'c CrossForce,
     p: &MotionParams,
 ) -> MotionReport {
-    use crate::motion_lanes::{move_eight, Group8, Out8};
-    let (xs, vs, ws) = b.old;
-    let (xn, vn, wn) = b.new;
+    use crate::motion_lanes::{move_eight, Group8, State8};
+    let (xs, vs, ws) = b.state;
     let (fs, ms) = (b.force, b.moment);
     let n = xs.len();
     for k in 0..n {
@@ -147,9 +144,6 @@ unsafe fn integrate_block_avx512<'c>(
         if group {
             let at = |v: &[DVec3], from: usize| flat(&v[from..from + 8]);
             let input = Group8 {
-                x: at(xs, k),
-                v: at(vs, k),
-                w: at(ws, k),
                 f: at(fs, k),
                 m: at(ms, k),
                 applied: at(p.applied, i),
@@ -158,12 +152,13 @@ unsafe fn integrate_block_avx512<'c>(
                 im: &p.inertial_mass[i..i + 8],
                 ii: &p.inertial_inertia[i..i + 8],
             };
-            let mut out = Out8 {
-                x: flat_mut(&mut xn[k..k + 8]),
-                v: flat_mut(&mut vn[k..k + 8]),
-                w: flat_mut(&mut wn[k..k + 8]),
+            let mut state = State8 {
+                x: flat_mut(&mut xs[k..k + 8]),
+                v: flat_mut(&mut vs[k..k + 8]),
+                w: flat_mut(&mut ws[k..k + 8]),
             };
-            if let Some(d2) = move_eight(&input, &mut out, g.to_array(), p.cfg.local_damping, p.dt)
+            if let Some(d2) =
+                move_eight(&input, &mut state, g.to_array(), p.cfg.local_damping, p.dt)
             {
                 dmax2 = dmax2.max(d2);
                 k += 8;
@@ -177,8 +172,7 @@ unsafe fn integrate_block_avx512<'c>(
             move_ball(
                 k,
                 b.base,
-                (xs, vs, ws),
-                (&mut *xn, &mut *vn, &mut *wn),
+                (&mut *xs, &mut *vs, &mut *ws),
                 fs[k],
                 ms[k],
                 p,
@@ -216,8 +210,7 @@ fn integrate_body<'c>(
     cross: impl Fn(u32) -> &'c CrossForce,
     p: &MotionParams,
 ) -> MotionReport {
-    let (xs, vs, ws) = b.old;
-    let (xn, vn, wn) = b.new;
+    let (xs, vs, ws) = b.state;
     let (fs, ms) = (b.force, b.moment);
     let mut rep = MotionReport::default();
     let mut dmax2: f64 = 0.0;
@@ -228,8 +221,7 @@ fn integrate_body<'c>(
         move_ball(
             k,
             b.base,
-            (xs, vs, ws),
-            (&mut *xn, &mut *vn, &mut *wn),
+            (&mut *xs, &mut *vs, &mut *ws),
             fs[k],
             ms[k],
             p,
@@ -242,14 +234,13 @@ fn integrate_body<'c>(
 }
 
 /// (5) The law of motion of the block's ball `k` (model index `base + k`) under the full contact
-/// force `f` and moment `m`; reports into `rep`, the squared displacement into `dmax2`.
+/// force `f` and moment `m`, in place; reports into `rep`, the squared displacement into `dmax2`.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn move_ball(
     k: usize,
     base: usize,
-    (xs, vs, ws): (&[DVec3], &[DVec3], &[DVec3]),
-    (xn, vn, wn): (&mut [DVec3], &mut [DVec3], &mut [DVec3]),
+    (xs, vs, ws): (&mut [DVec3], &mut [DVec3], &mut [DVec3]),
     f: DVec3,
     m: DVec3,
     p: &MotionParams,
@@ -297,8 +288,8 @@ fn move_ball(
         rep.damping -= (fw.dot(vm) + mw.dot(wm)) * dt;
         rep.body_work += body.dot(vm) * dt;
     }
-    vn[k] = v1;
-    wn[k] = w1;
-    xn[k] = x1;
+    vs[k] = v1;
+    ws[k] = w1;
+    xs[k] = x1;
     *dmax2 = dmax2.max(x1.distance_squared(p.reference[i]));
 }

@@ -16,10 +16,6 @@ use std::arch::x86_64::*;
 /// The eight-ball groups' inputs: slices of the block's balls (`k0..`), whole-model arrays from
 /// `i0 = base + k0`.
 pub(crate) struct Group8<'a> {
-    /// x(t) [m], v(t − Δt/2) [m/s], ω(t − Δt/2) [rad/s], as flat `f64` (3 per ball).
-    pub x: &'a [f64],
-    pub v: &'a [f64],
-    pub w: &'a [f64],
     /// Full contact force and moment sums [N], [N·m] (3 per ball).
     pub f: &'a [f64],
     pub m: &'a [f64],
@@ -32,29 +28,32 @@ pub(crate) struct Group8<'a> {
     pub ii: &'a [f64],
 }
 
-/// x(t + Δt), v(t + Δt/2), ω(t + Δt/2) of the group's balls, written as flat `f64`.
-pub(crate) struct Out8<'a> {
+/// x [m], v [m/s], ω [rad/s] of the group's balls as flat `f64` (3 per ball): x(t), v(t − Δt/2),
+/// ω(t − Δt/2) on entry, x(t + Δt), v(t + Δt/2), ω(t + Δt/2) once moved.
+pub(crate) struct State8<'a> {
     pub x: &'a mut [f64],
     pub v: &'a mut [f64],
     pub w: &'a mut [f64],
 }
 
-/// Moves eight balls (`g`'s first eight) one step; returns the largest squared displacement since
-/// the last rebuild [m²], or `None` (nothing written) when some new value is not finite.
+/// Moves eight balls one step in place; returns the largest squared displacement since the last
+/// rebuild [m²], or `None` (nothing written) when some new value is not finite.
 ///
 /// # Safety
-/// The processor must have AVX-512F; every slice of `g` and `o` must hold at least eight balls.
+/// The processor must have AVX-512F (every slice is checked to hold eight balls).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
 pub(crate) unsafe fn move_eight(
     g: &Group8,
-    o: &mut Out8,
+    o: &mut State8,
     gravity: [f64; 3],
     alpha: f64,
     dt: f64,
 ) -> Option<f64> {
-    debug_assert!(g.x.len() >= 24 && g.mass.len() >= 8 && o.x.len() >= 24);
+    assert!(o.x.len() >= 24 && o.v.len() >= 24 && o.w.len() >= 24);
+    assert!(g.f.len() >= 24 && g.m.len() >= 24 && g.applied.len() >= 24);
+    assert!(g.reference.len() >= 24 && g.mass.len() >= 8 && g.im.len() >= 8 && g.ii.len() >= 8);
     let load3 = |s: &[f64]| {
         let p = s.as_ptr();
         [
@@ -91,7 +90,7 @@ pub(crate) unsafe fn move_eight(
     let mass = spread(_mm512_loadu_pd(g.mass.as_ptr()));
     let step_v = spread(_mm512_div_pd(dtv, _mm512_loadu_pd(g.im.as_ptr())));
     let step_w = spread(_mm512_div_pd(dtv, _mm512_loadu_pd(g.ii.as_ptr())));
-    let (x0, v0, w0) = (load3(g.x), load3(g.v), load3(g.w));
+    let (x0, v0, w0) = (load3(o.x), load3(o.v), load3(o.w));
     let (f, m, applied) = (load3(g.f), load3(g.m), load3(g.applied));
     let reference = load3(g.reference);
     let mut x1 = [zero; 3];

@@ -402,7 +402,7 @@ pub fn engaged_lanes<L: Lanes>(
                         time: p.time,
                         id1: balls.id[ia],
                         id2: balls.id[ib],
-                        position: balls.x[ia] + law.la.get(l) * n,
+                        position: balls.x.get(ia) + law.la.get(l) * n,
                         mode,
                         sigma,
                         tau,

@@ -7,9 +7,8 @@
 //! thread's balls and contacts in its own cache. A block's balls move once the contact laws of
 //! every block that reads them are done: the block itself and the blocks from
 //! [`Blocks::cross_from`] up (a contact is owned by its end1, the lower index, so no later block
-//! reads them). The new positions and velocities go to
-//! a second set of arrays, swapped in afterwards, so the contact laws always read the state at the
-//! start of the step. Each block's work is the same whichever thread does it and the results are
+//! reads them). So the law of motion updates a block's balls in place, and every contact law still
+//! reads the state at the start of the step ([`crate::contacts::Column`]). Each block's work is the same whichever thread does it and the results are
 //! combined in block order: bit-identical for any thread count.
 
 use crate::blocks::{block_forces, Blocks, CrossForce, ForcePass, WallSum};
@@ -22,16 +21,6 @@ use glam::DVec3;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Mutex, OnceLock};
 use std::time::Instant;
-
-/// Where the new ball state of a step goes: x(t + Δt) [m], v(t + Δt/2) [m/s], ω(t + Δt/2) [rad/s].
-pub struct NextState<'a> {
-    /// New positions [m].
-    pub x: &'a mut [DVec3],
-    /// New velocities [m/s].
-    pub v: &'a mut [DVec3],
-    /// New angular velocities [rad/s].
-    pub w: &'a mut [DVec3],
-}
 
 /// What a block's contact laws hand to its law of motion.
 struct Contacted<'a> {
@@ -49,7 +38,6 @@ struct Contacted<'a> {
 pub fn step_pass(
     team: &Team,
     out: ForcePass,
-    next: NextState,
     blocks: &Blocks,
     walls: &[Wall],
     balls: &BallView,
@@ -60,9 +48,7 @@ pub fn step_pass(
     let nb = blocks.contact_start.len().saturating_sub(1);
     // Cut the arenas and the ball arrays into per-block pieces.
     let mut rest = out;
-    let mut next = next;
     let mut jobs = Vec::with_capacity(nb);
-    let mut moves = Vec::with_capacity(nb);
     for k in 0..nb {
         let len = |o: &[u32]| (o[k + 1] - o[k]) as usize;
         let balls_in = blocks.size.min(rest.force.len());
@@ -93,15 +79,6 @@ pub fn step_pass(
             cross: x,
             force: f,
             moment: m,
-        };
-        let (nx, x2) = std::mem::take(&mut next.x).split_at_mut(balls_in);
-        let (nv, v2) = std::mem::take(&mut next.v).split_at_mut(balls_in);
-        let (nw, w2) = std::mem::take(&mut next.w).split_at_mut(balls_in);
-        moves.push(Mutex::new(Some((nx, nv, nw))));
-        next = NextState {
-            x: x2,
-            v: v2,
-            w: w2,
         };
     }
     let contacted: Vec<OnceLock<Contacted>> = (0..nb).map(|_| OnceLock::new()).collect();
@@ -157,17 +134,20 @@ pub fn step_pass(
             let start = timed.then(Instant::now);
             let done = contacted[k].get().expect("waited for");
             let (force, moment) = take(&done.sums);
-            let (nx, nv, nw) = take(&moves[k]);
             let base = k * blocks.size;
-            let end = base + force.len();
+            let range = base..base + force.len();
+            // SAFETY: every block whose contact laws read these balls is done (waited for above),
+            // the others never read them this step, and each block is moved once.
+            let state = unsafe {
+                (
+                    balls.x.block_mut(range.clone()),
+                    balls.v.block_mut(range.clone()),
+                    balls.w.block_mut(range),
+                )
+            };
             let block = MotionBlock {
                 base,
-                old: (
-                    &balls.x[base..end],
-                    &balls.v[base..end],
-                    &balls.w[base..end],
-                ),
-                new: (nx, nv, nw),
+                state,
                 force,
                 moment,
             };

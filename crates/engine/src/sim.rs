@@ -3,13 +3,15 @@
 use crate::balls::Balls;
 use crate::blocks::{Blocks, CrossForce, ForcePass};
 use crate::config::{EngineConfig, Timestep};
-use crate::contacts::{BallContact, BallView, StepParams, Tally, WallContact, ACTIVE, HAS_BOND};
+use crate::contacts::{
+    BallContact, BallView, Column, StepParams, Tally, WallContact, ACTIVE, HAS_BOND,
+};
 use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts};
 use crate::energy::Energy;
 use crate::error::{invalid, EngineError};
 use crate::law::bond::{Bond, Crack};
 use crate::motion::MotionParams;
-use crate::pass::{step_pass, NextState};
+use crate::pass::step_pass;
 use crate::team::Team;
 use crate::walls::Wall;
 use glam::DVec3;
@@ -71,8 +73,6 @@ pub struct Simulation {
     blocks: Blocks,
     /// Forces of the cross contacts of the current step (derived; recomputed every step).
     cross: Vec<CrossForce>,
-    /// The second set of x, v, ω the law of motion writes into (swapped in every step).
-    next: [Vec<DVec3>; 3],
     /// Measured time of each block's part of the pass [s], smoothed over the steps (derived; only
     /// decides which thread takes which block, never a result).
     block_costs: Vec<f64>,
@@ -146,7 +146,6 @@ impl Simulation {
             state,
             blocks,
             cross,
-            next: Default::default(),
             block_costs: Vec::new(),
             pool,
             team,
@@ -478,16 +477,11 @@ impl Simulation {
     /// the force sums, damping and the law of motion, in one pass; see [`crate::pass`].
     fn forces_and_motion(&mut self) -> Result<(), EngineError> {
         let s = &mut self.state;
-        let n = s.balls.len();
-        for v in &mut self.next {
-            v.resize(n, DVec3::ZERO);
-        }
-        let [nx, nv, nw] = &mut self.next;
         let b = &mut s.balls;
         let view = BallView {
-            x: &b.position,
-            v: &b.velocity,
-            w: &b.angular_velocity,
+            x: Column::new(&mut b.position),
+            v: Column::new(&mut b.velocity),
+            w: Column::new(&mut b.angular_velocity),
             r: &b.radius,
             m: &b.inertial_mass,
             id: &b.id,
@@ -519,15 +513,9 @@ impl Simulation {
             force: &mut b.force,
             moment: &mut b.moment,
         };
-        let next = NextState {
-            x: nx,
-            v: nv,
-            w: nw,
-        };
         let (cracks, report, wall_sums) = step_pass(
             &self.team,
             out,
-            next,
             &self.blocks,
             &s.walls,
             &view,
@@ -540,9 +528,6 @@ impl Simulation {
             w.contact_stiffness = sum.stiffness;
             w.contact_count = sum.count;
         }
-        std::mem::swap(&mut b.position, nx);
-        std::mem::swap(&mut b.velocity, nv);
-        std::mem::swap(&mut b.angular_velocity, nw);
         s.crack_count += cracks.len() as u64;
         s.energy.bond_break += cracks.iter().map(|c| c.energy).sum::<f64>();
         s.cracks.extend(cracks);
@@ -585,8 +570,7 @@ impl Simulation {
             + s.bonds.capacity() * size_of::<Bond>()
             + s.tallies.capacity() * size_of::<Tally>()
             + s.wall_contacts.capacity() * size_of::<WallContact>()
-            + self.cross.capacity() * size_of::<CrossForce>()
-            + self.next.iter().map(Vec::capacity).sum::<usize>() * v3;
+            + self.cross.capacity() * size_of::<CrossForce>();
         let derived = self.blocks.memory_bytes();
         balls + contacts + derived
     }
