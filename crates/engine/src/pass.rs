@@ -126,8 +126,15 @@ pub fn step_pass(
                 let _ = spent[k].set(t.elapsed().as_secs_f64());
             }
         }
-        // (4)–(5) Law of motion, block by block, once the blocks that read it are done.
-        for k in mine.clone() {
+        // (4)–(5) Law of motion, block by block, once the blocks that read it are done. A member
+        // after the first moves its blocks last to first: only its first block can depend on the
+        // member before it, whose contact laws may still run, so that wait comes last.
+        for i in 0..mine.len() {
+            let k = if member == 0 {
+                mine.start + i
+            } else {
+                mine.end - 1 - i
+            };
             for c in &contacted[blocks.cross_from[k] as usize..=k] {
                 wait_for(c, &failed);
             }
