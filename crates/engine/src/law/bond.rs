@@ -71,6 +71,8 @@ impl BondState {
 /// stored, so that the bond records the cycle streams through stay small.
 #[inline(always)]
 pub fn section<T: Real>(radius: T) -> (T, T) {
+    // The operations, in this order, of the values bonds used to store ((πR̄)·R̄ and ¼π·R̄⁴ with
+    // R̄⁴ = (R̄²)²), so that results stay bit for bit what they were.
     let r2 = radius * radius;
     (
         T::splat(PI) * radius * radius,
