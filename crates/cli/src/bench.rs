@@ -142,7 +142,7 @@ pub fn bench(o: &BenchOptions) -> Result<()> {
     let seconds = t0.elapsed().as_secs_f64();
     let contacts = sim
         .contacts()
-        .filter(|(c, b)| c.is_active() || b.is_bonded())
+        .filter(|(c, b, _)| c.is_active() || b.is_bonded())
         .count();
     let bytes = model_bytes(&sim);
     let per_ball = bytes as f64 / n as f64;

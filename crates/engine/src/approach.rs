@@ -9,7 +9,7 @@
 //! `approach_avx512` instead, eight contacts at a time with the same IEEE operations, so the lists
 //! come out identical.
 
-use crate::contacts::{ball_ball_approach, BallContact, BallView, HAS_BOND};
+use crate::contacts::{ball_ball_approach, BallContact, BallView, INTACT};
 use crate::law::bond::Bond;
 use crate::pairs::{Engaged, GROUP};
 
@@ -148,7 +148,7 @@ pub unsafe fn approach_avx512(
             if s.bond_model {
                 for l in 0..(s.g1 - k0).min(8) {
                     let j = k0 + l;
-                    let intact = s.contacts[j].flags & HAS_BOND != 0 && s.bonds[j].is_bonded();
+                    let intact = s.contacts[j].flags & INTACT != 0;
                     bonded |= u8::from(intact) << l;
                 }
                 engaged |= bonded;

@@ -13,7 +13,7 @@
 
 use crate::approach::{approach, Idle, Span};
 use crate::contacts::{ball_wall_geometry, release_idle};
-use crate::contacts::{BallContact, BallView, StepParams, Tally};
+use crate::contacts::{BallContact, BallView, Coefficients, StepParams, Tally};
 use crate::contacts::{WallContact, ACTIVE};
 use crate::lanes::Lanes;
 use crate::law::bond::{Bond, Crack};
@@ -165,6 +165,8 @@ pub struct ForcePass<'a> {
     pub bonds: &'a mut [Bond],
     /// Dissipated-energy tallies, parallel to `contacts`.
     pub tallies: &'a mut [Tally],
+    /// Constants of the laws, parallel to `contacts`.
+    pub coefficients: &'a [Coefficients],
     /// Ball–wall contacts.
     pub wall_contacts: &'a mut [WallContact],
     /// Cross buffer (length [`Blocks::cross_len`]).
@@ -267,6 +269,7 @@ fn block_forces_body<L: Lanes>(
         contacts,
         bonds,
         tallies,
+        coefficients,
         wall_contacts,
         cross,
         force: f,
@@ -322,6 +325,7 @@ fn block_forces_body<L: Lanes>(
                 contacts,
                 bonds,
                 tallies,
+                coefficients,
                 balls,
                 p,
                 &mut sums,

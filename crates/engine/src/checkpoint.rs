@@ -12,7 +12,7 @@ use std::path::Path;
 /// Magic bytes at the start of every checkpoint.
 pub const MAGIC: &[u8; 8] = b"SOILDEMC";
 /// Format version written by this build.
-pub const VERSION: u32 = 3;
+pub const VERSION: u32 = 4;
 
 fn err(path: &Path, reason: impl std::fmt::Display) -> EngineError {
     EngineError::Checkpoint {

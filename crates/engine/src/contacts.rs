@@ -20,8 +20,13 @@ pub const ACTIVE: u8 = 1;
 pub const SLIP: u8 = 2;
 /// Flag: the contact carries a bond slot in use (intact or broken).
 pub const HAS_BOND: u8 = 4;
+/// Flag: the contact's bond is intact (set with [`HAS_BOND`] when the bond is installed, cleared when
+/// it breaks), so that the approach test reads the contact record alone.
+pub const INTACT: u8 = 8;
 
-/// A ball–ball contact: end1 = ball `a`, end2 = ball `b` (indices, a < b).
+/// A ball–ball contact: end1 = ball `a`, end2 = ball `b` (indices, a < b). Only what changes from
+/// step to step lives here (72 bytes); the constants of its laws are in [`Coefficients`], kept in a
+/// parallel arena, and its normal force follows from the gap ([`BallContact::normal_force`]).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub struct BallContact {
     /// Index of ball A (end1).
@@ -35,38 +40,30 @@ pub struct BallContact {
     /// Gap g = d − (R_A + R_B), last step [m]; +∞ for an unbonded pair found apart (its exact gap is
     /// not computed).
     pub gap: f64,
-    /// Normal stiffness k_n [N/m].
-    pub kn: f64,
-    /// Shear stiffness k_s [N/m].
-    pub ks: f64,
-    /// Friction coefficient μ [-].
-    pub mu: f64,
-    /// Linear normal force F_n (compression +) [N].
-    pub fn_: f64,
     /// Linear shear force on B, F_s [N].
     pub fs: DVec3,
-    /// Normal dashpot coefficient c_n = 2β_n√(m_c k_n) [N·s/m] (0 without dashpots).
-    pub cn: f64,
-    /// Shear dashpot coefficient c_s = 2β_s√(m_c k_s) [N·s/m].
-    pub cs: f64,
 }
 
 impl BallContact {
     /// A fresh contact without history.
-    pub fn new(a: u32, b: u32, kn: f64, ks: f64, mu: f64) -> Self {
+    pub fn new(a: u32, b: u32) -> Self {
         Self {
             a,
             b,
             flags: 0,
             normal: DVec3::X,
             gap: f64::INFINITY,
-            kn,
-            ks,
-            mu,
-            fn_: 0.0,
             fs: DVec3::ZERO,
-            cn: 0.0,
-            cs: 0.0,
+        }
+    }
+
+    /// Linear normal force F_n = k_n U (compression +; 0 without overlap) [N] at the last gap, with
+    /// the contact's constants `k`: the force the linear law gave on the last step (physics.md §2.1).
+    pub fn normal_force(&self, k: &Coefficients) -> f64 {
+        if self.gap < 0.0 {
+            k.kn * -self.gap
+        } else {
+            0.0
         }
     }
 
@@ -80,9 +77,50 @@ impl BallContact {
         self.flags & SLIP != 0
     }
 
-    /// Linear strain energy F_n²/(2k_n) + |F_s|²/(2k_s) [J].
-    pub fn strain_energy(&self) -> f64 {
-        spring_energy(self.fn_, self.kn) + spring_energy(self.fs.length_squared().sqrt(), self.ks)
+    /// Linear strain energy F_n²/(2k_n) + |F_s|²/(2k_s) [J], with the contact's constants `k`.
+    pub fn strain_energy(&self, k: &Coefficients) -> f64 {
+        spring_energy(self.normal_force(k), k.kn)
+            + spring_energy(self.fs.length_squared().sqrt(), k.ks)
+    }
+}
+
+/// The constants of a ball–ball contact's laws, set from its balls and the model when the contact
+/// is created (the dashpot's whenever the inertial masses may have changed). Kept beside the
+/// contact arena (one per contact, same order): the step reads them only for engaged contacts, and
+/// not at all when every contact has the same ones.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct Coefficients {
+    /// Normal stiffness k_n [N/m].
+    pub kn: f64,
+    /// Shear stiffness k_s [N/m].
+    pub ks: f64,
+    /// Friction coefficient μ [-].
+    pub mu: f64,
+    /// Normal dashpot coefficient c_n = 2β_n√(m_c k_n) [N·s/m] (0 without dashpots).
+    pub cn: f64,
+    /// Shear dashpot coefficient c_s = 2β_s√(m_c k_s) [N·s/m].
+    pub cs: f64,
+}
+
+impl Coefficients {
+    /// The constants of a linear contact without dashpot.
+    pub fn new(kn: f64, ks: f64, mu: f64) -> Self {
+        Self {
+            kn,
+            ks,
+            mu,
+            cn: 0.0,
+            cs: 0.0,
+        }
+    }
+
+    /// The one set every contact of `all` shares bit for bit, if there is one (and `all` is not
+    /// empty).
+    pub fn shared(all: &[Coefficients]) -> Option<Coefficients> {
+        let first = *all.first()?;
+        let bits = |c: &Coefficients| [c.kn, c.ks, c.mu, c.cn, c.cs].map(f64::to_bits);
+        let b0 = bits(&first);
+        all.iter().all(|c| bits(c) == b0).then_some(first)
     }
 }
 
@@ -266,6 +304,9 @@ pub struct StepParams<'a> {
     pub dashpot: Option<&'a Dashpot>,
     /// Book the dissipated energies.
     pub track_energy: bool,
+    /// The constants every ball–ball contact shares, when they all share one set (the arena of
+    /// [`Coefficients`] is then not read).
+    pub shared: Option<Coefficients>,
 }
 
 /// The first half of a ball–ball contact's update: the centre-to-centre vector d = x_B − x_A [m],
@@ -277,7 +318,8 @@ pub fn ball_ball_approach(c: &BallContact, bond: &Bond, balls: &BallView) -> (DV
     let (ia, ib) = (c.a as usize, c.b as usize);
     let rsum = balls.r[ia] + balls.r[ib];
     let d = balls.x.get(ib) - balls.x.get(ia);
-    let bonded = c.flags & HAS_BOND != 0 && bond.is_bonded();
+    let bonded = c.flags & INTACT != 0;
+    debug_assert_eq!(bonded, c.flags & HAS_BOND != 0 && bond.is_bonded());
     // Apart only when |d|² > (R_A + R_B)²: a NaN distance counts as engaged (and fails later).
     let apart = d.length_squared() > rsum * rsum;
     (d, bonded, bonded || !apart)
@@ -289,9 +331,8 @@ pub fn ball_ball_approach(c: &BallContact, bond: &Bond, balls: &BallView) -> (DV
 /// cache lines of idle pairs stay clean.
 #[inline(always)]
 pub fn release_idle(c: &mut BallContact) {
-    if c.flags & (ACTIVE | SLIP) != 0 || c.fs != DVec3::ZERO || c.fn_ != 0.0 {
+    if c.flags & (ACTIVE | SLIP) != 0 || c.fs != DVec3::ZERO {
         c.flags &= !(ACTIVE | SLIP);
-        c.fn_ = 0.0;
         c.fs = DVec3::ZERO;
     }
     if c.gap != f64::INFINITY {
@@ -431,5 +472,24 @@ pub fn wall_law<T: Real>(s: &WallState<T>, dt: f64, dashpot: Option<&Dashpot>) -
         force,
         torque: r.cross(-force),
         dashpot_work,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Coefficients;
+
+    #[test]
+    fn shared_constants_only_when_every_contact_has_the_same_bits() {
+        let k = Coefficients::new(2e4, 1e4, 0.6);
+        assert_eq!(Coefficients::shared(&[]), None);
+        assert_eq!(Coefficients::shared(&[k, k, k]), Some(k));
+        let mut other = k;
+        other.cs = 1e-3;
+        assert_eq!(Coefficients::shared(&[k, other, k]), None);
+        // Equal values with other bits (−0 and +0) are not shared: the step must see each one.
+        let (mut pos, mut neg) = (k, k);
+        (pos.cn, neg.cn) = (0.0, -0.0);
+        assert_eq!(Coefficients::shared(&[pos, neg]), None);
     }
 }

@@ -5,7 +5,7 @@
 //! merged with the old arena so that every surviving contact keeps its history; intact bonds are kept
 //! whatever the distance. Output order is (end1, end2) ascending, independent of the thread count.
 
-use crate::contacts::{BallContact, Tally, WallContact, HAS_BOND};
+use crate::contacts::{BallContact, Coefficients, Tally, WallContact, HAS_BOND};
 use crate::law::bond::Bond;
 use crate::law::linear::StiffnessConvention;
 use crate::walls::Wall;
@@ -100,6 +100,7 @@ pub fn merge_ball_contacts(
     old: &[BallContact],
     old_bonds: &[Bond],
     old_tallies: &[Tally],
+    old_coefficients: &[Coefficients],
     pairs: &[(u32, u32)],
     x: &[DVec3],
     r: &[f64],
@@ -107,19 +108,20 @@ pub fn merge_ball_contacts(
     friction: f64,
     dropped_bonds: &mut Vec<(u32, u32, Bond)>,
     dropped_energy: &mut (f64, f64),
-) -> (Vec<BallContact>, Vec<Bond>, Vec<Tally>) {
+) -> (Vec<BallContact>, Vec<Bond>, Vec<Tally>, Vec<Coefficients>) {
     let mut out = Vec::with_capacity(pairs.len() + 16);
     let mut bonds = Vec::with_capacity(pairs.len() + 16);
     let mut tallies = Vec::with_capacity(pairs.len() + 16);
+    let mut coefficients = Vec::with_capacity(pairs.len() + 16);
     let (mut i, mut j) = (0, 0);
     let fresh = |(a, b): (u32, u32)| {
         let (ra, rb) = (r[a as usize], r[b as usize]);
         let (kn, ks) = model.ball_ball(ra, rb);
-        let mut c = BallContact::new(a, b, kn, ks, friction);
+        let mut c = BallContact::new(a, b);
         let d = x[b as usize] - x[a as usize];
         c.normal = d.normalize_or(DVec3::X);
         c.gap = d.length() - ra - rb;
-        c
+        (c, Coefficients::new(kn, ks, friction))
     };
     while i < old.len() || j < pairs.len() {
         let ko = old.get(i).map(|c| (c.a, c.b));
@@ -129,13 +131,19 @@ pub fn merge_ball_contacts(
                 out.push(old[i]);
                 bonds.push(old_bonds[i]);
                 tallies.push(old_tallies[i]);
+                coefficients.push(old_coefficients[i]);
                 i += 1;
                 j += 1;
             }
             (Some(o), Some(p)) if o < p => {
                 keep_or_drop(
-                    (&old[i], &old_bonds[i], &old_tallies[i]),
-                    (&mut out, &mut bonds, &mut tallies),
+                    (
+                        &old[i],
+                        &old_bonds[i],
+                        &old_tallies[i],
+                        &old_coefficients[i],
+                    ),
+                    (&mut out, &mut bonds, &mut tallies, &mut coefficients),
                     dropped_bonds,
                     dropped_energy,
                 );
@@ -143,35 +151,43 @@ pub fn merge_ball_contacts(
             }
             (Some(_), None) => {
                 keep_or_drop(
-                    (&old[i], &old_bonds[i], &old_tallies[i]),
-                    (&mut out, &mut bonds, &mut tallies),
+                    (
+                        &old[i],
+                        &old_bonds[i],
+                        &old_tallies[i],
+                        &old_coefficients[i],
+                    ),
+                    (&mut out, &mut bonds, &mut tallies, &mut coefficients),
                     dropped_bonds,
                     dropped_energy,
                 );
                 i += 1;
             }
             (_, Some(p)) => {
-                out.push(fresh(p));
+                let (c, k) = fresh(p);
+                out.push(c);
                 bonds.push(Bond::NONE);
                 tallies.push(Tally::default());
+                coefficients.push(k);
                 j += 1;
             }
             (None, None) => unreachable!(),
         }
     }
-    (out, bonds, tallies)
+    (out, bonds, tallies, coefficients)
 }
 
-/// The arenas a merge writes: contacts, their bond slots and their energy tallies.
+/// The arenas a merge writes: contacts, their bond slots, their energy tallies and their constants.
 type Arenas<'a> = (
     &'a mut Vec<BallContact>,
     &'a mut Vec<Bond>,
     &'a mut Vec<Tally>,
+    &'a mut Vec<Coefficients>,
 );
 
 fn keep_or_drop(
-    (c, b, t): (&BallContact, &Bond, &Tally),
-    (out, bonds, tallies): Arenas,
+    (c, b, t, q): (&BallContact, &Bond, &Tally, &Coefficients),
+    (out, bonds, tallies, coefficients): Arenas,
     dropped_bonds: &mut Vec<(u32, u32, Bond)>,
     dropped_energy: &mut (f64, f64),
 ) {
@@ -179,6 +195,7 @@ fn keep_or_drop(
         out.push(*c);
         bonds.push(*b);
         tallies.push(*t);
+        coefficients.push(*q);
     } else {
         if c.flags & HAS_BOND != 0 {
             dropped_bonds.push((c.a, c.b, *b));

@@ -8,7 +8,8 @@
 
 use crate::blocks::CrossForce;
 use crate::contacts::{
-    pair_geometry, BallContact, BallView, StepParams, Tally, ACTIVE, HAS_BOND, SLIP,
+    pair_geometry, BallContact, BallView, Coefficients, StepParams, Tally, ACTIVE, HAS_BOND,
+    INTACT, SLIP,
 };
 use crate::lanes::{f64_offset, f64_stride, offsets};
 use crate::lanes::{Lanes, Real, V3};
@@ -238,11 +239,12 @@ impl Engaged {
 const STRIDE: usize = f64_stride!(BallContact);
 const OFF_NORMAL: usize = f64_offset!(BallContact, normal);
 const OFF_FS: usize = f64_offset!(BallContact, fs);
-const OFF_KN: usize = f64_offset!(BallContact, kn);
-const OFF_KS: usize = f64_offset!(BallContact, ks);
-const OFF_MU: usize = f64_offset!(BallContact, mu);
-const OFF_CN: usize = f64_offset!(BallContact, cn);
-const OFF_CS: usize = f64_offset!(BallContact, cs);
+const COEF_STRIDE: usize = f64_stride!(Coefficients);
+const OFF_KN: usize = f64_offset!(Coefficients, kn);
+const OFF_KS: usize = f64_offset!(Coefficients, ks);
+const OFF_MU: usize = f64_offset!(Coefficients, mu);
+const OFF_CN: usize = f64_offset!(Coefficients, cn);
+const OFF_CS: usize = f64_offset!(Coefficients, cs);
 const BOND_STRIDE: usize = f64_stride!(Bond);
 const OFF_B_FN: usize = f64_offset!(Bond, fn_);
 const OFF_B_FS: usize = f64_offset!(Bond, fs);
@@ -273,6 +275,7 @@ pub fn engaged_lanes<L: Lanes>(
     contacts: &mut [BallContact],
     bonds: &mut [Bond],
     tallies: &mut [Tally],
+    coefficients: &[Coefficients],
     balls: &BallView,
     p: &StepParams,
     sums: &mut BlockSums,
@@ -296,6 +299,31 @@ pub fn engaged_lanes<L: Lanes>(
         balls.w.as_ptr() as *const f64,
     );
     let col = |i: usize| L::load(&group.n[i][l0..]);
+    // The constants: one set for all, or gathered from their arena.
+    let (kn, ks, mu, cn, cs) = match p.shared {
+        Some(k) => (
+            L::splat(k.kn),
+            L::splat(k.ks),
+            L::splat(k.mu),
+            L::splat(k.cn),
+            L::splat(k.cs),
+        ),
+        None => {
+            let iq = offsets(&group.k, l0, L::N, COEF_STRIDE, coefficients.len());
+            let qp = coefficients.as_ptr() as *const f64;
+            // SAFETY: the offsets address records of the coefficient arena (checked by `offsets`)
+            // and name f64 fields of `Coefficients` (asserted at compile time).
+            unsafe {
+                (
+                    L::gather(qp.add(OFF_KN), &iq),
+                    L::gather(qp.add(OFF_KS), &iq),
+                    L::gather(qp.add(OFF_MU), &iq),
+                    L::gather(qp.add(OFF_CN), &iq),
+                    L::gather(qp.add(OFF_CS), &iq),
+                )
+            }
+        }
+    };
     let (n, gap, ra, rb) = (V3::new(col(0), col(1), col(2)), col(3), col(4), col(5));
     // SAFETY: the offsets address records of the contact arena and the ball arrays (checked by
     // `offsets`); the field offsets name f64 fields of `BallContact` (asserted at compile time),
@@ -312,19 +340,18 @@ pub fn engaged_lanes<L: Lanes>(
             vb: V3::gather(xv, &ib3),
             wa: V3::gather(xw, &ia3),
             wb: V3::gather(xw, &ib3),
-            kn: L::gather(cp.add(OFF_KN), &ic),
-            ks: L::gather(cp.add(OFF_KS), &ic),
-            mu: L::gather(cp.add(OFF_MU), &ic),
-            cn: L::gather(cp.add(OFF_CN), &ic),
-            cs: L::gather(cp.add(OFF_CS), &ic),
+            kn,
+            ks,
+            mu,
+            cn,
+            cs,
             newly_active: L::mask_from_fn(|l| {
                 contacts[group.k[l0 + l] as usize].flags & ACTIVE == 0
             }),
         }
     };
     let law = pair_law(&state, p.dt, p.dashpot);
-    let (mut fn_, mut slip_energy, mut dashpot_work) = ([0.0; 8], [0.0; 8], [0.0; 8]);
-    law.lin.fn_.write(&mut fn_);
+    let (mut slip_energy, mut dashpot_work) = ([0.0; 8], [0.0; 8]);
     law.lin.slip_energy.write(&mut slip_energy);
     law.dashpot_work.write(&mut dashpot_work);
     let fs = law.lin.fs.write();
@@ -384,14 +411,14 @@ pub fn engaged_lanes<L: Lanes>(
         if p.track_energy && slip_energy[l] != 0.0 {
             tallies[k].slip += slip_energy[l];
         }
-        c.fn_ = fn_[l];
         c.fs = fs.at(l);
         let touching = gap <= 0.0;
         if p.track_energy && p.dashpot.is_some() && touching {
             tallies[k].dashpot -= dashpot_work[l];
         }
-        c.flags =
-            (c.flags & HAS_BOND) | if touching { ACTIVE } else { 0 } | if slip { SLIP } else { 0 };
+        c.flags = (c.flags & (HAS_BOND | INTACT))
+            | if touching { ACTIVE } else { 0 }
+            | if slip { SLIP } else { 0 };
         let (mut f, mut ta, mut tb) = (force.at(l), torque_a.at(l), torque_b.at(l));
         if let (true, Some((model, bfn, bfs, bmt, bmb, intact))) = (bonded[l], &loads) {
             (bond.fn_, bond.fs, bond.mt, bond.mb) = (bfn[l], bfs.at(l), bmt[l], bmb.at(l));
@@ -409,6 +436,7 @@ pub fn engaged_lanes<L: Lanes>(
                         energy: bond.strain_energy(model),
                     });
                     bond.break_with(mode);
+                    c.flags &= !INTACT;
                     // A broken bond carries nothing this step: the linear part alone.
                     (f, ta, tb) = (
                         law.force.lane(l),

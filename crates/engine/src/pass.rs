@@ -57,6 +57,7 @@ pub fn step_pass(
         let (bonds, b) = std::mem::take(&mut rest.bonds).split_at_mut(len(&blocks.contact_start));
         let (tallies, t) =
             std::mem::take(&mut rest.tallies).split_at_mut(len(&blocks.contact_start));
+        let (coefficients, q) = rest.coefficients.split_at(len(&blocks.contact_start));
         let (wall_contacts, w) =
             std::mem::take(&mut rest.wall_contacts).split_at_mut(len(&blocks.wall_start));
         let (cross, x) = std::mem::take(&mut rest.cross).split_at_mut(len(&blocks.cross_start));
@@ -66,6 +67,7 @@ pub fn step_pass(
             contacts,
             bonds,
             tallies,
+            coefficients,
             wall_contacts,
             cross,
             force,
@@ -75,6 +77,7 @@ pub fn step_pass(
             contacts: c,
             bonds: b,
             tallies: t,
+            coefficients: q,
             wall_contacts: w,
             cross: x,
             force: f,

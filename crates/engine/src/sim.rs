@@ -4,7 +4,8 @@ use crate::balls::Balls;
 use crate::blocks::{Blocks, CrossForce, ForcePass};
 use crate::config::{EngineConfig, Timestep};
 use crate::contacts::{
-    BallContact, BallView, Column, StepParams, Tally, WallContact, ACTIVE, HAS_BOND,
+    BallContact, BallView, Coefficients, Column, StepParams, Tally, WallContact, ACTIVE, HAS_BOND,
+    INTACT,
 };
 use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts};
 use crate::energy::Energy;
@@ -34,6 +35,9 @@ pub struct State {
     pub bonds: Vec<Bond>,
     /// Energy dissipated at each ball–ball contact (same length as `contacts`).
     pub tallies: Vec<Tally>,
+    /// Constants of each ball–ball contact's laws (same length as `contacts`). After changing them
+    /// by hand, call [`Simulation::refresh`]: the step keeps a note of whether all are the same.
+    pub coefficients: Vec<Coefficients>,
     /// Ball–wall contacts, sorted by (ball, wall).
     pub wall_contacts: Vec<WallContact>,
     /// Broken bonds whose contact was deleted: (end1 index, end2 index, bond).
@@ -76,6 +80,12 @@ pub struct Simulation {
     /// Measured time of each block's part of the pass [s], smoothed over the steps (derived; only
     /// decides which thread takes which block, never a result).
     block_costs: Vec<f64>,
+    /// The constants every ball–ball contact shares, if all share one set (derived; recomputed
+    /// whenever the contacts or their constants change).
+    shared: Option<Coefficients>,
+    /// Whether the step may read one shared set of constants (see
+    /// [`Simulation::set_shared_coefficients`]).
+    shared_allowed: bool,
     pool: Arc<rayon::ThreadPool>,
     team: Arc<Team>,
 }
@@ -115,6 +125,7 @@ impl Simulation {
             contacts: Vec::new(),
             bonds: Vec::new(),
             tallies: Vec::new(),
+            coefficients: Vec::new(),
             wall_contacts: Vec::new(),
             retired_bonds: Vec::new(),
             cracks: Vec::new(),
@@ -147,6 +158,8 @@ impl Simulation {
             blocks,
             cross,
             block_costs: Vec::new(),
+            shared: None,
+            shared_allowed: true,
             pool,
             team,
         };
@@ -181,9 +194,14 @@ impl Simulation {
     pub fn walls_mut(&mut self) -> &mut [Wall] {
         &mut self.state.walls
     }
-    /// Ball–ball contacts with their bond slots.
-    pub fn contacts(&self) -> impl Iterator<Item = (&BallContact, &Bond)> {
-        self.state.contacts.iter().zip(self.state.bonds.iter())
+    /// Ball–ball contacts with their bond slots and their constants.
+    pub fn contacts(&self) -> impl Iterator<Item = (&BallContact, &Bond, &Coefficients)> {
+        let s = &self.state;
+        s.contacts
+            .iter()
+            .zip(&s.bonds)
+            .zip(&s.coefficients)
+            .map(|((c, b), k)| (c, b, k))
     }
     /// Ball–wall contacts.
     pub fn wall_contacts(&self) -> &[WallContact] {
@@ -284,7 +302,7 @@ impl Simulation {
             let (ra, rb) = (s.balls.radius[ia], s.balls.radius[ib]);
             let g = s.balls.position[ia].distance(s.balls.position[ib]) - ra - rb;
             if g <= gap {
-                c.flags |= HAS_BOND;
+                c.flags |= HAS_BOND | INTACT;
                 *b = Bond::new(&model, ra, rb);
                 count += 1;
             }
@@ -302,6 +320,7 @@ impl Simulation {
             self.state.contacts.clear();
             self.state.bonds.clear();
             self.state.tallies.clear();
+            self.state.coefficients.clear();
             self.state.wall_contacts.clear();
             self.state.retired_bonds.clear();
         }
@@ -330,7 +349,9 @@ impl Simulation {
         self.state.balls.retain_indices(keep);
         let s = &mut self.state;
         let (mut contacts, mut bonds, mut tallies) = (Vec::new(), Vec::new(), Vec::new());
-        for ((c, b), t) in s.contacts.iter().zip(&s.bonds).zip(&s.tallies) {
+        let mut coefficients = Vec::new();
+        let arenas = s.contacts.iter().zip(&s.bonds).zip(&s.tallies);
+        for (((c, b), t), q) in arenas.zip(&s.coefficients) {
             let (a, bb) = (new_index[c.a as usize], new_index[c.b as usize]);
             if a != u32::MAX && bb != u32::MAX {
                 let mut c = *c;
@@ -339,11 +360,13 @@ impl Simulation {
                 contacts.push(c);
                 bonds.push(*b);
                 tallies.push(*t);
+                coefficients.push(*q);
             }
         }
         s.contacts = contacts;
         s.bonds = bonds;
         s.tallies = tallies;
+        s.coefficients = coefficients;
         s.wall_contacts
             .retain(|c| new_index[c.ball as usize] != u32::MAX);
         for c in &mut s.wall_contacts {
@@ -424,10 +447,11 @@ impl Simulation {
         let extra = s.config.detection_margin + s.skin;
         let pairs = candidate_pairs(&s.balls.position, &s.balls.radius, extra);
         let mut retired = (0.0, 0.0);
-        let (contacts, bonds, tallies) = merge_ball_contacts(
+        let (contacts, bonds, tallies, coefficients) = merge_ball_contacts(
             &s.contacts,
             &s.bonds,
             &s.tallies,
+            &s.coefficients,
             &pairs,
             &s.balls.position,
             &s.balls.radius,
@@ -439,6 +463,7 @@ impl Simulation {
         s.contacts = contacts;
         s.bonds = bonds;
         s.tallies = tallies;
+        s.coefficients = coefficients;
         s.wall_contacts = wall_contacts(
             &s.wall_contacts,
             &s.balls.position,
@@ -461,16 +486,31 @@ impl Simulation {
         self.update_dashpots();
     }
 
-    /// Dashpot coefficients of every ball–ball contact from the current inertial masses.
+    /// Dashpot coefficients of every ball–ball contact from the current inertial masses, and the
+    /// note of whether all contacts share one set of constants.
     fn update_dashpots(&mut self) {
         let s = &mut self.state;
         if let Some(dp) = s.config.dashpot {
             let m = &s.balls.inertial_mass;
-            for c in &mut s.contacts {
+            for (c, q) in s.contacts.iter().zip(&mut s.coefficients) {
                 let (ma, mb) = (m[c.a as usize], m[c.b as usize]);
-                (c.cn, c.cs) = dp.coefficients(ma * mb / (ma + mb), c.kn, c.ks);
+                (q.cn, q.cs) = dp.coefficients(ma * mb / (ma + mb), q.kn, q.ks);
             }
         }
+        self.shared = Coefficients::shared(&s.coefficients).filter(|_| self.shared_allowed);
+    }
+
+    /// Lets the step read one shared set of contact constants when every ball–ball contact has the
+    /// same (`true`, the default), or makes it read each contact's own from the arena (`false`).
+    /// Results are bit-identical either way; the switch exists to show that.
+    pub fn set_shared_coefficients(&mut self, allowed: bool) {
+        self.shared_allowed = allowed;
+        self.update_dashpots();
+    }
+
+    /// True when the step reads one shared set of contact constants.
+    pub fn uses_shared_coefficients(&self) -> bool {
+        self.shared.is_some()
     }
 
     /// (3) Force–displacement law on every contact (bonds that break become cracks), then (4)+(5)
@@ -493,6 +533,7 @@ impl Simulation {
             bond: s.config.bond.as_ref(),
             dashpot: s.config.dashpot.as_ref(),
             track_energy: s.config.track_energy,
+            shared: self.shared,
         };
         let motion = MotionParams {
             cfg: &s.config,
@@ -508,6 +549,7 @@ impl Simulation {
             contacts: &mut s.contacts,
             bonds: &mut s.bonds,
             tallies: &mut s.tallies,
+            coefficients: &s.coefficients,
             wall_contacts: &mut s.wall_contacts,
             cross: &mut self.cross,
             force: &mut b.force,
@@ -569,6 +611,7 @@ impl Simulation {
         let contacts = s.contacts.capacity() * size_of::<BallContact>()
             + s.bonds.capacity() * size_of::<Bond>()
             + s.tallies.capacity() * size_of::<Tally>()
+            + s.coefficients.capacity() * size_of::<Coefficients>()
             + s.wall_contacts.capacity() * size_of::<WallContact>()
             + self.cross.capacity() * size_of::<CrossForce>();
         let derived = self.blocks.memory_bytes();

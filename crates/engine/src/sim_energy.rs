@@ -28,11 +28,11 @@ impl Simulation {
         let s = &self.state;
         let b = &s.balls;
         let mut e = 0.0;
-        for c in &s.contacts {
+        for (c, q) in s.contacts.iter().zip(&s.coefficients) {
             let (ia, ib) = (c.a as usize, c.b as usize);
             let u = b.radius[ia] + b.radius[ib] - b.position[ia].distance(b.position[ib]);
             if u > 0.0 {
-                e += 0.5 * c.kn * u * u;
+                e += 0.5 * q.kn * u * u;
             }
         }
         for c in &s.wall_contacts {
@@ -57,8 +57,8 @@ impl Simulation {
         let s = &self.state;
         let mut ec = 0.0;
         let mut eb = 0.0;
-        for (c, b) in s.contacts.iter().zip(&s.bonds) {
-            ec += c.strain_energy();
+        for ((c, b), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
+            ec += c.strain_energy(q);
             if let (true, Some(m)) = (c.flags & HAS_BOND != 0, &s.config.bond) {
                 eb += b.strain_energy(m);
             }

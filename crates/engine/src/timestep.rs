@@ -22,13 +22,13 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
             1.0 / (f * f)
         })
         .unwrap_or(1.0);
-    for (c, b) in s.contacts.iter().zip(&s.bonds) {
+    for ((c, b), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
         let bonded = c.flags & HAS_BOND != 0 && b.is_bonded();
         // Overlapping pairs count even before their first force update.
         if c.flags & ACTIVE == 0 && c.gap > 0.0 && !bonded {
             continue;
         }
-        let (mut t, mut ks_tot, mut rot) = ((c.kn + c.ks) * dash, c.ks * dash, 0.0);
+        let (mut t, mut ks_tot, mut rot) = ((q.kn + q.ks) * dash, q.ks * dash, 0.0);
         if let (true, Some(m)) = (bonded, bond) {
             let a = b.area();
             let i = b.inertia();

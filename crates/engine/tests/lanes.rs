@@ -105,3 +105,32 @@ fn a_non_finite_ball_in_a_group_of_eight_is_named() {
     assert!(one.contains("ball "), "{one}");
     assert_eq!(one, eight);
 }
+
+/// The step reads one shared set of contact constants when every contact has the same (the test
+/// pack: one stiffness and friction, no dashpot) and each contact's own otherwise: the same
+/// results, bit for bit, on both paths.
+#[test]
+fn shared_and_per_contact_constants_are_bit_identical() {
+    let _turn = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
+    soildem_engine::blocks::set_vector_lanes(true);
+    let shared = torn_pack_with(|sim| assert!(sim.uses_shared_coefficients()));
+    let own = torn_pack_with(|sim| {
+        sim.set_shared_coefficients(false);
+        assert!(!sim.uses_shared_coefficients());
+    });
+    assert!(shared.crack_count() > 10, "bonds should break");
+    assert_eq!(fingerprint(&shared), fingerprint(&own));
+    // An overlapping contact with other constants ends the sharing, and it shows in the results.
+    let changed = torn_pack_with(|sim| {
+        let k = sim
+            .state
+            .contacts
+            .iter()
+            .position(|c| c.is_active())
+            .unwrap();
+        sim.state.coefficients[k].kn *= 2.0;
+        sim.refresh().unwrap();
+        assert!(!sim.uses_shared_coefficients());
+    });
+    assert_ne!(fingerprint(&shared), fingerprint(&changed));
+}

@@ -110,12 +110,13 @@ fn energy_balance_of_a_settling_pack() {
         let mut sim = pack_sim(1);
         sim.state.config.local_damping = 0.0;
         sim.state.config.contact.friction = mu;
-        for c in &mut sim.state.contacts {
-            c.mu = mu;
+        for k in &mut sim.state.coefficients {
+            k.mu = mu;
         }
         for c in &mut sim.state.wall_contacts {
             c.mu = mu;
         }
+        sim.refresh().unwrap();
         sim.reset_energy();
         sim.run(6000).unwrap();
         let e = sim.energy();

@@ -152,8 +152,9 @@ impl Rig {
         let b = sim.balls();
         let counts = sim.contact_counts();
         let (mut points, mut slipping) = (Vec::new(), Vec::new());
-        for (c, bond) in sim.contacts() {
-            if !(c.is_active() && c.fn_ > 0.0) {
+        for (c, bond, k) in sim.contacts() {
+            let fn_ = c.normal_force(k);
+            if !(c.is_active() && fn_ > 0.0) {
                 continue;
             }
             if self.rule == SlidingRule::ExcludeBonded && bond.is_bonded() {
@@ -161,7 +162,7 @@ impl Rig {
             }
             let ra = b.radius[c.a as usize];
             points.push(b.position[c.a as usize] + (ra + 0.5 * c.gap) * c.normal);
-            slipping.push(c.fs.length() >= (1.0 - 0.001) * c.mu * c.fn_);
+            slipping.push(c.fs.length() >= (1.0 - 0.001) * k.mu * fn_);
         }
         let merr = |e: measure::MeasureError| {
             LabError::config(

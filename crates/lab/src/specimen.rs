@@ -150,8 +150,8 @@ pub fn unbalanced_ratio(sim: &Simulation) -> f64 {
         }
     }
     let mut contact = 0.0;
-    for (c, _) in sim.contacts() {
-        contact += c.fn_.abs();
+    for (c, _, k) in sim.contacts() {
+        contact += c.normal_force(k).abs();
     }
     for c in sim.wall_contacts() {
         contact += c.fn_.abs();
