@@ -86,6 +86,7 @@ pub unsafe fn approach_avx512(
     const WORDS: usize = std::mem::size_of::<BallContact>() / 4;
     const OFF_A: usize = std::mem::offset_of!(BallContact, a) / 4;
     const OFF_B: usize = std::mem::offset_of!(BallContact, b) / 4;
+    const OFF_FLAGS: usize = std::mem::offset_of!(BallContact, flags) / 4;
     const _: () = assert!(std::mem::size_of::<BallContact>().is_multiple_of(4));
     (group.len, group.bonded, idle.len) = (0, 0, 0);
     let n = balls.r.len();
@@ -146,11 +147,10 @@ pub unsafe fn approach_avx512(
             let mut engaged = !apart & valid;
             let mut bonded = 0u8;
             if s.bond_model {
-                for l in 0..(s.g1 - k0).min(8) {
-                    let j = k0 + l;
-                    let intact = s.contacts[j].flags & INTACT != 0;
-                    bonded |= u8::from(intact) << l;
-                }
+                let flags = _mm256_i32gather_epi32::<4>(cp.add(OFF_FLAGS), kw);
+                let intact = _mm256_set1_epi32(INTACT as i32);
+                let set = _mm256_cmpeq_epi32(_mm256_and_si256(flags, intact), intact);
+                bonded = _mm256_movemask_ps(_mm256_castsi256_ps(set)) as u8 & valid;
                 engaged |= bonded;
             }
             let idle_lanes = !engaged & valid;

@@ -15,14 +15,14 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 /// Flag: the linear part was active (overlapping) on the last step.
-pub const ACTIVE: u8 = 1;
+pub const ACTIVE: u32 = 1;
 /// Flag: the contact slid (Coulomb limit reached) on the last step.
-pub const SLIP: u8 = 2;
+pub const SLIP: u32 = 2;
 /// Flag: the contact carries a bond slot in use (intact or broken).
-pub const HAS_BOND: u8 = 4;
+pub const HAS_BOND: u32 = 4;
 /// Flag: the contact's bond is intact (set with [`HAS_BOND`] when the bond is installed, cleared when
 /// it breaks), so that the approach test reads the contact record alone.
-pub const INTACT: u8 = 8;
+pub const INTACT: u32 = 8;
 
 /// A ball–ball contact: end1 = ball `a`, end2 = ball `b` (indices, a < b). Only what changes from
 /// step to step lives here (72 bytes); the constants of its laws are in [`Coefficients`], kept in a
@@ -34,7 +34,7 @@ pub struct BallContact {
     /// Index of ball B (end2).
     pub b: u32,
     /// Flags ([`ACTIVE`], [`SLIP`], [`HAS_BOND`]).
-    pub flags: u8,
+    pub flags: u32,
     /// Unit normal n from A to B, last step [-].
     pub normal: DVec3,
     /// Gap g = d − (R_A + R_B), last step [m]; +∞ for an unbonded pair found apart (its exact gap is
@@ -142,10 +142,11 @@ pub struct WallContact {
     /// Wall index.
     pub wall: u32,
     /// Flags ([`ACTIVE`], [`SLIP`]).
-    pub flags: u8,
+    pub flags: u32,
     /// Unit normal from the ball to the wall [-].
     pub normal: DVec3,
-    /// Gap g = distance to the wall − R [m].
+    /// Gap g = distance to the wall − R [m], last step; positive (+∞ once the ball has left the wall,
+    /// its exact value is then not kept) while the ball does not touch the wall.
     pub gap: f64,
     /// Normal stiffness k_n [N/m].
     pub kn: f64,
@@ -375,12 +376,18 @@ pub fn ball_wall_geometry(
     };
     let gap = dist - balls.r[c.ball as usize];
     if gap > 0.0 || dist == 0.0 {
-        c.flags = 0;
-        c.fn_ = 0.0;
-        c.fs = DVec3::ZERO;
-        c.force = DVec3::ZERO;
-        c.torque_a = DVec3::ZERO;
-        c.gap = gap;
+        // Written only when they change, so that the cache lines of idle contacts stay clean.
+        let loaded = c.fs != DVec3::ZERO || c.force != DVec3::ZERO || c.torque_a != DVec3::ZERO;
+        if c.flags != 0 || c.fn_ != 0.0 || loaded {
+            c.flags = 0;
+            c.fn_ = 0.0;
+            c.fs = DVec3::ZERO;
+            c.force = DVec3::ZERO;
+            c.torque_a = DVec3::ZERO;
+        }
+        if c.gap <= 0.0 {
+            c.gap = f64::INFINITY;
+        }
         return None;
     }
     Some(WallGeometry { point, dist, gap })
