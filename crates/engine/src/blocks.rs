@@ -345,16 +345,17 @@ fn block_forces_body<L: Lanes>(
         }
         wgroup.pad(L::N);
         for l0 in (0..wgroup.len).step_by(L::N) {
-            wall_lanes::<L>(&wgroup, l0, wall_contacts, walls, balls, p);
+            wall_lanes::<L>(&mut wgroup, l0, wall_contacts, walls, balls, p);
         }
-        for &k in &wgroup.k[..wgroup.len] {
+        for (j, &k) in wgroup.k[..wgroup.len].iter().enumerate() {
             let c = &wall_contacts[k as usize];
+            let (force, torque) = (wgroup.force[j], wgroup.torque[j]);
             let i = c.ball as usize - base;
-            f[i] -= c.force;
-            m[i] += c.torque_a;
+            f[i] -= force;
+            m[i] += torque;
             if c.flags & ACTIVE != 0 {
                 wall_sums[c.wall as usize].add(&WallSum {
-                    force: c.force,
+                    force,
                     stiffness: c.kn,
                     count: 1,
                 });

@@ -158,12 +158,6 @@ pub struct WallContact {
     pub fn_: f64,
     /// Shear force on the wall, F_s [N].
     pub fs: DVec3,
-    /// Total force on the wall this step [N].
-    pub force: DVec3,
-    /// Moment on the ball about its centre [N·m].
-    pub torque_a: DVec3,
-    /// Contact point x_C [m].
-    pub point: DVec3,
     /// Energy dissipated by friction slip so far [J].
     pub slip_energy: f64,
     /// Energy dissipated by the dashpot so far [J].
@@ -184,9 +178,6 @@ impl WallContact {
             mu,
             fn_: 0.0,
             fs: DVec3::ZERO,
-            force: DVec3::ZERO,
-            torque_a: DVec3::ZERO,
-            point: DVec3::ZERO,
             slip_energy: 0.0,
             dashpot_energy: 0.0,
         }
@@ -377,13 +368,10 @@ pub fn ball_wall_geometry(
     let gap = dist - balls.r[c.ball as usize];
     if gap > 0.0 || dist == 0.0 {
         // Written only when they change, so that the cache lines of idle contacts stay clean.
-        let loaded = c.fs != DVec3::ZERO || c.force != DVec3::ZERO || c.torque_a != DVec3::ZERO;
-        if c.flags != 0 || c.fn_ != 0.0 || loaded {
+        if c.flags != 0 || c.fn_ != 0.0 || c.fs != DVec3::ZERO {
             c.flags = 0;
             c.fn_ = 0.0;
             c.fs = DVec3::ZERO;
-            c.force = DVec3::ZERO;
-            c.torque_a = DVec3::ZERO;
         }
         if c.gap <= 0.0 {
             c.gap = f64::INFINITY;

@@ -32,6 +32,10 @@ pub struct WallGroup {
     pub dist: [f64; GROUP + 8],
     /// Gap g [m] (≤ 0).
     pub gap: [f64; GROUP + 8],
+    /// Total force on the wall, after [`wall_lanes`] [N].
+    pub force: [glam::DVec3; GROUP + 8],
+    /// Moment on the ball about its centre, after [`wall_lanes`] [N·m].
+    pub torque: [glam::DVec3; GROUP + 8],
 }
 
 impl Default for WallGroup {
@@ -46,6 +50,8 @@ impl Default for WallGroup {
             pz: [0.0; GROUP + 8],
             dist: [0.0; GROUP + 8],
             gap: [0.0; GROUP + 8],
+            force: [glam::DVec3::ZERO; GROUP + 8],
+            torque: [glam::DVec3::ZERO; GROUP + 8],
         }
     }
 }
@@ -86,11 +92,11 @@ const WALL_STRIDE: usize = f64_stride!(Wall);
 const OFF_VELOCITY: usize = f64_offset!(Wall, velocity);
 
 /// The wall contacts `group[l0 .. l0 + L::N]` (fewer at the end of the group): their law, and the
-/// new state stored contact by contact (the caller adds the forces to the block's sums). The group
-/// must be padded to a multiple of `L::N` ([`WallGroup::pad`]).
+/// new state stored contact by contact, the force and moment in the group's columns (the caller adds
+/// them to the block's sums). The group must be padded to a multiple of `L::N` ([`WallGroup::pad`]).
 #[inline(always)]
 pub fn wall_lanes<L: Lanes>(
-    group: &WallGroup,
+    group: &mut WallGroup,
     l0: usize,
     wall_contacts: &mut [WallContact],
     walls: &[Wall],
@@ -169,8 +175,7 @@ pub fn wall_lanes<L: Lanes>(
         }
         c.normal = n.at(l);
         c.gap = group.gap[l0 + l];
-        c.point = glam::DVec3::new(group.px[l0 + l], group.py[l0 + l], group.pz[l0 + l]);
-        c.force = force.at(l);
-        c.torque_a = torque.at(l);
+        group.force[l0 + l] = force.at(l);
+        group.torque[l0 + l] = torque.at(l);
     }
 }
