@@ -37,7 +37,7 @@ impl Default for Idle {
 pub struct Span<'a> {
     /// The block's contacts (the group is `g0..g1` of them).
     pub contacts: &'a [BallContact],
-    /// Their bond slots.
+    /// Their bond slots (only prefetched here).
     pub bonds: &'a [Bond],
     /// First contact of the group.
     pub g0: usize,
@@ -45,7 +45,8 @@ pub struct Span<'a> {
     pub g1: usize,
     /// One past the block's last ball: a contact whose end2 is at or beyond it is a cross contact.
     pub end: usize,
-    /// True when the model has bonds (only then are bond slots read).
+    /// True when the model has bonds (only then are the intact-bond flags tested and the bond slots
+    /// prefetched for the laws).
     pub bond_model: bool,
 }
 
