@@ -196,12 +196,12 @@ pub unsafe fn approach_avx512(
                 engaged,
                 _mm512_cvtepu32_epi64(b),
             );
-            // The bonded flags of the engaged lanes, in order (bit g on of the group's mask).
-            let (mut e, mut at) = (engaged, g);
-            while bonded != 0 && e != 0 {
-                let l = e.trailing_zeros();
-                group.bonded |= u64::from(bonded >> l & 1) << at;
-                (e, at) = (e & (e - 1), at + 1);
+            // The bonded flags of the engaged lanes, in order (bit g on of the group's mask): the
+            // bits of `bonded` where `engaged` is set, packed (a compress of all-ones lanes).
+            if bonded != 0 {
+                let ones = _mm512_maskz_mov_epi64(bonded, _mm512_set1_epi64(-1));
+                let packed = _mm512_maskz_compress_epi64(engaged, ones);
+                group.bonded |= u64::from(_mm512_test_epi64_mask(packed, packed)) << g;
             }
             group.len += engaged.count_ones() as usize;
             let i = idle.len;
