@@ -131,6 +131,30 @@ mod tests {
     }
 
     #[test]
+    fn tilt_of_plane_vectors_is_rodrigues_about_any_axis() {
+        let n0 = DVec3::new(0.3, -0.5, 0.81).normalize();
+        for (tilt, angle) in [
+            (DVec3::new(1.0, 0.2, -0.4), 2e-4),
+            (DVec3::new(-0.3, 1.0, 0.7), 0.07),
+            (DVec3::new(0.5, 0.5, -1.0), 0.9),
+        ] {
+            // The axis ⊥ n0, n1 = n0 turned by `angle` about it.
+            let axis = tilt.reject_from(n0).normalize();
+            let n1 = rodrigues(n0, axis, angle);
+            for w in [DVec3::X, DVec3::Y, DVec3::new(-2.0, 0.4, 1.1)] {
+                let v = w.reject_from(n0);
+                let r = rotate_into_plane(v, n0, n1, 0.0);
+                let exact = rodrigues(v, axis, angle);
+                assert!(
+                    (r - exact).length() < 1e-12 * v.length(),
+                    "angle {angle}: {r} vs {exact}"
+                );
+                assert!(r.dot(n1).abs() < 1e-14 * v.length());
+            }
+        }
+    }
+
+    #[test]
     fn spin_rotates_about_the_normal() {
         let n = DVec3::new(1.0, 2.0, 2.0) / 3.0;
         let v = n.cross(DVec3::Z).normalize() * 2.5;
