@@ -33,7 +33,7 @@ pub struct BallContact {
     pub a: u32,
     /// Index of ball B (end2).
     pub b: u32,
-    /// Flags ([`ACTIVE`], [`SLIP`], [`HAS_BOND`]).
+    /// Flags ([`ACTIVE`], [`SLIP`], [`HAS_BOND`], [`INTACT`]).
     pub flags: u32,
     /// Unit normal n from A to B, last step [-].
     pub normal: DVec3,

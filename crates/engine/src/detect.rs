@@ -123,11 +123,13 @@ pub fn merge_ball_contacts(
         c.gap = d.length() - ra - rb;
         (c, Coefficients::new(kn, ks, friction))
     };
+    // Past its end, a list reads as (u32::MAX, u32::MAX), after every real pair (a < b).
+    const END: (u32, u32) = (u32::MAX, u32::MAX);
     while i < old.len() || j < pairs.len() {
-        let ko = old.get(i).map(|c| (c.a, c.b));
-        let kp = pairs.get(j).copied();
-        match (ko, kp) {
-            (Some(o), Some(p)) if o == p => {
+        let ko = old.get(i).map_or(END, |c| (c.a, c.b));
+        let kp = pairs.get(j).copied().unwrap_or(END);
+        match ko.cmp(&kp) {
+            std::cmp::Ordering::Equal => {
                 out.push(old[i]);
                 bonds.push(old_bonds[i]);
                 tallies.push(old_tallies[i]);
@@ -135,7 +137,8 @@ pub fn merge_ball_contacts(
                 i += 1;
                 j += 1;
             }
-            (Some(o), Some(p)) if o < p => {
+            // An old contact that no candidate pair matches.
+            std::cmp::Ordering::Less => {
                 keep_or_drop(
                     (
                         &old[i],
@@ -149,29 +152,15 @@ pub fn merge_ball_contacts(
                 );
                 i += 1;
             }
-            (Some(_), None) => {
-                keep_or_drop(
-                    (
-                        &old[i],
-                        &old_bonds[i],
-                        &old_tallies[i],
-                        &old_coefficients[i],
-                    ),
-                    (&mut out, &mut bonds, &mut tallies, &mut coefficients),
-                    dropped_bonds,
-                    dropped_energy,
-                );
-                i += 1;
-            }
-            (_, Some(p)) => {
-                let (c, k) = fresh(p);
+            // A candidate pair new to the arena.
+            std::cmp::Ordering::Greater => {
+                let (c, k) = fresh(kp);
                 out.push(c);
                 bonds.push(Bond::NONE);
                 tallies.push(Tally::default());
                 coefficients.push(k);
                 j += 1;
             }
-            (None, None) => unreachable!(),
         }
     }
     (out, bonds, tallies, coefficients)
