@@ -104,6 +104,10 @@ pub fn step_pass(
         // A thread that panics tells the others, which would otherwise wait for it forever.
         let _flag = PanicFlag(&failed);
         let mine = shares[member]..shares[member + 1];
+        // The next member's first block: this member's last block reads some of its balls.
+        if members > 1 && !mine.is_empty() {
+            prefetch_boundary(blocks, balls, mine.end);
+        }
         // (3) Contact laws, block by block.
         for k in mine.clone() {
             let start = timed.then(Instant::now);
@@ -206,6 +210,31 @@ pub fn step_pass(
         report = report.combine(r.into_inner().expect("every block moved"));
     }
     (cracks, report, wall_sums)
+}
+
+/// Prefetches position, velocity and angular velocity of the balls of block `k` that contacts of
+/// earlier blocks read (the balls with cross slots). The member calling it owns the blocks just
+/// before `k`, and another member's law of motion wrote these balls on the last step, so they
+/// would come one cache miss at a time from that member's core; asked for at the start of the
+/// pass, they arrive while this member works on its first blocks. Only a hint to the cache:
+/// nothing computed depends on it (measured: +3 % on two threads at N = 2,000, BENCHMARKS.md).
+fn prefetch_boundary(blocks: &Blocks, balls: &BallView, k: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let n = balls.x.len();
+        let (lo, hi) = ((k * blocks.size).min(n), ((k + 1) * blocks.size).min(n));
+        for b in lo..hi {
+            if blocks.cross_b_start[b + 1] > blocks.cross_b_start[b] {
+                for p in [balls.x.as_ptr(), balls.v.as_ptr(), balls.w.as_ptr()] {
+                    // SAFETY: b < n, the length of each column; a prefetch only hints the cache.
+                    unsafe { _mm_prefetch::<_MM_HINT_T0>(p.add(b) as *const i8) };
+                }
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (blocks, balls, k);
 }
 
 /// A first guess at the time of block `k`'s part of the pass [s] (of the order of 10 ns a ball,
