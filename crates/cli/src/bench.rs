@@ -59,8 +59,30 @@ pub fn model_bytes(sim: &Simulation) -> usize {
     sim.memory_bytes()
 }
 
-/// Runs the benchmark and prints the `RESULT` line and a human-readable line to stdout.
-pub fn bench(o: &BenchOptions) -> Result<()> {
+/// What one benchmark run measured.
+#[derive(Debug, Clone, Copy)]
+pub struct BenchResult {
+    /// Number of balls N [-].
+    pub n: usize,
+    /// Worker threads [-].
+    pub threads: usize,
+    /// Parallel bonds installed.
+    pub bonded: bool,
+    /// Timed steps [-].
+    pub steps: u64,
+    /// Wall time of the timed steps [s].
+    pub seconds: f64,
+    /// Particle-steps per second, N × steps / seconds [1/s].
+    pub psps: f64,
+    /// Active ball–ball contacts (touching or bonded) at the end [-].
+    pub contacts: usize,
+    /// Approximate model memory per ball [bytes].
+    pub bytes_per_ball: f64,
+}
+
+/// Runs the benchmark on the pack file of `o` and prints the `RESULT` line and a human-readable
+/// line to stdout.
+pub fn bench(o: &BenchOptions) -> Result<BenchResult> {
     let pack = &o.pack;
     if !pack.is_file() {
         bail!(
@@ -68,6 +90,14 @@ pub fn bench(o: &BenchOptions) -> Result<()> {
             pack.display()
         );
     }
+    let mut balls = Balls::new();
+    load_packing(pack, DENSITY, &mut balls)?;
+    run_one(balls, o)
+}
+
+/// Runs the benchmark on `balls` (the pack of `o`, already loaded) and prints the `RESULT` line
+/// and a human-readable line to stdout.
+pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
     for (k, v) in [("--lx", o.lx), ("--ly", o.ly), ("--h", o.h)] {
         if !(v.is_finite() && v > 0.0) {
             bail!("invalid value for `{k}`: {v} (allowed: > 0 m)");
@@ -79,8 +109,6 @@ pub fn bench(o: &BenchOptions) -> Result<()> {
     if o.steps == 0 {
         bail!("invalid value for `--steps`: 0 (allowed: >= 1)");
     }
-    let mut balls = Balls::new();
-    load_packing(pack, DENSITY, &mut balls)?;
     let n = balls.len();
     let beta = Dashpot::ratio_for_restitution(0.5);
     let config = EngineConfig {
@@ -162,5 +190,14 @@ pub fn bench(o: &BenchOptions) -> Result<()> {
         psps / 1e6,
         bytes as f64 / (1024.0 * 1024.0)
     );
-    Ok(())
+    Ok(BenchResult {
+        n,
+        threads: o.threads,
+        bonded: o.bonded,
+        steps: o.steps,
+        seconds,
+        psps,
+        contacts,
+        bytes_per_ball: per_ball,
+    })
 }

@@ -10,6 +10,7 @@
 //! Every error is printed to stderr as one message (with its causes) and gives a non-zero exit.
 
 mod bench;
+mod bench_suite;
 mod commented;
 mod config_cmd;
 mod config_docs;
@@ -157,44 +158,73 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
-    /// Speed benchmark on a settled pack (mirrors bench/peers/*.in); not a test.
+    /// Speed benchmark on settled packs (mirrors bench/peers/*.in); not a test.
     ///
-    /// Loads the pack (CSV id,x,y,z,radius; R = 3 mm, 2600 kg/m3) into a box of six planes at
-    /// x = 0, LX; y = 0, LY; z = 0, H. Linear contacts kn = 2e4 N/m, ks = 1e4 N/m, mu = 0.6 for balls
-    /// and walls; viscous dashpots (normal and shear ratio for restitution e = 0.5), no local damping;
-    /// gravity (0, 0, -9.81) m/s2; dt = 1e-5 s; energy tracking off. --bonded installs parallel bonds
-    /// on pairs within 0.1 mm (kn = 2e6 Pa/m, ks = 1e6 Pa/m, unbreakable). Runs W warm-up steps, then
-    /// times S steps and prints
+    /// Without --pack: the standard suite, the packs of bench/packs (N = 2,000, 20,000 and
+    /// 200,000; the last is tiled from the 20,000 pack when settled200000.csv is absent), unbonded
+    /// and bonded, on 1 and 2 threads, then a summary table. With --pack: that pack alone (then
+    /// --lx, --ly, --h and --steps are required).
+    ///
+    /// Each pack lies in a box of six planes at x = 0, LX; y = 0, LY; z = 0, H (CSV id,x,y,z,radius;
+    /// R = 3 mm, 2600 kg/m3). Linear contacts kn = 2e4 N/m, ks = 1e4 N/m, mu = 0.6 for balls and
+    /// walls; viscous dashpots (normal and shear ratio for restitution e = 0.5), no local damping;
+    /// gravity (0, 0, -9.81) m/s2; dt = 1e-5 s; energy tracking off. Bonded runs install parallel
+    /// bonds on pairs within 0.1 mm (kn = 2e6 Pa/m, ks = 1e6 Pa/m, unbreakable). Each run takes W
+    /// warm-up steps, then times S steps and prints
     ///
     ///   RESULT n=<N> threads=<T> bonded=<bool> steps=<S> seconds=<s> psps=<N*S/s>
     ///          contacts=<active ball-ball contacts> bytes_per_ball=<approx. model memory per ball>
     ///
     /// followed by a human-readable line.
     Bench {
-        /// Pack CSV (header id,x,y,z,radius), e.g. bench/packs/settled2000.csv.
+        /// One pack CSV (header id,x,y,z,radius), e.g. bench/packs/settled2000.csv; without it the
+        /// standard suite runs.
         #[arg(long, value_name = "PACK.csv")]
-        pack: PathBuf,
-        /// Box size along x [m].
+        pack: Option<PathBuf>,
+        /// Box size along x [m] (with --pack).
         #[arg(long, value_name = "LX")]
-        lx: f64,
-        /// Box size along y [m].
+        lx: Option<f64>,
+        /// Box size along y [m] (with --pack).
         #[arg(long, value_name = "LY")]
-        ly: f64,
-        /// Box height along z [m].
+        ly: Option<f64>,
+        /// Box height along z [m] (with --pack).
         #[arg(long, value_name = "H")]
-        h: f64,
-        /// Timed steps.
+        h: Option<f64>,
+        /// Timed steps (with --pack; the suite takes --ps / N).
         #[arg(long, value_name = "S")]
-        steps: u64,
-        /// Worker threads.
-        #[arg(long, value_name = "T", default_value_t = 1)]
-        threads: usize,
-        /// Install parallel bonds between touching balls.
+        steps: Option<u64>,
+        /// Worker threads, a comma-separated list [default: 1 with --pack, 1,2 for the suite].
+        #[arg(long, value_name = "T", value_delimiter = ',')]
+        threads: Option<Vec<usize>>,
+        /// Bonded runs only (with --pack: install parallel bonds between touching balls).
         #[arg(long)]
         bonded: bool,
+        /// Unbonded runs only (the suite).
+        #[arg(long, conflicts_with = "bonded")]
+        unbonded: bool,
         /// Untimed warm-up steps.
         #[arg(long, value_name = "W", default_value_t = 20)]
         warmup: u64,
+        /// Folder of the standard packs (the suite).
+        #[arg(long, value_name = "DIR", default_value = "bench/packs")]
+        packs: PathBuf,
+        /// Standard pack sizes to run, comma-separated (the suite).
+        #[arg(
+            long,
+            value_name = "N",
+            value_delimiter = ',',
+            default_value = "2000,20000,200000"
+        )]
+        sizes: Vec<usize>,
+        /// Particle-steps per timed run of the suite (steps = this / N, at least 20).
+        #[arg(long, value_name = "X", default_value_t = 2e7)]
+        ps: f64,
+        /// Runs of each configuration of the suite, taking turns; the fastest counts.
+        #[arg(long, value_name = "R", default_value_t = 3)]
+        reps: usize,
+        /// Also write the suite's results (the fastest run of each configuration) to this CSV file.
+        #[arg(long, value_name = "FILE")]
+        csv: Option<PathBuf>,
     },
 }
 
@@ -275,17 +305,36 @@ fn main() -> ExitCode {
             steps,
             threads,
             bonded,
+            unbonded,
             warmup,
-        } => bench::bench(&bench::BenchOptions {
-            pack,
-            lx,
-            ly,
-            h,
-            steps,
-            threads,
-            bonded,
-            warmup,
-        }),
+            packs,
+            sizes,
+            ps,
+            reps,
+            csv,
+        } => match pack {
+            Some(pack) => bench_one_pack(pack, lx, ly, h, steps, threads, bonded, warmup),
+            None => only_with_pack(&[
+                ("--lx", lx.is_some()),
+                ("--ly", ly.is_some()),
+                ("--h", h.is_some()),
+                ("--steps", steps.is_some()),
+            ])
+            .and_then(|_| {
+                bench_suite::suite(&bench_suite::SuiteOptions {
+                    packs,
+                    sizes,
+                    threads: threads.unwrap_or_else(|| vec![1, 2]),
+                    unbonded: !bonded,
+                    bonded: !unbonded,
+                    particle_steps: ps,
+                    warmup,
+                    reps,
+                    csv,
+                })
+            })
+            .map(|_| ()),
+        },
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -294,4 +343,49 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// An error naming the first option of `given` that was given (they apply only with `--pack`).
+fn only_with_pack(given: &[(&str, bool)]) -> anyhow::Result<()> {
+    match given.iter().find(|(_, g)| *g) {
+        Some((key, _)) => anyhow::bail!(
+            "`{key}` applies only with `--pack` (without `--pack` the standard suite runs on the \
+             packs of `--packs`, with their own boxes)"
+        ),
+        None => Ok(()),
+    }
+}
+
+/// `soildem bench --pack FILE`: that pack, on each thread count of `threads` (default 1).
+#[allow(clippy::too_many_arguments)]
+fn bench_one_pack(
+    pack: PathBuf,
+    lx: Option<f64>,
+    ly: Option<f64>,
+    h: Option<f64>,
+    steps: Option<u64>,
+    threads: Option<Vec<usize>>,
+    bonded: bool,
+    warmup: u64,
+) -> anyhow::Result<()> {
+    let need = |key: &str, v: Option<f64>| {
+        v.ok_or_else(|| {
+            anyhow::anyhow!("missing `{key}`: `--pack` needs the box (--lx, --ly, --h)")
+        })
+    };
+    let (lx, ly, h) = (need("--lx", lx)?, need("--ly", ly)?, need("--h", h)?);
+    let steps = steps.ok_or_else(|| anyhow::anyhow!("missing `--steps` (timed steps, >= 1)"))?;
+    for threads in threads.unwrap_or_else(|| vec![1]) {
+        bench::bench(&bench::BenchOptions {
+            pack: pack.clone(),
+            lx,
+            ly,
+            h,
+            steps,
+            threads,
+            bonded,
+            warmup,
+        })?;
+    }
+    Ok(())
 }

@@ -99,3 +99,83 @@ fn bench_prints_the_result_line() {
         assert!(out.lines().count() >= 2, "human line missing: {out}");
     }
 }
+
+#[test]
+fn bench_suite_runs_the_standard_packs_and_summarises() {
+    let packs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/packs");
+    let dir = std::env::temp_dir().join(format!("soildem-bench-suite-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("suite.csv");
+    let o = Command::new(BIN)
+        .args([
+            "bench", "--sizes", "2000", "--ps", "40000", "--warmup", "1", "--reps", "2",
+        ])
+        .args(["--threads", "1,2", "--packs", packs.to_str().unwrap()])
+        .args(["--csv", csv.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Unbonded and bonded, one and two threads, 40,000 particle-steps = 20 steps each, two rounds.
+    let results: Vec<&str> = out.lines().filter(|l| l.starts_with("RESULT ")).collect();
+    assert_eq!(results.len(), 8, "{out}");
+    for (line, (threads, bonded)) in
+        results
+            .iter()
+            .zip([(1, false), (2, false), (1, true), (2, true)])
+    {
+        assert!(
+            line.contains(&format!(
+                "n=2000 threads={threads} bonded={bonded} steps=20 "
+            )),
+            "{line}"
+        );
+    }
+    let table: Vec<&str> = out
+        .lines()
+        .skip_while(|l| !l.starts_with("soildem bench summary"))
+        .collect();
+    assert_eq!(table.len(), 5, "{out}");
+    assert!(table[1].contains("bonded/unbonded") && table[1].contains("speed-up"));
+    assert!(
+        table[2].split_whitespace().take(2).eq(["2000", "1"]),
+        "{}",
+        table[2]
+    );
+    assert!(
+        table[3].split_whitespace().take(2).eq(["2000", "2"]),
+        "{}",
+        table[3]
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(
+        rows[0],
+        "n,threads,bonded,steps,seconds,psps,contacts,bytes_per_ball"
+    );
+    // The fastest run of each configuration.
+    assert_eq!(rows.len(), 5, "{text}");
+    assert!(!dir.join("suite.csv.part").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bench_suite_rejects_unknown_sizes_and_missing_packs() {
+    let o = Command::new(BIN)
+        .args(["bench", "--sizes", "3000"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("`--sizes`") && err.contains("3000"), "{err}");
+    let o = Command::new(BIN)
+        .args(["bench", "--sizes", "2000", "--packs", "no-such-folder"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no-such-folder") && err.contains("--packs"),
+        "{err}"
+    );
+}
