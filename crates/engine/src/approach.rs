@@ -4,16 +4,17 @@
 //! A pair is engaged when its balls overlap or touch, or when it carries an intact bond; only the
 //! squared centre distance is compared here. Engaged pairs are appended, in contact order, to an
 //! [`Engaged`] group with their centre-to-centre vector (their normal and gap follow in lanes, see
-//! [`crate::contacts::pair_geometry`]); the others to an [`Idle`] list, whose history is then
-//! cleared. [`approach`] takes one contact at a time; on processors with AVX-512 the step runs
+//! [`crate::contacts::pair_geometry`]); the others, unless already cleared on an earlier step (flag
+//! [`CLEAN`]), to an [`Idle`] list, whose history is then cleared. [`approach`] takes one contact at a time; on processors with AVX-512 the step runs
 //! `approach_avx512` instead, eight contacts at a time with the same IEEE operations, so the lists
 //! come out identical.
 
-use crate::contacts::{ball_ball_approach, BallContact, BallView, INTACT};
+use crate::contacts::{ball_ball_approach, BallContact, BallView, CLEAN, INTACT};
 use crate::law::bond::Bond;
 use crate::pairs::{Engaged, GROUP};
 
-/// The pairs of a group found apart: contact index and cross slot (or `u32::MAX`).
+/// The pairs of a group found apart and not yet cleared: contact index and cross slot (or
+/// `u32::MAX`).
 pub struct Idle {
     /// Number of entries.
     pub len: usize,
@@ -65,7 +66,7 @@ pub fn approach(s: &Span, balls: &BallView, slot: &mut u32, group: &mut Engaged,
         group.push_if(engaged, k as u32, slot_of, d, c.a, c.b, bonded);
         let i = idle.len;
         (idle.k[i], idle.slot[i]) = (k as u32, slot_of);
-        idle.len += usize::from(!engaged);
+        idle.len += usize::from(!engaged && c.flags & CLEAN == 0);
         *slot += u32::from(cross_pair);
     }
 }
@@ -147,14 +148,17 @@ pub unsafe fn approach_avx512(
             let apart = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(d2, _mm512_mul_pd(rsum, rsum));
             let mut engaged = !apart & valid;
             let mut bonded = 0u8;
+            let flags = _mm256_i32gather_epi32::<4>(cp.add(OFF_FLAGS), kw);
+            let has = |bit: u32| {
+                let bit = _mm256_set1_epi32(bit as i32);
+                let set = _mm256_cmpeq_epi32(_mm256_and_si256(flags, bit), bit);
+                _mm256_movemask_ps(_mm256_castsi256_ps(set)) as u8
+            };
             if s.bond_model {
-                let flags = _mm256_i32gather_epi32::<4>(cp.add(OFF_FLAGS), kw);
-                let intact = _mm256_set1_epi32(INTACT as i32);
-                let set = _mm256_cmpeq_epi32(_mm256_and_si256(flags, intact), intact);
-                bonded = _mm256_movemask_ps(_mm256_castsi256_ps(set)) as u8 & valid;
+                bonded = has(INTACT) & valid;
                 engaged |= bonded;
             }
-            let idle_lanes = !engaged & valid;
+            let idle_lanes = !engaged & valid & !has(CLEAN);
             // Cross slots: the cross lanes take the next slots in order, the others u32::MAX.
             let cross = (_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(b, end1)))
                 as u8)

@@ -23,6 +23,10 @@ pub const HAS_BOND: u32 = 4;
 /// Flag: the contact's bond is intact (set with [`HAS_BOND`] when the bond is installed, cleared when
 /// it breaks), so that the approach test reads the contact record alone.
 pub const INTACT: u32 = 8;
+/// Flag: the pair was found apart and its history cleared ([`release_idle`]); set only there and
+/// dropped by every store of an engaged pair, so a pair that stays apart is not cleared again each
+/// step (its record, and its cross slot, are left as they are: cleared already).
+pub const CLEAN: u32 = 16;
 
 /// A ball–ball contact: end1 = ball `a`, end2 = ball `b` (indices, a < b). Only what changes from
 /// step to step lives here (72 bytes); the constants of its laws are in [`Coefficients`], kept in a
@@ -70,6 +74,12 @@ impl BallContact {
     /// True when the linear part overlaps (U > 0).
     pub fn is_active(&self) -> bool {
         self.flags & ACTIVE != 0
+    }
+
+    /// True when the pair was found apart and its history cleared, and has not touched since
+    /// (flag [`CLEAN`]).
+    pub fn is_clean(&self) -> bool {
+        self.flags & CLEAN != 0
     }
 
     /// True when the linear part slid on the last step.
@@ -319,8 +329,8 @@ pub fn ball_ball_approach(c: &BallContact, bond: &Bond, balls: &BallView) -> (DV
 
 /// A pair that is apart and unbonded exerts nothing: its linear history is cleared (the strain
 /// energy of its last overlapping step is already in the balls' kinetic energy: no loss to book)
-/// and its gap is set to +∞ (not computed). Fields are written only when they change, so that the
-/// cache lines of idle pairs stay clean.
+/// and its gap is set to +∞ (not computed), and it is flagged [`CLEAN`], so that the approach test
+/// passes it over while it stays apart.
 #[inline(always)]
 pub fn release_idle(c: &mut BallContact) {
     if c.flags & (ACTIVE | SLIP) != 0 || c.fs != DVec3::ZERO {
@@ -330,6 +340,7 @@ pub fn release_idle(c: &mut BallContact) {
     if c.gap != f64::INFINITY {
         c.gap = f64::INFINITY;
     }
+    c.flags |= CLEAN;
 }
 
 /// Unit normal n = d/|d| from A to B [-] and gap g = |d| − R_A − R_B [m] of an engaged pair with

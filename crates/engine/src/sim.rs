@@ -75,7 +75,8 @@ pub struct Simulation {
     /// The persistent state.
     pub state: State,
     blocks: Blocks,
-    /// Forces of the cross contacts of the current step (derived; recomputed every step).
+    /// Forces of the cross contacts of the current step (derived: written by the engaged cross
+    /// contacts every step, zeroed when one is found apart and at every rebuild).
     cross: Vec<CrossForce>,
     /// Measured time of each block's part of the pass [s], smoothed over the steps (derived; only
     /// decides which thread takes which block, never a result).

@@ -239,3 +239,55 @@ fn negative_radius_is_rejected() {
         .to_string();
     assert!(msg.contains("ball 3") && msg.contains("radius"), "{msg}");
 }
+
+/// A pair that comes apart has its history cleared once and is flagged clean (physics.md §2.1: no
+/// force without overlap); while it stays apart it is passed over; when it touches again the flag
+/// goes and the shear force builds from zero, as on a first contact.
+#[test]
+fn separated_pair_is_cleared_once_and_starts_afresh_on_new_contact() {
+    let dt = 1e-7;
+    let v = 0.01;
+    let mut cfg = config(KN, 0.5 * KN, 0.5, dt);
+    cfg.skin = Some(0.5 * R);
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::ZERO, R, RHO);
+    // B overlaps A by 1 µm and slides past it along y: the shear force builds to
+    // k_s·v·Δt·500 = 0.025 N, below the Coulomb limit μ·k_n·1 µm = 0.05 N.
+    balls.push(2, DVec3::new(2.0 * R - 1e-6, 0.0, 0.0), R, RHO);
+    for i in 0..2 {
+        balls.fixity[i] = FIX_TRANSLATION | FIX_ROTATION;
+    }
+    balls.velocity[1] = DVec3::new(0.0, v, 0.0);
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    let contact = |sim: &Simulation| *sim.contacts().next().expect("one contact").0;
+    sim.run(500).unwrap();
+    let c = contact(&sim);
+    let built = c.fs.length();
+    assert!(c.is_active() && !c.is_clean(), "{c:?}");
+    assert!(
+        (built - 0.5 * KN * v * dt * 500.0).abs() < 0.01 * built,
+        "{c:?}"
+    );
+    // Pull B straight away: after 2 µm it is 1 µm apart, within the skin.
+    sim.balls_mut().velocity[1] = DVec3::new(v, 0.0, 0.0);
+    sim.run(2000).unwrap();
+    let c = contact(&sim);
+    assert!(
+        c.gap.is_infinite() && c.fs == DVec3::ZERO && !c.is_active(),
+        "{c:?}"
+    );
+    assert!(c.is_clean(), "{c:?}");
+    sim.run(5).unwrap();
+    assert!(contact(&sim).is_clean());
+    // Straight back into contact (1 µm overlap again): the flag goes, and with no sliding the
+    // shear force is that of a fresh contact (≈ 0), not the 0.025 N carried before.
+    sim.balls_mut().velocity[1] = DVec3::new(-v, 0.0, 0.0);
+    sim.run(2000).unwrap();
+    let c = contact(&sim);
+    assert!(c.is_active() && !c.is_clean(), "{c:?}");
+    assert!(
+        c.fs.length() < 1e-3 * built,
+        "|F_s| = {} of {built}",
+        c.fs.length()
+    );
+}
