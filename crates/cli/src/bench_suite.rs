@@ -129,6 +129,9 @@ fn validate(o: &SuiteOptions) -> Result<()> {
     if o.sizes.is_empty() {
         bail!("invalid value for `--sizes`: empty (allowed: some of 2000, 20000, 200000)");
     }
+    if o.threads.is_empty() {
+        bail!("invalid value for `--threads`: empty (allowed: a list of counts >= 1, e.g. 1,2)");
+    }
     if let Some(&t) = o.threads.iter().find(|&&t| t == 0) {
         bail!("invalid value for `--threads`: {t} (allowed: >= 1)");
     }

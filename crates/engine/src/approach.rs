@@ -4,10 +4,10 @@
 //! A pair is engaged when its balls overlap or touch, or when it carries an intact bond; only the
 //! squared centre distance is compared here. Engaged pairs are appended, in contact order, to an
 //! [`Engaged`] group with their centre-to-centre vector (their normal and gap follow in lanes, see
-//! [`crate::contacts::pair_geometry`]); the others, unless already cleared on an earlier step (flag
-//! [`CLEAN`]), to an [`Idle`] list, whose history is then cleared. [`approach`] takes one contact at a time; on processors with AVX-512 the step runs
-//! `approach_avx512` instead, eight contacts at a time with the same IEEE operations, so the lists
-//! come out identical.
+//! [`crate::contacts::pair_geometry`]); the others, unless already cleared on an earlier step
+//! (flag [`CLEAN`]), to an [`Idle`] list, whose history is then cleared. [`approach`] takes one
+//! contact at a time; on processors with AVX-512 the step runs `approach_avx512` instead, eight
+//! contacts at a time with the same IEEE operations, so the lists come out identical.
 
 use crate::contacts::{ball_ball_approach, BallContact, BallView, CLEAN, INTACT};
 use crate::law::bond::Bond;
