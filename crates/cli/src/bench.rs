@@ -12,14 +12,12 @@ use soildem_engine::{
     Balls, BondModel, BondStrength, DVec3, Dashpot, DashpotMode, EngineConfig, LinearModel,
     Simulation, StiffnessConvention, Timestep, Wall, WallShape,
 };
-use std::path::PathBuf;
+use std::path::Path;
 use std::time::Instant;
 
 /// Options of `soildem bench`.
 #[derive(Debug, Clone)]
 pub struct BenchOptions {
-    /// Pack CSV file.
-    pub pack: PathBuf,
     /// Box size along x [m].
     pub lx: f64,
     /// Box size along y [m].
@@ -80,10 +78,8 @@ pub struct BenchResult {
     pub bytes_per_ball: f64,
 }
 
-/// Runs the benchmark on the pack file of `o` and prints the `RESULT` line and a human-readable
-/// line to stdout.
-pub fn bench(o: &BenchOptions) -> Result<BenchResult> {
-    let pack = &o.pack;
+/// The balls of the pack file `pack` (density [`DENSITY`]).
+pub fn load(pack: &Path) -> Result<Balls> {
     if !pack.is_file() {
         bail!(
             "pack file {} not found (--pack needs a CSV with the header id,x,y,z,radius)",
@@ -92,7 +88,7 @@ pub fn bench(o: &BenchOptions) -> Result<BenchResult> {
     }
     let mut balls = Balls::new();
     load_packing(pack, DENSITY, &mut balls)?;
-    run_one(balls, o)
+    Ok(balls)
 }
 
 /// Runs the benchmark on `balls` (the pack of `o`, already loaded) and prints the `RESULT` line

@@ -54,8 +54,8 @@ pub const STANDARD: [StandardPack; 3] = [
     },
 ];
 
-/// Tiles of the 200,000-ball pack along x and y, and their pitch (the 20,000 box's side) [m].
-const TILES: (usize, usize, f64) = (5, 2, 0.1575);
+/// Tiles of the 200,000-ball pack along x and y (their pitch is the 20,000 box's side).
+const TILES: (usize, usize) = (5, 2);
 
 /// Options of the suite.
 #[derive(Debug, Clone)]
@@ -94,7 +94,7 @@ fn load_standard(dir: &Path, p: &StandardPack) -> Result<Balls> {
         if src.is_file() {
             let mut tile = Balls::new();
             load_packing(&src, DENSITY, &mut tile)?;
-            let (nx, ny, pitch) = TILES;
+            let ((nx, ny), pitch) = (TILES, STANDARD[1].lx);
             let mut id = 0;
             for ix in 0..nx {
                 for iy in 0..ny {
@@ -169,7 +169,6 @@ pub fn suite(o: &SuiteOptions) -> Result<Vec<BenchResult>> {
         for _ in 0..o.reps {
             for (slot, &(bonded, threads)) in best.iter_mut().zip(&configs) {
                 let run = BenchOptions {
-                    pack: o.packs.join(p.file),
                     lx: p.lx,
                     ly: p.ly,
                     h: p.h,

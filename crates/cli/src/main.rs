@@ -375,17 +375,20 @@ fn bench_one_pack(
     };
     let (lx, ly, h) = (need("--lx", lx)?, need("--ly", ly)?, need("--h", h)?);
     let steps = steps.ok_or_else(|| anyhow::anyhow!("missing `--steps` (timed steps, >= 1)"))?;
+    let mut o = bench::BenchOptions {
+        lx,
+        ly,
+        h,
+        steps,
+        threads: 1,
+        bonded,
+        warmup,
+    };
+    // The pack is read once; each thread count runs on a copy.
+    let balls = bench::load(&pack)?;
     for threads in threads.unwrap_or_else(|| vec![1]) {
-        bench::bench(&bench::BenchOptions {
-            pack: pack.clone(),
-            lx,
-            ly,
-            h,
-            steps,
-            threads,
-            bonded,
-            warmup,
-        })?;
+        o.threads = threads;
+        bench::run_one(balls.clone(), &o)?;
     }
     Ok(())
 }
