@@ -90,6 +90,7 @@ pub unsafe fn approach_avx512(
     const OFF_B: usize = std::mem::offset_of!(BallContact, b) / 4;
     const OFF_FLAGS: usize = std::mem::offset_of!(BallContact, flags) / 4;
     const _: () = assert!(std::mem::size_of::<BallContact>().is_multiple_of(4));
+    const _: () = assert!(OFF_B == OFF_A + 1, "a and b must lie side by side");
     (group.len, group.bonded, idle.len) = (0, 0, 0);
     let n = balls.r.len();
     assert!(s.g1 <= s.contacts.len() && s.g1 <= s.g0 + GROUP && s.bonds.len() == s.contacts.len());
@@ -113,8 +114,10 @@ pub unsafe fn approach_avx512(
             // Contact indices, the spare lanes repeating the group's last contact.
             let k = _mm256_min_epi32(_mm256_add_epi32(_mm256_set1_epi32(k0 as i32), iota), last);
             let kw = _mm256_mullo_epi32(k, _mm256_set1_epi32(WORDS as i32));
-            let a = _mm256_i32gather_epi32::<4>(cp.add(OFF_A), kw);
-            let b = _mm256_i32gather_epi32::<4>(cp.add(OFF_B), kw);
+            // a and b side by side: one gather of both as a 64-bit word, then split.
+            let ab = _mm512_i32gather_epi64::<4>(kw, cp.add(OFF_A) as *const i64);
+            let a = _mm512_cvtepi64_epi32(ab);
+            let b = _mm512_cvtepi64_epi32(_mm512_srli_epi64::<32>(ab));
             let hi = _mm256_max_epu32(a, b);
             let in_range =
                 _mm256_cmpeq_epi32(_mm256_min_epu32(hi, _mm256_set1_epi32(n as i32 - 1)), hi);

@@ -441,9 +441,15 @@ pub struct WallLaw<T: Real> {
 }
 
 /// The law of a ball touching a wall (physics.md §2, §1.3): the linear law with its frame
-/// rotation, and the dashpot. One contact or lanes of contacts.
+/// rotation, and the dashpot. One contact or lanes of contacts; the slip energy only with
+/// `energy` (see [`linear_law`]).
 #[inline(always)]
-pub fn wall_law<T: Real>(s: &WallState<T>, dt: f64, dashpot: Option<&Dashpot>) -> WallLaw<T> {
+pub fn wall_law<T: Real>(
+    s: &WallState<T>,
+    dt: f64,
+    dashpot: Option<&Dashpot>,
+    energy: bool,
+) -> WallLaw<T> {
     let dt = T::splat(dt);
     let r = s.cp - s.xa;
     let n = r.div_by(s.dist);
@@ -463,6 +469,7 @@ pub fn wall_law<T: Real>(s: &WallState<T>, dt: f64, dashpot: Option<&Dashpot>) -
         vs.scale(dt),
         vn * dt,
         !s.active,
+        energy,
     );
     let mut force = n.scale(lin.fn_) + lin.fs;
     let mut dashpot_work = T::splat(0.0);

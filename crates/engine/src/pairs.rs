@@ -81,9 +81,15 @@ pub struct PairLaw<T: Real> {
     pub lb: T,
 }
 
-/// The linear law, its frame rotation and the dashpot of an engaged pair (one contact or lanes).
+/// The linear law, its frame rotation and the dashpot of an engaged pair (one contact or lanes);
+/// the slip energy only with `energy` (see [`linear_law`]).
 #[inline(always)]
-pub fn pair_law<T: Real>(s: &PairState<T>, dt: f64, dashpot: Option<&Dashpot>) -> PairLaw<T> {
+pub fn pair_law<T: Real>(
+    s: &PairState<T>,
+    dt: f64,
+    dashpot: Option<&Dashpot>,
+    energy: bool,
+) -> PairLaw<T> {
     let (n, gap) = (s.n, s.gap);
     let half = T::splat(0.5);
     let dt = T::splat(dt);
@@ -100,7 +106,17 @@ pub fn pair_law<T: Real>(s: &PairState<T>, dt: f64, dashpot: Option<&Dashpot>) -
     // Linear part (physics.md §2.1), its shear force carried into the new frame (§3.6).
     let rot = FrameRotation::of(s.n0, n, spin);
     let fs_rot = V3::select(s.fs.is_zero(), V3::splat(0.0), rot.rotate(s.fs));
-    let lin = linear_law(s.kn, s.ks, s.mu, -gap, fs_rot, dds, ddn, s.newly_active);
+    let lin = linear_law(
+        s.kn,
+        s.ks,
+        s.mu,
+        -gap,
+        fs_rot,
+        dds,
+        ddn,
+        s.newly_active,
+        energy,
+    );
     let mut force = n.scale(lin.fn_) + lin.fs;
 
     // Dashpot (physics.md §1.3), only while touching.
@@ -350,7 +366,7 @@ pub fn engaged_lanes<L: Lanes>(
             }),
         }
     };
-    let law = pair_law(&state, p.dt, p.dashpot);
+    let law = pair_law(&state, p.dt, p.dashpot, p.track_energy);
     let (mut slip_energy, mut dashpot_work) = ([0.0; 8], [0.0; 8]);
     law.lin.slip_energy.write(&mut slip_energy);
     law.dashpot_work.write(&mut dashpot_work);

@@ -146,7 +146,7 @@ pub fn wall_lanes<L: Lanes>(
             m: L::gather(balls.m.as_ptr(), &ib),
         }
     };
-    let law = wall_law(&state, p.dt, p.dashpot);
+    let law = wall_law(&state, p.dt, p.dashpot, p.track_energy);
     let (mut fn_, mut slip_energy, mut work) = ([0.0; 8], [0.0; 8], [0.0; 8]);
     law.lin.fn_.write(&mut fn_);
     law.lin.slip_energy.write(&mut slip_energy);

@@ -74,6 +74,40 @@ fn bit_identical_for_one_and_two_threads() {
     assert_eq!(a.crack_count(), b.crack_count());
 }
 
+/// Energy bookkeeping only watches: a run that keeps no energy balance (its laws skip the slip
+/// energy, its law of motion the damping work) follows the same trajectory bit for bit, through
+/// sliding contacts and breaking bonds.
+#[test]
+fn energy_bookkeeping_changes_no_trajectory() {
+    let run = |track: bool| {
+        let mut sim = pack_sim(1);
+        let slip_before = sim.energy().slip;
+        sim.state.config.track_energy = track;
+        let b = sim.balls_mut();
+        for i in 0..b.len() {
+            if b.position[i].z > 0.03 {
+                b.velocity[i] += glam::DVec3::new(0.5, 0.0, 3.0);
+            }
+        }
+        sim.run(2000).unwrap();
+        let slip = sim.energy().slip - slip_before;
+        (sim, slip)
+    };
+    let ((on, slip_on), (off, slip_off)) = (run(true), run(false));
+    let states = |sim: &Simulation| {
+        let mut v = fingerprint(sim);
+        v.pop(); // the slip energy, kept only with the balance on
+        v
+    };
+    assert!(on.crack_count() > 10, "bonds should break");
+    assert!(slip_on > 0.0, "contacts should slide");
+    // Nothing new is tallied without the balance (the old tallies are summed in another order
+    // once contacts are retired: rounding only).
+    assert!(slip_off.abs() < 1e-9 * slip_on, "{slip_off} vs {slip_on}");
+    assert_eq!(states(&on), states(&off));
+    assert_eq!(on.crack_count(), off.crack_count());
+}
+
 #[test]
 fn restart_from_checkpoint_is_bit_identical() {
     let dir = std::env::temp_dir().join(format!("soildem-ckpt-{}", std::process::id()));

@@ -86,7 +86,7 @@ pub struct LinearUpdate<T: Real = f64> {
     pub fs: V3<T>,
     /// True when the Coulomb limit was reached (the contact slides).
     pub slip: T::Mask,
-    /// Energy dissipated by slip this step, ΔE_μ ≥ 0 [J].
+    /// Energy dissipated by slip this step, ΔE_μ ≥ 0 [J]; 0 unless asked for (`energy`).
     pub slip_energy: T,
 }
 
@@ -95,7 +95,8 @@ pub struct LinearUpdate<T: Real = f64> {
 /// `overlap` is U = −g [m]; `fs_rot` the previous shear force already rotated into the current contact
 /// plane; `dds` the shear displacement increment Δδ_s [m]; `newly_active` scales the shear increment by
 /// the fraction of the step spent in contact, with `ddn` the normal increment Δδ_n [m]. Without
-/// overlap nothing acts.
+/// overlap nothing acts. The slip energy is computed only when `energy` is true (a run that keeps
+/// no energy balance skips its three divisions).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn linear_law<T: Real>(
@@ -107,6 +108,7 @@ pub fn linear_law<T: Real>(
     dds: V3<T>,
     ddn: T,
     newly_active: T::Mask,
+    energy: bool,
 ) -> LinearUpdate<T> {
     let (zero, one) = (T::splat(0.0), T::splat(1.0));
     let touching = overlap.gt(zero);
@@ -128,11 +130,13 @@ pub fn linear_law<T: Real>(
     let mut slip_energy = zero;
     if T::any(slides) {
         let fs_slip = trial.scale(limit / t2.sqrt());
-        // Slip displacement = total − elastic; dissipated work −½(F_old + F_new)·Δδ_slip.
-        let elastic = V3::select(ks.gt(zero), (fs_rot - fs_slip).div_by(ks), V3::splat(0.0));
-        let e = T::splat(-0.5) * (fs_rot + fs_slip).dot(dds - elastic);
         fs = V3::select(slides, fs_slip, fs);
-        slip_energy = T::select(slides & e.gt(zero), e, zero);
+        if energy {
+            // Slip displacement = total − elastic; dissipated work −½(F_old + F_new)·Δδ_slip.
+            let elastic = V3::select(ks.gt(zero), (fs_rot - fs_slip).div_by(ks), V3::splat(0.0));
+            let e = T::splat(-0.5) * (fs_rot + fs_slip).dot(dds - elastic);
+            slip_energy = T::select(slides & e.gt(zero), e, zero);
+        }
     }
     LinearUpdate {
         fn_: T::select(touching, fn_, zero),
