@@ -452,7 +452,7 @@ pub fn wall_law<T: Real>(
 ) -> WallLaw<T> {
     let dt = T::splat(dt);
     let r = s.cp - s.xa;
-    let n = r.div_by(s.dist);
+    let n = r.scale(T::splat(1.0) / s.dist);
     let n0 = V3::select(s.active, s.n0, n);
     let vrel = s.vw - (s.va + s.wa.cross(r));
     let vn = vrel.dot(n);

@@ -107,10 +107,12 @@ impl Lanes for f64 {
 /// The series sin θ ≈ θ(1 − θ²/6), cos θ ≈ 1 − θ²/2 + θ⁴/24 (relative error < 10⁻¹² below 10⁻² rad).
 #[inline(always)]
 fn sin_cos_series<T: Real>(a: T) -> (T, T) {
+    // Products with the rounded constants 1/6 and 1/24, not divisions (a vector division costs
+    // as much as a dozen products); the error stays far below the series' own.
     let s2 = a * a;
     (
-        a * (T::splat(1.0) - s2 / T::splat(6.0)),
-        T::splat(1.0) - T::splat(0.5) * s2 + s2 * s2 / T::splat(24.0),
+        a * (T::splat(1.0) - s2 * T::splat(1.0 / 6.0)),
+        T::splat(1.0) - T::splat(0.5) * s2 + s2 * s2 * T::splat(1.0 / 24.0),
     )
 }
 
