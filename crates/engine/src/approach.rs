@@ -208,7 +208,7 @@ pub unsafe fn approach_avx512(
             if bonded != 0 {
                 let ones = _mm512_maskz_mov_epi64(bonded, _mm512_set1_epi64(-1));
                 let packed = _mm512_maskz_compress_epi64(engaged, ones);
-                group.bonded |= u64::from(_mm512_test_epi64_mask(packed, packed)) << g;
+                group.bonded |= u128::from(_mm512_test_epi64_mask(packed, packed)) << g;
             }
             group.len += engaged.count_ones() as usize;
             let i = idle.len;

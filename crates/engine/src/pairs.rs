@@ -142,8 +142,12 @@ pub fn pair_law<T: Real>(
     }
 }
 
-/// Contacts per group of the geometry pass.
-pub const GROUP: usize = 32;
+/// Contacts per group of the approach test, the geometry pass and the laws (at most 128: the
+/// bonded flags of a group are the bits of a `u128`). Measured with `bench/ab.sh` (N = 2,000, one
+/// thread): 16 → 11.0, 32 → 12.8, 64 → 12.9, 80 → 13.2, 96 → 13.7, 112 → 13.2, 128 → 12.0 M
+/// particle-steps/s.
+pub const GROUP: usize = 96;
+const _: () = assert!(GROUP <= 128 && GROUP.is_multiple_of(8));
 
 /// The engaged contacts of one group: contact index, cross slot (or `u32::MAX`) and centre-to-centre
 /// vector d = x_B − x_A, as columns that load straight into lanes. Entries past `len` repeat the
@@ -166,7 +170,7 @@ pub struct Engaged {
     /// End2 ball indices.
     pub b: [u32; GROUP + 8],
     /// Bit i set: entry i carries an intact bond.
-    pub bonded: u64,
+    pub bonded: u128,
     /// Unit normal n, x, y, z, gap g [m] and radii R_A, R_B [m], after [`Engaged::geometry`].
     n: [[f64; GROUP + 8]; 6],
 }
@@ -205,7 +209,7 @@ impl Engaged {
         bonded: bool,
     ) {
         let i = self.len;
-        self.bonded = (self.bonded & !(1 << i)) | (u64::from(bonded) << i);
+        self.bonded = (self.bonded & !(1 << i)) | (u128::from(bonded) << i);
         self.k[i] = k;
         self.slot[i] = slot;
         (self.dx[i], self.dy[i], self.dz[i]) = (d.x, d.y, d.z);
