@@ -144,8 +144,8 @@ pub fn pair_law<T: Real>(
 
 /// Contacts per group of the approach test, the geometry pass and the laws (at most 128: the
 /// bonded flags of a group are the bits of a `u128`). Measured with `bench/ab.sh` (N = 2,000, one
-/// thread): 16 → 11.0, 32 → 12.8, 64 → 12.9, 80 → 13.2, 96 → 13.7, 112 → 13.2, 128 → 12.0 M
-/// particle-steps/s.
+/// thread): 16 → 11.0, 32 → 12.8, 64 → 12.9, 80 → 13.2, 88 → 13.4, 96 → 13.7–13.9, 104 → 12.6,
+/// 112 → 13.2, 128 → 12.0 M particle-steps/s.
 pub const GROUP: usize = 96;
 const _: () = assert!(GROUP <= 128 && GROUP.is_multiple_of(8));
 
