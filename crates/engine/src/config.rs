@@ -41,7 +41,8 @@ pub struct EngineConfig {
     /// Density scaling for quasi-static runs (physics.md §1.4): inertial masses are raised so that the
     /// fixed timestep is stable with safety factor 0.8. Gravity keeps the true mass.
     pub density_scaling: bool,
-    /// Accumulate the energy terms every step.
+    /// Accumulate the energy terms every step (off: the same trajectory, bit for bit, without the
+    /// bookkeeping).
     pub track_energy: bool,
     /// Largest allowed initial overlap between two balls, as a fraction of the smaller radius [-].
     pub max_overlap_ratio: f64,
