@@ -3,7 +3,9 @@
 
 Both codes read the same file: LAMMPS `atom_style sphere` and LIGGGHTS
 `atom_style granular` both use the Atoms line `id type diameter density x y z`.
-All balls get type 1 and density 2600 kg/m^3 (override with --density).
+All balls get type 1 and density 2600 kg/m^3 (override with --density); the file
+declares two atom types, the second being the walls' material in LIGGGHTS
+(`primitive type 2`), which gives the walls their own damping constant.
 
 The walls of the benchmark (fix wall/gran in the .in files) are planes at
 x = 0 and Lx, y = 0 and Ly, z = 0 and H.  With `boundary f f f` the simulation
@@ -51,7 +53,7 @@ def main(argv=None):
     with open(a.data, "w") as f:
         f.write("# soildem bench pack from %s: %d balls, walls [0,%r]x[0,%r]x[0,%r]\n\n"
                 % (a.csv.replace("\\", "/").split("/")[-1], len(rows), a.lx, ly, a.h))
-        f.write("%d atoms\n1 atom types\n\n" % len(rows))
+        f.write("%d atoms\n2 atom types\n\n" % len(rows))  # type 2: the walls' material (LIGGGHTS)
         f.write("%r %r xlo xhi\n" % (-m, a.lx + m))
         f.write("%r %r ylo yhi\n" % (-m, ly + m))
         f.write("%r %r zlo zhi\n\n" % (-m, a.h + m))

@@ -2,7 +2,9 @@
 //!
 //! A settled pack (CSV `id,x,y,z,radius`, R = 3 mm, ρ = 2600 kg/m³) in a box of six planes at
 //! x = 0, LX, y = 0, LY, z = 0, H (inward normals); linear contacts kn = 2e4 N/m, ks = 1e4 N/m,
-//! μ = 0.6 (balls and walls alike); viscous dashpots with β_n = β_s for restitution e = 0.5; no local
+//! μ = 0.6 (balls and walls alike); viscous dashpots for restitution e = 0.5, β_n = 0.2155 and
+//! β_s = β_n/√2 (so c_s = c_n/2, the peers' γt = γn/2), the shear dashpot off while a contact slides
+//! (so the shear force stays at the Coulomb limit, as in the peers' `hooke/history`); no local
 //! damping; gravity (0, 0, −9.81) m/s²; Δt = 1e-5 s; energy tracking off. `--bonded` adds parallel
 //! bonds on every pair within 0.1 mm (k̄n = 2e6 Pa/m, k̄s = 1e6 Pa/m, unbreakable strengths 1e12 Pa).
 
@@ -113,8 +115,8 @@ pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
         local_damping: 0.0,
         dashpot: Some(Dashpot {
             normal_ratio: beta,
-            shear_ratio: beta,
-            mode: DashpotMode::Full,
+            shear_ratio: beta * std::f64::consts::FRAC_1_SQRT_2,
+            mode: DashpotMode::NoShearWhileSliding,
         }),
         contact: LinearModel {
             stiffness: StiffnessConvention::Contact { kn: KN, ks: KS },

@@ -244,6 +244,11 @@ pub fn wall_contacts(
             let mut c = WallContact::new(b, w, kn, ks, wall.friction);
             if let Some((cp, _)) = wall.shape.closest_point(x[b as usize]) {
                 c.gap = (cp - x[b as usize]).length() - r[b as usize];
+                // The linear force at this gap, as a ball–ball contact's follows from its gap: the
+                // strain energy of an overlap found before the first step counts from the start.
+                if c.gap < 0.0 {
+                    c.fn_ = kn * -c.gap;
+                }
             }
             out.push(c);
         }

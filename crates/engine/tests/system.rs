@@ -161,3 +161,32 @@ fn energy_balance_of_a_settling_pack() {
         assert!(rel < tol, "mu {mu}: energy residual {rel:e}");
     }
 }
+
+/// Before the first step the stored energy is that of the initial overlaps, ball–ball and
+/// ball–wall alike, ½k_nU² each, and the balance residual is zero.
+#[test]
+fn initial_overlaps_count_in_the_energy_before_the_first_step() {
+    let (kn, u_wall, u_pair) = (2e4, 2e-5, 3e-5);
+    // Ball 2 sits 0.1 mm above the floor, overlapping ball 1 by u_pair.
+    let (z1, z2) = (R - u_wall, R + 1e-4);
+    let x2 = ((2.0 * R - u_pair).powi(2) - (z2 - z1).powi(2)).sqrt();
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::new(0.0, 0.0, z1), R, RHO);
+    balls.push(2, DVec3::new(x2, 0.0, z2), R, RHO);
+    let floor = plane(1, DVec3::ZERO, DVec3::Z, kn, kn / 2.0, 0.5);
+    let sim = Simulation::new(config(kn, kn / 2.0, 0.5, 1e-6), balls, vec![floor]).unwrap();
+    let e = sim.energy();
+    let u_ball = 2.0 * R - DVec3::new(x2, 0.0, z2 - z1).length();
+    let expected = 0.5 * kn * (u_wall * u_wall + u_ball * u_ball);
+    assert!(u_ball > 0.0);
+    assert!(
+        (e.contact_strain - expected).abs() < 1e-12 * expected,
+        "strain {} J, expected {expected} J",
+        e.contact_strain
+    );
+    assert!(
+        e.residual().abs() < 1e-12 * expected,
+        "residual {}",
+        e.residual()
+    );
+}

@@ -1,0 +1,115 @@
+//! soildem against an independent code: Yade 2023.02a ran the very same scene
+//! (`validation/peers/yade_tilt.py`: the benchmark's settled 2,000-ball pack at rest in its box of
+//! six walls when gravity turns by 20° towards −x; linear springs k_n = 2e4 N/m, k_s = 1e4 N/m,
+//! Coulomb μ = 0.6, Δt = 1e-5 s) and its ball positions after 500 steps are kept in `tests/data/`.
+//! soildem must reproduce them: the root-mean-square difference of the positions is measured
+//! against the root-mean-square displacement of the balls over those 500 steps (≈ 5 µm, up to
+//! 0.1 mm for single balls). Measured: 0.07 % without damping, 0.94 % with local damping 0.7 (Yade
+//! takes the sign of the velocity half a step later, v + aΔt/2). The full comparison with LAMMPS
+//! and LIGGGHTS over 5,000 steps is `validation/peers/run.sh`.
+
+mod common;
+use common::*;
+use soildem_engine::*;
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+const L: f64 = 0.0693; // box side [m]
+const H: f64 = 0.1134; // box height [m]
+
+fn repo(path: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
+/// `id → (x, y, z)` from a CSV whose first four columns are id,x,y,z (comment lines start with #);
+/// the radius as well when the file has a fifth column.
+fn read_csv(path: &PathBuf) -> Vec<(u64, DVec3, f64)> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("id,"))
+        .map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            let f = |k: usize| v[k].trim().parse::<f64>().unwrap();
+            let r = if v.len() > 4 { f(4) } else { 0.0 };
+            (v[0].parse().unwrap(), DVec3::new(f(1), f(2), f(3)), r)
+        })
+        .collect()
+}
+
+/// Runs the tilted pack for 500 steps and returns (RMS position difference to Yade, RMS
+/// displacement) [m].
+fn tilt_against_yade(local_damping: f64, reference: &str) -> (f64, f64) {
+    let mut balls = Balls::new();
+    for (id, x, r) in read_csv(&repo("../../bench/packs/settled2000.csv")) {
+        balls.push(id, x, r, 2600.0);
+    }
+    let start: HashMap<u64, DVec3> = balls
+        .id
+        .iter()
+        .copied()
+        .zip(balls.position.clone())
+        .collect();
+    let tilt = 20f64.to_radians();
+    let mut cfg = config(2e4, 1e4, 0.6, 1e-5);
+    cfg.gravity = DVec3::new(-9.81 * tilt.sin(), 0.0, -9.81 * tilt.cos());
+    cfg.local_damping = local_damping;
+    cfg.skin = Some(0.0015);
+    let w = |id, p, n| plane(id, p, n, 2e4, 1e4, 0.6);
+    let walls = vec![
+        w(1, DVec3::ZERO, DVec3::X),
+        w(2, DVec3::new(L, 0.0, 0.0), -DVec3::X),
+        w(3, DVec3::ZERO, DVec3::Y),
+        w(4, DVec3::new(0.0, L, 0.0), -DVec3::Y),
+        w(5, DVec3::ZERO, DVec3::Z),
+        w(6, DVec3::new(0.0, 0.0, H), -DVec3::Z),
+    ];
+    let mut sim = Simulation::new(cfg, balls, walls).unwrap();
+    sim.run(500).unwrap();
+    let yade: HashMap<u64, DVec3> = read_csv(&repo(reference))
+        .into_iter()
+        .map(|(id, x, _)| (id, x))
+        .collect();
+    let b = sim.balls();
+    assert_eq!(yade.len(), b.len());
+    let (mut diff, mut disp) = (0.0, 0.0);
+    for (id, x) in b.id.iter().zip(&b.position) {
+        diff += (*x - yade[id]).length_squared();
+        disp += (*x - start[id]).length_squared();
+    }
+    let n = b.len() as f64;
+    ((diff / n).sqrt(), (disp / n).sqrt())
+}
+
+#[test]
+fn tilted_pack_follows_yade_without_damping() {
+    let (diff, disp) = tilt_against_yade(0.0, "tests/data/yade-tilt-elastic-500.csv");
+    eprintln!(
+        "RMS difference {diff:.3e} m, RMS displacement {disp:.3e} m, ratio {:.2e}",
+        diff / disp
+    );
+    assert!(
+        disp > 4e-6 && disp < 7e-6,
+        "the pack should move ≈ 5.6 µm, moved {disp:e} m"
+    );
+    assert!(
+        diff < 1.5e-3 * disp,
+        "RMS difference {diff:e} m against a displacement of {disp:e} m"
+    );
+}
+
+#[test]
+fn tilted_pack_follows_yade_with_local_damping() {
+    let (diff, disp) = tilt_against_yade(0.7, "tests/data/yade-tilt-local_damping-500.csv");
+    eprintln!(
+        "RMS difference {diff:.3e} m, RMS displacement {disp:.3e} m, ratio {:.2e}",
+        diff / disp
+    );
+    assert!(
+        disp > 1.5e-6 && disp < 3.5e-6,
+        "the pack should move ≈ 2.4 µm, moved {disp:e} m"
+    );
+    assert!(
+        diff < 1.5e-2 * disp,
+        "RMS difference {diff:e} m against a displacement of {disp:e} m"
+    );
+}

@@ -1,0 +1,95 @@
+#!/usr/bin/env python3
+"""Compare the ball trajectories of two codes on the same scene.
+
+    compare.py FIRST SECOND [--case NAME] [--mass KG] [--gravity GX,GY,GZ] [--no-header]
+
+FIRST and SECOND are each either a CSV with the columns of soildem's history.csv
+(step,time,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,...; soildem, or Yade through yade_tilt.py) or a
+LAMMPS / LIGGGHTS dump pattern with a '*' for the step (columns id x y z vx vy vz omegax omegay
+omegaz fx fy fz; their f includes gravity, which --mass and --gravity take off). For every step
+after 0 that both have, it prints the root-mean-square difference of the ball positions, the
+root-mean-square displacement of the balls since step 0 in FIRST (the scale of the motion), their
+ratio, the largest position
+difference, the kinetic energies of translation of both (with --mass, the mass of every ball), and
+the root-mean-square difference and size of the balls' summed contact forces, as CSV rows that
+start with the case name. Standard library only.
+"""
+import argparse
+import csv
+import glob
+import math
+import re
+import sys
+
+
+def read_history(path):
+    steps = {}
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            s = int(row["step"])
+            steps.setdefault(s, {})[int(row["id"])] = [
+                float(row[k]) for k in ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz")
+            ]
+    return steps
+
+
+def read_lammps(pattern, mass, gravity):
+    steps = {}
+    for path in glob.glob(pattern):
+        m = re.match(re.escape(pattern).replace(r"\*", r"(\d+)") + "$", path)
+        if not m:
+            continue
+        s = int(m.group(1))
+        with open(path) as f:
+            lines = f.read().splitlines()
+        head = lines.index(next(l for l in lines if l.startswith("ITEM: ATOMS")))
+        cols = lines[head].split()[2:]
+        ix = {c: i for i, c in enumerate(cols)}
+        balls = {}
+        for line in lines[head + 1 :]:
+            v = line.split()
+            g = [mass * gi for gi in gravity]
+            balls[int(v[ix["id"]])] = [float(v[ix[k]]) for k in ("x", "y", "z", "vx", "vy", "vz")] + [
+                float(v[ix[k]]) - gk for k, gk in zip(("fx", "fy", "fz"), g)
+            ]
+        steps[s] = balls
+    return steps
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("first")
+    p.add_argument("second")
+    p.add_argument("--case", default="compare")
+    p.add_argument("--no-header", action="store_true")
+    p.add_argument("--mass", type=float, default=0.0)
+    p.add_argument("--gravity", default="0,0,0")
+    a = p.parse_args()
+    g = [float(x) for x in a.gravity.split(",")]
+    load = lambda path: read_lammps(path, a.mass, g) if "*" in path else read_history(path)
+    ours, theirs = load(a.first), load(a.second)
+    common = sorted(set(ours) & set(theirs))
+    common = [s for s in common if s > 0]  # step 0: the same input; forces not yet computed
+    if not common or 0 not in ours:
+        sys.exit("no common steps after 0 (or no step 0 in %s)" % a.first)
+    x0 = ours[0]
+    if not a.no_header:
+        print("case,step,rms_diff_m,rms_disp_m,ratio,max_diff_m,ke_first_j,ke_second_j,"
+              "rms_force_diff_n,rms_force_n")
+    for s in common:
+        o, t = ours[s], theirs[s]
+        ids = sorted(set(o) & set(t))
+        n = len(ids)
+        d2 = [sum((o[i][k] - t[i][k]) ** 2 for k in range(3)) for i in ids]
+        u2 = [sum((o[i][k] - x0[i][k]) ** 2 for k in range(3)) for i in ids]
+        f2 = [sum((o[i][k] - t[i][k]) ** 2 for k in range(6, 9)) for i in ids]
+        fs = [sum(o[i][k] ** 2 for k in range(6, 9)) for i in ids]
+        ke_o = 0.5 * a.mass * sum(sum(o[i][k] ** 2 for k in range(3, 6)) for i in ids)
+        ke_t = 0.5 * a.mass * sum(sum(t[i][k] ** 2 for k in range(3, 6)) for i in ids)
+        rd, ru = math.sqrt(sum(d2) / n), math.sqrt(sum(u2) / n)
+        print(f"{a.case},{s},{rd:.4e},{ru:.4e},{(rd / ru if ru > 0 else 0):.4f},{math.sqrt(max(d2)):.4e},"
+              f"{ke_o:.4e},{ke_t:.4e},{math.sqrt(sum(f2) / n):.4e},{math.sqrt(sum(fs) / n):.4e}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# Physics cross-check: soildem, LAMMPS, LIGGGHTS and Yade on the very same pack and contact law.
+#
+#   validation/peers/run.sh [--out DIR] [--steps 5000] [--every 500]
+#
+# The benchmark's settled 2,000-ball pack (bench/packs/settled2000.csv) at rest in its box of six
+# walls when gravity turns by 20 degrees towards -x. Three models:
+#   elastic        linear springs kn = 2e4, ks = 1e4 N/m and Coulomb mu = 0.6, no damping:
+#                  soildem, LAMMPS, LIGGGHTS and Yade;
+#   local_damping  the same with Cundall's local damping 0.7: soildem and Yade;
+#   viscous        the benchmark's model, with viscous dashpots for restitution 0.5: soildem,
+#                  LAMMPS and LIGGGHTS.
+# Needs target/release/soildem (cargo build --release -p soildem), and `lmp`, `liggghts` and `yade`
+# (Debian packages lammps, liggghts, yade); a code that is missing is skipped. Writes DIR (default out/validation)
+# and the summary DIR/cross-check.csv: for every pair of codes and every EVERY steps, the RMS
+# difference of the ball positions, the RMS displacement since the start, their ratio, the
+# largest difference, the kinetic energies and the RMS difference of the contact forces.
+set -euo pipefail
+REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+HERE="$REPO/validation/peers"
+OUT="$REPO/out/validation"; STEPS=5000; EVERY=500
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --out) OUT="$2"; shift ;;
+    --steps) STEPS="$2"; shift ;;
+    --every) EVERY="$2"; shift ;;
+    -h|--help) sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "unknown option: $1 (see --help)" >&2; exit 2 ;;
+  esac
+  shift
+done
+SOILDEM=${SOILDEM:-$REPO/target/release/soildem}
+LMP=${LMP:-lmp}; LIGGGHTS=${LIGGGHTS:-liggghts}; YADE=${YADE:-yade}
+PACK="$REPO/bench/packs/settled2000.csv"; L=0.0693; H=0.1134
+MASS=0.0002940530723760046                       # 4/3 pi (3 mm)^3 2600 kg/m3
+GRAV=-3.3552176060248105,0,-9.218384609909762    # 9.81 m/s2 turned by 20 degrees
+[ -x "$SOILDEM" ] || { echo "build soildem first: cargo build --release -p soildem" >&2; exit 1; }
+mkdir -p "$OUT"
+have() { command -v "$1" >/dev/null 2>&1; }
+
+for m in elastic local_damping viscous; do
+  # The scenes run 5,000 steps with output every 500; other lengths go through a copy.
+  scene="$HERE/tilt_$m.toml"
+  if [ "$STEPS" != 5000 ] || [ "$EVERY" != 500 ]; then
+    sed -e "s/^steps = .*/steps = $STEPS/" -e "s/^interval = .*/interval = $EVERY/" \
+        -e "s#\.\./\.\./bench#$REPO/bench#" "$scene" > "$OUT/tilt_$m.toml"
+    scene="$OUT/tilt_$m.toml"
+  fi
+  echo "soildem: $m"
+  "$SOILDEM" run "$scene" --out "$OUT/soildem-$m" --quiet
+done
+python3 "$REPO/bench/csv2lammps.py" "$PACK" "$OUT/pack2000.data" --lx $L --h $H >/dev/null
+for code in lammps liggghts; do
+  exe=$([ $code = lammps ] && echo "$LMP" || echo "$LIGGGHTS")
+  if ! have "$exe"; then echo "no $exe: $code skipped" >&2; continue; fi
+  for m in elastic viscous; do
+    echo "$code: $m"
+    mkdir -p "$OUT/$code-$m"
+    d=$([ $m = elastic ] && echo 0 || echo 1)
+    "$exe" -in "$HERE/$code-tilt.in" -var data "$OUT/pack2000.data" -var L $L -var H $H \
+      -var nsteps "$STEPS" -var every "$EVERY" -var dump "$OUT/$code-$m/$code" -var dashpots $d \
+      -log "$OUT/$code-$m/log.$code" -screen none
+  done
+done
+if have "$YADE"; then
+  for m in elastic local_damping; do
+    echo "Yade: $m"
+    a=$([ $m = elastic ] && echo 0 || echo 0.7)
+    "$YADE" -n -x "$HERE/yade_tilt.py" "$PACK" "$OUT/yade-$m.csv" --damping $a --steps "$STEPS" \
+      --every "$EVERY" > "$OUT/yade-$m.log" 2>&1 || { cat "$OUT/yade-$m.log" >&2; exit 1; }
+  done
+else
+  echo "no $YADE: Yade skipped" >&2
+fi
+
+SUM="$OUT/cross-check.csv"
+cmp_pair() { # case first second
+  [ -e "${2/\*/0}" ] || [ -e "$2" ] || return 0
+  [ -e "${3/\*/$EVERY}" ] || return 0
+  python3 "$HERE/compare.py" "$2" "$3" --case "$1" --mass $MASS --gravity=$GRAV --no-header >> "$SUM"
+}
+echo "case,step,rms_diff_m,rms_disp_m,ratio,max_diff_m,ke_first_j,ke_second_j,rms_force_diff_n,rms_force_n" > "$SUM"
+cmp_pair elastic:soildem-yade "$OUT/soildem-elastic/history.csv" "$OUT/yade-elastic.csv"
+cmp_pair elastic:soildem-lammps "$OUT/soildem-elastic/history.csv" "$OUT/lammps-elastic/lammps.*.dump"
+cmp_pair elastic:soildem-liggghts "$OUT/soildem-elastic/history.csv" "$OUT/liggghts-elastic/liggghts.*.dump"
+cmp_pair elastic:yade-lammps "$OUT/yade-elastic.csv" "$OUT/lammps-elastic/lammps.*.dump"
+cmp_pair elastic:yade-liggghts "$OUT/yade-elastic.csv" "$OUT/liggghts-elastic/liggghts.*.dump"
+cmp_pair elastic:lammps-liggghts "$OUT/lammps-elastic/lammps.*.dump" "$OUT/liggghts-elastic/liggghts.*.dump"
+cmp_pair local_damping:soildem-yade "$OUT/soildem-local_damping/history.csv" "$OUT/yade-local_damping.csv"
+cmp_pair viscous:soildem-lammps "$OUT/soildem-viscous/history.csv" "$OUT/lammps-viscous/lammps.*.dump"
+cmp_pair viscous:soildem-liggghts "$OUT/soildem-viscous/history.csv" "$OUT/liggghts-viscous/liggghts.*.dump"
+cmp_pair viscous:lammps-liggghts "$OUT/lammps-viscous/lammps.*.dump" "$OUT/liggghts-viscous/liggghts.*.dump"
+echo
+echo "ratio = RMS position difference / RMS displacement since the start (summary: $SUM)"
+python3 - "$SUM" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+steps = sorted({int(r["step"]) for r in rows})
+show = [s for s in steps if s in (steps[0], steps[len(steps) // 5], steps[len(steps) // 2], steps[-1])]
+cases = list(dict.fromkeys(r["case"] for r in rows))
+print("%-28s" % "case" + "".join("%12s" % ("step %d" % s) for s in show))
+for c in cases:
+    by = {int(r["step"]): float(r["ratio"]) for r in rows if r["case"] == c}
+    print("%-28s" % c + "".join("%12.4f" % by[s] for s in show))
+PY
