@@ -8,8 +8,8 @@ FIRST and SECOND are each either a CSV with the columns of soildem's history.csv
 LAMMPS / LIGGGHTS dump pattern with a '*' for the step (columns id x y z vx vy vz omegax omegay
 omegaz fx fy fz; their f includes gravity, which --mass and --gravity take off). For every step
 after 0 that both have, it prints the root-mean-square difference of the ball positions, the
-root-mean-square displacement of the balls since step 0 in FIRST (the scale of the motion), their
-ratio, the largest position
+root-mean-square displacement of the balls since step 0 in FIRST (the scale of the motion; with
+--spin, the displacement from a rigid spin of the initial positions), their ratio, the largest position
 difference, the kinetic energies of translation of both (with --mass, the mass of every ball), and
 the root-mean-square difference and size of the balls' summed contact forces, as CSV rows that
 start with the case name. Standard library only.
@@ -64,6 +64,10 @@ def main():
     p.add_argument("--no-header", action="store_true")
     p.add_argument("--mass", type=float, default=0.0)
     p.add_argument("--gravity", default="0,0,0")
+    p.add_argument("--spin", default=None, metavar="OMEGA,CX,CY",
+                   help="measure the displacement from a rigid spin at OMEGA rad/s about the z axis "
+                        "through (CX, CY) instead of from the start")
+    p.add_argument("--dt", type=float, default=1e-5, help="timestep [s] (with --spin)")
     a = p.parse_args()
     g = [float(x) for x in a.gravity.split(",")]
     load = lambda path: read_lammps(path, a.mass, g) if "*" in path else read_history(path)
@@ -81,7 +85,13 @@ def main():
         ids = sorted(set(o) & set(t))
         n = len(ids)
         d2 = [sum((o[i][k] - t[i][k]) ** 2 for k in range(3)) for i in ids]
-        u2 = [sum((o[i][k] - x0[i][k]) ** 2 for k in range(3)) for i in ids]
+        ref = x0
+        if a.spin:
+            om, cx, cy = (float(v) for v in a.spin.split(","))
+            c, si = math.cos(om * s * a.dt), math.sin(om * s * a.dt)
+            ref = {i: [cx + c * (x0[i][0] - cx) - si * (x0[i][1] - cy),
+                       cy + si * (x0[i][0] - cx) + c * (x0[i][1] - cy), x0[i][2]] for i in ids}
+        u2 = [sum((o[i][k] - ref[i][k]) ** 2 for k in range(3)) for i in ids]
         f2 = [sum((o[i][k] - t[i][k]) ** 2 for k in range(6, 9)) for i in ids]
         fs = [sum(o[i][k] ** 2 for k in range(6, 9)) for i in ids]
         ke_o = 0.5 * a.mass * sum(sum(o[i][k] ** 2 for k in range(3, 6)) for i in ids)

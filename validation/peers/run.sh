@@ -9,7 +9,12 @@
 #                  soildem, LAMMPS, LIGGGHTS and Yade;
 #   local_damping  the same with Cundall's local damping 0.7: soildem and Yade;
 #   viscous        the benchmark's model, with viscous dashpots for restitution 0.5: soildem,
-#                  LAMMPS and LIGGGHTS.
+#                  LAMMPS and LIGGGHTS;
+#   bonded_wave    no walls, no gravity: every pair within 0.1 mm carries a parallel bond (no
+#                  linear contacts), a shear wave runs through the pack: soildem and Yade
+#                  (make_spin.py, yade_spin.py);
+#   bonded_spin    the same pack spinning at 20 rad/s about z (the displacement is measured from
+#                  the rigid spin): soildem and Yade.
 # Needs target/release/soildem (cargo build --release -p soildem), and `lmp`, `liggghts` and `yade`
 # (Debian packages lammps, liggghts, yade); a code that is missing is skipped. Writes DIR (default out/validation)
 # and the summary DIR/cross-check.csv: for every pair of codes and every EVERY steps, the RMS
@@ -49,6 +54,12 @@ for m in elastic local_damping viscous; do
   echo "soildem: $m"
   "$SOILDEM" run "$scene" --out "$OUT/soildem-$m" --quiet
 done
+for m in bonded_wave bonded_spin; do
+  om=$([ $m = bonded_wave ] && echo 0 || echo 20)
+  python3 "$HERE/make_spin.py" "$PACK" "$OUT/$m.toml" --omega $om --steps "$STEPS" --every "$EVERY"
+  echo "soildem: $m"
+  "$SOILDEM" run "$OUT/$m.toml" --out "$OUT/soildem-$m" --quiet
+done
 python3 "$REPO/bench/csv2lammps.py" "$PACK" "$OUT/pack2000.data" --lx $L --h $H >/dev/null
 for code in lammps liggghts; do
   exe=$([ $code = lammps ] && echo "$LMP" || echo "$LIGGGHTS")
@@ -69,27 +80,38 @@ if have "$YADE"; then
     "$YADE" -n -x "$HERE/yade_tilt.py" "$PACK" "$OUT/yade-$m.csv" --damping $a --steps "$STEPS" \
       --every "$EVERY" > "$OUT/yade-$m.log" 2>&1 || { cat "$OUT/yade-$m.log" >&2; exit 1; }
   done
+  for m in bonded_wave bonded_spin; do
+    echo "Yade: $m"
+    om=$([ $m = bonded_wave ] && echo 0 || echo 20)
+    "$YADE" -n -x "$HERE/yade_spin.py" "$PACK" "$OUT/yade-$m.csv" --omega $om --steps "$STEPS" \
+      --every "$EVERY" > "$OUT/yade-$m.log" 2>&1 || { cat "$OUT/yade-$m.log" >&2; exit 1; }
+  done
 else
   echo "no $YADE: Yade skipped" >&2
 fi
 
 SUM="$OUT/cross-check.csv"
-cmp_pair() { # case first second
+cmp_pair() { # case first second [compare.py options]
   [ -e "${2/\*/0}" ] || [ -e "$2" ] || return 0
   [ -e "${3/\*/$EVERY}" ] || return 0
-  python3 "$HERE/compare.py" "$2" "$3" --case "$1" --mass $MASS --gravity=$GRAV --no-header >> "$SUM"
+  local c=$1 a=$2 b=$3; shift 3
+  python3 "$HERE/compare.py" "$a" "$b" --case "$c" --mass $MASS --no-header "$@" >> "$SUM"
 }
 echo "case,step,rms_diff_m,rms_disp_m,ratio,max_diff_m,ke_first_j,ke_second_j,rms_force_diff_n,rms_force_n" > "$SUM"
-cmp_pair elastic:soildem-yade "$OUT/soildem-elastic/history.csv" "$OUT/yade-elastic.csv"
-cmp_pair elastic:soildem-lammps "$OUT/soildem-elastic/history.csv" "$OUT/lammps-elastic/lammps.*.dump"
-cmp_pair elastic:soildem-liggghts "$OUT/soildem-elastic/history.csv" "$OUT/liggghts-elastic/liggghts.*.dump"
-cmp_pair elastic:yade-lammps "$OUT/yade-elastic.csv" "$OUT/lammps-elastic/lammps.*.dump"
-cmp_pair elastic:yade-liggghts "$OUT/yade-elastic.csv" "$OUT/liggghts-elastic/liggghts.*.dump"
-cmp_pair elastic:lammps-liggghts "$OUT/lammps-elastic/lammps.*.dump" "$OUT/liggghts-elastic/liggghts.*.dump"
-cmp_pair local_damping:soildem-yade "$OUT/soildem-local_damping/history.csv" "$OUT/yade-local_damping.csv"
-cmp_pair viscous:soildem-lammps "$OUT/soildem-viscous/history.csv" "$OUT/lammps-viscous/lammps.*.dump"
-cmp_pair viscous:soildem-liggghts "$OUT/soildem-viscous/history.csv" "$OUT/liggghts-viscous/liggghts.*.dump"
-cmp_pair viscous:lammps-liggghts "$OUT/lammps-viscous/lammps.*.dump" "$OUT/liggghts-viscous/liggghts.*.dump"
+cmp_pair elastic:soildem-yade "$OUT/soildem-elastic/history.csv" "$OUT/yade-elastic.csv" --gravity=$GRAV
+cmp_pair elastic:soildem-lammps "$OUT/soildem-elastic/history.csv" "$OUT/lammps-elastic/lammps.*.dump" --gravity=$GRAV
+cmp_pair elastic:soildem-liggghts "$OUT/soildem-elastic/history.csv" "$OUT/liggghts-elastic/liggghts.*.dump" --gravity=$GRAV
+cmp_pair elastic:yade-lammps "$OUT/yade-elastic.csv" "$OUT/lammps-elastic/lammps.*.dump" --gravity=$GRAV
+cmp_pair elastic:yade-liggghts "$OUT/yade-elastic.csv" "$OUT/liggghts-elastic/liggghts.*.dump" --gravity=$GRAV
+cmp_pair elastic:lammps-liggghts "$OUT/lammps-elastic/lammps.*.dump" "$OUT/liggghts-elastic/liggghts.*.dump" --gravity=$GRAV
+cmp_pair local_damping:soildem-yade "$OUT/soildem-local_damping/history.csv" "$OUT/yade-local_damping.csv" --gravity=$GRAV
+cmp_pair viscous:soildem-lammps "$OUT/soildem-viscous/history.csv" "$OUT/lammps-viscous/lammps.*.dump" --gravity=$GRAV
+cmp_pair viscous:soildem-liggghts "$OUT/soildem-viscous/history.csv" "$OUT/liggghts-viscous/liggghts.*.dump" --gravity=$GRAV
+cmp_pair viscous:lammps-liggghts "$OUT/lammps-viscous/lammps.*.dump" "$OUT/liggghts-viscous/liggghts.*.dump" --gravity=$GRAV
+# The spin axis passes through the pack's centre of mass (make_spin.py).
+AXIS=$(python3 -c "import csv, sys; sys.path.insert(0, '$HERE'); import make_spin; c = make_spin.centre(list(csv.DictReader(open('$PACK')))); print('%r,%r' % c[:2])")
+cmp_pair bonded_wave:soildem-yade "$OUT/soildem-bonded_wave/history.csv" "$OUT/yade-bonded_wave.csv"
+cmp_pair bonded_spin:soildem-yade "$OUT/soildem-bonded_spin/history.csv" "$OUT/yade-bonded_spin.csv" --spin "20,$AXIS"
 echo
 echo "ratio = RMS position difference / RMS displacement since the start (summary: $SUM)"
 python3 - "$SUM" <<'PY'

@@ -5,8 +5,17 @@
 //! soildem must reproduce them: the root-mean-square difference of the positions is measured
 //! against the root-mean-square displacement of the balls over those 500 steps (≈ 5 µm, up to
 //! 0.1 mm for single balls). Measured: 0.07 % without damping, 0.94 % with local damping 0.7 (Yade
-//! takes the sign of the velocity half a step later, v + aΔt/2). The full comparison with LAMMPS
-//! and LIGGGHTS over 5,000 steps is `validation/peers/run.sh`.
+//! takes the sign of the velocity half a step later, v + aΔt/2).
+//!
+//! The bonded scene (`validation/peers/make_spin.py`, `yade_spin.py`): the same pack without walls
+//! or gravity, every pair within 0.1 mm bonded (k̄_n = 7e8 Pa/m, k̄_s = 3.5e8 Pa/m, λ̄ = 1, no linear
+//! contacts; Yade's cohesive contacts with the same normal, shear, bending and twisting
+//! stiffnesses), a shear wave v_x = A sin(2πz/H), A = 10 mm/s, and, in a second run, a rigid spin
+//! of 20 rad/s about z. Measured after 500 steps: 0.09 % of the displacement (wave), 1.0 % of the
+//! displacement from the rigid spin (spin: the incremental normal update of physics.md §3.2 gains
+//! |d|(ωΔt)²/2 a step under a spin, Yade's cohesive law works on the total gap; halving Δt halves
+//! it). The full comparison with LAMMPS and LIGGGHTS over 5,000 steps is
+//! `validation/peers/run.sh`.
 
 mod common;
 use common::*;
@@ -107,6 +116,79 @@ fn tilted_pack_follows_yade_with_local_damping() {
     assert!(
         disp > 1.5e-6 && disp < 3.5e-6,
         "the pack should move ≈ 2.4 µm, moved {disp:e} m"
+    );
+    assert!(
+        diff < 1.5e-2 * disp,
+        "RMS difference {diff:e} m against a displacement of {disp:e} m"
+    );
+}
+
+/// Runs the bonded pack (a shear wave, and a rigid spin `omega` about z through the centre of
+/// mass) for 500 steps and returns (RMS position difference to Yade, RMS displacement from the
+/// rigid spin of the initial positions) [m].
+fn bonded_against_yade(omega: f64, reference: &str) -> (f64, f64) {
+    let pack = read_csv(&repo("../../bench/packs/settled2000.csv"));
+    let n = pack.len() as f64;
+    let c = pack.iter().fold(DVec3::ZERO, |s, (_, x, _)| s + *x) / n;
+    let mut balls = Balls::new();
+    for (id, x, r) in &pack {
+        balls.push(*id, *x, *r, 2600.0);
+        let wave = 0.01 * (2.0 * std::f64::consts::PI * x.z / H).sin();
+        *balls.velocity.last_mut().unwrap() =
+            DVec3::new(-omega * (x.y - c.y) + wave, omega * (x.x - c.x), 0.0);
+        *balls.angular_velocity.last_mut().unwrap() = DVec3::new(0.0, 0.0, omega);
+    }
+    let mut cfg = config(0.0, 0.0, 0.0, 1e-5);
+    cfg.skin = Some(0.0015);
+    cfg.detection_margin = 1e-4;
+    cfg.bond = Some(bond_model(1.0, 7e8, 3.5e8, 1e12, 1e12, 1.0));
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    assert_eq!(sim.install_bonds(1e-4).unwrap(), 5370);
+    sim.run(500).unwrap();
+    let yade: HashMap<u64, DVec3> = read_csv(&repo(reference))
+        .into_iter()
+        .map(|(id, x, _)| (id, x))
+        .collect();
+    let start: HashMap<u64, DVec3> = pack.iter().map(|(id, x, _)| (*id, *x)).collect();
+    let (cos, sin) = ((omega * 500.0 * 1e-5).cos(), (omega * 500.0 * 1e-5).sin());
+    let b = sim.balls();
+    let (mut diff, mut disp) = (0.0, 0.0);
+    for (id, x) in b.id.iter().zip(&b.position) {
+        let r = start[id] - c;
+        let rigid = c + DVec3::new(cos * r.x - sin * r.y, sin * r.x + cos * r.y, r.z);
+        diff += (*x - yade[id]).length_squared();
+        disp += (*x - rigid).length_squared();
+    }
+    ((diff / n).sqrt(), (disp / n).sqrt())
+}
+
+#[test]
+fn bonded_pack_follows_yade() {
+    let (diff, disp) = bonded_against_yade(0.0, "tests/data/yade-bonded-wave-500.csv");
+    eprintln!(
+        "wave: RMS difference {diff:.3e} m, RMS displacement {disp:.3e} m, ratio {:.2e}",
+        diff / disp
+    );
+    assert!(
+        disp > 2e-5 && disp < 3e-5,
+        "the wave should move the balls ≈ 23 µm, moved {disp:e} m"
+    );
+    assert!(
+        diff < 3e-3 * disp,
+        "RMS difference {diff:e} m against a displacement of {disp:e} m"
+    );
+}
+
+#[test]
+fn spinning_bonded_pack_follows_yade() {
+    let (diff, disp) = bonded_against_yade(20.0, "tests/data/yade-bonded-spin-500.csv");
+    eprintln!(
+        "spin: RMS difference {diff:.3e} m, RMS displacement {disp:.3e} m, ratio {:.2e}",
+        diff / disp
+    );
+    assert!(
+        disp > 2e-5 && disp < 3e-5,
+        "the balls should move ≈ 24 µm off the rigid spin, moved {disp:e} m"
     );
     assert!(
         diff < 1.5e-2 * disp,
