@@ -74,18 +74,18 @@ for code in lammps liggghts; do
   done
 done
 if have "$YADE"; then
-  for m in elastic local_damping; do
+  # case, script, its options
+  while read -r m script opts; do
     echo "Yade: $m"
-    a=$([ $m = elastic ] && echo 0 || echo 0.7)
-    "$YADE" -n -x "$HERE/yade_tilt.py" "$PACK" "$OUT/yade-$m.csv" --damping $a --steps "$STEPS" \
+    # shellcheck disable=SC2086  # $opts holds several words
+    "$YADE" -n -x "$HERE/$script" "$PACK" "$OUT/yade-$m.csv" $opts --steps "$STEPS" \
       --every "$EVERY" > "$OUT/yade-$m.log" 2>&1 || { cat "$OUT/yade-$m.log" >&2; exit 1; }
-  done
-  for m in bonded_wave bonded_spin; do
-    echo "Yade: $m"
-    om=$([ $m = bonded_wave ] && echo 0 || echo 20)
-    "$YADE" -n -x "$HERE/yade_spin.py" "$PACK" "$OUT/yade-$m.csv" --omega $om --steps "$STEPS" \
-      --every "$EVERY" > "$OUT/yade-$m.log" 2>&1 || { cat "$OUT/yade-$m.log" >&2; exit 1; }
-  done
+  done <<'CASES'
+elastic yade_tilt.py --damping 0
+local_damping yade_tilt.py --damping 0.7
+bonded_wave yade_spin.py --omega 0
+bonded_spin yade_spin.py --omega 20
+CASES
 else
   echo "no $YADE: Yade skipped" >&2
 fi

@@ -74,6 +74,12 @@ fn tilt_against_yade(local_damping: f64, reference: &str) -> (f64, f64) {
     ];
     let mut sim = Simulation::new(cfg, balls, walls).unwrap();
     sim.run(500).unwrap();
+    against_yade(&sim, reference, |id| start[&id])
+}
+
+/// (RMS difference of the ball positions to Yade's in `reference`, RMS distance of the balls from
+/// where `unmoved` puts them) [m].
+fn against_yade(sim: &Simulation, reference: &str, unmoved: impl Fn(u64) -> DVec3) -> (f64, f64) {
     let yade: HashMap<u64, DVec3> = read_csv(&repo(reference))
         .into_iter()
         .map(|(id, x, _)| (id, x))
@@ -83,44 +89,39 @@ fn tilt_against_yade(local_damping: f64, reference: &str) -> (f64, f64) {
     let (mut diff, mut disp) = (0.0, 0.0);
     for (id, x) in b.id.iter().zip(&b.position) {
         diff += (*x - yade[id]).length_squared();
-        disp += (*x - start[id]).length_squared();
+        disp += (*x - unmoved(*id)).length_squared();
     }
     let n = b.len() as f64;
     ((diff / n).sqrt(), (disp / n).sqrt())
 }
 
-#[test]
-fn tilted_pack_follows_yade_without_damping() {
-    let (diff, disp) = tilt_against_yade(0.0, "tests/data/yade-tilt-elastic-500.csv");
+/// Asserts that the balls moved by `disp` within `moved` [m] and that their RMS difference to Yade
+/// stays below `tol` of it.
+fn check((diff, disp): (f64, f64), moved: std::ops::Range<f64>, tol: f64) {
     eprintln!(
         "RMS difference {diff:.3e} m, RMS displacement {disp:.3e} m, ratio {:.2e}",
         diff / disp
     );
     assert!(
-        disp > 4e-6 && disp < 7e-6,
-        "the pack should move ≈ 5.6 µm, moved {disp:e} m"
+        moved.contains(&disp),
+        "the balls should move by {moved:?} m, moved {disp:e} m"
     );
     assert!(
-        diff < 1.5e-3 * disp,
-        "RMS difference {diff:e} m against a displacement of {disp:e} m"
+        diff < tol * disp,
+        "RMS difference {diff:e} m against a displacement of {disp:e} m (allowed: {tol:e} of it)"
     );
 }
 
 #[test]
+fn tilted_pack_follows_yade_without_damping() {
+    let r = tilt_against_yade(0.0, "tests/data/yade-tilt-elastic-500.csv");
+    check(r, 4e-6..7e-6, 1.5e-3); // moves ≈ 5.6 µm
+}
+
+#[test]
 fn tilted_pack_follows_yade_with_local_damping() {
-    let (diff, disp) = tilt_against_yade(0.7, "tests/data/yade-tilt-local_damping-500.csv");
-    eprintln!(
-        "RMS difference {diff:.3e} m, RMS displacement {disp:.3e} m, ratio {:.2e}",
-        diff / disp
-    );
-    assert!(
-        disp > 1.5e-6 && disp < 3.5e-6,
-        "the pack should move ≈ 2.4 µm, moved {disp:e} m"
-    );
-    assert!(
-        diff < 1.5e-2 * disp,
-        "RMS difference {diff:e} m against a displacement of {disp:e} m"
-    );
+    let r = tilt_against_yade(0.7, "tests/data/yade-tilt-local_damping-500.csv");
+    check(r, 1.5e-6..3.5e-6, 1.5e-2); // moves ≈ 2.4 µm
 }
 
 /// Runs the bonded pack (a shear wave, and a rigid spin `omega` about z through the centre of
@@ -145,53 +146,22 @@ fn bonded_against_yade(omega: f64, reference: &str) -> (f64, f64) {
     let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
     assert_eq!(sim.install_bonds(1e-4).unwrap(), 5370);
     sim.run(500).unwrap();
-    let yade: HashMap<u64, DVec3> = read_csv(&repo(reference))
-        .into_iter()
-        .map(|(id, x, _)| (id, x))
-        .collect();
     let start: HashMap<u64, DVec3> = pack.iter().map(|(id, x, _)| (*id, *x)).collect();
     let (cos, sin) = ((omega * 500.0 * 1e-5).cos(), (omega * 500.0 * 1e-5).sin());
-    let b = sim.balls();
-    let (mut diff, mut disp) = (0.0, 0.0);
-    for (id, x) in b.id.iter().zip(&b.position) {
-        let r = start[id] - c;
-        let rigid = c + DVec3::new(cos * r.x - sin * r.y, sin * r.x + cos * r.y, r.z);
-        diff += (*x - yade[id]).length_squared();
-        disp += (*x - rigid).length_squared();
-    }
-    ((diff / n).sqrt(), (disp / n).sqrt())
+    against_yade(&sim, reference, |id| {
+        let r = start[&id] - c;
+        c + DVec3::new(cos * r.x - sin * r.y, sin * r.x + cos * r.y, r.z)
+    })
 }
 
 #[test]
 fn bonded_pack_follows_yade() {
-    let (diff, disp) = bonded_against_yade(0.0, "tests/data/yade-bonded-wave-500.csv");
-    eprintln!(
-        "wave: RMS difference {diff:.3e} m, RMS displacement {disp:.3e} m, ratio {:.2e}",
-        diff / disp
-    );
-    assert!(
-        disp > 2e-5 && disp < 3e-5,
-        "the wave should move the balls ≈ 23 µm, moved {disp:e} m"
-    );
-    assert!(
-        diff < 3e-3 * disp,
-        "RMS difference {diff:e} m against a displacement of {disp:e} m"
-    );
+    let r = bonded_against_yade(0.0, "tests/data/yade-bonded-wave-500.csv");
+    check(r, 2e-5..3e-5, 3e-3); // the wave moves the balls ≈ 23 µm
 }
 
 #[test]
 fn spinning_bonded_pack_follows_yade() {
-    let (diff, disp) = bonded_against_yade(20.0, "tests/data/yade-bonded-spin-500.csv");
-    eprintln!(
-        "spin: RMS difference {diff:.3e} m, RMS displacement {disp:.3e} m, ratio {:.2e}",
-        diff / disp
-    );
-    assert!(
-        disp > 2e-5 && disp < 3e-5,
-        "the balls should move ≈ 24 µm off the rigid spin, moved {disp:e} m"
-    );
-    assert!(
-        diff < 1.5e-2 * disp,
-        "RMS difference {diff:e} m against a displacement of {disp:e} m"
-    );
+    let r = bonded_against_yade(20.0, "tests/data/yade-bonded-spin-500.csv");
+    check(r, 2e-5..3e-5, 1.5e-2); // ≈ 24 µm off the rigid spin
 }
