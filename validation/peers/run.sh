@@ -4,7 +4,7 @@
 #   validation/peers/run.sh [--out DIR] [--steps 5000] [--every 500]
 #
 # The benchmark's settled 2,000-ball pack (bench/packs/settled2000.csv) at rest in its box of six
-# walls when gravity turns by 20 degrees towards -x. Three models:
+# walls when gravity turns by 20 degrees towards -x, and a bonded pack. Five scenes:
 #   elastic        linear springs kn = 2e4, ks = 1e4 N/m and Coulomb mu = 0.6, no damping:
 #                  soildem, LAMMPS, LIGGGHTS and Yade;
 #   local_damping  the same with Cundall's local damping 0.7: soildem and Yade;
@@ -29,7 +29,7 @@ while [ $# -gt 0 ]; do
     --out) OUT="$2"; shift ;;
     --steps) STEPS="$2"; shift ;;
     --every) EVERY="$2"; shift ;;
-    -h|--help) sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "unknown option: $1 (see --help)" >&2; exit 2 ;;
   esac
   shift
