@@ -109,7 +109,7 @@ cmp_pair viscous:soildem-lammps "$OUT/soildem-viscous/history.csv" "$OUT/lammps-
 cmp_pair viscous:soildem-liggghts "$OUT/soildem-viscous/history.csv" "$OUT/liggghts-viscous/liggghts.*.dump" --gravity=$GRAV
 cmp_pair viscous:lammps-liggghts "$OUT/lammps-viscous/lammps.*.dump" "$OUT/liggghts-viscous/liggghts.*.dump" --gravity=$GRAV
 # The spin axis passes through the pack's centre of mass (make_spin.py).
-AXIS=$(python3 -c "import csv, sys; sys.path.insert(0, '$HERE'); import make_spin; c = make_spin.centre(list(csv.DictReader(open('$PACK')))); print('%r,%r' % c[:2])")
+AXIS=$(PYTHONDONTWRITEBYTECODE=1 python3 -c "import csv, sys; sys.path.insert(0, '$HERE'); import make_spin; c = make_spin.centre(list(csv.DictReader(open('$PACK')))); print('%r,%r' % c[:2])")
 cmp_pair bonded_wave:soildem-yade "$OUT/soildem-bonded_wave/history.csv" "$OUT/yade-bonded_wave.csv"
 cmp_pair bonded_spin:soildem-yade "$OUT/soildem-bonded_spin/history.csv" "$OUT/yade-bonded_spin.csv" --spin "20,$AXIS"
 echo
