@@ -46,9 +46,9 @@ def read_lammps(pattern, mass, gravity):
         cols = lines[head].split()[2:]
         ix = {c: i for i, c in enumerate(cols)}
         balls = {}
+        g = [mass * gi for gi in gravity]
         for line in lines[head + 1 :]:
             v = line.split()
-            g = [mass * gi for gi in gravity]
             balls[int(v[ix["id"]])] = [float(v[ix[k]]) for k in ("x", "y", "z", "vx", "vy", "vz")] + [
                 float(v[ix[k]]) - gk for k, gk in zip(("fx", "fy", "fz"), g)
             ]

@@ -92,8 +92,8 @@ fi
 
 SUM="$OUT/cross-check.csv"
 cmp_pair() { # case first second [compare.py options]
-  [ -e "${2/\*/0}" ] || [ -e "$2" ] || return 0
-  [ -e "${3/\*/$EVERY}" ] || return 0
+  # (a dump pattern stands for its files: step 0 of the first, the first output of the second)
+  [ -e "${2/\*/0}" ] && [ -e "${3/\*/$EVERY}" ] || return 0
   local c=$1 a=$2 b=$3; shift 3
   python3 "$HERE/compare.py" "$a" "$b" --case "$c" --mass $MASS --no-header "$@" >> "$SUM"
 }

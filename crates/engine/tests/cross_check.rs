@@ -3,8 +3,8 @@
 //! six walls when gravity turns by 20° towards −x; linear springs k_n = 2e4 N/m, k_s = 1e4 N/m,
 //! Coulomb μ = 0.6, Δt = 1e-5 s) and its ball positions after 500 steps are kept in `tests/data/`.
 //! soildem must reproduce them: the root-mean-square difference of the positions is measured
-//! against the root-mean-square displacement of the balls over those 500 steps (≈ 5 µm, up to
-//! 0.1 mm for single balls). Measured: 0.07 % without damping, 0.94 % with local damping 0.7 (Yade
+//! against the root-mean-square displacement of the balls over those 500 steps (5.6 µm, up to
+//! 55 µm for single balls). Measured: 0.07 % without damping, 0.94 % with local damping 0.7 (Yade
 //! takes the sign of the velocity half a step later, v + aΔt/2).
 //!
 //! The bonded scene (`validation/peers/make_spin.py`, `yade_spin.py`): the same pack without walls
