@@ -128,9 +128,16 @@ impl Coefficients {
     /// empty).
     pub fn shared(all: &[Coefficients]) -> Option<Coefficients> {
         let first = *all.first()?;
-        let bits = |c: &Coefficients| [c.kn, c.ks, c.mu, c.cn, c.cs].map(f64::to_bits);
-        let b0 = bits(&first);
-        all.iter().all(|c| bits(c) == b0).then_some(first)
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+        all.iter()
+            .all(|c| {
+                same(c.kn, first.kn)
+                    & same(c.ks, first.ks)
+                    & same(c.mu, first.mu)
+                    & same(c.cn, first.cn)
+                    & same(c.cs, first.cs)
+            })
+            .then_some(first)
     }
 }
 

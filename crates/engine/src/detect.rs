@@ -42,7 +42,8 @@ pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64) -> Vec<(u32, u32)> {
         )
     };
     let flat = |(i, j, k): (usize, usize, usize)| (k * ny + j) * nx + i;
-    // Counting sort of balls into cells (stable: ascending index inside a cell).
+    // Counting sort of the balls into cells, their positions and radii copied in that order, so
+    // that the balls of a run of neighbouring cells along x lie side by side.
     let ncell = nx * ny * nz;
     let mut start = vec![0u32; ncell + 1];
     let cells: Vec<usize> = x.iter().map(|p| flat(cell_of(*p))).collect();
@@ -58,38 +59,135 @@ pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64) -> Vec<(u32, u32)> {
         sorted[fill[c] as usize] = i as u32;
         fill[c] += 1;
     }
-    const CHUNK: usize = 512;
-    let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .map(|ch| {
-            let mut out = Vec::new();
-            let mut row: Vec<u32> = Vec::new();
-            for i in ch * CHUNK..((ch + 1) * CHUNK).min(n) {
-                let (ci, cj, ck) = cell_of(x[i]);
-                row.clear();
-                for dk in ck.saturating_sub(1)..=(ck + 1).min(nz - 1) {
+    let xs: Vec<DVec3> = sorted.iter().map(|&j| x[j as usize]).collect();
+    let rs: Vec<f64> = sorted.iter().map(|&j| r[j as usize]).collect();
+    // Each pair of cells once (a cell with itself and with the 13 neighbours of its upper half),
+    // layer by layer in parallel; the neighbours of one (dy, dz) row are one run of the sorted
+    // balls. A pair is kept as (lower index, higher index).
+    let layer_pairs = |ck: usize| {
+        let mut out: Vec<(u32, u32)> = Vec::new();
+        // The balls of a cell's upper-half neighbours, gathered once per cell.
+        let mut nb = Near::default();
+        for cj in 0..ny {
+            for ci in 0..nx {
+                let c = flat((ci, cj, ck));
+                let (lo, hi) = (start[c] as usize, start[c + 1] as usize);
+                if lo == hi {
+                    continue;
+                }
+                let (i0, i1) = (ci.saturating_sub(1), (ci + 1).min(nx - 1));
+                // The rows above (dz = +1: dy = −1, 0, +1) and beside (dz = 0, dy = +1), each
+                // with dx = −1, 0, +1; then the next cell of this row (dx = +1).
+                let mut runs: [(usize, usize); 5] = [(0, 0); 5];
+                let mut nr = 0;
+                if ck + 1 < nz {
                     for dj in cj.saturating_sub(1)..=(cj + 1).min(ny - 1) {
-                        for di in ci.saturating_sub(1)..=(ci + 1).min(nx - 1) {
-                            let c = flat((di, dj, dk));
-                            for &j in &sorted[start[c] as usize..start[c + 1] as usize] {
-                                if (j as usize) <= i {
-                                    continue;
-                                }
-                                let cut = r[i] + r[j as usize] + extra;
-                                if x[i].distance_squared(x[j as usize]) < cut * cut {
-                                    row.push(j);
-                                }
-                            }
-                        }
+                        runs[nr] = (flat((i0, dj, ck + 1)), flat((i1, dj, ck + 1)));
+                        nr += 1;
                     }
                 }
-                row.sort_unstable();
-                out.extend(row.iter().map(|&j| (i as u32, j)));
+                if cj + 1 < ny {
+                    runs[nr] = (flat((i0, cj + 1, ck)), flat((i1, cj + 1, ck)));
+                    nr += 1;
+                }
+                if ci + 1 < nx {
+                    runs[nr] = (c + 1, c + 1);
+                    nr += 1;
+                }
+                nb.clear();
+                for &(f0, f1) in &runs[..nr] {
+                    let range = start[f0] as usize..start[f1 + 1] as usize;
+                    nb.extend(&xs[range.clone()], &rs[range.clone()], &sorted[range]);
+                }
+                for p in lo..hi {
+                    let (xp, rp, a) = (xs[p], rs[p], sorted[p]);
+                    // The cell with itself (each pair once), then the neighbours.
+                    pairs_within(
+                        xp,
+                        rp,
+                        a,
+                        &xs[p + 1..hi],
+                        &rs[p + 1..hi],
+                        &sorted[p + 1..hi],
+                        extra,
+                        &mut out,
+                    );
+                    pairs_within(xp, rp, a, &nb.x, &nb.r, &nb.id, extra, &mut out);
+                }
             }
-            out
-        })
-        .collect();
-    chunks.concat()
+        }
+        out
+    };
+    let found: Vec<(u32, u32)> = (0..nz)
+        .into_par_iter()
+        .map(layer_pairs)
+        .collect::<Vec<_>>()
+        .concat();
+    // Sorted by (i, j): a counting sort by i, then each ball's partners in ascending order.
+    let mut first = vec![0u32; n + 1];
+    for &(a, _) in &found {
+        first[a as usize + 1] += 1;
+    }
+    for i in 0..n {
+        first[i + 1] += first[i];
+    }
+    let mut at = first.clone();
+    let mut pairs = vec![(0u32, 0u32); found.len()];
+    for &(a, b) in &found {
+        pairs[at[a as usize] as usize] = (a, b);
+        at[a as usize] += 1;
+    }
+    for i in 0..n {
+        pairs[first[i] as usize..first[i + 1] as usize].sort_unstable();
+    }
+    pairs
+}
+
+/// Balls gathered for the pair test of [`candidate_pairs`]: positions [m], radii [m], indices.
+#[derive(Default)]
+struct Near {
+    x: Vec<DVec3>,
+    r: Vec<f64>,
+    id: Vec<u32>,
+}
+
+impl Near {
+    fn clear(&mut self) {
+        self.x.clear();
+        self.r.clear();
+        self.id.clear();
+    }
+
+    fn extend(&mut self, x: &[DVec3], r: &[f64], id: &[u32]) {
+        self.x.extend_from_slice(x);
+        self.r.extend_from_slice(r);
+        self.id.extend_from_slice(id);
+    }
+}
+
+/// Appends to `out` the pairs of ball `a` (position `xp` [m], radius `rp` [m]) with each ball of
+/// `xs`, `rs`, `ids` closer than R_a + R_b + `extra`, as (lower index, higher index).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pairs_within(
+    xp: DVec3,
+    rp: f64,
+    a: u32,
+    xs: &[DVec3],
+    rs: &[f64],
+    ids: &[u32],
+    extra: f64,
+    out: &mut Vec<(u32, u32)>,
+) {
+    // Branch-free: every pair is written, and kept when close enough.
+    let mut k = out.len();
+    out.resize(k + xs.len(), (0, 0));
+    for ((xq, rq), &b) in xs.iter().zip(rs).zip(ids) {
+        let cut = rp + rq + extra;
+        out[k] = (a.min(b), a.max(b));
+        k += usize::from(xp.distance_squared(*xq) < cut * cut);
+    }
+    out.truncate(k);
 }
 
 /// Merges the new candidate list with the old arena (both sorted by (a, b)). Surviving pairs keep their
@@ -130,12 +228,18 @@ pub fn merge_ball_contacts(
         let kp = pairs.get(j).copied().unwrap_or(END);
         match ko.cmp(&kp) {
             std::cmp::Ordering::Equal => {
-                out.push(old[i]);
-                bonds.push(old_bonds[i]);
-                tallies.push(old_tallies[i]);
-                coefficients.push(old_coefficients[i]);
-                i += 1;
-                j += 1;
+                // A run of surviving contacts, copied in one go.
+                let run = old[i..]
+                    .iter()
+                    .zip(&pairs[j..])
+                    .take_while(|(c, &p)| (c.a, c.b) == p)
+                    .count();
+                out.extend_from_slice(&old[i..i + run]);
+                bonds.extend_from_slice(&old_bonds[i..i + run]);
+                tallies.extend_from_slice(&old_tallies[i..i + run]);
+                coefficients.extend_from_slice(&old_coefficients[i..i + run]);
+                i += run;
+                j += run;
             }
             // An old contact that no candidate pair matches.
             std::cmp::Ordering::Less => {
@@ -258,4 +362,57 @@ pub fn wall_contacts(
         dropped_energy.1 += c.dashpot_energy;
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::candidate_pairs;
+    use glam::DVec3;
+    use proptest::prelude::*;
+
+    /// Every pair i < j with |x_i − x_j|² < (R_i + R_j + extra)², by brute force.
+    fn brute_force(x: &[DVec3], r: &[f64], extra: f64) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        for i in 0..x.len() {
+            for j in i + 1..x.len() {
+                let cut = r[i] + r[j] + extra;
+                if x[i].distance_squared(x[j]) < cut * cut {
+                    out.push((i as u32, j as u32));
+                }
+            }
+        }
+        out
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// The cell list finds exactly the brute-force pairs, in (i, j) order, for packs dense and
+        /// sparse, mono- and polydisperse (a large ball sets the cell size for the small ones).
+        #[test]
+        fn cell_list_finds_exactly_the_brute_force_pairs(
+            balls in prop::collection::vec(
+                ((0.0..0.05f64, 0.0..0.03f64, 0.0..0.08f64), 0.0005..0.004f64),
+                2..300,
+            ),
+            extra in 0.0..0.002f64,
+            big in any::<bool>(),
+        ) {
+            let x: Vec<DVec3> = balls.iter().map(|((a, b, c), _)| DVec3::new(*a, *b, *c)).collect();
+            let mut r: Vec<f64> = balls.iter().map(|(_, r)| *r).collect();
+            if big {
+                r[0] = 0.012;
+            }
+            prop_assert_eq!(candidate_pairs(&x, &r, extra), brute_force(&x, &r, extra));
+        }
+    }
+
+    #[test]
+    fn coincident_and_collinear_balls_pair_up_once() {
+        // Three balls on one spot and a row along x: every pair once, sorted.
+        let mut x = vec![DVec3::splat(0.01); 3];
+        x.extend((0..6).map(|k| DVec3::new(0.002 * k as f64, 0.0, 0.0)));
+        let r = vec![0.001; x.len()];
+        assert_eq!(candidate_pairs(&x, &r, 1e-4), brute_force(&x, &r, 1e-4));
+        assert_eq!(candidate_pairs(&x[..1], &r[..1], 1e-4), vec![]);
+    }
 }
