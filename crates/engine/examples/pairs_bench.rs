@@ -21,21 +21,12 @@ fn main() {
         x.push(DVec3::new(v[1], v[2], v[3]));
         r.push(v[4]);
     }
-    // Inside a one-thread pool, as a one-thread run calls it.
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .expect("thread pool");
-    let (best, pairs) = pool.install(|| {
-        let mut best = f64::INFINITY;
-        let mut pairs = 0;
-        for _ in 0..calls {
-            let t = Instant::now();
-            pairs = std::hint::black_box(candidate_pairs(&x, &r, extra)).len();
-            best = best.min(t.elapsed().as_secs_f64());
-        }
-        (best, pairs)
-    });
+    let (mut best, mut pairs) = (f64::INFINITY, 0);
+    for _ in 0..calls {
+        let t = Instant::now();
+        pairs = std::hint::black_box(candidate_pairs(&x, &r, extra, None)).len();
+        best = best.min(t.elapsed().as_secs_f64());
+    }
     println!(
         "{} balls, {pairs} candidate pairs within {extra:e} m: best of {calls} calls {:.1} us ({:.0} ns a ball)",
         x.len(),

@@ -8,12 +8,14 @@
 use crate::contacts::{BallContact, Coefficients, Tally, WallContact, HAS_BOND};
 use crate::law::bond::Bond;
 use crate::law::linear::StiffnessConvention;
+use crate::team::Team;
 use crate::walls::Wall;
 use glam::DVec3;
-use rayon::prelude::*;
 
-/// Candidate ball–ball pairs (i < j) within `R_i + R_j + extra`, sorted by (i, j).
-pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64) -> Vec<(u32, u32)> {
+/// Candidate ball–ball pairs (i < j) within `R_i + R_j + extra`, sorted by (i, j); the layers of
+/// the cell grid shared out among the members of `team` (one thread without it). The same list for
+/// any number of threads.
+pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64, team: Option<&Team>) -> Vec<(u32, u32)> {
     let n = x.len();
     if n < 2 {
         return Vec::new();
@@ -118,11 +120,10 @@ pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64) -> Vec<(u32, u32)> {
         }
         out
     };
-    let found: Vec<(u32, u32)> = (0..nz)
-        .into_par_iter()
-        .map(layer_pairs)
-        .collect::<Vec<_>>()
-        .concat();
+    let found: Vec<(u32, u32)> = match team {
+        Some(t) => t.map(nz, layer_pairs).concat(),
+        None => (0..nz).map(layer_pairs).collect::<Vec<_>>().concat(),
+    };
     // Sorted by (i, j): a counting sort by i, then each ball's partners in ascending order.
     let mut first = vec![0u32; n + 1];
     for &(a, _) in &found {
@@ -301,7 +302,8 @@ fn keep_or_drop(
 }
 
 /// Candidate ball–wall pairs (ball, wall) within R + `extra`, sorted by (ball, wall), merged with the
-/// old wall arena to keep history.
+/// old wall arena to keep history; the balls shared out among the members of `team` (one thread
+/// without it).
 #[allow(clippy::too_many_arguments)]
 pub fn wall_contacts(
     old: &[WallContact],
@@ -311,26 +313,30 @@ pub fn wall_contacts(
     model: &StiffnessConvention,
     extra: f64,
     dropped_energy: &mut (f64, f64),
+    team: Option<&Team>,
 ) -> Vec<WallContact> {
     const CHUNK: usize = 1024;
     let n = x.len();
-    let pairs: Vec<(u32, u32)> = (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .map(|ch| {
-            let mut out = Vec::new();
-            for i in ch * CHUNK..((ch + 1) * CHUNK).min(n) {
-                for (w, wall) in walls.iter().enumerate() {
-                    if let Some((cp, _)) = wall.shape.closest_point(x[i]) {
-                        if (cp - x[i]).length() < r[i] + extra {
-                            out.push((i as u32, w as u32));
-                        }
+    let chunk = |ch: usize| {
+        let mut out = Vec::new();
+        for i in ch * CHUNK..((ch + 1) * CHUNK).min(n) {
+            for (w, wall) in walls.iter().enumerate() {
+                if let Some((cp, _)) = wall.shape.closest_point(x[i]) {
+                    if (cp - x[i]).length() < r[i] + extra {
+                        out.push((i as u32, w as u32));
                     }
                 }
             }
-            out
-        })
-        .collect::<Vec<_>>()
-        .concat();
+        }
+        out
+    };
+    let pairs: Vec<(u32, u32)> = match team {
+        Some(t) => t.map(n.div_ceil(CHUNK), chunk).concat(),
+        None => (0..n.div_ceil(CHUNK))
+            .map(chunk)
+            .collect::<Vec<_>>()
+            .concat(),
+    };
     let mut out = Vec::with_capacity(pairs.len());
     let mut k = 0;
     for (b, w) in pairs {
@@ -367,6 +373,7 @@ pub fn wall_contacts(
 #[cfg(test)]
 mod tests {
     use super::candidate_pairs;
+    use crate::team::Team;
     use glam::DVec3;
     use proptest::prelude::*;
 
@@ -402,7 +409,10 @@ mod tests {
             if big {
                 r[0] = 0.012;
             }
-            prop_assert_eq!(candidate_pairs(&x, &r, extra), brute_force(&x, &r, extra));
+            let want = brute_force(&x, &r, extra);
+            prop_assert_eq!(&candidate_pairs(&x, &r, extra, None), &want);
+            let team = Team::new(2).unwrap();
+            prop_assert_eq!(&candidate_pairs(&x, &r, extra, Some(&team)), &want);
         }
     }
 
@@ -412,7 +422,10 @@ mod tests {
         let mut x = vec![DVec3::splat(0.01); 3];
         x.extend((0..6).map(|k| DVec3::new(0.002 * k as f64, 0.0, 0.0)));
         let r = vec![0.001; x.len()];
-        assert_eq!(candidate_pairs(&x, &r, 1e-4), brute_force(&x, &r, 1e-4));
-        assert_eq!(candidate_pairs(&x[..1], &r[..1], 1e-4), vec![]);
+        assert_eq!(
+            candidate_pairs(&x, &r, 1e-4, None),
+            brute_force(&x, &r, 1e-4)
+        );
+        assert_eq!(candidate_pairs(&x[..1], &r[..1], 1e-4, None), vec![]);
     }
 }

@@ -87,20 +87,18 @@ pub struct Simulation {
     /// Whether the step may read one shared set of constants (see
     /// [`Simulation::set_shared_coefficients`]).
     shared_allowed: bool,
-    pool: Arc<rayon::ThreadPool>,
     team: Arc<Team>,
 }
 
-/// The thread pool for detection and the team for the step's pass, `threads` members each (0: one
-/// per core).
-fn threads_for(threads: usize) -> Result<(Arc<rayon::ThreadPool>, Arc<Team>), EngineError> {
+/// The team of threads for the step's pass and the detection, `threads` members (0: one per
+/// core).
+fn threads_for(threads: usize) -> Result<Arc<Team>, EngineError> {
     let fail = |e: &dyn std::fmt::Display| invalid("simulation.threads", threads, &e.to_string());
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| fail(&e))?;
-    let team = Team::new(pool.current_num_threads()).map_err(|e| fail(&e))?;
-    Ok((Arc::new(pool), Arc::new(team)))
+    let members = match threads {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        t => t,
+    };
+    Ok(Arc::new(Team::new(members).map_err(|e| fail(&e))?))
 }
 
 impl Simulation {
@@ -151,7 +149,7 @@ impl Simulation {
 
     /// Wraps a state (e.g. from a checkpoint), building the derived data.
     pub fn from_state(state: State) -> Result<Self, EngineError> {
-        let (pool, team) = threads_for(state.config.threads)?;
+        let team = threads_for(state.config.threads)?;
         let blocks = Blocks::build(state.balls.len(), &state.contacts, &state.wall_contacts);
         let cross = vec![CrossForce::default(); blocks.cross_len()];
         let mut sim = Self {
@@ -161,7 +159,6 @@ impl Simulation {
             block_costs: Vec::new(),
             shared: None,
             shared_allowed: true,
-            pool,
             team,
         };
         sim.update_dashpots();
@@ -173,7 +170,7 @@ impl Simulation {
         if threads == 0 {
             return Err(invalid("simulation.threads", 0, ">= 1"));
         }
-        (self.pool, self.team) = threads_for(threads)?;
+        self.team = threads_for(threads)?;
         self.state.config.threads = threads;
         Ok(())
     }
@@ -387,13 +384,10 @@ impl Simulation {
 
     /// Advances `n` steps.
     pub fn run(&mut self, n: u64) -> Result<(), EngineError> {
-        let pool = Arc::clone(&self.pool);
-        pool.install(|| {
-            for _ in 0..n {
-                self.cycle()?;
-            }
-            Ok(())
-        })
+        for _ in 0..n {
+            self.cycle()?;
+        }
+        Ok(())
     }
 
     /// One calculation cycle (physics.md §1.1).
@@ -446,7 +440,8 @@ impl Simulation {
     pub(crate) fn rebuild(&mut self) {
         let s = &mut self.state;
         let extra = s.config.detection_margin + s.skin;
-        let pairs = candidate_pairs(&s.balls.position, &s.balls.radius, extra);
+        let team = Some(&*self.team);
+        let pairs = candidate_pairs(&s.balls.position, &s.balls.radius, extra, team);
         let mut retired = (0.0, 0.0);
         let (contacts, bonds, tallies, coefficients) = merge_ball_contacts(
             &s.contacts,
@@ -473,6 +468,7 @@ impl Simulation {
             &s.config.contact.stiffness,
             extra,
             &mut retired,
+            team,
         );
         s.retired_energy.0 += retired.0;
         s.retired_energy.1 += retired.1;

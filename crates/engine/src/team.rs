@@ -113,6 +113,29 @@ impl Team {
     }
 }
 
+impl Team {
+    /// `f(0) … f(count − 1)`, shared out among the members (each takes the next index not yet
+    /// taken), returned in index order: the same vector for any number of members.
+    pub fn map<T: Send + Sync>(&self, count: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+        let slots: Vec<std::sync::OnceLock<T>> =
+            (0..count).map(|_| std::sync::OnceLock::new()).collect();
+        let next = AtomicUsize::new(0);
+        self.broadcast(&|_| loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            if i >= count {
+                break;
+            }
+            if slots[i].set(f(i)).is_err() {
+                unreachable!("index {i} mapped twice");
+            }
+        });
+        slots
+            .into_iter()
+            .map(|s| s.into_inner().expect("every index mapped"))
+            .collect()
+    }
+}
+
 /// Waits, also while unwinding, until every worker has finished the current job.
 struct Wait<'a>(&'a Shared, usize);
 
@@ -217,6 +240,21 @@ mod tests {
             assert!(caller_is_0.load(Ordering::Relaxed), "round {round}");
             assert_eq!(count.load(Ordering::Relaxed), 3, "round {round}");
             assert_eq!(members.load(Ordering::Relaxed), 0b111, "round {round}");
+        }
+    }
+
+    #[test]
+    fn map_returns_every_result_in_index_order() {
+        for threads in 1..=3 {
+            let team = Team::new(threads).unwrap();
+            for count in [0, 1, 2, 7, 100] {
+                let v = team.map(count, |i| i * i);
+                assert_eq!(
+                    v,
+                    (0..count).map(|i| i * i).collect::<Vec<_>>(),
+                    "{threads} {count}"
+                );
+            }
         }
     }
 
