@@ -70,7 +70,7 @@ pub struct State {
     pub rng: Pcg64,
 }
 
-/// A DEM model: state plus the derived data (block partition, thread pool) the cycle needs.
+/// A DEM model: state plus the derived data (block partition, thread team) the cycle needs.
 pub struct Simulation {
     /// The persistent state.
     pub state: State,
