@@ -320,9 +320,16 @@ pub fn wall_contacts(
     let chunk = |ch: usize| {
         let mut out = Vec::new();
         for i in ch * CHUNK..((ch + 1) * CHUNK).min(n) {
+            let reach = r[i] + extra;
             for (w, wall) in walls.iter().enumerate() {
+                // Far above the wall's plane, the wall is out of reach (the closest point is no
+                // nearer than the plane; the margin keeps rounding from deciding).
+                let h = (x[i] - wall.shape.origin()).dot(wall.shape.normal());
+                if h > 1.001 * reach + 1e-9 {
+                    continue;
+                }
                 if let Some((cp, _)) = wall.shape.closest_point(x[i]) {
-                    if (cp - x[i]).length() < r[i] + extra {
+                    if (cp - x[i]).length() < reach {
                         out.push((i as u32, w as u32));
                     }
                 }
@@ -413,6 +420,58 @@ mod tests {
             prop_assert_eq!(&candidate_pairs(&x, &r, extra, None), &want);
             let team = Team::new(2).unwrap();
             prop_assert_eq!(&candidate_pairs(&x, &r, extra, Some(&team)), &want);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// The wall search finds exactly the balls whose closest point on a wall is within reach,
+        /// however far from or close to the walls' planes and edges they lie.
+        #[test]
+        fn wall_search_finds_exactly_the_balls_within_reach(
+            balls in prop::collection::vec(
+                ((-0.02..0.07f64, -0.02..0.05f64, -0.01..0.02f64), 0.0005..0.004f64),
+                1..200,
+            ),
+            extra in 0.0..0.002f64,
+        ) {
+            use crate::law::linear::StiffnessConvention;
+            use crate::walls::{Wall, WallShape};
+            let x: Vec<DVec3> = balls.iter().map(|((a, b, c), _)| DVec3::new(*a, *b, *c)).collect();
+            let r: Vec<f64> = balls.iter().map(|(_, r)| *r).collect();
+            let walls = vec![
+                Wall::new(1, WallShape::Plane { point: DVec3::ZERO, normal: DVec3::Z }, 1e5, 5e4, 0.5),
+                Wall::new(
+                    2,
+                    WallShape::Rectangle {
+                        center: DVec3::new(0.02, 0.01, 0.004),
+                        normal: DVec3::new(0.0, 0.6, 0.8),
+                        axis_u: DVec3::X,
+                        half_u: 0.015,
+                        half_v: 0.01,
+                    },
+                    1e5,
+                    5e4,
+                    0.5,
+                ),
+            ];
+            let model = StiffnessConvention::Contact { kn: 1e5, ks: 5e4 };
+            let found: Vec<(u32, u32)> =
+                super::wall_contacts(&[], &x, &r, &walls, &model, extra, &mut (0.0, 0.0), None)
+                    .iter()
+                    .map(|c| (c.ball, c.wall))
+                    .collect();
+            let mut want = Vec::new();
+            for i in 0..x.len() {
+                for (w, wall) in walls.iter().enumerate() {
+                    if let Some((cp, _)) = wall.shape.closest_point(x[i]) {
+                        if (cp - x[i]).length() < r[i] + extra {
+                            want.push((i as u32, w as u32));
+                        }
+                    }
+                }
+            }
+            prop_assert_eq!(found, want);
         }
     }
 
