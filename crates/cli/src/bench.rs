@@ -6,7 +6,9 @@
 //! β_s = β_n/√2 (so c_s = c_n/2, the peers' γt = γn/2), the shear dashpot off while a contact slides
 //! (so the shear force stays at the Coulomb limit, as in the peers' `hooke/history`); no local
 //! damping; gravity (0, 0, −9.81) m/s²; Δt = 1e-5 s; energy tracking off. `--bonded` adds parallel
-//! bonds on every pair within 0.1 mm (k̄n = 2e6 Pa/m, k̄s = 1e6 Pa/m, unbreakable strengths 1e12 Pa).
+//! bonds on every pair within the bond gap, by default 0.1 mm as the lab's default material
+//! (`--bond-gap`; 0 bonds the touching pairs alone, PFC5's default), with k̄n = 2e6 Pa/m,
+//! k̄s = 1e6 Pa/m and unbreakable strengths 1e12 Pa.
 
 use crate::convert::load_packing;
 use anyhow::{bail, Context, Result};
@@ -32,6 +34,8 @@ pub struct BenchOptions {
     pub threads: usize,
     /// Install parallel bonds.
     pub bonded: bool,
+    /// Bond installation gap g_b of the bonded runs [m] (default [`BOND_GAP`]).
+    pub bond_gap: f64,
     /// Untimed warm-up steps [-].
     pub warmup: u64,
 }
@@ -46,7 +50,8 @@ pub const MU: f64 = 0.6;
 pub const DT: f64 = 1e-5;
 /// Ball density ρ [kg/m³].
 pub const DENSITY: f64 = 2600.0;
-/// Bond installation gap [m].
+/// Bond installation gap g_b of the bonded runs unless `--bond-gap` says otherwise [m]: the lab's
+/// default material's.
 pub const BOND_GAP: f64 = 1e-4;
 /// Bond normal stiffness k̄n [Pa/m].
 pub const BOND_KN: f64 = 2e6;
@@ -101,6 +106,12 @@ pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
             bail!("invalid value for `{k}`: {v} (allowed: > 0 m)");
         }
     }
+    if !(o.bond_gap.is_finite() && o.bond_gap >= 0.0) {
+        bail!(
+            "invalid value for `--bond-gap`: {} (allowed: >= 0 m)",
+            o.bond_gap
+        );
+    }
     if o.threads == 0 {
         bail!("invalid value for `--threads`: 0 (allowed: >= 1)");
     }
@@ -132,7 +143,7 @@ pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
             },
             moment_factor: 1.0,
         }),
-        detection_margin: if o.bonded { BOND_GAP } else { 0.0 },
+        detection_margin: if o.bonded { o.bond_gap } else { 0.0 },
         skin: None,
         density_scaling: false,
         track_energy: false,
@@ -155,7 +166,7 @@ pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
     let mut sim = Simulation::new(config, balls, walls).context("bench model")?;
     let mut bonds = 0;
     if o.bonded {
-        bonds = sim.install_bonds(BOND_GAP)?;
+        bonds = sim.install_bonds(o.bond_gap)?;
         let (crit, _) = sim.critical_timestep();
         if DT > crit {
             bail!("bonded bench: dt = {DT:e} s exceeds the critical timestep {crit:.4e} s");

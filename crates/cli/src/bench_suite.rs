@@ -70,6 +70,8 @@ pub struct SuiteOptions {
     pub unbonded: bool,
     /// Run the bonded packs.
     pub bonded: bool,
+    /// Bond installation gap g_b of the bonded runs [m].
+    pub bond_gap: f64,
     /// Particle-steps per timed run (steps = this / N, at least 20) [-].
     pub particle_steps: f64,
     /// Untimed warm-up steps [-].
@@ -175,6 +177,7 @@ pub fn suite(o: &SuiteOptions) -> Result<Vec<BenchResult>> {
                     steps,
                     threads,
                     bonded,
+                    bond_gap: o.bond_gap,
                     warmup: o.warmup,
                 };
                 let r = run_one(balls.clone(), &run)?;

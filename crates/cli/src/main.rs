@@ -169,7 +169,7 @@ enum Command {
     /// R = 3 mm, 2600 kg/m3). Linear contacts kn = 2e4 N/m, ks = 1e4 N/m, mu = 0.6 for balls and
     /// walls; viscous dashpots (normal and shear ratio for restitution e = 0.5), no local damping;
     /// gravity (0, 0, -9.81) m/s2; dt = 1e-5 s; energy tracking off. Bonded runs install parallel
-    /// bonds on pairs within 0.1 mm (kn = 2e6 Pa/m, ks = 1e6 Pa/m, unbreakable). Each run takes W
+    /// bonds on pairs within --bond-gap (kn = 2e6 Pa/m, ks = 1e6 Pa/m, unbreakable). Each run takes W
     /// warm-up steps, then times S steps and prints
     ///
     ///   RESULT n=<N> threads=<T> bonded=<bool> steps=<S> seconds=<s> psps=<N*S/s>
@@ -196,9 +196,13 @@ enum Command {
         /// Worker threads, a comma-separated list [default: 1 with --pack, 1,2 for the suite].
         #[arg(long, value_name = "T", value_delimiter = ',')]
         threads: Option<Vec<usize>>,
-        /// Bonded runs only (with --pack: install parallel bonds between touching balls).
+        /// Bonded runs only (with --pack: install parallel bonds on the pairs within --bond-gap).
         #[arg(long)]
         bonded: bool,
+        /// Bond installation gap of the bonded runs [m]: pairs whose gap is at most this are
+        /// bonded (0: the touching pairs alone). The default is the lab's default material's.
+        #[arg(long, value_name = "M", default_value_t = bench::BOND_GAP, allow_negative_numbers = true)]
+        bond_gap: f64,
         /// Unbonded runs only (the suite).
         #[arg(long, conflicts_with = "bonded")]
         unbonded: bool,
@@ -306,6 +310,7 @@ fn main() -> ExitCode {
             threads,
             bonded,
             unbonded,
+            bond_gap,
             warmup,
             packs,
             sizes,
@@ -313,7 +318,7 @@ fn main() -> ExitCode {
             reps,
             csv,
         } => match pack {
-            Some(pack) => bench_one_pack(pack, lx, ly, h, steps, threads, bonded, warmup),
+            Some(pack) => bench_one_pack(pack, lx, ly, h, steps, threads, bonded, bond_gap, warmup),
             None => only_with_pack(&[
                 ("--lx", lx.is_some()),
                 ("--ly", ly.is_some()),
@@ -327,6 +332,7 @@ fn main() -> ExitCode {
                     threads: threads.unwrap_or_else(|| vec![1, 2]),
                     unbonded: !bonded,
                     bonded: !unbonded,
+                    bond_gap,
                     particle_steps: ps,
                     warmup,
                     reps,
@@ -366,6 +372,7 @@ fn bench_one_pack(
     steps: Option<u64>,
     threads: Option<Vec<usize>>,
     bonded: bool,
+    bond_gap: f64,
     warmup: u64,
 ) -> anyhow::Result<()> {
     let need = |key: &str, v: Option<f64>| {
@@ -382,6 +389,7 @@ fn bench_one_pack(
         steps,
         threads: 1,
         bonded,
+        bond_gap,
         warmup,
     };
     // The pack is read once; each thread count runs on a copy.

@@ -101,6 +101,56 @@ fn bench_prints_the_result_line() {
 }
 
 #[test]
+fn bench_bond_gap_sets_the_bonds_and_rejects_a_negative_gap() {
+    // The settled benchmark pack, whose balls touch.
+    let pack = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/packs/settled2000.csv");
+    let run = |gap: &str| {
+        Command::new(BIN)
+            .args([
+                "bench",
+                "--pack",
+                pack.to_str().unwrap(),
+                "--lx",
+                "0.0693",
+                "--ly",
+                "0.0693",
+                "--h",
+                "0.1134",
+                "--steps",
+                "2",
+                "--warmup",
+                "0",
+                "--bonded",
+                "--bond-gap",
+                gap,
+            ])
+            .output()
+            .unwrap()
+    };
+    let bonds = |gap: &str| {
+        let o = run(gap);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let out = String::from_utf8_lossy(&o.stdout).to_string();
+        let words: Vec<&str> = out.split_whitespace().collect();
+        let at = words
+            .iter()
+            .position(|w| w.starts_with("bonds"))
+            .expect("bond count");
+        words[at - 1].parse::<usize>().unwrap()
+    };
+    // A wider gap bonds more pairs; every pair within 0 m touches.
+    let (touching, wide) = (bonds("0"), bonds("1e-4"));
+    assert!(touching > 0 && wide > touching, "{touching} {wide}");
+    let o = run("-1");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("`--bond-gap`") && err.contains("-1"),
+        "{err}"
+    );
+    assert!(err.contains(">= 0 m"), "{err}");
+}
+
+#[test]
 fn bench_suite_runs_the_standard_packs_and_summarises() {
     let packs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/packs");
     let dir = std::env::temp_dir().join(format!("soildem-bench-suite-{}", std::process::id()));
