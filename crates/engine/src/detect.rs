@@ -120,10 +120,7 @@ pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64, team: Option<&Team>) 
         }
         out
     };
-    let found: Vec<(u32, u32)> = match team {
-        Some(t) => t.map(nz, layer_pairs).concat(),
-        None => (0..nz).map(layer_pairs).collect::<Vec<_>>().concat(),
-    };
+    let found = map_on(team, nz, layer_pairs).concat();
     // Sorted by (i, j): a counting sort by i, then each ball's partners in ascending order.
     let mut first = vec![0u32; n + 1];
     for &(a, _) in &found {
@@ -142,6 +139,19 @@ pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64, team: Option<&Team>) 
         pairs[first[i] as usize..first[i + 1] as usize].sort_unstable();
     }
     pairs
+}
+
+/// `f(0) … f(count − 1)` in index order, shared out among the members of `team` (one thread
+/// without it).
+fn map_on<T: Send + Sync>(
+    team: Option<&Team>,
+    count: usize,
+    f: impl Fn(usize) -> T + Sync,
+) -> Vec<T> {
+    match team {
+        Some(t) => t.map(count, f),
+        None => (0..count).map(f).collect(),
+    }
 }
 
 /// Balls gathered for the pair test of [`candidate_pairs`]: positions [m], radii [m], indices.
@@ -337,13 +347,7 @@ pub fn wall_contacts(
         }
         out
     };
-    let pairs: Vec<(u32, u32)> = match team {
-        Some(t) => t.map(n.div_ceil(CHUNK), chunk).concat(),
-        None => (0..n.div_ceil(CHUNK))
-            .map(chunk)
-            .collect::<Vec<_>>()
-            .concat(),
-    };
+    let pairs = map_on(team, n.div_ceil(CHUNK), chunk).concat();
     let mut out = Vec::with_capacity(pairs.len());
     let mut k = 0;
     for (b, w) in pairs {

@@ -111,9 +111,7 @@ impl Team {
             panic!("a thread of the step's parallel pass panicked");
         }
     }
-}
 
-impl Team {
     /// `f(0) … f(count − 1)`, shared out among the members (each takes the next index not yet
     /// taken), returned in index order: the same vector for any number of members.
     pub fn map<T: Send + Sync>(&self, count: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
