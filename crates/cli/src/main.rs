@@ -66,7 +66,7 @@ enum Command {
         #[arg(long = "normal-stress", value_name = "PA", num_args = 1..)]
         normal_stresses: Vec<f64>,
         /// Tests run side by side (default: the machine's cores).
-        #[arg(long, value_name = "N")]
+        #[arg(long, value_name = "N", value_parser = thread_count)]
         threads: Option<usize>,
         /// Use a specimen made by `soildem specimen shear` (its .json) instead of generating one.
         #[arg(long, value_name = "FILE.json")]
@@ -97,7 +97,7 @@ enum Command {
         #[arg(long = "confining-stress", value_name = "PA", num_args = 1..)]
         confining_stresses: Vec<f64>,
         /// Tests run side by side (default: the machine's cores).
-        #[arg(long, value_name = "N")]
+        #[arg(long, value_name = "N", value_parser = thread_count)]
         threads: Option<usize>,
         /// Use a specimen made by `soildem specimen triaxial` (its .json).
         #[arg(long, value_name = "FILE.json")]
@@ -146,7 +146,7 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Worker threads (overrides `simulation.threads`; results do not depend on it).
-        #[arg(long, value_name = "N")]
+        #[arg(long, value_name = "N", value_parser = thread_count)]
         threads: Option<usize>,
         /// Write DIR/checkpoint.bin (and checkpoint.json) every STEPS steps.
         #[arg(long, value_name = "STEPS")]
@@ -194,7 +194,7 @@ enum Command {
         #[arg(long, value_name = "S")]
         steps: Option<u64>,
         /// Worker threads, a comma-separated list [default: 1 with --pack, 1,2 for the suite].
-        #[arg(long, value_name = "T", value_delimiter = ',')]
+        #[arg(long, value_name = "T", value_delimiter = ',', value_parser = thread_count)]
         threads: Option<Vec<usize>>,
         /// Bonded runs only (with --pack: install parallel bonds on the pairs within --bond-gap).
         #[arg(long)]
@@ -352,6 +352,15 @@ fn main() -> ExitCode {
 }
 
 /// An error naming the first option of `given` that was given (they apply only with `--pack`).
+/// Parses a `--threads` value: a whole number in 1 ..= [`soildem_engine::MAX_THREADS`].
+fn thread_count(s: &str) -> Result<usize, String> {
+    let max = soildem_engine::MAX_THREADS;
+    match s.trim().parse::<usize>() {
+        Ok(t) if (1..=max).contains(&t) => Ok(t),
+        _ => Err(format!("allowed: a whole number >= 1 and <= {max}")),
+    }
+}
+
 fn only_with_pack(given: &[(&str, bool)]) -> anyhow::Result<()> {
     match given.iter().find(|(_, g)| *g) {
         Some((key, _)) => anyhow::bail!(

@@ -81,6 +81,19 @@ impl End {
         }
     }
 
+    /// The extent of the run for the start banner: the step count, or for a duration the end time
+    /// and the step count at the current Δt (an automatic Δt may change at rebuilds).
+    fn describe(&self, sim: &Simulation) -> String {
+        let n = self.remaining(sim);
+        match *self {
+            End::Steps(_) => format!("{n} steps"),
+            End::Duration(d) if matches!(sim.state.config.timestep, Timestep::Fixed(_)) => {
+                format!("{n} steps (to t = {d} s)")
+            }
+            End::Duration(d) => format!("to t = {d} s (≈ {n} steps at the present Δt)"),
+        }
+    }
+
     fn remaining(&self, sim: &Simulation) -> u64 {
         match *self {
             End::Steps(n) => n.saturating_sub(sim.step_count()),
@@ -265,13 +278,17 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         (None, Some(d)) => End::Duration(d),
         (None, None) => unreachable!("validated"),
     };
-    if let End::Steps(n) = end {
-        if sim.step_count() > n {
-            bail!(
-                "the checkpoint is at step {}, past the scene's end (`simulation.steps` = {n})",
-                sim.step_count()
-            );
-        }
+    match end {
+        End::Steps(n) if sim.step_count() > n => bail!(
+            "the checkpoint is at step {}, past the scene's end (`simulation.steps` = {n})",
+            sim.step_count()
+        ),
+        End::Duration(d) if sim.time() > d + 0.5 * sim.dt() => bail!(
+            "the checkpoint is at t = {:.6e} s (step {}), past the scene's end (`simulation.duration` = {d} s)",
+            sim.time(),
+            sim.step_count()
+        ),
+        _ => {}
     }
     let (critical, _) = sim.critical_timestep();
     let start_step = sim.step_count();
@@ -291,7 +308,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     let total = end.remaining(&sim);
     if !opts.quiet {
         eprintln!(
-            "{}: {} balls, {} walls, {} bonds, dt = {:.4e} s (critical {}), {} steps from step {}, {} thread(s) -> {}",
+            "{}: {} balls, {} walls, {} bonds, dt = {:.4e} s (critical {}), {} from step {}, {} thread(s) -> {}",
             opts.scene.display(),
             sim.balls().len(),
             sim.walls().len(),
@@ -302,7 +319,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             } else {
                 "none: no free ball".into()
             },
-            total,
+            end.describe(&sim),
             start_step,
             threads,
             dir.display()

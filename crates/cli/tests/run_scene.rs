@@ -208,6 +208,14 @@ fn scene_level_checks_name_the_key() {
         fast_pull(10)
     ));
     assert!(err.contains("missing.csv"), "{err}");
+    let err = fails(&fast_pull(10).replace(
+        "local_damping = 0.0",
+        "local_damping = 0.0\nthreads = 100000000",
+    ));
+    assert!(
+        err.contains("simulation.threads") && err.contains("100000000") && err.contains("1024"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -419,6 +427,34 @@ fn resume_from_checkpoint_is_bit_identical() {
     assert_eq!(ra["final_time"], rc["final_time"]);
     assert_eq!(rc["start_step"], 1200);
     assert_eq!(rc["steps"], 1800);
+    // A checkpoint past the scene's end is refused, whether the end is a step count or a duration.
+    let before = tumbling_cube(1000);
+    let by_time = before.replace("steps = 1000", "duration = 1.0e-6");
+    for (name, text, key) in [
+        ("steps.toml", before.as_str(), "simulation.steps"),
+        ("time.toml", by_time.as_str(), "simulation.duration"),
+    ] {
+        let scene = write(t, name, text);
+        let o = soildem(
+            &[
+                "run",
+                scene.to_str().unwrap(),
+                "--out",
+                "past",
+                "--resume",
+                "leg2/checkpoint.bin",
+                "-q",
+            ],
+            t,
+        );
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{name}: resumed past the end");
+        assert!(
+            err.contains("past the scene's end") && err.contains(key),
+            "{err}"
+        );
+        assert!(!t.join("past/run.json").exists());
+    }
 }
 
 #[test]

@@ -19,6 +19,9 @@ pub enum Timestep {
     },
 }
 
+/// Largest number of worker threads a model accepts [-] (each is an operating-system thread).
+pub const MAX_THREADS: usize = 1024;
+
 /// Everything the engine needs besides balls and walls.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct EngineConfig {
@@ -194,9 +197,20 @@ impl EngineConfig {
         }
         let o = self.max_overlap_ratio;
         check("simulation.max_overlap_ratio", o, o >= 0.0, ">= 0")?;
-        if self.threads == 0 {
-            return Err(invalid("simulation.threads", 0, ">= 1"));
-        }
+        check_threads(self.threads)?;
         Ok(())
+    }
+}
+
+/// Checks a worker-thread count against 1 ..= [`MAX_THREADS`].
+pub fn check_threads(threads: usize) -> Result<(), EngineError> {
+    if (1..=MAX_THREADS).contains(&threads) {
+        Ok(())
+    } else {
+        Err(invalid(
+            "simulation.threads",
+            threads,
+            &format!(">= 1 and <= {MAX_THREADS}"),
+        ))
     }
 }

@@ -64,6 +64,30 @@ pub enum EngineError {
         /// Step.
         step: u64,
     },
+    /// A bond broke under a stress that is not finite.
+    #[error("non-finite bond stress (σ̄ = {sigma}, τ̄ = {tau}) between balls {id1} and {id2} at step {step}: the run is unstable (timestep too large or bad input)")]
+    NonFiniteBond {
+        /// First ball.
+        id1: u64,
+        /// Second ball.
+        id2: u64,
+        /// Normal stress at break σ̄ [Pa].
+        sigma: f64,
+        /// Shear stress at break τ̄ [Pa].
+        tau: f64,
+        /// Step.
+        step: u64,
+    },
+    /// An energy term stopped being finite although every ball's state is.
+    #[error("non-finite {term} energy at step {step}{}: the run is unstable (timestep too large or bad input)", ball.map(|b| format!(" (ball {b})")).unwrap_or_default())]
+    NonFiniteEnergy {
+        /// Which term of the budget.
+        term: &'static str,
+        /// The first ball whose own share is not finite, when one is.
+        ball: Option<u64>,
+        /// Step.
+        step: u64,
+    },
     /// A checkpoint could not be read or written.
     #[error("checkpoint {path}: {reason}")]
     Checkpoint {

@@ -167,9 +167,7 @@ impl Simulation {
 
     /// Changes the number of worker threads (results do not depend on it).
     pub fn set_threads(&mut self, threads: usize) -> Result<(), EngineError> {
-        if threads == 0 {
-            return Err(invalid("simulation.threads", 0, ">= 1"));
-        }
+        crate::config::check_threads(threads)?;
         self.team = threads_for(threads)?;
         self.state.config.threads = threads;
         Ok(())
@@ -567,6 +565,18 @@ impl Simulation {
             w.contact_stiffness = sum.stiffness;
             w.contact_count = sum.count;
         }
+        if let Some(c) = cracks
+            .iter()
+            .find(|c| !(c.sigma.is_finite() && c.tau.is_finite()))
+        {
+            return Err(EngineError::NonFiniteBond {
+                id1: c.id1,
+                id2: c.id2,
+                sigma: c.sigma,
+                tau: c.tau,
+                step: s.step,
+            });
+        }
         s.crack_count += cracks.len() as u64;
         s.energy.bond_break += cracks.iter().map(|c| c.energy).sum::<f64>();
         s.cracks.extend(cracks);
@@ -587,6 +597,7 @@ impl Simulation {
             for w in &s.walls {
                 s.energy.boundary_work += -w.force.dot(w.velocity) * s.dt;
             }
+            self.check_energy_finite()?;
         }
         Ok(())
     }

@@ -3,6 +3,7 @@
 
 use crate::contacts::{Tally, HAS_BOND};
 use crate::energy::Energy;
+use crate::error::EngineError;
 use crate::sim::Simulation;
 
 impl Simulation {
@@ -100,5 +101,36 @@ impl Simulation {
         e.slip = slip;
         e.dashpot = dash;
         e
+    }
+
+    /// Errors when a tracked energy term of this step is not finite (a ball flung at a finite but
+    /// huge speed, or a huge gravity, overflows ½mv² or the body work before its state does),
+    /// naming the term and the first ball whose own share overflows.
+    pub(crate) fn check_energy_finite(&self) -> Result<(), EngineError> {
+        let s = &self.state;
+        let e = &s.energy;
+        let terms = [
+            ("kinetic", e.kinetic),
+            ("local damping", e.local_damping),
+            ("body work", e.body_work),
+            ("boundary work", e.boundary_work),
+        ];
+        let Some(&(term, _)) = terms.iter().find(|(_, v)| !v.is_finite()) else {
+            return Ok(());
+        };
+        let b = &s.balls;
+        let ball = (0..b.len())
+            .find(|&i| {
+                let k = 0.5 * b.inertial_mass[i] * b.velocity[i].length_squared()
+                    + 0.5 * b.inertial_inertia[i] * b.angular_velocity[i].length_squared();
+                let body = b.mass[i] * s.config.gravity.length() * b.velocity[i].length();
+                !(k.is_finite() && body.is_finite())
+            })
+            .map(|i| b.id[i]);
+        Err(EngineError::NonFiniteEnergy {
+            term,
+            ball,
+            step: s.step,
+        })
     }
 }

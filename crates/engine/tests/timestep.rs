@@ -67,3 +67,64 @@ fn leapfrog_stability_limit_and_nan_error() {
     let msg = err.to_string();
     assert!(msg.contains("ball 2") && msg.contains("step"), "{msg}");
 }
+
+/// A state can stay finite while what it implies overflows: a bond turned by a spin of 1e300 rad/s
+/// about each axis breaks under an infinite stress (|M̄_b|² overflows), and a ball flung at 1e200 m/s has an infinite kinetic energy.
+/// Both stop the run with an error naming the balls and the step instead of writing `inf`.
+#[test]
+fn overflowing_bond_stress_and_energy_are_errors() {
+    let r = 0.001;
+    let pair = |track_energy: bool| {
+        let mut balls = Balls::new();
+        balls.push(1, DVec3::ZERO, r, 2600.0);
+        balls.push(2, DVec3::new(2.0 * r, 0.0, 0.0), r, 2600.0);
+        balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
+        let mut cfg = config(1e5, 5e4, 0.5, 1e-7);
+        cfg.bond = Some(bond_model(1.0, 1e9, 5e8, 1e6, 1e6, 1.0));
+        cfg.track_energy = track_energy;
+        Simulation::new(cfg, balls, vec![]).unwrap()
+    };
+    let mut sim = pair(false);
+    assert_eq!(sim.install_bonds(1e-6).unwrap(), 1);
+    sim.balls_mut().angular_velocity[1] = DVec3::splat(1e300);
+    let err = sim
+        .step()
+        .expect_err("an infinite bond stress must stop the run");
+    let msg = err.to_string();
+    assert!(
+        matches!(
+            err,
+            EngineError::NonFiniteBond {
+                id1: 1,
+                id2: 2,
+                step: 0,
+                ..
+            }
+        ),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("balls 1 and 2") && msg.contains("step 0"),
+        "{msg}"
+    );
+    assert_eq!(sim.crack_count(), 0, "the overflowing crack is not logged");
+
+    let mut sim = pair(true);
+    sim.balls_mut().velocity[1] = DVec3::new(1e200, 0.0, 0.0);
+    let err = sim
+        .step()
+        .expect_err("an infinite kinetic energy must stop the run");
+    let msg = err.to_string();
+    assert!(
+        matches!(
+            err,
+            EngineError::NonFiniteEnergy {
+                term: "kinetic",
+                ball: Some(2),
+                step: 0
+            }
+        ),
+        "{msg}"
+    );
+    assert!(msg.contains("ball 2") && msg.contains("kinetic"), "{msg}");
+}

@@ -86,9 +86,11 @@ pub struct ShearConfig {
     /// Specimen generation: radius expansion to n = 0.40 with genesis friction 0.05 by default, which locks in
     /// an isotropic stress σ₀ ≈ 12 kPa ≈ 0.25·σ_n,min (physics.md §5.2 step 3). Frictionless expansion leaves
     /// the 200 mm box unjammed at n = 0.40 (it never equilibrates); μ = 0.3 locks in ≈ 76 kPa, more than σ_n.
-    /// `settle` is the paper's literal method.
+    /// `settle` is the paper's literal method. Missing keys keep these shear defaults.
+    #[serde(deserialize_with = "de_specimen")]
     pub specimen: SpecimenConfig,
-    /// Micro-parameters (Table 1 shear box column).
+    /// Micro-parameters (Table 1 shear box column; missing keys keep them).
+    #[serde(deserialize_with = "de_material")]
     pub material: Material,
     /// When the bonds are installed.
     pub bond_timing: BondTiming,
@@ -134,11 +136,7 @@ impl Default for ShearConfig {
             shear_displacement: 0.030,
             reading: Reading::Physical,
             paper_ball_count: PAPER_BALL_COUNT,
-            specimen: SpecimenConfig {
-                method: Method::Expand,
-                genesis_friction: 0.05,
-                ..SpecimenConfig::default()
-            },
+            specimen: default_specimen(),
             material: Material::direct_shear(),
             bond_timing: BondTiming::BeforeLoad,
             plate_friction: None,
@@ -157,6 +155,23 @@ impl Default for ShearConfig {
             threads: 1,
         }
     }
+}
+
+/// The shear test's specimen defaults: radius expansion with genesis friction 0.05.
+fn default_specimen() -> SpecimenConfig {
+    SpecimenConfig {
+        method: Method::Expand,
+        genesis_friction: 0.05,
+        ..SpecimenConfig::default()
+    }
+}
+
+fn de_specimen<'de, D: serde::Deserializer<'de>>(d: D) -> Result<SpecimenConfig, D::Error> {
+    crate::triaxial_config::overlay(default_specimen(), d, "shear.specimen")
+}
+
+fn de_material<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Material, D::Error> {
+    crate::triaxial_config::overlay(Material::direct_shear(), d, "shear.material")
 }
 
 fn bad(key: &str, value: impl std::fmt::Debug, allowed: &str) -> LabError {
@@ -278,8 +293,9 @@ impl ShearConfig {
                 ));
             }
         }
-        if self.threads == 0 {
-            return Err(bad("threads", 0, ">= 1"));
+        if !(1..=soildem_engine::MAX_THREADS).contains(&self.threads) {
+            let range = format!(">= 1 and <= {}", soildem_engine::MAX_THREADS);
+            return Err(bad("threads", self.threads, &range));
         }
         Ok(())
     }

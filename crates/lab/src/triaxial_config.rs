@@ -159,11 +159,12 @@ impl Default for TriaxialConfig {
 }
 
 /// Deserialises `T` by overlaying the given keys on `base`, so that a partial table keeps the
-/// triaxial defaults; unknown keys are still rejected by `T`'s own `deny_unknown_fields`.
-fn overlay<'de, T: Serialize + DeserializeOwned, D: Deserializer<'de>>(
+/// test's defaults; unknown keys are still rejected by `T`'s own `deny_unknown_fields`. `key` is the
+/// table's full name in error messages (e.g. `triaxial.specimen`).
+pub(crate) fn overlay<'de, T: Serialize + DeserializeOwned, D: Deserializer<'de>>(
     base: T,
     d: D,
-    name: &str,
+    key: &str,
 ) -> Result<T, D::Error> {
     fn merge(a: &mut serde_json::Value, b: serde_json::Value) {
         match (a, b) {
@@ -178,15 +179,15 @@ fn overlay<'de, T: Serialize + DeserializeOwned, D: Deserializer<'de>>(
     let user = serde_json::Value::deserialize(d)?;
     let mut v = serde_json::to_value(&base).map_err(D::Error::custom)?;
     merge(&mut v, user);
-    serde_json::from_value(v).map_err(|e| D::Error::custom(format!("triaxial.{name}: {e}")))
+    serde_json::from_value(v).map_err(|e| D::Error::custom(format!("{key}: {e}")))
 }
 
 fn de_specimen<'de, D: Deserializer<'de>>(d: D) -> Result<SpecimenConfig, D::Error> {
-    overlay(default_specimen(), d, "specimen")
+    overlay(default_specimen(), d, "triaxial.specimen")
 }
 
 fn de_material<'de, D: Deserializer<'de>>(d: D) -> Result<Material, D::Error> {
-    overlay(Material::triaxial(), d, "material")
+    overlay(Material::triaxial(), d, "triaxial.material")
 }
 
 impl TriaxialConfig {
@@ -266,8 +267,9 @@ impl TriaxialConfig {
                 "0 < Δε_a <= final_axial_strain",
             );
         }
-        if self.threads == 0 {
-            return bad("threads", &0, ">= 1");
+        if !(1..=soildem_engine::MAX_THREADS).contains(&self.threads) {
+            let range = format!(">= 1 and <= {}", soildem_engine::MAX_THREADS);
+            return bad("threads", &self.threads, &range);
         }
         Ok(())
     }

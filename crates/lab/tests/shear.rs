@@ -272,6 +272,29 @@ fn default_is_table_1() {
     assert!((n - 1859.0).abs() < 0.5);
 }
 
+#[test]
+fn partial_tables_keep_the_shear_defaults() {
+    let d = ShearConfig::default();
+    let c: ShearConfig = toml::from_str("[specimen]\nseed = 7\n").unwrap();
+    assert_eq!(c.specimen.seed, 7);
+    assert_eq!(c.specimen.method, d.specimen.method);
+    assert_eq!(c.specimen.genesis_friction, 0.05);
+    let again = soildem_lab::SpecimenConfig {
+        seed: 7,
+        ..d.specimen.clone()
+    };
+    assert_eq!(c.specimen, again);
+    let c: ShearConfig = toml::from_str("[material.bond]\nradius_multiplier = 0.75\n").unwrap();
+    assert_eq!(c.material.bond.radius_multiplier, 0.75);
+    let mut expect = d.material.clone();
+    expect.bond.radius_multiplier = 0.75;
+    assert_eq!(c.material, expect);
+    let e = toml::from_str::<ShearConfig>("[specimen]\nsed = 7\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("shear.specimen") && e.contains("sed"), "{e}");
+}
+
 fn message(r: Result<impl std::fmt::Debug, soildem_lab::LabError>) -> String {
     r.expect_err("must be rejected").to_string()
 }
