@@ -238,3 +238,30 @@ pub fn load_packing(path: &Path, density: f64, balls: &mut Balls) -> Result<usiz
     }
     Ok(n)
 }
+
+/// Fills in the scene every default the run resolved, for run.json: the timestep's safety factor,
+/// the skin, the dashpot ratios (0 without a dashpot; from `restitution` when given so), each
+/// ball's fixities and each servo's area (the rectangle's, when not given).
+pub fn fill_resolved(scene: &mut Scene, cfg: &EngineConfig, skin: f64, walls: &[Wall]) {
+    let sim = &mut scene.simulation;
+    if let Timestep::Auto { safety } = cfg.timestep {
+        sim.safety_factor = Some(safety);
+    }
+    sim.skin = Some(skin);
+    let (bn, bs) = cfg
+        .dashpot
+        .map_or((0.0, 0.0), |d| (d.normal_ratio, d.shear_ratio));
+    scene.contact.dashpot_normal_ratio = Some(bn);
+    scene.contact.dashpot_shear_ratio = Some(bs);
+    for b in &mut scene.balls {
+        b.fix_translation.get_or_insert(b.fixed);
+        b.fix_rotation.get_or_insert(b.fixed);
+    }
+    for (entry, wall) in scene.walls.iter_mut().zip(walls) {
+        if let (Some(s), Some(servo)) = (&mut entry.servo, &wall.servo) {
+            if s.target_stress.is_some() {
+                s.area.get_or_insert(servo.area);
+            }
+        }
+    }
+}

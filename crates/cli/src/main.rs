@@ -346,12 +346,16 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::FAILURE
+            if e.downcast_ref::<run::Interrupted>().is_some() {
+                // 128 + SIGINT, as a shell reports a process stopped by Ctrl-C.
+                ExitCode::from(130)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }
 
-/// An error naming the first option of `given` that was given (they apply only with `--pack`).
 /// Parses a `--threads` value: a whole number in 1 ..= [`soildem_engine::MAX_THREADS`].
 fn thread_count(s: &str) -> Result<usize, String> {
     let max = soildem_engine::MAX_THREADS;
@@ -361,6 +365,7 @@ fn thread_count(s: &str) -> Result<usize, String> {
     }
 }
 
+/// An error naming the first option of `given` that was given (they apply only with `--pack`).
 fn only_with_pack(given: &[(&str, bool)]) -> anyhow::Result<()> {
     match given.iter().find(|(_, g)| *g) {
         Some((key, _)) => anyhow::bail!(

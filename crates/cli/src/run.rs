@@ -9,6 +9,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use soildem_engine::{Simulation, Timestep};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Options of `soildem run`.
@@ -100,6 +101,40 @@ impl End {
             End::Duration(d) => ((d - sim.time()) / sim.dt()).round().max(0.0) as u64,
         }
     }
+}
+
+/// A run stopped by Ctrl-C or SIGTERM at a step boundary, after its state was saved.
+#[derive(Debug)]
+pub struct Interrupted {
+    /// What was saved where, and how to continue.
+    pub message: String,
+}
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+/// Set by the first Ctrl-C or SIGTERM; the run stops at the end of its current chunk of steps.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Installs the handler once per process: the first signal asks the run to stop and save, a
+/// second one ends the process at once.
+fn watch_interrupts() {
+    static INSTALLED: std::sync::Once = std::sync::Once::new();
+    INSTALLED.call_once(|| {
+        let handler = || {
+            if STOP.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        };
+        if let Err(e) = ctrlc::set_handler(handler) {
+            eprintln!("warning: Ctrl-C will not save the run's state: {e}");
+        }
+    });
 }
 
 /// FNV-1a 64-bit hash of `bytes` (scene fingerprint in `checkpoint.json`).
@@ -329,6 +364,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     let start_time = sim.time();
     let t0 = Instant::now();
     let checkpoint = dir.join(CHECKPOINT);
+    watch_interrupts();
     while !end.done(&sim) {
         // Run up to the next output, checkpoint or end in one engine call (one thread-pool entry),
         // in chunks of at most CHUNK steps so that the progress report stays alive.
@@ -356,22 +392,41 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         let step = sim.step_count();
         if step % interval == 0 {
             writers.output(&sim)?;
+            // Flushed at every output, so that what a killed run leaves is readable up to there.
+            writers.flush()?;
             last_out = step;
         }
-        if let Some(n) = opts.checkpoint_every {
-            if step % n == 0 {
-                writers.flush()?;
-                sim.save_checkpoint(&checkpoint)?;
-                let info = serde_json::json!({
-                    "step": step,
-                    "time": sim.time(),
-                    "checkpoint": CHECKPOINT,
-                    "scene_file": opts.scene.display().to_string(),
-                    "scene_fingerprint": fingerprint,
-                    "soildem_version": env!("CARGO_PKG_VERSION"),
-                });
-                write_json_atomic(&dir.join(CHECKPOINT_INFO), &info)?;
+        let mut save = || -> Result<()> {
+            writers.flush()?;
+            sim.save_checkpoint(&checkpoint)?;
+            let info = serde_json::json!({
+                "step": step,
+                "time": sim.time(),
+                "checkpoint": CHECKPOINT,
+                "scene_file": opts.scene.display().to_string(),
+                "scene_fingerprint": fingerprint,
+                "soildem_version": env!("CARGO_PKG_VERSION"),
+            });
+            write_json_atomic(&dir.join(CHECKPOINT_INFO), &info)
+        };
+        if opts.checkpoint_every.is_some_and(|n| step % n == 0) {
+            save()?;
+        }
+        if STOP.load(Ordering::Relaxed) {
+            progress.finish();
+            save()?;
+            return Err(Interrupted {
+                message: format!(
+                    "interrupted at step {step} (t = {:.6e} s): the state is saved in {}, partial \
+                     output left as *.part in {}; continue with `soildem run {} --resume {}`",
+                    sim.time(),
+                    checkpoint.display(),
+                    dir.display(),
+                    opts.scene.display(),
+                    checkpoint.display()
+                ),
             }
+            .into());
         }
         progress.update(
             step,
@@ -395,14 +450,16 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
 
     // Resolved scene: every default filled in.
     scene.output.directory = Some(dir.display().to_string());
-    scene.simulation.skin = Some(sim.state.skin);
+    convert::fill_resolved(&mut scene, &sim.state.config, sim.state.skin, sim.walls());
+    let mut engine_config = sim.state.config.clone();
+    engine_config.skin = Some(sim.state.skin);
     let steps_run = final_step - start_step;
     let report = serde_json::json!({
         "soildem_version": env!("CARGO_PKG_VERSION"),
         "scene_file": opts.scene.display().to_string(),
         "scene_fingerprint": fingerprint,
         "scene": scene,
-        "engine_config": sim.state.config,
+        "engine_config": engine_config,
         "seed": sim.state.config.seed,
         "threads": threads,
         "balls": sim.balls().len(),

@@ -1,7 +1,7 @@
 //! `soildem specimen shear|triaxial`: makes a specimen file once.
 
 use crate::labrun::{multi_progress, TestObserver};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use soildem_lab::observer::Observer;
 use soildem_lab::specimen_io;
 use std::path::Path;
@@ -12,8 +12,20 @@ use std::time::Instant;
 pub fn specimen(shear: bool, config: Option<&Path>, stem: &Path, quiet: bool) -> Result<()> {
     let t0 = Instant::now();
     if let Some(parent) = stem.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent)?;
+        std::fs::create_dir_all(parent).with_context(|| {
+            format!("cannot create the directory {} of --out", parent.display())
+        })?;
     }
+    // Before the generation (minutes): can the files be written at all?
+    let probe = std::path::PathBuf::from(format!("{}.csv.part", stem.display()));
+    std::fs::File::create(&probe).with_context(|| {
+        format!(
+            "cannot write {} (--out {})",
+            probe.display(),
+            stem.display()
+        )
+    })?;
+    std::fs::remove_file(&probe).ok();
     let spec = if shear {
         crate::shear_cmd::specimen_for(
             &crate::shear_cmd::resolve_config(config, &[])?,

@@ -122,6 +122,17 @@ fn two_ball_pull_writes_every_file_with_exact_headers() {
     assert!(run.get("critical_timestep").is_some());
     assert_eq!(run["scene"]["simulation"]["max_overlap_ratio"], 0.1);
     assert_eq!(run["scene"]["bond"]["strength"], "pfc4");
+    // Defaults the scene left out are written as resolved.
+    assert_eq!(run["scene"]["contact"]["dashpot_normal_ratio"], 0.0);
+    assert_eq!(run["scene"]["contact"]["dashpot_shear_ratio"], 0.0);
+    for b in run["scene"]["ball"].as_array().unwrap() {
+        assert_eq!(b["fix_translation"], b["fixed"], "{b}");
+        assert_eq!(b["fix_rotation"], b["fixed"], "{b}");
+    }
+    let skin = run["engine_config"]["skin"]
+        .as_f64()
+        .expect("skin resolved");
+    assert_eq!(run["scene"]["simulation"]["skin"].as_f64(), Some(skin));
     let outputs: Vec<&str> = run["outputs"]
         .as_array()
         .unwrap()
@@ -474,4 +485,70 @@ fn resume_rejects_a_file_that_is_not_a_checkpoint() {
     );
     assert!(!o.status.success());
     assert!(stderr(&o).contains("checkpoint"), "{}", stderr(&o));
+}
+
+/// Ctrl-C (SIGINT) stops a run at a step boundary: exit status 130, the state saved as a
+/// checkpoint, the CSVs left as readable `.part` files (flushed at every output), no run.json; the
+/// run resumed from that checkpoint ends exactly as an uninterrupted one.
+#[cfg(unix)]
+#[test]
+fn interrupt_saves_the_state_and_the_resumed_run_ends_as_an_uninterrupted_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    let scene = write(t, "long.toml", &tumbling_cube(200_000));
+    let scene = scene.to_str().unwrap();
+    let mut child = Command::new(BIN)
+        .args(["run", scene, "--out", "cut", "-q"])
+        .current_dir(t)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for the first flushed output, then interrupt.
+    let part = t.join("cut/history.csv.part");
+    let t0 = std::time::Instant::now();
+    while std::fs::metadata(&part).map_or(0, |m| m.len()) == 0 {
+        assert!(t0.elapsed().as_secs() < 120, "no output flushed");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended too soon"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    // SAFETY: sends a signal to the child process, which is still running (checked above).
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
+    let o = child.wait_with_output().unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(
+        err.contains("interrupted at step") && err.contains("--resume"),
+        "{err}"
+    );
+    let d = t.join("cut");
+    assert!(!d.join("run.json").exists() && !d.join("history.csv").exists());
+    let info = json(&d.join("checkpoint.json"));
+    let stop = info["step"].as_u64().unwrap();
+    assert!(stop > 0 && stop < 200_000, "stopped at {stop}");
+    let rows = read(&part);
+    assert!(rows.starts_with("step,time,id,") && rows.ends_with('\n'));
+    run_ok(
+        &[
+            "run",
+            scene,
+            "--out",
+            "rest",
+            "--resume",
+            "cut/checkpoint.bin",
+            "-q",
+        ],
+        t,
+    );
+    run_ok(&["run", scene, "--out", "full", "-q"], t);
+    for name in ["history.csv", "walls.csv", "energy.csv", "bonds.csv"] {
+        let (a, b) = (
+            read(&t.join("full").join(name)),
+            read(&t.join("rest").join(name)),
+        );
+        assert_eq!(last_rows(&a, "200000"), last_rows(&b, "200000"), "{name}");
+        assert!(!last_rows(&a, "200000").is_empty(), "{name}");
+    }
 }

@@ -1,8 +1,11 @@
 //! Checkpoints: the full model state in a versioned binary file, written atomically.
 //!
-//! Layout: the 8 magic bytes `SOILDEMC`, a little-endian u32 format version, then the postcard
-//! encoding of [`State`]. A file is written to `NAME.tmp`, flushed and renamed, so a crash never
-//! leaves a truncated checkpoint under the final name.
+//! Layout: the 8 magic bytes `SOILDEMC`, a little-endian u32 format version, the little-endian u64
+//! length of the body, the body (the postcard encoding of [`State`]) and the little-endian CRC-32
+//! of the body. A file is written to `NAME.tmp`, flushed and renamed, so a crash never leaves a
+//! truncated checkpoint under the final name; a file damaged later fails its checksum, and a body
+//! that decodes to an inconsistent state (by hand, or a checksum collision) fails the checks of
+//! [`crate::state_check`]: either is refused with the reason, never run.
 
 use crate::error::EngineError;
 use crate::sim::{Simulation, State};
@@ -12,7 +15,10 @@ use std::path::Path;
 /// Magic bytes at the start of every checkpoint.
 pub const MAGIC: &[u8; 8] = b"SOILDEMC";
 /// Format version written by this build.
-pub const VERSION: u32 = 4;
+pub const VERSION: u32 = 5;
+
+/// Bytes before the body: magic, version, body length.
+const HEADER: usize = 8 + 4 + 8;
 
 fn err(path: &Path, reason: impl std::fmt::Display) -> EngineError {
     EngineError::Checkpoint {
@@ -39,10 +45,12 @@ impl Simulation {
     /// Saves the full state to `path`.
     pub fn save_checkpoint(&self, path: &Path) -> Result<(), EngineError> {
         let body = postcard::to_allocvec(&self.state).map_err(|e| err(path, e))?;
-        let mut bytes = Vec::with_capacity(body.len() + 12);
+        let mut bytes = Vec::with_capacity(HEADER + body.len() + 4);
         bytes.extend_from_slice(MAGIC);
         bytes.extend_from_slice(&VERSION.to_le_bytes());
+        bytes.extend_from_slice(&(body.len() as u64).to_le_bytes());
         bytes.extend_from_slice(&body);
+        bytes.extend_from_slice(&crc32fast::hash(&body).to_le_bytes());
         write_atomic(path, &bytes).map_err(|e| err(path, e))
     }
 
@@ -59,10 +67,48 @@ impl Simulation {
                 format!("format version {version}, this build reads version {VERSION}"),
             ));
         }
-        let mut state: State = postcard::from_bytes(&bytes[12..]).map_err(|e| err(path, e))?;
+        if bytes.len() < HEADER {
+            return Err(err(path, "truncated (no body length)"));
+        }
+        let len = u64::from_le_bytes(bytes[12..HEADER].try_into().unwrap());
+        let body = usize::try_from(len)
+            .ok()
+            .and_then(|l| bytes.get(HEADER..HEADER.checked_add(l)?))
+            .ok_or_else(|| {
+                err(
+                    path,
+                    format!("truncated: the body of {len} bytes is not all there"),
+                )
+            })?;
+        let end = HEADER + body.len();
+        let Some(sum) = bytes.get(end..end + 4) else {
+            return Err(err(path, "truncated: no checksum"));
+        };
+        if bytes.len() != end + 4 {
+            return Err(err(
+                path,
+                format!("{} bytes after the checksum", bytes.len() - end - 4),
+            ));
+        }
+        let (stored, computed) = (
+            u32::from_le_bytes(sum.try_into().unwrap()),
+            crc32fast::hash(body),
+        );
+        if stored != computed {
+            return Err(err(
+                path,
+                format!("damaged: checksum {computed:08x} of the body, {stored:08x} stored"),
+            ));
+        }
+        let mut state: State = postcard::from_bytes(body).map_err(|e| err(path, e))?;
         if let Some(t) = threads {
             state.config.threads = t;
         }
-        Simulation::from_state(state)
+        crate::state_check::check_state(&state, true)
+            .map_err(|r| err(path, format!("inconsistent state: {r}")))?;
+        Simulation::from_state(state).map_err(|e| match e {
+            EngineError::Checkpoint { .. } => e,
+            other => err(path, other),
+        })
     }
 }

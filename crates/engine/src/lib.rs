@@ -33,6 +33,7 @@ pub mod pairs;
 pub mod pass;
 pub mod sim;
 mod sim_energy;
+pub mod state_check;
 pub mod team;
 pub mod timestep;
 pub mod validate;

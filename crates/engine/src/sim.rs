@@ -149,6 +149,13 @@ impl Simulation {
 
     /// Wraps a state (e.g. from a checkpoint), building the derived data.
     pub fn from_state(state: State) -> Result<Self, EngineError> {
+        crate::state_check::check_state(&state, false)
+            .map_err(|r| invalid("state", r, "a consistent model state"))?;
+        state.config.validate()?;
+        crate::validate::validate_balls(&state.balls)?;
+        for w in &state.walls {
+            crate::validate::validate_wall(&mut w.clone())?;
+        }
         let team = threads_for(state.config.threads)?;
         let blocks = Blocks::build(state.balls.len(), &state.contacts, &state.wall_contacts);
         let cross = vec![CrossForce::default(); blocks.cross_len()];

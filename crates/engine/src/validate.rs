@@ -97,7 +97,15 @@ pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
             }
             *normal = unit(*normal, "normal")?;
             let u = *axis_u - axis_u.dot(*normal) * *normal;
-            *axis_u = unit(u, "axis_u (must not be parallel to the normal)")?;
+            let l = u.length();
+            if !(l.is_finite() && l > 1e-12 * axis_u.length()) {
+                return Err(invalid(
+                    &key("axis_u"),
+                    *axis_u,
+                    "a finite vector not parallel to the normal",
+                ));
+            }
+            *axis_u = u / l;
             for (k, v) in [("half_u", *half_u), ("half_v", *half_v)] {
                 if !(v.is_finite() && v > 0.0) {
                     return Err(invalid(&key(k), v, "> 0 m"));

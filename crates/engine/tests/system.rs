@@ -135,6 +135,82 @@ fn restart_from_checkpoint_is_bit_identical() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A damaged checkpoint is refused whichever byte is damaged (the body's checksum, the header's
+/// own checks), and a state whose arrays disagree is refused by `from_state`, naming what is wrong:
+/// never a panic, never a silently different model.
+#[test]
+fn damaged_checkpoints_and_inconsistent_states_are_refused() {
+    let dir = std::env::temp_dir().join(format!("soildem-damage-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (good, bad) = (dir.join("good.ckpt"), dir.join("bad.ckpt"));
+    let mut sim = pack_sim(1);
+    sim.run(200).unwrap();
+    sim.save_checkpoint(&good).unwrap();
+    let bytes = std::fs::read(&good).unwrap();
+    // Every byte of a short file, and a spread of bytes of a long one.
+    let step = (bytes.len() / 3000).max(1);
+    for i in (0..bytes.len()).step_by(step) {
+        let mut d = bytes.clone();
+        d[i] ^= 0x5a;
+        std::fs::write(&bad, &d).unwrap();
+        let r = std::panic::catch_unwind(|| Simulation::load_checkpoint(&bad, None));
+        let r = r.unwrap_or_else(|_| panic!("byte {i} damaged: panic"));
+        assert!(r.is_err(), "byte {i} damaged: accepted");
+    }
+    for cut in [0, 11, 19, bytes.len() / 2, bytes.len() - 1] {
+        std::fs::write(&bad, &bytes[..cut]).unwrap();
+        assert!(
+            Simulation::load_checkpoint(&bad, None).is_err(),
+            "cut at {cut}"
+        );
+    }
+    let mut long = bytes.clone();
+    long.push(0);
+    std::fs::write(&bad, &long).unwrap();
+    let msg = Simulation::load_checkpoint(&bad, None)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(msg.contains("after the checksum"), "{msg}");
+    let mut d = bytes.clone();
+    let mid = d.len() / 2;
+    d[mid] ^= 1;
+    std::fs::write(&bad, &d).unwrap();
+    let msg = Simulation::load_checkpoint(&bad, None)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(msg.contains("checksum"), "{msg}");
+    assert!(Simulation::load_checkpoint(&good, None).is_ok());
+    std::fs::remove_dir_all(&dir).ok();
+
+    let state = || sim.state.clone();
+    let refused = |s: State, what: &str| {
+        let msg = Simulation::from_state(s).err().expect(what).to_string();
+        assert!(msg.contains(what), "{msg}");
+    };
+    let mut s = state();
+    s.balls.velocity.pop();
+    refused(s, "balls.velocity");
+    let mut s = state();
+    s.bonds.pop();
+    refused(s, "bonds");
+    let mut s = state();
+    let last = s.contacts.len() - 1;
+    s.contacts[last].b = s.balls.len() as u32;
+    refused(s, &format!("contact {last}"));
+    let mut s = state();
+    s.contacts.swap(0, 1);
+    refused(s, "order");
+    let mut s = state();
+    s.wall_contacts[0].wall = 99;
+    refused(s, "wall 99");
+    let mut s = state();
+    s.config.threads = 1 << 20;
+    refused(s, "simulation.threads");
+    assert!(Simulation::from_state(state()).is_ok());
+}
+
 /// Undamped pack falling and settling in a box: the energy balance closes. Frictionless, the
 /// residual is the leapfrog's O(Δt²) error; with friction and bonds, the trapezoidal slip-energy
 /// estimate and the contact-impulse timing of impacts leave a few percent of the dissipated energy.

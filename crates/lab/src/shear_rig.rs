@@ -242,7 +242,7 @@ pub fn run_shear_test(
     if (specimen.size - size).abs().max_element() > 1e-6 * size.max_element() {
         return Err(LabError::config(
             "specimen.size",
-            specimen.size,
+            specimen.size.to_array(),
             &format!("the shear box L × L × 2h = {size} m (box_side, half_height, reading)"),
         ));
     }

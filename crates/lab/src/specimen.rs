@@ -309,7 +309,7 @@ pub fn generate(
     if !(size.is_finite() && size.min_element() > 2.0 * cfg.radius_max) {
         return Err(LabError::config(
             "specimen box",
-            size,
+            size.to_array(),
             "every side > 2 R_max",
         ));
     }

@@ -259,7 +259,7 @@ fn build_rig(specimen: &Specimen, cfg: &TriaxialConfig) -> Result<(TriaxialRig, 
     if !(specimen.size.is_finite() && specimen.size.min_element() > 0.0) {
         return Err(LabError::config(
             "specimen.size",
-            specimen.size,
+            specimen.size.to_array(),
             "three lengths > 0 m",
         ));
     }
