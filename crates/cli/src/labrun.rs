@@ -226,6 +226,46 @@ pub fn run_parallel<T: Send>(
         .collect()
 }
 
+/// Removes what an earlier envelope left in `out`, so that a run that fails or is interrupted never
+/// leaves a mixed set that looks complete: `summary.json`, `run.json`, and in every test folder
+/// `<prefix>_<σ>Pa` the files a test writes (its `result.json`, CSVs, `.part` files and VTK frames);
+/// a test folder left empty is removed. Files of other names are left alone.
+fn clear_old_envelope(out: &Path) -> Result<()> {
+    let remove = |p: &Path| -> Result<()> {
+        match std::fs::remove_file(p) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                Err(e).with_context(|| format!("cannot remove old output {}", p.display()))
+            }
+            _ => Ok(()),
+        }
+    };
+    remove(&out.join("summary.json"))?;
+    remove(&out.join("run.json"))?;
+    let Ok(entries) = std::fs::read_dir(out) else {
+        return Ok(());
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let test = name.ends_with("Pa") && name.contains('_') && e.path().is_dir();
+        if !test {
+            continue;
+        }
+        let dir = e.path();
+        for f in ["result.json", "history.csv", "cracks.csv"] {
+            remove(&dir.join(f))?;
+            remove(&dir.join(format!("{f}.part")))?;
+        }
+        let vtk = dir.join("vtk");
+        crate::output::clear_old_outputs(&vtk)?;
+        remove(&vtk.join("series.pvd.part"))?;
+        // Empty folders only: anything else the user put there stays.
+        std::fs::remove_dir(vtk.join("vtk")).ok();
+        std::fs::remove_dir(&vtk).ok();
+        std::fs::remove_dir(&dir).ok();
+    }
+    Ok(())
+}
+
 /// Runs one test per stress of an envelope side by side: each gets its folder `out/<name>`, an
 /// observer (progress bar, optional VTK), and `write` stores its files. Returns the results in the
 /// order of the stresses, or the first failure naming its stress.
@@ -237,6 +277,7 @@ pub fn run_envelope<R: Send>(
     test: impl Fn(f64, &mut TestObserver) -> Result<R, soildem_lab::LabError> + Sync,
     write: impl Fn(&Path, &R) -> Result<()> + Sync,
 ) -> Result<Vec<R>> {
+    clear_old_envelope(&o.out)?;
     let multi = multi_progress(o.quiet);
     let results = run_parallel(stresses.len(), workers(o.threads), |i| {
         let dir = o.out.join(&names[i]);
@@ -275,4 +316,57 @@ pub fn workers(threads: Option<usize>) -> usize {
 /// A name for a test at stress `s` [Pa], e.g. `sigma_48700Pa`.
 pub fn test_name(prefix: &str, s: f64) -> String {
     format!("{prefix}_{:.0}Pa", s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::clear_old_envelope;
+
+    /// An earlier envelope's files go, the user's own files stay (and keep their folders).
+    #[test]
+    fn old_envelope_outputs_are_removed_and_other_files_kept() {
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path();
+        let put = |p: &str| {
+            let p = out.join(p);
+            std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+            std::fs::write(p, "x").unwrap();
+        };
+        for f in [
+            "summary.json",
+            "run.json",
+            "sigma_50000Pa/result.json",
+            "sigma_50000Pa/history.csv",
+            "sigma_50000Pa/cracks.csv.part",
+            "sigma_50000Pa/vtk/series.pvd",
+            "sigma_50000Pa/vtk/vtk/balls_000001.vtp",
+            "sigma_80000Pa/result.json",
+            "sigma_80000Pa/notes.txt",
+            "mine.txt",
+        ] {
+            put(f);
+        }
+        clear_old_envelope(out).unwrap();
+        let left: Vec<String> = walk(out);
+        assert_eq!(left, ["mine.txt", "sigma_80000Pa/notes.txt"], "{left:?}");
+        // Nothing there: nothing to do.
+        clear_old_envelope(&out.join("absent")).unwrap();
+    }
+
+    fn walk(root: &std::path::Path) -> Vec<String> {
+        let mut v = Vec::new();
+        let mut stack = vec![root.to_path_buf()];
+        while let Some(d) = stack.pop() {
+            for e in std::fs::read_dir(&d).unwrap().flatten() {
+                if e.path().is_dir() {
+                    stack.push(e.path());
+                } else {
+                    let rel = e.path().strip_prefix(root).unwrap().to_path_buf();
+                    v.push(rel.to_string_lossy().into_owned());
+                }
+            }
+        }
+        v.sort();
+        v
+    }
 }

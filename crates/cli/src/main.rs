@@ -63,7 +63,7 @@ enum Command {
         #[arg(long, value_name = "DIR", default_value = "out/shear")]
         out: PathBuf,
         /// Normal stresses σ_n [Pa] (default 48700 54100 66700 79400).
-        #[arg(long = "normal-stress", value_name = "PA", num_args = 1..)]
+        #[arg(long = "normal-stress", value_name = "PA", num_args = 1.., allow_negative_numbers = true)]
         normal_stresses: Vec<f64>,
         /// Tests run side by side (default: the machine's cores).
         #[arg(long, value_name = "N", value_parser = thread_count)]
@@ -75,8 +75,8 @@ enum Command {
         #[arg(long)]
         vtk: bool,
         /// With --vtk: write every N-th output record as a frame.
-        #[arg(long, value_name = "N", default_value_t = 10)]
-        vtk_every: usize,
+        #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+        vtk_every: u64,
         /// Print nothing but errors and the result line.
         #[arg(long, short)]
         quiet: bool,
@@ -94,7 +94,7 @@ enum Command {
         #[arg(long, value_name = "DIR", default_value = "out/triaxial")]
         out: PathBuf,
         /// Confining stresses σ3 [Pa] (default 48700 54100 66700 79400).
-        #[arg(long = "confining-stress", value_name = "PA", num_args = 1..)]
+        #[arg(long = "confining-stress", value_name = "PA", num_args = 1.., allow_negative_numbers = true)]
         confining_stresses: Vec<f64>,
         /// Tests run side by side (default: the machine's cores).
         #[arg(long, value_name = "N", value_parser = thread_count)]
@@ -106,8 +106,8 @@ enum Command {
         #[arg(long)]
         vtk: bool,
         /// With --vtk: write every N-th output record as a frame.
-        #[arg(long, value_name = "N", default_value_t = 10)]
-        vtk_every: usize,
+        #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+        vtk_every: u64,
         /// Print nothing but errors and the result line.
         #[arg(long, short)]
         quiet: bool,
@@ -251,7 +251,7 @@ fn main() -> ExitCode {
             threads,
             specimen,
             vtk,
-            vtk_every,
+            vtk_every: vtk_every as usize,
             quiet,
         }),
         Command::Triaxial {
@@ -270,7 +270,7 @@ fn main() -> ExitCode {
             threads,
             specimen,
             vtk,
-            vtk_every,
+            vtk_every: vtk_every as usize,
             quiet,
         }),
         Command::Config { test } => config_cmd::print(matches!(test, TestKind::Shear)),

@@ -105,6 +105,13 @@ pub fn shear(o: &EnvelopeOptions) -> Result<()> {
             write_cracks(dir, &r.cracks)
         },
     )?;
+    for r in ok.iter().filter(|r| r.inertial_number > 1e-3) {
+        eprintln!(
+            "warning: the test at {} Pa reached an inertial number I = {:.2e} > 1e-3: it is not \
+             quasi-static (lower shear_velocity, or timestep with density scaling)",
+            r.normal_stress_target, r.inertial_number
+        );
+    }
     let env = if ok.len() >= 2 {
         Some(shear_envelope_fit(&ok)?)
     } else {

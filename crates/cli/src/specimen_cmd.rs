@@ -17,7 +17,10 @@ pub fn specimen(shear: bool, config: Option<&Path>, stem: &Path, quiet: bool) ->
         })?;
     }
     // Before the generation (minutes): can the files be written at all?
-    let probe = std::path::PathBuf::from(format!("{}.csv.part", stem.display()));
+    let probe = std::path::PathBuf::from(format!(
+        "{}.part",
+        specimen_io::specimen_paths(stem).0.display()
+    ));
     std::fs::File::create(&probe).with_context(|| {
         format!(
             "cannot write {} (--out {})",

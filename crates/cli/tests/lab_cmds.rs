@@ -239,4 +239,97 @@ fn specimen_file_round_trips_into_a_test() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(d.join("out/sigma_60000Pa/history.csv").is_file());
+
+    // What a specimen file must be: the refusals name the file and the fault.
+    let shear_with = |json: &Path| {
+        let o = soildem()
+            .args(["shear", "--quiet", "--normal-stress", "60000", "--config"])
+            .arg(&cfg)
+            .arg("--specimen")
+            .arg(json)
+            .arg("--out")
+            .arg(d.join("refused"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(!o.status.success() && !err.contains("panicked"), "{err}");
+        err
+    };
+    let csv = std::fs::read_to_string(stem.with_extension("csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    // A packing that lost balls no longer matches its report.
+    write(
+        &stem.with_extension("csv"),
+        &(lines[..lines.len() / 2].join("\n") + "\n"),
+    );
+    let err = shear_with(&stem.with_extension("json"));
+    assert!(err.contains("balls") && err.contains("report"), "{err}");
+    // A ball outside the box is named.
+    let mut moved = lines.clone();
+    let first: Vec<&str> = moved[1].split(',').collect();
+    let outside = format!("{},5,5,5,{}", first[0], first[4]);
+    moved[1] = &outside;
+    write(&stem.with_extension("csv"), &(moved.join("\n") + "\n"));
+    let err = shear_with(&stem.with_extension("json"));
+    assert!(
+        err.contains(&format!("ball {}", first[0])) && err.contains("outside"),
+        "{err}"
+    );
+    // The packing given where the report belongs.
+    let err = shear_with(&stem.with_extension("csv"));
+    assert!(err.contains(".json"), "{err}");
+    write(&stem.with_extension("csv"), &csv);
+    // A shear specimen is not a triaxial cell.
+    let o = soildem()
+        .args([
+            "triaxial",
+            "--quiet",
+            "--confining-stress",
+            "60000",
+            "--specimen",
+        ])
+        .arg(stem.with_extension("json"))
+        .arg("--out")
+        .arg(d.join("tx"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("specimen.size"),
+        "{err}"
+    );
+    // A dot in the stem stays in the file names.
+    let o = soildem()
+        .args(["specimen", "shear", "--quiet", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(d.join("ds.v2"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(d.join("ds.v2.csv").is_file() && d.join("ds.v2.json").is_file());
+}
+
+#[test]
+fn stress_lists_are_checked_before_any_test_runs() {
+    let d = tmp("stresses");
+    for args in [
+        ["shear", "--normal-stress", "-50000", "80000"],
+        ["shear", "--normal-stress", "50000.2", "50000.4"],
+        ["triaxial", "--confining-stress", "60000", "60000"],
+    ] {
+        let o = soildem()
+            .args(args)
+            .arg("--out")
+            .arg(d.join("o"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains("_stresses") && err.contains("allowed"),
+            "{err}"
+        );
+        assert!(!d.join("o").exists(), "{args:?}: ran before the check");
+    }
 }

@@ -20,3 +20,13 @@ pub use specimen::{generate, Method, Specimen, SpecimenConfig, SpecimenReport};
 pub mod triaxial;
 pub mod triaxial_config;
 pub mod triaxial_rig;
+
+/// The first stress of `list` [Pa] that rounds to the same whole pascal as an earlier one (the
+/// tests of a series are named, and their folders written, by the stress in whole pascals).
+pub fn repeated_stress(list: &[f64]) -> Option<f64> {
+    let label = |s: f64| format!("{s:.0}");
+    list.iter()
+        .enumerate()
+        .find(|(i, &s)| list[..*i].iter().any(|&t| label(t) == label(s)))
+        .map(|(_, &s)| s)
+}

@@ -32,7 +32,7 @@ pub enum StrengthForm {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct ContactParams {
-    /// Stiffness input convention.
+    /// Stiffness input convention: `contact`, `ball_series` or `deformability`.
     pub stiffness_input: StiffnessInput,
     /// Normal stiffness k_n [N/m] (contact or ball value, see `stiffness_input`).
     pub kn: f64,
@@ -64,7 +64,7 @@ pub struct BondParams {
     pub friction_angle: f64,
     /// Moment-contribution factor β̄ [-].
     pub moment_factor: f64,
-    /// Strength form.
+    /// Strength form: `pfc4` (σ̄_c, τ̄_c) or `pfc5` (c̄, φ̄).
     pub strength: StrengthForm,
     /// Bond gap g_b [m]: ball pairs with gap ≤ g_b are bonded (physics.md §5.3).
     pub gap: f64,
@@ -75,9 +75,9 @@ pub struct BondParams {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct WallParams {
-    /// Wall normal stiffness [N/m]; `None` uses the ball–ball k_n.
+    /// Wall normal stiffness [N/m]; left out: the ball–ball k_n.
     pub kn: Option<f64>,
-    /// Wall shear stiffness [N/m]; `None` uses the ball–ball k_s.
+    /// Wall shear stiffness [N/m]; left out: the ball–ball k_s.
     pub ks: Option<f64>,
     /// Wall friction μ_w [-].
     pub friction: f64,
@@ -265,6 +265,11 @@ impl Material {
         nonneg("contact.kn", self.contact.kn)?;
         nonneg("contact.ks", self.contact.ks)?;
         nonneg("contact.emod", self.contact.emod)?;
+        // The stiffness the convention reads must hold the balls apart.
+        match self.contact.stiffness_input {
+            StiffnessInput::Deformability => pos("contact.emod", self.contact.emod)?,
+            _ => pos("contact.kn", self.contact.kn)?,
+        }
         pos("contact.kratio", self.contact.kratio)?;
         nonneg("contact.friction", self.contact.friction)?;
         pos("bond.radius_multiplier", self.bond.radius_multiplier)?;

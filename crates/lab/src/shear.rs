@@ -79,7 +79,8 @@ pub struct ShearConfig {
     pub shear_velocity: f64,
     /// Total shear displacement δ_max [m] (paper: 30 mm).
     pub shear_displacement: f64,
-    /// Reading of the paper's box size against its particle count.
+    /// Reading of the paper's box size against its particle count: `physical` (the 200 mm box) or
+    /// `paper_count` (the box that holds `paper_ball_count` balls).
     pub reading: Reading,
     /// Particle count used by `reading = paper_count` [-] (Table 1: 1859).
     pub paper_ball_count: usize,
@@ -92,7 +93,7 @@ pub struct ShearConfig {
     /// Micro-parameters (Table 1 shear box column; missing keys keep them).
     #[serde(deserialize_with = "de_material")]
     pub material: Material,
-    /// When the bonds are installed.
+    /// When the bonds are installed: `before_load` or `after_load` (after consolidation under σ_n).
     pub bond_timing: BondTiming,
     /// Friction μ_p of the bottom plate and the top platen [-]; `None` takes the ball–ball μ. Rough plates
     /// grip the soil as a real box's serrated plates do; the side walls and flanges use `material.wall`.
@@ -105,7 +106,7 @@ pub struct ShearConfig {
     pub consolidation_tolerance: f64,
     /// … and the mean unbalanced-force ratio is below this [-].
     pub equilibrium_ratio: f64,
-    /// Safety cap on the consolidation steps; if reached, shearing starts anyway and the result says so.
+    /// Safety cap on the consolidation steps [steps]; if reached, shearing starts anyway and the result says so.
     pub consolidation_max_steps: u64,
     /// Gravity g = 9.81 m/s² in −z during the test (the weight adds ≈ ρ_b·g·2h ≈ 0.6 kPa at the bottom).
     pub gravity: bool,
@@ -120,7 +121,7 @@ pub struct ShearConfig {
     pub measurement_spheres: usize,
     /// Radius of the measurement spheres R_S [m]; each sphere must lie inside the box.
     pub measurement_radius: f64,
-    /// Sliding-fraction rule.
+    /// Sliding-fraction rule: `include_bonded` or `exclude_bonded`.
     pub sliding_rule: SlidingRule,
     /// Engine worker threads per test (1 lets the command-line tool run tests in parallel) [-].
     pub threads: usize,
@@ -218,6 +219,13 @@ impl ShearConfig {
                 ));
             }
         }
+        if let Some(s) = crate::repeated_stress(&self.normal_stresses) {
+            return Err(bad(
+                "normal_stresses",
+                &self.normal_stresses,
+                &format!("stresses that differ to the whole pascal ({s:.0} Pa comes twice; each test is named by it)"),
+            ));
+        }
         positive("shear_velocity", self.shear_velocity)?;
         if self.paper_ball_count == 0 {
             return Err(bad("paper_ball_count", 0, ">= 1"));
@@ -255,6 +263,19 @@ impl ShearConfig {
         }
         if self.density_scaling {
             positive("timestep", self.timestep)?;
+            // Quasi-static: a step moves the box or the platen by at most 1 % of the smallest radius.
+            let v = self.shear_velocity.max(self.servo_max_velocity);
+            let most = 0.01 * self.specimen.radius_min / v;
+            if self.timestep > most {
+                return Err(bad(
+                    "timestep",
+                    self.timestep,
+                    &format!(
+                        "<= {most:.3e} s: a step may move the box (shear_velocity) or the platen \
+                         (servo_max_velocity) by at most 1 % of specimen.radius_min"
+                    ),
+                ));
+            }
         }
         let o = self.output_interval;
         if !(o.is_finite() && o > 0.0 && o <= s) {
@@ -491,15 +512,31 @@ pub fn shear_envelope_fit(results: &[ShearResult]) -> Result<ShearEnvelope, LabE
         })
     };
     let col = |f: &dyn Fn(&ShearResult) -> f64| results.iter().map(f).collect::<Vec<f64>>();
+    // The corrected fits stand on the measured σ_c: when those coincide, the tests did not hold
+    // their σ_n (a consolidation that never converged, a platen that lost the specimen).
+    let fit_measured = |what: &str, sig: Vec<f64>, tau: Vec<f64>| {
+        fit_direct_shear(&sig, &tau).map_err(|e| {
+            LabError::config(
+                &format!("results.{what}"),
+                &sig,
+                &format!(
+                    "two or more distinct measured normal stresses ({e}); the tests did not hold \
+                     their σ_n: see `consolidation_converged` and the history of each result"
+                ),
+            )
+        })
+    };
     let sn = col(&|r| r.normal_stress_target);
     Ok(ShearEnvelope {
         peak: fit(sn.clone(), col(&|r| r.peak_shear_stress))?,
         residual: fit(sn, col(&|r| r.residual_shear_stress))?,
-        peak_corrected: fit(
+        peak_corrected: fit_measured(
+            "peak_normal_stress_corrected",
             col(&|r| r.peak_normal_stress_corrected),
             col(&|r| r.peak_shear_stress_corrected),
         )?,
-        residual_corrected: fit(
+        residual_corrected: fit_measured(
+            "residual_normal_stress_corrected",
             col(&|r| r.residual_normal_stress_corrected),
             col(&|r| r.residual_shear_stress_corrected),
         )?,

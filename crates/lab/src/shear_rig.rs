@@ -243,7 +243,10 @@ pub fn run_shear_test(
         return Err(LabError::config(
             "specimen.size",
             specimen.size.to_array(),
-            &format!("the shear box L × L × 2h = {size} m (box_side, half_height, reading)"),
+            &format!(
+                "the shear box L × L × 2h = [{}, {}, {}] m (box_side, half_height, reading)",
+                size.x, size.y, size.z
+            ),
         ));
     }
     let n = specimen.ids.len();
@@ -503,8 +506,9 @@ fn assumptions(
         ),
     });
     a.push(format!(
-        "specimen generation: {} (genesis friction {}, seed {}); the paper used gravitational settling, radius \
-         expansion reaches the target porosity exactly and is faster; it locks in a lateral stress of {:.0} Pa as \
+        "specimen generation: {} (genesis friction {}, seed {}); the paper used gravitational settling; radius \
+         expansion is faster and reaches the target porosity up to the scatter of the drawn radii (the ball \
+         count is the target solid volume over the mean ball volume); it locks in a lateral stress of {:.0} Pa as \
          the specimen enters the box (K0 = {:.2} after consolidation); box porosity {:.3}, interior (spheres) {:.3}",
         r.specimen.method,
         cfg.specimen.genesis_friction,

@@ -27,7 +27,7 @@ pub enum Method {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct SpecimenConfig {
-    /// Generation method.
+    /// Generation method: `expand` (radius expansion) or `settle` (rain under gravity).
     pub method: Method,
     /// Smallest radius R_min [m].
     pub radius_min: f64,
@@ -35,7 +35,7 @@ pub struct SpecimenConfig {
     pub radius_max: f64,
     /// Target porosity n [-].
     pub porosity: f64,
-    /// Seed of the random generator (positions and radii).
+    /// Seed of the random generator (positions and radii) [-].
     pub seed: u64,
     /// Friction μ used while the specimen forms [-] (lower gives a denser pack).
     pub genesis_friction: f64,
@@ -43,7 +43,7 @@ pub struct SpecimenConfig {
     pub min_coordination: u32,
     /// Equilibrium criterion: mean unbalanced-force ratio [-].
     pub equilibrium_ratio: f64,
-    /// Safety cap on the number of genesis steps.
+    /// Safety cap on the number of genesis steps [steps].
     pub max_steps: u64,
 }
 
@@ -114,7 +114,7 @@ pub struct SpecimenReport {
     pub floaters: usize,
     /// Genesis steps run.
     pub steps: u64,
-    /// Generation method.
+    /// Generation method: `expand` (radius expansion) or `settle` (rain under gravity).
     pub method: String,
 }
 

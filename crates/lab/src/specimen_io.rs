@@ -27,10 +27,26 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), LabError> {
     std::fs::rename(&tmp, path).map_err(|e| LabError::io(path, e))
 }
 
-/// Writes the packing CSV at `stem.csv` and the metadata at `stem.json`; returns both paths.
+/// The packing CSV and the metadata JSON of the specimen stem `stem`: `STEM.csv` and `STEM.json`
+/// (a dot in the stem stays: `ds.v2` gives `ds.v2.csv`; a stem given as `ds.csv` or `ds.json`
+/// names the same pair as `ds`).
+pub fn specimen_paths(stem: &Path) -> (PathBuf, PathBuf) {
+    let base = match stem.extension().and_then(|e| e.to_str()) {
+        Some("csv" | "json") => stem.with_extension(""),
+        _ => stem.to_path_buf(),
+    };
+    let with = |ext: &str| {
+        let mut s = base.clone().into_os_string();
+        s.push(ext);
+        PathBuf::from(s)
+    };
+    (with(".csv"), with(".json"))
+}
+
+/// Writes the packing CSV at `STEM.csv` and the metadata at `STEM.json` ([`specimen_paths`]);
+/// returns both paths.
 pub fn save(spec: &Specimen, stem: &Path) -> Result<(PathBuf, PathBuf), LabError> {
-    let csv = stem.with_extension("csv");
-    let json = stem.with_extension("json");
+    let (csv, json) = specimen_paths(stem);
     let mut text = String::from("id,x,y,z,radius\n");
     for i in 0..spec.ids.len() {
         let p = spec.positions[i];
@@ -97,6 +113,12 @@ pub fn read_packing(path: &Path) -> Result<Packing, LabError> {
 
 /// Loads a specimen from `stem.json` (and the packing it names).
 pub fn load(json: &Path) -> Result<Specimen, LabError> {
+    if json.extension().is_some_and(|e| e == "csv") {
+        return Err(LabError::io(
+            json,
+            "this is a packing; pass the specimen's .json (its report, which names the packing)",
+        ));
+    }
     let text = std::fs::read_to_string(json).map_err(|e| LabError::io(json, e))?;
     let meta: Meta = serde_json::from_str(&text).map_err(|e| LabError::io(json, e))?;
     if meta.format != "soildem-specimen-1" {
@@ -107,8 +129,42 @@ pub fn load(json: &Path) -> Result<Specimen, LabError> {
     }
     let csv = json.parent().unwrap_or(Path::new(".")).join(&meta.packing);
     let (ids, positions, radii) = read_packing(&csv)?;
+    if ids.len() != meta.report.balls {
+        return Err(LabError::io(
+            &csv,
+            format!(
+                "holds {} balls, but its specimen report {} says {}: the files do not belong together \
+                 (or one is damaged)",
+                ids.len(),
+                json.display(),
+                meta.report.balls
+            ),
+        ));
+    }
+    let size = DVec3::from_array(meta.size);
+    if !(size.is_finite() && size.min_element() > 0.0) {
+        return Err(LabError::io(
+            json,
+            format!("box size {:?} (allowed: three lengths > 0 m)", meta.size),
+        ));
+    }
+    // A specimen's balls lie in its box [0, L_x] × [0, L_y] × [0, H] (centres inside; a ball may
+    // press into a wall by a small overlap).
+    if let Some(i) = (0..ids.len()).find(|&i| {
+        let p = positions[i];
+        !(p.cmpge(DVec3::ZERO).all() && p.cmple(size).all())
+    }) {
+        let p = positions[i];
+        return Err(LabError::io(
+            &csv,
+            format!(
+                "ball {} at [{}, {}, {}] m lies outside the specimen box [0, {}] × [0, {}] × [0, {}] m",
+                ids[i], p.x, p.y, p.z, size.x, size.y, size.z
+            ),
+        ));
+    }
     Ok(Specimen {
-        size: DVec3::from_array(meta.size),
+        size,
         density: meta.density,
         ids,
         positions,

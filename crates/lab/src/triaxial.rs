@@ -263,6 +263,16 @@ fn build_rig(specimen: &Specimen, cfg: &TriaxialConfig) -> Result<(TriaxialRig, 
             "three lengths > 0 m",
         ));
     }
+    if (specimen.size - cfg.size).abs().max_element() > 1e-6 * cfg.size.max_element() {
+        return Err(LabError::config(
+            "specimen.size",
+            specimen.size.to_array(),
+            &format!(
+                "the triaxial cell `size` = [{}, {}, {}] m of the configuration",
+                cfg.size.x, cfg.size.y, cfg.size.z
+            ),
+        ));
+    }
     let m = &cfg.material;
     let mut balls = Balls::new();
     for i in 0..n {

@@ -47,7 +47,7 @@ pub struct TriaxialServo {
     pub gain_factor: f64,
     /// Largest wall speed (PFC5 `velocity-max`) [m/s].
     pub max_velocity: f64,
-    /// Steps between updates of the servo areas A_x = L_y H, A_y = L_x H, A_z = L_x L_y.
+    /// Steps between updates of the servo areas A_x = L_y H, A_y = L_x H, A_z = L_x L_y [steps].
     pub area_interval: u64,
 }
 
@@ -69,9 +69,9 @@ pub struct TriaxialConsolidation {
     pub tolerance: f64,
     /// Mean unbalanced-force ratio below this value [-].
     pub equilibrium_ratio: f64,
-    /// Steps between checks (two consecutive checks must pass).
+    /// Steps between checks (two consecutive checks must pass) [steps].
     pub check_interval: u64,
-    /// Cap on the consolidation steps; a test that reaches it goes on, flagged `converged = false`.
+    /// Cap on the consolidation steps [steps]; a test that reaches it goes on, flagged `converged = false`.
     pub max_steps: u64,
 }
 
@@ -95,7 +95,7 @@ pub struct TriaxialConfig {
     /// Specimen generation (missing keys take the triaxial defaults, not the direct-shear ones).
     #[serde(deserialize_with = "de_specimen")]
     pub specimen: SpecimenConfig,
-    /// Material (missing keys take [`Material::triaxial`]).
+    /// Material (missing keys take the triaxial column of Table 1).
     #[serde(deserialize_with = "de_material")]
     pub material: Material,
     /// Confining stresses σ₃ of the envelope [Pa].
@@ -106,7 +106,7 @@ pub struct TriaxialConfig {
     pub final_axial_strain: f64,
     /// Optional earlier stop after the peak.
     pub stop_after_peak: Option<PostPeakStop>,
-    /// When the bonds are installed.
+    /// When the bonds are installed: `before_consolidation`, `after_consolidation` or `none`.
     pub bonding: BondTiming,
     /// Wall servo.
     pub servo: TriaxialServo,
@@ -119,7 +119,7 @@ pub struct TriaxialConfig {
     pub timestep: f64,
     /// Axial strain between two history records, Δε_a [-].
     pub output_interval: f64,
-    /// Worker threads of the engine.
+    /// Worker threads of the engine [-].
     pub threads: usize,
 }
 
@@ -179,7 +179,16 @@ pub(crate) fn overlay<'de, T: Serialize + DeserializeOwned, D: Deserializer<'de>
     let user = serde_json::Value::deserialize(d)?;
     let mut v = serde_json::to_value(&base).map_err(D::Error::custom)?;
     merge(&mut v, user);
-    serde_json::from_value(v).map_err(|e| D::Error::custom(format!("{key}: {e}")))
+    // The path of the key at fault (`bond.kn`) goes into the message.
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        if path == "." || path.is_empty() {
+            D::Error::custom(format!("{key}: {inner}"))
+        } else {
+            D::Error::custom(format!("{key}.{path}: {inner}"))
+        }
+    })
 }
 
 fn de_specimen<'de, D: Deserializer<'de>>(d: D) -> Result<SpecimenConfig, D::Error> {
@@ -211,6 +220,13 @@ impl TriaxialConfig {
         }
         if let Some(s) = self.confining_stresses.iter().find(|s| !pos(**s)) {
             return bad("confining_stresses", s, "every σ₃ > 0 Pa");
+        }
+        if let Some(s) = crate::repeated_stress(&self.confining_stresses) {
+            return bad(
+                "confining_stresses",
+                &self.confining_stresses,
+                &format!("stresses that differ to the whole pascal ({s:.0} Pa comes twice; each test is named by it)"),
+            );
         }
         if !pos(self.platen_velocity) {
             return bad("platen_velocity", &self.platen_velocity, "> 0 m/s");
@@ -259,6 +275,18 @@ impl TriaxialConfig {
         }
         if !pos(self.timestep) {
             return bad("timestep", &self.timestep, "> 0 s");
+        }
+        // Quasi-static: a step moves the loading platen by at most 1 % of the smallest radius.
+        let most = 0.01 * self.specimen.radius_min / self.platen_velocity;
+        if self.density_scaling && self.timestep > most {
+            return bad(
+                "timestep",
+                &self.timestep,
+                &format!(
+                    "<= {most:.3e} s: a step may move the platen (platen_velocity) by at most 1 % \
+                     of specimen.radius_min"
+                ),
+            );
         }
         if !(self.output_interval > 0.0 && self.output_interval <= self.final_axial_strain) {
             return bad(

@@ -371,6 +371,21 @@ fn bad_configs_are_rejected_with_the_key() {
             "shear.timestep",
         ),
         (
+            // A step would move the box by 5 mm: not quasi-static.
+            ShearConfig {
+                timestep: 1.0,
+                ..Default::default()
+            },
+            "shear.timestep",
+        ),
+        (
+            ShearConfig {
+                normal_stresses: vec![50e3, 60e3, 50e3 + 0.2],
+                ..Default::default()
+            },
+            "shear.normal_stresses",
+        ),
+        (
             ShearConfig {
                 output_interval: 0.5,
                 ..Default::default()

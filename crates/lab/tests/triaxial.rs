@@ -174,7 +174,9 @@ fn fcc_array_strength_full_rig() {
         drop: 0.003,
         extra_strain: 2e-5,
     });
-    let res = run_triaxial_test(&fcc_specimen(3, 0.01, 2650.0), &cfg, sigma3, &mut Silent).unwrap();
+    let spec = fcc_specimen(3, 0.01, 2650.0);
+    cfg.size = spec.size;
+    let res = run_triaxial_test(&spec, &cfg, sigma3, &mut Silent).unwrap();
     assert!(res.consolidation.converged, "{:?}", res.consolidation);
     let (i, peak) = res
         .history
@@ -383,6 +385,11 @@ fn config_validation_names_the_key() {
         let e = cfg.validate().unwrap_err().to_string();
         assert!(e.contains(key), "{json}: {e}");
     };
+    check(r#"{"timestep": 1.0}"#, "triaxial.timestep");
+    check(
+        r#"{"confining_stresses": [50000.0, 50000.4]}"#,
+        "triaxial.confining_stresses",
+    );
     check(
         r#"{"final_axial_strain": 1.5}"#,
         "triaxial.final_axial_strain",
