@@ -151,14 +151,8 @@ fn validate(o: &SuiteOptions) -> Result<()> {
     }
     if let Some(path) = &o.csv {
         // Before the runs (a minute or more): can the file be written at all?
-        let probe = PathBuf::from(format!("{}.part", path.display()));
-        std::fs::File::create(&probe).map_err(|e| {
-            anyhow::anyhow!(
-                "invalid value for `--csv`: cannot write {}: {e}",
-                probe.display()
-            )
-        })?;
-        std::fs::remove_file(&probe).ok();
+        crate::output::check_writable(path)
+            .map_err(|e| anyhow::anyhow!("invalid value for `--csv`: {e:#}"))?;
     }
     Ok(())
 }

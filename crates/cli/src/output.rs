@@ -72,6 +72,15 @@ pub fn clear_old_outputs(dir: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Checks, before a long computation, that `PATH.part` (the name the file is first written under)
+/// can be created; removes the probe again.
+pub fn check_writable(path: &Path) -> Result<()> {
+    let probe = PathBuf::from(format!("{}.part", path.display()));
+    std::fs::File::create(&probe).with_context(|| format!("cannot write {}", probe.display()))?;
+    std::fs::remove_file(&probe).ok();
+    Ok(())
+}
+
 /// One CSV file being written as `NAME.part`.
 pub struct PartFile {
     /// Final path `DIR/NAME` [-].

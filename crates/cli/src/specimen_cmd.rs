@@ -17,18 +17,8 @@ pub fn specimen(shear: bool, config: Option<&Path>, stem: &Path, quiet: bool) ->
         })?;
     }
     // Before the generation (minutes): can the files be written at all?
-    let probe = std::path::PathBuf::from(format!(
-        "{}.part",
-        specimen_io::specimen_paths(stem).0.display()
-    ));
-    std::fs::File::create(&probe).with_context(|| {
-        format!(
-            "cannot write {} (--out {})",
-            probe.display(),
-            stem.display()
-        )
-    })?;
-    std::fs::remove_file(&probe).ok();
+    crate::output::check_writable(&specimen_io::specimen_paths(stem).0)
+        .with_context(|| format!("--out {}", stem.display()))?;
     let spec = if shear {
         crate::shear_cmd::specimen_for(
             &crate::shear_cmd::resolve_config(config, &[])?,
