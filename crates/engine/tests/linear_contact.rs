@@ -55,6 +55,10 @@ fn oscillation_period_and_energy_conservation() {
         sim.step().unwrap();
         sim.energy().mechanical()
     };
+    // The drift is measured against the oscillation's own energy ½mv0², not against e0, which
+    // also holds the static strain energy of the two preloaded overlaps (k_n·u0² = 1e-5 J, 25 × as
+    // much): relative to e0 a 25 × larger drift would pass.
+    let e_osc = 0.5 * mass() * v0 * v0;
     let mut crossings = Vec::new();
     let mut prev = sim.balls().position[0].x;
     let mut max_dev: f64 = 0.0;
@@ -69,7 +73,7 @@ fn oscillation_period_and_energy_conservation() {
         }
         prev = x;
         let e = sim.energy().mechanical();
-        max_dev = max_dev.max((e - e0).abs() / e0);
+        max_dev = max_dev.max((e - e0).abs() / e_osc);
     }
     let measured = (crossings.last().unwrap() - crossings[0]) / (crossings.len() - 1) as f64;
     let rel = (measured - period).abs() / period;
@@ -104,9 +108,14 @@ fn local_damping_half_cycle_decay() {
         assert!(peaks.len() >= 3);
         for w in peaks.windows(2).take(3) {
             let r = w[1] / w[0];
-            eprintln!("alpha {alpha}: half-cycle ratio {r:.5} (analytic {expected:.5})");
+            eprintln!(
+                "alpha {alpha}: half-cycle ratio {r:.7} (analytic {expected:.7}, error {:.1e})",
+                r - expected
+            );
+            // The peaks are sampled at the step where v changes sign, within ωΔt/2 ≈ 1.6e-4 rad of
+            // the turning point: a relative error of order (ωΔt)², measured ≤ 2.2e-7.
             assert!(
-                (r - expected).abs() < 2e-3,
+                (r - expected).abs() < 1e-6,
                 "alpha {alpha}: ratio {r} vs {expected}"
             );
         }
@@ -134,9 +143,13 @@ fn viscous_restitution_of_a_drop() {
         sim.run(20000).unwrap();
         let v_out = sim.balls().velocity[0].z;
         let measured = v_out / v_in;
-        eprintln!("restitution: target {e}, measured {measured:.5}");
-        // Full dashpot (dp_mode 0): Kawaguchi's e(β) holds for the linear spring-dashpot.
-        assert!((measured - e).abs() < 2e-3, "e = {e}: measured {measured}");
+        eprintln!(
+            "restitution: target {e}, measured {measured:.6} (error {:.1e})",
+            measured - e
+        );
+        // Full dashpot (dp_mode 0): Kawaguchi's e(β) holds for the linear spring-dashpot; the
+        // contact's start and end fall between steps, O(1/5000) of the contact time.
+        assert!((measured - e).abs() < 5e-4, "e = {e}: measured {measured}");
         assert!(sim.wall_contacts().iter().all(|c| !c.is_active()));
     }
 }
@@ -167,9 +180,16 @@ fn coulomb_sliding_on_a_wall() {
             sim.run(40_000).unwrap();
             let v = sim.balls().velocity[0].x;
             let w = sim.balls().angular_velocity[0].y;
-            assert!((v - 5.0 / 7.0 * v0).abs() < 1e-3 * v0, "rolling speed {v}");
+            eprintln!(
+                "rolling: v/v0 = {:.7} (5/7 = {:.7}), ωR/v0 = {:.7}",
+                v / v0,
+                5.0 / 7.0,
+                w * R / v0
+            );
+            // Measured: 3.1e-5 v0 off 5/7, ωR − v = 1.1e-4 v0 (the shear spring's elastic creep).
+            assert!((v - 5.0 / 7.0 * v0).abs() < 1e-4 * v0, "rolling speed {v}");
             assert!(
-                (w * R - v).abs() < 1e-3 * v0,
+                (w * R - v).abs() < 3e-4 * v0,
                 "rolling without slip: ωR = {}",
                 w * R
             );
@@ -179,18 +199,20 @@ fn coulomb_sliding_on_a_wall() {
             sim.run(steps).unwrap();
             let v = sim.balls().velocity[0].x;
             let expected = v0 - mu * g * sim.time();
-            assert!((v - expected).abs() < 1e-3 * v0, "v {v} vs {expected}");
+            // Measured: v exact to 1e-9 v0; x off by 1e-5 (the leapfrog's half-step offset).
+            assert!((v - expected).abs() < 1e-6 * v0, "v {v} vs {expected}");
             let x = sim.balls().position[0].x;
             let xe = v0 * sim.time() - 0.5 * mu * g * sim.time().powi(2);
-            assert!((x - xe).abs() < 1e-3 * xe, "x {x} vs {xe}");
+            assert!((x - xe).abs() < 3e-5 * xe, "x {x} vs {xe}");
             // Slip energy = friction work μmg·x.
             let slip = sim.energy().slip;
             eprintln!(
-                "sliding: v {v:.6} vs {expected:.6}, slip energy {slip:e} vs {:e}",
+                "sliding: v {v:.9} vs {expected:.9}, x {x:.9e} vs {xe:.9e}, slip energy {slip:e} vs {:e}",
                 mu * m * g * x
             );
             let we = mu * m * g * x;
-            assert!((slip - we).abs() < 1e-2 * we, "slip energy {slip} vs {we}");
+            // The trapezoidal slip work of a steady slide is exact up to the overlap's settling.
+            assert!((slip - we).abs() < 1e-6 * we, "slip energy {slip} vs {we}");
         }
     }
 }

@@ -67,9 +67,25 @@ fn axial_pull_force_and_tensile_break() {
         (f - expected).abs() < 1e-9 * expected.abs(),
         "F̄n {f} vs {expected}"
     );
+    // Bond strain energy ½k̄_nĀδ² (physics.md §7).
+    let e = sim.energy().bond_strain;
+    let e_expected = 0.5 * KBN * AREA * delta * delta;
+    assert!(
+        (e - e_expected).abs() < 1e-9 * e_expected,
+        "bond strain energy {e} vs {e_expected}"
+    );
     let crack = run_to_break(&mut sim, 200_000);
     assert_eq!(crack.mode, CrackMode::Tension);
     let delta_star = sn / KBN; // 1 mm
+                               // The energy released by the crack is the bond's at the breaking opening, δ* to δ* + v·Δt
+                               // (the step that reaches δ*): ½k̄nĀδ² between ½k̄nĀδ*² and (1 + vΔt/δ*)² times it.
+    let e_star = 0.5 * KBN * AREA * delta_star * delta_star;
+    let most = e_star * (1.0 + v * dt / delta_star).powi(2);
+    assert!(
+        crack.energy >= e_star * (1.0 - 1e-12) && crack.energy <= most * (1.0 + 1e-12),
+        "crack energy {} vs ½k̄nĀδ*² {e_star} .. {most}",
+        crack.energy
+    );
     let t_break = crack.time;
     assert!(
         (t_break - delta_star / v).abs() <= 1.01 * dt,
@@ -118,6 +134,48 @@ fn bending_moment_and_break() {
     assert_eq!(crack.mode, CrackMode::Tension);
     let theta_star = sn / (KBN * R);
     let t_star = theta_star / (2.0 * w);
+    assert!(
+        (crack.time - t_star).abs() <= 1.01 * dt,
+        "break at {} vs {t_star}",
+        crack.time
+    );
+}
+
+/// Bending of a bond with λ̄ = 0.7 and β̄ = 0.5 between balls of radii 1 and 1.5 mm:
+/// R̄ = λ̄·min(R_A, R_B), M̄_b = −k̄_nĪθ on B (against B's spin), and the bond breaks in tension at
+/// θ* = σ̄_c/(β̄k̄_nR̄) (physics.md §3.1, §3.4, §8.1), where β̄ = 1 would break it at half that.
+#[test]
+fn bending_break_with_moment_factor_radius_multiplier_and_unequal_radii() {
+    let (ra, rb, lambda, beta) = (R, 1.5 * R, 0.7, 0.5);
+    let (sn, w, dt) = (1.0e6, 1.0, 1e-6);
+    let mut cfg = config(0.0, 0.0, 0.5, dt);
+    cfg.bond = Some(bond_model(lambda, KBN, KBS, sn, 1e12, beta));
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::ZERO, ra, RHO);
+    balls.push(2, DVec3::new(ra + rb, 0.0, 0.0), rb, RHO);
+    balls.angular_velocity[0] = -DVec3::Y * w;
+    balls.angular_velocity[1] = DVec3::Y * w;
+    balls.fixity = vec![FIX_TRANSLATION | FIX_ROTATION; 2];
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    assert_eq!(sim.install_bonds(1e-9).unwrap(), 1);
+    let rbar = lambda * ra;
+    assert!(
+        (bond(&sim).radius - rbar).abs() < 1e-15,
+        "R̄ {}",
+        bond(&sim).radius
+    );
+    sim.run(1000).unwrap();
+    let theta = 2.0 * w * dt * 1000.0;
+    let i = PI * rbar.powi(4) / 4.0;
+    let expected = -DVec3::Y * (KBN * i * theta);
+    let mb = bond(&sim).mb;
+    assert!(
+        (mb - expected).length() < 1e-9 * expected.length(),
+        "M̄b {mb} vs {expected}"
+    );
+    let crack = run_to_break(&mut sim, 2_000_000);
+    assert_eq!(crack.mode, CrackMode::Tension);
+    let t_star = sn / (beta * KBN * rbar) / (2.0 * w);
     assert!(
         (crack.time - t_star).abs() <= 1.01 * dt,
         "break at {} vs {t_star}",
@@ -314,15 +372,22 @@ fn bonded_chain_torsion() {
     // Stop the twist and let the chain settle.
     sim.balls_mut().angular_velocity[n - 1] = DVec3::ZERO;
     sim.run(200_000).unwrap();
-    let theta = w * (200_000.0 - 1.0) * 1e-6;
+    let theta = w * 200_000.0 * 1e-6; // 200,000 steps of ωΔt at the tip
     let g = kbs * 2.0 * r;
     let j = PI * r.powi(4) / 2.0;
     let l = 2.0 * r * (n - 1) as f64;
     let t_beam = g * j * theta / l;
+    let worst = sim
+        .bonds()
+        .iter()
+        .map(|(_, _, b)| ((b.mt.abs() - t_beam) / t_beam).abs())
+        .fold(0.0, f64::max);
+    eprintln!("torsion: worst bond torque error {worst:e} (of GJθ/L = {t_beam:e} N·m)");
     for (_, _, b) in sim.bonds() {
         let rel = (b.mt.abs() - t_beam) / t_beam;
+        // Springs in series, settled: exact up to rounding (measured 8e-15).
         assert!(
-            rel.abs() < 0.01,
+            rel.abs() < 1e-9,
             "bond torque {} vs GJθ/L {t_beam} (rel {rel:e})",
             b.mt
         );

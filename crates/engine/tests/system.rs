@@ -56,12 +56,85 @@ fn servo_converges_geometrically() {
     }
 }
 
+/// The same rig with a stress target: the servo turns σ into a force through the rectangle's area
+/// (taken from the wall when not given), converges by (1 − α) a step to σ·A; with a small speed
+/// limit the wall advances at exactly that speed while the error is large.
+#[test]
+fn servo_stress_target_and_speed_limit() {
+    let (kn, dt) = (2e4, 1e-5);
+    let mut balls = Balls::new();
+    for (k, x) in [-0.01, 0.0, 0.01].iter().enumerate() {
+        balls.push(k as u64 + 1, DVec3::new(*x, 0.0, 0.0), R, RHO);
+    }
+    balls.fixity = vec![FIX_TRANSLATION | FIX_ROTATION; 3];
+    let top = |servo: Servo| {
+        let mut w = Wall::new(
+            1,
+            WallShape::Rectangle {
+                center: DVec3::new(0.0, 0.0, R - 1e-6),
+                normal: -DVec3::Z,
+                axis_u: DVec3::X,
+                half_u: 0.05,
+                half_v: 0.04,
+            },
+            kn,
+            kn / 2.0,
+            0.0,
+        );
+        w.servo = Some(servo);
+        w
+    };
+    let area = 0.1 * 0.08;
+    let (sigma, alpha) = (125.0, 0.5); // Pa: σ·A = 1 N
+    let cfg = config(kn, kn / 2.0, 0.5, dt);
+    let servo = Servo {
+        target: ServoTarget::Stress(sigma),
+        gain_factor: alpha,
+        max_velocity: 10.0,
+        area: 0.0,
+    };
+    let mut sim = Simulation::new(cfg.clone(), balls.clone(), vec![top(servo)]).unwrap();
+    let a = sim.walls()[0].servo.as_ref().unwrap().area;
+    assert!((a - area).abs() < 1e-15, "servo area {a} vs {area}");
+    sim.step().unwrap();
+    let mut errs = vec![sigma * area - sim.walls()[0].normal_force()];
+    for _ in 0..12 {
+        sim.step().unwrap();
+        errs.push(sigma * area - sim.walls()[0].normal_force());
+    }
+    for w in errs.windows(2) {
+        let ratio = w[1] / w[0];
+        assert!((ratio - (1.0 - alpha)).abs() < 1e-6, "ratio {ratio}");
+    }
+    // Speed limit: 1 µm/s, far below what the gain asks for.
+    let vmax = 1e-6;
+    let slow = Servo {
+        max_velocity: vmax,
+        ..servo
+    };
+    let mut sim = Simulation::new(cfg, balls, vec![top(slow)]).unwrap();
+    sim.run(3).unwrap();
+    let z0 = sim.walls()[0].displacement.z;
+    sim.run(100).unwrap();
+    let dz = sim.walls()[0].displacement.z - z0;
+    // Pressing down (−z), 100 steps at the limit.
+    assert!(
+        (dz + 100.0 * vmax * dt).abs() < 1e-9 * 100.0 * vmax * dt,
+        "moved {dz} m in 100 steps at the limit {vmax} m/s"
+    );
+    assert!(sim.walls()[0].normal_force() < 0.5 * sigma * area);
+}
+
 #[test]
 fn bit_identical_for_one_and_two_threads() {
     let mut a = pack_sim(1);
     let mut b = pack_sim(2);
+    // Three members cut the blocks differently again (an odd count: one member's run is shorter).
+    let mut c = pack_sim(3);
     a.run(2000).unwrap();
     b.run(2000).unwrap();
+    c.run(2000).unwrap();
+    assert_eq!(fingerprint(&a), fingerprint(&c));
     assert!(
         a.state.rebuilds > 2,
         "the test should cross neighbour rebuilds"
@@ -216,7 +289,7 @@ fn damaged_checkpoints_and_inconsistent_states_are_refused() {
 /// estimate and the contact-impulse timing of impacts leave a few percent of the dissipated energy.
 #[test]
 fn energy_balance_of_a_settling_pack() {
-    for (mu, tol) in [(0.0, 1e-3), (0.6, 3e-2)] {
+    for (mu, tol) in [(0.0, 1e-3), (0.6, 6e-2)] {
         let mut sim = pack_sim(1);
         sim.state.config.local_damping = 0.0;
         sim.state.config.contact.friction = mu;
@@ -230,10 +303,24 @@ fn energy_balance_of_a_settling_pack() {
         sim.reset_energy();
         sim.run(6000).unwrap();
         let e = sim.energy();
-        let scale = e.body_work.abs().max(e.mechanical());
+        let dissipated = e.slip + e.dashpot + e.bond_break + e.local_damping;
+        // Frictionless, the residual is the leapfrog's error: measured against the work done; with
+        // friction, against the dissipated energy whose estimate leaves it.
+        let scale = if mu == 0.0 {
+            e.body_work.abs().max(e.mechanical())
+        } else {
+            dissipated
+        };
         let rel = e.residual().abs() / scale;
-        eprintln!("mu {mu}: residual/work = {rel:.2e} (slip {:.3e} J, body work {:.3e} J, bond strain {:.3e} J)", e.slip, e.body_work, e.bond_strain);
-        assert!(e.body_work > 0.0 && e.bond_strain > 0.0);
+        eprintln!(
+            "mu {mu}: residual {:.3e} J = {rel:.2e} of the {} (slip {:.3e} J, dissipated {dissipated:.3e} J, body work {:.3e} J, bond strain {:.3e} J)",
+            e.residual(),
+            if mu == 0.0 { "work" } else { "dissipated energy" },
+            e.slip,
+            e.body_work,
+            e.bond_strain
+        );
+        assert!(e.body_work > 0.0 && e.bond_strain > 0.0 && dissipated > 0.0);
         assert!(rel < tol, "mu {mu}: energy residual {rel:e}");
     }
 }
