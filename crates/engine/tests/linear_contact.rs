@@ -313,3 +313,84 @@ fn separated_pair_is_cleared_once_and_starts_afresh_on_new_contact() {
         c.fs.length()
     );
 }
+
+/// The dashpot modes of physics.md §1.3 (PFC5 `dp_mode`): with the full dashpot the normal force
+/// on the wall turns to tension as the ball leaves it; `no_tension` (and `both`) cut the dashpot so
+/// that F_n + F^d_n ≥ 0, which returns more of the energy.
+#[test]
+fn dashpot_no_tension_mode_never_pulls() {
+    let beta = 0.5;
+    let omega = (KN / mass()).sqrt();
+    let dt = PI / omega / 5000.0;
+    let bounce = |mode: DashpotMode| {
+        let mut cfg = config(KN, 0.5 * KN, 0.0, dt);
+        cfg.dashpot = Some(Dashpot {
+            normal_ratio: beta,
+            shear_ratio: 0.0,
+            mode,
+        });
+        let mut balls = Balls::new();
+        balls.push(1, DVec3::new(0.0, 0.0, R + 1e-6), R, RHO);
+        balls.velocity[0] = DVec3::new(0.0, 0.0, -0.1);
+        let walls = vec![plane(1, DVec3::ZERO, DVec3::Z, KN, 0.5 * KN, 0.0)];
+        let mut sim = Simulation::new(cfg, balls, walls).unwrap();
+        let mut least = f64::INFINITY;
+        for _ in 0..20_000 {
+            sim.step().unwrap();
+            // The wall's force from the ball along −z: compression positive.
+            least = least.min(-sim.walls()[0].force.z);
+        }
+        (least, sim.balls().velocity[0].z / 0.1)
+    };
+    let (full_least, full_e) = bounce(DashpotMode::Full);
+    assert!(
+        full_least < 0.0,
+        "the full dashpot pulls at the end: {full_least}"
+    );
+    // Kawaguchi's e(β) for the full dashpot, as in `viscous_restitution_of_a_drop`.
+    let e = (-PI * beta / (1.0 - beta * beta).sqrt()).exp();
+    assert!((full_e - e).abs() < 5e-4, "{full_e} vs {e}");
+    for mode in [DashpotMode::NoTension, DashpotMode::Both] {
+        let (least, e_cut) = bounce(mode);
+        assert!(least >= 0.0, "{mode:?}: tension {least}");
+        assert!(e_cut > full_e + 0.01, "{mode:?}: e {e_cut} vs {full_e}");
+    }
+}
+
+/// `no_shear_while_sliding` (and `both`): a sliding contact's shear force is the Coulomb limit
+/// alone, so a ball sliding on a floor with its spin held decelerates at exactly μg (physics.md
+/// §1.3); the full shear dashpot adds c_s·v_s on top and brakes it harder.
+#[test]
+fn dashpot_shear_off_while_sliding() {
+    let (g, mu, v0, dt) = (9.81, 0.3, 0.2, 1e-6);
+    let slide = |mode: DashpotMode| {
+        let mut cfg = config(KN, 0.5 * KN, mu, dt);
+        cfg.gravity = DVec3::new(0.0, 0.0, -g);
+        cfg.dashpot = Some(Dashpot {
+            normal_ratio: 0.0,
+            shear_ratio: 0.3,
+            mode,
+        });
+        let mut balls = Balls::new();
+        let z0 = R - mass() * g / KN;
+        balls.push(1, DVec3::new(0.0, 0.0, z0), R, RHO);
+        balls.velocity[0] = DVec3::new(v0, 0.0, 0.0);
+        balls.fixity[0] = FIX_ROTATION;
+        let walls = vec![plane(1, DVec3::ZERO, DVec3::Z, KN, 0.5 * KN, mu)];
+        let mut sim = Simulation::new(cfg, balls, walls).unwrap();
+        sim.run(20_000).unwrap();
+        (sim.balls().velocity[0].x, v0 - mu * g * sim.time())
+    };
+    for mode in [DashpotMode::NoShearWhileSliding, DashpotMode::Both] {
+        let (v, expected) = slide(mode);
+        assert!(
+            (v - expected).abs() < 1e-6 * v0,
+            "{mode:?}: v {v} vs {expected}"
+        );
+    }
+    let (v, expected) = slide(DashpotMode::Full);
+    assert!(
+        v < expected - 1e-3 * v0,
+        "full dashpot: v {v} vs Coulomb alone {expected}"
+    );
+}
