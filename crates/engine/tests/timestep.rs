@@ -3,6 +3,7 @@
 mod common;
 use common::*;
 use soildem_engine::*;
+use std::f64::consts::PI;
 
 /// Two balls in contact, one fixed: K_tran = k_n + k_s, K_rot = k_s·R² for the free one.
 #[test]
@@ -23,6 +24,48 @@ fn critical_timestep_of_a_pair() {
         "{dt} vs {expected}"
     );
     assert_eq!(ball, Some(1));
+}
+
+/// The same pair bonded, with dashpots, on the automatic timestep (physics.md §1.4): the contact
+/// adds K_tran = (k_n + k_s)/(√(1+β²) − β)² + (k̄_n + k̄_s)Ā and K_rot = k̄_nĪ + k̄_sJ̄ +
+/// (k_s/(√(1+β²) − β)² + k̄_sĀ)R² to the free ball, and Δt = 0.8·min(√(m/K_tran), √(I/K_rot)).
+#[test]
+fn critical_timestep_of_a_bonded_damped_pair_and_the_safety_factor() {
+    let (kn, ks, r, rho) = (1e5, 4e4, 0.001, 2600.0);
+    let (kbn, kbs, lambda, beta) = (1e9, 4e8, 0.8, 0.3);
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::ZERO, r, rho);
+    balls.push(2, DVec3::new(2.0 * r - 1e-7, 0.0, 0.0), r, rho);
+    balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
+    let mut cfg = config(kn, ks, 0.5, 1e-8);
+    cfg.timestep = Timestep::Auto { safety: 0.8 };
+    cfg.bond = Some(bond_model(lambda, kbn, kbs, 1e12, 1e12, 1.0));
+    cfg.dashpot = Some(Dashpot {
+        normal_ratio: beta,
+        shear_ratio: beta,
+        mode: DashpotMode::Full,
+    });
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    assert_eq!(sim.install_bonds(1e-6).unwrap(), 1);
+    sim.step().unwrap();
+    let (m, i) = (sim.balls().mass[1], sim.balls().inertia[1]);
+    let rb = lambda * r;
+    let (a, ib, jb) = (PI * rb * rb, PI * rb.powi(4) / 4.0, PI * rb.powi(4) / 2.0);
+    let f = ((1.0 + beta * beta).sqrt() - beta).powi(2);
+    let k_tran = (kn + ks) / f + (kbn + kbs) * a;
+    let k_rot = kbn * ib + kbs * jb + (ks / f + kbs * a) * r * r;
+    let expected = (m / k_tran).sqrt().min((i / k_rot).sqrt());
+    let (dt, ball) = sim.critical_timestep();
+    assert!(
+        (dt - expected).abs() < 1e-9 * expected,
+        "{dt} vs {expected}"
+    );
+    assert_eq!(ball, Some(1));
+    assert!(
+        (sim.dt() - 0.8 * expected).abs() < 1e-9 * expected,
+        "timestep {} vs 0.8 × {expected}",
+        sim.dt()
+    );
 }
 
 /// A free ball bonded between two fixed ones on a line: a mass on springs of total stiffness 2k
@@ -127,4 +170,55 @@ fn overflowing_bond_stress_and_energy_are_errors() {
         "{msg}"
     );
     assert!(msg.contains("ball 2") && msg.contains("kinetic"), "{msg}");
+}
+
+/// Density scaling (physics.md §1.4): a fixed Δt twenty times the critical one of the true masses
+/// is accepted; the inertial mass and inertia become K·(Δt/0.8)², so that the critical timestep of
+/// the scaled model is Δt/0.8; the weight keeps the true mass, so a ball resting on a wall settles
+/// at the overlap mg/k_n.
+#[test]
+fn density_scaling_raises_the_inertia_and_keeps_the_weight() {
+    let (kn, ks, r, rho, g) = (1e5, 4e4, 0.001f64, 2600.0, 9.81);
+    let m = rho * 4.0 / 3.0 * PI * r.powi(3);
+    let true_critical = (m / (kn + ks)).sqrt();
+    let dt = 20.0 * true_critical;
+    let mut cfg = config(kn, ks, 0.5, dt);
+    cfg.density_scaling = true;
+    cfg.gravity = DVec3::new(0.0, 0.0, -g);
+    cfg.local_damping = 0.7;
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::new(0.0, 0.0, r - 1e-7), r, rho);
+    balls.fixity[0] = FIX_ROTATION;
+    let walls = vec![Wall::new(
+        1,
+        WallShape::Plane {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+        },
+        kn,
+        ks,
+        0.5,
+    )];
+    let mut sim = Simulation::new(cfg, balls, walls).expect("a scaled model accepts the timestep");
+    let b = sim.balls();
+    assert_eq!(b.mass[0], m);
+    let scaled = (kn + ks) * (dt / 0.8).powi(2);
+    assert!(
+        (b.inertial_mass[0] - scaled).abs() < 1e-12 * scaled,
+        "inertial mass {} vs {scaled}",
+        b.inertial_mass[0]
+    );
+    let (critical, _) = sim.critical_timestep();
+    assert!(
+        (critical - dt / 0.8).abs() < 1e-9 * dt,
+        "{critical} vs {}",
+        dt / 0.8
+    );
+    sim.run(5000).unwrap();
+    let overlap = r - sim.balls().position[0].z;
+    let expected = m * g / kn;
+    assert!(
+        (overlap - expected).abs() < 1e-9 * expected,
+        "overlap {overlap} vs mg/k_n {expected}"
+    );
 }
