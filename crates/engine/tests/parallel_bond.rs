@@ -393,3 +393,90 @@ fn bonded_chain_torsion() {
         );
     }
 }
+
+/// Objectivity of the bond's shear force (physics.md §3.6): a bond sheared by u = 10 µm, then
+/// turned rigidly by a quarter turn — about an axis normal to the bond, then about the bond's own
+/// axis — keeps |F̄_s| and turns it with the pair: the relative motion of a rigid rotation is zero,
+/// so what is left is the frame rotation alone.
+#[test]
+fn sheared_bond_turns_with_a_rigid_rotation() {
+    let dt = 1e-6;
+    let mut cfg = config(0.0, 0.0, 0.5, dt);
+    cfg.bond = Some(bond_model(1.0, KBN, KBS, 1e12, 1e12, 1.0));
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::ZERO, R, RHO);
+    balls.push(2, DVec3::new(2.0 * R, 0.0, 0.0), R, RHO);
+    balls.fixity = vec![FIX_TRANSLATION | FIX_ROTATION; 2];
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    assert_eq!(sim.install_bonds(1e-9).unwrap(), 1);
+    // Shear: B moves 10 µm along y.
+    sim.balls_mut().velocity[1] = DVec3::Y * 0.01;
+    sim.run(1000).unwrap();
+    sim.balls_mut().velocity[1] = DVec3::ZERO;
+    sim.step().unwrap();
+    let normal = |sim: &Simulation| {
+        let p = &sim.balls().position;
+        (p[1] - p[0]).normalize()
+    };
+    let fs0 = bond(&sim).fs;
+    let s0 = fs0.length();
+    assert!((s0 / (KBS * AREA * 1e-5) - 1.0).abs() < 1e-3, "|F̄s| {s0}");
+    let n0 = normal(&sim);
+    // F̄s lies in the plane ⊥ n; record it in the pair's frame (n, e = ẑ × n, ẑ).
+    let e0 = DVec3::Z.cross(n0).normalize();
+    assert!(fs0.dot(n0).abs() < 1e-12 * s0 && fs0.dot(DVec3::Z).abs() < 1e-12 * s0);
+    let along = fs0.dot(e0);
+    // Rigid rotation at Ω about `axis` through the pair's centre, a quarter turn.
+    let turn = |sim: &mut Simulation, axis: DVec3| {
+        let omega = 10.0;
+        let steps = (0.5 * std::f64::consts::PI / (omega * dt)).round() as u64;
+        for _ in 0..steps {
+            let p = sim.balls().position.clone();
+            let c = 0.5 * (p[0] + p[1]);
+            for i in 0..2 {
+                sim.balls_mut().velocity[i] = (axis * omega).cross(p[i] - c);
+                sim.balls_mut().angular_velocity[i] = axis * omega;
+            }
+            sim.step().unwrap();
+        }
+        steps as f64 * omega * dt
+    };
+    // About z (⊥ n): the pair's frame turns with it, F̄s keeps its component along e = ẑ × n.
+    let phi = turn(&mut sim, DVec3::Z);
+    let (n1, fs1) = (normal(&sim), bond(&sim).fs);
+    assert!(
+        (n1.dot(n0) - phi.cos()).abs() < 1e-6,
+        "the pair turned by {phi}"
+    );
+    let e1 = DVec3::Z.cross(n1).normalize();
+    eprintln!(
+        "about z: |F̄s| {:.12e} → {:.12e}, along e {along:.12e} → {:.12e}",
+        s0,
+        fs1.length(),
+        fs1.dot(e1)
+    );
+    assert!(
+        (fs1.length() - s0).abs() < 1e-9 * s0,
+        "|F̄s| {} vs {s0}",
+        fs1.length()
+    );
+    assert!(
+        (fs1.dot(e1) - along).abs() < 1e-9 * s0,
+        "F̄s did not turn with the pair"
+    );
+    // About n itself: F̄s turns about n by the same angle, from e towards n × e = ẑ.
+    let n = normal(&sim);
+    let phi = turn(&mut sim, n);
+    let fs2 = bond(&sim).fs;
+    let expected = along * (e1 * phi.cos() + n.cross(e1) * phi.sin());
+    eprintln!("about n: F̄s {fs2} vs {expected}");
+    assert!(
+        (fs2 - expected).length() < 1e-9 * s0,
+        "F̄s {fs2} vs {expected}"
+    );
+    assert!(
+        bond(&sim).mt.abs() < 1e-12 * s0 * R,
+        "no relative twist: M̄t {}",
+        bond(&sim).mt
+    );
+}
