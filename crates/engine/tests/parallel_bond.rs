@@ -433,8 +433,8 @@ fn sheared_bond_turns_with_a_rigid_rotation() {
         for _ in 0..steps {
             let p = sim.balls().position.clone();
             let c = 0.5 * (p[0] + p[1]);
-            for i in 0..2 {
-                sim.balls_mut().velocity[i] = (axis * omega).cross(p[i] - c);
+            for (i, x) in p.iter().enumerate() {
+                sim.balls_mut().velocity[i] = (axis * omega).cross(*x - c);
                 sim.balls_mut().angular_velocity[i] = axis * omega;
             }
             sim.step().unwrap();
