@@ -222,3 +222,55 @@ fn density_scaling_raises_the_inertia_and_keeps_the_weight() {
         "overlap {overlap} vs mg/k_n {expected}"
     );
 }
+
+/// The bonded chain's dispersion (physics.md §8.3): a chain of 20 free balls between two fixed ones,
+/// bonds only (k = k̄_nĀ), started in its p-th standing mode (velocities v_j ∝ sin(jpπ/21)), moves
+/// in that mode alone at ω_p = 2√(k/m)·sin(pπ/42), the leapfrog's ω̃ = (2/Δt)·asin(ω_pΔt/2).
+#[test]
+fn bonded_chain_modes_follow_the_dispersion_relation() {
+    let (r, rho, kbn) = (0.001f64, 2600.0, 1e9);
+    let (free, dt) = (20usize, 1e-7);
+    let m = rho * 4.0 / 3.0 * PI * r.powi(3);
+    let k = kbn * PI * r * r;
+    for p in [1usize, 3, 10] {
+        let mut cfg = config(0.0, 0.0, 0.0, dt);
+        cfg.bond = Some(bond_model(1.0, kbn, kbn, 1e15, 1e15, 1.0));
+        let mut balls = Balls::new();
+        for j in 0..free + 2 {
+            balls.push(j as u64, DVec3::new(2.0 * r * j as f64, 0.0, 0.0), r, rho);
+            balls.fixity[j] = FIX_ROTATION;
+        }
+        balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
+        balls.fixity[free + 1] = FIX_TRANSLATION | FIX_ROTATION;
+        let q = p as f64 * PI / (free + 1) as f64; // q·L
+        for j in 1..=free {
+            balls.velocity[j] = DVec3::X * (1e-4 * (j as f64 * q).sin());
+        }
+        let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+        assert_eq!(sim.install_bonds(1e-9).unwrap(), free + 1);
+        let omega = 2.0 * (k / m).sqrt() * (0.5 * q).sin();
+        let discrete = 2.0 / dt * (0.5 * omega * dt).asin();
+        // Period from the velocity's sign changes of one ball over four periods.
+        let j = 2; // no mode has a node there (2p/21 is never whole)
+        let steps = (4.0 * 2.0 * PI / discrete / dt) as usize + 10;
+        let (mut prev, mut crossings) = (sim.balls().velocity[j].x, Vec::new());
+        for _ in 0..steps {
+            sim.step().unwrap();
+            let v = sim.balls().velocity[j].x;
+            if prev > 0.0 && v <= 0.0 {
+                crossings.push(sim.time() - dt * v / (v - prev));
+            }
+            prev = v;
+        }
+        assert!(
+            crossings.len() >= 4,
+            "mode {p}: {} crossings",
+            crossings.len()
+        );
+        let period = (crossings.last().unwrap() - crossings[0]) / (crossings.len() - 1) as f64;
+        let measured = 2.0 * PI / period;
+        let rel = (measured - discrete) / discrete;
+        eprintln!("mode {p}: ω {measured:.6e} rad/s, dispersion {discrete:.6e} (rel {rel:.1e})");
+        assert!(rel.abs() < 1e-9, "mode {p}: ω {measured} vs {discrete}");
+    }
+}
