@@ -7,28 +7,35 @@ use soildem_engine::*;
 
 /// A wall servo pressing on fixed balls of known total stiffness K: with gain G = α/(KΔt) the force
 /// error shrinks by (1 − α) every step.
-#[test]
-fn servo_converges_geometrically() {
-    let kn = 2e4;
-    let dt = 1e-5;
+/// The servo rig: three fixed balls in a row under a rectangle platen (half sizes 50 mm × `half_v`)
+/// that touches each by 1 µm, of stiffness `kn`.
+fn servo_rig(kn: f64, half_v: f64) -> (Balls, Wall) {
     let mut balls = Balls::new();
     for (k, x) in [-0.01, 0.0, 0.01].iter().enumerate() {
         balls.push(k as u64 + 1, DVec3::new(*x, 0.0, 0.0), R, RHO);
     }
     balls.fixity = vec![FIX_TRANSLATION | FIX_ROTATION; 3];
-    let mut top = Wall::new(
+    let top = Wall::new(
         1,
         WallShape::Rectangle {
             center: DVec3::new(0.0, 0.0, R - 1e-6),
             normal: -DVec3::Z,
             axis_u: DVec3::X,
             half_u: 0.05,
-            half_v: 0.05,
+            half_v,
         },
         kn,
         kn / 2.0,
         0.0,
     );
+    (balls, top)
+}
+
+#[test]
+fn servo_converges_geometrically() {
+    let kn = 2e4;
+    let dt = 1e-5;
+    let (balls, mut top) = servo_rig(kn, 0.05);
     let target = 1.0; // N
     for alpha in [0.2, 0.5, 0.8] {
         top.servo = Some(Servo {
@@ -62,25 +69,9 @@ fn servo_converges_geometrically() {
 #[test]
 fn servo_stress_target_and_speed_limit() {
     let (kn, dt) = (2e4, 1e-5);
-    let mut balls = Balls::new();
-    for (k, x) in [-0.01, 0.0, 0.01].iter().enumerate() {
-        balls.push(k as u64 + 1, DVec3::new(*x, 0.0, 0.0), R, RHO);
-    }
-    balls.fixity = vec![FIX_TRANSLATION | FIX_ROTATION; 3];
+    let (balls, wall) = servo_rig(kn, 0.04);
     let top = |servo: Servo| {
-        let mut w = Wall::new(
-            1,
-            WallShape::Rectangle {
-                center: DVec3::new(0.0, 0.0, R - 1e-6),
-                normal: -DVec3::Z,
-                axis_u: DVec3::X,
-                half_u: 0.05,
-                half_v: 0.04,
-            },
-            kn,
-            kn / 2.0,
-            0.0,
-        );
+        let mut w = wall.clone();
         w.servo = Some(servo);
         w
     };
