@@ -124,7 +124,22 @@ fn servo_holds_normal_stress_while_shearing() {
     assert_eq!(r.history.len(), 31);
     assert!((r.history.last().unwrap().shear_displacement - 0.006).abs() < 1e-9);
     assert!(r.peak_shear_stress > 0.3 * 54.1e3 && r.peak_shear_stress < 1.5 * 54.1e3);
-    assert!(r.peak_shear_stress_corrected >= r.peak_shear_stress);
+    // The corrected area L(L − δ) (physics.md §4.3): at the nominal peak τ_c = τ·L/(L − δ), and the
+    // corrected peak is at least that; every record obeys the same ratio.
+    let l = cfg.box_side;
+    for h in &r.history {
+        let ratio = l / (l - h.shear_displacement);
+        assert!(
+            (h.shear_stress_corrected - h.shear_stress * ratio).abs()
+                <= 1e-9 * h.shear_stress.abs().max(1.0),
+            "τ_c {} vs τ·L/(L − δ) {} at δ = {}",
+            h.shear_stress_corrected,
+            h.shear_stress * ratio,
+            h.shear_displacement
+        );
+    }
+    let at_peak = r.peak_shear_stress * l / (l - r.peak_displacement);
+    assert!(r.peak_shear_stress_corrected >= at_peak * (1.0 - 1e-12));
     assert!(r.inertial_number > 0.0 && r.inertial_number < 1e-3);
     // Every ball stays in the box, to within a small overlap with the walls: at σ = 54 kPa a wall ball
     // carries ≈ σ(2R)² ≈ 2 N on average, an overlap of ≈ 0.1 mm with k_n = 2·10⁴ N/m; force chains
