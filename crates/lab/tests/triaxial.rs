@@ -93,6 +93,28 @@ fn fcc_config(f: f64) -> TriaxialConfig {
 /// axisymmetrically along a cube axis, fail at σ_zz/σ_xx = 2(1 + f)/(1 − f) = 3.714 for f = 0.3 (the
 /// inclined contacts slide, the contacts in the xy planes open). The derivation assumes an infinite
 /// array, where symmetry forbids rotations; here the array is built directly with its ball spins
+/// The diagonal of the mean stress tensor of a model from its contacts (Love–Weber, compression
+/// positive): σ_ii = (1/V)[Σ_ball–ball L_i F_i + Σ_ball–wall (x_p − x_C)_i f_i], with L = x_B − x_A
+/// and F the force of A on B, f the force of the wall on the ball [Pa].
+fn contact_stress(sim: &Simulation, volume: f64) -> (f64, f64, f64) {
+    let x = &sim.balls().position;
+    let mut s = DVec3::ZERO;
+    for (c, bond, k) in sim.contacts() {
+        let mut f = c.normal * c.normal_force(k) + c.fs;
+        if bond.is_bonded() {
+            f += c.normal * bond.fn_ + bond.fs;
+        }
+        s += (x[c.b as usize] - x[c.a as usize]) * f;
+    }
+    for c in sim.wall_contacts().iter().filter(|c| c.is_active()) {
+        let r = sim.balls().radius[c.ball as usize];
+        let on_ball = -(c.normal * c.fn_ + c.fs);
+        s += (-(r + c.gap) * c.normal) * on_ball;
+    }
+    let s = s / volume;
+    (s.x, s.y, s.z)
+}
+
 /// fixed and driven with the rig's servo and loading functions.
 #[test]
 fn fcc_array_strength_ratio() {
@@ -135,6 +157,25 @@ fn fcc_array_strength_ratio() {
         .unwrap();
     assert!(out.converged, "{out:?}");
     let start = rig.cell();
+    // The wall stresses (force over the face area of the current separations, physics.md §4.4)
+    // against the specimen's own mean stress from its contacts, Love–Weber (1/V)Σ L ⊗ F: in
+    // equilibrium the two are the same tensor, whatever area formula the rig might get wrong.
+    let (sxx, syy, szz) = contact_stress(&rig.sim, start.lx * start.ly * start.h);
+    eprintln!(
+        "consolidated: walls σ = ({:.1}, {:.1}, {:.1}) Pa, contacts ({sxx:.1}, {syy:.1}, {szz:.1}) Pa",
+        start.sigma_xx, start.sigma_yy, start.sigma_zz
+    );
+    for (w, c) in [
+        (start.sigma_xx, sxx),
+        (start.sigma_yy, syy),
+        (start.sigma_zz, szz),
+    ] {
+        // Measured 4e-5 of σ₃ (the consolidation stops at an unbalanced-force ratio, not at rest).
+        assert!(
+            (w - c).abs() < 1e-4 * sigma3,
+            "walls {w} Pa, contacts {c} Pa"
+        );
+    }
     rig.start_axial_loading(cfg.platen_velocity, sigma3)
         .unwrap();
     let steps =
@@ -147,6 +188,22 @@ fn fcc_array_strength_ratio() {
         peak = peak.max(last);
         worst_servo = worst_servo.max(now.max_error(&LATERAL_WALLS, sigma3));
     }
+    let end = rig.cell();
+    let (sxx, _, szz) = contact_stress(&rig.sim, end.lx * end.ly * end.h);
+    eprintln!(
+        "loaded: walls σ_xx {:.1}, σ_zz {:.1} Pa; contacts {sxx:.1}, {szz:.1} Pa",
+        end.sigma_xx, end.sigma_zz
+    );
+    assert!(
+        (end.sigma_xx - sxx).abs() < 1e-5 * end.sigma_xx,
+        "σ_xx walls {} contacts {sxx}",
+        end.sigma_xx
+    );
+    assert!(
+        (end.sigma_zz - szz).abs() < 1e-5 * end.sigma_zz,
+        "σ_zz walls {} contacts {szz}",
+        end.sigma_zz
+    );
     let eps = strains(&start, &rig.cell()).axial;
     let err = peak / theory - 1.0;
     eprintln!(
