@@ -10,7 +10,7 @@ use soildem_lab::triaxial::{
     generate_triaxial_specimen, run_triaxial_test, triaxial_envelope_fit, BondTiming, PostPeakStop,
     TriaxialConfig, TriaxialResult,
 };
-use soildem_lab::triaxial_rig::{strains, ServoSettings, TriaxialRig, LATERAL_WALLS};
+use soildem_lab::triaxial_rig::{strains, CellState, ServoSettings, TriaxialRig, LATERAL_WALLS};
 use std::sync::OnceLock;
 
 /// A small version of the default test: 0.25 × 0.25 × 0.5 m (about 380 balls of 20–26 mm), the
@@ -89,10 +89,6 @@ fn fcc_config(f: f64) -> TriaxialConfig {
     cfg
 }
 
-/// Thornton (1979) / ITC ArrayStrength: rigid equal balls in FCC order with friction f, loaded
-/// axisymmetrically along a cube axis, fail at σ_zz/σ_xx = 2(1 + f)/(1 − f) = 3.714 for f = 0.3 (the
-/// inclined contacts slide, the contacts in the xy planes open). The derivation assumes an infinite
-/// array, where symmetry forbids rotations; here the array is built directly with its ball spins
 /// The diagonal of the mean stress tensor of a model from its contacts (Love–Weber, compression
 /// positive): σ_ii = (1/V)[Σ_ball–ball L_i F_i + Σ_ball–wall (x_p − x_C)_i f_i], with L = x_B − x_A
 /// and F the force of A on B, f the force of the wall on the ball [Pa].
@@ -115,12 +111,15 @@ fn contact_stress(sim: &Simulation, volume: f64) -> (f64, f64, f64) {
     (s.x, s.y, s.z)
 }
 
+/// Thornton (1979) / ITC ArrayStrength: rigid equal balls in FCC order with friction f, loaded
+/// axisymmetrically along a cube axis, fail at σ_zz/σ_xx = 2(1 + f)/(1 − f) = 3.714 for f = 0.3 (the
+/// inclined contacts slide, the contacts in the xy planes open). The derivation assumes an infinite
+/// array, where symmetry forbids rotations; here the array is built directly with its ball spins
 /// fixed and driven with the rig's servo and loading functions.
-#[test]
-fn fcc_array_strength_ratio() {
-    let (r, f, sigma3) = (0.01, 0.3, 1.0e5);
-    let theory = 2.0 * (1.0 + f) / (1.0 - f);
-    let cfg = fcc_config(f);
+/// The FCC array of 3 × 3 × 3 cells (r = 1 cm, spins fixed) in the cell, consolidated to σ₃ with
+/// the rig's servo: the rig and the consolidated state.
+fn consolidated_fcc(cfg: &TriaxialConfig, sigma3: f64) -> (TriaxialRig, CellState) {
+    let r = 0.01;
     let spec = fcc_specimen(3, r, 2650.0);
     assert_eq!(spec.radii.len(), 4 * 4 * 4 + 3 * 3 * 3 * 4); // (n+1)³ corners + 3n²(n+1) face centres
     let m = &cfg.material;
@@ -157,6 +156,15 @@ fn fcc_array_strength_ratio() {
         .unwrap();
     assert!(out.converged, "{out:?}");
     let start = rig.cell();
+    (rig, start)
+}
+
+#[test]
+fn fcc_array_strength_ratio() {
+    let (f, sigma3) = (0.3, 1.0e5);
+    let theory = 2.0 * (1.0 + f) / (1.0 - f);
+    let cfg = fcc_config(f);
+    let (mut rig, start) = consolidated_fcc(&cfg, sigma3);
     // The wall stresses (force over the face area of the current separations, physics.md §4.4)
     // against the specimen's own mean stress from its contacts, Love–Weber (1/V)Σ L ⊗ F: in
     // equilibrium the two are the same tensor, whatever area formula the rig might get wrong.
