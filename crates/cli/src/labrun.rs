@@ -281,14 +281,15 @@ pub fn run_envelope<R: Send>(
     let multi = multi_progress(o.quiet);
     let results = run_parallel(stresses.len(), workers(o.threads), |i| {
         let dir = o.out.join(&names[i]);
-        std::fs::create_dir_all(&dir)
-            .with_context(|| format!("cannot create {}", dir.display()))?;
         let vtk = o.vtk.then(|| dir.join("vtk"));
         let mut obs =
             TestObserver::new(&names[i], multi.as_ref(), vtk, o.quiet).with_vtk_every(o.vtk_every);
         let r = test(stresses[i], &mut obs);
         obs.finish()?;
         let r = r?;
+        // Made once the test has a result: a test refused or failed leaves no empty folder.
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create {}", dir.display()))?;
         write(&dir, &r)?;
         Ok(r)
     });
