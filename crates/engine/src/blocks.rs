@@ -188,11 +188,24 @@ pub fn set_vector_lanes(enabled: bool) {
     VECTOR_LANES.store(enabled, Ordering::Relaxed);
 }
 
-/// True when this process evaluates the contact laws eight contacts at a time.
+/// True when this process evaluates the contact laws eight contacts at a time: the switch is on
+/// and the processor has every extension the eight-lane code is compiled for (AVX-512 F, VL, DQ,
+/// BW and CD, BMI1, BMI2, POPCNT, LZCNT: every processor with AVX-512 since Skylake-SP). No fused
+/// multiply–add is among them: the lanes do the one-contact code's IEEE operations.
 pub fn vector_lanes() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        VECTOR_LANES.load(Ordering::Relaxed) && std::arch::is_x86_feature_detected!("avx512f")
+        use std::arch::is_x86_feature_detected as has;
+        VECTOR_LANES.load(Ordering::Relaxed)
+            && has!("avx512f")
+            && has!("avx512vl")
+            && has!("avx512dq")
+            && has!("avx512bw")
+            && has!("avx512cd")
+            && has!("bmi1")
+            && has!("bmi2")
+            && has!("popcnt")
+            && has!("lzcnt")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -220,8 +233,10 @@ pub(crate) fn block_forces(
     block_forces_body::<f64>(base, job, walls, balls, p, wall_sums, approach)
 }
 
+/// The contact laws compiled for the extensions [`vector_lanes`] checks (measured with
+/// `bench/ab.sh --bonded`, N = 2,000: 9.30 against 9.00 M particle-steps/s with `avx512f` alone).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx512cd,bmi1,bmi2,popcnt,lzcnt")]
 unsafe fn block_forces_avx512(
     base: usize,
     job: &mut ForcePass,
