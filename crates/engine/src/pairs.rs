@@ -13,7 +13,7 @@ use crate::contacts::{
 };
 use crate::lanes::{f64_offset, f64_stride, offsets};
 use crate::lanes::{Lanes, Real, V3};
-use crate::law::bond::{section, Bond, BondLoads, Crack};
+use crate::law::bond::{section, Bond, BondLoads, BondModel, Crack};
 use crate::law::damping::Dashpot;
 use crate::law::linear::{linear_law, LinearUpdate};
 use crate::law::FrameRotation;
@@ -442,28 +442,24 @@ pub fn engaged_lanes<L: Lanes>(
         let (mut f, mut ta, mut tb) = (force.at(l), torque_a.at(l), torque_b.at(l));
         if let (true, Some((model, bfn, bfs, bmt, bmb, intact))) = (bonded[l], &loads) {
             (bond.fn_, bond.fs, bond.mt, bond.mb) = (bfn[l], bfs.at(l), bmt[l], bmb.at(l));
-            if !L::mask_get(*intact, l) {
-                if let Some((mode, sigma, tau)) = bond.check_failure(model) {
-                    cracks.push(Crack {
-                        step: p.step,
-                        time: p.time,
-                        id1: balls.id[ia],
-                        id2: balls.id[ib],
-                        position: balls.x.get(ia) + law.la.get(l) * n,
-                        mode,
-                        sigma,
-                        tau,
-                        energy: bond.strain_energy(model),
-                    });
-                    bond.break_with(mode);
-                    c.flags &= !INTACT;
-                    // A broken bond carries nothing this step: the linear part alone.
-                    (f, ta, tb) = (
-                        law.force.lane(l),
-                        law.torque_a.lane(l),
-                        law.torque_b.lane(l),
-                    );
-                }
+            if !L::mask_get(*intact, l)
+                && check_bond(
+                    bond,
+                    c,
+                    model,
+                    balls,
+                    (ia, ib),
+                    law.la.get(l) * n,
+                    p,
+                    cracks,
+                )
+            {
+                // A broken bond carries nothing this step: the linear part alone.
+                (f, ta, tb) = (
+                    law.force.lane(l),
+                    law.torque_a.lane(l),
+                    law.torque_b.lane(l),
+                );
             }
         }
         c.normal = n;
@@ -482,4 +478,38 @@ pub fn engaged_lanes<L: Lanes>(
             };
         }
     }
+}
+
+/// The exact strength test of a bond the fast test could not pass (physics.md §3.4): breaks it
+/// and records its crack if it fails (true). Kept out of the laws' loop, where it is rarely needed.
+#[cold]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn check_bond(
+    bond: &mut Bond,
+    c: &mut BallContact,
+    model: &BondModel,
+    balls: &BallView,
+    (ia, ib): (usize, usize),
+    arm: DVec3,
+    p: &StepParams,
+    cracks: &mut Vec<Crack>,
+) -> bool {
+    let Some((mode, sigma, tau)) = bond.check_failure(model) else {
+        return false;
+    };
+    cracks.push(Crack {
+        step: p.step,
+        time: p.time,
+        id1: balls.id[ia],
+        id2: balls.id[ib],
+        position: balls.x.get(ia) + arm,
+        mode,
+        sigma,
+        tau,
+        energy: bond.strain_energy(model),
+    });
+    bond.break_with(mode);
+    c.flags &= !INTACT;
+    true
 }
