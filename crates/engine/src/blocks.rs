@@ -333,19 +333,37 @@ fn block_forces_body<L: Lanes>(
         };
         group.pad(L::N);
         group.geometry::<L>(balls.r);
-        for l0 in (0..group.len).step_by(L::N) {
-            engaged_lanes::<L>(
-                &group,
-                l0,
-                contacts,
-                bonds,
-                tallies,
-                coefficients,
-                balls,
-                p,
-                &mut sums,
-                &mut cracks,
-            );
+        // A group without intact bonds runs a copy of the laws without the bond block.
+        if group.bonded != 0 {
+            for l0 in (0..group.len).step_by(L::N) {
+                engaged_lanes::<L, true>(
+                    &group,
+                    l0,
+                    contacts,
+                    bonds,
+                    tallies,
+                    coefficients,
+                    balls,
+                    p,
+                    &mut sums,
+                    &mut cracks,
+                );
+            }
+        } else {
+            for l0 in (0..group.len).step_by(L::N) {
+                engaged_lanes::<L, false>(
+                    &group,
+                    l0,
+                    contacts,
+                    bonds,
+                    tallies,
+                    coefficients,
+                    balls,
+                    p,
+                    &mut sums,
+                    &mut cracks,
+                );
+            }
         }
     }
     // Wall contacts the same way: geometry of a group, then the laws of those that touch.

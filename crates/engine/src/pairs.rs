@@ -289,7 +289,7 @@ pub struct BlockSums<'a> {
 /// `cracks`. The group must be padded to a multiple of `L::N` ([`Engaged::pad`]).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn engaged_lanes<L: Lanes>(
+pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
     group: &Engaged,
     l0: usize,
     contacts: &mut [BallContact],
@@ -382,7 +382,7 @@ pub fn engaged_lanes<L: Lanes>(
     let bonded_lanes = L::mask_from_fn(|l| bonded[l]);
     let (mut force, mut torque_a, mut torque_b) = (law.force, law.torque_a, law.torque_b);
     let mut loads = None;
-    if L::any(bonded_lanes) {
+    if BONDS && L::any(bonded_lanes) {
         let model = p.bond.expect("bonded contact without a bond model");
         let ix = offsets(&group.k, l0, L::N, BOND_STRIDE, bonds.len());
         let bp = bonds.as_ptr() as *const f64;
