@@ -10,7 +10,7 @@
 //! contacts at a time with the same IEEE operations, so the lists come out identical.
 
 use crate::contacts::{ball_ball_approach, BallContact, BallView, CLEAN, INTACT};
-use crate::law::bond::Bond;
+use crate::law::bond::BondSlot;
 use crate::pairs::{Engaged, GROUP};
 
 /// The pairs of a group found apart and not yet cleared: contact index and cross slot (or
@@ -39,7 +39,7 @@ pub struct Span<'a> {
     /// The block's contacts (the group is `g0..g1` of them).
     pub contacts: &'a [BallContact],
     /// Their bond slots (only prefetched here).
-    pub bonds: &'a [Bond],
+    pub bonds: &'a [BondSlot],
     /// First contact of the group.
     pub g0: usize,
     /// One past the last contact of the group (at most `g0 + GROUP`).
@@ -62,7 +62,7 @@ pub fn approach(s: &Span, balls: &BallView, slot: &mut u32, group: &mut Engaged,
         let c = &s.contacts[k];
         let cross_pair = c.b as usize >= s.end;
         let slot_of = if cross_pair { *slot } else { u32::MAX };
-        let (d, bonded, engaged) = ball_ball_approach(c, &s.bonds[k], balls);
+        let (d, bonded, engaged) = ball_ball_approach(c, balls);
         group.push_if(engaged, k as u32, slot_of, d, c.a, c.b, bonded);
         let i = idle.len;
         (idle.k[i], idle.slot[i]) = (k as u32, slot_of);

@@ -16,7 +16,7 @@ use crate::contacts::{ball_wall_geometry, release_idle};
 use crate::contacts::{BallContact, BallView, Coefficients, StepParams, Tally};
 use crate::contacts::{WallContact, ACTIVE};
 use crate::lanes::Lanes;
-use crate::law::bond::{Bond, Crack};
+use crate::law::bond::{BondSlot, Crack};
 use crate::pairs::{engaged_lanes, BlockSums, Engaged, GROUP};
 use crate::wall_lanes::{wall_lanes, WallGroup};
 use crate::walls::Wall;
@@ -162,7 +162,7 @@ pub struct ForcePass<'a> {
     /// Ball–ball contacts.
     pub contacts: &'a mut [BallContact],
     /// Bond slots, parallel to `contacts`.
-    pub bonds: &'a mut [Bond],
+    pub bonds: &'a mut [BondSlot],
     /// Dissipated-energy tallies, parallel to `contacts`.
     pub tallies: &'a mut [Tally],
     /// Constants of the laws, parallel to `contacts`.
@@ -293,7 +293,7 @@ fn block_forces_body<L: Lanes>(
     let tallies: &mut [Tally] = tallies;
     let (contacts, bonds, wall_contacts, cross): (
         &mut [BallContact],
-        &mut [Bond],
+        &mut [BondSlot],
         &mut [WallContact],
         &mut [CrossForce],
     ) = (contacts, bonds, wall_contacts, cross);

@@ -6,7 +6,7 @@
 //! neighbour skin); its linear part is active only while the balls overlap, its bond while intact.
 
 use crate::lanes::{Real, V3};
-use crate::law::bond::{Bond, BondModel};
+use crate::law::bond::{Bond, BondModel, BondSlot, BondState};
 use crate::law::damping::Dashpot;
 use crate::law::linear::{linear_law, LinearUpdate};
 use crate::law::FrameRotation;
@@ -23,6 +23,11 @@ pub const HAS_BOND: u32 = 4;
 /// Flag: the contact's bond is intact (set with [`HAS_BOND`] when the bond is installed, cleared when
 /// it breaks), so that the approach test reads the contact record alone.
 pub const INTACT: u32 = 8;
+/// Flag: the contact's bond broke in shear (set with the clearing of [`INTACT`]; a broken bond
+/// without it broke in tension).
+pub const SHEAR_BREAK: u32 = 32;
+/// The flags that describe a contact's bond: kept by every update of its other flags.
+pub const BOND_FLAGS: u32 = HAS_BOND | INTACT | SHEAR_BREAK;
 /// Flag: the pair was found apart and its history cleared ([`release_idle`]); set only there and
 /// dropped by every store of an engaged pair, so a pair that stays apart is not cleared again each
 /// step (its record, and its cross slot, are left as they are: cleared already).
@@ -80,6 +85,45 @@ impl BallContact {
     /// (flag [`CLEAN`]).
     pub fn is_clean(&self) -> bool {
         self.flags & CLEAN != 0
+    }
+
+    /// State of the contact's bond, from its flags.
+    pub fn bond_state(&self) -> BondState {
+        match (
+            self.flags & HAS_BOND != 0,
+            self.flags & INTACT != 0,
+            self.flags & SHEAR_BREAK != 0,
+        ) {
+            (false, _, _) => BondState::Unbonded,
+            (true, true, _) => BondState::Bonded,
+            (true, false, false) => BondState::BrokenTension,
+            (true, false, true) => BondState::BrokenShear,
+        }
+    }
+
+    /// True while the contact carries an intact bond.
+    pub fn is_bonded(&self) -> bool {
+        self.flags & INTACT != 0
+    }
+
+    /// The whole bond of this contact: its loads `slot`, its state from the flags and its radius
+    /// from the model and the balls' radii `radius` [m] ([`Bond::NONE`] without a bond).
+    pub fn bond(&self, slot: &BondSlot, model: Option<&BondModel>, radius: &[f64]) -> Bond {
+        match (self.flags & HAS_BOND != 0, model) {
+            (true, Some(m)) => slot.bond(
+                self.bond_state(),
+                m.bond_radius(radius[self.a as usize], radius[self.b as usize]),
+            ),
+            _ => Bond::NONE,
+        }
+    }
+
+    /// Marks the contact's bond broken in `mode` (its loads are cleared by the caller).
+    pub fn break_bond(&mut self, mode: crate::law::bond::CrackMode) {
+        self.flags &= !INTACT;
+        if mode == crate::law::bond::CrackMode::Shear {
+            self.flags |= SHEAR_BREAK;
+        }
     }
 
     /// True when the linear part slid on the last step.
@@ -323,12 +367,11 @@ pub struct StepParams<'a> {
 /// bonded). Only the squared distance is computed here; the normal and the gap of engaged pairs
 /// follow in lanes ([`pair_geometry`]).
 #[inline(always)]
-pub fn ball_ball_approach(c: &BallContact, bond: &Bond, balls: &BallView) -> (DVec3, bool, bool) {
+pub fn ball_ball_approach(c: &BallContact, balls: &BallView) -> (DVec3, bool, bool) {
     let (ia, ib) = (c.a as usize, c.b as usize);
     let rsum = balls.r[ia] + balls.r[ib];
     let d = balls.x.get(ib) - balls.x.get(ia);
     let bonded = c.flags & INTACT != 0;
-    debug_assert_eq!(bonded, c.flags & HAS_BOND != 0 && bond.is_bonded());
     // Apart only when |d|² > (R_A + R_B)²: a NaN distance counts as engaged (and fails later).
     let apart = d.length_squared() > rsum * rsum;
     (d, bonded, bonded || !apart)

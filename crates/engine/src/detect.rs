@@ -6,7 +6,7 @@
 //! whatever the distance. Output order is (end1, end2) ascending, independent of the thread count.
 
 use crate::contacts::{BallContact, Coefficients, Tally, WallContact, HAS_BOND};
-use crate::law::bond::Bond;
+use crate::law::bond::{Bond, BondModel, BondSlot};
 use crate::law::linear::StiffnessConvention;
 use crate::team::Team;
 use crate::walls::Wall;
@@ -207,7 +207,7 @@ fn pairs_within(
 #[allow(clippy::too_many_arguments)]
 pub fn merge_ball_contacts(
     old: &[BallContact],
-    old_bonds: &[Bond],
+    old_bonds: &[BondSlot],
     old_tallies: &[Tally],
     old_coefficients: &[Coefficients],
     pairs: &[(u32, u32)],
@@ -215,9 +215,15 @@ pub fn merge_ball_contacts(
     r: &[f64],
     model: &StiffnessConvention,
     friction: f64,
+    bond_model: Option<&BondModel>,
     dropped_bonds: &mut Vec<(u32, u32, Bond)>,
     dropped_energy: &mut (f64, f64),
-) -> (Vec<BallContact>, Vec<Bond>, Vec<Tally>, Vec<Coefficients>) {
+) -> (
+    Vec<BallContact>,
+    Vec<BondSlot>,
+    Vec<Tally>,
+    Vec<Coefficients>,
+) {
     let mut out = Vec::with_capacity(pairs.len() + 16);
     let mut bonds = Vec::with_capacity(pairs.len() + 16);
     let mut tallies = Vec::with_capacity(pairs.len() + 16);
@@ -262,7 +268,7 @@ pub fn merge_ball_contacts(
                         &old_coefficients[i],
                     ),
                     (&mut out, &mut bonds, &mut tallies, &mut coefficients),
-                    dropped_bonds,
+                    |c, b| dropped_bonds.push((c.a, c.b, c.bond(b, bond_model, r))),
                     dropped_energy,
                 );
                 i += 1;
@@ -271,7 +277,7 @@ pub fn merge_ball_contacts(
             std::cmp::Ordering::Greater => {
                 let (c, k) = fresh(kp);
                 out.push(c);
-                bonds.push(Bond::NONE);
+                bonds.push(BondSlot::EMPTY);
                 tallies.push(Tally::default());
                 coefficients.push(k);
                 j += 1;
@@ -284,25 +290,25 @@ pub fn merge_ball_contacts(
 /// The arenas a merge writes: contacts, their bond slots, their energy tallies and their constants.
 type Arenas<'a> = (
     &'a mut Vec<BallContact>,
-    &'a mut Vec<Bond>,
+    &'a mut Vec<BondSlot>,
     &'a mut Vec<Tally>,
     &'a mut Vec<Coefficients>,
 );
 
 fn keep_or_drop(
-    (c, b, t, q): (&BallContact, &Bond, &Tally, &Coefficients),
+    (c, b, t, q): (&BallContact, &BondSlot, &Tally, &Coefficients),
     (out, bonds, tallies, coefficients): Arenas,
-    dropped_bonds: &mut Vec<(u32, u32, Bond)>,
+    mut drop_bond: impl FnMut(&BallContact, &BondSlot),
     dropped_energy: &mut (f64, f64),
 ) {
-    if c.flags & HAS_BOND != 0 && b.is_bonded() {
+    if c.is_bonded() {
         out.push(*c);
         bonds.push(*b);
         tallies.push(*t);
         coefficients.push(*q);
     } else {
         if c.flags & HAS_BOND != 0 {
-            dropped_bonds.push((c.a, c.b, *b));
+            drop_bond(c, b);
         }
         dropped_energy.0 += t.slip;
         dropped_energy.1 += t.dashpot;

@@ -349,10 +349,10 @@ macro_rules! f64_offset {
     }};
 }
 
-/// Size of an 8-aligned record in f64 units (checked at compile time).
+/// Size of a record aligned to at least 8 bytes in f64 units (checked at compile time).
 macro_rules! f64_stride {
     ($t:ty) => {{
-        assert!(std::mem::size_of::<$t>().is_multiple_of(8) && std::mem::align_of::<$t>() == 8);
+        assert!(std::mem::size_of::<$t>().is_multiple_of(8) && std::mem::align_of::<$t>() >= 8);
         std::mem::size_of::<$t>() / 8
     }};
 }

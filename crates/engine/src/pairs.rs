@@ -8,12 +8,11 @@
 
 use crate::blocks::CrossForce;
 use crate::contacts::{
-    pair_geometry, BallContact, BallView, Coefficients, StepParams, Tally, ACTIVE, HAS_BOND,
-    INTACT, SLIP,
+    pair_geometry, BallContact, BallView, Coefficients, StepParams, Tally, ACTIVE, BOND_FLAGS, SLIP,
 };
 use crate::lanes::{f64_offset, f64_stride, offsets};
 use crate::lanes::{Lanes, Real, V3};
-use crate::law::bond::{section, Bond, BondLoads, BondModel, Crack};
+use crate::law::bond::{section, BondLoads, BondModel, BondSlot, BondState, Crack};
 use crate::law::damping::Dashpot;
 use crate::law::linear::{linear_law, LinearUpdate};
 use crate::law::FrameRotation;
@@ -265,12 +264,11 @@ const OFF_KS: usize = f64_offset!(Coefficients, ks);
 const OFF_MU: usize = f64_offset!(Coefficients, mu);
 const OFF_CN: usize = f64_offset!(Coefficients, cn);
 const OFF_CS: usize = f64_offset!(Coefficients, cs);
-const BOND_STRIDE: usize = f64_stride!(Bond);
-const OFF_B_FN: usize = f64_offset!(Bond, fn_);
-const OFF_B_FS: usize = f64_offset!(Bond, fs);
-const OFF_B_MT: usize = f64_offset!(Bond, mt);
-const OFF_B_MB: usize = f64_offset!(Bond, mb);
-const OFF_B_RADIUS: usize = f64_offset!(Bond, radius);
+const BOND_STRIDE: usize = f64_stride!(BondSlot);
+const OFF_B_FN: usize = f64_offset!(BondSlot, fn_);
+const OFF_B_FS: usize = f64_offset!(BondSlot, fs);
+const OFF_B_MT: usize = f64_offset!(BondSlot, mt);
+const OFF_B_MB: usize = f64_offset!(BondSlot, mb);
 
 /// Where one block's sums go.
 pub struct BlockSums<'a> {
@@ -293,7 +291,7 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
     group: &Engaged,
     l0: usize,
     contacts: &mut [BallContact],
-    bonds: &mut [Bond],
+    bonds: &mut [BondSlot],
     tallies: &mut [Tally],
     coefficients: &[Coefficients],
     balls: &BallView,
@@ -387,18 +385,16 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
         let ix = offsets(&group.k, l0, L::N, BOND_STRIDE, bonds.len());
         let bp = bonds.as_ptr() as *const f64;
         // SAFETY: the offsets address records of the bond arena (checked by `offsets`) and name
-        // f64 fields of `Bond` (asserted at compile time).
-        let (mut b, radius) = unsafe {
-            (
-                BondLoads {
-                    fn_: L::gather(bp.add(OFF_B_FN), &ix),
-                    fs: V3::gather(bp.add(OFF_B_FS), &ix),
-                    mt: L::gather(bp.add(OFF_B_MT), &ix),
-                    mb: V3::gather(bp.add(OFF_B_MB), &ix),
-                },
-                L::gather(bp.add(OFF_B_RADIUS), &ix),
-            )
+        // f64 fields of `BondSlot` (asserted at compile time).
+        let mut b = unsafe {
+            BondLoads {
+                fn_: L::gather(bp.add(OFF_B_FN), &ix),
+                fs: V3::gather(bp.add(OFF_B_FS), &ix),
+                mt: L::gather(bp.add(OFF_B_MT), &ix),
+                mb: V3::gather(bp.add(OFF_B_MB), &ix),
+            }
         };
+        let radius = model.bond_radius(ra, rb);
         let (area, inertia) = section(radius);
         b.fs = law.rot.rotate(b.fs);
         b.mb = law.rot.rotate(b.mb);
@@ -436,7 +432,7 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
         if p.track_energy && p.dashpot.is_some() && touching {
             tallies[k].dashpot -= dashpot_work[l];
         }
-        c.flags = (c.flags & (HAS_BOND | INTACT))
+        c.flags = (c.flags & BOND_FLAGS)
             | if touching { ACTIVE } else { 0 }
             | if slip { SLIP } else { 0 };
         let (mut f, mut ta, mut tb) = (force.at(l), torque_a.at(l), torque_b.at(l));
@@ -450,6 +446,7 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
                     balls,
                     (ia, ib),
                     law.la.get(l) * n,
+                    model.bond_radius(g[4][j], g[5][j]),
                     p,
                     cracks,
                 )
@@ -486,16 +483,18 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
 fn check_bond(
-    bond: &mut Bond,
+    bond: &mut BondSlot,
     c: &mut BallContact,
     model: &BondModel,
     balls: &BallView,
     (ia, ib): (usize, usize),
     arm: DVec3,
+    radius: f64,
     p: &StepParams,
     cracks: &mut Vec<Crack>,
 ) -> bool {
-    let Some((mode, sigma, tau)) = bond.check_failure(model) else {
+    let whole = bond.bond(BondState::Bonded, radius);
+    let Some((mode, sigma, tau)) = whole.check_failure(model) else {
         return false;
     };
     cracks.push(Crack {
@@ -507,9 +506,9 @@ fn check_bond(
         mode,
         sigma,
         tau,
-        energy: bond.strain_energy(model),
+        energy: whole.strain_energy(model),
     });
-    bond.break_with(mode);
-    c.flags &= !INTACT;
+    *bond = BondSlot::EMPTY;
+    c.break_bond(mode);
     true
 }

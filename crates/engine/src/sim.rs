@@ -10,7 +10,7 @@ use crate::contacts::{
 use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts};
 use crate::energy::Energy;
 use crate::error::{invalid, EngineError};
-use crate::law::bond::{Bond, Crack};
+use crate::law::bond::{Bond, BondSlot, Crack};
 use crate::motion::MotionParams;
 use crate::pass::step_pass;
 use crate::team::Team;
@@ -31,8 +31,9 @@ pub struct State {
     pub walls: Vec<Wall>,
     /// Ball–ball contacts, sorted by (end1, end2).
     pub contacts: Vec<BallContact>,
-    /// Bond slot of each ball–ball contact (same length as `contacts`).
-    pub bonds: Vec<Bond>,
+    /// Bond loads of each ball–ball contact (same length as `contacts`; the bond's state is in the
+    /// contact's flags, its radius follows from the balls: [`BallContact::bond`]).
+    pub bonds: Vec<BondSlot>,
     /// Energy dissipated at each ball–ball contact (same length as `contacts`).
     pub tallies: Vec<Tally>,
     /// Constants of each ball–ball contact's laws (same length as `contacts`). After changing them
@@ -197,14 +198,16 @@ impl Simulation {
     pub fn walls_mut(&mut self) -> &mut [Wall] {
         &mut self.state.walls
     }
-    /// Ball–ball contacts with their bond slots and their constants.
-    pub fn contacts(&self) -> impl Iterator<Item = (&BallContact, &Bond, &Coefficients)> {
+    /// Ball–ball contacts with their bonds ([`Bond::NONE`] where none was installed) and their
+    /// constants.
+    pub fn contacts(&self) -> impl Iterator<Item = (&BallContact, Bond, &Coefficients)> {
         let s = &self.state;
+        let (model, radius) = (s.config.bond.as_ref(), &s.balls.radius);
         s.contacts
             .iter()
             .zip(&s.bonds)
             .zip(&s.coefficients)
-            .map(|((c, b), k)| (c, b, k))
+            .map(move |((c, b), k)| (c, c.bond(b, model, radius), k))
     }
     /// Ball–wall contacts.
     pub fn wall_contacts(&self) -> &[WallContact] {
@@ -233,13 +236,14 @@ impl Simulation {
 
     /// All bonds ever installed, intact or broken: (end1 index, end2 index, bond).
     pub fn bonds(&self) -> Vec<(u32, u32, Bond)> {
-        let mut v: Vec<(u32, u32, Bond)> = self
-            .state
+        let s = &self.state;
+        let (model, radius) = (s.config.bond.as_ref(), &s.balls.radius);
+        let mut v: Vec<(u32, u32, Bond)> = s
             .contacts
             .iter()
-            .zip(&self.state.bonds)
+            .zip(&s.bonds)
             .filter(|(c, _)| c.flags & HAS_BOND != 0)
-            .map(|(c, b)| (c.a, c.b, *b))
+            .map(|(c, b)| (c.a, c.b, c.bond(b, model, radius)))
             .chain(self.state.retired_bonds.iter().copied())
             .collect();
         v.sort_by_key(|(a, b, _)| (*a, *b));
@@ -248,19 +252,14 @@ impl Simulation {
 
     /// Number of intact bonds.
     pub fn intact_bond_count(&self) -> usize {
-        self.state
-            .contacts
-            .iter()
-            .zip(&self.state.bonds)
-            .filter(|(c, b)| c.flags & HAS_BOND != 0 && b.is_bonded())
-            .count()
+        self.state.contacts.iter().filter(|c| c.is_bonded()).count()
     }
 
     /// Active contacts (overlapping, or carrying an intact bond) of each ball, walls included.
     pub fn contact_counts(&self) -> Vec<u32> {
         let mut n = vec![0u32; self.state.balls.len()];
-        for (c, b) in self.state.contacts.iter().zip(&self.state.bonds) {
-            if c.flags & ACTIVE != 0 || (c.flags & HAS_BOND != 0 && b.is_bonded()) {
+        for c in &self.state.contacts {
+            if c.flags & ACTIVE != 0 || c.is_bonded() {
                 n[c.a as usize] += 1;
                 n[c.b as usize] += 1;
             }
@@ -306,7 +305,7 @@ impl Simulation {
             let g = s.balls.position[ia].distance(s.balls.position[ib]) - ra - rb;
             if g <= gap {
                 c.flags |= HAS_BOND | INTACT;
-                *b = Bond::new(&model, ra, rb);
+                *b = BondSlot::of(&Bond::new(&model, ra, rb));
                 count += 1;
             }
         }
@@ -458,6 +457,7 @@ impl Simulation {
             &s.balls.radius,
             &s.config.contact.stiffness,
             s.config.contact.friction,
+            s.config.bond.as_ref(),
             &mut s.retired_bonds,
             &mut retired,
         );
@@ -624,7 +624,7 @@ impl Simulation {
             + b.fixity.capacity()
             + s.reference_positions.capacity() * v3;
         let contacts = s.contacts.capacity() * size_of::<BallContact>()
-            + s.bonds.capacity() * size_of::<Bond>()
+            + s.bonds.capacity() * size_of::<BondSlot>()
             + s.tallies.capacity() * size_of::<Tally>()
             + s.coefficients.capacity() * size_of::<Coefficients>()
             + s.wall_contacts.capacity() * size_of::<WallContact>()

@@ -61,7 +61,7 @@ impl Simulation {
         for ((c, b), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
             ec += c.strain_energy(q);
             if let (true, Some(m)) = (c.flags & HAS_BOND != 0, &s.config.bond) {
-                eb += b.strain_energy(m);
+                eb += c.bond(b, Some(m), &s.balls.radius).strain_energy(m);
             }
         }
         for c in &s.wall_contacts {

@@ -6,7 +6,7 @@
 //!
 //! [`Simulation::from_state`]: crate::sim::Simulation::from_state
 
-use crate::contacts::{HAS_BOND, INTACT};
+use crate::contacts::{HAS_BOND, INTACT, SHEAR_BREAK};
 use crate::sim::State;
 
 /// Checks `s`; `started` asks in addition for what a model has once it was built (a timestep
@@ -45,7 +45,7 @@ pub fn check_state(s: &State, started: bool) -> Result<(), String> {
         }
     }
     let mut last: Option<(u32, u32)> = None;
-    for (k, (c, bond)) in s.contacts.iter().zip(&s.bonds).enumerate() {
+    for (k, c) in s.contacts.iter().enumerate() {
         if !(c.a < c.b && (c.b as usize) < n) {
             return Err(format!(
                 "contact {k} joins balls {} and {} (of {n}; end1 < end2 required)",
@@ -56,16 +56,20 @@ pub fn check_state(s: &State, started: bool) -> Result<(), String> {
             return Err(format!("contact {k} is out of (end1, end2) order"));
         }
         last = Some((c.a, c.b));
-        let intact = c.flags & INTACT != 0;
-        if intact != (c.flags & HAS_BOND != 0 && bond.is_bonded()) {
+        let (has, intact, shear) = (
+            c.flags & HAS_BOND != 0,
+            c.flags & INTACT != 0,
+            c.flags & SHEAR_BREAK != 0,
+        );
+        if (intact || shear) && !has || intact && shear {
             return Err(format!(
-                "contact {k}: its bond flags disagree with its bond slot"
+                "contact {k}: its bond flags {:#x} contradict each other",
+                c.flags
             ));
         }
-        if intact && !(bond.radius.is_finite() && bond.radius > 0.0) {
+        if has && s.config.bond.is_none() {
             return Err(format!(
-                "contact {k}: bond radius {} (allowed: > 0 m)",
-                bond.radius
+                "contact {k} carries a bond but there is no bond model"
             ));
         }
     }

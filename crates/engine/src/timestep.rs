@@ -1,7 +1,7 @@
 //! Critical timestep and density scaling (physics.md §1.4).
 
 use crate::balls::FIX_TRANSLATION;
-use crate::contacts::{ACTIVE, HAS_BOND};
+use crate::contacts::ACTIVE;
 use crate::sim::State;
 
 /// Translational and rotational stiffness sums K_tran, K_rot of every ball (physics.md §1.4,
@@ -23,13 +23,14 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
         })
         .unwrap_or(1.0);
     for ((c, b), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
-        let bonded = c.flags & HAS_BOND != 0 && b.is_bonded();
+        let bonded = c.is_bonded();
         // Overlapping pairs count even before their first force update.
         if c.flags & ACTIVE == 0 && c.gap > 0.0 && !bonded {
             continue;
         }
         let (mut t, mut ks_tot, mut rot) = ((q.kn + q.ks) * dash, q.ks * dash, 0.0);
         if let (true, Some(m)) = (bonded, bond) {
+            let b = c.bond(b, Some(m), &s.balls.radius);
             let a = b.area();
             let i = b.inertia();
             t += (m.kn + m.ks) * a;

@@ -231,6 +231,19 @@ fn pure_shear_break() {
     );
     let crack = run_to_break(&mut sim, 100_000);
     assert_eq!(crack.mode, CrackMode::Shear);
+    // The broken bond keeps its mode (in the contact's flags), carries nothing, and both survive a
+    // checkpoint.
+    let b = bond(&sim);
+    assert_eq!(b.state, BondState::BrokenShear);
+    assert_eq!(
+        (b.fn_, b.fs, b.mt, b.mb),
+        (0.0, DVec3::ZERO, 0.0, DVec3::ZERO)
+    );
+    assert_eq!(b.radius, R);
+    let bytes = sim.checkpoint_bytes().unwrap();
+    let back = Simulation::from_checkpoint_bytes(&bytes, None, std::path::Path::new("t")).unwrap();
+    assert_eq!(bond(&back), b);
+    assert_eq!(sim.intact_bond_count(), 0);
     let t_star = ss / KBS / v;
     assert!(
         (crack.time - t_star).abs() <= 1.01 * dt,

@@ -41,6 +41,15 @@ pub struct BondModel {
     pub moment_factor: f64,
 }
 
+impl BondModel {
+    /// Bond radius R̄ = λ̄·min(R_A, R_B) [m] of a bond between balls of radii `ra` and `rb` [m]
+    /// (physics.md §3.1). A bond keeps no radius of its own: it follows the balls' radii.
+    #[inline(always)]
+    pub fn bond_radius<T: Real>(&self, ra: T, rb: T) -> T {
+        T::splat(self.radius_multiplier) * T::select(rb.lt(ra), rb, ra)
+    }
+}
+
 /// State of a bond.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
 pub enum BondState {
@@ -95,6 +104,56 @@ pub struct Bond {
     pub mt: f64,
     /// Bending moment on B, M̄_b (⊥ n) [N·m].
     pub mb: DVec3,
+}
+
+/// The loads of one bond as the contact arena keeps them: F̄_n, F̄_s, M̄_t, M̄_b, 64 bytes, one
+/// cache line. The bond's state lives in its contact's flags ([`crate::contacts::HAS_BOND`],
+/// [`crate::contacts::INTACT`], [`crate::contacts::SHEAR_BREAK`]) and its radius follows from its
+/// balls ([`BondModel::bond_radius`]), so that the step reads one line a bond; [`Bond`] is the
+/// whole bond as the simulation hands it out.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[repr(C, align(64))]
+pub struct BondSlot {
+    /// Normal force F̄_n (compression +) [N].
+    pub fn_: f64,
+    /// Shear force on B, F̄_s (⊥ n) [N].
+    pub fs: DVec3,
+    /// Twisting moment on B about n, M̄_t [N·m].
+    pub mt: f64,
+    /// Bending moment on B, M̄_b (⊥ n) [N·m].
+    pub mb: DVec3,
+}
+
+impl BondSlot {
+    /// The slot of a contact without loads: no bond, a new one or a broken one.
+    pub const EMPTY: BondSlot = BondSlot {
+        fn_: 0.0,
+        fs: DVec3::ZERO,
+        mt: 0.0,
+        mb: DVec3::ZERO,
+    };
+
+    /// The loads of `bond`.
+    pub fn of(bond: &Bond) -> Self {
+        Self {
+            fn_: bond.fn_,
+            fs: bond.fs,
+            mt: bond.mt,
+            mb: bond.mb,
+        }
+    }
+
+    /// The whole bond: these loads with `state` and the radius R̄ `radius` [m].
+    pub fn bond(&self, state: BondState, radius: f64) -> Bond {
+        Bond {
+            state,
+            radius,
+            fn_: self.fn_,
+            fs: self.fs,
+            mt: self.mt,
+            mb: self.mb,
+        }
+    }
 }
 
 /// The forces and moments a bond carries, for one bond or lanes of bonds ([`Real`]); the units and
@@ -194,7 +253,7 @@ impl Bond {
 
     /// A new intact bond with zero force, R̄ = λ̄·min(ra, rb) (physics.md §3.1).
     pub fn new(model: &BondModel, ra: f64, rb: f64) -> Self {
-        let radius = model.radius_multiplier * ra.min(rb);
+        let radius = model.bond_radius(ra, rb);
         Self {
             state: BondState::Bonded,
             radius,
