@@ -333,37 +333,19 @@ fn block_forces_body<L: Lanes>(
         };
         group.pad(L::N);
         group.geometry::<L>(balls.r);
-        // A group without intact bonds runs a copy of the laws without the bond block.
+        // A group without intact bonds runs a copy of the laws without the bond block, so that
+        // each loop holds only the code it runs.
+        let args = (
+            &group,
+            &mut *contacts,
+            &mut *bonds,
+            &mut *tallies,
+            *coefficients,
+        );
         if group.bonded != 0 {
-            for l0 in (0..group.len).step_by(L::N) {
-                engaged_lanes::<L, true>(
-                    &group,
-                    l0,
-                    contacts,
-                    bonds,
-                    tallies,
-                    coefficients,
-                    balls,
-                    p,
-                    &mut sums,
-                    &mut cracks,
-                );
-            }
+            group_laws::<L, true>(args, balls, p, &mut sums, &mut cracks);
         } else {
-            for l0 in (0..group.len).step_by(L::N) {
-                engaged_lanes::<L, false>(
-                    &group,
-                    l0,
-                    contacts,
-                    bonds,
-                    tallies,
-                    coefficients,
-                    balls,
-                    p,
-                    &mut sums,
-                    &mut cracks,
-                );
-            }
+            group_laws::<L, false>(args, balls, p, &mut sums, &mut cracks);
         }
     }
     // Wall contacts the same way: geometry of a group, then the laws of those that touch.
@@ -396,4 +378,39 @@ fn block_forces_body<L: Lanes>(
         }
     }
     cracks
+}
+
+/// The engaged contacts of a group, their bond slots, energy tallies and constants.
+type GroupArenas<'a> = (
+    &'a Engaged,
+    &'a mut [BallContact],
+    &'a mut [BondSlot],
+    &'a mut [Tally],
+    &'a [Coefficients],
+);
+
+/// The laws of a group's engaged contacts, eight at a time ([`engaged_lanes`]), with or without
+/// the bond block.
+#[inline(always)]
+fn group_laws<L: Lanes, const BONDS: bool>(
+    (group, contacts, bonds, tallies, coefficients): GroupArenas,
+    balls: &BallView,
+    p: &StepParams,
+    sums: &mut BlockSums,
+    cracks: &mut Vec<Crack>,
+) {
+    for l0 in (0..group.len).step_by(L::N) {
+        engaged_lanes::<L, BONDS>(
+            group,
+            l0,
+            contacts,
+            bonds,
+            tallies,
+            coefficients,
+            balls,
+            p,
+            sums,
+            cracks,
+        );
+    }
 }
