@@ -284,7 +284,9 @@ pub struct BlockSums<'a> {
 
 /// The engaged contacts `group[l0 .. l0 + L::N]` (fewer at the end of the group): updates the
 /// contacts and their bonds, adds the forces to `sums` in contact order, and appends any crack to
-/// `cracks`. The group must be padded to a multiple of `L::N` ([`Engaged::pad`]).
+/// `cracks`. The group must be padded to a multiple of `L::N` ([`Engaged::pad`]). With `BONDS`
+/// false (a group without intact bonds) the bond block is compiled out: the loop then holds only
+/// the code it runs, which this loop's speed depends on (BENCHMARKS.md).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
