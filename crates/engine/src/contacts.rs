@@ -6,7 +6,7 @@
 //! neighbour skin); its linear part is active only while the balls overlap, its bond while intact.
 
 use crate::lanes::{Real, V3};
-use crate::law::bond::{Bond, BondModel, BondSlot, BondState};
+use crate::law::bond::{Bond, BondModel, BondSlot, BondState, CrackMode};
 use crate::law::damping::Dashpot;
 use crate::law::linear::{linear_law, LinearUpdate};
 use crate::law::FrameRotation;
@@ -119,9 +119,9 @@ impl BallContact {
     }
 
     /// Marks the contact's bond broken in `mode` (its loads are cleared by the caller).
-    pub fn break_bond(&mut self, mode: crate::law::bond::CrackMode) {
+    pub fn break_bond(&mut self, mode: CrackMode) {
         self.flags &= !INTACT;
-        if mode == crate::law::bond::CrackMode::Shear {
+        if mode == CrackMode::Shear {
             self.flags |= SHEAR_BREAK;
         }
     }

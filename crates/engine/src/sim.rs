@@ -280,7 +280,7 @@ impl Simulation {
     /// Installs a parallel bond on every ball–ball pair whose gap is at most `gap` [m] and that has no
     /// bond yet (physics.md §5.3); returns the number of new bonds. Needs `config.bond`.
     pub fn install_bonds(&mut self, gap: f64) -> Result<usize, EngineError> {
-        let model = self.state.config.bond.ok_or_else(|| {
+        self.state.config.bond.ok_or_else(|| {
             invalid(
                 "bond",
                 "missing",
@@ -305,7 +305,9 @@ impl Simulation {
             let g = s.balls.position[ia].distance(s.balls.position[ib]) - ra - rb;
             if g <= gap {
                 c.flags |= HAS_BOND | INTACT;
-                *b = BondSlot::of(&Bond::new(&model, ra, rb));
+                // A new bond carries nothing yet; its state is in the flags, its radius R̄
+                // follows from the balls.
+                *b = BondSlot::EMPTY;
                 count += 1;
             }
         }

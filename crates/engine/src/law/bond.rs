@@ -133,16 +133,6 @@ impl BondSlot {
         mb: DVec3::ZERO,
     };
 
-    /// The loads of `bond`.
-    pub fn of(bond: &Bond) -> Self {
-        Self {
-            fn_: bond.fn_,
-            fs: bond.fs,
-            mt: bond.mt,
-            mb: bond.mb,
-        }
-    }
-
     /// The whole bond: these loads with `state` and the radius R̄ `radius` [m].
     pub fn bond(&self, state: BondState, radius: f64) -> Bond {
         Bond {
@@ -363,18 +353,6 @@ impl Bond {
                 (tau > tau_c).then_some((CrackMode::Shear, sigma, tau))
             }
         }
-    }
-
-    /// Breaks the bond: forces, moments and stiffness vanish (physics.md §3.5).
-    pub fn break_with(&mut self, mode: CrackMode) {
-        self.state = match mode {
-            CrackMode::Tension => BondState::BrokenTension,
-            CrackMode::Shear => BondState::BrokenShear,
-        };
-        self.fn_ = 0.0;
-        self.fs = DVec3::ZERO;
-        self.mt = 0.0;
-        self.mb = DVec3::ZERO;
     }
 
     /// Strain energy E_pb = F̄_n²/(2k̄_nĀ) + |F̄_s|²/(2k̄_sĀ) + M̄_t²/(2k̄_sJ̄) + |M̄_b|²/(2k̄_nĪ) [J] (§8.1).
