@@ -42,22 +42,54 @@ pub struct EnvelopeOptions {
     pub checkpoint_every: f64,
 }
 
-/// Loads a specimen file, or generates one with `generate` (which reports genesis steps, out of
-/// `max_steps`) behind a progress display, and logs what was made.
-pub fn obtain_specimen(
-    file: Option<&Path>,
-    max_steps: u64,
+/// Generates a specimen with `generate` behind a progress display and logs what was made.
+/// `generate` reports to the observer it is given, offers it checkpoints, and goes on from the
+/// checkpoint (bytes and file) it is given, if any. The generation saves its checkpoint to
+/// `checkpoint` at Ctrl-C or SIGTERM (and stops: the error names `continue_with`) and every
+/// `every_s` seconds of wall time if > 0; with `resume`, it goes on from that file if there is
+/// one. The checkpoint is left in place: the caller removes it once the specimen is saved.
+pub fn generate_specimen(
     quiet: bool,
-    generate: impl FnOnce(&mut dyn FnMut(u64)) -> Result<soildem_lab::Specimen, soildem_lab::LabError>,
+    checkpoint: &Path,
+    every_s: f64,
+    resume: bool,
+    continue_with: &str,
+    generate: impl FnOnce(
+        &mut dyn Observer,
+        Option<(&[u8], &Path)>,
+    ) -> Result<soildem_lab::Specimen, LabError>,
 ) -> Result<soildem_lab::Specimen> {
-    if let Some(f) = file {
-        return Ok(soildem_lab::specimen_io::load(f)?);
-    }
+    crate::interrupt::watch();
+    let saved = match (resume, std::fs::read(checkpoint)) {
+        (true, Ok(bytes)) => Some(bytes),
+        (true, Err(e)) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(e).with_context(|| format!("cannot read {}", checkpoint.display()));
+        }
+        _ => None,
+    };
     let t0 = Instant::now();
-    let mut obs = TestObserver::new("specimen", multi_progress(quiet).as_ref(), None, quiet);
-    let cap = max_steps.max(1) as f64;
-    let s = generate(&mut |d| obs.progress("generation", d as f64 / cap))?;
-    obs.finish()?;
+    let mut obs = TestObserver::new("specimen", multi_progress(quiet).as_ref(), None, quiet)
+        .with_checkpoints(checkpoint.to_path_buf(), every_s);
+    if saved.is_some() {
+        obs.note(&format!("resuming from {}", checkpoint.display()));
+    }
+    let s = match generate(&mut obs, saved.as_deref().map(|b| (b, checkpoint))) {
+        Err(LabError::Interrupted { step, .. }) => {
+            obs.abandon()?;
+            return Err(crate::interrupt::Interrupted {
+                message: format!(
+                    "interrupted: the specimen generation saved at step {step} ({}); continue \
+                     with {continue_with}",
+                    checkpoint.display()
+                ),
+            }
+            .into());
+        }
+        r => {
+            obs.finish()?;
+            r?
+        }
+    };
     if !quiet {
         eprintln!(
             "specimen: {} balls, porosity {:.4}, coordination {:.2}, bulk density {:.0} kg/m3 ({:.1} s)",
@@ -205,16 +237,23 @@ pub fn prepare_out(o: &EnvelopeOptions, command: &str, config: String) -> Result
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// The specimen of an envelope: the `--specimen` file; when resuming, the one the interrupted run
-/// generated and saved in the output directory; otherwise generated (`generate`, reporting steps
-/// out of `max_steps`) and saved there as `specimen.json` + `specimen.csv`.
+/// Name of the checkpoint of a specimen generation in progress, in an envelope's output directory.
+pub const SPECIMEN_CHECKPOINT: &str = "specimen.checkpoint";
+
+/// The specimen of the envelope `command`: the `--specimen` file; when resuming, the one the
+/// interrupted run generated and saved in the output directory; otherwise generated
+/// ([`generate_specimen`]: saved at an interrupt as `specimen.checkpoint`, and resumed from it)
+/// and saved there as `specimen.json` + `specimen.csv`.
 pub fn envelope_specimen(
     o: &EnvelopeOptions,
-    max_steps: u64,
-    generate: impl FnOnce(&mut dyn FnMut(u64)) -> Result<soildem_lab::Specimen, soildem_lab::LabError>,
+    command: &str,
+    generate: impl FnOnce(
+        &mut dyn Observer,
+        Option<(&[u8], &Path)>,
+    ) -> Result<soildem_lab::Specimen, LabError>,
 ) -> Result<soildem_lab::Specimen> {
-    if o.specimen.is_some() {
-        return obtain_specimen(o.specimen.as_deref(), max_steps, o.quiet, generate);
+    if let Some(f) = &o.specimen {
+        return Ok(soildem_lab::specimen_io::load(f)?);
     }
     let stem = o.out.join(SPECIMEN_STEM);
     let (_, json) = soildem_lab::specimen_io::specimen_paths(&stem);
@@ -224,21 +263,11 @@ pub fn envelope_specimen(
         }
         return Ok(soildem_lab::specimen_io::load(&json)?);
     }
-    // Generation is not resumable: an interrupt ends it at once, with nothing saved.
-    crate::interrupt::watch();
-    let s = obtain_specimen(None, max_steps, o.quiet, |progress| {
-        generate(&mut |steps| {
-            if crate::interrupt::requested() {
-                eprintln!(
-                    "error: interrupted during the specimen generation; nothing was saved: run \
-                     the command again"
-                );
-                std::process::exit(130);
-            }
-            progress(steps)
-        })
-    })?;
+    let ck = o.out.join(SPECIMEN_CHECKPOINT);
+    let again = resume_command(command, &o.out);
+    let s = generate_specimen(o.quiet, &ck, o.checkpoint_every, o.resume, &again, generate)?;
     soildem_lab::specimen_io::save(&s, &stem)?;
+    remove_if_present(&ck)?;
     Ok(s)
 }
 
@@ -494,7 +523,7 @@ pub fn run_parallel<T: Send>(
 }
 
 /// Removes the file `p` if it is there.
-fn remove_if_present(p: &Path) -> Result<()> {
+pub fn remove_if_present(p: &Path) -> Result<()> {
     match std::fs::remove_file(p) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
             Err(e).with_context(|| format!("cannot remove old output {}", p.display()))
@@ -512,6 +541,8 @@ fn clear_old_envelope(out: &Path, keep: Option<&Path>) -> Result<()> {
     remove(&out.join("summary.json"))?;
     remove(&out.join("run.json"))?;
     remove(&out.join(ENVELOPE))?;
+    remove(&out.join(SPECIMEN_CHECKPOINT))?;
+    remove(&out.join(format!("{SPECIMEN_CHECKPOINT}.tmp")))?;
     for plot in crate::plots::FILES {
         remove(&out.join(plot))?;
     }
@@ -745,7 +776,7 @@ pub fn run_envelope<R: Send + DeserializeOwned>(
 
 /// The command line that continues this one, in backquotes: its own arguments with `--resume`
 /// (or, if they cannot be read, the command and `--out` with a reminder to give the same options).
-fn resume_command(command: &str, out: &Path) -> String {
+pub fn resume_command(command: &str, out: &Path) -> String {
     let quote = |a: String| {
         if a.is_empty() || a.contains(|c: char| c.is_whitespace() || "'\"$`\\".contains(c)) {
             format!("'{}'", a.replace('\'', r"'\''"))

@@ -156,6 +156,14 @@ enum Command {
         /// Print nothing but errors and the result line.
         #[arg(long, short)]
         quiet: bool,
+        /// Continue the generation an interrupted run saved in STEM.checkpoint (a fresh start if
+        /// there is none).
+        #[arg(long)]
+        resume: bool,
+        /// Save the generation's checkpoint (STEM.checkpoint) every this many seconds of wall
+        /// time; 0: only at Ctrl-C or SIGTERM.
+        #[arg(long, value_name = "S", default_value_t = 600.0, value_parser = seconds, allow_negative_numbers = true)]
+        checkpoint_every: f64,
     },
     /// Run a scene file and write its outputs (history, bonds, cracks, energy, walls, run.json, VTK).
     ///
@@ -310,12 +318,16 @@ fn main() -> ExitCode {
             config,
             out,
             quiet,
-        } => specimen_cmd::specimen(
-            matches!(test, TestKind::Shear),
-            config.as_deref(),
-            &out,
+            resume,
+            checkpoint_every,
+        } => specimen_cmd::specimen(&specimen_cmd::SpecimenOptions {
+            shear: matches!(test, TestKind::Shear),
+            config,
+            stem: out,
             quiet,
-        ),
+            resume,
+            checkpoint_every,
+        }),
         Command::Run {
             scene,
             out,

@@ -2,16 +2,14 @@
 
 use crate::labout::{ensure_dir, write_cracks, write_json, Table};
 use crate::labrun::{
-    envelope_specimen, load_config, obtain_specimen, prepare_out, run_envelope, test_name,
-    EnvelopeOptions,
+    envelope_specimen, load_config, prepare_out, run_envelope, test_name, EnvelopeOptions,
 };
 use anyhow::Result;
 use serde_json::json;
 use soildem_lab::resume::TestIdentity;
 use soildem_lab::shear::{
-    generate_shear_specimen, run_shear_test_from, shear_envelope_fit, ShearConfig, ShearResult,
+    generate_shear_specimen_from, run_shear_test_from, shear_envelope_fit, ShearConfig, ShearResult,
 };
-use soildem_lab::Specimen;
 use std::path::Path;
 use std::time::Instant;
 
@@ -26,13 +24,6 @@ pub fn resolve_config(config: Option<&Path>, stresses: &[f64]) -> Result<ShearCo
     }
     cfg.validate()?;
     Ok(cfg)
-}
-
-/// Gets the specimen: loaded from a file, or generated from the configuration.
-pub fn specimen_for(cfg: &ShearConfig, file: Option<&Path>, quiet: bool) -> Result<Specimen> {
-    obtain_specimen(file, cfg.specimen.max_steps, quiet, |p| {
-        generate_shear_specimen(cfg, p)
-    })
 }
 
 fn write_test(dir: &Path, r: &ShearResult) -> Result<()> {
@@ -103,8 +94,8 @@ pub fn shear(o: &EnvelopeOptions) -> Result<()> {
     let t0 = Instant::now();
     let cfg = resolve_config(o.config.as_deref(), &o.stresses)?;
     prepare_out(o, "shear", soildem_lab::resume::identity_config(&cfg))?;
-    let specimen = envelope_specimen(o, cfg.specimen.max_steps, |p| {
-        generate_shear_specimen(&cfg, p)
+    let specimen = envelope_specimen(o, "shear", |obs, saved| {
+        generate_shear_specimen_from(&cfg, obs, saved)
     })?;
     // Before any test: a specimen of another box is refused once, naming the file.
     soildem_lab::shear_rig::check_specimen(&specimen, &cfg).map_err(|e| match &o.specimen {

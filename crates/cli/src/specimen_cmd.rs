@@ -1,16 +1,41 @@
 //! `soildem specimen shear|triaxial`: makes a specimen file once.
 
-use crate::labrun::{multi_progress, TestObserver};
+use crate::labrun::{generate_specimen, multi_progress, resume_command, TestObserver};
 use anyhow::{Context, Result};
 use soildem_lab::observer::Observer;
 use soildem_lab::specimen_io;
-use std::path::Path;
+use std::path::PathBuf;
 use std::time::Instant;
 
-/// Generates the specimen of the direct shear (`true`) or triaxial test from its configuration and
-/// writes STEM.csv and STEM.json.
-pub fn specimen(shear: bool, config: Option<&Path>, stem: &Path, quiet: bool) -> Result<()> {
+/// What `soildem specimen` was asked for.
+pub struct SpecimenOptions {
+    /// The direct shear box's specimen (`true`) or the triaxial test's.
+    pub shear: bool,
+    /// TOML file overriding the test's defaults.
+    pub config: Option<PathBuf>,
+    /// Output stem: STEM.csv, STEM.json (and STEM.checkpoint while the generation runs).
+    pub stem: PathBuf,
+    /// Print nothing but errors and the result line.
+    pub quiet: bool,
+    /// Go on from STEM.checkpoint if there is one.
+    pub resume: bool,
+    /// Save STEM.checkpoint every this many seconds of wall time; 0: only at an interrupt [s].
+    pub checkpoint_every: f64,
+}
+
+/// The checkpoint of the generation of the specimen `stem` (STEM.checkpoint).
+pub fn checkpoint_path(stem: &std::path::Path) -> PathBuf {
+    let mut name = stem.file_name().unwrap_or_default().to_os_string();
+    name.push(".checkpoint");
+    stem.with_file_name(name)
+}
+
+/// Generates the specimen of the direct shear or triaxial test from its configuration and writes
+/// STEM.csv and STEM.json; an interrupted generation saves STEM.checkpoint and goes on from it with
+/// `--resume`.
+pub fn specimen(o: &SpecimenOptions) -> Result<()> {
     let t0 = Instant::now();
+    let stem = &o.stem;
     if let Some(parent) = stem.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).with_context(|| {
             format!("cannot create the directory {} of --out", parent.display())
@@ -19,21 +44,30 @@ pub fn specimen(shear: bool, config: Option<&Path>, stem: &Path, quiet: bool) ->
     // Before the generation (minutes): can the files be written at all?
     crate::output::check_writable(&specimen_io::specimen_paths(stem).0)
         .with_context(|| format!("--out {}", stem.display()))?;
-    let spec = if shear {
-        crate::shear_cmd::specimen_for(
-            &crate::shear_cmd::resolve_config(config, &[])?,
-            None,
-            quiet,
-        )?
-    } else {
-        crate::triaxial_cmd::specimen_for(
-            &crate::triaxial_cmd::resolve_config(config, &[])?,
-            None,
-            quiet,
-        )?
+    let ck = checkpoint_path(stem);
+    let again = resume_command("specimen", stem);
+    // The configuration first: a bad key is refused before anything runs.
+    enum Test {
+        Shear(soildem_lab::shear::ShearConfig),
+        Triaxial(soildem_lab::triaxial::TriaxialConfig),
+    }
+    let test = match o.shear {
+        true => Test::Shear(crate::shear_cmd::resolve_config(o.config.as_deref(), &[])?),
+        false => Test::Triaxial(crate::triaxial_cmd::resolve_config(
+            o.config.as_deref(),
+            &[],
+        )?),
     };
+    let gen = |obs: &mut dyn Observer, saved: Option<(&[u8], &std::path::Path)>| match &test {
+        Test::Shear(cfg) => soildem_lab::shear::generate_shear_specimen_from(cfg, obs, saved),
+        Test::Triaxial(cfg) => {
+            soildem_lab::triaxial::generate_triaxial_specimen_from(cfg, obs, saved)
+        }
+    };
+    let spec = generate_specimen(o.quiet, &ck, o.checkpoint_every, o.resume, &again, gen)?;
     let (csv, json) = specimen_io::save(&spec, stem)?;
-    let mut obs = TestObserver::new("specimen", multi_progress(true).as_ref(), None, quiet);
+    crate::labrun::remove_if_present(&ck)?;
+    let mut obs = TestObserver::new("specimen", multi_progress(true).as_ref(), None, o.quiet);
     obs.note(&format!("written {} and {}", csv.display(), json.display()));
     obs.finish()?;
     println!(

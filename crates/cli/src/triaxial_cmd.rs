@@ -2,17 +2,15 @@
 
 use crate::labout::{ensure_dir, write_cracks, write_json, Table};
 use crate::labrun::{
-    envelope_specimen, load_config, obtain_specimen, prepare_out, run_envelope, test_name,
-    EnvelopeOptions,
+    envelope_specimen, load_config, prepare_out, run_envelope, test_name, EnvelopeOptions,
 };
 use anyhow::Result;
 use serde_json::json;
 use soildem_lab::resume::TestIdentity;
 use soildem_lab::triaxial::{
-    generate_triaxial_specimen, run_triaxial_test_from, triaxial_envelope_fit, TriaxialConfig,
+    generate_triaxial_specimen_from, run_triaxial_test_from, triaxial_envelope_fit, TriaxialConfig,
     TriaxialResult,
 };
-use soildem_lab::Specimen;
 use std::path::Path;
 use std::time::Instant;
 
@@ -27,13 +25,6 @@ pub fn resolve_config(config: Option<&Path>, stresses: &[f64]) -> Result<Triaxia
     }
     cfg.validate()?;
     Ok(cfg)
-}
-
-/// Gets the specimen: loaded from a file, or generated from the configuration.
-pub fn specimen_for(cfg: &TriaxialConfig, file: Option<&Path>, quiet: bool) -> Result<Specimen> {
-    obtain_specimen(file, cfg.specimen.max_steps, quiet, |p| {
-        generate_triaxial_specimen(cfg, p)
-    })
 }
 
 fn write_test(dir: &Path, r: &TriaxialResult) -> Result<()> {
@@ -87,8 +78,8 @@ pub fn triaxial(o: &EnvelopeOptions) -> Result<()> {
     let t0 = Instant::now();
     let cfg = resolve_config(o.config.as_deref(), &o.stresses)?;
     prepare_out(o, "triaxial", soildem_lab::resume::identity_config(&cfg))?;
-    let specimen = envelope_specimen(o, cfg.specimen.max_steps, |p| {
-        generate_triaxial_specimen(&cfg, p)
+    let specimen = envelope_specimen(o, "triaxial", |obs, saved| {
+        generate_triaxial_specimen_from(&cfg, obs, saved)
     })?;
     // Before any test: a specimen of another box is refused once, naming the file.
     soildem_lab::triaxial::check_specimen(&specimen, &cfg).map_err(|e| match &o.specimen {

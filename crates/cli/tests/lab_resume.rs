@@ -38,6 +38,34 @@ fn ok(args: &[&str], dir: &Path) {
     );
 }
 
+/// Runs `soildem ARGS` in `dir` and sends it SIGINT once its log shows a line holding `marker`;
+/// returns its exit status and its whole log.
+fn interrupt_at(args: &[&str], dir: &Path, marker: &str) -> (std::process::ExitStatus, String) {
+    let mut child = Command::new(BIN)
+        .args(args)
+        .current_dir(dir)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut err = BufReader::new(child.stderr.take().unwrap());
+    let mut log = String::new();
+    loop {
+        let mut line = String::new();
+        assert!(
+            err.read_line(&mut line).unwrap() > 0,
+            "the run ended before `{marker}`: {log}"
+        );
+        log.push_str(&line);
+        if line.contains(marker) {
+            break;
+        }
+    }
+    // SAFETY: sends a signal to the child process, which is still running (its stderr is open).
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
+    err.read_to_string(&mut log).unwrap();
+    (child.wait().unwrap(), log)
+}
+
 fn files(dir: &Path) -> Vec<String> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
@@ -61,32 +89,11 @@ fn an_interrupted_envelope_resumes_and_ends_as_an_uninterrupted_one() {
     let t = tmp.path();
     std::fs::write(t.join("cell.toml"), CELL).unwrap();
     let common = ["--config", "cell.toml", "--threads", "1", "--vtk"];
-    let mut child = Command::new(BIN)
-        .arg("triaxial")
-        .args(common)
-        .args(["--out", "cut", "--checkpoint-every", "0"])
-        .current_dir(t)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
     // Interrupt once the first test has begun its axial loading.
-    let mut err = BufReader::new(child.stderr.take().unwrap());
-    let mut log = String::new();
-    loop {
-        let mut line = String::new();
-        assert!(
-            err.read_line(&mut line).unwrap() > 0,
-            "the run ended before loading: {log}"
-        );
-        log.push_str(&line);
-        if line.contains("[sigma3_50000Pa] loading") {
-            break;
-        }
-    }
-    // SAFETY: sends a signal to the child process, which is still running (its stderr is open).
-    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
-    err.read_to_string(&mut log).unwrap();
-    let status = child.wait().unwrap();
+    let mut args = vec!["triaxial"];
+    args.extend(common);
+    args.extend(["--out", "cut", "--checkpoint-every", "0"]);
+    let (status, log) = interrupt_at(&args, t, "[sigma3_50000Pa] loading");
     assert_eq!(status.code(), Some(130), "{log}");
     assert!(
         log.contains("0 finished, 1 saved (sigma3_50000Pa/checkpoint.bin), 1 not started")
@@ -229,4 +236,90 @@ fn an_interrupted_envelope_resumes_and_ends_as_an_uninterrupted_one() {
         std::fs::read(cut.join("summary.json")).unwrap(),
         std::fs::read(full.join("summary.json")).unwrap()
     );
+}
+
+/// A specimen generation (its equilibrium criterion out of reach, so that it runs to its step cap)
+/// of the small cell.
+const SLOW_GENESIS: &str = "equilibrium_ratio = 1e-9\nmax_steps = 40000\n";
+
+#[test]
+fn an_interrupted_specimen_generation_resumes_to_the_same_specimen() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    std::fs::write(t.join("cell.toml"), format!("{CELL}{SLOW_GENESIS}")).unwrap();
+    // `soildem specimen`: saved as STEM.checkpoint at the interrupt, resumed with --resume.
+    let args = [
+        "specimen",
+        "triaxial",
+        "--config",
+        "cell.toml",
+        "--out",
+        "sp/cut",
+    ];
+    let (status, log) = interrupt_at(&args, t, "[specimen] generation");
+    assert_eq!(status.code(), Some(130), "{log}");
+    assert!(
+        log.contains("interrupted: the specimen generation saved at step")
+            && log.contains("continue with `soildem specimen triaxial --config cell.toml --out sp/cut --resume`"),
+        "{log}"
+    );
+    let ck = t.join("sp/cut.checkpoint");
+    assert!(ck.is_file() && !t.join("sp/cut.json").exists());
+    ok(&[&args[..], &["--resume", "-q"]].concat(), t);
+    assert!(!ck.exists() && t.join("sp/cut.json").is_file());
+    ok(
+        &[
+            "specimen",
+            "triaxial",
+            "--config",
+            "cell.toml",
+            "--out",
+            "sp/full",
+            "-q",
+        ],
+        t,
+    );
+    let full = std::fs::read(t.join("sp/full.csv")).unwrap();
+    assert!(std::fs::read(t.join("sp/cut.csv")).unwrap() == full);
+
+    // An envelope interrupted in its generation: `specimen.checkpoint` in its folder, resumed
+    // with the envelope.
+    let args = [
+        "triaxial",
+        "--config",
+        "cell.toml",
+        "--out",
+        "env",
+        "--threads",
+        "1",
+    ];
+    let (status, log) = interrupt_at(&args, t, "[specimen] generation");
+    assert_eq!(status.code(), Some(130), "{log}");
+    assert!(t.join("env/specimen.checkpoint").is_file(), "{log}");
+    // A changed specimen table is refused, naming the key.
+    std::fs::write(
+        t.join("other.toml"),
+        format!("{CELL}{SLOW_GENESIS}").replace("radius_max = 0.026", "radius_max = 0.025"),
+    )
+    .unwrap();
+    let o = run(
+        &[
+            "triaxial",
+            "--config",
+            "other.toml",
+            "--out",
+            "env",
+            "--threads",
+            "1",
+            "--resume",
+            "-q",
+        ],
+        t,
+    );
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && msg.contains("radius_max"), "{msg}");
+    ok(&[&args[..], &["--resume", "-q"]].concat(), t);
+    assert!(!t.join("env/specimen.checkpoint").exists());
+    assert!(std::fs::read(t.join("env/specimen.csv")).unwrap() == full);
+    assert!(t.join("env/summary.json").is_file());
 }

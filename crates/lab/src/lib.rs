@@ -8,6 +8,7 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod error;
+pub mod genesis;
 pub mod material;
 pub mod measure;
 pub mod observer;
@@ -20,8 +21,9 @@ pub mod specimen_io;
 pub mod stress;
 
 pub use error::LabError;
+pub use genesis::{generate, generate_from};
 pub use material::Material;
-pub use specimen::{generate, Method, Specimen, SpecimenConfig, SpecimenReport};
+pub use specimen::{Method, Specimen, SpecimenConfig, SpecimenReport};
 pub mod triaxial;
 pub mod triaxial_config;
 pub mod triaxial_rig;

@@ -196,13 +196,14 @@ pub fn decode<P: DeserializeOwned>(
     threads: usize,
 ) -> Result<(P, Simulation), LabError> {
     let refuse = |why: String| refuse(path, why);
-    let ck: TestCheckpoint<P> = postcard::from_bytes(body(bytes, path)?)
-        .map_err(|e| refuse(format!("cannot decode the checkpoint: {e}")))?;
-    if let Some(d) = identity.difference(&ck.identity) {
+    // The identity first: the progress of another kind of test would not even decode.
+    if let Some(d) = identity.difference(&saved_identity(bytes, path)?) {
         return Err(refuse(format!(
             "the checkpoint belongs to another test: {d}"
         )));
     }
+    let ck: TestCheckpoint<P> = postcard::from_bytes(body(bytes, path)?)
+        .map_err(|e| refuse(format!("cannot decode the checkpoint: {e}")))?;
     let sim = Simulation::from_checkpoint_bytes(&ck.engine, Some(threads), path)?;
     Ok((ck.progress, sim))
 }

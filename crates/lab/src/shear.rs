@@ -11,9 +11,10 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 use crate::error::LabError;
+use crate::genesis::{generate, generate_from};
 use crate::material::Material;
 use crate::observer::Observer;
-use crate::specimen::{generate, Method, Specimen, SpecimenConfig, SpecimenReport};
+use crate::specimen::{Method, Specimen, SpecimenConfig, SpecimenReport};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use soildem_analysis::mohr_coulomb::{fit_direct_shear, MohrCoulombFit};
@@ -366,6 +367,23 @@ pub fn generate_shear_specimen(
 ) -> Result<Specimen, LabError> {
     cfg.validate()?;
     generate(&cfg.specimen, &cfg.material, cfg.specimen_size(), progress)
+}
+
+/// [`generate_shear_specimen`], reporting to `obs` and offering it checkpoints; with `saved` (a checkpoint's bytes
+/// and its file), it goes on from that checkpoint (see [`generate_from`]).
+pub fn generate_shear_specimen_from(
+    cfg: &ShearConfig,
+    obs: &mut dyn crate::observer::Observer,
+    saved: Option<(&[u8], &std::path::Path)>,
+) -> Result<Specimen, LabError> {
+    cfg.validate()?;
+    generate_from(
+        &cfg.specimen,
+        &cfg.material,
+        cfg.specimen_size(),
+        obs,
+        saved,
+    )
 }
 
 /// State of one measurement sphere at a record.

@@ -1,12 +1,11 @@
 //! Specimens: seeded sphere packs in a box, made by gravitational settling (the paper's method,
 //! physics.md §5.1) or by radius expansion (§5.2), with floater elimination; saved as files so that
-//! one specimen serves many tests.
+//! one specimen serves many tests. The generation procedure itself is in [`crate::genesis`].
 
 use crate::error::LabError;
 use crate::material::Material;
-use crate::rig::{box_walls, BoxWalls};
 use glam::DVec3;
-use rand_core::{Rng, SeedableRng};
+use rand_core::Rng;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 use soildem_engine::{Balls, EngineConfig, Simulation, Timestep};
@@ -163,28 +162,7 @@ pub fn unbalanced_ratio(sim: &Simulation) -> f64 {
     }
 }
 
-/// Cycles until the unbalanced-force ratio is below `ratio` (checked every 200 steps) or `max`
-/// steps are done; returns the steps run.
-pub fn solve(
-    sim: &mut Simulation,
-    ratio: f64,
-    max: u64,
-    progress: &mut dyn FnMut(u64),
-) -> Result<u64, LabError> {
-    let mut done = 0;
-    while done < max {
-        let n = 200.min(max - done);
-        sim.run(n)?;
-        done += n;
-        progress(done);
-        if unbalanced_ratio(sim) < ratio {
-            break;
-        }
-    }
-    Ok(done)
-}
-
-fn engine_config(material: &Material, friction: f64, gravity: bool) -> EngineConfig {
+pub(crate) fn engine_config(material: &Material, friction: f64, gravity: bool) -> EngineConfig {
     let mut lin = material.linear_model();
     lin.friction = friction;
     EngineConfig {
@@ -207,7 +185,7 @@ fn engine_config(material: &Material, friction: f64, gravity: bool) -> EngineCon
 
 /// Places `radii` at random without overlap in the region [lo, hi] (ball fully inside); returns the
 /// positions, or an error if the region is too full.
-fn random_positions(
+pub(crate) fn random_positions(
     radii: &[f64],
     lo: DVec3,
     hi: DVec3,
@@ -290,159 +268,10 @@ pub fn spatial_order(pos: &[DVec3], cell: f64) -> Vec<usize> {
     order
 }
 
-fn draw_radii(cfg: &SpecimenConfig, n: usize, rng: &mut Pcg64) -> Vec<f64> {
+pub(crate) fn draw_radii(cfg: &SpecimenConfig, n: usize, rng: &mut Pcg64) -> Vec<f64> {
     (0..n)
         .map(|_| cfg.radius_min + (cfg.radius_max - cfg.radius_min) * uniform(rng))
         .collect()
-}
-
-/// Generates a specimen in a box of size `size` [m] from `material` and `cfg`. `progress` receives
-/// the genesis steps done so far.
-pub fn generate(
-    cfg: &SpecimenConfig,
-    material: &Material,
-    size: DVec3,
-    progress: &mut dyn FnMut(u64),
-) -> Result<Specimen, LabError> {
-    cfg.validate()?;
-    material.validate()?;
-    if !(size.is_finite() && size.min_element() > 2.0 * cfg.radius_max) {
-        return Err(LabError::config(
-            "specimen box",
-            size.to_array(),
-            "every side > 2 R_max",
-        ));
-    }
-    let mut rng = Pcg64::seed_from_u64(cfg.seed);
-    let v_box = size.element_product();
-    let n_target = ((1.0 - cfg.porosity) * v_box / cfg.mean_ball_volume()).round() as usize;
-    let r_mean = 0.5 * (cfg.radius_min + cfg.radius_max);
-    let (wkn, wks) = material.wall_stiffness(r_mean);
-    let mut steps = 0;
-    let sim = match cfg.method {
-        Method::Expand => {
-            let radii = draw_radii(cfg, n_target, &mut rng);
-            // Start at porosity 0.75 with shrunken radii, then grow to the target (physics.md §5.2).
-            let shrink = ((1.0 - 0.75) / (1.0 - cfg.porosity)).cbrt();
-            let small: Vec<f64> = radii.iter().map(|r| r * shrink).collect();
-            let pos = random_positions(&small, DVec3::ZERO, size, &mut rng)?;
-            // Number the balls in space-filling-curve order: neighbours get nearby indices, which
-            // keeps the engine's contact sums within its blocks and its memory accesses local.
-            let order = spatial_order(&pos, 2.0 * cfg.radius_max);
-            let radii: Vec<f64> = order.iter().map(|&k| radii[k]).collect();
-            let small: Vec<f64> = order.iter().map(|&k| small[k]).collect();
-            let pos: Vec<DVec3> = order.iter().map(|&k| pos[k]).collect();
-            let mut balls = Balls::new();
-            for (i, (p, r)) in pos.iter().zip(&small).enumerate() {
-                balls.push(i as u64 + 1, *p, *r, material.density);
-            }
-            let walls = box_walls(size, wkn, wks, material.wall.friction, BoxWalls::Closed);
-            let mut sim = Simulation::new(
-                engine_config(material, cfg.genesis_friction, false),
-                balls,
-                walls,
-            )?;
-            // Grow in a few increments so that the overlaps stay moderate.
-            let stages = 5;
-            for s in 1..=stages {
-                let f = shrink + (1.0 - shrink) * s as f64 / stages as f64;
-                for (i, r) in radii.iter().enumerate() {
-                    sim.balls_mut().set_radius(i, r * f);
-                }
-                sim.refresh()?;
-                steps += solve(&mut sim, cfg.equilibrium_ratio.max(1e-2), 4000, &mut |d| {
-                    progress(steps + d)
-                })?;
-            }
-            steps += solve(&mut sim, cfg.equilibrium_ratio, cfg.max_steps, &mut |d| {
-                progress(steps + d)
-            })?;
-            sim
-        }
-        Method::Settle => {
-            // Fill a region above the box and let it rain in; repeat until the box holds the target.
-            let mut sim: Option<Simulation> = None;
-            let solid_target = (1.0 - cfg.porosity) * v_box;
-            let mut next_id = 1u64;
-            for _round in 0..8 {
-                let (have, top) = match &sim {
-                    Some(s) => solid_in_box(s.balls(), size.z),
-                    None => (0.0, 0.0),
-                };
-                // Done when the box holds the target, or when it is full to the brim (a bed looser than
-                // the target cannot get denser by adding balls on top).
-                if have >= solid_target * 0.999 || top > size.z + 2.0 * cfg.radius_max {
-                    break;
-                }
-                let need = ((solid_target - have) / cfg.mean_ball_volume() * 1.08).ceil() as usize;
-                let need = need.max(1);
-                let radii = draw_radii(cfg, need, &mut rng);
-                // Loose cloud at porosity ~0.7 above the current surface.
-                let h = need as f64 * cfg.mean_ball_volume() / (0.3 * size.x * size.y);
-                let lo = DVec3::new(0.0, 0.0, top + cfg.radius_max);
-                let hi = DVec3::new(
-                    size.x,
-                    size.y,
-                    top + cfg.radius_max + h + 2.0 * cfg.radius_max,
-                );
-                let pos = random_positions(&radii, lo, hi, &mut rng)?;
-                let mut s = match sim.take() {
-                    Some(s) => s,
-                    None => {
-                        let walls = box_walls(
-                            DVec3::new(size.x, size.y, size.z * 50.0),
-                            wkn,
-                            wks,
-                            material.wall.friction,
-                            BoxWalls::OpenTop,
-                        );
-                        Simulation::new(
-                            engine_config(material, cfg.genesis_friction, true),
-                            Balls::new(),
-                            walls,
-                        )?
-                    }
-                };
-                for (p, r) in pos.iter().zip(&radii) {
-                    s.balls_mut().push(next_id, *p, *r, material.density);
-                    next_id += 1;
-                }
-                s.refresh()?;
-                steps += solve(&mut s, cfg.equilibrium_ratio, cfg.max_steps, &mut |d| {
-                    progress(steps + d)
-                })?;
-                sim = Some(s);
-            }
-            let mut s = sim.expect("at least one filling");
-            // Trim: keep the balls whose centre lies inside the box.
-            let keep: Vec<bool> = s.balls().position.iter().map(|p| p.z <= size.z).collect();
-            s.retain_balls(&keep)?;
-            s
-        }
-    };
-    let mut sim = sim;
-    let floaters = eliminate_floaters(&mut sim, cfg, &mut steps, progress)?;
-    let b = sim.balls();
-    let solid: f64 = solid_in_box(b, size.z).0;
-    let porosity = 1.0 - solid / v_box;
-    let counts = sim.contact_counts();
-    let cn = counts.iter().map(|&c| c as f64).sum::<f64>() / counts.len().max(1) as f64;
-    Ok(Specimen {
-        size,
-        density: material.density,
-        ids: b.id.clone(),
-        positions: b.position.clone(),
-        radii: b.radius.clone(),
-        report: SpecimenReport {
-            balls: b.len(),
-            porosity,
-            coordination_number: cn,
-            bulk_density: material.density * (1.0 - porosity),
-            floaters,
-            steps,
-            method: format!("{:?}", cfg.method).to_lowercase(),
-        },
-    })
 }
 
 /// Solid volume of the balls below height `h` (spherical caps cut at z = h) [m³], and the top of
@@ -467,41 +296,10 @@ pub fn solid_in_box(b: &Balls, h: f64) -> (f64, f64) {
     (v, top)
 }
 
-/// Floater elimination (physics.md §5.2 step 4): balls with fewer than `min_coordination` contacts
-/// grow by 2 % (up to 5 times) and the model re-equilibrates; returns the floaters left.
-fn eliminate_floaters(
-    sim: &mut Simulation,
-    cfg: &SpecimenConfig,
-    steps: &mut u64,
-    progress: &mut dyn FnMut(u64),
-) -> Result<usize, LabError> {
-    if cfg.min_coordination == 0 {
-        return Ok(0);
-    }
-    let mut left = 0;
-    for _ in 0..5 {
-        let counts = sim.contact_counts();
-        let floaters: Vec<usize> = (0..counts.len())
-            .filter(|&i| counts[i] < cfg.min_coordination)
-            .collect();
-        left = floaters.len();
-        if floaters.is_empty() {
-            break;
-        }
-        for &i in &floaters {
-            let r = sim.balls().radius[i];
-            sim.balls_mut().set_radius(i, r * 1.02);
-        }
-        sim.refresh()?;
-        let s0 = *steps;
-        *steps += solve(sim, cfg.equilibrium_ratio, 5000, &mut |d| progress(s0 + d))?;
-    }
-    Ok(left)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand_core::SeedableRng;
 
     /// The Morton order is a permutation and keeps neighbours close in index: on a shuffled
     /// 16³ lattice, the mean index distance of face neighbours drops from ≈ N/3 to a few dozen.

@@ -20,10 +20,11 @@ pub use crate::triaxial_config::{
 };
 
 use crate::error::LabError;
+use crate::genesis::{generate, generate_from};
 use crate::observer::Observer;
 use crate::resume::{self, TestIdentity};
 use crate::rig::{box_walls, BoxWalls};
-use crate::specimen::{generate, Specimen, SpecimenReport};
+use crate::specimen::{Specimen, SpecimenReport};
 use crate::triaxial_rig::{
     strains, CellState, ConsolidationProgress, ServoSettings, TriaxialRig, LATERAL_WALLS,
 };
@@ -155,6 +156,17 @@ pub fn generate_triaxial_specimen(
 ) -> Result<Specimen, LabError> {
     cfg.validate()?;
     generate(&cfg.specimen, &cfg.material, cfg.size, progress)
+}
+
+/// [`generate_triaxial_specimen`], reporting to `obs` and offering it checkpoints; with `saved` (a checkpoint's bytes
+/// and its file), it goes on from that checkpoint (see [`generate_from`]).
+pub fn generate_triaxial_specimen_from(
+    cfg: &TriaxialConfig,
+    obs: &mut dyn crate::observer::Observer,
+    saved: Option<(&[u8], &std::path::Path)>,
+) -> Result<Specimen, LabError> {
+    cfg.validate()?;
+    generate_from(&cfg.specimen, &cfg.material, cfg.size, obs, saved)
 }
 
 /// The assumptions behind a run of `cfg` (also in every [`TriaxialResult`]).

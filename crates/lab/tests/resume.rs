@@ -1,14 +1,15 @@
 //! Checkpoints of the virtual tests: a test stopped at any point where it offers a checkpoint and
 //! resumed from the saved bytes ends bit for bit as the uninterrupted test (records, cracks, every
 //! figure of the result); saving and going on changes nothing; a checkpoint of another test, of
-//! another configuration or damaged is refused with the reason.
+//! another configuration or damaged is refused with the reason. The same for the generation of a
+//! specimen.
 
 use glam::DVec3;
 use soildem_lab::observer::{Observer, Silent};
 use soildem_lab::resume::CheckpointRequest;
 use soildem_lab::shear::{generate_shear_specimen, run_shear_test_from, ShearConfig};
 use soildem_lab::triaxial::{generate_triaxial_specimen, run_triaxial_test_from, TriaxialConfig};
-use soildem_lab::LabError;
+use soildem_lab::{generate, generate_from, LabError, Method, SpecimenConfig};
 use std::path::Path;
 
 /// Counts the checkpoint offers; saves at every `save_every`-th and stops at the `stop_at`-th.
@@ -230,4 +231,95 @@ fn a_triaxial_test_resumed_from_any_phase_ends_as_the_uninterrupted_one() {
         Err(LabError::Resume(m)) => assert!(m.contains("`platen_velocity`"), "{m}"),
         r => panic!("not refused: {:?}", r.map(|r| r.peak_deviator)),
     }
+}
+
+/// A specimen generation stopped at its checkpoint offers (`stops` of them, spread over the
+/// whole generation, the last among them) and resumed ends with the uninterrupted specimen, bit
+/// for bit; saving and going on changes nothing. Returns a checkpoint from the middle.
+fn generation_resumes(cfg: &SpecimenConfig, size: DVec3, stops: usize) -> Vec<u8> {
+    let mat = soildem_lab::Material::triaxial();
+    let mut count = Stopper::default();
+    let whole = generate_from(cfg, &mat, size, &mut count, None).expect("specimen");
+    assert!(count.offers > 2 * stops, "{} offers", count.offers);
+    assert_eq!(
+        whole,
+        generate(cfg, &mat, size, &mut |_| {}).expect("specimen")
+    );
+    let mut saver = Stopper {
+        save_every: Some(7),
+        ..Stopper::default()
+    };
+    assert_eq!(
+        generate_from(cfg, &mat, size, &mut saver, None).expect("specimen"),
+        whole
+    );
+    assert!(saver.saves > 3);
+    let mut middle = Vec::new();
+    for i in 1..=stops {
+        let k = 1 + (count.offers - 1) * i / stops;
+        let mut first = Stopper::stop_at(k);
+        let e = generate_from(cfg, &mat, size, &mut first, None).unwrap_err();
+        assert!(matches!(e, LabError::Interrupted { .. }), "{e}");
+        let bytes = first.saved.expect("a checkpoint");
+        let resumed = generate_from(cfg, &mat, size, &mut Silent, Some((&bytes, here())))
+            .expect("resumed generation");
+        assert_eq!(resumed, whole, "stopped at offer {k} of {}", count.offers);
+        if i == stops / 2 {
+            middle = bytes;
+        }
+    }
+    middle
+}
+
+#[test]
+fn a_specimen_generation_resumed_from_any_phase_ends_with_the_same_specimen() {
+    // Radius expansion (five growth stages, the final equilibrium) with floater elimination.
+    let expand = SpecimenConfig {
+        method: Method::Expand,
+        radius_min: 0.016,
+        radius_max: 0.02,
+        porosity: 0.38,
+        min_coordination: 3,
+        ..SpecimenConfig::default()
+    };
+    let size = DVec3::new(0.2, 0.2, 0.3);
+    let bytes = generation_resumes(&expand, size, 6);
+    // Gravitational settling (fillings, trim) with floater elimination.
+    let settle = SpecimenConfig {
+        porosity: 0.43,
+        min_coordination: 3,
+        seed: 3,
+        equilibrium_ratio: 1e-2,
+        max_steps: 6000,
+        ..SpecimenConfig::default()
+    };
+    assert_eq!(settle.method, Method::Settle);
+    generation_resumes(&settle, DVec3::new(0.06, 0.06, 0.03), 6);
+
+    // A checkpoint of another generation or of a test is refused, naming why.
+    let mat = soildem_lab::Material::triaxial();
+    let refused = |cfg: &SpecimenConfig, size: DVec3, bytes: &[u8]| match generate_from(
+        cfg,
+        &mat,
+        size,
+        &mut Silent,
+        Some((bytes, here())),
+    ) {
+        Err(LabError::Resume(m)) => m,
+        other => panic!("not refused: {:?}", other.map(|s| s.report)),
+    };
+    let other = SpecimenConfig {
+        porosity: 0.39,
+        ..expand.clone()
+    };
+    let m = refused(&other, size, &bytes);
+    assert!(m.contains("`specimen.porosity` is 0.39 now"), "{m}");
+    let m = refused(&expand, DVec3::new(0.2, 0.2, 0.31), &bytes);
+    assert!(m.contains("`size`"), "{m}");
+    let cfg = triaxial_config();
+    let spec = generate_triaxial_specimen(&cfg, &mut |_| {}).expect("specimen");
+    let mut first = Stopper::stop_at(1);
+    run_triaxial_test_from(&spec, &cfg, 66.7e3, &mut first, None).unwrap_err();
+    let m = refused(&expand, size, &first.saved.expect("a checkpoint"));
+    assert!(m.contains("it is a triaxial test, not specimen"), "{m}");
 }
