@@ -25,6 +25,7 @@ mod labout;
 mod labrun;
 mod output;
 mod plots;
+mod progress;
 mod run;
 mod scene;
 mod shear_cmd;

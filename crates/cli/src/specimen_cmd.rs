@@ -1,6 +1,7 @@
 //! `soildem specimen shear|triaxial`: makes a specimen file once.
 
-use crate::labrun::{generate_specimen, multi_progress, resume_command, TestObserver};
+use crate::labrun::{generate_specimen, resume_command};
+use crate::progress::{multi_progress, TestObserver};
 use anyhow::{Context, Result};
 use soildem_lab::observer::Observer;
 use soildem_lab::specimen_io;
