@@ -177,12 +177,12 @@ pub struct ForcePass<'a> {
     pub moment: &'a mut [DVec3],
 }
 
-/// Whether the contact laws may run eight contacts at a time on processors with AVX-512 (default
-/// true). Results are bit-identical either way; the switch exists to show that.
+/// Whether the contact laws may run several contacts at a time on processors with AVX-512 or
+/// AVX2 (default true). Results are bit-identical either way; the switch exists to show that.
 static VECTOR_LANES: AtomicBool = AtomicBool::new(true);
 
-/// Lets the contact laws use eight-lane vector instructions where the processor has them (`true`,
-/// the default) or evaluates them one contact at a time (`false`). Process-wide; results are
+/// Lets the contact laws use vector instructions where the processor has them (`true`, the
+/// default) or evaluates them one contact at a time (`false`). Process-wide; results are
 /// bit-identical either way.
 pub fn set_vector_lanes(enabled: bool) {
     VECTOR_LANES.store(enabled, Ordering::Relaxed);
@@ -192,7 +192,7 @@ pub fn set_vector_lanes(enabled: bool) {
 /// and the processor has every extension the eight-lane code is compiled for (AVX-512 F, VL, DQ,
 /// BW and CD, BMI1, BMI2, POPCNT, LZCNT: every processor with AVX-512 since Skylake-SP). No fused
 /// multiply–add is among them: the lanes do the one-contact code's IEEE operations.
-pub fn vector_lanes() -> bool {
+pub fn eight_lanes() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::is_x86_feature_detected as has;
@@ -213,8 +213,46 @@ pub fn vector_lanes() -> bool {
     }
 }
 
-/// One block's contacts; `base` is the index of the block's first ball. The laws run eight
-/// contacts at a time where the processor allows it ([`vector_lanes`]), else one at a time.
+/// True when this process evaluates the contact laws four contacts at a time: the switch is on,
+/// the processor has no AVX-512 ([`eight_lanes`]) but AVX2 with BMI1, BMI2, POPCNT and LZCNT
+/// (every AVX2 processor since Haswell and Zen 1). No fused multiply–add here either.
+pub fn four_lanes() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::is_x86_feature_detected as has;
+        VECTOR_LANES.load(Ordering::Relaxed)
+            && !eight_lanes()
+            && has!("avx2")
+            && has!("bmi1")
+            && has!("bmi2")
+            && has!("popcnt")
+            && has!("lzcnt")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Contacts the laws evaluate at a time in this process: 8 ([`eight_lanes`]), 4 ([`four_lanes`])
+/// or 1.
+pub fn lane_width() -> usize {
+    if eight_lanes() {
+        8
+    } else if four_lanes() {
+        4
+    } else {
+        1
+    }
+}
+
+/// True when the contact laws run several contacts at a time ([`lane_width`] > 1).
+pub fn vector_lanes() -> bool {
+    lane_width() > 1
+}
+
+/// One block's contacts; `base` is the index of the block's first ball. The laws run eight or
+/// four contacts at a time where the processor allows it ([`lane_width`]), else one at a time.
 pub(crate) fn block_forces(
     base: usize,
     job: &mut ForcePass,
@@ -225,15 +263,33 @@ pub(crate) fn block_forces(
 ) -> Vec<Crack> {
     #[cfg(target_arch = "x86_64")]
     {
-        if vector_lanes() {
+        if eight_lanes() {
             // SAFETY: the processor has the instructions enabled for this call.
             return unsafe { block_forces_avx512(base, job, walls, balls, p, wall_sums) };
+        }
+        if four_lanes() {
+            // SAFETY: the processor has the instructions enabled for this call.
+            return unsafe { block_forces_avx2(base, job, walls, balls, p, wall_sums) };
         }
     }
     block_forces_body::<f64>(base, job, walls, balls, p, wall_sums, approach)
 }
 
-/// The contact laws compiled for the extensions [`vector_lanes`] checks (measured with
+/// The contact laws four contacts at a time, compiled for the extensions [`four_lanes`] checks.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,bmi1,bmi2,popcnt,lzcnt")]
+unsafe fn block_forces_avx2(
+    base: usize,
+    job: &mut ForcePass,
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+    wall_sums: &mut [WallSum],
+) -> Vec<Crack> {
+    block_forces_body::<crate::lanes::Y4>(base, job, walls, balls, p, wall_sums, approach)
+}
+
+/// The contact laws compiled for the extensions [`eight_lanes`] checks (measured with
 /// `bench/ab.sh --bonded`, N = 2,000: 9.30 against 9.00 M particle-steps/s with `avx512f` alone).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx512cd,bmi1,bmi2,popcnt,lzcnt")]

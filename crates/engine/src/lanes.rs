@@ -1,5 +1,6 @@
-//! Lane types for the contact laws: one formula, evaluated on one contact (`f64`) or on eight
-//! contacts at once (`Z8`, AVX-512, on processors that have it).
+//! Lane types for the contact laws: one formula, evaluated on one contact (`f64`), on eight
+//! contacts at once (`Z8`, AVX-512, on processors that have it) or on four (`Y4`, AVX2, in
+//! `lanes_avx2`, on processors without AVX-512).
 //!
 //! The laws of [`crate::law`] are written once, generic over [`Real`]. A `Z8` operation is the same
 //! IEEE operation applied lane by lane (no fused multiply–add, no approximate reciprocal), so a
@@ -106,7 +107,7 @@ impl Lanes for f64 {
 
 /// The series sin θ ≈ θ(1 − θ²/6), cos θ ≈ 1 − θ²/2 + θ⁴/24 (relative error < 10⁻¹² below 10⁻² rad).
 #[inline(always)]
-fn sin_cos_series<T: Real>(a: T) -> (T, T) {
+pub(crate) fn sin_cos_series<T: Real>(a: T) -> (T, T) {
     // Products with the rounded constants 1/6 and 1/24, not divisions (a vector division costs
     // as much as a dozen products); the error stays far below the series' own.
     let s2 = a * a;
@@ -117,7 +118,7 @@ fn sin_cos_series<T: Real>(a: T) -> (T, T) {
 }
 
 /// Below this angle [rad] [`Real::small_sin_cos`] uses the series.
-const SERIES_ANGLE: f64 = 1e-2;
+pub(crate) const SERIES_ANGLE: f64 = 1e-2;
 
 impl Real for f64 {
     type Mask = bool;
@@ -375,6 +376,8 @@ pub fn offsets(col: &[u32], l0: usize, n: usize, scale: usize, len: usize) -> [i
     out
 }
 
+#[cfg(target_arch = "x86_64")]
+pub use crate::lanes_avx2::{M4, Y4};
 #[cfg(target_arch = "x86_64")]
 pub use avx512::{K8, Z8};
 

@@ -29,6 +29,8 @@ pub mod detect;
 pub mod energy;
 pub mod error;
 pub mod lanes;
+#[cfg(target_arch = "x86_64")]
+mod lanes_avx2;
 pub mod law;
 pub mod motion;
 mod motion_lanes;

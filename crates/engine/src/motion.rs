@@ -84,7 +84,7 @@ pub fn integrate_block<'c>(
 ) -> MotionReport {
     #[cfg(target_arch = "x86_64")]
     {
-        if !p.cfg.track_energy && crate::blocks::vector_lanes() {
+        if !p.cfg.track_energy && crate::blocks::eight_lanes() {
             // SAFETY: the processor has the instructions enabled for this call.
             return unsafe { integrate_block_avx512(b, blocks, cross, p) };
         }

@@ -1,5 +1,5 @@
 //! The contact laws and the law of motion give bit-identical results whether they run eight
-//! contacts (balls) at a time (AVX-512) or one at a time. Alone in its own test binary: the switch
+//! contacts (balls) at a time (AVX-512), four contacts at a time (AVX2) or one at a time. Alone in its own test binary: the switch
 //! is process-wide.
 
 mod common;
@@ -29,15 +29,16 @@ fn torn_pack_with(change: impl Fn(&mut soildem_engine::Simulation)) -> soildem_e
 }
 
 #[test]
-fn eight_lanes_and_one_lane_are_bit_identical() {
+fn vector_lanes_and_one_lane_are_bit_identical() {
     let _turn = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
     soildem_engine::blocks::set_vector_lanes(false);
     assert!(!soildem_engine::blocks::vector_lanes());
     let one = torn_pack();
     soildem_engine::blocks::set_vector_lanes(true);
     let eight = torn_pack();
-    if !soildem_engine::blocks::vector_lanes() {
-        eprintln!("this processor has no AVX-512: both runs took the one-lane path");
+    match soildem_engine::blocks::lane_width() {
+        1 => eprintln!("this processor has neither AVX-512 nor AVX2: both runs took one lane"),
+        w => eprintln!("vector run: {w} lanes"),
     }
     assert!(one.bonds().len() > 100, "the pack should carry bonds");
     assert_eq!(fingerprint(&one), fingerprint(&eight));
