@@ -206,8 +206,8 @@ mod tests {
             let t = [1e-3, 0.2, -5e-3, -1.0];
             let (s4, c4) = Y4::from_fn(|l| t[l]).small_sin_cos();
             let m = Y4::mask_from_fn(|l| l % 2 == 1);
-            for l in 0..4 {
-                let (s, c) = t[l].small_sin_cos();
+            for (l, t) in t.iter().enumerate() {
+                let (s, c) = t.small_sin_cos();
                 assert_eq!(
                     (s4.get(l).to_bits(), c4.get(l).to_bits()),
                     (s.to_bits(), c.to_bits())
