@@ -169,9 +169,12 @@ impl Lanes for Y4 {
     #[inline(always)]
     unsafe fn gather(base: *const f64, idx: &[i32; 8]) -> Self {
         // SAFETY: the caller's contract, and the module doc.
-        Y4(unsafe {
-            _mm256_i32gather_pd::<8>(base, _mm_loadu_si128(idx.as_ptr() as *const __m128i))
-        })
+        // Four loads rather than the gather instruction: faster on processors whose gather
+        // is microcoded (AMD Zen 3: BENCHMARKS.md).
+        unsafe {
+            let at = |l: usize| *base.offset(idx[l] as isize);
+            Y4(_mm256_setr_pd(at(0), at(1), at(2), at(3)))
+        }
     }
 }
 
