@@ -90,13 +90,16 @@ pub fn integrate_block<'c>(
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has the instructions enabled for this call.
-            return unsafe { integrate_block_avx2(b, blocks, cross, p) };
+            let four = !p.cfg.track_energy && crate::blocks::four_lanes();
+            return unsafe { integrate_block_avx2(b, blocks, cross, p, four) };
         }
     }
     integrate_body(b, blocks, cross, p)
 }
 
-/// [`integrate_block`] compiled for AVX2 (the same IEEE operations: no fused multiply–add).
+/// [`integrate_block`] compiled for AVX2 (the same IEEE operations: no fused multiply–add);
+/// with `four` (only for models that do not track energy), four balls at a time where none of
+/// them is fixed.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn integrate_block_avx2<'c>(
@@ -104,8 +107,15 @@ unsafe fn integrate_block_avx2<'c>(
     blocks: &Blocks,
     cross: impl Fn(u32) -> &'c CrossForce,
     p: &MotionParams,
+    four: bool,
 ) -> MotionReport {
-    integrate_body(b, blocks, cross, p)
+    if !four {
+        return integrate_body(b, blocks, cross, p);
+    }
+    // SAFETY: the processor has AVX2 (this function's own contract).
+    integrate_lanes::<4>(b, blocks, cross, p, |g, o, gravity, alpha, dt| unsafe {
+        crate::motion_lanes::move_four(g, o, gravity, alpha, dt)
+    })
 }
 
 /// [`integrate_block`] for models that do not track energy, eight balls at a time where none of
@@ -118,7 +128,30 @@ unsafe fn integrate_block_avx512<'c>(
     cross: impl Fn(u32) -> &'c CrossForce,
     p: &MotionParams,
 ) -> MotionReport {
-    use crate::motion_lanes::{move_eight, Group8, State8};
+    // SAFETY: the processor has AVX-512F (this function's own contract).
+    integrate_lanes::<8>(b, blocks, cross, p, |g, o, gravity, alpha, dt| unsafe {
+        crate::motion_lanes::move_eight(g, o, gravity, alpha, dt)
+    })
+}
+
+/// The law of motion of a block, `W` balls at a time by `move_w` where none of them is fixed, the
+/// others one at a time; for models that do not track energy.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn integrate_lanes<'c, const W: usize>(
+    b: MotionBlock,
+    blocks: &Blocks,
+    cross: impl Fn(u32) -> &'c CrossForce,
+    p: &MotionParams,
+    move_w: impl Fn(
+        &crate::motion_lanes::Group8,
+        &mut crate::motion_lanes::State8,
+        [f64; 3],
+        f64,
+        f64,
+    ) -> Option<f64>,
+) -> MotionReport {
+    use crate::motion_lanes::{Group8, State8};
     let (xs, vs, ws) = b.state;
     let (fs, ms) = (b.force, b.moment);
     let n = xs.len();
@@ -140,34 +173,32 @@ unsafe fn integrate_block_avx512<'c>(
     let mut k = 0;
     while k < n {
         let i = b.base + k;
-        let group = k + 8 <= n && p.fixity[i..i + 8].iter().all(|&f| f == 0);
+        let group = k + W <= n && p.fixity[i..i + W].iter().all(|&f| f == 0);
         if group {
-            let at = |v: &[DVec3], from: usize| flat(&v[from..from + 8]);
+            let at = |v: &[DVec3], from: usize| flat(&v[from..from + W]);
             let input = Group8 {
                 f: at(fs, k),
                 m: at(ms, k),
                 applied: at(p.applied, i),
                 reference: at(p.reference, i),
-                mass: &p.mass[i..i + 8],
-                im: &p.inertial_mass[i..i + 8],
-                ii: &p.inertial_inertia[i..i + 8],
+                mass: &p.mass[i..i + W],
+                im: &p.inertial_mass[i..i + W],
+                ii: &p.inertial_inertia[i..i + W],
             };
             let mut state = State8 {
-                x: flat_mut(&mut xs[k..k + 8]),
-                v: flat_mut(&mut vs[k..k + 8]),
-                w: flat_mut(&mut ws[k..k + 8]),
+                x: flat_mut(&mut xs[k..k + W]),
+                v: flat_mut(&mut vs[k..k + W]),
+                w: flat_mut(&mut ws[k..k + W]),
             };
-            if let Some(d2) =
-                move_eight(&input, &mut state, g.to_array(), p.cfg.local_damping, p.dt)
-            {
+            if let Some(d2) = move_w(&input, &mut state, g.to_array(), p.cfg.local_damping, p.dt) {
                 dmax2 = dmax2.max(d2);
-                k += 8;
+                k += W;
                 continue;
             }
         }
         // One ball at a time: a fixed ball in the group, the last balls, or a state that is not
         // finite (the one-ball code finds the ball).
-        let end = if group { k + 8 } else { k + 1 };
+        let end = if group { k + W } else { k + 1 };
         for k in k..end {
             move_ball(
                 k,

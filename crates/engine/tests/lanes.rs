@@ -1,5 +1,5 @@
 //! The contact laws and the law of motion give bit-identical results whether they run eight
-//! contacts (balls) at a time (AVX-512), four contacts at a time (AVX2) or one at a time. Alone in its own test binary: the switch
+//! contacts (balls) at a time (AVX-512), four at a time (AVX2) or one at a time. Alone in its own test binary: the switch
 //! is process-wide.
 
 mod common;
