@@ -49,6 +49,8 @@ pub struct Span<'a> {
     /// True when the model has bonds (only then are the intact-bond flags tested and the bond slots
     /// prefetched for the laws).
     pub bond_model: bool,
+    /// Prefetch the records ahead ([`crate::contacts::StepParams::prefetch`]).
+    pub prefetch: bool,
 }
 
 /// Sorts the contacts `g0..g1` into `group` (engaged) and `idle`, one at a time; `slot` is the
@@ -56,19 +58,30 @@ pub struct Span<'a> {
 #[inline(always)]
 pub fn approach(s: &Span, balls: &BallView, slot: &mut u32, group: &mut Engaged, idle: &mut Idle) {
     assert!(s.bonds.len() == s.contacts.len());
-    (group.len, group.bonded, idle.len) = (0, 0, 0);
+    assert!(s.g1 <= s.g0 + GROUP);
+    // The counters live in registers through the loop (in the lists, each append would wait for
+    // the store of the one before).
+    let (mut len, mut bonded_bits, mut idle_len, mut next_slot) = (0usize, 0u128, 0usize, *slot);
     for k in s.g0..s.g1 {
-        prefetch_ahead(s, k, 1);
+        if s.prefetch {
+            prefetch_ahead(s, k, 1);
+        }
         let c = &s.contacts[k];
         let cross_pair = c.b as usize >= s.end;
-        let slot_of = if cross_pair { *slot } else { u32::MAX };
+        let slot_of = if cross_pair { next_slot } else { u32::MAX };
         let (d, bonded, engaged) = ball_ball_approach(c, balls);
-        group.push_if(engaged, k as u32, slot_of, d, c.a, c.b, bonded);
-        let i = idle.len;
-        (idle.k[i], idle.slot[i]) = (k as u32, slot_of);
-        idle.len += usize::from(!engaged && c.flags & CLEAN == 0);
-        *slot += u32::from(cross_pair);
+        // A branch-free append: always written, kept when engaged (a bonded pair is engaged).
+        group.k[len] = k as u32;
+        group.slot[len] = slot_of;
+        (group.dx[len], group.dy[len], group.dz[len]) = (d.x, d.y, d.z);
+        (group.a[len], group.b[len]) = (c.a, c.b);
+        bonded_bits |= u128::from(bonded) << len;
+        len += usize::from(engaged);
+        (idle.k[idle_len], idle.slot[idle_len]) = (k as u32, slot_of);
+        idle_len += usize::from(!engaged && c.flags & CLEAN == 0);
+        next_slot += u32::from(cross_pair);
     }
+    (group.len, group.bonded, idle.len, *slot) = (len, bonded_bits, idle_len, next_slot);
 }
 
 /// [`approach`], eight contacts at a time.
@@ -110,7 +123,9 @@ pub unsafe fn approach_avx512(
             } else {
                 (1u8 << (s.g1 - k0)) - 1
             };
-            prefetch_ahead(s, k0, 8);
+            if s.prefetch {
+                prefetch_ahead(s, k0, 8);
+            }
             // Contact indices, the spare lanes repeating the group's last contact.
             let k = _mm256_min_epi32(_mm256_add_epi32(_mm256_set1_epi32(k0 as i32), iota), last);
             let kw = _mm256_mullo_epi32(k, _mm256_set1_epi32(WORDS as i32));

@@ -372,6 +372,7 @@ fn block_forces_body<L: Lanes>(
             g1: (g0 + GROUP).min(contacts.len()),
             end,
             bond_model: p.bond.is_some(),
+            prefetch: p.prefetch,
         };
         sort(&span, balls, &mut slot, &mut group, &mut idle);
         // Pairs apart exert nothing: their history is cleared, their cross slots zeroed.

@@ -360,7 +360,14 @@ pub struct StepParams<'a> {
     /// The constants every ball–ball contact shares, when they all share one set (the arena of
     /// [`Coefficients`] is then not read).
     pub shared: Option<Coefficients>,
+    /// Prefetch the contact records ahead of the approach test: only for arenas far larger than
+    /// a processor's caches (see [`PREFETCH_ARENA`]).
+    pub prefetch: bool,
 }
+
+/// Above this size of the ball–ball contact arena [bytes] the approach test prefetches the
+/// records ahead (measured with `bench/ab.sh`: a gain at N = 200,000, a loss at 2,000 and 20,000).
+pub const PREFETCH_ARENA: usize = 16 << 20;
 
 /// The first half of a ball–ball contact's update: the centre-to-centre vector d = x_B − x_A [m],
 /// whether the pair carries an intact bond, and whether it is engaged (overlapping or touching, or

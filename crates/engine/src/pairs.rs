@@ -192,30 +192,6 @@ impl Default for Engaged {
 }
 
 impl Engaged {
-    /// Writes contact `k` (ends `a`, `b`, with an intact bond or not) with cross slot `slot` and
-    /// vector `d` after the last entry, and keeps it when `keep` (a branch-free append; the group
-    /// holds at most [`GROUP`] contacts).
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    pub fn push_if(
-        &mut self,
-        keep: bool,
-        k: u32,
-        slot: u32,
-        d: DVec3,
-        a: u32,
-        b: u32,
-        bonded: bool,
-    ) {
-        let i = self.len;
-        self.bonded = (self.bonded & !(1 << i)) | (u128::from(bonded) << i);
-        self.k[i] = k;
-        self.slot[i] = slot;
-        (self.dx[i], self.dy[i], self.dz[i]) = (d.x, d.y, d.z);
-        (self.a[i], self.b[i]) = (a, b);
-        self.len += usize::from(keep);
-    }
-
     /// The normal, gap and radii of every entry (padded to a multiple of `L::N`), computed here
     /// for the whole group so that the square roots and divisions of its lanes overlap.
     #[inline(always)]

@@ -5,7 +5,7 @@ use crate::blocks::{Blocks, CrossForce, ForcePass};
 use crate::config::{EngineConfig, Timestep};
 use crate::contacts::{
     BallContact, BallView, Coefficients, Column, StepParams, Tally, WallContact, ACTIVE, HAS_BOND,
-    INTACT,
+    INTACT, PREFETCH_ARENA,
 };
 use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts};
 use crate::energy::Energy;
@@ -538,6 +538,7 @@ impl Simulation {
             dashpot: s.config.dashpot.as_ref(),
             track_energy: s.config.track_energy,
             shared: self.shared,
+            prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
         };
         let motion = MotionParams {
             cfg: &s.config,
