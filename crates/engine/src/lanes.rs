@@ -70,6 +70,37 @@ pub trait Lanes: Real {
     /// # Safety
     /// Every `base.add(idx[l])`, l < N, must point to an initialised f64 of one allocation.
     unsafe fn gather(base: *const f64, idx: &[i32; 8]) -> Self;
+    /// True when [`Lanes::gather_rows`] and [`Lanes::rows`] are faster than column by column
+    /// (a transpose in registers), so that a caller takes them.
+    const ROWS: bool = false;
+    /// Four columns from rows of four consecutive f64: column j, lane l = `*base.add(idx[l] + j)`.
+    ///
+    /// # Safety
+    /// Every `base.add(idx[l] + j)`, l < N, j < 4, must point to an initialised f64 of one
+    /// allocation.
+    #[inline(always)]
+    unsafe fn gather_rows(base: *const f64, idx: &[i32; 8]) -> [Self; 4] {
+        // SAFETY: the caller's contract.
+        unsafe {
+            [
+                Self::gather(base, idx),
+                Self::gather(base.add(1), idx),
+                Self::gather(base.add(2), idx),
+                Self::gather(base.add(3), idx),
+            ]
+        }
+    }
+    /// Four columns as rows: `out[l][j]` = lane l of column j, for l < N.
+    #[inline(always)]
+    fn rows(cols: [Self; 4], out: &mut [[f64; 4]; 8]) {
+        let mut c = [[0.0; 8]; 4];
+        for (j, col) in cols.into_iter().enumerate() {
+            col.write(&mut c[j]);
+        }
+        for (l, row) in out.iter_mut().enumerate().take(Self::N) {
+            *row = [c[0][l], c[1][l], c[2][l], c[3][l]];
+        }
+    }
 }
 
 impl Lanes for f64 {

@@ -176,6 +176,41 @@ impl Lanes for Y4 {
             Y4(_mm256_setr_pd(at(0), at(1), at(2), at(3)))
         }
     }
+    const ROWS: bool = true;
+    #[inline(always)]
+    unsafe fn gather_rows(base: *const f64, idx: &[i32; 8]) -> [Self; 4] {
+        // SAFETY: the caller's contract (four f64 from each `base + idx[l]`), and the module doc.
+        unsafe {
+            let row = |l: usize| _mm256_loadu_pd(base.offset(idx[l] as isize));
+            transpose([row(0), row(1), row(2), row(3)]).map(Y4)
+        }
+    }
+    #[inline(always)]
+    fn rows(cols: [Self; 4], out: &mut [[f64; 4]; 8]) {
+        let r = transpose(cols.map(|c| c.0));
+        for (l, r) in r.into_iter().enumerate() {
+            // SAFETY: see the module doc; `out[l]` holds four f64.
+            unsafe { _mm256_storeu_pd(out[l].as_mut_ptr(), r) }
+        }
+    }
+}
+
+/// The 4 × 4 transpose: lane j of result l is lane l of `m[j]`.
+#[inline(always)]
+fn transpose(m: [__m256d; 4]) -> [__m256d; 4] {
+    // SAFETY: see the module doc.
+    unsafe {
+        let t0 = _mm256_unpacklo_pd(m[0], m[1]); // m0[0] m1[0] m0[2] m1[2]
+        let t1 = _mm256_unpackhi_pd(m[0], m[1]); // m0[1] m1[1] m0[3] m1[3]
+        let t2 = _mm256_unpacklo_pd(m[2], m[3]);
+        let t3 = _mm256_unpackhi_pd(m[2], m[3]);
+        [
+            _mm256_permute2f128_pd::<0x20>(t0, t2),
+            _mm256_permute2f128_pd::<0x20>(t1, t3),
+            _mm256_permute2f128_pd::<0x31>(t0, t2),
+            _mm256_permute2f128_pd::<0x31>(t1, t3),
+        ]
+    }
 }
 
 #[cfg(test)]
@@ -224,6 +259,21 @@ mod tests {
                 [g.get(0), g.get(1), g.get(2), g.get(3)],
                 [1.5, 0.0, 19.5, 8.5]
             );
+            // Rows of four, in and out, against the column-by-column default.
+            let idx = [8, 0, 36, 17, 0, 0, 0, 0];
+            // SAFETY: every row of four lies in `data`.
+            let cols = unsafe { Y4::gather_rows(data.as_ptr(), &idx) };
+            for (j, c) in cols.iter().enumerate() {
+                for (l, &i) in idx.iter().enumerate().take(4) {
+                    assert_eq!(c.get(l), data[i as usize + j]);
+                }
+            }
+            let mut rows = [[0.0; 4]; 8];
+            Y4::rows(cols, &mut rows);
+            for (l, &i) in idx.iter().enumerate().take(4) {
+                let i = i as usize;
+                assert_eq!(rows[l], [data[i], data[i + 1], data[i + 2], data[i + 3]]);
+            }
         }
         // SAFETY: the processor has AVX2 (checked above).
         unsafe { check() }

@@ -245,6 +245,8 @@ const OFF_B_FN: usize = f64_offset!(BondSlot, fn_);
 const OFF_B_FS: usize = f64_offset!(BondSlot, fs);
 const OFF_B_MT: usize = f64_offset!(BondSlot, mt);
 const OFF_B_MB: usize = f64_offset!(BondSlot, mb);
+const _: () = assert!(OFF_B_FS == OFF_B_FN + 1 && OFF_B_MT == OFF_B_FN + 4);
+const _: () = assert!(OFF_B_MB == OFF_B_MT + 1);
 
 /// Where one block's sums go.
 pub struct BlockSums<'a> {
@@ -365,11 +367,23 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
         // SAFETY: the offsets address records of the bond arena (checked by `offsets`) and name
         // f64 fields of `BondSlot` (asserted at compile time).
         let mut b = unsafe {
-            BondLoads {
-                fn_: L::gather(bp.add(OFF_B_FN), &ix),
-                fs: V3::gather(bp.add(OFF_B_FS), &ix),
-                mt: L::gather(bp.add(OFF_B_MT), &ix),
-                mb: V3::gather(bp.add(OFF_B_MB), &ix),
+            if L::ROWS {
+                // A slot is two rows of four: F̄n, F̄s and M̄t, M̄b (asserted below).
+                let [fn_, fsx, fsy, fsz] = L::gather_rows(bp.add(OFF_B_FN), &ix);
+                let [mt, mbx, mby, mbz] = L::gather_rows(bp.add(OFF_B_MT), &ix);
+                BondLoads {
+                    fn_,
+                    fs: V3::new(fsx, fsy, fsz),
+                    mt,
+                    mb: V3::new(mbx, mby, mbz),
+                }
+            } else {
+                BondLoads {
+                    fn_: L::gather(bp.add(OFF_B_FN), &ix),
+                    fs: V3::gather(bp.add(OFF_B_FS), &ix),
+                    mt: L::gather(bp.add(OFF_B_MT), &ix),
+                    mb: V3::gather(bp.add(OFF_B_MB), &ix),
+                }
             }
         };
         let radius = model.bond_radius(ra, rb);
@@ -385,10 +399,10 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
         force = V3::select(bonded_lanes, fb, force);
         torque_b = V3::select(bonded_lanes, mbar - nxf.scale(law.lb), torque_b);
         torque_a = V3::select(bonded_lanes, -mbar - nxf.scale(law.la), torque_a);
-        let (mut bfn, mut bmt) = ([0.0; 8], [0.0; 8]);
-        b.fn_.write(&mut bfn);
-        b.mt.write(&mut bmt);
-        loads = Some((model, bfn, b.fs.write(), bmt, b.mb.write(), intact));
+        let mut rows = [[[0.0; 4]; 8]; 2];
+        L::rows([b.fn_, b.fs.x, b.fs.y, b.fs.z], &mut rows[0]);
+        L::rows([b.mt, b.mb.x, b.mb.y, b.mb.z], &mut rows[1]);
+        loads = Some((model, rows, intact));
     }
     let (force, torque_a, torque_b) = (force.write(), torque_a.write(), torque_b.write());
 
@@ -414,8 +428,8 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
             | if touching { ACTIVE } else { 0 }
             | if slip { SLIP } else { 0 };
         let (mut f, mut ta, mut tb) = (force.at(l), torque_a.at(l), torque_b.at(l));
-        if let (true, Some((model, bfn, bfs, bmt, bmb, intact))) = (bonded[l], &loads) {
-            (bond.fn_, bond.fs, bond.mt, bond.mb) = (bfn[l], bfs.at(l), bmt[l], bmb.at(l));
+        if let (true, Some((model, rows, intact))) = (bonded[l], &loads) {
+            *bond = BondSlot::from_rows(rows[0][l], rows[1][l]);
             if !L::mask_get(*intact, l)
                 && check_bond(
                     bond,

@@ -125,6 +125,17 @@ pub struct BondSlot {
 }
 
 impl BondSlot {
+    /// The slot whose rows are (F̄n, F̄s) `r0` and (M̄t, M̄b) `r1`, as the slot lies in memory.
+    #[inline(always)]
+    pub fn from_rows(r0: [f64; 4], r1: [f64; 4]) -> Self {
+        Self {
+            fn_: r0[0],
+            fs: DVec3::new(r0[1], r0[2], r0[3]),
+            mt: r1[0],
+            mb: DVec3::new(r1[1], r1[2], r1[3]),
+        }
+    }
+
     /// The slot of a contact without loads: no bond, a new one or a broken one.
     pub const EMPTY: BondSlot = BondSlot {
         fn_: 0.0,
