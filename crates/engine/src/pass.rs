@@ -3,7 +3,8 @@
 //! Each member of the thread team ([`crate::team`]) owns a contiguous run of blocks, cut so that
 //! the runs cost about the same (each block's time is measured and smoothed over the steps). A
 //! member first applies the contact laws of its blocks in ascending order ([`crate::blocks`]), then
-//! moves their balls ([`crate::motion`]); keeping the same blocks from step to step keeps each
+//! moves their balls ([`crate::motion`]), and then any other member's block that is ready and not
+//! yet taken (so that a member done early takes over some of a busier one's motion); keeping the same blocks from step to step keeps each
 //! thread's balls and contacts in its own cache. A block's balls move once the contact laws of
 //! every block that reads them are done: the block itself and the blocks from
 //! [`Blocks::cross_from`] up (a contact is owned by its end1, the lower index, so no later block
@@ -99,6 +100,7 @@ pub fn step_pass(
     let spent: Vec<OnceLock<f64>> = (0..nb).map(|_| OnceLock::new()).collect();
     let spent_moving: Vec<OnceLock<f64>> = (0..nb).map(|_| OnceLock::new()).collect();
     let failed = AtomicBool::new(false);
+    let moving: Vec<AtomicBool> = (0..nb).map(|_| AtomicBool::new(false)).collect();
 
     let work = |member: usize| {
         // A thread that panics tells the others, which would otherwise wait for it forever.
@@ -133,24 +135,36 @@ pub fn step_pass(
                 let _ = spent[k].set(t.elapsed().as_secs_f64());
             }
         }
-        // (4)–(5) Law of motion, block by block, once the blocks that read it are done. A member
-        // after the first moves its blocks last to first: only its first block can depend on the
-        // member before it, whose contact laws may still run, so that wait comes last.
-        for i in 0..mine.len() {
-            let k = if member == 0 {
-                mine.start + i
-            } else {
-                mine.end - 1 - i
+        // (4)–(5) Law of motion, block by block, once the blocks that read it are done: first
+        // this member's own blocks, then, from the far end, any block another member has not yet
+        // begun to move (a member that finished its contact laws early takes work from a busier
+        // one; whoever moves a block, the result is the same).
+        let mut plan = motion_plan(&shares, member);
+        let ready = |k: usize| {
+            contacted[blocks.cross_from[k] as usize..=k]
+                .iter()
+                .all(|c| c.get().is_some())
+        };
+        let mut spins = 0u32;
+        while !plan.is_empty() {
+            // The first block of the plan that nobody moves yet and whose readers are done.
+            plan.retain(|&k| !moving[k].load(Ordering::Acquire));
+            let Some(i) = plan.iter().position(|&k| ready(k)) else {
+                if !plan.is_empty() {
+                    pause(&mut spins, &failed);
+                }
+                continue;
             };
-            for c in &contacted[blocks.cross_from[k] as usize..=k] {
-                wait_for(c, &failed);
+            let k = plan.remove(i);
+            if moving[k].swap(true, Ordering::AcqRel) {
+                continue;
             }
             let start = timed.then(Instant::now);
-            let done = contacted[k].get().expect("waited for");
+            let done = contacted[k].get().expect("ready");
             let (force, moment) = take(&done.sums);
             let base = k * blocks.size;
             let range = base..base + force.len();
-            // SAFETY: every block whose contact laws read these balls is done (waited for above),
+            // SAFETY: every block whose contact laws read these balls is done (checked ready above),
             // the others never read them this step, and each block is moved once.
             let state = unsafe {
                 (
@@ -172,7 +186,7 @@ pub fn step_pass(
                 let (mut lo, mut hi, mut piece) = owner.get();
                 if !(lo..hi).contains(&slot) {
                     let j = blocks.cross_start.partition_point(|&s| s <= slot) - 1;
-                    piece = contacted[j].get().expect("waited for").cross;
+                    piece = contacted[j].get().expect("ready").cross;
                     (lo, hi) = (blocks.cross_start[j], blocks.cross_start[j + 1]);
                     owner.set((lo, hi, piece));
                 }
@@ -265,6 +279,27 @@ fn shares(costs: &[f64], members: usize) -> Vec<usize> {
     shares
 }
 
+/// The order in which `member` moves blocks: its own (`shares`), the first member first to last,
+/// the others last to first (only a member's first block can depend on the member before it,
+/// whose contact laws may still run, so that wait comes last); then the other members' blocks,
+/// each list from its far end.
+fn motion_plan(shares: &[usize], member: usize) -> Vec<usize> {
+    let own = |m: usize| -> Vec<usize> {
+        let r = shares[m]..shares[m + 1];
+        if m == 0 {
+            r.collect()
+        } else {
+            r.rev().collect()
+        }
+    };
+    let members = shares.len() - 1;
+    let mut plan = own(member);
+    for m in (0..members).filter(|&m| m != member) {
+        plan.extend(own(m).into_iter().rev());
+    }
+    plan
+}
+
 /// Takes the one-time hand-over out of its slot.
 fn take<T>(slot: &Mutex<Option<T>>) -> T {
     slot.lock()
@@ -284,28 +319,34 @@ impl Drop for PanicFlag<'_> {
     }
 }
 
-/// Spins (then yields) until another thread has finished block `c`. Every block belongs to a
-/// member that runs, and the contact laws never wait: no deadlock. If that thread
-/// panicked (`failed`), this one panics too instead of waiting forever.
-fn wait_for<T>(c: &OnceLock<T>, failed: &AtomicBool) {
-    let mut spins = 0u32;
-    while c.get().is_none() {
-        assert!(
-            !failed.load(Ordering::Acquire),
-            "another thread of the step failed"
-        );
-        if spins < 1 << 12 {
-            std::hint::spin_loop();
-            spins += 1;
-        } else {
-            std::thread::yield_now();
-        }
+/// One round of waiting for another thread: a spin, or after many a yield; panics if another
+/// thread of the step failed (instead of waiting forever).
+fn pause(spins: &mut u32, failed: &AtomicBool) {
+    assert!(
+        !failed.load(Ordering::Acquire),
+        "another thread of the step failed"
+    );
+    if *spins < 1 << 12 {
+        std::hint::spin_loop();
+        *spins += 1;
+    } else {
+        std::thread::yield_now();
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::shares;
+    use super::{motion_plan, shares};
+
+    #[test]
+    fn each_member_moves_its_own_blocks_first_then_the_others_from_their_far_end() {
+        let s = [0, 2, 4];
+        assert_eq!(motion_plan(&s, 0), vec![0, 1, 2, 3]);
+        assert_eq!(motion_plan(&s, 1), vec![3, 2, 1, 0]);
+        assert_eq!(motion_plan(&[0, 6], 0), (0..6).collect::<Vec<_>>());
+        let s = [0, 1, 3, 6];
+        assert_eq!(motion_plan(&s, 2), vec![5, 4, 3, 0, 1, 2]);
+    }
 
     #[test]
     fn shares_cover_every_block_once_in_runs_of_about_equal_cost() {
