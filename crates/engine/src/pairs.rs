@@ -234,6 +234,7 @@ impl Engaged {
 const STRIDE: usize = f64_stride!(BallContact);
 const OFF_NORMAL: usize = f64_offset!(BallContact, normal);
 const OFF_FS: usize = f64_offset!(BallContact, fs);
+const _: () = assert!(f64_offset!(BallContact, gap) == OFF_NORMAL + 3);
 const COEF_STRIDE: usize = f64_stride!(Coefficients);
 const OFF_KN: usize = f64_offset!(Coefficients, kn);
 const OFF_KS: usize = f64_offset!(Coefficients, ks);
@@ -330,7 +331,13 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
         PairState::<L> {
             n,
             gap,
-            n0: V3::gather(cp.add(OFF_NORMAL), &ic),
+            n0: if L::ROWS {
+                // The old normal and gap are a row of four (asserted below).
+                let [x, y, z, _] = L::gather_rows(cp.add(OFF_NORMAL), &ic);
+                V3::new(x, y, z)
+            } else {
+                V3::gather(cp.add(OFF_NORMAL), &ic)
+            },
             fs: V3::gather(cp.add(OFF_FS), &ic),
             ra,
             rb,
@@ -405,6 +412,11 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
         loads = Some((model, rows, intact));
     }
     let (force, torque_a, torque_b) = (force.write(), torque_a.write(), torque_b.write());
+    // The new normals and gaps as rows where that is faster (measured: the bonded loop only).
+    let mut normal_gap = [[0.0; 4]; 8];
+    if L::ROWS && BONDS {
+        L::rows([n.x, n.y, n.z, gap], &mut normal_gap);
+    }
 
     // Store, bond, sum: contact by contact, in order.
     for l in 0..len {
@@ -412,7 +424,12 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
         let (ia, ib) = (ia[l] as usize, ib[l] as usize);
         let (c, bond) = (&mut contacts[k], &mut bonds[k]);
         let (j, g) = (l0 + l, &group.n);
-        let (n, gap) = (DVec3::new(g[0][j], g[1][j], g[2][j]), g[3][j]);
+        let (n, gap) = if L::ROWS && BONDS {
+            let r = normal_gap[l];
+            (DVec3::new(r[0], r[1], r[2]), r[3])
+        } else {
+            (DVec3::new(g[0][j], g[1][j], g[2][j]), g[3][j])
+        };
         let slip = L::mask_get(law.lin.slip, l);
         // Tallies are kept only with energy tracking on, and touched only when something was
         // dissipated (slip energies are never −0, so skipping zeros changes no sum).
