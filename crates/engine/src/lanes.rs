@@ -70,6 +70,22 @@ pub trait Lanes: Real {
     /// # Safety
     /// Every `base.add(idx[l])`, l < N, must point to an initialised f64 of one allocation.
     unsafe fn gather(base: *const f64, idx: &[i32; 8]) -> Self;
+    /// Three columns from rows of three consecutive f64: column j, lane l =
+    /// `*base.add(idx[l] + j)`.
+    ///
+    /// # Safety
+    /// As [`Lanes::gather`], for j < 3.
+    #[inline(always)]
+    unsafe fn gather3(base: *const f64, idx: &[i32; 8]) -> [Self; 3] {
+        // SAFETY: the caller's contract.
+        unsafe {
+            [
+                Self::gather(base, idx),
+                Self::gather(base.add(1), idx),
+                Self::gather(base.add(2), idx),
+            ]
+        }
+    }
     /// True when [`Lanes::gather_rows`] and [`Lanes::rows`] are faster than column by column
     /// (a transpose in registers), so that a caller takes them.
     const ROWS: bool = false;
@@ -329,13 +345,8 @@ impl<T: Lanes> V3<T> {
     #[inline(always)]
     pub unsafe fn gather(base: *const f64, idx: &[i32; 8]) -> Self {
         // SAFETY: the caller's contract.
-        unsafe {
-            Self::new(
-                T::gather(base, idx),
-                T::gather(base.add(1), idx),
-                T::gather(base.add(2), idx),
-            )
-        }
+        let [x, y, z] = unsafe { T::gather3(base, idx) };
+        Self::new(x, y, z)
     }
 
     /// The lanes as three columns of eight components (the first `T::N` meaningful).

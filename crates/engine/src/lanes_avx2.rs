@@ -176,6 +176,23 @@ impl Lanes for Y4 {
             Y4(_mm256_setr_pd(at(0), at(1), at(2), at(3)))
         }
     }
+    #[inline(always)]
+    unsafe fn gather3(base: *const f64, idx: &[i32; 8]) -> [Self; 3] {
+        // SAFETY: the caller's contract (three f64 from each `base + idx[l]`), and the module
+        // doc. x and y as one 128-bit load a lane, z alone.
+        unsafe {
+            let at = |l: usize| base.offset(idx[l] as isize);
+            let xy = |l: usize| _mm_loadu_pd(at(l));
+            let (a, b, c, d) = (xy(0), xy(1), xy(2), xy(3));
+            let pair = |lo: __m128d, hi: __m128d| {
+                _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(lo), hi)
+            };
+            let x = pair(_mm_unpacklo_pd(a, b), _mm_unpacklo_pd(c, d));
+            let y = pair(_mm_unpackhi_pd(a, b), _mm_unpackhi_pd(c, d));
+            let z = _mm256_setr_pd(*at(0).add(2), *at(1).add(2), *at(2).add(2), *at(3).add(2));
+            [Y4(x), Y4(y), Y4(z)]
+        }
+    }
     const ROWS: bool = true;
     #[inline(always)]
     unsafe fn gather_rows(base: *const f64, idx: &[i32; 8]) -> [Self; 4] {
@@ -264,6 +281,13 @@ mod tests {
             // SAFETY: every row of four lies in `data`.
             let cols = unsafe { Y4::gather_rows(data.as_ptr(), &idx) };
             for (j, c) in cols.iter().enumerate() {
+                for (l, &i) in idx.iter().enumerate().take(4) {
+                    assert_eq!(c.get(l), data[i as usize + j]);
+                }
+            }
+            // SAFETY: every row of three lies in `data`.
+            let three = unsafe { Y4::gather3(data.as_ptr(), &idx) };
+            for (j, c) in three.iter().enumerate() {
                 for (l, &i) in idx.iter().enumerate().take(4) {
                     assert_eq!(c.get(l), data[i as usize + j]);
                 }
