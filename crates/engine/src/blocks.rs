@@ -202,10 +202,7 @@ pub fn eight_lanes() -> bool {
             && has!("avx512dq")
             && has!("avx512bw")
             && has!("avx512cd")
-            && has!("bmi1")
-            && has!("bmi2")
-            && has!("popcnt")
-            && has!("lzcnt")
+            && bit_instructions()
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -220,18 +217,19 @@ pub fn four_lanes() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::is_x86_feature_detected as has;
-        VECTOR_LANES.load(Ordering::Relaxed)
-            && !eight_lanes()
-            && has!("avx2")
-            && has!("bmi1")
-            && has!("bmi2")
-            && has!("popcnt")
-            && has!("lzcnt")
+        VECTOR_LANES.load(Ordering::Relaxed) && !eight_lanes() && has!("avx2") && bit_instructions()
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
         false
     }
+}
+
+/// BMI1, BMI2, POPCNT and LZCNT: the bit instructions both vector paths are compiled for.
+#[cfg(target_arch = "x86_64")]
+fn bit_instructions() -> bool {
+    use std::arch::is_x86_feature_detected as has;
+    has!("bmi1") && has!("bmi2") && has!("popcnt") && has!("lzcnt")
 }
 
 /// Contacts the laws evaluate at a time in this process: 8 ([`eight_lanes`]), 4 ([`four_lanes`])

@@ -164,6 +164,25 @@ pub(crate) fn sin_cos_series<T: Real>(a: T) -> (T, T) {
     )
 }
 
+/// [`Real::small_sin_cos`] of lanes: the series, and in the lanes at or above [`SERIES_ANGLE`]
+/// (rare) the library functions, lane by lane.
+#[inline(always)]
+pub(crate) fn lanes_sin_cos<L: Lanes>(a: L) -> (L, L) {
+    let (s, c) = sin_cos_series(a);
+    let big = !a.abs().lt(L::splat(SERIES_ANGLE));
+    if !L::any(big) {
+        return (s, c);
+    }
+    let (mut sa, mut ca) = ([0.0; 8], [0.0; 8]);
+    for l in 0..L::N {
+        (sa[l], ca[l]) = (s.get(l), c.get(l));
+        if L::mask_get(big, l) {
+            (sa[l], ca[l]) = a.get(l).sin_cos();
+        }
+    }
+    (L::from_fn(|l| sa[l]), L::from_fn(|l| ca[l]))
+}
+
 /// Below this angle [rad] [`Real::small_sin_cos`] uses the series.
 pub(crate) const SERIES_ANGLE: f64 = 1e-2;
 
@@ -427,7 +446,7 @@ pub use avx512::{K8, Z8};
 mod avx512 {
     //! Eight lanes in one AVX-512 register. Every operation is `#[inline(always)]` and only ever
     //! reached from code compiled with `avx512f` enabled, run on a processor that has it.
-    use super::{sin_cos_series, Lanes, Real, SERIES_ANGLE};
+    use super::{Lanes, Real};
     use std::arch::x86_64::*;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -534,19 +553,7 @@ mod avx512 {
         }
         #[inline(always)]
         fn small_sin_cos(self) -> (Self, Self) {
-            let (s, c) = sin_cos_series(self);
-            let big = !self.abs().lt(Z8::splat(SERIES_ANGLE));
-            if big.0 == 0 {
-                return (s, c);
-            }
-            let (mut sa, mut ca) = ([0.0; 8], [0.0; 8]);
-            for l in 0..8 {
-                (sa[l], ca[l]) = (s.get(l), c.get(l));
-                if Self::mask_get(big, l) {
-                    (sa[l], ca[l]) = self.get(l).sin_cos();
-                }
-            }
-            (Z8::from_fn(|l| sa[l]), Z8::from_fn(|l| ca[l]))
+            super::lanes_sin_cos(self)
         }
     }
 

@@ -3,7 +3,7 @@
 //! processor that has it. As for [`crate::lanes::Z8`], each operation is the IEEE operation of
 //! the one-contact code applied lane by lane (no fused multiply–add), so results are bit-identical.
 
-use crate::lanes::{sin_cos_series, Lanes, Real, SERIES_ANGLE};
+use crate::lanes::{Lanes, Real};
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -115,19 +115,7 @@ impl Real for Y4 {
     }
     #[inline(always)]
     fn small_sin_cos(self) -> (Self, Self) {
-        let (s, c) = sin_cos_series(self);
-        let big = !self.abs().lt(Y4::splat(SERIES_ANGLE));
-        if !Self::any(big) {
-            return (s, c);
-        }
-        let (mut sa, mut ca) = ([0.0; 4], [0.0; 4]);
-        for l in 0..4 {
-            (sa[l], ca[l]) = (s.get(l), c.get(l));
-            if Self::mask_get(big, l) {
-                (sa[l], ca[l]) = self.get(l).sin_cos();
-            }
-        }
-        (Y4::from_fn(|l| sa[l]), Y4::from_fn(|l| ca[l]))
+        crate::lanes::lanes_sin_cos(self)
     }
 }
 
