@@ -186,8 +186,8 @@ pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
     let psps = n as f64 * o.steps as f64 / seconds;
     let (crit, _) = sim.critical_timestep();
     println!(
-        "RESULT n={n} threads={} bonded={} steps={} seconds={seconds:.6} psps={psps:.6e} contacts={contacts} bytes_per_ball={per_ball:.0}",
-        o.threads, o.bonded, o.steps
+        "RESULT n={n} threads={} bonded={} steps={} seconds={seconds:.6} psps={psps:.6e} contacts={contacts} bytes_per_ball={per_ball:.0} lanes={}",
+        o.threads, o.bonded, o.steps, soildem_engine::blocks::lane_width()
     );
     println!(
         "soildem bench: {n} balls, {bonds} bonds, {contacts} active ball-ball contacts, {} warm-up + {} timed steps \

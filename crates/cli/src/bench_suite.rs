@@ -204,9 +204,10 @@ pub fn suite(o: &SuiteOptions) -> Result<Vec<BenchResult>> {
 
 /// The summary table: one row per N and thread count.
 pub fn summary(results: &[BenchResult]) -> String {
-    let mut out = String::from(
+    let mut out = format!(
         "soildem bench summary (M particle-steps/s, best run of each; bonded/unbonded = ratio of \
-         times; speed-up = against one thread)\n",
+         times; speed-up = against one thread; contact laws {} at a time)\n",
+        soildem_engine::blocks::lane_width()
     );
     out += &format!(
         "{:>8} {:>7} {:>10} {:>8} {:>16} {:>10} {:>12}\n",

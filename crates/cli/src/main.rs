@@ -206,6 +206,7 @@ enum Command {
     ///
     ///   RESULT n=<N> threads=<T> bonded=<bool> steps=<S> seconds=<s> psps=<N*S/s>
     ///          contacts=<active ball-ball contacts> bytes_per_ball=<approx. model memory per ball>
+    ///          lanes=<contacts the laws evaluate at a time: 8, 4 or 1>
     ///
     /// followed by a human-readable line.
     Bench {

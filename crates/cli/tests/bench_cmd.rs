@@ -88,7 +88,8 @@ fn bench_prints_the_result_line() {
                 "seconds",
                 "psps",
                 "contacts",
-                "bytes_per_ball"
+                "bytes_per_ball",
+                "lanes"
             ],
             "{line}"
         );
