@@ -49,7 +49,8 @@ pub struct Span<'a> {
     /// True when the model has bonds (only then are the intact-bond flags tested and the bond slots
     /// prefetched for the laws).
     pub bond_model: bool,
-    /// Prefetch the records ahead ([`crate::contacts::StepParams::prefetch`]).
+    /// Prefetch the records ahead in the one-contact test ([`crate::contacts::StepParams::prefetch`];
+    /// the eight-lane test always does).
     pub prefetch: bool,
 }
 
@@ -123,9 +124,8 @@ pub unsafe fn approach_avx512(
             } else {
                 (1u8 << (s.g1 - k0)) - 1
             };
-            if s.prefetch {
-                prefetch_ahead(s, k0, 8);
-            }
+            // Always (measured on an AVX-512 machine: no loss at N = 2,000, a gain at 200,000).
+            prefetch_ahead(s, k0, 8);
             // Contact indices, the spare lanes repeating the group's last contact.
             let k = _mm256_min_epi32(_mm256_add_epi32(_mm256_set1_epi32(k0 as i32), iota), last);
             let kw = _mm256_mullo_epi32(k, _mm256_set1_epi32(WORDS as i32));

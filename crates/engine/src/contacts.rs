@@ -360,8 +360,9 @@ pub struct StepParams<'a> {
     /// The constants every ball–ball contact shares, when they all share one set (the arena of
     /// [`Coefficients`] is then not read).
     pub shared: Option<Coefficients>,
-    /// Prefetch the contact records ahead of the approach test: only for arenas far larger than
-    /// a processor's caches (see [`PREFETCH_ARENA`]).
+    /// Prefetch the contact records ahead of the one-contact approach test (the four-lane path's):
+    /// only for arenas far larger than a processor's caches (see [`PREFETCH_ARENA`]). The
+    /// eight-lane test always prefetches.
     pub prefetch: bool,
 }
 
