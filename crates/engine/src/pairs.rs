@@ -11,7 +11,7 @@ use crate::contacts::{
     pair_geometry, BallContact, BallView, Coefficients, StepParams, Tally, ACTIVE, BOND_FLAGS, SLIP,
 };
 use crate::lanes::{f64_offset, f64_stride, offsets};
-use crate::lanes::{Lanes, Real, V3};
+use crate::lanes::{Columns, Lanes, Real, V3};
 use crate::law::bond::{section, BondLoads, BondModel, BondSlot, BondState, Crack};
 use crate::law::damping::Dashpot;
 use crate::law::linear::{linear_law, LinearUpdate};
@@ -406,10 +406,18 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
         force = V3::select(bonded_lanes, fb, force);
         torque_b = V3::select(bonded_lanes, mbar - nxf.scale(law.lb), torque_b);
         torque_a = V3::select(bonded_lanes, -mbar - nxf.scale(law.la), torque_a);
-        let mut rows = [[[0.0; 4]; 8]; 2];
-        L::rows([b.fn_, b.fs.x, b.fs.y, b.fs.z], &mut rows[0]);
-        L::rows([b.mt, b.mb.x, b.mb.y, b.mb.z], &mut rows[1]);
-        loads = Some((model, rows, intact));
+        let out = if L::ROWS {
+            let mut rows = [[[0.0; 4]; 8]; 2];
+            L::rows([b.fn_, b.fs.x, b.fs.y, b.fs.z], &mut rows[0]);
+            L::rows([b.mt, b.mb.x, b.mb.y, b.mb.z], &mut rows[1]);
+            NewLoads::Rows(rows)
+        } else {
+            let (mut bfn, mut bmt) = ([0.0; 8], [0.0; 8]);
+            b.fn_.write(&mut bfn);
+            b.mt.write(&mut bmt);
+            NewLoads::Columns(bfn, b.fs.write(), bmt, b.mb.write())
+        };
+        loads = Some((model, out, intact));
     }
     let (force, torque_a, torque_b) = (force.write(), torque_a.write(), torque_b.write());
     // The new normals and gaps as rows where that is faster (measured: the bonded loop only).
@@ -445,8 +453,16 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
             | if touching { ACTIVE } else { 0 }
             | if slip { SLIP } else { 0 };
         let (mut f, mut ta, mut tb) = (force.at(l), torque_a.at(l), torque_b.at(l));
-        if let (true, Some((model, rows, intact))) = (bonded[l], &loads) {
-            *bond = BondSlot::from_rows(rows[0][l], rows[1][l]);
+        if let (true, Some((model, out, intact))) = (bonded[l], &loads) {
+            *bond = match out {
+                NewLoads::Rows(rows) => BondSlot::from_rows(rows[0][l], rows[1][l]),
+                NewLoads::Columns(bfn, bfs, bmt, bmb) => BondSlot {
+                    fn_: bfn[l],
+                    fs: bfs.at(l),
+                    mt: bmt[l],
+                    mb: bmb.at(l),
+                },
+            };
             if !L::mask_get(*intact, l)
                 && check_bond(
                     bond,
@@ -484,6 +500,13 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
             };
         }
     }
+}
+
+/// The updated loads of a group's bonds: as rows of their slots (lane types with
+/// [`Lanes::ROWS`]) or as the lanes' columns (F̄n, F̄s, M̄t, M̄b).
+enum NewLoads {
+    Rows([[[f64; 4]; 8]; 2]),
+    Columns([f64; 8], Columns, [f64; 8], Columns),
 }
 
 /// The exact strength test of a bond the fast test could not pass (physics.md §3.4): breaks it
