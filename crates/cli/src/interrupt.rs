@@ -1,5 +1,5 @@
 //! Ctrl-C and SIGTERM: the first asks the running command to save its state and stop at the next
-//! point where it can; a second ends the process at once.
+//! point where it can; a second (half a second or more later) ends the process at once.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -10,8 +10,13 @@ static STOP: AtomicBool = AtomicBool::new(false);
 pub fn watch() {
     static INSTALLED: std::sync::Once = std::sync::Once::new();
     INSTALLED.call_once(|| {
-        let handler = || {
-            if STOP.swap(true, Ordering::SeqCst) {
+        // A wrapper that signals both the process and its process group (`timeout`, some job
+        // schedulers) delivers one request twice within microseconds: only a second signal at
+        // least half a second after the first ends the process at once.
+        let first = std::sync::OnceLock::<std::time::Instant>::new();
+        let handler = move || {
+            let t0 = *first.get_or_init(std::time::Instant::now);
+            if STOP.swap(true, Ordering::SeqCst) && t0.elapsed().as_secs_f64() >= 0.5 {
                 std::process::exit(130);
             }
         };
