@@ -57,13 +57,7 @@ pub fn generate_specimen(
     ) -> Result<soildem_lab::Specimen, LabError>,
 ) -> Result<soildem_lab::Specimen> {
     crate::interrupt::watch();
-    let saved = match (resume, std::fs::read(checkpoint)) {
-        (true, Ok(bytes)) => Some(bytes),
-        (true, Err(e)) if e.kind() != std::io::ErrorKind::NotFound => {
-            return Err(e).with_context(|| format!("cannot read {}", checkpoint.display()));
-        }
-        _ => None,
-    };
+    let saved = saved_checkpoint(resume, checkpoint)?;
     let t0 = Instant::now();
     let mut obs = TestObserver::new("specimen", multi_progress(quiet).as_ref(), None, quiet)
         .with_checkpoints(checkpoint.to_path_buf(), every_s);
@@ -107,6 +101,19 @@ pub fn generate_specimen(
         );
     }
     Ok(s)
+}
+
+/// The bytes of the checkpoint at `path` when resuming (`resume`) and there is one; `None`
+/// otherwise. A checkpoint that exists but cannot be read is an error.
+fn saved_checkpoint(resume: bool, path: &Path) -> Result<Option<Vec<u8>>> {
+    if !resume {
+        return Ok(None);
+    }
+    match std::fs::read(path) {
+        Ok(bytes) => Ok(Some(bytes)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(e).with_context(|| format!("cannot read {}", path.display())),
+    }
 }
 
 /// Name of the file, in the output directory, that says which envelope its test folders belong to.
@@ -489,13 +496,7 @@ pub fn run_envelope<R: Send + DeserializeOwned>(
             return Ok(Outcome::NotStarted);
         }
         let ck = dir.join(TEST_CHECKPOINT);
-        let saved = match (o.resume, std::fs::read(&ck)) {
-            (true, Ok(bytes)) => Some(bytes),
-            (true, Err(e)) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(e).with_context(|| format!("cannot read {}", ck.display()));
-            }
-            _ => None,
-        };
+        let saved = saved_checkpoint(o.resume, &ck)?;
         let vtk = o.vtk.then(|| dir.join("vtk"));
         let mut obs = TestObserver::new(&names[i], multi.as_ref(), vtk, o.quiet)
             .with_vtk_every(o.vtk_every)

@@ -144,14 +144,14 @@ fn integrate_lanes<'c, const W: usize>(
     cross: impl Fn(u32) -> &'c CrossForce,
     p: &MotionParams,
     move_w: impl Fn(
-        &crate::motion_lanes::Group8,
-        &mut crate::motion_lanes::State8,
+        &crate::motion_lanes::BallGroup,
+        &mut crate::motion_lanes::GroupState,
         [f64; 3],
         f64,
         f64,
     ) -> Option<f64>,
 ) -> MotionReport {
-    use crate::motion_lanes::{Group8, State8};
+    use crate::motion_lanes::{BallGroup, GroupState};
     let (xs, vs, ws) = b.state;
     let (fs, ms) = (b.force, b.moment);
     let n = xs.len();
@@ -176,7 +176,7 @@ fn integrate_lanes<'c, const W: usize>(
         let group = k + W <= n && p.fixity[i..i + W].iter().all(|&f| f == 0);
         if group {
             let at = |v: &[DVec3], from: usize| flat(&v[from..from + W]);
-            let input = Group8 {
+            let input = BallGroup {
                 f: at(fs, k),
                 m: at(ms, k),
                 applied: at(p.applied, i),
@@ -185,7 +185,7 @@ fn integrate_lanes<'c, const W: usize>(
                 im: &p.inertial_mass[i..i + W],
                 ii: &p.inertial_inertia[i..i + W],
             };
-            let mut state = State8 {
+            let mut state = GroupState {
                 x: flat_mut(&mut xs[k..k + W]),
                 v: flat_mut(&mut vs[k..k + W]),
                 w: flat_mut(&mut ws[k..k + W]),

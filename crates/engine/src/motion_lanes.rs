@@ -15,7 +15,7 @@ use std::arch::x86_64::*;
 
 /// The groups' inputs (eight or four balls): slices of the block's balls (`k0..`), whole-model
 /// arrays from `i0 = base + k0`.
-pub(crate) struct Group8<'a> {
+pub(crate) struct BallGroup<'a> {
     /// Full contact force and moment sums [N], [N·m] (3 per ball).
     pub f: &'a [f64],
     pub m: &'a [f64],
@@ -30,7 +30,7 @@ pub(crate) struct Group8<'a> {
 
 /// x [m], v [m/s], ω [rad/s] of the group's balls as flat `f64` (3 per ball): x(t), v(t − Δt/2),
 /// ω(t − Δt/2) on entry, x(t + Δt), v(t + Δt/2), ω(t + Δt/2) once moved.
-pub(crate) struct State8<'a> {
+pub(crate) struct GroupState<'a> {
     pub x: &'a mut [f64],
     pub v: &'a mut [f64],
     pub w: &'a mut [f64],
@@ -45,8 +45,8 @@ pub(crate) struct State8<'a> {
 #[target_feature(enable = "avx512f")]
 #[inline]
 pub(crate) unsafe fn move_eight(
-    g: &Group8,
-    o: &mut State8,
+    g: &BallGroup,
+    o: &mut GroupState,
     gravity: [f64; 3],
     alpha: f64,
     dt: f64,
@@ -162,8 +162,8 @@ unsafe fn deinterleave(r: [__m512d; 3], c: usize) -> __m512d {
 #[target_feature(enable = "avx2")]
 #[inline]
 pub(crate) unsafe fn move_four(
-    g: &Group8,
-    o: &mut State8,
+    g: &BallGroup,
+    o: &mut GroupState,
     gravity: [f64; 3],
     alpha: f64,
     dt: f64,

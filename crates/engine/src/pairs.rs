@@ -332,7 +332,7 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
             n,
             gap,
             n0: if L::ROWS {
-                // The old normal and gap are a row of four (asserted below).
+                // The old normal and gap are a row of four (asserted at compile time).
                 let [x, y, z, _] = L::gather_rows(cp.add(OFF_NORMAL), &ic);
                 V3::new(x, y, z)
             } else {
@@ -375,7 +375,7 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
         // f64 fields of `BondSlot` (asserted at compile time).
         let mut b = unsafe {
             if L::ROWS {
-                // A slot is two rows of four: F̄n, F̄s and M̄t, M̄b (asserted below).
+                // A slot is two rows of four: F̄n, F̄s and M̄t, M̄b (asserted at compile time).
                 let [fn_, fsx, fsy, fsz] = L::gather_rows(bp.add(OFF_B_FN), &ix);
                 let [mt, mbx, mby, mbz] = L::gather_rows(bp.add(OFF_B_MT), &ix);
                 BondLoads {

@@ -4,8 +4,8 @@
 //! the runs cost about the same (each block's time is measured and smoothed over the steps). A
 //! member first applies the contact laws of its blocks in ascending order ([`crate::blocks`]), then
 //! moves their balls ([`crate::motion`]), and then any other member's block that is ready and not
-//! yet taken (so that a member done early takes over some of a busier one's motion); keeping the same blocks from step to step keeps each
-//! thread's balls and contacts in its own cache. A block's balls move once the contact laws of
+//! yet taken (so that a member done early takes over some of a busier one's motion); keeping the
+//! same blocks from step to step keeps each thread's balls and contacts in its own cache. A block's balls move once the contact laws of
 //! every block that reads them are done: the block itself and the blocks from
 //! [`Blocks::cross_from`] up (a contact is owned by its end1, the lower index, so no later block
 //! reads them). So the law of motion updates a block's balls in place, and every contact law still
@@ -159,13 +159,14 @@ pub fn step_pass(
             if moving[k].swap(true, Ordering::AcqRel) {
                 continue;
             }
+            spins = 0;
             let start = timed.then(Instant::now);
             let done = contacted[k].get().expect("ready");
             let (force, moment) = take(&done.sums);
             let base = k * blocks.size;
             let range = base..base + force.len();
-            // SAFETY: every block whose contact laws read these balls is done (checked ready above),
-            // the others never read them this step, and each block is moved once.
+            // SAFETY: every block whose contact laws read these balls is done (checked ready
+            // above), the others never read them this step, and each block is moved once.
             let state = unsafe {
                 (
                     balls.x.block_mut(range.clone()),
