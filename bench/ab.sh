@@ -1,7 +1,7 @@
 #!/bin/bash
 # A/B comparison of soildem builds on one bench pack: many short runs, the builds taking turns.
 #
-#   bench/ab.sh [--threads T] [--bonded] [--reps R] N STEPS BIN [BIN ...]
+#   bench/ab.sh [--threads T] [--bonded] [--bond-gap G] [--reps R] N STEPS BIN [BIN ...]
 #
 # Runs `BIN bench` on bench/packs/settled<N>.csv (N = 2000, 20000 or 200000, with the box of
 # bench/README.md) for STEPS timed steps, R times per build (default 16), the builds alternating
@@ -15,7 +15,8 @@ T=1; EXTRA=(); R=16
 while [ $# -gt 0 ]; do
   case "$1" in
     --threads) T=$2; shift 2 ;;
-    --bonded) EXTRA=(--bonded); shift ;;
+    --bonded) EXTRA+=(--bonded); shift ;;
+    --bond-gap) EXTRA+=(--bond-gap "$2"); shift 2 ;;
     --reps) R=$2; shift 2 ;;
     *) break ;;
   esac

@@ -62,10 +62,6 @@ pub struct PairLaw<T: Real> {
     pub lin: LinearUpdate<T>,
     /// Force on B, linear + dashpot [N].
     pub force: V3<T>,
-    /// Moment on A about its centre [N·m].
-    pub torque_a: V3<T>,
-    /// Moment on B about its centre [N·m].
-    pub torque_b: V3<T>,
     /// Dashpot power × Δt, F_d·v_rel Δt (0 unless touching) [J].
     pub dashpot_work: T,
     /// The frame rotation of this step.
@@ -126,12 +122,9 @@ pub fn pair_law<T: Real>(
         dashpot_work = T::select(touching, fd.dot(vrel) * dt, dashpot_work);
         force = V3::select(touching, force + fd, force);
     }
-    let nxf = n.cross(force);
     PairLaw {
         lin,
         force,
-        torque_a: V3::splat(-0.0) - nxf.scale(la),
-        torque_b: V3::splat(0.0) - nxf.scale(lb),
         dashpot_work,
         rot,
         ddn,
@@ -139,6 +132,29 @@ pub fn pair_law<T: Real>(
         la,
         lb,
     }
+}
+
+/// The moments about the centres of A and B of the force `force` on B acting at the contact
+/// point, plus the couple `couple` on B (and its opposite on A) [N·m]: −M − (n × F)·l_A on A and
+/// M − (n × F)·l_B on B, with `None` for M = 0 (then −0 − … on A and 0 − … on B, as the moments
+/// of the linear law alone always were).
+#[inline(always)]
+fn ball_moments<T: Real>(
+    n: V3<T>,
+    force: V3<T>,
+    la: T,
+    lb: T,
+    couple: Option<(T::Mask, V3<T>)>,
+) -> (V3<T>, V3<T>) {
+    let nxf = n.cross(force);
+    let (on_a, on_b) = match couple {
+        Some((m, c)) => (
+            V3::select(m, -c, V3::splat(-0.0)),
+            V3::select(m, c, V3::splat(0.0)),
+        ),
+        None => (V3::splat(-0.0), V3::splat(0.0)),
+    };
+    (on_a - nxf.scale(la), on_b - nxf.scale(lb))
 }
 
 /// Contacts per group of the approach test, the geometry pass and the laws (at most 128: the
@@ -365,7 +381,8 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
     let bits = (group.bonded >> l0) as u8 & (((1u16 << len) - 1) as u8);
     let bonded: [bool; 8] = std::array::from_fn(|l| bits >> l & 1 != 0);
     let bonded_lanes = L::mask_from_fn(|l| bonded[l]);
-    let (mut force, mut torque_a, mut torque_b) = (law.force, law.torque_a, law.torque_b);
+    let mut force = law.force;
+    let mut couple = None;
     let mut loads = None;
     if BONDS && L::any(bonded_lanes) {
         let model = p.bond.expect("bonded contact without a bond model");
@@ -401,11 +418,8 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
         b.update(model, area, inertia, n, law.ddn, law.dds, dtheta);
         let intact = b.surely_intact(model, area, radius);
         let fb = law.force + (n.scale(b.fn_) + b.fs);
-        let mbar = n.scale(b.mt) + b.mb;
-        let nxf = n.cross(fb);
         force = V3::select(bonded_lanes, fb, force);
-        torque_b = V3::select(bonded_lanes, mbar - nxf.scale(law.lb), torque_b);
-        torque_a = V3::select(bonded_lanes, -mbar - nxf.scale(law.la), torque_a);
+        couple = Some((bonded_lanes, n.scale(b.mt) + b.mb));
         let out = if L::ROWS {
             let mut rows = [[[0.0; 4]; 8]; 2];
             L::rows([b.fn_, b.fs.x, b.fs.y, b.fs.z], &mut rows[0]);
@@ -419,6 +433,7 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
         };
         loads = Some((model, out, intact));
     }
+    let (torque_a, torque_b) = ball_moments(n, force, law.la, law.lb, couple);
     let (force, torque_a, torque_b) = (force.write(), torque_a.write(), torque_b.write());
     // The new normals and gaps as rows where that is faster (measured: the bonded loop only).
     let mut normal_gap = [[0.0; 4]; 8];
@@ -477,11 +492,9 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
                 )
             {
                 // A broken bond carries nothing this step: the linear part alone.
-                (f, ta, tb) = (
-                    law.force.lane(l),
-                    law.torque_a.lane(l),
-                    law.torque_b.lane(l),
-                );
+                f = law.force.lane(l);
+                let (a, b) = ball_moments(n.into(), f.into(), law.la.get(l), law.lb.get(l), None);
+                (ta, tb) = (a.into(), b.into());
             }
         }
         c.normal = n;
