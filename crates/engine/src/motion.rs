@@ -58,6 +58,9 @@ pub struct MotionParams<'a> {
     pub fixity: &'a [u8],
     /// Applied forces [N].
     pub applied: &'a [DVec3],
+    /// Prefetch the balls' records ahead in the lane paths (large models; see
+    /// [`crate::contacts::StepParams::prefetch`]).
+    pub prefetch: bool,
 }
 
 /// One block of balls, `base..base + state.0.len()`, moved in place.
@@ -134,6 +137,44 @@ unsafe fn integrate_block_avx512<'c>(
     })
 }
 
+/// Puts the records of balls `i .. i + 4` on their way to the cache, for the law of motion. Only
+/// a hint: no effect on results.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn prefetch_motion(
+    base: usize,
+    (xs, vs, ws): (&[DVec3], &[DVec3], &[DVec3]),
+    p: &MotionParams,
+    i: usize,
+) {
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let fetch = |q: *const u8| {
+            // SAFETY: a prefetch only hints the cache; the addresses are in bounds (below).
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(q as *const i8) }
+        };
+        // The 96 bytes of four balls' vectors: their first byte and the one 64 further (the
+        // groups' spans tile the array, so every line is fetched).
+        let three = |v: &[DVec3], j: usize| {
+            if j + 3 < v.len() {
+                fetch(v[j..].as_ptr().cast());
+                fetch(v[j + 2..].as_ptr().cast::<u8>().wrapping_add(16));
+            }
+        };
+        let k = i.saturating_sub(base);
+        for v in [xs, vs, ws] {
+            three(v, k);
+        }
+        three(p.reference, i);
+        three(p.applied, i);
+        for v in [p.mass, p.inertial_mass, p.inertial_inertia] {
+            if let Some(x) = v.get(i) {
+                fetch((x as *const f64).cast());
+            }
+        }
+    }
+}
+
 /// The law of motion of a block, `W` balls at a time by `move_w` where none of them is fixed, the
 /// others one at a time; for models that do not track energy.
 #[cfg(target_arch = "x86_64")]
@@ -173,6 +214,9 @@ fn integrate_lanes<'c, const W: usize>(
     let mut k = 0;
     while k < n {
         let i = b.base + k;
+        if p.prefetch {
+            prefetch_motion(b.base, (xs, vs, ws), p, i + 4 * W);
+        }
         let group = k + W <= n && p.fixity[i..i + W].iter().all(|&f| f == 0);
         if group {
             let at = |v: &[DVec3], from: usize| flat(&v[from..from + W]);

@@ -540,6 +540,7 @@ impl Simulation {
             shared: self.shared,
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
         };
+        let prefetch = params.prefetch;
         let motion = MotionParams {
             cfg: &s.config,
             dt: s.dt,
@@ -549,6 +550,7 @@ impl Simulation {
             inertial_inertia: &b.inertial_inertia,
             fixity: &b.fixity,
             applied: &b.applied_force,
+            prefetch,
         };
         let out = ForcePass {
             contacts: &mut s.contacts,
