@@ -137,41 +137,36 @@ unsafe fn integrate_block_avx512<'c>(
     })
 }
 
-/// Puts the records of balls `i .. i + 4` on their way to the cache, for the law of motion. Only
-/// a hint: no effect on results.
+/// Puts the records of balls `i .. i + W` on their way to the cache, for the law of motion (`xs`,
+/// `vs`, `ws` are the block's, from ball `base`). Only a hint: no effect on results.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-fn prefetch_motion(
+fn prefetch_motion<const W: usize>(
     base: usize,
     (xs, vs, ws): (&[DVec3], &[DVec3], &[DVec3]),
     p: &MotionParams,
     i: usize,
 ) {
-    {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let fetch = |q: *const u8| {
-            // SAFETY: a prefetch only hints the cache; the addresses are in bounds (below).
-            unsafe { _mm_prefetch::<_MM_HINT_T0>(q as *const i8) }
-        };
-        // The 96 bytes of four balls' vectors: their first byte and the one 64 further (the
-        // groups' spans tile the array, so every line is fetched).
-        let three = |v: &[DVec3], j: usize| {
-            if j + 3 < v.len() {
-                fetch(v[j..].as_ptr().cast());
-                fetch(v[j + 2..].as_ptr().cast::<u8>().wrapping_add(16));
-            }
-        };
-        let k = i.saturating_sub(base);
-        for v in [xs, vs, ws] {
-            three(v, k);
-        }
-        three(p.reference, i);
-        three(p.applied, i);
-        for v in [p.mass, p.inertial_mass, p.inertial_inertia] {
-            if let Some(x) = v.get(i) {
-                fetch((x as *const f64).cast());
+    use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+    // The span of W balls in an array of `size`-byte records: a byte every 64 from its first (the
+    // successive groups' spans tile the array, so every line is fetched).
+    fn span<T>(v: &[T], j: usize, size: usize, w: usize) {
+        if j + w <= v.len() {
+            let q = v[j..].as_ptr().cast::<i8>();
+            for off in (0..size * w).step_by(64) {
+                // SAFETY: within the span, which lies in `v`; a prefetch only hints the cache.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(q.add(off)) }
             }
         }
+    }
+    let k = i.saturating_sub(base);
+    for v in [xs, vs, ws] {
+        span(v, k, 24, W);
+    }
+    span(p.reference, i, 24, W);
+    span(p.applied, i, 24, W);
+    for v in [p.mass, p.inertial_mass, p.inertial_inertia] {
+        span(v, i, 8, W);
     }
 }
 
@@ -215,7 +210,7 @@ fn integrate_lanes<'c, const W: usize>(
     while k < n {
         let i = b.base + k;
         if p.prefetch {
-            prefetch_motion(b.base, (xs, vs, ws), p, i + 4 * W);
+            prefetch_motion::<W>(b.base, (xs, vs, ws), p, i + 4 * W);
         }
         let group = k + W <= n && p.fixity[i..i + W].iter().all(|&f| f == 0);
         if group {
