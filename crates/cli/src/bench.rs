@@ -73,6 +73,8 @@ pub struct BenchResult {
     pub threads: usize,
     /// Parallel bonds installed.
     pub bonded: bool,
+    /// Their installation gap g_b [m] (bonded runs).
+    pub bond_gap: f64,
     /// Timed steps [-].
     pub steps: u64,
     /// Wall time of the timed steps [s].
@@ -185,8 +187,13 @@ pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
     let per_ball = bytes as f64 / n as f64;
     let psps = n as f64 * o.steps as f64 / seconds;
     let (crit, _) = sim.critical_timestep();
+    let gap = if o.bonded {
+        format!(" bond_gap={}", o.bond_gap)
+    } else {
+        String::new()
+    };
     println!(
-        "RESULT n={n} threads={} bonded={} steps={} seconds={seconds:.6} psps={psps:.6e} contacts={contacts} bytes_per_ball={per_ball:.0} lanes={}",
+        "RESULT n={n} threads={} bonded={} steps={} seconds={seconds:.6} psps={psps:.6e} contacts={contacts} bytes_per_ball={per_ball:.0} lanes={}{gap}",
         o.threads, o.bonded, o.steps, soildem_engine::blocks::lane_width()
     );
     println!(
@@ -203,6 +210,7 @@ pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
         n,
         threads: o.threads,
         bonded: o.bonded,
+        bond_gap: o.bond_gap,
         steps: o.steps,
         seconds,
         psps,

@@ -2,11 +2,11 @@
 //!
 //! The settled packs of `bench/packs` (2,000 and 20,000 balls; the 200,000-ball pack is the 20,000
 //! pack tiled 5 × 2, built in memory when `settled200000.csv` is absent, exactly as
-//! `bench/packs/tile_pack.py` writes it), each unbonded and fully bonded, on each thread count;
-//! every run prints its `RESULT` line (see [`crate::bench`]). The configurations of a pack take
-//! turns for `--reps` rounds and each keeps its fastest run; a summary table of those follows:
-//! particle-steps per second, bonded / unbonded time, the speed-up over one thread and the memory
-//! per ball.
+//! `bench/packs/tile_pack.py` writes it), each unbonded and bonded (once for each gap of
+//! `--bond-gap`), on each thread count; every run prints its `RESULT` line (see [`crate::bench`]).
+//! The configurations of a pack take turns for `--reps` rounds and each keeps its fastest run; a
+//! summary table of those follows: particle-steps per second, bonded / unbonded time for each gap,
+//! the speed-up over one thread and the memory per ball.
 
 use crate::bench::{run_one, BenchOptions, BenchResult, DENSITY};
 use crate::convert::load_packing;
@@ -70,8 +70,8 @@ pub struct SuiteOptions {
     pub unbonded: bool,
     /// Run the bonded packs.
     pub bonded: bool,
-    /// Bond installation gap g_b of the bonded runs [m].
-    pub bond_gap: f64,
+    /// Bond installation gaps g_b of the bonded runs [m]: a bonded configuration for each.
+    pub bond_gaps: Vec<f64>,
     /// Particle-steps per timed run (steps = this / N, at least 20) [-].
     pub particle_steps: f64,
     /// Untimed warm-up steps [-].
@@ -146,6 +146,12 @@ fn validate(o: &SuiteOptions) -> Result<()> {
     if o.reps == 0 {
         bail!("invalid value for `--reps`: 0 (allowed: >= 1)");
     }
+    if o.bonded && o.bond_gaps.is_empty() {
+        bail!("invalid value for `--bond-gap`: empty (allowed: a list of gaps >= 0 m)");
+    }
+    if let Some(g) = o.bond_gaps.iter().find(|g| !(g.is_finite() && **g >= 0.0)) {
+        bail!("invalid value for `--bond-gap`: {g} (allowed: >= 0 m)");
+    }
     if !o.unbonded && !o.bonded {
         bail!("`--bonded` and `--unbonded` together leave nothing to run (give one or neither)");
     }
@@ -164,25 +170,29 @@ pub fn suite(o: &SuiteOptions) -> Result<Vec<BenchResult>> {
     for p in STANDARD.iter().filter(|p| o.sizes.contains(&p.n)) {
         let balls = load_standard(&o.packs, p)?;
         let steps = ((o.particle_steps / balls.len() as f64).round() as u64).max(20);
+        // (bond gap or None for unbonded, threads).
         let mut configs = Vec::new();
-        for bonded in [false, true] {
-            if (bonded && o.bonded) || (!bonded && o.unbonded) {
-                configs.extend(o.threads.iter().map(|&t| (bonded, t)));
+        if o.unbonded {
+            configs.extend(o.threads.iter().map(|&t| (None, t)));
+        }
+        if o.bonded {
+            for &g in &o.bond_gaps {
+                configs.extend(o.threads.iter().map(|&t| (Some(g), t)));
             }
         }
         // The configurations take turns, `reps` rounds; each keeps its fastest run (on a shared
         // machine a slow spell then lowers some runs of every configuration alike).
         let mut best: Vec<Option<BenchResult>> = vec![None; configs.len()];
         for _ in 0..o.reps {
-            for (slot, &(bonded, threads)) in best.iter_mut().zip(&configs) {
+            for (slot, &(gap, threads)) in best.iter_mut().zip(&configs) {
                 let run = BenchOptions {
                     lx: p.lx,
                     ly: p.ly,
                     h: p.h,
                     steps,
                     threads,
-                    bonded,
-                    bond_gap: o.bond_gap,
+                    bonded: gap.is_some(),
+                    bond_gap: gap.unwrap_or(crate::bench::BOND_GAP),
                     warmup: o.warmup,
                 };
                 let r = run_one(balls.clone(), &run)?;
@@ -202,21 +212,54 @@ pub fn suite(o: &SuiteOptions) -> Result<Vec<BenchResult>> {
     Ok(results)
 }
 
-/// The summary table: one row per N and thread count.
+/// The summary table: one row per N and thread count, with a bonded column and a bonded /
+/// unbonded ratio for each bond gap of the results.
 pub fn summary(results: &[BenchResult]) -> String {
+    let mut gaps: Vec<f64> = Vec::new();
+    for r in results.iter().filter(|r| r.bonded) {
+        if !gaps.contains(&r.bond_gap) {
+            gaps.push(r.bond_gap);
+        }
+    }
     let mut out = format!(
         "soildem bench summary (M particle-steps/s, best run of each; bonded/unbonded = ratio of \
-         times; speed-up = against one thread; contact laws {} at a time)\n",
-        soildem_engine::blocks::lane_width()
+         times; speed-up = against one thread; contact laws {} at a time{})\n",
+        soildem_engine::blocks::lane_width(),
+        match gaps.as_slice() {
+            [g] => format!("; bond gap {} mm", g * 1e3),
+            _ => String::new(),
+        }
     );
-    out += &format!(
-        "{:>8} {:>7} {:>10} {:>8} {:>16} {:>10} {:>12}\n",
-        "N", "threads", "unbonded", "bonded", "bonded/unbonded", "speed-up", "B/ball"
-    );
-    let find = |n: usize, t: usize, b: bool| {
-        results
-            .iter()
-            .find(|r| r.n == n && r.threads == t && r.bonded == b)
+    // One gap: the plain titles; several: each bonded column names its gap.
+    let label = |g: f64, what: &str| match gaps.len() {
+        1 => what.to_string(),
+        _ => format!("{what} {}mm", g * 1e3),
+    };
+    let widths: Vec<(usize, usize)> = gaps
+        .iter()
+        .map(|&g| {
+            (
+                label(g, "bonded").len().max(10),
+                label(g, "bonded/unbonded").len(),
+            )
+        })
+        .collect();
+    out += &format!("{:>8} {:>7} {:>10}", "N", "threads", "unbonded");
+    for (&g, &(w1, w2)) in gaps.iter().zip(&widths) {
+        out += &format!(
+            " {:>w1$} {:>w2$}",
+            label(g, "bonded"),
+            label(g, "bonded/unbonded")
+        );
+    }
+    out += &format!(" {:>10} {:>12}\n", "speed-up", "B/ball");
+    let find = |n: usize, t: usize, gap: Option<f64>| {
+        results.iter().find(|r| {
+            r.n == n
+                && r.threads == t
+                && r.bonded == gap.is_some()
+                && gap.is_none_or(|g| r.bond_gap == g)
+        })
     };
     let mut rows: Vec<(usize, usize)> = Vec::new();
     for r in results {
@@ -224,23 +267,30 @@ pub fn summary(results: &[BenchResult]) -> String {
             rows.push((r.n, r.threads));
         }
     }
+    let m = |r: Option<&BenchResult>| r.map_or("-".into(), |r| format!("{:.2}", r.psps / 1e6));
     for (n, t) in rows {
-        let (u, b) = (find(n, t, false), find(n, t, true));
-        let m = |r: Option<&BenchResult>| r.map_or("-".into(), |r| format!("{:.2}", r.psps / 1e6));
-        let ratio = match (u, b) {
-            (Some(u), Some(b)) => format!("{:.2}", u.psps / b.psps),
-            _ => "-".into(),
+        let u = find(n, t, None);
+        out += &format!("{n:>8} {t:>7} {:>10}", m(u));
+        for (&g, &(w1, w2)) in gaps.iter().zip(&widths) {
+            let b = find(n, t, Some(g));
+            let ratio = match (u, b) {
+                (Some(u), Some(b)) => format!("{:.2}", u.psps / b.psps),
+                _ => "-".into(),
+            };
+            out += &format!(" {:>w1$} {ratio:>w2$}", m(b));
+        }
+        // The speed-up of the unbonded runs, else of the first gap's.
+        let first = if u.is_some() {
+            None
+        } else {
+            gaps.first().copied()
         };
-        let speedup = match (u.or(b), find(n, 1, u.is_none())) {
+        let speedup = match (find(n, t, first), find(n, 1, first)) {
             (Some(r), Some(one)) if t != 1 => format!("{:.2}", r.psps / one.psps),
             _ => "-".into(),
         };
-        let mem = u.or(b).map_or(0.0, |r| r.bytes_per_ball);
-        out += &format!(
-            "{n:>8} {t:>7} {:>10} {:>8} {ratio:>16} {speedup:>10} {mem:>12.0}\n",
-            m(u),
-            m(b)
-        );
+        let mem = find(n, t, first).map_or(0.0, |r| r.bytes_per_ball);
+        out += &format!(" {speedup:>10} {mem:>12.0}\n");
     }
     out
 }
@@ -256,14 +306,81 @@ fn write_csv(path: &Path, results: &[BenchResult]) -> Result<()> {
     let mut f = PartFile::create(
         dir,
         name,
-        "n,threads,bonded,steps,seconds,psps,contacts,bytes_per_ball",
+        "n,threads,bonded,steps,seconds,psps,contacts,bytes_per_ball,bond_gap",
     )?;
     for r in results {
+        // The bond gap only for bonded runs (empty otherwise).
+        let gap = if r.bonded {
+            r.bond_gap.to_string()
+        } else {
+            String::new()
+        };
         f.write(&format!(
-            "{},{},{},{},{:.6},{:.6e},{},{:.0}\n",
+            "{},{},{},{},{:.6},{:.6e},{},{:.0},{gap}\n",
             r.n, r.threads, r.bonded, r.steps, r.seconds, r.psps, r.contacts, r.bytes_per_ball
         ))?;
     }
     f.finish()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn result(threads: usize, gap: Option<f64>, psps: f64) -> BenchResult {
+        BenchResult {
+            n: 2000,
+            threads,
+            bonded: gap.is_some(),
+            bond_gap: gap.unwrap_or(0.0),
+            steps: 100,
+            seconds: 2000.0 * 100.0 / psps,
+            psps,
+            contacts: 4500,
+            bytes_per_ball: 944.0,
+        }
+    }
+
+    #[test]
+    fn the_summary_has_a_bonded_column_and_ratio_for_each_gap() {
+        let results = [
+            result(1, None, 10e6),
+            result(2, None, 19e6),
+            result(1, Some(1e-4), 6.5e6),
+            result(2, Some(1e-4), 12e6),
+            result(1, Some(0.0), 8e6),
+            result(2, Some(0.0), 15.2e6),
+        ];
+        let table = summary(&results);
+        let lines: Vec<&str> = table.lines().collect();
+        assert!(lines[1].contains("bonded/unbonded 0.1mm") && lines[1].contains("bonded 0mm"));
+        let row = |t: &str| -> Vec<String> {
+            let l = lines
+                .iter()
+                .find(|l| l.split_whitespace().nth(1) == Some(t))
+                .unwrap();
+            l.split_whitespace().map(String::from).collect()
+        };
+        // N, threads, unbonded, bonded and ratio for 0.1 mm, then for 0 mm, speed-up, B/ball.
+        assert_eq!(
+            row("1"),
+            ["2000", "1", "10.00", "6.50", "1.54", "8.00", "1.25", "-", "944"]
+        );
+        assert_eq!(
+            row("2"),
+            ["2000", "2", "19.00", "12.00", "1.58", "15.20", "1.25", "1.90", "944"]
+        );
+        // One gap: the plain titles, the gap in the title line.
+        let one = summary(&results[..4]);
+        assert!(
+            one.lines().next().unwrap().contains("bond gap 0.1 mm"),
+            "{one}"
+        );
+        assert!(one.lines().nth(1).unwrap().ends_with("B/ball"));
+        assert_eq!(
+            one.lines().nth(2).unwrap().split_whitespace().nth(4),
+            Some("1.54")
+        );
+    }
 }

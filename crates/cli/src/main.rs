@@ -201,12 +201,12 @@ enum Command {
     /// R = 3 mm, 2600 kg/m3). Linear contacts kn = 2e4 N/m, ks = 1e4 N/m, mu = 0.6 for balls and
     /// walls; viscous dashpots (normal and shear ratio for restitution e = 0.5), no local damping;
     /// gravity (0, 0, -9.81) m/s2; dt = 1e-5 s; energy tracking off. Bonded runs install parallel
-    /// bonds on pairs within --bond-gap (kn = 2e6 Pa/m, ks = 1e6 Pa/m, unbreakable). Each run takes W
-    /// warm-up steps, then times S steps and prints
+    /// bonds on pairs within --bond-gap (kn = 2e6 Pa/m, ks = 1e6 Pa/m, unbreakable), once for each
+    /// gap of its list. Each run takes W warm-up steps, then times S steps and prints
     ///
     ///   RESULT n=<N> threads=<T> bonded=<bool> steps=<S> seconds=<s> psps=<N*S/s>
     ///          contacts=<active ball-ball contacts> bytes_per_ball=<approx. model memory per ball>
-    ///          lanes=<contacts the laws evaluate at a time: 8, 4 or 1>
+    ///          lanes=<contacts the laws evaluate at a time: 8, 4 or 1> [bond_gap=<m>, bonded runs]
     ///
     /// followed by a human-readable line.
     Bench {
@@ -232,10 +232,17 @@ enum Command {
         /// Bonded runs only (with --pack: install parallel bonds on the pairs within --bond-gap).
         #[arg(long)]
         bonded: bool,
-        /// Bond installation gap of the bonded runs [m]: pairs whose gap is at most this are
-        /// bonded (0: the touching pairs alone). The default is the lab's default material's.
-        #[arg(long, value_name = "M", default_value_t = bench::BOND_GAP, allow_negative_numbers = true)]
-        bond_gap: f64,
+        /// Bond installation gaps of the bonded runs [m], comma-separated, a bonded run for each:
+        /// pairs whose gap is at most this are bonded (0: the touching pairs alone, every contact
+        /// of the pack bonded). The default is the lab's default material's.
+        #[arg(
+            long,
+            value_name = "M",
+            value_delimiter = ',',
+            default_value = "0.0001",
+            allow_negative_numbers = true
+        )]
+        bond_gap: Vec<f64>,
         /// Unbonded runs only (the suite).
         #[arg(long, conflicts_with = "bonded")]
         unbonded: bool,
@@ -377,7 +384,7 @@ fn main() -> ExitCode {
                     threads: threads.unwrap_or_else(|| vec![1, 2]),
                     unbonded: !bonded,
                     bonded: !unbonded,
-                    bond_gap,
+                    bond_gaps: bond_gap,
                     particle_steps: ps,
                     warmup,
                     reps,
@@ -441,7 +448,7 @@ fn bench_one_pack(
     steps: Option<u64>,
     threads: Option<Vec<usize>>,
     bonded: bool,
-    bond_gap: f64,
+    bond_gaps: Vec<f64>,
     warmup: u64,
 ) -> anyhow::Result<()> {
     let need = |key: &str, v: Option<f64>| {
@@ -458,14 +465,24 @@ fn bench_one_pack(
         steps,
         threads: 1,
         bonded,
-        bond_gap,
+        bond_gap: bench::BOND_GAP,
         warmup,
     };
+    if bond_gaps.is_empty() {
+        anyhow::bail!("invalid value for `--bond-gap`: empty (allowed: a list of gaps >= 0 m)");
+    }
     // The pack is read once; each thread count runs on a copy.
     let balls = bench::load(&pack)?;
     for threads in threads.unwrap_or_else(|| vec![1]) {
         o.threads = threads;
-        bench::run_one(balls.clone(), &o)?;
+        if bonded {
+            for &gap in &bond_gaps {
+                o.bond_gap = gap;
+                bench::run_one(balls.clone(), &o)?;
+            }
+        } else {
+            bench::run_one(balls.clone(), &o)?;
+        }
     }
     Ok(())
 }

@@ -78,21 +78,21 @@ fn bench_prints_the_result_line() {
             .skip(1)
             .map(|kv| kv.split('=').next().unwrap())
             .collect();
-        assert_eq!(
-            keys,
-            [
-                "n",
-                "threads",
-                "bonded",
-                "steps",
-                "seconds",
-                "psps",
-                "contacts",
-                "bytes_per_ball",
-                "lanes"
-            ],
-            "{line}"
-        );
+        let mut expected = vec![
+            "n",
+            "threads",
+            "bonded",
+            "steps",
+            "seconds",
+            "psps",
+            "contacts",
+            "bytes_per_ball",
+            "lanes",
+        ];
+        if bonded {
+            expected.push("bond_gap");
+        }
+        assert_eq!(keys, expected, "{line}");
         assert!(
             line.contains("n=324 ") && line.contains(&format!("bonded={bonded} ")),
             "{line}"
@@ -142,6 +142,16 @@ fn bench_bond_gap_sets_the_bonds_and_rejects_a_negative_gap() {
     // A wider gap bonds more pairs; every pair within 0 m touches.
     let (touching, wide) = (bonds("0"), bonds("1e-4"));
     assert!(touching > 0 && wide > touching, "{touching} {wide}");
+    // A list of gaps: a bonded run for each, in order, each naming its gap.
+    let o = run("1e-4,0");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let gaps: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with("RESULT "))
+        .map(|l| l.rsplit(' ').next().unwrap())
+        .collect();
+    assert_eq!(gaps, ["bond_gap=0.0001", "bond_gap=0"], "{out}");
     let o = run("-1");
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -202,7 +212,7 @@ fn bench_suite_runs_the_standard_packs_and_summarises() {
     let rows: Vec<&str> = text.lines().collect();
     assert_eq!(
         rows[0],
-        "n,threads,bonded,steps,seconds,psps,contacts,bytes_per_ball"
+        "n,threads,bonded,steps,seconds,psps,contacts,bytes_per_ball,bond_gap"
     );
     // The fastest run of each configuration.
     assert_eq!(rows.len(), 5, "{text}");
