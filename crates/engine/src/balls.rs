@@ -48,6 +48,33 @@ impl Balls {
         Self::default()
     }
 
+    /// Moves the large arrays into allocations advised for huge pages ([`crate::huge`]; a hint
+    /// for models that stream from memory, no change of contents).
+    pub fn rehome_large(&mut self) {
+        use crate::huge::rehome;
+        rehome(&mut self.id);
+        for v in [
+            &mut self.position,
+            &mut self.velocity,
+            &mut self.angular_velocity,
+            &mut self.force,
+            &mut self.moment,
+            &mut self.applied_force,
+        ] {
+            rehome(v);
+        }
+        for v in [
+            &mut self.radius,
+            &mut self.mass,
+            &mut self.inertia,
+            &mut self.inertial_mass,
+            &mut self.inertial_inertia,
+        ] {
+            rehome(v);
+        }
+        rehome(&mut self.fixity);
+    }
+
     /// Number of balls.
     pub fn len(&self) -> usize {
         self.id.len()

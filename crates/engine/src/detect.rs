@@ -228,6 +228,10 @@ pub fn merge_ball_contacts(
     let mut bonds = Vec::with_capacity(pairs.len() + 16);
     let mut tallies = Vec::with_capacity(pairs.len() + 16);
     let mut coefficients = Vec::with_capacity(pairs.len() + 16);
+    crate::huge::advise(&out);
+    crate::huge::advise(&bonds);
+    crate::huge::advise(&tallies);
+    crate::huge::advise(&coefficients);
     let (mut i, mut j) = (0, 0);
     let fresh = |(a, b): (u32, u32)| {
         let (ra, rb) = (r[a as usize], r[b as usize]);

@@ -28,6 +28,7 @@ pub mod contacts;
 pub mod detect;
 pub mod energy;
 pub mod error;
+pub mod huge;
 pub mod lanes;
 #[cfg(target_arch = "x86_64")]
 mod lanes_avx2;

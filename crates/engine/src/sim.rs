@@ -115,10 +115,12 @@ impl Simulation {
         let skin = config
             .skin
             .unwrap_or(if rmin.is_finite() { 0.2 * rmin } else { 1e-3 });
+        let mut balls = balls;
+        balls.rehome_large();
         let state = State {
             rng: <Pcg64 as rand_pcg::rand_core::SeedableRng>::seed_from_u64(config.seed),
             config,
-            reference_positions: balls.position.clone(),
+            reference_positions: crate::huge::copy(&balls.position),
             reference_walls: walls.iter().map(|w| w.shape.origin()).collect(),
             balls,
             walls,
@@ -383,7 +385,8 @@ impl Simulation {
             *a = new_index[*a as usize];
             *b = new_index[*b as usize];
         }
-        s.reference_positions = s.balls.position.clone();
+        s.balls.rehome_large();
+        s.reference_positions = crate::huge::copy(&s.balls.position);
         self.rebuild();
         self.choose_timestep(false)
     }
