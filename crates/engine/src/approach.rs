@@ -66,7 +66,10 @@ pub fn approach(s: &Span, balls: &BallView, slot: &mut u32, group: &mut Engaged,
     for k in s.g0..s.g1 {
         if s.prefetch {
             prefetch_ahead(s, k, 1);
-            prefetch_ball(s, balls, k + 16);
+            if let Some(c) = s.contacts.get(k + 16) {
+                // End2 of the contact 16 ahead (end1 streams in order).
+                balls.prefetch(c.b as usize, true);
+            }
         }
         let c = &s.contacts[k];
         let cross_pair = c.b as usize >= s.end;
@@ -268,23 +271,6 @@ fn prefetch_ahead(s: &Span, k: usize, n: usize) {
                 prefetch(s.bonds.as_ptr().add(from), s.bonds.as_ptr().add(to));
             }
         }
-    }
-}
-
-/// Puts the position, velocity, angular velocity and radius of end2 of contact `k` (if any) on
-/// their way to the cache. Only a hint: no effect on results.
-#[inline(always)]
-fn prefetch_ball(s: &Span, balls: &BallView, k: usize) {
-    #[cfg(target_arch = "x86_64")]
-    if let Some(c) = s.contacts.get(k) {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let b = (c.b as usize).min(balls.r.len() - 1);
-        for p in [balls.x.as_ptr(), balls.v.as_ptr(), balls.w.as_ptr()] {
-            // SAFETY: b is below the length of each column; a prefetch only hints the cache.
-            unsafe { _mm_prefetch::<_MM_HINT_T0>(p.add(b) as *const i8) };
-        }
-        // SAFETY: as above.
-        unsafe { _mm_prefetch::<_MM_HINT_T0>(balls.r.as_ptr().add(b) as *const i8) };
     }
 }
 

@@ -280,6 +280,32 @@ pub struct BallView<'a> {
     pub id: &'a [u64],
 }
 
+impl BallView<'_> {
+    /// Puts the position, velocity and angular velocity of ball `i` (and its radius with
+    /// `radius`) on their way to the cache. Only a hint: no effect on results.
+    #[inline(always)]
+    pub fn prefetch(&self, i: usize, radius: bool) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let i = i.min(self.r.len().saturating_sub(1));
+            for p in [self.x.as_ptr(), self.v.as_ptr(), self.w.as_ptr()] {
+                // SAFETY: i is below the length of each column (as long as the radii), or 0 of
+                // an empty one, whose address a prefetch may take; a prefetch only hints.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(i) as *const i8) };
+            }
+            if radius {
+                // SAFETY: as above.
+                unsafe {
+                    _mm_prefetch::<_MM_HINT_T0>(self.r.as_ptr().wrapping_add(i) as *const i8)
+                };
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = (i, radius);
+    }
+}
+
 /// A ball array that every thread of the step's pass reads while each block's law of motion
 /// updates its own balls in place ([`crate::pass`]: a block's balls move only once every block whose
 /// contact laws read them is done, so no read ever meets a write). It holds the array's exclusive

@@ -234,22 +234,13 @@ pub fn step_pass(
 /// pass, they arrive while this member works on its first blocks. Only a hint to the cache:
 /// nothing computed depends on it (measured: +3 % on two threads at N = 2,000, BENCHMARKS.md).
 fn prefetch_boundary(blocks: &Blocks, balls: &BallView, k: usize) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let n = balls.x.len();
-        let (lo, hi) = ((k * blocks.size).min(n), ((k + 1) * blocks.size).min(n));
-        for b in lo..hi {
-            if blocks.cross_b_start[b + 1] > blocks.cross_b_start[b] {
-                for p in [balls.x.as_ptr(), balls.v.as_ptr(), balls.w.as_ptr()] {
-                    // SAFETY: b < n, the length of each column; a prefetch only hints the cache.
-                    unsafe { _mm_prefetch::<_MM_HINT_T0>(p.add(b) as *const i8) };
-                }
-            }
+    let n = balls.x.len();
+    let (lo, hi) = ((k * blocks.size).min(n), ((k + 1) * blocks.size).min(n));
+    for b in lo..hi {
+        if blocks.cross_b_start[b + 1] > blocks.cross_b_start[b] {
+            balls.prefetch(b, false);
         }
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = (blocks, balls, k);
 }
 
 /// A first guess at the time of block `k`'s part of the pass [s] (of the order of 10 ns a ball,

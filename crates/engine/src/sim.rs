@@ -543,7 +543,6 @@ impl Simulation {
             shared: self.shared,
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
         };
-        let prefetch = params.prefetch;
         let motion = MotionParams {
             cfg: &s.config,
             dt: s.dt,
@@ -553,7 +552,7 @@ impl Simulation {
             inertial_inertia: &b.inertial_inertia,
             fixity: &b.fixity,
             applied: &b.applied_force,
-            prefetch,
+            prefetch: params.prefetch,
         };
         let out = ForcePass {
             contacts: &mut s.contacts,
