@@ -21,12 +21,26 @@ use crate::pairs::{engaged_lanes, BlockSums, Engaged, GROUP};
 use crate::wall_lanes::{wall_lanes, WallGroup};
 use crate::walls::Wall;
 use glam::DVec3;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Smallest block [balls].
 pub const MIN_BLOCK: usize = 512;
 /// Largest block [balls].
 pub const MAX_BLOCK: usize = 16384;
+
+/// From this many balls in a block [balls] its force and moment sums (48 bytes a ball) are zeroed
+/// group by group as the contacts reach them rather than all at once (measured with
+/// `bench/ab.sh`: a gain with blocks of 16,384 balls, a loss with 2,048, whose sums stay in the
+/// second-level cache). The default of [`set_lazy_zero`].
+pub const LAZY_ZERO: usize = 8192;
+
+static LAZY_ZERO_FROM: AtomicUsize = AtomicUsize::new(LAZY_ZERO);
+
+/// Zeroes the sums of blocks of at least `balls` balls group by group (default [`LAZY_ZERO`]; 0:
+/// every block, `usize::MAX`: none). Process-wide; results are bit-identical either way.
+pub fn set_lazy_zero(balls: usize) {
+    LAZY_ZERO_FROM.store(balls, Ordering::Relaxed);
+}
 
 /// Balls per block for a model of `n` balls: about n/16 (a power of two in
 /// [`MIN_BLOCK`], [`MAX_BLOCK`]), so that a block spans several layers of a spatially ordered pack
@@ -352,8 +366,15 @@ fn block_forces_body<L: Lanes>(
         &mut [CrossForce],
     ) = (contacts, bonds, wall_contacts, cross);
     let (f, m): (&mut [DVec3], &mut [DVec3]) = (f, m);
-    f.fill(DVec3::ZERO);
-    m.fill(DVec3::ZERO);
+    // The sums of a large block are zeroed as the groups reach them, not all at once: so their
+    // lines are written just before the contacts add to them, while they are still in the cache.
+    let mut zeroed = 0;
+    let lazy = f.len() >= LAZY_ZERO_FROM.load(Ordering::Relaxed);
+    if !lazy {
+        f.fill(DVec3::ZERO);
+        m.fill(DVec3::ZERO);
+        zeroed = f.len();
+    }
     let end = base + f.len();
     let mut cracks = Vec::new();
     // In groups of GROUP contacts: first the approach test of each pair (engaged or idle), then the
@@ -380,6 +401,16 @@ fn block_forces_body<L: Lanes>(
                 cross[s as usize] = CrossForce::default();
             }
         }
+        let reach = if lazy {
+            group.reach(end as u32).map_or(0, |i| i as usize + 1 - base)
+        } else {
+            0
+        };
+        if reach > zeroed {
+            f[zeroed..reach].fill(DVec3::ZERO);
+            m[zeroed..reach].fill(DVec3::ZERO);
+            zeroed = reach;
+        }
         let mut sums = BlockSums {
             base,
             force: &mut *f,
@@ -403,6 +434,8 @@ fn block_forces_body<L: Lanes>(
             group_laws::<L, false>(args, balls, p, &mut sums, &mut cracks);
         }
     }
+    f[zeroed..].fill(DVec3::ZERO);
+    m[zeroed..].fill(DVec3::ZERO);
     // Wall contacts the same way: geometry of a group, then the laws of those that touch.
     let mut wgroup = WallGroup::default();
     for w0 in (0..wall_contacts.len()).step_by(GROUP) {

@@ -231,6 +231,17 @@ impl Engaged {
         }
     }
 
+    /// The highest ball index whose sums the group's contacts add to, when end2 lies below `end`
+    /// (the block's end) and end1 otherwise; `None` for an empty group.
+    #[inline(always)]
+    pub fn reach(&self, end: u32) -> Option<u32> {
+        let (a, b) = (&self.a[..self.len], &self.b[..self.len]);
+        a.iter()
+            .zip(b)
+            .map(|(&a, &b)| if b < end { b } else { a })
+            .max()
+    }
+
     /// Fills the entries up to the next multiple of `lanes` with copies of the first.
     #[inline(always)]
     pub fn pad(&mut self, lanes: usize) {

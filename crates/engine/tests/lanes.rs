@@ -50,6 +50,22 @@ fn vector_lanes_and_one_lane_are_bit_identical() {
     assert_eq!(one.crack_count(), eight.crack_count());
 }
 
+/// A block's force sums zeroed group by group as its contacts reach them (the default for large
+/// blocks only) or all at once give the same bits.
+#[test]
+fn sums_zeroed_lazily_and_at_once_are_bit_identical() {
+    let _turn = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
+    soildem_engine::blocks::set_lazy_zero(usize::MAX);
+    let at_once = torn_pack();
+    soildem_engine::blocks::set_lazy_zero(0);
+    let lazily = torn_pack();
+    let lazily_two_threads = torn_pack_with(|sim| sim.set_threads(2).unwrap());
+    soildem_engine::blocks::set_lazy_zero(soildem_engine::blocks::LAZY_ZERO);
+    assert!(at_once.crack_count() > 10);
+    assert_eq!(fingerprint(&at_once), fingerprint(&lazily));
+    assert_eq!(fingerprint(&at_once), fingerprint(&lazily_two_threads));
+}
+
 /// Without energy tracking the law of motion runs eight balls at a time; fixed balls (here every
 /// 13th, some translation, some rotation, some both) and an applied force take the one-ball path
 /// for their group, and the results agree bit for bit.
