@@ -33,7 +33,7 @@ case $N in
 esac
 here=$(cd "$(dirname "$0")" && pwd)
 pack=$here/packs/settled$N.csv
-[ -f "$pack" ] || { echo "missing $pack (for 200000: python3 bench/packs/tile_pack.py)" >&2; exit 2; }
+[ -f "$pack" ] || { echo "missing $pack (for 200000: soildem bench --lattice 200000 --lx 0.7875 --ly 0.315 --h 0.2079 --settle 30000 --threads 2 --write-pack $pack)" >&2; exit 2; }
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 for _ in $(seq "$R"); do

@@ -134,10 +134,13 @@ pack_geom() {
     2000)   echo "$BENCH/packs/settled2000.csv 0.0693 0.0693 0.1134" ;;
     20000)  echo "$BENCH/packs/settled20000.csv 0.1575 0.1575 0.2079" ;;
     200000)
+      # Made once (lattice let fall and settled, minutes; bench/README.md) and kept in
+      # bench/packs for the next runs: the same bytes on every machine.
       local p="$BENCH/packs/settled200000.csv"
       if [ ! -f "$p" ]; then
-        p="$SCRATCH/settled200000.csv"
-        [ -f "$p" ] || python3 "$BENCH/packs/tile_pack.py" --nx 5 --ny 2 -o "$p" >/dev/null 2>&1
+        echo "making $p (soildem bench --lattice 200000 ... --settle 30000)" >&2
+        "$SOILDEM" bench --lattice 200000 --lx 0.7875 --ly 0.315 --h 0.2079 --settle 30000 \
+          --threads 2 --write-pack "$p" >&2 || return 1
       fi
       echo "$p 0.7875 0.315 0.2079" ;;
     *) echo "no pack for N=$1 (known: 2000, 20000, 200000)" >&2; return 1 ;;
@@ -248,6 +251,7 @@ IFS=, read -r -a SIZE_LIST <<< "$SIZES"
 IFS=, read -r -a RANK_LIST <<< "$RANKS"
 for n in "${SIZE_LIST[@]}"; do
   read -r pack lx ly h < <(pack_geom "$n")
+  [ -n "${pack:-}" ] && [ -f "$pack" ] || { echo "no pack for N=$n" >&2; exit 1; }
   steps=$(steps_for "$n")
   echo "== N=$n  pack=${pack#$REPO/}  walls [0,$lx]x[0,$ly]x[0,$h]  steps=$steps"
   data="$SCRATCH/pack$n.data"

@@ -121,51 +121,8 @@ pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
         bail!("invalid value for `--steps`: 0 (allowed: >= 1)");
     }
     let n = balls.len();
-    let beta = Dashpot::ratio_for_restitution(0.5);
-    let config = EngineConfig {
-        timestep: Timestep::Fixed(DT),
-        gravity: DVec3::new(0.0, 0.0, -9.81),
-        local_damping: 0.0,
-        dashpot: Some(Dashpot {
-            normal_ratio: beta,
-            shear_ratio: beta * std::f64::consts::FRAC_1_SQRT_2,
-            mode: DashpotMode::NoShearWhileSliding,
-        }),
-        contact: LinearModel {
-            stiffness: StiffnessConvention::Contact { kn: KN, ks: KS },
-            friction: MU,
-        },
-        bond: o.bonded.then_some(BondModel {
-            radius_multiplier: 1.0,
-            kn: BOND_KN,
-            ks: BOND_KS,
-            strength: BondStrength::Pfc4 {
-                normal_strength: 1e12,
-                shear_strength: 1e12,
-            },
-            moment_factor: 1.0,
-        }),
-        detection_margin: if o.bonded { o.bond_gap } else { 0.0 },
-        skin: None,
-        density_scaling: false,
-        track_energy: false,
-        max_overlap_ratio: 0.1,
-        threads: o.threads,
-        seed: 1,
-    };
-    let plane = |id: u64, point: DVec3, normal: DVec3| {
-        Wall::new(id, WallShape::Plane { point, normal }, KN, KS, MU)
-    };
-    let walls = vec![
-        plane(1, DVec3::ZERO, DVec3::X),
-        plane(2, DVec3::new(o.lx, 0.0, 0.0), -DVec3::X),
-        plane(3, DVec3::ZERO, DVec3::Y),
-        plane(4, DVec3::new(0.0, o.ly, 0.0), -DVec3::Y),
-        plane(5, DVec3::ZERO, DVec3::Z),
-        plane(6, DVec3::new(0.0, 0.0, o.h), -DVec3::Z),
-    ];
     let t_setup = Instant::now();
-    let mut sim = Simulation::new(config, balls, walls).context("bench model")?;
+    let mut sim = model(balls, o, 0.0, MU)?;
     let mut bonds = 0;
     if o.bonded {
         bonds = sim.install_bonds(o.bond_gap)?;
@@ -217,4 +174,59 @@ pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
         contacts,
         bytes_per_ball: per_ball,
     })
+}
+
+/// The benchmark's model of `balls` in the box of `o` (bonds not yet installed), with local
+/// damping α `local_damping` [-] and friction coefficient μ `friction` [-] (0 and [`MU`] for the
+/// timed runs).
+pub(crate) fn model(
+    balls: Balls,
+    o: &BenchOptions,
+    local_damping: f64,
+    friction: f64,
+) -> Result<Simulation> {
+    let beta = Dashpot::ratio_for_restitution(0.5);
+    let config = EngineConfig {
+        timestep: Timestep::Fixed(DT),
+        gravity: DVec3::new(0.0, 0.0, -9.81),
+        local_damping,
+        dashpot: Some(Dashpot {
+            normal_ratio: beta,
+            shear_ratio: beta * std::f64::consts::FRAC_1_SQRT_2,
+            mode: DashpotMode::NoShearWhileSliding,
+        }),
+        contact: LinearModel {
+            stiffness: StiffnessConvention::Contact { kn: KN, ks: KS },
+            friction,
+        },
+        bond: o.bonded.then_some(BondModel {
+            radius_multiplier: 1.0,
+            kn: BOND_KN,
+            ks: BOND_KS,
+            strength: BondStrength::Pfc4 {
+                normal_strength: 1e12,
+                shear_strength: 1e12,
+            },
+            moment_factor: 1.0,
+        }),
+        detection_margin: if o.bonded { o.bond_gap } else { 0.0 },
+        skin: None,
+        density_scaling: false,
+        track_energy: false,
+        max_overlap_ratio: 0.1,
+        threads: o.threads,
+        seed: 1,
+    };
+    let plane = |id: u64, point: DVec3, normal: DVec3| {
+        Wall::new(id, WallShape::Plane { point, normal }, KN, KS, friction)
+    };
+    let walls = vec![
+        plane(1, DVec3::ZERO, DVec3::X),
+        plane(2, DVec3::new(o.lx, 0.0, 0.0), -DVec3::X),
+        plane(3, DVec3::ZERO, DVec3::Y),
+        plane(4, DVec3::new(0.0, o.ly, 0.0), -DVec3::Y),
+        plane(5, DVec3::ZERO, DVec3::Z),
+        plane(6, DVec3::new(0.0, 0.0, o.h), -DVec3::Z),
+    ];
+    Simulation::new(config, balls, walls).context("bench model")
 }

@@ -1,18 +1,20 @@
 //! `soildem bench` without `--pack`: the standard suite of the speed benchmark.
 //!
-//! The settled packs of `bench/packs` (2,000 and 20,000 balls; the 200,000-ball pack is the 20,000
-//! pack tiled 5 × 2, built in memory when `settled200000.csv` is absent, exactly as
-//! `bench/packs/tile_pack.py` writes it), each unbonded and bonded (once for each gap of
+//! The settled packs of `bench/packs` (2,000 and 20,000 balls; the 200,000-ball pack, when
+//! `settled200000.csv` is absent, is made as `soildem bench --lattice 200000 ... --settle 30000`
+//! makes it, [`crate::bench_pack`], and saved there for the next runs), each unbonded and bonded
+//! (once for each gap of
 //! `--bond-gap`), on each thread count; every run prints its `RESULT` line (see [`crate::bench`]).
 //! The configurations of a pack take turns for `--reps` rounds and each keeps its fastest run; a
 //! summary table of those follows: particle-steps per second, bonded / unbonded time for each gap,
 //! the speed-up over one thread and the memory per ball.
 
 use crate::bench::{run_one, BenchOptions, BenchResult, DENSITY};
+use crate::bench_pack::{lattice, settle, write_pack, STANDARD_SETTLE_STEPS};
 use crate::convert::load_packing;
 use crate::output::PartFile;
 use anyhow::{bail, Result};
-use soildem_engine::{Balls, DVec3};
+use soildem_engine::Balls;
 use std::path::{Path, PathBuf};
 
 /// One standard pack: N, file name, box LX, LY, H [m].
@@ -54,9 +56,6 @@ pub const STANDARD: [StandardPack; 3] = [
     },
 ];
 
-/// Tiles of the 200,000-ball pack along x and y (their pitch is the 20,000 box's side).
-const TILES: (usize, usize) = (5, 2);
-
 /// Options of the suite.
 #[derive(Debug, Clone)]
 pub struct SuiteOptions {
@@ -82,33 +81,27 @@ pub struct SuiteOptions {
     pub csv: Option<PathBuf>,
 }
 
-/// The balls of standard pack `p` from folder `dir` (the 200,000-ball pack tiled from the
-/// 20,000-ball one when its file is absent).
-fn load_standard(dir: &Path, p: &StandardPack) -> Result<Balls> {
+/// The balls of standard pack `p` from folder `dir`. The 200,000-ball pack, when its file is
+/// absent, is made on `threads` threads ([`make_standard`]) and saved in `dir` for the next runs.
+fn load_standard(dir: &Path, p: &StandardPack, threads: usize) -> Result<Balls> {
     let path = dir.join(p.file);
     let mut balls = Balls::new();
     if path.is_file() {
         load_packing(&path, DENSITY, &mut balls)?;
         return Ok(balls);
     }
-    if p.n == 200000 {
-        let src = dir.join(STANDARD[1].file);
-        if src.is_file() {
-            let mut tile = Balls::new();
-            load_packing(&src, DENSITY, &mut tile)?;
-            let ((nx, ny), pitch) = (TILES, STANDARD[1].lx);
-            let mut id = 0;
-            for ix in 0..nx {
-                for iy in 0..ny {
-                    let shift = DVec3::new(ix as f64 * pitch, iy as f64 * pitch, 0.0);
-                    for (x, &r) in tile.position.iter().zip(&tile.radius) {
-                        id += 1;
-                        balls.push(id, *x + shift, r, DENSITY);
-                    }
-                }
-            }
-            return Ok(balls);
+    if p.n == 200000 && dir.is_dir() {
+        eprintln!(
+            "{} not found: making it ({} steps of settling on {threads} thread(s), minutes)",
+            path.display(),
+            STANDARD_SETTLE_STEPS
+        );
+        let balls = make_standard(p, threads)?;
+        match write_pack(&balls, &path) {
+            Ok(()) => eprintln!("saved {} for the next runs", path.display()),
+            Err(e) => eprintln!("warning: {e:#} (the pack is used from memory)"),
         }
+        return Ok(balls);
     }
     bail!(
         "standard pack {} not found: run `soildem bench` from the repository root, pass \
@@ -116,6 +109,24 @@ fn load_standard(dir: &Path, p: &StandardPack) -> Result<Balls> {
          with its box",
         path.display()
     )
+}
+
+/// Makes standard pack `p` (the 200,000-ball one): [`lattice`] in its box, [`settle`]d for
+/// [`STANDARD_SETTLE_STEPS`] steps on `threads` threads; the same bits on any machine.
+pub fn make_standard(p: &StandardPack, threads: usize) -> Result<Balls> {
+    let o = BenchOptions {
+        lx: p.lx,
+        ly: p.ly,
+        h: p.h,
+        steps: STANDARD_SETTLE_STEPS,
+        threads,
+        bonded: false,
+        bond_gap: 0.0,
+        warmup: 0,
+    };
+    let balls = lattice(p.n, 0.003, &o)?;
+    let mut progress = crate::progress::steps_bar("settling");
+    Ok(settle(balls, &o, STANDARD_SETTLE_STEPS, &mut progress)?.0)
 }
 
 /// Checks the options; the message names the option, its value and what is allowed.
@@ -168,7 +179,8 @@ pub fn suite(o: &SuiteOptions) -> Result<Vec<BenchResult>> {
     validate(o)?;
     let mut results = Vec::new();
     for p in STANDARD.iter().filter(|p| o.sizes.contains(&p.n)) {
-        let balls = load_standard(&o.packs, p)?;
+        let threads = o.threads.iter().copied().max().unwrap_or(1);
+        let balls = load_standard(&o.packs, p, threads)?;
         let steps = ((o.particle_steps / balls.len() as f64).round() as u64).max(20);
         // (bond gap or None for unbonded, threads).
         let mut configs = Vec::new();

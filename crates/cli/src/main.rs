@@ -15,6 +15,7 @@
 #![allow(rustdoc::invalid_html_tags)]
 
 mod bench;
+mod bench_pack;
 mod bench_suite;
 mod commented;
 mod config_cmd;
@@ -193,9 +194,10 @@ enum Command {
     /// Speed benchmark on settled packs (mirrors bench/peers/*.in); not a test.
     ///
     /// Without --pack: the standard suite, the packs of bench/packs (N = 2,000, 20,000 and
-    /// 200,000; the last is tiled from the 20,000 pack when settled200000.csv is absent), unbonded
-    /// and bonded, on 1 and 2 threads, then a summary table. With --pack: that pack alone (then
-    /// --lx, --ly, --h and --steps are required).
+    /// 200,000; the last is made and saved there when settled200000.csv is absent, as --lattice
+    /// makes it, in minutes), unbonded and bonded, on 1 and 2 threads, then a summary table. With
+    /// --pack: that pack alone (then --lx, --ly, --h and --steps are required). With --settle: a
+    /// pack (--pack or --lattice) settled and written to --write-pack, not timed.
     ///
     /// Each pack lies in a box of six planes at x = 0, LX; y = 0, LY; z = 0, H (CSV id,x,y,z,radius;
     /// R = 3 mm, 2600 kg/m3). Linear contacts kn = 2e4 N/m, ks = 1e4 N/m, mu = 0.6 for balls and
@@ -269,6 +271,20 @@ enum Command {
         /// Also write the suite's results (the fastest run of each configuration) to this CSV file.
         #[arg(long, value_name = "FILE")]
         csv: Option<PathBuf>,
+        /// Start from N balls (R = 3 mm) on a loose jittered lattice filling the box of --lx, --ly,
+        /// --h, instead of --pack (with --settle).
+        #[arg(long, value_name = "N", conflicts_with = "pack", requires = "settle")]
+        lattice: Option<usize>,
+        /// Settle the pack (--pack or --lattice) instead of timing it, and write it to
+        /// --write-pack: half the steps falling with friction 0.2 and no local damping, half
+        /// damped (local damping 0.7) with the benchmark's friction; the balls are written at
+        /// rest, numbered by columns. `--lattice 200000 --lx 0.7875 --ly 0.315 --h 0.2079 --settle
+        /// 30000` makes bench/packs/settled200000.csv (bench/README.md).
+        #[arg(long, value_name = "STEPS", requires = "write_pack")]
+        settle: Option<u64>,
+        /// The settled pack's CSV (with --settle), written atomically.
+        #[arg(long, value_name = "OUT.csv", requires = "settle")]
+        write_pack: Option<PathBuf>,
     },
 }
 
@@ -369,9 +385,17 @@ fn main() -> ExitCode {
             ps,
             reps,
             csv,
-        } => match pack {
-            Some(pack) => bench_one_pack(pack, lx, ly, h, steps, threads, bonded, bond_gap, warmup),
-            None => only_with_pack(&[
+            lattice,
+            settle,
+            write_pack,
+        } => match (pack, settle, write_pack) {
+            (pack, Some(steps), Some(out)) => {
+                settle_pack((pack, lattice), (lx, ly, h), steps, threads, out)
+            }
+            (Some(pack), _, _) => {
+                bench_one_pack(pack, lx, ly, h, steps, threads, bonded, bond_gap, warmup)
+            }
+            (None, _, _) => only_with_pack(&[
                 ("--lx", lx.is_some()),
                 ("--ly", ly.is_some()),
                 ("--h", h.is_some()),
@@ -438,6 +462,62 @@ fn only_with_pack(given: &[(&str, bool)]) -> anyhow::Result<()> {
     }
 }
 
+/// The box of `--pack`: `--lx`, `--ly`, `--h`, each required.
+fn pack_box(lx: Option<f64>, ly: Option<f64>, h: Option<f64>) -> anyhow::Result<(f64, f64, f64)> {
+    let need = |key: &str, v: Option<f64>| {
+        v.ok_or_else(|| {
+            anyhow::anyhow!("missing `{key}`: `--pack` needs the box (--lx, --ly, --h)")
+        })
+    };
+    Ok((need("--lx", lx)?, need("--ly", ly)?, need("--h", h)?))
+}
+
+/// `soildem bench (--pack FILE | --lattice N) --settle STEPS --write-pack OUT`: settles the pack
+/// and writes it.
+fn settle_pack(
+    (pack, lattice): (Option<PathBuf>, Option<usize>),
+    (lx, ly, h): (Option<f64>, Option<f64>, Option<f64>),
+    steps: u64,
+    threads: Option<Vec<usize>>,
+    out: PathBuf,
+) -> anyhow::Result<()> {
+    let (lx, ly, h) = pack_box(lx, ly, h)?;
+    let threads = match threads.as_deref() {
+        None => 1,
+        Some(&[t]) => t,
+        Some(_) => anyhow::bail!("`--settle` takes one thread count (`--threads T`)"),
+    };
+    let o = bench::BenchOptions {
+        lx,
+        ly,
+        h,
+        steps,
+        threads,
+        bonded: false,
+        bond_gap: 0.0,
+        warmup: 0,
+    };
+    let balls = match (pack, lattice) {
+        (Some(p), _) => bench::load(&p)?,
+        (None, Some(n)) => bench_pack::lattice(n, 0.003, &o)?,
+        (None, None) => anyhow::bail!("`--settle` needs a pack: `--pack FILE` or `--lattice N`"),
+    };
+    let n = balls.len();
+    let (balls, s) = bench_pack::settle(balls, &o, steps, &mut progress::steps_bar("settling"))?;
+    bench_pack::write_pack(&balls, &out)?;
+    println!(
+        "settled {n} balls for {steps} steps: active contacts {} after the fall, {} at the end \
+         ({:.2} a ball); largest speed {:.3e} m/s, kinetic energy {:.3e} J; wrote {}",
+        s.contacts.0,
+        s.contacts.1,
+        s.contacts.1 as f64 / n as f64,
+        s.max_speed,
+        s.kinetic,
+        out.display()
+    );
+    Ok(())
+}
+
 /// `soildem bench --pack FILE`: that pack, on each thread count of `threads` (default 1).
 #[allow(clippy::too_many_arguments)]
 fn bench_one_pack(
@@ -451,12 +531,7 @@ fn bench_one_pack(
     bond_gaps: Vec<f64>,
     warmup: u64,
 ) -> anyhow::Result<()> {
-    let need = |key: &str, v: Option<f64>| {
-        v.ok_or_else(|| {
-            anyhow::anyhow!("missing `{key}`: `--pack` needs the box (--lx, --ly, --h)")
-        })
-    };
-    let (lx, ly, h) = (need("--lx", lx)?, need("--ly", ly)?, need("--h", h)?);
+    let (lx, ly, h) = pack_box(lx, ly, h)?;
     let steps = steps.ok_or_else(|| anyhow::anyhow!("missing `--steps` (timed steps, >= 1)"))?;
     let mut o = bench::BenchOptions {
         lx,

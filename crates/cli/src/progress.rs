@@ -227,3 +227,38 @@ pub fn multi_progress(quiet: bool) -> Option<MultiProgress> {
     (!quiet && std::io::stderr().is_terminal())
         .then(|| MultiProgress::with_draw_target(ProgressDrawTarget::stderr()))
 }
+
+/// A progress callback `(done, total)` for a long loop of steps labelled `label`: a bar on a
+/// terminal, otherwise a line on stderr at every tenth of the total.
+pub fn steps_bar(label: &str) -> impl FnMut(u64, u64) {
+    let label = label.to_string();
+    let mut bar: Option<ProgressBar> = None;
+    let mut next_tenth = 1;
+    let t0 = Instant::now();
+    move |done, total| {
+        if std::io::stderr().is_terminal() {
+            let pb = bar.get_or_insert_with(|| {
+                let pb = ProgressBar::new(total);
+                pb.set_style(
+                    ProgressStyle::with_template(
+                        "{prefix:>10} [{bar:30}] {pos}/{len} steps  {elapsed_precise}  ETA {eta}",
+                    )
+                    .unwrap_or_else(|_| ProgressStyle::default_bar())
+                    .progress_chars("=> "),
+                );
+                pb.set_prefix(label.clone());
+                pb
+            });
+            pb.set_position(done);
+            if done >= total {
+                pb.finish_and_clear();
+            }
+        } else if done * 10 >= next_tenth * total {
+            eprintln!(
+                "{label}: {done}/{total} steps ({:.0} s)",
+                t0.elapsed().as_secs_f64()
+            );
+            next_tenth = done * 10 / total.max(1) + 1;
+        }
+    }
+}

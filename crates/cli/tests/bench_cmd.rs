@@ -240,3 +240,84 @@ fn bench_suite_rejects_unknown_sizes_and_missing_packs() {
         "{err}"
     );
 }
+
+/// `--lattice N --settle S` writes a settled pack, the same bytes on one and two threads, numbered
+/// 1..N; the file is a pack that `--pack` reads and settles further; without `--write-pack`, or
+/// without a pack, `--settle` is refused.
+#[test]
+fn bench_settle_writes_the_same_pack_on_any_thread_count() {
+    let dir = std::env::temp_dir().join(format!("soildem-bench-settle-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let geometry = ["--lx", "0.04", "--ly", "0.04", "--h", "0.06"];
+    let settle = |source: &[&str], threads: &str, out: &Path| {
+        let o = Command::new(BIN)
+            .arg("bench")
+            .args(source)
+            .args(geometry)
+            .args(["--settle", "20000", "--threads", threads])
+            .args(["--write-pack", out.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let (one, two) = (dir.join("one.csv"), dir.join("two.csv"));
+    let out = settle(&["--lattice", "150"], "1", &one);
+    assert!(out.contains("settled 150 balls for 20000 steps"), "{out}");
+    settle(&["--lattice", "150"], "2", &two);
+    let text = std::fs::read_to_string(&one).unwrap();
+    assert_eq!(text, std::fs::read_to_string(&two).unwrap());
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(rows[0], "id,x,y,z,radius");
+    assert_eq!(rows.len(), 151);
+    let ids: Vec<u64> = rows[1..]
+        .iter()
+        .map(|r| r.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(ids, (1..=150).collect::<Vec<u64>>());
+    // The balls fell: the lattice's five layers spanned the box (its top two at z = 0.057 and
+    // 0.043 m); settled, the 150 balls fill about 3 cm.
+    for r in &rows[1..] {
+        let z: f64 = r.split(',').nth(3).unwrap().parse().unwrap();
+        assert!(z < 0.035, "{r}");
+    }
+    let again = dir.join("again.csv");
+    let out = settle(&["--pack", one.to_str().unwrap()], "1", &again);
+    assert!(out.contains("settled 150 balls"), "{out}");
+    let o = Command::new(BIN)
+        .args(["bench", "--pack", one.to_str().unwrap()])
+        .args(geometry)
+        .args(["--steps", "5", "--warmup", "0"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("RESULT n=150 "));
+    for args in [
+        &["--lattice", "150", "--settle", "10"][..],
+        &["--settle", "10", "--write-pack", "x.csv"][..],
+        &[
+            "--lattice",
+            "100000",
+            "--settle",
+            "10",
+            "--write-pack",
+            "x.csv",
+        ][..],
+    ] {
+        let o = Command::new(BIN)
+            .arg("bench")
+            .args(args)
+            .args(geometry)
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("--write-pack") || err.contains("--pack") || err.contains("--lattice"),
+            "{args:?}: {err}"
+        );
+    }
+    assert!(!dir.join("x.csv").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
