@@ -44,16 +44,11 @@ impl TestObserver {
         quiet: bool,
     ) -> Self {
         let bar = multi.map(|m| {
-            let pb = m.add(ProgressBar::new(1000));
-            pb.set_style(
-                ProgressStyle::with_template(
-                    "{prefix:>14} {msg:<14} [{bar:30}] {percent:>3}%  {elapsed_precise}  ETA {eta}",
-                )
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
-            );
-            pb.set_prefix(name.to_string());
-            pb
+            m.add(styled_bar(
+                ProgressBar::new(1000),
+                "{prefix:>14} {msg:<14} [{bar:30}] {percent:>3}%  {elapsed_precise}  ETA {eta}",
+                name,
+            ))
         });
         Self {
             name: name.to_string(),
@@ -238,16 +233,11 @@ pub fn steps_bar(label: &str) -> impl FnMut(u64, u64) {
     move |done, total| {
         if std::io::stderr().is_terminal() {
             let pb = bar.get_or_insert_with(|| {
-                let pb = ProgressBar::new(total);
-                pb.set_style(
-                    ProgressStyle::with_template(
-                        "{prefix:>10} [{bar:30}] {pos}/{len} steps  {elapsed_precise}  ETA {eta}",
-                    )
-                    .unwrap_or_else(|_| ProgressStyle::default_bar())
-                    .progress_chars("=> "),
-                );
-                pb.set_prefix(label.clone());
-                pb
+                styled_bar(
+                    ProgressBar::new(total),
+                    "{prefix:>10} [{bar:30}] {pos}/{len} steps  {elapsed_precise}  ETA {eta}",
+                    &label,
+                )
             });
             pb.set_position(done);
             if done >= total {
@@ -261,4 +251,15 @@ pub fn steps_bar(label: &str) -> impl FnMut(u64, u64) {
             next_tenth = done * 10 / total.max(1) + 1;
         }
     }
+}
+
+/// `pb` drawn with indicatif template `template` and labelled `prefix`.
+fn styled_bar(pb: ProgressBar, template: &str, prefix: &str) -> ProgressBar {
+    pb.set_style(
+        ProgressStyle::with_template(template)
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    pb.set_prefix(prefix.to_string());
+    pb
 }
