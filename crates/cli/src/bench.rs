@@ -100,14 +100,20 @@ pub fn load(pack: &Path) -> Result<Balls> {
     Ok(balls)
 }
 
-/// Runs the benchmark on `balls` (the pack of `o`, already loaded) and prints the `RESULT` line
-/// and a human-readable line to stdout.
-pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
+/// Checks the box of `o`: `--lx`, `--ly`, `--h` finite and positive.
+pub fn check_box(o: &BenchOptions) -> Result<()> {
     for (k, v) in [("--lx", o.lx), ("--ly", o.ly), ("--h", o.h)] {
         if !(v.is_finite() && v > 0.0) {
             bail!("invalid value for `{k}`: {v} (allowed: > 0 m)");
         }
     }
+    Ok(())
+}
+
+/// Runs the benchmark on `balls` (the pack of `o`, already loaded) and prints the `RESULT` line
+/// and a human-readable line to stdout.
+pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
+    check_box(o)?;
     if !(o.bond_gap.is_finite() && o.bond_gap >= 0.0) {
         bail!(
             "invalid value for `--bond-gap`: {} (allowed: >= 0 m)",

@@ -29,6 +29,7 @@ pub const STANDARD_SETTLE_STEPS: u64 = 30_000;
 /// [`LATTICE_JITTER`] by a fixed pseudo-random sequence, so the lattice is always the same. The
 /// start from which [`settle`] makes a pack; ids 1..n.
 pub fn lattice(n: usize, r: f64, o: &BenchOptions) -> Result<Balls> {
+    crate::bench::check_box(o)?;
     let lo = r + LATTICE_CLEAR + LATTICE_JITTER;
     let pitch = 2.0 * r + LATTICE_CLEAR + 2.0 * LATTICE_JITTER;
     let count = |len: f64| ((len - 2.0 * lo) / pitch).floor().max(-1.0) as i64 + 1;
@@ -92,6 +93,7 @@ pub fn settle(
     steps: u64,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<(Balls, Settled)> {
+    crate::bench::check_box(o)?;
     if steps < 2 {
         bail!("invalid value for `--settle`: {steps} (allowed: >= 2 steps)");
     }

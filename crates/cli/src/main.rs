@@ -280,7 +280,12 @@ enum Command {
         /// damped (local damping 0.7) with the benchmark's friction; the balls are written at
         /// rest, numbered by columns. `--lattice 200000 --lx 0.7875 --ly 0.315 --h 0.2079 --settle
         /// 30000` makes bench/packs/settled200000.csv (bench/README.md).
-        #[arg(long, value_name = "STEPS", requires = "write_pack")]
+        #[arg(
+            long,
+            value_name = "STEPS",
+            requires = "write_pack",
+            conflicts_with_all = ["steps", "bonded", "unbonded"]
+        )]
         settle: Option<u64>,
         /// The settled pack's CSV (with --settle), written atomically.
         #[arg(long, value_name = "OUT.csv", requires = "settle")]

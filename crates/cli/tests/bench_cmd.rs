@@ -303,6 +303,15 @@ fn bench_settle_writes_the_same_pack_on_any_thread_count() {
             "--write-pack",
             "x.csv",
         ][..],
+        &[
+            "--lattice",
+            "10",
+            "--settle",
+            "10",
+            "--bonded",
+            "--write-pack",
+            "x.csv",
+        ][..],
     ] {
         let o = Command::new(BIN)
             .arg("bench")
@@ -318,6 +327,24 @@ fn bench_settle_writes_the_same_pack_on_any_thread_count() {
             "{args:?}: {err}"
         );
     }
+    // A box that is not one: refused, naming the option and the value.
+    let o = Command::new(BIN)
+        .args([
+            "bench",
+            "--lattice",
+            "10",
+            "--settle",
+            "10",
+            "--write-pack",
+            "x.csv",
+        ])
+        .args(["--lx=-0.04", "--ly", "0.04", "--h", "0.06"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("`--lx`") && err.contains("-0.04"), "{err}");
     assert!(!dir.join("x.csv").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
