@@ -215,8 +215,9 @@ mod tests {
                 assert!(p.distance(*q) >= 2.0 * r + LATTICE_CLEAR, "{p} and {q}");
             }
         }
-        // Jittered: no two balls share a coordinate.
+        // Jittered: the first row's balls are off the lattice plane, each its own way.
         assert_ne!(a.position[0].z, a.position[1].z);
+        assert!((a.position[0].z - (r + LATTICE_CLEAR + LATTICE_JITTER)).abs() > 0.0);
         // Too many for the box: refused, naming the option and the limit.
         let err = lattice(10_000, r, &o).unwrap_err().to_string();
         assert!(
