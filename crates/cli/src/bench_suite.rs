@@ -178,9 +178,10 @@ fn validate(o: &SuiteOptions) -> Result<()> {
 pub fn suite(o: &SuiteOptions) -> Result<Vec<BenchResult>> {
     validate(o)?;
     let mut results = Vec::new();
+    // A missing 200,000-ball pack is made on the most threads the suite runs on.
+    let most_threads = o.threads.iter().copied().max().unwrap_or(1);
     for p in STANDARD.iter().filter(|p| o.sizes.contains(&p.n)) {
-        let threads = o.threads.iter().copied().max().unwrap_or(1);
-        let balls = load_standard(&o.packs, p, threads)?;
+        let balls = load_standard(&o.packs, p, most_threads)?;
         let steps = ((o.particle_steps / balls.len() as f64).round() as u64).max(20);
         // (bond gap or None for unbonded, threads).
         let mut configs = Vec::new();

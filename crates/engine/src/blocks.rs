@@ -371,9 +371,7 @@ fn block_forces_body<L: Lanes>(
     let mut zeroed = 0;
     let lazy = f.len() >= LAZY_ZERO_FROM.load(Ordering::Relaxed);
     if !lazy {
-        f.fill(DVec3::ZERO);
-        m.fill(DVec3::ZERO);
-        zeroed = f.len();
+        zero_sums(f, m, &mut zeroed, f.len());
     }
     let end = base + f.len();
     let mut cracks = Vec::new();
@@ -401,15 +399,8 @@ fn block_forces_body<L: Lanes>(
                 cross[s as usize] = CrossForce::default();
             }
         }
-        let reach = if lazy {
-            group.reach(end as u32).map_or(0, |i| i as usize + 1 - base)
-        } else {
-            0
-        };
-        if reach > zeroed {
-            f[zeroed..reach].fill(DVec3::ZERO);
-            m[zeroed..reach].fill(DVec3::ZERO);
-            zeroed = reach;
+        if let (true, Some(i)) = (lazy, group.reach(end as u32)) {
+            zero_sums(f, m, &mut zeroed, i as usize + 1 - base);
         }
         let mut sums = BlockSums {
             base,
@@ -434,8 +425,7 @@ fn block_forces_body<L: Lanes>(
             group_laws::<L, false>(args, balls, p, &mut sums, &mut cracks);
         }
     }
-    f[zeroed..].fill(DVec3::ZERO);
-    m[zeroed..].fill(DVec3::ZERO);
+    zero_sums(f, m, &mut zeroed, f.len());
     // Wall contacts the same way: geometry of a group, then the laws of those that touch.
     let mut wgroup = WallGroup::default();
     for w0 in (0..wall_contacts.len()).step_by(GROUP) {
@@ -466,6 +456,17 @@ fn block_forces_body<L: Lanes>(
         }
     }
     cracks
+}
+
+/// Zeroes the force and moment sums `f`, `m` from `*zeroed` up to `upto` (local indices) and
+/// moves the mark there; sums below the mark are left as they are.
+#[inline(always)]
+fn zero_sums(f: &mut [DVec3], m: &mut [DVec3], zeroed: &mut usize, upto: usize) {
+    if upto > *zeroed {
+        f[*zeroed..upto].fill(DVec3::ZERO);
+        m[*zeroed..upto].fill(DVec3::ZERO);
+        *zeroed = upto;
+    }
 }
 
 /// The engaged contacts of a group, their bond slots, energy tallies and constants.

@@ -5,8 +5,9 @@
 //! member first applies the contact laws of its blocks in ascending order ([`crate::blocks`]), then
 //! moves their balls ([`crate::motion`]), and then any other member's block that is ready and not
 //! yet taken (so that a member done early takes over some of a busier one's motion); keeping the
-//! same blocks from step to step keeps each thread's balls and contacts in its own cache. A block's balls move once the contact laws of
-//! every block that reads them are done: the block itself and the blocks from
+//! same blocks from step to step keeps each thread's balls and contacts in its own cache. A
+//! block's balls move once the contact laws of every block that reads them are done: the block
+//! itself and the blocks from
 //! [`Blocks::cross_from`] up (a contact is owned by its end1, the lower index, so no later block
 //! reads them). So the law of motion updates a block's balls in place, and every contact law still
 //! reads the state at the start of the step ([`crate::contacts::Column`]). Each block's work is the same whichever thread does it and the results are
