@@ -47,7 +47,12 @@ pub fn validate_balls(b: &Balls) -> Result<(), EngineError> {
             return Err(bad("radius", r.to_string(), "> 0 m"));
         }
         if !(b.mass[i].is_finite() && b.mass[i] > 0.0) {
-            return Err(bad("density", format!("mass {}", b.mass[i]), "> 0 kg/m3"));
+            // The mass m = ρ·(4/3)πR³: a bad density, or a radius whose cube overflows.
+            return Err(bad(
+                "density",
+                format!("mass {:e} kg at radius {r:e} m", b.mass[i]),
+                "a density > 0 kg/m3 giving a finite mass",
+            ));
         }
         if !b.position[i].is_finite() {
             return Err(bad("position", format!("{}", b.position[i]), "finite"));

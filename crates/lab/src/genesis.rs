@@ -32,6 +32,9 @@ const FILLINGS: u32 = 8;
 const FLOATER_PASSES: u32 = 5;
 /// Steps between two checks of the equilibrium (and two checkpoint offers).
 const CHUNK: u64 = 200;
+/// The most balls a specimen may hold (about 10 GB of model): a larger box is refused before any
+/// memory is taken, rather than failing in the allocator.
+pub const MAX_SPECIMEN_BALLS: f64 = 1.0e7;
 
 /// The phase a generation is in.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -127,6 +130,18 @@ pub fn generate_from(
             "specimen box",
             size.to_array(),
             "every side > 2 R_max",
+        ));
+    }
+    let balls = (1.0 - cfg.porosity) * size.element_product() / cfg.mean_ball_volume();
+    if balls > MAX_SPECIMEN_BALLS {
+        return Err(LabError::config(
+            "specimen box",
+            size.to_array(),
+            &format!(
+                "at most {MAX_SPECIMEN_BALLS:.0} balls; this box at porosity {} with radii {}–{} m \
+                 would hold {balls:.3e}",
+                cfg.porosity, cfg.radius_min, cfg.radius_max
+            ),
         ));
     }
     let identity = genesis_identity(cfg, material, size);

@@ -158,6 +158,65 @@ impl Default for TriaxialConfig {
     }
 }
 
+/// A table a user gave, as read: TOML (whose `inf` and `nan` a JSON value could not hold) or JSON
+/// (a `run.json`, whose nulls are the absent options).
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum UserTable {
+    Toml(toml::Value),
+    Json(serde_json::Value),
+}
+
+/// The JSON value as TOML; nulls (absent options) are left out.
+fn json_to_toml(v: serde_json::Value) -> Option<toml::Value> {
+    use serde_json::Value as J;
+    Some(match v {
+        J::Null => return None,
+        J::Bool(b) => toml::Value::Boolean(b),
+        J::Number(n) => match n.as_i64() {
+            Some(i) => toml::Value::Integer(i),
+            None => toml::Value::Float(n.as_f64()?),
+        },
+        J::String(s) => toml::Value::String(s),
+        J::Array(a) => toml::Value::Array(a.into_iter().filter_map(json_to_toml).collect()),
+        J::Object(m) => toml::Value::Table(
+            m.into_iter()
+                .filter_map(|(k, v)| Some((k, json_to_toml(v)?)))
+                .collect(),
+        ),
+    })
+}
+
+/// Removes from `base` the keys that are null in `user` (an option set to none).
+fn remove_nulls(base: &mut toml::Value, user: &serde_json::Value) {
+    if let (toml::Value::Table(t), serde_json::Value::Object(m)) = (base, user) {
+        for (k, u) in m {
+            if u.is_null() {
+                t.remove(k);
+            } else if let Some(b) = t.get_mut(k) {
+                remove_nulls(b, u);
+            }
+        }
+    }
+}
+
+/// Overlays `b` on `a`, table by table.
+fn merge(a: &mut toml::Value, b: toml::Value) {
+    match (a, b) {
+        (toml::Value::Table(a), toml::Value::Table(b)) => {
+            for (k, v) in b {
+                match a.get_mut(&k) {
+                    Some(old) => merge(old, v),
+                    None => {
+                        a.insert(k, v);
+                    }
+                }
+            }
+        }
+        (a, b) => *a = b,
+    }
+}
+
 /// Deserialises `T` by overlaying the given keys on `base`, so that a partial table keeps the
 /// test's defaults; unknown keys are still rejected by `T`'s own `deny_unknown_fields`. `key` is the
 /// table's full name in error messages (e.g. `triaxial.specimen`).
@@ -166,18 +225,14 @@ pub(crate) fn overlay<'de, T: Serialize + DeserializeOwned, D: Deserializer<'de>
     d: D,
     key: &str,
 ) -> Result<T, D::Error> {
-    fn merge(a: &mut serde_json::Value, b: serde_json::Value) {
-        match (a, b) {
-            (serde_json::Value::Object(a), serde_json::Value::Object(b)) => {
-                for (k, v) in b {
-                    merge(a.entry(k).or_insert(serde_json::Value::Null), v);
-                }
-            }
-            (a, b) => *a = b,
+    let mut v = toml::Value::try_from(&base).map_err(D::Error::custom)?;
+    let user = match UserTable::deserialize(d)? {
+        UserTable::Toml(u) => u,
+        UserTable::Json(u) => {
+            remove_nulls(&mut v, &u);
+            json_to_toml(u).unwrap_or(toml::Value::Table(Default::default()))
         }
-    }
-    let user = serde_json::Value::deserialize(d)?;
-    let mut v = serde_json::to_value(&base).map_err(D::Error::custom)?;
+    };
     merge(&mut v, user);
     // The path of the key at fault (`bond.kn`) goes into the message.
     serde_path_to_error::deserialize(v).map_err(|e| {

@@ -521,6 +521,37 @@ fn config_validation_names_the_key() {
         r#"{"material": {"contact": {"friction": -0.1}}}"#,
         "material.contact.friction",
     );
+    // A TOML `inf` or `nan` in a nested table reaches the range check, which names it (a JSON
+    // value could not hold it: the overlay once turned it into a null, "invalid type: null").
+    for (toml_text, key, value) in [
+        (
+            "[material.contact]\nfriction = inf",
+            "material.contact.friction",
+            "inf",
+        ),
+        ("[specimen]\nporosity = nan", "specimen.porosity", "NaN"),
+    ] {
+        let cfg: TriaxialConfig = toml::from_str(toml_text).unwrap();
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains(key) && e.contains(value), "{toml_text}: {e}");
+    }
+    // A JSON null (an option set to none, as run.json writes it) still reads as none.
+    let cfg: TriaxialConfig =
+        serde_json::from_str(r#"{"material": {"wall": {"kn": null, "friction": 0.1}}}"#).unwrap();
+    assert_eq!(
+        (cfg.material.wall.kn, cfg.material.wall.friction),
+        (None, 0.1)
+    );
+    // A box too large for any machine is refused before memory is taken, naming the box and the
+    // ball count it would need (it used to abort in the allocator).
+    let huge = TriaxialConfig {
+        size: DVec3::new(0.5, 1e8, 0.5),
+        ..TriaxialConfig::default()
+    };
+    let e = generate_triaxial_specimen(&huge, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("specimen box") && e.contains("at most"), "{e}");
     // Bad arguments of the run itself are errors, not panics.
     let spec = fcc_specimen(1, 0.01, 2650.0);
     let e = run_triaxial_test(&spec, &TriaxialConfig::default(), -5.0, &mut Silent)
