@@ -6,6 +6,7 @@
 use crate::bench::{model, BenchOptions, DENSITY, MU};
 use anyhow::{bail, Context, Result};
 use soildem_engine::{Balls, DVec3, Simulation};
+use soildem_lab::genesis::MAX_SPECIMEN_BALLS;
 use std::path::Path;
 
 /// Least gap of [`lattice`] between balls and to the walls [m].
@@ -32,17 +33,20 @@ pub fn lattice(n: usize, r: f64, o: &BenchOptions) -> Result<Balls> {
     crate::bench::check_box(o)?;
     let lo = r + LATTICE_CLEAR + LATTICE_JITTER;
     let pitch = 2.0 * r + LATTICE_CLEAR + 2.0 * LATTICE_JITTER;
-    let count = |len: f64| ((len - 2.0 * lo) / pitch).floor().max(-1.0) as i64 + 1;
+    // Counted in f64 (a box of kilometres must not overflow an integer), capped at the most balls
+    // a model may hold.
+    let count = |len: f64| (((len - 2.0 * lo) / pitch).floor() + 1.0).max(0.0);
     let (nx, ny, nz) = (count(o.lx), count(o.ly), count(o.h));
-    let fits = nx.max(0) * ny.max(0) * nz.max(0);
-    if (fits as u64) < n as u64 || n == 0 {
+    let fits = (nx * ny * nz).min(MAX_SPECIMEN_BALLS);
+    if n as f64 > fits || n == 0 {
         bail!(
-            "invalid value for `--lattice`: {n} (allowed: 1 to {fits} balls of radius {r} m in \
-             this box)"
+            "invalid value for `--lattice`: {n} (allowed: 1 to {fits:.0} balls of radius {r} m in \
+             this box; at most {MAX_SPECIMEN_BALLS:.0} in any box)"
         );
     }
     let (nx, ny) = (nx as usize, ny as usize);
-    let nz = n.div_ceil(nx * ny);
+    let layer = nx.saturating_mul(ny);
+    let nz = n.div_ceil(layer);
     let step = |len: f64, k: usize| {
         if k > 1 {
             (len - 2.0 * lo) / (k - 1) as f64
@@ -61,7 +65,7 @@ pub fn lattice(n: usize, r: f64, o: &BenchOptions) -> Result<Balls> {
     };
     let mut balls = Balls::new();
     for k in 0..n {
-        let (ix, iy, iz) = (k % nx, k / nx % ny, k / (nx * ny));
+        let (ix, iy, iz) = (k % nx, k / nx % ny, k / layer);
         let x = lo + ix as f64 * sx + LATTICE_JITTER * rnd();
         let y = lo + iy as f64 * sy + LATTICE_JITTER * rnd();
         let z = lo + iz as f64 * sz + LATTICE_JITTER * rnd();
@@ -223,6 +227,16 @@ mod tests {
         assert!(
             err.contains("`--lattice`") && err.contains("10000"),
             "{err}"
+        );
+        // A box of kilometres is counted without overflow: the cap on any model is what refuses,
+        // and a vast box takes a few balls without panicking.
+        let err = lattice(20_000_000, r, &box_of(1e4, 1e4, 1e4))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("at most 10000000"), "{err}");
+        assert_eq!(
+            lattice(5, r, &box_of(1e300, 1e300, 1e300)).unwrap().len(),
+            5
         );
     }
 

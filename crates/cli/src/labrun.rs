@@ -363,7 +363,7 @@ fn clear_old_envelope(out: &Path, keep: Option<&Path>) -> Result<()> {
             remove(&dir.join(f))?;
         }
         let vtk = dir.join("vtk");
-        crate::output::clear_old_outputs(&vtk)?;
+        crate::output::clear_old_outputs(&vtk, true)?;
         remove(&vtk.join("series.pvd.part"))?;
         // Empty folders only: anything else the user put there stays.
         std::fs::remove_dir(vtk.join("vtk")).ok();

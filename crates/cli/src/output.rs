@@ -46,9 +46,9 @@ pub const OUTPUT_FILES: [&str; 7] = [
     "series.pvd",
 ];
 
-/// Removes the outputs of an earlier run from `dir` (final files and VTK frames, not checkpoints),
-/// so that a new run that fails leaves no complete-looking file from another run.
-pub fn clear_old_outputs(dir: &Path) -> Result<()> {
+/// Removes the outputs of an earlier run from `dir` (final files, and with `frames` the VTK frames;
+/// not checkpoints), so that a new run that fails leaves no complete-looking file from another run.
+pub fn clear_old_outputs(dir: &Path, frames: bool) -> Result<()> {
     for name in OUTPUT_FILES {
         let p = dir.join(name);
         if p.exists() {
@@ -57,6 +57,9 @@ pub fn clear_old_outputs(dir: &Path) -> Result<()> {
         }
     }
     let vtk = dir.join("vtk");
+    if !frames {
+        return Ok(());
+    }
     if let Ok(entries) = std::fs::read_dir(&vtk) {
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
@@ -98,6 +101,52 @@ impl PartFile {
         let mut w = BufWriter::with_capacity(1 << 16, f);
         writeln!(w, "{header}").with_context(|| format!("cannot write {}", part.display()))?;
         Ok(Self { path, part, w })
+    }
+
+    /// Continues `DIR/NAME.part`, which an interrupted run left: keeps its header line (which must
+    /// be `header`) and its rows up to engine step `step` (the first column), cuts off the rest
+    /// (rows written after the checkpoint, a torn last line) and appends after them. `None` when
+    /// there is no such file or it has another header.
+    pub fn resume(dir: &Path, name: &str, header: &str, step: u64) -> Result<Option<Self>> {
+        use std::io::{BufRead, BufReader, Seek, SeekFrom};
+        let path = dir.join(name);
+        let part = dir.join(format!("{name}.part"));
+        let Ok(mut f) = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&part)
+        else {
+            return Ok(None);
+        };
+        let cannot = || format!("cannot read {}", part.display());
+        let mut r = BufReader::new(&f);
+        let mut line = Vec::new();
+        r.read_until(b'\n', &mut line).with_context(cannot)?;
+        if line != format!("{header}\n").as_bytes() {
+            return Ok(None);
+        }
+        let mut keep = line.len() as u64;
+        loop {
+            line.clear();
+            let n = r.read_until(b'\n', &mut line).with_context(cannot)?;
+            let row_step = std::str::from_utf8(&line)
+                .ok()
+                .and_then(|l| l.split(',').next())
+                .and_then(|s| s.parse::<u64>().ok());
+            match row_step {
+                Some(s) if s <= step && line.ends_with(b"\n") => keep += n as u64,
+                _ => break,
+            }
+        }
+        drop(r);
+        f.set_len(keep)
+            .and_then(|_| f.seek(SeekFrom::End(0)))
+            .with_context(|| format!("cannot write {}", part.display()))?;
+        Ok(Some(Self {
+            path,
+            part,
+            w: BufWriter::with_capacity(1 << 16, f),
+        }))
     }
 
     /// Appends text.
@@ -157,6 +206,42 @@ impl Writers {
             vtk,
             buf: String::with_capacity(1 << 16),
         })
+    }
+
+    /// Continues the `.part` files an interrupted run left in `dir`, each cut after the rows of
+    /// engine step `step` ([`PartFile::resume`]); `None` unless all five are there. `vtk` adds the
+    /// VTK series (continued by [`VtkSeries::resume`]).
+    pub fn resume(dir: &Path, step: u64, vtk: Option<VtkSeries>) -> Result<Option<Self>> {
+        let mut files = Vec::new();
+        for (name, header) in [
+            ("history.csv", HISTORY_HEADER),
+            ("bonds.csv", BONDS_HEADER),
+            ("cracks.csv", CRACKS_HEADER),
+            ("energy.csv", ENERGY_HEADER),
+            ("walls.csv", WALLS_HEADER),
+        ] {
+            match PartFile::resume(dir, name, header, step)? {
+                Some(f) => files.push(f),
+                None => return Ok(None),
+            }
+        }
+        let [history, bonds, cracks, energy, walls] =
+            <[PartFile; 5]>::try_from(files).unwrap_or_else(|_| unreachable!("five files"));
+        Ok(Some(Self {
+            dir: dir.to_path_buf(),
+            history,
+            bonds,
+            cracks,
+            energy,
+            walls,
+            vtk,
+            buf: String::with_capacity(1 << 16),
+        }))
+    }
+
+    /// Sets the VTK series.
+    pub fn set_vtk(&mut self, vtk: Option<VtkSeries>) {
+        self.vtk = vtk;
     }
 
     /// Writes the rows of the current step to every per-step file (and a VTK frame).

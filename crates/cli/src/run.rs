@@ -36,6 +36,24 @@ pub const CHECKPOINT: &str = "checkpoint.bin";
 /// Name of the checkpoint's companion file (step, time, scene fingerprint) in the output directory.
 pub const CHECKPOINT_INFO: &str = "checkpoint.json";
 
+/// The command that continues an interrupted run into the same output directory, with the same
+/// thread count and checkpoint interval.
+fn continue_command(opts: &RunOptions, dir: &Path, checkpoint: &Path) -> String {
+    let mut c = format!(
+        "soildem run {} --out {} --resume {}",
+        opts.scene.display(),
+        dir.display(),
+        checkpoint.display()
+    );
+    if let Some(t) = opts.threads {
+        c += &format!(" --threads {t}");
+    }
+    if let Some(n) = opts.checkpoint_every {
+        c += &format!(" --checkpoint-every {n}");
+    }
+    c
+}
+
 /// When the run ends.
 #[derive(Debug, Clone, Copy)]
 enum End {
@@ -295,15 +313,54 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     let interval = scene.output.interval;
     std::fs::create_dir_all(&dir)
         .with_context(|| format!("cannot create output directory {}", dir.display()))?;
-    crate::output::clear_old_outputs(&dir)?;
-    let vtk = if scene.output.vtk {
-        Some(VtkSeries::new(&dir, &sim)?)
-    } else {
-        None
+    // Resumed from a checkpoint of this very directory: the first leg's `.part` files are
+    // continued, cut after the checkpoint's step, so that the files end as an uninterrupted run's.
+    let same_dir = |ck: &Path| {
+        let parent = ck.parent().filter(|p| !p.as_os_str().is_empty());
+        let parent = parent.unwrap_or(Path::new("."));
+        matches!((parent.canonicalize(), dir.canonicalize()), (Ok(a), Ok(b)) if a == b)
     };
-    let mut writers = Writers::create(&dir, vtk)?;
-    writers.output(&sim)?;
+    let continued = match &opts.resume {
+        Some(ck) if same_dir(ck) => Writers::resume(&dir, start_step, None)?,
+        _ => None,
+    };
+    let continuing = continued.is_some();
+    crate::output::clear_old_outputs(&dir, !continuing)?;
+    let vtk = match (scene.output.vtk, continuing) {
+        (false, _) => None,
+        (true, false) => Some(VtkSeries::new(&dir, &sim)?),
+        (true, true) => Some(VtkSeries::resume(&dir, Some(&sim), start_step)?),
+    };
     let mut last_out = start_step;
+    let mut writers = match continued {
+        Some(mut w) => {
+            w.set_vtk(vtk);
+            // The first leg wrote the rows of the checkpoint's step if it was an output step.
+            if start_step % interval != 0 {
+                last_out = start_step - start_step % interval;
+            }
+            w
+        }
+        None => {
+            let mut w = Writers::create(&dir, vtk)?;
+            w.output(&sim)?;
+            w
+        }
+    };
+    if opts.resume.is_some() && !opts.quiet {
+        if continuing {
+            eprintln!(
+                "continuing the output files in {} after step {start_step}",
+                dir.display()
+            );
+        } else {
+            eprintln!(
+                "new output files in {} from step {start_step} (the checkpoint is not in that \
+                 directory, or the first leg's .part files are not there)",
+                dir.display()
+            );
+        }
+    }
 
     let total = end.remaining(&sim);
     if !opts.quiet {
@@ -383,12 +440,12 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             return Err(crate::interrupt::Interrupted {
                 message: format!(
                     "interrupted at step {step} (t = {:.6e} s): the state is saved in {}, partial \
-                     output left as *.part in {}; continue with `soildem run {} --resume {}`",
+                     output left as *.part in {}; continue with `{}` (the output files go on \
+                     from the checkpoint)",
                     sim.time(),
                     checkpoint.display(),
                     dir.display(),
-                    opts.scene.display(),
-                    checkpoint.display()
+                    continue_command(opts, &dir, &checkpoint)
                 ),
             }
             .into());

@@ -190,7 +190,9 @@ impl VtkSeries {
         label: &'static str,
     ) -> Result<()> {
         let path = self.dir.join("vtk").join(&name);
-        std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
+        // Atomically: a frame under its final name is always complete.
+        soildem_engine::checkpoint::write_atomic(&path, text.as_bytes())
+            .with_context(|| format!("cannot write {}", path.display()))?;
         let r = rel(&self.dir, &path);
         self.entries.push((time, part, label, r.clone()));
         self.files.push(r);

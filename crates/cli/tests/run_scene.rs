@@ -551,4 +551,49 @@ fn interrupt_saves_the_state_and_the_resumed_run_ends_as_an_uninterrupted_one() 
         assert_eq!(last_rows(&a, "200000"), last_rows(&b, "200000"), "{name}");
         assert!(!last_rows(&a, "200000").is_empty(), "{name}");
     }
+    // Resumed into its own directory, as the message says, the run continues the first leg's
+    // `.part` files: they end byte for byte as the uninterrupted run's. A row written after the
+    // checkpoint and a torn last line (what a killed run leaves) are cut off first.
+    let msg = err.lines().find(|l| l.contains("continue with")).unwrap();
+    assert!(
+        msg.contains("--out cut --resume cut/checkpoint.bin"),
+        "{msg}"
+    );
+    std::fs::OpenOptions::new()
+        .append(true)
+        .open(&part)
+        .and_then(|mut f| {
+            use std::io::Write;
+            write!(
+                f,
+                "{},0,1,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n{},0.1,2,0",
+                stop + 1,
+                stop + 2
+            )
+        })
+        .unwrap();
+    run_ok(
+        &[
+            "run",
+            scene,
+            "--out",
+            "cut",
+            "--resume",
+            "cut/checkpoint.bin",
+            "-q",
+        ],
+        t,
+    );
+    for name in [
+        "history.csv",
+        "walls.csv",
+        "energy.csv",
+        "bonds.csv",
+        "cracks.csv",
+    ] {
+        assert!(
+            read(&t.join("full").join(name)) == read(&d.join(name)),
+            "{name} of the run resumed in its own directory"
+        );
+    }
 }

@@ -7,7 +7,6 @@ use crate::error::LabError;
 use crate::specimen::Specimen;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 #[derive(Serialize, Deserialize)]
@@ -20,11 +19,7 @@ struct Meta {
 }
 
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), LabError> {
-    let tmp = PathBuf::from(format!("{}.part", path.display()));
-    let mut f = std::fs::File::create(&tmp).map_err(|e| LabError::io(&tmp, e))?;
-    f.write_all(bytes).map_err(|e| LabError::io(&tmp, e))?;
-    f.sync_all().map_err(|e| LabError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| LabError::io(path, e))
+    soildem_engine::checkpoint::write_atomic(path, bytes).map_err(|e| LabError::io(path, e))
 }
 
 /// The packing CSV and the metadata JSON of the specimen stem `stem`: `STEM.csv` and `STEM.json`
