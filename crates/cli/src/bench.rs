@@ -91,8 +91,13 @@ pub struct BenchResult {
 pub fn load(pack: &Path) -> Result<Balls> {
     if !pack.is_file() {
         bail!(
-            "pack file {} not found (--pack needs a CSV with the header id,x,y,z,radius)",
-            pack.display()
+            "pack file {} {} (--pack needs a CSV with the header id,x,y,z,radius)",
+            pack.display(),
+            if pack.is_dir() {
+                "is a directory"
+            } else {
+                "not found"
+            }
         );
     }
     let mut balls = Balls::new();
@@ -106,6 +111,31 @@ pub fn check_box(o: &BenchOptions) -> Result<()> {
         if !(v.is_finite() && v > 0.0) {
             bail!("invalid value for `{k}`: {v} (allowed: > 0 m)");
         }
+    }
+    Ok(())
+}
+
+/// Checks that every ball's centre lies in the box of `o` (the pack was made for another box
+/// otherwise).
+pub fn check_inside(balls: &Balls, o: &BenchOptions) -> Result<()> {
+    let size = DVec3::new(o.lx, o.ly, o.h);
+    let outside = (0..balls.len()).find(|&i| {
+        let p = balls.position[i];
+        p.cmplt(DVec3::ZERO).any() || p.cmpgt(size).any()
+    });
+    if let Some(i) = outside {
+        let p = balls.position[i];
+        bail!(
+            "ball {} at [{}, {}, {}] m lies outside the box [0, {}] x [0, {}] x [0, {}] m of \
+             --lx, --ly, --h (the pack needs the box it was made in; bench/README.md lists them)",
+            balls.id[i],
+            p.x,
+            p.y,
+            p.z,
+            o.lx,
+            o.ly,
+            o.h
+        );
     }
     Ok(())
 }
@@ -126,21 +156,33 @@ pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
     if o.steps == 0 {
         bail!("invalid value for `--steps`: 0 (allowed: >= 1)");
     }
+    check_inside(&balls, o)?;
     let n = balls.len();
     let t_setup = Instant::now();
-    let mut sim = model(balls, o, 0.0, MU)?;
+    // The engine's errors name its own settings; here they are fixed, not options.
+    let fixed = || {
+        format!(
+            "the benchmark's model (its timestep dt = {DT:e} s and overlap limit of 0.1 of the \
+             smaller radius are fixed, not options of `soildem bench`)"
+        )
+    };
+    let mut sim = model(balls, o, 0.0, MU).with_context(fixed)?;
     let mut bonds = 0;
     if o.bonded {
-        bonds = sim.install_bonds(o.bond_gap)?;
+        bonds = sim.install_bonds(o.bond_gap).with_context(fixed)?;
         let (crit, _) = sim.critical_timestep();
         if DT > crit {
-            bail!("bonded bench: dt = {DT:e} s exceeds the critical timestep {crit:.4e} s");
+            bail!(
+                "bonded bench with `--bond-gap` {}: dt = {DT:e} s exceeds the critical timestep \
+                 {crit:.4e} s of the bonded pack (allowed: a smaller gap)",
+                o.bond_gap
+            );
         }
     }
     let setup = t_setup.elapsed().as_secs_f64();
-    sim.run(o.warmup)?;
+    sim.run(o.warmup).with_context(fixed)?;
     let t0 = Instant::now();
-    sim.run(o.steps)?;
+    sim.run(o.steps).with_context(fixed)?;
     let seconds = t0.elapsed().as_secs_f64();
     let contacts = sim
         .contacts()

@@ -241,6 +241,32 @@ pub fn prepare_out(o: &EnvelopeOptions, command: &str, config: String) -> Result
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// The `--specimen` file, if one is given, loaded and checked against the test by `fits` and
+/// against the configuration's grain density `density` [kg/m³] before anything is written (a
+/// missing or unfitting file leaves no output directory behind).
+pub fn given_specimen(
+    o: &EnvelopeOptions,
+    density: f64,
+    fits: impl Fn(&soildem_lab::Specimen) -> Result<(), LabError>,
+) -> Result<Option<soildem_lab::Specimen>> {
+    let Some(f) = &o.specimen else {
+        return Ok(None);
+    };
+    let s = soildem_lab::specimen_io::load(f)?;
+    let unfit =
+        |e: String| anyhow::anyhow!("the specimen {} does not fit this test: {e}", f.display());
+    fits(&s).map_err(|e| unfit(e.to_string()))?;
+    if (s.density - density).abs() > 1e-9 * density {
+        return Err(unfit(format!(
+            "it was made with a grain density of {} kg/m³, the configuration's `material.density` \
+             is {density} kg/m³ (make the specimen with this configuration, or set the density it \
+             was made with)",
+            s.density
+        )));
+    }
+    Ok(Some(s))
+}
+
 /// Name of the checkpoint of a specimen generation in progress, in an envelope's output directory.
 pub const SPECIMEN_CHECKPOINT: &str = "specimen.checkpoint";
 

@@ -75,7 +75,7 @@ enum Command {
         #[arg(long = "normal-stress", value_name = "PA", num_args = 1.., allow_negative_numbers = true)]
         normal_stresses: Vec<f64>,
         /// Tests run side by side (default: the machine's cores).
-        #[arg(long, value_name = "N", value_parser = thread_count)]
+        #[arg(long, value_name = "N", value_parser = thread_count, allow_negative_numbers = true)]
         threads: Option<usize>,
         /// Use a specimen made by `soildem specimen shear` (its .json) instead of generating one.
         #[arg(long, value_name = "FILE.json")]
@@ -84,7 +84,7 @@ enum Command {
         #[arg(long)]
         vtk: bool,
         /// With --vtk: write every N-th output record as a frame (the first and the last always).
-        #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..), allow_negative_numbers = true)]
         vtk_every: u64,
         /// Print nothing but errors and the result line.
         #[arg(long, short)]
@@ -114,7 +114,7 @@ enum Command {
         #[arg(long = "confining-stress", value_name = "PA", num_args = 1.., allow_negative_numbers = true)]
         confining_stresses: Vec<f64>,
         /// Tests run side by side (default: the machine's cores).
-        #[arg(long, value_name = "N", value_parser = thread_count)]
+        #[arg(long, value_name = "N", value_parser = thread_count, allow_negative_numbers = true)]
         threads: Option<usize>,
         /// Use a specimen made by `soildem specimen triaxial` (its .json).
         #[arg(long, value_name = "FILE.json")]
@@ -123,7 +123,7 @@ enum Command {
         #[arg(long)]
         vtk: bool,
         /// With --vtk: write every N-th output record as a frame (the first and the last always).
-        #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..), allow_negative_numbers = true)]
         vtk_every: u64,
         /// Print nothing but errors and the result line.
         #[arg(long, short)]
@@ -179,12 +179,14 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Worker threads (overrides `simulation.threads`; results do not depend on it).
-        #[arg(long, value_name = "N", value_parser = thread_count)]
+        #[arg(long, value_name = "N", value_parser = thread_count, allow_negative_numbers = true)]
         threads: Option<usize>,
         /// Write DIR/checkpoint.bin (and checkpoint.json) every STEPS steps.
-        #[arg(long, value_name = "STEPS")]
+        #[arg(long, value_name = "STEPS", allow_negative_numbers = true)]
         checkpoint_every: Option<u64>,
-        /// Continue from a checkpoint to the scene's end; the CSVs restart from the checkpoint's step.
+        /// Continue from a checkpoint to the scene's end. Into the checkpoint's own directory the
+        /// output files go on from its step (ending as an uninterrupted run's); elsewhere new files
+        /// start at that step.
         #[arg(long, value_name = "CHECKPOINT")]
         resume: Option<PathBuf>,
         /// Print nothing but errors.
@@ -217,19 +219,19 @@ enum Command {
         #[arg(long, value_name = "PACK.csv")]
         pack: Option<PathBuf>,
         /// Box size along x [m] (with --pack).
-        #[arg(long, value_name = "LX")]
+        #[arg(long, value_name = "LX", allow_negative_numbers = true)]
         lx: Option<f64>,
         /// Box size along y [m] (with --pack).
-        #[arg(long, value_name = "LY")]
+        #[arg(long, value_name = "LY", allow_negative_numbers = true)]
         ly: Option<f64>,
         /// Box height along z [m] (with --pack).
-        #[arg(long, value_name = "H")]
+        #[arg(long, value_name = "H", allow_negative_numbers = true)]
         h: Option<f64>,
         /// Timed steps (with --pack; the suite takes --ps / N).
-        #[arg(long, value_name = "S")]
+        #[arg(long, value_name = "S", allow_negative_numbers = true)]
         steps: Option<u64>,
         /// Worker threads, a comma-separated list [default: 1 with --pack, 1,2 for the suite].
-        #[arg(long, value_name = "T", value_delimiter = ',', value_parser = thread_count)]
+        #[arg(long, value_name = "T", value_delimiter = ',', value_parser = thread_count, allow_negative_numbers = true)]
         threads: Option<Vec<usize>>,
         /// Bonded runs only (with --pack: install parallel bonds on the pairs within --bond-gap).
         #[arg(long)]
@@ -249,31 +251,44 @@ enum Command {
         #[arg(long, conflicts_with = "bonded")]
         unbonded: bool,
         /// Untimed warm-up steps.
-        #[arg(long, value_name = "W", default_value_t = 20)]
+        #[arg(
+            long,
+            value_name = "W",
+            default_value_t = 20,
+            allow_negative_numbers = true
+        )]
         warmup: u64,
         /// Folder of the standard packs (the suite).
-        #[arg(long, value_name = "DIR", default_value = "bench/packs")]
+        #[arg(long, value_name = "DIR", default_value = "bench/packs", conflicts_with_all = ["pack", "lattice"])]
         packs: PathBuf,
         /// Standard pack sizes to run, comma-separated (the suite).
         #[arg(
             long,
             value_name = "N",
             value_delimiter = ',',
-            default_value = "2000,20000,200000"
+            default_value = "2000,20000,200000",
+            conflicts_with_all = ["pack", "lattice"],
+            allow_negative_numbers = true
         )]
         sizes: Vec<usize>,
         /// Particle-steps per timed run of the suite (steps = this / N, at least 20).
-        #[arg(long, value_name = "X", default_value_t = 2e7)]
+        #[arg(long, value_name = "X", default_value_t = 2e7, conflicts_with_all = ["pack", "lattice"], allow_negative_numbers = true)]
         ps: f64,
         /// Runs of each configuration of the suite, taking turns; the fastest counts.
-        #[arg(long, value_name = "R", default_value_t = 3)]
+        #[arg(long, value_name = "R", default_value_t = 3, conflicts_with_all = ["pack", "lattice"], allow_negative_numbers = true)]
         reps: usize,
         /// Also write the suite's results (the fastest run of each configuration) to this CSV file.
-        #[arg(long, value_name = "FILE")]
+        #[arg(long, value_name = "FILE", conflicts_with_all = ["pack", "lattice"])]
         csv: Option<PathBuf>,
         /// Start from N balls (R = 3 mm) on a loose jittered lattice filling the box of --lx, --ly,
         /// --h, instead of --pack (with --settle).
-        #[arg(long, value_name = "N", conflicts_with = "pack", requires = "settle")]
+        #[arg(
+            long,
+            value_name = "N",
+            conflicts_with = "pack",
+            requires = "settle",
+            allow_negative_numbers = true
+        )]
         lattice: Option<usize>,
         /// Settle the pack (--pack or --lattice) instead of timing it, and write it to
         /// --write-pack: half the steps falling with friction 0.2 and no local damping, half
@@ -284,11 +299,17 @@ enum Command {
             long,
             value_name = "STEPS",
             requires = "write_pack",
-            conflicts_with_all = ["steps", "bonded", "unbonded"]
+            conflicts_with_all = ["steps", "bonded", "unbonded"],
+            allow_negative_numbers = true
         )]
         settle: Option<u64>,
         /// The settled pack's CSV (with --settle), written atomically.
-        #[arg(long, value_name = "OUT.csv", requires = "settle")]
+        #[arg(
+            long,
+            value_name = "OUT.csv",
+            requires = "settle",
+            allow_negative_numbers = true
+        )]
         write_pack: Option<PathBuf>,
     },
 }
@@ -471,7 +492,9 @@ fn only_with_pack(given: &[(&str, bool)]) -> anyhow::Result<()> {
 fn pack_box(lx: Option<f64>, ly: Option<f64>, h: Option<f64>) -> anyhow::Result<(f64, f64, f64)> {
     let need = |key: &str, v: Option<f64>| {
         v.ok_or_else(|| {
-            anyhow::anyhow!("missing `{key}`: `--pack` needs the box (--lx, --ly, --h)")
+            anyhow::anyhow!(
+                "missing `{key}`: `--pack` and `--lattice` need the box (--lx, --ly, --h)"
+            )
         })
     };
     Ok((need("--lx", lx)?, need("--ly", ly)?, need("--h", h)?))
@@ -507,6 +530,9 @@ fn settle_pack(
         (None, Some(n)) => bench_pack::lattice(n, 0.003, &o)?,
         (None, None) => anyhow::bail!("`--settle` needs a pack: `--pack FILE` or `--lattice N`"),
     };
+    crate::output::check_writable(&out)
+        .map_err(|e| anyhow::anyhow!("invalid value for `--write-pack`: {e:#}"))?;
+    bench::check_inside(&balls, &o)?;
     let n = balls.len();
     let (balls, s) = bench_pack::settle(balls, &o, steps, &mut progress::steps_bar("settling"))?;
     bench_pack::write_pack(&balls, &out)?;

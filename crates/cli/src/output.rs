@@ -75,9 +75,12 @@ pub fn clear_old_outputs(dir: &Path, frames: bool) -> Result<()> {
     Ok(())
 }
 
-/// Checks, before a long computation, that `PATH.part` (the name the file is first written under)
-/// can be created; removes the probe again.
+/// Checks, before a long computation, that `path` is not a directory and that `PATH.part` (the
+/// name the file is first written under) can be created; removes the probe again.
 pub fn check_writable(path: &Path) -> Result<()> {
+    if path.is_dir() {
+        anyhow::bail!("{} is a directory (a file name is needed)", path.display());
+    }
     let probe = PathBuf::from(format!("{}.part", path.display()));
     std::fs::File::create(&probe).with_context(|| format!("cannot write {}", probe.display()))?;
     std::fs::remove_file(&probe).ok();

@@ -2,7 +2,8 @@
 
 use crate::labout::{ensure_dir, write_cracks, write_json, Table};
 use crate::labrun::{
-    envelope_specimen, load_config, prepare_out, run_envelope, test_name, EnvelopeOptions,
+    envelope_specimen, given_specimen, load_config, prepare_out, run_envelope, test_name,
+    EnvelopeOptions,
 };
 use anyhow::Result;
 use serde_json::json;
@@ -93,15 +94,21 @@ fn write_test(dir: &Path, r: &ShearResult) -> Result<()> {
 pub fn shear(o: &EnvelopeOptions) -> Result<()> {
     let t0 = Instant::now();
     let cfg = resolve_config(o.config.as_deref(), &o.stresses)?;
+    // Before anything is written: a given specimen of another box is refused, naming the file.
+    let given = given_specimen(o, cfg.material.density, |s| {
+        soildem_lab::shear_rig::check_specimen(s, &cfg)
+    })?;
     prepare_out(o, "shear", soildem_lab::resume::identity_config(&cfg))?;
-    let specimen = envelope_specimen(o, "shear", |obs, saved| {
-        generate_shear_specimen_from(&cfg, obs, saved)
-    })?;
-    // Before any test: a specimen of another box is refused once, naming the file.
-    soildem_lab::shear_rig::check_specimen(&specimen, &cfg).map_err(|e| match &o.specimen {
-        Some(f) => anyhow::anyhow!("the specimen {} does not fit this test: {e}", f.display()),
-        None => e.into(),
-    })?;
+    let specimen = match given {
+        Some(s) => s,
+        None => {
+            let s = envelope_specimen(o, "shear", |obs, saved| {
+                generate_shear_specimen_from(&cfg, obs, saved)
+            })?;
+            soildem_lab::shear_rig::check_specimen(&s, &cfg)?;
+            s
+        }
+    };
     let names: Vec<String> = cfg
         .normal_stresses
         .iter()

@@ -37,6 +37,13 @@ pub fn checkpoint_path(stem: &std::path::Path) -> PathBuf {
 pub fn specimen(o: &SpecimenOptions) -> Result<()> {
     let t0 = Instant::now();
     let stem = &o.stem;
+    let text = stem.as_os_str().to_string_lossy();
+    if stem.is_dir() || text.ends_with('/') || text.ends_with(std::path::MAIN_SEPARATOR) {
+        anyhow::bail!(
+            "invalid value for `--out`: {text} is a directory (allowed: a stem such as DIR/NAME, \
+             which writes DIR/NAME.csv and DIR/NAME.json)"
+        );
+    }
     if let Some(parent) = stem.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).with_context(|| {
             format!("cannot create the directory {} of --out", parent.display())

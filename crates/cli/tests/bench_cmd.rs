@@ -346,5 +346,57 @@ fn bench_settle_writes_the_same_pack_on_any_thread_count() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("`--lx`") && err.contains("-0.04"), "{err}");
     assert!(!dir.join("x.csv").exists());
+    // A --write-pack that is a directory is refused before the settling, and leaves nothing.
+    std::fs::create_dir_all(dir.join("packs.d")).unwrap();
+    let o = Command::new(BIN)
+        .args(["bench", "--lattice", "10", "--settle", "10"])
+        .args(["--write-pack", "packs.d", "--lx", "0.04", "--ly", "0.04"])
+        .args(["--h", "0.06"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("`--write-pack`") && err.contains("directory"),
+        "{err}"
+    );
+    assert!(!dir.join("packs.tmp").exists() && !dir.join("packs.d.tmp").exists());
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A pack timed in a box it does not fit is refused, naming the ball and the box; the suite's own
+/// options are refused with `--pack`, not ignored.
+#[test]
+fn bench_pack_refuses_a_box_it_does_not_fit_and_the_suite_options() {
+    let pack = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/packs/settled2000.csv");
+    let pack = pack.to_str().unwrap();
+    let base = ["bench", "--pack", pack, "--ly", "0.0693", "--h", "0.1134"];
+    let o = Command::new(BIN)
+        .args(base)
+        .args(["--lx", "0.01", "--steps", "1"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("lies outside the box") && err.contains("--lx"),
+        "{err}"
+    );
+    for extra in [
+        ["--csv", "x.csv"],
+        ["--reps", "2"],
+        ["--ps", "1e6"],
+        ["--sizes", "2000"],
+    ] {
+        let o = Command::new(BIN)
+            .args(base)
+            .args(["--lx", "0.0693", "--steps", "1"])
+            .args(extra)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && err.contains(extra[0]) && err.contains("--pack"),
+            "{extra:?}: {err}"
+        );
+    }
 }

@@ -314,7 +314,38 @@ fn specimen_file_round_trips_into_a_test() {
         !o.status.success()
             && err.contains("does not fit this test")
             && err.contains("specimen.size")
-            && !d.join("tx/sigma3_60000Pa").exists(),
+            && !d.join("tx").exists(),
+        "{err} (a refused specimen leaves no output directory)"
+    );
+    // A specimen made with another grain density is refused, naming both densities.
+    let other = d.join("dense.toml");
+    write(
+        &other,
+        &format!("{TINY_SHEAR}\n[material]\ndensity = 2700.0\n"),
+    );
+    let o = soildem()
+        .args(["shear", "--quiet", "--normal-stress", "60000", "--config"])
+        .arg(&other)
+        .arg("--specimen")
+        .arg(stem.with_extension("json"))
+        .arg("--out")
+        .arg(d.join("dense"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("material.density") && err.contains("2700"),
+        "{err}"
+    );
+    // A directory is not a stem.
+    let o = soildem()
+        .args(["specimen", "shear", "--quiet", "--out"])
+        .arg(format!("{}/", d.display()))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("`--out`") && err.contains("directory"),
         "{err}"
     );
     // A dot in the stem stays in the file names.

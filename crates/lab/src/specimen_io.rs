@@ -143,6 +143,12 @@ pub fn load(json: &Path) -> Result<Specimen, LabError> {
             format!("box size {:?} (allowed: three lengths > 0 m)", meta.size),
         ));
     }
+    if !(meta.density.is_finite() && meta.density > 0.0) {
+        return Err(LabError::io(
+            json,
+            format!("density {} (allowed: > 0 kg/m³)", meta.density),
+        ));
+    }
     // A specimen's balls lie in its box [0, L_x] × [0, L_y] × [0, H] (centres inside; a ball may
     // press into a wall by a small overlap).
     if let Some(i) = (0..ids.len()).find(|&i| {
