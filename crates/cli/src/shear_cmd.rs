@@ -23,7 +23,14 @@ pub fn resolve_config(config: Option<&Path>, stresses: &[f64]) -> Result<ShearCo
     if !stresses.is_empty() {
         cfg.normal_stresses = stresses.to_vec();
     }
-    cfg.validate()?;
+    cfg.validate().map_err(|e| {
+        // The list came from the command line: say so.
+        let given = !stresses.is_empty() && e.to_string().contains("normal_stresses");
+        match given {
+            true => anyhow::anyhow!("{e} (given by `--normal-stress`)"),
+            false => e.into(),
+        }
+    })?;
     Ok(cfg)
 }
 
