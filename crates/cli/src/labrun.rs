@@ -241,6 +241,16 @@ pub fn prepare_out(o: &EnvelopeOptions, command: &str, config: String) -> Result
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// A configuration error `e`, saying that its key `key` was given by the option `option` when
+/// `given` (a stress list from the command line replaces the configuration's).
+pub fn named_option(e: LabError, given: bool, key: &str, option: &str) -> anyhow::Error {
+    if given && e.to_string().contains(key) {
+        anyhow::anyhow!("{e} (given by `{option}`)")
+    } else {
+        e.into()
+    }
+}
+
 /// The `--specimen` file, if one is given, loaded and checked against the test by `fits` and
 /// against the configuration's grain density `density` [kg/m³] before anything is written (a
 /// missing or unfitting file leaves no output directory behind).

@@ -24,12 +24,12 @@ pub fn resolve_config(config: Option<&Path>, stresses: &[f64]) -> Result<ShearCo
         cfg.normal_stresses = stresses.to_vec();
     }
     cfg.validate().map_err(|e| {
-        // The list came from the command line: say so.
-        let given = !stresses.is_empty() && e.to_string().contains("normal_stresses");
-        match given {
-            true => anyhow::anyhow!("{e} (given by `--normal-stress`)"),
-            false => e.into(),
-        }
+        crate::labrun::named_option(
+            e,
+            !stresses.is_empty(),
+            "normal_stresses",
+            "--normal-stress",
+        )
     })?;
     Ok(cfg)
 }

@@ -25,12 +25,12 @@ pub fn resolve_config(config: Option<&Path>, stresses: &[f64]) -> Result<Triaxia
         cfg.confining_stresses = stresses.to_vec();
     }
     cfg.validate().map_err(|e| {
-        // The list came from the command line: say so.
-        let given = !stresses.is_empty() && e.to_string().contains("confining_stresses");
-        match given {
-            true => anyhow::anyhow!("{e} (given by `--confining-stress`)"),
-            false => e.into(),
-        }
+        crate::labrun::named_option(
+            e,
+            !stresses.is_empty(),
+            "confining_stresses",
+            "--confining-stress",
+        )
     })?;
     Ok(cfg)
 }
