@@ -311,8 +311,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     let (critical, _) = sim.critical_timestep();
     let start_step = sim.step_count();
     let interval = scene.output.interval;
-    std::fs::create_dir_all(&dir)
-        .with_context(|| format!("cannot create output directory {}", dir.display()))?;
+    crate::labout::ensure_dir(&dir).context("output directory")?;
     // Resumed from a checkpoint of this very directory: the first leg's `.part` files are
     // continued, cut after the checkpoint's step, so that the files end as an uninterrupted run's.
     let same_dir = |ck: &Path| {
