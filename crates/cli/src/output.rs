@@ -35,6 +35,15 @@ pub fn num(out: &mut String, v: f64) {
     }
 }
 
+/// The per-step CSV files of a run and their headers, in the order of [`Writers`]' fields.
+const CSV_FILES: [(&str, &str); 5] = [
+    ("history.csv", HISTORY_HEADER),
+    ("bonds.csv", BONDS_HEADER),
+    ("cracks.csv", CRACKS_HEADER),
+    ("energy.csv", ENERGY_HEADER),
+    ("walls.csv", WALLS_HEADER),
+];
+
 /// Final output names of a run, relative to the output directory.
 pub const OUTPUT_FILES: [&str; 7] = [
     "history.csv",
@@ -56,10 +65,10 @@ pub fn clear_old_outputs(dir: &Path, frames: bool) -> Result<()> {
                 .with_context(|| format!("cannot remove old output {}", p.display()))?;
         }
     }
-    let vtk = dir.join("vtk");
     if !frames {
         return Ok(());
     }
+    let vtk = dir.join("vtk");
     if let Ok(entries) = std::fs::read_dir(&vtk) {
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
@@ -199,38 +208,32 @@ pub struct Writers {
 impl Writers {
     /// Opens every `.part` file in `dir` (which must exist); `vtk` adds the VTK series.
     pub fn create(dir: &Path, vtk: Option<VtkSeries>) -> Result<Self> {
-        Ok(Self {
-            dir: dir.to_path_buf(),
-            history: PartFile::create(dir, "history.csv", HISTORY_HEADER)?,
-            bonds: PartFile::create(dir, "bonds.csv", BONDS_HEADER)?,
-            cracks: PartFile::create(dir, "cracks.csv", CRACKS_HEADER)?,
-            energy: PartFile::create(dir, "energy.csv", ENERGY_HEADER)?,
-            walls: PartFile::create(dir, "walls.csv", WALLS_HEADER)?,
-            vtk,
-            buf: String::with_capacity(1 << 16),
-        })
+        let mut files = Vec::new();
+        for (name, header) in CSV_FILES {
+            files.push(PartFile::create(dir, name, header)?);
+        }
+        Ok(Self::of(dir, files, vtk))
     }
 
     /// Continues the `.part` files an interrupted run left in `dir`, each cut after the rows of
-    /// engine step `step` ([`PartFile::resume`]); `None` unless all five are there. `vtk` adds the
-    /// VTK series (continued by [`VtkSeries::resume`]).
-    pub fn resume(dir: &Path, step: u64, vtk: Option<VtkSeries>) -> Result<Option<Self>> {
+    /// engine step `step` ([`PartFile::resume`]); `None` unless all five are there. Without a VTK
+    /// series ([`Writers::set_vtk`] adds one).
+    pub fn resume(dir: &Path, step: u64) -> Result<Option<Self>> {
         let mut files = Vec::new();
-        for (name, header) in [
-            ("history.csv", HISTORY_HEADER),
-            ("bonds.csv", BONDS_HEADER),
-            ("cracks.csv", CRACKS_HEADER),
-            ("energy.csv", ENERGY_HEADER),
-            ("walls.csv", WALLS_HEADER),
-        ] {
+        for (name, header) in CSV_FILES {
             match PartFile::resume(dir, name, header, step)? {
                 Some(f) => files.push(f),
                 None => return Ok(None),
             }
         }
+        Ok(Some(Self::of(dir, files, None)))
+    }
+
+    /// The writers of the files of [`CSV_FILES`], in that order.
+    fn of(dir: &Path, files: Vec<PartFile>, vtk: Option<VtkSeries>) -> Self {
         let [history, bonds, cracks, energy, walls] =
             <[PartFile; 5]>::try_from(files).unwrap_or_else(|_| unreachable!("five files"));
-        Ok(Some(Self {
+        Self {
             dir: dir.to_path_buf(),
             history,
             bonds,
@@ -239,7 +242,7 @@ impl Writers {
             walls,
             vtk,
             buf: String::with_capacity(1 << 16),
-        }))
+        }
     }
 
     /// Sets the VTK series.

@@ -320,7 +320,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         matches!((parent.canonicalize(), dir.canonicalize()), (Ok(a), Ok(b)) if a == b)
     };
     let continued = match &opts.resume {
-        Some(ck) if same_dir(ck) => Writers::resume(&dir, start_step, None)?,
+        Some(ck) if same_dir(ck) => Writers::resume(&dir, start_step)?,
         _ => None,
     };
     let continuing = continued.is_some();
