@@ -82,11 +82,17 @@ struct Progress {
     floaters: usize,
 }
 
-/// What a checkpoint of a generation must match: the specimen and material tables and the box.
-pub fn genesis_identity(cfg: &SpecimenConfig, material: &Material, size: DVec3) -> TestIdentity {
+/// What a checkpoint of a generation must match: the test the specimen is for (`test`), the
+/// specimen and material tables and the box.
+pub fn genesis_identity(
+    test: &str,
+    cfg: &SpecimenConfig,
+    material: &Material,
+    size: DVec3,
+) -> TestIdentity {
     let what = serde_json::json!({ "specimen": cfg, "material": material, "size": size });
     TestIdentity {
-        test: "specimen".to_string(),
+        test: format!("{test} specimen"),
         config: resume::identity_config(&what),
         stress: 0.0,
         specimen: String::new(),
@@ -108,15 +114,17 @@ pub fn generate(
         }
     }
     let mut obs = Steps(progress, cfg.max_steps as f64);
-    generate_from(cfg, material, size, &mut obs, None)
+    generate_from("custom", cfg, material, size, &mut obs, None)
 }
 
 /// Generates a specimen as [`generate`] does, reporting to `obs` (phase `generation`, the
 /// fraction being the genesis steps done over `cfg.max_steps`) and offering it a checkpoint
 /// every 200 steps. With `saved` (the bytes of such a checkpoint and the file they came from), it
-/// goes on from there; a checkpoint of another configuration is refused, naming the first key
-/// that differs.
+/// goes on from there; a checkpoint of a specimen for another test than `test` (`direct_shear`,
+/// `triaxial`: a label, named in that error) or of another configuration is refused, naming the
+/// test or the first key that differs.
 pub fn generate_from(
+    test: &str,
     cfg: &SpecimenConfig,
     material: &Material,
     size: DVec3,
@@ -144,7 +152,7 @@ pub fn generate_from(
             ),
         ));
     }
-    let identity = genesis_identity(cfg, material, size);
+    let identity = genesis_identity(test, cfg, material, size);
     let (mut g, mut sim) = match saved {
         Some((bytes, path)) => {
             let (g, sim): (Progress, Simulation) = resume::decode(bytes, path, &identity, 1)?;

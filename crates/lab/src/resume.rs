@@ -118,7 +118,10 @@ impl TestIdentity {
     /// The first difference of `self` (what is asked now) from `saved`, in words, or `None`.
     pub fn difference(&self, saved: &TestIdentity) -> Option<String> {
         if self.test != saved.test {
-            return Some(format!("it is a {} test, not {}", saved.test, self.test));
+            return Some(format!(
+                "it was saved by a {} run, this is a {} run",
+                saved.test, self.test
+            ));
         }
         if self.stress.to_bits() != saved.stress.to_bits() {
             return Some(format!(

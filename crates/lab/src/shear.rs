@@ -378,6 +378,7 @@ pub fn generate_shear_specimen_from(
 ) -> Result<Specimen, LabError> {
     cfg.validate()?;
     generate_from(
+        "direct_shear",
         &cfg.specimen,
         &cfg.material,
         cfg.specimen_size(),

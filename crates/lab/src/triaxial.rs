@@ -166,7 +166,14 @@ pub fn generate_triaxial_specimen_from(
     saved: Option<(&[u8], &std::path::Path)>,
 ) -> Result<Specimen, LabError> {
     cfg.validate()?;
-    generate_from(&cfg.specimen, &cfg.material, cfg.size, obs, saved)
+    generate_from(
+        "triaxial",
+        &cfg.specimen,
+        &cfg.material,
+        cfg.size,
+        obs,
+        saved,
+    )
 }
 
 /// The assumptions behind a run of `cfg` (also in every [`TriaxialResult`]).

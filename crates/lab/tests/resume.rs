@@ -239,7 +239,7 @@ fn a_triaxial_test_resumed_from_any_phase_ends_as_the_uninterrupted_one() {
 fn generation_resumes(cfg: &SpecimenConfig, size: DVec3, stops: usize) -> Vec<u8> {
     let mat = soildem_lab::Material::triaxial();
     let mut count = Stopper::default();
-    let whole = generate_from(cfg, &mat, size, &mut count, None).expect("specimen");
+    let whole = generate_from("triaxial", cfg, &mat, size, &mut count, None).expect("specimen");
     assert!(count.offers > 2 * stops, "{} offers", count.offers);
     assert_eq!(
         whole,
@@ -250,7 +250,7 @@ fn generation_resumes(cfg: &SpecimenConfig, size: DVec3, stops: usize) -> Vec<u8
         ..Stopper::default()
     };
     assert_eq!(
-        generate_from(cfg, &mat, size, &mut saver, None).expect("specimen"),
+        generate_from("triaxial", cfg, &mat, size, &mut saver, None).expect("specimen"),
         whole
     );
     assert!(saver.saves > 3);
@@ -258,11 +258,18 @@ fn generation_resumes(cfg: &SpecimenConfig, size: DVec3, stops: usize) -> Vec<u8
     for i in 1..=stops {
         let k = 1 + (count.offers - 1) * i / stops;
         let mut first = Stopper::stop_at(k);
-        let e = generate_from(cfg, &mat, size, &mut first, None).unwrap_err();
+        let e = generate_from("triaxial", cfg, &mat, size, &mut first, None).unwrap_err();
         assert!(matches!(e, LabError::Interrupted { .. }), "{e}");
         let bytes = first.saved.expect("a checkpoint");
-        let resumed = generate_from(cfg, &mat, size, &mut Silent, Some((&bytes, here())))
-            .expect("resumed generation");
+        let resumed = generate_from(
+            "triaxial",
+            cfg,
+            &mat,
+            size,
+            &mut Silent,
+            Some((&bytes, here())),
+        )
+        .expect("resumed generation");
         assert_eq!(resumed, whole, "stopped at offer {k} of {}", count.offers);
         if i == stops / 2 {
             middle = bytes;
@@ -299,6 +306,7 @@ fn a_specimen_generation_resumed_from_any_phase_ends_with_the_same_specimen() {
     // A checkpoint of another generation or of a test is refused, naming why.
     let mat = soildem_lab::Material::triaxial();
     let refused = |cfg: &SpecimenConfig, size: DVec3, bytes: &[u8]| match generate_from(
+        "triaxial",
         cfg,
         &mat,
         size,
@@ -321,5 +329,16 @@ fn a_specimen_generation_resumed_from_any_phase_ends_with_the_same_specimen() {
     let mut first = Stopper::stop_at(1);
     run_triaxial_test_from(&spec, &cfg, 66.7e3, &mut first, None).unwrap_err();
     let m = refused(&expand, size, &first.saved.expect("a checkpoint"));
-    assert!(m.contains("it is a triaxial test, not specimen"), "{m}");
+    assert!(
+        m.contains("it was saved by a triaxial run, this is a triaxial specimen run"),
+        "{m}"
+    );
+    // A generation for the shear box is refused as such, before any key is compared.
+    let mut first = Stopper::stop_at(1);
+    generate_from("direct_shear", &expand, &mat, size, &mut first, None).unwrap_err();
+    let m = refused(&expand, size, &first.saved.expect("a checkpoint"));
+    assert!(
+        m.contains("it was saved by a direct_shear specimen run, this is a triaxial specimen run"),
+        "{m}"
+    );
 }
