@@ -189,6 +189,12 @@ enum Command {
         /// start at that step.
         #[arg(long, value_name = "CHECKPOINT")]
         resume: Option<PathBuf>,
+        /// Check the scene without running it: build the model (packing, walls, bonds) with every
+        /// check of a run, the timestep against the critical one included, print what it holds,
+        /// and print the scene with every default filled in as TOML on standard output (save it
+        /// and it runs as the original). Writes nothing.
+        #[arg(long, conflicts_with_all = ["resume", "checkpoint_every"])]
+        check: bool,
         /// Print nothing but errors.
         #[arg(long, short)]
         quiet: bool,
@@ -385,6 +391,7 @@ fn main() -> ExitCode {
             threads,
             checkpoint_every,
             resume,
+            check,
             quiet,
         } => run::run(&run::RunOptions {
             scene,
@@ -392,6 +399,7 @@ fn main() -> ExitCode {
             threads,
             checkpoint_every,
             resume,
+            check,
             quiet,
         })
         .map(|_| ()),

@@ -24,6 +24,8 @@ pub struct RunOptions {
     pub checkpoint_every: Option<u64>,
     /// Continue from this checkpoint.
     pub resume: Option<PathBuf>,
+    /// Build and check the model, print it and the resolved scene, run nothing, write nothing.
+    pub check: bool,
     /// Print nothing but errors.
     pub quiet: bool,
 }
@@ -247,6 +249,57 @@ fn fresh(
     Ok((sim, bonds, model.packing_file))
 }
 
+/// `soildem run --check`: what the model built from `scene` holds (on standard error) and the
+/// scene with every default filled in, as TOML that runs as the original (on standard output).
+fn check(
+    opts: &RunOptions,
+    mut scene: Scene,
+    sim: &Simulation,
+    bonds: usize,
+    critical: f64,
+    dir: &Path,
+    end: End,
+) -> Result<()> {
+    if !opts.quiet {
+        let critical = if critical.is_finite() {
+            format!("{critical:.4e} s")
+        } else {
+            "none: no free ball".into()
+        };
+        eprintln!(
+            "{}: checked, not run: {} balls, {} walls, {} bonds, dt = {:.4e} s (critical {critical}), {}; \
+             it would write to {}",
+            opts.scene.display(),
+            sim.balls().len(),
+            sim.walls().len(),
+            bonds,
+            sim.dt(),
+            end.describe(sim),
+            dir.display()
+        );
+    }
+    // Filled as in run.json, except that a dashpot given by its restitution keeps that form (the
+    // two are not accepted together): the ratios it sets are left out, a shear ratio of another
+    // value kept.
+    scene.output.directory = Some(dir.display().to_string());
+    convert::fill_resolved(&mut scene, &sim.state.config, sim.state.skin, sim.walls());
+    let c = &mut scene.contact;
+    if c.restitution.is_some() {
+        if c.dashpot_shear_ratio.map(f64::to_bits) == c.dashpot_normal_ratio.map(f64::to_bits) {
+            c.dashpot_shear_ratio = None;
+        }
+        c.dashpot_normal_ratio = None;
+    }
+    let text = toml::to_string(&scene).context("cannot write the resolved scene as TOML")?;
+    print!(
+        "# {} with every default filled in (soildem {}, `soildem run --check`).\n\
+         # A relative packing file is read from this file's directory.\n{text}",
+        opts.scene.display(),
+        env!("CARGO_PKG_VERSION")
+    );
+    Ok(())
+}
+
 fn write_json_atomic(path: &Path, v: &serde_json::Value) -> Result<()> {
     let mut text = serde_json::to_string_pretty(v)?;
     text.push('\n');
@@ -309,6 +362,9 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         _ => {}
     }
     let (critical, _) = sim.critical_timestep();
+    if opts.check {
+        return check(opts, scene, &sim, bonds_installed, critical, &dir, end).map(|()| dir);
+    }
     let start_step = sim.step_count();
     let interval = scene.output.interval;
     crate::labout::ensure_dir(&dir).context("output directory")?;

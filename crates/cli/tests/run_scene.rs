@@ -192,6 +192,74 @@ fn timestep_above_critical_is_rejected() {
 }
 
 #[test]
+fn check_writes_nothing_and_prints_a_full_scene_that_runs_as_the_original() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A dashpot given by its restitution, a packing file, walls: the bounce with a tiny pack.
+    let bounce = read(&example("bounce.toml")).replace("duration = 0.5", "duration = 0.02");
+    assert!(bounce.contains("restitution"), "the bounce example gives e");
+    let pack = "id,x,y,z,radius\n10,0.02,0.0,0.05,0.004\n11,0.03,0.0,0.08,0.004\n";
+    write(tmp.path(), "pack.csv", pack);
+    let text = format!("{bounce}\n[packing]\nfile = \"pack.csv\"\ndensity = 2000.0\n");
+    let scene = write(tmp.path(), "scene.toml", &text);
+    let o = soildem(&["run", "--check", "scene.toml", "--out", "o"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        !tmp.path().join("o").exists(),
+        "--check wrote its output directory"
+    );
+    let err = stderr(&o);
+    assert!(
+        err.contains("checked, not run: 3 balls, 1 walls, 0 bonds") && err.contains("2000 steps"),
+        "{err}"
+    );
+    let full = String::from_utf8(o.stdout).unwrap();
+    for key in [
+        "skin = ",
+        "fix_translation",
+        "dashpot_mode",
+        "directory = \"o\"",
+    ] {
+        assert!(full.contains(key), "no `{key}` in:\n{full}");
+    }
+    assert!(!full.contains("dashpot_normal_ratio"), "{full}");
+    write(tmp.path(), "full.toml", &full);
+    run_ok(
+        &["run", "-q", scene.to_str().unwrap(), "--out", "a"],
+        tmp.path(),
+    );
+    run_ok(&["run", "-q", "full.toml", "--out", "b"], tmp.path());
+    for f in ["history.csv", "walls.csv", "energy.csv"] {
+        let (a, b) = (
+            read(&tmp.path().join("a").join(f)),
+            read(&tmp.path().join("b").join(f)),
+        );
+        assert!(a.lines().count() > 20, "{f}");
+        assert_eq!(a, b, "{f} differs between the scene and its --check print");
+    }
+    // The checks of a run: a timestep above the critical one is refused, nothing written.
+    let bad = text.replace("timestep = 1.0e-5", "timestep = 1.0e-3");
+    assert_ne!(bad, text);
+    write(tmp.path(), "bad.toml", &bad);
+    let o = soildem(&["run", "--check", "bad.toml", "--out", "o"], tmp.path());
+    assert!(
+        !o.status.success() && stderr(&o).contains("critical timestep"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!tmp.path().join("o").exists() && o.stdout.is_empty());
+    // Not together with --resume.
+    let o = soildem(
+        &["run", "--check", "scene.toml", "--resume", "x.bin"],
+        tmp.path(),
+    );
+    assert!(
+        !o.status.success() && stderr(&o).contains("cannot be used with"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn bad_toml_syntax_gives_a_line_number() {
     let text = fast_pull(10).replace("kn = 1.0e5               # N/m", "kn = = 1.0e5");
     let line = text.lines().position(|l| l.starts_with("kn = =")).unwrap() + 1;
