@@ -16,6 +16,7 @@
 
 // Units are written in brackets, `[Pa]`, `[m]`, as in the rest of the workspace; rustdoc would read them as links.
 #![allow(rustdoc::broken_intra_doc_links)]
+#![warn(missing_docs)]
 
 pub mod conversions;
 pub mod curves;

@@ -6,6 +6,7 @@
 
 // Units are written in brackets, `[m]`, throughout the workspace; rustdoc would read them as links.
 #![allow(rustdoc::broken_intra_doc_links)]
+#![warn(missing_docs)]
 
 pub mod error;
 pub mod genesis;
