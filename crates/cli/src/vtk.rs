@@ -7,9 +7,15 @@
 //!   cell data `normal_force` [N] (compression +), `shear_force` [N] (|F̄s|) and `state`
 //!   (PFC `pb_state`: 3 bonded, 1 broken in tension, 2 broken in shear);
 //! - `walls_STEP.vtp` (when the scene has walls): one quad per wall (a plane is drawn as a square
-//!   around its point, large enough to cover the model); cell data `id`, `force` [N].
+//!   around its point, large enough to cover the model); cell data `id`, `force` [N];
+//! - `contacts_STEP.vtp` (when the model has two balls or more): the force chains, one line per
+//!   ball–ball contact whose linear part is active (the balls overlap), between the two ball
+//!   centres; cell data `normal_force` [N] (F_n = k_n U, compression +), `shear_force` [N] (|F_s|)
+//!   and `sliding` (1 where the contact slid on the last step, else 0). The linear part alone:
+//!   bonds are in `bonds_STEP.vtp`, the dashpot force in neither.
 //!
-//! `DIR/series.pvd` lists them with their simulated time [s]; parts 0, 1, 2 are balls, bonds, walls.
+//! `DIR/series.pvd` lists them with their simulated time [s]; parts 0, 1, 2, 3 are balls, bonds,
+//! walls, contacts.
 //! It is kept as `series.pvd.part` during the run and renamed at a successful end.
 
 use crate::output::rel;
@@ -87,6 +93,39 @@ fn cells(out: &mut String, tag: &str, size: usize, n: usize, conn: impl Iterator
     let _ = writeln!(out, "</{tag}>");
 }
 
+/// The frame of the force chains: a line between the centres of each ball–ball contact whose
+/// linear part is active, with its normal force [N], shear force magnitude [N] and sliding flag.
+fn force_chains(sim: &Simulation) -> String {
+    let active: Vec<_> = sim
+        .contacts()
+        .filter(|(c, _, _)| c.is_active())
+        .map(|(c, _, k)| (c.a, c.b, c.normal_force(k), c.fs.length(), c.is_sliding()))
+        .collect();
+    let (n, nc) = (sim.balls().len(), active.len());
+    let mut s = String::new();
+    header(&mut s, n, 0, nc, 0);
+    s.push_str("<CellData Scalars=\"normal_force\">\n");
+    array_f64(&mut s, "normal_force", 1, active.iter().map(|c| c.2));
+    array_f64(&mut s, "shear_force", 1, active.iter().map(|c| c.3));
+    array_int(
+        &mut s,
+        "Int32",
+        "sliding",
+        active.iter().map(|c| i64::from(c.4)),
+    );
+    s.push_str("</CellData>\n");
+    points(&mut s, &sim.balls().position);
+    cells(
+        &mut s,
+        "Lines",
+        2,
+        nc,
+        active.iter().flat_map(|c| [i64::from(c.0), i64::from(c.1)]),
+    );
+    footer(&mut s);
+    s
+}
+
 /// Two unit vectors spanning the plane normal to `n`.
 fn plane_axes(n: DVec3) -> (DVec3, DVec3) {
     let t = if n.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
@@ -162,6 +201,7 @@ impl VtkSeries {
                 "balls" => "balls",
                 "bonds" => "bonds",
                 "walls" => "walls",
+                "contacts" => "contacts",
                 _ => continue,
             };
             let frame_step = file
@@ -312,6 +352,11 @@ impl VtkSeries {
             cells(&mut s, "Polys", 4, nw, 0..(4 * nw) as i64);
             footer(&mut s);
             self.save(format!("walls_{step:09}.vtp"), &s, time, 2, "walls")?;
+        }
+
+        if n > 1 {
+            let s = force_chains(sim);
+            self.save(format!("contacts_{step:09}.vtp"), &s, time, 3, "contacts")?;
         }
         self.write_pvd(&self.dir.join("series.pvd.part"))
     }

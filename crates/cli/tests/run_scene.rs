@@ -333,8 +333,8 @@ fn vtk_files_exist_and_the_pvd_references_them() {
         .skip(1)
         .map(|s| &s[..s.find('"').unwrap()])
         .collect();
-    // Steps 0, 100, 200 and the final 250: balls and bonds at each.
-    assert_eq!(files.len(), 8, "{pvd}");
+    // Steps 0, 100, 200 and the final 250: balls, bonds and contacts at each.
+    assert_eq!(files.len(), 12, "{pvd}");
     for f in &files {
         let text = read(&d.join(f));
         assert!(text.contains("<VTKFile type=\"PolyData\""), "{f}");
@@ -345,12 +345,64 @@ fn vtk_files_exist_and_the_pvd_references_them() {
     }
     let bonds = read(&d.join("vtk/bonds_000000250.vtp"));
     assert!(bonds.contains("Name=\"normal_force\"") && bonds.contains("Name=\"state\""));
+    // The pulled pair never overlaps: no force chain.
+    let chains = read(&d.join("vtk/contacts_000000250.vtp"));
+    assert!(chains.contains("NumberOfLines=\"0\""), "{chains}");
     let on_disk = std::fs::read_dir(d.join("vtk")).unwrap().count();
     assert_eq!(on_disk, files.len());
     let run: serde_json::Value = serde_json::from_str(&read(&d.join("run.json"))).unwrap();
     let outputs = run["outputs"].as_array().unwrap();
     assert!(outputs.iter().any(|v| v == "series.pvd"));
     assert!(outputs.iter().any(|v| v == "vtk/balls_000000250.vtp"));
+}
+
+#[test]
+fn vtk_force_chains_carry_the_contact_forces() {
+    // Three fixed balls in a row, 0.1 mm of overlap between 1 and 2, 0.2 mm between 2 and 3, and
+    // a pair apart, 4 sliding across 5 at 10 m/s with friction 0.1: F_n = k_n U = 10 N and 20 N.
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "[simulation]\ntimestep = 1.0e-6\nsteps = 3\nmax_overlap_ratio = 0.5\n[contact]\nkn = 1.0e5\nks = 5.0e4\nfriction = 0.1\n\
+                [[ball]]\nid = 1\nposition = [0.0, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\nfixed = true\n\
+                [[ball]]\nid = 2\nposition = [0.0019, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\nfixed = true\n\
+                [[ball]]\nid = 3\nposition = [0.0037, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\nfixed = true\n\
+                velocity = [0.0, 0.0, 0.0]\nangular_velocity = [0.0, 0.0, 0.0]\n\
+                [[ball]]\nid = 4\nposition = [0.0, 0.01, 0.0]\nradius = 0.001\ndensity = 2600.0\nfixed = true\n\
+                velocity = [0.0, 0.0, 10.0]\n\
+                [[ball]]\nid = 5\nposition = [0.0019, 0.01, 0.0]\nradius = 0.001\ndensity = 2600.0\nfixed = true\n\
+                [output]\ninterval = 1\ndirectory = \"o\"\nvtk = true\n";
+    let scene = write(tmp.path(), "chains.toml", text);
+    run_ok(&["run", "-q", scene.to_str().unwrap()], tmp.path());
+    let chains = read(&tmp.path().join("o/vtk/contacts_000000003.vtp"));
+    assert!(chains.contains("NumberOfLines=\"3\""), "{chains}");
+    // The values of a named array, as numbers.
+    let array = |name: &str| -> Vec<f64> {
+        let start = chains.find(&format!("Name=\"{name}\"")).expect(name);
+        let body = &chains[start..];
+        let body = &body[body.find('>').unwrap() + 1..body.find("</DataArray>").unwrap()];
+        body.split_whitespace()
+            .map(|v| v.parse().unwrap())
+            .collect()
+    };
+    let (fn_, fs, sliding) = (
+        array("normal_force"),
+        array("shear_force"),
+        array("sliding"),
+    );
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-6 * b.abs();
+    // Contacts in order (1, 2), (2, 3), (4, 5) by ball index.
+    assert!(close(fn_[0], 10.0) && close(fn_[1], 20.0), "{fn_:?}");
+    // Ball 4 has moved 20 µm across: its overlap is smaller by about dz²/(2d) = 1e-7 m.
+    assert!((fn_[2] - 10.0).abs() < 0.02, "{fn_:?}");
+    assert!(
+        fs[0] == 0.0 && fs[1] == 0.0 && sliding[..2] == [0.0, 0.0],
+        "{fs:?} {sliding:?}"
+    );
+    // k_s·v·Δt = 0.5 N a step: at the Coulomb limit μF_n ≈ 1 N from the second step on.
+    assert!(
+        close(fs[2], 0.1 * fn_[2]) && sliding[2] == 1.0,
+        "{fs:?} {sliding:?}"
+    );
+    assert_eq!(array("connectivity"), [0.0, 1.0, 1.0, 2.0, 3.0, 4.0]);
 }
 
 /// A 3 × 3 × 3 cube of bonded balls with a spin, thrown at a plane: contacts, wall contacts and
