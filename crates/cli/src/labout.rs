@@ -81,13 +81,19 @@ pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
     Ok(())
 }
 
-/// Creates `dir` (and parents).
-pub fn ensure_dir(dir: &Path) -> Result<()> {
+/// Refuses `dir` when a file of that name is in the way of the directory to be made.
+pub fn refuse_file(dir: &Path) -> Result<()> {
     if dir.exists() && !dir.is_dir() {
         anyhow::bail!(
             "cannot create {}: a file of that name exists (a directory is needed)",
             dir.display()
         );
     }
+    Ok(())
+}
+
+/// Creates `dir` (and parents).
+pub fn ensure_dir(dir: &Path) -> Result<()> {
+    refuse_file(dir)?;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))
 }

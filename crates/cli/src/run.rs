@@ -260,6 +260,7 @@ fn check(
     dir: &Path,
     end: End,
 ) -> Result<()> {
+    crate::labout::refuse_file(dir).context("output directory")?;
     if !opts.quiet {
         let critical = if critical.is_finite() {
             format!("{critical:.4e} s")

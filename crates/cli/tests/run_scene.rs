@@ -247,6 +247,17 @@ fn check_writes_nothing_and_prints_a_full_scene_that_runs_as_the_original() {
         stderr(&o)
     );
     assert!(!tmp.path().join("o").exists() && o.stdout.is_empty());
+    // An output directory that a file is in the way of is named.
+    write(tmp.path(), "afile", "x");
+    let o = soildem(
+        &["run", "--check", "scene.toml", "--out", "afile"],
+        tmp.path(),
+    );
+    assert!(
+        !o.status.success() && stderr(&o).contains("a file of that name"),
+        "{}",
+        stderr(&o)
+    );
     // Not together with --resume.
     let o = soildem(
         &["run", "--check", "scene.toml", "--resume", "x.bin"],
