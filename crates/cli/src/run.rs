@@ -249,6 +249,15 @@ fn fresh(
     Ok((sim, bonds, model.packing_file))
 }
 
+/// The critical timestep `critical` [s] as the run reports it ("none" without a free ball).
+fn critical_text(critical: f64) -> String {
+    if critical.is_finite() {
+        format!("{critical:.4e} s")
+    } else {
+        "none: no free ball".into()
+    }
+}
+
 /// `soildem run --check`: what the model built from `scene` holds (on standard error) and the
 /// scene with every default filled in, as TOML that runs as the original (on standard output).
 fn check(
@@ -262,19 +271,15 @@ fn check(
 ) -> Result<()> {
     crate::labout::refuse_file(dir).context("output directory")?;
     if !opts.quiet {
-        let critical = if critical.is_finite() {
-            format!("{critical:.4e} s")
-        } else {
-            "none: no free ball".into()
-        };
         eprintln!(
-            "{}: checked, not run: {} balls, {} walls, {} bonds, dt = {:.4e} s (critical {critical}), {}; \
+            "{}: checked, not run: {} balls, {} walls, {} bonds, dt = {:.4e} s (critical {}), {}; \
              it would write to {}",
             opts.scene.display(),
             sim.balls().len(),
             sim.walls().len(),
             bonds,
             sim.dt(),
+            critical_text(critical),
             end.describe(sim),
             dir.display()
         );
@@ -427,11 +432,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             sim.walls().len(),
             bonds_installed,
             sim.dt(),
-            if critical.is_finite() {
-                format!("{critical:.4e} s")
-            } else {
-                "none: no free ball".into()
-            },
+            critical_text(critical),
             end.describe(&sim),
             start_step,
             threads,
