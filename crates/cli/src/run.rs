@@ -249,13 +249,20 @@ fn fresh(
     Ok((sim, bonds, model.packing_file))
 }
 
-/// The critical timestep `critical` [s] as the run reports it ("none" without a free ball).
-fn critical_text(critical: f64) -> String {
-    if critical.is_finite() {
+/// What the model `sim` holds, as the run reports it: balls, walls, `bonds` installed, the
+/// timestep and the critical one `critical` [s] ("none" without a free ball).
+fn model_summary(sim: &Simulation, bonds: usize, critical: f64) -> String {
+    let critical = if critical.is_finite() {
         format!("{critical:.4e} s")
     } else {
         "none: no free ball".into()
-    }
+    };
+    format!(
+        "{} balls, {} walls, {bonds} bonds, dt = {:.4e} s (critical {critical})",
+        sim.balls().len(),
+        sim.walls().len(),
+        sim.dt()
+    )
 }
 
 /// `soildem run --check`: what the model built from `scene` holds (on standard error) and the
@@ -272,14 +279,9 @@ fn check(
     crate::labout::refuse_file(dir).context("output directory")?;
     if !opts.quiet {
         eprintln!(
-            "{}: checked, not run: {} balls, {} walls, {} bonds, dt = {:.4e} s (critical {}), {}; \
-             it would write to {}",
+            "{}: checked, not run: {}, {}; it would write to {}",
             opts.scene.display(),
-            sim.balls().len(),
-            sim.walls().len(),
-            bonds,
-            sim.dt(),
-            critical_text(critical),
+            model_summary(sim, bonds, critical),
             end.describe(sim),
             dir.display()
         );
@@ -426,13 +428,9 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     let total = end.remaining(&sim);
     if !opts.quiet {
         eprintln!(
-            "{}: {} balls, {} walls, {} bonds, dt = {:.4e} s (critical {}), {} from step {}, {} thread(s) -> {}",
+            "{}: {}, {} from step {}, {} thread(s) -> {}",
             opts.scene.display(),
-            sim.balls().len(),
-            sim.walls().len(),
-            bonds_installed,
-            sim.dt(),
-            critical_text(critical),
+            model_summary(&sim, bonds_installed, critical),
             end.describe(&sim),
             start_step,
             threads,

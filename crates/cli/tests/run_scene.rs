@@ -236,38 +236,28 @@ fn check_writes_nothing_and_prints_a_full_scene_that_runs_as_the_original() {
         assert!(a.lines().count() > 20, "{f}");
         assert_eq!(a, b, "{f} differs between the scene and its --check print");
     }
-    // The checks of a run: a timestep above the critical one is refused, nothing written.
+    // Refused, with `why` in the message, printing and writing nothing.
+    let refused = |args: &[&str], why: &str| {
+        let o = soildem(args, tmp.path());
+        let err = stderr(&o);
+        assert!(!o.status.success() && err.contains(why), "{args:?}: {err}");
+        assert!(!tmp.path().join("o").exists() && o.stdout.is_empty());
+    };
+    // The checks of a run: a timestep above the critical one.
     let bad = text.replace("timestep = 1.0e-5", "timestep = 1.0e-3");
     assert_ne!(bad, text);
     write(tmp.path(), "bad.toml", &bad);
-    let o = soildem(&["run", "--check", "bad.toml", "--out", "o"], tmp.path());
-    assert!(
-        !o.status.success() && stderr(&o).contains("critical timestep"),
-        "{}",
-        stderr(&o)
+    refused(
+        &["run", "--check", "bad.toml", "--out", "o"],
+        "critical timestep",
     );
-    assert!(!tmp.path().join("o").exists() && o.stdout.is_empty());
-    // An output directory that a file is in the way of is named.
+    // An output directory that a file is in the way of.
     write(tmp.path(), "afile", "x");
-    let o = soildem(
-        &["run", "--check", "scene.toml", "--out", "afile"],
-        tmp.path(),
-    );
-    assert!(
-        !o.status.success() && stderr(&o).contains("a file of that name"),
-        "{}",
-        stderr(&o)
-    );
+    let afile = ["run", "--check", "scene.toml", "--out", "afile"];
+    refused(&afile, "a file of that name");
     // Not together with --resume.
-    let o = soildem(
-        &["run", "--check", "scene.toml", "--resume", "x.bin"],
-        tmp.path(),
-    );
-    assert!(
-        !o.status.success() && stderr(&o).contains("cannot be used with"),
-        "{}",
-        stderr(&o)
-    );
+    let resume = ["run", "--check", "scene.toml", "--resume", "x.bin"];
+    refused(&resume, "cannot be used with");
 }
 
 #[test]
