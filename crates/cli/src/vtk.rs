@@ -8,11 +8,12 @@
 //!   (PFC `pb_state`: 3 bonded, 1 broken in tension, 2 broken in shear);
 //! - `walls_STEP.vtp` (when the scene has walls): one quad per wall (a plane is drawn as a square
 //!   around its point, large enough to cover the model); cell data `id`, `force` [N];
-//! - `contacts_STEP.vtp` (when the model has two balls or more): the force chains, one line per
-//!   ball–ball contact whose linear part is active (the balls overlap), between the two ball
-//!   centres; cell data `normal_force` [N] (F_n = k_n U, compression +), `shear_force` [N] (|F_s|)
-//!   and `sliding` (1 where the contact slid on the last step, else 0). The linear part alone:
-//!   bonds are in `bonds_STEP.vtp`, the dashpot force in neither.
+//! - `contacts_STEP.vtp` (when the model has two balls or more, or walls): the force chains, one
+//!   line per contact whose linear part is active (the two overlap), between the two ball centres
+//!   or from the ball's centre to its contact point on the wall; cell data `normal_force` [N]
+//!   (F_n = k_n U, compression +), `shear_force` [N] (|F_s|), `sliding` (1 where the contact slid
+//!   on the last step, else 0) and `wall` (the wall's id, −1 between two balls). The linear part
+//!   alone: bonds are in `bonds_STEP.vtp`, the dashpot force in neither.
 //!
 //! `DIR/series.pvd` lists them with their simulated time [s]; parts 0, 1, 2, 3 are balls, bonds,
 //! walls, contacts.
@@ -93,34 +94,65 @@ fn cells(out: &mut String, tag: &str, size: usize, n: usize, conn: impl Iterator
     let _ = writeln!(out, "</{tag}>");
 }
 
-/// The frame of the force chains: a line between the centres of each ball–ball contact whose
-/// linear part is active, with its normal force [N], shear force magnitude [N] and sliding flag.
+/// One force-chain line: its two points, normal force [N], shear force magnitude [N], sliding
+/// flag and wall id (−1 between two balls).
+struct Chain {
+    ends: [i64; 2],
+    fn_: f64,
+    fs: f64,
+    sliding: bool,
+    wall: i64,
+}
+
+/// The frame of the force chains: a line per contact whose linear part is active, between the
+/// centres of two balls, or from a ball's centre to its contact point on a wall (those points
+/// follow the balls' in the point list).
 fn force_chains(sim: &Simulation) -> String {
-    let active: Vec<_> = sim
+    let b = sim.balls();
+    let mut chains: Vec<Chain> = sim
         .contacts()
         .filter(|(c, _, _)| c.is_active())
-        .map(|(c, _, k)| (c.a, c.b, c.normal_force(k), c.fs.length(), c.is_sliding()))
+        .map(|(c, _, k)| Chain {
+            ends: [i64::from(c.a), i64::from(c.b)],
+            fn_: c.normal_force(k),
+            fs: c.fs.length(),
+            sliding: c.is_sliding(),
+            wall: -1,
+        })
         .collect();
-    let (n, nc) = (sim.balls().len(), active.len());
+    let mut pts = b.position.clone();
+    for c in sim.wall_contacts().iter().filter(|c| c.is_active()) {
+        let i = c.ball as usize;
+        // The contact point: the normal runs from the ball to the wall, R + g from the centre.
+        pts.push(b.position[i] + c.normal * (b.radius[i] + c.gap));
+        chains.push(Chain {
+            ends: [i as i64, (pts.len() - 1) as i64],
+            fn_: c.fn_,
+            fs: c.fs.length(),
+            sliding: c.is_sliding(),
+            wall: sim.walls()[c.wall as usize].id as i64,
+        });
+    }
     let mut s = String::new();
-    header(&mut s, n, 0, nc, 0);
+    header(&mut s, pts.len(), 0, chains.len(), 0);
     s.push_str("<CellData Scalars=\"normal_force\">\n");
-    array_f64(&mut s, "normal_force", 1, active.iter().map(|c| c.2));
-    array_f64(&mut s, "shear_force", 1, active.iter().map(|c| c.3));
+    array_f64(&mut s, "normal_force", 1, chains.iter().map(|c| c.fn_));
+    array_f64(&mut s, "shear_force", 1, chains.iter().map(|c| c.fs));
     array_int(
         &mut s,
         "Int32",
         "sliding",
-        active.iter().map(|c| i64::from(c.4)),
+        chains.iter().map(|c| i64::from(c.sliding)),
     );
+    array_int(&mut s, "Int64", "wall", chains.iter().map(|c| c.wall));
     s.push_str("</CellData>\n");
-    points(&mut s, &sim.balls().position);
+    points(&mut s, &pts);
     cells(
         &mut s,
         "Lines",
         2,
-        nc,
-        active.iter().flat_map(|c| [i64::from(c.0), i64::from(c.1)]),
+        chains.len(),
+        chains.iter().flat_map(|c| c.ends),
     );
     footer(&mut s);
     s
@@ -354,7 +386,7 @@ impl VtkSeries {
             self.save(format!("walls_{step:09}.vtp"), &s, time, 2, "walls")?;
         }
 
-        if n > 1 {
+        if n > 1 || !walls.is_empty() {
             let s = force_chains(sim);
             self.save(format!("contacts_{step:09}.vtp"), &s, time, 3, "contacts")?;
         }

@@ -360,7 +360,8 @@ fn vtk_files_exist_and_the_pvd_references_them() {
 #[test]
 fn vtk_force_chains_carry_the_contact_forces() {
     // Three fixed balls in a row, 0.1 mm of overlap between 1 and 2, 0.2 mm between 2 and 3, and
-    // a pair apart, 4 sliding across 5 at 10 m/s with friction 0.1: F_n = k_n U = 10 N and 20 N.
+    // a pair apart, 4 sliding across 5 at 10 m/s with friction 0.1: F_n = k_n U = 10 N and 20 N;
+    // ball 1 50 µm into a small rectangle below it, k_n = 1e5 N/m: 5 N.
     let tmp = tempfile::tempdir().unwrap();
     let text = "[simulation]\ntimestep = 1.0e-6\nsteps = 3\nmax_overlap_ratio = 0.5\n[contact]\nkn = 1.0e5\nks = 5.0e4\nfriction = 0.1\n\
                 [[ball]]\nid = 1\nposition = [0.0, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\nfixed = true\n\
@@ -370,11 +371,13 @@ fn vtk_force_chains_carry_the_contact_forces() {
                 [[ball]]\nid = 4\nposition = [0.0, 0.01, 0.0]\nradius = 0.001\ndensity = 2600.0\nfixed = true\n\
                 velocity = [0.0, 0.0, 10.0]\n\
                 [[ball]]\nid = 5\nposition = [0.0019, 0.01, 0.0]\nradius = 0.001\ndensity = 2600.0\nfixed = true\n\
+                [[wall]]\nid = 7\nkind = \"rectangle\"\ncenter = [0.0, 0.0, -0.00095]\nnormal = [0.0, 0.0, 1.0]\n\
+                axis_u = [1.0, 0.0, 0.0]\nhalf_u = 0.0005\nhalf_v = 0.0005\nkn = 1.0e5\nks = 5.0e4\n\
                 [output]\ninterval = 1\ndirectory = \"o\"\nvtk = true\n";
     let scene = write(tmp.path(), "chains.toml", text);
     run_ok(&["run", "-q", scene.to_str().unwrap()], tmp.path());
     let chains = read(&tmp.path().join("o/vtk/contacts_000000003.vtp"));
-    assert!(chains.contains("NumberOfLines=\"3\""), "{chains}");
+    assert!(chains.contains("NumberOfLines=\"4\""), "{chains}");
     // The values of a named array, as numbers.
     let array = |name: &str| -> Vec<f64> {
         let start = chains.find(&format!("Name=\"{name}\"")).expect(name);
@@ -390,7 +393,7 @@ fn vtk_force_chains_carry_the_contact_forces() {
         array("sliding"),
     );
     let close = |a: f64, b: f64| (a - b).abs() < 1e-6 * b.abs();
-    // Contacts in order (1, 2), (2, 3), (4, 5) by ball index.
+    // Contacts in order (1, 2), (2, 3), (4, 5) by ball index, then the wall's.
     assert!(close(fn_[0], 10.0) && close(fn_[1], 20.0), "{fn_:?}");
     // Ball 4 has moved 20 µm across: its overlap is smaller by about dz²/(2d) = 1e-7 m.
     assert!((fn_[2] - 10.0).abs() < 0.02, "{fn_:?}");
@@ -403,7 +406,22 @@ fn vtk_force_chains_carry_the_contact_forces() {
         close(fs[2], 0.1 * fn_[2]) && sliding[2] == 1.0,
         "{fs:?} {sliding:?}"
     );
-    assert_eq!(array("connectivity"), [0.0, 1.0, 1.0, 2.0, 3.0, 4.0]);
+    assert_eq!(
+        array("connectivity"),
+        [0.0, 1.0, 1.0, 2.0, 3.0, 4.0, 0.0, 5.0]
+    );
+    // The wall's line runs from ball 1's centre to its contact point on the rectangle.
+    assert!(
+        close(fn_[3], 5.0) && fs[3] == 0.0 && sliding[3] == 0.0,
+        "{fn_:?}"
+    );
+    assert_eq!(array("wall"), [-1.0, -1.0, -1.0, 7.0]);
+    let points = array("Points");
+    assert_eq!(points.len(), 3 * 6);
+    assert!(points[15..]
+        .iter()
+        .zip([0.0, 0.0, -0.00095])
+        .all(|(p, q)| (p - q).abs() < 1e-15));
 }
 
 /// A 3 × 3 × 3 cube of bonded balls with a spin, thrown at a plane: contacts, wall contacts and

@@ -249,6 +249,11 @@ impl WallContact {
         self.flags & ACTIVE != 0
     }
 
+    /// True when the contact slid (Coulomb limit) on the last step.
+    pub fn is_sliding(&self) -> bool {
+        self.flags & SLIP != 0
+    }
+
     /// Linear strain energy [J].
     pub fn strain_energy(&self) -> f64 {
         spring_energy(self.fn_, self.kn) + spring_energy(self.fs.length(), self.ks)
