@@ -12,6 +12,24 @@ use crate::team::Team;
 use crate::walls::Wall;
 use glam::DVec3;
 
+/// The box of the bulk of the balls at `x`: on each axis from the (k+1)-th smallest to the
+/// (k+1)-th largest coordinate, k = n/1000 (at least 1, at most (n − 1)/2), so that a few far
+/// outliers do not stretch it.
+fn bulk_box(x: &[DVec3]) -> (DVec3, DVec3) {
+    let n = x.len();
+    let k = (n / 1000).max(1).min((n - 1) / 2);
+    let mut lo = DVec3::ZERO;
+    let mut hi = DVec3::ZERO;
+    let mut v: Vec<f64> = Vec::with_capacity(n);
+    for axis in 0..3 {
+        v.clear();
+        v.extend(x.iter().map(|p| p[axis]));
+        lo[axis] = *v.select_nth_unstable_by(k, f64::total_cmp).1;
+        hi[axis] = *v.select_nth_unstable_by(n - 1 - k, f64::total_cmp).1;
+    }
+    (lo, hi)
+}
+
 /// Candidate ball–ball pairs (i < j) within `R_i + R_j + extra`, sorted by (i, j); the layers of
 /// the cell grid shared out among the members of `team` (one thread without it). The same list for
 /// any number of threads.
@@ -30,7 +48,16 @@ pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64, team: Option<&Team>) 
     // Limit the grid to ~8 cells per ball on very sparse scenes.
     let mut size = cell;
     let cap = (8 * n).max(64) as f64;
-    while ((hi - lo) / size + DVec3::ONE).element_product() > cap {
+    let cells_over =
+        |lo: DVec3, hi: DVec3, size: f64| ((hi - lo) / size + DVec3::ONE).element_product() > cap;
+    if cells_over(lo, hi, size) {
+        // A few balls far from the rest (escaped through a wall, thrown) would make every cell
+        // coarse: the grid spans the bulk of the balls instead, and those outside it lie in its
+        // border cells (clamped below; clamping keeps balls within a cell of each other in the
+        // same or neighbouring cells, so no pair is lost).
+        (lo, hi) = bulk_box(x);
+    }
+    while cells_over(lo, hi, size) {
         size *= 1.5;
     }
     let dims = ((hi - lo) / size).floor().as_uvec3() + glam::UVec3::ONE;
@@ -415,7 +442,9 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
         /// The cell list finds exactly the brute-force pairs, in (i, j) order, for packs dense and
-        /// sparse, mono- and polydisperse (a large ball sets the cell size for the small ones).
+        /// sparse, mono- and polydisperse (a large ball sets the cell size for the small ones),
+        /// with up to four balls far outside the rest (two of them touching: a pair found in the
+        /// border cells the grid of the bulk clamps them into).
         #[test]
         fn cell_list_finds_exactly_the_brute_force_pairs(
             balls in prop::collection::vec(
@@ -424,11 +453,23 @@ mod tests {
             ),
             extra in 0.0..0.002f64,
             big in any::<bool>(),
+            far in 0..=4usize,
         ) {
-            let x: Vec<DVec3> = balls.iter().map(|((a, b, c), _)| DVec3::new(*a, *b, *c)).collect();
+            let mut x: Vec<DVec3> =
+                balls.iter().map(|((a, b, c), _)| DVec3::new(*a, *b, *c)).collect();
             let mut r: Vec<f64> = balls.iter().map(|(_, r)| *r).collect();
             if big {
                 r[0] = 0.012;
+            }
+            let outliers = [
+                DVec3::new(500.0, 0.01, 0.02),
+                DVec3::new(500.001, 0.01, 0.02),
+                DVec3::new(-300.0, 20.0, 7.0),
+                DVec3::new(0.02, 0.01, 1e4),
+            ];
+            for p in &outliers[..far] {
+                x.push(*p);
+                r.push(0.002);
             }
             let want = brute_force(&x, &r, extra);
             prop_assert_eq!(&candidate_pairs(&x, &r, extra, None), &want);
