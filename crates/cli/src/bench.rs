@@ -264,6 +264,7 @@ pub(crate) fn model(
         max_overlap_ratio: 0.1,
         threads: o.threads,
         seed: 1,
+        domain: None,
     };
     let plane = |id: u64, point: DVec3, normal: DVec3| {
         Wall::new(id, WallShape::Plane { point, normal }, KN, KS, friction)

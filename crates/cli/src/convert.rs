@@ -6,8 +6,9 @@ use crate::scene::{
 };
 use anyhow::{bail, Context, Result};
 use soildem_engine::{
-    Balls, BondModel, BondStrength, DVec3, Dashpot, DashpotMode, EngineConfig, LinearModel, Servo,
-    ServoTarget, StiffnessConvention, Timestep, Wall, WallShape, FIX_ROTATION, FIX_TRANSLATION,
+    Balls, BondModel, BondStrength, DVec3, Dashpot, DashpotMode, Domain, EngineConfig, LinearModel,
+    Servo, ServoTarget, StiffnessConvention, Timestep, Wall, WallShape, FIX_ROTATION,
+    FIX_TRANSLATION,
 };
 use std::path::{Path, PathBuf};
 
@@ -102,6 +103,10 @@ pub fn engine_config(scene: &Scene) -> EngineConfig {
         max_overlap_ratio: s.max_overlap_ratio,
         threads: s.threads,
         seed: s.seed,
+        domain: s.domain.map(|d| Domain {
+            min: v3(d.min),
+            max: v3(d.max),
+        }),
     }
 }
 

@@ -123,6 +123,20 @@ pub struct SimulationSection {
     /// Seed of the model's random number generator (default 1).
     #[serde(default = "default_seed")]
     pub seed: u64,
+    /// The box the balls must stay in (default none): a ball whose centre leaves it stops the run
+    /// with an error naming the ball and the step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub domain: Option<DomainEntry>,
+}
+
+/// `[simulation] domain = { min = [...], max = [...] }`.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainEntry {
+    /// Lowest corner [m].
+    pub min: [f64; 3],
+    /// Highest corner [m].
+    pub max: [f64; 3],
 }
 
 fn default_local_damping() -> f64 {

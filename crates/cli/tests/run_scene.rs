@@ -261,6 +261,29 @@ fn check_writes_nothing_and_prints_a_full_scene_that_runs_as_the_original() {
 }
 
 #[test]
+fn a_ball_leaving_the_scene_domain_stops_the_run_naming_it() {
+    let text = "[simulation]\ntimestep = 1.0e-6\nsteps = 2000\n\
+                domain = { min = [-0.01, -0.01, -0.01], max = [0.01, 0.01, 0.01] }\n\
+                [contact]\nkn = 1.0e5\nks = 5.0e4\n\
+                [[ball]]\nid = 41\nposition = [0.005, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\n\
+                velocity = [10.0, 0.0, 0.0]\n";
+    let err = fails(text);
+    assert!(
+        err.contains("ball 41 left the model's domain at step")
+            && err.contains("`simulation.domain`")
+            && err.contains("partial output left"),
+        "{err}"
+    );
+    let err = fails(&text.replace("max = [0.01, 0.01, 0.01]", "max = [0.01, -0.02, 0.01]"));
+    assert!(
+        err.contains("simulation.domain") && err.contains("min < max"),
+        "{err}"
+    );
+    let err = fails(&text.replace("max = [", "top = ["));
+    assert!(err.contains("unknown field `top`"), "{err}");
+}
+
+#[test]
 fn bad_toml_syntax_gives_a_line_number() {
     let text = fast_pull(10).replace("kn = 1.0e5               # N/m", "kn = = 1.0e5");
     let line = text.lines().position(|l| l.starts_with("kn = =")).unwrap() + 1;

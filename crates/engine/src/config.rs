@@ -19,6 +19,25 @@ pub enum Timestep {
     },
 }
 
+/// The box the balls live in (PFC's model domain with the `stop` condition): a ball whose centre
+/// leaves it stops the run with [`EngineError::OutsideDomain`]. Checked when the model is built and
+/// at every neighbour rebuild (a ball that leaves moves, and moving balls bring rebuilds: it is
+/// caught within about half a skin of the box), so it costs nothing between rebuilds.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct Domain {
+    /// Lowest corner [m].
+    pub min: DVec3,
+    /// Highest corner [m].
+    pub max: DVec3,
+}
+
+impl Domain {
+    /// True when `p` [m] lies inside the box (faces included).
+    pub fn contains(&self, p: DVec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+}
+
 /// Largest number of worker threads a model accepts [-] (each is an operating-system thread).
 pub const MAX_THREADS: usize = 1024;
 
@@ -53,6 +72,8 @@ pub struct EngineConfig {
     pub threads: usize,
     /// Seed of the model's random number generator.
     pub seed: u64,
+    /// The box the balls must stay in ([`Domain`]); `None`: anywhere.
+    pub domain: Option<Domain>,
 }
 
 impl Default for EngineConfig {
@@ -74,6 +95,7 @@ impl Default for EngineConfig {
             max_overlap_ratio: 0.1,
             threads: 1,
             seed: 1,
+            domain: None,
         }
     }
 }
@@ -198,6 +220,15 @@ impl EngineConfig {
         let o = self.max_overlap_ratio;
         check("simulation.max_overlap_ratio", o, o >= 0.0, ">= 0")?;
         check_threads(self.threads)?;
+        if let Some(d) = &self.domain {
+            if !(d.min.is_finite() && d.max.is_finite() && d.min.cmplt(d.max).all()) {
+                return Err(invalid(
+                    "simulation.domain",
+                    format!("min {} max {}", d.min, d.max),
+                    "finite corners, min < max on every axis",
+                ));
+            }
+        }
         Ok(())
     }
 }

@@ -1,5 +1,6 @@
 //! Engine errors: each names the quantity, the value and what was allowed.
 
+use glam::DVec3;
 use thiserror::Error;
 
 /// Everything that can go wrong inside the engine.
@@ -63,6 +64,20 @@ pub enum EngineError {
         id: u64,
         /// Step.
         step: u64,
+    },
+    /// A ball's centre left the model's domain.
+    #[error("ball {id} left the model's domain at step {step}: its centre is at {position}, the domain (`simulation.domain`) runs from {min} to {max}; a ball that crosses a wall means a timestep too large or walls too soft")]
+    OutsideDomain {
+        /// Ball identifier.
+        id: u64,
+        /// Step.
+        step: u64,
+        /// Its centre [m].
+        position: DVec3,
+        /// The domain's lowest corner [m].
+        min: DVec3,
+        /// The domain's highest corner [m].
+        max: DVec3,
     },
     /// A bond broke under a stress that is not finite.
     #[error("non-finite bond stress (σ̄ = {sigma}, τ̄ = {tau}) between balls {id1} and {id2} at step {step}: the run is unstable (timestep too large or bad input)")]

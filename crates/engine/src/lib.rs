@@ -48,7 +48,7 @@ pub mod wall_lanes;
 pub mod walls;
 
 pub use balls::{Balls, FIX_ROTATION, FIX_TRANSLATION};
-pub use config::{check_threads, EngineConfig, Timestep, MAX_THREADS};
+pub use config::{check_threads, Domain, EngineConfig, Timestep, MAX_THREADS};
 pub use contacts::{BallContact, WallContact};
 pub use energy::Energy;
 pub use error::EngineError;

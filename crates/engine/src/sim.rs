@@ -142,6 +142,7 @@ impl Simulation {
             rebuilds: 0,
         };
         let mut sim = Self::from_state(state)?;
+        sim.check_domain()?;
         sim.rebuild();
         crate::validate::check_overlaps(&sim.state)?;
         sim.choose_timestep(true)?;
@@ -330,8 +331,28 @@ impl Simulation {
             self.state.wall_contacts.clear();
             self.state.retired_bonds.clear();
         }
+        self.check_domain()?;
         self.rebuild();
         self.choose_timestep(false)
+    }
+
+    /// The first ball (lowest index) whose centre lies outside the model's domain, as an error
+    /// ([`crate::config::Domain`]); nothing without a domain.
+    fn check_domain(&self) -> Result<(), EngineError> {
+        let s = &self.state;
+        let Some(d) = s.config.domain else {
+            return Ok(());
+        };
+        match s.balls.position.iter().position(|p| !d.contains(*p)) {
+            None => Ok(()),
+            Some(i) => Err(EngineError::OutsideDomain {
+                id: s.balls.id[i],
+                step: s.step,
+                position: s.balls.position[i],
+                min: d.min,
+                max: d.max,
+            }),
+        }
     }
 
     /// Keeps only the balls for which `keep[i]` is true; contacts and bonds of removed balls vanish.
@@ -408,6 +429,7 @@ impl Simulation {
         {
             self.move_walls();
             if self.needs_rebuild() {
+                self.check_domain()?;
                 self.rebuild();
                 if matches!(self.state.config.timestep, Timestep::Auto { .. })
                     || self.state.config.density_scaling

@@ -344,3 +344,74 @@ fn initial_overlaps_count_in_the_energy_before_the_first_step() {
         e.residual()
     );
 }
+
+/// The model's domain: a ball thrown through a face stops the run, named with the step, within
+/// half a skin of the face; a ball that starts outside, or a domain without volume, is refused;
+/// a domain nobody leaves changes nothing, bit for bit.
+#[test]
+fn a_ball_leaving_the_domain_stops_the_run_naming_it() {
+    let domain = Domain {
+        min: DVec3::new(-0.01, -0.01, -0.01),
+        max: DVec3::new(0.01, 0.01, 0.01),
+    };
+    let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
+    cfg.domain = Some(domain);
+    let ball = |x: f64, v: f64| {
+        let mut b = Balls::new();
+        b.push(7, DVec3::new(0.0, 0.0, 0.0), 0.001, 2600.0);
+        b.push(8, DVec3::new(x, 0.0, 0.0), 0.001, 2600.0);
+        b.velocity[1] = DVec3::new(v, 0.0, 0.0);
+        b
+    };
+    // Ball 8 at 5 mm, thrown along +x at 10 m/s: it crosses x = 10 mm after 500 steps.
+    let mut sim = Simulation::new(cfg.clone(), ball(0.005, 10.0), vec![]).unwrap();
+    let skin = sim.state.skin;
+    match sim.run(2000) {
+        Err(EngineError::OutsideDomain {
+            id,
+            step,
+            position,
+            min,
+            max,
+        }) => {
+            assert_eq!((id, min, max), (8, domain.min, domain.max));
+            let past = position.x - domain.max.x;
+            assert!(
+                past > 0.0 && past <= 0.5 * skin + 1e-5,
+                "caught {past} m past the face"
+            );
+            assert_eq!(step, sim.step_count());
+            assert!((500..=520).contains(&step), "step {step}");
+        }
+        other => panic!("not stopped: {other:?}"),
+    }
+    let message = sim.run(1).unwrap_err().to_string();
+    assert!(
+        message.contains("ball 8 left the model's domain at step"),
+        "{message}"
+    );
+    // Outside from the start.
+    match Simulation::new(cfg.clone(), ball(0.02, 0.0), vec![]) {
+        Err(EngineError::OutsideDomain { id: 8, step: 0, .. }) => {}
+        other => panic!("not refused: {:?}", other.err()),
+    }
+    // No volume.
+    let mut flat = cfg.clone();
+    flat.domain = Some(Domain {
+        min: DVec3::ZERO,
+        max: DVec3::new(1.0, 1.0, 0.0),
+    });
+    let e = Simulation::new(flat, ball(0.005, 0.0), vec![])
+        .err()
+        .expect("refused");
+    assert!(e.to_string().contains("simulation.domain"), "{e}");
+    // A domain nobody leaves: the same bits as none.
+    let run = |domain: Option<Domain>| {
+        let mut c = cfg.clone();
+        c.domain = domain;
+        let mut sim = Simulation::new(c, ball(0.00195, -0.1), vec![]).unwrap();
+        sim.run(300).unwrap();
+        fingerprint(&sim)
+    };
+    assert_eq!(run(Some(domain)), run(None));
+}

@@ -245,7 +245,7 @@ fn start(
                 balls.push(i as u64 + 1, pos[k], small[k], material.density);
             }
             let walls = box_walls(size, wkn, wks, material.wall.friction, BoxWalls::Closed);
-            let config = engine_config(material, cfg.genesis_friction, false);
+            let config = engine_config(material, cfg.genesis_friction, false, size);
             let sim = Simulation::new(config, balls, walls)?;
             let radii = order.iter().map(|&k| radii[k]).collect();
             (sim, Phase::Grow(1), radii, shrink)
@@ -254,7 +254,7 @@ fn start(
             // A tall box open at the top: the fillings rain in from above the bed.
             let tall = DVec3::new(size.x, size.y, size.z * 50.0);
             let walls = box_walls(tall, wkn, wks, material.wall.friction, BoxWalls::OpenTop);
-            let config = engine_config(material, cfg.genesis_friction, true);
+            let config = engine_config(material, cfg.genesis_friction, true, tall);
             let sim = Simulation::new(config, Balls::new(), walls)?;
             (sim, Phase::Fill(0), Vec::new(), 1.0)
         }

@@ -1,7 +1,7 @@
 //! Wall rigs: boxes of rectangular walls around a specimen.
 
 use glam::DVec3;
-use soildem_engine::{Wall, WallShape};
+use soildem_engine::{Domain, Wall, WallShape};
 
 /// Which faces of a box get walls.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -14,6 +14,16 @@ pub enum BoxWalls {
 
 /// Identifiers of the box walls: x−, x+, y−, y+, z− (bottom), z+ (top).
 pub const BOX_IDS: [u64; 6] = [1, 2, 3, 4, 5, 6];
+
+/// The domain of a lab model whose box is [0, size] (`size` [m]): the box and as much again on
+/// every side, so that only a ball that escapes through a wall leaves it, and then stops the test
+/// with an error naming it (a timestep too large or walls too soft), rather than flying on.
+pub fn lab_domain(size: DVec3) -> Domain {
+    Domain {
+        min: -size,
+        max: 2.0 * size,
+    }
+}
 
 /// Rectangular walls on the faces of [0, size] with inward normals, each a little larger than its
 /// face (by 25 % of the box size on every side) so that balls near an edge stay in contact while

@@ -414,6 +414,7 @@ pub fn run_shear_test_from(
         max_overlap_ratio: 0.5,
         threads: cfg.threads,
         seed: cfg.specimen.seed,
+        domain: Some(crate::rig::lab_domain(size)),
     };
     let mut sim = Simulation::new(engine, balls, walls)?;
     let mut rig = Rig {

@@ -162,7 +162,13 @@ pub fn unbalanced_ratio(sim: &Simulation) -> f64 {
     }
 }
 
-pub(crate) fn engine_config(material: &Material, friction: f64, gravity: bool) -> EngineConfig {
+/// The engine configuration of a specimen's generation in the box [0, `size`] [m].
+pub(crate) fn engine_config(
+    material: &Material,
+    friction: f64,
+    gravity: bool,
+    size: DVec3,
+) -> EngineConfig {
     let mut lin = material.linear_model();
     lin.friction = friction;
     EngineConfig {
@@ -179,6 +185,7 @@ pub(crate) fn engine_config(material: &Material, friction: f64, gravity: bool) -
         track_energy: false,
         max_overlap_ratio: 0.5,
         threads: 1,
+        domain: Some(crate::rig::lab_domain(size)),
         ..EngineConfig::default()
     }
 }
