@@ -203,6 +203,25 @@ pub struct Writers {
     walls: PartFile,
     vtk: Option<VtkSeries>,
     buf: String,
+    rows: Rows,
+}
+
+/// Which rows the per-step files get (every row by default).
+#[derive(Debug, Clone)]
+pub struct Rows {
+    /// The indices of the balls `history.csv` records, in order; `None`: every ball.
+    pub history: Option<Vec<usize>>,
+    /// Whether `bonds.csv` gets the bonds' rows.
+    pub bonds: bool,
+}
+
+impl Default for Rows {
+    fn default() -> Self {
+        Self {
+            history: None,
+            bonds: true,
+        }
+    }
 }
 
 impl Writers {
@@ -242,7 +261,13 @@ impl Writers {
             walls,
             vtk,
             buf: String::with_capacity(1 << 16),
+            rows: Rows::default(),
         }
+    }
+
+    /// Sets which rows the per-step files get (before the first output).
+    pub fn set_rows(&mut self, rows: Rows) {
+        self.rows = rows;
     }
 
     /// Sets the VTK series.
@@ -262,7 +287,12 @@ impl Writers {
         let b = sim.balls();
         let buf = &mut self.buf;
         buf.clear();
-        for i in 0..b.len() {
+        // The listed balls, or (with an empty list) every ball.
+        let (list, all) = match &self.rows.history {
+            Some(list) => (list.as_slice(), 0),
+            None => (&[][..], b.len()),
+        };
+        for i in list.iter().copied().chain(0..all) {
             buf.push_str(&prefix);
             let _ = write!(buf, "{}", b.id[i]);
             for v in [
@@ -287,7 +317,12 @@ impl Writers {
 
         // bonds.csv
         buf.clear();
-        for (a, bb, bond) in sim.bonds() {
+        let bonds = if self.rows.bonds {
+            sim.bonds()
+        } else {
+            Vec::new()
+        };
+        for (a, bb, bond) in bonds {
             buf.push_str(&prefix);
             let _ = write!(
                 buf,

@@ -1,8 +1,8 @@
 //! `soildem run`: runs a scene file, writes its outputs, checkpoints and resumes.
 
 use crate::convert;
-use crate::output::Writers;
-use crate::scene::Scene;
+use crate::output::{Rows, Writers};
+use crate::scene::{HistoryBalls, Scene};
 use crate::vtk::VtkSeries;
 use anyhow::{anyhow, bail, Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -265,6 +265,45 @@ fn model_summary(sim: &Simulation, bonds: usize, critical: f64) -> String {
     )
 }
 
+/// The rows `output.history` and `output.bonds` ask for, the ids of `scene` matched to the balls
+/// of `sim` (an id it does not hold, or one listed twice, is an error).
+fn output_rows(scene: &Scene, sim: &Simulation) -> Result<Rows> {
+    let history = match &scene.output.history {
+        HistoryBalls::All => None,
+        HistoryBalls::None => Some(Vec::new()),
+        HistoryBalls::Ids(ids) => {
+            let index: std::collections::HashMap<u64, usize> = sim
+                .balls()
+                .id
+                .iter()
+                .enumerate()
+                .map(|(i, &id)| (id, i))
+                .collect();
+            let mut rows = Vec::with_capacity(ids.len());
+            for id in ids {
+                match index.get(id) {
+                    Some(&i) => rows.push(i),
+                    None => bail!(
+                        "invalid value for `output.history`: ball id {id} is not in the model"
+                    ),
+                }
+            }
+            rows.sort_unstable();
+            if let Some(w) = rows.windows(2).find(|w| w[0] == w[1]) {
+                bail!(
+                    "invalid value for `output.history`: ball id {} is listed twice",
+                    sim.balls().id[w[0]]
+                );
+            }
+            Some(rows)
+        }
+    };
+    Ok(Rows {
+        history,
+        bonds: scene.output.bonds,
+    })
+}
+
 /// `soildem run --check`: what the model built from `scene` holds (on standard error) and the
 /// scene with every default filled in, as TOML that runs as the original (on standard output).
 fn check(
@@ -370,6 +409,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         _ => {}
     }
     let (critical, _) = sim.critical_timestep();
+    let rows = output_rows(&scene, &sim).with_context(scene_ctx)?;
     if opts.check {
         return check(opts, scene, &sim, bonds_installed, critical, &dir, end).map(|()| dir);
     }
@@ -398,6 +438,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     let mut writers = match continued {
         Some(mut w) => {
             w.set_vtk(vtk);
+            w.set_rows(rows);
             // The first leg wrote the rows of the checkpoint's step if it was an output step.
             if start_step % interval != 0 {
                 last_out = start_step - start_step % interval;
@@ -406,6 +447,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         }
         None => {
             let mut w = Writers::create(&dir, vtk)?;
+            w.set_rows(rows);
             w.output(&sim)?;
             w
         }

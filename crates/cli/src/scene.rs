@@ -396,6 +396,71 @@ pub struct OutputSection {
     /// Also write VTK files for ParaView (default false).
     #[serde(default)]
     pub vtk: bool,
+    /// The balls whose rows `history.csv` gets: `"all"` (default), `"none"` or a list of ids.
+    #[serde(default)]
+    pub history: HistoryBalls,
+    /// Write the bonds' rows into `bonds.csv` (default true; false: the header alone).
+    #[serde(default = "default_true")]
+    pub bonds: bool,
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// `output.history`: which balls `history.csv` records.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum HistoryBalls {
+    /// Every ball (`"all"`).
+    #[default]
+    All,
+    /// None (`"none"`): the header alone.
+    None,
+    /// The balls of these ids, in the model's order.
+    Ids(Vec<u64>),
+}
+
+impl Serialize for HistoryBalls {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            HistoryBalls::All => s.serialize_str("all"),
+            HistoryBalls::None => s.serialize_str("none"),
+            HistoryBalls::Ids(ids) => ids.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for HistoryBalls {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = HistoryBalls;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("\"all\", \"none\" or a list of ball ids")
+            }
+            fn visit_str<E: serde::de::Error>(
+                self,
+                v: &str,
+            ) -> std::result::Result<Self::Value, E> {
+                match v {
+                    "all" => Ok(HistoryBalls::All),
+                    "none" => Ok(HistoryBalls::None),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<Self::Value, A::Error> {
+                let mut ids = Vec::new();
+                while let Some(id) = seq.next_element::<u64>()? {
+                    ids.push(id);
+                }
+                Ok(HistoryBalls::Ids(ids))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 fn default_interval() -> u64 {
@@ -408,6 +473,8 @@ impl Default for OutputSection {
             interval: default_interval(),
             directory: None,
             vtk: false,
+            history: HistoryBalls::All,
+            bonds: true,
         }
     }
 }

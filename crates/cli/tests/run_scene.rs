@@ -284,6 +284,42 @@ fn a_ball_leaving_the_scene_domain_stops_the_run_naming_it() {
 }
 
 #[test]
+fn output_history_and_bonds_choose_the_rows() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = fast_pull(1500).replace(
+        "directory = \"out/pull\"",
+        "directory = \"o\"\nhistory = [2]\nbonds = false",
+    );
+    assert!(text.contains("history = [2]"));
+    let scene = write(tmp.path(), "pull.toml", &text);
+    run_ok(&["run", "-q", scene.to_str().unwrap()], tmp.path());
+    let history = read(&tmp.path().join("o/history.csv"));
+    let rows: Vec<&str> = history.lines().skip(1).collect();
+    // Steps 0, 100, …, 1500: ball 2 alone.
+    assert_eq!(rows.len(), 16, "{history}");
+    assert!(
+        rows.iter().all(|r| r.split(',').nth(2) == Some("2")),
+        "{history}"
+    );
+    let bonds = read(&tmp.path().join("o/bonds.csv"));
+    assert_eq!(bonds.lines().count(), 1, "{bonds}");
+    // The crack is still recorded.
+    assert_eq!(read(&tmp.path().join("o/cracks.csv")).lines().count(), 2);
+    let err = fails(&text.replace("history = [2]", "history = [2, 5]"));
+    assert!(
+        err.contains("`output.history`: ball id 5 is not in the model"),
+        "{err}"
+    );
+    let err = fails(&text.replace("history = [2]", "history = [2, 2]"));
+    assert!(err.contains("ball id 2 is listed twice"), "{err}");
+    let err = fails(&text.replace("history = [2]", "history = \"some\""));
+    assert!(
+        err.contains("\"all\", \"none\" or a list of ball ids"),
+        "{err}"
+    );
+}
+
+#[test]
 fn bad_toml_syntax_gives_a_line_number() {
     let text = fast_pull(10).replace("kn = 1.0e5               # N/m", "kn = = 1.0e5");
     let line = text.lines().position(|l| l.starts_with("kn = =")).unwrap() + 1;
