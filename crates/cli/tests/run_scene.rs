@@ -270,7 +270,7 @@ fn a_ball_leaving_the_scene_domain_stops_the_run_naming_it() {
     let err = fails(text);
     assert!(
         err.contains("ball 41 left the model's domain at step")
-            && err.contains("`simulation.domain`")
+            && err.contains("the domain runs from [-0.01, -0.01, -0.01] to [0.01, 0.01, 0.01]")
             && err.contains("partial output left"),
         "{err}"
     );

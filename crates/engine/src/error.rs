@@ -66,7 +66,7 @@ pub enum EngineError {
         step: u64,
     },
     /// A ball's centre left the model's domain.
-    #[error("ball {id} left the model's domain at step {step}: its centre is at {position}, the domain (`simulation.domain`) runs from {min} to {max}; a ball that crosses a wall means a timestep too large or walls too soft")]
+    #[error("ball {id} left the model's domain at step {step}: its centre is at {position}, the domain runs from {min} to {max} (a ball that escapes through a wall means a timestep too large or walls too soft)")]
     OutsideDomain {
         /// Ball identifier.
         id: u64,
