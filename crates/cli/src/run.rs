@@ -304,6 +304,12 @@ fn output_rows(scene: &Scene, sim: &Simulation) -> Result<Rows> {
     })
 }
 
+/// Fills `scene` with every default the model `sim` resolved, and the output directory `dir`.
+fn resolve(scene: &mut Scene, sim: &Simulation, dir: &Path) {
+    scene.output.directory = Some(dir.display().to_string());
+    convert::fill_resolved(scene, &sim.state.config, sim.state.skin, sim.walls());
+}
+
 /// `soildem run --check`: what the model built from `scene` holds (on standard error) and the
 /// scene with every default filled in, as TOML that runs as the original (on standard output).
 fn check(
@@ -328,8 +334,7 @@ fn check(
     // Filled as in run.json, except that a dashpot given by its restitution keeps that form (the
     // two are not accepted together): the ratios it sets are left out, a shear ratio of another
     // value kept.
-    scene.output.directory = Some(dir.display().to_string());
-    convert::fill_resolved(&mut scene, &sim.state.config, sim.state.skin, sim.walls());
+    resolve(&mut scene, sim, dir);
     let c = &mut scene.contact;
     if c.restitution.is_some() {
         if c.dashpot_shear_ratio.map(f64::to_bits) == c.dashpot_normal_ratio.map(f64::to_bits) {
@@ -568,8 +573,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     }
 
     // Resolved scene: every default filled in.
-    scene.output.directory = Some(dir.display().to_string());
-    convert::fill_resolved(&mut scene, &sim.state.config, sim.state.skin, sim.walls());
+    resolve(&mut scene, &sim, &dir);
     let mut engine_config = sim.state.config.clone();
     engine_config.skin = Some(sim.state.skin);
     let steps_run = final_step - start_step;
