@@ -172,14 +172,7 @@ pub fn column_order(pos: &[DVec3], d: f64) -> Vec<usize> {
 /// Writes `balls` as a pack CSV (`id,x,y,z,radius`, every number as the shortest decimal that
 /// reads back to the same bits), atomically: the file appears complete or not at all.
 pub fn write_pack(balls: &Balls, path: &Path) -> Result<()> {
-    let mut text = String::from("id,x,y,z,radius\n");
-    for i in 0..balls.len() {
-        let p = balls.position[i];
-        text.push_str(&format!(
-            "{},{:e},{:e},{:e},{:e}\n",
-            balls.id[i], p.x, p.y, p.z, balls.radius[i]
-        ));
-    }
+    let text = soildem_engine::packing::packing_csv(&balls.id, &balls.position, &balls.radius);
     soildem_engine::checkpoint::write_atomic(path, text.as_bytes())
         .with_context(|| format!("cannot write pack file {}", path.display()))
 }

@@ -44,8 +44,13 @@ const CSV_FILES: [(&str, &str); 5] = [
     ("walls.csv", WALLS_HEADER),
 ];
 
+/// Name of the final packing a run writes into its output directory: the balls at the last step
+/// in the packing CSV format, which `[packing] file` reads back bit for bit.
+pub const FINAL_PACKING: &str = "packing.csv";
+
 /// Final output names of a run, relative to the output directory.
-pub const OUTPUT_FILES: [&str; 7] = [
+pub const OUTPUT_FILES: [&str; 8] = [
+    FINAL_PACKING,
     "history.csv",
     "bonds.csv",
     "cracks.csv",

@@ -1,11 +1,13 @@
 //! `soildem run`: runs a scene file, writes its outputs, checkpoints and resumes.
 
 use crate::convert;
-use crate::output::{Rows, Writers};
+use crate::output::{Rows, Writers, FINAL_PACKING};
 use crate::scene::{HistoryBalls, Scene};
 use crate::vtk::VtkSeries;
 use anyhow::{anyhow, bail, Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use soildem_engine::checkpoint::write_atomic;
+use soildem_engine::packing::packing_csv;
 use soildem_engine::{Simulation, Timestep};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -217,6 +219,23 @@ fn output_dir(opts: &RunOptions, scene: &Scene) -> PathBuf {
     Path::new("out").join(stem)
 }
 
+/// Stops a run whose `[packing] file` `input` is the final packing it would write into `dir` (it
+/// would remove that file at its start and overwrite it at its end).
+fn refuse_overwrite(input: &Path, dir: &Path) -> Result<()> {
+    let out = dir.join(FINAL_PACKING);
+    if let (Ok(a), Ok(b)) = (input.canonicalize(), out.canonicalize()) {
+        if a == b {
+            bail!(
+                "`packing.file` = {} is the final packing this run writes ({FINAL_PACKING} in its \
+                 output directory {}): copy it elsewhere or choose another `output.directory`",
+                input.display(),
+                dir.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Builds a fresh model from the scene: balls, walls, bonds; checks the timestep after bonding.
 fn fresh(
     scene: &Scene,
@@ -413,6 +432,9 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         ),
         _ => {}
     }
+    if let Some(input) = &packing_file {
+        refuse_overwrite(input, &dir)?;
+    }
     let (critical, _) = sim.critical_timestep();
     let rows = output_rows(&scene, &sim).with_context(scene_ctx)?;
     if opts.check {
@@ -566,6 +588,11 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     progress.finish();
     let wall_time = t0.elapsed().as_secs_f64();
     let mut files = writers.finish()?;
+    let b = sim.balls();
+    let packing = packing_csv(&b.id, &b.position, &b.radius);
+    write_atomic(&dir.join(FINAL_PACKING), packing.as_bytes())
+        .with_context(|| format!("cannot write {}", dir.join(FINAL_PACKING).display()))?;
+    files.push(FINAL_PACKING.into());
     files.push("run.json".into());
     if opts.checkpoint_every.is_some() && checkpoint.exists() {
         files.push(CHECKPOINT.into());

@@ -36,6 +36,7 @@ mod lanes_avx2;
 pub mod law;
 pub mod motion;
 mod motion_lanes;
+pub mod packing;
 pub mod pairs;
 pub mod pass;
 pub mod sim;

@@ -42,14 +42,7 @@ pub fn specimen_paths(stem: &Path) -> (PathBuf, PathBuf) {
 /// returns both paths.
 pub fn save(spec: &Specimen, stem: &Path) -> Result<(PathBuf, PathBuf), LabError> {
     let (csv, json) = specimen_paths(stem);
-    let mut text = String::from("id,x,y,z,radius\n");
-    for i in 0..spec.ids.len() {
-        let p = spec.positions[i];
-        text.push_str(&format!(
-            "{},{:e},{:e},{:e},{:e}\n",
-            spec.ids[i], p.x, p.y, p.z, spec.radii[i]
-        ));
-    }
+    let text = soildem_engine::packing::packing_csv(&spec.ids, &spec.positions, &spec.radii);
     write_atomic(&csv, text.as_bytes())?;
     let meta = Meta {
         format: "soildem-specimen-1".into(),

@@ -1,0 +1,188 @@
+//! `soildem run` writes the final packing (`packing.csv`), which a later scene's `[packing] file`
+//! reads back bit for bit: a pack settled by one scene is bonded and loaded by the next.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_soildem");
+
+fn soildem(args: &[&str], cwd: &Path) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run soildem")
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// Eight balls of R = 1 mm dropped in a column of two by two onto a floor: settled by 3,000 damped
+/// steps.
+const SETTLE: &str = r#"
+[simulation]
+timestep = "auto"
+steps = 3000
+gravity = [0.0, 0.0, -9.81]
+local_damping = 0.7
+[contact]
+kn = 1.0e4
+ks = 5.0e3
+friction = 0.5
+[[wall]]
+id = 1
+kind = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+kn = 1.0e4
+ks = 5.0e3
+[packing]
+file = "column.csv"
+density = 2600.0
+[output]
+interval = 1000
+"#;
+
+fn column() -> String {
+    let mut text = String::from("id,x,y,z,radius\n");
+    for k in 0..8u32 {
+        let (x, y, z) = (k % 2, (k / 2) % 2, k / 4);
+        let at = |i: u32| f64::from(i) * 0.0021 + 0.0011;
+        text.push_str(&format!("{},{},{},{},0.001\n", 10 + k, at(x), at(y), at(z)));
+    }
+    text
+}
+
+/// (id, x, y, z, radius) of every row of a packing CSV.
+fn rows(csv: &str) -> Vec<(u64, [f64; 4])> {
+    csv.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            assert_eq!(f.len(), 5, "{l}");
+            let v = |i: usize| f[i].parse::<f64>().unwrap();
+            (f[0].parse().unwrap(), [v(1), v(2), v(3), v(4)])
+        })
+        .collect()
+}
+
+#[test]
+fn the_final_packing_is_the_last_step_and_a_later_scene_starts_from_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "column.csv", &column());
+    let scene = write(tmp.path(), "settle.toml", SETTLE);
+    let o = soildem(
+        &["run", scene.to_str().unwrap(), "--out", "settled"],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let d = tmp.path().join("settled");
+    let packing = read(&d.join("packing.csv"));
+    assert_eq!(packing.lines().next(), Some("id,x,y,z,radius"));
+    let last = rows(&packing);
+    assert_eq!(last.len(), 8);
+    // The same numbers as history.csv's rows of the final step (both written as the shortest
+    // decimal of each value), and the balls came to rest on the floor: the lowest four at z ≈ R.
+    let history = read(&d.join("history.csv"));
+    for (id, [x, y, z, r]) in &last {
+        let row = history
+            .lines()
+            .find(|l| {
+                l.starts_with(&format!("3000,")) && l.split(',').nth(2) == Some(&id.to_string())
+            })
+            .unwrap_or_else(|| panic!("no final row of ball {id}"));
+        let f: Vec<f64> = row
+            .split(',')
+            .skip(3)
+            .take(3)
+            .map(|s| s.parse().unwrap())
+            .collect();
+        assert_eq!(
+            [*x, *y, *z].map(f64::to_bits),
+            [f[0], f[1], f[2]].map(f64::to_bits)
+        );
+        assert_eq!(*r, 0.001);
+    }
+    let mut z: Vec<f64> = last.iter().map(|(_, p)| p[2]).collect();
+    z.sort_by(f64::total_cmp);
+    assert!(z[..4].iter().all(|z| (z - 0.001).abs() < 2e-5), "{z:?}");
+    let run: serde_json::Value = serde_json::from_str(&read(&d.join("run.json"))).unwrap();
+    assert!(run["outputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|v| v == "packing.csv"));
+
+    // A second scene bonds the settled pack; --check reads it back: the eight balls.
+    let next = SETTLE
+        .replace("file = \"column.csv\"", "file = \"settled/packing.csv\"")
+        .replace("steps = 3000", "steps = 10")
+        .replace(
+            "[packing]",
+            "[bond]\ngap = 1.0e-5\nkn = 1.0e9\nks = 5.0e8\nnormal_strength = 1.0e6\n\
+             shear_strength = 1.0e6\n[packing]",
+        );
+    let scene2 = write(tmp.path(), "bonded.toml", &next);
+    let o = soildem(
+        &[
+            "run",
+            "--check",
+            scene2.to_str().unwrap(),
+            "--out",
+            "bonded",
+        ],
+        tmp.path(),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("8 balls"), "{err}");
+    let o = soildem(
+        &["run", scene2.to_str().unwrap(), "--out", "bonded"],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run: serde_json::Value =
+        serde_json::from_str(&read(&tmp.path().join("bonded/run.json"))).unwrap();
+    // The four columns of two touch top on bottom; side by side the balls stay 0.1 mm apart.
+    assert_eq!(run["bonds"], 4);
+    // Its step 0 starts from the settled positions, bit for bit.
+    let h2 = read(&tmp.path().join("bonded/history.csv"));
+    for (id, [x, y, z, _]) in &last {
+        let row = h2
+            .lines()
+            .find(|l| l.starts_with("0,0,") && l.split(',').nth(2) == Some(&id.to_string()))
+            .unwrap();
+        let f: Vec<f64> = row
+            .split(',')
+            .skip(3)
+            .take(3)
+            .map(|s| s.parse().unwrap())
+            .collect();
+        assert_eq!(
+            [*x, *y, *z].map(f64::to_bits),
+            [f[0], f[1], f[2]].map(f64::to_bits)
+        );
+    }
+
+    // A scene whose packing is the final packing of its own output directory is refused before it
+    // removes anything.
+    let o = soildem(
+        &["run", scene2.to_str().unwrap(), "--out", "settled"],
+        tmp.path(),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("`packing.file`") && err.contains("packing.csv"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(read(&d.join("packing.csv")), packing);
+}
