@@ -106,6 +106,7 @@ pub fn engine_config(scene: &Scene) -> EngineConfig {
         domain: s.domain.map(|d| Domain {
             min: v3(d.min),
             max: v3(d.max),
+            exit: d.exit,
         }),
     }
 }

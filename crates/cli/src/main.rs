@@ -167,7 +167,7 @@ enum Command {
         #[arg(long, value_name = "S", default_value_t = 600.0, value_parser = seconds, allow_negative_numbers = true)]
         checkpoint_every: f64,
     },
-    /// Run a scene file and write its outputs (history, bonds, cracks, energy, walls, run.json, VTK).
+    /// Run a scene file and write its outputs (history, bonds, cracks, energy, walls, removed balls, the final packing, run.json, VTK).
     ///
     /// The scene format is documented in docs/scene-files.md. Outputs go to `[output] directory`
     /// (relative to the working directory), or to --out. CSV files are written as NAME.csv.part and

@@ -1,4 +1,5 @@
-//! CSV output of `soildem run`: `history.csv`, `bonds.csv`, `cracks.csv`, `energy.csv`, `walls.csv`.
+//! CSV output of `soildem run`: `history.csv`, `bonds.csv`, `cracks.csv`, `energy.csv`, `walls.csv`,
+//! `removed.csv`.
 //!
 //! Each file is written as `NAME.csv.part` while the run goes on and renamed to `NAME.csv` only when
 //! the run ends successfully ([`Writers::finish`]), so an interrupted run never leaves a file that
@@ -6,7 +7,7 @@
 
 use crate::vtk::VtkSeries;
 use anyhow::{Context, Result};
-use soildem_engine::{Crack, Simulation};
+use soildem_engine::{Crack, RemovedBall, Simulation};
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -19,9 +20,12 @@ pub const BONDS_HEADER: &str = "step,time,id1,id2,state,fn,fs,mt,mb";
 /// Header of `cracks.csv`: one row per broken bond (x, y, z [m], sigma, tau [Pa]).
 pub const CRACKS_HEADER: &str = "step,time,id1,id2,x,y,z,mode,sigma,tau";
 /// Header of `energy.csv`: one row per output step, energies in J.
-pub const ENERGY_HEADER: &str = "step,time,kinetic,contact_strain,bond_strain,slip,local_damping,dashpot,bond_break,boundary_work,body_work,residual";
+pub const ENERGY_HEADER: &str = "step,time,kinetic,contact_strain,bond_strain,slip,local_damping,dashpot,bond_break,boundary_work,body_work,residual,removed";
 /// Header of `walls.csv`: one row per output step per wall (force of the balls on the wall [N], reference point [m]).
 pub const WALLS_HEADER: &str = "step,time,wall,fx,fy,fz,x,y,z";
+/// Header of `removed.csv`: one row per ball removed on leaving the domain (centre [m], velocity
+/// [m/s], the energy it took [J]).
+pub const REMOVED_HEADER: &str = "step,time,id,x,y,z,vx,vy,vz,energy";
 
 /// Formats a number so that it reads back to the same `f64` bit pattern, compactly.
 pub fn num(out: &mut String, v: f64) {
@@ -36,12 +40,13 @@ pub fn num(out: &mut String, v: f64) {
 }
 
 /// The per-step CSV files of a run and their headers, in the order of [`Writers`]' fields.
-const CSV_FILES: [(&str, &str); 5] = [
+const CSV_FILES: [(&str, &str); 6] = [
     ("history.csv", HISTORY_HEADER),
     ("bonds.csv", BONDS_HEADER),
     ("cracks.csv", CRACKS_HEADER),
     ("energy.csv", ENERGY_HEADER),
     ("walls.csv", WALLS_HEADER),
+    ("removed.csv", REMOVED_HEADER),
 ];
 
 /// Name of the final packing a run writes into its output directory: the balls at the last step
@@ -49,13 +54,14 @@ const CSV_FILES: [(&str, &str); 5] = [
 pub const FINAL_PACKING: &str = "packing.csv";
 
 /// Final output names of a run, relative to the output directory.
-pub const OUTPUT_FILES: [&str; 8] = [
+pub const OUTPUT_FILES: [&str; 9] = [
     FINAL_PACKING,
     "history.csv",
     "bonds.csv",
     "cracks.csv",
     "energy.csv",
     "walls.csv",
+    "removed.csv",
     "run.json",
     "series.pvd",
 ];
@@ -206,9 +212,12 @@ pub struct Writers {
     cracks: PartFile,
     energy: PartFile,
     walls: PartFile,
+    removed: PartFile,
     vtk: Option<VtkSeries>,
     buf: String,
     rows: Rows,
+    /// The balls removed from the model when `rows.history` was last matched to its ids.
+    removed_seen: u64,
 }
 
 /// Which rows the per-step files get (every row by default).
@@ -216,6 +225,8 @@ pub struct Writers {
 pub struct Rows {
     /// The indices of the balls `history.csv` records, in order; `None`: every ball.
     pub history: Option<Vec<usize>>,
+    /// The ids of those balls, in the same order (to find them again after balls were removed).
+    pub history_ids: Vec<u64>,
     /// Whether `bonds.csv` gets the bonds' rows.
     pub bonds: bool,
 }
@@ -224,6 +235,7 @@ impl Default for Rows {
     fn default() -> Self {
         Self {
             history: None,
+            history_ids: Vec::new(),
             bonds: true,
         }
     }
@@ -240,7 +252,7 @@ impl Writers {
     }
 
     /// Continues the `.part` files an interrupted run left in `dir`, each cut after the rows of
-    /// engine step `step` ([`PartFile::resume`]); `None` unless all five are there. Without a VTK
+    /// engine step `step` ([`PartFile::resume`]); `None` unless all six are there. Without a VTK
     /// series ([`Writers::set_vtk`] adds one).
     pub fn resume(dir: &Path, step: u64) -> Result<Option<Self>> {
         let mut files = Vec::new();
@@ -255,8 +267,8 @@ impl Writers {
 
     /// The writers of the files of [`CSV_FILES`], in that order.
     fn of(dir: &Path, files: Vec<PartFile>, vtk: Option<VtkSeries>) -> Self {
-        let [history, bonds, cracks, energy, walls] =
-            <[PartFile; 5]>::try_from(files).unwrap_or_else(|_| unreachable!("five files"));
+        let [history, bonds, cracks, energy, walls, removed] =
+            <[PartFile; 6]>::try_from(files).unwrap_or_else(|_| unreachable!("six files"));
         Self {
             dir: dir.to_path_buf(),
             history,
@@ -264,15 +276,40 @@ impl Writers {
             cracks,
             energy,
             walls,
+            removed,
             vtk,
             buf: String::with_capacity(1 << 16),
             rows: Rows::default(),
+            removed_seen: 0,
         }
     }
 
-    /// Sets which rows the per-step files get (before the first output).
-    pub fn set_rows(&mut self, rows: Rows) {
+    /// Sets which rows the per-step files get (before the first output), for the model `sim`.
+    pub fn set_rows(&mut self, rows: Rows, sim: &Simulation) {
         self.rows = rows;
+        self.removed_seen = sim.removed_count();
+    }
+
+    /// Matches the listed history balls to their indices again after balls were removed (a
+    /// removed ball's rows end).
+    fn follow_removals(&mut self, sim: &Simulation) {
+        if sim.removed_count() == self.removed_seen {
+            return;
+        }
+        self.removed_seen = sim.removed_count();
+        let Some(list) = &mut self.rows.history else {
+            return;
+        };
+        let index: std::collections::HashMap<u64, usize> = sim
+            .balls()
+            .id
+            .iter()
+            .enumerate()
+            .map(|(i, &id)| (id, i))
+            .collect();
+        let ids = &mut self.rows.history_ids;
+        ids.retain(|id| index.contains_key(id));
+        *list = ids.iter().map(|id| index[id]).collect();
     }
 
     /// Sets the VTK series.
@@ -289,6 +326,7 @@ impl Writers {
         prefix.push(',');
 
         // history.csv
+        self.follow_removals(sim);
         let b = sim.balls();
         let buf = &mut self.buf;
         buf.clear();
@@ -367,6 +405,7 @@ impl Writers {
             e.boundary_work,
             e.body_work,
             e.residual(),
+            e.removed,
         ];
         for (k, c) in terms.iter().enumerate() {
             if k > 0 {
@@ -401,8 +440,46 @@ impl Writers {
         Ok(())
     }
 
+    /// Appends what happened since the last call, the cracks (bonds broken) to `cracks.csv` and
+    /// the balls removed on leaving the domain to `removed.csv`, taking them from `sim`.
+    pub fn events(&mut self, sim: &mut Simulation) -> Result<()> {
+        let cracks = sim.take_cracks();
+        if !cracks.is_empty() {
+            self.cracks(&cracks)?;
+        }
+        let removed = sim.take_removed();
+        if !removed.is_empty() {
+            self.removed(&removed)?;
+        }
+        Ok(())
+    }
+
+    /// Appends the balls removed on leaving the domain to `removed.csv`.
+    fn removed(&mut self, removed: &[RemovedBall]) -> Result<()> {
+        let buf = &mut self.buf;
+        buf.clear();
+        for r in removed {
+            let _ = write!(buf, "{},", r.step);
+            num(buf, r.time);
+            let _ = write!(buf, ",{}", r.id);
+            for v in r
+                .position
+                .to_array()
+                .into_iter()
+                .chain(r.velocity.to_array())
+            {
+                buf.push(',');
+                num(buf, v);
+            }
+            buf.push(',');
+            num(buf, r.energy);
+            buf.push('\n');
+        }
+        self.removed.write(buf)
+    }
+
     /// Appends cracks (bonds broken during the last step) to `cracks.csv`.
-    pub fn cracks(&mut self, cracks: &[Crack]) -> Result<()> {
+    fn cracks(&mut self, cracks: &[Crack]) -> Result<()> {
         let buf = &mut self.buf;
         buf.clear();
         for c in cracks {
@@ -430,6 +507,7 @@ impl Writers {
             &mut self.cracks,
             &mut self.energy,
             &mut self.walls,
+            &mut self.removed,
         ] {
             f.flush()?;
         }
@@ -446,6 +524,7 @@ impl Writers {
             self.cracks,
             self.energy,
             self.walls,
+            self.removed,
         ] {
             let p = f.finish()?;
             files.push(rel(&self.dir, &p));

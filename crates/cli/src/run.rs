@@ -317,8 +317,13 @@ fn output_rows(scene: &Scene, sim: &Simulation) -> Result<Rows> {
             Some(rows)
         }
     };
+    let history_ids = match &history {
+        Some(list) => list.iter().map(|&i| sim.balls().id[i]).collect(),
+        None => Vec::new(),
+    };
     Ok(Rows {
         history,
+        history_ids,
         bonds: scene.output.bonds,
     })
 }
@@ -465,7 +470,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     let mut writers = match continued {
         Some(mut w) => {
             w.set_vtk(vtk);
-            w.set_rows(rows);
+            w.set_rows(rows, &sim);
             // The first leg wrote the rows of the checkpoint's step if it was an output step.
             if start_step % interval != 0 {
                 last_out = start_step - start_step % interval;
@@ -474,7 +479,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         }
         None => {
             let mut w = Writers::create(&dir, vtk)?;
-            w.set_rows(rows);
+            w.set_rows(rows, &sim);
             w.output(&sim)?;
             w
         }
@@ -523,7 +528,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         }
         if let Err(e) = sim.run(k) {
             progress.finish();
-            let _ = writers.cracks(&sim.take_cracks());
+            let _ = writers.events(&mut sim);
             let _ = writers.flush();
             return Err(anyhow!(e)).context(format!(
                 "the run stopped at step {}; partial output left as *.part in {}",
@@ -531,10 +536,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
                 dir.display()
             ));
         }
-        let cracks = sim.take_cracks();
-        if !cracks.is_empty() {
-            writers.cracks(&cracks)?;
-        }
+        writers.events(&mut sim)?;
         let step = sim.step_count();
         if step % interval == 0 {
             writers.output(&sim)?;
@@ -625,6 +627,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         "timestep": sim.dt(),
         "critical_timestep": critical,
         "crack_count": sim.crack_count(),
+        "removed_balls": sim.removed_count(),
         "neighbour_rebuilds": sim.state.rebuilds,
         "wall_time_s": wall_time,
         "steps_per_second": if wall_time > 0.0 { steps_run as f64 / wall_time } else { 0.0 },

@@ -137,6 +137,10 @@ pub struct DomainEntry {
     pub min: [f64; 3],
     /// Highest corner [m].
     pub max: [f64; 3],
+    /// What happens to a ball that leaves it: `"stop"` (the run stops with an error naming the
+    /// ball and the step) or `"remove"` (the ball is removed and logged in `removed.csv`).
+    #[serde(default)]
+    pub exit: soildem_engine::DomainExit,
 }
 
 fn default_local_damping() -> f64 {

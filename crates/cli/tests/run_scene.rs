@@ -78,9 +78,10 @@ fn two_ball_pull_writes_every_file_with_exact_headers() {
         ("cracks.csv", "step,time,id1,id2,x,y,z,mode,sigma,tau"),
         (
             "energy.csv",
-            "step,time,kinetic,contact_strain,bond_strain,slip,local_damping,dashpot,bond_break,boundary_work,body_work,residual",
+            "step,time,kinetic,contact_strain,bond_strain,slip,local_damping,dashpot,bond_break,boundary_work,body_work,residual,removed",
         ),
         ("walls.csv", "step,time,wall,fx,fy,fz,x,y,z"),
+        ("removed.csv", "step,time,id,x,y,z,vx,vy,vz,energy"),
     ];
     for (name, header) in headers {
         assert_eq!(first_line(&d.join(name)), header, "{name}");

@@ -19,16 +19,32 @@ pub enum Timestep {
     },
 }
 
-/// The box the balls live in (PFC's model domain with the `stop` condition): a ball whose centre
-/// leaves it stops the run with [`EngineError::OutsideDomain`]. Checked when the model is built and
-/// at every neighbour rebuild (a ball that leaves moves, and moving balls bring rebuilds: it is
-/// caught within about half a skin of the box), so it costs nothing between rebuilds.
+/// What happens to a ball whose centre leaves the model's [`Domain`] (PFC's domain condition).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum DomainExit {
+    /// The run stops with [`EngineError::OutsideDomain`] naming the ball and the step (PFC `stop`).
+    #[default]
+    Stop,
+    /// The ball is removed from the model with its contacts and bonds, and logged
+    /// ([`crate::sim::RemovedBall`]); the energy it takes is booked as `removed` (PFC `destroy`).
+    Remove,
+}
+
+/// The box the balls live in (PFC's model domain): a ball whose centre leaves it stops the run or
+/// is removed, as [`Domain::exit`] says. Checked at every neighbour rebuild (a ball that leaves
+/// moves, and moving balls bring rebuilds: it is caught within about half a skin of the box), so
+/// it costs nothing between rebuilds. When the model is built (or refreshed) every ball must lie
+/// inside it, whatever `exit` says.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub struct Domain {
     /// Lowest corner [m].
     pub min: DVec3,
     /// Highest corner [m].
     pub max: DVec3,
+    /// What happens to a ball that leaves the box during the run (default: stop).
+    #[serde(default)]
+    pub exit: DomainExit,
 }
 
 impl Domain {

@@ -25,6 +25,10 @@ pub struct Energy {
     pub boundary_work: f64,
     /// Work done by gravity and applied forces, accumulated [J].
     pub body_work: f64,
+    /// Energy taken by the balls removed on leaving the domain (their kinetic energy and the
+    /// strain energy of their contacts and bonds), accumulated [J].
+    #[serde(default)]
+    pub removed: f64,
     /// Stored + kinetic energy at the start of the run [J].
     pub initial: f64,
 }
@@ -35,10 +39,15 @@ impl Energy {
         self.kinetic + self.contact_strain + self.bond_strain
     }
 
-    /// Balance residual: (stored + kinetic + dissipated) − (initial + work in) [J]. Zero for an
-    /// exact integrator; for the leapfrog scheme it is O(Δt²).
+    /// Balance residual: (stored + kinetic + dissipated + removed) − (initial + work in) [J]. Zero
+    /// for an exact integrator; for the leapfrog scheme it is O(Δt²).
     pub fn residual(&self) -> f64 {
-        self.mechanical() + self.slip + self.local_damping + self.dashpot + self.bond_break
+        self.mechanical()
+            + self.slip
+            + self.local_damping
+            + self.dashpot
+            + self.bond_break
+            + self.removed
             - self.initial
             - self.boundary_work
             - self.body_work

@@ -27,6 +27,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod contacts;
 pub mod detect;
+pub mod domain;
 pub mod energy;
 pub mod error;
 pub mod huge;
@@ -49,8 +50,9 @@ pub mod wall_lanes;
 pub mod walls;
 
 pub use balls::{Balls, FIX_ROTATION, FIX_TRANSLATION};
-pub use config::{check_threads, Domain, EngineConfig, Timestep, MAX_THREADS};
+pub use config::{check_threads, Domain, DomainExit, EngineConfig, Timestep, MAX_THREADS};
 pub use contacts::{BallContact, WallContact};
+pub use domain::RemovedBall;
 pub use energy::Energy;
 pub use error::EngineError;
 pub use glam::DVec3;

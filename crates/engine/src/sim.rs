@@ -8,6 +8,7 @@ use crate::contacts::{
     INTACT, PREFETCH_ARENA,
 };
 use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts};
+use crate::domain::RemovedBall;
 use crate::energy::Energy;
 use crate::error::{invalid, EngineError};
 use crate::law::bond::{Bond, BondSlot, Crack};
@@ -47,6 +48,10 @@ pub struct State {
     pub cracks: Vec<Crack>,
     /// Total number of cracks so far.
     pub crack_count: u64,
+    /// Balls removed on leaving the domain, not yet taken by [`Simulation::take_removed`].
+    pub removed: Vec<RemovedBall>,
+    /// Total number of balls removed on leaving the domain so far.
+    pub removed_count: u64,
     /// Ball positions at the last neighbour rebuild [m].
     pub reference_positions: Vec<DVec3>,
     /// Wall reference points at the last rebuild [m].
@@ -132,6 +137,8 @@ impl Simulation {
             retired_bonds: Vec::new(),
             cracks: Vec::new(),
             crack_count: 0,
+            removed: Vec::new(),
+            removed_count: 0,
             max_displacement: 0.0,
             step: 0,
             time: 0.0,
@@ -336,82 +343,6 @@ impl Simulation {
         self.choose_timestep(false)
     }
 
-    /// The first ball (lowest index) whose centre lies outside the model's domain, as an error
-    /// ([`crate::config::Domain`]); nothing without a domain.
-    fn check_domain(&self) -> Result<(), EngineError> {
-        let s = &self.state;
-        let Some(d) = s.config.domain else {
-            return Ok(());
-        };
-        match s.balls.position.iter().position(|p| !d.contains(*p)) {
-            None => Ok(()),
-            Some(i) => Err(EngineError::OutsideDomain {
-                id: s.balls.id[i],
-                step: s.step,
-                position: s.balls.position[i],
-                min: d.min,
-                max: d.max,
-            }),
-        }
-    }
-
-    /// Keeps only the balls for which `keep[i]` is true; contacts and bonds of removed balls vanish.
-    pub fn retain_balls(&mut self, keep: &[bool]) -> Result<(), EngineError> {
-        let n = self.state.balls.len();
-        if keep.len() != n {
-            return Err(invalid(
-                "keep",
-                keep.len(),
-                &format!("one flag per ball ({n})"),
-            ));
-        }
-        let mut new_index = vec![u32::MAX; n];
-        let mut k = 0u32;
-        for i in 0..n {
-            if keep[i] {
-                new_index[i] = k;
-                k += 1;
-            }
-        }
-        self.state.balls.retain_indices(keep);
-        let s = &mut self.state;
-        let (mut contacts, mut bonds, mut tallies) = (Vec::new(), Vec::new(), Vec::new());
-        let mut coefficients = Vec::new();
-        let arenas = s.contacts.iter().zip(&s.bonds).zip(&s.tallies);
-        for (((c, b), t), q) in arenas.zip(&s.coefficients) {
-            let (a, bb) = (new_index[c.a as usize], new_index[c.b as usize]);
-            if a != u32::MAX && bb != u32::MAX {
-                let mut c = *c;
-                c.a = a;
-                c.b = bb;
-                contacts.push(c);
-                bonds.push(*b);
-                tallies.push(*t);
-                coefficients.push(*q);
-            }
-        }
-        s.contacts = contacts;
-        s.bonds = bonds;
-        s.tallies = tallies;
-        s.coefficients = coefficients;
-        s.wall_contacts
-            .retain(|c| new_index[c.ball as usize] != u32::MAX);
-        for c in &mut s.wall_contacts {
-            c.ball = new_index[c.ball as usize];
-        }
-        s.retired_bonds.retain(|(a, b, _)| {
-            new_index[*a as usize] != u32::MAX && new_index[*b as usize] != u32::MAX
-        });
-        for (a, b, _) in &mut s.retired_bonds {
-            *a = new_index[*a as usize];
-            *b = new_index[*b as usize];
-        }
-        s.balls.rehome_large();
-        s.reference_positions = crate::huge::copy(&s.balls.position);
-        self.rebuild();
-        self.choose_timestep(false)
-    }
-
     /// Advances `n` steps.
     pub fn run(&mut self, n: u64) -> Result<(), EngineError> {
         for _ in 0..n {
@@ -429,7 +360,7 @@ impl Simulation {
         {
             self.move_walls();
             if self.needs_rebuild() {
-                self.check_domain()?;
+                self.apply_domain()?;
                 self.rebuild();
                 if matches!(self.state.config.timestep, Timestep::Auto { .. })
                     || self.state.config.density_scaling
@@ -667,7 +598,7 @@ impl Simulation {
         crate::timestep::critical(&self.state)
     }
 
-    fn choose_timestep(&mut self, first: bool) -> Result<(), EngineError> {
+    pub(crate) fn choose_timestep(&mut self, first: bool) -> Result<(), EngineError> {
         let (crit, ball) = self.critical_timestep();
         let cfg = self.state.config.clone();
         match cfg.timestep {

@@ -353,6 +353,7 @@ fn a_ball_leaving_the_domain_stops_the_run_naming_it() {
     let domain = Domain {
         min: DVec3::new(-0.01, -0.01, -0.01),
         max: DVec3::new(0.01, 0.01, 0.01),
+        exit: DomainExit::Stop,
     };
     let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
     cfg.domain = Some(domain);
@@ -400,6 +401,7 @@ fn a_ball_leaving_the_domain_stops_the_run_naming_it() {
     flat.domain = Some(Domain {
         min: DVec3::ZERO,
         max: DVec3::new(1.0, 1.0, 0.0),
+        exit: DomainExit::Stop,
     });
     let e = Simulation::new(flat, ball(0.005, 0.0), vec![])
         .err()

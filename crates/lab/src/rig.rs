@@ -1,7 +1,7 @@
 //! Wall rigs: boxes of rectangular walls around a specimen.
 
 use glam::DVec3;
-use soildem_engine::{Domain, Wall, WallShape};
+use soildem_engine::{Domain, DomainExit, Wall, WallShape};
 
 /// Which faces of a box get walls.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -22,6 +22,7 @@ pub fn lab_domain(size: DVec3) -> Domain {
     Domain {
         min: -size,
         max: 2.0 * size,
+        exit: DomainExit::Stop,
     }
 }
 

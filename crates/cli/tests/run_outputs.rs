@@ -1,5 +1,6 @@
-//! `soildem run` writes the final packing (`packing.csv`), which a later scene's `[packing] file`
-//! reads back bit for bit: a pack settled by one scene is bonded and loaded by the next.
+//! Outputs of `soildem run` beyond the per-step files: the final packing (`packing.csv`), which a
+//! later scene's `[packing] file` reads back bit for bit (a pack settled by one scene is bonded
+//! and loaded by the next), and the balls a removing domain took out (`removed.csv`).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -185,4 +186,90 @@ fn the_final_packing_is_the_last_step_and_a_later_scene_starts_from_it() {
     );
     assert!(!err.contains("panicked"), "{err}");
     assert_eq!(read(&d.join("packing.csv")), packing);
+}
+
+#[test]
+fn a_removing_domain_logs_the_ball_ends_its_rows_and_books_its_energy() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Ball 41 thrown along +x at 10 m/s from x = 5 mm leaves x = 10 mm after about 500 steps;
+    // ball 42 stays at rest; both listed in the history.
+    let text = "[simulation]\ntimestep = 1.0e-6\nsteps = 2000\nlocal_damping = 0.0\n\
+                domain = { min = [-0.01, -0.01, -0.01], max = [0.01, 0.01, 0.01], exit = \"remove\" }\n\
+                [contact]\nkn = 1.0e5\nks = 5.0e4\n\
+                [[ball]]\nid = 41\nposition = [0.005, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\n\
+                velocity = [10.0, 0.0, 0.0]\n\
+                [[ball]]\nid = 42\nposition = [-0.005, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\n\
+                [output]\ninterval = 100\nhistory = [42, 41]\n";
+    let scene = write(tmp.path(), "throw.toml", text);
+    let o = soildem(&["run", scene.to_str().unwrap(), "--out", "o"], tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let d = tmp.path().join("o");
+    let removed = read(&d.join("removed.csv"));
+    let rows: Vec<&str> = removed.lines().collect();
+    assert_eq!(rows[0], "step,time,id,x,y,z,vx,vy,vz,energy");
+    assert_eq!(rows.len(), 2, "{removed}");
+    let f: Vec<&str> = rows[1].split(',').collect();
+    let step: u64 = f[0].parse().unwrap();
+    assert!((500..=520).contains(&step), "removed at step {step}");
+    assert_eq!(f[2], "41");
+    let (x, vx): (f64, f64) = (f[3].parse().unwrap(), f[6].parse().unwrap());
+    assert!(x > 0.01 && vx == 10.0, "{}", rows[1]);
+    // ½mv² of a 1 mm ball of 2,600 kg/m³ at 10 m/s.
+    let ek = 0.5 * 2600.0 * 4.0 / 3.0 * std::f64::consts::PI * 1e-9 * 100.0;
+    let energy: f64 = f[9].parse().unwrap();
+    assert!((energy / ek - 1.0).abs() < 1e-12, "{energy} J vs {ek} J");
+    // Ball 41's history rows end at its last output before the removal; ball 42's go on.
+    let history = read(&d.join("history.csv"));
+    let steps_of = |id: &str| -> Vec<u64> {
+        history
+            .lines()
+            .skip(1)
+            .filter(|l| l.split(',').nth(2) == Some(id))
+            .map(|l| l.split(',').next().unwrap().parse().unwrap())
+            .collect()
+    };
+    assert_eq!(steps_of("42").len(), 21);
+    let last = *steps_of("41").last().unwrap();
+    assert!(
+        last < step && step - last <= 100,
+        "last row at {last}, removed at {step}"
+    );
+    // energy.csv books it: at the end, removed = its energy and the residual stays small.
+    let energy_csv = read(&d.join("energy.csv"));
+    let header: Vec<&str> = energy_csv.lines().next().unwrap().split(',').collect();
+    let end: Vec<f64> = energy_csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let col = |name: &str| end[header.iter().position(|h| *h == name).unwrap()];
+    assert_eq!(col("removed"), energy);
+    assert_eq!(col("kinetic"), 0.0);
+    assert!(
+        col("residual").abs() < 1e-12 * energy,
+        "residual {}",
+        col("residual")
+    );
+    let run: serde_json::Value = serde_json::from_str(&read(&d.join("run.json"))).unwrap();
+    assert_eq!(run["removed_balls"], 1);
+    assert_eq!(run["balls"], 1);
+    assert_eq!(run["scene"]["simulation"]["domain"]["exit"], "remove");
+    assert!(read(&d.join("packing.csv"))
+        .lines()
+        .skip(1)
+        .all(|l| l.starts_with("42,")));
+    // A misspelled rule is refused, naming the allowed ones.
+    let bad = write(
+        tmp.path(),
+        "bad.toml",
+        &text.replace("\"remove\"", "\"delete\""),
+    );
+    let o = soildem(&["run", bad.to_str().unwrap(), "--out", "b"], tmp.path());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("`stop`") && err.contains("`remove`"),
+        "{err}"
+    );
 }

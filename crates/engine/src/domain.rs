@@ -1,0 +1,203 @@
+//! The model's domain (PFC's model domain and its condition, [`crate::config::Domain`]): a ball
+//! whose centre leaves the box stops the run, or is removed with its contacts and bonds and logged
+//! as a [`RemovedBall`]; and the removal of balls by hand ([`Simulation::retain_balls`]).
+
+use crate::config::DomainExit;
+use crate::contacts::HAS_BOND;
+use crate::error::{invalid, EngineError};
+use crate::sim::Simulation;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// A ball removed from the model because its centre left the domain ([`DomainExit::Remove`]).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct RemovedBall {
+    /// Step at which it was removed (the steps done when the neighbour rebuild found it outside).
+    pub step: u64,
+    /// Time at which it was removed [s].
+    pub time: f64,
+    /// Ball identifier.
+    pub id: u64,
+    /// Centre when removed [m].
+    pub position: DVec3,
+    /// Velocity when removed [m/s].
+    pub velocity: DVec3,
+    /// Energy it took from the model [J]: its kinetic energy ½mv² + ½Iω² and the strain energy of
+    /// its contacts and bonds (booked in [`crate::energy::Energy::removed`]).
+    pub energy: f64,
+}
+
+impl Simulation {
+    /// The first ball (lowest index) whose centre lies outside the model's domain, as an error;
+    /// nothing without a domain. Whatever the domain's exit rule (a model is built inside it).
+    pub(crate) fn check_domain(&self) -> Result<(), EngineError> {
+        let s = &self.state;
+        let Some(d) = s.config.domain else {
+            return Ok(());
+        };
+        match s.balls.position.iter().position(|p| !d.contains(*p)) {
+            None => Ok(()),
+            Some(i) => Err(EngineError::OutsideDomain {
+                id: s.balls.id[i],
+                step: s.step,
+                position: s.balls.position[i],
+                min: d.min,
+                max: d.max,
+            }),
+        }
+    }
+
+    /// The domain's exit rule at a neighbour rebuild (before the new contacts are detected): an
+    /// error for a ball outside ([`DomainExit::Stop`]), or its removal ([`DomainExit::Remove`]).
+    pub(crate) fn apply_domain(&mut self) -> Result<(), EngineError> {
+        let Some(d) = self.state.config.domain else {
+            return Ok(());
+        };
+        if d.exit == DomainExit::Stop {
+            return self.check_domain();
+        }
+        let keep: Vec<bool> = self
+            .state
+            .balls
+            .position
+            .iter()
+            .map(|p| d.contains(*p))
+            .collect();
+        if keep.iter().all(|&k| k) {
+            return Ok(());
+        }
+        let taken = self.energy_of(&keep);
+        let s = &mut self.state;
+        let b = &s.balls;
+        for (i, _) in keep.iter().enumerate().filter(|(_, k)| !**k) {
+            s.removed.push(RemovedBall {
+                step: s.step,
+                time: s.time,
+                id: b.id[i],
+                position: b.position[i],
+                velocity: b.velocity[i],
+                energy: taken[i],
+            });
+            s.removed_count += 1;
+            s.energy.removed += taken[i];
+        }
+        self.drop_balls(&keep);
+        Ok(())
+    }
+
+    /// The energy each ball with `keep[i]` false would take with it [J]: its kinetic energy (the
+    /// inertial masses, as the kinetic term) and the strain energy of its contacts and bonds (a
+    /// contact between two such balls is booked on its end1). 0 for the balls kept.
+    fn energy_of(&self, keep: &[bool]) -> Vec<f64> {
+        let s = &self.state;
+        let b = &s.balls;
+        let mut e: Vec<f64> = (0..b.len())
+            .map(|i| match keep[i] {
+                true => 0.0,
+                false => {
+                    0.5 * b.inertial_mass[i] * b.velocity[i].length_squared()
+                        + 0.5 * b.inertial_inertia[i] * b.angular_velocity[i].length_squared()
+                }
+            })
+            .collect();
+        for ((c, bond), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
+            let (ia, ib) = (c.a as usize, c.b as usize);
+            let Some(i) = [ia, ib].into_iter().find(|&i| !keep[i]) else {
+                continue;
+            };
+            e[i] += c.strain_energy(q);
+            if let (true, Some(m)) = (c.flags & HAS_BOND != 0, &s.config.bond) {
+                e[i] += c.bond(bond, Some(m), &b.radius).strain_energy(m);
+            }
+        }
+        for c in s.wall_contacts.iter().filter(|c| !keep[c.ball as usize]) {
+            e[c.ball as usize] += c.strain_energy();
+        }
+        e
+    }
+
+    /// Keeps only the balls for which `keep[i]` is true; contacts and bonds of removed balls vanish
+    /// (the energy their contacts dissipated stays in the slip and dashpot terms).
+    pub fn retain_balls(&mut self, keep: &[bool]) -> Result<(), EngineError> {
+        let n = self.state.balls.len();
+        if keep.len() != n {
+            return Err(invalid(
+                "keep",
+                keep.len(),
+                &format!("one flag per ball ({n})"),
+            ));
+        }
+        self.drop_balls(keep);
+        self.rebuild();
+        self.choose_timestep(false)
+    }
+
+    /// [`Simulation::retain_balls`] without the rebuild and the timestep.
+    fn drop_balls(&mut self, keep: &[bool]) {
+        let n = self.state.balls.len();
+        let mut new_index = vec![u32::MAX; n];
+        let mut k = 0u32;
+        for i in 0..n {
+            if keep[i] {
+                new_index[i] = k;
+                k += 1;
+            }
+        }
+        self.state.balls.retain_indices(keep);
+        let s = &mut self.state;
+        let (mut contacts, mut bonds, mut tallies) = (Vec::new(), Vec::new(), Vec::new());
+        let mut coefficients = Vec::new();
+        let arenas = s.contacts.iter().zip(&s.bonds).zip(&s.tallies);
+        for (((c, b), t), q) in arenas.zip(&s.coefficients) {
+            let (a, bb) = (new_index[c.a as usize], new_index[c.b as usize]);
+            if a != u32::MAX && bb != u32::MAX {
+                let mut c = *c;
+                c.a = a;
+                c.b = bb;
+                contacts.push(c);
+                bonds.push(*b);
+                tallies.push(*t);
+                coefficients.push(*q);
+            } else {
+                s.retired_energy.0 += t.slip;
+                s.retired_energy.1 += t.dashpot;
+            }
+        }
+        s.contacts = contacts;
+        s.bonds = bonds;
+        s.tallies = tallies;
+        s.coefficients = coefficients;
+        for c in s
+            .wall_contacts
+            .iter()
+            .filter(|c| new_index[c.ball as usize] == u32::MAX)
+        {
+            s.retired_energy.0 += c.slip_energy;
+            s.retired_energy.1 += c.dashpot_energy;
+        }
+        s.wall_contacts
+            .retain(|c| new_index[c.ball as usize] != u32::MAX);
+        for c in &mut s.wall_contacts {
+            c.ball = new_index[c.ball as usize];
+        }
+        s.retired_bonds.retain(|(a, b, _)| {
+            new_index[*a as usize] != u32::MAX && new_index[*b as usize] != u32::MAX
+        });
+        for (a, b, _) in &mut s.retired_bonds {
+            *a = new_index[*a as usize];
+            *b = new_index[*b as usize];
+        }
+        s.balls.rehome_large();
+        s.reference_positions = crate::huge::copy(&s.balls.position);
+    }
+
+    /// Total number of balls removed on leaving the domain so far.
+    pub fn removed_count(&self) -> u64 {
+        self.state.removed_count
+    }
+
+    /// Takes the balls removed on leaving the domain since the last call.
+    pub fn take_removed(&mut self) -> Vec<RemovedBall> {
+        std::mem::take(&mut self.state.removed)
+    }
+}
