@@ -189,8 +189,7 @@ pub fn resolve(dir: &Path, file: &str) -> PathBuf {
     }
 }
 
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+/// One row of a packing CSV.
 struct PackRow {
     id: u64,
     x: f64,
@@ -203,24 +202,62 @@ struct PackRow {
 /// `density` [kg/m³] to `balls`, at rest and free; returns the number read.
 pub fn load_packing(path: &Path, density: f64, balls: &mut Balls) -> Result<usize> {
     let ctx = || format!("packing file {}", path.display());
-    let file = std::fs::File::open(path).with_context(|| format!("cannot open {}", ctx()))?;
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_reader(std::io::BufReader::new(file));
-    let headers = rdr.headers().with_context(ctx)?.clone();
+    let meta = std::fs::metadata(path).with_context(|| format!("cannot open {}", ctx()))?;
+    if !meta.is_file() {
+        bail!("{}: not a regular file", ctx());
+    }
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", ctx()))?;
+    // Lines numbered as in the file; blank lines and `#` comments skipped.
+    let mut rows = text
+        .lines()
+        .enumerate()
+        .map(|(k, l)| (k + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
     let want = ["id", "x", "y", "z", "radius"];
-    if headers.iter().collect::<Vec<_>>() != want {
+    let header: Vec<&str> = rows
+        .next()
+        .map_or(Vec::new(), |(_, l)| l.split(',').map(str::trim).collect());
+    if header != want {
         bail!(
             "{}: header is `{}`, expected `id,x,y,z,radius`",
             ctx(),
-            headers.iter().collect::<Vec<_>>().join(",")
+            header.join(",")
         );
     }
     let mut n = 0;
-    for (k, row) in rdr.deserialize::<PackRow>().enumerate() {
-        let line = k + 2;
-        let r = row.with_context(|| format!("{}: line {line}", ctx()))?;
+    for (line, l) in rows {
+        let rec: Vec<&str> = l.split(',').map(str::trim).collect();
+        if rec.len() != want.len() {
+            bail!(
+                "{}: line {line}: {} fields, expected 5 (id,x,y,z,radius)",
+                ctx(),
+                rec.len()
+            );
+        }
+        let id: u64 = rec[0].parse().map_err(|_| {
+            anyhow::anyhow!(
+                "{}: line {line}: `id` = `{}` is not a ball id (allowed: an integer >= 0)",
+                ctx(),
+                rec[0]
+            )
+        })?;
+        let mut v = [0.0; 4];
+        for (k, name) in want[1..].iter().enumerate() {
+            v[k] = rec[k + 1].parse().map_err(|_| {
+                anyhow::anyhow!(
+                    "{}: line {line}: ball {id}: `{name}` = `{}` is not a number",
+                    ctx(),
+                    rec[k + 1]
+                )
+            })?;
+        }
+        let r = PackRow {
+            id,
+            x: v[0],
+            y: v[1],
+            z: v[2],
+            radius: v[3],
+        };
         if !(r.radius.is_finite() && r.radius > 0.0) {
             bail!(
                 "{}: line {line}: ball {}: `radius` = {} (allowed: > 0 m)",
@@ -231,9 +268,12 @@ pub fn load_packing(path: &Path, density: f64, balls: &mut Balls) -> Result<usiz
         }
         if !(r.x.is_finite() && r.y.is_finite() && r.z.is_finite()) {
             bail!(
-                "{}: line {line}: ball {}: position is not finite",
+                "{}: line {line}: ball {}: position [{}, {}, {}] is not finite",
                 ctx(),
-                r.id
+                r.id,
+                r.x,
+                r.y,
+                r.z
             );
         }
         balls.push(r.id, DVec3::new(r.x, r.y, r.z), r.radius, density);

@@ -83,7 +83,7 @@ pub fn clear_old_outputs(dir: &Path, frames: bool) -> Result<()> {
     if let Ok(entries) = std::fs::read_dir(&vtk) {
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
-            let frame = ["balls_", "bonds_", "walls_"]
+            let frame = ["balls_", "bonds_", "walls_", "contacts_"]
                 .iter()
                 .any(|p| name.starts_with(p));
             if frame && name.ends_with(".vtp") {

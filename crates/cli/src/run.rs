@@ -274,7 +274,7 @@ fn model_summary(sim: &Simulation, bonds: usize, critical: f64) -> String {
     let critical = if critical.is_finite() {
         format!("{critical:.4e} s")
     } else {
-        "none: no free ball".into()
+        "none: no free ball with a stiffness to limit it".into()
     };
     format!(
         "{} balls, {} walls, {bonds} bonds, dt = {:.4e} s (critical {critical})",

@@ -7,7 +7,7 @@
 //! The reference is `docs/scene-files.md`.
 
 use anyhow::{Context, Result};
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 use std::path::Path;
 
 /// A whole scene file.
@@ -103,7 +103,7 @@ pub struct SimulationSection {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub steps: Option<u64>,
     /// Gravitational acceleration g [m/s²] (default [0, 0, 0]).
-    #[serde(default)]
+    #[serde(deserialize_with = "three", default)]
     pub gravity: [f64; 3],
     /// Local damping coefficient α, 0 ≤ α < 1 [-] (default 0.7).
     #[serde(default = "default_local_damping")]
@@ -134,8 +134,10 @@ pub struct SimulationSection {
 #[serde(deny_unknown_fields)]
 pub struct DomainEntry {
     /// Lowest corner [m].
+    #[serde(deserialize_with = "three")]
     pub min: [f64; 3],
     /// Highest corner [m].
+    #[serde(deserialize_with = "three")]
     pub max: [f64; 3],
     /// What happens to a ball that leaves it: `"stop"` (the run stops with an error naming the
     /// ball and the step) or `"remove"` (the ball is removed and logged in `removed.csv`).
@@ -278,16 +280,17 @@ pub struct BallEntry {
     /// Identifier, unique among all balls [-].
     pub id: u64,
     /// Centre [m].
+    #[serde(deserialize_with = "three")]
     pub position: [f64; 3],
     /// Radius R > 0 [m].
     pub radius: f64,
     /// Solid density ρ > 0 [kg/m³].
     pub density: f64,
     /// Initial velocity [m/s] (default 0).
-    #[serde(default)]
+    #[serde(deserialize_with = "three", default)]
     pub velocity: [f64; 3],
     /// Initial angular velocity [rad/s] (default 0).
-    #[serde(default)]
+    #[serde(deserialize_with = "three", default)]
     pub angular_velocity: [f64; 3],
     /// Hold velocity and angular velocity at their given values (default false).
     #[serde(default)]
@@ -299,7 +302,7 @@ pub struct BallEntry {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fix_rotation: Option<bool>,
     /// Constant external force on the ball [N] (default 0).
-    #[serde(default)]
+    #[serde(deserialize_with = "three", default)]
     pub applied_force: [f64; 3],
 }
 
@@ -322,15 +325,28 @@ pub struct WallEntry {
     /// Geometry kind.
     pub kind: WallKind,
     /// A point of the plane [m] (`plane`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub point: Option<[f64; 3]>,
     /// Normal towards the balls [-], normalised on input.
+    #[serde(deserialize_with = "three")]
     pub normal: [f64; 3],
     /// Centre [m] (`rectangle`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub center: Option<[f64; 3]>,
     /// In-plane axis u [-] (`rectangle`); projected onto the plane and normalised.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub axis_u: Option<[f64; 3]>,
     /// Half size along u [m] (`rectangle`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -346,7 +362,7 @@ pub struct WallEntry {
     #[serde(default)]
     pub friction: f64,
     /// Prescribed velocity [m/s] (default 0); with a servo only its in-plane part is used.
-    #[serde(default)]
+    #[serde(deserialize_with = "three", default)]
     pub velocity: [f64; 3],
     /// Optional servo along the normal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -552,4 +568,16 @@ mod tests {
         let e = Scene::parse(&format!("{MIN}{w}")).unwrap_err();
         assert!(e.to_string().contains("servo.area"), "{e}");
     }
+}
+
+/// A vector [x, y, z]: exactly three numbers (a longer array is an error, not cut short).
+fn three<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    <[f64; 3]>::try_from(v.as_slice())
+        .map_err(|_| serde::de::Error::invalid_length(v.len(), &"three numbers [x, y, z]"))
+}
+
+/// An optional vector [x, y, z] (see [`three`]).
+fn three_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 3]>, D::Error> {
+    three(d).map(Some)
 }

@@ -40,7 +40,8 @@ impl Energy {
     }
 
     /// Balance residual: (stored + kinetic + dissipated + removed) − (initial + work in) [J]. Zero
-    /// for an exact integrator; for the leapfrog scheme it is O(Δt²).
+    /// for an exact integrator; for the leapfrog scheme it is O(Δt²), and O(Δt) with dashpots
+    /// (their work is summed from the half-step velocities).
     pub fn residual(&self) -> f64 {
         self.mechanical()
             + self.slip

@@ -55,6 +55,15 @@ pub enum EngineError {
         /// Ball that limits it.
         ball: u64,
     },
+    /// The critical timestep is zero (or too small to be a 64-bit number): a stiffness so large
+    /// that the stiffness sum of a ball's contacts overflows, or dwarfs its mass.
+    #[error("the critical timestep is {critical:e} s (limited by ball {ball}): the stiffness sum of its contacts overflows or dwarfs its mass; check the stiffnesses (`contact.kn`, `contact.ks`, `contact.emod` / `contact.kratio`, the walls' `kn`, `ks`, `bond.kn`, `bond.ks`, `bond.radius_multiplier`) and the ball's radius and density")]
+    VanishingTimestep {
+        /// Critical Δt [s].
+        critical: f64,
+        /// Ball that limits it.
+        ball: u64,
+    },
     /// A ball's state stopped being finite.
     #[error("non-finite {quantity} on ball {id} at step {step}: the run is unstable (timestep too large or bad input)")]
     NonFinite {

@@ -259,6 +259,9 @@ struct ShearProgress {
     cracks: Vec<Crack>,
     /// Number of the next record.
     k_out: u64,
+    /// The output interval under way when a checkpoint was saved inside it: its target
+    /// displacement [m], its steps and the steps done (so that a resumed test runs the same steps).
+    interval: Option<(f64, u64, u64)>,
     max_servo_error: f64,
     sum_servo_error: f64,
     servo_checks: u64,
@@ -544,15 +547,20 @@ pub fn run_shear_test_from(
     let t0 = c.time;
     let (d_max, dd) = (cfg.shear_displacement, cfg.output_interval);
     loop {
-        let delta = rig.shear_displacement(&sim);
-        if delta >= d_max * (1.0 - 1e-9) {
-            break;
-        }
-        let target = (p.k_out as f64 * dd).min(d_max);
-        let steps = (((target - delta) / (cfg.shear_velocity * sim.dt())) - 1e-6)
-            .ceil()
-            .max(1.0) as u64;
-        let mut done = 0;
+        let (target, steps, mut done) = match p.interval.take() {
+            Some(under_way) => under_way,
+            None => {
+                let delta = rig.shear_displacement(&sim);
+                if delta >= d_max * (1.0 - 1e-9) {
+                    break;
+                }
+                let target = (p.k_out as f64 * dd).min(d_max);
+                let steps = (((target - delta) / (cfg.shear_velocity * sim.dt())) - 1e-6)
+                    .ceil()
+                    .max(1.0) as u64;
+                (target, steps, 0)
+            }
+        };
         while done < steps {
             let k = SERVO_CHECK_STEPS.min(steps - done);
             sim.run(k)?;
@@ -561,6 +569,16 @@ pub fn run_shear_test_from(
             p.max_servo_error = p.max_servo_error.max(e);
             p.sum_servo_error += e;
             p.servo_checks += 1;
+            if done < steps {
+                // Between records too (an output interval may take hours at a slow speed): the
+                // progress, and a checkpoint that resumes inside the interval.
+                observer.progress("shearing", (rig.shear_displacement(&sim) / d_max).min(1.0));
+                p.interval = Some((target, steps, done));
+                resume::offer(observer, "shearing", sim.step_count(), || {
+                    save(&mut p, &rig, &sim)
+                })?;
+                p.interval = None;
+            }
         }
         if rig.shear_displacement(&sim) >= target * (1.0 - 1e-9) {
             p.k_out += 1;

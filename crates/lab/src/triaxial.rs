@@ -398,6 +398,9 @@ struct Loading {
     history: Vec<TriaxialRecord>,
     /// Index of the peak deviator in `history`.
     peak: usize,
+    /// The output interval under way when a checkpoint was saved inside it: its steps and the
+    /// steps done (so that a resumed test runs the same steps).
+    interval: Option<(u64, u64)>,
 }
 
 /// What a triaxial test has done so far, beyond the engine's state: saved in its checkpoints.
@@ -545,6 +548,7 @@ pub fn run_triaxial_test_from(
             inertial_density: rig.inertial_density(),
             history: Vec::new(),
             peak: 0,
+            interval: None,
         });
     }
     let mut ld = p.loading.take().expect("loading after consolidation");
@@ -581,15 +585,39 @@ pub fn run_triaxial_test_from(
     }
     // Strain-driven: ε_a grows by ε̇_a·Δt per step (Δt may change at rebuilds with automatic steps).
     let end = cfg.final_axial_strain;
+    // Pieces of an output interval between which the progress is reported and a checkpoint
+    // offered: whole numbers of servo-area updates, so that the pieces run the same steps as one.
+    let piece = rig.servo.area_interval * (100 / rig.servo.area_interval).max(1);
     loop {
         let eps = ld.history.last().map_or(0.0, |r| r.axial_strain);
-        let step_strain = strain_rate * rig.sim.dt();
-        if eps >= end - 0.5 * step_strain {
-            break;
+        let (steps, mut done) = match ld.interval.take() {
+            Some(under_way) => under_way,
+            None => {
+                let step_strain = strain_rate * rig.sim.dt();
+                if eps >= end - 0.5 * step_strain {
+                    break;
+                }
+                let per_output = (cfg.output_interval / step_strain).round().max(1.0);
+                let left = ((end - eps) / step_strain).round().max(1.0);
+                (per_output.min(left) as u64, 0)
+            }
+        };
+        while steps - done > piece {
+            rig.run(piece)?;
+            done += piece;
+            let strain = eps + done as f64 * strain_rate * rig.sim.dt();
+            observer.progress("loading", (strain / cfg.final_axial_strain).min(1.0));
+            ld.interval = Some((steps, done));
+            resume::offer(observer, "loading", rig.sim.step_count(), || {
+                let now = TriaxialProgress {
+                    loading: Some(ld.clone()),
+                    ..p.clone()
+                };
+                resume::encode(&identity, &now, &rig.sim)
+            })?;
+            ld.interval = None;
         }
-        let per_output = (cfg.output_interval / step_strain).round().max(1.0);
-        let left = ((end - eps) / step_strain).round().max(1.0);
-        rig.run(per_output.min(left) as u64)?;
+        rig.run(steps - done)?;
         p.tally.take(&mut rig.sim);
         let now = rig.cell();
         let r = record(&rig, &p.tally, &now);

@@ -91,6 +91,7 @@ impl Default for TriaxialConsolidation {
 #[serde(deny_unknown_fields, default)]
 pub struct TriaxialConfig {
     /// Specimen box L_x × L_y × H, H along z (axial) [m]. Default 0.5 × 0.5 × 1.0.
+    #[serde(deserialize_with = "de_size")]
     pub size: DVec3,
     /// Specimen generation (missing keys take the triaxial defaults, not the direct-shear ones).
     #[serde(deserialize_with = "de_specimen")]
@@ -262,7 +263,7 @@ impl TriaxialConfig {
         };
         let pos = |v: f64| v.is_finite() && v > 0.0;
         if !(self.size.is_finite() && self.size.min_element() > 0.0) {
-            return bad("size", &self.size, "three lengths > 0 m");
+            return bad("size", &self.size.to_array(), "three lengths > 0 m");
         }
         self.specimen.validate()?;
         self.material.validate()?;
@@ -356,4 +357,12 @@ impl TriaxialConfig {
         }
         Ok(())
     }
+}
+
+/// `size`: exactly three numbers (a longer array is an error, not cut short).
+fn de_size<'de, D: Deserializer<'de>>(d: D) -> Result<DVec3, D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    <[f64; 3]>::try_from(v.as_slice())
+        .map(DVec3::from_array)
+        .map_err(|_| D::Error::invalid_length(v.len(), &"three numbers [L_x, L_y, H]"))
 }

@@ -101,11 +101,9 @@ fn a_shear_test_resumed_from_any_phase_ends_as_the_uninterrupted_one() {
         whole.history.len()
     );
     let c = count.consolidation_offers.expect("a snapshot");
-    assert!(
-        c > 10 && count.offers == c + 10,
-        "{c} + {} offers",
-        count.offers - c
-    );
+    // Offers at every record and, between records, at every servo check.
+    let shearing = count.offers - c;
+    assert!(c > 10 && shearing > 10 * 3, "{c} + {shearing} offers");
 
     // Saving and going on changes nothing.
     let mut saver = Stopper {
@@ -116,8 +114,16 @@ fn a_shear_test_resumed_from_any_phase_ends_as_the_uninterrupted_one() {
     assert!(saver.saves > 3);
     assert_eq!(saved, whole);
 
-    // Stopped in the consolidation, at the first shearing record, and late in the shearing.
-    for k in [c / 2, c, c + 1, count.offers - 1, count.offers] {
+    // Stopped in the consolidation, at the first shearing record, inside an output interval,
+    // and late in the shearing.
+    for k in [
+        c / 2,
+        c,
+        c + 1,
+        c + shearing / 2,
+        count.offers - 1,
+        count.offers,
+    ] {
         let mut first = Stopper::stop_at(k);
         let e = run_shear_test_from(&spec, &cfg, sigma, &mut first, None).unwrap_err();
         assert!(matches!(e, LabError::Interrupted { .. }), "{e}");
@@ -194,11 +200,12 @@ fn a_triaxial_test_resumed_from_any_phase_ends_as_the_uninterrupted_one() {
     let mut count = Stopper::default();
     let whole = run_triaxial_test_from(&spec, &cfg, sigma3, &mut count, None).expect("test");
     let c = count.consolidation_offers.expect("a snapshot");
+    // Offers at every record and, inside an output interval, about every 100 steps.
+    let loading = count.offers - c;
     assert!(
-        whole.history.len() > 10 && c >= 2 && count.offers == c + whole.history.len() - 1,
-        "{} records, {c} + {} offers",
+        whole.history.len() > 10 && c >= 2 && loading >= whole.history.len() - 1,
+        "{} records, {c} + {loading} offers",
         whole.history.len(),
-        count.offers - c
     );
     let mut saver = Stopper {
         save_every: Some(3),
@@ -209,7 +216,7 @@ fn a_triaxial_test_resumed_from_any_phase_ends_as_the_uninterrupted_one() {
         whole
     );
     assert!(saver.saves > 3);
-    for k in [1, c, c + 1, count.offers - 1, count.offers] {
+    for k in [1, c, c + 1, c + loading / 2, count.offers - 1, count.offers] {
         let mut first = Stopper::stop_at(k);
         let e = run_triaxial_test_from(&spec, &cfg, sigma3, &mut first, None).unwrap_err();
         assert!(matches!(e, LabError::Interrupted { .. }), "{e}");
@@ -220,6 +227,28 @@ fn a_triaxial_test_resumed_from_any_phase_ends_as_the_uninterrupted_one() {
                 .expect("resumed test");
         assert_eq!(resumed, whole, "stopped at offer {k}");
         assert_eq!(second.snapshots, count.snapshots, "after offer {k}");
+    }
+    // Output intervals of several thousand steps: offers inside them too, and a test stopped at
+    // one resumes inside the interval.
+    let mut long = cfg.clone();
+    long.output_interval *= 8.0;
+    let mut count = Stopper::default();
+    let whole = run_triaxial_test_from(&spec, &long, sigma3, &mut count, None).expect("test");
+    let c = count.consolidation_offers.expect("a snapshot");
+    let loading = count.offers - c;
+    assert!(
+        loading > 2 * (whole.history.len() - 1),
+        "{} records, {loading} offers",
+        whole.history.len()
+    );
+    for k in [c + 1, c + loading / 2 + 1] {
+        let mut first = Stopper::stop_at(k);
+        run_triaxial_test_from(&spec, &long, sigma3, &mut first, None).unwrap_err();
+        let bytes = first.saved.expect("a checkpoint");
+        let resumed =
+            run_triaxial_test_from(&spec, &long, sigma3, &mut Silent, Some((&bytes, here())))
+                .expect("resumed test");
+        assert_eq!(resumed, whole, "stopped at offer {k}");
     }
     // Another test's checkpoint is refused.
     let mut first = Stopper::stop_at(1);
