@@ -219,6 +219,52 @@ fn output_dir(opts: &RunOptions, scene: &Scene) -> PathBuf {
     Path::new("out").join(stem)
 }
 
+/// With a fixed timestep (and no density scaling), the critical timestep looked at again at every
+/// output: contacts that form during the run (a pack settling) lower it, and a run whose Δt
+/// comes to exceed it is told so, once.
+struct TimestepWatch {
+    /// The smallest critical timestep seen [s] (at the start and at the outputs); `None` when not
+    /// watched (automatic timestep or density scaling) or no ball limits it.
+    least: Option<f64>,
+    watched: bool,
+    warned: bool,
+}
+
+impl TimestepWatch {
+    fn new(sim: &Simulation, critical: f64) -> Self {
+        let c = &sim.state.config;
+        let watched = matches!(c.timestep, Timestep::Fixed(_)) && !c.density_scaling;
+        Self {
+            least: (watched && critical.is_finite()).then_some(critical),
+            watched,
+            warned: false,
+        }
+    }
+
+    fn look(&mut self, sim: &Simulation, quiet: bool) {
+        if !self.watched {
+            return;
+        }
+        let (crit, ball) = sim.critical_timestep();
+        if crit.is_finite() && self.least.is_none_or(|l| crit < l) {
+            self.least = Some(crit);
+        }
+        if crit < sim.dt() && !self.warned {
+            self.warned = true;
+            if !quiet {
+                eprintln!(
+                    "warning: at step {} the critical timestep fell to {crit:.4e} s (ball {}), below \
+                     `simulation.timestep` = {:.4e} s: contacts formed since the start; the run may \
+                     become unstable (a smaller timestep or \"auto\" avoids it)",
+                    sim.step_count(),
+                    ball.map_or(0, |i| sim.balls().id[i]),
+                    sim.dt()
+                );
+            }
+        }
+    }
+}
+
 /// Stops a run whose `[packing] file` `input` is the final packing it would write into `dir` (it
 /// would remove that file at its start and overwrite it at its end).
 fn refuse_overwrite(input: &Path, dir: &Path) -> Result<()> {
@@ -511,6 +557,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             dir.display()
         );
     }
+    let mut watch = TimestepWatch::new(&sim, critical);
     let mut progress = Progress::new(total, opts.quiet);
     let start_time = sim.time();
     let t0 = Instant::now();
@@ -539,6 +586,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         writers.events(&mut sim)?;
         let step = sim.step_count();
         if step % interval == 0 {
+            watch.look(&sim, opts.quiet);
             writers.output(&sim)?;
             // Flushed at every output, so that what a killed run leaves is readable up to there.
             writers.flush()?;
@@ -626,6 +674,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         "final_time": sim.time(),
         "timestep": sim.dt(),
         "critical_timestep": critical,
+        "critical_timestep_min": watch.least,
         "crack_count": sim.crack_count(),
         "removed_balls": sim.removed_count(),
         "neighbour_rebuilds": sim.state.rebuilds,

@@ -1,0 +1,139 @@
+//! Bad scene input found by probing `soildem run --check`: each is refused with a message naming
+//! the key or the line, never run, never a hang.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_soildem");
+
+fn check(dir: &Path, scene: &str) -> Output {
+    std::fs::write(dir.join("s.toml"), scene).unwrap();
+    Command::new(BIN)
+        .args(["run", "--check", "s.toml"])
+        .current_dir(dir)
+        .output()
+        .expect("run soildem")
+}
+
+/// Runs `--check` on a scene expected to be refused; returns its stderr.
+fn refused(dir: &Path, scene: &str) -> String {
+    let o = check(dir, scene);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("error:") && !err.contains("panicked"), "{err}");
+    err
+}
+
+const BALL: &str =
+    "[[ball]]\nid = 1\nposition = [0.0, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\n";
+
+#[test]
+fn a_stiffness_that_makes_the_critical_timestep_vanish_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    // kn = 1e308: the ball's stiffness sum overflows, √(m/K) = 0; an automatic timestep of 0
+    // would never reach the duration.
+    let scene =
+        format!("[simulation]\nduration = 0.01\n[contact]\nkn = 1.0e308\nks = 1.0e308\n{BALL}");
+    let err = refused(tmp.path(), &scene);
+    assert!(
+        err.contains("the critical timestep is 0e0 s (limited by ball 1)")
+            && err.contains("`contact.kn`"),
+        "{err}"
+    );
+    // A modulus as large, with the deformability convention.
+    let scene = scene.replace(
+        "kn = 1.0e308\nks = 1.0e308",
+        "convention = \"deformability\"\nemod = 1.0e308\nkratio = 1.0e-300",
+    );
+    assert!(refused(tmp.path(), &scene).contains("critical timestep is 0e0 s"));
+}
+
+#[test]
+fn vectors_need_exactly_three_numbers() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ok = format!(
+        "[simulation]\ntimestep = 1.0e-6\nsteps = 10\n[contact]\nkn = 1.0e5\nks = 5.0e4\n{BALL}"
+    );
+    assert!(check(tmp.path(), &ok).status.success());
+    for (from, to) in [
+        ("steps = 10", "steps = 10\ngravity = [0.0, 0.0, -9.81, 1.0]"),
+        (
+            "position = [0.0, 0.0, 0.0]",
+            "position = [0.0, 0.0, 0.0, 5.0]",
+        ),
+        ("position = [0.0, 0.0, 0.0]", "position = [0.0, 0.0]"),
+    ] {
+        let err = refused(tmp.path(), &ok.replace(from, to));
+        assert!(err.contains("expected three numbers [x, y, z]"), "{err}");
+    }
+}
+
+#[test]
+fn packing_errors_name_the_line_of_the_file_and_the_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = "[simulation]\ntimestep = 1.0e-6\nsteps = 10\n[contact]\nkn = 1.0e5\nks = 5.0e4\n\
+                 [packing]\nfile = \"p.csv\"\ndensity = 2600.0\n";
+    let pack = |text: &str| std::fs::write(tmp.path().join("p.csv"), text).unwrap();
+    // Comments and blank lines count: the bad row is line 6 of the file.
+    pack("# a comment\nid,x,y,z,radius\n1,0,0,0,0.001\n# another\n\n2,0.01,0,0,-1\n");
+    let err = refused(tmp.path(), scene);
+    assert!(
+        err.contains("p.csv: line 6: ball 2: `radius` = -1 (allowed: > 0 m)"),
+        "{err}"
+    );
+    pack("id,x,y,z,radius\n1,0,0,0,0.001\n\n2,0.01,abc,0,0.001\n");
+    let err = refused(tmp.path(), scene);
+    assert!(
+        err.contains("line 4: ball 2: `y` = `abc` is not a number"),
+        "{err}"
+    );
+    pack("id,x,y,z,radius\n1,0,0,0,0.001\n2,0.01,0\n");
+    let err = refused(tmp.path(), scene);
+    assert!(
+        err.contains("line 3: 3 fields, expected 5 (id,x,y,z,radius)"),
+        "{err}"
+    );
+    // Not a file: refused at once (a device would be read forever).
+    let scene = scene.replace("p.csv", "/dev/zero");
+    assert!(refused(tmp.path(), &scene).contains("not a regular file"));
+}
+
+#[test]
+fn a_fixed_timestep_that_comes_to_exceed_the_critical_one_is_reported() {
+    // The settle_box example with Δt = 4.5e-5 s: fine for its balls apart at the start (critical
+    // 4.8e-5 s), above the critical timestep once they rest on each other.
+    let tmp = tempfile::tempdir().unwrap();
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    std::fs::create_dir(tmp.path().join("packs")).unwrap();
+    std::fs::copy(
+        examples.join("packs/settle_box.csv"),
+        tmp.path().join("packs/settle_box.csv"),
+    )
+    .unwrap();
+    let scene = std::fs::read_to_string(examples.join("settle_box.toml"))
+        .unwrap()
+        .replace("timestep = \"auto\"", "timestep = 4.5e-5")
+        .replace("duration = 2.5", "duration = 0.5");
+    assert!(scene.contains("timestep = 4.5e-5") && scene.contains("duration = 0.5"));
+    std::fs::write(tmp.path().join("s.toml"), scene).unwrap();
+    let o = Command::new(BIN)
+        .args(["run", "s.toml", "--out", "o"])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert_eq!(err.matches("warning: at step").count(), 1, "{err}");
+    assert!(
+        err.contains("below `simulation.timestep` = 4.5000e-5 s"),
+        "{err}"
+    );
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("o/run.json")).unwrap())
+            .unwrap();
+    let (start, least) = (
+        run["critical_timestep"].as_f64().unwrap(),
+        run["critical_timestep_min"].as_f64().unwrap(),
+    );
+    assert!(start > 4.5e-5 && least < 4.5e-5, "{start} {least}");
+}
