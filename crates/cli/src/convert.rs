@@ -136,7 +136,10 @@ pub fn wall(w: &WallEntry) -> Wall {
             half_v: w.half_v.unwrap_or(0.0),
         },
     };
-    let mut wall = Wall::new(w.id, shape, w.kn, w.ks, w.friction);
+    let (kn, ks) = (w.kn.unwrap_or(0.0), w.ks.unwrap_or(0.0));
+    let mut wall = Wall::new(w.id, shape, kn, ks, w.friction);
+    // Validated: both missing only with the deformability convention.
+    wall.modulus_stiffness = w.kn.is_none();
     wall.velocity = v3(w.velocity);
     wall.servo = w.servo.as_ref().map(|s| Servo {
         target: match (s.target_stress, s.target_force) {

@@ -354,10 +354,14 @@ pub struct WallEntry {
     /// Half size along v = n × u [m] (`rectangle`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub half_v: Option<f64>,
-    /// Normal stiffness of ball–wall contacts k_n ≥ 0 [N/m].
-    pub kn: f64,
-    /// Shear stiffness of ball–wall contacts k_s ≥ 0 [N/m].
-    pub ks: f64,
+    /// Normal stiffness of ball–wall contacts k_n ≥ 0 [N/m]; required, except with the
+    /// `deformability` convention, where a wall without `kn` and `ks` takes k_n = πR·E* (L = R).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kn: Option<f64>,
+    /// Shear stiffness of ball–wall contacts k_s ≥ 0 [N/m] (required with `kn`); with
+    /// `deformability` and neither given, k_s = k_n/κ*.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ks: Option<f64>,
     /// Friction coefficient μ ≥ 0 [-] (default 0).
     #[serde(default)]
     pub friction: f64,

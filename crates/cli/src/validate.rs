@@ -288,7 +288,23 @@ impl Scene {
                     }
                 }
             }
-            for (k, v) in [("kn", w.kn), ("ks", w.ks), ("friction", w.friction)] {
+            let modulus = self.contact.convention == ConventionName::Deformability;
+            match (w.kn, w.ks) {
+                (Some(_), Some(_)) => {}
+                (None, None) if modulus => {}
+                (None, None) => bail!(
+                    "{} and `ks` are missing (required unless `contact.convention` = \
+                     \"deformability\", where a wall without them takes k_n = πR·E*)",
+                    key("kn")
+                ),
+                (Some(_), None) => bail!("{} is missing (required with `kn`)", key("ks")),
+                (None, Some(_)) => bail!("{} is missing (required with `ks`)", key("kn")),
+            }
+            for (k, v) in [
+                ("kn", w.kn.unwrap_or(0.0)),
+                ("ks", w.ks.unwrap_or(0.0)),
+                ("friction", w.friction),
+            ] {
                 if !(v.is_finite() && v >= 0.0) {
                     bail!("{} = {v} (allowed: >= 0)", key(k));
                 }

@@ -137,3 +137,44 @@ fn a_fixed_timestep_that_comes_to_exceed_the_critical_one_is_reported() {
     );
     assert!(start > 4.5e-5 && least < 4.5e-5, "{start} {least}");
 }
+
+#[test]
+fn with_deformability_a_wall_without_stiffnesses_takes_them_from_the_modulus() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A ball of R = 1 mm above a floor: the critical timestep comes from the floor's stiffness,
+    // πR·E* = π N/mm with E* = 1 MPa, k_s = k_n/2, as if the wall had them written out.
+    let scene = |wall_k: &str| {
+        format!(
+            "[simulation]\ntimestep = \"auto\"\nsteps = 10\n[contact]\nconvention = \"deformability\"\n\
+             emod = 1.0e6\nkratio = 2.0\n{BALL}[[wall]]\nid = 1\nkind = \"plane\"\n\
+             point = [0.0, 0.0, -0.001]\nnormal = [0.0, 0.0, 1.0]\n{wall_k}"
+        )
+    };
+    let critical = |text: &str| {
+        let o = check(tmp.path(), text);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(o.status.success(), "{err}");
+        let at = err.find("(critical ").expect("critical timestep printed");
+        err[at..].split(')').next().unwrap().to_string()
+    };
+    let kn = std::f64::consts::PI * 1e-3 * 1e6;
+    let written = critical(&scene(&format!("kn = {kn}\nks = {}\n", kn / 2.0)));
+    assert_eq!(critical(&scene("")), written);
+    // Different from the ball–ball value, πR·E*/2, that a wall stiffer than it would not show.
+    assert_ne!(
+        critical(&scene(&format!("kn = {}\nks = {}\n", kn / 4.0, kn / 8.0))),
+        written
+    );
+    // One of the two alone is refused; with another convention both are required.
+    let err = refused(tmp.path(), &scene("kn = 1000.0\n"));
+    assert!(
+        err.contains("wall 1: `ks` is missing (required with `kn`)"),
+        "{err}"
+    );
+    let other = scene("").replace(
+        "convention = \"deformability\"\nemod = 1.0e6\nkratio = 2.0",
+        "kn = 1.0e5\nks = 5.0e4",
+    );
+    let err = refused(tmp.path(), &other);
+    assert!(err.contains("wall 1: `kn` and `ks` are missing"), "{err}");
+}

@@ -398,7 +398,7 @@ pub fn wall_contacts(
             k += 1;
         } else {
             let wall = &walls[w as usize];
-            let (kn, ks) = model.ball_wall(r[b as usize], wall.kn, wall.ks);
+            let (kn, ks) = model.ball_wall(r[b as usize], wall.kn, wall.ks, wall.modulus_stiffness);
             let mut c = WallContact::new(b, w, kn, ks, wall.friction);
             if let Some((cp, _)) = wall.shape.closest_point(x[b as usize]) {
                 c.gap = (cp - x[b as usize]).length() - r[b as usize];

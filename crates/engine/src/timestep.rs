@@ -52,16 +52,20 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
             kr[c.ball as usize] += c.ks * dash * r * r;
         }
     }
-    let wall_k = s.walls.iter().map(|w| {
-        let (kn, ks) = s.config.contact.stiffness.ball_wall(1.0, w.kn, w.ks);
-        kn + ks
-    });
-    let wall_k = wall_k.fold(0.0, f64::max);
+    // The stiffest wall for a ball of radius r [m] (k_n + k_s [N/m]).
+    let model = &s.config.contact.stiffness;
+    let wall_k = |r: f64| {
+        let k = s.walls.iter().map(|w| {
+            let (kn, ks) = model.ball_wall(r, w.kn, w.ks, w.modulus_stiffness);
+            kn + ks
+        });
+        k.fold(0.0, f64::max)
+    };
     for i in 0..n {
         if kt[i] == 0.0 {
             let r = s.balls.radius[i];
-            let (kn, ks) = s.config.contact.stiffness.ball_ball(r, r);
-            let k = ((kn + ks).max(wall_k)) * dash;
+            let (kn, ks) = model.ball_ball(r, r);
+            let k = ((kn + ks).max(wall_k(r))) * dash;
             kt[i] = k;
             kr[i] = k * r * r;
         }

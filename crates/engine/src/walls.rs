@@ -152,6 +152,11 @@ pub struct Wall {
     pub kn: f64,
     /// Shear contact stiffness k_s of ball–wall contacts [N/m].
     pub ks: f64,
+    /// With the `deformability` convention: each ball–wall contact takes k_n = πR·E* (L = R, PFC5's
+    /// ball–facet contact, physics.md §2.2) and k_s = k_n/κ* from the ball's radius R, and this
+    /// wall's `kn`, `ks` are unused. Ignored by the other conventions. Default false.
+    #[serde(default)]
+    pub modulus_stiffness: bool,
     /// Friction coefficient μ of ball–wall contacts [-].
     pub friction: f64,
     /// Prescribed velocity [m/s]; with a servo, only its components in the wall plane are used.
@@ -176,6 +181,7 @@ impl Wall {
             shape,
             kn,
             ks,
+            modulus_stiffness: false,
             friction,
             velocity: DVec3::ZERO,
             servo: None,

@@ -13,7 +13,13 @@ const F: f64 = 1.0e-2; // N
 
 /// Settles ball B (radius `rb`) pressed with F towards a fixed ball A (radius `ra`, at the origin)
 /// or, when `ra` is `None`, towards a plane wall of stiffness `wall_kn`; returns the overlap [m].
-fn settled_overlap(stiffness: StiffnessConvention, ra: Option<f64>, rb: f64, wall_kn: f64) -> f64 {
+fn settled_overlap(
+    stiffness: StiffnessConvention,
+    ra: Option<f64>,
+    rb: f64,
+    wall_kn: f64,
+    from_modulus: bool,
+) -> f64 {
     let mut cfg = config(0.0, 0.0, 0.5, 1e-6);
     cfg.contact.stiffness = stiffness;
     cfg.local_damping = 0.7;
@@ -26,7 +32,9 @@ fn settled_overlap(stiffness: StiffnessConvention, ra: Option<f64>, rb: f64, wal
             balls.push(2, DVec3::new(ra + rb, 0.0, 0.0), rb, RHO);
         }
         None => {
-            walls.push(plane(1, DVec3::ZERO, DVec3::X, wall_kn, 0.5 * wall_kn, 0.5));
+            let mut w = plane(1, DVec3::ZERO, DVec3::X, wall_kn, 0.5 * wall_kn, 0.5);
+            w.modulus_stiffness = from_modulus;
+            walls.push(w);
             balls.push(2, DVec3::new(rb, 0.0, 0.0), rb, RHO);
         }
     }
@@ -62,7 +70,7 @@ fn each_convention_gives_its_contact_stiffness() {
         ),
     ];
     for (name, conv, k) in cases {
-        let u = settled_overlap(conv, Some(ra), rb, 0.0);
+        let u = settled_overlap(conv, Some(ra), rb, 0.0, false);
         let rel = (u - F / k) / (F / k);
         eprintln!(
             "{name}: overlap {u:e} m, F/k_n {:e} m (rel {rel:.1e})",
@@ -71,22 +79,36 @@ fn each_convention_gives_its_contact_stiffness() {
         assert!(rel.abs() < 1e-9, "{name}: overlap {u} vs F/k_n {}", F / k);
     }
     // Ball on a wall: `ball_series` puts the ball's k_n in series with the wall's, the others take
-    // the wall's.
+    // the wall's; `deformability` with a wall that takes its stiffness from the modulus (PFC5's
+    // ball–facet contact, L = R): πR·E*, twice the ball–ball value of equal balls.
     let wall_kn = 3.0e4;
-    for (name, conv, k) in [
-        ("contact", StiffnessConvention::Contact { kn, ks }, wall_kn),
+    for (name, conv, k, from_modulus) in [
+        (
+            "contact",
+            StiffnessConvention::Contact { kn, ks },
+            wall_kn,
+            false,
+        ),
         (
             "ball_series",
             StiffnessConvention::BallSeries { kn, ks },
             kn * wall_kn / (kn + wall_kn),
+            false,
         ),
         (
             "deformability",
             StiffnessConvention::Deformability { emod, kratio },
             wall_kn,
+            false,
+        ),
+        (
+            "deformability, from the modulus",
+            StiffnessConvention::Deformability { emod, kratio },
+            PI * rb * emod,
+            true,
         ),
     ] {
-        let u = settled_overlap(conv, None, rb, wall_kn);
+        let u = settled_overlap(conv, None, rb, wall_kn, from_modulus);
         let rel = (u - F / k) / (F / k);
         eprintln!(
             "{name} on a wall: overlap {u:e} m, F/k {:e} m (rel {rel:.1e})",

@@ -46,12 +46,14 @@ impl StiffnessConvention {
     }
 
     /// (k_n, k_s) [N/m] of a contact between a ball of radius `r` [m] and a wall whose own
-    /// stiffnesses are `wall_kn`, `wall_ks` [N/m].
+    /// stiffnesses are `wall_kn`, `wall_ks` [N/m]; `from_modulus`: the wall takes its stiffness
+    /// from the convention ([`crate::Wall::modulus_stiffness`]).
     ///
-    /// `contact` and `deformability` use the wall's values directly; `ball_series` puts them in
-    /// series with the ball's.
+    /// `contact` uses the wall's values directly; `ball_series` puts them in series with the
+    /// ball's; `deformability` uses the wall's values, or with `from_modulus` k_n = πR·E*
+    /// (A = πR², L = R: a wall adds nothing to L, physics.md §2.2), k_s = k_n/κ*.
     #[inline]
-    pub fn ball_wall(&self, _r: f64, wall_kn: f64, wall_ks: f64) -> (f64, f64) {
+    pub fn ball_wall(&self, r: f64, wall_kn: f64, wall_ks: f64, from_modulus: bool) -> (f64, f64) {
         fn series(a: f64, b: f64) -> f64 {
             if a + b > 0.0 {
                 a * b / (a + b)
@@ -62,6 +64,10 @@ impl StiffnessConvention {
         match *self {
             StiffnessConvention::BallSeries { kn, ks } => {
                 (series(kn, wall_kn), series(ks, wall_ks))
+            }
+            StiffnessConvention::Deformability { emod, kratio } if from_modulus => {
+                let kn = std::f64::consts::PI * r * emod;
+                (kn, kn / kratio)
             }
             _ => (wall_kn, wall_ks),
         }
