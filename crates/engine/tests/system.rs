@@ -275,9 +275,12 @@ fn damaged_checkpoints_and_inconsistent_states_are_refused() {
     assert!(Simulation::from_state(state()).is_ok());
 }
 
-/// Undamped pack falling and settling in a box: the energy balance closes. Frictionless, the
-/// residual is the leapfrog's O(Δt²) error; with friction and bonds, the trapezoidal slip-energy
-/// estimate and the contact-impulse timing of impacts leave a few percent of the dissipated energy.
+/// Undamped bonded pack falling and settling in a box: the energy balance closes. Frictionless
+/// (balls and walls, no shear spring left charged), nothing is dissipated and the residual is
+/// the integrator's: 4.3e-4 of the work done (2.6e-4 at Δt/2, 2.0e-4 at Δt/4: part of it comes
+/// from restarting the bookkeeping on a moving pack, not from Δt); with friction, the trapezoidal
+/// slip-energy estimate and the contact-impulse timing of impacts leave a few percent of the
+/// dissipated energy.
 #[test]
 fn energy_balance_of_a_settling_pack() {
     for (mu, tol) in [(0.0, 1e-3), (0.6, 6e-2)] {
@@ -289,6 +292,20 @@ fn energy_balance_of_a_settling_pack() {
         }
         for c in &mut sim.state.wall_contacts {
             c.mu = mu;
+        }
+        // The walls too, for the contacts that form during the run.
+        for w in sim.walls_mut() {
+            w.friction = mu;
+        }
+        if mu == 0.0 {
+            // No shear springs left charged from the settling with friction: without friction
+            // they would slip off in the first step, dissipating their energy as slip.
+            for c in &mut sim.state.contacts {
+                c.fs = DVec3::ZERO;
+            }
+            for c in &mut sim.state.wall_contacts {
+                c.fs = DVec3::ZERO;
+            }
         }
         sim.refresh().unwrap();
         sim.reset_energy();
@@ -311,7 +328,12 @@ fn energy_balance_of_a_settling_pack() {
             e.body_work,
             e.bond_strain
         );
-        assert!(e.body_work > 0.0 && e.bond_strain > 0.0 && dissipated > 0.0);
+        assert!(e.body_work > 0.0 && e.bond_strain > 0.0);
+        assert_eq!(dissipated > 0.0, mu > 0.0, "dissipated {dissipated} J");
+        if mu == 0.0 {
+            // Frictionless, walls and released shear springs included: no slip at all.
+            assert_eq!(e.slip, 0.0);
+        }
         assert!(rel < tol, "mu {mu}: energy residual {rel:e}");
     }
 }
