@@ -295,6 +295,8 @@ fn fresh(
     }
     model.config.threads = threads;
     let mut sim = Simulation::new(model.config, model.balls, model.walls)?;
+    // Balls pressed into walls, as into each other, beyond `max_overlap_ratio`.
+    soildem_engine::validate::check_wall_overlaps(&sim.state)?;
     let mut bonds = 0;
     if let Some(gap) = model.bond_gap {
         bonds = sim.install_bonds(gap)?;
@@ -480,6 +482,11 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             "the checkpoint is at t = {:.6e} s (step {}), past the scene's end (`simulation.duration` = {d} s)",
             sim.time(),
             sim.step_count()
+        ),
+        End::Duration(d) if sim.step_count() == 0 && d < 0.5 * sim.dt() => bail!(
+            "`simulation.duration` = {d:e} s is shorter than half a timestep (Δt = {:.4e} s): the \
+             run would do no step",
+            sim.dt()
         ),
         _ => {}
     }

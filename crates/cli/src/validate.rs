@@ -21,7 +21,7 @@ fn forbid(key: &str, present: bool, why: &str) -> Result<()> {
 
 fn check(key: &str, v: f64, ok: bool, allowed: &str) -> Result<()> {
     if !(v.is_finite() && ok) {
-        bail!("invalid value for `{key}`: {v} (allowed: {allowed})");
+        bail!("invalid value for `{key}`: {v:?} (allowed: {allowed})");
     }
     Ok(())
 }
@@ -280,7 +280,7 @@ impl Scene {
                     for (k, v) in [("half_u", w.half_u), ("half_v", w.half_v)] {
                         let v = v.with_context(|| missing(k, "rectangle"))?;
                         if !(v.is_finite() && v > 0.0) {
-                            bail!("{} = {v} (allowed: > 0 m)", key(k));
+                            bail!("{} = {v:?} (allowed: > 0 m)", key(k));
                         }
                     }
                     if w.point.is_some() {
@@ -306,7 +306,7 @@ impl Scene {
                 ("friction", w.friction),
             ] {
                 if !(v.is_finite() && v >= 0.0) {
-                    bail!("{} = {v} (allowed: >= 0)", key(k));
+                    bail!("{} = {v:?} (allowed: >= 0)", key(k));
                 }
             }
             if !finite_vec(w.velocity) {
@@ -348,8 +348,15 @@ impl Scene {
                 }
                 if let Some(a) = s.area {
                     if !(a.is_finite() && a > 0.0) {
-                        bail!("{} = {a} (allowed: > 0 m2)", key("servo.area"));
+                        bail!("{} = {a:?} (allowed: > 0 m2)", key("servo.area"));
                     }
+                }
+                if s.target_force.is_some() && s.area.is_some() {
+                    bail!(
+                        "{} is not used with `target_force` (only with `target_stress`, to turn \
+                         the stress into a force)",
+                        key("servo.area")
+                    );
                 }
                 if s.target_stress.is_some() && s.area.is_none() && w.kind == WallKind::Plane {
                     bail!(

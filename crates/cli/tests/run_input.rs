@@ -178,3 +178,36 @@ fn with_deformability_a_wall_without_stiffnesses_takes_them_from_the_modulus() {
     let err = refused(tmp.path(), &other);
     assert!(err.contains("wall 1: `kn` and `ks` are missing"), "{err}");
 }
+
+#[test]
+fn wall_overlaps_servo_areas_and_empty_durations_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = format!(
+        "[simulation]\ntimestep = 1.0e-6\nsteps = 10\n[contact]\nkn = 1.0e5\nks = 5.0e4\n{BALL}\
+         [[wall]]\nid = 3\nkind = \"plane\"\npoint = [0.0, 0.0, -0.00095]\nnormal = [0.0, 0.0, 1.0]\n\
+         kn = 1.0e5\nks = 5.0e4\n"
+    );
+    // 0.05 mm into the floor: within the limit of 0.1 radius; 0.5 mm: refused.
+    assert!(check(tmp.path(), &base).status.success());
+    let err = refused(tmp.path(), &base.replace("-0.00095", "-0.0005"));
+    assert!(
+        err.contains("ball 1 overlaps wall 3 by 5.000e-4 m = 0.500000 of its radius (limit `max_overlap_ratio` = 0.1)"),
+        "{err}"
+    );
+    // A servo's area goes with a target stress only.
+    let servo = "[wall.servo]\ntarget_force = 1.0\nmax_velocity = 0.1\narea = 0.01\n";
+    let err = refused(tmp.path(), &format!("{base}{servo}"));
+    assert!(
+        err.contains("wall 3: `servo.area` is not used with `target_force`"),
+        "{err}"
+    );
+    // A duration shorter than half a timestep would run no step.
+    let err = refused(
+        tmp.path(),
+        &base.replace("steps = 10", "duration = 1.0e-300"),
+    );
+    assert!(
+        err.contains("`simulation.duration` = 1e-300 s is shorter than half a timestep"),
+        "{err}"
+    );
+}

@@ -28,11 +28,25 @@ pub enum EngineError {
         /// Allowed range.
         allowed: String,
     },
+    /// A ball overlaps a wall more than the allowed limit at the start.
+    #[error("ball {id} overlaps wall {wall} by {overlap:.3e} m = {ratio:.6} of its radius (limit `max_overlap_ratio` = {limit})")]
+    WallOverlap {
+        /// The ball.
+        id: u64,
+        /// The wall.
+        wall: u64,
+        /// Overlap [m].
+        overlap: f64,
+        /// Overlap / radius.
+        ratio: f64,
+        /// Limit.
+        limit: f64,
+    },
     /// Two balls have the same identifier.
     #[error("ball id {0} is used twice")]
     DuplicateBall(u64),
     /// Two balls overlap more than the allowed limit at the start.
-    #[error("balls {id1} and {id2} overlap by {overlap:.3e} m = {ratio:.3} of the smaller radius (limit `max_overlap_ratio` = {limit})")]
+    #[error("balls {id1} and {id2} overlap by {overlap:.3e} m = {ratio:.6} of the smaller radius (limit `max_overlap_ratio` = {limit})")]
     Overlap {
         /// First ball.
         id1: u64,

@@ -28,6 +28,33 @@ pub fn check_overlaps(s: &State) -> Result<(), EngineError> {
     Ok(())
 }
 
+/// The initial overlaps of balls and walls against `max_overlap_ratio` (the ball's radius as the
+/// scale): the first ball, in contact order, that overlaps a wall more, as an error (a ball whose
+/// centre is behind a wall does not touch it: walls are one-sided).
+pub fn check_wall_overlaps(s: &State) -> Result<(), EngineError> {
+    let limit = s.config.max_overlap_ratio;
+    for c in &s.wall_contacts {
+        let i = c.ball as usize;
+        let (p, r) = (s.balls.position[i], s.balls.radius[i]);
+        let wall = &s.walls[c.wall as usize];
+        let Some((cp, _)) = wall.shape.closest_point(p) else {
+            continue;
+        };
+        let ov = r - cp.distance(p);
+        let ratio = ov / r;
+        if ratio > limit {
+            return Err(EngineError::WallOverlap {
+                id: s.balls.id[i],
+                wall: wall.id,
+                overlap: ov,
+                ratio,
+                limit,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Unique ids, positive radii and masses, finite kinematics.
 pub fn validate_balls(b: &Balls) -> Result<(), EngineError> {
     let mut ids: Vec<u64> = b.id.clone();
