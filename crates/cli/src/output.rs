@@ -254,15 +254,59 @@ impl Writers {
     /// Continues the `.part` files an interrupted run left in `dir`, each cut after the rows of
     /// engine step `step` ([`PartFile::resume`]); `None` unless all six are there. Without a VTK
     /// series ([`Writers::set_vtk`] adds one).
-    pub fn resume(dir: &Path, step: u64) -> Result<Option<Self>> {
+    ///
+    /// `sizes`: the files' sizes when the checkpoint was saved ([`Writers::part_sizes`], from
+    /// `checkpoint.json`), when known: a file that holds less up to that step was cut or edited
+    /// since, and continuing it would end in a file that looks complete but lacks rows, so it is
+    /// an error.
+    pub fn resume(
+        dir: &Path,
+        step: u64,
+        sizes: Option<&serde_json::Value>,
+    ) -> Result<Option<Self>> {
         let mut files = Vec::new();
         for (name, header) in CSV_FILES {
             match PartFile::resume(dir, name, header, step)? {
-                Some(f) => files.push(f),
+                Some(f) => {
+                    let kept = std::fs::metadata(&f.part).map(|m| m.len()).unwrap_or(0);
+                    if let Some(saved) = sizes.and_then(|s| s.get(name)).and_then(|v| v.as_u64()) {
+                        if kept < saved {
+                            anyhow::bail!(
+                                "{} holds {kept} bytes up to step {step}, {saved} when the \
+                                 checkpoint was saved: it was cut or edited since; resume into \
+                                 another directory (--out) to write the outputs afresh",
+                                f.part.display()
+                            );
+                        }
+                    }
+                    files.push(f)
+                }
                 None => return Ok(None),
             }
         }
         Ok(Some(Self::of(dir, files, None)))
+    }
+
+    /// The sizes [bytes] of the `.part` files as flushed now, by final name (saved beside a
+    /// checkpoint for [`Writers::resume`]).
+    pub fn part_sizes(&self) -> serde_json::Value {
+        let mut m = serde_json::Map::new();
+        for (f, (name, _)) in [
+            &self.history,
+            &self.bonds,
+            &self.cracks,
+            &self.energy,
+            &self.walls,
+            &self.removed,
+        ]
+        .into_iter()
+        .zip(CSV_FILES)
+        {
+            if let Ok(meta) = std::fs::metadata(&f.part) {
+                m.insert(name.to_string(), meta.len().into());
+            }
+        }
+        serde_json::Value::Object(m)
     }
 
     /// The writers of the files of [`CSV_FILES`], in that order.

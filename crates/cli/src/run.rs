@@ -219,6 +219,14 @@ fn output_dir(opts: &RunOptions, scene: &Scene) -> PathBuf {
     Path::new("out").join(stem)
 }
 
+/// The `checkpoint.json` beside the checkpoint `ck`, if it describes the checkpoint's step `step`
+/// (a run killed between the two writes leaves one of the checkpoint before).
+fn checkpoint_info(ck: &Path, step: u64) -> Option<serde_json::Value> {
+    let text = std::fs::read_to_string(ck.with_file_name(CHECKPOINT_INFO)).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    (v["step"].as_u64() == Some(step)).then_some(v)
+}
+
 /// With a fixed timestep (and no density scaling), the critical timestep looked at again at every
 /// output: contacts that form during the run (a pack settling) lower it, and a run whose Δt
 /// comes to exceed it is told so, once.
@@ -493,6 +501,20 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     if let Some(input) = &packing_file {
         refuse_overwrite(input, &dir)?;
     }
+    // What was saved beside the checkpoint (when it describes this very checkpoint).
+    let info = opts
+        .resume
+        .as_ref()
+        .and_then(|ck| checkpoint_info(ck, sim.step_count()));
+    if let Some(saved) = info.as_ref().and_then(|i| i["scene_fingerprint"].as_str()) {
+        if saved != fingerprint && !opts.quiet {
+            eprintln!(
+                "warning: the scene file differs from the one the checkpoint was saved with \
+                 (fingerprint {saved}, now {fingerprint}); the checkpoint's balls, walls and \
+                 contacts are used"
+            );
+        }
+    }
     let (critical, _) = sim.critical_timestep();
     let rows = output_rows(&scene, &sim).with_context(scene_ctx)?;
     if opts.check {
@@ -509,7 +531,9 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         matches!((parent.canonicalize(), dir.canonicalize()), (Ok(a), Ok(b)) if a == b)
     };
     let continued = match &opts.resume {
-        Some(ck) if same_dir(ck) => Writers::resume(&dir, start_step)?,
+        Some(ck) if same_dir(ck) => {
+            Writers::resume(&dir, start_step, info.as_ref().and_then(|i| i.get("parts")))?
+        }
         _ => None,
     };
     let continuing = continued.is_some();
@@ -604,6 +628,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             sim.save_checkpoint(&checkpoint)?;
             let info = serde_json::json!({
                 "step": step,
+                "parts": writers.part_sizes(),
                 "time": sim.time(),
                 "checkpoint": CHECKPOINT,
                 "scene_file": opts.scene.display().to_string(),

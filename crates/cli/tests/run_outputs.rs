@@ -273,3 +273,49 @@ fn a_removing_domain_logs_the_ball_ends_its_rows_and_books_its_energy() {
         "{err}"
     );
 }
+
+#[test]
+fn a_resume_refuses_output_files_cut_since_the_checkpoint_and_warns_of_a_changed_scene() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Ball 41 leaves the domain (and stops the run) after about 500 steps; checkpoints every 100.
+    let text = "[simulation]\ntimestep = 1.0e-6\nsteps = 2000\n\
+                domain = { min = [-0.01, -0.01, -0.01], max = [0.01, 0.01, 0.01] }\n\
+                [contact]\nkn = 1.0e5\nks = 5.0e4\n\
+                [[ball]]\nid = 41\nposition = [0.005, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\n\
+                velocity = [10.0, 0.0, 0.0]\n[output]\ninterval = 50\n";
+    let scene = write(tmp.path(), "s.toml", text);
+    let s = scene.to_str().unwrap();
+    let o = soildem(
+        &["run", s, "--out", "d", "--checkpoint-every", "100"],
+        tmp.path(),
+    );
+    assert!(!o.status.success());
+    let d = tmp.path().join("d");
+    let info: serde_json::Value = serde_json::from_str(&read(&d.join("checkpoint.json"))).unwrap();
+    let saved = info["parts"]["history.csv"].as_u64().unwrap();
+    assert!(saved > 100, "{info}");
+    // The scene edited (a comment): a warning, and the run goes on (to the same failure).
+    write(tmp.path(), "s.toml", &format!("# edited\n{text}"));
+    let o = soildem(
+        &["run", s, "--out", "d", "--resume", "d/checkpoint.bin"],
+        tmp.path(),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("warning: the scene file differs"), "{err}");
+    assert!(err.contains("left the model's domain"), "{err}");
+    // history.csv.part cut to its header: refused, naming the file.
+    let part = d.join("history.csv.part");
+    let header = read(&part).lines().next().unwrap().to_string();
+    std::fs::write(&part, format!("{header}\n")).unwrap();
+    let o = soildem(
+        &["run", s, "--out", "d", "--resume", "d/checkpoint.bin"],
+        tmp.path(),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("history.csv.part holds") && err.contains("cut or edited since"),
+        "{err}"
+    );
+    assert!(!d.join("run.json").exists());
+}
