@@ -1,0 +1,136 @@
+//! Every scene of `examples/` runs as written and gives the analytic result its header states.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_soildem");
+
+/// Runs `examples/NAME.toml` into a fresh directory; returns it.
+fn run(name: &str, tmp: &Path) -> PathBuf {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"));
+    let out = tmp.join(name);
+    let o = Command::new(BIN)
+        .args([
+            "run",
+            "-q",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .expect("run soildem");
+    assert!(
+        o.status.success(),
+        "{name}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
+
+/// The rows of a CSV as maps from column name to text.
+fn rows(p: &Path) -> Vec<HashMap<String, String>> {
+    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines
+        .map(|l| {
+            header
+                .iter()
+                .cloned()
+                .zip(l.split(',').map(String::from))
+                .collect()
+        })
+        .collect()
+}
+
+fn num(r: &HashMap<String, String>, k: &str) -> f64 {
+    r[k].parse().unwrap()
+}
+
+/// The rows of `walls.csv` of wall `id` at the last step.
+fn last_wall(out: &Path, id: &str) -> HashMap<String, String> {
+    rows(&out.join("walls.csv"))
+        .into_iter()
+        .filter(|r| r["wall"] == id)
+        .last()
+        .unwrap()
+}
+
+#[test]
+fn two_ball_pull_breaks_in_tension_at_one_millimetre() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("two_ball_pull", tmp.path());
+    let cracks = rows(&out.join("cracks.csv"));
+    assert_eq!(cracks.len(), 1);
+    let c = &cracks[0];
+    // δ* = σ̄c/k̄n = 1 mm at 10 mm/s: t* = 0.1 s, step 100,000 with Δt = 1 µs.
+    assert_eq!(c["mode"], "tension");
+    assert!((num(c, "step") - 1e5).abs() <= 2.0, "{c:?}");
+    assert!((num(c, "sigma") / 1e6 - 1.0).abs() < 2e-3, "{c:?}");
+}
+
+#[test]
+fn bounce_rises_to_e_squared_h0_and_the_dashpot_takes_the_drop() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("bounce", tmp.path());
+    let h = rows(&out.join("history.csv"));
+    // After the first impact (t1 = 0.1428 s) the centre rises to R + e²h0 = 30 mm (29.5 mm with
+    // this timestep: the explicit dashpot lowers e by about 1 %).
+    let apex = h
+        .iter()
+        .filter(|r| num(r, "time") > 0.15)
+        .map(|r| num(r, "z"))
+        .fold(0.0, f64::max);
+    assert!((apex - 0.0295).abs() < 3e-4, "apex {apex} m");
+    let e = rows(&out.join("energy.csv")).pop().unwrap();
+    // At rest: the body work m·g·h0 = 1.335e-3 J all in the dashpot, the residual first order in
+    // Δt (0.6 % here).
+    assert!(num(&e, "kinetic") < 1e-12 && (num(&e, "body_work") / 1.335e-3 - 1.0).abs() < 2e-3);
+    assert!(
+        num(&e, "residual").abs() < 0.01 * num(&e, "body_work"),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn cantilever_sags_as_the_beam_of_point_loads() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("cantilever", tmp.path());
+    let tip = rows(&out.join("history.csv"))
+        .into_iter()
+        .filter(|r| r["id"] == "10")
+        .last()
+        .unwrap();
+    // 945 P a³/(EI) + 45 P/(k̄s Ā) = 0.1028 + 0.0006 mm.
+    let z = num(&tip, "z");
+    assert!((z / -1.034e-4 - 1.0).abs() < 0.01, "tip z {z} m");
+}
+
+#[test]
+fn settle_box_rests_its_whole_weight_on_the_floor() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("settle_box", tmp.path());
+    // −N m g = −324 · 8.7127e-5 kg · 9.81 m/s² = −0.2769 N, to 4 digits; side walls frictionless.
+    let floor = num(&last_wall(&out, "1"), "fz");
+    assert!((floor / -0.27693 - 1.0).abs() < 1e-3, "floor fz {floor} N");
+    assert!(num(&last_wall(&out, "2"), "fz").abs() < 1e-9);
+    let e = rows(&out.join("energy.csv")).pop().unwrap();
+    // The kinetic energy practically gone (2.2e-6 of the body work), the balance closed (2.7e-3).
+    assert!(num(&e, "kinetic") < 1e-5 * num(&e, "body_work"), "{e:?}");
+    assert!(num(&e, "residual").abs() < 5e-3 * num(&e, "body_work"), "{e:?}");
+}
+
+#[test]
+fn servo_platen_holds_its_stress() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("servo_platen", tmp.path());
+    // σA = 2 kPa · 6.9696e-4 m² = 1.394 N on the platen; the floor carries it plus the weight.
+    let platen = num(&last_wall(&out, "6"), "fz");
+    let floor = num(&last_wall(&out, "1"), "fz");
+    assert!(
+        (platen / 1.39392 - 1.0).abs() < 1e-3,
+        "platen fz {platen} N"
+    );
+    assert!((floor / -1.6708 - 1.0).abs() < 2e-3, "floor fz {floor} N");
+}
