@@ -118,7 +118,10 @@ fn settle_box_rests_its_whole_weight_on_the_floor() {
     let e = rows(&out.join("energy.csv")).pop().unwrap();
     // The kinetic energy practically gone (2.2e-6 of the body work), the balance closed (2.7e-3).
     assert!(num(&e, "kinetic") < 1e-5 * num(&e, "body_work"), "{e:?}");
-    assert!(num(&e, "residual").abs() < 5e-3 * num(&e, "body_work"), "{e:?}");
+    assert!(
+        num(&e, "residual").abs() < 5e-3 * num(&e, "body_work"),
+        "{e:?}"
+    );
 }
 
 #[test]

@@ -7,7 +7,7 @@
 
 use crate::contacts::{BallContact, Coefficients, Tally, WallContact, HAS_BOND};
 use crate::law::bond::{Bond, BondModel, BondSlot};
-use crate::law::linear::StiffnessConvention;
+use crate::law::linear::{LinearModel, StiffnessConvention};
 use crate::team::Team;
 use crate::walls::Wall;
 use glam::DVec3;
@@ -357,11 +357,18 @@ pub fn wall_contacts(
     x: &[DVec3],
     r: &[f64],
     walls: &[Wall],
-    model: &StiffnessConvention,
+    contact: &LinearModel,
     extra: f64,
     dropped_energy: &mut (f64, f64),
     team: Option<&Team>,
 ) -> Vec<WallContact> {
+    let model = &contact.stiffness;
+    // PFC4 ball properties take the smaller of the ball's and the wall's friction (physics.md
+    // §2.2); the other conventions the wall's own.
+    let mu_of = |wall: &Wall| match model {
+        StiffnessConvention::BallSeries { .. } => wall.friction.min(contact.friction),
+        _ => wall.friction,
+    };
     const CHUNK: usize = 1024;
     let n = x.len();
     let chunk = |ch: usize| {
@@ -399,7 +406,7 @@ pub fn wall_contacts(
         } else {
             let wall = &walls[w as usize];
             let (kn, ks) = model.ball_wall(r[b as usize], wall.kn, wall.ks, wall.modulus_stiffness);
-            let mut c = WallContact::new(b, w, kn, ks, wall.friction);
+            let mut c = WallContact::new(b, w, kn, ks, mu_of(wall));
             if let Some((cp, _)) = wall.shape.closest_point(x[b as usize]) {
                 c.gap = (cp - x[b as usize]).length() - r[b as usize];
                 // The linear force at this gap, as a ball–ball contact's follows from its gap: the
@@ -510,7 +517,10 @@ mod tests {
                     0.5,
                 ),
             ];
-            let model = StiffnessConvention::Contact { kn: 1e5, ks: 5e4 };
+            let model = LinearModel {
+                stiffness: StiffnessConvention::Contact { kn: 1e5, ks: 5e4 },
+                friction: 0.5,
+            };
             let found: Vec<(u32, u32)> =
                 super::wall_contacts(&[], &x, &r, &walls, &model, extra, &mut (0.0, 0.0), None)
                     .iter()

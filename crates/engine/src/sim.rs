@@ -428,7 +428,7 @@ impl Simulation {
             &s.balls.position,
             &s.balls.radius,
             &s.walls,
-            &s.config.contact.stiffness,
+            &s.config.contact,
             extra,
             &mut retired,
             team,

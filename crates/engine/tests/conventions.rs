@@ -142,3 +142,31 @@ fn local_damping_of_a_falling_ball() {
         "v {v} vs {expected}"
     );
 }
+
+/// A ball–wall contact's friction: PFC4 ball properties (`ball_series`) take the smaller of the
+/// ball's and the wall's (physics.md §2.2); the other conventions the wall's own.
+#[test]
+fn ball_series_takes_the_smaller_friction_on_a_wall() {
+    for conv in [
+        StiffnessConvention::BallSeries { kn: 1e5, ks: 5e4 },
+        StiffnessConvention::Contact { kn: 1e5, ks: 5e4 },
+    ] {
+        for (ball_mu, wall_mu) in [(0.3, 0.8), (0.8, 0.3)] {
+            let mut cfg = config(1e5, 5e4, ball_mu, 1e-6);
+            cfg.contact.stiffness = conv;
+            let mut balls = Balls::new();
+            balls.push(1, DVec3::new(0.0, 0.0, 0.999e-3), 1e-3, RHO);
+            let floor = plane(1, DVec3::ZERO, DVec3::Z, 1e5, 5e4, wall_mu);
+            let sim = Simulation::new(cfg, balls, vec![floor]).unwrap();
+            let want = match conv {
+                StiffnessConvention::BallSeries { .. } => 0.3,
+                _ => wall_mu,
+            };
+            assert_eq!(
+                sim.wall_contacts()[0].mu,
+                want,
+                "{conv:?}, ball {ball_mu}, wall {wall_mu}"
+            );
+        }
+    }
+}
