@@ -42,7 +42,8 @@ pub struct SpecimenConfig {
     pub min_coordination: u32,
     /// Equilibrium criterion: mean unbalanced-force ratio [-].
     pub equilibrium_ratio: f64,
-    /// Safety cap on the number of genesis steps [steps].
+    /// Cap on the steps of each equilibration of the genesis (after the growth, and after each
+    /// fill) [steps]; the growth and floater phases have their own caps (4,000 and 5,000 steps).
     pub max_steps: u64,
 }
 
@@ -71,7 +72,8 @@ impl SpecimenConfig {
             return bad("radius_min", self.radius_min, "> 0 m");
         }
         if !(self.radius_max.is_finite() && self.radius_max >= self.radius_min) {
-            return bad("radius_max", self.radius_max, ">= radius_min");
+            let at_least = format!(">= radius_min = {} m", self.radius_min);
+            return bad("radius_max", self.radius_max, &at_least);
         }
         if !(self.porosity > 0.2 && self.porosity < 0.9) {
             return bad("porosity", self.porosity, "0.2 < n < 0.9");
