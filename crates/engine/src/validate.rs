@@ -104,11 +104,18 @@ pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
     use crate::walls::{ServoTarget, WallShape};
     let key = |k: &str| format!("wall {}: {}", w.id, k);
     let unit = |v: DVec3, k: &str| -> Result<DVec3, EngineError> {
+        // Scaled by its largest component first, so that no finite non-zero vector overflows or
+        // underflows on the way (a normal of [0, 0, 1e308] or [0, 0, 1e-320] is a direction).
         let l = v.length();
-        if !(l.is_finite() && l > 0.0) {
+        if l.is_finite() && l >= f64::MIN_POSITIVE {
+            return Ok(v / l);
+        }
+        let m = v.abs().max_element();
+        if !(v.is_finite() && m > 0.0) {
             return Err(invalid(&key(k), v, "non-zero finite vector"));
         }
-        Ok(v / l)
+        let u = v / m;
+        Ok(u / u.length())
     };
     match &mut w.shape {
         WallShape::Plane { point, normal } => {
