@@ -188,7 +188,8 @@ impl VtkSeries {
         Ok(Self {
             dir: dir.to_path_buf(),
             entries: Vec::new(),
-            plane_half: diag.max(10.0 * rmax),
+            // A finite size even for balls whose extent overflows (ParaView reads no NaN).
+            plane_half: diag.max(10.0 * rmax).min(f64::MAX / 8.0),
             files: Vec::new(),
         })
     }
