@@ -75,6 +75,14 @@ pub fn validate_balls(b: &Balls) -> Result<(), EngineError> {
         }
         if !(b.mass[i].is_finite() && b.mass[i] > 0.0) {
             // The mass m = ρ·(4/3)πR³: a bad density, or a radius whose cube overflows.
+            let volume = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+            if !volume.is_finite() {
+                return Err(bad(
+                    "radius",
+                    format!("{r:e} m"),
+                    "> 0 m with a finite volume (4/3)πR³",
+                ));
+            }
             return Err(bad(
                 "density",
                 format!("mass {:e} kg at radius {r:e} m", b.mass[i]),
