@@ -517,7 +517,7 @@ mod tests {
                     0.5,
                 ),
             ];
-            let model = LinearModel {
+            let model = crate::law::linear::LinearModel {
                 stiffness: StiffnessConvention::Contact { kn: 1e5, ks: 5e4 },
                 friction: 0.5,
             };
