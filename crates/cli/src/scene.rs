@@ -519,6 +519,18 @@ impl Scene {
     }
 }
 
+/// A vector [x, y, z]: exactly three numbers (a longer array is an error, not cut short).
+fn three<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    <[f64; 3]>::try_from(v.as_slice())
+        .map_err(|_| serde::de::Error::invalid_length(v.len(), &"three numbers [x, y, z]"))
+}
+
+/// An optional vector [x, y, z] (see [`three`]).
+fn three_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 3]>, D::Error> {
+    three(d).map(Some)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -572,16 +584,4 @@ mod tests {
         let e = Scene::parse(&format!("{MIN}{w}")).unwrap_err();
         assert!(e.to_string().contains("servo.area"), "{e}");
     }
-}
-
-/// A vector [x, y, z]: exactly three numbers (a longer array is an error, not cut short).
-fn three<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
-    let v = Vec::<f64>::deserialize(d)?;
-    <[f64; 3]>::try_from(v.as_slice())
-        .map_err(|_| serde::de::Error::invalid_length(v.len(), &"three numbers [x, y, z]"))
-}
-
-/// An optional vector [x, y, z] (see [`three`]).
-fn three_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 3]>, D::Error> {
-    three(d).map(Some)
 }

@@ -52,8 +52,7 @@ fn num(r: &HashMap<String, String>, k: &str) -> f64 {
 fn last_wall(out: &Path, id: &str) -> HashMap<String, String> {
     rows(&out.join("walls.csv"))
         .into_iter()
-        .filter(|r| r["wall"] == id)
-        .last()
+        .rfind(|r| r["wall"] == id)
         .unwrap()
 }
 
@@ -99,8 +98,7 @@ fn cantilever_sags_as_the_beam_of_point_loads() {
     let out = run("cantilever", tmp.path());
     let tip = rows(&out.join("history.csv"))
         .into_iter()
-        .filter(|r| r["id"] == "10")
-        .last()
+        .rfind(|r| r["id"] == "10")
         .unwrap();
     // 945 P a³/(EI) + 45 P/(k̄s Ā) = 0.1028 + 0.0006 mm.
     let z = num(&tip, "z");

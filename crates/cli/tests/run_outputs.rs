@@ -95,9 +95,7 @@ fn the_final_packing_is_the_last_step_and_a_later_scene_starts_from_it() {
     for (id, [x, y, z, r]) in &last {
         let row = history
             .lines()
-            .find(|l| {
-                l.starts_with(&format!("3000,")) && l.split(',').nth(2) == Some(&id.to_string())
-            })
+            .find(|l| l.starts_with("3000,") && l.split(',').nth(2) == Some(&id.to_string()))
             .unwrap_or_else(|| panic!("no final row of ball {id}"));
         let f: Vec<f64> = row
             .split(',')

@@ -600,7 +600,7 @@ impl Simulation {
 
     pub(crate) fn choose_timestep(&mut self, first: bool) -> Result<(), EngineError> {
         let (crit, ball) = self.critical_timestep();
-        if !(crit >= f64::MIN_POSITIVE) {
+        if crit.is_nan() || crit < f64::MIN_POSITIVE {
             return Err(EngineError::VanishingTimestep {
                 critical: crit,
                 ball: ball.map(|i| self.state.balls.id[i]).unwrap_or(0),
