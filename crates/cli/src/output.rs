@@ -344,13 +344,7 @@ impl Writers {
         let Some(list) = &mut self.rows.history else {
             return;
         };
-        let index: std::collections::HashMap<u64, usize> = sim
-            .balls()
-            .id
-            .iter()
-            .enumerate()
-            .map(|(i, &id)| (id, i))
-            .collect();
+        let index = ball_index(sim);
         let ids = &mut self.rows.history_ids;
         ids.retain(|id| index.contains_key(id));
         *list = ids.iter().map(|id| index[id]).collect();
@@ -578,6 +572,16 @@ impl Writers {
         }
         Ok(files)
     }
+}
+
+/// Each ball's index in the model, by its id.
+pub fn ball_index(sim: &Simulation) -> std::collections::HashMap<u64, usize> {
+    sim.balls()
+        .id
+        .iter()
+        .enumerate()
+        .map(|(i, &id)| (id, i))
+        .collect()
 }
 
 /// `p` relative to `dir`, with `/` separators.

@@ -347,13 +347,7 @@ fn output_rows(scene: &Scene, sim: &Simulation) -> Result<Rows> {
         HistoryBalls::All => None,
         HistoryBalls::None => Some(Vec::new()),
         HistoryBalls::Ids(ids) => {
-            let index: std::collections::HashMap<u64, usize> = sim
-                .balls()
-                .id
-                .iter()
-                .enumerate()
-                .map(|(i, &id)| (id, i))
-                .collect();
+            let index = crate::output::ball_index(sim);
             let mut rows = Vec::with_capacity(ids.len());
             for id in ids {
                 match index.get(id) {

@@ -413,6 +413,23 @@ struct TriaxialProgress {
     loading: Option<Loading>,
 }
 
+/// Offers the observer a checkpoint of the loading: the progress `p` with the loading `ld`.
+fn offer_loading(
+    observer: &mut dyn Observer,
+    identity: &resume::TestIdentity,
+    p: &TriaxialProgress,
+    ld: &Loading,
+    sim: &Simulation,
+) -> Result<(), LabError> {
+    resume::offer(observer, "loading", sim.step_count(), || {
+        let now = TriaxialProgress {
+            loading: Some(ld.clone()),
+            ..p.clone()
+        };
+        resume::encode(identity, &now, sim)
+    })
+}
+
 /// Runs one triaxial test of `specimen` at confinement `confining_stress` σ₃ [Pa] (physics.md §4.4):
 /// isotropic consolidation of all six walls to σ₃, then axial loading at constant platen speed with
 /// the lateral walls servoed at σ₃, until `final_axial_strain` (or the post-peak stop). `observer`
@@ -608,13 +625,7 @@ pub fn run_triaxial_test_from(
             let strain = eps + done as f64 * strain_rate * rig.sim.dt();
             observer.progress("loading", (strain / cfg.final_axial_strain).min(1.0));
             ld.interval = Some((steps, done));
-            resume::offer(observer, "loading", rig.sim.step_count(), || {
-                let now = TriaxialProgress {
-                    loading: Some(ld.clone()),
-                    ..p.clone()
-                };
-                resume::encode(&identity, &now, &rig.sim)
-            })?;
+            offer_loading(observer, &identity, &p, &ld, &rig.sim)?;
             ld.interval = None;
         }
         rig.run(steps - done)?;
@@ -639,13 +650,7 @@ pub fn run_triaxial_test_from(
                 break;
             }
         }
-        resume::offer(observer, "loading", rig.sim.step_count(), || {
-            let now = TriaxialProgress {
-                loading: Some(ld.clone()),
-                ..p.clone()
-            };
-            resume::encode(&identity, &now, &rig.sim)
-        })?;
+        offer_loading(observer, &identity, &p, &ld, &rig.sim)?;
     }
     observer.final_state(&rig.sim);
     let (history, peak, consolidation) = (ld.history, ld.peak, ld.consolidation);
