@@ -74,6 +74,21 @@ fn rows(csv: &str) -> Vec<(u64, [f64; 4])> {
         .collect()
 }
 
+/// The bits of ball `id`'s centre in the `history.csv` row that starts with `prefix` (its step).
+fn centre_bits(history: &str, prefix: &str, id: u64) -> [u64; 3] {
+    let row = history
+        .lines()
+        .find(|l| l.starts_with(prefix) && l.split(',').nth(2) == Some(&id.to_string()))
+        .unwrap_or_else(|| panic!("no row {prefix}… of ball {id}"));
+    let f: Vec<f64> = row
+        .split(',')
+        .skip(3)
+        .take(3)
+        .map(|s| s.parse().unwrap())
+        .collect();
+    [f[0], f[1], f[2]].map(f64::to_bits)
+}
+
 #[test]
 fn the_final_packing_is_the_last_step_and_a_later_scene_starts_from_it() {
     let tmp = tempfile::tempdir().unwrap();
@@ -93,19 +108,9 @@ fn the_final_packing_is_the_last_step_and_a_later_scene_starts_from_it() {
     // decimal of each value), and the balls came to rest on the floor: the lowest four at z ≈ R.
     let history = read(&d.join("history.csv"));
     for (id, [x, y, z, r]) in &last {
-        let row = history
-            .lines()
-            .find(|l| l.starts_with("3000,") && l.split(',').nth(2) == Some(&id.to_string()))
-            .unwrap_or_else(|| panic!("no final row of ball {id}"));
-        let f: Vec<f64> = row
-            .split(',')
-            .skip(3)
-            .take(3)
-            .map(|s| s.parse().unwrap())
-            .collect();
         assert_eq!(
             [*x, *y, *z].map(f64::to_bits),
-            [f[0], f[1], f[2]].map(f64::to_bits)
+            centre_bits(&history, "3000,", *id)
         );
         assert_eq!(*r, 0.001);
     }
@@ -154,19 +159,9 @@ fn the_final_packing_is_the_last_step_and_a_later_scene_starts_from_it() {
     // Its step 0 starts from the settled positions, bit for bit.
     let h2 = read(&tmp.path().join("bonded/history.csv"));
     for (id, [x, y, z, _]) in &last {
-        let row = h2
-            .lines()
-            .find(|l| l.starts_with("0,0,") && l.split(',').nth(2) == Some(&id.to_string()))
-            .unwrap();
-        let f: Vec<f64> = row
-            .split(',')
-            .skip(3)
-            .take(3)
-            .map(|s| s.parse().unwrap())
-            .collect();
         assert_eq!(
             [*x, *y, *z].map(f64::to_bits),
-            [f[0], f[1], f[2]].map(f64::to_bits)
+            centre_bits(&h2, "0,0,", *id)
         );
     }
 
