@@ -352,6 +352,8 @@ fn output_rows(scene: &Scene, sim: &Simulation) -> Result<Rows> {
             for id in ids {
                 match index.get(id) {
                     Some(&i) => rows.push(i),
+                    // A ball a removing domain took out before the checkpoint this run resumes.
+                    None if sim.removed_count() > 0 => {}
                     None => bail!(
                         "invalid value for `output.history`: ball id {id} is not in the model"
                     ),

@@ -253,6 +253,38 @@ fn a_removing_domain_logs_the_ball_ends_its_rows_and_books_its_energy() {
         .lines()
         .skip(1)
         .all(|l| l.starts_with("42,")));
+    // Resumed from a checkpoint saved after the removal (step 1000), into another directory: the
+    // listed ball that is gone is no error, and the run ends as the uninterrupted one.
+    let o = soildem(
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            "c",
+            "--checkpoint-every",
+            "1000",
+        ],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = soildem(
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            "r",
+            "--resume",
+            "c/checkpoint.bin",
+        ],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        read(&tmp.path().join("r/packing.csv")),
+        read(&d.join("packing.csv"))
+    );
+    let resumed = read(&tmp.path().join("r/energy.csv"));
+    assert_eq!(resumed.lines().last(), energy_csv.lines().last());
     // A misspelled rule is refused, naming the allowed ones.
     let bad = write(
         tmp.path(),
