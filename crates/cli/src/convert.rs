@@ -192,15 +192,6 @@ pub fn resolve(dir: &Path, file: &str) -> PathBuf {
     }
 }
 
-/// One row of a packing CSV.
-struct PackRow {
-    id: u64,
-    x: f64,
-    y: f64,
-    z: f64,
-    radius: f64,
-}
-
 /// Appends the balls of a packing CSV (header `id,x,y,z,radius`, SI units) of solid density
 /// `density` [kg/m³] to `balls`, at rest and free; returns the number read.
 pub fn load_packing(path: &Path, density: f64, balls: &mut Balls) -> Result<usize> {
@@ -210,57 +201,11 @@ pub fn load_packing(path: &Path, density: f64, balls: &mut Balls) -> Result<usiz
         bail!("{}: not a regular file", ctx());
     }
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", ctx()))?;
-    // Lines numbered as in the file; blank lines and `#` comments skipped.
-    let mut rows = text
-        .lines()
-        .enumerate()
-        .map(|(k, l)| (k + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let want = ["id", "x", "y", "z", "radius"];
-    let header: Vec<&str> = rows
-        .next()
-        .map_or(Vec::new(), |(_, l)| l.split(',').map(str::trim).collect());
-    if header != want {
-        bail!(
-            "{}: header is `{}`, expected `id,x,y,z,radius`",
-            ctx(),
-            header.join(",")
-        );
-    }
+    let rows = soildem_engine::packing::parse_packing(&text)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", ctx()))?;
     let mut n = 0;
-    for (line, l) in rows {
-        let rec: Vec<&str> = l.split(',').map(str::trim).collect();
-        if rec.len() != want.len() {
-            bail!(
-                "{}: line {line}: {} fields, expected 5 (id,x,y,z,radius)",
-                ctx(),
-                rec.len()
-            );
-        }
-        let id: u64 = rec[0].parse().map_err(|_| {
-            anyhow::anyhow!(
-                "{}: line {line}: `id` = `{}` is not a ball id (allowed: an integer >= 0)",
-                ctx(),
-                rec[0]
-            )
-        })?;
-        let mut v = [0.0; 4];
-        for (k, name) in want[1..].iter().enumerate() {
-            v[k] = rec[k + 1].parse().map_err(|_| {
-                anyhow::anyhow!(
-                    "{}: line {line}: ball {id}: `{name}` = `{}` is not a number",
-                    ctx(),
-                    rec[k + 1]
-                )
-            })?;
-        }
-        let r = PackRow {
-            id,
-            x: v[0],
-            y: v[1],
-            z: v[2],
-            radius: v[3],
-        };
+    for r in rows {
+        let (line, p) = (r.line, r.position);
         if !(r.radius.is_finite() && r.radius > 0.0) {
             bail!(
                 "{}: line {line}: ball {}: `radius` = {} (allowed: > 0 m)",
@@ -269,17 +214,17 @@ pub fn load_packing(path: &Path, density: f64, balls: &mut Balls) -> Result<usiz
                 r.radius
             );
         }
-        if !(r.x.is_finite() && r.y.is_finite() && r.z.is_finite()) {
+        if !p.is_finite() {
             bail!(
                 "{}: line {line}: ball {}: position [{}, {}, {}] is not finite",
                 ctx(),
                 r.id,
-                r.x,
-                r.y,
-                r.z
+                p.x,
+                p.y,
+                p.z
             );
         }
-        balls.push(r.id, DVec3::new(r.x, r.y, r.z), r.radius, density);
+        balls.push(r.id, p, r.radius, density);
         n += 1;
     }
     if n == 0 {

@@ -142,6 +142,13 @@ impl Balls {
         self.inertial_inertia[i] = self.inertia[i];
     }
 
+    /// Kinetic energy ½m v² + ½I ω² of ball `i` with its current velocities and inertial mass and
+    /// inertia [J].
+    pub fn kinetic_energy(&self, i: usize) -> f64 {
+        0.5 * self.inertial_mass[i] * self.velocity[i].length_squared()
+            + 0.5 * self.inertial_inertia[i] * self.angular_velocity[i].length_squared()
+    }
+
     /// Total solid volume Σ(4/3)πR³ [m³].
     pub fn solid_volume(&self) -> f64 {
         self.radius

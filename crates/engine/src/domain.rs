@@ -92,13 +92,7 @@ impl Simulation {
         let s = &self.state;
         let b = &s.balls;
         let mut e: Vec<f64> = (0..b.len())
-            .map(|i| match keep[i] {
-                true => 0.0,
-                false => {
-                    0.5 * b.inertial_mass[i] * b.velocity[i].length_squared()
-                        + 0.5 * b.inertial_inertia[i] * b.angular_velocity[i].length_squared()
-                }
-            })
+            .map(|i| if keep[i] { 0.0 } else { b.kinetic_energy(i) })
             .collect();
         for ((c, bond), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
             let (ia, ib) = (c.a as usize, c.b as usize);

@@ -73,12 +73,7 @@ impl Simulation {
     /// Kinetic energy Σ½m_i v² + ½I_i ω² with the current (half-step) velocities [J].
     pub fn kinetic_energy(&self) -> f64 {
         let b = &self.state.balls;
-        (0..b.len())
-            .map(|i| {
-                0.5 * b.inertial_mass[i] * b.velocity[i].length_squared()
-                    + 0.5 * b.inertial_inertia[i] * b.angular_velocity[i].length_squared()
-            })
-            .sum()
+        (0..b.len()).map(|i| b.kinetic_energy(i)).sum()
     }
 
     /// The energy budget now (stored terms evaluated now, dissipation accumulated).
@@ -121,8 +116,7 @@ impl Simulation {
         let b = &s.balls;
         let ball = (0..b.len())
             .find(|&i| {
-                let k = 0.5 * b.inertial_mass[i] * b.velocity[i].length_squared()
-                    + 0.5 * b.inertial_inertia[i] * b.angular_velocity[i].length_squared();
+                let k = b.kinetic_energy(i);
                 let body = b.mass[i] * s.config.gravity.length() * b.velocity[i].length();
                 !(k.is_finite() && body.is_finite())
             })

@@ -62,41 +62,12 @@ pub type Packing = (Vec<u64>, Vec<DVec3>, Vec<f64>);
 /// Reads a packing CSV (`id,x,y,z,radius` header, SI units): (ids, positions, radii).
 pub fn read_packing(path: &Path) -> Result<Packing, LabError> {
     let text = std::fs::read_to_string(path).map_err(|e| LabError::io(path, e))?;
-    let mut lines = text.lines();
-    let header = lines.next().unwrap_or("").trim();
-    if header.replace(' ', "") != "id,x,y,z,radius" {
-        return Err(LabError::io(
-            path,
-            format!("header must be `id,x,y,z,radius`, found `{header}`"),
-        ));
-    }
-    let (mut ids, mut pos, mut rad) = (Vec::new(), Vec::new(), Vec::new());
-    for (k, line) in lines.enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        let row = k + 2;
-        if f.len() != 5 {
-            return Err(LabError::io(
-                path,
-                format!("line {row}: expected 5 fields, found {}", f.len()),
-            ));
-        }
-        let id: u64 = f[0]
-            .parse()
-            .map_err(|_| LabError::io(path, format!("line {row}: bad id `{}`", f[0])))?;
-        let mut v = [0.0; 4];
-        for j in 0..4 {
-            v[j] = f[j + 1].parse().map_err(|_| {
-                LabError::io(path, format!("line {row}: bad number `{}`", f[j + 1]))
-            })?;
-        }
-        ids.push(id);
-        pos.push(DVec3::new(v[0], v[1], v[2]));
-        rad.push(v[3]);
-    }
-    Ok((ids, pos, rad))
+    let rows = soildem_engine::packing::parse_packing(&text).map_err(|e| LabError::io(path, e))?;
+    Ok((
+        rows.iter().map(|r| r.id).collect(),
+        rows.iter().map(|r| r.position).collect(),
+        rows.iter().map(|r| r.radius).collect(),
+    ))
 }
 
 /// Loads a specimen from `stem.json` (and the packing it names).
