@@ -41,7 +41,7 @@ pub fn engine_config(scene: &Scene) -> EngineConfig {
         },
         TimestepSpec::Fixed(dt) => Timestep::Fixed(dt),
     };
-    let stiffness = match c.convention {
+    let stiffness = match c.convention() {
         ConventionName::Contact => StiffnessConvention::Contact {
             kn: c.kn.unwrap_or(0.0),
             ks: c.ks.unwrap_or(0.0),

@@ -159,11 +159,10 @@ fn default_seed() -> u64 {
 }
 
 /// `contact.convention`: how the linear stiffnesses are given.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ConventionName {
     /// Contact-level `kn`, `ks` [N/m] on every ball–ball contact.
-    #[default]
     Contact,
     /// PFC4 ball-level `kn`, `ks` [N/m] combined in series (equal balls: k/2).
     BallSeries,
@@ -186,13 +185,24 @@ pub enum DashpotModeName {
     Both,
 }
 
+impl ContactSection {
+    /// The stiffness convention of a validated scene ([`Scene::validate`] refuses a scene without
+    /// one).
+    pub fn convention(&self) -> ConventionName {
+        self.convention
+            .expect("contact.convention is checked by Scene::validate")
+    }
+}
+
 /// `[contact]`: the linear model with Coulomb friction and optional viscous dashpots.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ContactSection {
-    /// Stiffness convention (default `"contact"`).
+    /// Stiffness convention, required: the three read the same keys in different units and
+    /// give different stiffnesses for the same numbers (physics.md §2.2), so none is assumed.
+    /// `None` only before validation.
     #[serde(default)]
-    pub convention: ConventionName,
+    pub convention: Option<ConventionName>,
     /// Normal stiffness k_n [N/m] (`contact`, `ball_series`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kn: Option<f64>,
@@ -535,7 +545,8 @@ fn three_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 3]>, D::Err
 mod tests {
     use super::*;
 
-    const MIN: &str = "[simulation]\nsteps = 10\n[contact]\nkn = 1.0\nks = 1.0\n";
+    const MIN: &str =
+        "[simulation]\nsteps = 10\n[contact]\nconvention = \"contact\"\nkn = 1.0\nks = 1.0\n";
 
     #[test]
     fn minimal_scene_parses_with_defaults() {
@@ -568,6 +579,15 @@ mod tests {
         assert!(e.to_string().contains("contact.emod"), "{e}");
         let e = Scene::parse(&MIN.replace("ks = 1.0\n", "")).unwrap_err();
         assert!(e.to_string().contains("contact.ks"), "{e}");
+        // No convention is assumed: the same numbers mean different stiffnesses in each.
+        let e = Scene::parse(&MIN.replace("convention = \"contact\"\n", "")).unwrap_err();
+        let e = e.to_string();
+        assert!(
+            e.contains("contact.convention") && e.contains("ball_series"),
+            "{e}"
+        );
+        let s = Scene::parse(&MIN.replace("\"contact\"", "\"ball_series\"")).unwrap();
+        assert_eq!(s.contact.convention(), ConventionName::BallSeries);
     }
 
     #[test]

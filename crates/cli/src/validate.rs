@@ -111,7 +111,11 @@ impl Scene {
 
     fn validate_contact(&mut self) -> Result<()> {
         let c = &mut self.contact;
-        match c.convention {
+        let convention = c.convention.context(
+            "missing key `contact.convention` (required: \"contact\", \"ball_series\" or \
+             \"deformability\"; each reads its stiffness keys differently, docs/scene-files.md)",
+        )?;
+        match convention {
             ConventionName::Contact | ConventionName::BallSeries => {
                 let why = "required with convention = \"contact\" or \"ball_series\"";
                 let kn = need("contact.kn", c.kn, why)?;
@@ -288,7 +292,7 @@ impl Scene {
                     }
                 }
             }
-            let modulus = self.contact.convention == ConventionName::Deformability;
+            let modulus = self.contact.convention() == ConventionName::Deformability;
             match (w.kn, w.ks) {
                 (Some(_), Some(_)) => {}
                 (None, None) if modulus => {}

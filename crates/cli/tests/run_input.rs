@@ -33,7 +33,7 @@ fn a_stiffness_that_makes_the_critical_timestep_vanish_is_refused() {
     // kn = 1e308: the ball's stiffness sum overflows, √(m/K) = 0; an automatic timestep of 0
     // would never reach the duration.
     let scene =
-        format!("[simulation]\nduration = 0.01\n[contact]\nkn = 1.0e308\nks = 1.0e308\n{BALL}");
+        format!("[simulation]\nduration = 0.01\n[contact]\nconvention = \"contact\"\nkn = 1.0e308\nks = 1.0e308\n{BALL}");
     let err = refused(tmp.path(), &scene);
     assert!(
         err.contains("the critical timestep is 0e0 s (limited by ball 1)")
@@ -42,7 +42,7 @@ fn a_stiffness_that_makes_the_critical_timestep_vanish_is_refused() {
     );
     // A modulus as large, with the deformability convention.
     let scene = scene.replace(
-        "kn = 1.0e308\nks = 1.0e308",
+        "convention = \"contact\"\nkn = 1.0e308\nks = 1.0e308",
         "convention = \"deformability\"\nemod = 1.0e308\nkratio = 1.0e-300",
     );
     assert!(refused(tmp.path(), &scene).contains("critical timestep is 0e0 s"));
@@ -52,7 +52,7 @@ fn a_stiffness_that_makes_the_critical_timestep_vanish_is_refused() {
 fn vectors_need_exactly_three_numbers() {
     let tmp = tempfile::tempdir().unwrap();
     let ok = format!(
-        "[simulation]\ntimestep = 1.0e-6\nsteps = 10\n[contact]\nkn = 1.0e5\nks = 5.0e4\n{BALL}"
+        "[simulation]\ntimestep = 1.0e-6\nsteps = 10\n[contact]\nconvention = \"contact\"\nkn = 1.0e5\nks = 5.0e4\n{BALL}"
     );
     assert!(check(tmp.path(), &ok).status.success());
     for (from, to) in [
@@ -71,7 +71,7 @@ fn vectors_need_exactly_three_numbers() {
 #[test]
 fn packing_errors_name_the_line_of_the_file_and_the_field() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = "[simulation]\ntimestep = 1.0e-6\nsteps = 10\n[contact]\nkn = 1.0e5\nks = 5.0e4\n\
+    let scene = "[simulation]\ntimestep = 1.0e-6\nsteps = 10\n[contact]\nconvention = \"contact\"\nkn = 1.0e5\nks = 5.0e4\n\
                  [packing]\nfile = \"p.csv\"\ndensity = 2600.0\n";
     let pack = |text: &str| std::fs::write(tmp.path().join("p.csv"), text).unwrap();
     // Comments and blank lines count: the bad row is line 6 of the file.
@@ -173,7 +173,7 @@ fn with_deformability_a_wall_without_stiffnesses_takes_them_from_the_modulus() {
     );
     let other = scene("").replace(
         "convention = \"deformability\"\nemod = 1.0e6\nkratio = 2.0",
-        "kn = 1.0e5\nks = 5.0e4",
+        "convention = \"contact\"\nkn = 1.0e5\nks = 5.0e4",
     );
     let err = refused(tmp.path(), &other);
     assert!(err.contains("wall 1: `kn` and `ks` are missing"), "{err}");
@@ -183,7 +183,7 @@ fn with_deformability_a_wall_without_stiffnesses_takes_them_from_the_modulus() {
 fn wall_overlaps_servo_areas_and_empty_durations_are_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let base = format!(
-        "[simulation]\ntimestep = 1.0e-6\nsteps = 10\n[contact]\nkn = 1.0e5\nks = 5.0e4\n{BALL}\
+        "[simulation]\ntimestep = 1.0e-6\nsteps = 10\n[contact]\nconvention = \"contact\"\nkn = 1.0e5\nks = 5.0e4\n{BALL}\
          [[wall]]\nid = 3\nkind = \"plane\"\npoint = [0.0, 0.0, -0.00095]\nnormal = [0.0, 0.0, 1.0]\n\
          kn = 1.0e5\nks = 5.0e4\n"
     );

@@ -34,6 +34,7 @@ steps = 3000
 gravity = [0.0, 0.0, -9.81]
 local_damping = 0.7
 [contact]
+convention = "contact"
 kn = 1.0e4
 ks = 5.0e3
 friction = 0.5
@@ -188,7 +189,7 @@ fn a_removing_domain_logs_the_ball_ends_its_rows_and_books_its_energy() {
     // ball 42 stays at rest; both listed in the history.
     let text = "[simulation]\ntimestep = 1.0e-6\nsteps = 2000\nlocal_damping = 0.0\n\
                 domain = { min = [-0.01, -0.01, -0.01], max = [0.01, 0.01, 0.01], exit = \"remove\" }\n\
-                [contact]\nkn = 1.0e5\nks = 5.0e4\n\
+                [contact]\nconvention = \"contact\"\nkn = 1.0e5\nks = 5.0e4\n\
                 [[ball]]\nid = 41\nposition = [0.005, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\n\
                 velocity = [10.0, 0.0, 0.0]\n\
                 [[ball]]\nid = 42\nposition = [-0.005, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\n\
@@ -305,7 +306,7 @@ fn a_resume_refuses_output_files_cut_since_the_checkpoint_and_warns_of_a_changed
     // Ball 41 leaves the domain (and stops the run) after about 500 steps; checkpoints every 100.
     let text = "[simulation]\ntimestep = 1.0e-6\nsteps = 2000\n\
                 domain = { min = [-0.01, -0.01, -0.01], max = [0.01, 0.01, 0.01] }\n\
-                [contact]\nkn = 1.0e5\nks = 5.0e4\n\
+                [contact]\nconvention = \"contact\"\nkn = 1.0e5\nks = 5.0e4\n\
                 [[ball]]\nid = 41\nposition = [0.005, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\n\
                 velocity = [10.0, 0.0, 0.0]\n[output]\ninterval = 50\n";
     let scene = write(tmp.path(), "s.toml", text);

@@ -183,7 +183,7 @@ fn timestep_above_critical_is_rejected() {
     let err = fails(&text);
     assert!(err.contains("critical timestep"), "{err}");
     // A free ball with contact stiffness only: rejected by the engine's own check.
-    let text = "[simulation]\ntimestep = 1.0\nsteps = 10\n[contact]\nkn = 1e5\nks = 5e4\n\
+    let text = "[simulation]\ntimestep = 1.0\nsteps = 10\n[contact]\nconvention = \"contact\"\nkn = 1e5\nks = 5e4\n\
                 [[ball]]\nid = 7\nposition = [0, 0, 0]\nradius = 0.001\ndensity = 2600\n";
     let err = fails(text);
     assert!(
@@ -265,7 +265,7 @@ fn check_writes_nothing_and_prints_a_full_scene_that_runs_as_the_original() {
 fn a_ball_leaving_the_scene_domain_stops_the_run_naming_it() {
     let text = "[simulation]\ntimestep = 1.0e-6\nsteps = 2000\n\
                 domain = { min = [-0.01, -0.01, -0.01], max = [0.01, 0.01, 0.01] }\n\
-                [contact]\nkn = 1.0e5\nks = 5.0e4\n\
+                [contact]\nconvention = \"contact\"\nkn = 1.0e5\nks = 5.0e4\n\
                 [[ball]]\nid = 41\nposition = [0.005, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\n\
                 velocity = [10.0, 0.0, 0.0]\n";
     let err = fails(text);
@@ -423,7 +423,7 @@ fn vtk_force_chains_carry_the_contact_forces() {
     // a pair apart, 4 sliding across 5 at 10 m/s with friction 0.1: F_n = k_n U = 10 N and 20 N;
     // ball 1 50 µm into a small rectangle below it, k_n = 1e5 N/m: 5 N.
     let tmp = tempfile::tempdir().unwrap();
-    let text = "[simulation]\ntimestep = 1.0e-6\nsteps = 3\nmax_overlap_ratio = 0.5\n[contact]\nkn = 1.0e5\nks = 5.0e4\nfriction = 0.1\n\
+    let text = "[simulation]\ntimestep = 1.0e-6\nsteps = 3\nmax_overlap_ratio = 0.5\n[contact]\nconvention = \"contact\"\nkn = 1.0e5\nks = 5.0e4\nfriction = 0.1\n\
                 [[ball]]\nid = 1\nposition = [0.0, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\nfixed = true\n\
                 [[ball]]\nid = 2\nposition = [0.0019, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\nfixed = true\n\
                 [[ball]]\nid = 3\nposition = [0.0037, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\nfixed = true\n\
@@ -489,7 +489,7 @@ fn vtk_force_chains_carry_the_contact_forces() {
 fn tumbling_cube(steps: u64) -> String {
     let mut s = format!(
         "[simulation]\ntimestep = \"auto\"\nsteps = {steps}\ngravity = [0.0, 0.0, -9.81]\nlocal_damping = 0.1\n\
-         [contact]\nkn = 1.0e4\nks = 5.0e3\nfriction = 0.5\nrestitution = 0.6\n\
+         [contact]\nconvention = \"contact\"\nkn = 1.0e4\nks = 5.0e3\nfriction = 0.5\nrestitution = 0.6\n\
          [bond]\ngap = 1.0e-5\nkn = 2.0e8\nks = 1.0e8\nnormal_strength = 8.0e3\nshear_strength = 8.0e3\n\
          [[wall]]\nid = 1\nkind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.1, 1.0]\nkn = 1.0e4\nks = 5.0e3\nfriction = 0.3\n\
          [output]\ninterval = 500\n"
