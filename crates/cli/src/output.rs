@@ -2,7 +2,7 @@
 //! `removed.csv`.
 //!
 //! Each file is written as `NAME.csv.part` while the run goes on and renamed to `NAME.csv` only when
-//! the run ends successfully ([`Writers::finish`]), so an interrupted run never leaves a file that
+//! the run ends successfully ([`Writers::stage`], [`Staged::commit`]), so an interrupted run never leaves a file that
 //! looks complete. Column names are a stable interface (see `docs/scene-files.md`).
 
 use crate::vtk::VtkSeries;
@@ -187,20 +187,69 @@ impl PartFile {
     }
 
     /// Flushes, syncs and renames `NAME.part` to `NAME`.
-    pub fn finish(mut self) -> Result<PathBuf> {
+    pub fn finish(self) -> Result<PathBuf> {
+        let (part, path) = self.stage()?;
+        rename(&part, &path)?;
+        Ok(path)
+    }
+
+    /// Flushes and syncs `NAME.part`; returns it with the name it is to take.
+    pub fn stage(mut self) -> Result<(PathBuf, PathBuf)> {
         self.flush()?;
         self.w
             .get_ref()
             .sync_all()
             .with_context(|| format!("cannot sync {}", self.part.display()))?;
-        std::fs::rename(&self.part, &self.path).with_context(|| {
-            format!(
-                "cannot rename {} to {}",
-                self.part.display(),
-                self.path.display()
-            )
-        })?;
-        Ok(self.path)
+        Ok((self.part, self.path))
+    }
+}
+
+/// Renames `from` to `to`, naming both on failure.
+pub fn rename(from: &Path, to: &Path) -> Result<()> {
+    std::fs::rename(from, to)
+        .with_context(|| format!("cannot rename {} to {}", from.display(), to.display()))
+}
+
+/// The files of a finished run, written in full and synced under their `.part` names, that
+/// [`Staged::commit`] then gives their final names in the order they were added. Everything that
+/// can run out of disk happens before the first rename, so a run that fails there leaves no file
+/// under its final name (and `run.json`, added last, is the last to appear).
+pub struct Staged {
+    dir: PathBuf,
+    renames: Vec<(PathBuf, PathBuf)>,
+    /// The final names, relative to the output directory, in order.
+    pub files: Vec<String>,
+}
+
+impl Staged {
+    /// Writes `bytes` to `DIR/NAME.part`, syncs it and queues its rename to `NAME`.
+    pub fn add(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
+        let (part, path) = (self.dir.join(format!("{name}.part")), self.dir.join(name));
+        let written = (|| {
+            let mut f = File::create(&part)?;
+            f.write_all(bytes)?;
+            f.sync_all()
+        })();
+        if let Err(e) = written {
+            std::fs::remove_file(&part).ok();
+            return Err(e).with_context(|| format!("cannot write {}", part.display()));
+        }
+        self.renames.push((part, path));
+        self.files.push(name.to_string());
+        Ok(())
+    }
+
+    /// Lists `name` among the outputs without writing it (a file already in place).
+    pub fn list(&mut self, name: &str) {
+        self.files.push(name.to_string());
+    }
+
+    /// Gives every staged file its final name, in order.
+    pub fn commit(self) -> Result<()> {
+        for (part, path) in &self.renames {
+            rename(part, path)?;
+        }
+        Ok(())
     }
 }
 
@@ -552,10 +601,14 @@ impl Writers {
         Ok(())
     }
 
-    /// Renames every `.part` file to its final name; returns the output files relative to the
-    /// output directory.
-    pub fn finish(self) -> Result<Vec<String>> {
-        let mut files = Vec::new();
+    /// Flushes and syncs every `.part` file (and writes the VTK series' `series.pvd.part`) and
+    /// queues their renames to their final names; nothing is renamed yet ([`Staged::commit`]).
+    pub fn stage(self) -> Result<Staged> {
+        let mut staged = Staged {
+            dir: self.dir.clone(),
+            renames: Vec::new(),
+            files: Vec::new(),
+        };
         for f in [
             self.history,
             self.bonds,
@@ -564,13 +617,16 @@ impl Writers {
             self.walls,
             self.removed,
         ] {
-            let p = f.finish()?;
-            files.push(rel(&self.dir, &p));
+            let (part, path) = f.stage()?;
+            staged.files.push(rel(&self.dir, &path));
+            staged.renames.push((part, path));
         }
         if let Some(v) = self.vtk {
-            files.extend(v.finish()?);
+            let (renames, files) = v.stage()?;
+            staged.renames.extend(renames);
+            staged.files.extend(files);
         }
-        Ok(files)
+        Ok(staged)
     }
 }
 
@@ -596,7 +652,7 @@ pub fn rel(dir: &Path, p: &Path) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::num;
+    use super::{num, PartFile, Staged};
 
     #[test]
     fn numbers_round_trip() {
@@ -614,5 +670,47 @@ mod tests {
             num(&mut s, v);
             assert_eq!(s.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{s}");
         }
+    }
+
+    #[test]
+    fn a_failure_while_staging_leaves_no_file_under_its_final_name() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
+        let mut csv = PartFile::create(dir, "a.csv", "x").unwrap();
+        csv.write("1\n").unwrap();
+        let (part, path) = csv.stage().unwrap();
+        let mut staged = Staged {
+            dir: dir.to_path_buf(),
+            renames: vec![(part, path)],
+            files: vec!["a.csv".into()],
+        };
+        staged.add("packing.csv", b"id\n").unwrap();
+        // run.json cannot be written (its `.part` name is taken by a directory): an error, and
+        // nothing renamed: the two staged files are still `.part` files.
+        std::fs::create_dir(dir.join("run.json.part")).unwrap();
+        let err = staged.add("run.json", b"{}").unwrap_err();
+        assert!(format!("{err:#}").contains("run.json.part"), "{err:#}");
+        let names = |d: &std::path::Path| {
+            let mut v: Vec<String> = std::fs::read_dir(d)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            v.sort();
+            v
+        };
+        assert_eq!(
+            names(dir),
+            ["a.csv.part", "packing.csv.part", "run.json.part"]
+        );
+        // Once everything is written, commit gives the final names in order.
+        std::fs::remove_dir(dir.join("run.json.part")).unwrap();
+        staged.add("run.json", b"{}").unwrap();
+        assert_eq!(staged.files, ["a.csv", "packing.csv", "run.json"]);
+        staged.commit().unwrap();
+        assert_eq!(names(dir), ["a.csv", "packing.csv", "run.json"]);
+        assert_eq!(
+            std::fs::read_to_string(dir.join("a.csv")).unwrap(),
+            "x\n1\n"
+        );
     }
 }

@@ -6,7 +6,6 @@ use crate::scene::{HistoryBalls, Scene};
 use crate::vtk::VtkSeries;
 use anyhow::{anyhow, bail, Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use soildem_engine::checkpoint::write_atomic;
 use soildem_engine::packing::packing_csv;
 use soildem_engine::{Simulation, Timestep};
 use std::io::IsTerminal;
@@ -665,17 +664,20 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     }
     progress.finish();
     let wall_time = t0.elapsed().as_secs_f64();
-    let mut files = writers.finish()?;
+    // Every output is written and synced under its `.part` name before any takes its final
+    // name, `run.json` last: a run that fails here (a full disk) leaves no complete-looking file.
+    let mut staged = writers.stage()?;
     let b = sim.balls();
-    let packing = packing_csv(&b.id, &b.position, &b.radius);
-    write_atomic(&dir.join(FINAL_PACKING), packing.as_bytes())
-        .with_context(|| format!("cannot write {}", dir.join(FINAL_PACKING).display()))?;
-    files.push(FINAL_PACKING.into());
-    files.push("run.json".into());
+    staged.add(
+        FINAL_PACKING,
+        packing_csv(&b.id, &b.position, &b.radius).as_bytes(),
+    )?;
     if opts.checkpoint_every.is_some() && checkpoint.exists() {
-        files.push(CHECKPOINT.into());
-        files.push(CHECKPOINT_INFO.into());
+        staged.list(CHECKPOINT);
+        staged.list(CHECKPOINT_INFO);
     }
+    let mut files = staged.files.clone();
+    files.push("run.json".into());
 
     // Resolved scene: every default filled in.
     resolve(&mut scene, &sim, &dir);
@@ -711,7 +713,10 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         "output_directory": dir.display().to_string(),
         "outputs": files,
     });
-    write_json_atomic(&dir.join("run.json"), &report)?;
+    let mut text = serde_json::to_string_pretty(&report)?;
+    text.push('\n');
+    staged.add("run.json", text.as_bytes())?;
+    staged.commit()?;
     if !opts.quiet {
         eprintln!(
             "done: {} steps in {:.2} s, t = {:.6e} s, {} crack(s); output in {}",

@@ -407,19 +407,32 @@ impl VtkSeries {
             );
         }
         s.push_str("</Collection>\n</VTKFile>\n");
-        std::fs::write(path, s).with_context(|| format!("cannot write {}", path.display()))
+        (|| {
+            let mut f = std::fs::File::create(path)?;
+            std::io::Write::write_all(&mut f, s.as_bytes())?;
+            f.sync_all()
+        })()
+        .with_context(|| format!("cannot write {}", path.display()))
     }
 
     /// Writes `series.pvd` (removing the `.part` copy); returns every VTK file written, relative to
     /// the output directory.
     pub fn finish(self) -> Result<Vec<String>> {
+        let (renames, files) = self.stage()?;
+        for (part, path) in &renames {
+            crate::output::rename(part, path)?;
+        }
+        Ok(files)
+    }
+
+    /// Writes and syncs `series.pvd.part`; returns its rename to `series.pvd` (not yet made) and
+    /// every VTK file of the series, relative to the output directory.
+    pub fn stage(self) -> Result<(Vec<(PathBuf, PathBuf)>, Vec<String>)> {
         let part = self.dir.join("series.pvd.part");
         let pvd = self.dir.join("series.pvd");
         self.write_pvd(&part)?;
-        std::fs::rename(&part, &pvd)
-            .with_context(|| format!("cannot rename {} to {}", part.display(), pvd.display()))?;
         let mut files = vec!["series.pvd".to_string()];
         files.extend(self.files);
-        Ok(files)
+        Ok((vec![(part, pvd)], files))
     }
 }
