@@ -113,6 +113,9 @@ pub struct PartFile {
     pub path: PathBuf,
     part: PathBuf,
     w: BufWriter<File>,
+    /// CRC-32 of every byte written to the `.part` file so far (saved beside a checkpoint, so that
+    /// a resume can tell the file was edited since).
+    crc: crc32fast::Hasher,
 }
 
 impl PartFile {
@@ -121,9 +124,14 @@ impl PartFile {
         let path = dir.join(name);
         let part = dir.join(format!("{name}.part"));
         let f = File::create(&part).with_context(|| format!("cannot create {}", part.display()))?;
-        let mut w = BufWriter::with_capacity(1 << 16, f);
-        writeln!(w, "{header}").with_context(|| format!("cannot write {}", part.display()))?;
-        Ok(Self { path, part, w })
+        let mut file = Self {
+            path,
+            part,
+            w: BufWriter::with_capacity(1 << 16, f),
+            crc: crc32fast::Hasher::new(),
+        };
+        file.write(&format!("{header}\n"))?;
+        Ok(file)
     }
 
     /// Continues `DIR/NAME.part`, which an interrupted run left: keeps its header line (which must
@@ -149,6 +157,8 @@ impl PartFile {
             return Ok(None);
         }
         let mut keep = line.len() as u64;
+        let mut crc = crc32fast::Hasher::new();
+        crc.update(&line);
         loop {
             line.clear();
             let n = r.read_until(b'\n', &mut line).with_context(cannot)?;
@@ -157,7 +167,10 @@ impl PartFile {
                 .and_then(|l| l.split(',').next())
                 .and_then(|s| s.parse::<u64>().ok());
             match row_step {
-                Some(s) if s <= step && line.ends_with(b"\n") => keep += n as u64,
+                Some(s) if s <= step && line.ends_with(b"\n") => {
+                    keep += n as u64;
+                    crc.update(&line);
+                }
                 _ => break,
             }
         }
@@ -169,11 +182,18 @@ impl PartFile {
             path,
             part,
             w: BufWriter::with_capacity(1 << 16, f),
+            crc,
         }))
+    }
+
+    /// CRC-32 of the bytes written so far (flushed or not).
+    pub fn crc(&self) -> u32 {
+        self.crc.clone().finalize()
     }
 
     /// Appends text.
     pub fn write(&mut self, s: &str) -> Result<()> {
+        self.crc.update(s.as_bytes());
         self.w
             .write_all(s.as_bytes())
             .with_context(|| format!("cannot write {}", self.part.display()))
@@ -304,36 +324,63 @@ impl Writers {
     /// engine step `step` ([`PartFile::resume`]); `None` unless all six are there. Without a VTK
     /// series ([`Writers::set_vtk`] adds one).
     ///
-    /// `sizes`: the files' sizes when the checkpoint was saved ([`Writers::part_sizes`], from
-    /// `checkpoint.json`), when known: a file that holds less up to that step was cut or edited
-    /// since, and continuing it would end in a file that looks complete but lacks rows, so it is
-    /// an error.
-    pub fn resume(
-        dir: &Path,
-        step: u64,
-        sizes: Option<&serde_json::Value>,
-    ) -> Result<Option<Self>> {
+    /// `info`: what `checkpoint.json` recorded of the files when the checkpoint was saved (its
+    /// `parts`, [`Writers::part_sizes`], and `parts_crc32`, [`Writers::part_crcs`]), when known.
+    /// A file that holds other bytes up to that step (fewer, more, or as many but different) was
+    /// cut or edited since, and continuing it would end in a file that looks complete but is not
+    /// what the run wrote, so it is an error.
+    pub fn resume(dir: &Path, step: u64, info: Option<&serde_json::Value>) -> Result<Option<Self>> {
+        let saved = |key: &str, name: &str| {
+            info.and_then(|i| i.get(key))
+                .and_then(|s| s.get(name))
+                .and_then(|v| v.as_u64())
+        };
         let mut files = Vec::new();
         for (name, header) in CSV_FILES {
-            match PartFile::resume(dir, name, header, step)? {
-                Some(f) => {
-                    let kept = std::fs::metadata(&f.part).map(|m| m.len()).unwrap_or(0);
-                    if let Some(saved) = sizes.and_then(|s| s.get(name)).and_then(|v| v.as_u64()) {
-                        if kept < saved {
-                            anyhow::bail!(
-                                "{} holds {kept} bytes up to step {step}, {saved} when the \
-                                 checkpoint was saved: it was cut or edited since; resume into \
-                                 another directory (--out) to write the outputs afresh",
-                                f.part.display()
-                            );
-                        }
-                    }
-                    files.push(f)
+            let Some(f) = PartFile::resume(dir, name, header, step)? else {
+                return Ok(None);
+            };
+            let kept = std::fs::metadata(&f.part).map(|m| m.len()).unwrap_or(0);
+            let changed = match (saved("parts", name), saved("parts_crc32", name)) {
+                (Some(size), _) if kept < size => {
+                    Some(format!("{kept} bytes up to step {step}, {size} when"))
                 }
-                None => return Ok(None),
+                (Some(size), Some(crc)) if kept != size || u64::from(f.crc()) != crc => Some(
+                    format!("{kept} bytes up to step {step} with CRC-32 {:08x}, {size} bytes with {crc:08x} when", f.crc()),
+                ),
+                _ => None,
+            };
+            if let Some(what) = changed {
+                anyhow::bail!(
+                    "{} holds {what} the checkpoint was saved: it was cut or edited since; \
+                     resume into another directory (--out) to write the outputs afresh",
+                    f.part.display()
+                );
             }
+            files.push(f)
         }
         Ok(Some(Self::of(dir, files, None)))
+    }
+
+    /// The CRC-32 of each `.part` file's bytes written so far, by final name (saved beside a
+    /// checkpoint for [`Writers::resume`]).
+    pub fn part_crcs(&self) -> serde_json::Value {
+        let mut m = serde_json::Map::new();
+        for (f, (name, _)) in self.csv_files().into_iter().zip(CSV_FILES) {
+            m.insert(name.to_string(), f.crc().into());
+        }
+        serde_json::Value::Object(m)
+    }
+
+    fn csv_files(&self) -> [&PartFile; 6] {
+        [
+            &self.history,
+            &self.bonds,
+            &self.cracks,
+            &self.energy,
+            &self.walls,
+            &self.removed,
+        ]
     }
 
     /// The sizes [bytes] of the `.part` files as flushed now, by final name (saved beside a

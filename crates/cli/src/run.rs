@@ -526,9 +526,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         matches!((parent.canonicalize(), dir.canonicalize()), (Ok(a), Ok(b)) if a == b)
     };
     let continued = match &opts.resume {
-        Some(ck) if same_dir(ck) => {
-            Writers::resume(&dir, start_step, info.as_ref().and_then(|i| i.get("parts")))?
-        }
+        Some(ck) if same_dir(ck) => Writers::resume(&dir, start_step, info.as_ref())?,
         _ => None,
     };
     let continuing = continued.is_some();
@@ -624,6 +622,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             let info = serde_json::json!({
                 "step": step,
                 "parts": writers.part_sizes(),
+                "parts_crc32": writers.part_crcs(),
                 "time": sim.time(),
                 "checkpoint": CHECKPOINT,
                 "scene_file": opts.scene.display().to_string(),

@@ -301,7 +301,7 @@ fn a_removing_domain_logs_the_ball_ends_its_rows_and_books_its_energy() {
 }
 
 #[test]
-fn a_resume_refuses_output_files_cut_since_the_checkpoint_and_warns_of_a_changed_scene() {
+fn a_resume_refuses_output_files_cut_or_edited_since_the_checkpoint_and_warns_of_a_changed_scene() {
     let tmp = tempfile::tempdir().unwrap();
     // Ball 41 leaves the domain (and stops the run) after about 500 steps; checkpoints every 100.
     let text = "[simulation]\ntimestep = 1.0e-6\nsteps = 2000\n\
@@ -329,8 +329,36 @@ fn a_resume_refuses_output_files_cut_since_the_checkpoint_and_warns_of_a_changed
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("warning: the scene file differs"), "{err}");
     assert!(err.contains("left the model's domain"), "{err}");
-    // history.csv.part cut to its header: refused, naming the file.
+    // One digit of an early row of history.csv.part changed, the size kept: refused by its CRC.
     let part = d.join("history.csv.part");
+    let original = read(&part);
+    let mut rows: Vec<String> = original.lines().map(String::from).collect();
+    let mut cols: Vec<String> = rows[1].split(',').map(String::from).collect();
+    let x = cols[3].pop().unwrap();
+    cols[3].push(if x == '1' { '2' } else { '1' });
+    rows[1] = cols.join(",");
+    let edited = rows.join("\n") + "\n";
+    assert_eq!(edited.len(), original.len());
+    std::fs::write(&part, &edited).unwrap();
+    let o = soildem(
+        &["run", s, "--out", "d", "--resume", "d/checkpoint.bin"],
+        tmp.path(),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("history.csv.part holds") && err.contains("CRC-32"),
+        "{err}"
+    );
+    // Put back as written: the resume goes on (to the same failure, checkpoints saved again).
+    std::fs::write(&part, &original).unwrap();
+    let o = soildem(
+        &["run", s, "--out", "d", "--resume", "d/checkpoint.bin"],
+        tmp.path(),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("left the model's domain"), "{err}");
+    // history.csv.part cut to its header: refused, naming the file.
     let header = read(&part).lines().next().unwrap().to_string();
     std::fs::write(&part, format!("{header}\n")).unwrap();
     let o = soildem(
