@@ -1,5 +1,6 @@
 //! Conversion of a validated [`Scene`] into engine types, and the packing CSV reader.
 
+use crate::groups::Members;
 use crate::scene::{
     BallEntry, ConventionName, DashpotModeName, Scene, StrengthName, TimestepSpec, WallEntry,
     WallKind,
@@ -25,6 +26,8 @@ pub struct Model {
     pub bond_gap: Option<f64>,
     /// The packing file actually read, if any.
     pub packing_file: Option<PathBuf>,
+    /// The balls each `[[group]]` selected, in the order of the entries.
+    pub groups: Vec<Members>,
 }
 
 fn v3(a: [f64; 3]) -> DVec3 {
@@ -173,12 +176,14 @@ pub fn build(scene: &Scene, scene_dir: &Path) -> Result<Model> {
             w[0]
         );
     }
+    let groups = crate::groups::apply(&scene.groups, &mut balls)?;
     Ok(Model {
         config: engine_config(scene),
         balls,
         walls: scene.walls.iter().map(wall).collect(),
         bond_gap: scene.bond.as_ref().map(|b| b.gap),
         packing_file,
+        groups,
     })
 }
 

@@ -21,6 +21,7 @@ mod commented;
 mod config_cmd;
 mod config_docs;
 mod convert;
+mod groups;
 mod interrupt;
 mod labout;
 mod labrun;

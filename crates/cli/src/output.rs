@@ -224,6 +224,9 @@ impl PartFile {
     }
 }
 
+/// Renames queued by [`Staged`]: each `.part` file and the name it is to take.
+pub type Renames = Vec<(PathBuf, PathBuf)>;
+
 /// Renames `from` to `to`, naming both on failure.
 pub fn rename(from: &Path, to: &Path) -> Result<()> {
     std::fs::rename(from, to)
@@ -236,7 +239,7 @@ pub fn rename(from: &Path, to: &Path) -> Result<()> {
 /// under its final name (and `run.json`, added last, is the last to appear).
 pub struct Staged {
     dir: PathBuf,
-    renames: Vec<(PathBuf, PathBuf)>,
+    renames: Renames,
     /// The final names, relative to the output directory, in order.
     pub files: Vec<String>,
 }

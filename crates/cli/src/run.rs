@@ -1,6 +1,7 @@
 //! `soildem run`: runs a scene file, writes its outputs, checkpoints and resumes.
 
 use crate::convert;
+use crate::groups::Members;
 use crate::output::{Rows, Writers, FINAL_PACKING};
 use crate::scene::{HistoryBalls, Scene};
 use crate::vtk::VtkSeries;
@@ -294,7 +295,7 @@ fn fresh(
     scene: &Scene,
     scene_path: &Path,
     threads: usize,
-) -> Result<(Simulation, usize, Option<PathBuf>)> {
+) -> Result<(Simulation, usize, Option<PathBuf>, Vec<Members>)> {
     let dir = scene_path.parent().unwrap_or(Path::new("."));
     let mut model = convert::build(scene, dir)?;
     if model.balls.is_empty() {
@@ -320,7 +321,7 @@ fn fresh(
             );
         }
     }
-    Ok((sim, bonds, model.packing_file))
+    Ok((sim, bonds, model.packing_file, model.groups))
 }
 
 /// What the model `sim` holds, as the run reports it: balls, walls, `bonds` installed, the
@@ -339,13 +340,22 @@ fn model_summary(sim: &Simulation, bonds: usize, critical: f64) -> String {
     )
 }
 
-/// The rows `output.history` and `output.bonds` ask for, the ids of `scene` matched to the balls
-/// of `sim` (an id it does not hold, or one listed twice, is an error).
-fn output_rows(scene: &Scene, sim: &Simulation) -> Result<Rows> {
-    let history = match &scene.output.history {
+/// The rows `output.history` and `output.bonds` ask for, the ids of `scene` (or of the group it
+/// names, from `groups`) matched to the balls of `sim` (an id it does not hold, or one listed
+/// twice, is an error).
+fn output_rows(scene: &Scene, sim: &Simulation, groups: &[Members]) -> Result<Rows> {
+    let listed = match &scene.output.history {
         HistoryBalls::All => None,
-        HistoryBalls::None => Some(Vec::new()),
-        HistoryBalls::Ids(ids) => {
+        HistoryBalls::None => Some(&[][..]),
+        HistoryBalls::Ids(ids) => Some(&ids[..]),
+        HistoryBalls::Group(name) => match groups.iter().find(|g| &g.name == name) {
+            Some(g) => Some(&g.ids[..]),
+            None => bail!("invalid value for `output.history`: no [[group]] named {name:?}"),
+        },
+    };
+    let history = match listed {
+        None => None,
+        Some(ids) => {
             let index = crate::output::ball_index(sim);
             let mut rows = Vec::with_capacity(ids.len());
             for id in ids {
@@ -453,7 +463,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     let dir = output_dir(opts, &scene);
     let fingerprint = format!("{:016x}", fnv1a(&scene_text));
 
-    let (mut sim, bonds_installed, packing_file) = match &opts.resume {
+    let (mut sim, bonds_installed, packing_file, groups) = match &opts.resume {
         None => fresh(&scene, &opts.scene, threads).with_context(scene_ctx)?,
         Some(ck) => {
             let sim = Simulation::load_checkpoint(ck, Some(threads))?;
@@ -468,7 +478,15 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
                 );
             }
             let n = sim.bonds().len();
-            (sim, n, None)
+            // The groups as the scene selects them from its balls at the start (as in the first
+            // leg), for `output.history` and run.json.
+            let groups = if scene.groups.is_empty() {
+                Vec::new()
+            } else {
+                let dir = opts.scene.parent().unwrap_or(Path::new("."));
+                convert::build(&scene, dir).with_context(scene_ctx)?.groups
+            };
+            (sim, n, None, groups)
         }
     };
     let end = match (scene.simulation.steps, scene.simulation.duration) {
@@ -511,8 +529,13 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         }
     }
     let (critical, _) = sim.critical_timestep();
-    let rows = output_rows(&scene, &sim).with_context(scene_ctx)?;
+    let rows = output_rows(&scene, &sim, &groups).with_context(scene_ctx)?;
     if opts.check {
+        if !opts.quiet {
+            for g in &groups {
+                eprintln!("group `{}`: {} ball(s)", g.name, g.ids.len());
+            }
+        }
         return check(opts, scene, &sim, bonds_installed, critical, &dir, end).map(|()| dir);
     }
     let start_step = sim.step_count();
@@ -706,6 +729,10 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         "critical_timestep_min": watch.least,
         "crack_count": sim.crack_count(),
         "removed_balls": sim.removed_count(),
+        "groups": groups
+            .iter()
+            .map(|g| serde_json::json!({ "name": g.name, "balls": g.ids.len() }))
+            .collect::<Vec<_>>(),
         "neighbour_rebuilds": sim.state.rebuilds,
         "wall_time_s": wall_time,
         "steps_per_second": if wall_time > 0.0 { steps_run as f64 / wall_time } else { 0.0 },

@@ -6,6 +6,7 @@
 //! The checks live in [`crate::validate`], the conversion to engine types in [`crate::convert`].
 //! The reference is `docs/scene-files.md`.
 
+use crate::groups::GroupEntry;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Deserializer, Serialize};
 use std::path::Path;
@@ -27,6 +28,9 @@ pub struct Scene {
     /// `[[wall]]` entries.
     #[serde(default, rename = "wall")]
     pub walls: Vec<WallEntry>,
+    /// `[[group]]` entries: named sets of balls and what they set (see [`crate::groups`]).
+    #[serde(default, rename = "group", skip_serializing_if = "Vec::is_empty")]
+    pub groups: Vec<GroupEntry>,
     /// `[packing]`: balls loaded from a CSV file (optional).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub packing: Option<PackingSection>,
@@ -452,6 +456,8 @@ pub enum HistoryBalls {
     None,
     /// The balls of these ids, in the model's order.
     Ids(Vec<u64>),
+    /// The balls of the `[[group]]` of this name, in the model's order.
+    Group(String),
 }
 
 impl Serialize for HistoryBalls {
@@ -460,6 +466,7 @@ impl Serialize for HistoryBalls {
             HistoryBalls::All => s.serialize_str("all"),
             HistoryBalls::None => s.serialize_str("none"),
             HistoryBalls::Ids(ids) => ids.serialize(s),
+            HistoryBalls::Group(name) => s.serialize_str(name),
         }
     }
 }
@@ -470,7 +477,7 @@ impl<'de> Deserialize<'de> for HistoryBalls {
         impl<'de> serde::de::Visitor<'de> for V {
             type Value = HistoryBalls;
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("\"all\", \"none\" or a list of ball ids")
+                f.write_str("\"all\", \"none\", a group's name or a list of ball ids")
             }
             fn visit_str<E: serde::de::Error>(
                 self,
@@ -479,7 +486,7 @@ impl<'de> Deserialize<'de> for HistoryBalls {
                 match v {
                     "all" => Ok(HistoryBalls::All),
                     "none" => Ok(HistoryBalls::None),
-                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                    _ => Ok(HistoryBalls::Group(v.to_string())),
                 }
             }
             fn visit_seq<A: serde::de::SeqAccess<'de>>(
@@ -537,7 +544,7 @@ fn three<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
 }
 
 /// An optional vector [x, y, z] (see [`three`]).
-fn three_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 3]>, D::Error> {
+pub(crate) fn three_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 3]>, D::Error> {
     three(d).map(Some)
 }
 

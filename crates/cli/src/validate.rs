@@ -1,7 +1,7 @@
 //! Validation of a parsed [`Scene`]: signs, ranges and keys that belong together. Every error names
 //! the key (and the ball or wall), the value and the allowed range.
 
-use crate::scene::{ConventionName, Scene, StrengthName, TimestepSpec, WallKind};
+use crate::scene::{ConventionName, HistoryBalls, Scene, StrengthName, TimestepSpec, WallKind};
 use anyhow::{bail, Context, Result};
 
 fn finite_vec(v: [f64; 3]) -> bool {
@@ -92,6 +92,7 @@ impl Scene {
         self.validate_bond()?;
         self.validate_balls()?;
         self.validate_walls()?;
+        self.validate_groups()?;
         if let Some(p) = &self.packing {
             check("packing.density", p.density, p.density > 0.0, "> 0 kg/m3")?;
             if p.file.trim().is_empty() {
@@ -233,6 +234,32 @@ impl Scene {
                 if !finite_vec(v) {
                     bail!("{} = {:?} (allowed: finite vector)", key(k), v);
                 }
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_groups(&self) -> Result<()> {
+        let mut names = std::collections::HashSet::new();
+        for g in &self.groups {
+            g.validate()?;
+            if !names.insert(g.name.as_str()) {
+                bail!("group name `{}` is used by two [[group]] entries", g.name);
+            }
+        }
+        if let HistoryBalls::Group(name) = &self.output.history {
+            if !names.contains(name.as_str()) {
+                bail!(
+                    "invalid value for `output.history`: {name:?} (allowed: \"all\", \"none\", a list \
+                     of ball ids, or the name of a [[group]]{})",
+                    if names.is_empty() {
+                        String::new()
+                    } else {
+                        let mut v: Vec<_> = names.into_iter().collect();
+                        v.sort_unstable();
+                        format!(": {}", v.join(", "))
+                    }
+                );
             }
         }
         Ok(())

@@ -427,7 +427,7 @@ impl VtkSeries {
 
     /// Writes and syncs `series.pvd.part`; returns its rename to `series.pvd` (not yet made) and
     /// every VTK file of the series, relative to the output directory.
-    pub fn stage(self) -> Result<(Vec<(PathBuf, PathBuf)>, Vec<String>)> {
+    pub fn stage(self) -> Result<(crate::output::Renames, Vec<String>)> {
         let part = self.dir.join("series.pvd.part");
         let pvd = self.dir.join("series.pvd");
         self.write_pvd(&part)?;

@@ -315,7 +315,7 @@ fn output_history_and_bonds_choose_the_rows() {
     assert!(err.contains("ball id 2 is listed twice"), "{err}");
     let err = fails(&text.replace("history = [2]", "history = \"some\""));
     assert!(
-        err.contains("\"all\", \"none\" or a list of ball ids"),
+        err.contains("\"all\", \"none\", a list of ball ids, or the name of a [[group]]"),
         "{err}"
     );
 }

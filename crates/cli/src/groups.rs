@@ -1,0 +1,262 @@
+//! `[[group]]` entries of a scene: named sets of balls chosen by id and by the ranges their centres
+//! lie in (PFC's `range`, LIGGGHTS's `region` + `group`), whose velocities, fixity and applied force
+//! they set, and whose rows `output.history` can ask for.
+//!
+//! A group selects the balls of the model (the `[[ball]]` entries and the packing) whose id is in
+//! `ids` (when given) and whose centre lies in every range given (`x`, `y`, `z`: closed intervals
+//! [m]), as the model stands at the start. Groups are applied in the order of the file, each setting
+//! only the keys it gives, so a later group overrides an earlier one on the balls they share.
+
+use crate::scene::three_opt;
+use anyhow::{bail, Result};
+use serde::{Deserialize, Serialize};
+use soildem_engine::{Balls, DVec3, FIX_ROTATION, FIX_TRANSLATION};
+
+/// One `[[group]]`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GroupEntry {
+    /// Name, unique among the groups (not `all` or `none`, the other values of
+    /// `output.history`).
+    pub name: String,
+    /// The balls of these ids (default: any id).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ids: Option<Vec<u64>>,
+    /// Centres with x_min ≤ x ≤ x_max, `[x_min, x_max]` [m] (default: any x).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x: Option<[f64; 2]>,
+    /// Centres with y_min ≤ y ≤ y_max [m] (default: any y).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub y: Option<[f64; 2]>,
+    /// Centres with z_min ≤ z ≤ z_max [m] (default: any z).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<[f64; 2]>,
+    /// Sets the velocity [m/s] (default: left as it is).
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub velocity: Option<[f64; 3]>,
+    /// Sets the angular velocity [rad/s] (default: left as it is).
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub angular_velocity: Option<[f64; 3]>,
+    /// Holds (true) or frees (false) both the velocity and the angular velocity (default: left
+    /// as they are).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fixed: Option<bool>,
+    /// Holds or frees the velocity alone (default: the value of `fixed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fix_translation: Option<bool>,
+    /// Holds or frees the angular velocity alone (default: the value of `fixed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fix_rotation: Option<bool>,
+    /// Sets the constant external force on each ball [N] (default: left as it is).
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub applied_force: Option<[f64; 3]>,
+}
+
+impl GroupEntry {
+    fn key(&self, k: &str) -> String {
+        format!("group `{}`: `{k}`", self.name)
+    }
+
+    /// Checks the entry's own values (the balls it selects are checked by [`apply`]).
+    pub fn validate(&self) -> Result<()> {
+        if self.name.trim().is_empty() || self.name == "all" || self.name == "none" {
+            bail!(
+                "invalid value for `group.name`: {:?} (allowed: a non-empty name other than \
+                 \"all\" and \"none\", which `output.history` reads as all balls and none)",
+                self.name
+            );
+        }
+        if self.ids.is_none() && self.x.is_none() && self.y.is_none() && self.z.is_none() {
+            bail!(
+                "group `{}` selects nothing: give `ids` and/or ranges `x`, `y`, `z` = [min, max] (m)",
+                self.name
+            );
+        }
+        for (k, r) in [("x", self.x), ("y", self.y), ("z", self.z)] {
+            if let Some([lo, hi]) = r {
+                if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                    bail!(
+                        "{} = [{lo:?}, {hi:?}] (allowed: finite [min, max] with min <= max, m)",
+                        self.key(k)
+                    );
+                }
+            }
+        }
+        for (k, v) in [
+            ("velocity", self.velocity),
+            ("angular_velocity", self.angular_velocity),
+            ("applied_force", self.applied_force),
+        ] {
+            if let Some(v) = v {
+                if !v.iter().all(|x| x.is_finite()) {
+                    bail!("{} = {v:?} (allowed: finite vector)", self.key(k));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// True when the ball of id `id` centred at `x` belongs to the group.
+    fn selects(&self, id: u64, x: DVec3) -> bool {
+        let within = |r: Option<[f64; 2]>, v: f64| r.is_none_or(|[lo, hi]| lo <= v && v <= hi);
+        self.ids.as_ref().is_none_or(|ids| ids.contains(&id))
+            && within(self.x, x.x)
+            && within(self.y, x.y)
+            && within(self.z, x.z)
+    }
+}
+
+/// The balls one group selected: its name and their ids, in the model's order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Members {
+    /// The group's name.
+    pub name: String,
+    /// The ids of its balls.
+    pub ids: Vec<u64>,
+}
+
+/// Selects each group's balls in `balls` and applies its settings, in order; a group that selects
+/// no ball, or lists an id the model does not hold, is an error (a range that misses the pack is
+/// far more often a mistake than an intent).
+pub fn apply(groups: &[GroupEntry], balls: &mut Balls) -> Result<Vec<Members>> {
+    let mut out = Vec::with_capacity(groups.len());
+    for g in groups {
+        if let Some(ids) = &g.ids {
+            if let Some(id) = ids.iter().find(|id| !balls.id.contains(id)) {
+                bail!(
+                    "{} lists ball id {id}, which is not in the model",
+                    g.key("ids")
+                );
+            }
+        }
+        let chosen: Vec<usize> = (0..balls.len())
+            .filter(|&i| g.selects(balls.id[i], balls.position[i]))
+            .collect();
+        if chosen.is_empty() {
+            bail!(
+                "group `{}` selects no ball: no centre lies in its ranges{}",
+                g.name,
+                extent(balls)
+            );
+        }
+        for &i in &chosen {
+            if let Some(v) = g.velocity {
+                balls.velocity[i] = DVec3::from(v);
+            }
+            if let Some(w) = g.angular_velocity {
+                balls.angular_velocity[i] = DVec3::from(w);
+            }
+            if let Some(f) = g.applied_force {
+                balls.applied_force[i] = DVec3::from(f);
+            }
+            let set = |fixity: &mut u8, bit: u8, on: Option<bool>| match on {
+                Some(true) => *fixity |= bit,
+                Some(false) => *fixity &= !bit,
+                None => {}
+            };
+            set(
+                &mut balls.fixity[i],
+                FIX_TRANSLATION,
+                g.fix_translation.or(g.fixed),
+            );
+            set(
+                &mut balls.fixity[i],
+                FIX_ROTATION,
+                g.fix_rotation.or(g.fixed),
+            );
+        }
+        out.push(Members {
+            name: g.name.clone(),
+            ids: chosen.iter().map(|&i| balls.id[i]).collect(),
+        });
+    }
+    Ok(out)
+}
+
+/// " (the balls' centres span x [a, b], y [..], z [..] m)", for the message of an empty group.
+fn extent(balls: &Balls) -> String {
+    if balls.is_empty() {
+        return " (the model has no balls)".into();
+    }
+    let (lo, hi) = balls.position.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    );
+    format!(
+        " (the balls' centres span x [{:e}, {:e}], y [{:e}, {:e}], z [{:e}, {:e}] m)",
+        lo.x, hi.x, lo.y, hi.y, lo.z, hi.z
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn balls() -> Balls {
+        let mut b = Balls::new();
+        for (id, z) in [(1, 0.0), (2, 0.01), (3, 0.02), (4, 0.03)] {
+            b.push(id, DVec3::new(0.0, 0.0, z), 0.005, 2600.0);
+        }
+        b
+    }
+
+    fn group(text: &str) -> GroupEntry {
+        toml::from_str(&format!("name = \"g\"\n{text}")).unwrap()
+    }
+
+    #[test]
+    fn ranges_and_ids_intersect_and_later_groups_override() {
+        let mut b = balls();
+        let base = group("z = [-1.0, 0.015]\nfixed = true\nvelocity = [0.0, 0.0, 0.0]");
+        let mut top = group("z = [0.015, 1.0]\nids = [3]\nvelocity = [0.0, 0.0, -0.01]");
+        top.name = "top".into();
+        let mut free = group("ids = [2]\nfix_rotation = false");
+        free.name = "free".into();
+        let m = apply(&[base, top, free], &mut b).unwrap();
+        assert_eq!(m[0].ids, [1, 2]);
+        assert_eq!(m[1].ids, [3]);
+        assert_eq!(b.fixity[0], FIX_TRANSLATION | FIX_ROTATION);
+        assert_eq!(b.fixity[1], FIX_TRANSLATION);
+        assert_eq!(b.velocity[2], DVec3::new(0.0, 0.0, -0.01));
+        assert_eq!((b.fixity[2], b.fixity[3]), (0, 0));
+    }
+
+    #[test]
+    fn bad_groups_are_named() {
+        let err = |g: GroupEntry| {
+            g.validate()
+                .and_then(|_| apply(&[g], &mut balls()).map(|_| ()))
+                .unwrap_err()
+                .to_string()
+        };
+        let e = err(group("z = [0.5, 1.0]"));
+        assert!(
+            e.contains("selects no ball") && e.contains("z [0e0, 3e-2]"),
+            "{e}"
+        );
+        let e = err(group("ids = [9]"));
+        assert!(e.contains("ball id 9"), "{e}");
+        let e = err(group("x = [1.0, 0.0]"));
+        assert!(
+            e.contains("group `g`: `x`") && e.contains("min <= max"),
+            "{e}"
+        );
+        let e = err(group("fixed = true"));
+        assert!(e.contains("selects nothing"), "{e}");
+        let mut g = group("ids = [1]");
+        g.name = "all".into();
+        assert!(err(g).contains("group.name"));
+    }
+}
