@@ -106,6 +106,33 @@ fn cantilever_sags_as_the_beam_of_point_loads() {
 }
 
 #[test]
+fn bonded_column_shortens_as_its_springs_in_series() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("bonded_column", tmp.path());
+    let history = rows(&out.join("history.csv"));
+    // The group "load" alone: ball 10.
+    assert!(history.iter().all(|r| r["id"] == "10"), "{history:?}");
+    let top = history.last().unwrap();
+    // 9 F/(k_n + k̄n Ā) = 9 · 0.02 / 41,415.93 N/m.
+    let k = 1e4 + 1e10 * std::f64::consts::PI * 1e-6;
+    let shortening = 0.018 - num(top, "z");
+    assert!(
+        (shortening / (9.0 * 0.02 / k) - 1.0).abs() < 1e-6,
+        "shortening {shortening} m"
+    );
+    assert!((num(top, "fz") / 0.02 - 1.0).abs() < 1e-6, "{top:?}");
+    // The base held where the packing put it; the balls in between moved.
+    let packing = std::fs::read_to_string(out.join("packing.csv")).unwrap();
+    let z: Vec<f64> = packing
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(z[0], 0.0);
+    assert!(z[4] < 0.008 - 1e-6, "{z:?}");
+}
+
+#[test]
 fn settle_box_rests_its_whole_weight_on_the_floor() {
     let tmp = tempfile::tempdir().unwrap();
     let out = run("settle_box", tmp.path());
