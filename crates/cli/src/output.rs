@@ -390,17 +390,7 @@ impl Writers {
     /// checkpoint for [`Writers::resume`]).
     pub fn part_sizes(&self) -> serde_json::Value {
         let mut m = serde_json::Map::new();
-        for (f, (name, _)) in [
-            &self.history,
-            &self.bonds,
-            &self.cracks,
-            &self.energy,
-            &self.walls,
-            &self.removed,
-        ]
-        .into_iter()
-        .zip(CSV_FILES)
-        {
+        for (f, (name, _)) in self.csv_files().into_iter().zip(CSV_FILES) {
             if let Ok(meta) = std::fs::metadata(&f.part) {
                 m.insert(name.to_string(), meta.len().into());
             }

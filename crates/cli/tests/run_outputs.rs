@@ -317,15 +317,18 @@ fn a_resume_refuses_output_files_cut_or_edited_since_the_checkpoint_and_warns_of
     );
     assert!(!o.status.success());
     let d = tmp.path().join("d");
+    let resume = || {
+        soildem(
+            &["run", s, "--out", "d", "--resume", "d/checkpoint.bin"],
+            tmp.path(),
+        )
+    };
     let info: serde_json::Value = serde_json::from_str(&read(&d.join("checkpoint.json"))).unwrap();
     let saved = info["parts"]["history.csv"].as_u64().unwrap();
     assert!(saved > 100, "{info}");
     // The scene edited (a comment): a warning, and the run goes on (to the same failure).
     write(tmp.path(), "s.toml", &format!("# edited\n{text}"));
-    let o = soildem(
-        &["run", s, "--out", "d", "--resume", "d/checkpoint.bin"],
-        tmp.path(),
-    );
+    let o = resume();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("warning: the scene file differs"), "{err}");
     assert!(err.contains("left the model's domain"), "{err}");
@@ -340,10 +343,7 @@ fn a_resume_refuses_output_files_cut_or_edited_since_the_checkpoint_and_warns_of
     let edited = rows.join("\n") + "\n";
     assert_eq!(edited.len(), original.len());
     std::fs::write(&part, &edited).unwrap();
-    let o = soildem(
-        &["run", s, "--out", "d", "--resume", "d/checkpoint.bin"],
-        tmp.path(),
-    );
+    let o = resume();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
     assert!(
@@ -352,19 +352,13 @@ fn a_resume_refuses_output_files_cut_or_edited_since_the_checkpoint_and_warns_of
     );
     // Put back as written: the resume goes on (to the same failure, checkpoints saved again).
     std::fs::write(&part, &original).unwrap();
-    let o = soildem(
-        &["run", s, "--out", "d", "--resume", "d/checkpoint.bin"],
-        tmp.path(),
-    );
+    let o = resume();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("left the model's domain"), "{err}");
     // history.csv.part cut to its header: refused, naming the file.
     let header = read(&part).lines().next().unwrap().to_string();
     std::fs::write(&part, format!("{header}\n")).unwrap();
-    let o = soildem(
-        &["run", s, "--out", "d", "--resume", "d/checkpoint.bin"],
-        tmp.path(),
-    );
+    let o = resume();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
     assert!(
