@@ -29,6 +29,7 @@ mod output;
 mod plots;
 mod progress;
 mod run;
+mod run_end;
 mod scene;
 mod shear_cmd;
 mod specimen_cmd;

@@ -4,12 +4,11 @@ use crate::convert;
 use crate::groups::Members;
 use crate::output::{Rows, Writers, FINAL_PACKING};
 use crate::scene::{HistoryBalls, Scene};
+use crate::run_end::{End, Progress};
 use crate::vtk::VtkSeries;
 use anyhow::{anyhow, bail, Context, Result};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use soildem_engine::packing::packing_csv;
 use soildem_engine::{Simulation, Timestep};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -58,72 +57,6 @@ fn continue_command(opts: &RunOptions, dir: &Path, checkpoint: &Path) -> String 
     c
 }
 
-/// When the run ends.
-#[derive(Debug, Clone, Copy)]
-enum End {
-    /// After this step count [steps].
-    Steps(u64),
-    /// Once the simulated time reaches this duration [s] (within half a timestep).
-    Duration(f64),
-}
-
-impl End {
-    fn done(&self, sim: &Simulation) -> bool {
-        match *self {
-            End::Steps(n) => sim.step_count() >= n,
-            End::Duration(d) => sim.time() >= d - 0.5 * sim.dt(),
-        }
-    }
-
-    /// Fraction of the run from (`step0`, `time0`) to the end that is done.
-    fn fraction(&self, sim: &Simulation, step0: u64, time0: f64) -> f64 {
-        match *self {
-            End::Steps(n) => (sim.step_count() - step0) as f64 / (n - step0).max(1) as f64,
-            End::Duration(d) => (sim.time() - time0) / (d - time0).max(f64::MIN_POSITIVE),
-        }
-    }
-
-    /// How many steps can safely be run in one go without passing the end (at least 1). For a
-    /// duration, the last few steps are taken one at a time, so the run stops at exactly the step a
-    /// step-by-step check would stop at.
-    fn safe_chunk(&self, sim: &Simulation) -> u64 {
-        match *self {
-            End::Steps(n) => n.saturating_sub(sim.step_count()).max(1),
-            End::Duration(d) => {
-                let r = (d - sim.time()) / sim.dt() - 0.5;
-                let fixed = matches!(sim.state.config.timestep, Timestep::Fixed(_));
-                // A fixed Δt only drifts by rounding; an automatic one can change at rebuilds.
-                let k = if fixed { r - 2.0 } else { r / 4.0 - 1.0 };
-                if k >= 1.0 {
-                    k as u64
-                } else {
-                    1
-                }
-            }
-        }
-    }
-
-    /// The extent of the run for the start banner: the step count, or for a duration the end time
-    /// and the step count at the current Δt (an automatic Δt may change at rebuilds).
-    fn describe(&self, sim: &Simulation) -> String {
-        let n = self.remaining(sim);
-        match *self {
-            End::Steps(_) => format!("{n} steps"),
-            End::Duration(d) if matches!(sim.state.config.timestep, Timestep::Fixed(_)) => {
-                format!("{n} steps (to t = {d} s)")
-            }
-            End::Duration(d) => format!("to t = {d} s (≈ {n} steps at the present Δt)"),
-        }
-    }
-
-    fn remaining(&self, sim: &Simulation) -> u64 {
-        match *self {
-            End::Steps(n) => n.saturating_sub(sim.step_count()),
-            End::Duration(d) => ((d - sim.time()) / sim.dt()).round().max(0.0) as u64,
-        }
-    }
-}
-
 /// FNV-1a 64-bit hash of `bytes` (scene fingerprint in `checkpoint.json`).
 fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -132,75 +65,6 @@ fn fnv1a(bytes: &[u8]) -> u64 {
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
     h
-}
-
-/// Progress report: a bar on a terminal, a few log lines otherwise.
-enum Progress {
-    Bar(ProgressBar),
-    Log { next: u32, t0: Instant },
-    Quiet,
-}
-
-impl Progress {
-    fn new(total: u64, quiet: bool) -> Self {
-        if quiet {
-            Progress::Quiet
-        } else if std::io::stderr().is_terminal() {
-            let pb = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-            pb.set_style(
-                ProgressStyle::with_template(
-                    "{elapsed_precise} [{bar:40}] {pos}/{len} steps  {per_sec}  ETA {eta}",
-                )
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
-            );
-            Progress::Bar(pb)
-        } else {
-            Progress::Log {
-                next: 1,
-                t0: Instant::now(),
-            }
-        }
-    }
-
-    /// Called after every chunk of steps; `frac` is the fraction of the run done, `remaining` the estimated steps left.
-    fn update(
-        &mut self,
-        step: u64,
-        time: f64,
-        frac: impl Fn() -> f64,
-        remaining: impl Fn() -> u64,
-    ) {
-        match self {
-            Progress::Bar(pb) => {
-                pb.set_length(step + remaining());
-                pb.set_position(step);
-            }
-            Progress::Log { next, t0 } => {
-                if *next > 3 {
-                    return;
-                }
-                let f = frac();
-                if f * 4.0 < *next as f64 {
-                    return;
-                }
-                let el = t0.elapsed().as_secs_f64();
-                let eta = el * (1.0 - f) / f.max(1e-9);
-                eprintln!(
-                    "step {step} ({:.0}%), t = {time:.6e} s, elapsed {el:.1} s, ETA {eta:.1} s",
-                    100.0 * f
-                );
-                *next += 1;
-            }
-            Progress::Quiet => {}
-        }
-    }
-
-    fn finish(&self) {
-        if let Progress::Bar(pb) = self {
-            pb.finish_and_clear();
-        }
-    }
 }
 
 /// The output directory: `--out`, else `[output] directory`, else `out/<scene stem>`.
