@@ -2,8 +2,8 @@
 
 use crate::groups::Members;
 use crate::scene::{
-    BallEntry, ConventionName, DashpotModeName, Scene, StrengthName, TimestepSpec, WallEntry,
-    WallKind,
+    BallEntry, ConventionName, DashpotModeName, Scene, ServoEntry, StrengthName, TimestepSpec,
+    WallEntry, WallKind,
 };
 use anyhow::{bail, Context, Result};
 use soildem_engine::{
@@ -144,7 +144,13 @@ pub fn wall(w: &WallEntry) -> Wall {
     // Validated: both missing only with the deformability convention.
     wall.modulus_stiffness = w.kn.is_none();
     wall.velocity = v3(w.velocity);
-    wall.servo = w.servo.as_ref().map(|s| Servo {
+    wall.servo = w.servo.as_ref().map(servo);
+    wall
+}
+
+/// The engine servo of a validated `servo` table.
+pub fn servo(s: &ServoEntry) -> Servo {
+    Servo {
         target: match (s.target_stress, s.target_force) {
             (Some(t), _) => ServoTarget::Stress(t),
             (None, f) => ServoTarget::Force(f.unwrap_or(0.0)),
@@ -152,8 +158,7 @@ pub fn wall(w: &WallEntry) -> Wall {
         gain_factor: s.gain_factor,
         max_velocity: s.max_velocity,
         area: s.area.unwrap_or(0.0),
-    });
-    wall
+    }
 }
 
 /// Builds the engine model; `scene_dir` is the directory relative packing paths are taken from.

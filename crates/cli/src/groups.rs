@@ -69,8 +69,9 @@ impl GroupEntry {
         format!("group `{}`: `{k}`", self.name)
     }
 
-    /// Checks the entry's own values (the balls it selects are checked by [`apply`]).
-    pub fn validate(&self) -> Result<()> {
+    /// Checks the entry's own values (the balls it selects are checked by [`apply`]); without
+    /// `selection` (a stage's entry that names a group) it may select nothing of its own.
+    pub fn validate(&self, selection: bool) -> Result<()> {
         if self.name.trim().is_empty() || self.name == "all" || self.name == "none" {
             bail!(
                 "invalid value for `group.name`: {:?} (allowed: a non-empty name other than \
@@ -78,7 +79,7 @@ impl GroupEntry {
                 self.name
             );
         }
-        if self.ids.is_none() && self.x.is_none() && self.y.is_none() && self.z.is_none() {
+        if selection && self.selects_nothing() {
             bail!(
                 "group `{}` selects nothing: give `ids` and/or ranges `x`, `y`, `z` = [min, max] (m)",
                 self.name
@@ -133,56 +134,68 @@ pub struct Members {
 pub fn apply(groups: &[GroupEntry], balls: &mut Balls) -> Result<Vec<Members>> {
     let mut out = Vec::with_capacity(groups.len());
     for g in groups {
-        if let Some(ids) = &g.ids {
-            if let Some(id) = ids.iter().find(|id| !balls.id.contains(id)) {
-                bail!(
-                    "{} lists ball id {id}, which is not in the model",
-                    g.key("ids")
-                );
-            }
-        }
-        let chosen: Vec<usize> = (0..balls.len())
-            .filter(|&i| g.selects(balls.id[i], balls.position[i]))
-            .collect();
-        if chosen.is_empty() {
-            bail!(
-                "group `{}` selects no ball: no centre lies in its ranges{}",
-                g.name,
-                extent(balls)
-            );
-        }
-        for &i in &chosen {
-            if let Some(v) = g.velocity {
-                balls.velocity[i] = DVec3::from(v);
-            }
-            if let Some(w) = g.angular_velocity {
-                balls.angular_velocity[i] = DVec3::from(w);
-            }
-            if let Some(f) = g.applied_force {
-                balls.applied_force[i] = DVec3::from(f);
-            }
-            let set = |fixity: &mut u8, bit: u8, on: Option<bool>| match on {
-                Some(true) => *fixity |= bit,
-                Some(false) => *fixity &= !bit,
-                None => {}
-            };
-            set(
-                &mut balls.fixity[i],
-                FIX_TRANSLATION,
-                g.fix_translation.or(g.fixed),
-            );
-            set(
-                &mut balls.fixity[i],
-                FIX_ROTATION,
-                g.fix_rotation.or(g.fixed),
-            );
-        }
+        let chosen = g.select(balls)?;
+        g.set(balls, &chosen);
         out.push(Members {
             name: g.name.clone(),
             ids: chosen.iter().map(|&i| balls.id[i]).collect(),
         });
     }
     Ok(out)
+}
+
+impl GroupEntry {
+    /// True when the entry gives no selection of its own (`ids`, `x`, `y`, `z`): in a stage, it
+    /// then names a `[[group]]` of the scene, whose balls were chosen at the start.
+    pub fn selects_nothing(&self) -> bool {
+        self.ids.is_none() && self.x.is_none() && self.y.is_none() && self.z.is_none()
+    }
+
+    /// The indices of the balls of `balls` the entry selects (see [`apply`] for the errors).
+    pub fn select(&self, balls: &Balls) -> Result<Vec<usize>> {
+        if let Some(ids) = &self.ids {
+            if let Some(id) = ids.iter().find(|id| !balls.id.contains(id)) {
+                bail!(
+                    "{} lists ball id {id}, which is not in the model",
+                    self.key("ids")
+                );
+            }
+        }
+        let chosen: Vec<usize> = (0..balls.len())
+            .filter(|&i| self.selects(balls.id[i], balls.position[i]))
+            .collect();
+        if chosen.is_empty() {
+            bail!(
+                "group `{}` selects no ball: no centre lies in its ranges{}",
+                self.name,
+                extent(balls)
+            );
+        }
+        Ok(chosen)
+    }
+
+    /// Applies the entry's settings to the balls of indices `chosen`.
+    pub fn set(&self, balls: &mut Balls, chosen: &[usize]) {
+        let set = |fixity: &mut u8, bit: u8, on: Option<bool>| match on {
+            Some(true) => *fixity |= bit,
+            Some(false) => *fixity &= !bit,
+            None => {}
+        };
+        for &i in chosen {
+            if let Some(v) = self.velocity {
+                balls.velocity[i] = DVec3::from(v);
+            }
+            if let Some(w) = self.angular_velocity {
+                balls.angular_velocity[i] = DVec3::from(w);
+            }
+            if let Some(f) = self.applied_force {
+                balls.applied_force[i] = DVec3::from(f);
+            }
+            let fixity = &mut balls.fixity[i];
+            set(fixity, FIX_TRANSLATION, self.fix_translation.or(self.fixed));
+            set(fixity, FIX_ROTATION, self.fix_rotation.or(self.fixed));
+        }
+    }
 }
 
 /// " (the balls' centres span x [a, b], y [..], z [..] m)", for the message of an empty group.
@@ -236,7 +249,7 @@ mod tests {
     #[test]
     fn bad_groups_are_named() {
         let err = |g: GroupEntry| {
-            g.validate()
+            g.validate(true)
                 .and_then(|_| apply(&[g], &mut balls()).map(|_| ()))
                 .unwrap_err()
                 .to_string()

@@ -3,8 +3,9 @@
 use crate::convert;
 use crate::groups::Members;
 use crate::output::{Rows, Writers, FINAL_PACKING};
-use crate::scene::{HistoryBalls, Scene};
 use crate::run_end::{End, Progress};
+use crate::scene::{HistoryBalls, Scene};
+use crate::stages::Plan;
 use crate::vtk::VtkSeries;
 use anyhow::{anyhow, bail, Context, Result};
 use soildem_engine::packing::packing_csv;
@@ -170,7 +171,11 @@ fn fresh(
     // Balls pressed into walls, as into each other, beyond `max_overlap_ratio`.
     soildem_engine::validate::check_wall_overlaps(&sim.state)?;
     let mut bonds = 0;
-    if let Some(gap) = model.bond_gap {
+    // Bonds go in at the start, unless a stage installs them.
+    if let Some(gap) = model
+        .bond_gap
+        .filter(|_| !scene.stages.iter().any(|s| s.install_bonds))
+    {
         bonds = sim.install_bonds(gap)?;
     }
     if let (Timestep::Fixed(dt), false) =
@@ -327,11 +332,17 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     let dir = output_dir(opts, &scene);
     let fingerprint = format!("{:016x}", fnv1a(&scene_text));
 
-    let (mut sim, bonds_installed, packing_file, groups) = match &opts.resume {
+    let mut plan = (!scene.stages.is_empty()).then(|| Plan::new(&scene.stages));
+    let (mut sim, mut bonds_installed, packing_file, groups) = match &opts.resume {
         None => fresh(&scene, &opts.scene, threads).with_context(scene_ctx)?,
         Some(ck) => {
             let sim = Simulation::load_checkpoint(ck, Some(threads))?;
             let mut cfg = convert::engine_config(&scene);
+            if let Some(plan) = &mut plan {
+                // The settings as the stages the checkpoint has passed changed them.
+                plan.resumed(&sim);
+                plan.settings(&mut cfg.gravity, &mut cfg.local_damping);
+            }
             cfg.threads = sim.state.config.threads;
             cfg.detection_margin = sim.state.config.detection_margin;
             if cfg != sim.state.config {
@@ -353,10 +364,20 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             (sim, n, None, groups)
         }
     };
-    let end = match (scene.simulation.steps, scene.simulation.duration) {
-        (Some(n), _) => End::Steps(n),
-        (None, Some(d)) => End::Duration(d),
-        (None, None) => unreachable!("validated"),
+    let bond_gap = scene.bond.as_ref().map(|b| b.gap);
+    let end = match (scene.simulation.steps, scene.simulation.duration, &mut plan) {
+        (Some(n), _, _) => End::Steps(n),
+        (None, Some(d), _) => End::Duration(d),
+        (None, None, Some(plan)) => {
+            if opts.resume.is_none() {
+                // Stage 1's changes, before the first step (and the first output).
+                plan.advance(&mut sim, &groups, bond_gap)
+                    .with_context(scene_ctx)?;
+                bonds_installed = sim.bonds().len();
+            }
+            plan.end()
+        }
+        (None, None, None) => unreachable!("validated"),
     };
     match end {
         End::Steps(n) if sim.step_count() > n => bail!(
@@ -470,6 +491,13 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     }
     let mut watch = TimestepWatch::new(&sim, critical);
     let mut progress = Progress::new(total, opts.quiet);
+    if let Some(plan) = &plan {
+        for (name, step, time) in &plan.started {
+            progress.message(&format!(
+                "stage `{name}` from step {step} (t = {time:.6e} s)"
+            ));
+        }
+    }
     let start_time = sim.time();
     let t0 = Instant::now();
     let checkpoint = dir.join(CHECKPOINT);
@@ -481,6 +509,9 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         let mut k = (interval - step % interval)
             .min(CHUNK)
             .min(end.safe_chunk(&sim));
+        if let Some(plan) = &plan {
+            k = k.min(plan.stage_end().safe_chunk(&sim));
+        }
         if let Some(n) = opts.checkpoint_every {
             k = k.min(n - step % n);
         }
@@ -495,6 +526,16 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             ));
         }
         writers.events(&mut sim)?;
+        if let Some(plan) = &mut plan {
+            // The next stage's changes, right after the step that ended the one before.
+            for name in plan.advance(&mut sim, &groups, bond_gap)? {
+                progress.message(&format!(
+                    "stage `{name}` from step {} (t = {:.6e} s)",
+                    sim.step_count(),
+                    sim.time()
+                ));
+            }
+        }
         let step = sim.step_count();
         if step % interval == 0 {
             watch.look(&sim, opts.quiet);
@@ -593,6 +634,14 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         "critical_timestep_min": watch.least,
         "crack_count": sim.crack_count(),
         "removed_balls": sim.removed_count(),
+        "stages": plan.as_ref().map(|p| {
+            p.started
+                .iter()
+                .map(|(name, step, time)| {
+                    serde_json::json!({ "name": name, "start_step": step, "start_time": time })
+                })
+                .collect::<Vec<_>>()
+        }),
         "groups": groups
             .iter()
             .map(|g| serde_json::json!({ "name": g.name, "balls": g.ids.len() }))

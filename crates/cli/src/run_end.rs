@@ -133,6 +133,15 @@ impl Progress {
         }
     }
 
+    /// A line of its own (above the bar on a terminal; nothing when quiet).
+    pub(crate) fn message(&self, line: &str) {
+        match self {
+            Progress::Bar(pb) => pb.println(line),
+            Progress::Log { .. } => eprintln!("{line}"),
+            Progress::Quiet => {}
+        }
+    }
+
     pub(crate) fn finish(&self) {
         if let Progress::Bar(pb) = self {
             pb.finish_and_clear();

@@ -7,6 +7,7 @@
 //! The reference is `docs/scene-files.md`.
 
 use crate::groups::GroupEntry;
+use crate::stages::StageEntry;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Deserializer, Serialize};
 use std::path::Path;
@@ -31,6 +32,9 @@ pub struct Scene {
     /// `[[group]]` entries: named sets of balls and what they set (see [`crate::groups`]).
     #[serde(default, rename = "group", skip_serializing_if = "Vec::is_empty")]
     pub groups: Vec<GroupEntry>,
+    /// `[[stage]]` entries: the run in stages (see [`crate::stages`]).
+    #[serde(default, rename = "stage", skip_serializing_if = "Vec::is_empty")]
+    pub stages: Vec<StageEntry>,
     /// `[packing]`: balls loaded from a CSV file (optional).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub packing: Option<PackingSection>,

@@ -1,7 +1,9 @@
 //! Validation of a parsed [`Scene`]: signs, ranges and keys that belong together. Every error names
 //! the key (and the ball or wall), the value and the allowed range.
 
-use crate::scene::{ConventionName, HistoryBalls, Scene, StrengthName, TimestepSpec, WallKind};
+use crate::scene::{
+    ConventionName, HistoryBalls, Scene, ServoEntry, StrengthName, TimestepSpec, WallKind,
+};
 use anyhow::{bail, Context, Result};
 
 fn finite_vec(v: [f64; 3]) -> bool {
@@ -53,6 +55,8 @@ impl Scene {
             (Some(_), Some(_)) => {
                 bail!("give either `simulation.duration` or `simulation.steps`, not both")
             }
+            // The stages' lengths make the run's (checked with the stages).
+            (None, None) if !self.stages.is_empty() => {}
             (None, None) => bail!(
                 "missing key `simulation.steps` or `simulation.duration` (one of them is required)"
             ),
@@ -93,6 +97,19 @@ impl Scene {
         self.validate_balls()?;
         self.validate_walls()?;
         self.validate_groups()?;
+        let walls: Vec<(u64, bool)> = self
+            .walls
+            .iter()
+            .map(|w| (w.id, w.kind == WallKind::Plane))
+            .collect();
+        let groups: Vec<&str> = self.groups.iter().map(|g| g.name.as_str()).collect();
+        crate::stages::validate(
+            &self.stages,
+            &walls,
+            &groups,
+            self.bond.is_some(),
+            self.simulation.steps.is_some() || self.simulation.duration.is_some(),
+        )?;
         if let Some(p) = &self.packing {
             check("packing.density", p.density, p.density > 0.0, "> 0 kg/m3")?;
             if p.file.trim().is_empty() {
@@ -242,7 +259,7 @@ impl Scene {
     fn validate_groups(&self) -> Result<()> {
         let mut names = std::collections::HashSet::new();
         for g in &self.groups {
-            g.validate()?;
+            g.validate(true)?;
             if !names.insert(g.name.as_str()) {
                 bail!("group name `{}` is used by two [[group]] entries", g.name);
             }
@@ -348,55 +365,62 @@ impl Scene {
                 );
             }
             if let Some(s) = &w.servo {
-                match (s.target_stress, s.target_force) {
-                    (Some(_), Some(_)) => bail!(
-                        "{}: give either `target_stress` or `target_force`, not both",
-                        key("servo")
-                    ),
-                    (None, None) => bail!(
-                        "{}: missing key `target_stress` or `target_force`",
-                        key("servo")
-                    ),
-                    (Some(t), None) | (None, Some(t)) => {
-                        if !t.is_finite() {
-                            bail!("{} target = {t} (allowed: finite)", key("servo"));
-                        }
-                    }
-                }
-                if !(s.gain_factor > 0.0 && s.gain_factor <= 1.0) {
-                    bail!(
-                        "{} = {} (allowed: 0 < alpha <= 1)",
-                        key("servo.gain_factor"),
-                        s.gain_factor
-                    );
-                }
-                if !(s.max_velocity.is_finite() && s.max_velocity > 0.0) {
-                    bail!(
-                        "{} = {} (allowed: > 0 m/s)",
-                        key("servo.max_velocity"),
-                        s.max_velocity
-                    );
-                }
-                if let Some(a) = s.area {
-                    if !(a.is_finite() && a > 0.0) {
-                        bail!("{} = {a:?} (allowed: > 0 m2)", key("servo.area"));
-                    }
-                }
-                if s.target_force.is_some() && s.area.is_some() {
-                    bail!(
-                        "{} is not used with `target_force` (only with `target_stress`, to turn \
-                         the stress into a force)",
-                        key("servo.area")
-                    );
-                }
-                if s.target_stress.is_some() && s.area.is_none() && w.kind == WallKind::Plane {
-                    bail!(
-                        "{} is missing (required for a plane wall with a target stress)",
-                        key("servo.area")
-                    );
-                }
+                check_servo(&key, s, w.kind == WallKind::Plane)?;
             }
         }
         Ok(())
     }
+}
+
+/// Checks a servo entry; `key` names its keys (`wall 3: `servo.gain_factor``), `plane`: the wall
+/// is an infinite plane (a target stress then needs an area).
+pub fn check_servo(key: &dyn Fn(&str) -> String, s: &ServoEntry, plane: bool) -> Result<()> {
+    match (s.target_stress, s.target_force) {
+        (Some(_), Some(_)) => bail!(
+            "{}: give either `target_stress` or `target_force`, not both",
+            key("servo")
+        ),
+        (None, None) => bail!(
+            "{}: missing key `target_stress` or `target_force`",
+            key("servo")
+        ),
+        (Some(t), None) | (None, Some(t)) => {
+            if !t.is_finite() {
+                bail!("{} target = {t} (allowed: finite)", key("servo"));
+            }
+        }
+    }
+    if !(s.gain_factor > 0.0 && s.gain_factor <= 1.0) {
+        bail!(
+            "{} = {} (allowed: 0 < alpha <= 1)",
+            key("servo.gain_factor"),
+            s.gain_factor
+        );
+    }
+    if !(s.max_velocity.is_finite() && s.max_velocity > 0.0) {
+        bail!(
+            "{} = {} (allowed: > 0 m/s)",
+            key("servo.max_velocity"),
+            s.max_velocity
+        );
+    }
+    if let Some(a) = s.area {
+        if !(a.is_finite() && a > 0.0) {
+            bail!("{} = {a:?} (allowed: > 0 m2)", key("servo.area"));
+        }
+    }
+    if s.target_force.is_some() && s.area.is_some() {
+        bail!(
+            "{} is not used with `target_force` (only with `target_stress`, to turn \
+             the stress into a force)",
+            key("servo.area")
+        );
+    }
+    if s.target_stress.is_some() && s.area.is_none() && plane {
+        bail!(
+            "{} is missing (required for a plane wall with a target stress)",
+            key("servo.area")
+        );
+    }
+    Ok(())
 }

@@ -4,11 +4,11 @@
 
 #![cfg(unix)]
 
-use std::io::{BufRead, BufReader, Read};
-use std::path::Path;
-use std::process::{Command, Stdio};
+mod common;
 
-const BIN: &str = env!("CARGO_BIN_EXE_soildem");
+use common::{interrupt_at, BIN};
+use std::path::Path;
+use std::process::Command;
 
 /// Two confinements of a small cell, loaded far enough to take a few seconds.
 const CELL: &str = r#"
@@ -36,34 +36,6 @@ fn ok(args: &[&str], dir: &Path) {
         "{args:?}: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-}
-
-/// Runs `soildem ARGS` in `dir` and sends it SIGINT once its log shows a line holding `marker`;
-/// returns its exit status and its whole log.
-fn interrupt_at(args: &[&str], dir: &Path, marker: &str) -> (std::process::ExitStatus, String) {
-    let mut child = Command::new(BIN)
-        .args(args)
-        .current_dir(dir)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut err = BufReader::new(child.stderr.take().unwrap());
-    let mut log = String::new();
-    loop {
-        let mut line = String::new();
-        assert!(
-            err.read_line(&mut line).unwrap() > 0,
-            "the run ended before `{marker}`: {log}"
-        );
-        log.push_str(&line);
-        if line.contains(marker) {
-            break;
-        }
-    }
-    // SAFETY: sends a signal to the child process, which is still running (its stderr is open).
-    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
-    err.read_to_string(&mut log).unwrap();
-    (child.wait().unwrap(), log)
 }
 
 fn files(dir: &Path) -> Vec<String> {

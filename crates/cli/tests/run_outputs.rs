@@ -3,28 +3,9 @@
 //! and loaded by the next), the balls a removing domain took out (`removed.csv`), and the balls of
 //! `[[group]]` entries (set by range and id, and chosen for `history.csv`).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-const BIN: &str = env!("CARGO_BIN_EXE_soildem");
-
-fn soildem(args: &[&str], cwd: &Path) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run soildem")
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-fn read(p: &Path) -> String {
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
+use common::{read, soildem, write};
 
 /// Eight balls of R = 1 mm dropped in a column of two by two onto a floor: settled by 3,000 damped
 /// steps.

@@ -1,0 +1,261 @@
+//! `[[stage]]` entries of `soildem run`: a run in stages whose changes (gravity, walls, groups of
+//! balls, bonds installed) take effect at each stage's start, checked against the kinematics they
+//! imply, and a staged run interrupted and resumed ending as an uninterrupted one.
+
+mod common;
+
+use common::{read, soildem, write};
+use std::path::Path;
+
+/// Two touching balls (1, 2) and a free one (3) fall for 300 steps of 1 µs; at step 300 the
+/// touching pair is bonded and the floor starts rising at 10 mm/s; at step 600 gravity is turned
+/// off, the pair held, and ball 2 pulled along x at 1 m/s for 300 steps.
+const STAGED: &str = r#"
+[simulation]
+timestep = 1.0e-6
+gravity = [0.0, 0.0, -9.81]
+local_damping = 0.0
+[contact]
+convention = "contact"
+kn = 1.0e5
+ks = 5.0e4
+[bond]
+gap = 1.0e-6
+radius_multiplier = 1.0
+kn = 1.0e9
+ks = 5.0e8
+normal_strength = 1.0e9
+shear_strength = 1.0e9
+moment_factor = 1.0
+[[ball]]
+id = 1
+position = [0.0, 0.0, 0.0]
+radius = 0.001
+density = 2600.0
+[[ball]]
+id = 2
+position = [0.002, 0.0, 0.0]
+radius = 0.001
+density = 2600.0
+[[ball]]
+id = 3
+position = [0.05, 0.0, 0.0]
+radius = 0.001
+density = 2600.0
+[[wall]]
+id = 1
+kind = "rectangle"
+center = [0.0, 0.0, -0.05]
+normal = [0.0, 0.0, 1.0]
+axis_u = [1.0, 0.0, 0.0]
+half_u = 0.01
+half_v = 0.01
+kn = 1.0e5
+ks = 5.0e4
+[[group]]
+name = "pair"
+ids = [1, 2]
+[[stage]]
+name = "fall"
+steps = 300
+[[stage]]
+name = "bond"
+steps = 300
+install_bonds = true
+[[stage.wall]]
+id = 1
+velocity = [0.0, 0.0, 0.01]
+[[stage]]
+name = "pull"
+steps = 300
+gravity = [0.0, 0.0, 0.0]
+[[stage.group]]
+name = "pair"
+fixed = true
+velocity = [0.0, 0.0, 0.0]
+[[stage.group]]
+name = "right"
+ids = [2]
+velocity = [PULL, 0.0, 0.0]
+[output]
+interval = INTERVAL
+"#;
+
+fn last_row<'a>(csv: &'a str, col: usize, key: &str) -> Vec<&'a str> {
+    csv.lines()
+        .rfind(|l| l.split(',').nth(col) == Some(key))
+        .unwrap()
+        .split(',')
+        .collect()
+}
+
+#[test]
+fn each_stage_changes_the_model_at_its_start() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = STAGED.replace("PULL", "1.0").replace("INTERVAL", "100");
+    write(tmp.path(), "s.toml", &scene);
+    let o = soildem(&["run", "s.toml", "--out", "o"], tmp.path());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("stage `bond` from step 300") && err.contains("stage `pull` from step 600")
+    );
+    let d = tmp.path().join("o");
+    let run: serde_json::Value = serde_json::from_str(&read(&d.join("run.json"))).unwrap();
+    let starts: Vec<(&str, u64)> = run["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            (
+                s["name"].as_str().unwrap(),
+                s["start_step"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(starts, [("fall", 0), ("bond", 300), ("pull", 600)]);
+    assert_eq!(
+        (run["final_step"].as_u64(), run["bonds"].as_u64()),
+        (Some(900), Some(1))
+    );
+    // The free ball fell under gravity for the 600 steps of the first two stages alone.
+    let history = read(&d.join("history.csv"));
+    let ball3 = last_row(&history, 2, "3");
+    let vz: f64 = ball3[8].parse().unwrap();
+    assert!((vz / (-9.81 * 600e-6) - 1.0).abs() < 1e-9, "{vz}");
+    // The floor rose at 10 mm/s from step 300.
+    let walls = read(&d.join("walls.csv"));
+    let z: f64 = last_row(&walls, 2, "1")[8].parse().unwrap();
+    // (600 additions of 1e-8 m: rounding of order 1e-15 m.)
+    assert!((z - (-0.05 + 0.01 * 600e-6)).abs() < 1e-13, "{z}");
+    // The bond: no rows before its stage, then stretched by 1 m/s × 300 µs = 0.3 mm in the last:
+    // F̄n = −k̄n Ā Δ = −1e9 · π (1e-3)² · 3e-4 = −0.9425 N (one step's increment: 0.33 %).
+    let bonds = read(&d.join("bonds.csv"));
+    let steps: Vec<&str> = bonds
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(steps.first(), Some(&"300"), "{bonds}");
+    let fn_: f64 = bonds
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(5)
+        .unwrap()
+        .parse()
+        .unwrap();
+    let expected = -1e9 * std::f64::consts::PI * 1e-6 * 3e-4;
+    assert!((fn_ / expected - 1.0).abs() < 4e-3, "{fn_} vs {expected}");
+    // Ball 1 held at rest from step 600.
+    let ball1 = last_row(&history, 2, "1");
+    assert_eq!((ball1[6], ball1[7], ball1[8]), ("0", "0", "0"));
+}
+
+#[test]
+fn bad_stages_are_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = STAGED.replace("PULL", "1.0").replace("INTERVAL", "100");
+    for (from, to, what) in [
+        (
+            "[[stage]]\nname = \"fall\"\nsteps = 300",
+            "[[stage]]\nname = \"fall\"\nduration = 3e-4",
+            "every stage gives `steps`",
+        ),
+        (
+            "steps = 300\ninstall_bonds",
+            "steps = 0\ninstall_bonds",
+            "stage `bond`: `steps` = 0",
+        ),
+        (
+            "[[stage.wall]]\nid = 1",
+            "[[stage.wall]]\nid = 7",
+            "wall id 7 is not a [[wall]]",
+        ),
+        (
+            "name = \"pair\"\nfixed",
+            "name = \"pairs\"\nfixed",
+            "must name a [[group]]",
+        ),
+        (
+            "timestep = 1.0e-6",
+            "timestep = 1.0e-6\nsteps = 10",
+            "not used with [[stage]]",
+        ),
+    ] {
+        assert!(scene.contains(from), "{from}");
+        write(tmp.path(), "bad.toml", &scene.replace(from, to));
+        let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(what), "{what}: {err}");
+    }
+    // install_bonds without a [bond] table.
+    let a = scene.find("[bond]").unwrap();
+    let b = scene.find("[[ball]]").unwrap();
+    write(
+        tmp.path(),
+        "bad.toml",
+        &format!("{}{}", &scene[..a], &scene[b..]),
+    );
+    let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("`install_bonds` needs a [bond] table"),
+        "{err}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn a_staged_run_interrupted_in_its_last_stage_resumes_to_the_same_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    // The last stage made long (2,000,000 steps, ball 2 pulled at 0.1 mm/s).
+    let scene = STAGED
+        .replace("PULL", "1.0e-4")
+        .replace("INTERVAL", "400000")
+        .replace(
+            "name = \"pull\"\nsteps = 300",
+            "name = \"pull\"\nsteps = 2000000",
+        );
+    write(t, "s.toml", &scene);
+    let o = soildem(&["run", "s.toml", "--out", "whole", "-q"], t);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (status, log) = common::interrupt_at(&["run", "s.toml", "--out", "cut"], t, "stage `pull`");
+    assert_eq!(status.code(), Some(130), "{log}");
+    let o = soildem(
+        &[
+            "run",
+            "s.toml",
+            "--out",
+            "cut",
+            "--resume",
+            "cut/checkpoint.bin",
+            "-q",
+        ],
+        t,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "history.csv",
+        "bonds.csv",
+        "walls.csv",
+        "energy.csv",
+        "packing.csv",
+    ] {
+        let (a, b) = (read(&t.join("whole").join(f)), read(&t.join("cut").join(f)));
+        assert!(a == b, "{f} differs after the resume ({log})");
+    }
+    let run: serde_json::Value = serde_json::from_str(&read(&t.join("cut/run.json"))).unwrap();
+    assert_eq!(run["final_step"].as_u64(), Some(2_000_600));
+    check_resumed_from(t, &log);
+}
+
+/// The interrupted leg stopped inside the last stage (after step 600, before the end).
+fn check_resumed_from(t: &Path, log: &str) {
+    let info: serde_json::Value =
+        serde_json::from_str(&read(&t.join("cut/checkpoint.json"))).unwrap();
+    let step = info["step"].as_u64().unwrap();
+    assert!(step >= 600, "{step}: {log}");
+}
