@@ -150,6 +150,36 @@ fn settle_box_rests_its_whole_weight_on_the_floor() {
 }
 
 #[test]
+fn staged_press_holds_its_stress_then_rests_on_the_floor() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("staged_press", tmp.path());
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let starts: Vec<u64> = run["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["start_step"].as_u64().unwrap())
+        .collect();
+    assert_eq!(starts, [0, 14000, 37000]);
+    assert!(run["bonds"].as_u64().unwrap() > 300, "{}", run["bonds"]);
+    let walls = rows(&out.join("walls.csv"));
+    let at = |step: &str, id: &str| {
+        let r = walls
+            .iter()
+            .find(|r| r["step"] == step && r["wall"] == id)
+            .unwrap();
+        num(r, "fz")
+    };
+    // The end of stage 2: σA = 1.394 N on the platen, the floor carries it plus the weight.
+    assert!((at("37000", "6") / 1.39392 - 1.0).abs() < 1e-3);
+    assert!((at("37000", "1") / -1.6708 - 1.0).abs() < 2e-3);
+    // The end: the platen lifted clear, the floor carries the weight alone (−0.2769 N).
+    assert_eq!(at("47000", "6"), 0.0);
+    assert!((at("47000", "1") / -0.27693 - 1.0).abs() < 2e-3);
+}
+
+#[test]
 fn servo_platen_holds_its_stress() {
     let tmp = tempfile::tempdir().unwrap();
     let out = run("servo_platen", tmp.path());
