@@ -11,6 +11,7 @@ use crate::scene::three_opt;
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 use soildem_engine::{Balls, DVec3, FIX_ROTATION, FIX_TRANSLATION};
+use std::collections::HashSet;
 
 /// One `[[group]]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -109,10 +110,11 @@ impl GroupEntry {
         Ok(())
     }
 
-    /// True when the ball of id `id` centred at `x` belongs to the group.
-    fn selects(&self, id: u64, x: DVec3) -> bool {
+    /// True when the ball of id `id` centred at `x` belongs to the group (`ids`: the entry's
+    /// `ids` as a set).
+    fn selects(&self, ids: Option<&HashSet<u64>>, id: u64, x: DVec3) -> bool {
         let within = |r: Option<[f64; 2]>, v: f64| r.is_none_or(|[lo, hi]| lo <= v && v <= hi);
-        self.ids.as_ref().is_none_or(|ids| ids.contains(&id))
+        ids.is_none_or(|ids| ids.contains(&id))
             && within(self.x, x.x)
             && within(self.y, x.y)
             && within(self.z, x.z)
@@ -153,8 +155,10 @@ impl GroupEntry {
 
     /// The indices of the balls of `balls` the entry selects (see [`apply`] for the errors).
     pub fn select(&self, balls: &Balls) -> Result<Vec<usize>> {
-        if let Some(ids) = &self.ids {
-            if let Some(id) = ids.iter().find(|id| !balls.id.contains(id)) {
+        let ids: Option<HashSet<u64>> = self.ids.as_ref().map(|v| v.iter().copied().collect());
+        if let Some(listed) = &self.ids {
+            let model: HashSet<u64> = balls.id.iter().copied().collect();
+            if let Some(id) = listed.iter().find(|id| !model.contains(id)) {
                 bail!(
                     "{} lists ball id {id}, which is not in the model",
                     self.key("ids")
@@ -162,7 +166,7 @@ impl GroupEntry {
             }
         }
         let chosen: Vec<usize> = (0..balls.len())
-            .filter(|&i| self.selects(balls.id[i], balls.position[i]))
+            .filter(|&i| self.selects(ids.as_ref(), balls.id[i], balls.position[i]))
             .collect();
         if chosen.is_empty() {
             bail!(

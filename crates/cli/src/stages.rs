@@ -195,13 +195,18 @@ fn apply(
             soildem_engine::validate::validate_wall(wall)?;
         }
     }
+    let mut index = None;
     for g in &s.groups {
         let chosen = if g.selects_nothing() {
             // A scene group: its balls as chosen at the start, less any removed since.
             let Some(m) = groups.iter().find(|m| m.name == g.name) else {
                 bail!("`group` {:?} is not a [[group]] of the scene", g.name);
             };
-            m.ids.iter().filter_map(|&id| sim.ball_index(id)).collect()
+            let index = index.get_or_insert_with(|| crate::output::ball_index(sim));
+            m.ids
+                .iter()
+                .filter_map(|id| index.get(id).copied())
+                .collect()
         } else {
             g.select(sim.balls())?
         };
