@@ -33,6 +33,7 @@ mod run_end;
 mod scene;
 mod shear_cmd;
 mod specimen_cmd;
+mod stage_plan;
 mod stages;
 mod triaxial_cmd;
 mod validate;

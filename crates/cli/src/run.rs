@@ -3,9 +3,9 @@
 use crate::convert;
 use crate::groups::Members;
 use crate::output::{Rows, Writers, FINAL_PACKING};
-use crate::run_end::{End, Progress};
+use crate::run_end::{End, Progress, RunLength};
 use crate::scene::{HistoryBalls, Scene};
-use crate::stages::Plan;
+use crate::stage_plan::Plan;
 use crate::vtk::VtkSeries;
 use anyhow::{anyhow, bail, Context, Result};
 use soildem_engine::packing::packing_csv;
@@ -66,6 +66,26 @@ fn fnv1a(bytes: &[u8]) -> u64 {
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
     h
+}
+
+/// `run.json`'s `stages`: each stage begun in this leg of the run (name, the step and time its
+/// changes were made) and whether it is an `until` stage that ended at its step limit, with its
+/// last ratio.
+fn stages_report(p: &Plan) -> serde_json::Value {
+    p.started
+        .iter()
+        .map(|s| {
+            let unsettled = p.unsettled.iter().find(|u| u.name == s.name);
+            serde_json::json!({
+                "name": s.name,
+                "start_step": s.step,
+                "start_time": s.time,
+                "ended_unsettled": unsettled.is_some(),
+                // null when not unsettled, or infinite (no contact force at all).
+                "unsettled_ratio": unsettled.map(|u| u.ratio),
+            })
+        })
+        .collect()
 }
 
 /// The output directory: `--out`, else `[output] directory`, else `out/<scene stem>`.
@@ -273,7 +293,7 @@ fn check(
     bonds: usize,
     critical: f64,
     dir: &Path,
-    end: End,
+    end: &RunLength,
 ) -> Result<()> {
     crate::labout::refuse_file(dir).context("output directory")?;
     if !opts.quiet {
@@ -340,7 +360,8 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             let mut cfg = convert::engine_config(&scene);
             if let Some(plan) = &mut plan {
                 // The settings as the stages the checkpoint has passed changed them.
-                plan.resumed(&sim);
+                plan.resumed(&sim)
+                    .with_context(|| ck.display().to_string())?;
                 plan.settings(&mut cfg.gravity, &mut cfg.local_damping);
             }
             cfg.threads = sim.state.config.threads;
@@ -365,36 +386,43 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         }
     };
     let bond_gap = scene.bond.as_ref().map(|b| b.gap);
-    let end = match (scene.simulation.steps, scene.simulation.duration, &mut plan) {
-        (Some(n), _, _) => End::Steps(n),
-        (None, Some(d), _) => End::Duration(d),
-        (None, None, Some(plan)) => {
+    let mut stage_lines = Vec::new();
+    let mut length = match (scene.simulation.steps, scene.simulation.duration, plan) {
+        (Some(n), _, _) => RunLength::Plain(End::Steps(n)),
+        (None, Some(d), _) => RunLength::Plain(End::Duration(d)),
+        (None, None, Some(mut plan)) => {
             if opts.resume.is_none() {
                 // Stage 1's changes, before the first step (and the first output).
-                plan.advance(&mut sim, &groups, bond_gap)
+                stage_lines = plan
+                    .advance(&mut sim, &groups, bond_gap)
                     .with_context(scene_ctx)?;
                 bonds_installed = sim.bonds().len();
             }
-            plan.end()
+            RunLength::Staged(Box::new(plan))
         }
         (None, None, None) => unreachable!("validated"),
     };
-    match end {
-        End::Steps(n) if sim.step_count() > n => bail!(
+    let plain = match &length {
+        RunLength::Plain(e) => Some(*e),
+        RunLength::Staged(_) => None,
+    };
+    match plain {
+        None => {}
+        Some(End::Steps(n)) if sim.step_count() > n => bail!(
             "the checkpoint is at step {}, past the scene's end (`simulation.steps` = {n})",
             sim.step_count()
         ),
-        End::Duration(d) if sim.time() > d + 0.5 * sim.dt() => bail!(
+        Some(End::Duration(d)) if sim.time() > d + 0.5 * sim.dt() => bail!(
             "the checkpoint is at t = {:.6e} s (step {}), past the scene's end (`simulation.duration` = {d} s)",
             sim.time(),
             sim.step_count()
         ),
-        End::Duration(d) if sim.step_count() == 0 && d < 0.5 * sim.dt() => bail!(
+        Some(End::Duration(d)) if sim.step_count() == 0 && d < 0.5 * sim.dt() => bail!(
             "`simulation.duration` = {d:e} s is shorter than half a timestep (Δt = {:.4e} s): the \
              run would do no step",
             sim.dt()
         ),
-        _ => {}
+        Some(_) => {}
     }
     if let Some(input) = &packing_file {
         refuse_overwrite(input, &dir)?;
@@ -421,7 +449,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
                 eprintln!("group `{}`: {} ball(s)", g.name, g.ids.len());
             }
         }
-        return check(opts, scene, &sim, bonds_installed, critical, &dir, end).map(|()| dir);
+        return check(opts, scene, &sim, bonds_installed, critical, &dir, &length).map(|()| dir);
     }
     let start_step = sim.step_count();
     let interval = scene.output.interval;
@@ -477,13 +505,13 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         }
     }
 
-    let total = end.remaining(&sim);
+    let total = length.remaining(&sim);
     if !opts.quiet {
         eprintln!(
             "{}: {}, {} from step {}, {} thread(s) -> {}",
             opts.scene.display(),
             model_summary(&sim, bonds_installed, critical),
-            end.describe(&sim),
+            length.describe(&sim),
             start_step,
             threads,
             dir.display()
@@ -491,27 +519,20 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     }
     let mut watch = TimestepWatch::new(&sim, critical);
     let mut progress = Progress::new(total, opts.quiet);
-    if let Some(plan) = &plan {
-        for (name, step, time) in &plan.started {
-            progress.message(&format!(
-                "stage `{name}` from step {step} (t = {time:.6e} s)"
-            ));
-        }
+    for line in &stage_lines {
+        progress.message(line);
     }
     let start_time = sim.time();
     let t0 = Instant::now();
     let checkpoint = dir.join(CHECKPOINT);
     crate::interrupt::watch();
-    while !end.done(&sim) {
+    while !length.done(&sim) {
         // Run up to the next output, checkpoint or end in one engine call (one thread-pool entry),
         // in chunks of at most CHUNK steps so that the progress report stays alive.
         let step = sim.step_count();
         let mut k = (interval - step % interval)
             .min(CHUNK)
-            .min(end.safe_chunk(&sim));
-        if let Some(plan) = &plan {
-            k = k.min(plan.stage_end().safe_chunk(&sim));
-        }
+            .min(length.safe_chunk(&sim));
         if let Some(n) = opts.checkpoint_every {
             k = k.min(n - step % n);
         }
@@ -526,14 +547,10 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             ));
         }
         writers.events(&mut sim)?;
-        if let Some(plan) = &mut plan {
+        if let RunLength::Staged(plan) = &mut length {
             // The next stage's changes, right after the step that ended the one before.
-            for name in plan.advance(&mut sim, &groups, bond_gap)? {
-                progress.message(&format!(
-                    "stage `{name}` from step {} (t = {:.6e} s)",
-                    sim.step_count(),
-                    sim.time()
-                ));
+            for line in plan.advance(&mut sim, &groups, bond_gap)? {
+                progress.message(&line);
             }
         }
         let step = sim.step_count();
@@ -581,9 +598,14 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         progress.update(
             step,
             sim.time(),
-            || end.fraction(&sim, start_step, start_time),
-            || end.remaining(&sim),
+            || length.fraction(&sim, start_step, start_time),
+            || length.remaining(&sim),
         );
+    }
+    if let RunLength::Staged(plan) = &mut length {
+        if let Some(line) = plan.finish(&sim) {
+            progress.message(&line);
+        }
     }
     let final_step = sim.step_count();
     if last_out != final_step {
@@ -634,14 +656,10 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         "critical_timestep_min": watch.least,
         "crack_count": sim.crack_count(),
         "removed_balls": sim.removed_count(),
-        "stages": plan.as_ref().map(|p| {
-            p.started
-                .iter()
-                .map(|(name, step, time)| {
-                    serde_json::json!({ "name": name, "start_step": step, "start_time": time })
-                })
-                .collect::<Vec<_>>()
-        }),
+        "stages": match &length {
+            RunLength::Staged(p) => Some(stages_report(p)),
+            RunLength::Plain(_) => None,
+        },
         "groups": groups
             .iter()
             .map(|g| serde_json::json!({ "name": g.name, "balls": g.ids.len() }))

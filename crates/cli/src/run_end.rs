@@ -1,5 +1,6 @@
 //! When a `soildem run` ends (a step count or a duration) and how its progress is shown.
 
+use crate::stage_plan::Plan;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use soildem_engine::{Simulation, Timestep};
 use std::io::IsTerminal;
@@ -67,6 +68,58 @@ impl End {
         match *self {
             End::Steps(n) => n.saturating_sub(sim.step_count()),
             End::Duration(d) => ((d - sim.time()) / sim.dt()).round().max(0.0) as u64,
+        }
+    }
+}
+
+/// How long a run lasts: `simulation.steps` or `duration`, or the scene's stages.
+pub(crate) enum RunLength {
+    /// A step count or a duration.
+    Plain(End),
+    /// The `[[stage]]`s, one after the other.
+    Staged(Box<Plan>),
+}
+
+impl RunLength {
+    pub(crate) fn done(&self, sim: &Simulation) -> bool {
+        match self {
+            RunLength::Plain(e) => e.done(sim),
+            RunLength::Staged(p) => p.done(sim),
+        }
+    }
+
+    /// Steps that can run in one go (at least 1); see [`End::safe_chunk`], [`Plan::safe_chunk`].
+    pub(crate) fn safe_chunk(&self, sim: &Simulation) -> u64 {
+        match self {
+            RunLength::Plain(e) => e.safe_chunk(sim),
+            RunLength::Staged(p) => p.safe_chunk(sim),
+        }
+    }
+
+    /// Steps left (estimated for stages of a duration or until equilibrium).
+    pub(crate) fn remaining(&self, sim: &Simulation) -> u64 {
+        match self {
+            RunLength::Plain(e) => e.remaining(sim),
+            RunLength::Staged(p) => p.remaining(sim),
+        }
+    }
+
+    /// Fraction of the run from (`step0`, `time0`) to the end that is done.
+    pub(crate) fn fraction(&self, sim: &Simulation, step0: u64, time0: f64) -> f64 {
+        match self {
+            RunLength::Plain(e) => e.fraction(sim, step0, time0),
+            RunLength::Staged(p) => {
+                let done = (sim.step_count() - step0) as f64;
+                done / (done + p.remaining(sim) as f64).max(1.0)
+            }
+        }
+    }
+
+    /// The extent of the run for the start banner.
+    pub(crate) fn describe(&self, sim: &Simulation) -> String {
+        match self {
+            RunLength::Plain(e) => e.describe(sim),
+            RunLength::Staged(p) => p.describe(sim),
         }
     }
 }

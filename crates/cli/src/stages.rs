@@ -1,17 +1,11 @@
-//! `[[stage]]` entries of a scene: a run in stages, as a PFC script's sequence of `cycle`s with
-//! commands between them. Each stage lasts a number of steps or a duration, and at its start it
-//! changes what the scene set: gravity, local damping, walls (velocity, servo on or off), balls
-//! (through group entries) and bonds (installed on the pairs within `bond.gap` at that moment).
-//!
-//! All stages of a scene give `steps`, or all give `duration`: stage k then ends at the sum of the
-//! first k lengths (a step count, or a time reached within half a step, as `simulation.duration`).
-//! A stage's changes are made right after the step that ends the stage before it (stage 1's before
-//! the first step), before any checkpoint of that step is saved. So whether a checkpoint holds a
-//! stage's changes follows from its step and time alone, and a resumed run applies exactly the
-//! stages the checkpoint has not.
+//! `[[stage]]` entries of a scene: a run in stages, as a PFC script's sequence of `cycle`s and
+//! `solve`s with commands between them. Each stage lasts a number of steps, a duration, or until
+//! the model is in equilibrium (the mean unbalanced-force ratio below a target, PFC's `solve
+//! ratio`), and at its start it changes what the scene set: gravity, local damping, walls
+//! (velocity, servo on or off), balls (through group entries) and bonds (installed on the pairs
+//! within `bond.gap` at that moment). The running of the stages is [`crate::stage_plan`].
 
 use crate::groups::{GroupEntry, Members};
-use crate::run_end::End;
 use crate::scene::{three_opt, ServoEntry};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
@@ -29,6 +23,9 @@ pub struct StageEntry {
     /// Length in simulated time [s].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub duration: Option<f64>,
+    /// Length: until the model is in equilibrium (or a step limit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until: Option<Until>,
     /// New gravity g [m/s²] from the stage's start (default: as before).
     #[serde(
         deserialize_with = "three_opt",
@@ -52,6 +49,48 @@ pub struct StageEntry {
     pub groups: Vec<GroupEntry>,
 }
 
+/// `stage.until`: a stage that runs until the mean unbalanced-force ratio
+/// ([`Simulation::unbalanced_ratio`]) is below `ratio`, looked at every `check_every` steps of the
+/// stage, or for `max_steps` steps at most (then the run goes on, with a warning).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Until {
+    /// Target mean unbalanced-force ratio, > 0 [-] (PFC's default for `model solve`: 1e-5).
+    pub ratio: f64,
+    /// Steps between two looks at the ratio, ≥ 1 (default 100).
+    #[serde(default = "default_check_every")]
+    pub check_every: u64,
+    /// The most steps the stage runs, ≥ 1.
+    pub max_steps: u64,
+}
+
+fn default_check_every() -> u64 {
+    100
+}
+
+/// How long a stage lasts (exactly one of `steps`, `duration`, `until`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Length {
+    /// This many steps.
+    Steps(u64),
+    /// This much simulated time [s], reached within half a step.
+    Duration(f64),
+    /// Until equilibrium.
+    Until(Until),
+}
+
+impl StageEntry {
+    /// The stage's length (validated: exactly one is given).
+    pub fn length(&self) -> Length {
+        match (self.steps, self.duration, self.until) {
+            (Some(n), _, _) => Length::Steps(n),
+            (None, Some(d), _) => Length::Duration(d),
+            (None, None, Some(u)) => Length::Until(u),
+            (None, None, None) => unreachable!("stage length is validated"),
+        }
+    }
+}
+
 /// One `[[stage.wall]]`: a change of a wall at a stage's start.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -73,152 +112,6 @@ pub struct StageWall {
     pub stop_servo: bool,
 }
 
-/// The stages of a run and how far it is through them.
-pub struct Plan {
-    stages: Vec<StageEntry>,
-    /// Where each stage ends (cumulative).
-    ends: Vec<End>,
-    /// Stages whose changes are made.
-    applied: usize,
-    /// (name, step, time) of each stage started in this leg of the run.
-    pub started: Vec<(String, u64, f64)>,
-}
-
-impl Plan {
-    /// The plan of `stages` (validated, not empty), none applied yet.
-    pub fn new(stages: &[StageEntry]) -> Self {
-        let (mut steps, mut time) = (0u64, 0.0f64);
-        let ends = stages
-            .iter()
-            .map(|s| match (s.steps, s.duration) {
-                (Some(n), _) => {
-                    steps += n;
-                    End::Steps(steps)
-                }
-                (None, d) => {
-                    time += d.unwrap_or(0.0);
-                    End::Duration(time)
-                }
-            })
-            .collect();
-        Self {
-            stages: stages.to_vec(),
-            ends,
-            applied: 0,
-            started: Vec::new(),
-        }
-    }
-
-    /// The end of the whole run: the last stage's.
-    pub fn end(&self) -> End {
-        *self.ends.last().expect("validated: at least one stage")
-    }
-
-    /// Marks as made the changes a checkpoint at the state of `sim` holds: stage 1's, and those
-    /// of every stage whose predecessor had ended.
-    pub fn resumed(&mut self, sim: &Simulation) {
-        self.applied = 1 + self.ends[..self.ends.len() - 1]
-            .iter()
-            .take_while(|e| e.done(sim))
-            .count();
-    }
-
-    /// The changes of the stages made so far, in order: gravity and local damping (a resumed
-    /// run compares the scene's settings, so changed, with the checkpoint's).
-    pub fn settings(&self, gravity: &mut DVec3, damping: &mut f64) {
-        for s in &self.stages[..self.applied] {
-            if let Some(g) = s.gravity {
-                *gravity = DVec3::from(g);
-            }
-            if let Some(a) = s.local_damping {
-                *damping = a;
-            }
-        }
-    }
-
-    /// The end of the stage in progress (where the next chunk of steps must stop).
-    pub fn stage_end(&self) -> End {
-        self.ends[self.applied.max(1) - 1]
-    }
-
-    /// Makes the changes of every stage that is due (the first at the start; each later one once
-    /// the stage before it has ended); `groups` are the scene's groups as chosen at the start,
-    /// `bond_gap` its `bond.gap`. Returns the names of the stages started.
-    pub fn advance(
-        &mut self,
-        sim: &mut Simulation,
-        groups: &[Members],
-        bond_gap: Option<f64>,
-    ) -> Result<Vec<String>> {
-        let mut names = Vec::new();
-        while self.applied < self.stages.len()
-            && (self.applied == 0 || self.ends[self.applied - 1].done(sim))
-        {
-            let s = &self.stages[self.applied];
-            apply(s, sim, groups, bond_gap)
-                .with_context(|| format!("stage `{}` (from step {})", s.name, sim.step_count()))?;
-            self.started
-                .push((s.name.clone(), sim.step_count(), sim.time()));
-            names.push(s.name.clone());
-            self.applied += 1;
-        }
-        Ok(names)
-    }
-}
-
-/// The changes of stage `s`, made on `sim`.
-fn apply(
-    s: &StageEntry,
-    sim: &mut Simulation,
-    groups: &[Members],
-    bond_gap: Option<f64>,
-) -> Result<()> {
-    if let Some(g) = s.gravity {
-        sim.state.config.gravity = DVec3::from(g);
-    }
-    if let Some(a) = s.local_damping {
-        sim.state.config.local_damping = a;
-    }
-    for w in &s.walls {
-        let Some(i) = sim.walls().iter().position(|x| x.id == w.id) else {
-            bail!("`wall` id {} is not a wall of the model", w.id);
-        };
-        let wall = &mut sim.walls_mut()[i];
-        if let Some(v) = w.velocity {
-            wall.velocity = DVec3::from(v);
-        }
-        if w.stop_servo {
-            wall.servo = None;
-        }
-        if let Some(servo) = &w.servo {
-            wall.servo = Some(crate::convert::servo(servo));
-            soildem_engine::validate::validate_wall(wall)?;
-        }
-    }
-    let mut index = None;
-    for g in &s.groups {
-        let chosen = if g.selects_nothing() {
-            // A scene group: its balls as chosen at the start, less any removed since.
-            let Some(m) = groups.iter().find(|m| m.name == g.name) else {
-                bail!("`group` {:?} is not a [[group]] of the scene", g.name);
-            };
-            let index = index.get_or_insert_with(|| crate::output::ball_index(sim));
-            m.ids
-                .iter()
-                .filter_map(|id| index.get(id).copied())
-                .collect()
-        } else {
-            g.select(sim.balls())?
-        };
-        g.set(sim.balls_mut(), &chosen);
-    }
-    if s.install_bonds {
-        let gap = bond_gap.context("`install_bonds` needs a [bond] table")?;
-        sim.install_bonds(gap)?;
-    }
-    Ok(())
-}
-
 /// Checks the stages of a scene that has `walls` (ids), `groups` (names) and a `[bond]` table or
 /// not (`bonds`); `length_given`: `simulation.steps` or `duration` is given (not allowed with
 /// stages, whose lengths make the run's).
@@ -238,7 +131,6 @@ pub fn validate(
              the stages' `steps` or `duration` make the run's length"
         );
     }
-    let by_steps = stages[0].steps.is_some();
     let mut names = std::collections::HashSet::new();
     for s in stages {
         let key = |k: &str| format!("stage `{}`: `{k}`", s.name);
@@ -251,23 +143,31 @@ pub fn validate(
         if !names.insert(s.name.as_str()) {
             bail!("stage name `{}` is used by two [[stage]] entries", s.name);
         }
-        match (s.steps, s.duration) {
-            (Some(_), Some(_)) => bail!("stage `{}`: give `steps` or `duration`, not both", s.name),
-            (None, None) => bail!("stage `{}`: missing key `steps` or `duration`", s.name),
-            (Some(0), None) => bail!("{} = 0 (allowed: >= 1)", key("steps")),
-            (None, Some(d)) if !(d.is_finite() && d > 0.0) => {
+        match (s.steps, s.duration, s.until) {
+            (Some(0), None, None) => bail!("{} = 0 (allowed: >= 1)", key("steps")),
+            (None, Some(d), None) if !(d.is_finite() && d > 0.0) => {
                 bail!("{} = {d:?} (allowed: > 0 s)", key("duration"))
             }
-            _ => {}
-        }
-        if s.steps.is_some() != by_steps {
-            bail!(
-                "stage `{}`: every stage gives `steps` or every stage gives `duration` (stage `{}` \
-                 gives `{}`)",
-                s.name,
-                stages[0].name,
-                if by_steps { "steps" } else { "duration" }
-            );
+            (None, None, Some(u)) => {
+                if !(u.ratio.is_finite() && u.ratio > 0.0) {
+                    bail!("{} = {:?} (allowed: > 0)", key("until.ratio"), u.ratio);
+                }
+                if u.check_every == 0 {
+                    bail!("{} = 0 (allowed: >= 1 steps)", key("until.check_every"));
+                }
+                if u.max_steps == 0 {
+                    bail!("{} = 0 (allowed: >= 1 steps)", key("until.max_steps"));
+                }
+            }
+            (Some(_), None, None) | (None, Some(_), None) => {}
+            (None, None, None) => bail!(
+                "stage `{}`: missing key `steps`, `duration` or `until` (its length)",
+                s.name
+            ),
+            _ => bail!(
+                "stage `{}`: give one of `steps`, `duration` and `until`, not more",
+                s.name
+            ),
         }
         if let Some(g) = s.gravity {
             if !g.iter().all(|x| x.is_finite()) {
@@ -318,6 +218,59 @@ pub fn validate(
                 );
             }
         }
+    }
+    Ok(())
+}
+
+/// The changes of stage `s`, made on `sim`.
+pub fn apply(
+    s: &StageEntry,
+    sim: &mut Simulation,
+    groups: &[Members],
+    bond_gap: Option<f64>,
+) -> Result<()> {
+    if let Some(g) = s.gravity {
+        sim.state.config.gravity = DVec3::from(g);
+    }
+    if let Some(a) = s.local_damping {
+        sim.state.config.local_damping = a;
+    }
+    for w in &s.walls {
+        let Some(i) = sim.walls().iter().position(|x| x.id == w.id) else {
+            bail!("`wall` id {} is not a wall of the model", w.id);
+        };
+        let wall = &mut sim.walls_mut()[i];
+        if let Some(v) = w.velocity {
+            wall.velocity = DVec3::from(v);
+        }
+        if w.stop_servo {
+            wall.servo = None;
+        }
+        if let Some(servo) = &w.servo {
+            wall.servo = Some(crate::convert::servo(servo));
+            soildem_engine::validate::validate_wall(wall)?;
+        }
+    }
+    let mut index = None;
+    for g in &s.groups {
+        let chosen = if g.selects_nothing() {
+            // A scene group: its balls as chosen at the start, less any removed since.
+            let Some(m) = groups.iter().find(|m| m.name == g.name) else {
+                bail!("`group` {:?} is not a [[group]] of the scene", g.name);
+            };
+            let index = index.get_or_insert_with(|| crate::output::ball_index(sim));
+            m.ids
+                .iter()
+                .filter_map(|id| index.get(id).copied())
+                .collect()
+        } else {
+            g.select(sim.balls())?
+        };
+        g.set(sim.balls_mut(), &chosen);
+    }
+    if s.install_bonds {
+        let gap = bond_gap.context("`install_bonds` needs a [bond] table")?;
+        sim.install_bonds(gap)?;
     }
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! `[[stage]]` entries of `soildem run`: a run in stages whose changes (gravity, walls, groups of
 //! balls, bonds installed) take effect at each stage's start, checked against the kinematics they
-//! imply, and a staged run interrupted and resumed ending as an uninterrupted one.
+//! imply; stages of a step count, a duration and until equilibrium; and a staged run interrupted
+//! and resumed ending as an uninterrupted one.
 
 mod common;
 
@@ -160,8 +161,13 @@ fn bad_stages_are_named() {
     for (from, to, what) in [
         (
             "[[stage]]\nname = \"fall\"\nsteps = 300",
-            "[[stage]]\nname = \"fall\"\nduration = 3e-4",
-            "every stage gives `steps`",
+            "[[stage]]\nname = \"fall\"\nsteps = 300\nduration = 3e-4",
+            "give one of `steps`, `duration` and `until`",
+        ),
+        (
+            "[[stage]]\nname = \"fall\"\nsteps = 300",
+            "[[stage]]\nname = \"fall\"\nuntil = { ratio = 1e-4, max_steps = 0 }",
+            "stage `fall`: `until.max_steps` = 0",
         ),
         (
             "steps = 300\ninstall_bonds",
@@ -211,14 +217,17 @@ fn bad_stages_are_named() {
 fn a_staged_run_interrupted_in_its_last_stage_resumes_to_the_same_files() {
     let tmp = tempfile::tempdir().unwrap();
     let t = tmp.path();
-    // The last stage made long (2,000,000 steps, ball 2 pulled at 0.1 mm/s).
+    // The last stage made long: until a ratio it never reaches (no contact force: infinite),
+    // so for its limit of 2,000,000 steps, ball 2 pulled at 0.1 mm/s. Its end is counted from
+    // its start, which the checkpoint must hold.
     let scene = STAGED
         .replace("PULL", "1.0e-4")
         .replace("INTERVAL", "400000")
         .replace(
             "name = \"pull\"\nsteps = 300",
-            "name = \"pull\"\nsteps = 2000000",
+            "name = \"pull\"\nuntil = { ratio = 1e-9, check_every = 1000, max_steps = 2000000 }",
         );
+    assert!(scene.contains("max_steps = 2000000"));
     write(t, "s.toml", &scene);
     let o = soildem(&["run", "s.toml", "--out", "whole", "-q"], t);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -258,4 +267,86 @@ fn check_resumed_from(t: &Path, log: &str) {
         serde_json::from_str(&read(&t.join("cut/checkpoint.json"))).unwrap();
     let step = info["step"].as_u64().unwrap();
     assert!(step >= 600, "{step}: {log}");
+}
+
+/// A ball dropped 0.1 mm onto a floor with local damping: stage "drop" runs until the unbalanced
+/// force ratio is below 1e-3 (it rests on its contact force m g), then "rest" lasts 1 ms.
+const DROP: &str = r#"
+[simulation]
+timestep = "auto"
+gravity = [0.0, 0.0, -9.81]
+local_damping = 0.7
+[contact]
+convention = "contact"
+kn = 1.0e4
+ks = 5.0e3
+[[ball]]
+id = 1
+position = [0.0, 0.0, 0.0011]
+radius = 0.001
+density = 2600.0
+[[wall]]
+id = 1
+kind = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+kn = 1.0e4
+ks = 5.0e3
+[[stage]]
+name = "drop"
+until = { ratio = 1.0e-3, check_every = 10, max_steps = MAX }
+[[stage]]
+name = "rest"
+duration = 1.0e-3
+[output]
+interval = 10
+"#;
+
+#[test]
+fn an_until_stage_ends_at_equilibrium_or_at_its_limit() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "d.toml", &DROP.replace("MAX", "100000"));
+    let o = soildem(&["run", "d.toml", "--out", "o"], tmp.path());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && !err.contains("warning"), "{err}");
+    let run: serde_json::Value =
+        serde_json::from_str(&read(&tmp.path().join("o/run.json"))).unwrap();
+    let stages = run["stages"].as_array().unwrap();
+    let rest = stages[1]["start_step"].as_u64().unwrap();
+    // Ended at a look (every 10 steps), well before the limit, settled.
+    assert!(
+        rest > 0 && rest.is_multiple_of(10) && rest < 100000,
+        "{rest}"
+    );
+    assert_eq!(stages[0]["ended_unsettled"].as_bool(), Some(false));
+    // At rest on the floor: its contact force is its weight (history.csv, last row).
+    let m = 2600.0 * 4.0 / 3.0 * std::f64::consts::PI * 1e-9;
+    let history = read(&tmp.path().join("o/history.csv"));
+    let fz: f64 = history
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(14)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((fz / (m * 9.81) - 1.0).abs() < 2e-3, "{fz}");
+    let steps_to_rest = rest;
+    // With a limit of 20 steps the ball is still falling: the run goes on, with a warning.
+    write(tmp.path(), "d.toml", &DROP.replace("MAX", "20"));
+    let o = soildem(&["run", "d.toml", "--out", "p"], tmp.path());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("warning: stage `drop` ended at its limit of 20 steps"),
+        "{err}"
+    );
+    let run: serde_json::Value =
+        serde_json::from_str(&read(&tmp.path().join("p/run.json"))).unwrap();
+    assert_eq!(run["stages"][1]["start_step"].as_u64(), Some(20));
+    // Still in the air: no contact force, an infinite ratio (null in JSON).
+    assert_eq!(run["stages"][0]["ended_unsettled"].as_bool(), Some(true));
+    assert!(run["stages"][0]["unsettled_ratio"].is_null());
+    assert!(steps_to_rest > 20);
 }

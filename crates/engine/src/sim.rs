@@ -74,6 +74,9 @@ pub struct State {
     pub rebuilds: u64,
     /// The model's random number generator (used by the lab for generation).
     pub rng: Pcg64,
+    /// Data an application keeps with the model, saved in checkpoints and never read by the engine
+    /// (`soildem run`: the stage a staged scene is in) [-].
+    pub application_data: Vec<u8>,
 }
 
 /// A DEM model: state plus the derived data (block partition, thread team) the cycle needs.
@@ -147,6 +150,7 @@ impl Simulation {
             energy: Energy::default(),
             retired_energy: (0.0, 0.0),
             rebuilds: 0,
+            application_data: Vec::new(),
         };
         let mut sim = Self::from_state(state)?;
         sim.check_domain()?;

@@ -128,3 +128,31 @@ impl Simulation {
         })
     }
 }
+
+impl Simulation {
+    /// Mean unbalanced-force ratio Σ|F_c + F_applied + m g| / Σ|F_n| over the free balls (a ball
+    /// with any fixity is left out) and the normal forces of all contacts, ball–wall included
+    /// (PFC's `model solve ratio` convention) [-]; +∞ without contact forces.
+    pub fn unbalanced_ratio(&self) -> f64 {
+        let b = &self.state.balls;
+        let g = self.state.config.gravity;
+        let mut unbalanced = 0.0;
+        for i in 0..b.len() {
+            if b.fixity[i] == 0 {
+                unbalanced += (b.force[i] + b.applied_force[i] + b.mass[i] * g).length();
+            }
+        }
+        let mut contact = 0.0;
+        for (c, _, k) in self.contacts() {
+            contact += c.normal_force(k).abs();
+        }
+        for c in self.wall_contacts() {
+            contact += c.fn_.abs();
+        }
+        if contact > 0.0 {
+            unbalanced / contact
+        } else {
+            f64::INFINITY
+        }
+    }
+}

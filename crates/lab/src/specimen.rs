@@ -140,28 +140,10 @@ fn uniform(rng: &mut Pcg64) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
-/// Mean unbalanced-force ratio Σ|F_unbal| / Σ|F_contact| (PFC `model solve` convention).
+/// Mean unbalanced-force ratio Σ|F_unbal| / Σ|F_contact| (PFC `model solve` convention); see
+/// [`Simulation::unbalanced_ratio`].
 pub fn unbalanced_ratio(sim: &Simulation) -> f64 {
-    let b = sim.balls();
-    let g = sim.state.config.gravity;
-    let mut unbal = 0.0;
-    for i in 0..b.len() {
-        if b.fixity[i] == 0 {
-            unbal += (b.force[i] + b.mass[i] * g).length();
-        }
-    }
-    let mut contact = 0.0;
-    for (c, _, k) in sim.contacts() {
-        contact += c.normal_force(k).abs();
-    }
-    for c in sim.wall_contacts() {
-        contact += c.fn_.abs();
-    }
-    if contact > 0.0 {
-        unbal / contact
-    } else {
-        f64::INFINITY
-    }
+    sim.unbalanced_ratio()
 }
 
 /// The engine configuration of a specimen's generation in the box [0, `size`] [m].
