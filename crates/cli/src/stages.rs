@@ -97,7 +97,8 @@ impl StageEntry {
 pub struct StageWall {
     /// The wall's id.
     pub id: u64,
-    /// New velocity [m/s] (default: as before).
+    /// New velocity [m/s] (default: as before); while a servo acts, only its components in the
+    /// wall's plane are used.
     #[serde(
         deserialize_with = "three_opt",
         default,
@@ -107,7 +108,8 @@ pub struct StageWall {
     /// A servo from the stage's start (replacing any).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub servo: Option<ServoEntry>,
-    /// Stop the wall's servo: the wall keeps the velocity it is given (default false).
+    /// Stop the wall's servo (default false); `velocity` must then be given: the wall's velocity
+    /// from then on.
     #[serde(default)]
     pub stop_servo: bool,
 }
@@ -201,6 +203,13 @@ pub fn validate(
             }
             if w.stop_servo && w.servo.is_some() {
                 bail!("{}: give `servo` or `stop_servo`, not both", wkey("servo"));
+            }
+            if w.stop_servo && w.velocity.is_none() {
+                bail!(
+                    "{} is missing: with `stop_servo` the wall's velocity from then on must be \
+                     given ([0.0, 0.0, 0.0] holds it where the servo left it)",
+                    wkey("velocity")
+                );
             }
             if let Some(servo) = &w.servo {
                 crate::validate::check_servo(&wkey, servo, plane)?;

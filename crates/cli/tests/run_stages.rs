@@ -175,6 +175,11 @@ fn bad_stages_are_named() {
             "stage `bond`: `steps` = 0",
         ),
         (
+            "velocity = [0.0, 0.0, 0.01]",
+            "stop_servo = true",
+            "`velocity` is missing: with `stop_servo`",
+        ),
+        (
             "[[stage.wall]]\nid = 1",
             "[[stage.wall]]\nid = 7",
             "wall id 7 is not a [[wall]]",
