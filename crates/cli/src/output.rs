@@ -1,10 +1,12 @@
 //! CSV output of `soildem run`: `history.csv`, `bonds.csv`, `cracks.csv`, `energy.csv`, `walls.csv`,
-//! `removed.csv`.
+//! `removed.csv`, `measurements.csv`.
 //!
 //! Each file is written as `NAME.csv.part` while the run goes on and renamed to `NAME.csv` only when
 //! the run ends successfully ([`Writers::stage`], [`Staged::commit`]), so an interrupted run never leaves a file that
 //! looks complete. Column names are a stable interface (see `docs/scene-files.md`).
 
+use crate::measurements::{Spheres, MEASUREMENTS_HEADER};
+use crate::staged::{rename, Staged};
 use crate::vtk::VtkSeries;
 use anyhow::{Context, Result};
 use soildem_engine::{Crack, RemovedBall, Simulation};
@@ -40,13 +42,14 @@ pub fn num(out: &mut String, v: f64) {
 }
 
 /// The per-step CSV files of a run and their headers, in the order of [`Writers`]' fields.
-const CSV_FILES: [(&str, &str); 6] = [
+const CSV_FILES: [(&str, &str); 7] = [
     ("history.csv", HISTORY_HEADER),
     ("bonds.csv", BONDS_HEADER),
     ("cracks.csv", CRACKS_HEADER),
     ("energy.csv", ENERGY_HEADER),
     ("walls.csv", WALLS_HEADER),
     ("removed.csv", REMOVED_HEADER),
+    ("measurements.csv", MEASUREMENTS_HEADER),
 ];
 
 /// Name of the final packing a run writes into its output directory: the balls at the last step
@@ -54,7 +57,7 @@ const CSV_FILES: [(&str, &str); 6] = [
 pub const FINAL_PACKING: &str = "packing.csv";
 
 /// Final output names of a run, relative to the output directory.
-pub const OUTPUT_FILES: [&str; 9] = [
+pub const OUTPUT_FILES: [&str; 10] = [
     FINAL_PACKING,
     "history.csv",
     "bonds.csv",
@@ -62,6 +65,7 @@ pub const OUTPUT_FILES: [&str; 9] = [
     "energy.csv",
     "walls.csv",
     "removed.csv",
+    "measurements.csv",
     "run.json",
     "series.pvd",
 ];
@@ -224,58 +228,6 @@ impl PartFile {
     }
 }
 
-/// Renames queued by [`Staged`]: each `.part` file and the name it is to take.
-pub type Renames = Vec<(PathBuf, PathBuf)>;
-
-/// Renames `from` to `to`, naming both on failure.
-pub fn rename(from: &Path, to: &Path) -> Result<()> {
-    std::fs::rename(from, to)
-        .with_context(|| format!("cannot rename {} to {}", from.display(), to.display()))
-}
-
-/// The files of a finished run, written in full and synced under their `.part` names, that
-/// [`Staged::commit`] then gives their final names in the order they were added. Everything that
-/// can run out of disk happens before the first rename, so a run that fails there leaves no file
-/// under its final name (and `run.json`, added last, is the last to appear).
-pub struct Staged {
-    dir: PathBuf,
-    renames: Renames,
-    /// The final names, relative to the output directory, in order.
-    pub files: Vec<String>,
-}
-
-impl Staged {
-    /// Writes `bytes` to `DIR/NAME.part`, syncs it and queues its rename to `NAME`.
-    pub fn add(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
-        let (part, path) = (self.dir.join(format!("{name}.part")), self.dir.join(name));
-        let written = (|| {
-            let mut f = File::create(&part)?;
-            f.write_all(bytes)?;
-            f.sync_all()
-        })();
-        if let Err(e) = written {
-            std::fs::remove_file(&part).ok();
-            return Err(e).with_context(|| format!("cannot write {}", part.display()));
-        }
-        self.renames.push((part, path));
-        self.files.push(name.to_string());
-        Ok(())
-    }
-
-    /// Lists `name` among the outputs without writing it (a file already in place).
-    pub fn list(&mut self, name: &str) {
-        self.files.push(name.to_string());
-    }
-
-    /// Gives every staged file its final name, in order.
-    pub fn commit(self) -> Result<()> {
-        for (part, path) in &self.renames {
-            rename(part, path)?;
-        }
-        Ok(())
-    }
-}
-
 /// All output writers of a run.
 pub struct Writers {
     dir: PathBuf,
@@ -285,6 +237,9 @@ pub struct Writers {
     energy: PartFile,
     walls: PartFile,
     removed: PartFile,
+    measurements: PartFile,
+    /// The measurement spheres `measurements.csv` records.
+    spheres: Spheres,
     vtk: Option<VtkSeries>,
     buf: String,
     rows: Rows,
@@ -375,7 +330,7 @@ impl Writers {
         serde_json::Value::Object(m)
     }
 
-    fn csv_files(&self) -> [&PartFile; 6] {
+    fn csv_files(&self) -> [&PartFile; 7] {
         [
             &self.history,
             &self.bonds,
@@ -383,6 +338,7 @@ impl Writers {
             &self.energy,
             &self.walls,
             &self.removed,
+            &self.measurements,
         ]
     }
 
@@ -400,8 +356,8 @@ impl Writers {
 
     /// The writers of the files of [`CSV_FILES`], in that order.
     fn of(dir: &Path, files: Vec<PartFile>, vtk: Option<VtkSeries>) -> Self {
-        let [history, bonds, cracks, energy, walls, removed] =
-            <[PartFile; 6]>::try_from(files).unwrap_or_else(|_| unreachable!("six files"));
+        let [history, bonds, cracks, energy, walls, removed, measurements] =
+            <[PartFile; 7]>::try_from(files).unwrap_or_else(|_| unreachable!("seven files"));
         Self {
             dir: dir.to_path_buf(),
             history,
@@ -410,6 +366,8 @@ impl Writers {
             energy,
             walls,
             removed,
+            measurements,
+            spheres: Vec::new(),
             vtk,
             buf: String::with_capacity(1 << 16),
             rows: Rows::default(),
@@ -437,6 +395,11 @@ impl Writers {
         let ids = &mut self.rows.history_ids;
         ids.retain(|id| index.contains_key(id));
         *list = ids.iter().map(|id| index[id]).collect();
+    }
+
+    /// Sets the measurement spheres `measurements.csv` records (before the first output).
+    pub fn set_spheres(&mut self, spheres: Spheres) {
+        self.spheres = spheres;
     }
 
     /// Sets the VTK series.
@@ -561,6 +524,11 @@ impl Writers {
         }
         self.walls.write(buf)?;
 
+        // measurements.csv
+        buf.clear();
+        crate::measurements::rows(sim, &self.spheres, &prefix, buf)?;
+        self.measurements.write(buf)?;
+
         if let Some(v) = &mut self.vtk {
             v.write_step(sim)?;
         }
@@ -635,6 +603,7 @@ impl Writers {
             &mut self.energy,
             &mut self.walls,
             &mut self.removed,
+            &mut self.measurements,
         ] {
             f.flush()?;
         }
@@ -656,6 +625,7 @@ impl Writers {
             self.energy,
             self.walls,
             self.removed,
+            self.measurements,
         ] {
             let (part, path) = f.stage()?;
             staged.files.push(rel(&self.dir, &path));

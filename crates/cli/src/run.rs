@@ -477,6 +477,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         Some(mut w) => {
             w.set_vtk(vtk);
             w.set_rows(rows, &sim);
+            w.set_spheres(crate::measurements::spheres(&scene.measures));
             // The first leg wrote the rows of the checkpoint's step if it was an output step.
             if start_step % interval != 0 {
                 last_out = start_step - start_step % interval;
@@ -486,6 +487,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         None => {
             let mut w = Writers::create(&dir, vtk)?;
             w.set_rows(rows, &sim);
+            w.set_spheres(crate::measurements::spheres(&scene.measures));
             w.output(&sim)?;
             w
         }

@@ -7,6 +7,7 @@
 //! The reference is `docs/scene-files.md`.
 
 use crate::groups::GroupEntry;
+use crate::measurements::MeasureEntry;
 use crate::stages::StageEntry;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Deserializer, Serialize};
@@ -32,6 +33,9 @@ pub struct Scene {
     /// `[[group]]` entries: named sets of balls and what they set (see [`crate::groups`]).
     #[serde(default, rename = "group", skip_serializing_if = "Vec::is_empty")]
     pub groups: Vec<GroupEntry>,
+    /// `[[measure]]` entries: measurement spheres (see [`crate::measurements`]).
+    #[serde(default, rename = "measure", skip_serializing_if = "Vec::is_empty")]
+    pub measures: Vec<MeasureEntry>,
     /// `[[stage]]` entries: the run in stages (see [`crate::stages`]).
     #[serde(default, rename = "stage", skip_serializing_if = "Vec::is_empty")]
     pub stages: Vec<StageEntry>,
@@ -541,7 +545,7 @@ impl Scene {
 }
 
 /// A vector [x, y, z]: exactly three numbers (a longer array is an error, not cut short).
-fn three<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+pub(crate) fn three<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
     let v = Vec::<f64>::deserialize(d)?;
     <[f64; 3]>::try_from(v.as_slice())
         .map_err(|_| serde::de::Error::invalid_length(v.len(), &"three numbers [x, y, z]"))

@@ -97,6 +97,7 @@ impl Scene {
         self.validate_balls()?;
         self.validate_walls()?;
         self.validate_groups()?;
+        crate::measurements::validate(&self.measures)?;
         let walls: Vec<(u64, bool)> = self
             .walls
             .iter()

@@ -420,14 +420,14 @@ impl VtkSeries {
     pub fn finish(self) -> Result<Vec<String>> {
         let (renames, files) = self.stage()?;
         for (part, path) in &renames {
-            crate::output::rename(part, path)?;
+            crate::staged::rename(part, path)?;
         }
         Ok(files)
     }
 
     /// Writes and syncs `series.pvd.part`; returns its rename to `series.pvd` (not yet made) and
     /// every VTK file of the series, relative to the output directory.
-    pub fn stage(self) -> Result<(crate::output::Renames, Vec<String>)> {
+    pub fn stage(self) -> Result<(crate::staged::Renames, Vec<String>)> {
         let part = self.dir.join("series.pvd.part");
         let pvd = self.dir.join("series.pvd");
         self.write_pvd(&part)?;

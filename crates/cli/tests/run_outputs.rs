@@ -458,3 +458,70 @@ fn groups_set_their_balls_and_choose_the_history_rows() {
         assert!(!o.status.success() && err.contains(what), "{what}: {err}");
     }
 }
+
+#[test]
+fn measurement_spheres_read_a_loaded_cubic_array() {
+    // 7 × 7 × 7 balls of R = 1 mm on a simple cubic lattice of side a = 1.999 mm (1 µm overlaps,
+    // F = k_n · 1 µm = 0.1 N a contact), held by a group; two spheres at the middle ball.
+    let tmp = tempfile::tempdir().unwrap();
+    let a = 0.001999;
+    let mut csv = String::from("id,x,y,z,radius\n");
+    let mut id = 0;
+    for i in 0..7 {
+        for j in 0..7 {
+            for k in 0..7 {
+                id += 1;
+                let (x, y, z) = (i as f64 * a, j as f64 * a, k as f64 * a);
+                csv.push_str(&format!("{id},{x:?},{y:?},{z:?},0.001\n"));
+            }
+        }
+    }
+    write(tmp.path(), "cubic.csv", &csv);
+    let c = 3.0 * a;
+    let scene = format!(
+        "[simulation]\ntimestep = 1.0e-6\nsteps = 10\ngravity = [0.0, 0.0, 0.0]\n\
+         [contact]\nconvention = \"contact\"\nkn = 1.0e5\nks = 5.0e4\nfriction = 0.5\n\
+         [packing]\nfile = \"cubic.csv\"\ndensity = 2600.0\n\
+         [[group]]\nname = \"lattice\"\nx = [-1.0, 1.0]\nfixed = true\n\
+         [[measure]]\nid = 1\ncenter = [{c:?}, {c:?}, {c:?}]\nradius = 0.0005\n\
+         [[measure]]\nid = 2\ncenter = [{c:?}, {c:?}, {c:?}]\nradius = 0.004\n\
+         [output]\ninterval = 10\n"
+    );
+    write(tmp.path(), "m.toml", &scene);
+    let o = soildem(&["run", "m.toml", "--out", "o", "-q"], tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = read(&tmp.path().join("o/measurements.csv"));
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("step,time,id,porosity,coordination_number,sliding_fraction,sxx,syy,szz,sxy,sxz,syz")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4, "{text}");
+    let f = |r: &[&str], k: usize| -> f64 { r[k].parse().unwrap() };
+    // Step 10, the small sphere inside the middle ball: no pore, its 6 contacts, no contact point
+    // inside (sliding fraction undefined: empty).
+    let small = &rows[2];
+    assert_eq!(
+        (small[2], f(small, 3), f(small, 4), small[5]),
+        ("1", 0.0, 6.0, "")
+    );
+    // The large sphere: the lattice's porosity 1 − π/6 = 0.4764 to its boundary's 5 %, nothing
+    // sliding, and the stress of the lattice, F/a² on every face, scaled by the sphere's solid
+    // fraction over the lattice's (the formula's porosity correction).
+    let large = &rows[3];
+    let n = f(large, 3);
+    let lattice = 1.0 - std::f64::consts::PI / 6.0;
+    assert!((n / lattice - 1.0).abs() < 0.05, "{n}");
+    assert_eq!((f(large, 4), f(large, 5)), (6.0, 0.0));
+    let sigma = 0.1 / (a * a) * (1.0 - n) / (1.0 - lattice);
+    for k in 6..9 {
+        assert!(
+            (f(large, k) / sigma - 1.0).abs() < 2e-3,
+            "{large:?} vs {sigma}"
+        );
+    }
+    for k in 9..12 {
+        assert!(f(large, k).abs() < 1e-9 * sigma, "{large:?}");
+    }
+}

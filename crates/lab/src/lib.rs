@@ -19,6 +19,7 @@ pub mod shear;
 pub mod shear_rig;
 pub mod specimen;
 pub mod specimen_io;
+pub mod spheres;
 pub mod stress;
 
 pub use error::LabError;

@@ -19,15 +19,13 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 use crate::error::LabError;
-use crate::measure;
 use crate::observer::Observer;
 use crate::resume::{self, TestIdentity};
 use crate::shear::{
-    BondTiming, Reading, ShearConfig, ShearRecord, ShearResult, SlidingRule, SphereRecord,
-    SHEAR_BAND_DIAMETERS,
+    BondTiming, Reading, ShearConfig, ShearRecord, ShearResult, SlidingRule, SHEAR_BAND_DIAMETERS,
 };
 use crate::specimen::{unbalanced_ratio, Specimen};
-use crate::stress;
+use crate::spheres::sphere_records;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use soildem_analysis::curves::peak_and_residual;
@@ -153,61 +151,14 @@ impl Rig {
             .iter()
             .filter(|c| c.mode == CrackMode::Tension)
             .count() as u64;
-        let b = sim.balls();
-        let counts = sim.contact_counts();
-        let (mut points, mut slipping) = (Vec::new(), Vec::new());
-        for (c, bond, k) in sim.contacts() {
-            let fn_ = c.normal_force(k);
-            if !(c.is_active() && fn_ > 0.0) {
-                continue;
-            }
-            if self.rule == SlidingRule::ExcludeBonded && bond.is_bonded() {
-                continue;
-            }
-            let ra = b.radius[c.a as usize];
-            points.push(b.position[c.a as usize] + (ra + 0.5 * c.gap) * c.normal);
-            slipping.push(c.fs.length() >= (1.0 - 0.001) * k.mu * fn_);
-        }
-        let merr = |e: measure::MeasureError| {
+        let spheres: Vec<(DVec3, f64)> = self.centers.iter().map(|&c| (c, self.radius_s)).collect();
+        let spheres = sphere_records(sim, &spheres, self.rule).map_err(|e| {
             LabError::config(
                 "shear.measurement_spheres",
                 e.to_string(),
                 "finite ball data",
             )
-        };
-        let forces = stress::ball_forces(sim);
-        let mut spheres = Vec::with_capacity(self.centers.len());
-        for &c in &self.centers {
-            let porosity =
-                measure::porosity(c, self.radius_s, &b.position, &b.radius).map_err(merr)?;
-            let tensor = stress::sphere_stress(
-                c,
-                self.radius_s,
-                porosity.clamp(0.0, 1.0 - f64::EPSILON),
-                &b.position,
-                &b.radius,
-                &forces,
-            )
-            .map_err(merr)?;
-            spheres.push(SphereRecord {
-                porosity,
-                stress: tensor.map(|s| {
-                    let y = 0.5 * (s + s.transpose());
-                    [
-                        y.x_axis.x, y.y_axis.y, y.z_axis.z, y.y_axis.x, y.z_axis.x, y.z_axis.y,
-                    ]
-                }),
-                coordination_number: measure::coordination_number(
-                    c,
-                    self.radius_s,
-                    &b.position,
-                    &counts,
-                )
-                .map_err(merr)?,
-                sliding_fraction: measure::sliding_fraction(c, self.radius_s, &points, &slipping)
-                    .map_err(merr)?,
-            });
-        }
+        })?;
         Ok(ShearRecord {
             shear_displacement: delta,
             step: sim.step_count() - self.step0,
