@@ -63,6 +63,11 @@ pub struct GroupEntry {
         skip_serializing_if = "Option::is_none"
     )]
     pub applied_force: Option<[f64; 3]>,
+    /// Sets the balls' own friction coefficient μ_b ≥ 0 [-] (default: left as it is; a ball
+    /// without one takes `contact.friction`). A ball–ball contact takes the smaller of its balls'
+    /// (PFC4), a ball–wall contact under `ball_series` the smaller of the ball's and the wall's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
 }
 
 impl GroupEntry {
@@ -94,6 +99,11 @@ impl GroupEntry {
                         self.key(k)
                     );
                 }
+            }
+        }
+        if let Some(mu) = self.friction {
+            if !(mu.is_finite() && mu >= 0.0) {
+                bail!("{} = {mu:?} (allowed: >= 0)", self.key("friction"));
             }
         }
         for (k, v) in [
@@ -194,6 +204,9 @@ impl GroupEntry {
             }
             if let Some(f) = self.applied_force {
                 balls.applied_force[i] = DVec3::from(f);
+            }
+            if let Some(mu) = self.friction {
+                balls.friction[i] = mu;
             }
             let fixity = &mut balls.fixity[i];
             set(fixity, FIX_TRANSLATION, self.fix_translation.or(self.fixed));

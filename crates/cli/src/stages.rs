@@ -276,6 +276,10 @@ pub fn apply(
             g.select(sim.balls())?
         };
         g.set(sim.balls_mut(), &chosen);
+        if g.friction.is_some() {
+            // The contacts already formed take the new coefficients too.
+            sim.refresh_friction()?;
+        }
     }
     if s.install_bonds {
         let gap = bond_gap.context("`install_bonds` needs a [bond] table")?;

@@ -355,3 +355,87 @@ fn an_until_stage_ends_at_equilibrium_or_at_its_limit() {
     assert!(run["stages"][0]["unsettled_ratio"].is_null());
     assert!(steps_to_rest > 20);
 }
+
+/// Ball 2 overlaps ball 1 by 1 µm (F_n = 0.1 N) and is dragged along y at 1 mm/s, both held; the
+/// group "lower" gives ball 1 its own friction 0.2 (the model's is 0.5), and the second stage
+/// raises it to 0.4.
+const DRAG: &str = r#"
+[simulation]
+timestep = 1.0e-7
+gravity = [0.0, 0.0, 0.0]
+[contact]
+convention = "contact"
+kn = 1.0e5
+ks = 5.0e4
+friction = 0.5
+[[ball]]
+id = 1
+position = [0.0, 0.0, 0.0]
+radius = 0.001
+density = 2600.0
+fixed = true
+[[ball]]
+id = 2
+position = [0.001999, 0.0, 0.0]
+radius = 0.001
+density = 2600.0
+velocity = [0.0, 0.001, 0.0]
+fixed = true
+[[group]]
+name = "lower"
+ids = [1]
+friction = 0.2
+[[stage]]
+name = "slide"
+steps = 6000
+[[stage]]
+name = "rougher"
+steps = 8000
+[[stage.group]]
+name = "lower"
+friction = 0.4
+[output]
+interval = 6000
+history = [2]
+"#;
+
+#[test]
+fn group_friction_sets_the_coulomb_limit_and_a_stage_changes_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "d.toml", DRAG);
+    let o = soildem(&["run", "d.toml", "--out", "o", "-q"], tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let history = read(&tmp.path().join("o/history.csv"));
+    // f on ball 2 split along the normal n (ball 1 sits at the origin) and across it: F_n and the
+    // sliding shear force μ F_n (n from the positions after the step, 1e-10 m off: 1e-7).
+    let ratio = |step: &str| {
+        let row: Vec<f64> = history
+            .lines()
+            .find(|l| l.starts_with(&format!("{step},")))
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let (x, f) = ([row[3], row[4], row[5]], [row[12], row[13], row[14]]);
+        let d = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+        let fn_ = (0..3).map(|i| f[i] * x[i] / d).sum::<f64>();
+        let ft = (0..3)
+            .map(|i| (f[i] - fn_ * x[i] / d).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!((fn_ / 0.1 - 1.0).abs() < 1e-3, "{row:?}");
+        ft / fn_
+    };
+    let (first, second) = (ratio("6000"), ratio("14000"));
+    assert!((first / 0.2 - 1.0).abs() < 1e-6, "{first}");
+    assert!((second / 0.4 - 1.0).abs() < 1e-6, "{second}");
+    // A negative coefficient is refused, naming the group.
+    write(
+        tmp.path(),
+        "bad.toml",
+        &DRAG.replace("friction = 0.2", "friction = -0.2"),
+    );
+    let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("group `lower`: `friction` = -0.2"), "{err}");
+}

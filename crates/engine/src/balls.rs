@@ -40,6 +40,29 @@ pub struct Balls {
     pub fixity: Vec<u8>,
     /// Externally applied force F_applied [N] (physics.md §1.1), held constant by the engine.
     pub applied_force: Vec<DVec3>,
+    /// The ball's own friction coefficient μ_b ≥ 0 [-] (PFC4's ball `friction`); NaN: none, the
+    /// model's μ stands for it. A ball–ball contact takes the smaller of its two balls' (see
+    /// [`contact_friction`]); a ball–wall contact under `ball_series` the smaller of the ball's
+    /// and the wall's.
+    pub friction: Vec<f64>,
+}
+
+/// A ball's friction coefficient μ [-]: its own `own`, or the model's `model` where it has none
+/// (NaN).
+#[inline]
+pub fn ball_friction(model: f64, own: f64) -> f64 {
+    if own.is_nan() {
+        model
+    } else {
+        own
+    }
+}
+
+/// The friction coefficient μ [-] of a contact between balls of own coefficients `a` and `b`
+/// (NaN: the model's `model`): the smaller of the two, PFC4's rule.
+#[inline]
+pub fn contact_friction(model: f64, a: f64, b: f64) -> f64 {
+    ball_friction(model, a).min(ball_friction(model, b))
 }
 
 impl Balls {
@@ -69,6 +92,7 @@ impl Balls {
             &mut self.inertia,
             &mut self.inertial_mass,
             &mut self.inertial_inertia,
+            &mut self.friction,
         ] {
             rehome(v);
         }
@@ -102,6 +126,7 @@ impl Balls {
         self.inertial_inertia.push(inertia);
         self.fixity.push(0);
         self.applied_force.push(DVec3::ZERO);
+        self.friction.push(f64::NAN);
         self.id.len() - 1
     }
 
@@ -130,6 +155,7 @@ impl Balls {
         filt(&mut self.inertial_inertia, keep);
         filt(&mut self.fixity, keep);
         filt(&mut self.applied_force, keep);
+        filt(&mut self.friction, keep);
     }
 
     /// Sets radius `r` [m] of ball `i`, keeping its density: mass and inertia are updated.

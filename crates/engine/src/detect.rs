@@ -5,6 +5,7 @@
 //! merged with the old arena so that every surviving contact keeps its history; intact bonds are kept
 //! whatever the distance. Output order is (end1, end2) ascending, independent of the thread count.
 
+use crate::balls::{ball_friction, contact_friction};
 use crate::contacts::{BallContact, Coefficients, Tally, WallContact, HAS_BOND};
 use crate::law::bond::{Bond, BondModel, BondSlot};
 use crate::law::linear::{LinearModel, StiffnessConvention};
@@ -240,6 +241,7 @@ pub fn merge_ball_contacts(
     pairs: &[(u32, u32)],
     x: &[DVec3],
     r: &[f64],
+    mu: &[f64],
     model: &StiffnessConvention,
     friction: f64,
     bond_model: Option<&BondModel>,
@@ -267,7 +269,8 @@ pub fn merge_ball_contacts(
         let d = x[b as usize] - x[a as usize];
         c.normal = d.normalize_or(DVec3::X);
         c.gap = d.length() - ra - rb;
-        (c, Coefficients::new(kn, ks, friction))
+        let mu = contact_friction(friction, mu[a as usize], mu[b as usize]);
+        (c, Coefficients::new(kn, ks, mu))
     };
     // Past its end, a list reads as (u32::MAX, u32::MAX), after every real pair (a < b).
     const END: (u32, u32) = (u32::MAX, u32::MAX);
@@ -356,6 +359,7 @@ pub fn wall_contacts(
     old: &[WallContact],
     x: &[DVec3],
     r: &[f64],
+    mu: &[f64],
     walls: &[Wall],
     contact: &LinearModel,
     extra: f64,
@@ -365,8 +369,10 @@ pub fn wall_contacts(
     let model = &contact.stiffness;
     // PFC4 ball properties take the smaller of the ball's and the wall's friction (physics.md
     // §2.2); the other conventions the wall's own.
-    let mu_of = |wall: &Wall| match model {
-        StiffnessConvention::BallSeries { .. } => wall.friction.min(contact.friction),
+    let mu_of = |wall: &Wall, ball: usize| match model {
+        StiffnessConvention::BallSeries { .. } => {
+            wall.friction.min(ball_friction(contact.friction, mu[ball]))
+        }
         _ => wall.friction,
     };
     const CHUNK: usize = 1024;
@@ -406,7 +412,7 @@ pub fn wall_contacts(
         } else {
             let wall = &walls[w as usize];
             let (kn, ks) = model.ball_wall(r[b as usize], wall.kn, wall.ks, wall.modulus_stiffness);
-            let mut c = WallContact::new(b, w, kn, ks, mu_of(wall));
+            let mut c = WallContact::new(b, w, kn, ks, mu_of(wall, b as usize));
             if let Some((cp, _)) = wall.shape.closest_point(x[b as usize]) {
                 c.gap = (cp - x[b as usize]).length() - r[b as usize];
                 // The linear force at this gap, as a ball–ball contact's follows from its gap: the
@@ -522,7 +528,17 @@ mod tests {
                 friction: 0.5,
             };
             let found: Vec<(u32, u32)> =
-                super::wall_contacts(&[], &x, &r, &walls, &model, extra, &mut (0.0, 0.0), None)
+                super::wall_contacts(
+                    &[],
+                    &x,
+                    &r,
+                    &vec![f64::NAN; r.len()],
+                    &walls,
+                    &model,
+                    extra,
+                    &mut (0.0, 0.0),
+                    None,
+                )
                     .iter()
                     .map(|c| (c.ball, c.wall))
                     .collect();

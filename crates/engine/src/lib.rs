@@ -49,7 +49,7 @@ pub mod validate;
 pub mod wall_lanes;
 pub mod walls;
 
-pub use balls::{Balls, FIX_ROTATION, FIX_TRANSLATION};
+pub use balls::{ball_friction, contact_friction, Balls, FIX_ROTATION, FIX_TRANSLATION};
 pub use config::{check_threads, Domain, DomainExit, EngineConfig, Timestep, MAX_THREADS};
 pub use contacts::{BallContact, WallContact};
 pub use domain::RemovedBall;

@@ -417,6 +417,7 @@ impl Simulation {
             &pairs,
             &s.balls.position,
             &s.balls.radius,
+            &s.balls.friction,
             &s.config.contact.stiffness,
             s.config.contact.friction,
             s.config.bond.as_ref(),
@@ -431,6 +432,7 @@ impl Simulation {
             &s.wall_contacts,
             &s.balls.position,
             &s.balls.radius,
+            &s.balls.friction,
             &s.walls,
             &s.config.contact,
             extra,
@@ -462,6 +464,30 @@ impl Simulation {
             }
         }
         self.shared = Coefficients::shared(&s.coefficients).filter(|_| self.shared_allowed);
+    }
+
+    /// Sets the friction coefficient of every existing contact again from the balls' own
+    /// coefficients ([`Balls::friction`], changed by hand since the contacts formed) and the
+    /// model's: μ = the smaller of the two balls' on a ball–ball contact, and under `ball_series`
+    /// the smaller of the ball's and the wall's on a ball–wall contact (new contacts take them
+    /// so anyway).
+    pub fn refresh_friction(&mut self) -> Result<(), EngineError> {
+        crate::validate::validate_balls(&self.state.balls)?;
+        let s = &mut self.state;
+        let (model, mu) = (s.config.contact.friction, &s.balls.friction);
+        for (c, q) in s.contacts.iter().zip(&mut s.coefficients) {
+            q.mu = crate::balls::contact_friction(model, mu[c.a as usize], mu[c.b as usize]);
+        }
+        if let crate::law::linear::StiffnessConvention::BallSeries { .. } =
+            s.config.contact.stiffness
+        {
+            for c in &mut s.wall_contacts {
+                let wall = s.walls[c.wall as usize].friction;
+                c.mu = wall.min(crate::balls::ball_friction(model, mu[c.ball as usize]));
+            }
+        }
+        self.update_dashpots();
+        Ok(())
     }
 
     /// Lets the step read one shared set of contact constants when every ball–ball contact has the
@@ -585,6 +611,7 @@ impl Simulation {
             + (b.force.capacity() + b.moment.capacity() + b.applied_force.capacity()) * v3
             + (b.radius.capacity() + b.mass.capacity() + b.inertia.capacity()) * 8
             + (b.inertial_mass.capacity() + b.inertial_inertia.capacity()) * 8
+            + b.friction.capacity() * 8
             + b.fixity.capacity()
             + s.reference_positions.capacity() * v3;
         let contacts = s.contacts.capacity() * size_of::<BallContact>()

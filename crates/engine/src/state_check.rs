@@ -28,6 +28,7 @@ pub fn check_state(s: &State, started: bool) -> Result<(), String> {
         ("inertial_inertia", b.inertial_inertia.len()),
         ("fixity", b.fixity.len()),
         ("applied_force", b.applied_force.len()),
+        ("friction", b.friction.len()),
     ];
     for (name, len) in lengths {
         if len != n {

@@ -102,6 +102,14 @@ pub fn validate_balls(b: &Balls) -> Result<(), EngineError> {
                 "finite",
             ));
         }
+        let mu = b.friction[i];
+        if !(mu.is_nan() || (mu.is_finite() && mu >= 0.0)) {
+            return Err(bad(
+                "friction",
+                format!("{mu:e}"),
+                ">= 0 and finite (or none: the model's)",
+            ));
+        }
     }
     Ok(())
 }

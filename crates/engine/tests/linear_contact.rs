@@ -394,3 +394,43 @@ fn dashpot_shear_off_while_sliding() {
         "full dashpot: v {v} vs Coulomb alone {expected}"
     );
 }
+
+#[test]
+fn a_contact_takes_the_smaller_of_its_balls_friction() {
+    // Two held balls overlapping 1 µm (F_n = k_n · 1 µm = 0.1 N), B dragged sideways at 1 mm/s:
+    // the shear force grows at k_s v and stops at μ F_n, μ the smaller of the balls' own
+    // coefficients, the model's (0.5) standing in for a ball without one (PFC4's rule).
+    let (dt, v) = (1e-7, 1e-3);
+    let cfg = config(KN, 0.5 * KN, 0.5, dt);
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::ZERO, R, RHO);
+    balls.push(2, DVec3::new(2.0 * R - 1e-6, 0.0, 0.0), R, RHO);
+    for i in 0..2 {
+        balls.fixity[i] = FIX_TRANSLATION | FIX_ROTATION;
+    }
+    balls.velocity[1] = DVec3::new(0.0, v, 0.0);
+    balls.friction[0] = 0.2;
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    // (|F_s|, μ, F_n): the normal force of the last step, a little under 0.1 N as B moves off.
+    let shear = |sim: &Simulation| {
+        let (c, _, k) = sim.contacts().next().expect("one contact");
+        (c.fs.length(), k.mu, c.normal_force(k))
+    };
+    // k_s v Δt = 5e-6 N a step: the limit 0.02 N is reached after 4,000 steps.
+    sim.run(6000).unwrap();
+    let (fs, mu, fn_) = shear(&sim);
+    assert_eq!(mu, 0.2);
+    assert!((fn_ / (KN * 1e-6) - 1.0).abs() < 1e-3, "{fn_}");
+    assert!((fs / (0.2 * fn_) - 1.0).abs() < 1e-9, "{fs} {fn_}");
+    // Ball 1's own coefficient taken away (and the contacts told): the model's 0.5 on both.
+    sim.balls_mut().friction[0] = f64::NAN;
+    sim.refresh_friction().unwrap();
+    sim.run(12000).unwrap();
+    let (fs, mu, fn_) = shear(&sim);
+    assert_eq!(mu, 0.5);
+    assert!((fs / (0.5 * fn_) - 1.0).abs() < 1e-9, "{fs} {fn_}");
+    // A negative coefficient is refused, naming the ball.
+    sim.balls_mut().friction[1] = -0.1;
+    let err = sim.refresh_friction().unwrap_err().to_string();
+    assert!(err.contains("friction") && err.contains('2'), "{err}");
+}
