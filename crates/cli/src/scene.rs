@@ -25,10 +25,10 @@ pub struct Scene {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bond: Option<BondSection>,
     /// `[[ball]]` entries.
-    #[serde(default, rename = "ball")]
+    #[serde(default, rename = "ball", skip_serializing_if = "Vec::is_empty")]
     pub balls: Vec<BallEntry>,
     /// `[[wall]]` entries.
-    #[serde(default, rename = "wall")]
+    #[serde(default, rename = "wall", skip_serializing_if = "Vec::is_empty")]
     pub walls: Vec<WallEntry>,
     /// `[[group]]` entries: named sets of balls and what they set (see [`crate::groups`]).
     #[serde(default, rename = "group", skip_serializing_if = "Vec::is_empty")]
