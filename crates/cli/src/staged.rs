@@ -57,3 +57,51 @@ impl Staged {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Staged;
+    use crate::output::PartFile;
+
+    #[test]
+    fn a_failure_while_staging_leaves_no_file_under_its_final_name() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
+        let mut csv = PartFile::create(dir, "a.csv", "x").unwrap();
+        csv.write("1\n").unwrap();
+        let (part, path) = csv.stage().unwrap();
+        let mut staged = Staged {
+            dir: dir.to_path_buf(),
+            renames: vec![(part, path)],
+            files: vec!["a.csv".into()],
+        };
+        staged.add("packing.csv", b"id\n").unwrap();
+        // run.json cannot be written (its `.part` name is taken by a directory): an error, and
+        // nothing renamed: the two staged files are still `.part` files.
+        std::fs::create_dir(dir.join("run.json.part")).unwrap();
+        let err = staged.add("run.json", b"{}").unwrap_err();
+        assert!(format!("{err:#}").contains("run.json.part"), "{err:#}");
+        let names = |d: &std::path::Path| {
+            let mut v: Vec<String> = std::fs::read_dir(d)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            v.sort();
+            v
+        };
+        assert_eq!(
+            names(dir),
+            ["a.csv.part", "packing.csv.part", "run.json.part"]
+        );
+        // Once everything is written, commit gives the final names in order.
+        std::fs::remove_dir(dir.join("run.json.part")).unwrap();
+        staged.add("run.json", b"{}").unwrap();
+        assert_eq!(staged.files, ["a.csv", "packing.csv", "run.json"]);
+        staged.commit().unwrap();
+        assert_eq!(names(dir), ["a.csv", "packing.csv", "run.json"]);
+        assert_eq!(
+            std::fs::read_to_string(dir.join("a.csv")).unwrap(),
+            "x\n1\n"
+        );
+    }
+}

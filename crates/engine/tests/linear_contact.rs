@@ -14,6 +14,19 @@ fn mass() -> f64 {
     RHO * 4.0 / 3.0 * PI * R.powi(3)
 }
 
+/// Two held balls, A at the origin and B overlapping it by 1 µm along x, B moved along y at `v`
+/// [m/s].
+fn held_pair(v: f64) -> Balls {
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::ZERO, R, RHO);
+    balls.push(2, DVec3::new(2.0 * R - 1e-6, 0.0, 0.0), R, RHO);
+    for i in 0..2 {
+        balls.fixity[i] = FIX_TRANSLATION | FIX_ROTATION;
+    }
+    balls.velocity[1] = DVec3::new(0.0, v, 0.0);
+    balls
+}
+
 /// A ball squeezed between two planes (overlap u0 on each) oscillates along x as a mass on a spring
 /// of stiffness 2k_n: the linear law never loses contact for amplitudes below u0.
 fn squeezed(alpha: f64, dt: f64, v0: f64, x0: f64) -> Simulation {
@@ -271,16 +284,9 @@ fn separated_pair_is_cleared_once_and_starts_afresh_on_new_contact() {
     let v = 0.01;
     let mut cfg = config(KN, 0.5 * KN, 0.5, dt);
     cfg.skin = Some(0.5 * R);
-    let mut balls = Balls::new();
-    balls.push(1, DVec3::ZERO, R, RHO);
     // B overlaps A by 1 µm and slides past it along y: the shear force builds to
     // k_s·v·Δt·500 = 0.025 N, below the Coulomb limit μ·k_n·1 µm = 0.05 N.
-    balls.push(2, DVec3::new(2.0 * R - 1e-6, 0.0, 0.0), R, RHO);
-    for i in 0..2 {
-        balls.fixity[i] = FIX_TRANSLATION | FIX_ROTATION;
-    }
-    balls.velocity[1] = DVec3::new(0.0, v, 0.0);
-    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    let mut sim = Simulation::new(cfg, held_pair(v), vec![]).unwrap();
     let contact = |sim: &Simulation| *sim.contacts().next().expect("one contact").0;
     sim.run(500).unwrap();
     let c = contact(&sim);
@@ -402,13 +408,7 @@ fn a_contact_takes_the_smaller_of_its_balls_friction() {
     // coefficients, the model's (0.5) standing in for a ball without one (PFC4's rule).
     let (dt, v) = (1e-7, 1e-3);
     let cfg = config(KN, 0.5 * KN, 0.5, dt);
-    let mut balls = Balls::new();
-    balls.push(1, DVec3::ZERO, R, RHO);
-    balls.push(2, DVec3::new(2.0 * R - 1e-6, 0.0, 0.0), R, RHO);
-    for i in 0..2 {
-        balls.fixity[i] = FIX_TRANSLATION | FIX_ROTATION;
-    }
-    balls.velocity[1] = DVec3::new(0.0, v, 0.0);
+    let mut balls = held_pair(v);
     balls.friction[0] = 0.2;
     let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
     // (|F_s|, μ, F_n): the normal force of the last step, a little under 0.1 N as B moves off.
