@@ -22,8 +22,6 @@ pub struct Model {
     pub balls: Balls,
     /// Walls in the order of the `[[wall]]` entries.
     pub walls: Vec<Wall>,
-    /// Bond installation gap [m], when the scene has a `[bond]` table.
-    pub bond_gap: Option<f64>,
     /// The packing file actually read, if any.
     pub packing_file: Option<PathBuf>,
     /// The balls each `[[group]]` selected, in the order of the entries.
@@ -119,6 +117,9 @@ fn push_ball(balls: &mut Balls, b: &BallEntry) {
     balls.velocity[i] = v3(b.velocity);
     balls.angular_velocity[i] = v3(b.angular_velocity);
     balls.applied_force[i] = v3(b.applied_force);
+    balls.friction[i] = b.friction.unwrap_or(f64::NAN);
+    balls.kn[i] = b.kn.unwrap_or(f64::NAN);
+    balls.ks[i] = b.ks.unwrap_or(f64::NAN);
     let ft = b.fix_translation.unwrap_or(b.fixed);
     let fr = b.fix_rotation.unwrap_or(b.fixed);
     balls.fixity[i] = if ft { FIX_TRANSLATION } else { 0 } | if fr { FIX_ROTATION } else { 0 };
@@ -186,7 +187,6 @@ pub fn build(scene: &Scene, scene_dir: &Path) -> Result<Model> {
         config: engine_config(scene),
         balls,
         walls: scene.walls.iter().map(wall).collect(),
-        bond_gap: scene.bond.as_ref().map(|b| b.gap),
         packing_file,
         groups,
     })

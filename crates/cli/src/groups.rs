@@ -10,8 +10,8 @@
 use crate::scene::three_opt;
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
-use soildem_engine::{Balls, DVec3, FIX_ROTATION, FIX_TRANSLATION};
-use std::collections::HashSet;
+use soildem_engine::{Balls, DVec3, Simulation, FIX_ROTATION, FIX_TRANSLATION};
+use std::collections::{HashMap, HashSet};
 
 /// One `[[group]]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -68,6 +68,15 @@ pub struct GroupEntry {
     /// (PFC4), a ball–wall contact under `ball_series` the smaller of the ball's and the wall's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction: Option<f64>,
+    /// Sets the balls' own normal stiffness k_n ≥ 0 [N/m] (PFC4's ball `kn`; only with
+    /// `contact.convention = "ball_series"`; default: left as it is, a ball without one takes
+    /// `contact.kn`). A contact puts its two balls' values, or the ball's and the wall's, in
+    /// series.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kn: Option<f64>,
+    /// Sets the balls' own shear stiffness k_s ≥ 0 [N/m] (PFC4's ball `ks`), as `kn`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ks: Option<f64>,
 }
 
 impl GroupEntry {
@@ -76,8 +85,9 @@ impl GroupEntry {
     }
 
     /// Checks the entry's own values (the balls it selects are checked by [`apply`]); without
-    /// `selection` (a stage's entry that names a group) it may select nothing of its own.
-    pub fn validate(&self, selection: bool) -> Result<()> {
+    /// `selection` (a stage's entry that names a group) it may select nothing of its own;
+    /// `series`: the scene's convention is `ball_series`, the one that reads balls' stiffnesses.
+    pub fn validate(&self, selection: bool, series: bool) -> Result<()> {
         if self.name.trim().is_empty() || self.name == "all" || self.name == "none" {
             bail!(
                 "invalid value for `group.name`: {:?} (allowed: a non-empty name other than \
@@ -101,11 +111,7 @@ impl GroupEntry {
                 }
             }
         }
-        if let Some(mu) = self.friction {
-            if !(mu.is_finite() && mu >= 0.0) {
-                bail!("{} = {mu:?} (allowed: >= 0)", self.key("friction"));
-            }
-        }
+        check_own(&|k| self.key(k), [self.friction, self.kn, self.ks], series)?;
         for (k, v) in [
             ("velocity", self.velocity),
             ("angular_velocity", self.angular_velocity),
@@ -129,6 +135,80 @@ impl GroupEntry {
             && within(self.y, x.y)
             && within(self.z, x.z)
     }
+}
+
+/// The indices in `index` (ball id → index) of the balls of the scene group `name`, as chosen at
+/// the start (`groups`), less any removed since.
+pub fn scene_members(
+    name: &str,
+    groups: &[Members],
+    index: &HashMap<u64, usize>,
+) -> Result<Vec<usize>> {
+    let Some(m) = groups.iter().find(|m| m.name == name) else {
+        bail!("`group` {name:?} is not a [[group]] of the scene");
+    };
+    Ok(m.ids
+        .iter()
+        .filter_map(|id| index.get(id).copied())
+        .collect())
+}
+
+/// Checks that the group named `name` by the key `key` is one of the scene's `groups`.
+pub fn check_group_name(key: &str, name: &str, groups: &[&str]) -> Result<()> {
+    if groups.contains(&name) {
+        return Ok(());
+    }
+    bail!(
+        "{key} = {name:?} (allowed: the name of a [[group]]{})",
+        if groups.is_empty() {
+            String::new()
+        } else {
+            format!(": {}", groups.join(", "))
+        }
+    )
+}
+
+/// Installs bonds within `gap` [m] on the pairs of `sim` that have none, among the balls of the
+/// scene group `group` alone when given; returns the number of new bonds.
+pub fn install_bonds(
+    sim: &mut Simulation,
+    gap: f64,
+    group: Option<&str>,
+    groups: &[Members],
+) -> Result<usize> {
+    let Some(name) = group else {
+        return Ok(sim.install_bonds(gap)?);
+    };
+    let mut flags = vec![false; sim.balls().len()];
+    for i in scene_members(name, groups, &crate::output::ball_index(sim))? {
+        flags[i] = true;
+    }
+    Ok(sim.install_bonds_among(gap, Some(&flags))?)
+}
+
+/// Checks a ball's own `friction`, `kn` and `ks` as a scene entry gives them (`key` names the
+/// entry's key); `series`: the convention is `ball_series`, the one that reads a ball's stiffnesses.
+pub fn check_own(key: &dyn Fn(&str) -> String, own: [Option<f64>; 3], series: bool) -> Result<()> {
+    let [friction, kn, ks] = own;
+    if let Some(mu) = friction {
+        if !(mu.is_finite() && mu >= 0.0) {
+            bail!("{} = {mu:?} (allowed: >= 0)", key("friction"));
+        }
+    }
+    for (k, v) in [("kn", kn), ("ks", ks)] {
+        let Some(v) = v else { continue };
+        if !series {
+            bail!(
+                "{} = {v:?} (allowed: only with contact.convention = \"ball_series\", where \
+                 each ball brings its own stiffness; the other conventions set one for all)",
+                key(k)
+            );
+        }
+        if !(v.is_finite() && v >= 0.0) {
+            bail!("{} = {v:?} (allowed: >= 0 N/m)", key(k));
+        }
+    }
+    Ok(())
 }
 
 /// The balls one group selected: its name and their ids, in the model's order.
@@ -208,6 +288,12 @@ impl GroupEntry {
             if let Some(mu) = self.friction {
                 balls.friction[i] = mu;
             }
+            if let Some(k) = self.kn {
+                balls.kn[i] = k;
+            }
+            if let Some(k) = self.ks {
+                balls.ks[i] = k;
+            }
             let fixity = &mut balls.fixity[i];
             set(fixity, FIX_TRANSLATION, self.fix_translation.or(self.fixed));
             set(fixity, FIX_ROTATION, self.fix_rotation.or(self.fixed));
@@ -266,7 +352,7 @@ mod tests {
     #[test]
     fn bad_groups_are_named() {
         let err = |g: GroupEntry| {
-            g.validate(true)
+            g.validate(true, true)
                 .and_then(|_| apply(&[g], &mut balls()).map(|_| ()))
                 .unwrap_err()
                 .to_string()

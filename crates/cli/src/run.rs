@@ -191,12 +191,15 @@ fn fresh(
     // Balls pressed into walls, as into each other, beyond `max_overlap_ratio`.
     soildem_engine::validate::check_wall_overlaps(&sim.state)?;
     let mut bonds = 0;
-    // Bonds go in at the start, unless a stage installs them.
-    if let Some(gap) = model
-        .bond_gap
+    // Bonds go in at the start (among `bond.group` alone, when given), unless a stage installs
+    // them.
+    if let Some(b) = scene
+        .bond
+        .as_ref()
         .filter(|_| !scene.stages.iter().any(|s| s.install_bonds))
     {
-        bonds = sim.install_bonds(gap)?;
+        let group = b.group.as_deref();
+        bonds = crate::groups::install_bonds(&mut sim, b.gap, group, &model.groups)?;
     }
     if let (Timestep::Fixed(dt), false) =
         (sim.state.config.timestep, sim.state.config.density_scaling)
@@ -385,7 +388,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             (sim, n, None, groups)
         }
     };
-    let bond_gap = scene.bond.as_ref().map(|b| b.gap);
+    let bond = scene.bond.as_ref();
     let mut stage_lines = Vec::new();
     let mut length = match (scene.simulation.steps, scene.simulation.duration, plan) {
         (Some(n), _, _) => RunLength::Plain(End::Steps(n)),
@@ -394,7 +397,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             if opts.resume.is_none() {
                 // Stage 1's changes, before the first step (and the first output).
                 stage_lines = plan
-                    .advance(&mut sim, &groups, bond_gap)
+                    .advance(&mut sim, &groups, bond)
                     .with_context(scene_ctx)?;
                 bonds_installed = sim.bonds().len();
             }
@@ -551,7 +554,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         writers.events(&mut sim)?;
         if let RunLength::Staged(plan) = &mut length {
             // The next stage's changes, right after the step that ended the one before.
-            for line in plan.advance(&mut sim, &groups, bond_gap)? {
+            for line in plan.advance(&mut sim, &groups, bond)? {
                 progress.message(&line);
             }
         }

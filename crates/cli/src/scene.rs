@@ -289,6 +289,11 @@ pub struct BondSection {
     /// Friction angle φ̄, 0 ≤ φ̄ < 90 [deg] (`pfc5`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction_angle: Option<f64>,
+    /// The `[[group]]` whose balls alone are bonded, pairs with both balls in it (default: every
+    /// ball), as PFC's `bond` with a `range`: at the start, and in each stage that installs bonds
+    /// without a `bond_group` of its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub group: Option<String>,
 }
 
 fn one() -> f64 {
@@ -326,6 +331,17 @@ pub struct BallEntry {
     /// Constant external force on the ball [N] (default 0).
     #[serde(deserialize_with = "three", default)]
     pub applied_force: [f64; 3],
+    /// The ball's own friction coefficient μ_b ≥ 0 [-] (default: none, `contact.friction`); a
+    /// contact takes the smaller of its balls' (PFC4).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    /// The ball's own normal stiffness k_n ≥ 0 [N/m] (only with `ball_series`; default: none,
+    /// `contact.kn`), in series with the other ball's or the wall's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kn: Option<f64>,
+    /// The ball's own shear stiffness k_s ≥ 0 [N/m], as `kn`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ks: Option<f64>,
 }
 
 /// `wall.kind`.

@@ -9,6 +9,7 @@
 
 use crate::groups::Members;
 use crate::run_end::End;
+use crate::scene::BondSection;
 use crate::stages::{Length, StageEntry};
 use anyhow::{bail, Context, Result};
 use soildem_engine::{DVec3, Simulation};
@@ -171,13 +172,13 @@ impl Plan {
 
     /// Begins every stage that is due (the first before the first step; each later one once the
     /// stage before it has ended): makes its changes and keeps the progress with the model.
-    /// `groups` are the scene's groups as chosen at the start, `bond_gap` its `bond.gap`. Returns
+    /// `groups` are the scene's groups as chosen at the start, `bond` its `[bond]` table. Returns
     /// a line for each stage begun or ended unsettled.
     pub fn advance(
         &mut self,
         sim: &mut Simulation,
         groups: &[Members],
-        bond_gap: Option<f64>,
+        bond: Option<&BondSection>,
     ) -> Result<Vec<String>> {
         let mut lines = Vec::new();
         while self.applied < self.stages.len() && (self.applied == 0 || self.stage_done(sim)) {
@@ -195,7 +196,7 @@ impl Plan {
                 }
             }
             let s = &self.stages[self.applied];
-            crate::stages::apply(s, sim, groups, bond_gap)
+            crate::stages::apply(s, sim, groups, bond)
                 .with_context(|| format!("stage `{}` (from step {})", s.name, sim.step_count()))?;
             self.started.push(Started {
                 name: s.name.clone(),

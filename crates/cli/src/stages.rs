@@ -6,7 +6,7 @@
 //! within `bond.gap` at that moment). The running of the stages is [`crate::stage_plan`].
 
 use crate::groups::{GroupEntry, Members};
-use crate::scene::{three_opt, ServoEntry};
+use crate::scene::{three_opt, BondSection, ServoEntry};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use soildem_engine::{DVec3, Simulation};
@@ -40,6 +40,10 @@ pub struct StageEntry {
     /// false). When any stage does, the scene installs none at the start.
     #[serde(default)]
     pub install_bonds: bool,
+    /// With `install_bonds`: only pairs whose two balls are in this `[[group]]` (default:
+    /// `bond.group`, or every ball).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bond_group: Option<String>,
     /// Wall changes.
     #[serde(default, rename = "wall", skip_serializing_if = "Vec::is_empty")]
     pub walls: Vec<StageWall>,
@@ -116,13 +120,15 @@ pub struct StageWall {
 
 /// Checks the stages of a scene that has `walls` (ids), `groups` (names) and a `[bond]` table or
 /// not (`bonds`); `length_given`: `simulation.steps` or `duration` is given (not allowed with
-/// stages, whose lengths make the run's).
+/// stages, whose lengths make the run's); `series`: the convention is `ball_series` (groups may
+/// set the balls' stiffnesses).
 pub fn validate(
     stages: &[StageEntry],
     walls: &[(u64, bool)],
     groups: &[&str],
     bonds: bool,
     length_given: bool,
+    series: bool,
 ) -> Result<()> {
     if stages.is_empty() {
         return Ok(());
@@ -187,6 +193,12 @@ pub fn validate(
                 key("install_bonds")
             );
         }
+        if let Some(g) = &s.bond_group {
+            if !s.install_bonds {
+                bail!("{} needs `install_bonds = true`", key("bond_group"));
+            }
+            crate::groups::check_group_name(&key("bond_group"), g, groups)?;
+        }
         for w in &s.walls {
             let wkey = |k: &str| format!("stage `{}`, wall {}: `{k}`", s.name, w.id);
             let Some(&(_, plane)) = walls.iter().find(|(id, _)| *id == w.id) else {
@@ -216,7 +228,7 @@ pub fn validate(
             }
         }
         for g in &s.groups {
-            g.validate(false)
+            g.validate(false, series)
                 .with_context(|| format!("stage `{}`", s.name))?;
             if g.selects_nothing() && !groups.contains(&g.name.as_str()) {
                 bail!(
@@ -236,7 +248,7 @@ pub fn apply(
     s: &StageEntry,
     sim: &mut Simulation,
     groups: &[Members],
-    bond_gap: Option<f64>,
+    bond: Option<&BondSection>,
 ) -> Result<()> {
     if let Some(g) = s.gravity {
         sim.state.config.gravity = DVec3::from(g);
@@ -263,27 +275,24 @@ pub fn apply(
     let mut index = None;
     for g in &s.groups {
         let chosen = if g.selects_nothing() {
-            // A scene group: its balls as chosen at the start, less any removed since.
-            let Some(m) = groups.iter().find(|m| m.name == g.name) else {
-                bail!("`group` {:?} is not a [[group]] of the scene", g.name);
-            };
             let index = index.get_or_insert_with(|| crate::output::ball_index(sim));
-            m.ids
-                .iter()
-                .filter_map(|id| index.get(id).copied())
-                .collect()
+            crate::groups::scene_members(&g.name, groups, index)?
         } else {
             g.select(sim.balls())?
         };
         g.set(sim.balls_mut(), &chosen);
+        // The contacts already formed take the new coefficients and stiffnesses too.
         if g.friction.is_some() {
-            // The contacts already formed take the new coefficients too.
             sim.refresh_friction()?;
+        }
+        if g.kn.is_some() || g.ks.is_some() {
+            sim.refresh_stiffness()?;
         }
     }
     if s.install_bonds {
-        let gap = bond_gap.context("`install_bonds` needs a [bond] table")?;
-        sim.install_bonds(gap)?;
+        let bond = bond.context("`install_bonds` needs a [bond] table")?;
+        let group = s.bond_group.as_ref().or(bond.group.as_ref());
+        crate::groups::install_bonds(sim, bond.gap, group.map(|g| g.as_str()), groups)?;
     }
     Ok(())
 }

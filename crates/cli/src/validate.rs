@@ -110,6 +110,7 @@ impl Scene {
             &groups,
             self.bond.is_some(),
             self.simulation.steps.is_some() || self.simulation.duration.is_some(),
+            self.contact.convention() == ConventionName::BallSeries,
         )?;
         if let Some(p) = &self.packing {
             check("packing.density", p.density, p.density > 0.0, "> 0 kg/m3")?;
@@ -232,6 +233,7 @@ impl Scene {
 
     fn validate_balls(&self) -> Result<()> {
         let mut ids = std::collections::HashSet::new();
+        let series = self.contact.convention() == ConventionName::BallSeries;
         for b in &self.balls {
             let key = |k: &str| format!("ball {}: `{k}`", b.id);
             if !ids.insert(b.id) {
@@ -253,17 +255,23 @@ impl Scene {
                     bail!("{} = {:?} (allowed: finite vector)", key(k), v);
                 }
             }
+            crate::groups::check_own(&key, [b.friction, b.kn, b.ks], series)?;
         }
         Ok(())
     }
 
     fn validate_groups(&self) -> Result<()> {
         let mut names = std::collections::HashSet::new();
+        let series = self.contact.convention() == ConventionName::BallSeries;
         for g in &self.groups {
-            g.validate(true)?;
+            g.validate(true, series)?;
             if !names.insert(g.name.as_str()) {
                 bail!("group name `{}` is used by two [[group]] entries", g.name);
             }
+        }
+        if let Some(g) = self.bond.as_ref().and_then(|b| b.group.as_ref()) {
+            let in_order: Vec<&str> = self.groups.iter().map(|g| g.name.as_str()).collect();
+            crate::groups::check_group_name("`bond.group`", g, &in_order)?;
         }
         if let HistoryBalls::Group(name) = &self.output.history {
             if !names.contains(name.as_str()) {

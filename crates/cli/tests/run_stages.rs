@@ -439,3 +439,217 @@ fn group_friction_sets_the_coulomb_limit_and_a_stage_changes_it() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("group `lower`: `friction` = -0.2"), "{err}");
 }
+
+/// Two held balls 1 µm into each other under `ball_series` (ball values 10⁵ N/m, so the contact
+/// 5·10⁴): the group "stiff" gives ball 1 its own k_n = 3·10⁵ N/m, so F_n = (3·10⁵ ‖ 10⁵)·1 µm =
+/// 0.075 N; the second stage gives it 10⁵ again (F_n = 0.05 N) on the contact already formed.
+const PRESSED: &str = r#"
+[simulation]
+timestep = 1.0e-7
+gravity = [0.0, 0.0, 0.0]
+[contact]
+convention = "ball_series"
+kn = 1.0e5
+ks = 5.0e4
+friction = 0.5
+[[ball]]
+id = 1
+position = [0.0, 0.0, 0.0]
+radius = 0.001
+density = 2600.0
+fixed = true
+[[ball]]
+id = 2
+position = [0.001999, 0.0, 0.0]
+radius = 0.001
+density = 2600.0
+fixed = true
+[[group]]
+name = "stiff"
+ids = [1]
+kn = 3.0e5
+[[stage]]
+name = "stiff"
+steps = 10
+[[stage]]
+name = "softer"
+steps = 10
+[[stage.group]]
+name = "stiff"
+kn = 1.0e5
+[output]
+interval = 10
+history = [2]
+"#;
+
+#[test]
+fn group_stiffness_sets_the_contact_in_series_and_a_stage_changes_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "p.toml", PRESSED);
+    let o = soildem(&["run", "p.toml", "--out", "o", "-q"], tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let history = read(&tmp.path().join("o/history.csv"));
+    let fx = |step: &str| -> f64 { last_row(&history, 0, step)[12].parse().unwrap() };
+    let u = 0.002 - 0.001999;
+    for (step, k) in [("10", 3.0e5 * 1.0e5 / 4.0e5), ("20", 0.5e5)] {
+        let want = k * u;
+        assert!(
+            (fx(step) / want - 1.0).abs() < 1e-9,
+            "step {step}: {} vs {want}",
+            fx(step)
+        );
+    }
+    // The same stiffness given in the [[ball]] entry instead of the group.
+    let in_ball = PRESSED
+        .replacen(
+            "fixed = true\n[[ball]]",
+            "fixed = true\nkn = 3.0e5\n[[ball]]",
+            1,
+        )
+        .replace("ids = [1]\nkn = 3.0e5", "ids = [1]");
+    assert_ne!(in_ball, PRESSED);
+    write(tmp.path(), "b.toml", &in_ball);
+    let o = soildem(&["run", "b.toml", "--out", "ob", "-q"], tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let again = read(&tmp.path().join("ob/history.csv"));
+    assert_eq!(last_row(&again, 0, "10"), last_row(&history, 0, "10"));
+    // A ball's own stiffness means nothing under another convention: refused, naming the group.
+    let contact = PRESSED.replace("\"ball_series\"", "\"contact\"");
+    write(tmp.path(), "bad.toml", &contact);
+    let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("group `stiff`: `kn` = 300000.0") && err.contains("ball_series"),
+        "{err}"
+    );
+    let contact = in_ball.replace("\"ball_series\"", "\"contact\"");
+    write(tmp.path(), "bad.toml", &contact);
+    let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("ball 1: `kn` = 300000.0"), "{err}");
+    write(
+        tmp.path(),
+        "neg.toml",
+        &PRESSED.replace("kn = 3.0e5", "kn = -3.0e5"),
+    );
+    let o = soildem(&["run", "neg.toml", "--out", "n"], tmp.path());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("group `stiff`: `kn` = -300000.0 (allowed: >= 0 N/m)"),
+        "{err}"
+    );
+}
+
+/// Four touching balls in a row, held; the group "left" holds balls 1 and 2.
+const ROW: &str = r#"
+[simulation]
+timestep = 1.0e-6
+gravity = [0.0, 0.0, 0.0]
+[contact]
+convention = "contact"
+kn = 1.0e5
+ks = 5.0e4
+friction = 0.5
+[bond]
+gap = 1.0e-6
+kn = 1.0e9
+ks = 5.0e8
+normal_strength = 1.0e6
+shear_strength = 1.0e6
+BOND_GROUP
+[[ball]]
+id = 1
+position = [0.0, 0.0, 0.0]
+radius = 0.001
+density = 2600.0
+fixed = true
+[[ball]]
+id = 2
+position = [0.002, 0.0, 0.0]
+radius = 0.001
+density = 2600.0
+fixed = true
+[[ball]]
+id = 3
+position = [0.004, 0.0, 0.0]
+radius = 0.001
+density = 2600.0
+fixed = true
+[[ball]]
+id = 4
+position = [0.006, 0.0, 0.0]
+radius = 0.001
+density = 2600.0
+fixed = true
+[[group]]
+name = "left"
+ids = [1, 2]
+STAGES
+[output]
+interval = 10
+"#;
+
+/// The (id1, id2) pairs of `bonds.csv` at step `step`.
+fn bonded_pairs(dir: &Path, step: &str) -> Vec<(String, String)> {
+    read(&dir.join("bonds.csv"))
+        .lines()
+        .filter(|l| l.split(',').next() == Some(step))
+        .map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            (v[2].to_string(), v[3].to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn bonds_go_only_within_the_bond_group() {
+    let tmp = tempfile::tempdir().unwrap();
+    let pair = |a: &str, b: &str| (a.to_string(), b.to_string());
+    let scene = |bond_group: &str, stages: &str| {
+        ROW.replace("BOND_GROUP", bond_group)
+            .replace("STAGES", stages)
+    };
+    // At the start, among "left" alone.
+    let plain = |bond_group: &str| {
+        scene(bond_group, "").replace("[simulation]", "[simulation]\nsteps = 10")
+    };
+    write(tmp.path(), "s.toml", &plain("group = \"left\""));
+    let o = soildem(&["run", "s.toml", "--out", "s", "-q"], tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        bonded_pairs(&tmp.path().join("s"), "10"),
+        vec![pair("1", "2")]
+    );
+    // In stages: first among "left" (the stage's own group), then among every ball (the second
+    // stage's changes come right after step 10, before that step's rows).
+    let staged = scene(
+        "",
+        "[[stage]]\nname = \"left\"\nsteps = 10\ninstall_bonds = true\nbond_group = \"left\"\n\
+         [[stage]]\nname = \"all\"\nsteps = 10\ninstall_bonds = true\n",
+    );
+    write(tmp.path(), "t.toml", &staged);
+    let o = soildem(&["run", "t.toml", "--out", "t", "-q"], tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = tmp.path().join("t");
+    assert_eq!(bonded_pairs(&t, "0"), vec![pair("1", "2")]);
+    assert_eq!(
+        bonded_pairs(&t, "10"),
+        vec![pair("1", "2"), pair("2", "3"), pair("3", "4")]
+    );
+    // A group that is not a [[group]], and a stage's bond group without bonds to install.
+    for (text, want) in [
+        (
+            plain("group = \"right\""),
+            "`bond.group` = \"right\" (allowed: the name of a [[group]]: left)",
+        ),
+        (
+            staged.replacen("install_bonds = true\nbond_group", "bond_group", 1),
+            "stage `left`: `bond_group` needs `install_bonds = true`",
+        ),
+    ] {
+        write(tmp.path(), "bad.toml", &text);
+        let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(want), "{err}");
+    }
+}

@@ -3,6 +3,7 @@
 //! Every per-ball quantity lives in its own `Vec`, indexed by the ball's *index* (its
 //! position in the arrays). The user-facing identifier is [`Balls::id`].
 
+use crate::law::linear::BallStiffness;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -45,17 +46,29 @@ pub struct Balls {
     /// [`contact_friction`]); a ball–wall contact under `ball_series` the smaller of the ball's
     /// and the wall's.
     pub friction: Vec<f64>,
+    /// The ball's own normal stiffness k_n ≥ 0 [N/m] (PFC4's ball `kn`), read only under the
+    /// `ball_series` convention: a contact puts its two balls' values (or the ball's and the
+    /// wall's) in series. NaN: none, the model's `kn` stands for it.
+    pub kn: Vec<f64>,
+    /// The ball's own shear stiffness k_s ≥ 0 [N/m] (PFC4's ball `ks`), as [`Balls::kn`].
+    pub ks: Vec<f64>,
+}
+
+/// A ball's own value of a property, `own`, or the model's `model` where it has none (NaN).
+#[inline]
+pub fn own_or_model(model: f64, own: f64) -> f64 {
+    if own.is_nan() {
+        model
+    } else {
+        own
+    }
 }
 
 /// A ball's friction coefficient μ [-]: its own `own`, or the model's `model` where it has none
 /// (NaN).
 #[inline]
 pub fn ball_friction(model: f64, own: f64) -> f64 {
-    if own.is_nan() {
-        model
-    } else {
-        own
-    }
+    own_or_model(model, own)
 }
 
 /// The friction coefficient μ [-] of a contact between balls of own coefficients `a` and `b`
@@ -93,10 +106,21 @@ impl Balls {
             &mut self.inertial_mass,
             &mut self.inertial_inertia,
             &mut self.friction,
+            &mut self.kn,
+            &mut self.ks,
         ] {
             rehome(v);
         }
         rehome(&mut self.fixity);
+    }
+
+    /// Ball `i` as the stiffness conventions see it: its radius and its own stiffnesses.
+    pub fn stiffness(&self, i: usize) -> BallStiffness {
+        BallStiffness {
+            radius: self.radius[i],
+            kn: self.kn[i],
+            ks: self.ks[i],
+        }
     }
 
     /// Number of balls.
@@ -127,6 +151,8 @@ impl Balls {
         self.fixity.push(0);
         self.applied_force.push(DVec3::ZERO);
         self.friction.push(f64::NAN);
+        self.kn.push(f64::NAN);
+        self.ks.push(f64::NAN);
         self.id.len() - 1
     }
 
@@ -156,6 +182,8 @@ impl Balls {
         filt(&mut self.fixity, keep);
         filt(&mut self.applied_force, keep);
         filt(&mut self.friction, keep);
+        filt(&mut self.kn, keep);
+        filt(&mut self.ks, keep);
     }
 
     /// Sets radius `r` [m] of ball `i`, keeping its density: mass and inertia are updated.

@@ -5,7 +5,7 @@
 //! merged with the old arena so that every surviving contact keeps its history; intact bonds are kept
 //! whatever the distance. Output order is (end1, end2) ascending, independent of the thread count.
 
-use crate::balls::{ball_friction, contact_friction};
+use crate::balls::{ball_friction, contact_friction, Balls};
 use crate::contacts::{BallContact, Coefficients, Tally, WallContact, HAS_BOND};
 use crate::law::bond::{Bond, BondModel, BondSlot};
 use crate::law::linear::{LinearModel, StiffnessConvention};
@@ -239,9 +239,7 @@ pub fn merge_ball_contacts(
     old_tallies: &[Tally],
     old_coefficients: &[Coefficients],
     pairs: &[(u32, u32)],
-    x: &[DVec3],
-    r: &[f64],
-    mu: &[f64],
+    balls: &Balls,
     model: &StiffnessConvention,
     friction: f64,
     bond_model: Option<&BondModel>,
@@ -262,9 +260,10 @@ pub fn merge_ball_contacts(
     crate::huge::advise(&tallies);
     crate::huge::advise(&coefficients);
     let (mut i, mut j) = (0, 0);
+    let (x, r, mu) = (&balls.position, &balls.radius, &balls.friction);
     let fresh = |(a, b): (u32, u32)| {
         let (ra, rb) = (r[a as usize], r[b as usize]);
-        let (kn, ks) = model.ball_ball(ra, rb);
+        let (kn, ks) = model.ball_ball(balls.stiffness(a as usize), balls.stiffness(b as usize));
         let mut c = BallContact::new(a, b);
         let d = x[b as usize] - x[a as usize];
         c.normal = d.normalize_or(DVec3::X);
@@ -357,9 +356,7 @@ fn keep_or_drop(
 #[allow(clippy::too_many_arguments)]
 pub fn wall_contacts(
     old: &[WallContact],
-    x: &[DVec3],
-    r: &[f64],
-    mu: &[f64],
+    balls: &Balls,
     walls: &[Wall],
     contact: &LinearModel,
     extra: f64,
@@ -367,6 +364,7 @@ pub fn wall_contacts(
     team: Option<&Team>,
 ) -> Vec<WallContact> {
     let model = &contact.stiffness;
+    let (x, r, mu) = (&balls.position, &balls.radius, &balls.friction);
     // PFC4 ball properties take the smaller of the ball's and the wall's friction (physics.md
     // §2.2); the other conventions the wall's own.
     let mu_of = |wall: &Wall, ball: usize| match model {
@@ -411,7 +409,8 @@ pub fn wall_contacts(
             k += 1;
         } else {
             let wall = &walls[w as usize];
-            let (kn, ks) = model.ball_wall(r[b as usize], wall.kn, wall.ks, wall.modulus_stiffness);
+            let ball = balls.stiffness(b as usize);
+            let (kn, ks) = model.ball_wall(ball, wall.kn, wall.ks, wall.modulus_stiffness);
             let mut c = WallContact::new(b, w, kn, ks, mu_of(wall, b as usize));
             if let Some((cp, _)) = wall.shape.closest_point(x[b as usize]) {
                 c.gap = (cp - x[b as usize]).length() - r[b as usize];
@@ -527,12 +526,14 @@ mod tests {
                 stiffness: StiffnessConvention::Contact { kn: 1e5, ks: 5e4 },
                 friction: 0.5,
             };
+            let mut b = crate::Balls::new();
+            for (i, (&p, &ri)) in x.iter().zip(&r).enumerate() {
+                b.push(i as u64 + 1, p, ri, 2600.0);
+            }
             let found: Vec<(u32, u32)> =
                 super::wall_contacts(
                     &[],
-                    &x,
-                    &r,
-                    &vec![f64::NAN; r.len()],
+                    &b,
                     &walls,
                     &model,
                     extra,

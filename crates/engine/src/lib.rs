@@ -49,7 +49,9 @@ pub mod validate;
 pub mod wall_lanes;
 pub mod walls;
 
-pub use balls::{ball_friction, contact_friction, Balls, FIX_ROTATION, FIX_TRANSLATION};
+pub use balls::{
+    ball_friction, contact_friction, own_or_model, Balls, FIX_ROTATION, FIX_TRANSLATION,
+};
 pub use config::{check_threads, Domain, DomainExit, EngineConfig, Timestep, MAX_THREADS};
 pub use contacts::{BallContact, WallContact};
 pub use domain::RemovedBall;
@@ -58,6 +60,6 @@ pub use error::EngineError;
 pub use glam::DVec3;
 pub use law::bond::{Bond, BondModel, BondState, BondStrength, Crack, CrackMode};
 pub use law::damping::{Dashpot, DashpotMode};
-pub use law::linear::{LinearModel, StiffnessConvention};
+pub use law::linear::{BallStiffness, LinearModel, StiffnessConvention};
 pub use sim::{Simulation, State};
 pub use walls::{Servo, ServoTarget, Wall, WallShape};

@@ -114,7 +114,7 @@ impl Simulation {
     /// Builds a model, checks every input and detects the initial contacts.
     pub fn new(config: EngineConfig, balls: Balls, walls: Vec<Wall>) -> Result<Self, EngineError> {
         config.validate()?;
-        crate::validate::validate_balls(&balls)?;
+        crate::validate::validate_balls(&balls, &config.contact.stiffness)?;
         let mut walls = walls;
         for w in &mut walls {
             crate::validate::validate_wall(w)?;
@@ -167,7 +167,7 @@ impl Simulation {
         crate::state_check::check_state(&state, false)
             .map_err(|r| invalid("state", r, "a consistent model state"))?;
         state.config.validate()?;
-        crate::validate::validate_balls(&state.balls)?;
+        crate::validate::validate_balls(&state.balls, &state.config.contact.stiffness)?;
         for w in &state.walls {
             crate::validate::validate_wall(&mut w.clone())?;
         }
@@ -294,6 +294,26 @@ impl Simulation {
     /// Installs a parallel bond on every ball–ball pair whose gap is at most `gap` [m] and that has no
     /// bond yet (physics.md §5.3); returns the number of new bonds. Needs `config.bond`.
     pub fn install_bonds(&mut self, gap: f64) -> Result<usize, EngineError> {
+        self.install_bonds_among(gap, None)
+    }
+
+    /// As [`Simulation::install_bonds`], on the pairs whose two balls are both `members` (one
+    /// flag a ball, by index; `None`: every ball), as PFC's `bond` command with a `range`: a tool
+    /// or a base among the balls stays unbonded from the rest.
+    pub fn install_bonds_among(
+        &mut self,
+        gap: f64,
+        members: Option<&[bool]>,
+    ) -> Result<usize, EngineError> {
+        if let Some(m) = members {
+            if m.len() != self.state.balls.len() {
+                return Err(invalid(
+                    "bond members",
+                    m.len(),
+                    &format!("one flag a ball ({} balls)", self.state.balls.len()),
+                ));
+            }
+        }
         self.state.config.bond.ok_or_else(|| {
             invalid(
                 "bond",
@@ -311,10 +331,10 @@ impl Simulation {
         let s = &mut self.state;
         let mut count = 0;
         for (c, b) in s.contacts.iter_mut().zip(s.bonds.iter_mut()) {
-            if c.flags & HAS_BOND != 0 {
+            let (ia, ib) = (c.a as usize, c.b as usize);
+            if c.flags & HAS_BOND != 0 || members.is_some_and(|m| !(m[ia] && m[ib])) {
                 continue;
             }
-            let (ia, ib) = (c.a as usize, c.b as usize);
             let (ra, rb) = (s.balls.radius[ia], s.balls.radius[ib]);
             let g = s.balls.position[ia].distance(s.balls.position[ib]) - ra - rb;
             if g <= gap {
@@ -332,7 +352,7 @@ impl Simulation {
 
     /// Recomputes the contacts and the timestep after balls were moved, added or resized by hand.
     pub fn refresh(&mut self) -> Result<(), EngineError> {
-        crate::validate::validate_balls(&self.state.balls)?;
+        self.validate_balls()?;
         if self.state.reference_positions.len() != self.state.balls.len() {
             // Ball count changed: contacts refer to old indices, so start afresh (bonds are lost).
             self.state.contacts.clear();
@@ -415,9 +435,7 @@ impl Simulation {
             &s.tallies,
             &s.coefficients,
             &pairs,
-            &s.balls.position,
-            &s.balls.radius,
-            &s.balls.friction,
+            &s.balls,
             &s.config.contact.stiffness,
             s.config.contact.friction,
             s.config.bond.as_ref(),
@@ -430,9 +448,7 @@ impl Simulation {
         s.coefficients = coefficients;
         s.wall_contacts = wall_contacts(
             &s.wall_contacts,
-            &s.balls.position,
-            &s.balls.radius,
-            &s.balls.friction,
+            &s.balls,
             &s.walls,
             &s.config.contact,
             extra,
@@ -472,7 +488,7 @@ impl Simulation {
     /// the smaller of the ball's and the wall's on a ball–wall contact (new contacts take them
     /// so anyway).
     pub fn refresh_friction(&mut self) -> Result<(), EngineError> {
-        crate::validate::validate_balls(&self.state.balls)?;
+        self.validate_balls()?;
         let s = &mut self.state;
         let (model, mu) = (s.config.contact.friction, &s.balls.friction);
         for (c, q) in s.contacts.iter().zip(&mut s.coefficients) {
@@ -488,6 +504,39 @@ impl Simulation {
         }
         self.update_dashpots();
         Ok(())
+    }
+
+    /// Sets the stiffnesses k_n, k_s of every existing contact again from the convention and the
+    /// balls' own stiffnesses ([`Balls::kn`], [`Balls::ks`], changed by hand since the contacts
+    /// formed; new contacts take them so anyway), then the dashpots and the timestep: an
+    /// automatic one follows the new stiffnesses, a fixed one must stay below the critical one.
+    ///
+    /// The normal force follows at once (F_n = k_nU); the shear force keeps its value and grows
+    /// from there at the new k_s. A loaded contact's strain energy changes with its stiffness,
+    /// and the energy balance's residual shows that change.
+    pub fn refresh_stiffness(&mut self) -> Result<(), EngineError> {
+        self.validate_balls()?;
+        let s = &mut self.state;
+        let model = s.config.contact.stiffness;
+        for (c, q) in s.contacts.iter().zip(&mut s.coefficients) {
+            let (a, b) = (
+                s.balls.stiffness(c.a as usize),
+                s.balls.stiffness(c.b as usize),
+            );
+            (q.kn, q.ks) = model.ball_ball(a, b);
+        }
+        for c in &mut s.wall_contacts {
+            let w = &s.walls[c.wall as usize];
+            let ball = s.balls.stiffness(c.ball as usize);
+            (c.kn, c.ks) = model.ball_wall(ball, w.kn, w.ks, w.modulus_stiffness);
+        }
+        self.update_dashpots();
+        self.choose_timestep(true)
+    }
+
+    fn validate_balls(&self) -> Result<(), EngineError> {
+        let s = &self.state;
+        crate::validate::validate_balls(&s.balls, &s.config.contact.stiffness)
     }
 
     /// Lets the step read one shared set of contact constants when every ball–ball contact has the
@@ -611,7 +660,7 @@ impl Simulation {
             + (b.force.capacity() + b.moment.capacity() + b.applied_force.capacity()) * v3
             + (b.radius.capacity() + b.mass.capacity() + b.inertia.capacity()) * 8
             + (b.inertial_mass.capacity() + b.inertial_inertia.capacity()) * 8
-            + b.friction.capacity() * 8
+            + (b.friction.capacity() + b.kn.capacity() + b.ks.capacity()) * 8
             + b.fixity.capacity()
             + s.reference_positions.capacity() * v3;
         let contacts = s.contacts.capacity() * size_of::<BallContact>()

@@ -29,6 +29,8 @@ pub fn check_state(s: &State, started: bool) -> Result<(), String> {
         ("fixity", b.fixity.len()),
         ("applied_force", b.applied_force.len()),
         ("friction", b.friction.len()),
+        ("kn", b.kn.len()),
+        ("ks", b.ks.len()),
     ];
     for (name, len) in lengths {
         if len != n {

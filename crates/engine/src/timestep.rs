@@ -6,7 +6,7 @@ use crate::sim::State;
 
 /// Translational and rotational stiffness sums K_tran, K_rot of every ball (physics.md §1.4,
 /// recommended rule). Contacts count when overlapping or bonded. A ball without any such contact is
-/// given one hypothetical contact with an equal ball (or the stiffest wall), so that it stays stable
+/// given one hypothetical contact with a ball like itself (or the stiffest wall), so that it stays stable
 /// when it first touches.
 pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
     let n = s.balls.len();
@@ -54,9 +54,10 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
     }
     // The stiffest wall for a ball of radius r [m] (k_n + k_s [N/m]).
     let model = &s.config.contact.stiffness;
-    let wall_k = |r: f64| {
+    let wall_k = |i: usize| {
         let k = s.walls.iter().map(|w| {
-            let (kn, ks) = model.ball_wall(r, w.kn, w.ks, w.modulus_stiffness);
+            let ball = s.balls.stiffness(i);
+            let (kn, ks) = model.ball_wall(ball, w.kn, w.ks, w.modulus_stiffness);
             kn + ks
         });
         k.fold(0.0, f64::max)
@@ -64,8 +65,9 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
     for i in 0..n {
         if kt[i] == 0.0 {
             let r = s.balls.radius[i];
-            let (kn, ks) = model.ball_ball(r, r);
-            let k = ((kn + ks).max(wall_k(r))) * dash;
+            let ball = s.balls.stiffness(i);
+            let (kn, ks) = model.ball_ball(ball, ball);
+            let k = ((kn + ks).max(wall_k(i))) * dash;
             kt[i] = k;
             kr[i] = k * r * r;
         }

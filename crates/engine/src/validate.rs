@@ -3,6 +3,7 @@
 
 use crate::balls::Balls;
 use crate::error::{invalid, EngineError};
+use crate::law::linear::StiffnessConvention;
 use crate::sim::State;
 use crate::walls::Wall;
 use glam::DVec3;
@@ -55,8 +56,10 @@ pub fn check_wall_overlaps(s: &State) -> Result<(), EngineError> {
     Ok(())
 }
 
-/// Unique ids, positive radii and masses, finite kinematics.
-pub fn validate_balls(b: &Balls) -> Result<(), EngineError> {
+/// Unique ids, positive radii and masses, finite kinematics, sound own friction and stiffnesses
+/// (the stiffnesses only under `ball_series`, the one convention that reads them).
+pub fn validate_balls(b: &Balls, convention: &StiffnessConvention) -> Result<(), EngineError> {
+    let series = matches!(convention, StiffnessConvention::BallSeries { .. });
     let mut ids: Vec<u64> = b.id.clone();
     ids.sort_unstable();
     if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
@@ -109,6 +112,25 @@ pub fn validate_balls(b: &Balls) -> Result<(), EngineError> {
                 format!("{mu:e}"),
                 ">= 0 and finite (or none: the model's)",
             ));
+        }
+        for (key, k) in [("kn", b.kn[i]), ("ks", b.ks[i])] {
+            if k.is_nan() {
+                continue;
+            }
+            if !series {
+                return Err(bad(
+                    key,
+                    format!("{k:e} N/m"),
+                    "none: a ball's own stiffness needs contact.convention = \"ball_series\"",
+                ));
+            }
+            if !(k.is_finite() && k >= 0.0) {
+                return Err(bad(
+                    key,
+                    format!("{k:e} N/m"),
+                    ">= 0 N/m and finite (or none: the model's)",
+                ));
+            }
         }
     }
     Ok(())

@@ -20,6 +20,19 @@ fn settled_overlap(
     wall_kn: f64,
     from_modulus: bool,
 ) -> f64 {
+    settled_overlap_of(stiffness, ra, rb, wall_kn, from_modulus, |_| {})
+}
+
+/// As [`settled_overlap`], with the balls changed by `prepare` before the model is built (A is
+/// index 0 and B index 1 with a ball, B index 0 with a wall).
+fn settled_overlap_of(
+    stiffness: StiffnessConvention,
+    ra: Option<f64>,
+    rb: f64,
+    wall_kn: f64,
+    from_modulus: bool,
+    prepare: impl Fn(&mut Balls),
+) -> f64 {
     let mut cfg = config(0.0, 0.0, 0.5, 1e-6);
     cfg.contact.stiffness = stiffness;
     cfg.local_damping = 0.7;
@@ -41,6 +54,7 @@ fn settled_overlap(
     let b = balls.len() - 1;
     balls.applied_force[b] = DVec3::new(-F, 0.0, 0.0);
     balls.fixity[b] = FIX_ROTATION;
+    prepare(&mut balls);
     let mut sim = Simulation::new(cfg, balls, walls).unwrap();
     sim.run(60_000).unwrap();
     let x = sim.balls().position[b].x;
@@ -169,4 +183,99 @@ fn ball_series_takes_the_smaller_friction_on_a_wall() {
             );
         }
     }
+}
+
+/// PFC4 ball properties: under `ball_series` each ball may carry its own k_n, k_s, and a contact
+/// puts its two balls' (or the ball's and the wall's) in series; a ball without its own takes
+/// the model's. Checked through the settled overlap U = F/K of a pressed ball.
+#[test]
+fn ball_series_puts_each_balls_own_stiffness_in_series() {
+    let (ra, rb, kn, ks, wall_kn) = (1.0e-3, 1.5e-3, 1.0e5, 5.0e4, 3.0e4);
+    let conv = StiffnessConvention::BallSeries { kn, ks };
+    let series = |a: f64, b: f64| a * b / (a + b);
+    let own = |i: usize, k: f64| move |b: &mut Balls| b.kn[i] = k;
+    for (name, u, k) in [
+        // A with 4·10⁵ of its own, B the model's 10⁵.
+        (
+            "A its own",
+            settled_overlap_of(conv, Some(ra), rb, 0.0, false, own(0, 4.0e5)),
+            series(4.0e5, kn),
+        ),
+        (
+            "B its own",
+            settled_overlap_of(conv, Some(ra), rb, 0.0, false, own(1, 2.5e5)),
+            series(kn, 2.5e5),
+        ),
+        // B's own 2·10⁵ against the wall's 3·10⁴.
+        (
+            "on a wall",
+            settled_overlap_of(conv, None, rb, wall_kn, false, own(0, 2.0e5)),
+            series(2.0e5, wall_kn),
+        ),
+    ] {
+        let rel = (u - F / k) / (F / k);
+        eprintln!("{name}: overlap {u:e} m, F/K {:e} m (rel {rel:.1e})", F / k);
+        assert!(rel.abs() < 1e-9, "{name}: overlap {u} vs F/K {}", F / k);
+    }
+}
+
+/// A pair held at a 1 µm overlap under `ball_series` (10⁵ / 5·10⁴ N/m balls): B's own k_n and
+/// k_s set after the contact formed take effect through `refresh_stiffness`, in the force and in
+/// the automatic timestep; a fixed timestep above the new critical one is refused, and a ball's
+/// own stiffness under another convention is refused when the model is built.
+#[test]
+fn refresh_stiffness_applies_a_balls_new_stiffness() {
+    let (r, kn, ks, u) = (1.0e-3, 1.0e5, 5.0e4, 1.0e-6);
+    let build = |timestep: Timestep, conv: StiffnessConvention| {
+        let mut cfg = config(kn, ks, 0.5, 1e-6);
+        cfg.contact.stiffness = conv;
+        cfg.timestep = timestep;
+        let mut balls = Balls::new();
+        balls.push(1, DVec3::ZERO, r, RHO);
+        balls.push(2, DVec3::new(2.0 * r - u, 0.0, 0.0), r, RHO);
+        balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
+        balls.fixity[1] = FIX_ROTATION;
+        Simulation::new(cfg, balls, vec![])
+    };
+    let series = StiffnessConvention::BallSeries { kn, ks };
+    let mut sim = build(Timestep::Auto { safety: 0.8 }, series).unwrap();
+    let m = sim.balls().mass[1];
+    // B's only contact: K_tran = k_n + k_s of the contact, dt = 0.8 √(m/K_tran).
+    let dt_of = |kn_c: f64, ks_c: f64| 0.8 * (m / (kn_c + ks_c)).sqrt();
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    assert!(
+        close(sim.dt(), dt_of(0.5 * kn, 0.5 * ks)),
+        "dt {}",
+        sim.dt()
+    );
+    sim.balls_mut().kn[1] = 3.0e5;
+    sim.balls_mut().ks[1] = 1.5e5;
+    sim.refresh_stiffness().unwrap();
+    let (kn_c, ks_c) = (kn * 3.0e5 / (kn + 3.0e5), ks * 1.5e5 / (ks + 1.5e5));
+    let (_, _, q) = sim.contacts().next().unwrap();
+    assert_eq!((q.kn, q.ks), (kn_c, ks_c));
+    assert!(close(sim.dt(), dt_of(kn_c, ks_c)), "dt {}", sim.dt());
+    // B held where it is for one step: the force at the overlap U is the new K U.
+    sim.balls_mut().fixity[1] = FIX_TRANSLATION | FIX_ROTATION;
+    sim.step().unwrap();
+    let f = sim.balls().force[1].x;
+    assert!(close(f, kn_c * u), "F {f} vs K U {}", kn_c * u);
+
+    // A fixed timestep between the old and the new critical one: accepted, then refused.
+    let dt = 0.5 * (dt_of(0.5 * kn, 0.5 * ks) + dt_of(kn_c, ks_c)) / 0.8;
+    let mut fixed = build(Timestep::Fixed(dt), series).unwrap();
+    fixed.balls_mut().kn[1] = 3.0e5;
+    fixed.balls_mut().ks[1] = 1.5e5;
+    let e = fixed.refresh_stiffness().unwrap_err().to_string();
+    assert!(e.contains("critical"), "{e}");
+
+    // Under `contact` a ball's own stiffness means nothing: refused, naming the key.
+    let mut contact = build(
+        Timestep::Fixed(1e-6),
+        StiffnessConvention::Contact { kn, ks },
+    )
+    .unwrap();
+    contact.balls_mut().kn[0] = 2.0e5;
+    let e = contact.refresh_stiffness().unwrap_err().to_string();
+    assert!(e.contains("kn") && e.contains("ball_series"), "{e}");
 }

@@ -493,3 +493,39 @@ fn sheared_bond_turns_with_a_rigid_rotation() {
         bond(&sim).mt
     );
 }
+
+/// Bonds installed among members only: a row of five touching balls, the first three members,
+/// gets the two bonds between them (1–2, 2–3) and none to the others; a second installation on
+/// every ball adds the other two; a member list of the wrong length is refused.
+#[test]
+fn bonds_go_only_between_members() {
+    let r = 0.001;
+    let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
+    cfg.bond = Some(bond_model(1.0, 1e9, 1e9, 1e15, 1e15, 1.0));
+    let mut balls = Balls::new();
+    for i in 0..5 {
+        balls.push(i + 1, DVec3::new(2.0 * r * i as f64, 0.0, 0.0), r, RHO);
+    }
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    let members = [true, true, true, false, false];
+    assert_eq!(sim.install_bonds_among(1e-9, Some(&members)).unwrap(), 2);
+    let pairs = |sim: &Simulation| -> Vec<(u64, u64)> {
+        let id = &sim.balls().id;
+        let mut v: Vec<_> = sim
+            .bonds()
+            .iter()
+            .filter(|(_, _, b)| b.state == BondState::Bonded)
+            .map(|&(a, b, _)| (id[a as usize], id[b as usize]))
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(pairs(&sim), vec![(1, 2), (2, 3)]);
+    assert_eq!(sim.install_bonds(1e-9).unwrap(), 2);
+    assert_eq!(pairs(&sim), vec![(1, 2), (2, 3), (3, 4), (4, 5)]);
+    let e = sim
+        .install_bonds_among(1e-9, Some(&[true; 4]))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("bond members") && e.contains("5 balls"), "{e}");
+}

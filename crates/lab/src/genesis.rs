@@ -244,7 +244,8 @@ fn start(
             for (i, &k) in order.iter().enumerate() {
                 balls.push(i as u64 + 1, pos[k], small[k], material.density);
             }
-            let walls = box_walls(size, wkn, wks, material.wall.friction, BoxWalls::Closed);
+            let mut walls = box_walls(size, wkn, wks, material.wall.friction, BoxWalls::Closed);
+            material.finish_walls(&mut walls);
             let config = engine_config(material, cfg.genesis_friction, false, size);
             let sim = Simulation::new(config, balls, walls)?;
             let radii = order.iter().map(|&k| radii[k]).collect();
@@ -253,7 +254,8 @@ fn start(
         Method::Settle => {
             // A tall box open at the top: the fillings rain in from above the bed.
             let tall = DVec3::new(size.x, size.y, size.z * 50.0);
-            let walls = box_walls(tall, wkn, wks, material.wall.friction, BoxWalls::OpenTop);
+            let mut walls = box_walls(tall, wkn, wks, material.wall.friction, BoxWalls::OpenTop);
+            material.finish_walls(&mut walls);
             let config = engine_config(material, cfg.genesis_friction, true, tall);
             let sim = Simulation::new(config, Balls::new(), walls)?;
             (sim, Phase::Fill(0), Vec::new(), 1.0)

@@ -2,7 +2,9 @@
 //! the engine's models.
 
 use serde::{Deserialize, Serialize};
-use soildem_engine::{BondModel, BondStrength, EngineError, LinearModel, StiffnessConvention};
+use soildem_engine::{
+    BondModel, BondStrength, EngineError, LinearModel, StiffnessConvention, Wall,
+};
 
 /// How the linear stiffness values are entered (physics.md §2.2, §7).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
@@ -71,13 +73,16 @@ pub struct BondParams {
 }
 
 /// Walls' contact properties. The paper gives none (physics.md §4.1): by default walls take the
-/// balls' k_n, k_s and are frictionless.
+/// balls' k_n, k_s (with `deformability`, the PFC5 ball–facet k_n = πRE_c of each ball's radius R)
+/// and are frictionless.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct WallParams {
-    /// Wall normal stiffness [N/m]; left out: the ball–ball k_n.
+    /// Wall normal stiffness [N/m]; left out: the ball–ball k_n (with `deformability` and `ks` left
+    /// out too, πRE_c of each ball's radius R).
     pub kn: Option<f64>,
-    /// Wall shear stiffness [N/m]; left out: the ball–ball k_s.
+    /// Wall shear stiffness [N/m]; left out: the ball–ball k_s (with `deformability` and `kn` left
+    /// out too, k_n/κ).
     pub ks: Option<f64>,
     /// Wall friction μ_w [-].
     pub friction: f64,
@@ -222,8 +227,27 @@ impl Material {
         }
     }
 
+    /// True when the walls take the PFC5 ball–facet stiffness k_n = πRE_c (L = R), k_s = k_n/κ,
+    /// from the radius R of each ball they touch: `deformability` with neither `wall.kn` nor
+    /// `wall.ks` given (the engine's [`Wall::modulus_stiffness`]).
+    pub fn walls_from_modulus(&self) -> bool {
+        self.contact.stiffness_input == StiffnessInput::Deformability
+            && self.wall.kn.is_none()
+            && self.wall.ks.is_none()
+    }
+
+    /// Marks `walls` to take their stiffness from the modulus where [`Material::walls_from_modulus`]
+    /// says so (their own k_n, k_s then only describe the walls for balls of the mean radius).
+    pub fn finish_walls(&self, walls: &mut [Wall]) {
+        let from_modulus = self.walls_from_modulus();
+        for w in walls {
+            w.modulus_stiffness = from_modulus;
+        }
+    }
+
     /// Wall (k_n, k_s) [N/m] for balls of mean radius `r_mean` [m]. Unless set explicitly, walls take
-    /// the ball–ball values; with `deformability` the PFC5 ball–facet value k_n = πR̄E_c (L = R).
+    /// the ball–ball values; with `deformability` the PFC5 ball–facet value k_n = πR̄E_c (L = R),
+    /// which the engine then computes for each ball's own radius (see [`Material::finish_walls`]).
     pub fn wall_stiffness(&self, r_mean: f64) -> (f64, f64) {
         let (kn, ks) = match self.contact.stiffness_input {
             StiffnessInput::Deformability => {
@@ -233,6 +257,23 @@ impl Material {
             _ => (self.contact.kn, self.contact.ks),
         };
         (self.wall.kn.unwrap_or(kn), self.wall.ks.unwrap_or(ks))
+    }
+
+    /// The walls' stiffness in words, for the assumptions of a run with balls of mean radius
+    /// `r_mean` [m].
+    pub fn wall_stiffness_text(&self, r_mean: f64) -> String {
+        let (kn, ks) = self.wall_stiffness(r_mean);
+        if self.walls_from_modulus() {
+            format!(
+                "kn = pi R E_c from the radius R of each ball (PFC5 ball-facet deformability, {kn} N/m at \
+                 the mean radius), ks = kn/{}",
+                self.contact.kratio
+            )
+        } else if self.wall.kn.is_none() && self.wall.ks.is_none() {
+            format!("kn = {kn} N/m, ks = {ks} N/m (the ball values)")
+        } else {
+            format!("kn = {kn} N/m, ks = {ks} N/m")
+        }
     }
 
     /// Checks the values; errors name the key (`material.<key>`), the value and the allowed range.

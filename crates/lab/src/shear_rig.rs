@@ -332,6 +332,7 @@ pub fn run_shear_test_from(
         wks,
         mat.wall.friction,
     );
+    mat.finish_walls(&mut walls);
     let platen = walls.len() - 1;
     let mu_plate = cfg.plate_friction_effective();
     walls[0].friction = mu_plate;
@@ -597,7 +598,7 @@ pub fn run_shear_test_from(
         specimen: specimen.report.clone(),
         assumptions: Vec::new(),
     };
-    result.assumptions = assumptions(cfg, &result, (rmin, rmax), (wkn, wks));
+    result.assumptions = assumptions(cfg, &result, (rmin, rmax), r_mean);
     observer.progress("shearing", 1.0);
     Ok(result)
 }
@@ -607,7 +608,7 @@ fn assumptions(
     cfg: &ShearConfig,
     r: &ShearResult,
     (rmin, rmax): (f64, f64),
-    (wkn, wks): (f64, f64),
+    r_mean: f64,
 ) -> Vec<String> {
     let m = &cfg.material;
     let mut a = Vec::new();
@@ -647,10 +648,11 @@ fn assumptions(
         m.bond.moment_factor
     ));
     a.push(format!(
-        "walls (paper gives none): kn = {wkn} N/m, ks = {wks} N/m (the ball values); side walls and flanges \
+        "walls (paper gives none): {}; side walls and flanges \
          friction {}; bottom plate and platen friction {} (rough plates, as a real box's serrated plates: with \
          smooth plates a 200 x 20 mm half cannot carry the interface shear to the far end and fails by passive \
          wedges at the end walls, so tau would scale with 1/L)",
+        m.wall_stiffness_text(r_mean),
         m.wall.friction,
         cfg.plate_friction_effective()
     ));

@@ -179,7 +179,7 @@ pub fn generate_triaxial_specimen_from(
 /// The assumptions behind a run of `cfg` (also in every [`TriaxialResult`]).
 pub fn assumptions(cfg: &TriaxialConfig) -> Vec<String> {
     let m = &cfg.material;
-    let (wkn, wks) = m.wall_stiffness(0.5 * (cfg.specimen.radius_min + cfg.specimen.radius_max));
+    let walls = m.wall_stiffness_text(0.5 * (cfg.specimen.radius_min + cfg.specimen.radius_max));
     let mut a = vec![
         format!(
             "geometry: the paper's 500x1000x500 mm is read as L_x x L_y x H = 0.5 x 0.5 x 1.0 m with the 1000 mm \
@@ -193,8 +193,9 @@ pub fn assumptions(cfg: &TriaxialConfig) -> Vec<String> {
         ),
         format!(
             "walls: six one-sided rectangles, each 25 % of the largest side wider than its face on every side, \
-             kn = {wkn} N/m, ks = {wks} N/m, friction {} (the paper gives no wall properties; physics.md §4.1); \
+             {}, friction {} (the paper gives no wall properties; physics.md §4.1); \
              no bonds to walls",
+            walls,
             m.wall.friction
         ),
         format!(
@@ -319,7 +320,8 @@ fn build_rig(specimen: &Specimen, cfg: &TriaxialConfig) -> Result<(TriaxialRig, 
     }
     let r_mean = specimen.radii.iter().sum::<f64>() / n as f64;
     let (wkn, wks) = m.wall_stiffness(r_mean);
-    let walls = box_walls(specimen.size, wkn, wks, m.wall.friction, BoxWalls::Closed);
+    let mut walls = box_walls(specimen.size, wkn, wks, m.wall.friction, BoxWalls::Closed);
+    m.finish_walls(&mut walls);
     let config = EngineConfig {
         timestep: if cfg.density_scaling {
             Timestep::Fixed(cfg.timestep)
@@ -746,4 +748,47 @@ pub fn triaxial_envelope_fit(results: &[TriaxialResult]) -> Result<TriaxialEnvel
         fit,
         pair_tangents,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::StiffnessInput;
+
+    /// Under `deformability` without wall values, each ball–wall contact of the cell takes the
+    /// PFC5 ball–facet k_n = πRE_c of its own ball's radius (not the mean radius's).
+    #[test]
+    fn deformability_walls_take_each_balls_radius() {
+        let mut cfg = TriaxialConfig {
+            size: DVec3::splat(0.1),
+            bonding: BondTiming::None,
+            ..TriaxialConfig::default()
+        };
+        let m = &mut cfg.material;
+        m.contact.stiffness_input = StiffnessInput::Deformability;
+        m.contact.emod = 1.0e6;
+        // Two balls of radii 1 and 2 cm, each 10 µm into the floor.
+        let (r, e) = ([0.01, 0.02], 1.0e6);
+        let specimen = Specimen {
+            size: cfg.size,
+            density: 2600.0,
+            ids: vec![1, 2],
+            radii: r.to_vec(),
+            positions: vec![
+                DVec3::new(0.03, 0.05, r[0] - 1e-5),
+                DVec3::new(0.07, 0.05, r[1] - 1e-5),
+            ],
+            report: SpecimenReport::default(),
+        };
+        let (rig, _) = build_rig(&specimen, &cfg).unwrap();
+        let floor: Vec<f64> = rig
+            .sim
+            .wall_contacts()
+            .iter()
+            .filter(|c| rig.sim.walls()[c.wall as usize].shape.normal().z > 0.5)
+            .map(|c| c.kn)
+            .collect();
+        let pi = std::f64::consts::PI;
+        assert_eq!(floor, vec![pi * r[0] * e, pi * r[1] * e]);
+    }
 }

@@ -1,5 +1,6 @@
 //! Linear contact model with Coulomb friction (physics.md §2), and its stiffness conventions (§2.2).
 
+use crate::balls::own_or_model;
 use crate::lanes::{Real, V3};
 use serde::{Deserialize, Serialize};
 
@@ -30,14 +31,55 @@ pub enum StiffnessConvention {
     },
 }
 
+/// A ball as the stiffness conventions see it: its radius and its own stiffnesses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BallStiffness {
+    /// Radius R [m].
+    pub radius: f64,
+    /// The ball's own normal stiffness k_n [N/m] (`ball_series` only); NaN: the model's.
+    pub kn: f64,
+    /// The ball's own shear stiffness k_s [N/m] (`ball_series` only); NaN: the model's.
+    pub ks: f64,
+}
+
+impl BallStiffness {
+    /// A ball of radius `radius` [m] without stiffnesses of its own.
+    pub fn of_radius(radius: f64) -> Self {
+        Self {
+            radius,
+            kn: f64::NAN,
+            ks: f64::NAN,
+        }
+    }
+}
+
+/// Two springs of stiffness `a` and `b` [N/m] in series, ab/(a + b) [N/m] (0 when both are 0).
+/// Equal springs give exactly a/2.
+#[inline]
+fn series(a: f64, b: f64) -> f64 {
+    if a == b {
+        0.5 * a
+    } else if a + b > 0.0 {
+        a * b / (a + b)
+    } else {
+        0.0
+    }
+}
+
 impl StiffnessConvention {
-    /// (k_n, k_s) [N/m] of a ball–ball contact between radii `ra`, `rb` [m].
+    /// (k_n, k_s) [N/m] of a ball–ball contact between balls `a` and `b`. Under `ball_series`
+    /// each ball brings its own stiffnesses (or the model's where it has none), in series
+    /// (PFC4); the other conventions read only the radii.
     #[inline]
-    pub fn ball_ball(&self, ra: f64, rb: f64) -> (f64, f64) {
+    pub fn ball_ball(&self, a: BallStiffness, b: BallStiffness) -> (f64, f64) {
         match *self {
             StiffnessConvention::Contact { kn, ks } => (kn, ks),
-            StiffnessConvention::BallSeries { kn, ks } => (0.5 * kn, 0.5 * ks),
+            StiffnessConvention::BallSeries { kn, ks } => (
+                series(own_or_model(kn, a.kn), own_or_model(kn, b.kn)),
+                series(own_or_model(ks, a.ks), own_or_model(ks, b.ks)),
+            ),
             StiffnessConvention::Deformability { emod, kratio } => {
+                let (ra, rb) = (a.radius, b.radius);
                 let r = ra.min(rb);
                 let kn = std::f64::consts::PI * r * r * emod / (ra + rb);
                 (kn, kn / kratio)
@@ -45,28 +87,29 @@ impl StiffnessConvention {
         }
     }
 
-    /// (k_n, k_s) [N/m] of a contact between a ball of radius `r` [m] and a wall whose own
-    /// stiffnesses are `wall_kn`, `wall_ks` [N/m]; `from_modulus`: the wall takes its stiffness
-    /// from the convention ([`crate::Wall::modulus_stiffness`]).
+    /// (k_n, k_s) [N/m] of a contact between ball `ball` and a wall whose own stiffnesses are
+    /// `wall_kn`, `wall_ks` [N/m]; `from_modulus`: the wall takes its stiffness from the
+    /// convention ([`crate::Wall::modulus_stiffness`]).
     ///
     /// `contact` uses the wall's values directly; `ball_series` puts them in series with the
-    /// ball's; `deformability` uses the wall's values, or with `from_modulus` k_n = πR·E*
-    /// (A = πR², L = R: a wall adds nothing to L, physics.md §2.2), k_s = k_n/κ*.
+    /// ball's (its own, or the model's); `deformability` uses the wall's values, or with
+    /// `from_modulus` k_n = πR·E* (A = πR², L = R: a wall adds nothing to L, physics.md §2.2),
+    /// k_s = k_n/κ*.
     #[inline]
-    pub fn ball_wall(&self, r: f64, wall_kn: f64, wall_ks: f64, from_modulus: bool) -> (f64, f64) {
-        fn series(a: f64, b: f64) -> f64 {
-            if a + b > 0.0 {
-                a * b / (a + b)
-            } else {
-                0.0
-            }
-        }
+    pub fn ball_wall(
+        &self,
+        ball: BallStiffness,
+        wall_kn: f64,
+        wall_ks: f64,
+        from_modulus: bool,
+    ) -> (f64, f64) {
         match *self {
-            StiffnessConvention::BallSeries { kn, ks } => {
-                (series(kn, wall_kn), series(ks, wall_ks))
-            }
+            StiffnessConvention::BallSeries { kn, ks } => (
+                series(own_or_model(kn, ball.kn), wall_kn),
+                series(own_or_model(ks, ball.ks), wall_ks),
+            ),
             StiffnessConvention::Deformability { emod, kratio } if from_modulus => {
-                let kn = std::f64::consts::PI * r * emod;
+                let kn = std::f64::consts::PI * ball.radius * emod;
                 (kn, kn / kratio)
             }
             _ => (wall_kn, wall_ks),
