@@ -356,19 +356,12 @@ fn an_until_stage_ends_at_equilibrium_or_at_its_limit() {
     assert!(steps_to_rest > 20);
 }
 
-/// Ball 2 overlaps ball 1 by 1 µm (F_n = 0.1 N) and is dragged along y at 1 mm/s, both held; the
-/// group "lower" gives ball 1 its own friction 0.2 (the model's is 0.5), and the second stage
-/// raises it to 0.4.
-const DRAG: &str = r#"
-[simulation]
-timestep = 1.0e-7
-gravity = [0.0, 0.0, 0.0]
-[contact]
-convention = "contact"
-kn = 1.0e5
-ks = 5.0e4
-friction = 0.5
-[[ball]]
+/// Two held balls of radius 1 mm, ball 2 at x = 1.999 mm (1 µm into ball 1), under the linear
+/// model of `convention` (k_n = 10⁵, k_s = 5·10⁴ N/m, μ = 0.5), Δt = 10⁻⁷ s, then `rest`: more
+/// keys of ball 2 and the scene's other tables.
+fn held_pair(convention: &str, rest: &str) -> String {
+    format!(
+        r#"{}[[ball]]
 id = 1
 position = [0.0, 0.0, 0.0]
 radius = 0.001
@@ -379,30 +372,69 @@ id = 2
 position = [0.001999, 0.0, 0.0]
 radius = 0.001
 density = 2600.0
-velocity = [0.0, 0.001, 0.0]
 fixed = true
-[[group]]
-name = "lower"
+{rest}"#,
+        linear_model(1.0e-7, convention)
+    )
+}
+
+/// `[simulation]` with the timestep `dt` [s] and no gravity, and `[contact]`: the linear model of
+/// `convention` with k_n = 10⁵, k_s = 5·10⁴ N/m, μ = 0.5.
+fn linear_model(dt: f64, convention: &str) -> String {
+    format!(
+        "\n[simulation]\ntimestep = {dt:e}\ngravity = [0.0, 0.0, 0.0]\n[contact]\n\
+         convention = \"{convention}\"\nkn = 1.0e5\nks = 5.0e4\nfriction = 0.5\n"
+    )
+}
+
+/// Ball 2 overlaps ball 1 by 1 µm (F_n = 0.1 N) and is dragged along y at 1 mm/s, both held; the
+/// group "lower" gives ball 1 its own friction 0.2 (the model's is 0.5), and the second stage
+/// raises it to 0.4.
+fn drag() -> String {
+    let rest = group_in_two_stages(
+        "lower",
+        ("friction = 0.2", "friction = 0.4"),
+        [("slide", 6000), ("rougher", 8000)],
+        6000,
+    );
+    held_pair("contact", &format!("velocity = [0.0, 0.001, 0.0]\n{rest}"))
+}
+
+/// The group `group` of ball 1 with `set.0`, two stages (`stages`: name and steps) of which the
+/// second sets `set.1` on the group, and rows of ball 2 every `interval` steps.
+fn group_in_two_stages(
+    group: &str,
+    set: (&str, &str),
+    stages: [(&str, u64); 2],
+    interval: u64,
+) -> String {
+    let [(s0, n0), (s1, n1)] = stages;
+    format!(
+        r#"[[group]]
+name = "{group}"
 ids = [1]
-friction = 0.2
+{}
 [[stage]]
-name = "slide"
-steps = 6000
+name = "{s0}"
+steps = {n0}
 [[stage]]
-name = "rougher"
-steps = 8000
+name = "{s1}"
+steps = {n1}
 [[stage.group]]
-name = "lower"
-friction = 0.4
+name = "{group}"
+{}
 [output]
-interval = 6000
+interval = {interval}
 history = [2]
-"#;
+"#,
+        set.0, set.1
+    )
+}
 
 #[test]
 fn group_friction_sets_the_coulomb_limit_and_a_stage_changes_it() {
     let tmp = tempfile::tempdir().unwrap();
-    write(tmp.path(), "d.toml", DRAG);
+    write(tmp.path(), "d.toml", &drag());
     let o = soildem(&["run", "d.toml", "--out", "o", "-q"], tmp.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let history = read(&tmp.path().join("o/history.csv"));
@@ -433,7 +465,7 @@ fn group_friction_sets_the_coulomb_limit_and_a_stage_changes_it() {
     write(
         tmp.path(),
         "bad.toml",
-        &DRAG.replace("friction = 0.2", "friction = -0.2"),
+        &drag().replace("friction = 0.2", "friction = -0.2"),
     );
     let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
     let err = String::from_utf8_lossy(&o.stderr);
@@ -443,49 +475,20 @@ fn group_friction_sets_the_coulomb_limit_and_a_stage_changes_it() {
 /// Two held balls 1 µm into each other under `ball_series` (ball values 10⁵ N/m, so the contact
 /// 5·10⁴): the group "stiff" gives ball 1 its own k_n = 3·10⁵ N/m, so F_n = (3·10⁵ ‖ 10⁵)·1 µm =
 /// 0.075 N; the second stage gives it 10⁵ again (F_n = 0.05 N) on the contact already formed.
-const PRESSED: &str = r#"
-[simulation]
-timestep = 1.0e-7
-gravity = [0.0, 0.0, 0.0]
-[contact]
-convention = "ball_series"
-kn = 1.0e5
-ks = 5.0e4
-friction = 0.5
-[[ball]]
-id = 1
-position = [0.0, 0.0, 0.0]
-radius = 0.001
-density = 2600.0
-fixed = true
-[[ball]]
-id = 2
-position = [0.001999, 0.0, 0.0]
-radius = 0.001
-density = 2600.0
-fixed = true
-[[group]]
-name = "stiff"
-ids = [1]
-kn = 3.0e5
-[[stage]]
-name = "stiff"
-steps = 10
-[[stage]]
-name = "softer"
-steps = 10
-[[stage.group]]
-name = "stiff"
-kn = 1.0e5
-[output]
-interval = 10
-history = [2]
-"#;
+fn pressed() -> String {
+    let rest = group_in_two_stages(
+        "stiff",
+        ("kn = 3.0e5", "kn = 1.0e5"),
+        [("stiff", 10), ("softer", 10)],
+        10,
+    );
+    held_pair("ball_series", &rest)
+}
 
 #[test]
 fn group_stiffness_sets_the_contact_in_series_and_a_stage_changes_it() {
     let tmp = tempfile::tempdir().unwrap();
-    write(tmp.path(), "p.toml", PRESSED);
+    write(tmp.path(), "p.toml", &pressed());
     let o = soildem(&["run", "p.toml", "--out", "o", "-q"], tmp.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let history = read(&tmp.path().join("o/history.csv"));
@@ -500,21 +503,21 @@ fn group_stiffness_sets_the_contact_in_series_and_a_stage_changes_it() {
         );
     }
     // The same stiffness given in the [[ball]] entry instead of the group.
-    let in_ball = PRESSED
+    let in_ball = pressed()
         .replacen(
             "fixed = true\n[[ball]]",
             "fixed = true\nkn = 3.0e5\n[[ball]]",
             1,
         )
         .replace("ids = [1]\nkn = 3.0e5", "ids = [1]");
-    assert_ne!(in_ball, PRESSED);
+    assert_ne!(in_ball, pressed());
     write(tmp.path(), "b.toml", &in_ball);
     let o = soildem(&["run", "b.toml", "--out", "ob", "-q"], tmp.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let again = read(&tmp.path().join("ob/history.csv"));
     assert_eq!(last_row(&again, 0, "10"), last_row(&history, 0, "10"));
     // A ball's own stiffness means nothing under another convention: refused, naming the group.
-    let contact = PRESSED.replace("\"ball_series\"", "\"contact\"");
+    let contact = pressed().replace("\"ball_series\"", "\"contact\"");
     write(tmp.path(), "bad.toml", &contact);
     let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
     let err = String::from_utf8_lossy(&o.stderr);
@@ -530,7 +533,7 @@ fn group_stiffness_sets_the_contact_in_series_and_a_stage_changes_it() {
     write(
         tmp.path(),
         "neg.toml",
-        &PRESSED.replace("kn = 3.0e5", "kn = -3.0e5"),
+        &pressed().replace("kn = 3.0e5", "kn = -3.0e5"),
     );
     let o = soildem(&["run", "neg.toml", "--out", "n"], tmp.path());
     let err = String::from_utf8_lossy(&o.stderr);
@@ -540,54 +543,37 @@ fn group_stiffness_sets_the_contact_in_series_and_a_stage_changes_it() {
     );
 }
 
-/// Four touching balls in a row, held; the group "left" holds balls 1 and 2.
-const ROW: &str = r#"
-[simulation]
-timestep = 1.0e-6
-gravity = [0.0, 0.0, 0.0]
-[contact]
-convention = "contact"
-kn = 1.0e5
-ks = 5.0e4
-friction = 0.5
-[bond]
+/// Four touching balls in a row, held, with `bond_group` in the [bond] table and `stages`; the
+/// group "left" holds balls 1 and 2.
+fn row(bond_group: &str, stages: &str) -> String {
+    let balls: String = (0..4)
+        .map(|i| {
+            format!(
+                "[[ball]]\nid = {}\nposition = [{}, 0.0, 0.0]\nradius = 0.001\ndensity = 2600.0\n\
+                 fixed = true\n",
+                i + 1,
+                0.002 * i as f64
+            )
+        })
+        .collect();
+    format!(
+        r#"{}[bond]
 gap = 1.0e-6
 kn = 1.0e9
 ks = 5.0e8
 normal_strength = 1.0e6
 shear_strength = 1.0e6
-BOND_GROUP
-[[ball]]
-id = 1
-position = [0.0, 0.0, 0.0]
-radius = 0.001
-density = 2600.0
-fixed = true
-[[ball]]
-id = 2
-position = [0.002, 0.0, 0.0]
-radius = 0.001
-density = 2600.0
-fixed = true
-[[ball]]
-id = 3
-position = [0.004, 0.0, 0.0]
-radius = 0.001
-density = 2600.0
-fixed = true
-[[ball]]
-id = 4
-position = [0.006, 0.0, 0.0]
-radius = 0.001
-density = 2600.0
-fixed = true
-[[group]]
+{bond_group}
+{balls}[[group]]
 name = "left"
 ids = [1, 2]
-STAGES
+{stages}
 [output]
 interval = 10
-"#;
+"#,
+        linear_model(1.0e-6, "contact")
+    )
+}
 
 /// The (id1, id2) pairs of `bonds.csv` at step `step`.
 fn bonded_pairs(dir: &Path, step: &str) -> Vec<(String, String)> {
@@ -605,10 +591,7 @@ fn bonded_pairs(dir: &Path, step: &str) -> Vec<(String, String)> {
 fn bonds_go_only_within_the_bond_group() {
     let tmp = tempfile::tempdir().unwrap();
     let pair = |a: &str, b: &str| (a.to_string(), b.to_string());
-    let scene = |bond_group: &str, stages: &str| {
-        ROW.replace("BOND_GROUP", bond_group)
-            .replace("STAGES", stages)
-    };
+    let scene = row;
     // At the start, among "left" alone.
     let plain = |bond_group: &str| {
         scene(bond_group, "").replace("[simulation]", "[simulation]\nsteps = 10")
