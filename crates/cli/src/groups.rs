@@ -77,6 +77,11 @@ pub struct GroupEntry {
     /// Sets the balls' own shear stiffness k_s ≥ 0 [N/m] (PFC4's ball `ks`), as `kn`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ks: Option<f64>,
+    /// Deletes the balls, with their contacts and bonds (PFC's `ball delete range`: a pack
+    /// trimmed to its specimen), instead of setting anything (default false). Their energy is
+    /// booked in `energy.csv`'s `removed`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub delete: bool,
 }
 
 impl GroupEntry {
@@ -112,6 +117,25 @@ impl GroupEntry {
             }
         }
         check_own(&|k| self.key(k), [self.friction, self.kn, self.ks], series)?;
+        if self.delete {
+            let settings = [
+                ("velocity", self.velocity.is_some()),
+                ("angular_velocity", self.angular_velocity.is_some()),
+                ("fixed", self.fixed.is_some()),
+                ("fix_translation", self.fix_translation.is_some()),
+                ("fix_rotation", self.fix_rotation.is_some()),
+                ("applied_force", self.applied_force.is_some()),
+                ("friction", self.friction.is_some()),
+                ("kn", self.kn.is_some()),
+                ("ks", self.ks.is_some()),
+            ];
+            if let Some((k, _)) = settings.iter().find(|(_, given)| *given) {
+                bail!(
+                    "{} is given with `delete = true`, which removes the balls: give no other setting",
+                    self.key(k)
+                );
+            }
+        }
         for (k, v) in [
             ("velocity", self.velocity),
             ("angular_velocity", self.angular_velocity),
@@ -227,11 +251,15 @@ pub fn apply(groups: &[GroupEntry], balls: &mut Balls) -> Result<Vec<Members>> {
     let mut out = Vec::with_capacity(groups.len());
     for g in groups {
         let chosen = g.select(balls)?;
-        g.set(balls, &chosen);
         out.push(Members {
             name: g.name.clone(),
             ids: chosen.iter().map(|&i| balls.id[i]).collect(),
         });
+        if g.delete {
+            balls.retain_indices(&g.keep_all_but(balls.len(), &chosen)?);
+        } else {
+            g.set(balls, &chosen);
+        }
     }
     Ok(out)
 }
@@ -266,6 +294,22 @@ impl GroupEntry {
             );
         }
         Ok(chosen)
+    }
+
+    /// One flag a ball of a model of `n` balls: false for the `chosen` ones (deleted), true for
+    /// the rest; an error when none would be left.
+    pub fn keep_all_but(&self, n: usize, chosen: &[usize]) -> Result<Vec<bool>> {
+        let mut keep = vec![true; n];
+        for &i in chosen {
+            keep[i] = false;
+        }
+        if !keep.contains(&true) {
+            bail!(
+                "group `{}`: `delete = true` would remove every ball of the model",
+                self.name
+            );
+        }
+        Ok(keep)
     }
 
     /// Applies the entry's settings to the balls of indices `chosen`.

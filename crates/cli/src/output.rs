@@ -243,8 +243,9 @@ pub struct Writers {
     vtk: Option<VtkSeries>,
     buf: String,
     rows: Rows,
-    /// The balls removed from the model when `rows.history` was last matched to its ids.
-    removed_seen: u64,
+    /// The number of balls of the model when `rows.history` was last matched to its ids (balls
+    /// are never added during a run, so a change means some were removed or deleted).
+    balls_seen: usize,
 }
 
 /// Which rows the per-step files get (every row by default).
@@ -371,23 +372,23 @@ impl Writers {
             vtk,
             buf: String::with_capacity(1 << 16),
             rows: Rows::default(),
-            removed_seen: 0,
+            balls_seen: 0,
         }
     }
 
     /// Sets which rows the per-step files get (before the first output), for the model `sim`.
     pub fn set_rows(&mut self, rows: Rows, sim: &Simulation) {
         self.rows = rows;
-        self.removed_seen = sim.removed_count();
+        self.balls_seen = sim.balls().len();
     }
 
-    /// Matches the listed history balls to their indices again after balls were removed (a
-    /// removed ball's rows end).
+    /// Matches the listed history balls to their indices again after balls were removed or
+    /// deleted (such a ball's rows end).
     fn follow_removals(&mut self, sim: &Simulation) {
-        if sim.removed_count() == self.removed_seen {
+        if sim.balls().len() == self.balls_seen {
             return;
         }
-        self.removed_seen = sim.removed_count();
+        self.balls_seen = sim.balls().len();
         let Some(list) = &mut self.rows.history else {
             return;
         };

@@ -40,8 +40,10 @@ pub struct StageEntry {
     /// false). When any stage does, the scene installs none at the start.
     #[serde(default)]
     pub install_bonds: bool,
-    /// With `install_bonds`: only pairs whose two balls are in this `[[group]]` (default:
-    /// `bond.group`, or every ball).
+    /// With `install_bonds`: only pairs whose two balls are in this group (default: `bond.group`,
+    /// or every ball): a `[[group]]` of the scene (its balls as chosen at the start), or one this
+    /// stage selects with `ids` or ranges (chosen at the stage's start, in the order of its
+    /// groups).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bond_group: Option<String>,
     /// Wall changes.
@@ -197,7 +199,10 @@ pub fn validate(
             if !s.install_bonds {
                 bail!("{} needs `install_bonds = true`", key("bond_group"));
             }
-            crate::groups::check_group_name(&key("bond_group"), g, groups)?;
+            // A scene group, or a selection of this stage's own.
+            let mut names = groups.to_vec();
+            names.extend(s.groups.iter().map(|g| g.name.as_str()));
+            crate::groups::check_group_name(&key("bond_group"), g, &names)?;
         }
         for w in &s.walls {
             let wkey = |k: &str| format!("stage `{}`, wall {}: `{k}`", s.name, w.id);
@@ -273,6 +278,8 @@ pub fn apply(
         }
     }
     let mut index = None;
+    // This stage's own selections, as they were made (a `bond_group` may name one).
+    let mut selected = Vec::new();
     for g in &s.groups {
         let chosen = if g.selects_nothing() {
             let index = index.get_or_insert_with(|| crate::output::ball_index(sim));
@@ -280,6 +287,20 @@ pub fn apply(
         } else {
             g.select(sim.balls())?
         };
+        if !g.selects_nothing() && !g.delete {
+            let ids = chosen.iter().map(|&i| sim.balls().id[i]).collect();
+            selected.push(Members {
+                name: g.name.clone(),
+                ids,
+            });
+        }
+        if g.delete {
+            let keep = g.keep_all_but(sim.balls().len(), &chosen)?;
+            sim.retain_balls(&keep)?;
+            // The balls after them have moved down.
+            index = None;
+            continue;
+        }
         g.set(sim.balls_mut(), &chosen);
         // The contacts already formed take the new coefficients and stiffnesses too.
         if g.friction.is_some() {
@@ -292,7 +313,8 @@ pub fn apply(
     if s.install_bonds {
         let bond = bond.context("`install_bonds` needs a [bond] table")?;
         let group = s.bond_group.as_ref().or(bond.group.as_ref());
-        crate::groups::install_bonds(sim, bond.gap, group.map(|g| g.as_str()), groups)?;
+        selected.extend_from_slice(groups);
+        crate::groups::install_bonds(sim, bond.gap, group.map(|g| g.as_str()), &selected)?;
     }
     Ok(())
 }

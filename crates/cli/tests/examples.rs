@@ -192,3 +192,35 @@ fn servo_platen_holds_its_stress() {
     );
     assert!((floor / -1.6708 - 1.0).abs() < 2e-3, "floor fz {floor} N");
 }
+
+#[test]
+fn trimmed_bed_keeps_the_balls_below_the_cut_and_bonds_above_the_base() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("trimmed_bed", tmp.path());
+    let packing = rows(&out.join("packing.csv"));
+    let n = packing.len();
+    assert!(n > 100 && n < 324, "{n} balls left of 324");
+    assert!(packing.iter().all(|b| num(b, "z") < 0.02));
+    // The floor carries the weight of the balls left (frictionless side walls).
+    let weight = n as f64 * 2600.0 * 4.0 / 3.0 * std::f64::consts::PI * 0.002f64.powi(3) * 9.81;
+    let floor = num(&last_wall(&out, "1"), "fz");
+    assert!(
+        (floor / -weight - 1.0).abs() < 1e-3,
+        "floor {floor} N vs {weight} N"
+    );
+    // Bonds among the balls above the bottom layer only.
+    let base: std::collections::HashSet<&str> = packing
+        .iter()
+        .filter(|b| num(b, "z") < 0.003)
+        .map(|b| b["id"].as_str())
+        .collect();
+    assert_eq!(base.len(), 36);
+    let bonds = rows(&out.join("bonds.csv"));
+    let last: Vec<_> = bonds.iter().filter(|r| r["step"] == "23000").collect();
+    assert!(last.len() > 200, "{} bonds", last.len());
+    assert!(last
+        .iter()
+        .all(|r| !base.contains(r["id1"].as_str()) && !base.contains(r["id2"].as_str())));
+    let energy = rows(&out.join("energy.csv"));
+    assert!(num(energy.last().unwrap(), "removed") > 0.0);
+}

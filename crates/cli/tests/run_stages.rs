@@ -636,3 +636,89 @@ fn bonds_go_only_within_the_bond_group() {
         assert!(!o.status.success() && err.contains(want), "{err}");
     }
 }
+
+/// `delete = true`: a scene group deletes ball 4 of the row before the start (bonds then go on
+/// the three left, 1–2 and 2–3), and a stage deletes ball 1 (its bond goes with it); in a second
+/// scene a stage deletes a ball moving at 1 m/s, whose kinetic energy ½mv² is booked in
+/// `energy.csv`'s `removed` (and the balance holds). A group that also sets something, or that
+/// would delete every ball, is refused.
+#[test]
+fn groups_delete_balls_at_the_start_and_in_stages() {
+    let tmp = tempfile::tempdir().unwrap();
+    let pair = |a: &str, b: &str| (a.to_string(), b.to_string());
+    let trimmed = row(
+        "",
+        "[[group]]\nname = \"trim\"\nids = [4]\ndelete = true\n\
+         [[stage]]\nname = \"bond\"\nsteps = 10\ninstall_bonds = true\n\
+         [[stage]]\nname = \"cut\"\nsteps = 10\n[[stage.group]]\nname = \"first\"\nids = [1]\n\
+         delete = true",
+    );
+    write(tmp.path(), "t.toml", &trimmed);
+    let o = soildem(&["run", "t.toml", "--out", "t", "-q"], tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = tmp.path().join("t");
+    assert_eq!(bonded_pairs(&t, "0"), vec![pair("1", "2"), pair("2", "3")]);
+    assert_eq!(bonded_pairs(&t, "20"), vec![pair("2", "3")]);
+    let ids = |step: &str| -> Vec<String> {
+        read(&t.join("history.csv"))
+            .lines()
+            .filter(|l| l.split(',').next() == Some(step))
+            .map(|l| l.split(',').nth(2).unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(
+        (ids("0"), ids("20")),
+        (
+            vec!["1".into(), "2".into(), "3".into()],
+            vec!["2".into(), "3".into()]
+        )
+    );
+
+    // A free ball at 1 m/s, deleted by the second stage after 10 steps.
+    let moving = held_pair(
+        "contact",
+        "[[ball]]\nid = 3\nposition = [0.0, 0.01, 0.0]\nradius = 0.001\ndensity = 2600.0\n\
+         velocity = [1.0, 0.0, 0.0]\n\
+         [[stage]]\nname = \"fly\"\nsteps = 10\n\
+         [[stage]]\nname = \"gone\"\nsteps = 10\n[[stage.group]]\nname = \"it\"\nids = [3]\ndelete = true\n\
+         [output]\ninterval = 10\nhistory = \"none\"\n",
+    );
+    write(tmp.path(), "m.toml", &moving);
+    let o = soildem(&["run", "m.toml", "--out", "m", "-q"], tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let energy = read(&tmp.path().join("m/energy.csv"));
+    let header: Vec<&str> = energy.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let last: Vec<f64> = energy
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let m = 2600.0 * 4.0 / 3.0 * std::f64::consts::PI * 1e-9;
+    let half_mv2 = 0.5 * m * 1.0;
+    let (removed, residual) = (last[col("removed")], last[col("residual")]);
+    assert!(
+        (removed / half_mv2 - 1.0).abs() < 1e-12,
+        "{removed} vs {half_mv2}"
+    );
+    assert!(residual.abs() < 1e-12 * half_mv2, "residual {residual}");
+    assert_eq!(last[col("kinetic")], 0.0);
+
+    for (text, want) in [
+        (
+            trimmed.replacen("delete = true", "delete = true\nfixed = true", 1),
+            "group `trim`: `fixed` is given with `delete = true`",
+        ),
+        (
+            trimmed.replacen("ids = [4]", "ids = [1, 2, 3, 4]", 1),
+            "group `trim`: `delete = true` would remove every ball of the model",
+        ),
+    ] {
+        write(tmp.path(), "bad.toml", &text);
+        let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(want), "{err}");
+    }
+}

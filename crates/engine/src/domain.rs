@@ -110,8 +110,10 @@ impl Simulation {
         e
     }
 
-    /// Keeps only the balls for which `keep[i]` is true; contacts and bonds of removed balls vanish
-    /// (the energy their contacts dissipated stays in the slip and dashpot terms).
+    /// Keeps only the balls for which `keep[i]` is true (PFC's `ball delete`); contacts and bonds
+    /// of removed balls vanish. The energy the removed balls take (kinetic, and their contacts'
+    /// and bonds' strain energy) is booked in [`crate::energy::Energy::removed`]; the energy their
+    /// contacts dissipated stays in the slip and dashpot terms.
     pub fn retain_balls(&mut self, keep: &[bool]) -> Result<(), EngineError> {
         let n = self.state.balls.len();
         if keep.len() != n {
@@ -121,6 +123,8 @@ impl Simulation {
                 &format!("one flag per ball ({n})"),
             ));
         }
+        let taken: f64 = self.energy_of(keep).iter().sum();
+        self.state.energy.removed += taken;
         self.drop_balls(keep);
         self.rebuild();
         self.choose_timestep(false)

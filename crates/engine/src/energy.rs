@@ -25,7 +25,8 @@ pub struct Energy {
     pub boundary_work: f64,
     /// Work done by gravity and applied forces, accumulated [J].
     pub body_work: f64,
-    /// Energy taken by the balls removed on leaving the domain (their kinetic energy and the
+    /// Energy taken by the balls removed on leaving the domain or by hand
+    /// ([`crate::Simulation::retain_balls`]; their kinetic energy and the
     /// strain energy of their contacts and bonds), accumulated [J].
     #[serde(default)]
     pub removed: f64,
