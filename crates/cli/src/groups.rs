@@ -1,6 +1,7 @@
 //! `[[group]]` entries of a scene: named sets of balls chosen by id and by the ranges their centres
-//! lie in (PFC's `range`, LIGGGHTS's `region` + `group`), whose velocities, fixity and applied force
-//! they set, and whose rows `output.history` can ask for.
+//! lie in (PFC's `range`, LIGGGHTS's `region` + `group`), whose velocities, fixity, applied force,
+//! friction and (under `ball_series`) stiffnesses they set or which they delete, which `bond.group`
+//! can bond alone, and whose rows `output.history` can ask for.
 //!
 //! A group selects the balls of the model (the `[[ball]]` entries and the packing) whose id is in
 //! `ids` (when given) and whose centre lies in every range given (`x`, `y`, `z`: closed intervals
