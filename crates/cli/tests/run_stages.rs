@@ -263,15 +263,15 @@ fn a_staged_run_interrupted_in_its_last_stage_resumes_to_the_same_files() {
     }
     let run: serde_json::Value = serde_json::from_str(&read(&t.join("cut/run.json"))).unwrap();
     assert_eq!(run["final_step"].as_u64(), Some(2_000_600));
-    check_resumed_from(t, &log);
+    check_resumed_from(t, 600, &log);
 }
 
-/// The interrupted leg stopped inside the last stage (after step 600, before the end).
-fn check_resumed_from(t: &Path, log: &str) {
+/// The interrupted leg stopped inside the last stage (at `first` or after, before the end).
+fn check_resumed_from(t: &Path, first: u64, log: &str) {
     let info: serde_json::Value =
         serde_json::from_str(&read(&t.join("cut/checkpoint.json"))).unwrap();
     let step = info["step"].as_u64().unwrap();
-    assert!(step >= 600, "{step}: {log}");
+    assert!(step >= first, "{step}: {log}");
 }
 
 /// A ball dropped 0.1 mm onto a floor with local damping: stage "drop" runs until the unbalanced
@@ -721,4 +721,44 @@ fn groups_delete_balls_at_the_start_and_in_stages() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success() && err.contains(want), "{err}");
     }
+}
+
+/// A run whose second stage deleted ball 1 of the row, interrupted in its long last stage and
+/// resumed: every file as the uninterrupted run's (the deleted ball's rows end at the same step,
+/// the others' indices follow).
+#[cfg(unix)]
+#[test]
+fn a_run_resumed_after_a_deletion_ends_as_the_whole_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    let scene = row(
+        "",
+        "[[stage]]\nname = \"bond\"\nsteps = 10\ninstall_bonds = true\n\
+         [[stage]]\nname = \"cut\"\nsteps = 10\n[[stage.group]]\nname = \"first\"\nids = [1]\n\
+         delete = true\n\
+         [[stage]]\nname = \"wait\"\nuntil = { ratio = 1e-9, check_every = 1000, max_steps = 1000000 }",
+    )
+    .replace("interval = 10", "interval = 250000");
+    write(t, "s.toml", &scene);
+    let o = soildem(&["run", "s.toml", "--out", "whole", "-q"], t);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (status, log) = common::interrupt_at(&["run", "s.toml", "--out", "cut"], t, "stage `wait`");
+    assert_eq!(status.code(), Some(130), "{log}");
+    let resume = [
+        "run",
+        "s.toml",
+        "--out",
+        "cut",
+        "--resume",
+        "cut/checkpoint.bin",
+        "-q",
+    ];
+    let o = soildem(&resume, t);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["history.csv", "bonds.csv", "energy.csv", "packing.csv"] {
+        let (a, b) = (read(&t.join("whole").join(f)), read(&t.join("cut").join(f)));
+        assert!(a == b, "{f} differs after the resume ({log})");
+    }
+    assert_eq!(bonded_pairs(&t.join("cut"), "1000020").len(), 2);
+    check_resumed_from(t, 20, &log);
 }
