@@ -120,6 +120,7 @@ fn push_ball(balls: &mut Balls, b: &BallEntry) {
     balls.friction[i] = b.friction.unwrap_or(f64::NAN);
     balls.kn[i] = b.kn.unwrap_or(f64::NAN);
     balls.ks[i] = b.ks.unwrap_or(f64::NAN);
+    balls.emod[i] = b.emod.unwrap_or(f64::NAN);
     let ft = b.fix_translation.unwrap_or(b.fixed);
     let fr = b.fix_rotation.unwrap_or(b.fixed);
     balls.fixity[i] = if ft { FIX_TRANSLATION } else { 0 } | if fr { FIX_ROTATION } else { 0 };

@@ -8,7 +8,7 @@
 //! [m]), as the model stands at the start. Groups are applied in the order of the file, each setting
 //! only the keys it gives, so a later group overrides an earlier one on the balls they share.
 
-use crate::scene::three_opt;
+use crate::scene::{three_opt, ConventionName};
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 use soildem_engine::{Balls, DVec3, Simulation, FIX_ROTATION, FIX_TRANSLATION};
@@ -78,6 +78,11 @@ pub struct GroupEntry {
     /// Sets the balls' own shear stiffness k_s ≥ 0 [N/m] (PFC4's ball `ks`), as `kn`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ks: Option<f64>,
+    /// Sets the balls' own modulus E > 0 [Pa] (only with `contact.convention = "deformability"`;
+    /// default: left as it is, a ball without one takes `contact.emod`). A contact is its two
+    /// balls' halves in series, k_n = π min(R)²/(R_A/E_A + R_B/E_B).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub emod: Option<f64>,
     /// Deletes the balls, with their contacts and bonds (PFC's `ball delete range`: a pack
     /// trimmed to its specimen), instead of setting anything (default false). Their energy is
     /// booked in `energy.csv`'s `removed`.
@@ -92,8 +97,8 @@ impl GroupEntry {
 
     /// Checks the entry's own values (the balls it selects are checked by [`apply`]); without
     /// `selection` (a stage's entry that names a group) it may select nothing of its own;
-    /// `series`: the scene's convention is `ball_series`, the one that reads balls' stiffnesses.
-    pub fn validate(&self, selection: bool, series: bool) -> Result<()> {
+    /// `convention`: the scene's, which says which of the balls' own stiffnesses it reads.
+    pub fn validate(&self, selection: bool, convention: ConventionName) -> Result<()> {
         if self.name.trim().is_empty() || self.name == "all" || self.name == "none" {
             bail!(
                 "invalid value for `group.name`: {:?} (allowed: a non-empty name other than \
@@ -117,7 +122,8 @@ impl GroupEntry {
                 }
             }
         }
-        check_own(&|k| self.key(k), [self.friction, self.kn, self.ks], series)?;
+        let own = [self.friction, self.kn, self.ks, self.emod];
+        check_own(&|k| self.key(k), own, convention)?;
         if self.delete {
             let settings = [
                 ("velocity", self.velocity.is_some()),
@@ -129,6 +135,7 @@ impl GroupEntry {
                 ("friction", self.friction.is_some()),
                 ("kn", self.kn.is_some()),
                 ("ks", self.ks.is_some()),
+                ("emod", self.emod.is_some()),
             ];
             if let Some((k, _)) = settings.iter().find(|(_, given)| *given) {
                 bail!(
@@ -211,10 +218,28 @@ pub fn install_bonds(
     Ok(sim.install_bonds_among(gap, Some(&flags))?)
 }
 
-/// Checks a ball's own `friction`, `kn` and `ks` as a scene entry gives them (`key` names the
-/// entry's key); `series`: the convention is `ball_series`, the one that reads a ball's stiffnesses.
-pub fn check_own(key: &dyn Fn(&str) -> String, own: [Option<f64>; 3], series: bool) -> Result<()> {
-    let [friction, kn, ks] = own;
+/// Checks a ball's own `friction`, `kn`, `ks` and `emod` as a scene entry gives them (`key` names
+/// the entry's key) under the scene's `convention`: `kn` and `ks` only under `ball_series`, `emod`
+/// only under `deformability`, the conventions that read them.
+pub fn check_own(
+    key: &dyn Fn(&str) -> String,
+    own: [Option<f64>; 4],
+    convention: ConventionName,
+) -> Result<()> {
+    let [friction, kn, ks, emod] = own;
+    let series = convention == ConventionName::BallSeries;
+    if let Some(e) = emod {
+        if convention != ConventionName::Deformability {
+            bail!(
+                "{} = {e:?} (allowed: only with contact.convention = \"deformability\", where \
+                 each ball may bring its own modulus)",
+                key("emod")
+            );
+        }
+        if !(e.is_finite() && e > 0.0) {
+            bail!("{} = {e:?} (allowed: > 0 Pa)", key("emod"));
+        }
+    }
     if let Some(mu) = friction {
         if !(mu.is_finite() && mu >= 0.0) {
             bail!("{} = {mu:?} (allowed: >= 0)", key("friction"));
@@ -339,6 +364,9 @@ impl GroupEntry {
             if let Some(k) = self.ks {
                 balls.ks[i] = k;
             }
+            if let Some(e) = self.emod {
+                balls.emod[i] = e;
+            }
             let fixity = &mut balls.fixity[i];
             set(fixity, FIX_TRANSLATION, self.fix_translation.or(self.fixed));
             set(fixity, FIX_ROTATION, self.fix_rotation.or(self.fixed));
@@ -397,7 +425,7 @@ mod tests {
     #[test]
     fn bad_groups_are_named() {
         let err = |g: GroupEntry| {
-            g.validate(true, true)
+            g.validate(true, ConventionName::BallSeries)
                 .and_then(|_| apply(&[g], &mut balls()).map(|_| ()))
                 .unwrap_err()
                 .to_string()

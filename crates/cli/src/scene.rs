@@ -342,6 +342,10 @@ pub struct BallEntry {
     /// The ball's own shear stiffness k_s ≥ 0 [N/m], as `kn`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ks: Option<f64>,
+    /// The ball's own modulus E > 0 [Pa] (only with `deformability`; default: none,
+    /// `contact.emod`): a contact is its two balls' halves in series.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub emod: Option<f64>,
 }
 
 /// `wall.kind`.

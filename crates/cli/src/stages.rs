@@ -6,7 +6,7 @@
 //! within `bond.gap` at that moment). The running of the stages is [`crate::stage_plan`].
 
 use crate::groups::{GroupEntry, Members};
-use crate::scene::{three_opt, BondSection, ServoEntry};
+use crate::scene::{three_opt, BondSection, ConventionName, ServoEntry};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use soildem_engine::{DVec3, Simulation};
@@ -122,15 +122,15 @@ pub struct StageWall {
 
 /// Checks the stages of a scene that has `walls` (ids), `groups` (names) and a `[bond]` table or
 /// not (`bonds`); `length_given`: `simulation.steps` or `duration` is given (not allowed with
-/// stages, whose lengths make the run's); `series`: the convention is `ball_series` (groups may
-/// set the balls' stiffnesses).
+/// stages, whose lengths make the run's); `convention`: the scene's (which of the balls' own
+/// stiffnesses its groups may set).
 pub fn validate(
     stages: &[StageEntry],
     walls: &[(u64, bool)],
     groups: &[&str],
     bonds: bool,
     length_given: bool,
-    series: bool,
+    convention: ConventionName,
 ) -> Result<()> {
     if stages.is_empty() {
         return Ok(());
@@ -233,7 +233,7 @@ pub fn validate(
             }
         }
         for g in &s.groups {
-            g.validate(false, series)
+            g.validate(false, convention)
                 .with_context(|| format!("stage `{}`", s.name))?;
             if g.selects_nothing() && !groups.contains(&g.name.as_str()) {
                 bail!(
@@ -306,7 +306,7 @@ pub fn apply(
         if g.friction.is_some() {
             sim.refresh_friction()?;
         }
-        if g.kn.is_some() || g.ks.is_some() {
+        if g.kn.is_some() || g.ks.is_some() || g.emod.is_some() {
             sim.refresh_stiffness()?;
         }
     }

@@ -110,7 +110,7 @@ impl Scene {
             &groups,
             self.bond.is_some(),
             self.simulation.steps.is_some() || self.simulation.duration.is_some(),
-            self.contact.convention() == ConventionName::BallSeries,
+            self.contact.convention(),
         )?;
         if let Some(p) = &self.packing {
             check("packing.density", p.density, p.density > 0.0, "> 0 kg/m3")?;
@@ -233,7 +233,7 @@ impl Scene {
 
     fn validate_balls(&self) -> Result<()> {
         let mut ids = std::collections::HashSet::new();
-        let series = self.contact.convention() == ConventionName::BallSeries;
+        let convention = self.contact.convention();
         for b in &self.balls {
             let key = |k: &str| format!("ball {}: `{k}`", b.id);
             if !ids.insert(b.id) {
@@ -255,16 +255,15 @@ impl Scene {
                     bail!("{} = {:?} (allowed: finite vector)", key(k), v);
                 }
             }
-            crate::groups::check_own(&key, [b.friction, b.kn, b.ks], series)?;
+            crate::groups::check_own(&key, [b.friction, b.kn, b.ks, b.emod], convention)?;
         }
         Ok(())
     }
 
     fn validate_groups(&self) -> Result<()> {
         let mut names = std::collections::HashSet::new();
-        let series = self.contact.convention() == ConventionName::BallSeries;
         for g in &self.groups {
-            g.validate(true, series)?;
+            g.validate(true, self.contact.convention())?;
             if !names.insert(g.name.as_str()) {
                 bail!("group name `{}` is used by two [[group]] entries", g.name);
             }

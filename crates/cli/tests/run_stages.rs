@@ -762,3 +762,43 @@ fn a_run_resumed_after_a_deletion_ends_as_the_whole_run() {
     assert_eq!(bonded_pairs(&t.join("cut"), "1000020").len(), 2);
     check_resumed_from(t, 20, &log);
 }
+
+/// Under `deformability` (E* = 5·10⁷ Pa) the group "soft" gives ball 1 its own modulus 2·10⁷ Pa:
+/// the held pair's 1 µm overlap carries F_n = π r²/(r/E₁ + r/E₂)·U; a stage then gives ball 1
+/// the model's modulus back, and F_n = π r E*/2 · U. The same key under `contact` is refused.
+#[test]
+fn group_modulus_sets_the_deformability_contact() {
+    let tmp = tempfile::tempdir().unwrap();
+    let rest = group_in_two_stages(
+        "soft",
+        ("emod = 2.0e7", "emod = 5.0e7"),
+        [("soft", 10), ("back", 10)],
+        10,
+    );
+    let scene = held_pair("deformability", &rest)
+        .replace("kn = 1.0e5\nks = 5.0e4", "emod = 5.0e7\nkratio = 2.0");
+    write(tmp.path(), "e.toml", &scene);
+    let o = soildem(&["run", "e.toml", "--out", "o", "-q"], tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let history = read(&tmp.path().join("o/history.csv"));
+    let fx = |step: &str| -> f64 { last_row(&history, 0, step)[12].parse().unwrap() };
+    let (r, u, pi) = (0.001, 0.002 - 0.001999, std::f64::consts::PI);
+    for (step, k) in [
+        ("10", pi * r * r / (r / 2.0e7 + r / 5.0e7)),
+        ("20", pi * r * 5.0e7 / 2.0),
+    ] {
+        let want = k * u;
+        assert!(
+            (fx(step) / want - 1.0).abs() < 1e-9,
+            "step {step}: {} vs {want}",
+            fx(step)
+        );
+    }
+    write(tmp.path(), "bad.toml", &held_pair("contact", &rest));
+    let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("group `soft`: `emod` = 20000000.0") && err.contains("deformability"),
+        "{err}"
+    );
+}

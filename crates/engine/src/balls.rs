@@ -52,6 +52,12 @@ pub struct Balls {
     pub kn: Vec<f64>,
     /// The ball's own shear stiffness k_s ≥ 0 [N/m] (PFC4's ball `ks`), as [`Balls::kn`].
     pub ks: Vec<f64>,
+    /// The ball's own modulus E > 0 [Pa], read only under the `deformability` convention: a
+    /// contact is its two balls' halves in series, k_n = A/(R_A/E_A + R_B/E_B) with
+    /// A = π min(R_A, R_B)² (physics.md §2.2; equal moduli give PFC5's AE/(R_A + R_B)), and a
+    /// wall that takes its stiffness from the modulus gives k_n = πR E. NaN: none, the model's
+    /// E* stands for it.
+    pub emod: Vec<f64>,
 }
 
 /// A ball's own value of a property, `own`, or the model's `model` where it has none (NaN).
@@ -108,6 +114,7 @@ impl Balls {
             &mut self.friction,
             &mut self.kn,
             &mut self.ks,
+            &mut self.emod,
         ] {
             rehome(v);
         }
@@ -120,6 +127,7 @@ impl Balls {
             radius: self.radius[i],
             kn: self.kn[i],
             ks: self.ks[i],
+            emod: self.emod[i],
         }
     }
 
@@ -153,6 +161,7 @@ impl Balls {
         self.friction.push(f64::NAN);
         self.kn.push(f64::NAN);
         self.ks.push(f64::NAN);
+        self.emod.push(f64::NAN);
         self.id.len() - 1
     }
 
@@ -184,6 +193,7 @@ impl Balls {
         filt(&mut self.friction, keep);
         filt(&mut self.kn, keep);
         filt(&mut self.ks, keep);
+        filt(&mut self.emod, keep);
     }
 
     /// Sets radius `r` [m] of ball `i`, keeping its density: mass and inertia are updated.

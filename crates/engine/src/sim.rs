@@ -507,7 +507,7 @@ impl Simulation {
     }
 
     /// Sets the stiffnesses k_n, k_s of every existing contact again from the convention and the
-    /// balls' own stiffnesses ([`Balls::kn`], [`Balls::ks`], changed by hand since the contacts
+    /// balls' own stiffnesses or moduli ([`Balls::kn`], [`Balls::ks`], [`Balls::emod`], changed by hand since the contacts
     /// formed; new contacts take them so anyway), then the dashpots and the timestep: an
     /// automatic one follows the new stiffnesses, a fixed one must stay below the critical one.
     ///
@@ -661,6 +661,7 @@ impl Simulation {
             + (b.radius.capacity() + b.mass.capacity() + b.inertia.capacity()) * 8
             + (b.inertial_mass.capacity() + b.inertial_inertia.capacity()) * 8
             + (b.friction.capacity() + b.kn.capacity() + b.ks.capacity()) * 8
+            + b.emod.capacity() * 8
             + b.fixity.capacity()
             + s.reference_positions.capacity() * v3;
         let contacts = s.contacts.capacity() * size_of::<BallContact>()

@@ -31,6 +31,7 @@ pub fn check_state(s: &State, started: bool) -> Result<(), String> {
         ("friction", b.friction.len()),
         ("kn", b.kn.len()),
         ("ks", b.ks.len()),
+        ("emod", b.emod.len()),
     ];
     for (name, len) in lengths {
         if len != n {

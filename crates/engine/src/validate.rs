@@ -113,6 +113,23 @@ pub fn validate_balls(b: &Balls, convention: &StiffnessConvention) -> Result<(),
                 ">= 0 and finite (or none: the model's)",
             ));
         }
+        let e = b.emod[i];
+        if !e.is_nan() {
+            if !matches!(convention, StiffnessConvention::Deformability { .. }) {
+                return Err(bad(
+                    "emod",
+                    format!("{e:e} Pa"),
+                    "none: a ball's own modulus needs contact.convention = \"deformability\"",
+                ));
+            }
+            if !(e.is_finite() && e > 0.0) {
+                return Err(bad(
+                    "emod",
+                    format!("{e:e} Pa"),
+                    "> 0 Pa and finite (or none: the model's)",
+                ));
+            }
+        }
         for (key, k) in [("kn", b.kn[i]), ("ks", b.ks[i])] {
             if k.is_nan() {
                 continue;

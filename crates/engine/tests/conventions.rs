@@ -279,3 +279,51 @@ fn refresh_stiffness_applies_a_balls_new_stiffness() {
     let e = contact.refresh_stiffness().unwrap_err().to_string();
     assert!(e.contains("kn") && e.contains("ball_series"), "{e}");
 }
+
+/// Under `deformability` a ball may carry its own modulus: a contact is the two balls' halves in
+/// series, k_n = π min(R)²/(R_A/E_A + R_B/E_B) (the connector form of physics.md §2.2; equal
+/// moduli give PFC5's), and a wall that takes its stiffness from the modulus gives πR·E_ball.
+/// Checked through the settled overlap U = F/k_n; a ball's own modulus under `ball_series` is
+/// refused.
+#[test]
+fn deformability_takes_each_balls_own_modulus() {
+    let (ra, rb, emod, kratio) = (1.0e-3, 1.5e-3, 5.0e7, 2.0);
+    let conv = StiffnessConvention::Deformability { emod, kratio };
+    let own = |i: usize, e: f64| move |b: &mut Balls| b.emod[i] = e;
+    for (name, u, k) in [
+        (
+            "A its own",
+            settled_overlap_of(conv, Some(ra), rb, 0.0, false, own(0, 2.0e7)),
+            PI * ra * ra / (ra / 2.0e7 + rb / emod),
+        ),
+        (
+            "both their own, equal",
+            settled_overlap_of(conv, Some(ra), rb, 0.0, false, |b: &mut Balls| {
+                b.emod.fill(8.0e7)
+            }),
+            PI * ra * ra * 8.0e7 / (ra + rb),
+        ),
+        (
+            "on a wall from the modulus",
+            settled_overlap_of(conv, None, rb, 3.0e4, true, own(0, 2.0e7)),
+            PI * rb * 2.0e7,
+        ),
+    ] {
+        let rel = (u - F / k) / (F / k);
+        eprintln!(
+            "{name}: overlap {u:e} m, F/k_n {:e} m (rel {rel:.1e})",
+            F / k
+        );
+        assert!(rel.abs() < 1e-9, "{name}: overlap {u} vs F/k_n {}", F / k);
+    }
+    let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
+    cfg.contact.stiffness = StiffnessConvention::BallSeries { kn: 1e5, ks: 5e4 };
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::ZERO, ra, RHO);
+    balls.emod[0] = 2.0e7;
+    let Err(e) = Simulation::new(cfg, balls, vec![]) else {
+        panic!("a ball's own modulus under ball_series was accepted");
+    };
+    let e = e.to_string();
+    assert!(e.contains("emod") && e.contains("deformability"), "{e}");
+}

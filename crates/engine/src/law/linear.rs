@@ -40,6 +40,8 @@ pub struct BallStiffness {
     pub kn: f64,
     /// The ball's own shear stiffness k_s [N/m] (`ball_series` only); NaN: the model's.
     pub ks: f64,
+    /// The ball's own modulus E [Pa] (`deformability` only); NaN: the model's.
+    pub emod: f64,
 }
 
 impl BallStiffness {
@@ -49,6 +51,7 @@ impl BallStiffness {
             radius,
             kn: f64::NAN,
             ks: f64::NAN,
+            emod: f64::NAN,
         }
     }
 }
@@ -69,7 +72,8 @@ fn series(a: f64, b: f64) -> f64 {
 impl StiffnessConvention {
     /// (k_n, k_s) [N/m] of a ball–ball contact between balls `a` and `b`. Under `ball_series`
     /// each ball brings its own stiffnesses (or the model's where it has none), in series
-    /// (PFC4); the other conventions read only the radii.
+    /// (PFC4); under `deformability` its own modulus (or E*), the two halves in series;
+    /// `contact` reads nothing of the balls.
     #[inline]
     pub fn ball_ball(&self, a: BallStiffness, b: BallStiffness) -> (f64, f64) {
         match *self {
@@ -81,7 +85,13 @@ impl StiffnessConvention {
             StiffnessConvention::Deformability { emod, kratio } => {
                 let (ra, rb) = (a.radius, b.radius);
                 let r = ra.min(rb);
-                let kn = std::f64::consts::PI * r * r * emod / (ra + rb);
+                let (ea, eb) = (own_or_model(emod, a.emod), own_or_model(emod, b.emod));
+                let kn = if ea == eb {
+                    std::f64::consts::PI * r * r * ea / (ra + rb)
+                } else {
+                    // The two balls' halves in series: A/(R_A/E_A + R_B/E_B).
+                    std::f64::consts::PI * r * r / (ra / ea + rb / eb)
+                };
                 (kn, kn / kratio)
             }
         }
@@ -109,7 +119,7 @@ impl StiffnessConvention {
                 series(own_or_model(ks, ball.ks), wall_ks),
             ),
             StiffnessConvention::Deformability { emod, kratio } if from_modulus => {
-                let kn = std::f64::consts::PI * ball.radius * emod;
+                let kn = std::f64::consts::PI * ball.radius * own_or_model(emod, ball.emod);
                 (kn, kn / kratio)
             }
             _ => (wall_kn, wall_ks),
