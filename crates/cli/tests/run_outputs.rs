@@ -212,15 +212,8 @@ fn a_removing_domain_logs_the_ball_ends_its_rows_and_books_its_energy() {
     );
     // energy.csv books it: at the end, removed = its energy and the residual stays small.
     let energy_csv = read(&d.join("energy.csv"));
-    let header: Vec<&str> = energy_csv.lines().next().unwrap().split(',').collect();
-    let end: Vec<f64> = energy_csv
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
-    let col = |name: &str| end[header.iter().position(|h| *h == name).unwrap()];
+    let end = common::last_values(&energy_csv);
+    let col = |name: &str| end[name];
     assert_eq!(col("removed"), energy);
     assert_eq!(col("kinetic"), 0.0);
     assert!(
@@ -269,17 +262,8 @@ fn a_removing_domain_logs_the_ball_ends_its_rows_and_books_its_energy() {
     let resumed = read(&tmp.path().join("r/energy.csv"));
     assert_eq!(resumed.lines().last(), energy_csv.lines().last());
     // A misspelled rule is refused, naming the allowed ones.
-    let bad = write(
-        tmp.path(),
-        "bad.toml",
-        &text.replace("\"remove\"", "\"delete\""),
-    );
-    let o = soildem(&["run", bad.to_str().unwrap(), "--out", "b"], tmp.path());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        !o.status.success() && err.contains("`stop`") && err.contains("`remove`"),
-        "{err}"
-    );
+    let err = common::refused(tmp.path(), &text.replace("\"remove\"", "\"delete\""));
+    assert!(err.contains("`stop`") && err.contains("`remove`"), "{err}");
 }
 
 #[test]
@@ -452,10 +436,8 @@ fn groups_set_their_balls_and_choose_the_history_rows() {
             "[[group]]: base, lifted, mover",
         ),
     ] {
-        std::fs::write(tmp.path().join("bad.toml"), scene.replace(from, to)).unwrap();
-        let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(!o.status.success() && err.contains(what), "{what}: {err}");
+        let err = common::refused(tmp.path(), &scene.replace(from, to));
+        assert!(err.contains(what), "{what}: {err}");
     }
 }
 

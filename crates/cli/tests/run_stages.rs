@@ -196,21 +196,13 @@ fn bad_stages_are_named() {
         ),
     ] {
         assert!(scene.contains(from), "{from}");
-        write(tmp.path(), "bad.toml", &scene.replace(from, to));
-        let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(!o.status.success() && err.contains(what), "{what}: {err}");
+        let err = common::refused(tmp.path(), &scene.replace(from, to));
+        assert!(err.contains(what), "{what}: {err}");
     }
     // install_bonds without a [bond] table.
     let a = scene.find("[bond]").unwrap();
     let b = scene.find("[[ball]]").unwrap();
-    write(
-        tmp.path(),
-        "bad.toml",
-        &format!("{}{}", &scene[..a], &scene[b..]),
-    );
-    let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = common::refused(tmp.path(), &format!("{}{}", &scene[..a], &scene[b..]));
     assert!(
         err.contains("`install_bonds` needs a [bond] table"),
         "{err}"
@@ -233,37 +225,42 @@ fn a_staged_run_interrupted_in_its_last_stage_resumes_to_the_same_files() {
             "name = \"pull\"\nuntil = { ratio = 1e-9, check_every = 1000, max_steps = 2000000 }",
         );
     assert!(scene.contains("max_steps = 2000000"));
-    write(t, "s.toml", &scene);
-    let o = soildem(&["run", "s.toml", "--out", "whole", "-q"], t);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (status, log) = common::interrupt_at(&["run", "s.toml", "--out", "cut"], t, "stage `pull`");
-    assert_eq!(status.code(), Some(130), "{log}");
-    let o = soildem(
-        &[
-            "run",
-            "s.toml",
-            "--out",
-            "cut",
-            "--resume",
-            "cut/checkpoint.bin",
-            "-q",
-        ],
-        t,
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in [
+    common::run_scene(t, "s.toml", &scene, "whole");
+    let files = [
         "history.csv",
         "bonds.csv",
         "walls.csv",
         "energy.csv",
         "packing.csv",
-    ] {
-        let (a, b) = (read(&t.join("whole").join(f)), read(&t.join("cut").join(f)));
-        assert!(a == b, "{f} differs after the resume ({log})");
-    }
+    ];
+    let log = interrupted_and_resumed(t, "stage `pull`", &files);
     let run: serde_json::Value = serde_json::from_str(&read(&t.join("cut/run.json"))).unwrap();
     assert_eq!(run["final_step"].as_u64(), Some(2_000_600));
     check_resumed_from(t, 600, &log);
+}
+
+/// Runs `DIR/s.toml` into `cut`, interrupts it with SIGINT once its log shows `marker`, resumes
+/// it from its checkpoint and checks that each of `files` ends as in `whole` (the uninterrupted
+/// run's directory); returns the interrupted leg's log.
+fn interrupted_and_resumed(t: &Path, marker: &str, files: &[&str]) -> String {
+    let (status, log) = common::interrupt_at(&["run", "s.toml", "--out", "cut"], t, marker);
+    assert_eq!(status.code(), Some(130), "{log}");
+    let resume = [
+        "run",
+        "s.toml",
+        "--out",
+        "cut",
+        "--resume",
+        "cut/checkpoint.bin",
+        "-q",
+    ];
+    let o = soildem(&resume, t);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in files {
+        let (a, b) = (read(&t.join("whole").join(f)), read(&t.join("cut").join(f)));
+        assert!(a == b, "{f} differs after the resume ({log})");
+    }
+    log
 }
 
 /// The interrupted leg stopped inside the last stage (at `first` or after, before the end).
@@ -434,9 +431,7 @@ history = [2]
 #[test]
 fn group_friction_sets_the_coulomb_limit_and_a_stage_changes_it() {
     let tmp = tempfile::tempdir().unwrap();
-    write(tmp.path(), "d.toml", &drag());
-    let o = soildem(&["run", "d.toml", "--out", "o", "-q"], tmp.path());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::run_scene(tmp.path(), "d.toml", &drag(), "o");
     let history = read(&tmp.path().join("o/history.csv"));
     // f on ball 2 split along the normal n (ball 1 sits at the origin) and across it: F_n and the
     // sliding shear force μ F_n (n from the positions after the step, 1e-10 m off: 1e-7).
@@ -462,13 +457,10 @@ fn group_friction_sets_the_coulomb_limit_and_a_stage_changes_it() {
     assert!((first / 0.2 - 1.0).abs() < 1e-6, "{first}");
     assert!((second / 0.4 - 1.0).abs() < 1e-6, "{second}");
     // A negative coefficient is refused, naming the group.
-    write(
+    let err = common::refused(
         tmp.path(),
-        "bad.toml",
         &drag().replace("friction = 0.2", "friction = -0.2"),
     );
-    let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
-    let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("group `lower`: `friction` = -0.2"), "{err}");
 }
 
@@ -488,9 +480,7 @@ fn pressed() -> String {
 #[test]
 fn group_stiffness_sets_the_contact_in_series_and_a_stage_changes_it() {
     let tmp = tempfile::tempdir().unwrap();
-    write(tmp.path(), "p.toml", &pressed());
-    let o = soildem(&["run", "p.toml", "--out", "o", "-q"], tmp.path());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::run_scene(tmp.path(), "p.toml", &pressed(), "o");
     let history = read(&tmp.path().join("o/history.csv"));
     let fx = |step: &str| -> f64 { last_row(&history, 0, step)[12].parse().unwrap() };
     let u = 0.002 - 0.001999;
@@ -511,32 +501,20 @@ fn group_stiffness_sets_the_contact_in_series_and_a_stage_changes_it() {
         )
         .replace("ids = [1]\nkn = 3.0e5", "ids = [1]");
     assert_ne!(in_ball, pressed());
-    write(tmp.path(), "b.toml", &in_ball);
-    let o = soildem(&["run", "b.toml", "--out", "ob", "-q"], tmp.path());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::run_scene(tmp.path(), "b.toml", &in_ball, "ob");
     let again = read(&tmp.path().join("ob/history.csv"));
     assert_eq!(last_row(&again, 0, "10"), last_row(&history, 0, "10"));
     // A ball's own stiffness means nothing under another convention: refused, naming the group.
     let contact = pressed().replace("\"ball_series\"", "\"contact\"");
-    write(tmp.path(), "bad.toml", &contact);
-    let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = common::refused(tmp.path(), &contact);
     assert!(
         err.contains("group `stiff`: `kn` = 300000.0") && err.contains("ball_series"),
         "{err}"
     );
     let contact = in_ball.replace("\"ball_series\"", "\"contact\"");
-    write(tmp.path(), "bad.toml", &contact);
-    let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = common::refused(tmp.path(), &contact);
     assert!(err.contains("ball 1: `kn` = 300000.0"), "{err}");
-    write(
-        tmp.path(),
-        "neg.toml",
-        &pressed().replace("kn = 3.0e5", "kn = -3.0e5"),
-    );
-    let o = soildem(&["run", "neg.toml", "--out", "n"], tmp.path());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = common::refused(tmp.path(), &pressed().replace("kn = 3.0e5", "kn = -3.0e5"));
     assert!(
         err.contains("group `stiff`: `kn` = -300000.0 (allowed: >= 0 N/m)"),
         "{err}"
@@ -596,9 +574,7 @@ fn bonds_go_only_within_the_bond_group() {
     let plain = |bond_group: &str| {
         scene(bond_group, "").replace("[simulation]", "[simulation]\nsteps = 10")
     };
-    write(tmp.path(), "s.toml", &plain("group = \"left\""));
-    let o = soildem(&["run", "s.toml", "--out", "s", "-q"], tmp.path());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::run_scene(tmp.path(), "s.toml", &plain("group = \"left\""), "s");
     assert_eq!(
         bonded_pairs(&tmp.path().join("s"), "10"),
         vec![pair("1", "2")]
@@ -610,9 +586,7 @@ fn bonds_go_only_within_the_bond_group() {
         "[[stage]]\nname = \"left\"\nsteps = 10\ninstall_bonds = true\nbond_group = \"left\"\n\
          [[stage]]\nname = \"all\"\nsteps = 10\ninstall_bonds = true\n",
     );
-    write(tmp.path(), "t.toml", &staged);
-    let o = soildem(&["run", "t.toml", "--out", "t", "-q"], tmp.path());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::run_scene(tmp.path(), "t.toml", &staged, "t");
     let t = tmp.path().join("t");
     assert_eq!(bonded_pairs(&t, "0"), vec![pair("1", "2")]);
     assert_eq!(
@@ -630,10 +604,8 @@ fn bonds_go_only_within_the_bond_group() {
             "stage `left`: `bond_group` needs `install_bonds = true`",
         ),
     ] {
-        write(tmp.path(), "bad.toml", &text);
-        let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(!o.status.success() && err.contains(want), "{err}");
+        let err = common::refused(tmp.path(), &text);
+        assert!(err.contains(want), "{err}");
     }
 }
 
@@ -653,9 +625,7 @@ fn groups_delete_balls_at_the_start_and_in_stages() {
          [[stage]]\nname = \"cut\"\nsteps = 10\n[[stage.group]]\nname = \"first\"\nids = [1]\n\
          delete = true",
     );
-    write(tmp.path(), "t.toml", &trimmed);
-    let o = soildem(&["run", "t.toml", "--out", "t", "-q"], tmp.path());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::run_scene(tmp.path(), "t.toml", &trimmed, "t");
     let t = tmp.path().join("t");
     assert_eq!(bonded_pairs(&t, "0"), vec![pair("1", "2"), pair("2", "3")]);
     assert_eq!(bonded_pairs(&t, "20"), vec![pair("2", "3")]);
@@ -683,28 +653,17 @@ fn groups_delete_balls_at_the_start_and_in_stages() {
          [[stage]]\nname = \"gone\"\nsteps = 10\n[[stage.group]]\nname = \"it\"\nids = [3]\ndelete = true\n\
          [output]\ninterval = 10\nhistory = \"none\"\n",
     );
-    write(tmp.path(), "m.toml", &moving);
-    let o = soildem(&["run", "m.toml", "--out", "m", "-q"], tmp.path());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let energy = read(&tmp.path().join("m/energy.csv"));
-    let header: Vec<&str> = energy.lines().next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let last: Vec<f64> = energy
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
+    common::run_scene(tmp.path(), "m.toml", &moving, "m");
+    let last = common::last_values(&read(&tmp.path().join("m/energy.csv")));
     let m = 2600.0 * 4.0 / 3.0 * std::f64::consts::PI * 1e-9;
     let half_mv2 = 0.5 * m * 1.0;
-    let (removed, residual) = (last[col("removed")], last[col("residual")]);
+    let (removed, residual) = (last["removed"], last["residual"]);
     assert!(
         (removed / half_mv2 - 1.0).abs() < 1e-12,
         "{removed} vs {half_mv2}"
     );
     assert!(residual.abs() < 1e-12 * half_mv2, "residual {residual}");
-    assert_eq!(last[col("kinetic")], 0.0);
+    assert_eq!(last["kinetic"], 0.0);
 
     for (text, want) in [
         (
@@ -716,10 +675,8 @@ fn groups_delete_balls_at_the_start_and_in_stages() {
             "group `trim`: `delete = true` would remove every ball of the model",
         ),
     ] {
-        write(tmp.path(), "bad.toml", &text);
-        let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(!o.status.success() && err.contains(want), "{err}");
+        let err = common::refused(tmp.path(), &text);
+        assert!(err.contains(want), "{err}");
     }
 }
 
@@ -739,26 +696,9 @@ fn a_run_resumed_after_a_deletion_ends_as_the_whole_run() {
          [[stage]]\nname = \"wait\"\nuntil = { ratio = 1e-9, check_every = 1000, max_steps = 1000000 }",
     )
     .replace("interval = 10", "interval = 250000");
-    write(t, "s.toml", &scene);
-    let o = soildem(&["run", "s.toml", "--out", "whole", "-q"], t);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (status, log) = common::interrupt_at(&["run", "s.toml", "--out", "cut"], t, "stage `wait`");
-    assert_eq!(status.code(), Some(130), "{log}");
-    let resume = [
-        "run",
-        "s.toml",
-        "--out",
-        "cut",
-        "--resume",
-        "cut/checkpoint.bin",
-        "-q",
-    ];
-    let o = soildem(&resume, t);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["history.csv", "bonds.csv", "energy.csv", "packing.csv"] {
-        let (a, b) = (read(&t.join("whole").join(f)), read(&t.join("cut").join(f)));
-        assert!(a == b, "{f} differs after the resume ({log})");
-    }
+    common::run_scene(t, "s.toml", &scene, "whole");
+    let files = ["history.csv", "bonds.csv", "energy.csv", "packing.csv"];
+    let log = interrupted_and_resumed(t, "stage `wait`", &files);
     assert_eq!(bonded_pairs(&t.join("cut"), "1000020").len(), 2);
     check_resumed_from(t, 20, &log);
 }
@@ -777,9 +717,7 @@ fn group_modulus_sets_the_deformability_contact() {
     );
     let scene = held_pair("deformability", &rest)
         .replace("kn = 1.0e5\nks = 5.0e4", "emod = 5.0e7\nkratio = 2.0");
-    write(tmp.path(), "e.toml", &scene);
-    let o = soildem(&["run", "e.toml", "--out", "o", "-q"], tmp.path());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::run_scene(tmp.path(), "e.toml", &scene, "o");
     let history = read(&tmp.path().join("o/history.csv"));
     let fx = |step: &str| -> f64 { last_row(&history, 0, step)[12].parse().unwrap() };
     let (r, u, pi) = (0.001, 0.002 - 0.001999, std::f64::consts::PI);
@@ -794,9 +732,7 @@ fn group_modulus_sets_the_deformability_contact() {
             fx(step)
         );
     }
-    write(tmp.path(), "bad.toml", &held_pair("contact", &rest));
-    let o = soildem(&["run", "bad.toml", "--out", "b"], tmp.path());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = common::refused(tmp.path(), &held_pair("contact", &rest));
     assert!(
         err.contains("group `soft`: `emod` = 20000000.0") && err.contains("deformability"),
         "{err}"

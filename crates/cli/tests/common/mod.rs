@@ -26,6 +26,35 @@ pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     p
 }
 
+/// Runs the scene `text`, written to `DIR/NAME`, into `DIR/OUT` (quietly); it must succeed.
+/// Returns the output directory.
+pub fn run_scene(dir: &Path, name: &str, text: &str, out: &str) -> PathBuf {
+    write(dir, name, text);
+    let o = soildem(&["run", name, "--out", out, "-q"], dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    dir.join(out)
+}
+
+/// The last row of the CSV text `csv`, by column name.
+pub fn last_values(csv: &str) -> std::collections::HashMap<String, f64> {
+    let header = csv.lines().next().unwrap().split(',');
+    let last = csv.lines().last().unwrap().split(',');
+    header
+        .zip(last)
+        .map(|(h, v)| (h.to_string(), v.parse().unwrap()))
+        .collect()
+}
+
+/// Runs the scene `text` (written to `DIR/bad.toml`) and returns its error log; the run must
+/// fail.
+pub fn refused(dir: &Path, text: &str) -> String {
+    write(dir, "bad.toml", text);
+    let o = soildem(&["run", "bad.toml", "--out", "b"], dir);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!o.status.success(), "accepted: {text}");
+    err
+}
+
 /// The text of `p` (naming it on failure).
 pub fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
