@@ -121,7 +121,8 @@ impl Balls {
         rehome(&mut self.fixity);
     }
 
-    /// Ball `i` as the stiffness conventions see it: its radius and its own stiffnesses.
+    /// Ball `i` as the stiffness conventions see it: its radius and its own stiffnesses and
+    /// modulus.
     pub fn stiffness(&self, i: usize) -> BallStiffness {
         BallStiffness {
             radius: self.radius[i],

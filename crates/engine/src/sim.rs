@@ -507,9 +507,10 @@ impl Simulation {
     }
 
     /// Sets the stiffnesses k_n, k_s of every existing contact again from the convention and the
-    /// balls' own stiffnesses or moduli ([`Balls::kn`], [`Balls::ks`], [`Balls::emod`], changed by hand since the contacts
-    /// formed; new contacts take them so anyway), then the dashpots and the timestep: an
-    /// automatic one follows the new stiffnesses, a fixed one must stay below the critical one.
+    /// balls' own stiffnesses or moduli ([`Balls::kn`], [`Balls::ks`], [`Balls::emod`], changed
+    /// by hand since the contacts formed; new contacts take them so anyway), then the dashpots
+    /// and the timestep: an automatic one follows the new stiffnesses, a fixed one must stay below
+    /// the critical one.
     ///
     /// The normal force follows at once (F_n = k_nU); the shear force keeps its value and grows
     /// from there at the new k_s. A loaded contact's strain energy changes with its stiffness,

@@ -31,7 +31,7 @@ pub enum StiffnessConvention {
     },
 }
 
-/// A ball as the stiffness conventions see it: its radius and its own stiffnesses.
+/// A ball as the stiffness conventions see it: its radius and its own stiffnesses and modulus.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BallStiffness {
     /// Radius R [m].
@@ -42,18 +42,6 @@ pub struct BallStiffness {
     pub ks: f64,
     /// The ball's own modulus E [Pa] (`deformability` only); NaN: the model's.
     pub emod: f64,
-}
-
-impl BallStiffness {
-    /// A ball of radius `radius` [m] without stiffnesses of its own.
-    pub fn of_radius(radius: f64) -> Self {
-        Self {
-            radius,
-            kn: f64::NAN,
-            ks: f64::NAN,
-            emod: f64::NAN,
-        }
-    }
 }
 
 /// Two springs of stiffness `a` and `b` [N/m] in series, ab/(a + b) [N/m] (0 when both are 0).
