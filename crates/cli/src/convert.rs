@@ -2,14 +2,13 @@
 
 use crate::groups::Members;
 use crate::scene::{
-    BallEntry, ConventionName, DashpotModeName, Scene, ServoEntry, StrengthName, TimestepSpec,
-    WallEntry, WallKind,
+    BallEntry, ConventionName, DashpotModeName, Scene, ServoEntry, TimestepSpec, WallEntry,
+    WallKind,
 };
 use anyhow::{bail, Context, Result};
 use soildem_engine::{
-    Balls, BondModel, BondStrength, DVec3, Dashpot, DashpotMode, Domain, EngineConfig, LinearModel,
-    Servo, ServoTarget, StiffnessConvention, Timestep, Wall, WallShape, FIX_ROTATION,
-    FIX_TRANSLATION,
+    Balls, DVec3, Dashpot, DashpotMode, Domain, EngineConfig, LinearModel, Servo, ServoTarget,
+    StiffnessConvention, Timestep, Wall, WallShape, FIX_ROTATION, FIX_TRANSLATION,
 };
 use std::path::{Path, PathBuf};
 
@@ -70,23 +69,7 @@ pub fn engine_config(scene: &Scene) -> EngineConfig {
             DashpotModeName::Both => DashpotMode::Both,
         },
     });
-    let bond = scene.bond.as_ref().map(|b| BondModel {
-        radius_multiplier: b.radius_multiplier,
-        kn: b.kn,
-        ks: b.ks,
-        moment_factor: b.moment_factor,
-        strength: match b.strength {
-            StrengthName::Pfc4 => BondStrength::Pfc4 {
-                normal_strength: b.normal_strength.unwrap_or(0.0),
-                shear_strength: b.shear_strength.unwrap_or(0.0),
-            },
-            StrengthName::Pfc5 => BondStrength::Pfc5 {
-                tensile_strength: b.tensile_strength.unwrap_or(0.0),
-                cohesion: b.cohesion.unwrap_or(0.0),
-                friction_angle_deg: b.friction_angle.unwrap_or(0.0),
-            },
-        },
-    });
+    let bond = scene.bond.as_ref().map(|b| b.model());
     EngineConfig {
         timestep,
         gravity: v3(s.gravity),

@@ -8,10 +8,11 @@
 //! [m]), as the model stands at the start. Groups are applied in the order of the file, each setting
 //! only the keys it gives, so a later group overrides an earlier one on the balls they share.
 
+use crate::bond_rules::BondOverride;
 use crate::scene::{three_opt, ConventionName};
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
-use soildem_engine::{Balls, DVec3, Simulation, FIX_ROTATION, FIX_TRANSLATION};
+use soildem_engine::{Balls, DVec3, FIX_ROTATION, FIX_TRANSLATION};
 use std::collections::{HashMap, HashSet};
 
 /// One `[[group]]`.
@@ -88,6 +89,11 @@ pub struct GroupEntry {
     /// booked in `energy.csv`'s `removed`.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub delete: bool,
+    /// `[bond]`'s parameters to set for the bonds between two of the balls (default: none):
+    /// every bond installed between them, for a scene group; the intact bonds at the stage's
+    /// start, for a stage group (see [`crate::bond_rules`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bond: Option<BondOverride>,
 }
 
 impl GroupEntry {
@@ -136,6 +142,7 @@ impl GroupEntry {
                 ("kn", self.kn.is_some()),
                 ("ks", self.ks.is_some()),
                 ("emod", self.emod.is_some()),
+                ("bond", self.bond.is_some()),
             ];
             if let Some((k, _)) = settings.iter().find(|(_, given)| *given) {
                 bail!(
@@ -198,24 +205,6 @@ pub fn check_group_name(key: &str, name: &str, groups: &[&str]) -> Result<()> {
             format!(": {}", groups.join(", "))
         }
     )
-}
-
-/// Installs bonds within `gap` [m] on the pairs of `sim` that have none, among the balls of the
-/// scene group `group` alone when given; returns the number of new bonds.
-pub fn install_bonds(
-    sim: &mut Simulation,
-    gap: f64,
-    group: Option<&str>,
-    groups: &[Members],
-) -> Result<usize> {
-    let Some(name) = group else {
-        return Ok(sim.install_bonds(gap)?);
-    };
-    let mut flags = vec![false; sim.balls().len()];
-    for i in scene_members(name, groups, &crate::output::ball_index(sim))? {
-        flags[i] = true;
-    }
-    Ok(sim.install_bonds_among(gap, Some(&flags))?)
 }
 
 /// Checks a ball's own `friction`, `kn`, `ks` and `emod` as a scene entry gives them (`key` names

@@ -17,6 +17,7 @@
 mod bench;
 mod bench_pack;
 mod bench_suite;
+mod bond_rules;
 mod commented;
 mod config_cmd;
 mod config_docs;

@@ -199,7 +199,8 @@ fn fresh(
         .filter(|_| !scene.stages.iter().any(|s| s.install_bonds))
     {
         let group = b.group.as_deref();
-        bonds = crate::groups::install_bonds(&mut sim, b.gap, group, &model.groups)?;
+        let rules = crate::bond_rules::BondRules::new(scene).expect("a [bond] table");
+        bonds = rules.install(&mut sim, group, &model.groups, &model.groups)?;
     }
     if let (Timestep::Fixed(dt), false) =
         (sim.state.config.timestep, sim.state.config.density_scaling)
@@ -388,7 +389,8 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             (sim, n, None, groups)
         }
     };
-    let bond = scene.bond.as_ref();
+    let rules = crate::bond_rules::BondRules::new(&scene);
+    let bond = rules.as_ref();
     let mut stage_lines = Vec::new();
     let mut length = match (scene.simulation.steps, scene.simulation.duration, plan) {
         (Some(n), _, _) => RunLength::Plain(End::Steps(n)),
@@ -650,6 +652,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         "walls": sim.walls().len(),
         "bonds": sim.bonds().len(),
         "intact_bonds": sim.intact_bond_count(),
+        "intact_bond_strengths": crate::bond_rules::strength_summary(&sim),
         "packing_file": packing_file.map(|p| p.display().to_string()),
         "resumed_from": opts.resume.as_ref().map(|p| p.display().to_string()),
         "start_step": start_step,

@@ -256,7 +256,7 @@ pub enum StrengthName {
 }
 
 /// `[bond]`: parallel bond parameters and the installation gap.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct BondSection {
     /// Installation gap [m] ≥ 0: ball pairs whose gap is at most this are bonded at the start.
@@ -289,6 +289,19 @@ pub struct BondSection {
     /// Friction angle φ̄, 0 ≤ φ̄ < 90 [deg] (`pfc5`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction_angle: Option<f64>,
+    /// Standard deviation ≥ 0 of σ̄_c from bond to bond [Pa] (`pfc4`; default 0: every bond has
+    /// `normal_strength`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal_strength_sd: Option<f64>,
+    /// Standard deviation ≥ 0 of τ̄_c [Pa] (`pfc4`; default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shear_strength_sd: Option<f64>,
+    /// Standard deviation ≥ 0 of the tensile strength [Pa] (`pfc5`; default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tensile_strength_sd: Option<f64>,
+    /// Standard deviation ≥ 0 of the cohesion [Pa] (`pfc5`; default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cohesion_sd: Option<f64>,
     /// The `[[group]]` whose balls alone are bonded, pairs with both balls in it (default: every
     /// ball), as PFC's `bond` with a `range`: at the start, and in each stage that installs bonds
     /// without a `bond_group` of its own.

@@ -7,9 +7,9 @@
 //! goes on in the same stage, its end measured from the same start: it ends as the uninterrupted
 //! run.
 
+use crate::bond_rules::BondRules;
 use crate::groups::Members;
 use crate::run_end::End;
-use crate::scene::BondSection;
 use crate::stages::{Length, StageEntry};
 use anyhow::{bail, Context, Result};
 use soildem_engine::{DVec3, Simulation};
@@ -172,13 +172,14 @@ impl Plan {
 
     /// Begins every stage that is due (the first before the first step; each later one once the
     /// stage before it has ended): makes its changes and keeps the progress with the model.
-    /// `groups` are the scene's groups as chosen at the start, `bond` its `[bond]` table. Returns
+    /// `groups` are the scene's groups as chosen at the start, `bond` its bonds' parameters
+    /// (`None` without `[bond]`). Returns
     /// a line for each stage begun or ended unsettled.
     pub fn advance(
         &mut self,
         sim: &mut Simulation,
         groups: &[Members],
-        bond: Option<&BondSection>,
+        bond: Option<&BondRules>,
     ) -> Result<Vec<String>> {
         let mut lines = Vec::new();
         while self.applied < self.stages.len() && (self.applied == 0 || self.stage_done(sim)) {

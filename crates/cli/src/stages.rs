@@ -5,8 +5,9 @@
 //! (velocity, servo on or off), balls (through group entries) and bonds (installed on the pairs
 //! within `bond.gap` at that moment). The running of the stages is [`crate::stage_plan`].
 
+use crate::bond_rules::{BondOverride, BondRules};
 use crate::groups::{GroupEntry, Members};
-use crate::scene::{three_opt, BondSection, ConventionName, ServoEntry};
+use crate::scene::{three_opt, ConventionName, ServoEntry};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use soildem_engine::{DVec3, Simulation};
@@ -253,7 +254,7 @@ pub fn apply(
     s: &StageEntry,
     sim: &mut Simulation,
     groups: &[Members],
-    bond: Option<&BondSection>,
+    bond: Option<&BondRules>,
 ) -> Result<()> {
     if let Some(g) = s.gravity {
         sim.state.config.gravity = DVec3::from(g);
@@ -280,6 +281,8 @@ pub fn apply(
     let mut index = None;
     // This stage's own selections, as they were made (a `bond_group` may name one).
     let mut selected = Vec::new();
+    // The groups' `bond` tables: their balls' ids and the keys to set.
+    let mut set_bonds: Vec<(Vec<u64>, BondOverride)> = Vec::new();
     for g in &s.groups {
         let chosen = if g.selects_nothing() {
             let index = index.get_or_insert_with(|| crate::output::ball_index(sim));
@@ -302,6 +305,12 @@ pub fn apply(
             continue;
         }
         g.set(sim.balls_mut(), &chosen);
+        if let Some(o) = &g.bond {
+            set_bonds.push((
+                chosen.iter().map(|&i| sim.balls().id[i]).collect(),
+                o.clone(),
+            ));
+        }
         // The contacts already formed take the new coefficients and stiffnesses too.
         if g.friction.is_some() {
             sim.refresh_friction()?;
@@ -312,9 +321,14 @@ pub fn apply(
     }
     if s.install_bonds {
         let bond = bond.context("`install_bonds` needs a [bond] table")?;
-        let group = s.bond_group.as_ref().or(bond.group.as_ref());
+        let group = s.bond_group.as_ref().or(bond.section().group.as_ref());
         selected.extend_from_slice(groups);
-        crate::groups::install_bonds(sim, bond.gap, group.map(|g| g.as_str()), &selected)?;
+        bond.install(sim, group.map(|g| g.as_str()), &selected, groups)?;
+    }
+    // The groups' bond parameters, on the bonds among their balls as the stage's start left them.
+    for (ids, o) in &set_bonds {
+        let bond = bond.context("a group's `bond` needs a [bond] table")?;
+        bond.set(sim, ids, o)?;
     }
     Ok(())
 }

@@ -2,7 +2,8 @@
 //! the key (and the ball or wall), the value and the allowed range.
 
 use crate::scene::{
-    ConventionName, HistoryBalls, Scene, ServoEntry, StrengthName, TimestepSpec, WallKind,
+    BondSection, ConventionName, HistoryBalls, Scene, ServoEntry, StrengthName, TimestepSpec,
+    WallKind,
 };
 use anyhow::{bail, Context, Result};
 
@@ -24,6 +25,95 @@ fn forbid(key: &str, present: bool, why: &str) -> Result<()> {
 fn check(key: &str, v: f64, ok: bool, allowed: &str) -> Result<()> {
     if !(v.is_finite() && ok) {
         bail!("invalid value for `{key}`: {v:?} (allowed: {allowed})");
+    }
+    Ok(())
+}
+
+/// Checks the parameters of a `[bond]` table (all but its gap), its keys named `{key}.kn` and so
+/// on.
+fn check_bond_section(b: &BondSection, key: &str) -> Result<()> {
+    let k = |name: &str| format!("{key}.{name}");
+    check(
+        &k("radius_multiplier"),
+        b.radius_multiplier,
+        b.radius_multiplier > 0.0,
+        "> 0",
+    )?;
+    check(&k("kn"), b.kn, b.kn >= 0.0, ">= 0 Pa/m")?;
+    check(&k("ks"), b.ks, b.ks >= 0.0, ">= 0 Pa/m")?;
+    let m = b.moment_factor;
+    check(
+        &k("moment_factor"),
+        m,
+        (0.0..=1.0).contains(&m),
+        "0 <= beta <= 1",
+    )?;
+    let (this, other) = match b.strength {
+        StrengthName::Pfc4 => {
+            let why = "required with strength = \"pfc4\"";
+            let n = need(&k("normal_strength"), b.normal_strength, why)?;
+            let s = need(&k("shear_strength"), b.shear_strength, why)?;
+            check(&k("normal_strength"), n, n >= 0.0, ">= 0 Pa")?;
+            check(&k("shear_strength"), s, s >= 0.0, ">= 0 Pa")?;
+            (
+                [
+                    ("normal_strength_sd", b.normal_strength_sd),
+                    ("shear_strength_sd", b.shear_strength_sd),
+                ],
+                (
+                    "pfc5",
+                    vec![
+                        ("tensile_strength", b.tensile_strength),
+                        ("cohesion", b.cohesion),
+                        ("friction_angle", b.friction_angle),
+                        ("tensile_strength_sd", b.tensile_strength_sd),
+                        ("cohesion_sd", b.cohesion_sd),
+                    ],
+                ),
+            )
+        }
+        StrengthName::Pfc5 => {
+            let why = "required with strength = \"pfc5\"";
+            let t = need(&k("tensile_strength"), b.tensile_strength, why)?;
+            let c = need(&k("cohesion"), b.cohesion, why)?;
+            let f = need(&k("friction_angle"), b.friction_angle, why)?;
+            check(&k("tensile_strength"), t, t >= 0.0, ">= 0 Pa")?;
+            check(&k("cohesion"), c, c >= 0.0, ">= 0 Pa")?;
+            check(
+                &k("friction_angle"),
+                f,
+                (0.0..90.0).contains(&f),
+                "0 <= phi < 90 deg",
+            )?;
+            (
+                [
+                    ("tensile_strength_sd", b.tensile_strength_sd),
+                    ("cohesion_sd", b.cohesion_sd),
+                ],
+                (
+                    "pfc4",
+                    vec![
+                        ("normal_strength", b.normal_strength),
+                        ("shear_strength", b.shear_strength),
+                        ("normal_strength_sd", b.normal_strength_sd),
+                        ("shear_strength_sd", b.shear_strength_sd),
+                    ],
+                ),
+            )
+        }
+    };
+    for (name, v) in this {
+        if let Some(v) = v {
+            check(&k(name), v, v >= 0.0, ">= 0 Pa")?;
+        }
+    }
+    let (form, keys) = other;
+    for (name, v) in keys {
+        forbid(
+            &k(name),
+            v.is_some(),
+            &format!("only with strength = \"{form}\""),
+        )?;
     }
     Ok(())
 }
@@ -97,6 +187,7 @@ impl Scene {
         self.validate_balls()?;
         self.validate_walls()?;
         self.validate_groups()?;
+        self.validate_group_bonds()?;
         crate::measurements::validate(&self.measures)?;
         let walls: Vec<(u64, bool)> = self
             .walls
@@ -183,50 +274,27 @@ impl Scene {
     fn validate_bond(&self) -> Result<()> {
         let Some(b) = &self.bond else { return Ok(()) };
         check("bond.gap", b.gap, b.gap >= 0.0, ">= 0 m")?;
-        check(
-            "bond.radius_multiplier",
-            b.radius_multiplier,
-            b.radius_multiplier > 0.0,
-            "> 0",
-        )?;
-        check("bond.kn", b.kn, b.kn >= 0.0, ">= 0 Pa/m")?;
-        check("bond.ks", b.ks, b.ks >= 0.0, ">= 0 Pa/m")?;
-        let m = b.moment_factor;
-        check(
-            "bond.moment_factor",
-            m,
-            (0.0..=1.0).contains(&m),
-            "0 <= beta <= 1",
-        )?;
-        match b.strength {
-            StrengthName::Pfc4 => {
-                let why = "required with strength = \"pfc4\"";
-                let n = need("bond.normal_strength", b.normal_strength, why)?;
-                let s = need("bond.shear_strength", b.shear_strength, why)?;
-                check("bond.normal_strength", n, n >= 0.0, ">= 0 Pa")?;
-                check("bond.shear_strength", s, s >= 0.0, ">= 0 Pa")?;
-                let why = "only with strength = \"pfc5\"";
-                forbid("bond.tensile_strength", b.tensile_strength.is_some(), why)?;
-                forbid("bond.cohesion", b.cohesion.is_some(), why)?;
-                forbid("bond.friction_angle", b.friction_angle.is_some(), why)?;
-            }
-            StrengthName::Pfc5 => {
-                let why = "required with strength = \"pfc5\"";
-                let t = need("bond.tensile_strength", b.tensile_strength, why)?;
-                let c = need("bond.cohesion", b.cohesion, why)?;
-                let f = need("bond.friction_angle", b.friction_angle, why)?;
-                check("bond.tensile_strength", t, t >= 0.0, ">= 0 Pa")?;
-                check("bond.cohesion", c, c >= 0.0, ">= 0 Pa")?;
-                check(
-                    "bond.friction_angle",
-                    f,
-                    (0.0..90.0).contains(&f),
-                    "0 <= phi < 90 deg",
-                )?;
-                let why = "only with strength = \"pfc4\"";
-                forbid("bond.normal_strength", b.normal_strength.is_some(), why)?;
-                forbid("bond.shear_strength", b.shear_strength.is_some(), why)?;
-            }
+        check_bond_section(b, "bond")
+    }
+
+    /// The `bond` tables of the groups, the stages' included: each with `[bond]`'s other keys
+    /// makes a valid `[bond]`.
+    fn validate_group_bonds(&self) -> Result<()> {
+        let stage_groups = self
+            .stages
+            .iter()
+            .flat_map(|s| s.groups.iter().map(move |g| (Some(s.name.as_str()), g)));
+        let scene_groups = self.groups.iter().map(|g| (None, g));
+        for (stage, g) in scene_groups.chain(stage_groups) {
+            let Some(o) = &g.bond else { continue };
+            let at = match stage {
+                None => format!("group `{}`", g.name),
+                Some(s) => format!("stage `{s}`: group `{}`", g.name),
+            };
+            let Some(b) = &self.bond else {
+                bail!("{at}: `bond` needs a [bond] table, whose keys it changes");
+            };
+            check_bond_section(&b.with(o), "bond").with_context(|| at.clone())?;
         }
         Ok(())
     }

@@ -175,58 +175,7 @@ impl EngineConfig {
         let mu = self.contact.friction;
         check("contact.friction", mu, mu >= 0.0, ">= 0")?;
         if let Some(b) = &self.bond {
-            check(
-                "bond.radius_multiplier",
-                b.radius_multiplier,
-                b.radius_multiplier > 0.0,
-                "> 0",
-            )?;
-            check("bond.kn", b.kn, b.kn >= 0.0, ">= 0 Pa/m")?;
-            check("bond.ks", b.ks, b.ks >= 0.0, ">= 0 Pa/m")?;
-            check(
-                "bond.moment_factor",
-                b.moment_factor,
-                (0.0..=1.0).contains(&b.moment_factor),
-                "0 <= beta <= 1",
-            )?;
-            match b.strength {
-                BondStrength::Pfc4 {
-                    normal_strength,
-                    shear_strength,
-                } => {
-                    check(
-                        "bond.normal_strength",
-                        normal_strength,
-                        normal_strength >= 0.0,
-                        ">= 0 Pa",
-                    )?;
-                    check(
-                        "bond.shear_strength",
-                        shear_strength,
-                        shear_strength >= 0.0,
-                        ">= 0 Pa",
-                    )?;
-                }
-                BondStrength::Pfc5 {
-                    tensile_strength,
-                    cohesion,
-                    friction_angle_deg,
-                } => {
-                    check(
-                        "bond.tensile_strength",
-                        tensile_strength,
-                        tensile_strength >= 0.0,
-                        ">= 0 Pa",
-                    )?;
-                    check("bond.cohesion", cohesion, cohesion >= 0.0, ">= 0 Pa")?;
-                    check(
-                        "bond.friction_angle",
-                        friction_angle_deg,
-                        (0.0..90.0).contains(&friction_angle_deg),
-                        "0 <= phi < 90 deg",
-                    )?;
-                }
-            }
+            b.validate("bond")?;
         }
         let m = self.detection_margin;
         check("bond.gap", m, m >= 0.0, ">= 0 m")?;
@@ -243,6 +192,71 @@ impl EngineConfig {
                     format!("min {} max {}", d.min, d.max),
                     "finite corners, min < max on every axis",
                 ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl BondModel {
+    /// Checks every parameter; the error names the key (`key`.radius_multiplier, ...), the value
+    /// and the allowed range.
+    pub fn validate(&self, key: &str) -> Result<(), EngineError> {
+        check(
+            &format!("{key}.radius_multiplier"),
+            self.radius_multiplier,
+            self.radius_multiplier > 0.0,
+            "> 0",
+        )?;
+        check(&format!("{key}.kn"), self.kn, self.kn >= 0.0, ">= 0 Pa/m")?;
+        check(&format!("{key}.ks"), self.ks, self.ks >= 0.0, ">= 0 Pa/m")?;
+        check(
+            &format!("{key}.moment_factor"),
+            self.moment_factor,
+            (0.0..=1.0).contains(&self.moment_factor),
+            "0 <= beta <= 1",
+        )?;
+        match self.strength {
+            BondStrength::Pfc4 {
+                normal_strength,
+                shear_strength,
+            } => {
+                check(
+                    &format!("{key}.normal_strength"),
+                    normal_strength,
+                    normal_strength >= 0.0,
+                    ">= 0 Pa",
+                )?;
+                check(
+                    &format!("{key}.shear_strength"),
+                    shear_strength,
+                    shear_strength >= 0.0,
+                    ">= 0 Pa",
+                )?;
+            }
+            BondStrength::Pfc5 {
+                tensile_strength,
+                cohesion,
+                friction_angle_deg,
+            } => {
+                check(
+                    &format!("{key}.tensile_strength"),
+                    tensile_strength,
+                    tensile_strength >= 0.0,
+                    ">= 0 Pa",
+                )?;
+                check(
+                    &format!("{key}.cohesion"),
+                    cohesion,
+                    cohesion >= 0.0,
+                    ">= 0 Pa",
+                )?;
+                check(
+                    &format!("{key}.friction_angle"),
+                    friction_angle_deg,
+                    (0.0..90.0).contains(&friction_angle_deg),
+                    "0 <= phi < 90 deg",
+                )?;
             }
         }
         Ok(())

@@ -33,6 +33,30 @@ pub const BOND_FLAGS: u32 = HAS_BOND | INTACT | SHEAR_BREAK;
 /// step (its record, and its cross slot, are left as they are: cleared already).
 pub const CLEAN: u32 = 16;
 
+/// [`BallContact::bond_model`] of a bond with the model's parameters.
+pub const MODEL_BOND: u32 = u32::MAX;
+
+/// The parameters of every bond: the model's, and the table of bonds' own
+/// ([`BallContact::bond_model`]).
+#[derive(Debug, Clone, Copy)]
+pub struct BondModels<'a> {
+    /// The model's parameters ([`crate::config::EngineConfig::bond`]).
+    pub model: Option<&'a BondModel>,
+    /// The bonds' own parameters ([`crate::sim::State::bond_models`]).
+    pub own: &'a [BondModel],
+}
+
+impl<'a> BondModels<'a> {
+    /// The parameters of the bond of contact `c` (`None`: no bond model).
+    #[inline(always)]
+    pub fn of(&self, c: &BallContact) -> Option<&'a BondModel> {
+        match c.bond_model {
+            MODEL_BOND => self.model,
+            i => self.own.get(i as usize),
+        }
+    }
+}
+
 /// A ball–ball contact: end1 = ball `a`, end2 = ball `b` (indices, a < b). Only what changes from
 /// step to step lives here (72 bytes); the constants of its laws are in [`Coefficients`], kept in a
 /// parallel arena, and its normal force follows from the gap ([`BallContact::normal_force`]).
@@ -44,6 +68,10 @@ pub struct BallContact {
     pub b: u32,
     /// Flags ([`ACTIVE`], [`SLIP`], [`HAS_BOND`], [`INTACT`]).
     pub flags: u32,
+    /// Where the parameters of the contact's bond are: [`MODEL_BOND`], the model's
+    /// ([`crate::config::EngineConfig::bond`]), or the index of the bond's own in
+    /// [`crate::sim::State::bond_models`] (it fills the record's padding: still 72 bytes).
+    pub bond_model: u32,
     /// Unit normal n from A to B, last step [-].
     pub normal: DVec3,
     /// Gap g = d − (R_A + R_B), last step [m]; +∞ for an unbonded pair found apart (its exact gap is
@@ -60,6 +88,7 @@ impl BallContact {
             a,
             b,
             flags: 0,
+            bond_model: MODEL_BOND,
             normal: DVec3::X,
             gap: f64::INFINITY,
             fs: DVec3::ZERO,
@@ -107,9 +136,10 @@ impl BallContact {
     }
 
     /// The whole bond of this contact: its loads `slot`, its state from the flags and its radius
-    /// from the model and the balls' radii `radius` [m] ([`Bond::NONE`] without a bond).
-    pub fn bond(&self, slot: &BondSlot, model: Option<&BondModel>, radius: &[f64]) -> Bond {
-        match (self.flags & HAS_BOND != 0, model) {
+    /// from its parameters in `models` and the balls' radii `radius` [m] ([`Bond::NONE`] without a
+    /// bond).
+    pub fn bond(&self, slot: &BondSlot, models: &BondModels, radius: &[f64]) -> Bond {
+        match (self.flags & HAS_BOND != 0, models.of(self)) {
             (true, Some(m)) => slot.bond(
                 self.bond_state(),
                 m.bond_radius(radius[self.a as usize], radius[self.b as usize]),
@@ -384,6 +414,9 @@ pub struct StepParams<'a> {
     pub time: f64,
     /// Bond model, if bonds exist.
     pub bond: Option<&'a BondModel>,
+    /// The bonds' own parameters ([`crate::sim::State::bond_models`]; empty: every bond has
+    /// the model's, and the step reads no contact's [`BallContact::bond_model`]).
+    pub own_bonds: &'a [BondModel],
     /// Dashpot, if any.
     pub dashpot: Option<&'a Dashpot>,
     /// Book the dissipated energies.

@@ -6,8 +6,8 @@
 //! whatever the distance. Output order is (end1, end2) ascending, independent of the thread count.
 
 use crate::balls::{ball_friction, contact_friction, Balls};
-use crate::contacts::{BallContact, Coefficients, Tally, WallContact, HAS_BOND};
-use crate::law::bond::{Bond, BondModel, BondSlot};
+use crate::contacts::{BallContact, BondModels, Coefficients, Tally, WallContact, HAS_BOND};
+use crate::law::bond::{Bond, BondSlot};
 use crate::law::linear::{LinearModel, StiffnessConvention};
 use crate::team::Team;
 use crate::walls::Wall;
@@ -242,7 +242,7 @@ pub fn merge_ball_contacts(
     balls: &Balls,
     model: &StiffnessConvention,
     friction: f64,
-    bond_model: Option<&BondModel>,
+    bond_models: &BondModels,
     dropped_bonds: &mut Vec<(u32, u32, Bond)>,
     dropped_energy: &mut (f64, f64),
 ) -> (
@@ -301,7 +301,7 @@ pub fn merge_ball_contacts(
                         &old_coefficients[i],
                     ),
                     (&mut out, &mut bonds, &mut tallies, &mut coefficients),
-                    |c, b| dropped_bonds.push((c.a, c.b, c.bond(b, bond_model, r))),
+                    |c, b| dropped_bonds.push((c.a, c.b, c.bond(b, bond_models, r))),
                     dropped_energy,
                 );
                 i += 1;

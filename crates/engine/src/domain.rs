@@ -100,8 +100,8 @@ impl Simulation {
                 continue;
             };
             e[i] += c.strain_energy(q);
-            if let (true, Some(m)) = (c.flags & HAS_BOND != 0, &s.config.bond) {
-                e[i] += c.bond(bond, Some(m), &b.radius).strain_energy(m);
+            if let (true, Some(m)) = (c.flags & HAS_BOND != 0, s.bond_model_of(c)) {
+                e[i] += c.bond(bond, &s.bond_params(), &b.radius).strain_energy(m);
             }
         }
         for c in s.wall_contacts.iter().filter(|c| !keep[c.ball as usize]) {

@@ -23,6 +23,7 @@
 pub mod approach;
 pub mod balls;
 pub mod blocks;
+pub mod bonding;
 pub mod checkpoint;
 pub mod config;
 pub mod contacts;

@@ -12,7 +12,7 @@ use crate::contacts::{
 };
 use crate::lanes::{f64_offset, f64_stride, offsets};
 use crate::lanes::{Columns, Lanes, Real, V3};
-use crate::law::bond::{section, BondLoads, BondModel, BondSlot, BondState, Crack};
+use crate::law::bond::{section, BondLaw, BondLoads, BondModel, BondSlot, BondState, Crack};
 use crate::law::damping::Dashpot;
 use crate::law::linear::{linear_law, LinearUpdate};
 use crate::law::FrameRotation;
@@ -421,13 +421,22 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
                 }
             }
         };
-        let radius = model.bond_radius(ra, rb);
+        // The parameters: the model's, or each lane's bond's own.
+        let params = if p.own_bonds.is_empty() {
+            BondLaw::splat(model)
+        } else {
+            BondLaw::lanes(|l| {
+                let c = &contacts[group.k[l0 + l] as usize];
+                p.own_bonds.get(c.bond_model as usize).unwrap_or(model)
+            })
+        };
+        let radius = params.bond_radius(ra, rb);
         let (area, inertia) = section(radius);
         b.fs = law.rot.rotate(b.fs);
         b.mb = law.rot.rotate(b.mb);
         let dtheta = (state.wb - state.wa).scale(L::splat(p.dt));
-        b.update(model, area, inertia, n, law.ddn, law.dds, dtheta);
-        let intact = b.surely_intact(model, area, radius);
+        b.update(&params, area, inertia, n, law.ddn, law.dds, dtheta);
+        let intact = b.surely_intact(&params, area, radius);
         let fb = law.force + (n.scale(b.fn_) + b.fs);
         force = V3::select(bonded_lanes, fb, force);
         couple = Some((bonded_lanes, n.scale(b.mt) + b.mb));
@@ -497,7 +506,6 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
                     balls,
                     (ia, ib),
                     law.la.get(l) * n,
-                    model.bond_radius(g[4][j], g[5][j]),
                     p,
                     cracks,
                 )
@@ -545,10 +553,11 @@ fn check_bond(
     balls: &BallView,
     (ia, ib): (usize, usize),
     arm: DVec3,
-    radius: f64,
     p: &StepParams,
     cracks: &mut Vec<Crack>,
 ) -> bool {
+    let model = p.own_bonds.get(c.bond_model as usize).unwrap_or(model);
+    let radius = model.bond_radius(balls.r[ia], balls.r[ib]);
     let whole = bond.bond(BondState::Bonded, radius);
     let Some((mode, sigma, tau)) = whole.check_failure(model) else {
         return false;

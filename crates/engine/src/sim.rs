@@ -4,14 +4,14 @@ use crate::balls::Balls;
 use crate::blocks::{Blocks, CrossForce, ForcePass};
 use crate::config::{EngineConfig, Timestep};
 use crate::contacts::{
-    BallContact, BallView, Coefficients, Column, StepParams, Tally, WallContact, ACTIVE, HAS_BOND,
-    INTACT, PREFETCH_ARENA,
+    BallContact, BallView, BondModels, Coefficients, Column, StepParams, Tally, WallContact,
+    ACTIVE, HAS_BOND, PREFETCH_ARENA,
 };
 use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts};
 use crate::domain::RemovedBall;
 use crate::energy::Energy;
 use crate::error::{invalid, EngineError};
-use crate::law::bond::{Bond, BondSlot, Crack};
+use crate::law::bond::{Bond, BondModel, BondSlot, Crack};
 use crate::motion::MotionParams;
 use crate::pass::step_pass;
 use crate::team::Team;
@@ -40,6 +40,10 @@ pub struct State {
     /// Constants of each ball–ball contact's laws (same length as `contacts`). After changing them
     /// by hand, call [`Simulation::refresh`]: the step keeps a note of whether all are the same.
     pub coefficients: Vec<Coefficients>,
+    /// The bonds' own parameters, for the bonds whose contact names one
+    /// ([`BallContact::bond_model`]; the others have `config.bond`). Empty while every bond has the
+    /// model's; set by [`Simulation::install_bonds_with`] and [`Simulation::set_bond_models`].
+    pub bond_models: Vec<BondModel>,
     /// Ball–wall contacts, sorted by (ball, wall).
     pub wall_contacts: Vec<WallContact>,
     /// Broken bonds whose contact was deleted: (end1 index, end2 index, bond).
@@ -136,6 +140,7 @@ impl Simulation {
             bonds: Vec::new(),
             tallies: Vec::new(),
             coefficients: Vec::new(),
+            bond_models: Vec::new(),
             wall_contacts: Vec::new(),
             retired_bonds: Vec::new(),
             cracks: Vec::new(),
@@ -216,12 +221,12 @@ impl Simulation {
     /// constants.
     pub fn contacts(&self) -> impl Iterator<Item = (&BallContact, Bond, &Coefficients)> {
         let s = &self.state;
-        let (model, radius) = (s.config.bond.as_ref(), &s.balls.radius);
+        let (models, radius) = (s.bond_params(), &s.balls.radius);
         s.contacts
             .iter()
             .zip(&s.bonds)
             .zip(&s.coefficients)
-            .map(move |((c, b), k)| (c, c.bond(b, model, radius), k))
+            .map(move |((c, b), k)| (c, c.bond(b, &models, radius), k))
     }
     /// Ball–wall contacts.
     pub fn wall_contacts(&self) -> &[WallContact] {
@@ -251,13 +256,13 @@ impl Simulation {
     /// All bonds ever installed, intact or broken: (end1 index, end2 index, bond).
     pub fn bonds(&self) -> Vec<(u32, u32, Bond)> {
         let s = &self.state;
-        let (model, radius) = (s.config.bond.as_ref(), &s.balls.radius);
+        let (models, radius) = (s.bond_params(), &s.balls.radius);
         let mut v: Vec<(u32, u32, Bond)> = s
             .contacts
             .iter()
             .zip(&s.bonds)
             .filter(|(c, _)| c.flags & HAS_BOND != 0)
-            .map(|(c, b)| (c.a, c.b, c.bond(b, model, radius)))
+            .map(|(c, b)| (c.a, c.b, c.bond(b, &models, radius)))
             .chain(self.state.retired_bonds.iter().copied())
             .collect();
         v.sort_by_key(|(a, b, _)| (*a, *b));
@@ -291,65 +296,6 @@ impl Simulation {
         self.state.balls.id.iter().position(|&x| x == id)
     }
 
-    /// Installs a parallel bond on every ball–ball pair whose gap is at most `gap` [m] and that has no
-    /// bond yet (physics.md §5.3); returns the number of new bonds. Needs `config.bond`.
-    pub fn install_bonds(&mut self, gap: f64) -> Result<usize, EngineError> {
-        self.install_bonds_among(gap, None)
-    }
-
-    /// As [`Simulation::install_bonds`], on the pairs whose two balls are both `members` (one
-    /// flag a ball, by index; `None`: every ball), as PFC's `bond` command with a `range`: a tool
-    /// or a base among the balls stays unbonded from the rest.
-    pub fn install_bonds_among(
-        &mut self,
-        gap: f64,
-        members: Option<&[bool]>,
-    ) -> Result<usize, EngineError> {
-        if let Some(m) = members {
-            if m.len() != self.state.balls.len() {
-                return Err(invalid(
-                    "bond members",
-                    m.len(),
-                    &format!("one flag a ball ({} balls)", self.state.balls.len()),
-                ));
-            }
-        }
-        self.state.config.bond.ok_or_else(|| {
-            invalid(
-                "bond",
-                "missing",
-                "a [bond] model is needed to install bonds",
-            )
-        })?;
-        if !(gap.is_finite() && gap >= 0.0) {
-            return Err(invalid("bond.gap", gap, ">= 0 m"));
-        }
-        if gap > self.state.config.detection_margin {
-            self.state.config.detection_margin = gap;
-            self.rebuild();
-        }
-        let s = &mut self.state;
-        let mut count = 0;
-        for (c, b) in s.contacts.iter_mut().zip(s.bonds.iter_mut()) {
-            let (ia, ib) = (c.a as usize, c.b as usize);
-            if c.flags & HAS_BOND != 0 || members.is_some_and(|m| !(m[ia] && m[ib])) {
-                continue;
-            }
-            let (ra, rb) = (s.balls.radius[ia], s.balls.radius[ib]);
-            let g = s.balls.position[ia].distance(s.balls.position[ib]) - ra - rb;
-            if g <= gap {
-                c.flags |= HAS_BOND | INTACT;
-                // A new bond carries nothing yet; its state is in the flags, its radius R̄
-                // follows from the balls.
-                *b = BondSlot::EMPTY;
-                count += 1;
-            }
-        }
-        // Bonds stiffen the model: a fixed timestep must still be below the critical one.
-        self.choose_timestep(true)?;
-        Ok(count)
-    }
-
     /// Recomputes the contacts and the timestep after balls were moved, added or resized by hand.
     pub fn refresh(&mut self) -> Result<(), EngineError> {
         self.validate_balls()?;
@@ -359,6 +305,7 @@ impl Simulation {
             self.state.bonds.clear();
             self.state.tallies.clear();
             self.state.coefficients.clear();
+            self.state.bond_models.clear();
             self.state.wall_contacts.clear();
             self.state.retired_bonds.clear();
         }
@@ -438,7 +385,10 @@ impl Simulation {
             &s.balls,
             &s.config.contact.stiffness,
             s.config.contact.friction,
-            s.config.bond.as_ref(),
+            &BondModels {
+                model: s.config.bond.as_ref(),
+                own: &s.bond_models,
+            },
             &mut s.retired_bonds,
             &mut retired,
         );
@@ -571,6 +521,7 @@ impl Simulation {
             step: s.step,
             time: s.time,
             bond: s.config.bond.as_ref(),
+            own_bonds: &s.bond_models,
             dashpot: s.config.dashpot.as_ref(),
             track_energy: s.config.track_energy,
             shared: self.shared,

@@ -60,8 +60,10 @@ impl Simulation {
         let mut eb = 0.0;
         for ((c, b), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
             ec += c.strain_energy(q);
-            if let (true, Some(m)) = (c.flags & HAS_BOND != 0, &s.config.bond) {
-                eb += c.bond(b, Some(m), &s.balls.radius).strain_energy(m);
+            if let (true, Some(m)) = (c.flags & HAS_BOND != 0, s.bond_model_of(c)) {
+                eb += c
+                    .bond(b, &s.bond_params(), &s.balls.radius)
+                    .strain_energy(m);
             }
         }
         for c in &s.wall_contacts {

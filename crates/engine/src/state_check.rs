@@ -6,7 +6,7 @@
 //!
 //! [`Simulation::from_state`]: crate::sim::Simulation::from_state
 
-use crate::contacts::{HAS_BOND, INTACT, SHEAR_BREAK};
+use crate::contacts::{HAS_BOND, INTACT, MODEL_BOND, SHEAR_BREAK};
 use crate::sim::State;
 
 /// Checks `s`; `started` asks in addition for what a model has once it was built (a timestep
@@ -76,6 +76,17 @@ pub fn check_state(s: &State, started: bool) -> Result<(), String> {
                 "contact {k} carries a bond but there is no bond model"
             ));
         }
+        if c.bond_model != MODEL_BOND && c.bond_model as usize >= s.bond_models.len() {
+            return Err(format!(
+                "contact {k} names bond parameters {} (of {})",
+                c.bond_model,
+                s.bond_models.len()
+            ));
+        }
+    }
+    for (i, m) in s.bond_models.iter().enumerate() {
+        m.validate(&format!("bond parameters {i}"))
+            .map_err(|e| e.to_string())?;
     }
     let walls = s.walls.len();
     let mut last: Option<(u32, u32)> = None;

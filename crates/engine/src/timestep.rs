@@ -12,7 +12,7 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
     let n = s.balls.len();
     let mut kt = vec![0.0; n];
     let mut kr = vec![0.0; n];
-    let bond = s.config.bond.as_ref();
+    let bonds = s.bond_params();
     let dash = s
         .config
         .dashpot
@@ -29,8 +29,8 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
             continue;
         }
         let (mut t, mut ks_tot, mut rot) = ((q.kn + q.ks) * dash, q.ks * dash, 0.0);
-        if let (true, Some(m)) = (bonded, bond) {
-            let b = c.bond(b, Some(m), &s.balls.radius);
+        if let (true, Some(m)) = (bonded, bonds.of(c)) {
+            let b = c.bond(b, &bonds, &s.balls.radius);
             let a = b.area();
             let i = b.inertia();
             t += (m.kn + m.ks) * a;

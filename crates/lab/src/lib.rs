@@ -15,6 +15,7 @@ pub mod measure;
 pub mod observer;
 pub mod resume;
 pub mod rig;
+pub mod scatter;
 pub mod shear;
 pub mod shear_rig;
 pub mod specimen;

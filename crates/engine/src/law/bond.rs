@@ -1,6 +1,6 @@
 //! Parallel bond, Potyondy–Cundall / PFC4 `pb` and PFC5 `linearpbond` (physics.md §3).
 
-use crate::lanes::{Real, V3};
+use crate::lanes::{Lanes, Real, V3};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -26,7 +26,8 @@ pub enum BondStrength {
     },
 }
 
-/// Parameters of the parallel bond, shared by all bonds of a model.
+/// Parameters of the parallel bond: the model's, shared by its bonds, or one bond's own
+/// ([`crate::contacts::BallContact::bond_model`]).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub struct BondModel {
     /// Radius multiplier λ̄ (`pb_rad`): R̄ = λ̄·min(R_A, R_B) [-].
@@ -46,7 +47,84 @@ impl BondModel {
     /// (physics.md §3.1). A bond keeps no radius of its own: it follows the balls' radii.
     #[inline(always)]
     pub fn bond_radius<T: Real>(&self, ra: T, rb: T) -> T {
-        T::splat(self.radius_multiplier) * T::select(rb.lt(ra), rb, ra)
+        BondLaw::splat(self).bond_radius(ra, rb)
+    }
+
+    /// The PFC4 strengths (σ̄_c, τ̄_c) [Pa] the fast strength test reads; NaN for the PFC5 form
+    /// (a NaN compares false everywhere: the exact test then decides).
+    #[inline(always)]
+    fn fast_strengths(&self) -> (f64, f64) {
+        match self.strength {
+            BondStrength::Pfc4 {
+                normal_strength,
+                shear_strength,
+            } => (normal_strength, shear_strength),
+            BondStrength::Pfc5 { .. } => (f64::NAN, f64::NAN),
+        }
+    }
+}
+
+/// The parameters of [`BondModel`] that the step reads, for one bond or lanes of bonds
+/// ([`Real`]): the model's in every lane, or each lane's bond's own.
+#[derive(Debug, Clone, Copy)]
+pub struct BondLaw<T> {
+    /// Radius multiplier λ̄ (`pb_rad`) [-].
+    pub radius_multiplier: T,
+    /// Normal stiffness per unit area k̄_n (`pb_kn`) [Pa/m].
+    pub kn: T,
+    /// Shear stiffness per unit area k̄_s (`pb_ks`) [Pa/m].
+    pub ks: T,
+    /// Moment-contribution factor β̄ [-].
+    pub moment_factor: T,
+    /// PFC4 normal strength σ̄_c [Pa]; NaN under the PFC5 form.
+    pub normal_strength: T,
+    /// PFC4 shear strength τ̄_c [Pa]; NaN under the PFC5 form.
+    pub shear_strength: T,
+}
+
+impl<T: Real> BondLaw<T> {
+    /// The parameters of `model` in every lane.
+    #[inline(always)]
+    pub fn splat(model: &BondModel) -> Self {
+        let (ns, ss) = model.fast_strengths();
+        Self {
+            radius_multiplier: T::splat(model.radius_multiplier),
+            kn: T::splat(model.kn),
+            ks: T::splat(model.ks),
+            moment_factor: T::splat(model.moment_factor),
+            normal_strength: T::splat(ns),
+            shear_strength: T::splat(ss),
+        }
+    }
+
+    /// Bond radius R̄ = λ̄·min(R_A, R_B) [m] (physics.md §3.1).
+    #[inline(always)]
+    pub fn bond_radius(&self, ra: T, rb: T) -> T {
+        self.radius_multiplier * T::select(rb.lt(ra), rb, ra)
+    }
+}
+
+impl<T: Lanes> BondLaw<T> {
+    /// Lane `l` with the parameters of `model(l)`, for `l` below [`Lanes::N`].
+    #[inline(always)]
+    pub fn lanes<'a>(model: impl Fn(usize) -> &'a BondModel) -> Self {
+        let mut v = [[0.0; 8]; 6];
+        for l in 0..T::N {
+            let m = model(l);
+            let (ns, ss) = m.fast_strengths();
+            let p = [m.radius_multiplier, m.kn, m.ks, m.moment_factor, ns, ss];
+            for (col, x) in v.iter_mut().zip(p) {
+                col[l] = x;
+            }
+        }
+        Self {
+            radius_multiplier: T::load(&v[0]),
+            kn: T::load(&v[1]),
+            ks: T::load(&v[2]),
+            moment_factor: T::load(&v[3]),
+            normal_strength: T::load(&v[4]),
+            shear_strength: T::load(&v[5]),
+        }
     }
 }
 
@@ -178,7 +256,7 @@ impl<T: Real> BondLoads<T> {
     #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
-        model: &BondModel,
+        law: &BondLaw<T>,
         area: T,
         inertia: T,
         n: V3<T>,
@@ -186,7 +264,7 @@ impl<T: Real> BondLoads<T> {
         dds: V3<T>,
         dtheta: V3<T>,
     ) {
-        let (kn, ks) = (T::splat(model.kn), T::splat(model.ks));
+        let (kn, ks) = (law.kn, law.ks);
         let j = T::splat(2.0) * inertia;
         let twist = dtheta.dot(n);
         let bend = dtheta - n.scale(twist);
@@ -201,20 +279,13 @@ impl<T: Real> BondLoads<T> {
     /// squared, with a relative margin so that it never disagrees with the exact test of
     /// [`Bond::check_failure`]. Never true for the PFC5 strength (no fast path).
     #[inline(always)]
-    pub fn surely_intact(&self, model: &BondModel, area: T, radius: T) -> T::Mask {
+    pub fn surely_intact(&self, law: &BondLaw<T>, area: T, radius: T) -> T::Mask {
         const MARGIN: f64 = 1.0 - 1e-9;
-        let (ns, ss) = match model.strength {
-            BondStrength::Pfc4 {
-                normal_strength,
-                shear_strength,
-            } => (normal_strength, shear_strength),
-            // A NaN strength compares false everywhere: the exact test decides.
-            BondStrength::Pfc5 { .. } => (f64::NAN, f64::NAN),
-        };
+        let (ns, ss) = (law.normal_strength, law.shear_strength);
         let (a, r, zero, margin) = (area, radius, T::splat(0.0), T::splat(MARGIN));
-        let b = T::splat(model.moment_factor);
-        let p = (T::splat(ns) * a + self.fn_) * r;
-        let q = T::splat(ss) * a * r - T::splat(2.0) * b * self.mt.abs();
+        let b = law.moment_factor;
+        let p = (ns * a + self.fn_) * r;
+        let q = ss * a * r - T::splat(2.0) * b * self.mt.abs();
         p.gt(zero)
             & q.gt(zero)
             & (T::splat(16.0) * b * b * self.mb.dot(self.mb)).lt(p * p * margin)
@@ -301,7 +372,7 @@ impl Bond {
         };
         let (area, inertia) = section(self.radius);
         l.update(
-            model,
+            &BondLaw::splat(model),
             area,
             inertia,
             n.into(),
@@ -334,7 +405,7 @@ impl Bond {
             mt: self.mt,
             mb: self.mb.into(),
         };
-        if loads.surely_intact(model, self.area(), self.radius) {
+        if loads.surely_intact(&BondLaw::splat(model), self.area(), self.radius) {
             return None;
         }
         let (sigma, tau) = self.stresses(model);
