@@ -8,8 +8,13 @@ const BIN: &str = env!("CARGO_BIN_EXE_soildem");
 
 /// Runs `examples/NAME.toml` into a fresh directory; returns it.
 fn run(name: &str, tmp: &Path) -> PathBuf {
+    run_with(name, tmp, name, &[])
+}
+
+/// Runs `examples/NAME.toml` into `TMP/OUT` with the extra arguments `extra`; returns it.
+fn run_with(name: &str, tmp: &Path, out: &str, extra: &[&str]) -> PathBuf {
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"));
-    let out = tmp.join(name);
+    let out = tmp.join(out);
     let o = Command::new(BIN)
         .args([
             "run",
@@ -18,6 +23,7 @@ fn run(name: &str, tmp: &Path) -> PathBuf {
             "--out",
             out.to_str().unwrap(),
         ])
+        .args(extra)
         .output()
         .expect("run soildem");
     assert!(
@@ -223,4 +229,41 @@ fn trimmed_bed_keeps_the_balls_below_the_cut_and_bonds_above_the_base() {
         .all(|r| !base.contains(r["id1"].as_str()) && !base.contains(r["id2"].as_str())));
     let energy = rows(&out.join("energy.csv"));
     assert!(num(energy.last().unwrap(), "removed") > 0.0);
+}
+
+#[test]
+fn layered_bin_cracks_the_topsoil_and_keeps_the_pan() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run_with("layered_bin", tmp.path(), "one", &["--threads", "1"]);
+    let cracks = rows(&out.join("cracks.csv"));
+    assert!(cracks.len() > 10, "{} cracks", cracks.len());
+    // Each bond broke at a stress at least its strength; every one at the topsoil's, far below
+    // the pan's 500 kPa (draws of 5 ± 1.5 kPa: 20 kPa is ten deviations up).
+    for c in &cracks {
+        let at = num(
+            c,
+            if c["mode"] == "tension" {
+                "sigma"
+            } else {
+                "tau"
+            },
+        );
+        assert!(at > 0.0 && at < 2.0e4, "a crack at {at} Pa: {c:?}");
+    }
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let s = &run["intact_bond_strengths"];
+    assert_eq!(s["normal_strength"]["max"], 5.0e5, "the pan's bonds: {s}");
+    let (min, mean) = (
+        s["normal_strength"]["min"].as_f64().unwrap(),
+        s["normal_strength"]["mean"].as_f64().unwrap(),
+    );
+    assert!(min < 5.0e3 && min > 0.0 && mean > 5.0e3, "{s}");
+    assert!(s["own_parameters"].as_u64().unwrap() > 100, "{s}");
+    // The same files on two threads.
+    let two = run_with("layered_bin", tmp.path(), "two", &["--threads", "2"]);
+    for f in ["cracks.csv", "bonds.csv", "history.csv", "packing.csv"] {
+        let read = |d: &Path| std::fs::read_to_string(d.join(f)).unwrap();
+        assert!(read(&out) == read(&two), "{f} differs on two threads");
+    }
 }

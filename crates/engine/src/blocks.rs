@@ -21,7 +21,7 @@ use crate::pairs::{engaged_lanes, BlockSums, Engaged, GROUP};
 use crate::wall_lanes::{wall_lanes, WallGroup};
 use crate::walls::Wall;
 use glam::DVec3;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, AtomicUsize, Ordering};
 
 /// Smallest block [balls].
 pub const MIN_BLOCK: usize = 512;
@@ -202,6 +202,50 @@ pub fn set_vector_lanes(enabled: bool) {
     VECTOR_LANES.store(enabled, Ordering::Relaxed);
 }
 
+/// How the eight-lane path runs the approach test: `0` as the processor suits
+/// ([`gathers_suit_the_approach`]), `1` eight contacts at a time, `2` one at a time.
+static APPROACH_LANES: AtomicU8 = AtomicU8::new(0);
+
+/// Makes the eight-lane path run the approach test eight contacts at a time (`Some(true)`, with
+/// gathers), one at a time (`Some(false)`), or as the processor suits (`None`, the default).
+/// Process-wide; results are bit-identical either way (the switch exists to show that).
+pub fn set_approach_lanes(eight: Option<bool>) {
+    let v = match eight {
+        None => 0,
+        Some(true) => 1,
+        Some(false) => 2,
+    };
+    APPROACH_LANES.store(v, Ordering::Relaxed);
+}
+
+/// True when the eight-lane path runs the approach test eight contacts at a time, with vector
+/// gathers: by default on every processor but AMD's, whose gathers are slow (measured on a
+/// Zen 5, BENCHMARKS.md: one contact at a time is 2 % faster at N = 2,000 and 9 % at 200,000).
+pub fn gathers_suit_the_approach() -> bool {
+    match APPROACH_LANES.load(Ordering::Relaxed) {
+        1 => true,
+        2 => false,
+        _ => !amd(),
+    }
+}
+
+/// True on an AMD processor (asked once: CPUID traps to the hypervisor in a virtual machine).
+fn amd() -> bool {
+    static AMD: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *AMD.get_or_init(|| {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let id = std::arch::x86_64::__cpuid(0);
+            let vendor = [id.ebx, id.edx, id.ecx].map(u32::to_le_bytes).concat();
+            vendor == b"AuthenticAMD"
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    })
+}
+
 /// True when this process evaluates the contact laws eight contacts at a time: the switch is on
 /// and the processor has every extension the eight-lane code is compiled for (AVX-512 F, VL, DQ,
 /// BW and CD, BMI1, BMI2, POPCNT, LZCNT: every processor with AVX-512 since Skylake-SP). No fused
@@ -277,7 +321,13 @@ pub(crate) fn block_forces(
     {
         if eight_lanes() {
             // SAFETY: the processor has the instructions enabled for this call.
-            return unsafe { block_forces_avx512(base, job, walls, balls, p, wall_sums) };
+            return unsafe {
+                if gathers_suit_the_approach() {
+                    block_forces_avx512(base, job, walls, balls, p, wall_sums)
+                } else {
+                    block_forces_avx512_one_approach(base, job, walls, balls, p, wall_sums)
+                }
+            };
         }
         if four_lanes() {
             // SAFETY: the processor has the instructions enabled for this call.
@@ -313,15 +363,23 @@ unsafe fn block_forces_avx512(
     p: &StepParams,
     wall_sums: &mut [WallSum],
 ) -> Vec<Crack> {
-    block_forces_body::<crate::lanes::Z8>(
-        base,
-        job,
-        walls,
-        balls,
-        p,
-        wall_sums,
-        approach_avx512_checked,
-    )
+    let sort = approach_avx512_checked;
+    block_forces_body::<crate::lanes::Z8>(base, job, walls, balls, p, wall_sums, sort)
+}
+
+/// As [`block_forces_avx512`], the approach test one contact at a time (a function of its own: in
+/// one function with the other, both ran slower, measured on a Zen 5).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx512cd,bmi1,bmi2,popcnt,lzcnt")]
+unsafe fn block_forces_avx512_one_approach(
+    base: usize,
+    job: &mut ForcePass,
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+    wall_sums: &mut [WallSum],
+) -> Vec<Crack> {
+    block_forces_body::<crate::lanes::Z8>(base, job, walls, balls, p, wall_sums, approach)
 }
 
 /// [`crate::approach::approach_avx512`] for a caller compiled with `avx512f`.

@@ -42,6 +42,13 @@ fn vector_lanes_and_one_lane_are_bit_identical() {
     }
     assert!(one.bonds().len() > 100, "the pack should carry bonds");
     assert_eq!(fingerprint(&one), fingerprint(&eight));
+    // The eight-lane path's approach test both ways (where the processor has AVX-512).
+    for gathers in [true, false] {
+        soildem_engine::blocks::set_approach_lanes(Some(gathers));
+        let other = torn_pack();
+        soildem_engine::blocks::set_approach_lanes(None);
+        assert_eq!(fingerprint(&one), fingerprint(&other), "gathers {gathers}");
+    }
     assert!(
         one.crack_count() > 10,
         "bonds should break: {}",

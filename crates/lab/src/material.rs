@@ -1,9 +1,10 @@
 //! Micro-parameters of a bonded-particle material (the paper's Table 1) and their conversion to
 //! the engine's models.
 
+use crate::scatter::{scattered, StrengthScatter};
 use serde::{Deserialize, Serialize};
 use soildem_engine::{
-    BondModel, BondStrength, EngineError, LinearModel, StiffnessConvention, Wall,
+    BondModel, BondStrength, EngineError, LinearModel, Simulation, StiffnessConvention, Wall,
 };
 
 /// How the linear stiffness values are entered (physics.md §2.2, §7).
@@ -70,6 +71,11 @@ pub struct BondParams {
     pub strength: StrengthForm,
     /// Bond gap g_b [m]: ball pairs with gap ≤ g_b are bonded (physics.md §5.3).
     pub gap: f64,
+    /// Standard deviation of σ̄_c from bond to bond [Pa] (0, the paper's: every bond has
+    /// `normal_strength`; see [`crate::scatter`]).
+    pub normal_strength_sd: f64,
+    /// Standard deviation of τ̄_c, or of c̄ with `pfc5`, from bond to bond [Pa] (0: none).
+    pub shear_strength_sd: f64,
 }
 
 /// Walls' contact properties. The paper gives none (physics.md §4.1): by default walls take the
@@ -129,6 +135,8 @@ impl Default for BondParams {
             moment_factor: 1.0,
             strength: StrengthForm::Pfc4,
             gap: 1.0e-4,
+            normal_strength_sd: 0.0,
+            shear_strength_sd: 0.0,
         }
     }
 }
@@ -227,6 +235,23 @@ impl Material {
         }
     }
 
+    /// Installs the material's bonds on the pairs of `sim` within the bond gap that have none,
+    /// each with strengths of its own when the material scatters them (keyed by the model's seed
+    /// and the two balls' ids, [`crate::scatter::scattered`]); returns the number of new bonds.
+    pub fn install_bonds(&self, sim: &mut Simulation) -> Result<usize, EngineError> {
+        let sd = StrengthScatter {
+            normal: self.bond.normal_strength_sd,
+            shear: self.bond.shear_strength_sd,
+        };
+        if sd.is_none() {
+            return sim.install_bonds(self.bond.gap);
+        }
+        let (model, seed) = (self.bond_model(), sim.state.config.seed);
+        let ids = sim.balls().id.clone();
+        let mut own = |a: usize, b: usize| Some(scattered(&model, &sd, seed, ids[a], ids[b]));
+        sim.install_bonds_with(self.bond.gap, None, &mut own)
+    }
+
     /// True when the walls take the PFC5 ball–facet stiffness k_n = πRE_c (L = R), k_s = k_n/κ,
     /// from the radius R of each ball they touch: `deformability` with neither `wall.kn` nor
     /// `wall.ks` given (the engine's [`Wall::modulus_stiffness`]).
@@ -318,6 +343,8 @@ impl Material {
         nonneg("bond.ks", self.bond.ks)?;
         nonneg("bond.normal_strength", self.bond.normal_strength)?;
         nonneg("bond.shear_strength", self.bond.shear_strength)?;
+        nonneg("bond.normal_strength_sd", self.bond.normal_strength_sd)?;
+        nonneg("bond.shear_strength_sd", self.bond.shear_strength_sd)?;
         if !(0.0..90.0).contains(&self.bond.friction_angle) {
             return bad(
                 "bond.friction_angle",

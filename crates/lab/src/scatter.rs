@@ -183,4 +183,46 @@ mod tests {
             assert!(n > 0.0 && s > 0.0, "{n} {s}");
         }
     }
+
+    /// A material with scattered strengths gives each bond of a row of touching balls its own
+    /// draw (the bond of balls 2 and 3 as `scattered` draws it for their ids); without scatter the
+    /// bonds keep the model's.
+    #[test]
+    fn a_material_installs_scattered_bonds() {
+        use crate::material::Material;
+        use soildem_engine::{Balls, DVec3, EngineConfig, Simulation};
+        let row = |m: &Material| {
+            let mut balls = Balls::new();
+            for i in 0..6 {
+                balls.push(i + 1, DVec3::new(0.002 * i as f64, 0.0, 0.0), 0.001, 2600.0);
+            }
+            let cfg = EngineConfig {
+                bond: Some(m.bond_model()),
+                detection_margin: m.bond.gap,
+                seed: 9,
+                ..EngineConfig::default()
+            };
+            let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+            assert_eq!(m.install_bonds(&mut sim).unwrap(), 5);
+            sim
+        };
+        let mut m = Material::default();
+        assert!(row(&m).state.bond_models.is_empty());
+        (m.bond.normal_strength_sd, m.bond.shear_strength_sd) = (2e3, 1e3);
+        let sim = row(&m);
+        assert_eq!(sim.state.bond_models.len(), 5);
+        let c = sim
+            .state
+            .contacts
+            .iter()
+            .find(|c| (c.a, c.b) == (1, 2))
+            .unwrap();
+        let sd = StrengthScatter {
+            normal: 2e3,
+            shear: 1e3,
+        };
+        let expect = scattered(&m.bond_model(), &sd, 9, 2, 3);
+        assert_eq!(sim.state.bond_model_of(c), Some(&expect));
+        assert_ne!(expect, m.bond_model());
+    }
 }

@@ -398,7 +398,7 @@ pub fn run_shear_test_from(
         None => {
             let mut p = ShearProgress::default();
             if cfg.bond_timing == BondTiming::BeforeLoad {
-                p.bonds_installed = sim.install_bonds(mat.bond.gap)?;
+                p.bonds_installed = mat.install_bonds(&mut sim)?;
             }
             p
         }
@@ -474,7 +474,7 @@ pub fn run_shear_test_from(
             ));
         }
         if cfg.bond_timing == BondTiming::AfterLoad {
-            p.bonds_installed = sim.install_bonds(mat.bond.gap)?;
+            p.bonds_installed = mat.install_bonds(&mut sim)?;
         }
         observer.progress("consolidation", 1.0);
         observer.snapshot(&sim, "consolidation");

@@ -346,7 +346,7 @@ fn build_rig(specimen: &Specimen, cfg: &TriaxialConfig) -> Result<(TriaxialRig, 
     };
     let mut sim = Simulation::new(config, balls, walls)?;
     let bonds = match cfg.bonding {
-        BondTiming::BeforeConsolidation => sim.install_bonds(m.bond.gap)?,
+        BondTiming::BeforeConsolidation => m.install_bonds(&mut sim)?,
         _ => 0,
     };
     // The engine flags a contact active only after its first force update, so the timestep (and the
@@ -541,7 +541,7 @@ pub fn run_triaxial_test_from(
             ));
         }
         if cfg.bonding == BondTiming::AfterConsolidation {
-            p.bonds_installed = rig.sim.install_bonds(cfg.material.bond.gap)?;
+            p.bonds_installed = cfg.material.install_bonds(&mut rig.sim)?;
         }
         observer.snapshot(&rig.sim, "consolidation");
         let start = rig.cell();
