@@ -7,7 +7,7 @@
 //! [`crate::contacts::pair_geometry`]); the others, unless already cleared on an earlier step
 //! (flag [`CLEAN`]), to an [`Idle`] list, whose history is then cleared. [`approach`] takes one
 //! contact at a time; on processors with AVX-512 whose gathers are quick (all but AMD's, see
-//! [`crate::blocks::gathers_suit_the_approach`]) the step runs `approach_avx512` instead, eight
+//! [`crate::blocks::gathers_are_quick`]) the step runs `approach_avx512` instead, eight
 //! contacts at a time with the same IEEE operations, so the lists come out identical.
 
 use crate::contacts::{ball_ball_approach, BallContact, BallView, CLEAN, INTACT};

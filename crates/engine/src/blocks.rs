@@ -202,27 +202,29 @@ pub fn set_vector_lanes(enabled: bool) {
     VECTOR_LANES.store(enabled, Ordering::Relaxed);
 }
 
-/// How the eight-lane path runs the approach test: `0` as the processor suits
-/// ([`gathers_suit_the_approach`]), `1` eight contacts at a time, `2` one at a time.
-static APPROACH_LANES: AtomicU8 = AtomicU8::new(0);
+/// Whether the eight-lane path loads with the gather instruction: `0` as the processor suits
+/// ([`gathers_are_quick`]), `1` with gathers, `2` without.
+static GATHERS: AtomicU8 = AtomicU8::new(0);
 
-/// Makes the eight-lane path run the approach test eight contacts at a time (`Some(true)`, with
-/// gathers), one at a time (`Some(false)`), or as the processor suits (`None`, the default).
-/// Process-wide; results are bit-identical either way (the switch exists to show that).
-pub fn set_approach_lanes(eight: Option<bool>) {
-    let v = match eight {
+/// Makes the eight-lane path load the values of its lanes with the gather instruction and run
+/// the approach test eight contacts at a time (`Some(true)`), load them one lane at a time and run
+/// the approach test one contact at a time (`Some(false)`), or choose as the processor suits
+/// (`None`, the default). Process-wide; results are bit-identical either way (the switch exists
+/// to show that).
+pub fn set_gathers(gathers: Option<bool>) {
+    let v = match gathers {
         None => 0,
         Some(true) => 1,
         Some(false) => 2,
     };
-    APPROACH_LANES.store(v, Ordering::Relaxed);
+    GATHERS.store(v, Ordering::Relaxed);
 }
 
-/// True when the eight-lane path runs the approach test eight contacts at a time, with vector
-/// gathers: by default on every processor but AMD's, whose gathers are slow (measured on a
-/// Zen 5, BENCHMARKS.md: one contact at a time is 2 % faster at N = 2,000 and 9 % at 200,000).
-pub fn gathers_suit_the_approach() -> bool {
-    match APPROACH_LANES.load(Ordering::Relaxed) {
+/// True when the eight-lane path uses the gather instruction: by default on every processor
+/// but AMD's, whose gathers are slow (measured on a Zen 5, BENCHMARKS.md: without them the
+/// unbonded pack of 2,000 balls runs 8 % faster, the bonded one 15 %).
+pub fn gathers_are_quick() -> bool {
+    match GATHERS.load(Ordering::Relaxed) {
         1 => true,
         2 => false,
         _ => !amd(),
@@ -322,10 +324,10 @@ pub(crate) fn block_forces(
         if eight_lanes() {
             // SAFETY: the processor has the instructions enabled for this call.
             return unsafe {
-                if gathers_suit_the_approach() {
+                if gathers_are_quick() {
                     block_forces_avx512(base, job, walls, balls, p, wall_sums)
                 } else {
-                    block_forces_avx512_one_approach(base, job, walls, balls, p, wall_sums)
+                    block_forces_avx512_loads(base, job, walls, balls, p, wall_sums)
                 }
             };
         }
@@ -367,11 +369,13 @@ unsafe fn block_forces_avx512(
     block_forces_body::<crate::lanes::Z8>(base, job, walls, balls, p, wall_sums, sort)
 }
 
-/// As [`block_forces_avx512`], the approach test one contact at a time (a function of its own: in
-/// one function with the other, both ran slower, measured on a Zen 5).
+/// As [`block_forces_avx512`] without the gather instruction, for processors whose gathers are
+/// slow ([`gathers_are_quick`]): the lanes load their values one lane at a time and the approach
+/// test takes one contact at a time (a function of its own: in one function with the other, both
+/// ran slower, measured on a Zen 5).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx512cd,bmi1,bmi2,popcnt,lzcnt")]
-unsafe fn block_forces_avx512_one_approach(
+unsafe fn block_forces_avx512_loads(
     base: usize,
     job: &mut ForcePass,
     walls: &[Wall],
@@ -379,7 +383,7 @@ unsafe fn block_forces_avx512_one_approach(
     p: &StepParams,
     wall_sums: &mut [WallSum],
 ) -> Vec<Crack> {
-    block_forces_body::<crate::lanes::Z8>(base, job, walls, balls, p, wall_sums, approach)
+    block_forces_body::<crate::lanes::Z8<false>>(base, job, walls, balls, p, wall_sums, approach)
 }
 
 /// [`crate::approach::approach_avx512`] for a caller compiled with `avx512f`.

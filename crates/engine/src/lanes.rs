@@ -440,168 +440,7 @@ pub fn offsets(col: &[u32], l0: usize, n: usize, scale: usize, len: usize) -> [i
 #[cfg(target_arch = "x86_64")]
 pub use crate::lanes_avx2::{M4, Y4};
 #[cfg(target_arch = "x86_64")]
-pub use avx512::{K8, Z8};
-
-#[cfg(target_arch = "x86_64")]
-mod avx512 {
-    //! Eight lanes in one AVX-512 register. Every operation is `#[inline(always)]` and only ever
-    //! reached from code compiled with `avx512f` enabled, run on a processor that has it.
-    use super::{Lanes, Real};
-    use std::arch::x86_64::*;
-    use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
-
-    /// Eight f64 lanes.
-    #[derive(Debug, Clone, Copy)]
-    pub struct Z8(pub __m512d);
-
-    /// Eight flags.
-    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-    pub struct K8(pub __mmask8);
-
-    macro_rules! binop {
-        ($tr:ident, $f:ident, $intr:ident) => {
-            impl $tr for Z8 {
-                type Output = Z8;
-                #[inline(always)]
-                fn $f(self, o: Z8) -> Z8 {
-                    // SAFETY: see the module doc.
-                    Z8(unsafe { $intr(self.0, o.0) })
-                }
-            }
-        };
-    }
-    binop!(Add, add, _mm512_add_pd);
-    binop!(Sub, sub, _mm512_sub_pd);
-    binop!(Mul, mul, _mm512_mul_pd);
-    binop!(Div, div, _mm512_div_pd);
-
-    impl Neg for Z8 {
-        type Output = Z8;
-        #[inline(always)]
-        fn neg(self) -> Z8 {
-            // SAFETY: see the module doc. Flips the sign bit (−0 ↔ +0 as scalar negation).
-            Z8(unsafe {
-                _mm512_castsi512_pd(_mm512_xor_si512(
-                    _mm512_castpd_si512(self.0),
-                    _mm512_set1_epi64(i64::MIN),
-                ))
-            })
-        }
-    }
-
-    impl BitAnd for K8 {
-        type Output = K8;
-        #[inline(always)]
-        fn bitand(self, o: K8) -> K8 {
-            K8(self.0 & o.0)
-        }
-    }
-    impl BitOr for K8 {
-        type Output = K8;
-        #[inline(always)]
-        fn bitor(self, o: K8) -> K8 {
-            K8(self.0 | o.0)
-        }
-    }
-    impl Not for K8 {
-        type Output = K8;
-        #[inline(always)]
-        fn not(self) -> K8 {
-            K8(!self.0)
-        }
-    }
-
-    macro_rules! cmp {
-        ($f:ident, $pred:ident) => {
-            #[inline(always)]
-            fn $f(self, o: Z8) -> K8 {
-                // SAFETY: see the module doc. Ordered predicates: NaN compares false, as in Rust.
-                K8(unsafe { _mm512_cmp_pd_mask::<$pred>(self.0, o.0) })
-            }
-        };
-    }
-
-    impl Real for Z8 {
-        type Mask = K8;
-        #[inline(always)]
-        fn splat(v: f64) -> Self {
-            // SAFETY: see the module doc.
-            Z8(unsafe { _mm512_set1_pd(v) })
-        }
-        #[inline(always)]
-        fn sqrt(self) -> Self {
-            // SAFETY: see the module doc.
-            Z8(unsafe { _mm512_sqrt_pd(self.0) })
-        }
-        #[inline(always)]
-        fn abs(self) -> Self {
-            // SAFETY: see the module doc.
-            Z8(unsafe { _mm512_abs_pd(self.0) })
-        }
-        cmp!(lt, _CMP_LT_OQ);
-        cmp!(le, _CMP_LE_OQ);
-        cmp!(gt, _CMP_GT_OQ);
-        cmp!(eq, _CMP_EQ_OQ);
-        #[inline(always)]
-        fn select(m: K8, a: Self, b: Self) -> Self {
-            // SAFETY: see the module doc. Lanes whose bit is set come from `a`.
-            Z8(unsafe { _mm512_mask_blend_pd(m.0, b.0, a.0) })
-        }
-        #[inline(always)]
-        fn any(m: K8) -> bool {
-            m.0 != 0
-        }
-        #[inline(always)]
-        fn small_sin_cos(self) -> (Self, Self) {
-            super::lanes_sin_cos(self)
-        }
-    }
-
-    impl Lanes for Z8 {
-        const N: usize = 8;
-        #[inline(always)]
-        fn from_fn(f: impl Fn(usize) -> f64) -> Self {
-            // SAFETY: see the module doc.
-            Z8(unsafe { _mm512_setr_pd(f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7)) })
-        }
-        #[inline(always)]
-        fn mask_from_fn(f: impl Fn(usize) -> bool) -> K8 {
-            let mut m = 0u8;
-            for l in 0..8 {
-                m |= u8::from(f(l)) << l;
-            }
-            K8(m)
-        }
-        #[inline(always)]
-        fn get(self, l: usize) -> f64 {
-            let mut a = [0.0; 8];
-            self.write(&mut a);
-            a[l]
-        }
-        #[inline(always)]
-        fn mask_get(m: K8, l: usize) -> bool {
-            m.0 >> l & 1 != 0
-        }
-        #[inline(always)]
-        fn load(a: &[f64]) -> Self {
-            assert!(a.len() >= 8);
-            // SAFETY: see the module doc; `a` holds eight f64 (checked).
-            Z8(unsafe { _mm512_loadu_pd(a.as_ptr()) })
-        }
-        #[inline(always)]
-        fn write(self, out: &mut [f64; 8]) {
-            // SAFETY: see the module doc; `out` holds eight f64.
-            unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) }
-        }
-        #[inline(always)]
-        unsafe fn gather(base: *const f64, idx: &[i32; 8]) -> Self {
-            // SAFETY: the caller's contract, and the module doc.
-            Z8(unsafe {
-                _mm512_i32gather_pd::<8>(_mm256_loadu_si256(idx.as_ptr() as *const __m256i), base)
-            })
-        }
-    }
-}
+pub use crate::lanes_avx512::{K8, Z8};
 
 #[cfg(test)]
 mod tests {
@@ -646,12 +485,12 @@ mod tests {
         fn check() {
             let a = [0.3, -1.7, 2.5e-9, 4.0, -0.0, 1e300, 7.25, -3.5];
             let b = [1.1, 2.2, -3.3e-7, 0.5, 2.0, 1e-300, -7.25, 9.0];
-            let (za, zb) = (Z8::from_fn(|l| a[l]), Z8::from_fn(|l| b[l]));
+            let (za, zb) = (Z8::<true>::from_fn(|l| a[l]), Z8::<true>::from_fn(|l| b[l]));
             let z = (za * zb + za) / (zb - za).abs().sqrt();
             let zn = -za;
-            let zs = Z8::select(za.lt(zb) | za.eq(zb), za, zb);
+            let zs = Z8::<true>::select(za.lt(zb) | za.eq(zb), za, zb);
             let t = [1e-3, 0.2, -5e-3, -1.0, 0.0, 1e-2, 9e-3, 3.0];
-            let (s8, c8) = Z8::from_fn(|l| t[l]).small_sin_cos();
+            let (s8, c8) = Z8::<true>::from_fn(|l| t[l]).small_sin_cos();
             for l in 0..8 {
                 let s = (a[l] * b[l] + a[l]) / (b[l] - a[l]).abs().sqrt();
                 assert_eq!(z.get(l).to_bits(), s.to_bits(), "lane {l}");

@@ -202,7 +202,7 @@ impl Lanes for Y4 {
 
 /// The 4 × 4 transpose: lane j of result l is lane l of `m[j]`.
 #[inline(always)]
-fn transpose(m: [__m256d; 4]) -> [__m256d; 4] {
+pub(crate) fn transpose(m: [__m256d; 4]) -> [__m256d; 4] {
     // SAFETY: see the module doc.
     unsafe {
         let t0 = _mm256_unpacklo_pd(m[0], m[1]); // m0[0] m1[0] m0[2] m1[2]

@@ -35,6 +35,8 @@ pub mod huge;
 pub mod lanes;
 #[cfg(target_arch = "x86_64")]
 mod lanes_avx2;
+#[cfg(target_arch = "x86_64")]
+mod lanes_avx512;
 pub mod law;
 pub mod motion;
 mod motion_lanes;

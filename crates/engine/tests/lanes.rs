@@ -42,11 +42,11 @@ fn vector_lanes_and_one_lane_are_bit_identical() {
     }
     assert!(one.bonds().len() > 100, "the pack should carry bonds");
     assert_eq!(fingerprint(&one), fingerprint(&eight));
-    // The eight-lane path's approach test both ways (where the processor has AVX-512).
+    // The eight-lane path with and without gathers (where the processor has AVX-512).
     for gathers in [true, false] {
-        soildem_engine::blocks::set_approach_lanes(Some(gathers));
+        soildem_engine::blocks::set_gathers(Some(gathers));
         let other = torn_pack();
-        soildem_engine::blocks::set_approach_lanes(None);
+        soildem_engine::blocks::set_gathers(None);
         assert_eq!(fingerprint(&one), fingerprint(&other), "gathers {gathers}");
     }
     assert!(
