@@ -14,7 +14,7 @@ use crate::scene::{BondSection, Scene, StrengthName};
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use soildem_engine::{BondModel, BondStrength, Simulation};
-use soildem_lab::scatter::{scattered, StrengthScatter};
+use soildem_lab::scatter::{scattered, strengths, StrengthScatter};
 use std::collections::HashMap;
 
 /// A group's `bond` table: `[bond]`'s keys (all but `gap`, `strength` and `group`) to set for the
@@ -227,17 +227,7 @@ pub fn strength_summary(sim: &Simulation) -> serde_json::Value {
     for c in s.contacts.iter().filter(|c| c.is_bonded()) {
         let m = s.bond_model_of(c).unwrap_or(model);
         own += usize::from(c.bond_model != soildem_engine::contacts::MODEL_BOND);
-        let (n, t) = match m.strength {
-            BondStrength::Pfc4 {
-                normal_strength,
-                shear_strength,
-            } => (normal_strength, shear_strength),
-            BondStrength::Pfc5 {
-                tensile_strength,
-                cohesion,
-                ..
-            } => (tensile_strength, cohesion),
-        };
+        let (n, t) = strengths(m);
         normal.push(n);
         shear.push(t);
     }

@@ -4,7 +4,7 @@
 mod common;
 use common::{read, refused, run_scene};
 use soildem_engine::{BondModel, BondStrength};
-use soildem_lab::scatter::{scattered, StrengthScatter};
+use soildem_lab::scatter::{scattered, strengths, StrengthScatter};
 
 /// Two pairs of touching balls (1–2, and 3–4 a centimetre away), the second ball of each pulled
 /// along x at 0.1 m/s: σ̄ = k̄n V Δt = 100 Pa more each step. `BOND` ends `[bond]`, `REST`
@@ -172,12 +172,7 @@ fn scattered_strengths_break_each_bond_at_its_own() {
     let c = cracks(&out);
     assert_eq!(c.len(), 2, "{c:?}");
     for ids in [(1, 2), (3, 4)] {
-        let BondStrength::Pfc4 {
-            normal_strength, ..
-        } = scattered(&model, &sd, 11, ids.0, ids.1).strength
-        else {
-            unreachable!()
-        };
+        let (normal_strength, _) = strengths(&scattered(&model, &sd, 11, ids.0, ids.1));
         assert!(
             (normal_strength - 1e6).abs() > 1e3,
             "drawn {normal_strength}"

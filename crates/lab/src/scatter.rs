@@ -78,6 +78,22 @@ pub fn scattered(
     m
 }
 
+/// The two strengths of `model` that [`scattered`] draws [Pa]: (σ̄_c, τ̄_c) under `pfc4`, the
+/// tensile strength and the cohesion c̄ under `pfc5`.
+pub fn strengths(model: &BondModel) -> (f64, f64) {
+    match model.strength {
+        BondStrength::Pfc4 {
+            normal_strength,
+            shear_strength,
+        } => (normal_strength, shear_strength),
+        BondStrength::Pfc5 {
+            tensile_strength,
+            cohesion,
+            ..
+        } => (tensile_strength, cohesion),
+    }
+}
+
 /// SplitMix64's finaliser: a well-spread 64-bit hash.
 fn mix(x: u64) -> u64 {
     let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -100,20 +116,6 @@ mod tests {
                 shear_strength: s,
             },
             moment_factor: 1.0,
-        }
-    }
-
-    fn strengths(m: &BondModel) -> (f64, f64) {
-        match m.strength {
-            BondStrength::Pfc4 {
-                normal_strength,
-                shear_strength,
-            } => (normal_strength, shear_strength),
-            BondStrength::Pfc5 {
-                tensile_strength,
-                cohesion,
-                ..
-            } => (tensile_strength, cohesion),
         }
     }
 
