@@ -242,14 +242,20 @@ pub fn strength_summary(sim: &Simulation) -> serde_json::Value {
             "max": v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         })
     };
-    let names = match model.strength {
-        BondStrength::Pfc4 { .. } => ("normal_strength", "shear_strength"),
-        BondStrength::Pfc5 { .. } => ("tensile_strength", "cohesion"),
-    };
+    let names = strength_names(sim);
     let mut out = serde_json::json!({ "bonds": normal.len(), "own_parameters": own });
     if !normal.is_empty() {
         out[names.0] = stats(&normal);
         out[names.1] = stats(&shear);
     }
     out
+}
+
+/// The names of a bond's two strengths in the outputs: `normal_strength` and `shear_strength`,
+/// or `tensile_strength` and `cohesion` when `sim`'s bonds have the PFC5 form.
+pub fn strength_names(sim: &Simulation) -> (&'static str, &'static str) {
+    match sim.state.config.bond.map(|m| m.strength) {
+        Some(BondStrength::Pfc5 { .. }) => ("tensile_strength", "cohesion"),
+        _ => ("normal_strength", "shear_strength"),
+    }
 }

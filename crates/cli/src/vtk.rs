@@ -4,8 +4,10 @@
 //! - `balls_STEP.vtp`: one vertex per ball; point data `id`, `radius` [m], `velocity` [m/s],
 //!   `angular_velocity` [rad/s], `force` [N] (summed contact force);
 //! - `bonds_STEP.vtp` (when the scene has bonds): one line per bond between the two ball centres;
-//!   cell data `normal_force` [N] (compression +), `shear_force` [N] (|F̄s|) and `state`
-//!   (PFC `pb_state`: 3 bonded, 1 broken in tension, 2 broken in shear);
+//!   cell data `normal_force` [N] (compression +), `shear_force` [N] (|F̄s|), the bond's two
+//!   strengths [Pa] (`normal_strength` and `shear_strength`, or `tensile_strength` and `cohesion`
+//!   under `pfc5`: an intact bond's own or the model's, 0 for a broken bond) and
+//!   `state` (PFC `pb_state`: 3 bonded, 1 broken in tension, 2 broken in shear);
 //! - `walls_STEP.vtp` (when the scene has walls): one quad per wall (a plane is drawn as a square
 //!   around its point, large enough to cover the model); cell data `id`, `force` [N];
 //! - `contacts_STEP.vtp` (when the model has two balls or more, or walls): the force chains, one
@@ -19,9 +21,12 @@
 //! walls, contacts.
 //! It is kept as `series.pvd.part` during the run and renamed at a successful end.
 
+use crate::bond_rules::strength_names;
 use crate::output::rel;
 use anyhow::{Context, Result};
 use soildem_engine::{BondState, DVec3, Simulation, WallShape};
+use soildem_lab::scatter::strengths;
+use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -326,6 +331,19 @@ impl VtkSeries {
                 1,
                 bonds.iter().map(|(_, _, x)| x.fs.length()),
             );
+            // Each intact bond's strengths, its own or the model's; 0 for a broken one (it holds
+            // nothing any more).
+            let st = &sim.state;
+            let strength: HashMap<(u32, u32), (f64, f64)> = st
+                .contacts
+                .iter()
+                .filter(|c| c.is_bonded())
+                .filter_map(|c| Some(((c.a, c.b), strengths(st.bond_model_of(c)?))))
+                .collect();
+            let of = |a: &u32, b: &u32| strength.get(&(*a, *b)).copied().unwrap_or((0.0, 0.0));
+            let names = strength_names(sim);
+            array_f64(&mut s, names.0, 1, bonds.iter().map(|(a, b, _)| of(a, b).0));
+            array_f64(&mut s, names.1, 1, bonds.iter().map(|(a, b, _)| of(a, b).1));
             array_int(
                 &mut s,
                 "Int32",
