@@ -187,13 +187,21 @@ fn scattered_strengths_break_each_bond_at_its_own() {
         let start = text.find(&format!("Name=\"{name}\"")).expect(name);
         let body = &text[start..];
         let body = &body[body.find('>').unwrap() + 1..body.find("</DataArray>").unwrap()];
-        body.split_whitespace().map(|x| x.parse().unwrap()).collect()
+        body.split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect()
     };
     let drawn = |ids: (u64, u64)| strengths(&scattered(&model, &sd, 11, ids.0, ids.1));
     let at_start = array("bonds_000000000.vtp", "normal_strength");
     assert_eq!(at_start, vec![drawn((1, 2)).0, drawn((3, 4)).0]);
-    assert_eq!(array("bonds_000000000.vtp", "shear_strength"), vec![1e6, 1e6]);
-    assert_eq!(array("bonds_000030000.vtp", "normal_strength"), vec![0.0, 0.0]);
+    assert_eq!(
+        array("bonds_000000000.vtp", "shear_strength"),
+        vec![1e6, 1e6]
+    );
+    assert_eq!(
+        array("bonds_000030000.vtp", "normal_strength"),
+        vec![0.0, 0.0]
+    );
     let two = scene.replace("seed = 11", "seed = 11\nthreads = 2");
     let out2 = run_scene(tmp.path(), "t.toml", &two, "t");
     for f in ["cracks.csv", "bonds.csv", "history.csv"] {

@@ -252,6 +252,21 @@ impl Material {
         sim.install_bonds_with(self.bond.gap, None, &mut own)
     }
 
+    /// How the bonds' strengths are set, in words (for the assumptions of a run).
+    pub fn strength_text(&self) -> String {
+        let b = &self.bond;
+        if b.normal_strength_sd == 0.0 && b.shear_strength_sd == 0.0 {
+            "bond strengths: the same for every bond, as in the paper".into()
+        } else {
+            format!(
+                "bond strengths: scattered from bond to bond, standard deviations {} Pa (normal) and {} Pa \
+                 (shear or cohesion) about the means above, normal distributions truncated to positive \
+                 values, drawn by the seed and the two balls' ids",
+                b.normal_strength_sd, b.shear_strength_sd
+            )
+        }
+    }
+
     /// True when the walls take the PFC5 ball–facet stiffness k_n = πRE_c (L = R), k_s = k_n/κ,
     /// from the radius R of each ball they touch: `deformability` with neither `wall.kn` nor
     /// `wall.ks` given (the engine's [`Wall::modulus_stiffness`]).

@@ -210,7 +210,11 @@ mod tests {
         };
         let mut m = Material::default();
         assert!(row(&m).state.bond_models.is_empty());
+        assert!(m.strength_text().contains("the same for every bond"));
         (m.bond.normal_strength_sd, m.bond.shear_strength_sd) = (2e3, 1e3);
+        assert!(m
+            .strength_text()
+            .contains("deviations 2000 Pa (normal) and 1000 Pa"));
         let sim = row(&m);
         assert_eq!(sim.state.bond_models.len(), 5);
         let c = sim

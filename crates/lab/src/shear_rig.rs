@@ -647,6 +647,7 @@ fn assumptions(
         m.bond.radius_multiplier, m.bond.kn, m.bond.ks, m.bond.normal_strength, m.bond.shear_strength,
         m.bond.moment_factor
     ));
+    a.push(m.strength_text());
     a.push(format!(
         "walls (paper gives none): {}; side walls and flanges \
          friction {}; bottom plate and platen friction {} (rough plates, as a real box's serrated plates: with \

@@ -224,6 +224,7 @@ pub fn assumptions(cfg: &TriaxialConfig) -> Vec<String> {
             ),
             BondTiming::None => "bond timing: no bonds installed".to_string(),
         },
+        m.strength_text(),
         if cfg.density_scaling {
             format!(
                 "density scaling: inertial masses raised so that the fixed dt = {} s is stable (safety 0.8); valid \
