@@ -184,6 +184,16 @@ impl Scene {
 
         self.validate_contact()?;
         self.validate_bond()?;
+        // The scatter's default, printed with the resolved scene: none.
+        if let Some(b) = &mut self.bond {
+            let sd = match b.strength {
+                StrengthName::Pfc4 => [&mut b.normal_strength_sd, &mut b.shear_strength_sd],
+                StrengthName::Pfc5 => [&mut b.tensile_strength_sd, &mut b.cohesion_sd],
+            };
+            for v in sd {
+                v.get_or_insert(0.0);
+            }
+        }
         self.validate_balls()?;
         self.validate_walls()?;
         self.validate_groups()?;
