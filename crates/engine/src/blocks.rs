@@ -222,7 +222,7 @@ pub fn set_gathers(gathers: Option<bool>) {
 
 /// True when the eight-lane path uses the gather instruction: by default on every processor
 /// but AMD's, whose gathers are slow (measured on a Zen 5, BENCHMARKS.md: without them the
-/// unbonded pack of 2,000 balls runs 8 % faster, the bonded one 15 %).
+/// unbonded pack of 2,000 balls runs 10 % faster, the bonded one 18 %).
 pub fn gathers_are_quick() -> bool {
     match GATHERS.load(Ordering::Relaxed) {
         1 => true,
@@ -450,7 +450,7 @@ fn block_forces_body<L: Lanes>(
             g0,
             g1: (g0 + GROUP).min(contacts.len()),
             end,
-            bond_model: p.bond.is_some(),
+            bond_model: p.bonds.model.is_some(),
             prefetch: p.prefetch,
         };
         sort(&span, balls, &mut slot, &mut group, &mut idle);

@@ -412,11 +412,9 @@ pub struct StepParams<'a> {
     pub step: u64,
     /// Current time [s].
     pub time: f64,
-    /// Bond model, if bonds exist.
-    pub bond: Option<&'a BondModel>,
-    /// The bonds' own parameters ([`crate::sim::State::bond_models`]; empty: every bond has
-    /// the model's, and the step reads no contact's [`BallContact::bond_model`]).
-    pub own_bonds: &'a [BondModel],
+    /// The bonds' parameters: the model's, if bonds exist, and the bonds' own (an empty table:
+    /// every bond has the model's, and the step reads no contact's [`BallContact::bond_model`]).
+    pub bonds: BondModels<'a>,
     /// Dashpot, if any.
     pub dashpot: Option<&'a Dashpot>,
     /// Book the dissipated energies.

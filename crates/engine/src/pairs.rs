@@ -396,7 +396,7 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
     let mut couple = None;
     let mut loads = None;
     if BONDS && L::any(bonded_lanes) {
-        let model = p.bond.expect("bonded contact without a bond model");
+        let model = p.bonds.model.expect("bonded contact without a bond model");
         let ix = offsets(&group.k, l0, L::N, BOND_STRIDE, bonds.len());
         let bp = bonds.as_ptr() as *const f64;
         // SAFETY: the offsets address records of the bond arena (checked by `offsets`) and name
@@ -422,12 +422,13 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
             }
         };
         // The parameters: the model's, or each lane's bond's own.
-        let params = if p.own_bonds.is_empty() {
+        let params = if p.bonds.own.is_empty() {
             BondLaw::splat(model)
         } else {
             BondLaw::lanes(|l| {
-                let c = &contacts[group.k[l0 + l] as usize];
-                p.own_bonds.get(c.bond_model as usize).unwrap_or(model)
+                p.bonds
+                    .of(&contacts[group.k[l0 + l] as usize])
+                    .unwrap_or(model)
             })
         };
         let radius = params.bond_radius(ra, rb);
@@ -556,7 +557,7 @@ fn check_bond(
     p: &StepParams,
     cracks: &mut Vec<Crack>,
 ) -> bool {
-    let model = p.own_bonds.get(c.bond_model as usize).unwrap_or(model);
+    let model = p.bonds.of(c).unwrap_or(model);
     let radius = model.bond_radius(balls.r[ia], balls.r[ib]);
     let whole = bond.bond(BondState::Bonded, radius);
     let Some((mode, sigma, tau)) = whole.check_failure(model) else {

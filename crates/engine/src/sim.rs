@@ -520,8 +520,10 @@ impl Simulation {
             dt: s.dt,
             step: s.step,
             time: s.time,
-            bond: s.config.bond.as_ref(),
-            own_bonds: &s.bond_models,
+            bonds: BondModels {
+                model: s.config.bond.as_ref(),
+                own: &s.bond_models,
+            },
             dashpot: s.config.dashpot.as_ref(),
             track_energy: s.config.track_energy,
             shared: self.shared,
