@@ -129,6 +129,10 @@ pub fn wall(w: &WallEntry) -> Wall {
     // Validated: both missing only with the deformability convention.
     wall.modulus_stiffness = w.kn.is_none();
     wall.velocity = v3(w.velocity);
+    wall.angular_velocity = v3(w.angular_velocity);
+    if let Some(p) = w.pivot {
+        wall.pivot = v3(p);
+    }
     wall.servo = w.servo.as_ref().map(servo);
     wall
 }
@@ -246,6 +250,11 @@ pub fn fill_resolved(scene: &mut Scene, cfg: &EngineConfig, skin: f64, walls: &[
         b.fix_rotation.get_or_insert(b.fixed);
     }
     for (entry, wall) in scene.walls.iter_mut().zip(walls) {
+        // The pivot's default, the wall's reference point as given.
+        let origin = entry.point.or(entry.center);
+        if entry.pivot.is_none() {
+            entry.pivot = origin;
+        }
         if let (Some(s), Some(servo)) = (&mut entry.servo, &wall.servo) {
             if s.target_stress.is_some() {
                 s.area.get_or_insert(servo.area);

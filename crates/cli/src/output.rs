@@ -23,8 +23,10 @@ pub const BONDS_HEADER: &str = "step,time,id1,id2,state,fn,fs,mt,mb";
 pub const CRACKS_HEADER: &str = "step,time,id1,id2,x,y,z,mode,sigma,tau";
 /// Header of `energy.csv`: one row per output step, energies in J.
 pub const ENERGY_HEADER: &str = "step,time,kinetic,contact_strain,bond_strain,slip,local_damping,dashpot,bond_break,boundary_work,body_work,residual,removed";
-/// Header of `walls.csv`: one row per output step per wall (force of the balls on the wall [N], reference point [m]).
-pub const WALLS_HEADER: &str = "step,time,wall,fx,fy,fz,x,y,z";
+/// Header of `walls.csv`: one row per output step per wall (force of the balls on the wall [N],
+/// reference point [m], then the balls' moment on the wall about its pivot [N·m] and its unit
+/// normal, last so that the columns before them keep their places).
+pub const WALLS_HEADER: &str = "step,time,wall,fx,fy,fz,x,y,z,mx,my,mz,nx,ny,nz";
 /// Header of `removed.csv`: one row per ball removed on leaving the domain (centre [m], velocity
 /// [m/s], the energy it took [J]).
 pub const REMOVED_HEADER: &str = "step,time,id,x,y,z,vx,vy,vz,energy";
@@ -517,6 +519,8 @@ impl Writers {
                 .to_array()
                 .into_iter()
                 .chain(w.shape.origin().to_array())
+                .chain(w.moment.to_array())
+                .chain(w.shape.normal().to_array())
             {
                 buf.push(',');
                 num(buf, c);

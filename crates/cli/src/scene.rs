@@ -420,9 +420,21 @@ pub struct WallEntry {
     /// Friction coefficient μ ≥ 0 [-] (default 0).
     #[serde(default)]
     pub friction: f64,
-    /// Prescribed velocity [m/s] (default 0); with a servo only its in-plane part is used.
+    /// Prescribed velocity [m/s] of the pivot (default 0); with a servo only its in-plane part is
+    /// used.
     #[serde(deserialize_with = "three", default)]
     pub velocity: [f64; 3],
+    /// Prescribed angular velocity ω_w [rad/s] about `pivot` (default 0: the wall only
+    /// translates).
+    #[serde(deserialize_with = "three", default)]
+    pub angular_velocity: [f64; 3],
+    /// The point the wall turns about [m], moving with it (default: `point` or `center`).
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub pivot: Option<[f64; 3]>,
     /// Optional servo along the normal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub servo: Option<ServoEntry>,
@@ -651,5 +663,26 @@ mod tests {
         let w = "[[wall]]\nid = 1\nkind = \"plane\"\npoint = [0,0,0]\nnormal = [0,0,1]\nkn = 1.0\nks = 1.0\n[wall.servo]\ntarget_stress = 1e3\nmax_velocity = 0.1\n";
         let e = Scene::parse(&format!("{MIN}{w}")).unwrap_err();
         assert!(e.to_string().contains("servo.area"), "{e}");
+    }
+
+    #[test]
+    fn a_turning_wall_needs_finite_values() {
+        let w = "[[wall]]\nid = 3\nkind = \"plane\"\npoint = [0,0,0]\nnormal = [0,0,1]\nkn = 1.0\nks = 1.0\n";
+        let s = Scene::parse(&format!("{MIN}{w}angular_velocity = [0.0, 0.0, 2.0]\n")).unwrap();
+        assert_eq!(s.walls[0].angular_velocity, [0.0, 0.0, 2.0]);
+        assert_eq!(s.walls[0].pivot, None);
+        for (k, v) in [
+            ("angular_velocity", "[0.0, nan, 0.0]"),
+            ("pivot", "[inf, 0.0, 0.0]"),
+        ] {
+            let e = Scene::parse(&format!("{MIN}{w}{k} = {v}\n")).unwrap_err();
+            let e = e.to_string();
+            assert!(
+                e.contains("wall 3") && e.contains(k) && e.contains("finite"),
+                "{e}"
+            );
+        }
+        let e = Scene::parse(&format!("{MIN}{w}angular_velocity = [1.0, 2.0]\n")).unwrap_err();
+        assert!(e.to_string().contains("angular_velocity"), "{e}");
     }
 }

@@ -112,6 +112,13 @@ pub struct StageWall {
         skip_serializing_if = "Option::is_none"
     )]
     pub velocity: Option<[f64; 3]>,
+    /// New angular velocity about the wall's pivot [rad/s] (default: as before).
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub angular_velocity: Option<[f64; 3]>,
     /// A servo from the stage's start (replacing any).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub servo: Option<ServoEntry>,
@@ -214,9 +221,12 @@ pub fn validate(
                     w.id
                 );
             };
-            if let Some(v) = w.velocity {
-                if !v.iter().all(|x| x.is_finite()) {
-                    bail!("{} = {v:?} (allowed: finite vector)", wkey("velocity"));
+            for (k, v) in [
+                ("velocity", w.velocity),
+                ("angular_velocity", w.angular_velocity),
+            ] {
+                if let Some(v) = v.filter(|v| !v.iter().all(|x| x.is_finite())) {
+                    bail!("{} = {v:?} (allowed: finite vector)", wkey(k));
                 }
             }
             if w.stop_servo && w.servo.is_some() {
@@ -269,6 +279,9 @@ pub fn apply(
         let wall = &mut sim.walls_mut()[i];
         if let Some(v) = w.velocity {
             wall.velocity = DVec3::from(v);
+        }
+        if let Some(v) = w.angular_velocity {
+            wall.angular_velocity = DVec3::from(v);
         }
         if w.stop_servo {
             wall.servo = None;

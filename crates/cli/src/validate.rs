@@ -443,12 +443,14 @@ impl Scene {
                     bail!("{} = {v:?} (allowed: >= 0)", key(k));
                 }
             }
-            if !finite_vec(w.velocity) {
-                bail!(
-                    "{} = {:?} (allowed: finite vector)",
-                    key("velocity"),
-                    w.velocity
-                );
+            for (k, v) in [
+                ("velocity", Some(w.velocity)),
+                ("angular_velocity", Some(w.angular_velocity)),
+                ("pivot", w.pivot),
+            ] {
+                if let Some(v) = v.filter(|v| !finite_vec(*v)) {
+                    bail!("{} = {v:?} (allowed: finite vector)", key(k));
+                }
             }
             if let Some(s) = &w.servo {
                 check_servo(&key, s, w.kind == WallKind::Plane)?;

@@ -267,3 +267,54 @@ fn layered_bin_cracks_the_topsoil_and_keeps_the_pan() {
         assert!(read(&out) == read(&two), "{f} differs on two threads");
     }
 }
+
+#[test]
+fn tilt_table_lets_the_ball_slide_at_the_friction_angle() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("tilt_table", tmp.path());
+    let (mu, rate, dt_out) = (0.3f64, 0.05, 0.05);
+    // The tangential / normal force of the ball on the table, and the table's tilt.
+    let ratio_and_tilt = |r: &HashMap<String, String>| {
+        let f = [num(r, "fx"), num(r, "fy"), num(r, "fz")];
+        let n = [num(r, "nx"), num(r, "ny"), num(r, "nz")];
+        let fn_: f64 = f.iter().zip(&n).map(|(a, b)| a * b).sum();
+        let ft: f64 = f
+            .iter()
+            .zip(&n)
+            .map(|(a, b)| (a - fn_ * b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        (ft / fn_.abs(), n[2].acos())
+    };
+    let walls = rows(&out.join("walls.csv"));
+    let stats: Vec<(f64, f64, f64)> = walls
+        .iter()
+        .filter(|r| num(r, "fz") != 0.0)
+        .map(|r| {
+            let (q, tilt) = ratio_and_tilt(r);
+            (num(r, "time"), q, tilt)
+        })
+        .collect();
+    let highest = stats.iter().map(|s| s.1).fold(0.0, f64::max);
+    // The Coulomb limit: measured 0.3 to 3e-15.
+    assert!((highest - mu).abs() < 1e-12, "largest F_t/F_n {highest}");
+    let (t, _, tilt) = *stats
+        .iter()
+        .find(|s| s.1 >= mu * (1.0 - 1e-9))
+        .expect("the ball never slides");
+    // Sticking while tan θ < μ: the ratio follows tan θ before that (measured to 1.4e-4 from
+    // 0.5 s on: the ball's small oscillation on the shear spring).
+    for s in stats.iter().filter(|s| s.0 > 0.5 && s.0 < t - 0.5) {
+        assert!((s.1 - s.2.tan()).abs() < 5e-4, "{s:?}");
+    }
+    // Measured: 16.759° (atan μ = 16.699°, the output interval 0.143°).
+    assert!(
+        tilt >= mu.atan() - 1e-4 && tilt <= mu.atan() + rate * dt_out + 1e-4,
+        "slides at {}°",
+        tilt.to_degrees()
+    );
+    assert!((tilt - rate * t).abs() < 1e-9, "tilt {tilt} at t {t}");
+    let ball = rows(&out.join("history.csv"));
+    let y = num(ball.last().unwrap(), "y");
+    assert!(y < -0.02, "the ball did not slide down: y = {y}");
+}

@@ -738,3 +738,50 @@ fn group_modulus_sets_the_deformability_contact() {
         "{err}"
     );
 }
+
+/// A stage's `angular_velocity` starts a wall turning about its pivot (its centre) at the stage's
+/// start: walls.csv's normal stays until then and has turned by ωt at the end; a non-finite one
+/// is named.
+#[test]
+fn a_stage_starts_a_wall_turning() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = |omega: &str| {
+        format!(
+            "{}[[ball]]\nid = 1\nposition = [0.0, 0.0, 0.0099]\nradius = 0.01\ndensity = 2600.0\n\
+             [[wall]]\nid = 1\nkind = \"rectangle\"\ncenter = [0.0, 0.0, 0.0]\n\
+             normal = [0.0, 0.0, 1.0]\naxis_u = [1.0, 0.0, 0.0]\nhalf_u = 0.1\nhalf_v = 0.1\n\
+             kn = 1.0e4\nks = 5.0e3\nfriction = 0.5\n\
+             [[stage]]\nname = \"rest\"\nsteps = 100\n\
+             [[stage]]\nname = \"tilt\"\nsteps = 1000\n[[stage.wall]]\nid = 1\n\
+             angular_velocity = {omega}\n[output]\ninterval = 100\n",
+            linear_model(1e-4, "contact").replace("[0.0, 0.0, 0.0]", "[0.0, 0.0, -9.81]")
+        )
+    };
+    let out = common::run_scene(tmp.path(), "t.toml", &scene("[0.1, 0.0, 0.0]"), "o");
+    let walls = read(&out.join("walls.csv"));
+    let header: Vec<&str> = walls.lines().next().unwrap().split(',').collect();
+    let col = |row: &str, k: &str| -> f64 {
+        let i = header.iter().position(|h| *h == k).unwrap();
+        row.split(',').nth(i).unwrap().parse().unwrap()
+    };
+    let at = |step: &str| {
+        walls
+            .lines()
+            .find(|l| l.starts_with(&format!("{step},")))
+            .unwrap()
+    };
+    assert_eq!((col(at("100"), "ny"), col(at("100"), "nz")), (0.0, 1.0));
+    let end = walls.lines().last().unwrap();
+    let theta: f64 = 0.1 * 1000.0 * 1e-4;
+    assert!((col(end, "ny") + theta.sin()).abs() < 1e-12, "{end}");
+    assert!((col(end, "nz") - theta.cos()).abs() < 1e-12, "{end}");
+    assert_eq!(
+        (col(end, "x"), col(end, "y"), col(end, "z")),
+        (0.0, 0.0, 0.0)
+    );
+    let err = common::refused(tmp.path(), &scene("[0.1, nan, 0.0]"));
+    assert!(
+        err.contains("stage `tilt`, wall 1: `angular_velocity`") && err.contains("finite"),
+        "{err}"
+    );
+}

@@ -70,12 +70,15 @@ pub struct WallSum {
     pub stiffness: f64,
     /// Number of active contacts.
     pub count: u32,
+    /// Moment of those forces about the wall's pivot [N·m].
+    pub moment: DVec3,
 }
 
 impl WallSum {
     /// Adds `o` to these sums.
     pub fn add(&mut self, o: &WallSum) {
         self.force += o.force;
+        self.moment += o.moment;
         self.stiffness += o.stiffness;
         self.count += o.count;
     }
@@ -509,10 +512,12 @@ fn block_forces_body<L: Lanes>(
             f[i] -= force;
             m[i] += torque;
             if c.flags & ACTIVE != 0 {
+                let point = DVec3::new(wgroup.px[j], wgroup.py[j], wgroup.pz[j]);
                 wall_sums[c.wall as usize].add(&WallSum {
                     force,
                     stiffness: c.kn,
                     count: 1,
+                    moment: (point - walls[c.wall as usize].pivot).cross(force),
                 });
             }
         }

@@ -422,6 +422,8 @@ pub struct StepParams<'a> {
     /// The constants every ball–ball contact shares, when they all share one set (the arena of
     /// [`Coefficients`] is then not read).
     pub shared: Option<Coefficients>,
+    /// Some wall of the model turns (the wall laws then read the walls' angular velocities).
+    pub turning_walls: bool,
     /// Prefetch the contact records ahead of the one-contact approach test (the four-lane path's):
     /// only for arenas far larger than a processor's caches (see [`PREFETCH_ARENA`]). The
     /// eight-lane test always prefetches.
@@ -533,8 +535,11 @@ pub struct WallState<T: Real> {
     pub va: V3<T>,
     /// Ball angular velocity [rad/s].
     pub wa: V3<T>,
-    /// Wall velocity [m/s].
+    /// Velocity of the wall at the contact point [m/s].
     pub vw: V3<T>,
+    /// Angular velocity of the wall [rad/s]; `None` where no wall of the model turns (the contact
+    /// frame then spins with the ball alone, as it always did).
+    pub ww: Option<V3<T>>,
     /// Normal stiffness k_n [N/m].
     pub kn: T,
     /// Shear stiffness k_s [N/m].
@@ -577,7 +582,11 @@ pub fn wall_law<T: Real>(
     let vrel = s.vw - (s.va + s.wa.cross(r));
     let vn = vrel.dot(n);
     let vs = vrel - n.scale(vn);
-    let spin = T::splat(0.5) * s.wa.dot(n) * dt;
+    // The contact frame spins by the mean of the two bodies' spins about n (physics.md §3.6).
+    let spin = match s.ww {
+        Some(ww) => T::splat(0.5) * (s.wa + ww).dot(n) * dt,
+        None => T::splat(0.5) * s.wa.dot(n) * dt,
+    };
     let rotated = FrameRotation::of(n0, n, spin).rotate(s.fs);
     let fs_rot = V3::select(s.fs.is_zero(), V3::splat(0.0), rotated);
     let lin = linear_law(

@@ -346,24 +346,30 @@ impl Simulation {
         }
     }
 
-    /// (1) Walls: servo velocities from last step's forces, then translation.
+    /// (1) Walls: servo velocities from last step's forces, then translation and turn.
     fn move_walls(&mut self) {
         let dt = self.state.dt;
         for w in &mut self.state.walls {
-            w.update_velocity(dt);
-            let d = w.velocity * dt;
-            w.shape.translate(d);
-            w.displacement += d;
+            w.advance(dt);
         }
     }
 
     fn needs_rebuild(&self) -> bool {
         let s = &self.state;
+        // How far a point of a wall may have moved: its reference point's displacement, plus, for
+        // a turning wall, the angle turned times the reach (|(R − I)r| ≤ θ|r| for a turn R by θ).
         let wall_move = s
             .walls
             .iter()
             .zip(&s.reference_walls)
-            .map(|(w, r)| (w.shape.origin() - *r).length())
+            .map(|(w, r)| {
+                let d = (w.shape.origin() - *r).length();
+                if w.turned > 0.0 {
+                    d + w.turned * w.reach
+                } else {
+                    d
+                }
+            })
             .fold(0.0, f64::max);
         let d = s.max_displacement;
         d + d.max(wall_move) > s.skin
@@ -409,6 +415,7 @@ impl Simulation {
         s.retired_energy.1 += retired.1;
         s.reference_positions.clone_from(&s.balls.position);
         s.reference_walls = s.walls.iter().map(|w| w.shape.origin()).collect();
+        crate::walls::set_reach(&mut s.walls, &s.balls, extra + s.skin);
         s.max_displacement = 0.0;
         s.rebuilds += 1;
         self.blocks = Blocks::build(s.balls.len(), &s.contacts, &s.wall_contacts);
@@ -527,6 +534,7 @@ impl Simulation {
             dashpot: s.config.dashpot.as_ref(),
             track_energy: s.config.track_energy,
             shared: self.shared,
+            turning_walls: s.walls.iter().any(Wall::turns),
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
         };
         let motion = MotionParams {
@@ -562,6 +570,7 @@ impl Simulation {
         );
         for (w, sum) in s.walls.iter_mut().zip(&wall_sums) {
             w.force = sum.force;
+            w.moment = sum.moment;
             w.contact_stiffness = sum.stiffness;
             w.contact_count = sum.count;
         }
@@ -596,6 +605,9 @@ impl Simulation {
             // Work done on the walls by the balls, at the walls' velocities of this step.
             for w in &s.walls {
                 s.energy.boundary_work += -w.force.dot(w.velocity) * s.dt;
+                if w.turns() {
+                    s.energy.boundary_work += -w.moment.dot(w.angular_velocity) * s.dt;
+                }
             }
             self.check_energy_finite()?;
         }

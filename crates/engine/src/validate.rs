@@ -215,6 +215,16 @@ pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
     if !w.velocity.is_finite() {
         return Err(invalid(&key("velocity"), w.velocity, "finite"));
     }
+    if !w.angular_velocity.is_finite() {
+        return Err(invalid(
+            &key("angular_velocity"),
+            w.angular_velocity,
+            "finite",
+        ));
+    }
+    if !w.pivot.is_finite() {
+        return Err(invalid(&key("pivot"), w.pivot, "finite"));
+    }
     if let Some(s) = &mut w.servo {
         if !(s.gain_factor > 0.0 && s.gain_factor <= 1.0) {
             return Err(invalid(

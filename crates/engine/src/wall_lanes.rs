@@ -90,6 +90,8 @@ const OFF_KS: usize = f64_offset!(WallContact, ks);
 const OFF_MU: usize = f64_offset!(WallContact, mu);
 const WALL_STRIDE: usize = f64_stride!(Wall);
 const OFF_VELOCITY: usize = f64_offset!(Wall, velocity);
+const OFF_ANGULAR: usize = f64_offset!(Wall, angular_velocity);
+const OFF_PIVOT: usize = f64_offset!(Wall, pivot);
 
 /// The wall contacts `group[l0 .. l0 + L::N]` (fewer at the end of the group): their law, and the
 /// new state stored contact by contact, the force and moment in the group's columns (the caller adds
@@ -122,14 +124,15 @@ pub fn wall_lanes<L: Lanes>(
     // SAFETY: the offsets address records of the wall-contact arena, the wall array and the ball
     // arrays (checked by `offsets`); the field offsets name f64 fields of `WallContact` and `Wall`
     // (asserted at compile time), and `DVec3` is three f64 in a row.
-    let state = unsafe {
+    let cpoint = V3::new(
+        L::load(&group.px[l0..]),
+        L::load(&group.py[l0..]),
+        L::load(&group.pz[l0..]),
+    );
+    let mut state = unsafe {
         WallState::<L> {
             xa: V3::gather(xx, &ib3),
-            cp: V3::new(
-                L::load(&group.px[l0..]),
-                L::load(&group.py[l0..]),
-                L::load(&group.pz[l0..]),
-            ),
+            cp: cpoint,
             dist: L::load(&group.dist[l0..]),
             gap: L::load(&group.gap[l0..]),
             n0: V3::gather(cp.add(OFF_NORMAL), &ic),
@@ -140,12 +143,25 @@ pub fn wall_lanes<L: Lanes>(
             va: V3::gather(xv, &ib3),
             wa: V3::gather(xw, &ib3),
             vw: V3::gather(wp.add(OFF_VELOCITY), &iw),
+            ww: None,
             kn: L::gather(cp.add(OFF_KN), &ic),
             ks: L::gather(cp.add(OFF_KS), &ic),
             mu: L::gather(cp.add(OFF_MU), &ic),
             m: L::gather(balls.m.as_ptr(), &ib),
         }
     };
+    if p.turning_walls {
+        // SAFETY: as above; the offsets name f64 fields of `Wall` (asserted at compile time).
+        let (ww, pivot) = unsafe {
+            (
+                V3::gather(wp.add(OFF_ANGULAR), &iw),
+                V3::gather(wp.add(OFF_PIVOT), &iw),
+            )
+        };
+        // A point of a turning wall moves at v + ω_w × (x_C − pivot).
+        state.vw = state.vw + ww.cross(cpoint - pivot);
+        state.ww = Some(ww);
+    }
     let law = wall_law(&state, p.dt, p.dashpot, p.track_energy);
     let (mut fn_, mut slip_energy, mut work) = ([0.0; 8], [0.0; 8], [0.0; 8]);
     law.lin.fn_.write(&mut fn_);

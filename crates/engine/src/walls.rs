@@ -1,9 +1,10 @@
 //! Planar walls (physics.md §4.1) and the wall servo (§4.2).
 //!
-//! A wall is one-sided: its `normal` points into the region where balls live. Walls translate with
-//! a prescribed velocity, or with the velocity a [`Servo`] computes each step; they do not rotate.
+//! A wall is one-sided: its `normal` points into the region where balls live. Walls move as rigid
+//! bodies: they translate with a prescribed velocity (or the velocity a [`Servo`] computes each
+//! step) and turn with a prescribed angular velocity about a pivot that moves with them.
 
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 /// Geometry of a wall.
@@ -52,6 +53,52 @@ impl WallShape {
         match self {
             WallShape::Plane { point, .. } => *point += d,
             WallShape::Rectangle { center, .. } => *center += d,
+        }
+    }
+
+    /// Turns the wall by the rotation `q` about `pivot` [m]: its reference point, normal and axis
+    /// u. The normal and u are made unit and orthogonal again, so that no drift builds up over
+    /// many small turns.
+    pub fn rotate(&mut self, q: DQuat, pivot: DVec3) {
+        let turn = |p: &mut DVec3| *p = pivot + q * (*p - pivot);
+        match self {
+            WallShape::Plane { point, normal } => {
+                turn(point);
+                *normal = (q * *normal).normalize();
+            }
+            WallShape::Rectangle {
+                center,
+                normal,
+                axis_u,
+                ..
+            } => {
+                turn(center);
+                *normal = (q * *normal).normalize();
+                let u = q * *axis_u;
+                *axis_u = (u - u.dot(*normal) * *normal).normalize();
+            }
+        }
+    }
+
+    /// The corners of a rectangle [m]; `None` for an infinite plane.
+    pub fn corners(&self) -> Option<[DVec3; 4]> {
+        match *self {
+            WallShape::Plane { .. } => None,
+            WallShape::Rectangle {
+                center,
+                normal,
+                axis_u,
+                half_u,
+                half_v,
+            } => {
+                let (u, v) = (half_u * axis_u, half_v * normal.cross(axis_u));
+                Some([
+                    center - u - v,
+                    center + u - v,
+                    center + u + v,
+                    center - u + v,
+                ])
+            }
         }
     }
 
@@ -159,8 +206,15 @@ pub struct Wall {
     pub modulus_stiffness: bool,
     /// Friction coefficient μ of ball–wall contacts [-].
     pub friction: f64,
-    /// Prescribed velocity [m/s]; with a servo, only its components in the wall plane are used.
+    /// Prescribed velocity of the pivot [m/s]; with a servo, only its components in the wall plane
+    /// are used.
     pub velocity: DVec3,
+    /// Prescribed angular velocity ω_w about the pivot [rad/s] (default 0: the wall only
+    /// translates). A point p of the wall moves at `velocity` + ω_w × (p − `pivot`).
+    pub angular_velocity: DVec3,
+    /// The point the wall turns about [m]; it moves with `velocity`. Default: the wall's reference
+    /// point (the plane's point, the rectangle's centre).
+    pub pivot: DVec3,
     /// Optional servo acting along the normal.
     pub servo: Option<Servo>,
     /// Force exerted by the balls on the wall, summed over its contacts, last step [N].
@@ -169,8 +223,16 @@ pub struct Wall {
     pub contact_stiffness: f64,
     /// Number of the wall's active contacts, last step.
     pub contact_count: u32,
-    /// Displacement since the start of the run [m].
+    /// Moment about the pivot of the forces the balls exert on the wall, last step [N·m].
+    pub moment: DVec3,
+    /// Displacement of the pivot since the start of the run [m].
     pub displacement: DVec3,
+    /// Angle turned since the last neighbour rebuild, the sum of |ω_w|Δt [rad] (bookkeeping of
+    /// the engine: with [`Wall::reach`] it bounds how far a point of the wall has moved).
+    pub turned: f64,
+    /// Largest distance from the pivot of a point of the wall that a ball may touch before the
+    /// next neighbour rebuild, set at each rebuild of a turning wall [m] (bookkeeping).
+    pub reach: f64,
 }
 
 impl Wall {
@@ -184,11 +246,48 @@ impl Wall {
             modulus_stiffness: false,
             friction,
             velocity: DVec3::ZERO,
+            angular_velocity: DVec3::ZERO,
+            pivot: shape.origin(),
             servo: None,
             force: DVec3::ZERO,
             contact_stiffness: 0.0,
             contact_count: 0,
+            moment: DVec3::ZERO,
             displacement: DVec3::ZERO,
+            turned: 0.0,
+            reach: 0.0,
+        }
+    }
+
+    /// True when the wall turns (a non-zero angular velocity).
+    #[inline]
+    pub fn turns(&self) -> bool {
+        self.angular_velocity != DVec3::ZERO
+    }
+
+    /// Velocity of the wall's point `p` [m/s]: v + ω_w × (p − pivot).
+    #[inline]
+    pub fn velocity_at(&self, p: DVec3) -> DVec3 {
+        if self.turns() {
+            self.velocity + self.angular_velocity.cross(p - self.pivot)
+        } else {
+            self.velocity
+        }
+    }
+
+    /// (1) of the cycle for this wall: the servo's velocity, then the translation by v·Δt and the
+    /// turn by ω_w·Δt about the (moved) pivot [s].
+    pub fn advance(&mut self, dt: f64) {
+        self.update_velocity(dt);
+        let d = self.velocity * dt;
+        self.shape.translate(d);
+        self.pivot += d;
+        self.displacement += d;
+        if self.turns() {
+            let angle = self.angular_velocity * dt;
+            self.shape
+                .rotate(DQuat::from_scaled_axis(angle), self.pivot);
+            self.turned += angle.length();
         }
     }
 
@@ -205,5 +304,27 @@ impl Wall {
             let speed = servo.speed(self.normal_force(), self.contact_stiffness, dt);
             self.velocity = tangential + speed * n;
         }
+    }
+}
+
+/// Sets each wall's [`Wall::reach`] for the coming neighbour list and restarts its
+/// [`Wall::turned`]: the largest distance from the pivot of a point the balls may touch (a
+/// rectangle's corners; for a plane, the balls' centres plus their radius and `extra` [m], the
+/// detection margin and the skin), plus the distance from the pivot to the reference point, whose
+/// displacement the rebuild test measures.
+pub(crate) fn set_reach(walls: &mut [Wall], balls: &crate::balls::Balls, extra: f64) {
+    for w in walls {
+        w.turned = 0.0;
+        let pivot = w.pivot;
+        let far = match w.shape.corners() {
+            Some(c) => c.iter().map(|p| (*p - pivot).length()).fold(0.0, f64::max),
+            None => balls
+                .position
+                .iter()
+                .zip(&balls.radius)
+                .map(|(x, r)| (*x - pivot).length() + r + extra)
+                .fold(0.0, f64::max),
+        };
+        w.reach = far + (w.shape.origin() - pivot).length();
     }
 }
