@@ -398,6 +398,12 @@ impl VtkSeries {
                 3,
                 walls.iter().flat_map(|w| w.force.to_array()),
             );
+            array_f64(
+                &mut s,
+                "moment",
+                3,
+                walls.iter().flat_map(|w| w.moment.to_array()),
+            );
             s.push_str("</CellData>\n");
             points(&mut s, &pts);
             cells(&mut s, "Polys", 4, nw, 0..(4 * nw) as i64);
