@@ -24,7 +24,7 @@
 use crate::bond_rules::strength_names;
 use crate::output::rel;
 use anyhow::{Context, Result};
-use soildem_engine::{BondState, DVec3, Simulation, WallShape};
+use soildem_engine::{BondState, DVec3, Simulation};
 use soildem_lab::scatter::strengths;
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -373,20 +373,14 @@ impl VtkSeries {
             let nw = walls.len();
             let mut pts = Vec::with_capacity(4 * nw);
             for w in walls {
-                let (c, u, v) = match w.shape {
-                    WallShape::Plane { point, normal } => {
-                        let (u, v) = plane_axes(normal);
-                        (point, u * self.plane_half, v * self.plane_half)
-                    }
-                    WallShape::Rectangle {
-                        center,
-                        normal,
-                        axis_u,
-                        half_u,
-                        half_v,
-                    } => (center, axis_u * half_u, normal.cross(axis_u) * half_v),
-                };
-                pts.extend([c - u - v, c + u - v, c + u + v, c - u + v]);
+                let corners = w.shape.corners().unwrap_or_else(|| {
+                    // A plane: a square around its point.
+                    let (c, n) = (w.shape.origin(), w.shape.normal());
+                    let (u, v) = plane_axes(n);
+                    let (u, v) = (u * self.plane_half, v * self.plane_half);
+                    [c - u - v, c + u - v, c + u + v, c - u + v]
+                });
+                pts.extend(corners);
             }
             let mut s = String::new();
             header(&mut s, 4 * nw, 0, 0, nw);
