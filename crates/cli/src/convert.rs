@@ -114,14 +114,21 @@ pub fn wall(w: &WallEntry) -> Wall {
     let shape = match w.kind {
         WallKind::Plane => WallShape::Plane {
             point: v3(w.point.unwrap_or_default()),
-            normal: v3(w.normal),
+            normal: v3(w.normal.unwrap_or_default()),
         },
         WallKind::Rectangle => WallShape::Rectangle {
             center: v3(w.center.unwrap_or_default()),
-            normal: v3(w.normal),
+            normal: v3(w.normal.unwrap_or_default()),
             axis_u: v3(w.axis_u.unwrap_or_default()),
             half_u: w.half_u.unwrap_or(0.0),
             half_v: w.half_v.unwrap_or(0.0),
+        },
+        WallKind::Cylinder => WallShape::Cylinder {
+            center: v3(w.center.unwrap_or_default()),
+            axis: v3(w.axis.unwrap_or_default()),
+            radius: w.radius.unwrap_or(0.0),
+            half_length: w.half_length.unwrap_or(0.0),
+            inside: w.inside.unwrap_or(true),
         },
     };
     let (kn, ks) = (w.kn.unwrap_or(0.0), w.ks.unwrap_or(0.0));
@@ -254,6 +261,9 @@ pub fn fill_resolved(scene: &mut Scene, cfg: &EngineConfig, skin: f64, walls: &[
         let origin = entry.point.or(entry.center);
         if entry.pivot.is_none() {
             entry.pivot = origin;
+        }
+        if entry.kind == WallKind::Cylinder {
+            entry.inside.get_or_insert(true);
         }
         if let (Some(s), Some(servo)) = (&mut entry.servo, &wall.servo) {
             if s.target_stress.is_some() {

@@ -369,6 +369,8 @@ pub enum WallKind {
     Plane,
     /// Finite rectangle: `center`, `normal`, `axis_u`, `half_u`, `half_v`.
     Rectangle,
+    /// Open cylindrical tube: `center`, `axis`, `radius`, `half_length`, `inside`.
+    Cylinder,
 }
 
 /// One `[[wall]]`.
@@ -386,9 +388,13 @@ pub struct WallEntry {
         skip_serializing_if = "Option::is_none"
     )]
     pub point: Option<[f64; 3]>,
-    /// Normal towards the balls [-], normalised on input.
-    #[serde(deserialize_with = "three")]
-    pub normal: [f64; 3],
+    /// Normal towards the balls [-], normalised on input (`plane`, `rectangle`).
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub normal: Option<[f64; 3]>,
     /// Centre [m] (`rectangle`).
     #[serde(
         deserialize_with = "three_opt",
@@ -409,6 +415,22 @@ pub struct WallEntry {
     /// Half size along v = n × u [m] (`rectangle`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub half_v: Option<f64>,
+    /// Direction of the axis [-] (`cylinder`), normalised on input.
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub axis: Option<[f64; 3]>,
+    /// Radius [m] (`cylinder`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Half length along the axis [m] (`cylinder`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_length: Option<f64>,
+    /// The balls are inside the tube (`cylinder`; default true: a drum or a cell; false: a post).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inside: Option<bool>,
     /// Normal stiffness of ball–wall contacts k_n ≥ 0 [N/m]; required, except with the
     /// `deformability` convention, where a wall without `kn` and `ks` takes k_n = πR·E* (L = R).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -684,5 +706,43 @@ mod tests {
         }
         let e = Scene::parse(&format!("{MIN}{w}angular_velocity = [1.0, 2.0]\n")).unwrap_err();
         assert!(e.to_string().contains("angular_velocity"), "{e}");
+    }
+
+    #[test]
+    fn a_cylinder_takes_its_own_keys() {
+        let c = "[[wall]]\nid = 2\nkind = \"cylinder\"\ncenter = [0,0,0]\naxis = [0,0,2]\nradius = 0.1\nhalf_length = 0.2\nkn = 1.0\nks = 1.0\n";
+        let s = Scene::parse(&format!("{MIN}{c}")).unwrap();
+        assert_eq!(
+            (s.walls[0].kind, s.walls[0].inside),
+            (WallKind::Cylinder, None)
+        );
+        let bad = [
+            (c.replace("radius = 0.1\n", ""), "`radius` is missing"),
+            (
+                c.replace("radius = 0.1", "radius = -0.1"),
+                "`radius` = -0.1",
+            ),
+            (c.replace("axis = [0,0,2]", "axis = [0,0,0]"), "`axis`"),
+            (format!("{c}normal = [0,0,1]\n"), "`normal` is not allowed"),
+            (
+                format!("{c}[wall.servo]\ntarget_force = 1.0\nmax_velocity = 0.1\n"),
+                "`servo` is not allowed",
+            ),
+        ];
+        for (text, want) in bad {
+            let e = Scene::parse(&format!("{MIN}{text}"))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("wall 2") && e.contains(want), "{want}: {e}");
+        }
+        let plane = "[[wall]]\nid = 4\nkind = \"plane\"\npoint = [0,0,0]\nkn = 1.0\nks = 1.0\n";
+        let e = Scene::parse(&format!("{MIN}{plane}"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("wall 4: `normal` is missing"), "{e}");
+        let e = Scene::parse(&format!("{MIN}{plane}normal = [0,0,1]\nradius = 1.0\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`radius` is not allowed"), "{e}");
     }
 }

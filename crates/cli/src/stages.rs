@@ -7,7 +7,7 @@
 
 use crate::bond_rules::{BondOverride, BondRules};
 use crate::groups::{GroupEntry, Members};
-use crate::scene::{three_opt, ConventionName, ServoEntry};
+use crate::scene::{three_opt, ConventionName, ServoEntry, WallKind};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use soildem_engine::{DVec3, Simulation};
@@ -128,13 +128,13 @@ pub struct StageWall {
     pub stop_servo: bool,
 }
 
-/// Checks the stages of a scene that has `walls` (ids), `groups` (names) and a `[bond]` table or
+/// Checks the stages of a scene that has `walls` (ids and kinds), `groups` (names) and a `[bond]` table or
 /// not (`bonds`); `length_given`: `simulation.steps` or `duration` is given (not allowed with
 /// stages, whose lengths make the run's); `convention`: the scene's (which of the balls' own
 /// stiffnesses its groups may set).
 pub fn validate(
     stages: &[StageEntry],
-    walls: &[(u64, bool)],
+    walls: &[(u64, WallKind)],
     groups: &[&str],
     bonds: bool,
     length_given: bool,
@@ -214,7 +214,7 @@ pub fn validate(
         }
         for w in &s.walls {
             let wkey = |k: &str| format!("stage `{}`, wall {}: `{k}`", s.name, w.id);
-            let Some(&(_, plane)) = walls.iter().find(|(id, _)| *id == w.id) else {
+            let Some(&(_, kind)) = walls.iter().find(|(id, _)| *id == w.id) else {
                 bail!(
                     "stage `{}`: wall id {} is not a [[wall]] of the scene",
                     s.name,
@@ -240,7 +240,14 @@ pub fn validate(
                 );
             }
             if let Some(servo) = &w.servo {
-                crate::validate::check_servo(&wkey, servo, plane)?;
+                if kind == WallKind::Cylinder {
+                    bail!(
+                        "{} is not allowed on a cylinder (a servo moves a flat wall along its \
+                         normal)",
+                        wkey("servo")
+                    );
+                }
+                crate::validate::check_servo(&wkey, servo, kind == WallKind::Plane)?;
             }
         }
         for g in &s.groups {

@@ -199,11 +199,7 @@ impl Scene {
         self.validate_groups()?;
         self.validate_group_bonds()?;
         crate::measurements::validate(&self.measures)?;
-        let walls: Vec<(u64, bool)> = self
-            .walls
-            .iter()
-            .map(|w| (w.id, w.kind == WallKind::Plane))
-            .collect();
+        let walls: Vec<(u64, WallKind)> = self.walls.iter().map(|w| (w.id, w.kind)).collect();
         let groups: Vec<&str> = self.groups.iter().map(|g| g.name.as_str()).collect();
         crate::stages::validate(
             &self.stages,
@@ -381,44 +377,84 @@ impl Scene {
                 }
                 Ok(())
             };
-            nonzero("normal", w.normal)?;
             let missing = |k: &str, kind: &str| {
                 format!("{} is missing (required for kind = \"{kind}\")", key(k))
             };
             let extra =
                 |k: &str, kind: &str| format!("{} is not allowed for kind = \"{kind}\"", key(k));
+            // The keys of the other kinds, given or not.
+            let given = [
+                ("point", w.point.is_some()),
+                ("normal", w.normal.is_some()),
+                ("center", w.center.is_some()),
+                ("axis_u", w.axis_u.is_some()),
+                ("half_u", w.half_u.is_some()),
+                ("half_v", w.half_v.is_some()),
+                ("axis", w.axis.is_some()),
+                ("radius", w.radius.is_some()),
+                ("half_length", w.half_length.is_some()),
+                ("inside", w.inside.is_some()),
+            ];
+            let only = |kind: &str, keys: &[&str]| -> Result<()> {
+                match given.iter().find(|(k, g)| *g && !keys.contains(k)) {
+                    Some((k, _)) => bail!(extra(k, kind)),
+                    None => Ok(()),
+                }
+            };
+            let center = |kind: &str| -> Result<()> {
+                let c = w.center.with_context(|| missing("center", kind))?;
+                if !finite_vec(c) {
+                    bail!("{} = {:?} (allowed: finite)", key("center"), c);
+                }
+                Ok(())
+            };
+            let positive = |k: &str, v: Option<f64>, kind: &str| -> Result<()> {
+                let v = v.with_context(|| missing(k, kind))?;
+                if !(v.is_finite() && v > 0.0) {
+                    bail!("{} = {v:?} (allowed: > 0 m)", key(k));
+                }
+                Ok(())
+            };
             match w.kind {
                 WallKind::Plane => {
+                    only("plane", &["point", "normal"])?;
+                    nonzero(
+                        "normal",
+                        w.normal.with_context(|| missing("normal", "plane"))?,
+                    )?;
                     let p = w.point.with_context(|| missing("point", "plane"))?;
                     if !finite_vec(p) {
                         bail!("{} = {:?} (allowed: finite)", key("point"), p);
                     }
-                    for (k, present) in [
-                        ("center", w.center.is_some()),
-                        ("axis_u", w.axis_u.is_some()),
-                        ("half_u", w.half_u.is_some()),
-                        ("half_v", w.half_v.is_some()),
-                    ] {
-                        if present {
-                            bail!(extra(k, "plane"));
-                        }
-                    }
                 }
                 WallKind::Rectangle => {
-                    let c = w.center.with_context(|| missing("center", "rectangle"))?;
-                    if !finite_vec(c) {
-                        bail!("{} = {:?} (allowed: finite)", key("center"), c);
-                    }
+                    only(
+                        "rectangle",
+                        &["center", "normal", "axis_u", "half_u", "half_v"],
+                    )?;
+                    let n = w.normal.with_context(|| missing("normal", "rectangle"))?;
+                    nonzero("normal", n)?;
+                    center("rectangle")?;
                     let u = w.axis_u.with_context(|| missing("axis_u", "rectangle"))?;
                     nonzero("axis_u", u)?;
-                    for (k, v) in [("half_u", w.half_u), ("half_v", w.half_v)] {
-                        let v = v.with_context(|| missing(k, "rectangle"))?;
-                        if !(v.is_finite() && v > 0.0) {
-                            bail!("{} = {v:?} (allowed: > 0 m)", key(k));
-                        }
-                    }
-                    if w.point.is_some() {
-                        bail!(extra("point", "rectangle"));
+                    positive("half_u", w.half_u, "rectangle")?;
+                    positive("half_v", w.half_v, "rectangle")?;
+                }
+                WallKind::Cylinder => {
+                    only(
+                        "cylinder",
+                        &["center", "axis", "radius", "half_length", "inside"],
+                    )?;
+                    center("cylinder")?;
+                    nonzero("axis", w.axis.with_context(|| missing("axis", "cylinder"))?)?;
+                    positive("radius", w.radius, "cylinder")?;
+                    positive("half_length", w.half_length, "cylinder")?;
+                    if w.servo.is_some() {
+                        bail!(
+                            "{} is not allowed for kind = \"cylinder\" (a servo moves a flat \
+                             wall along its normal)",
+                            key("servo")
+                        );
                     }
                 }
             }

@@ -24,7 +24,7 @@
 use crate::bond_rules::strength_names;
 use crate::output::rel;
 use anyhow::{Context, Result};
-use soildem_engine::{BondState, DVec3, Simulation};
+use soildem_engine::{BondState, DVec3, Simulation, WallShape};
 use soildem_lab::scatter::strengths;
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -370,37 +370,45 @@ impl VtkSeries {
 
         let walls = sim.walls();
         if !walls.is_empty() {
-            let nw = walls.len();
-            let mut pts = Vec::with_capacity(4 * nw);
+            // Each wall as quads (a cylinder as CYLINDER_SIDES of them), each quad the wall's
+            // cell data.
+            let mut pts = Vec::with_capacity(4 * walls.len());
+            let mut owner = Vec::with_capacity(walls.len());
             for w in walls {
-                let corners = w.shape.corners().unwrap_or_else(|| {
-                    // A plane: a square around its point.
-                    let (c, n) = (w.shape.origin(), w.shape.normal());
-                    let (u, v) = plane_axes(n);
-                    let (u, v) = (u * self.plane_half, v * self.plane_half);
-                    [c - u - v, c + u - v, c + u + v, c - u + v]
-                });
-                pts.extend(corners);
+                let quads = match (w.shape.corners(), w.shape) {
+                    (Some(c), _) => vec![c],
+                    (None, WallShape::Cylinder { .. }) => cylinder_quads(&w.shape),
+                    (None, _) => {
+                        // A plane: a square around its point.
+                        let (c, n) = (w.shape.origin(), w.shape.normal());
+                        let (u, v) = plane_axes(n);
+                        let (u, v) = (u * self.plane_half, v * self.plane_half);
+                        vec![[c - u - v, c + u - v, c + u + v, c - u + v]]
+                    }
+                };
+                owner.extend(std::iter::repeat_n(w, quads.len()));
+                pts.extend(quads.into_iter().flatten());
             }
+            let nq = owner.len();
             let mut s = String::new();
-            header(&mut s, 4 * nw, 0, 0, nw);
+            header(&mut s, 4 * nq, 0, 0, nq);
             s.push_str("<CellData Scalars=\"id\" Vectors=\"force\">\n");
-            array_int(&mut s, "Int64", "id", walls.iter().map(|w| w.id as i64));
+            array_int(&mut s, "Int64", "id", owner.iter().map(|w| w.id as i64));
             array_f64(
                 &mut s,
                 "force",
                 3,
-                walls.iter().flat_map(|w| w.force.to_array()),
+                owner.iter().flat_map(|w| w.force.to_array()),
             );
             array_f64(
                 &mut s,
                 "moment",
                 3,
-                walls.iter().flat_map(|w| w.moment.to_array()),
+                owner.iter().flat_map(|w| w.moment.to_array()),
             );
             s.push_str("</CellData>\n");
             points(&mut s, &pts);
-            cells(&mut s, "Polys", 4, nw, 0..(4 * nw) as i64);
+            cells(&mut s, "Polys", 4, nq, 0..(4 * nq) as i64);
             footer(&mut s);
             self.save(format!("walls_{step:09}.vtp"), &s, time, 2, "walls")?;
         }
@@ -453,4 +461,33 @@ impl VtkSeries {
         files.extend(self.files);
         Ok((vec![(part, pvd)], files))
     }
+}
+
+/// Quads drawn round a cylinder's side [-].
+const CYLINDER_SIDES: usize = 32;
+
+/// The side of a cylinder as [`CYLINDER_SIDES`] quads from end to end.
+fn cylinder_quads(shape: &WallShape) -> Vec<[DVec3; 4]> {
+    let WallShape::Cylinder {
+        center,
+        axis,
+        radius,
+        half_length,
+        ..
+    } = *shape
+    else {
+        return Vec::new();
+    };
+    let (u, v) = plane_axes(axis);
+    let rim = |k: usize| {
+        let a = 2.0 * std::f64::consts::PI * k as f64 / CYLINDER_SIDES as f64;
+        center + radius * (a.cos() * u + a.sin() * v)
+    };
+    let h = half_length * axis;
+    (0..CYLINDER_SIDES)
+        .map(|k| {
+            let (p, q) = (rim(k), rim(k + 1));
+            [p - h, q - h, q + h, p + h]
+        })
+        .collect()
 }

@@ -318,3 +318,27 @@ fn tilt_table_lets_the_ball_slide_at_the_friction_angle() {
     let y = num(ball.last().unwrap(), "y");
     assert!(y < -0.02, "the ball did not slide down: y = {y}");
 }
+
+#[test]
+fn drum_carries_the_ball_to_the_friction_angle() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("drum", tmp.path());
+    let (mu, rc, g) = (0.3f64, 0.1, 9.81);
+    let ball = rows(&out.join("history.csv"));
+    let last = ball.last().unwrap();
+    let theta = num(last, "y").atan2(-num(last, "z"));
+    // Measured: 1.3e-9 rad off atan μ.
+    assert!((theta - mu.atan()).abs() < 1e-7, "θ = {theta}");
+    let w = last_wall(&out, "1");
+    let m = 2600.0 * 4.0 / 3.0 * std::f64::consts::PI * 1e-6;
+    assert!((num(&w, "fz") + m * g).abs() < 1e-7 * m * g, "{w:?}");
+    let torque = -m * g * rc * mu.atan().sin();
+    assert!((num(&w, "mx") / torque - 1.0).abs() < 1e-6, "{w:?}");
+    // The drum's axis in the normal's columns; drawn as 32 quads.
+    assert_eq!(
+        (num(&w, "nx"), num(&w, "ny"), num(&w, "nz")),
+        (1.0, 0.0, 0.0)
+    );
+    let vtk = std::fs::read_to_string(out.join("vtk/walls_000160000.vtp")).unwrap();
+    assert!(vtk.contains("NumberOfPolys=\"32\""), "{}", &vtk[..300]);
+}

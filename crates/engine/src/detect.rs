@@ -380,10 +380,9 @@ pub fn wall_contacts(
         for i in ch * CHUNK..((ch + 1) * CHUNK).min(n) {
             let reach = r[i] + extra;
             for (w, wall) in walls.iter().enumerate() {
-                // Far above the wall's plane, the wall is out of reach (the closest point is no
-                // nearer than the plane; the margin keeps rounding from deciding).
-                let h = (x[i] - wall.shape.origin()).dot(wall.shape.normal());
-                if h > 1.001 * reach + 1e-9 {
+                // Far above a flat wall's plane, the wall is out of reach (the closest point is
+                // no nearer than the plane).
+                if !wall.shape.may_reach(x[i], reach) {
                     continue;
                 }
                 if let Some((cp, _)) = wall.shape.closest_point(x[i]) {

@@ -206,6 +206,30 @@ pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
                 }
             }
         }
+        WallShape::Cylinder {
+            center,
+            axis,
+            radius,
+            half_length,
+            ..
+        } => {
+            if !center.is_finite() {
+                return Err(invalid(&key("center"), *center, "finite"));
+            }
+            *axis = unit(*axis, "axis")?;
+            for (k, v) in [("radius", *radius), ("half_length", *half_length)] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(invalid(&key(k), v, "> 0 m"));
+                }
+            }
+            if w.servo.is_some() {
+                return Err(invalid(
+                    &key("servo"),
+                    "a servo",
+                    "none on a cylinder (a servo moves a flat wall along its normal)",
+                ));
+            }
+        }
     }
     for (k, v) in [("kn", w.kn), ("ks", w.ks), ("friction", w.friction)] {
         if !(v.is_finite() && v >= 0.0) {

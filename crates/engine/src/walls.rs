@@ -30,21 +30,41 @@ pub enum WallShape {
         /// Half size along v = n × u [m].
         half_v: f64,
     },
+    /// Open cylindrical tube (no end caps) about an axis: a drum, a cell or a trough with the balls
+    /// `inside`, a post or a shaft with them outside.
+    Cylinder {
+        /// Centre of the axis segment [m].
+        center: DVec3,
+        /// Unit direction of the axis [-].
+        axis: DVec3,
+        /// Radius [m].
+        radius: f64,
+        /// Half length along the axis [m].
+        half_length: f64,
+        /// The balls are inside the tube (its active side faces the axis).
+        inside: bool,
+    },
 }
 
 impl WallShape {
-    /// Unit normal towards the active side.
+    /// Unit normal towards the active side; a cylinder's axis (its surface has no one normal).
     pub fn normal(&self) -> DVec3 {
         match *self {
             WallShape::Plane { normal, .. } | WallShape::Rectangle { normal, .. } => normal,
+            WallShape::Cylinder { axis, .. } => axis,
         }
+    }
+
+    /// True for the flat shapes (plane, rectangle), whose normal is the surface's everywhere.
+    pub fn is_flat(&self) -> bool {
+        !matches!(self, WallShape::Cylinder { .. })
     }
 
     /// Reference point (plane point or rectangle centre) [m].
     pub fn origin(&self) -> DVec3 {
         match *self {
             WallShape::Plane { point, .. } => point,
-            WallShape::Rectangle { center, .. } => center,
+            WallShape::Rectangle { center, .. } | WallShape::Cylinder { center, .. } => center,
         }
     }
 
@@ -52,7 +72,9 @@ impl WallShape {
     pub fn translate(&mut self, d: DVec3) {
         match self {
             WallShape::Plane { point, .. } => *point += d,
-            WallShape::Rectangle { center, .. } => *center += d,
+            WallShape::Rectangle { center, .. } | WallShape::Cylinder { center, .. } => {
+                *center += d
+            }
         }
     }
 
@@ -77,13 +99,33 @@ impl WallShape {
                 let u = q * *axis_u;
                 *axis_u = (u - u.dot(*normal) * *normal).normalize();
             }
+            WallShape::Cylinder { center, axis, .. } => {
+                turn(center);
+                *axis = (q * *axis).normalize();
+            }
+        }
+    }
+
+    /// The largest distance from `p` of a point of the wall [m]; `None` for an infinite plane.
+    pub fn farthest_from(&self, p: DVec3) -> Option<f64> {
+        match *self {
+            WallShape::Plane { .. } => None,
+            WallShape::Rectangle { .. } => self
+                .corners()
+                .map(|c| c.iter().map(|q| (*q - p).length()).fold(0.0, f64::max)),
+            WallShape::Cylinder {
+                center,
+                radius,
+                half_length,
+                ..
+            } => Some((center - p).length() + radius.hypot(half_length)),
         }
     }
 
     /// The corners of a rectangle [m]; `None` for an infinite plane.
     pub fn corners(&self) -> Option<[DVec3; 4]> {
         match *self {
-            WallShape::Plane { .. } => None,
+            WallShape::Plane { .. } | WallShape::Cylinder { .. } => None,
             WallShape::Rectangle {
                 center,
                 normal,
@@ -105,7 +147,7 @@ impl WallShape {
     /// Area of a rectangle, 4·half_u·half_v [m²]; `None` for an infinite plane.
     pub fn area(&self) -> Option<f64> {
         match *self {
-            WallShape::Plane { .. } => None,
+            WallShape::Plane { .. } | WallShape::Cylinder { .. } => None,
             WallShape::Rectangle { half_u, half_v, .. } => Some(4.0 * half_u * half_v),
         }
     }
@@ -136,6 +178,41 @@ impl WallShape {
                 let v = r.dot(axis_v).clamp(-half_v, half_v);
                 Some((center + u * axis_u + v * axis_v, h))
             }
+            WallShape::Cylinder {
+                center,
+                axis,
+                radius,
+                half_length,
+                inside,
+            } => {
+                // The nearest point of the tube: the ball's position along the axis (clamped to
+                // the tube's length) and the radius in the ball's direction from the axis.
+                let r = x - center;
+                let a = r.dot(axis);
+                let radial = r - a * axis;
+                let d = radial.length();
+                let h = if inside { radius - d } else { d - radius };
+                if h <= 0.0 || d == 0.0 {
+                    // Behind the wall, or on the axis (no direction to the wall).
+                    return None;
+                }
+                let a = a.clamp(-half_length, half_length);
+                Some((center + a * axis + radial * (radius / d), h))
+            }
+        }
+    }
+
+    /// False when `x` [m] is certainly farther than `reach` [m] from every point of the wall (a
+    /// quick test before [`WallShape::closest_point`]; a flat wall is out of reach far on its
+    /// active side, a margin keeping rounding from deciding).
+    #[inline]
+    pub fn may_reach(&self, x: DVec3, reach: f64) -> bool {
+        if self.is_flat() {
+            // (A NaN distance may reach: it fails later, naming the ball.)
+            let h = (x - self.origin()).dot(self.normal());
+            h.partial_cmp(&(1.001 * reach + 1e-9)) != Some(std::cmp::Ordering::Greater)
+        } else {
+            true
         }
     }
 }
@@ -308,16 +385,16 @@ impl Wall {
 }
 
 /// Sets each wall's [`Wall::reach`] for the coming neighbour list and restarts its
-/// [`Wall::turned`]: the largest distance from the pivot of a point the balls may touch (a
-/// rectangle's corners; for a plane, the balls' centres plus their radius and `extra` [m], the
+/// [`Wall::turned`]: the largest distance from the pivot of a point the balls may touch (of the
+/// rectangle or cylinder; for a plane, the balls' centres plus their radius and `extra` [m], the
 /// detection margin and the skin), plus the distance from the pivot to the reference point, whose
 /// displacement the rebuild test measures.
 pub(crate) fn set_reach(walls: &mut [Wall], balls: &crate::balls::Balls, extra: f64) {
     for w in walls {
         w.turned = 0.0;
         let pivot = w.pivot;
-        let far = match w.shape.corners() {
-            Some(c) => c.iter().map(|p| (*p - pivot).length()).fold(0.0, f64::max),
+        let far = match w.shape.farthest_from(pivot) {
+            Some(far) => far,
             None => balls
                 .position
                 .iter()
