@@ -1,6 +1,7 @@
-//! Planar walls (physics.md §4.1) and the wall servo (§4.2).
+//! Walls (physics.md §4.1): planes, rectangles and open cylinders; and the wall servo (§4.2).
 //!
-//! A wall is one-sided: its `normal` points into the region where balls live. Walls move as rigid
+//! A wall is one-sided: a flat wall's `normal` points into the region where balls live, a
+//! cylinder holds them inside or outside. Walls move as rigid
 //! bodies: they translate with a prescribed velocity (or the velocity a [`Servo`] computes each
 //! step) and turn with a prescribed angular velocity about a pivot that moves with them.
 
@@ -60,7 +61,7 @@ impl WallShape {
         !matches!(self, WallShape::Cylinder { .. })
     }
 
-    /// Reference point (plane point or rectangle centre) [m].
+    /// Reference point (plane point, rectangle centre, the middle of a cylinder's axis) [m].
     pub fn origin(&self) -> DVec3 {
         match *self {
             WallShape::Plane { point, .. } => point,
@@ -79,8 +80,8 @@ impl WallShape {
     }
 
     /// Turns the wall by the rotation `q` about `pivot` [m]: its reference point, normal and axis
-    /// u. The normal and u are made unit and orthogonal again, so that no drift builds up over
-    /// many small turns.
+    /// u (a cylinder's axis). They are made unit and orthogonal again, so that no drift builds up
+    /// over many small turns.
     pub fn rotate(&mut self, q: DQuat, pivot: DVec3) {
         let turn = |p: &mut DVec3| *p = pivot + q * (*p - pivot);
         match self {
@@ -122,7 +123,7 @@ impl WallShape {
         }
     }
 
-    /// The corners of a rectangle [m]; `None` for an infinite plane.
+    /// The corners of a rectangle [m]; `None` for a plane or a cylinder.
     pub fn corners(&self) -> Option<[DVec3; 4]> {
         match *self {
             WallShape::Plane { .. } | WallShape::Cylinder { .. } => None,
@@ -144,7 +145,7 @@ impl WallShape {
         }
     }
 
-    /// Area of a rectangle, 4·half_u·half_v [m²]; `None` for an infinite plane.
+    /// Area of a rectangle, 4·half_u·half_v [m²]; `None` for a plane or a cylinder.
     pub fn area(&self) -> Option<f64> {
         match *self {
             WallShape::Plane { .. } | WallShape::Cylinder { .. } => None,
