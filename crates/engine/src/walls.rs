@@ -291,7 +291,8 @@ pub struct Wall {
     /// translates). A point p of the wall moves at `velocity` + ω_w × (p − `pivot`).
     pub angular_velocity: DVec3,
     /// The point the wall turns about [m]; it moves with `velocity`. Default: the wall's reference
-    /// point (the plane's point, the rectangle's centre).
+    /// point (the plane's point, the rectangle's or cylinder's centre). Moved by hand during a
+    /// run, it needs [`crate::Simulation::refresh`] (the rebuild test measures turns from it).
     pub pivot: DVec3,
     /// Optional servo acting along the normal.
     pub servo: Option<Servo>,
