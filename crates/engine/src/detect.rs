@@ -492,7 +492,7 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
         /// The wall search finds exactly the balls whose closest point on a wall is within reach,
-        /// however far from or close to the walls' planes and edges they lie.
+        /// however far from or close to the walls' planes, edges and tubes they lie.
         #[test]
         fn wall_search_finds_exactly_the_balls_within_reach(
             balls in prop::collection::vec(
@@ -515,6 +515,32 @@ mod tests {
                         axis_u: DVec3::X,
                         half_u: 0.015,
                         half_v: 0.01,
+                    },
+                    1e5,
+                    5e4,
+                    0.5,
+                ),
+                Wall::new(
+                    3,
+                    WallShape::Cylinder {
+                        center: DVec3::new(0.025, 0.015, 0.005),
+                        axis: DVec3::new(0.0, 1.0, 0.2).normalize(),
+                        radius: 0.012,
+                        half_length: 0.02,
+                        inside: true,
+                    },
+                    1e5,
+                    5e4,
+                    0.5,
+                ),
+                Wall::new(
+                    4,
+                    WallShape::Cylinder {
+                        center: DVec3::new(0.03, 0.01, 0.0),
+                        axis: DVec3::Z,
+                        radius: 0.005,
+                        half_length: 0.01,
+                        inside: false,
                     },
                     1e5,
                     5e4,

@@ -407,3 +407,51 @@ pub(crate) fn set_reach(walls: &mut [Wall], balls: &crate::balls::Balls, extra: 
         w.reach = far + (w.shape.origin() - pivot).length();
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        /// A cylinder's nearest point lies on the tube, on the ball's active side, and no point of
+        /// the tube (sampled on a grid round it and along it) is nearer.
+        #[test]
+        fn a_cylinder_s_nearest_point_is_on_the_tube_and_nearest(
+            (x, y, z) in (-0.3..0.3f64, -0.3..0.3f64, -0.3..0.3f64),
+            inside in any::<bool>(),
+        ) {
+            let (center, axis) = (DVec3::new(0.01, -0.02, 0.03), DVec3::new(1.0, 2.0, -0.5).normalize());
+            let (radius, half_length) = (0.1, 0.15);
+            let tube = WallShape::Cylinder { center, axis, radius, half_length, inside };
+            let p = DVec3::new(x, y, z);
+            let r = p - center;
+            let d = (r - r.dot(axis) * axis).length();
+            let signed = if inside { radius - d } else { d - radius };
+            match tube.closest_point(p) {
+                None => prop_assert!(signed <= 0.0, "{}", signed),
+                Some((cp, h)) => {
+                    prop_assert!(h > 0.0 && (h - signed).abs() < 1e-15, "{} {}", h, signed);
+                    let q = cp - center;
+                    let radial = (q - q.dot(axis) * axis).length();
+                    prop_assert!((radial - radius).abs() < 1e-12);
+                    prop_assert!(q.dot(axis).abs() <= half_length + 1e-12);
+                    let (u, v) = {
+                        let u = axis.any_orthonormal_vector();
+                        (u, axis.cross(u))
+                    };
+                    let best = (cp - p).length();
+                    for i in 0..48 {
+                        let a = std::f64::consts::TAU * i as f64 / 48.0;
+                        for j in 0..=20 {
+                            let t = -half_length + 2.0 * half_length * j as f64 / 20.0;
+                            let s = center + t * axis + radius * (a.cos() * u + a.sin() * v);
+                            prop_assert!((s - p).length() >= best - 1e-12);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
