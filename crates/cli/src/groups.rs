@@ -5,7 +5,8 @@
 //!
 //! A group selects the balls of the model (the `[[ball]]` entries and the packing) whose id is in
 //! `ids` (when given) and whose centre lies in every range given (`x`, `y`, `z`: closed intervals
-//! [m]), as the model stands at the start. Groups are applied in the order of the file, each setting
+//! [m]; `cylinder`, `sphere`: within or beyond a distance of a line or a point), as the model
+//! stands at the start. Groups are applied in the order of the file, each setting
 //! only the keys it gives, so a later group overrides an earlier one on the balls they share.
 
 use crate::bond_rules::BondOverride;
@@ -34,6 +35,12 @@ pub struct GroupEntry {
     /// Centres with z_min ≤ z ≤ z_max [m] (default: any z).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub z: Option<[f64; 2]>,
+    /// Centres within (or, with `inside = false`, beyond) a distance of a line (default: any).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cylinder: Option<CylinderRange>,
+    /// Centres within (or beyond) a distance of a point (default: any).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sphere: Option<SphereRange>,
     /// Sets the velocity [m/s] (default: left as it is).
     #[serde(
         deserialize_with = "three_opt",
@@ -96,6 +103,44 @@ pub struct GroupEntry {
     pub bond: Option<BondOverride>,
 }
 
+/// A group's `cylinder` range: the centres whose distance from the line through `center` along
+/// `axis` is at most `radius` (`inside`, the default) or more than it (a specimen cut round by
+/// deleting the balls outside it).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderRange {
+    /// A point of the axis [m].
+    #[serde(deserialize_with = "crate::scene::three")]
+    pub center: [f64; 3],
+    /// Direction of the axis (non-zero; any length) [-].
+    #[serde(deserialize_with = "crate::scene::three")]
+    pub axis: [f64; 3],
+    /// Radius [m].
+    pub radius: f64,
+    /// The centres inside (true, default) or outside.
+    #[serde(default = "yes")]
+    pub inside: bool,
+}
+
+/// A group's `sphere` range: the centres within `radius` of `center` (`inside`, the default) or
+/// beyond it.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SphereRange {
+    /// Centre [m].
+    #[serde(deserialize_with = "crate::scene::three")]
+    pub center: [f64; 3],
+    /// Radius [m].
+    pub radius: f64,
+    /// The centres inside (true, default) or outside.
+    #[serde(default = "yes")]
+    pub inside: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
 impl GroupEntry {
     fn key(&self, k: &str) -> String {
         format!("group `{}`: `{k}`", self.name)
@@ -114,9 +159,44 @@ impl GroupEntry {
         }
         if selection && self.selects_nothing() {
             bail!(
-                "group `{}` selects nothing: give `ids` and/or ranges `x`, `y`, `z` = [min, max] (m)",
+                "group `{}` selects nothing: give `ids` and/or ranges `x`, `y`, `z` = [min, max] \
+                 (m), `cylinder` or `sphere`",
                 self.name
             );
+        }
+        let finite = |v: &[f64; 3]| v.iter().all(|x| x.is_finite());
+        let radius = |k: &str, r: f64| -> Result<()> {
+            if !(r.is_finite() && r > 0.0) {
+                bail!("{} = {r:?} (allowed: > 0 m)", self.key(k));
+            }
+            Ok(())
+        };
+        if let Some(c) = &self.cylinder {
+            if !finite(&c.center) {
+                bail!(
+                    "{} = {:?} (allowed: finite)",
+                    self.key("cylinder.center"),
+                    c.center
+                );
+            }
+            if !finite(&c.axis) || c.axis.iter().all(|x| *x == 0.0) {
+                bail!(
+                    "{} = {:?} (allowed: finite non-zero vector)",
+                    self.key("cylinder.axis"),
+                    c.axis
+                );
+            }
+            radius("cylinder.radius", c.radius)?;
+        }
+        if let Some(s) = &self.sphere {
+            if !finite(&s.center) {
+                bail!(
+                    "{} = {:?} (allowed: finite)",
+                    self.key("sphere.center"),
+                    s.center
+                );
+            }
+            radius("sphere.radius", s.radius)?;
         }
         for (k, r) in [("x", self.x), ("y", self.y), ("z", self.z)] {
             if let Some([lo, hi]) = r {
@@ -169,10 +249,18 @@ impl GroupEntry {
     /// `ids` as a set).
     fn selects(&self, ids: Option<&HashSet<u64>>, id: u64, x: DVec3) -> bool {
         let within = |r: Option<[f64; 2]>, v: f64| r.is_none_or(|[lo, hi]| lo <= v && v <= hi);
+        let in_cylinder = |c: &CylinderRange| {
+            let (a, r) = (DVec3::from(c.axis).normalize(), x - DVec3::from(c.center));
+            ((r - r.dot(a) * a).length() <= c.radius) == c.inside
+        };
+        let in_sphere =
+            |s: &SphereRange| (x.distance(DVec3::from(s.center)) <= s.radius) == s.inside;
         ids.is_none_or(|ids| ids.contains(&id))
             && within(self.x, x.x)
             && within(self.y, x.y)
             && within(self.z, x.z)
+            && self.cylinder.as_ref().is_none_or(in_cylinder)
+            && self.sphere.as_ref().is_none_or(in_sphere)
     }
 }
 
@@ -280,10 +368,16 @@ pub fn apply(groups: &[GroupEntry], balls: &mut Balls) -> Result<Vec<Members>> {
 }
 
 impl GroupEntry {
-    /// True when the entry gives no selection of its own (`ids`, `x`, `y`, `z`): in a stage, it
-    /// then names a `[[group]]` of the scene, whose balls were chosen at the start.
+    /// True when the entry gives no selection of its own (`ids`, `x`, `y`, `z`, `cylinder`,
+    /// `sphere`): in a stage, it then names a `[[group]]` of the scene, whose balls were chosen
+    /// at the start.
     pub fn selects_nothing(&self) -> bool {
-        self.ids.is_none() && self.x.is_none() && self.y.is_none() && self.z.is_none()
+        self.ids.is_none()
+            && self.x.is_none()
+            && self.y.is_none()
+            && self.z.is_none()
+            && self.cylinder.is_none()
+            && self.sphere.is_none()
     }
 
     /// The indices of the balls of `balls` the entry selects (see [`apply`] for the errors).
