@@ -266,7 +266,8 @@ pub fn fill_resolved(scene: &mut Scene, cfg: &EngineConfig, skin: f64, walls: &[
             entry.inside.get_or_insert(true);
         }
         if let (Some(s), Some(servo)) = (&mut entry.servo, &wall.servo) {
-            if s.target_stress.is_some() {
+            // (A cylinder's stress acts on its side area, taken anew each step.)
+            if s.target_stress.is_some() && entry.kind != WallKind::Cylinder {
                 s.area.get_or_insert(servo.area);
             }
         }

@@ -9,7 +9,7 @@ use crate::measurements::{Spheres, MEASUREMENTS_HEADER};
 use crate::staged::{rename, Staged};
 use crate::vtk::VtkSeries;
 use anyhow::{Context, Result};
-use soildem_engine::{Crack, RemovedBall, Simulation};
+use soildem_engine::{Crack, RemovedBall, Simulation, WallShape};
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -24,9 +24,10 @@ pub const CRACKS_HEADER: &str = "step,time,id1,id2,x,y,z,mode,sigma,tau";
 /// Header of `energy.csv`: one row per output step, energies in J.
 pub const ENERGY_HEADER: &str = "step,time,kinetic,contact_strain,bond_strain,slip,local_damping,dashpot,bond_break,boundary_work,body_work,residual,removed";
 /// Header of `walls.csv`: one row per output step per wall (force of the balls on the wall [N],
-/// reference point [m], then the balls' moment on the wall about its pivot [N·m] and its unit
-/// normal, last so that the columns before them keep their places).
-pub const WALLS_HEADER: &str = "step,time,wall,fx,fy,fz,x,y,z,mx,my,mz,nx,ny,nz";
+/// reference point [m], then the balls' moment on the wall about its pivot [N·m], its unit
+/// normal (a cylinder's axis) and a cylinder's radius [m] (0 for flat walls), last so that the
+/// columns before them keep their places).
+pub const WALLS_HEADER: &str = "step,time,wall,fx,fy,fz,x,y,z,mx,my,mz,nx,ny,nz,radius";
 /// Header of `removed.csv`: one row per ball removed on leaving the domain (centre [m], velocity
 /// [m/s], the energy it took [J]).
 pub const REMOVED_HEADER: &str = "step,time,id,x,y,z,vx,vy,vz,energy";
@@ -521,6 +522,10 @@ impl Writers {
                 .chain(w.shape.origin().to_array())
                 .chain(w.moment.to_array())
                 .chain(w.shape.normal().to_array())
+                .chain([match w.shape {
+                    WallShape::Cylinder { radius, .. } => radius,
+                    _ => 0.0,
+                }])
             {
                 buf.push(',');
                 num(buf, c);

@@ -725,8 +725,8 @@ mod tests {
             (c.replace("axis = [0,0,2]", "axis = [0,0,0]"), "`axis`"),
             (format!("{c}normal = [0,0,1]\n"), "`normal` is not allowed"),
             (
-                format!("{c}[wall.servo]\ntarget_force = 1.0\nmax_velocity = 0.1\n"),
-                "`servo` is not allowed",
+                format!("{c}[wall.servo]\ntarget_stress = 1.0\nmax_velocity = 0.1\narea = 1.0\n"),
+                "`servo.area` is not used on a cylinder",
             ),
         ];
         for (text, want) in bad {

@@ -240,14 +240,7 @@ pub fn validate(
                 );
             }
             if let Some(servo) = &w.servo {
-                if kind == WallKind::Cylinder {
-                    bail!(
-                        "{} is not allowed on a cylinder (a servo moves a flat wall along its \
-                         normal)",
-                        wkey("servo")
-                    );
-                }
-                crate::validate::check_servo(&wkey, servo, kind == WallKind::Plane)?;
+                crate::validate::check_servo(&wkey, servo, kind)?;
             }
         }
         for g in &s.groups {

@@ -449,13 +449,6 @@ impl Scene {
                     nonzero("axis", w.axis.with_context(|| missing("axis", "cylinder"))?)?;
                     positive("radius", w.radius, "cylinder")?;
                     positive("half_length", w.half_length, "cylinder")?;
-                    if w.servo.is_some() {
-                        bail!(
-                            "{} is not allowed for kind = \"cylinder\" (a servo moves a flat \
-                             wall along its normal)",
-                            key("servo")
-                        );
-                    }
                 }
             }
             let modulus = self.contact.convention() == ConventionName::Deformability;
@@ -489,7 +482,7 @@ impl Scene {
                 }
             }
             if let Some(s) = &w.servo {
-                check_servo(&key, s, w.kind == WallKind::Plane)?;
+                check_servo(&key, s, w.kind)?;
             }
         }
         Ok(())
@@ -498,7 +491,7 @@ impl Scene {
 
 /// Checks a servo entry; `key` names its keys (`wall 3: `servo.gain_factor``), `plane`: the wall
 /// is an infinite plane (a target stress then needs an area).
-pub fn check_servo(key: &dyn Fn(&str) -> String, s: &ServoEntry, plane: bool) -> Result<()> {
+pub fn check_servo(key: &dyn Fn(&str) -> String, s: &ServoEntry, kind: WallKind) -> Result<()> {
     match (s.target_stress, s.target_force) {
         (Some(_), Some(_)) => bail!(
             "{}: give either `target_stress` or `target_force`, not both",
@@ -540,9 +533,16 @@ pub fn check_servo(key: &dyn Fn(&str) -> String, s: &ServoEntry, plane: bool) ->
             key("servo.area")
         );
     }
-    if s.target_stress.is_some() && s.area.is_none() && plane {
+    if s.target_stress.is_some() && s.area.is_none() && kind == WallKind::Plane {
         bail!(
             "{} is missing (required for a plane wall with a target stress)",
+            key("servo.area")
+        );
+    }
+    if s.area.is_some() && kind == WallKind::Cylinder {
+        bail!(
+            "{} is not used on a cylinder (its target stress acts on its side area 2πR·2L, \
+             which changes with the radius)",
             key("servo.area")
         );
     }

@@ -72,6 +72,8 @@ pub struct WallSum {
     pub count: u32,
     /// Moment of those forces about the wall's pivot [N·m].
     pub moment: DVec3,
+    /// A cylinder's: those forces along the outward radius at each contact point [N].
+    pub radial: f64,
 }
 
 impl WallSum {
@@ -79,6 +81,7 @@ impl WallSum {
     pub fn add(&mut self, o: &WallSum) {
         self.force += o.force;
         self.moment += o.moment;
+        self.radial += o.radial;
         self.stiffness += o.stiffness;
         self.count += o.count;
     }
@@ -513,11 +516,13 @@ fn block_forces_body<L: Lanes>(
             m[i] += torque;
             if c.flags & ACTIVE != 0 {
                 let point = DVec3::new(wgroup.px[j], wgroup.py[j], wgroup.pz[j]);
+                let wall = &walls[c.wall as usize];
                 wall_sums[c.wall as usize].add(&WallSum {
                     force,
                     stiffness: c.kn,
                     count: 1,
-                    moment: (point - walls[c.wall as usize].pivot).cross(force),
+                    moment: (point - wall.pivot).cross(force),
+                    radial: wall.shape.outward(point).map_or(0.0, |o| force.dot(o)),
                 });
             }
         }

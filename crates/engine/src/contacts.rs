@@ -424,6 +424,8 @@ pub struct StepParams<'a> {
     pub shared: Option<Coefficients>,
     /// Some wall of the model turns (the wall laws then read the walls' angular velocities).
     pub turning_walls: bool,
+    /// Some cylinder's radius changes (the wall laws then add its surface's radial motion).
+    pub moving_tubes: bool,
     /// Prefetch the contact records ahead of the one-contact approach test (the four-lane path's):
     /// only for arenas far larger than a processor's caches (see [`PREFETCH_ARENA`]). The
     /// eight-lane test always prefetches.

@@ -15,7 +15,7 @@ use crate::law::bond::{Bond, BondModel, BondSlot, Crack};
 use crate::motion::MotionParams;
 use crate::pass::step_pass;
 use crate::team::Team;
-use crate::walls::Wall;
+use crate::walls::{Wall, WallShape};
 use glam::DVec3;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
@@ -329,7 +329,7 @@ impl Simulation {
 
     fn cycle(&mut self) -> Result<(), EngineError> {
         {
-            self.move_walls();
+            self.move_walls()?;
             if self.needs_rebuild() {
                 self.apply_domain()?;
                 self.rebuild();
@@ -346,12 +346,23 @@ impl Simulation {
         }
     }
 
-    /// (1) Walls: servo velocities from last step's forces, then translation and turn.
-    fn move_walls(&mut self) {
+    /// (1) Walls: servo velocities from last step's forces, then translation and turn (and a
+    /// cylinder's change of radius, which must leave it a radius).
+    fn move_walls(&mut self) -> Result<(), EngineError> {
         let dt = self.state.dt;
         for w in &mut self.state.walls {
             w.advance(dt);
+            if let WallShape::Cylinder { radius, .. } = w.shape {
+                if radius <= 0.0 || radius.is_nan() {
+                    return Err(crate::error::invalid(
+                        &format!("wall {}: radius", w.id),
+                        radius,
+                        "> 0 m (its servo closed the cylinder: a target it cannot reach)",
+                    ));
+                }
+            }
         }
+        Ok(())
     }
 
     fn needs_rebuild(&self) -> bool {
@@ -363,12 +374,14 @@ impl Simulation {
             .iter()
             .zip(&s.reference_walls)
             .map(|(w, r)| {
-                let d = (w.shape.origin() - *r).length();
+                let mut d = (w.shape.origin() - *r).length();
                 if w.turned > 0.0 {
-                    d + w.turned * w.reach
-                } else {
-                    d
+                    d += w.turned * w.reach;
                 }
+                if w.radial_travel > 0.0 {
+                    d += w.radial_travel;
+                }
+                d
             })
             .fold(0.0, f64::max);
         let d = s.max_displacement;
@@ -535,6 +548,7 @@ impl Simulation {
             track_energy: s.config.track_energy,
             shared: self.shared,
             turning_walls: s.walls.iter().any(Wall::turns),
+            moving_tubes: s.walls.iter().any(|w| w.radial_velocity != 0.0),
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
         };
         let motion = MotionParams {
@@ -571,6 +585,7 @@ impl Simulation {
         for (w, sum) in s.walls.iter_mut().zip(&wall_sums) {
             w.force = sum.force;
             w.moment = sum.moment;
+            w.radial_force = sum.radial;
             w.contact_stiffness = sum.stiffness;
             w.contact_count = sum.count;
         }
@@ -607,6 +622,9 @@ impl Simulation {
                 s.energy.boundary_work += -w.force.dot(w.velocity) * s.dt;
                 if w.turns() {
                     s.energy.boundary_work += -w.moment.dot(w.angular_velocity) * s.dt;
+                }
+                if w.radial_velocity != 0.0 {
+                    s.energy.boundary_work += -w.radial_force * w.radial_velocity * s.dt;
                 }
             }
             self.check_energy_finite()?;

@@ -222,13 +222,6 @@ pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
                     return Err(invalid(&key(k), v, "> 0 m"));
                 }
             }
-            if w.servo.is_some() {
-                return Err(invalid(
-                    &key("servo"),
-                    "a servo",
-                    "none on a cylinder (a servo moves a flat wall along its normal)",
-                ));
-            }
         }
     }
     for (k, v) in [("kn", w.kn), ("ks", w.ks), ("friction", w.friction)] {
@@ -270,7 +263,8 @@ pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
         if !t.is_finite() {
             return Err(invalid(&key("servo target"), t, "finite"));
         }
-        if matches!(s.target, ServoTarget::Stress(_)) {
+        // A cylinder's target stress acts on its side area, 2πR·2L as R changes.
+        if matches!(s.target, ServoTarget::Stress(_)) && w.shape.is_flat() {
             if s.area <= 0.0 {
                 if let Some(a) = w.shape.area() {
                     s.area = a;

@@ -162,6 +162,17 @@ pub fn wall_lanes<L: Lanes>(
         state.vw = state.vw + ww.cross(cpoint - pivot);
         state.ww = Some(ww);
     }
+    if p.moving_tubes {
+        // A cylinder whose radius changes: its surface moves along the radius at x_C.
+        let [mut vx, mut vy, mut vz] = [[0.0; 8]; 3];
+        for (l, j) in (l0..l0 + L::N).enumerate() {
+            let point = glam::DVec3::new(group.px[j], group.py[j], group.pz[j]);
+            if let Some(v) = walls[group.wall[j] as usize].radial_motion_at(point) {
+                (vx[l], vy[l], vz[l]) = (v.x, v.y, v.z);
+            }
+        }
+        state.vw = state.vw + V3::new(L::load(&vx), L::load(&vy), L::load(&vz));
+    }
     let law = wall_law(&state, p.dt, p.dashpot, p.track_energy);
     let (mut fn_, mut slip_energy, mut work) = ([0.0; 8], [0.0; 8], [0.0; 8]);
     law.lin.fn_.write(&mut fn_);

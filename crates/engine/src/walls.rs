@@ -203,6 +203,19 @@ impl WallShape {
         }
     }
 
+    /// The unit vector from a cylinder's axis towards `p` [-] (its outward radius there); `None` for
+    /// a flat wall, or on the axis.
+    #[inline]
+    pub fn outward(&self, p: DVec3) -> Option<DVec3> {
+        match *self {
+            WallShape::Cylinder { center, axis, .. } => {
+                let r = p - center;
+                (r - r.dot(axis) * axis).try_normalize()
+            }
+            _ => None,
+        }
+    }
+
     /// False when `x` [m] is certainly farther than `reach` [m] from every point of the wall (a
     /// quick test before [`WallShape::closest_point`]; a flat wall is out of reach far on its
     /// active side, a margin keeping rounding from deciding).
@@ -255,7 +268,13 @@ impl Servo {
     /// Normal speed of the wall (positive towards the balls) [m/s] given the measured compressive force
     /// `f_c` [N], the summed contact stiffness `k_c` [N/m] and the timestep `dt` [s].
     pub fn speed(&self, f_c: f64, k_c: f64, dt: f64) -> f64 {
-        let err = self.target_force() - f_c;
+        self.speed_to(self.target_force(), f_c, k_c, dt)
+    }
+
+    /// [`Servo::speed`] towards the target force `target` [N] (a cylinder's, whose area changes
+    /// with its radius).
+    pub fn speed_to(&self, target: f64, f_c: f64, k_c: f64, dt: f64) -> f64 {
+        let err = target - f_c;
         let v = if k_c > 0.0 {
             self.gain_factor * err / (k_c * dt)
         } else {
@@ -304,6 +323,14 @@ pub struct Wall {
     pub contact_count: u32,
     /// Moment about the pivot of the forces the balls exert on the wall, last step [N·m].
     pub moment: DVec3,
+    /// A cylinder's radius changes at this rate [m/s] (positive: it widens), set by its servo each
+    /// step; 0 for flat walls and cylinders without a servo.
+    pub radial_velocity: f64,
+    /// A cylinder's active contacts' forces on it, summed along the outward radius at each
+    /// contact point, last step [N]; 0 for flat walls.
+    pub radial_force: f64,
+    /// The sum of |radial velocity|·Δt since the last neighbour rebuild [m] (bookkeeping).
+    pub radial_travel: f64,
     /// Displacement of the pivot since the start of the run [m].
     pub displacement: DVec3,
     /// Angle turned since the last neighbour rebuild, the sum of |ω_w|Δt [rad] (bookkeeping of
@@ -332,6 +359,9 @@ impl Wall {
             contact_stiffness: 0.0,
             contact_count: 0,
             moment: DVec3::ZERO,
+            radial_velocity: 0.0,
+            radial_force: 0.0,
+            radial_travel: 0.0,
             displacement: DVec3::ZERO,
             turned: 0.0,
             reach: 0.0,
@@ -368,15 +398,63 @@ impl Wall {
                 .rotate(DQuat::from_scaled_axis(angle), self.pivot);
             self.turned += angle.length();
         }
+        if let WallShape::Cylinder { radius, .. } = &mut self.shape {
+            if self.radial_velocity != 0.0 {
+                *radius += self.radial_velocity * dt;
+                self.radial_travel += self.radial_velocity.abs() * dt;
+            }
+        }
     }
 
-    /// Compressive force of the balls on the wall along its normal, F^c [N] (positive when pushed).
+    /// The velocity of a cylinder's surface at its point `p` from the change of its radius [m/s]
+    /// (along the outward radius there); `None` while the radius does not change.
+    #[inline]
+    pub fn radial_motion_at(&self, p: DVec3) -> Option<DVec3> {
+        match self.shape {
+            WallShape::Cylinder { .. } if self.radial_velocity != 0.0 => {
+                self.shape.outward(p).map(|o| self.radial_velocity * o)
+            }
+            _ => None,
+        }
+    }
+
+    /// Compressive force of the balls on the wall along its normal, F^c [N] (positive when pushed);
+    /// for a cylinder, along its radius towards the balls' side.
     pub fn normal_force(&self) -> f64 {
-        -self.force.dot(self.shape.normal())
+        match self.shape {
+            WallShape::Cylinder { inside, .. } => {
+                if inside {
+                    self.radial_force
+                } else {
+                    -self.radial_force
+                }
+            }
+            _ => -self.force.dot(self.shape.normal()),
+        }
     }
 
     /// Updates the velocity from the servo (if any) using last step's force; physics.md §1.1 step (1).
+    /// A cylinder's servo moves its radius, towards the balls while the compressive force is below
+    /// the target, which a target stress sets on the current side area 2πR·2L.
     pub fn update_velocity(&mut self, dt: f64) {
+        if let (
+            Some(servo),
+            WallShape::Cylinder {
+                radius,
+                half_length,
+                inside,
+                ..
+            },
+        ) = (self.servo, self.shape)
+        {
+            let target = match servo.target {
+                ServoTarget::Force(f) => f,
+                ServoTarget::Stress(s) => s * 4.0 * std::f64::consts::PI * radius * half_length,
+            };
+            let speed = servo.speed_to(target, self.normal_force(), self.contact_stiffness, dt);
+            self.radial_velocity = if inside { -speed } else { speed };
+            return;
+        }
         if let Some(servo) = self.servo {
             let n = self.shape.normal();
             let tangential = self.velocity - self.velocity.dot(n) * n;
@@ -393,7 +471,7 @@ impl Wall {
 /// displacement the rebuild test measures.
 pub(crate) fn set_reach(walls: &mut [Wall], balls: &crate::balls::Balls, extra: f64) {
     for w in walls {
-        w.turned = 0.0;
+        (w.turned, w.radial_travel) = (0.0, 0.0);
         let pivot = w.pivot;
         let far = match w.shape.farthest_from(pivot) {
             Some(far) => far,

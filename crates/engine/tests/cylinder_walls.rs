@@ -1,6 +1,6 @@
 //! Cylindrical walls: a ball rolling in a trough with the period of a rolling pendulum, a ball
 //! riding in a turning drum at the friction angle (and the drum's torque), a ball pressed on a
-//! post from outside, and the tube's open ends.
+//! post from outside, the tube's open ends, and the servo on the radius with its work.
 
 mod common;
 
@@ -140,4 +140,136 @@ fn a_ball_pressed_on_a_post_and_one_past_its_end() {
         .wall_contacts()
         .iter()
         .all(|c| c.ball != 1 || !c.is_active()));
+}
+
+/// A cylinder's servo moves its radius: the tube closes on a held ball inside it (or a post
+/// widens to one outside) at the largest speed, then holds the target force, its error falling
+/// by 1 − α a step (physics.md §8.7), at the radius where the overlap is F/k_n. A target stress
+/// acts on the side area 2πR·2L.
+#[test]
+fn a_cylinder_s_servo_holds_its_target_on_the_radius() {
+    for inside in [true, false] {
+        let (f, alpha, dt) = (0.5, 0.4, 5e-5);
+        let shape = WallShape::Cylinder {
+            center: DVec3::ZERO,
+            axis: DVec3::X,
+            radius: if inside { 0.1 } else { 0.05 },
+            half_length: 0.05,
+            inside,
+        };
+        let mut tube = Wall::new(1, shape, KN, 0.5 * KN, 0.0);
+        tube.servo = Some(Servo {
+            target: ServoTarget::Force(f),
+            gain_factor: alpha,
+            max_velocity: 1.0,
+            area: 0.0,
+        });
+        let mut balls = Balls::new();
+        balls.push(1, DVec3::new(0.0, 0.07, 0.0), R, RHO);
+        balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
+        let mut sim = Simulation::new(config(KN, 0.5 * KN, 0.0, dt), balls, vec![tube]).unwrap();
+        let mut errors = Vec::new();
+        for _ in 0..2_000 {
+            sim.step().unwrap();
+            errors.push((sim.walls()[0].normal_force() - f).abs());
+        }
+        let w = &sim.walls()[0];
+        let WallShape::Cylinder { radius, .. } = w.shape else {
+            unreachable!()
+        };
+        let expected = if inside {
+            0.07 + R - f / KN
+        } else {
+            0.07 - R + f / KN
+        };
+        // Once in the linear regime the error falls by 1 − α a step.
+        let k = errors.iter().position(|e| *e < 1e-3 * f).unwrap();
+        let ratio = errors[k + 5] / errors[k + 4];
+        eprintln!(
+            "inside {inside}: radius {radius:.9} m (expected {expected:.9}), force {:.9} N, error ratio {ratio:.6} (1 − α = {})",
+            w.normal_force(),
+            1.0 - alpha
+        );
+        // Measured: the force to 1e-9, the radius to 1e-15 m, the ratio 0.6005 and 0.6000.
+        assert!((w.normal_force() - f).abs() < 1e-9 * f);
+        assert!((radius - expected).abs() < 1e-12, "radius {radius}");
+        assert!((ratio - (1.0 - alpha)).abs() < 1e-3, "ratio {ratio}");
+        assert!(w.radial_velocity.abs() < 1e-9);
+    }
+    // A target stress: the force σ·2πR·2L at the radius it reaches.
+    let sigma = 20.0;
+    let shape = WallShape::Cylinder {
+        center: DVec3::ZERO,
+        axis: DVec3::X,
+        radius: 0.1,
+        half_length: 0.05,
+        inside: true,
+    };
+    let mut tube = Wall::new(1, shape, KN, 0.5 * KN, 0.0);
+    tube.servo = Some(Servo {
+        target: ServoTarget::Stress(sigma),
+        gain_factor: 0.4,
+        max_velocity: 1.0,
+        area: 0.0,
+    });
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::new(0.0, 0.07, 0.0), R, RHO);
+    balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
+    let mut sim = Simulation::new(config(KN, 0.5 * KN, 0.0, 5e-5), balls, vec![tube]).unwrap();
+    sim.run(2_000).unwrap();
+    let w = &sim.walls()[0];
+    let WallShape::Cylinder { radius, .. } = w.shape else {
+        unreachable!()
+    };
+    let target = sigma * 4.0 * PI * radius * 0.05;
+    eprintln!(
+        "stress target: force {:.9} N = σ·2πR·2L = {target:.9} N",
+        w.normal_force()
+    );
+    assert!((w.normal_force() - target).abs() < 1e-6 * target);
+}
+
+/// The work of a cylinder's radial motion, −F_r·v_r Δt a step, balances the energy of a free
+/// ball it squeezes against a fixed flat wall.
+#[test]
+fn a_cylinder_s_radial_work_balances_the_energy() {
+    let residual = |dt: f64| {
+        let shape = WallShape::Cylinder {
+            center: DVec3::ZERO,
+            axis: DVec3::X,
+            radius: 0.1,
+            half_length: 0.05,
+            inside: true,
+        };
+        let mut tube = Wall::new(1, shape, KN, 0.5 * KN, 0.3);
+        tube.servo = Some(Servo {
+            target: ServoTarget::Force(0.5),
+            gain_factor: 0.3,
+            max_velocity: 0.5,
+            area: 0.0,
+        });
+        // A floor through the axis: the ball is pressed between it and the closing tube.
+        let floor = common::plane(2, DVec3::ZERO, DVec3::Z, KN, 0.5 * KN, 0.3);
+        let mut balls = Balls::new();
+        balls.push(1, DVec3::new(0.0, 0.02, R), R, RHO);
+        let cfg = config(KN, 0.5 * KN, 0.3, dt);
+        let mut sim = Simulation::new(cfg, balls, vec![tube, floor]).unwrap();
+        sim.run((0.4 / dt).round() as u64).unwrap();
+        let e = sim.energy();
+        eprintln!(
+            "dt {dt:e}: walls' work {:.6e} J, kinetic {:.3e} J, strain {:.3e} J, slip {:.3e} J, residual {:.3e} J",
+            e.boundary_work,
+            e.kinetic,
+            e.contact_strain,
+            e.slip,
+            e.residual()
+        );
+        assert!(e.boundary_work > 1e-6, "{e:?}");
+        e.residual() / e.boundary_work
+    };
+    let (coarse, fine) = (residual(5e-5), residual(2.5e-5));
+    // Measured: −1.6e-3 and −5.5e-4 of the work (the slip work's trapezoidal estimate; the
+    // ball slides along the floor as it is squeezed). Without the radial work: −1.
+    assert!(coarse.abs() < 1e-2, "residual {coarse}");
+    assert!(fine.abs() < coarse.abs(), "{coarse} → {fine}");
 }
