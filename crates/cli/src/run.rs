@@ -389,6 +389,8 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             (sim, n, None, groups)
         }
     };
+    // walls.csv reports each wall's moment about its pivot.
+    sim.set_wall_moments(true);
     let rules = crate::bond_rules::BondRules::new(&scene);
     let bond = rules.as_ref();
     let mut stage_lines = Vec::new();

@@ -515,15 +515,20 @@ fn block_forces_body<L: Lanes>(
             f[i] -= force;
             m[i] += torque;
             if c.flags & ACTIVE != 0 {
-                let point = DVec3::new(wgroup.px[j], wgroup.py[j], wgroup.pz[j]);
-                let wall = &walls[c.wall as usize];
-                wall_sums[c.wall as usize].add(&WallSum {
-                    force,
-                    stiffness: c.kn,
-                    count: 1,
-                    moment: (point - wall.pivot).cross(force),
-                    radial: wall.shape.outward(point).map_or(0.0, |o| force.dot(o)),
-                });
+                let sum = &mut wall_sums[c.wall as usize];
+                sum.force += force;
+                sum.stiffness += c.kn;
+                sum.count += 1;
+                if p.wall_moments || p.radial_sums {
+                    let point = DVec3::new(wgroup.px[j], wgroup.py[j], wgroup.pz[j]);
+                    let wall = &walls[c.wall as usize];
+                    if p.wall_moments {
+                        sum.moment += (point - wall.pivot).cross(force);
+                    }
+                    if p.radial_sums {
+                        sum.radial += wall.shape.outward(point).map_or(0.0, |o| force.dot(o));
+                    }
+                }
             }
         }
     }

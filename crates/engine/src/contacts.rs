@@ -426,6 +426,11 @@ pub struct StepParams<'a> {
     pub turning_walls: bool,
     /// Some cylinder's radius changes (the wall laws then add its surface's radial motion).
     pub moving_tubes: bool,
+    /// Sum the walls' moments about their pivots ([`crate::Simulation::set_wall_moments`], or
+    /// some wall turns).
+    pub wall_moments: bool,
+    /// Sum the cylinders' radial forces (the model has a cylinder).
+    pub radial_sums: bool,
     /// Prefetch the contact records ahead of the one-contact approach test (the four-lane path's):
     /// only for arenas far larger than a processor's caches (see [`PREFETCH_ARENA`]). The
     /// eight-lane test always prefetches.

@@ -100,6 +100,8 @@ pub struct Simulation {
     /// Whether the step may read one shared set of constants (see
     /// [`Simulation::set_shared_coefficients`]).
     shared_allowed: bool,
+    /// Whether the step sums every wall's moment (see [`Simulation::set_wall_moments`]).
+    wall_moments: bool,
     team: Arc<Team>,
 }
 
@@ -186,6 +188,7 @@ impl Simulation {
             block_costs: Vec::new(),
             shared: None,
             shared_allowed: true,
+            wall_moments: false,
             team,
         };
         sim.update_dashpots();
@@ -518,6 +521,14 @@ impl Simulation {
         self.update_dashpots();
     }
 
+    /// Makes the step sum every wall's moment about its pivot, [`Wall::moment`] (`true`), or only
+    /// those of turning walls, whose work needs them (`false`, the default: the sums cost about
+    /// 1 % of a step at N = 2,000 in a box of six walls). A cylinder's radial force is summed
+    /// always. Results are bit-identical either way.
+    pub fn set_wall_moments(&mut self, on: bool) {
+        self.wall_moments = on;
+    }
+
     /// True when the step reads one shared set of contact constants.
     pub fn uses_shared_coefficients(&self) -> bool {
         self.shared.is_some()
@@ -548,6 +559,8 @@ impl Simulation {
             track_energy: s.config.track_energy,
             shared: self.shared,
             turning_walls: s.walls.iter().any(Wall::turns),
+            wall_moments: self.wall_moments || s.walls.iter().any(Wall::turns),
+            radial_sums: s.walls.iter().any(|w| !w.shape.is_flat()),
             moving_tubes: s.walls.iter().any(|w| w.radial_velocity != 0.0),
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
         };

@@ -155,7 +155,7 @@ impl WallShape {
 
     /// Closest point of the wall to `x` and the signed distance of `x` from the wall's plane
     /// (positive on the active side). Returns `None` when `x` is behind the wall.
-    #[inline]
+    #[inline(always)]
     pub fn closest_point(&self, x: DVec3) -> Option<(DVec3, f64)> {
         match *self {
             WallShape::Plane { point, normal } => {
@@ -185,21 +185,7 @@ impl WallShape {
                 radius,
                 half_length,
                 inside,
-            } => {
-                // The nearest point of the tube: the ball's position along the axis (clamped to
-                // the tube's length) and the radius in the ball's direction from the axis.
-                let r = x - center;
-                let a = r.dot(axis);
-                let radial = r - a * axis;
-                let d = radial.length();
-                let h = if inside { radius - d } else { d - radius };
-                if h <= 0.0 || d == 0.0 {
-                    // Behind the wall, or on the axis (no direction to the wall).
-                    return None;
-                }
-                let a = a.clamp(-half_length, half_length);
-                Some((center + a * axis + radial * (radius / d), h))
-            }
+            } => tube_closest_point(x, center, axis, radius, half_length, inside),
         }
     }
 
@@ -229,6 +215,32 @@ impl WallShape {
             true
         }
     }
+}
+
+/// [`WallShape::closest_point`] of a cylinder (kept out of line, so that the flat walls' stays
+/// small enough to inline into the step).
+#[inline(never)]
+fn tube_closest_point(
+    x: DVec3,
+    center: DVec3,
+    axis: DVec3,
+    radius: f64,
+    half_length: f64,
+    inside: bool,
+) -> Option<(DVec3, f64)> {
+    // The nearest point of the tube: the ball's position along the axis (clamped to the tube's
+    // length) and the radius in the ball's direction from the axis.
+    let r = x - center;
+    let a = r.dot(axis);
+    let radial = r - a * axis;
+    let d = radial.length();
+    let h = if inside { radius - d } else { d - radius };
+    if h <= 0.0 || d == 0.0 {
+        // Behind the wall, or on the axis (no direction to the wall).
+        return None;
+    }
+    let a = a.clamp(-half_length, half_length);
+    Some((center + a * axis + radial * (radius / d), h))
 }
 
 /// What a servo holds.
