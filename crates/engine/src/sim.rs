@@ -522,9 +522,9 @@ impl Simulation {
     }
 
     /// Makes the step sum every wall's moment about its pivot, [`Wall::moment`] (`true`), or only
-    /// those of turning walls, whose work needs them (`false`, the default: the sums cost about
-    /// 1 % of a step at N = 2,000 in a box of six walls). A cylinder's radial force is summed
-    /// always. Results are bit-identical either way.
+    /// those of turning walls, whose work needs them (`false`, the default: the sums cost 0.5–1 %
+    /// of a step at N = 2,000 in a box of six walls, BENCHMARKS.md). A cylinder's radial force is
+    /// summed whenever the model has a cylinder. Results are bit-identical either way.
     pub fn set_wall_moments(&mut self, on: bool) {
         self.wall_moments = on;
     }
@@ -547,6 +547,7 @@ impl Simulation {
             m: &b.inertial_mass,
             id: &b.id,
         };
+        let turning_walls = s.walls.iter().any(Wall::turns);
         let params = StepParams {
             dt: s.dt,
             step: s.step,
@@ -558,8 +559,8 @@ impl Simulation {
             dashpot: s.config.dashpot.as_ref(),
             track_energy: s.config.track_energy,
             shared: self.shared,
-            turning_walls: s.walls.iter().any(Wall::turns),
-            wall_moments: self.wall_moments || s.walls.iter().any(Wall::turns),
+            turning_walls,
+            wall_moments: self.wall_moments || turning_walls,
             radial_sums: s.walls.iter().any(|w| !w.shape.is_flat()),
             moving_tubes: s.walls.iter().any(|w| w.radial_velocity != 0.0),
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,

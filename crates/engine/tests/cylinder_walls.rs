@@ -273,3 +273,56 @@ fn a_cylinder_s_radial_work_balances_the_energy() {
     assert!(coarse.abs() < 1e-2, "residual {coarse}");
     assert!(fine.abs() < coarse.abs(), "{coarse} → {fine}");
 }
+
+/// The contacts see a cylinder's surface move along its radius: a tube closing at its servo's
+/// speed limit v on a held ball presses it with k_n·δ + c_n·v, the normal dashpot's part coming
+/// from that motion alone (the ball is still).
+#[test]
+fn a_closing_tube_s_surface_motion_reaches_the_dashpot() {
+    let (v, dt) = (0.01, 5e-5);
+    let mut cfg = config(KN, 0.5 * KN, 0.0, dt);
+    let dashpot = Dashpot {
+        normal_ratio: 0.5,
+        shear_ratio: 0.0,
+        mode: DashpotMode::Full,
+    };
+    cfg.dashpot = Some(dashpot);
+    let shape = WallShape::Cylinder {
+        center: DVec3::ZERO,
+        axis: DVec3::X,
+        radius: 0.081,
+        half_length: 0.05,
+        inside: true,
+    };
+    let mut tube = Wall::new(1, shape, KN, 0.5 * KN, 0.0);
+    tube.servo = Some(Servo {
+        target: ServoTarget::Force(1e3),
+        gain_factor: 0.5,
+        max_velocity: v,
+        area: 0.0,
+    });
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::new(0.0, 0.07, 0.0), R, RHO);
+    balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
+    let mut sim = Simulation::new(cfg, balls, vec![tube]).unwrap();
+    sim.run(3_000).unwrap(); // 1 mm closed at 10 mm/s: 0.5 mm into the ball
+    let w = &sim.walls()[0];
+    let WallShape::Cylinder { radius, .. } = w.shape else {
+        unreachable!()
+    };
+    let overlap = 0.07 + R - radius;
+    let (cn, _) = dashpot.coefficients(mass(), KN, 0.5 * KN);
+    let expected = KN * overlap + cn * v;
+    eprintln!(
+        "closing at {v} m/s, overlap {overlap:.6e} m: force {:.9} N, k_n·δ + c_n·v = {expected:.9} N (c_n·v = {:.3e} N)",
+        w.normal_force(),
+        cn * v
+    );
+    assert!((w.radial_velocity + v).abs() < 1e-15);
+    // Measured: 5e-14 N off (of 5.1 N). Without the surface's motion it would lack c_n·v = 0.104 N.
+    assert!(
+        (w.normal_force() - expected).abs() < 1e-9 * expected,
+        "{}",
+        w.normal_force()
+    );
+}
