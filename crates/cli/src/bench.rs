@@ -257,6 +257,7 @@ pub(crate) fn model(
             },
             moment_factor: 1.0,
         }),
+        rolling: None,
         detection_margin: if o.bonded { o.bond_gap } else { 0.0 },
         skin: None,
         density_scaling: false,

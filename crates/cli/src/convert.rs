@@ -7,8 +7,8 @@ use crate::scene::{
 };
 use anyhow::{bail, Context, Result};
 use soildem_engine::{
-    Balls, DVec3, Dashpot, DashpotMode, Domain, EngineConfig, LinearModel, Servo, ServoTarget,
-    StiffnessConvention, Timestep, Wall, WallShape, FIX_ROTATION, FIX_TRANSLATION,
+    Balls, DVec3, Dashpot, DashpotMode, Domain, EngineConfig, LinearModel, RollingModel, Servo,
+    ServoTarget, StiffnessConvention, Timestep, Wall, WallShape, FIX_ROTATION, FIX_TRANSLATION,
 };
 use std::path::{Path, PathBuf};
 
@@ -80,6 +80,7 @@ pub fn engine_config(scene: &Scene) -> EngineConfig {
             friction: c.friction,
         },
         bond,
+        rolling: c.rolling_friction.and_then(rolling_model),
         detection_margin: scene.bond.as_ref().map(|b| b.gap).unwrap_or(0.0),
         skin: s.skin,
         density_scaling: s.density_scaling,
@@ -93,6 +94,11 @@ pub fn engine_config(scene: &Scene) -> EngineConfig {
             exit: d.exit,
         }),
     }
+}
+
+/// The rolling resistance of a `rolling_friction` μ_r: none for 0.
+pub fn rolling_model(friction: f64) -> Option<RollingModel> {
+    (friction > 0.0).then_some(RollingModel { friction })
 }
 
 fn push_ball(balls: &mut Balls, b: &BallEntry) {
@@ -133,6 +139,7 @@ pub fn wall(w: &WallEntry) -> Wall {
     };
     let (kn, ks) = (w.kn.unwrap_or(0.0), w.ks.unwrap_or(0.0));
     let mut wall = Wall::new(w.id, shape, kn, ks, w.friction);
+    wall.rolling_friction = w.rolling_friction;
     // Validated: both missing only with the deformability convention.
     wall.modulus_stiffness = w.kn.is_none();
     wall.velocity = v3(w.velocity);

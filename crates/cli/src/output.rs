@@ -22,7 +22,7 @@ pub const BONDS_HEADER: &str = "step,time,id1,id2,state,fn,fs,mt,mb";
 /// Header of `cracks.csv`: one row per broken bond (x, y, z [m], sigma, tau [Pa]).
 pub const CRACKS_HEADER: &str = "step,time,id1,id2,x,y,z,mode,sigma,tau";
 /// Header of `energy.csv`: one row per output step, energies in J.
-pub const ENERGY_HEADER: &str = "step,time,kinetic,contact_strain,bond_strain,slip,local_damping,dashpot,bond_break,boundary_work,body_work,residual,removed";
+pub const ENERGY_HEADER: &str = "step,time,kinetic,contact_strain,bond_strain,slip,local_damping,dashpot,bond_break,boundary_work,body_work,residual,removed,rolling_strain,rolling_slip";
 /// Header of `walls.csv`: one row per output step per wall (force of the balls on the wall [N],
 /// reference point [m], then the balls' moment on the wall about its pivot [N·m], its unit
 /// normal (a cylinder's axis) and a cylinder's radius [m] (0 for flat walls), last so that the
@@ -500,6 +500,8 @@ impl Writers {
             e.body_work,
             e.residual(),
             e.removed,
+            e.rolling_strain,
+            e.rolling_slip,
         ];
         for (k, c) in terms.iter().enumerate() {
             if k > 0 {

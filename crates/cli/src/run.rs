@@ -366,7 +366,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
                 // The settings as the stages the checkpoint has passed changed them.
                 plan.resumed(&sim)
                     .with_context(|| ck.display().to_string())?;
-                plan.settings(&mut cfg.gravity, &mut cfg.local_damping);
+                plan.settings(&mut cfg);
             }
             cfg.threads = sim.state.config.threads;
             cfg.detection_margin = sim.state.config.detection_margin;

@@ -230,6 +230,11 @@ pub struct ContactSection {
     /// Ball–ball friction coefficient μ ≥ 0 [-] (default 0).
     #[serde(default)]
     pub friction: f64,
+    /// Ball–ball rolling friction coefficient μ_r ≥ 0 [-] (PFC5 `rrlinear`'s `rr_fric`; default:
+    /// no rolling resistance): a rolling spring k_r = k_s R̄² at each touching contact, its
+    /// moment capped at μ_r R̄ F_n, R̄ = R_A R_B/(R_A + R_B).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_friction: Option<f64>,
     /// Normal dashpot critical damping ratio β_n, 0 ≤ β_n < 1 [-] (default 0 = none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dashpot_normal_ratio: Option<f64>,
@@ -442,6 +447,10 @@ pub struct WallEntry {
     /// Friction coefficient μ ≥ 0 [-] (default 0).
     #[serde(default)]
     pub friction: f64,
+    /// Rolling friction coefficient μ_r ≥ 0 of ball–wall contacts [-] (default 0: none): a
+    /// rolling spring k_s R² at each, its moment capped at μ_r R F_n, R the ball's radius.
+    #[serde(default)]
+    pub rolling_friction: f64,
     /// Prescribed velocity [m/s] of the pivot (default 0); with a servo only its in-plane part is
     /// used.
     #[serde(deserialize_with = "three", default)]

@@ -93,15 +93,19 @@ impl Plan {
         sim.state.application_data = d;
     }
 
-    /// The changes of the stages begun so far, in order: gravity and local damping (a resumed run
-    /// compares the scene's settings, so changed, with the checkpoint's).
-    pub fn settings(&self, gravity: &mut DVec3, damping: &mut f64) {
+    /// The changes of the stages begun so far, in order, made on `cfg`: gravity, local damping and
+    /// rolling resistance (a resumed run compares the scene's settings, so changed, with the
+    /// checkpoint's).
+    pub fn settings(&self, cfg: &mut soildem_engine::EngineConfig) {
         for s in &self.stages[..self.applied] {
             if let Some(g) = s.gravity {
-                *gravity = DVec3::from(g);
+                cfg.gravity = DVec3::from(g);
             }
             if let Some(a) = s.local_damping {
-                *damping = a;
+                cfg.local_damping = a;
+            }
+            if let Some(mu) = s.rolling_friction {
+                cfg.rolling = crate::convert::rolling_model(mu);
             }
         }
     }

@@ -37,6 +37,11 @@ pub struct StageEntry {
     /// New local damping α, 0 ≤ α < 1 [-] (default: as before).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub local_damping: Option<f64>,
+    /// New ball–ball rolling friction coefficient μ_r ≥ 0 [-] from the stage's start (0: no
+    /// rolling resistance; default: as before). Contacts that gain it start with unloaded
+    /// rolling springs; contacts that lose it drop theirs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_friction: Option<f64>,
     /// Install bonds at the stage's start on every pair within `bond.gap` that has none (default
     /// false). When any stage does, the scene installs none at the start.
     #[serde(default)]
@@ -197,6 +202,11 @@ pub fn validate(
                 bail!("{} = {a:?} (allowed: 0 <= alpha < 1)", key("local_damping"));
             }
         }
+        if let Some(mu) = s.rolling_friction {
+            if !(mu.is_finite() && mu >= 0.0) {
+                bail!("{} = {mu:?} (allowed: >= 0)", key("rolling_friction"));
+            }
+        }
         if s.install_bonds && !bonds {
             bail!(
                 "{} needs a [bond] table (the bond model and its gap)",
@@ -271,6 +281,11 @@ pub fn apply(
     }
     if let Some(a) = s.local_damping {
         sim.state.config.local_damping = a;
+    }
+    if let Some(mu) = s.rolling_friction {
+        sim.state.config.rolling = crate::convert::rolling_model(mu);
+        // The rolling springs stiffen the balls' rotation: the timestep again.
+        sim.refresh()?;
     }
     for w in &s.walls {
         let Some(i) = sim.walls().iter().position(|x| x.id == w.id) else {

@@ -255,6 +255,9 @@ impl Scene {
             }
         }
         check("contact.friction", c.friction, c.friction >= 0.0, ">= 0")?;
+        if let Some(mu) = c.rolling_friction {
+            check("contact.rolling_friction", mu, mu >= 0.0, ">= 0")?;
+        }
         if let Some(e) = c.restitution {
             check("contact.restitution", e, e > 0.0 && e <= 1.0, "0 < e <= 1")?;
             forbid(
@@ -467,6 +470,7 @@ impl Scene {
                 ("kn", w.kn.unwrap_or(0.0)),
                 ("ks", w.ks.unwrap_or(0.0)),
                 ("friction", w.friction),
+                ("rolling_friction", w.rolling_friction),
             ] {
                 if !(v.is_finite() && v >= 0.0) {
                     bail!("{} = {v:?} (allowed: >= 0)", key(k));

@@ -342,3 +342,39 @@ fn drum_carries_the_ball_to_the_friction_angle() {
     let vtk = std::fs::read_to_string(out.join("vtk/walls_000160000.vtp")).unwrap();
     assert!(vtk.contains("NumberOfPolys=\"32\""), "{}", &vtk[..300]);
 }
+
+#[test]
+fn rolling_stop_halts_the_ball_on_the_rolling_friction_strip_only() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("rolling_stop", tmp.path());
+    let (mu_r, g, v0, r, kn, ks) = (0.05f64, 9.81, 0.1, 0.01f64, 1e5, 5e3);
+    let m = 2600.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let (i, d) = (0.4 * m * r * r, r - m * g / kn);
+    let a = mu_r * r * m * g / (m * d + i / d);
+    let history = rows(&out.join("history.csv"));
+    let t_end = num(history.last().unwrap(), "time");
+    let last = |id: &str| {
+        history
+            .iter()
+            .rfind(|row| row["id"] == id && num(row, "time") == t_end)
+            .unwrap()
+            .clone()
+    };
+    let (b1, b2) = (last("1"), last("2"));
+    // Measured: 14.2673 mm against v₀²/2a = 14.2705 mm (2e-4, the spring's give and the lever).
+    let x_stop = v0 * v0 / (2.0 * a);
+    assert!((num(&b1, "x") / x_stop - 1.0).abs() < 1e-3, "{b1:?}");
+    // At rest but for the undamped rocking on its springs, (μ_r R F_n/k_r)·R·ω ≈ 6e-4 m/s.
+    assert!(num(&b1, "vx").abs() < 1e-2 * v0, "{b1:?}");
+    // Without rolling friction: rolling on at v₀, 40 mm at 0.4 s.
+    assert!((num(&b2, "vx") - v0).abs() < 1e-6 && (num(&b2, "x") - v0 * t_end).abs() < 1e-6);
+    let e = rows(&out.join("energy.csv"));
+    let e = e.last().unwrap();
+    let ke = 0.5 * m * v0 * v0 + 0.5 * i * (v0 / d).powi(2);
+    let (slip, strain) = (num(e, "rolling_slip"), num(e, "rolling_strain"));
+    // The ball's kinetic energy went into rolling slip, but for what its spring still holds and
+    // its rocking (measured: 7.6238e-5 of 7.6303e-5 J).
+    assert!(slip < ke && slip > 0.99 * ke, "{slip} of {ke}");
+    assert!(strain > 0.0 && strain < 0.5 * (mu_r * r * m * g).powi(2) / (ks * r * r) * 1.01);
+    assert!(num(e, "residual").abs() < 1e-6 * ke, "{e:?}");
+}

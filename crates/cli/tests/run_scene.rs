@@ -78,7 +78,7 @@ fn two_ball_pull_writes_every_file_with_exact_headers() {
         ("cracks.csv", "step,time,id1,id2,x,y,z,mode,sigma,tau"),
         (
             "energy.csv",
-            "step,time,kinetic,contact_strain,bond_strain,slip,local_damping,dashpot,bond_break,boundary_work,body_work,residual,removed",
+            "step,time,kinetic,contact_strain,bond_strain,slip,local_damping,dashpot,bond_break,boundary_work,body_work,residual,removed,rolling_strain,rolling_slip",
         ),
         ("walls.csv", "step,time,wall,fx,fy,fz,x,y,z,mx,my,mz,nx,ny,nz,radius"),
         ("removed.csv", "step,time,id,x,y,z,vx,vy,vz,energy"),

@@ -17,6 +17,7 @@ use crate::contacts::{BallContact, BallView, Coefficients, StepParams, Tally};
 use crate::contacts::{WallContact, ACTIVE};
 use crate::lanes::Lanes;
 use crate::law::bond::{BondSlot, Crack};
+use crate::law::rolling::RollingSpring;
 use crate::pairs::{engaged_lanes, BlockSums, Engaged, GROUP};
 use crate::wall_lanes::{wall_lanes, WallGroup};
 use crate::walls::Wall;
@@ -187,6 +188,8 @@ pub struct ForcePass<'a> {
     pub tallies: &'a mut [Tally],
     /// Constants of the laws, parallel to `contacts`.
     pub coefficients: &'a [Coefficients],
+    /// Rolling springs, parallel to `contacts` (empty without rolling resistance).
+    pub rolling: &'a mut [RollingSpring],
     /// Ball–wall contacts.
     pub wall_contacts: &'a mut [WallContact],
     /// Cross buffer (length [`Blocks::cross_len`]).
@@ -421,12 +424,14 @@ fn block_forces_body<L: Lanes>(
         bonds,
         tallies,
         coefficients,
+        rolling,
         wall_contacts,
         cross,
         force: f,
         moment: m,
     } = job;
     let tallies: &mut [Tally] = tallies;
+    let rolling: &mut [RollingSpring] = rolling;
     let (contacts, bonds, wall_contacts, cross): (
         &mut [BallContact],
         &mut [BondSlot],
@@ -463,6 +468,12 @@ fn block_forces_body<L: Lanes>(
         // Pairs apart exert nothing: their history is cleared, their cross slots zeroed.
         for (&k, &s) in idle.k[..idle.len].iter().zip(&idle.slot) {
             release_idle(&mut contacts[k as usize]);
+            if let Some(r) = rolling
+                .get_mut(k as usize)
+                .filter(|r| r.moment != DVec3::ZERO)
+            {
+                r.moment = DVec3::ZERO;
+            }
             if s != u32::MAX {
                 cross[s as usize] = CrossForce::default();
             }
@@ -486,6 +497,7 @@ fn block_forces_body<L: Lanes>(
             &mut *bonds,
             &mut *tallies,
             *coefficients,
+            &mut *rolling,
         );
         if group.bonded != 0 {
             group_laws::<L, true>(args, balls, p, &mut sums, &mut cracks);
@@ -523,7 +535,8 @@ fn block_forces_body<L: Lanes>(
                     let point = DVec3::new(wgroup.px[j], wgroup.py[j], wgroup.pz[j]);
                     let wall = &walls[c.wall as usize];
                     if p.wall_moments {
-                        sum.moment += (point - wall.pivot).cross(force);
+                        // The rolling couple on the wall is −M_r (zero without rolling friction).
+                        sum.moment += (point - wall.pivot).cross(force) - c.rolling;
                     }
                     if p.radial_sums {
                         sum.radial += wall.shape.outward(point).map_or(0.0, |o| force.dot(o));
@@ -546,20 +559,22 @@ fn zero_sums(f: &mut [DVec3], m: &mut [DVec3], zeroed: &mut usize, upto: usize) 
     }
 }
 
-/// The engaged contacts of a group, their bond slots, energy tallies and constants.
+/// The engaged contacts of a group, their bond slots, energy tallies, constants and rolling
+/// springs.
 type GroupArenas<'a> = (
     &'a Engaged,
     &'a mut [BallContact],
     &'a mut [BondSlot],
     &'a mut [Tally],
     &'a [Coefficients],
+    &'a mut [RollingSpring],
 );
 
 /// The laws of a group's engaged contacts, eight at a time ([`engaged_lanes`]), with or without
 /// the bond block.
 #[inline(always)]
 fn group_laws<L: Lanes, const BONDS: bool>(
-    (group, contacts, bonds, tallies, coefficients): GroupArenas,
+    (group, contacts, bonds, tallies, coefficients, rolling): GroupArenas,
     balls: &BallView,
     p: &StepParams,
     sums: &mut BlockSums,
@@ -573,6 +588,7 @@ fn group_laws<L: Lanes, const BONDS: bool>(
             bonds,
             tallies,
             coefficients,
+            &mut *rolling,
             balls,
             p,
             sums,

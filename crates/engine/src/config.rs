@@ -4,6 +4,7 @@ use crate::error::{invalid, EngineError};
 use crate::law::bond::{BondModel, BondStrength};
 use crate::law::damping::Dashpot;
 use crate::law::linear::{LinearModel, StiffnessConvention};
+use crate::law::rolling::RollingModel;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -72,6 +73,10 @@ pub struct EngineConfig {
     pub contact: LinearModel,
     /// Parallel bond model (needed before bonds can be installed).
     pub bond: Option<BondModel>,
+    /// Rolling resistance of the ball–ball contacts (`None`: none; walls have their own,
+    /// [`crate::walls::Wall::rolling_friction`]).
+    #[serde(default)]
+    pub rolling: Option<RollingModel>,
     /// Detection margin [m]: contacts exist once the gap is below it (≥ the bond gap, physics.md §5.3).
     pub detection_margin: f64,
     /// Neighbour-list skin [m]; `None` takes 0.2 × the smallest radius.
@@ -104,6 +109,7 @@ impl Default for EngineConfig {
                 friction: 0.5,
             },
             bond: None,
+            rolling: None,
             detection_margin: 0.0,
             skin: None,
             density_scaling: false,
@@ -176,6 +182,10 @@ impl EngineConfig {
         check("contact.friction", mu, mu >= 0.0, ">= 0")?;
         if let Some(b) = &self.bond {
             b.validate("bond")?;
+        }
+        if let Some(r) = &self.rolling {
+            let mu = r.friction;
+            check("contact.rolling_friction", mu, mu >= 0.0, ">= 0")?;
         }
         let m = self.detection_margin;
         check("bond.gap", m, m >= 0.0, ">= 0 m")?;

@@ -9,6 +9,7 @@ use crate::lanes::{Real, V3};
 use crate::law::bond::{Bond, BondModel, BondSlot, BondState, CrackMode};
 use crate::law::damping::Dashpot;
 use crate::law::linear::{linear_law, LinearUpdate};
+use crate::law::rolling::RollingModel;
 use crate::law::FrameRotation;
 use crate::walls::Wall;
 use glam::DVec3;
@@ -253,6 +254,13 @@ pub struct WallContact {
     pub slip_energy: f64,
     /// Energy dissipated by the dashpot so far [J].
     pub dashpot_energy: f64,
+    /// Rolling moment M_r on the ball, ⊥ n ([`crate::law::rolling`]; zero unless the wall has
+    /// rolling friction) [N·m].
+    #[serde(default)]
+    pub rolling: DVec3,
+    /// Energy dissipated by rolling slip so far [J].
+    #[serde(default)]
+    pub rolling_slip: f64,
 }
 
 impl WallContact {
@@ -271,6 +279,8 @@ impl WallContact {
             fs: DVec3::ZERO,
             slip_energy: 0.0,
             dashpot_energy: 0.0,
+            rolling: DVec3::ZERO,
+            rolling_slip: 0.0,
         }
     }
 
@@ -287,6 +297,15 @@ impl WallContact {
     /// Linear strain energy [J].
     pub fn strain_energy(&self) -> f64 {
         spring_energy(self.fn_, self.kn) + spring_energy(self.fs.length(), self.ks)
+    }
+
+    /// Strain energy of the rolling spring ½|M_r|²/k_r, k_r = k_s R² with the ball's radius
+    /// `radius` [m] [J].
+    pub fn rolling_energy(&self, radius: f64) -> f64 {
+        crate::law::rolling::rolling_strain_energy(
+            self.rolling,
+            crate::law::rolling::rolling_stiffness(self.ks, radius),
+        )
     }
 }
 
@@ -431,6 +450,11 @@ pub struct StepParams<'a> {
     pub wall_moments: bool,
     /// Sum the cylinders' radial forces (the model has a cylinder).
     pub radial_sums: bool,
+    /// The rolling resistance of the ball–ball contacts, if any (their rolling springs are then
+    /// in the step's arena).
+    pub rolling: Option<RollingModel>,
+    /// Some wall has rolling friction (the wall laws then load their contacts' rolling springs).
+    pub wall_rolling: bool,
     /// Prefetch the contact records ahead of the one-contact approach test (the four-lane path's):
     /// only for arenas far larger than a processor's caches (see [`PREFETCH_ARENA`]). The
     /// eight-lane test always prefetches.
@@ -508,10 +532,11 @@ pub fn ball_wall_geometry(
     let gap = dist - balls.r[c.ball as usize];
     if gap > 0.0 || dist == 0.0 {
         // Written only when they change, so that the cache lines of idle contacts stay clean.
-        if c.flags != 0 || c.fn_ != 0.0 || c.fs != DVec3::ZERO {
+        if c.flags != 0 || c.fn_ != 0.0 || c.fs != DVec3::ZERO || c.rolling != DVec3::ZERO {
             c.flags = 0;
             c.fn_ = 0.0;
             c.fs = DVec3::ZERO;
+            c.rolling = DVec3::ZERO;
         }
         if c.gap <= 0.0 {
             c.gap = f64::INFINITY;

@@ -9,6 +9,7 @@ use crate::balls::{ball_friction, contact_friction, Balls};
 use crate::contacts::{BallContact, BondModels, Coefficients, Tally, WallContact, HAS_BOND};
 use crate::law::bond::{Bond, BondSlot};
 use crate::law::linear::{LinearModel, StiffnessConvention};
+use crate::law::rolling::RollingSpring;
 use crate::team::Team;
 use crate::walls::Wall;
 use glam::DVec3;
@@ -229,32 +230,58 @@ fn pairs_within(
     out.truncate(k);
 }
 
+/// The energy dissipated at the contacts a rebuild deletes [J].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Dropped {
+    /// By friction slip.
+    pub slip: f64,
+    /// By the dashpots.
+    pub dashpot: f64,
+    /// By rolling slip.
+    pub rolling: f64,
+}
+
+/// The arenas of the ball–ball contacts: contacts, their bond slots, their energy tallies, their
+/// constants and their rolling springs (empty without rolling resistance).
+pub type BallArenas = (
+    Vec<BallContact>,
+    Vec<BondSlot>,
+    Vec<Tally>,
+    Vec<Coefficients>,
+    Vec<RollingSpring>,
+);
+
+/// The old arenas a merge reads, as [`BallArenas`].
+pub type OldArenas<'a> = (
+    &'a [BallContact],
+    &'a [BondSlot],
+    &'a [Tally],
+    &'a [Coefficients],
+    &'a [RollingSpring],
+);
+
 /// Merges the new candidate list with the old arena (both sorted by (a, b)). Surviving pairs keep their
 /// history; old pairs with an intact bond are kept even when they left the candidate list; old pairs
 /// with a broken bond that leave are returned in `dropped_bonds` so their crack state is not lost.
+/// The old rolling springs are either none (and so are the new) or one per old contact.
 #[allow(clippy::too_many_arguments)]
 pub fn merge_ball_contacts(
-    old: &[BallContact],
-    old_bonds: &[BondSlot],
-    old_tallies: &[Tally],
-    old_coefficients: &[Coefficients],
+    (old, old_bonds, old_tallies, old_coefficients, old_rolling): OldArenas,
     pairs: &[(u32, u32)],
     balls: &Balls,
     model: &StiffnessConvention,
     friction: f64,
     bond_models: &BondModels,
     dropped_bonds: &mut Vec<(u32, u32, Bond)>,
-    dropped_energy: &mut (f64, f64),
-) -> (
-    Vec<BallContact>,
-    Vec<BondSlot>,
-    Vec<Tally>,
-    Vec<Coefficients>,
-) {
+    dropped_energy: &mut Dropped,
+) -> BallArenas {
+    let roll = !old_rolling.is_empty();
+    assert!(!roll || old_rolling.len() == old.len());
     let mut out = Vec::with_capacity(pairs.len() + 16);
     let mut bonds = Vec::with_capacity(pairs.len() + 16);
     let mut tallies = Vec::with_capacity(pairs.len() + 16);
     let mut coefficients = Vec::with_capacity(pairs.len() + 16);
+    let mut rolling = Vec::with_capacity(if roll { pairs.len() + 16 } else { 0 });
     crate::huge::advise(&out);
     crate::huge::advise(&bonds);
     crate::huge::advise(&tallies);
@@ -288,6 +315,9 @@ pub fn merge_ball_contacts(
                 bonds.extend_from_slice(&old_bonds[i..i + run]);
                 tallies.extend_from_slice(&old_tallies[i..i + run]);
                 coefficients.extend_from_slice(&old_coefficients[i..i + run]);
+                if roll {
+                    rolling.extend_from_slice(&old_rolling[i..i + run]);
+                }
                 i += run;
                 j += run;
             }
@@ -299,8 +329,15 @@ pub fn merge_ball_contacts(
                         &old_bonds[i],
                         &old_tallies[i],
                         &old_coefficients[i],
+                        old_rolling.get(i),
                     ),
-                    (&mut out, &mut bonds, &mut tallies, &mut coefficients),
+                    (
+                        &mut out,
+                        &mut bonds,
+                        &mut tallies,
+                        &mut coefficients,
+                        &mut rolling,
+                    ),
                     |c, b| dropped_bonds.push((c.a, c.b, c.bond(b, bond_models, r))),
                     dropped_energy,
                 );
@@ -313,38 +350,53 @@ pub fn merge_ball_contacts(
                 bonds.push(BondSlot::EMPTY);
                 tallies.push(Tally::default());
                 coefficients.push(k);
+                if roll {
+                    rolling.push(RollingSpring::default());
+                }
                 j += 1;
             }
         }
     }
-    (out, bonds, tallies, coefficients)
+    (out, bonds, tallies, coefficients, rolling)
 }
 
-/// The arenas a merge writes: contacts, their bond slots, their energy tallies and their constants.
+/// The arenas a merge writes: contacts, their bond slots, their energy tallies, their constants
+/// and their rolling springs.
 type Arenas<'a> = (
     &'a mut Vec<BallContact>,
     &'a mut Vec<BondSlot>,
     &'a mut Vec<Tally>,
     &'a mut Vec<Coefficients>,
+    &'a mut Vec<RollingSpring>,
 );
 
 fn keep_or_drop(
-    (c, b, t, q): (&BallContact, &BondSlot, &Tally, &Coefficients),
-    (out, bonds, tallies, coefficients): Arenas,
+    (c, b, t, q, r): (
+        &BallContact,
+        &BondSlot,
+        &Tally,
+        &Coefficients,
+        Option<&RollingSpring>,
+    ),
+    (out, bonds, tallies, coefficients, rolling): Arenas,
     mut drop_bond: impl FnMut(&BallContact, &BondSlot),
-    dropped_energy: &mut (f64, f64),
+    dropped_energy: &mut Dropped,
 ) {
     if c.is_bonded() {
         out.push(*c);
         bonds.push(*b);
         tallies.push(*t);
         coefficients.push(*q);
+        if let Some(r) = r {
+            rolling.push(*r);
+        }
     } else {
         if c.flags & HAS_BOND != 0 {
             drop_bond(c, b);
         }
-        dropped_energy.0 += t.slip;
-        dropped_energy.1 += t.dashpot;
+        dropped_energy.slip += t.slip;
+        dropped_energy.dashpot += t.dashpot;
+        dropped_energy.rolling += r.map_or(0.0, |r| r.slip_energy);
         // A far pair that still had forces cannot exist (it would be inside the list), so the
         // remaining strain energy is zero.
     }
@@ -360,7 +412,7 @@ pub fn wall_contacts(
     walls: &[Wall],
     contact: &LinearModel,
     extra: f64,
-    dropped_energy: &mut (f64, f64),
+    dropped_energy: &mut Dropped,
     team: Option<&Team>,
 ) -> Vec<WallContact> {
     let model = &contact.stiffness;
@@ -399,8 +451,9 @@ pub fn wall_contacts(
     let mut k = 0;
     for (b, w) in pairs {
         while k < old.len() && (old[k].ball, old[k].wall) < (b, w) {
-            dropped_energy.0 += old[k].slip_energy;
-            dropped_energy.1 += old[k].dashpot_energy;
+            dropped_energy.slip += old[k].slip_energy;
+            dropped_energy.dashpot += old[k].dashpot_energy;
+            dropped_energy.rolling += old[k].rolling_slip;
             k += 1;
         }
         if k < old.len() && (old[k].ball, old[k].wall) == (b, w) {
@@ -423,8 +476,9 @@ pub fn wall_contacts(
         }
     }
     for c in &old[k..] {
-        dropped_energy.0 += c.slip_energy;
-        dropped_energy.1 += c.dashpot_energy;
+        dropped_energy.slip += c.slip_energy;
+        dropped_energy.dashpot += c.dashpot_energy;
+        dropped_energy.rolling += c.rolling_slip;
     }
     out
 }
@@ -562,7 +616,7 @@ mod tests {
                     &walls,
                     &model,
                     extra,
-                    &mut (0.0, 0.0),
+                    &mut super::Dropped::default(),
                     None,
                 )
                     .iter()

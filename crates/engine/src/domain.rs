@@ -5,6 +5,7 @@
 use crate::config::DomainExit;
 use crate::contacts::HAS_BOND;
 use crate::error::{invalid, EngineError};
+use crate::law::rolling::{effective_radius, rolling_stiffness, rolling_strain_energy};
 use crate::sim::Simulation;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -94,18 +95,23 @@ impl Simulation {
         let mut e: Vec<f64> = (0..b.len())
             .map(|i| if keep[i] { 0.0 } else { b.kinetic_energy(i) })
             .collect();
-        for ((c, bond), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
+        let arenas = s.contacts.iter().zip(&s.bonds).zip(&s.coefficients);
+        for (k, ((c, bond), q)) in arenas.enumerate() {
             let (ia, ib) = (c.a as usize, c.b as usize);
             let Some(i) = [ia, ib].into_iter().find(|&i| !keep[i]) else {
                 continue;
             };
             e[i] += c.strain_energy(q);
+            if let Some(spring) = s.rolling.get(k) {
+                let kr = rolling_stiffness(q.ks, effective_radius(b.radius[ia], b.radius[ib]));
+                e[i] += rolling_strain_energy(spring.moment, kr);
+            }
             if let (true, Some(m)) = (c.flags & HAS_BOND != 0, s.bond_model_of(c)) {
                 e[i] += c.bond(bond, &s.bond_params(), &b.radius).strain_energy(m);
             }
         }
         for c in s.wall_contacts.iter().filter(|c| !keep[c.ball as usize]) {
-            e[c.ball as usize] += c.strain_energy();
+            e[c.ball as usize] += c.strain_energy() + c.rolling_energy(b.radius[c.ball as usize]);
         }
         e
     }
@@ -144,10 +150,11 @@ impl Simulation {
         self.state.balls.retain_indices(keep);
         let s = &mut self.state;
         let (mut contacts, mut bonds, mut tallies) = (Vec::new(), Vec::new(), Vec::new());
-        let mut coefficients = Vec::new();
+        let (mut coefficients, mut rolling) = (Vec::new(), Vec::new());
         let arenas = s.contacts.iter().zip(&s.bonds).zip(&s.tallies);
-        for (((c, b), t), q) in arenas.zip(&s.coefficients) {
+        for (k, (((c, b), t), q)) in arenas.zip(&s.coefficients).enumerate() {
             let (a, bb) = (new_index[c.a as usize], new_index[c.b as usize]);
+            let r = s.rolling.get(k);
             if a != u32::MAX && bb != u32::MAX {
                 let mut c = *c;
                 c.a = a;
@@ -156,15 +163,18 @@ impl Simulation {
                 bonds.push(*b);
                 tallies.push(*t);
                 coefficients.push(*q);
+                rolling.extend(r);
             } else {
                 s.retired_energy.0 += t.slip;
                 s.retired_energy.1 += t.dashpot;
+                s.retired_rolling += r.map_or(0.0, |r| r.slip_energy);
             }
         }
         s.contacts = contacts;
         s.bonds = bonds;
         s.tallies = tallies;
         s.coefficients = coefficients;
+        s.rolling = rolling;
         for c in s
             .wall_contacts
             .iter()
@@ -172,6 +182,7 @@ impl Simulation {
         {
             s.retired_energy.0 += c.slip_energy;
             s.retired_energy.1 += c.dashpot_energy;
+            s.retired_rolling += c.rolling_slip;
         }
         s.wall_contacts
             .retain(|c| new_index[c.ball as usize] != u32::MAX);

@@ -19,6 +19,12 @@ pub struct Energy {
     pub local_damping: f64,
     /// Energy dissipated by viscous dashpots, accumulated [J].
     pub dashpot: f64,
+    /// Strain energy of the rolling springs Σ|M_r|²/2k_r ([`crate::law::rolling`]) [J].
+    #[serde(default)]
+    pub rolling_strain: f64,
+    /// Energy dissipated by rolling slip, accumulated [J].
+    #[serde(default)]
+    pub rolling_slip: f64,
     /// Strain energy released by broken bonds, accumulated [J].
     pub bond_break: f64,
     /// Work done on the balls by walls and by fixed (velocity-driven) balls, accumulated [J].
@@ -37,7 +43,7 @@ pub struct Energy {
 impl Energy {
     /// Stored + kinetic energy now [J].
     pub fn mechanical(&self) -> f64 {
-        self.kinetic + self.contact_strain + self.bond_strain
+        self.kinetic + self.contact_strain + self.bond_strain + self.rolling_strain
     }
 
     /// Balance residual: (stored + kinetic + dissipated + removed) − (initial + work in) [J]. Zero
@@ -46,6 +52,7 @@ impl Energy {
     pub fn residual(&self) -> f64 {
         self.mechanical()
             + self.slip
+            + self.rolling_slip
             + self.local_damping
             + self.dashpot
             + self.bond_break

@@ -64,5 +64,6 @@ pub use glam::DVec3;
 pub use law::bond::{Bond, BondModel, BondState, BondStrength, Crack, CrackMode};
 pub use law::damping::{Dashpot, DashpotMode};
 pub use law::linear::{BallStiffness, LinearModel, StiffnessConvention};
+pub use law::rolling::{RollingModel, RollingSpring};
 pub use sim::{Simulation, State};
 pub use walls::{Servo, ServoTarget, Wall, WallShape};

@@ -15,6 +15,7 @@ use crate::lanes::{Columns, Lanes, Real, V3};
 use crate::law::bond::{section, BondLaw, BondLoads, BondModel, BondSlot, BondState, Crack};
 use crate::law::damping::Dashpot;
 use crate::law::linear::{linear_law, LinearUpdate};
+use crate::law::rolling::{effective_radius, rolling_law, rolling_stiffness, RollingSpring};
 use crate::law::FrameRotation;
 use glam::DVec3;
 
@@ -302,6 +303,7 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
     bonds: &mut [BondSlot],
     tallies: &mut [Tally],
     coefficients: &[Coefficients],
+    rolling: &mut [RollingSpring],
     balls: &BallView,
     p: &StepParams,
     sums: &mut BlockSums,
@@ -517,6 +519,22 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
                 (ta, tb) = (a.into(), b.into());
             }
         }
+        if let Some(model) = p.rolling {
+            let (ra, rb) = (group.n[4][j], group.n[5][j]);
+            let spring = RollingInput {
+                rot: law.rot.lane(l),
+                n,
+                gap,
+                fn_: law.lin.fn_.get(l),
+                ks: ks.get(l),
+                r_eff: effective_radius(ra, rb),
+                dtheta: (balls.w.get(ib) - balls.w.get(ia)) * p.dt,
+                friction: model.friction,
+            };
+            let m = roll(&mut rolling[k], &spring, p.track_energy);
+            ta -= m;
+            tb += m;
+        }
         c.normal = n;
         c.gap = gap;
         let i = ia - sums.base;
@@ -577,4 +595,49 @@ fn check_bond(
     *bond = BondSlot::EMPTY;
     c.break_bond(mode);
     true
+}
+
+/// What one contact's rolling spring reads.
+pub(crate) struct RollingInput {
+    /// The contact frame's rotation of this step.
+    pub rot: FrameRotation,
+    /// Unit normal n, this step [-].
+    pub n: DVec3,
+    /// Gap g [m] (the spring acts only while g < 0).
+    pub gap: f64,
+    /// Linear normal force F_n [N].
+    pub fn_: f64,
+    /// Shear stiffness k_s [N/m].
+    pub ks: f64,
+    /// Effective radius R̄ [m].
+    pub r_eff: f64,
+    /// Relative rotation (ω_end2 − ω_end1)Δt [rad].
+    pub dtheta: DVec3,
+    /// Rolling friction coefficient μ_r [-].
+    pub friction: f64,
+}
+
+/// One step of a contact's rolling spring ([`crate::law::rolling`]): its new moment on end2 [N·m]
+/// (zero, and the spring unloaded, once the contact has opened).
+#[inline]
+pub(crate) fn roll(spring: &mut RollingSpring, s: &RollingInput, energy: bool) -> DVec3 {
+    if s.gap >= 0.0 {
+        if spring.moment != DVec3::ZERO {
+            spring.moment = DVec3::ZERO;
+        }
+        return DVec3::ZERO;
+    }
+    let m_rot = if spring.moment == DVec3::ZERO {
+        DVec3::ZERO
+    } else {
+        s.rot.apply(spring.moment)
+    };
+    let kr = rolling_stiffness(s.ks, s.r_eff);
+    let cap = s.friction * s.r_eff * s.fn_;
+    let u = rolling_law(m_rot, s.dtheta, s.n, kr, cap, energy);
+    spring.moment = u.moment;
+    if energy {
+        spring.slip_energy += u.slip_energy;
+    }
+    u.moment
 }

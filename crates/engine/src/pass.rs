@@ -60,6 +60,12 @@ pub fn step_pass(
         let (tallies, t) =
             std::mem::take(&mut rest.tallies).split_at_mut(len(&blocks.contact_start));
         let (coefficients, q) = rest.coefficients.split_at(len(&blocks.contact_start));
+        let rolls = if rest.rolling.is_empty() {
+            0
+        } else {
+            len(&blocks.contact_start)
+        };
+        let (rolling, r) = std::mem::take(&mut rest.rolling).split_at_mut(rolls);
         let (wall_contacts, w) =
             std::mem::take(&mut rest.wall_contacts).split_at_mut(len(&blocks.wall_start));
         let (cross, x) = std::mem::take(&mut rest.cross).split_at_mut(len(&blocks.cross_start));
@@ -70,6 +76,7 @@ pub fn step_pass(
             bonds,
             tallies,
             coefficients,
+            rolling,
             wall_contacts,
             cross,
             force,
@@ -80,6 +87,7 @@ pub fn step_pass(
             bonds: b,
             tallies: t,
             coefficients: q,
+            rolling: r,
             wall_contacts: w,
             cross: x,
             force: f,

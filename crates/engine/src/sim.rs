@@ -7,11 +7,12 @@ use crate::contacts::{
     BallContact, BallView, BondModels, Coefficients, Column, StepParams, Tally, WallContact,
     ACTIVE, HAS_BOND, PREFETCH_ARENA,
 };
-use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts};
+use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts, Dropped};
 use crate::domain::RemovedBall;
 use crate::energy::Energy;
 use crate::error::{invalid, EngineError};
 use crate::law::bond::{Bond, BondModel, BondSlot, Crack};
+use crate::law::rolling::RollingSpring;
 use crate::motion::MotionParams;
 use crate::pass::step_pass;
 use crate::team::Team;
@@ -40,6 +41,10 @@ pub struct State {
     /// Constants of each ball–ball contact's laws (same length as `contacts`). After changing them
     /// by hand, call [`Simulation::refresh`]: the step keeps a note of whether all are the same.
     pub coefficients: Vec<Coefficients>,
+    /// The rolling spring of each ball–ball contact (same length as `contacts` while the model has
+    /// rolling resistance, [`EngineConfig::rolling`]; empty otherwise).
+    #[serde(default)]
+    pub rolling: Vec<RollingSpring>,
     /// The bonds' own parameters, for the bonds whose contact names one
     /// ([`BallContact::bond_model`]; the others have `config.bond`). Empty while every bond has the
     /// model's; set by [`Simulation::install_bonds_with`] and [`Simulation::set_bond_models`].
@@ -74,6 +79,9 @@ pub struct State {
     pub energy: Energy,
     /// Dissipated energy of deleted contacts (slip, dashpot) [J].
     pub retired_energy: (f64, f64),
+    /// Energy dissipated by rolling slip at deleted contacts [J].
+    #[serde(default)]
+    pub retired_rolling: f64,
     /// Number of neighbour rebuilds so far.
     pub rebuilds: u64,
     /// The model's random number generator (used by the lab for generation).
@@ -142,6 +150,7 @@ impl Simulation {
             bonds: Vec::new(),
             tallies: Vec::new(),
             coefficients: Vec::new(),
+            rolling: Vec::new(),
             bond_models: Vec::new(),
             wall_contacts: Vec::new(),
             retired_bonds: Vec::new(),
@@ -156,6 +165,7 @@ impl Simulation {
             skin,
             energy: Energy::default(),
             retired_energy: (0.0, 0.0),
+            retired_rolling: 0.0,
             rebuilds: 0,
             application_data: Vec::new(),
         };
@@ -308,6 +318,7 @@ impl Simulation {
             self.state.bonds.clear();
             self.state.tallies.clear();
             self.state.coefficients.clear();
+            self.state.rolling.clear();
             self.state.bond_models.clear();
             self.state.wall_contacts.clear();
             self.state.retired_bonds.clear();
@@ -397,12 +408,16 @@ impl Simulation {
         let extra = s.config.detection_margin + s.skin;
         let team = Some(&*self.team);
         let pairs = candidate_pairs(&s.balls.position, &s.balls.radius, extra, team);
-        let mut retired = (0.0, 0.0);
-        let (contacts, bonds, tallies, coefficients) = merge_ball_contacts(
-            &s.contacts,
-            &s.bonds,
-            &s.tallies,
-            &s.coefficients,
+        let mut retired = Dropped::default();
+        fit_rolling(s);
+        let (contacts, bonds, tallies, coefficients, rolling) = merge_ball_contacts(
+            (
+                &s.contacts,
+                &s.bonds,
+                &s.tallies,
+                &s.coefficients,
+                &s.rolling,
+            ),
             &pairs,
             &s.balls,
             &s.config.contact.stiffness,
@@ -418,6 +433,7 @@ impl Simulation {
         s.bonds = bonds;
         s.tallies = tallies;
         s.coefficients = coefficients;
+        s.rolling = rolling;
         s.wall_contacts = wall_contacts(
             &s.wall_contacts,
             &s.balls,
@@ -427,8 +443,9 @@ impl Simulation {
             &mut retired,
             team,
         );
-        s.retired_energy.0 += retired.0;
-        s.retired_energy.1 += retired.1;
+        s.retired_energy.0 += retired.slip;
+        s.retired_energy.1 += retired.dashpot;
+        s.retired_rolling += retired.rolling;
         s.reference_positions.clone_from(&s.balls.position);
         s.reference_walls = s.walls.iter().map(|w| w.shape.origin()).collect();
         crate::walls::set_reach(&mut s.walls, &s.balls, extra + s.skin);
@@ -538,6 +555,7 @@ impl Simulation {
     /// the force sums, damping and the law of motion, in one pass; see [`crate::pass`].
     fn forces_and_motion(&mut self) -> Result<(), EngineError> {
         let s = &mut self.state;
+        fit_rolling(s);
         let b = &mut s.balls;
         let view = BallView {
             x: Column::new(&mut b.position),
@@ -563,6 +581,8 @@ impl Simulation {
             wall_moments: self.wall_moments || turning_walls,
             radial_sums: s.walls.iter().any(|w| !w.shape.is_flat()),
             moving_tubes: s.walls.iter().any(|w| w.radial_velocity != 0.0),
+            rolling: s.config.rolling,
+            wall_rolling: s.walls.iter().any(|w| w.rolling_friction > 0.0),
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
         };
         let motion = MotionParams {
@@ -581,6 +601,7 @@ impl Simulation {
             bonds: &mut s.bonds,
             tallies: &mut s.tallies,
             coefficients: &s.coefficients,
+            rolling: &mut s.rolling,
             wall_contacts: &mut s.wall_contacts,
             cross: &mut self.cross,
             force: &mut b.force,
@@ -666,6 +687,7 @@ impl Simulation {
             + s.bonds.capacity() * size_of::<BondSlot>()
             + s.tallies.capacity() * size_of::<Tally>()
             + s.coefficients.capacity() * size_of::<Coefficients>()
+            + s.rolling.capacity() * size_of::<RollingSpring>()
             + s.wall_contacts.capacity() * size_of::<WallContact>()
             + self.cross.capacity() * size_of::<CrossForce>();
         let derived = self.blocks.memory_bytes();
@@ -709,5 +731,18 @@ impl Simulation {
             }
         }
         Ok(())
+    }
+}
+
+/// Gives every ball–ball contact a rolling spring when the model has rolling resistance (a model
+/// that just gained it starts them unloaded) and drops them when it has none.
+pub(crate) fn fit_rolling(s: &mut State) {
+    if s.config.rolling.is_some() {
+        if s.rolling.len() != s.contacts.len() {
+            s.rolling.resize(s.contacts.len(), RollingSpring::default());
+        }
+    } else if !s.rolling.is_empty() {
+        s.retired_rolling += s.rolling.iter().map(|r| r.slip_energy).sum::<f64>();
+        s.rolling = Vec::new();
     }
 }

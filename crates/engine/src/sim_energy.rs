@@ -4,6 +4,7 @@
 use crate::contacts::{Tally, HAS_BOND};
 use crate::energy::Energy;
 use crate::error::EngineError;
+use crate::law::rolling::{effective_radius, rolling_stiffness, rolling_strain_energy};
 use crate::sim::Simulation;
 
 impl Simulation {
@@ -16,10 +17,15 @@ impl Simulation {
             ..Energy::default()
         };
         s.retired_energy = (0.0, 0.0);
+        s.retired_rolling = 0.0;
         s.tallies.fill(Tally::default());
+        for r in &mut s.rolling {
+            r.slip_energy = 0.0;
+        }
         for c in &mut s.wall_contacts {
             c.slip_energy = 0.0;
             c.dashpot_energy = 0.0;
+            c.rolling_slip = 0.0;
         }
         self.state.energy.initial = self.energy().mechanical();
     }
@@ -48,10 +54,10 @@ impl Simulation {
         e
     }
 
-    /// Strain energy now stored in contacts and bonds [J].
+    /// Strain energy now stored in contacts (their linear and rolling springs) and bonds [J].
     pub fn stored_energy(&self) -> f64 {
         let (c, b) = self.strain_energies();
-        c + b
+        c + b + self.rolling_energy()
     }
 
     fn strain_energies(&self) -> (f64, f64) {
@@ -97,6 +103,25 @@ impl Simulation {
         }
         e.slip = slip;
         e.dashpot = dash;
+        e.rolling_strain = self.rolling_energy();
+        e.rolling_slip = s.retired_rolling
+            + s.rolling.iter().map(|r| r.slip_energy).sum::<f64>()
+            + s.wall_contacts.iter().map(|c| c.rolling_slip).sum::<f64>();
+        e
+    }
+
+    /// Strain energy now stored in the rolling springs, ball–ball and ball–wall [J].
+    pub fn rolling_energy(&self) -> f64 {
+        let s = &self.state;
+        let r = &s.balls.radius;
+        let mut e = 0.0;
+        for ((c, q), spring) in s.contacts.iter().zip(&s.coefficients).zip(&s.rolling) {
+            let r_eff = effective_radius(r[c.a as usize], r[c.b as usize]);
+            e += rolling_strain_energy(spring.moment, rolling_stiffness(q.ks, r_eff));
+        }
+        for c in &s.wall_contacts {
+            e += c.rolling_energy(r[c.ball as usize]);
+        }
         e
     }
 

@@ -48,6 +48,13 @@ pub fn check_state(s: &State, started: bool) -> Result<(), String> {
             return Err(format!("{m} ball–ball contacts but {len} `{name}`"));
         }
     }
+    // The step gives every contact a spring, or drops them, as the model's rolling resistance asks.
+    if !(s.rolling.is_empty() || s.rolling.len() == m) {
+        return Err(format!(
+            "{m} ball–ball contacts but {} `rolling` springs (one per contact, or none)",
+            s.rolling.len()
+        ));
+    }
     let mut last: Option<(u32, u32)> = None;
     for (k, c) in s.contacts.iter().enumerate() {
         if !(c.a < c.b && (c.b as usize) < n) {

@@ -2,10 +2,11 @@
 
 use crate::balls::FIX_TRANSLATION;
 use crate::contacts::ACTIVE;
+use crate::law::rolling::{effective_radius, rolling_stiffness};
 use crate::sim::State;
 
 /// Translational and rotational stiffness sums K_tran, K_rot of every ball (physics.md §1.4,
-/// recommended rule). Contacts count when overlapping or bonded. A ball without any such contact is
+/// recommended rule; K_rot with the rolling springs k_s R̄² where the model has them). Contacts count when overlapping or bonded. A ball without any such contact is
 /// given one hypothetical contact with a ball like itself (or the stiffest wall), so that it stays stable
 /// when it first touches.
 pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
@@ -13,6 +14,7 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
     let mut kt = vec![0.0; n];
     let mut kr = vec![0.0; n];
     let bonds = s.bond_params();
+    let rolling = s.config.rolling.is_some();
     let dash = s
         .config
         .dashpot
@@ -37,10 +39,12 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
             ks_tot += m.ks * a;
             rot += m.kn * i + m.ks * 2.0 * i;
         }
-        for (idx, r) in [
-            (c.a as usize, s.balls.radius[c.a as usize]),
-            (c.b as usize, s.balls.radius[c.b as usize]),
-        ] {
+        let (ra, rb) = (s.balls.radius[c.a as usize], s.balls.radius[c.b as usize]);
+        // The rolling spring k_s R̄² (while the pair overlaps).
+        if rolling && (c.flags & ACTIVE != 0 || c.gap <= 0.0) {
+            rot += rolling_stiffness(q.ks, effective_radius(ra, rb));
+        }
+        for (idx, r) in [(c.a as usize, ra), (c.b as usize, rb)] {
             kt[idx] += t;
             kr[idx] += rot + ks_tot * r * r;
         }
@@ -50,6 +54,9 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
             let r = s.balls.radius[c.ball as usize];
             kt[c.ball as usize] += (c.kn + c.ks) * dash;
             kr[c.ball as usize] += c.ks * dash * r * r;
+            if s.walls[c.wall as usize].rolling_friction > 0.0 {
+                kr[c.ball as usize] += rolling_stiffness(c.ks, r);
+            }
         }
     }
     // The stiffest wall for a ball of radius r [m] (k_n + k_s [N/m]).
@@ -70,6 +77,10 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
             let k = ((kn + ks).max(wall_k(i))) * dash;
             kt[i] = k;
             kr[i] = k * r * r;
+            if rolling {
+                // The hypothetical contact's rolling spring, R̄ = r/2 (a bound: k ≥ k_s).
+                kr[i] += k * 0.25 * r * r;
+            }
         }
     }
     (kt, kr)

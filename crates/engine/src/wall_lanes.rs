@@ -8,7 +8,9 @@
 use crate::contacts::{wall_law, BallView, StepParams, WallContact, WallGeometry, WallState};
 use crate::contacts::{ACTIVE, SLIP};
 use crate::lanes::{f64_offset, f64_stride, offsets, Lanes, V3};
-use crate::pairs::GROUP;
+use crate::law::rolling::RollingSpring;
+use crate::law::FrameRotation;
+use crate::pairs::{roll, RollingInput, GROUP};
 use crate::walls::Wall;
 
 /// The touching wall contacts of one group, as columns that load straight into lanes. Entries past
@@ -186,6 +188,7 @@ pub fn wall_lanes<L: Lanes>(
     );
     for l in 0..cnt {
         let c = &mut wall_contacts[group.k[l0 + l] as usize];
+        let was_active = c.flags & ACTIVE != 0;
         if p.track_energy {
             c.slip_energy += slip_energy[l];
         }
@@ -200,9 +203,58 @@ pub fn wall_lanes<L: Lanes>(
         if p.track_energy && p.dashpot.is_some() {
             c.dashpot_energy -= work[l];
         }
+        let mut torque = torque.at(l);
+        if p.wall_rolling {
+            torque += wall_roll(c, was_active, n.at(l), walls, balls, p);
+        }
         c.normal = n.at(l);
         c.gap = group.gap[l0 + l];
         group.force[l0 + l] = force.at(l);
-        group.torque[l0 + l] = torque.at(l);
+        group.torque[l0 + l] = torque;
     }
+}
+
+/// The rolling spring of a ball touching a wall ([`crate::law::rolling`], R̄ = the ball's radius,
+/// the relative rotation that of the ball against the wall's), its normal now `n` (the record
+/// still holds the last step's, which counts if the contact touched then, `was_active`): the
+/// rolling moment on the ball [N·m].
+#[inline(never)]
+fn wall_roll(
+    c: &mut WallContact,
+    was_active: bool,
+    n: glam::DVec3,
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+) -> glam::DVec3 {
+    let wall = &walls[c.wall as usize];
+    if wall.rolling_friction <= 0.0 {
+        return glam::DVec3::ZERO;
+    }
+    let i = c.ball as usize;
+    let (wa, ww) = (balls.w.get(i), wall.angular_velocity);
+    // The frame of the wall law: the minimal rotation from the old normal, then the mean spin.
+    let n0 = if was_active { c.normal } else { n };
+    let spin = if wall.turns() {
+        0.5 * (wa + ww).dot(n)
+    } else {
+        0.5 * wa.dot(n)
+    };
+    let spring = RollingInput {
+        rot: FrameRotation::new(n0, n, spin * p.dt),
+        n,
+        gap: -1.0,
+        fn_: c.fn_,
+        ks: c.ks,
+        r_eff: balls.r[i],
+        dtheta: (wa - ww) * p.dt,
+        friction: wall.rolling_friction,
+    };
+    let mut state = RollingSpring {
+        moment: c.rolling,
+        slip_energy: c.rolling_slip,
+    };
+    let m = roll(&mut state, &spring, p.track_energy);
+    (c.rolling, c.rolling_slip) = (state.moment, state.slip_energy);
+    m
 }

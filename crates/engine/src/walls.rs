@@ -315,6 +315,11 @@ pub struct Wall {
     pub modulus_stiffness: bool,
     /// Friction coefficient μ of ball–wall contacts [-].
     pub friction: f64,
+    /// Rolling friction coefficient μ_r of ball–wall contacts (PFC `rr_fric`; 0: no rolling
+    /// resistance): the rolling moment is capped at μ_r R F_n, R the ball's radius
+    /// ([`crate::law::rolling`]) [-].
+    #[serde(default)]
+    pub rolling_friction: f64,
     /// Prescribed velocity of the pivot [m/s]; with a servo, only its components in the wall plane
     /// are used.
     pub velocity: DVec3,
@@ -363,6 +368,7 @@ impl Wall {
             ks,
             modulus_stiffness: false,
             friction,
+            rolling_friction: 0.0,
             velocity: DVec3::ZERO,
             angular_velocity: DVec3::ZERO,
             pivot: shape.origin(),

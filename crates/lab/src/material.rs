@@ -4,7 +4,8 @@
 use crate::scatter::{scattered, StrengthScatter};
 use serde::{Deserialize, Serialize};
 use soildem_engine::{
-    BondModel, BondStrength, EngineError, LinearModel, Simulation, StiffnessConvention, Wall,
+    BondModel, BondStrength, EngineError, LinearModel, RollingModel, Simulation,
+    StiffnessConvention, Wall,
 };
 
 /// How the linear stiffness values are entered (physics.md §2.2, §7).
@@ -47,6 +48,10 @@ pub struct ContactParams {
     pub kratio: f64,
     /// Ball–ball friction coefficient μ [-].
     pub friction: f64,
+    /// Ball–ball rolling friction coefficient μ_r [-] (PFC5 `rrlinear`'s `rr_fric`; 0, the
+    /// paper's: no rolling resistance): during the tests, each touching contact carries a rolling
+    /// spring k_s R̄², its moment capped at μ_r R̄ F_n (the specimen is made without it).
+    pub rolling_friction: f64,
 }
 
 /// Parallel-bond micro-parameters (the paper's pb_* properties).
@@ -71,10 +76,11 @@ pub struct BondParams {
     pub strength: StrengthForm,
     /// Bond gap g_b [m]: ball pairs with gap ≤ g_b are bonded (physics.md §5.3).
     pub gap: f64,
-    /// Standard deviation of σ̄_c from bond to bond [Pa] (0, the paper's: every bond has
-    /// `normal_strength`; see [`crate::scatter`]).
+    /// Standard deviation of σ̄_c from bond to bond [Pa] (0: every bond has `normal_strength`);
+    /// each bond's strengths drawn from normal distributions truncated to positive values, by the
+    /// seed and the two balls' ids.
     pub normal_strength_sd: f64,
-    /// Standard deviation of τ̄_c, or of c̄ with `pfc5`, from bond to bond [Pa] (0: none).
+    /// Standard deviation of τ̄_c (or c̄ with `pfc5`) from bond to bond [Pa] (0: none).
     pub shear_strength_sd: f64,
 }
 
@@ -119,6 +125,7 @@ impl Default for ContactParams {
             emod: 2.2e6,
             kratio: 2.0,
             friction: 0.6,
+            rolling_friction: 0.0,
         }
     }
 }
@@ -211,6 +218,12 @@ impl Material {
             stiffness,
             friction: c.friction,
         }
+    }
+
+    /// The engine's rolling resistance: none for μ_r = 0.
+    pub fn rolling_model(&self) -> Option<RollingModel> {
+        let friction = self.contact.rolling_friction;
+        (friction > 0.0).then_some(RollingModel { friction })
     }
 
     /// The engine's bond model.
@@ -353,6 +366,7 @@ impl Material {
         }
         pos("contact.kratio", self.contact.kratio)?;
         nonneg("contact.friction", self.contact.friction)?;
+        nonneg("contact.rolling_friction", self.contact.rolling_friction)?;
         pos("bond.radius_multiplier", self.bond.radius_multiplier)?;
         nonneg("bond.kn", self.bond.kn)?;
         nonneg("bond.ks", self.bond.ks)?;

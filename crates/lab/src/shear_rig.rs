@@ -358,6 +358,7 @@ pub fn run_shear_test_from(
         dashpot: None,
         contact: mat.linear_model(),
         bond: (cfg.bond_timing != BondTiming::None).then(|| mat.bond_model()),
+        rolling: mat.rolling_model(),
         detection_margin: if cfg.bond_timing == BondTiming::None {
             0.0
         } else {

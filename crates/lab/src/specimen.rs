@@ -165,6 +165,7 @@ pub(crate) fn engine_config(
         local_damping: 0.7,
         contact: lin,
         bond: Some(material.bond_model()),
+        rolling: None,
         detection_margin: material.bond.gap,
         track_energy: false,
         max_overlap_ratio: 0.5,

@@ -333,6 +333,7 @@ fn build_rig(specimen: &Specimen, cfg: &TriaxialConfig) -> Result<(TriaxialRig, 
         local_damping: m.local_damping,
         contact: m.linear_model(),
         bond: (cfg.bonding != BondTiming::None).then(|| m.bond_model()),
+        rolling: m.rolling_model(),
         detection_margin: if cfg.bonding == BondTiming::None {
             0.0
         } else {

@@ -403,6 +403,26 @@ fn stronger_bonds_raise_peak_deviator() {
     assert!(bonded.peak_deviator > 1.2 * weak.peak_deviator);
 }
 
+/// Rolling resistance (`material.contact.rolling_friction`) stiffens a frictional pack against
+/// the rolling of its grains: the same specimen, its bonds of zero strength, carries a higher
+/// deviator at 4 % strain with μ_r = 0.3 than without (measured: 26.8 against 25.6 kPa, the
+/// same to 1e-4 with μ_r = 1: to this strain the rolling springs stiffen the pack without
+/// reaching their cap).
+#[test]
+fn rolling_resistance_raises_the_peak_deviator() {
+    let mut cfg = small_config();
+    cfg.material.bond.normal_strength = 0.0;
+    cfg.material.bond.shear_strength = 0.0;
+    let free = run_triaxial_test(small_specimen(), &cfg, 54.1e3, &mut Silent).unwrap();
+    cfg.material.contact.rolling_friction = 0.3;
+    let held = run_triaxial_test(small_specimen(), &cfg, 54.1e3, &mut Silent).unwrap();
+    eprintln!(
+        "rolling friction: q_peak {:.0} Pa with mu_r = 0.3 against {:.0} Pa without",
+        held.peak_deviator, free.peak_deviator
+    );
+    assert!(held.peak_deviator > 1.02 * free.peak_deviator);
+}
+
 /// The s–t envelope through synthetic circles with known c and φ recovers them.
 #[test]
 fn envelope_fit_recovers_c_phi() {

@@ -1,10 +1,11 @@
-//! Contact laws, one module per channel: the linear model with friction, the parallel bond, and the
-//! damping laws (local and viscous). Each channel is an enum or a plain parameter struct, as in
+//! Contact laws, one module per channel: the linear model with friction, the parallel bond, the
+//! rolling resistance, and the damping laws (local and viscous). Each channel is an enum or a plain parameter struct, as in
 //! LAMMPS's granular sub-models.
 
 pub mod bond;
 pub mod damping;
 pub mod linear;
+pub mod rolling;
 
 use crate::lanes::{Lanes, Real, V3};
 use glam::DVec3;
