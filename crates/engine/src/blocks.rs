@@ -499,10 +499,12 @@ fn block_forces_body<L: Lanes>(
             *coefficients,
             &mut *rolling,
         );
-        if group.bonded != 0 {
-            group_laws::<L, true>(args, balls, p, &mut sums, &mut cracks);
-        } else {
-            group_laws::<L, false>(args, balls, p, &mut sums, &mut cracks);
+        let g = (args, balls, p, &mut sums, &mut cracks);
+        match (group.bonded != 0, p.rolling.is_some()) {
+            (true, false) => group_laws::<L, true, false>(g),
+            (false, false) => group_laws::<L, false, false>(g),
+            (true, true) => group_laws::<L, true, true>(g),
+            (false, true) => group_laws::<L, false, true>(g),
         }
     }
     zero_sums(f, m, &mut zeroed, f.len());
@@ -518,7 +520,11 @@ fn block_forces_body<L: Lanes>(
         }
         wgroup.pad(L::N);
         for l0 in (0..wgroup.len).step_by(L::N) {
-            wall_lanes::<L>(&mut wgroup, l0, wall_contacts, walls, balls, p);
+            if p.wall_rolling {
+                wall_lanes::<L, true>(&mut wgroup, l0, wall_contacts, walls, balls, p);
+            } else {
+                wall_lanes::<L, false>(&mut wgroup, l0, wall_contacts, walls, balls, p);
+            }
         }
         for (j, &k) in wgroup.k[..wgroup.len].iter().enumerate() {
             let c = &wall_contacts[k as usize];
@@ -571,17 +577,19 @@ type GroupArenas<'a> = (
 );
 
 /// The laws of a group's engaged contacts, eight at a time ([`engaged_lanes`]), with or without
-/// the bond block.
+/// the bond block and the rolling block.
 #[inline(always)]
-fn group_laws<L: Lanes, const BONDS: bool>(
-    (group, contacts, bonds, tallies, coefficients, rolling): GroupArenas,
-    balls: &BallView,
-    p: &StepParams,
-    sums: &mut BlockSums,
-    cracks: &mut Vec<Crack>,
+fn group_laws<L: Lanes, const BONDS: bool, const ROLL: bool>(
+    ((group, contacts, bonds, tallies, coefficients, rolling), balls, p, sums, cracks): (
+        GroupArenas,
+        &BallView,
+        &StepParams,
+        &mut BlockSums,
+        &mut Vec<Crack>,
+    ),
 ) {
     for l0 in (0..group.len).step_by(L::N) {
-        engaged_lanes::<L, BONDS>(
+        engaged_lanes::<L, BONDS, ROLL>(
             group,
             l0,
             contacts,

@@ -595,6 +595,8 @@ pub struct WallLaw<T: Real> {
     pub torque: V3<T>,
     /// Dashpot power × Δt, F_d·v_rel Δt [J].
     pub dashpot_work: T,
+    /// The contact frame's rotation of this step.
+    pub rot: FrameRotation<T>,
 }
 
 /// The law of a ball touching a wall (physics.md §2, §1.3): the linear law with its frame
@@ -619,7 +621,8 @@ pub fn wall_law<T: Real>(
         Some(ww) => T::splat(0.5) * (s.wa + ww).dot(n) * dt,
         None => T::splat(0.5) * s.wa.dot(n) * dt,
     };
-    let rotated = FrameRotation::of(n0, n, spin).rotate(s.fs);
+    let rot = FrameRotation::of(n0, n, spin);
+    let rotated = rot.rotate(s.fs);
     let fs_rot = V3::select(s.fs.is_zero(), V3::splat(0.0), rotated);
     let lin = linear_law(
         s.kn,
@@ -646,6 +649,7 @@ pub fn wall_law<T: Real>(
         force,
         torque: r.cross(-force),
         dashpot_work,
+        rot,
     }
 }
 

@@ -15,7 +15,7 @@ use crate::lanes::{Columns, Lanes, Real, V3};
 use crate::law::bond::{section, BondLaw, BondLoads, BondModel, BondSlot, BondState, Crack};
 use crate::law::damping::Dashpot;
 use crate::law::linear::{linear_law, LinearUpdate};
-use crate::law::rolling::{effective_radius, rolling_law, rolling_stiffness, RollingSpring};
+use crate::law::rolling::{rolling_lanes, RollingSpring};
 use crate::law::FrameRotation;
 use glam::DVec3;
 
@@ -276,6 +276,9 @@ const OFF_B_MT: usize = f64_offset!(BondSlot, mt);
 const OFF_B_MB: usize = f64_offset!(BondSlot, mb);
 const _: () = assert!(OFF_B_FS == OFF_B_FN + 1 && OFF_B_MT == OFF_B_FN + 4);
 const _: () = assert!(OFF_B_MB == OFF_B_MT + 1);
+const ROLL_STRIDE: usize = f64_stride!(RollingSpring);
+const OFF_R_M: usize = f64_offset!(RollingSpring, moment);
+const _: () = assert!(ROLL_STRIDE == 4 && OFF_R_M == 0);
 
 /// Where one block's sums go.
 pub struct BlockSums<'a> {
@@ -292,11 +295,12 @@ pub struct BlockSums<'a> {
 /// The engaged contacts `group[l0 .. l0 + L::N]` (fewer at the end of the group): updates the
 /// contacts and their bonds, adds the forces to `sums` in contact order, and appends any crack to
 /// `cracks`. The group must be padded to a multiple of `L::N` ([`Engaged::pad`]). With `BONDS`
-/// false (a group without intact bonds) the bond block is compiled out: the loop then holds only
-/// the code it runs, which this loop's speed depends on (BENCHMARKS.md).
+/// false (a group without intact bonds) the bond block is compiled out, and with `ROLL` false (a
+/// model without rolling resistance) the rolling block: the loop then holds only the code it
+/// runs, which this loop's speed depends on (BENCHMARKS.md).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
+pub fn engaged_lanes<L: Lanes, const BONDS: bool, const ROLL: bool>(
     group: &Engaged,
     l0: usize,
     contacts: &mut [BallContact],
@@ -456,6 +460,41 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
         };
         loads = Some((model, out, intact));
     }
+    // Rolling resistance (law::rolling) of the lanes that touch, a couple beside the bond's.
+    let mut rolled = None;
+    if let (true, Some(model)) = (ROLL, p.rolling) {
+        let ir = offsets(&group.k, l0, L::N, ROLL_STRIDE, rolling.len());
+        let rp = rolling.as_ptr() as *const f64;
+        // SAFETY: the offsets address records of the rolling arena (checked by `offsets`), whose
+        // moment is its first three f64 (asserted at compile time).
+        let m0 = unsafe {
+            if L::ROWS {
+                let [x, y, z, _] = L::gather_rows(rp.add(OFF_R_M), &ir);
+                V3::new(x, y, z)
+            } else {
+                V3::gather(rp.add(OFF_R_M), &ir)
+            }
+        };
+        let m_rot = V3::select(m0.is_zero(), V3::splat(0.0), law.rot.rotate(m0));
+        let r_eff = ra * rb / (ra + rb);
+        let u = rolling_lanes(
+            m_rot,
+            (state.wb - state.wa).scale(L::splat(p.dt)),
+            n,
+            ks * r_eff * r_eff,
+            L::splat(model.friction) * r_eff * law.lin.fn_,
+            gap.lt(L::splat(0.0)),
+            p.track_energy,
+        );
+        let all = L::mask_from_fn(|_| true);
+        couple = Some(match couple {
+            Some((m, c)) => (all, V3::select(m, c, V3::splat(0.0)) + u.moment),
+            None => (all, u.moment),
+        });
+        let mut e = [0.0; 8];
+        u.slip_energy.write(&mut e);
+        rolled = Some((u.moment.write(), e));
+    }
     let (torque_a, torque_b) = ball_moments(n, force, law.la, law.lb, couple);
     let (force, torque_a, torque_b) = (force.write(), torque_a.write(), torque_b.write());
     // The new normals and gaps as rows where that is faster (measured: the bonded loop only).
@@ -515,25 +554,17 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool>(
             {
                 // A broken bond carries nothing this step: the linear part alone.
                 f = law.force.lane(l);
-                let (a, b) = ball_moments(n.into(), f.into(), law.la.get(l), law.lb.get(l), None);
+                let roll = rolled.as_ref().map(|(mr, _)| (true, V3::from(mr.at(l))));
+                let (a, b) = ball_moments(n.into(), f.into(), law.la.get(l), law.lb.get(l), roll);
                 (ta, tb) = (a.into(), b.into());
             }
         }
-        if let Some(model) = p.rolling {
-            let (ra, rb) = (group.n[4][j], group.n[5][j]);
-            let spring = RollingInput {
-                rot: law.rot.lane(l),
-                n,
-                gap,
-                fn_: law.lin.fn_.get(l),
-                ks: ks.get(l),
-                r_eff: effective_radius(ra, rb),
-                dtheta: (balls.w.get(ib) - balls.w.get(ia)) * p.dt,
-                friction: model.friction,
-            };
-            let m = roll(&mut rolling[k], &spring, p.track_energy);
-            ta -= m;
-            tb += m;
+        if let Some((mr, e)) = &rolled {
+            let spring = &mut rolling[k];
+            spring.moment = mr.at(l);
+            if p.track_energy {
+                spring.slip_energy += e[l];
+            }
         }
         c.normal = n;
         c.gap = gap;
@@ -595,49 +626,4 @@ fn check_bond(
     *bond = BondSlot::EMPTY;
     c.break_bond(mode);
     true
-}
-
-/// What one contact's rolling spring reads.
-pub(crate) struct RollingInput {
-    /// The contact frame's rotation of this step.
-    pub rot: FrameRotation,
-    /// Unit normal n, this step [-].
-    pub n: DVec3,
-    /// Gap g [m] (the spring acts only while g < 0).
-    pub gap: f64,
-    /// Linear normal force F_n [N].
-    pub fn_: f64,
-    /// Shear stiffness k_s [N/m].
-    pub ks: f64,
-    /// Effective radius R̄ [m].
-    pub r_eff: f64,
-    /// Relative rotation (ω_end2 − ω_end1)Δt [rad].
-    pub dtheta: DVec3,
-    /// Rolling friction coefficient μ_r [-].
-    pub friction: f64,
-}
-
-/// One step of a contact's rolling spring ([`crate::law::rolling`]): its new moment on end2 [N·m]
-/// (zero, and the spring unloaded, once the contact has opened).
-#[inline]
-pub(crate) fn roll(spring: &mut RollingSpring, s: &RollingInput, energy: bool) -> DVec3 {
-    if s.gap >= 0.0 {
-        if spring.moment != DVec3::ZERO {
-            spring.moment = DVec3::ZERO;
-        }
-        return DVec3::ZERO;
-    }
-    let m_rot = if spring.moment == DVec3::ZERO {
-        DVec3::ZERO
-    } else {
-        s.rot.apply(spring.moment)
-    };
-    let kr = rolling_stiffness(s.ks, s.r_eff);
-    let cap = s.friction * s.r_eff * s.fn_;
-    let u = rolling_law(m_rot, s.dtheta, s.n, kr, cap, energy);
-    spring.moment = u.moment;
-    if energy {
-        spring.slip_energy += u.slip_energy;
-    }
-    u.moment
 }

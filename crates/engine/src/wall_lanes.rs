@@ -8,9 +8,8 @@
 use crate::contacts::{wall_law, BallView, StepParams, WallContact, WallGeometry, WallState};
 use crate::contacts::{ACTIVE, SLIP};
 use crate::lanes::{f64_offset, f64_stride, offsets, Lanes, V3};
-use crate::law::rolling::RollingSpring;
-use crate::law::FrameRotation;
-use crate::pairs::{roll, RollingInput, GROUP};
+use crate::law::rolling::rolling_lanes;
+use crate::pairs::GROUP;
 use crate::walls::Wall;
 
 /// The touching wall contacts of one group, as columns that load straight into lanes. Entries past
@@ -94,12 +93,15 @@ const WALL_STRIDE: usize = f64_stride!(Wall);
 const OFF_VELOCITY: usize = f64_offset!(Wall, velocity);
 const OFF_ANGULAR: usize = f64_offset!(Wall, angular_velocity);
 const OFF_PIVOT: usize = f64_offset!(Wall, pivot);
+const OFF_ROLLING: usize = f64_offset!(WallContact, rolling);
+const OFF_ROLLING_FRICTION: usize = f64_offset!(Wall, rolling_friction);
 
 /// The wall contacts `group[l0 .. l0 + L::N]` (fewer at the end of the group): their law, and the
 /// new state stored contact by contact, the force and moment in the group's columns (the caller adds
-/// them to the block's sums). The group must be padded to a multiple of `L::N` ([`WallGroup::pad`]).
+/// them to the block's sums). The group must be padded to a multiple of `L::N` ([`WallGroup::pad`]);
+/// with `ROLL` (some wall has rolling friction) the rolling springs too.
 #[inline(always)]
-pub fn wall_lanes<L: Lanes>(
+pub fn wall_lanes<L: Lanes, const ROLL: bool>(
     group: &mut WallGroup,
     l0: usize,
     wall_contacts: &mut [WallContact],
@@ -176,6 +178,39 @@ pub fn wall_lanes<L: Lanes>(
         state.vw = state.vw + V3::new(L::load(&vx), L::load(&vy), L::load(&vz));
     }
     let law = wall_law(&state, p.dt, p.dashpot, p.track_energy);
+    let mut torque = law.torque;
+    // Rolling resistance (law::rolling): R̄ = the ball's radius, the relative rotation that of
+    // the ball against the wall's; a wall without rolling friction caps its lanes at 0.
+    let mut rolled = None;
+    if ROLL {
+        // SAFETY: as above; the offsets name f64 fields of `WallContact` and `Wall` (asserted at
+        // compile time).
+        let (m0, mu_r, r) = unsafe {
+            (
+                V3::gather(cp.add(OFF_ROLLING), &ic),
+                L::gather(wp.add(OFF_ROLLING_FRICTION), &iw),
+                L::gather(balls.r.as_ptr(), &ib),
+            )
+        };
+        let m_rot = V3::select(m0.is_zero(), V3::splat(0.0), law.rot.rotate(m0));
+        let turn = match state.ww {
+            Some(ww) => state.wa - ww,
+            None => state.wa,
+        };
+        let u = rolling_lanes(
+            m_rot,
+            turn.scale(L::splat(p.dt)),
+            law.n,
+            state.ks * r * r,
+            mu_r * r * law.lin.fn_,
+            mu_r.gt(L::splat(0.0)),
+            p.track_energy,
+        );
+        torque = torque + u.moment;
+        let mut e = [0.0; 8];
+        u.slip_energy.write(&mut e);
+        rolled = Some((u.moment.write(), e));
+    }
     let (mut fn_, mut slip_energy, mut work) = ([0.0; 8], [0.0; 8], [0.0; 8]);
     law.lin.fn_.write(&mut fn_);
     law.lin.slip_energy.write(&mut slip_energy);
@@ -184,11 +219,10 @@ pub fn wall_lanes<L: Lanes>(
         law.lin.fs.write(),
         law.n.write(),
         law.force.write(),
-        law.torque.write(),
+        torque.write(),
     );
     for l in 0..cnt {
         let c = &mut wall_contacts[group.k[l0 + l] as usize];
-        let was_active = c.flags & ACTIVE != 0;
         if p.track_energy {
             c.slip_energy += slip_energy[l];
         }
@@ -203,58 +237,15 @@ pub fn wall_lanes<L: Lanes>(
         if p.track_energy && p.dashpot.is_some() {
             c.dashpot_energy -= work[l];
         }
-        let mut torque = torque.at(l);
-        if p.wall_rolling {
-            torque += wall_roll(c, was_active, n.at(l), walls, balls, p);
+        if let Some((mr, e)) = &rolled {
+            c.rolling = mr.at(l);
+            if p.track_energy {
+                c.rolling_slip += e[l];
+            }
         }
         c.normal = n.at(l);
         c.gap = group.gap[l0 + l];
         group.force[l0 + l] = force.at(l);
-        group.torque[l0 + l] = torque;
+        group.torque[l0 + l] = torque.at(l);
     }
-}
-
-/// The rolling spring of a ball touching a wall ([`crate::law::rolling`], R̄ = the ball's radius,
-/// the relative rotation that of the ball against the wall's), its normal now `n` (the record
-/// still holds the last step's, which counts if the contact touched then, `was_active`): the
-/// rolling moment on the ball [N·m].
-#[inline(never)]
-fn wall_roll(
-    c: &mut WallContact,
-    was_active: bool,
-    n: glam::DVec3,
-    walls: &[Wall],
-    balls: &BallView,
-    p: &StepParams,
-) -> glam::DVec3 {
-    let wall = &walls[c.wall as usize];
-    if wall.rolling_friction <= 0.0 {
-        return glam::DVec3::ZERO;
-    }
-    let i = c.ball as usize;
-    let (wa, ww) = (balls.w.get(i), wall.angular_velocity);
-    // The frame of the wall law: the minimal rotation from the old normal, then the mean spin.
-    let n0 = if was_active { c.normal } else { n };
-    let spin = if wall.turns() {
-        0.5 * (wa + ww).dot(n)
-    } else {
-        0.5 * wa.dot(n)
-    };
-    let spring = RollingInput {
-        rot: FrameRotation::new(n0, n, spin * p.dt),
-        n,
-        gap: -1.0,
-        fn_: c.fn_,
-        ks: c.ks,
-        r_eff: balls.r[i],
-        dtheta: (wa - ww) * p.dt,
-        friction: wall.rolling_friction,
-    };
-    let mut state = RollingSpring {
-        moment: c.rolling,
-        slip_energy: c.rolling_slip,
-    };
-    let m = roll(&mut state, &spring, p.track_energy);
-    (c.rolling, c.rolling_slip) = (state.moment, state.slip_energy);
-    m
 }

@@ -57,6 +57,44 @@ fn vector_lanes_and_one_lane_are_bit_identical() {
     assert_eq!(one.crack_count(), eight.crack_count());
 }
 
+/// The rolling springs (ball–ball and ball–wall) in lanes and one contact at a time.
+#[test]
+fn rolling_resistance_in_lanes_and_one_lane_is_bit_identical() {
+    let _turn = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
+    let roll = |sim: &mut soildem_engine::Simulation| {
+        sim.state.config.rolling = Some(soildem_engine::RollingModel { friction: 0.2 });
+        for w in sim.walls_mut() {
+            w.rolling_friction = 0.3;
+        }
+    };
+    let springs = |sim: &soildem_engine::Simulation| {
+        let walls: Vec<_> = sim.wall_contacts().iter().map(|c| c.rolling).collect();
+        (sim.state.rolling.clone(), walls)
+    };
+    soildem_engine::blocks::set_vector_lanes(false);
+    let one = torn_pack_with(roll);
+    soildem_engine::blocks::set_vector_lanes(true);
+    let eight = torn_pack_with(roll);
+    assert!(one
+        .state
+        .rolling
+        .iter()
+        .any(|r| r.moment != soildem_engine::DVec3::ZERO));
+    assert!(one
+        .wall_contacts()
+        .iter()
+        .any(|c| c.rolling != soildem_engine::DVec3::ZERO));
+    assert_eq!(fingerprint(&one), fingerprint(&eight));
+    assert_eq!(springs(&one), springs(&eight));
+    for gathers in [true, false] {
+        soildem_engine::blocks::set_gathers(Some(gathers));
+        let other = torn_pack_with(roll);
+        soildem_engine::blocks::set_gathers(None);
+        assert_eq!(fingerprint(&one), fingerprint(&other), "gathers {gathers}");
+        assert_eq!(springs(&one), springs(&other), "gathers {gathers}");
+    }
+}
+
 /// A block's force sums zeroed group by group as its contacts reach them (the default for large
 /// blocks only) or all at once give the same bits.
 #[test]

@@ -9,6 +9,7 @@
 //! spring slips and dissipates. M_r acts on B and −M_r on A (on a wall contact, M_r on the ball and
 //! −M_r on the wall). A contact that opens loses its rolling moment.
 
+use crate::lanes::{Real, V3};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -20,8 +21,9 @@ pub struct RollingModel {
     pub friction: f64,
 }
 
-/// The state of one contact's rolling spring.
+/// The state of one contact's rolling spring (four f64 in a row: the lanes load it as one row).
 #[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, PartialEq)]
+#[repr(C)]
 pub struct RollingSpring {
     /// Rolling moment M_r on end2 (on the ball, for a wall contact), ⊥ n [N·m].
     pub moment: DVec3,
@@ -56,7 +58,7 @@ pub struct RollingUpdate {
 /// The rolling law of one touching contact: `m_rot` is the last rolling moment already carried
 /// into the new contact frame, `dtheta` the relative rotation (ω_B − ω_A)Δt of this step [rad], `n`
 /// the unit normal, `kr` the rolling stiffness k_r [N·m/rad] and `cap` M* = μ_r R̄ F_n [N·m]. The
-/// slip energy is computed only when `energy` is true.
+/// slip energy is computed only when `energy` is true. One contact of [`rolling_lanes`].
 #[inline]
 pub fn rolling_law(
     m_rot: DVec3,
@@ -66,31 +68,58 @@ pub fn rolling_law(
     cap: f64,
     energy: bool,
 ) -> RollingUpdate {
-    // The bending part of the relative rotation: its twist about n loads no rolling spring.
-    let bend = dtheta - n * dtheta.dot(n);
-    let trial = m_rot - bend * kr;
-    let t2 = trial.length_squared();
-    if t2 <= cap * cap {
-        return RollingUpdate {
-            moment: trial,
-            slip: false,
-            slip_energy: 0.0,
-        };
-    }
-    let moment = if t2 > 0.0 {
-        trial * (cap / t2.sqrt())
-    } else {
-        DVec3::ZERO
-    };
-    let mut slip_energy = 0.0;
-    if energy && kr > 0.0 {
-        // Slip rotation = total − elastic; dissipated work −½(M_old + M_new)·Δθ_slip.
-        let elastic = (m_rot - moment) / kr;
-        slip_energy = (-0.5 * (m_rot + moment).dot(bend - elastic)).max(0.0);
-    }
+    let u = rolling_lanes::<f64>(m_rot.into(), dtheta.into(), n.into(), kr, cap, true, energy);
     RollingUpdate {
+        moment: u.moment.into(),
+        slip: u.slip,
+        slip_energy: u.slip_energy,
+    }
+}
+
+/// [`rolling_law`] for one contact or eight lanes; the lanes not `touching` carry no moment.
+#[derive(Debug, Clone, Copy)]
+pub struct RollingLanes<T: Real> {
+    /// The new rolling moment M_r on end2 [N·m].
+    pub moment: V3<T>,
+    /// The cap was reached.
+    pub slip: T::Mask,
+    /// Energy dissipated by the slip this step [J] (0 unless asked for).
+    pub slip_energy: T,
+}
+
+/// The rolling law over [`Real`] (one contact or lanes; the same IEEE operations either way).
+#[inline(always)]
+pub fn rolling_lanes<T: Real>(
+    m_rot: V3<T>,
+    dtheta: V3<T>,
+    n: V3<T>,
+    kr: T,
+    cap: T,
+    touching: T::Mask,
+    energy: bool,
+) -> RollingLanes<T> {
+    let zero = T::splat(0.0);
+    // The bending part of the relative rotation: its twist about n loads no rolling spring.
+    let bend = dtheta - n.scale(dtheta.dot(n));
+    let trial = m_rot - bend.scale(kr);
+    let t2 = trial.dot(trial);
+    let slips = touching & t2.gt(cap * cap);
+    let mut moment = V3::select(touching, trial, V3::splat(0.0));
+    let mut slip_energy = zero;
+    if T::any(slips) {
+        // t2 > cap² ≥ 0 where it slips.
+        let capped = trial.scale(cap / t2.sqrt());
+        moment = V3::select(slips, capped, moment);
+        if energy {
+            // Slip rotation = total − elastic; dissipated work −½(M_old + M_new)·Δθ_slip.
+            let elastic = V3::select(kr.gt(zero), (m_rot - capped).div_by(kr), V3::splat(0.0));
+            let e = T::splat(-0.5) * (m_rot + capped).dot(bend - elastic);
+            slip_energy = T::select(slips & e.gt(zero), e, zero);
+        }
+    }
+    RollingLanes {
         moment,
-        slip: true,
+        slip: slips,
         slip_energy,
     }
 }
