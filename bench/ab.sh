@@ -1,7 +1,7 @@
 #!/bin/bash
 # A/B comparison of soildem builds on one bench pack: many short runs, the builds taking turns.
 #
-#   bench/ab.sh [--threads T] [--bonded] [--bond-gap G] [--reps R] N STEPS BIN [BIN ...]
+#   bench/ab.sh [--threads T] [--bonded] [--bond-gap G] [--rolling-friction MU] [--reps R] N STEPS BIN [BIN ...]
 #
 # Runs `BIN bench` on bench/packs/settled<N>.csv (N = 2000, 20000 or 200000, with the box of
 # bench/README.md) for STEPS timed steps, R times per build (default 16), the builds alternating
@@ -17,6 +17,7 @@ while [ $# -gt 0 ]; do
     --threads) T=$2; shift 2 ;;
     --bonded) EXTRA+=(--bonded); shift ;;
     --bond-gap) EXTRA+=(--bond-gap "$2"); shift 2 ;;
+    --rolling-friction) EXTRA+=(--rolling-friction "$2"); shift 2 ;;
     --reps) R=$2; shift 2 ;;
     *) break ;;
   esac

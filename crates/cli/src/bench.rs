@@ -14,7 +14,7 @@ use crate::convert::load_packing;
 use anyhow::{bail, Context, Result};
 use soildem_engine::{
     Balls, BondModel, BondStrength, DVec3, Dashpot, DashpotMode, EngineConfig, LinearModel,
-    Simulation, StiffnessConvention, Timestep, Wall, WallShape,
+    RollingModel, Simulation, StiffnessConvention, Timestep, Wall, WallShape,
 };
 use std::path::Path;
 use std::time::Instant;
@@ -38,6 +38,9 @@ pub struct BenchOptions {
     pub bond_gap: f64,
     /// Untimed warm-up steps [-].
     pub warmup: u64,
+    /// Rolling friction coefficient μ_r of every ball–ball and ball–wall contact [-] (0: no
+    /// rolling resistance, the peers' model).
+    pub rolling_friction: f64,
 }
 
 /// Contact normal stiffness kn [N/m].
@@ -192,11 +195,14 @@ pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
     let per_ball = bytes as f64 / n as f64;
     let psps = n as f64 * o.steps as f64 / seconds;
     let (crit, _) = sim.critical_timestep();
-    let gap = if o.bonded {
+    let mut gap = if o.bonded {
         format!(" bond_gap={}", o.bond_gap)
     } else {
         String::new()
     };
+    if o.rolling_friction > 0.0 {
+        gap += &format!(" rolling_friction={}", o.rolling_friction);
+    }
     println!(
         "RESULT n={n} threads={} bonded={} steps={} seconds={seconds:.6} psps={psps:.6e} contacts={contacts} bytes_per_ball={per_ball:.0} lanes={}{gap}",
         o.threads, o.bonded, o.steps, soildem_engine::blocks::lane_width()
@@ -257,7 +263,9 @@ pub(crate) fn model(
             },
             moment_factor: 1.0,
         }),
-        rolling: None,
+        rolling: (o.rolling_friction > 0.0).then_some(RollingModel {
+            friction: o.rolling_friction,
+        }),
         detection_margin: if o.bonded { o.bond_gap } else { 0.0 },
         skin: None,
         density_scaling: false,
@@ -268,7 +276,9 @@ pub(crate) fn model(
         domain: None,
     };
     let plane = |id: u64, point: DVec3, normal: DVec3| {
-        Wall::new(id, WallShape::Plane { point, normal }, KN, KS, friction)
+        let mut wall = Wall::new(id, WallShape::Plane { point, normal }, KN, KS, friction);
+        wall.rolling_friction = o.rolling_friction;
+        wall
     };
     let walls = vec![
         plane(1, DVec3::ZERO, DVec3::X),

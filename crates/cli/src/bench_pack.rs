@@ -191,6 +191,7 @@ mod tests {
             bonded: false,
             bond_gap: 0.0,
             warmup: 0,
+            rolling_friction: 0.0,
         }
     }
 

@@ -224,6 +224,7 @@ enum Command {
     ///   RESULT n=<N> threads=<T> bonded=<bool> steps=<S> seconds=<s> psps=<N*S/s>
     ///          contacts=<active ball-ball contacts> bytes_per_ball=<approx. model memory per ball>
     ///          lanes=<contacts the laws evaluate at a time: 8, 4 or 1> [bond_gap=<m>, bonded runs]
+    ///          [rolling_friction=<mu_r>, runs with --rolling-friction]
     ///
     /// followed by a human-readable line.
     Bench {
@@ -263,6 +264,15 @@ enum Command {
         /// Unbonded runs only (the suite).
         #[arg(long, conflicts_with = "bonded")]
         unbonded: bool,
+        /// Rolling friction coefficient μ_r of every ball–ball and ball–wall contact (with --pack;
+        /// 0: none, the peers' model): what rolling resistance costs.
+        #[arg(
+            long,
+            value_name = "MU",
+            default_value_t = 0.0,
+            allow_negative_numbers = true
+        )]
+        rolling_friction: f64,
         /// Untimed warm-up steps.
         #[arg(
             long,
@@ -328,6 +338,14 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // Output piped into a reader that stops early (`soildem config shear | head`) ends the process
+    // quietly, as other Unix tools do, instead of a panic on the failed write to stdout. Files
+    // being written at that moment keep their `.part` names: nothing half-written looks complete.
+    #[cfg(unix)]
+    // SAFETY: restores the default disposition of one signal before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Shear {
@@ -420,6 +438,7 @@ fn main() -> ExitCode {
             bonded,
             unbonded,
             bond_gap,
+            rolling_friction,
             warmup,
             packs,
             sizes,
@@ -433,10 +452,17 @@ fn main() -> ExitCode {
             (pack, Some(steps), Some(out)) => {
                 settle_pack((pack, lattice), (lx, ly, h), steps, threads, out)
             }
-            (Some(pack), _, _) => {
-                bench_one_pack(pack, lx, ly, h, steps, threads, bonded, bond_gap, warmup)
-            }
+            (Some(pack), _, _) => bench_one_pack(
+                pack,
+                (lx, ly, h),
+                steps,
+                threads,
+                (bonded, bond_gap),
+                rolling_friction,
+                warmup,
+            ),
             (None, _, _) => only_with_pack(&[
+                ("--rolling-friction", rolling_friction != 0.0),
                 ("--lx", lx.is_some()),
                 ("--ly", ly.is_some()),
                 ("--h", h.is_some()),
@@ -539,6 +565,7 @@ fn settle_pack(
         bonded: false,
         bond_gap: 0.0,
         warmup: 0,
+        rolling_friction: 0.0,
     };
     let balls = match (pack, lattice) {
         (Some(p), _) => bench::load(&p)?,
@@ -565,18 +592,18 @@ fn settle_pack(
 }
 
 /// `soildem bench --pack FILE`: that pack, on each thread count of `threads` (default 1).
-#[allow(clippy::too_many_arguments)]
 fn bench_one_pack(
     pack: PathBuf,
-    lx: Option<f64>,
-    ly: Option<f64>,
-    h: Option<f64>,
+    (lx, ly, h): (Option<f64>, Option<f64>, Option<f64>),
     steps: Option<u64>,
     threads: Option<Vec<usize>>,
-    bonded: bool,
-    bond_gaps: Vec<f64>,
+    (bonded, bond_gaps): (bool, Vec<f64>),
+    rolling_friction: f64,
     warmup: u64,
 ) -> anyhow::Result<()> {
+    if !(rolling_friction.is_finite() && rolling_friction >= 0.0) {
+        anyhow::bail!("invalid value for `--rolling-friction`: {rolling_friction} (allowed: >= 0)");
+    }
     let (lx, ly, h) = pack_box(lx, ly, h)?;
     let steps = steps.ok_or_else(|| anyhow::anyhow!("missing `--steps` (timed steps, >= 1)"))?;
     let mut o = bench::BenchOptions {
@@ -588,6 +615,7 @@ fn bench_one_pack(
         bonded,
         bond_gap: bench::BOND_GAP,
         warmup,
+        rolling_friction,
     };
     if bond_gaps.is_empty() {
         anyhow::bail!("invalid value for `--bond-gap`: empty (allowed: a list of gaps >= 0 m)");

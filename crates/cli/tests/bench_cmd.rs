@@ -400,3 +400,57 @@ fn bench_pack_refuses_a_box_it_does_not_fit_and_the_suite_options() {
         );
     }
 }
+
+/// `--rolling-friction` gives the bench pack rolling resistance (the RESULT line says so) and is
+/// refused when negative or without `--pack`; output piped into a reader that has gone ends the
+/// process quietly, without a panic.
+#[test]
+fn bench_rolling_friction_and_a_closed_pipe() {
+    let pack = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/packs/settled2000.csv");
+    let args = |mu: &str| -> Vec<String> {
+        [
+            "bench",
+            "--pack",
+            pack.to_str().unwrap(),
+            "--lx",
+            "0.0693",
+            "--ly",
+            "0.0693",
+            "--h",
+            "0.1134",
+            "--steps",
+            "20",
+            "--rolling-friction",
+            mu,
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let o = Command::new(BIN).args(args("0.1")).output().unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}");
+    assert!(out.contains("rolling_friction=0.1"), "{out}");
+    let o = Command::new(BIN).args(args("-0.1")).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("`--rolling-friction`: -0.1"),
+        "{err}"
+    );
+    let o = Command::new(BIN)
+        .args(["bench", "--rolling-friction", "0.1"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--pack"), "{err}");
+    // The reader closes its end before the bench writes its lines.
+    let mut child = Command::new(BIN)
+        .args(args("0"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+}
