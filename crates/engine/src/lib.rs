@@ -45,6 +45,7 @@ pub mod pairs;
 pub mod pass;
 pub mod sim;
 mod sim_energy;
+mod sim_rolling;
 pub mod state_check;
 pub mod team;
 pub mod timestep;

@@ -15,6 +15,7 @@ use crate::law::bond::{Bond, BondModel, BondSlot, Crack};
 use crate::law::rolling::RollingSpring;
 use crate::motion::MotionParams;
 use crate::pass::step_pass;
+use crate::sim_rolling::{fit_rolling, release_wall_rolling};
 use crate::team::Team;
 use crate::walls::{Wall, WallShape};
 use glam::DVec3;
@@ -110,6 +111,9 @@ pub struct Simulation {
     shared_allowed: bool,
     /// Whether the step sums every wall's moment (see [`Simulation::set_wall_moments`]).
     wall_moments: bool,
+    /// Some wall had rolling friction on the last step (derived; true on a new model, so that
+    /// the first step looks): the walls without it then drop their contacts' rolling springs.
+    wall_rolling_seen: bool,
     team: Arc<Team>,
 }
 
@@ -199,6 +203,7 @@ impl Simulation {
             shared: None,
             shared_allowed: true,
             wall_moments: false,
+            wall_rolling_seen: true,
             team,
         };
         sim.update_dashpots();
@@ -556,6 +561,11 @@ impl Simulation {
     fn forces_and_motion(&mut self) -> Result<(), EngineError> {
         let s = &mut self.state;
         fit_rolling(s);
+        let wall_rolling = s.walls.iter().any(|w| w.rolling_friction > 0.0);
+        if self.wall_rolling_seen {
+            release_wall_rolling(s);
+        }
+        self.wall_rolling_seen = wall_rolling;
         let b = &mut s.balls;
         let view = BallView {
             x: Column::new(&mut b.position),
@@ -582,7 +592,7 @@ impl Simulation {
             radial_sums: s.walls.iter().any(|w| !w.shape.is_flat()),
             moving_tubes: s.walls.iter().any(|w| w.radial_velocity != 0.0),
             rolling: s.config.rolling,
-            wall_rolling: s.walls.iter().any(|w| w.rolling_friction > 0.0),
+            wall_rolling,
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
         };
         let motion = MotionParams {
@@ -731,18 +741,5 @@ impl Simulation {
             }
         }
         Ok(())
-    }
-}
-
-/// Gives every ball–ball contact a rolling spring when the model has rolling resistance (a model
-/// that just gained it starts them unloaded) and drops them when it has none.
-pub(crate) fn fit_rolling(s: &mut State) {
-    if s.config.rolling.is_some() {
-        if s.rolling.len() != s.contacts.len() {
-            s.rolling.resize(s.contacts.len(), RollingSpring::default());
-        }
-    } else if !s.rolling.is_empty() {
-        s.retired_rolling += s.rolling.iter().map(|r| r.slip_energy).sum::<f64>();
-        s.rolling = Vec::new();
     }
 }

@@ -317,3 +317,59 @@ fn a_pack_with_rolling_resistance_is_deterministic_restarts_and_balances_its_ene
     assert!(a.wall_contacts().iter().any(|c| c.rolling != DVec3::ZERO));
     assert!(rel < 6e-2, "energy residual {rel:e}");
 }
+
+/// Rolling resistance taken away during a run: the floor's `rolling_friction` set to 0 unloads its
+/// contact's spring at the next step (the ball then rolls on at the speed it had), and the
+/// model's removed drops the ball–ball springs; either spring's strain energy is booked as
+/// rolling slip, so the balance holds.
+#[test]
+fn rolling_resistance_taken_away_unloads_the_springs_and_keeps_the_balance() {
+    let mut sim = on_floor(0.05, DVec3::new(0.0, 0.0, -9.81), 0.1);
+    sim.run(20_000).unwrap();
+    assert!(sim.wall_contacts()[0].rolling != DVec3::ZERO);
+    let e0 = sim.energy();
+    sim.walls_mut()[0].rolling_friction = 0.0;
+    sim.step().unwrap();
+    let v = sim.balls().velocity[0].x;
+    sim.run(20_000).unwrap();
+    let e = sim.energy();
+    eprintln!(
+        "after: v {v:.6e} -> {:.6e} m/s; rolling strain {:.3e} -> {:.3e} J, slip {:.6e} -> {:.6e} J; residual {:.2e} -> {:.2e} J",
+        sim.balls().velocity[0].x,
+        e0.rolling_strain,
+        e.rolling_strain,
+        e0.rolling_slip,
+        e.rolling_slip,
+        e0.residual(),
+        e.residual()
+    );
+    assert_eq!(sim.wall_contacts()[0].rolling, DVec3::ZERO);
+    assert_eq!(e.rolling_strain, 0.0);
+    assert!((sim.balls().velocity[0].x / v - 1.0).abs() < 1e-3);
+    // The shear spring that held the rolling moment's reaction is let go too: the ball rocks on
+    // it, undamped, and the leapfrog's error on that rocking is all the residual (measured 6e-6 of
+    // the energy, against 4e-11 before).
+    assert!(e.residual().abs() < 2e-5 * e.initial, "{e:?}");
+    // The model's own: the rocking pair of above, its spring loaded, then rolling resistance off.
+    let mut pair = pair(
+        1e-4,
+        DVec3::new(0.0, 0.0, 0.5),
+        FIX_TRANSLATION,
+        1e3,
+        Some(1e3),
+        2e-7,
+    );
+    pair.run(2000).unwrap();
+    let before = pair.energy();
+    assert!(before.rolling_strain > 0.0);
+    pair.state.config.rolling = None;
+    pair.step().unwrap();
+    let after = pair.energy();
+    assert!(pair.state.rolling.is_empty());
+    assert_eq!(after.rolling_strain, 0.0);
+    assert!((after.rolling_slip - before.rolling_strain).abs() < 1e-3 * before.rolling_strain);
+    assert!(
+        after.residual().abs() < 1e-3 * before.rolling_strain,
+        "{after:?}"
+    );
+}
