@@ -5,6 +5,22 @@ use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_soildem");
 
+/// The arguments of a bench run of `steps` steps on the settled 2,000-ball pack (whose balls
+/// touch) in its box, then `extra`.
+fn pack_args(steps: &str, extra: &[&str]) -> Vec<String> {
+    let pack = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/packs/settled2000.csv");
+    let box_ = [
+        "--lx", "0.0693", "--ly", "0.0693", "--h", "0.1134", "--steps", steps,
+    ];
+    let mut args = vec![
+        "bench".to_string(),
+        "--pack".into(),
+        pack.display().to_string(),
+    ];
+    args.extend(box_.iter().chain(extra).map(|s| s.to_string()));
+    args
+}
+
 #[test]
 fn bench_without_pack_fails_clearly() {
     let o = Command::new(BIN)
@@ -103,28 +119,12 @@ fn bench_prints_the_result_line() {
 
 #[test]
 fn bench_bond_gap_sets_the_bonds_and_rejects_a_negative_gap() {
-    // The settled benchmark pack, whose balls touch.
-    let pack = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/packs/settled2000.csv");
     let run = |gap: &str| {
         Command::new(BIN)
-            .args([
-                "bench",
-                "--pack",
-                pack.to_str().unwrap(),
-                "--lx",
-                "0.0693",
-                "--ly",
-                "0.0693",
-                "--h",
-                "0.1134",
-                "--steps",
+            .args(pack_args(
                 "2",
-                "--warmup",
-                "0",
-                "--bonded",
-                "--bond-gap",
-                gap,
-            ])
+                &["--warmup", "0", "--bonded", "--bond-gap", gap],
+            ))
             .output()
             .unwrap()
     };
@@ -406,26 +406,7 @@ fn bench_pack_refuses_a_box_it_does_not_fit_and_the_suite_options() {
 /// process quietly, without a panic.
 #[test]
 fn bench_rolling_friction_and_a_closed_pipe() {
-    let pack = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/packs/settled2000.csv");
-    let args = |mu: &str| -> Vec<String> {
-        [
-            "bench",
-            "--pack",
-            pack.to_str().unwrap(),
-            "--lx",
-            "0.0693",
-            "--ly",
-            "0.0693",
-            "--h",
-            "0.1134",
-            "--steps",
-            "20",
-            "--rolling-friction",
-            mu,
-        ]
-        .map(String::from)
-        .to_vec()
-    };
+    let args = |mu: &str| pack_args("20", &["--rolling-friction", mu]);
     let o = Command::new(BIN).args(args("0.1")).output().unwrap();
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{out}");
