@@ -129,6 +129,11 @@ pub fn wall(w: &WallEntry) -> Wall {
             half_u: w.half_u.unwrap_or(0.0),
             half_v: w.half_v.unwrap_or(0.0),
         },
+        WallKind::Disk => WallShape::Disk {
+            center: v3(w.center.unwrap_or_default()),
+            normal: v3(w.normal.unwrap_or_default()),
+            radius: w.radius.unwrap_or(0.0),
+        },
         WallKind::Cylinder => WallShape::Cylinder {
             center: v3(w.center.unwrap_or_default()),
             axis: v3(w.axis.unwrap_or_default()),

@@ -525,7 +525,7 @@ impl Writers {
                 .chain(w.moment.to_array())
                 .chain(w.shape.normal().to_array())
                 .chain([match w.shape {
-                    WallShape::Cylinder { radius, .. } => radius,
+                    WallShape::Cylinder { radius, .. } | WallShape::Disk { radius, .. } => radius,
                     _ => 0.0,
                 }])
             {

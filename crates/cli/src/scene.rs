@@ -374,6 +374,8 @@ pub enum WallKind {
     Plane,
     /// Finite rectangle: `center`, `normal`, `axis_u`, `half_u`, `half_v`.
     Rectangle,
+    /// Flat disc: `center`, `normal`, `radius`.
+    Disk,
     /// Open cylindrical tube: `center`, `axis`, `radius`, `half_length`, `inside`.
     Cylinder,
 }
@@ -393,14 +395,14 @@ pub struct WallEntry {
         skip_serializing_if = "Option::is_none"
     )]
     pub point: Option<[f64; 3]>,
-    /// Normal towards the balls [-], normalised on input (`plane`, `rectangle`).
+    /// Normal towards the balls [-], normalised on input (`plane`, `rectangle`, `disk`).
     #[serde(
         deserialize_with = "three_opt",
         default,
         skip_serializing_if = "Option::is_none"
     )]
     pub normal: Option<[f64; 3]>,
-    /// Centre [m] (`rectangle`).
+    /// Centre [m] (`rectangle`, `disk`, `cylinder`).
     #[serde(
         deserialize_with = "three_opt",
         default,
@@ -427,7 +429,7 @@ pub struct WallEntry {
         skip_serializing_if = "Option::is_none"
     )]
     pub axis: Option<[f64; 3]>,
-    /// Radius [m] (`cylinder`).
+    /// Radius [m] (`disk`, `cylinder`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,
     /// Half length along the axis [m] (`cylinder`).

@@ -443,6 +443,15 @@ impl Scene {
                     positive("half_u", w.half_u, "rectangle")?;
                     positive("half_v", w.half_v, "rectangle")?;
                 }
+                WallKind::Disk => {
+                    only("disk", &["center", "normal", "radius"])?;
+                    nonzero(
+                        "normal",
+                        w.normal.with_context(|| missing("normal", "disk"))?,
+                    )?;
+                    center("disk")?;
+                    positive("radius", w.radius, "disk")?;
+                }
                 WallKind::Cylinder => {
                     only(
                         "cylinder",

@@ -370,14 +370,15 @@ impl VtkSeries {
 
         let walls = sim.walls();
         if !walls.is_empty() {
-            // Each wall as quads (a cylinder as CYLINDER_SIDES of them), each quad the wall's
-            // cell data.
+            // Each wall as quads (a cylinder as CYLINDER_SIDES of them, a disc as DISK_SIDES/2),
+            // each quad the wall's cell data.
             let mut pts = Vec::with_capacity(4 * walls.len());
             let mut owner = Vec::with_capacity(walls.len());
             for w in walls {
                 let quads = match (w.shape.corners(), w.shape) {
                     (Some(c), _) => vec![c],
                     (None, WallShape::Cylinder { .. }) => cylinder_quads(&w.shape),
+                    (None, WallShape::Disk { .. }) => disk_quads(&w.shape),
                     (None, _) => {
                         // A plane: a square around its point.
                         let (c, n) = (w.shape.origin(), w.shape.normal());
@@ -461,6 +462,29 @@ impl VtkSeries {
         files.extend(self.files);
         Ok((vec![(part, pvd)], files))
     }
+}
+
+/// The rim points of a disc drawn, two to each quad [-].
+const DISK_SIDES: usize = 32;
+
+/// A disc as [`DISK_SIDES`]/2 quads, each the centre and three points of the rim in turn.
+fn disk_quads(shape: &WallShape) -> Vec<[DVec3; 4]> {
+    let WallShape::Disk {
+        center,
+        normal,
+        radius,
+    } = *shape
+    else {
+        return Vec::new();
+    };
+    let (u, v) = plane_axes(normal);
+    let rim = |k: usize| {
+        let a = 2.0 * std::f64::consts::PI * k as f64 / DISK_SIDES as f64;
+        center + radius * (a.cos() * u + a.sin() * v)
+    };
+    (0..DISK_SIDES / 2)
+        .map(|k| [center, rim(2 * k), rim(2 * k + 1), rim(2 * k + 2)])
+        .collect()
 }
 
 /// Quads drawn round a cylinder's side [-].

@@ -600,6 +600,17 @@ mod tests {
                     5e4,
                     0.5,
                 ),
+                Wall::new(
+                    5,
+                    WallShape::Disk {
+                        center: DVec3::new(0.04, 0.02, 0.006),
+                        normal: DVec3::new(0.3, -0.2, 1.0).normalize(),
+                        radius: 0.01,
+                    },
+                    1e5,
+                    5e4,
+                    0.5,
+                ),
             ];
             let model = crate::law::linear::LinearModel {
                 stiffness: StiffnessConvention::Contact { kn: 1e5, ks: 5e4 },

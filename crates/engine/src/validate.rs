@@ -206,6 +206,19 @@ pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
                 }
             }
         }
+        WallShape::Disk {
+            center,
+            normal,
+            radius,
+        } => {
+            if !center.is_finite() {
+                return Err(invalid(&key("center"), *center, "finite"));
+            }
+            *normal = unit(*normal, "normal")?;
+            if !(radius.is_finite() && *radius > 0.0) {
+                return Err(invalid(&key("radius"), *radius, "> 0 m"));
+            }
+        }
         WallShape::Cylinder {
             center,
             axis,
@@ -224,7 +237,12 @@ pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
             }
         }
     }
-    for (k, v) in [("kn", w.kn), ("ks", w.ks), ("friction", w.friction)] {
+    for (k, v) in [
+        ("kn", w.kn),
+        ("ks", w.ks),
+        ("friction", w.friction),
+        ("rolling_friction", w.rolling_friction),
+    ] {
         if !(v.is_finite() && v >= 0.0) {
             return Err(invalid(&key(k), v, ">= 0"));
         }

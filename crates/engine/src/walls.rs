@@ -1,4 +1,5 @@
-//! Walls (physics.md §4.1): planes, rectangles and open cylinders; and the wall servo (§4.2).
+//! Walls (physics.md §4.1): planes, rectangles, discs and open cylinders; and the wall servo
+//! (§4.2).
 //!
 //! A wall is one-sided: a flat wall's `normal` points into the region where balls live, a
 //! cylinder holds them inside or outside. Walls move as rigid
@@ -31,6 +32,16 @@ pub enum WallShape {
         /// Half size along v = n × u [m].
         half_v: f64,
     },
+    /// Flat disc: centre, unit normal and radius (a round platen, a plate-sinkage plate, a
+    /// cylinder's end cap).
+    Disk {
+        /// Centre of the disc [m].
+        center: DVec3,
+        /// Unit normal pointing to the active side [-].
+        normal: DVec3,
+        /// Radius [m].
+        radius: f64,
+    },
     /// Open cylindrical tube (no end caps) about an axis: a drum, a cell or a trough with the balls
     /// `inside`, a post or a shaft with them outside.
     Cylinder {
@@ -51,21 +62,26 @@ impl WallShape {
     /// Unit normal towards the active side; a cylinder's axis (its surface has no one normal).
     pub fn normal(&self) -> DVec3 {
         match *self {
-            WallShape::Plane { normal, .. } | WallShape::Rectangle { normal, .. } => normal,
+            WallShape::Plane { normal, .. }
+            | WallShape::Rectangle { normal, .. }
+            | WallShape::Disk { normal, .. } => normal,
             WallShape::Cylinder { axis, .. } => axis,
         }
     }
 
-    /// True for the flat shapes (plane, rectangle), whose normal is the surface's everywhere.
+    /// True for the flat shapes (plane, rectangle, disc), whose normal is the surface's everywhere.
     pub fn is_flat(&self) -> bool {
         !matches!(self, WallShape::Cylinder { .. })
     }
 
-    /// Reference point (plane point, rectangle centre, the middle of a cylinder's axis) [m].
+    /// Reference point (plane point, rectangle or disc centre, the middle of a cylinder's axis)
+    /// [m].
     pub fn origin(&self) -> DVec3 {
         match *self {
             WallShape::Plane { point, .. } => point,
-            WallShape::Rectangle { center, .. } | WallShape::Cylinder { center, .. } => center,
+            WallShape::Rectangle { center, .. }
+            | WallShape::Disk { center, .. }
+            | WallShape::Cylinder { center, .. } => center,
         }
     }
 
@@ -73,9 +89,9 @@ impl WallShape {
     pub fn translate(&mut self, d: DVec3) {
         match self {
             WallShape::Plane { point, .. } => *point += d,
-            WallShape::Rectangle { center, .. } | WallShape::Cylinder { center, .. } => {
-                *center += d
-            }
+            WallShape::Rectangle { center, .. }
+            | WallShape::Disk { center, .. }
+            | WallShape::Cylinder { center, .. } => *center += d,
         }
     }
 
@@ -100,6 +116,10 @@ impl WallShape {
                 let u = q * *axis_u;
                 *axis_u = (u - u.dot(*normal) * *normal).normalize();
             }
+            WallShape::Disk { center, normal, .. } => {
+                turn(center);
+                *normal = (q * *normal).normalize();
+            }
             WallShape::Cylinder { center, axis, .. } => {
                 turn(center);
                 *axis = (q * *axis).normalize();
@@ -114,6 +134,17 @@ impl WallShape {
             WallShape::Rectangle { .. } => self
                 .corners()
                 .map(|c| c.iter().map(|q| (*q - p).length()).fold(0.0, f64::max)),
+            WallShape::Disk {
+                center,
+                normal,
+                radius,
+            } => {
+                // Out of the plane by h, ρ from the centre within it: the rim's far side.
+                let r = p - center;
+                let h = r.dot(normal);
+                let rho = (r - h * normal).length();
+                Some(h.hypot(rho + radius))
+            }
             WallShape::Cylinder {
                 center,
                 radius,
@@ -123,10 +154,10 @@ impl WallShape {
         }
     }
 
-    /// The corners of a rectangle [m]; `None` for a plane or a cylinder.
+    /// The corners of a rectangle [m]; `None` for the other shapes.
     pub fn corners(&self) -> Option<[DVec3; 4]> {
         match *self {
-            WallShape::Plane { .. } | WallShape::Cylinder { .. } => None,
+            WallShape::Plane { .. } | WallShape::Disk { .. } | WallShape::Cylinder { .. } => None,
             WallShape::Rectangle {
                 center,
                 normal,
@@ -145,11 +176,13 @@ impl WallShape {
         }
     }
 
-    /// Area of a rectangle, 4·half_u·half_v [m²]; `None` for a plane or a cylinder.
+    /// Area of a rectangle, 4·half_u·half_v, or of a disc, πR² [m²]; `None` for a plane or a
+    /// cylinder.
     pub fn area(&self) -> Option<f64> {
         match *self {
             WallShape::Plane { .. } | WallShape::Cylinder { .. } => None,
             WallShape::Rectangle { half_u, half_v, .. } => Some(4.0 * half_u * half_v),
+            WallShape::Disk { radius, .. } => Some(std::f64::consts::PI * radius * radius),
         }
     }
 
@@ -179,6 +212,11 @@ impl WallShape {
                 let v = r.dot(axis_v).clamp(-half_v, half_v);
                 Some((center + u * axis_u + v * axis_v, h))
             }
+            WallShape::Disk {
+                center,
+                normal,
+                radius,
+            } => disk_closest_point(x, center, normal, radius),
             WallShape::Cylinder {
                 center,
                 axis,
@@ -215,6 +253,21 @@ impl WallShape {
             true
         }
     }
+}
+
+/// [`WallShape::closest_point`] of a disc: the foot of `x` on its plane, brought onto the disc
+/// along the radius when beyond the rim (kept out of line, as the cylinder's).
+#[inline(never)]
+fn disk_closest_point(x: DVec3, center: DVec3, normal: DVec3, radius: f64) -> Option<(DVec3, f64)> {
+    let r = x - center;
+    let h = r.dot(normal);
+    if h <= 0.0 {
+        return None;
+    }
+    let q = r - h * normal;
+    let rho = q.length();
+    let q = if rho > radius { q * (radius / rho) } else { q };
+    Some((center + q, h))
 }
 
 /// [`WallShape::closest_point`] of a cylinder (kept out of line, so that the flat walls' stays
@@ -549,5 +602,52 @@ mod tests {
                 }
             }
         }
+
+        /// A disc's nearest point lies on the disc, in its plane and within its radius, the
+        /// signed distance is the height above the plane, and no point of the disc (sampled on
+        /// a polar grid) is nearer.
+        #[test]
+        fn a_disk_s_nearest_point_is_on_the_disk_and_nearest(
+            (x, y, z) in (-0.3..0.3f64, -0.3..0.3f64, -0.3..0.3f64),
+        ) {
+            let (center, normal) = (DVec3::new(0.01, -0.02, 0.03), DVec3::new(1.0, 2.0, -0.5).normalize());
+            let radius = 0.1;
+            let disk = WallShape::Disk { center, normal, radius };
+            let p = DVec3::new(x, y, z);
+            let height = (p - center).dot(normal);
+            match disk.closest_point(p) {
+                None => prop_assert!(height <= 0.0, "{}", height),
+                Some((cp, h)) => {
+                    prop_assert!(h > 0.0 && h == height, "{} {}", h, height);
+                    let q = cp - center;
+                    prop_assert!(q.dot(normal).abs() < 1e-15);
+                    prop_assert!(q.length() <= radius * (1.0 + 1e-12));
+                    let u = normal.any_orthonormal_vector();
+                    let v = normal.cross(u);
+                    let best = (cp - p).length();
+                    for i in 0..48 {
+                        let a = std::f64::consts::TAU * i as f64 / 48.0;
+                        for j in 0..=20 {
+                            let s = center + radius * j as f64 / 20.0 * (a.cos() * u + a.sin() * v);
+                            prop_assert!((s - p).length() >= best - 1e-12);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_disk_s_area_and_farthest_point() {
+        let disk = WallShape::Disk {
+            center: DVec3::ZERO,
+            normal: DVec3::Z,
+            radius: 2.0,
+        };
+        assert_eq!(disk.area(), Some(4.0 * std::f64::consts::PI));
+        // From (1, 0, 3): the rim's far side (−2, 0, 0), √(3² + 3²) away.
+        let far = disk.farthest_from(DVec3::new(1.0, 0.0, 3.0)).unwrap();
+        assert!((far - 18f64.sqrt()).abs() < 1e-15, "{far}");
+        assert!(disk.is_flat() && disk.corners().is_none());
     }
 }
