@@ -27,7 +27,8 @@ pub const ENERGY_HEADER: &str = "step,time,kinetic,contact_strain,bond_strain,sl
 /// reference point [m], then the balls' moment on the wall about its pivot [N·m], its unit
 /// normal (a cylinder's axis) and a cylinder's radius [m] (0 for flat walls), last so that the
 /// columns before them keep their places).
-pub const WALLS_HEADER: &str = "step,time,wall,fx,fy,fz,x,y,z,mx,my,mz,nx,ny,nz,radius";
+pub const WALLS_HEADER: &str =
+    "step,time,wall,fx,fy,fz,x,y,z,mx,my,mz,nx,ny,nz,radius,radial_force";
 /// Header of `removed.csv`: one row per ball removed on leaving the domain (centre [m], velocity
 /// [m/s], the energy it took [J]).
 pub const REMOVED_HEADER: &str = "step,time,id,x,y,z,vx,vy,vz,energy";
@@ -524,10 +525,15 @@ impl Writers {
                 .chain(w.shape.origin().to_array())
                 .chain(w.moment.to_array())
                 .chain(w.shape.normal().to_array())
-                .chain([match w.shape {
-                    WallShape::Cylinder { radius, .. } | WallShape::Disk { radius, .. } => radius,
-                    _ => 0.0,
-                }])
+                .chain([
+                    match w.shape {
+                        WallShape::Cylinder { radius, .. } | WallShape::Disk { radius, .. } => {
+                            radius
+                        }
+                        _ => 0.0,
+                    },
+                    w.radial_force,
+                ])
             {
                 buf.push(',');
                 num(buf, c);

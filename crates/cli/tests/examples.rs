@@ -378,3 +378,39 @@ fn rolling_stop_halts_the_ball_on_the_rolling_friction_strip_only() {
     assert!(strain > 0.0 && strain < 0.5 * (mu_r * r * m * g).powi(2) / (ks * r * r) * 1.01);
     assert!(num(e, "residual").abs() < 1e-6 * ke, "{e:?}");
 }
+
+#[test]
+fn cylinder_cell_holds_its_confinement_and_the_floor_carries_the_rest() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("cylinder_cell", tmp.path());
+    let ids: std::collections::HashSet<String> = rows(&out.join("history.csv"))
+        .into_iter()
+        .map(|r| r["id"].clone())
+        .collect();
+    assert_eq!(ids.len(), 144, "the balls left after the cut");
+    let m = 2600.0 * 4.0 / 3.0 * std::f64::consts::PI * 0.002f64.powi(3);
+    let weight = 144.0 * m * 9.81;
+    let (floor, tube, platen) = (
+        last_wall(&out, "1"),
+        last_wall(&out, "2"),
+        last_wall(&out, "3"),
+    );
+    // Measured: the platen at 0.5 N to 1e-13, the floor at −(0.5 N + the weight) to 1e-5, the
+    // confining stress at 500 Pa to 1e-12.
+    assert!((num(&platen, "fz") - 0.5).abs() < 1e-6, "{platen:?}");
+    assert!(
+        (num(&floor, "fz") + 0.5 + weight).abs() < 1e-3 * weight,
+        "{floor:?}"
+    );
+    let r = num(&tube, "radius");
+    let sigma = num(&tube, "radial_force") / (2.0 * std::f64::consts::PI * r * 0.05);
+    assert!((sigma - 500.0).abs() < 1e-6 * 500.0, "{tube:?}");
+    assert!(
+        r < 0.0132 && r > 0.009,
+        "the cell closed onto the pack: {r}"
+    );
+    assert!(
+        num(&tube, "fz").abs() < 1e-12,
+        "a frictionless cell carries no weight"
+    );
+}
