@@ -373,3 +373,93 @@ fn rolling_resistance_taken_away_unloads_the_springs_and_keeps_the_balance() {
         "{after:?}"
     );
 }
+
+/// A ball free to roll in a drum turning about its axis, rough (μ = 0.8) with rolling friction
+/// μ_r, started at the angle it will ride at: the drum turns under it while its rolling spring
+/// slips at the cap, the ball spinning in place as fast as the drum's surface passes. Friction
+/// then balances gravity along the surface and the cap the friction's moment: m g sin θ = μ_r R
+/// m g cos θ/d, tan θ = μ_r R/d (d = R − δ the friction force's lever, δ = m g cos θ/k_n).
+/// The ball settles there only slowly, creeping down under local damping with the spring's
+/// stick-slip (measured: 1.2e-3 rad above after 8 s, 3.8e-4 after 24 s).
+#[test]
+fn a_ball_rolling_in_a_turning_drum_rides_at_the_rolling_friction_angle() {
+    let (rc, mu_r, g, dt) = (0.1, 0.1f64, 9.81, 5e-5);
+    let m = mass();
+    let mut exact = mu_r.atan();
+    for _ in 0..20 {
+        exact = (mu_r * R / (R - m * g * exact.cos() / KN)).atan();
+    }
+    let delta = m * g * exact.cos() / KN;
+    let l0 = rc - R + delta;
+    let mut balls = Balls::new();
+    balls.push(
+        1,
+        DVec3::new(0.0, l0 * exact.sin(), -l0 * exact.cos()),
+        R,
+        RHO,
+    );
+    balls.angular_velocity[0] = DVec3::new(rc / (R - delta), 0.0, 0.0);
+    let mut cfg = config(KN, KS, 0.8, dt);
+    cfg.gravity = DVec3::new(0.0, 0.0, -g);
+    cfg.local_damping = 0.7;
+    let mut sim = Simulation::new(cfg, balls, vec![drum(rc, mu_r, 1.0)]).unwrap();
+    sim.run(160_000).unwrap(); // 8 s
+    let x = sim.balls().position[0];
+    let theta = x.y.atan2(-x.z);
+    let c = &sim.wall_contacts()[0];
+    eprintln!(
+        "rides at θ = {theta:.9} rad against {exact:.9} ({:.2e}); spin {:?} rad/s; |M_r| {:.6e} against μ_r R F_n = {:.6e} N·m",
+        theta - exact,
+        sim.balls().angular_velocity[0],
+        c.rolling.length(),
+        mu_r * R * c.fn_
+    );
+    assert!(theta > exact && theta - exact < 2e-3, "θ = {theta}");
+    // The spring slips at its cap, against the ball's spin relative to the drum's.
+    assert!((c.rolling - DVec3::new(-mu_r * R * c.fn_, 0.0, 0.0)).length() < 1e-15);
+    // Spinning in place: its surface keeps pace with the drum's, ω_b d ≈ Ω R_c.
+    let w = sim.balls().angular_velocity[0].x;
+    assert!((w * (R - delta) / rc - 1.0).abs() < 1e-3, "{w}");
+}
+
+/// A drum about x, radius `rc`, the balls inside, friction μ = 0.8, rolling friction `mu_r`,
+/// turning at `omega` rad/s.
+fn drum(rc: f64, mu_r: f64, omega: f64) -> Wall {
+    let shape = WallShape::Cylinder {
+        center: DVec3::ZERO,
+        axis: DVec3::X,
+        radius: rc,
+        half_length: 0.05,
+        inside: true,
+    };
+    let mut drum = Wall::new(1, shape, KN, KS, 0.8);
+    drum.angular_velocity = DVec3::new(omega, 0.0, 0.0);
+    drum.rolling_friction = mu_r;
+    drum
+}
+
+/// The rolling spring takes the rotation of the ball relative to the wall's: a held ball turned
+/// at the drum's own angular velocity against the turning drum loads none (its shear spring
+/// does), and at twice it loads as −k_r Ω t.
+#[test]
+fn a_wall_s_rolling_spring_takes_the_rotation_relative_to_the_wall() {
+    let (rc, omega, dt) = (0.1, 2.0, 1e-6);
+    for spin in [omega, 2.0 * omega] {
+        let mut balls = Balls::new();
+        balls.push(1, DVec3::new(0.0, 0.0, -(rc - R + 1e-4)), R, RHO);
+        balls.fixity[0] = FIX_TRANSLATION | FIX_ROTATION;
+        balls.angular_velocity[0] = DVec3::new(spin, 0.0, 0.0);
+        let mut sim =
+            Simulation::new(config(KN, KS, 0.8, dt), balls, vec![drum(rc, 1e3, omega)]).unwrap();
+        sim.run(1000).unwrap();
+        let c = &sim.wall_contacts()[0];
+        let expected = -KS * R * R * (spin - omega) * 1000.0 * dt;
+        eprintln!(
+            "spin {spin}: M_r {:?} against ({expected:e}, 0, 0); shear force {:?}",
+            c.rolling, c.fs
+        );
+        assert!((c.rolling.x - expected).abs() < 1e-6 * (KS * R * R * omega * 1000.0 * dt));
+        assert!(c.rolling.y.abs() < 1e-12 && c.rolling.z.abs() < 1e-12);
+        assert!(c.fs.length() > 0.0);
+    }
+}
