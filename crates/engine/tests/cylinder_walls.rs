@@ -18,14 +18,7 @@ fn mass() -> f64 {
 
 /// A tube about the x axis through the origin, radius `rc`, the balls inside.
 fn tube(rc: f64, mu: f64) -> Wall {
-    let shape = WallShape::Cylinder {
-        center: DVec3::ZERO,
-        axis: DVec3::X,
-        radius: rc,
-        half_length: 0.05,
-        inside: true,
-    };
-    Wall::new(1, shape, KN, 0.5 * KN, mu)
+    common::x_tube(rc, KN, 0.5 * KN, mu)
 }
 
 /// A ball at angle `phi` from the bottom of the tube of radius `rc`, at the static overlap.

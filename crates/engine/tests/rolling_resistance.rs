@@ -425,14 +425,7 @@ fn a_ball_rolling_in_a_turning_drum_rides_at_the_rolling_friction_angle() {
 /// A drum about x, radius `rc`, the balls inside, friction μ = 0.8, rolling friction `mu_r`,
 /// turning at `omega` rad/s.
 fn drum(rc: f64, mu_r: f64, omega: f64) -> Wall {
-    let shape = WallShape::Cylinder {
-        center: DVec3::ZERO,
-        axis: DVec3::X,
-        radius: rc,
-        half_length: 0.05,
-        inside: true,
-    };
-    let mut drum = Wall::new(1, shape, KN, KS, 0.8);
+    let mut drum = common::x_tube(rc, KN, KS, 0.8);
     drum.angular_velocity = DVec3::new(omega, 0.0, 0.0);
     drum.rolling_friction = mu_r;
     drum

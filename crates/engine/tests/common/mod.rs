@@ -22,6 +22,19 @@ pub fn plane(id: u64, point: DVec3, normal: DVec3, kn: f64, ks: f64, mu: f64) ->
     Wall::new(id, WallShape::Plane { point, normal }, kn, ks, mu)
 }
 
+/// A tube about the x axis through the origin, radius `rc`, half length 0.05 m, the balls
+/// inside (a trough, a drum).
+pub fn x_tube(rc: f64, kn: f64, ks: f64, mu: f64) -> Wall {
+    let shape = WallShape::Cylinder {
+        center: DVec3::ZERO,
+        axis: DVec3::X,
+        radius: rc,
+        half_length: 0.05,
+        inside: true,
+    };
+    Wall::new(1, shape, kn, ks, mu)
+}
+
 /// Bond model with PFC4 strengths.
 pub fn bond_model(lambda: f64, kn: f64, ks: f64, sn: f64, ss: f64, beta: f64) -> BondModel {
     BondModel {
