@@ -2,13 +2,14 @@
 
 use crate::groups::Members;
 use crate::scene::{
-    BallEntry, ConventionName, DashpotModeName, Scene, ServoEntry, TimestepSpec, WallEntry,
-    WallKind,
+    BallEntry, ConventionName, DashpotModeName, Freedom, Scene, ServoEntry, TimestepSpec,
+    WallEntry, WallKind,
 };
 use anyhow::{bail, Context, Result};
 use soildem_engine::{
     Balls, DVec3, Dashpot, DashpotMode, Domain, EngineConfig, LinearModel, RollingModel, Servo,
-    ServoTarget, StiffnessConvention, Timestep, Wall, WallShape, FIX_ROTATION, FIX_TRANSLATION,
+    ServoTarget, StiffnessConvention, Timestep, Wall, WallBody, WallShape, FIX_ROTATION,
+    FIX_TRANSLATION,
 };
 use std::path::{Path, PathBuf};
 
@@ -153,6 +154,15 @@ pub fn wall(w: &WallEntry) -> Wall {
         wall.pivot = v3(p);
     }
     wall.servo = w.servo.as_ref().map(servo);
+    wall.body = w.mass.map(|mass| WallBody {
+        mass,
+        applied_force: v3(w.applied_force.unwrap_or_default()),
+        freedom: match (w.free_axis, w.free) {
+            (Some(a), _) => soildem_engine::Freedom::Axis(v3(a)),
+            (None, Some(Freedom::Normal)) => soildem_engine::Freedom::Normal,
+            (None, _) => soildem_engine::Freedom::All,
+        },
+    });
     wall
 }
 
@@ -276,6 +286,12 @@ pub fn fill_resolved(scene: &mut Scene, cfg: &EngineConfig, skin: f64, walls: &[
         }
         if entry.kind == WallKind::Cylinder {
             entry.inside.get_or_insert(true);
+        }
+        if entry.mass.is_some() {
+            entry.applied_force.get_or_insert([0.0; 3]);
+            if entry.free_axis.is_none() {
+                entry.free.get_or_insert(Freedom::All);
+            }
         }
         if let (Some(s), Some(servo)) = (&mut entry.servo, &wall.servo) {
             // (A cylinder's stress acts on its side area, taken anew each step.)

@@ -121,6 +121,9 @@ struct TimestepWatch {
     least: Option<f64>,
     watched: bool,
     warned: bool,
+    /// A fixed timestep: the walls with mass are watched (density scaling leaves their mass).
+    walls_watched: bool,
+    wall_warned: bool,
 }
 
 impl TimestepWatch {
@@ -131,10 +134,15 @@ impl TimestepWatch {
             least: (watched && critical.is_finite()).then_some(critical),
             watched,
             warned: false,
+            walls_watched: matches!(c.timestep, Timestep::Fixed(_)),
+            wall_warned: false,
         }
     }
 
     fn look(&mut self, sim: &Simulation, quiet: bool) {
+        if self.walls_watched {
+            self.look_at_walls(sim, quiet);
+        }
         if !self.watched {
             return;
         }
@@ -151,6 +159,24 @@ impl TimestepWatch {
                      become unstable (a smaller timestep or \"auto\" avoids it)",
                     sim.step_count(),
                     ball.map_or(0, |i| sim.balls().id[i]),
+                    sim.dt()
+                );
+            }
+        }
+    }
+
+    fn look_at_walls(&mut self, sim: &Simulation, quiet: bool) {
+        let (crit, wall) = sim.wall_critical_timestep();
+        if let (true, Some(j), false) = (crit < sim.dt(), wall, self.wall_warned) {
+            self.wall_warned = true;
+            if !quiet {
+                eprintln!(
+                    "warning: at step {} the critical timestep of wall {} fell to {crit:.4e} s \
+                     (its mass against its contacts' stiffness), below `simulation.timestep` = \
+                     {:.4e} s; the run may become unstable (a smaller timestep, \"auto\" or a \
+                     heavier wall avoids it)",
+                    sim.step_count(),
+                    sim.walls()[j].id,
                     sim.dt()
                 );
             }

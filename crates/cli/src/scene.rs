@@ -471,6 +471,38 @@ pub struct WallEntry {
     /// Optional servo along the normal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub servo: Option<ServoEntry>,
+    /// Mass m_w > 0 [kg] (default: none, the wall moves as prescribed): the balls' forces,
+    /// gravity and `applied_force` move the wall (a dead-weight platen, a loaded plate).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    /// Load on a wall with mass besides the balls' and gravity's [N] (default 0).
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub applied_force: Option<[f64; 3]>,
+    /// The directions a wall with mass moves in: `"all"` (default) or `"normal"` (along its
+    /// normal only, a guided platen; a cylinder's axis); along the others it keeps `velocity`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free: Option<Freedom>,
+    /// A wall with mass moves along this direction only [-] (instead of `free`), normalised.
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub free_axis: Option<[f64; 3]>,
+}
+
+/// `wall.free`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Freedom {
+    /// Free in all directions.
+    All,
+    /// Free along the wall's normal only.
+    Normal,
 }
 
 /// `[wall.servo]`.

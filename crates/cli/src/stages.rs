@@ -131,6 +131,14 @@ pub struct StageWall {
     /// from then on.
     #[serde(default)]
     pub stop_servo: bool,
+    /// New load on a wall with mass [N] (default: as before), e.g. a dead weight put on at the
+    /// stage's start.
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub applied_force: Option<[f64; 3]>,
 }
 
 /// Checks the stages of a scene that has `walls` (ids and kinds), `groups` (names) and a `[bond]` table or
@@ -139,7 +147,7 @@ pub struct StageWall {
 /// stiffnesses its groups may set).
 pub fn validate(
     stages: &[StageEntry],
-    walls: &[(u64, WallKind)],
+    walls: &[(u64, WallKind, bool)],
     groups: &[&str],
     bonds: bool,
     length_given: bool,
@@ -224,7 +232,7 @@ pub fn validate(
         }
         for w in &s.walls {
             let wkey = |k: &str| format!("stage `{}`, wall {}: `{k}`", s.name, w.id);
-            let Some(&(_, kind)) = walls.iter().find(|(id, _)| *id == w.id) else {
+            let Some(&(_, kind, mass)) = walls.iter().find(|(id, ..)| *id == w.id) else {
                 bail!(
                     "stage `{}`: wall id {} is not a [[wall]] of the scene",
                     s.name,
@@ -234,10 +242,20 @@ pub fn validate(
             for (k, v) in [
                 ("velocity", w.velocity),
                 ("angular_velocity", w.angular_velocity),
+                ("applied_force", w.applied_force),
             ] {
                 if let Some(v) = v.filter(|v| !v.iter().all(|x| x.is_finite())) {
                     bail!("{} = {v:?} (allowed: finite vector)", wkey(k));
                 }
+            }
+            if w.applied_force.is_some() && !mass {
+                bail!("{} is only for a wall with `mass`", wkey("applied_force"));
+            }
+            if w.servo.is_some() && mass {
+                bail!(
+                    "{}: a wall with `mass` is moved by its forces, not by a servo",
+                    wkey("servo")
+                );
             }
             if w.stop_servo && w.servo.is_some() {
                 bail!("{}: give `servo` or `stop_servo`, not both", wkey("servo"));
@@ -304,6 +322,16 @@ pub fn apply(
         if let Some(servo) = &w.servo {
             wall.servo = Some(crate::convert::servo(servo));
             soildem_engine::validate::validate_wall(wall)?;
+        }
+        if let Some(f) = w.applied_force {
+            let Some(body) = &mut wall.body else {
+                bail!(
+                    "stage `{}`, wall {}: `applied_force` is only for a wall with `mass`",
+                    s.name,
+                    w.id
+                );
+            };
+            body.applied_force = DVec3::from(f);
         }
     }
     let mut index = None;

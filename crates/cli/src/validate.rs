@@ -3,7 +3,7 @@
 
 use crate::scene::{
     BondSection, ConventionName, HistoryBalls, Scene, ServoEntry, StrengthName, TimestepSpec,
-    WallKind,
+    WallEntry, WallKind,
 };
 use anyhow::{bail, Context, Result};
 
@@ -199,7 +199,11 @@ impl Scene {
         self.validate_groups()?;
         self.validate_group_bonds()?;
         crate::measurements::validate(&self.measures)?;
-        let walls: Vec<(u64, WallKind)> = self.walls.iter().map(|w| (w.id, w.kind)).collect();
+        let walls: Vec<(u64, WallKind, bool)> = self
+            .walls
+            .iter()
+            .map(|w| (w.id, w.kind, w.mass.is_some()))
+            .collect();
         let groups: Vec<&str> = self.groups.iter().map(|g| g.name.as_str()).collect();
         crate::stages::validate(
             &self.stages,
@@ -497,9 +501,50 @@ impl Scene {
             if let Some(s) = &w.servo {
                 check_servo(&key, s, w.kind)?;
             }
+            check_mass(&key, w)?;
         }
         Ok(())
     }
+}
+
+/// Checks the keys of a wall with mass (`mass`, `applied_force`, `free`, `free_axis`).
+fn check_mass(key: &dyn Fn(&str) -> String, w: &WallEntry) -> Result<()> {
+    let Some(m) = w.mass else {
+        for (k, given) in [
+            ("applied_force", w.applied_force.is_some()),
+            ("free", w.free.is_some()),
+            ("free_axis", w.free_axis.is_some()),
+        ] {
+            if given {
+                bail!("{} is only for a wall with `mass`", key(k));
+            }
+        }
+        return Ok(());
+    };
+    if !(m.is_finite() && m > 0.0) {
+        bail!("{} = {m:?} (allowed: > 0 kg)", key("mass"));
+    }
+    if w.servo.is_some() {
+        bail!(
+            "{}: a wall with `mass` is moved by its forces, not by a servo; give one or the other",
+            key("servo")
+        );
+    }
+    if let Some(f) = w.applied_force.filter(|f| !finite_vec(*f)) {
+        bail!("{} = {f:?} (allowed: finite vector)", key("applied_force"));
+    }
+    if let Some(a) = w.free_axis {
+        if w.free.is_some() {
+            bail!("{}: give `free` or `free_axis`, not both", key("free_axis"));
+        }
+        if !finite_vec(a) || a.iter().all(|x| *x == 0.0) {
+            bail!(
+                "{} = {a:?} (allowed: finite non-zero vector)",
+                key("free_axis")
+            );
+        }
+    }
+    Ok(())
 }
 
 /// Checks a servo entry; `key` names its keys (`wall 3: `servo.gain_factor``), `plane`: the wall

@@ -414,3 +414,30 @@ fn cylinder_cell_holds_its_confinement_and_the_floor_carries_the_rest() {
         "a frictionless cell carries no weight"
     );
 }
+
+#[test]
+fn dead_weight_rests_the_plate_on_its_weight_then_on_its_load() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("dead_weight", tmp.path());
+    let walls = rows(&out.join("walls.csv"));
+    let at = |step: &str, id: &str, k: &str| {
+        let r = walls
+            .iter()
+            .find(|r| r["step"] == step && r["wall"] == id)
+            .unwrap();
+        num(r, k)
+    };
+    // Held up while the pack settles.
+    assert_eq!(at("14000", "6", "z"), 0.04);
+    // The end of stage 2: the plate's weight, and the floor carries it and the balls'.
+    let weight = 0.05 * 9.81;
+    assert!((at("44000", "6", "fz") / weight - 1.0).abs() < 1e-3);
+    assert!((at("44000", "1", "fz") / -(weight + 0.27693) - 1.0).abs() < 5e-3);
+    // The end: the 1 N weight on as well; the plate lower.
+    assert!((at("64000", "6", "fz") / (weight + 1.0) - 1.0).abs() < 1e-6);
+    assert!((at("64000", "1", "fz") / -(weight + 1.27693) - 1.0).abs() < 1e-3);
+    assert!(at("64000", "6", "z") < at("44000", "6", "z"));
+    let e = rows(&out.join("energy.csv"));
+    let last = e.last().unwrap();
+    assert!(num(last, "residual").abs() < 2e-3 * num(last, "body_work"));
+}

@@ -445,6 +445,9 @@ pub struct StepParams<'a> {
     pub turning_walls: bool,
     /// Some cylinder's radius changes (the wall laws then add its surface's radial motion).
     pub moving_tubes: bool,
+    /// Some wall has mass (the dashpots of its contacts then take the reduced mass of the ball
+    /// and the wall, m_b m_w/(m_b + m_w), as contact mass).
+    pub massive_walls: bool,
     /// Sum the walls' moments about their pivots ([`crate::Simulation::set_wall_moments`], or
     /// some wall turns).
     pub wall_moments: bool,

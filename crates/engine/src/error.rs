@@ -69,6 +69,16 @@ pub enum EngineError {
         /// Ball that limits it.
         ball: u64,
     },
+    /// The prescribed timestep exceeds the critical one of a wall with mass.
+    #[error("`timestep` = {dt:.4e} s exceeds the critical timestep {critical:.4e} s of wall {wall}, whose mass its contacts' stiffness would make unstable; use a smaller value, \"auto\", or a heavier wall")]
+    WallTimestepTooLarge {
+        /// Prescribed Δt [s].
+        dt: f64,
+        /// Critical Δt √(m_w/K_w) [s].
+        critical: f64,
+        /// The wall's id.
+        wall: u64,
+    },
     /// The critical timestep is zero (or too small to be a 64-bit number): a stiffness so large
     /// that the stiffness sum of a ball's contacts overflows, or dwarfs its mass.
     #[error("the critical timestep is {critical:e} s (limited by ball {ball}): the stiffness sum of its contacts overflows or dwarfs its mass; check the stiffnesses (`contact.kn`, `contact.ks`, `contact.emod` / `contact.kratio`, the walls' `kn`, `ks`, `bond.kn`, `bond.ks`, `bond.radius_multiplier`) and the ball's radius and density")]

@@ -50,6 +50,7 @@ pub mod state_check;
 pub mod team;
 pub mod timestep;
 pub mod validate;
+pub mod wall_body;
 pub mod wall_lanes;
 pub mod walls;
 
@@ -67,4 +68,5 @@ pub use law::damping::{Dashpot, DashpotMode};
 pub use law::linear::{BallStiffness, LinearModel, StiffnessConvention};
 pub use law::rolling::{RollingModel, RollingSpring};
 pub use sim::{Simulation, State};
+pub use wall_body::{Freedom, WallBody};
 pub use walls::{Servo, ServoTarget, Wall, WallShape};

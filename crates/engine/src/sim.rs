@@ -17,6 +17,7 @@ use crate::motion::MotionParams;
 use crate::pass::step_pass;
 use crate::sim_rolling::{fit_rolling, release_wall_rolling};
 use crate::team::Team;
+use crate::wall_body::body_energy;
 use crate::walls::{Wall, WallShape};
 use glam::DVec3;
 use rand_pcg::Pcg64;
@@ -591,6 +592,7 @@ impl Simulation {
             wall_moments: self.wall_moments || turning_walls,
             radial_sums: s.walls.iter().any(|w| !w.shape.is_flat()),
             moving_tubes: s.walls.iter().any(|w| w.radial_velocity != 0.0),
+            massive_walls: s.walls.iter().any(|w| w.body.is_some()),
             rolling: s.config.rolling,
             wall_rolling,
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
@@ -662,9 +664,18 @@ impl Simulation {
             s.energy.local_damping += report.damping;
             s.energy.body_work += report.body_work;
             s.energy.boundary_work += report.boundary_work;
-            // Work done on the walls by the balls, at the walls' velocities of this step.
+            // Work done on the walls by the balls, at the walls' velocities of this step; a wall
+            // with mass is part of the system, its prescribed motion alone does boundary work.
             for w in &s.walls {
-                s.energy.boundary_work += -w.force.dot(w.velocity) * s.dt;
+                if let Some(body) = &w.body {
+                    let g = s.config.gravity;
+                    let e = body_energy(body, &w.shape, w.velocity, w.force, g, s.dt);
+                    s.energy.kinetic += e.kinetic;
+                    s.energy.body_work += e.body_work;
+                    s.energy.boundary_work += e.boundary_work;
+                } else {
+                    s.energy.boundary_work += -w.force.dot(w.velocity) * s.dt;
+                }
                 if w.turns() {
                     s.energy.boundary_work += -w.moment.dot(w.angular_velocity) * s.dt;
                 }
@@ -673,6 +684,19 @@ impl Simulation {
                 }
             }
             self.check_energy_finite()?;
+        }
+        // (5) for the walls with mass, after their energy terms (taken at this step's velocity).
+        let s = &mut self.state;
+        let g = s.config.gravity;
+        for w in &mut s.walls {
+            w.accelerate(s.dt, g);
+            if !w.velocity.is_finite() {
+                return Err(invalid(
+                    &format!("wall {}: velocity", w.id),
+                    w.velocity,
+                    "finite (the wall with mass was flung: a timestep too large for its mass?)",
+                ));
+            }
         }
         Ok(())
     }
@@ -709,8 +733,15 @@ impl Simulation {
         crate::timestep::critical(&self.state)
     }
 
+    /// Critical timestep of the walls with mass and the wall that limits it (see
+    /// [`crate::timestep::wall_critical`]); infinite without them.
+    pub fn wall_critical_timestep(&self) -> (f64, Option<usize>) {
+        crate::timestep::wall_critical(&self.state)
+    }
+
     pub(crate) fn choose_timestep(&mut self, first: bool) -> Result<(), EngineError> {
         let (crit, ball) = self.critical_timestep();
+        let (wall_crit, wall) = self.wall_critical_timestep();
         if crit.is_nan() || crit < f64::MIN_POSITIVE {
             return Err(EngineError::VanishingTimestep {
                 critical: crit,
@@ -720,8 +751,8 @@ impl Simulation {
         let cfg = self.state.config.clone();
         match cfg.timestep {
             Timestep::Auto { safety } => {
-                self.state.dt = if crit.is_finite() {
-                    safety * crit
+                self.state.dt = if crit.is_finite() || wall_crit.is_finite() {
+                    safety * crit.min(wall_crit)
                 } else {
                     1e-4
                 };
@@ -736,6 +767,13 @@ impl Simulation {
                         dt,
                         critical: crit,
                         ball: ball.map(|i| self.state.balls.id[i]).unwrap_or(0),
+                    });
+                }
+                if first && dt > wall_crit {
+                    return Err(EngineError::WallTimestepTooLarge {
+                        dt,
+                        critical: wall_crit,
+                        wall: wall.map(|j| self.state.walls[j].id).unwrap_or(0),
                     });
                 }
             }

@@ -78,10 +78,15 @@ impl Simulation {
         (ec, eb)
     }
 
-    /// Kinetic energy Σ½m_i v² + ½I_i ω² with the current (half-step) velocities [J].
+    /// Kinetic energy Σ½m_i v² + ½I_i ω² with the current (half-step) velocities, and
+    /// ½m_w v_w² of each wall with mass along its free directions [J].
     pub fn kinetic_energy(&self) -> f64 {
         let b = &self.state.balls;
-        (0..b.len()).map(|i| b.kinetic_energy(i)).sum()
+        let walls = self.state.walls.iter().filter_map(|w| {
+            let body = w.body.as_ref()?;
+            Some(0.5 * body.mass * body.free_part(&w.shape, w.velocity).length_squared())
+        });
+        (0..b.len()).map(|i| b.kinetic_energy(i)).sum::<f64>() + walls.sum::<f64>()
     }
 
     /// The energy budget now (stored terms evaluated now, dissipation accumulated).

@@ -15,15 +15,7 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
     let mut kr = vec![0.0; n];
     let bonds = s.bond_params();
     let rolling = s.config.rolling.is_some();
-    let dash = s
-        .config
-        .dashpot
-        .map(|d| {
-            let b = d.normal_ratio.max(d.shear_ratio);
-            let f = (1.0 + b * b).sqrt() - b;
-            1.0 / (f * f)
-        })
-        .unwrap_or(1.0);
+    let dash = dashpot_factor(s);
     for ((c, b), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
         let bonded = c.is_bonded();
         // Overlapping pairs count even before their first force update.
@@ -86,6 +78,19 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
     (kt, kr)
 }
 
+/// The factor on the stiffnesses that stands for the dashpots in the critical timestep:
+/// 1/(√(1 + β²) − β)², β the larger damping ratio (1 without dashpots) [-].
+fn dashpot_factor(s: &State) -> f64 {
+    s.config
+        .dashpot
+        .map(|d| {
+            let b = d.normal_ratio.max(d.shear_ratio);
+            let f = (1.0 + b * b).sqrt() - b;
+            1.0 / (f * f)
+        })
+        .unwrap_or(1.0)
+}
+
 /// Critical timestep min_i min(√(m_i/K_tran,i), √(I_i/K_rot,i)) [s] over the balls that are free to
 /// move, and the index of the limiting ball. Infinite when nothing constrains it.
 pub fn critical(s: &State) -> (f64, Option<usize>) {
@@ -105,6 +110,41 @@ pub fn critical(s: &State) -> (f64, Option<usize>) {
         }
         if t < best.0 {
             best = (t, Some(i));
+        }
+    }
+    best
+}
+
+/// Critical timestep √(m_w/K_w) of the walls with mass [s], K_w the summed k_n + k_s of the
+/// wall's touching contacts (or, touching none, of the stiffest contact a ball could make with
+/// it), and the index of the limiting wall; infinite without walls with mass. Density scaling
+/// leaves a wall's mass as given.
+pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
+    let mut best = (f64::INFINITY, None);
+    let model = &s.config.contact.stiffness;
+    let dash = dashpot_factor(s);
+    for (j, w) in s.walls.iter().enumerate() {
+        let Some(body) = &w.body else { continue };
+        let mut k: f64 = s
+            .wall_contacts
+            .iter()
+            .filter(|c| c.wall as usize == j && (c.flags & ACTIVE != 0 || c.gap <= 0.0))
+            .map(|c| c.kn + c.ks)
+            .sum();
+        if k == 0.0 {
+            k = (0..s.balls.len())
+                .map(|i| {
+                    let (kn, ks) =
+                        model.ball_wall(s.balls.stiffness(i), w.kn, w.ks, w.modulus_stiffness);
+                    kn + ks
+                })
+                .fold(0.0, f64::max);
+        }
+        if k > 0.0 {
+            let t = (body.mass / (k * dash)).sqrt();
+            if t < best.0 {
+                best = (t, Some(j));
+            }
         }
     }
     best

@@ -5,6 +5,7 @@ use crate::balls::Balls;
 use crate::error::{invalid, EngineError};
 use crate::law::linear::StiffnessConvention;
 use crate::sim::State;
+use crate::wall_body::Freedom;
 use crate::walls::Wall;
 use glam::DVec3;
 
@@ -259,6 +260,24 @@ pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
     }
     if !w.pivot.is_finite() {
         return Err(invalid(&key("pivot"), w.pivot, "finite"));
+    }
+    if let Some(b) = &mut w.body {
+        if !(b.mass.is_finite() && b.mass > 0.0) {
+            return Err(invalid(&key("mass"), b.mass, "> 0 kg"));
+        }
+        if !b.applied_force.is_finite() {
+            return Err(invalid(&key("applied_force"), b.applied_force, "finite"));
+        }
+        if let Freedom::Axis(a) = &mut b.freedom {
+            *a = unit(*a, "free_axis")?;
+        }
+        if w.servo.is_some() {
+            return Err(invalid(
+                &key("mass"),
+                b.mass,
+                "none with a servo (a wall is moved either by its servo or by its forces)",
+            ));
+        }
     }
     if let Some(s) = &mut w.servo {
         if !(s.gain_factor > 0.0 && s.gain_factor <= 1.0) {

@@ -166,6 +166,17 @@ pub fn wall_lanes<L: Lanes, const ROLL: bool>(
         state.vw = state.vw + ww.cross(cpoint - pivot);
         state.ww = Some(ww);
     }
+    if p.massive_walls && p.dashpot.is_some() {
+        // A wall with mass: the dashpot's contact mass is the ball's and the wall's reduced mass.
+        let mut m = [0.0; 8];
+        state.m.write(&mut m);
+        for (l, j) in (l0..l0 + L::N).enumerate() {
+            if let Some(body) = &walls[group.wall[j] as usize].body {
+                m[l] = m[l] * body.mass / (m[l] + body.mass);
+            }
+        }
+        state.m = L::load(&m);
+    }
     if p.moving_tubes {
         // A cylinder whose radius changes: its surface moves along the radius at x_C.
         let [mut vx, mut vy, mut vz] = [[0.0; 8]; 3];

@@ -6,6 +6,7 @@
 //! bodies: they translate with a prescribed velocity (or the velocity a [`Servo`] computes each
 //! step) and turn with a prescribed angular velocity about a pivot that moves with them.
 
+use crate::wall_body::WallBody;
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
@@ -385,6 +386,11 @@ pub struct Wall {
     pub pivot: DVec3,
     /// Optional servo acting along the normal.
     pub servo: Option<Servo>,
+    /// A wall with mass: the balls' forces, gravity and its own load move it
+    /// ([`crate::wall_body`]) instead of `velocity` (along its free directions) or a servo.
+    /// Default `None`: a prescribed body.
+    #[serde(default)]
+    pub body: Option<WallBody>,
     /// Force exerted by the balls on the wall, summed over its contacts, last step [N].
     pub force: DVec3,
     /// Summed normal stiffness of the wall's active contacts K^c, last step [N/m].
@@ -426,6 +432,7 @@ impl Wall {
             angular_velocity: DVec3::ZERO,
             pivot: shape.origin(),
             servo: None,
+            body: None,
             force: DVec3::ZERO,
             contact_stiffness: 0.0,
             contact_count: 0,
@@ -452,6 +459,15 @@ impl Wall {
             self.velocity + self.angular_velocity.cross(p - self.pivot)
         } else {
             self.velocity
+        }
+    }
+
+    /// A wall with mass: its velocity at t + Δt/2 from the balls' forces at t (this step's
+    /// [`Wall::force`]), gravity `gravity` [m/s²] and its load, over `dt` [s] (step (5) of the
+    /// cycle, as for the balls; nothing for a wall without mass).
+    pub fn accelerate(&mut self, dt: f64, gravity: DVec3) {
+        if let Some(body) = &self.body {
+            self.velocity += body.velocity_change(&self.shape, self.force, gravity, dt);
         }
     }
 

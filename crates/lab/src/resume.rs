@@ -24,7 +24,7 @@ use std::path::Path;
 /// Magic bytes of a lab test checkpoint.
 pub const MAGIC: &[u8; 8] = b"SOILDEML";
 /// Format version written by this build.
-pub const VERSION: u32 = 3;
+pub const VERSION: u32 = 4;
 
 /// What a running test is asked to do at a point where it can be saved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

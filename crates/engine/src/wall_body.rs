@@ -1,0 +1,185 @@
+//! Walls with mass: a wall that the balls' forces, gravity and a force of its own move (a
+//! dead-weight platen, a plate-sinkage plate under a load, a lid free to rise), instead of a
+//! prescribed velocity or a servo.
+//!
+//! A free wall translates by the same central-difference scheme as the balls (physics.md §1.1),
+//! along all three axes or along one direction only (a guided platen); along the other
+//! directions it keeps its prescribed velocity, and it turns only as prescribed (it has no
+//! moment of inertia). No local damping acts on it: its motion is damped through its contacts.
+//!
+//! Its velocity at t + Δt/2 comes from the forces at t, as a ball's does, right after the
+//! contact laws of the step (the balls' law of motion, step (5)):
+//! v_w(t + Δt/2) = v_w(t − Δt/2) + (F_balls(t) + F_a + m_w g)/m_w · Δt; the next cycle's step (1)
+//! moves it by v_w Δt.
+//!
+//! Energy: the free wall is part of the system. Its kinetic energy (at the integer time, as the
+//! balls') counts in `kinetic`, the work of gravity and of its applied force in `body_work`, and
+//! only the prescribed part of its velocity does boundary work.
+
+use crate::walls::WallShape;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// The directions in which a wall with mass moves under its forces.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub enum Freedom {
+    /// Free in all three directions.
+    All,
+    /// Free along the wall's normal only (a cylinder's axis), as a guided platen; the
+    /// velocity's other components stay as prescribed.
+    Normal,
+    /// Free along this unit direction only [-]; the velocity's other components stay as
+    /// prescribed.
+    Axis(DVec3),
+}
+
+/// The inertia and the loads of a wall with mass ([`crate::Wall::body`]).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct WallBody {
+    /// Mass m_w [kg] (> 0).
+    pub mass: f64,
+    /// Force applied to the wall besides the balls' and gravity's, F_a [N] (a dead load).
+    pub applied_force: DVec3,
+    /// The directions in which the forces move the wall.
+    pub freedom: Freedom,
+}
+
+impl WallBody {
+    /// A wall of mass `mass` [kg] free in all directions, without a load of its own.
+    pub fn new(mass: f64) -> Self {
+        Self {
+            mass,
+            applied_force: DVec3::ZERO,
+            freedom: Freedom::All,
+        }
+    }
+
+    /// The unit direction of a one-direction freedom for a wall of shape `shape`; `None` when
+    /// free in all directions.
+    #[inline]
+    pub fn axis(&self, shape: &WallShape) -> Option<DVec3> {
+        match self.freedom {
+            Freedom::All => None,
+            Freedom::Normal => Some(shape.normal()),
+            Freedom::Axis(a) => Some(a),
+        }
+    }
+
+    /// The loads other than the balls': gravity `gravity` [m/s²] on the mass and the applied
+    /// force [N].
+    #[inline]
+    pub fn external_force(&self, gravity: DVec3) -> DVec3 {
+        self.mass * gravity + self.applied_force
+    }
+
+    /// The part of `v` [m/s] along the free directions.
+    #[inline]
+    pub fn free_part(&self, shape: &WallShape, v: DVec3) -> DVec3 {
+        match self.axis(shape) {
+            None => v,
+            Some(a) => v.dot(a) * a,
+        }
+    }
+
+    /// The change of velocity over one step `dt` [s] under the balls' force `balls` [N] and
+    /// gravity `gravity` [m/s²], along the free directions [m/s].
+    #[inline]
+    pub fn velocity_change(
+        &self,
+        shape: &WallShape,
+        balls: DVec3,
+        gravity: DVec3,
+        dt: f64,
+    ) -> DVec3 {
+        let f = balls + self.external_force(gravity);
+        self.free_part(shape, f) * (dt / self.mass)
+    }
+}
+
+/// One step's energy terms of a wall with mass (see the module's documentation) [J].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BodyEnergy {
+    /// Kinetic energy ½m_w|v_free|² at the integer time [J].
+    pub kinetic: f64,
+    /// Work of gravity and of the applied force over the step [J].
+    pub body_work: f64,
+    /// Work done on the balls through the prescribed part of the velocity over the step [J].
+    pub boundary_work: f64,
+}
+
+/// The energy terms of a wall of shape `shape` with mass `body`, moving at `v` [m/s] this step and
+/// pushed by the balls with `balls` [N], under gravity `gravity`, over `dt` [s]: the velocity at
+/// the integer time is the mean of this step's and the next one's, as for the balls.
+pub fn body_energy(
+    body: &WallBody,
+    shape: &WallShape,
+    v: DVec3,
+    balls: DVec3,
+    gravity: DVec3,
+    dt: f64,
+) -> BodyEnergy {
+    let free = body.free_part(shape, v);
+    let mean = free + 0.5 * body.velocity_change(shape, balls, gravity, dt);
+    BodyEnergy {
+        kinetic: 0.5 * body.mass * mean.length_squared(),
+        body_work: body
+            .free_part(shape, body.external_force(gravity))
+            .dot(mean)
+            * dt,
+        boundary_work: -balls.dot(v - free) * dt,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn floor() -> WallShape {
+        WallShape::Plane {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+        }
+    }
+
+    #[test]
+    fn a_guided_wall_moves_only_along_its_direction() {
+        let g = DVec3::new(0.0, 0.0, -10.0);
+        let mut body = WallBody::new(2.0);
+        body.applied_force = DVec3::new(4.0, 0.0, 0.0);
+        let balls = DVec3::new(0.0, 6.0, 30.0);
+        // Free: a = (F_balls + F_a + m g)/m = (2, 3, 5).
+        let close = |a: DVec3, b: DVec3| assert!((a - b).length() < 1e-15, "{a} {b}");
+        close(
+            body.velocity_change(&floor(), balls, g, 0.1),
+            DVec3::new(0.2, 0.3, 0.5),
+        );
+        body.freedom = Freedom::Normal;
+        let dv = body.velocity_change(&floor(), balls, g, 0.1);
+        close(dv, DVec3::new(0.0, 0.0, 0.5));
+        assert_eq!((dv.x, dv.y), (0.0, 0.0));
+        body.freedom = Freedom::Axis(DVec3::Y);
+        let dv = body.velocity_change(&floor(), balls, g, 0.1);
+        close(dv, DVec3::new(0.0, 0.3, 0.0));
+        assert_eq!((dv.x, dv.z), (0.0, 0.0));
+    }
+
+    #[test]
+    fn a_guided_wall_s_prescribed_part_does_boundary_work() {
+        let mut body = WallBody::new(1.0);
+        body.freedom = Freedom::Normal;
+        let v = DVec3::new(0.5, 0.0, 2.0);
+        let e = body_energy(
+            &body,
+            &floor(),
+            v,
+            DVec3::new(-3.0, 0.0, 0.0),
+            DVec3::ZERO,
+            0.01,
+        );
+        // The balls push against the prescribed x motion: work done on them 3·0.5·0.01.
+        assert!((e.boundary_work - 0.015).abs() < 1e-15);
+        // No force along z: the free part's kinetic energy ½·1·2².
+        assert_eq!(e.kinetic, 2.0);
+        assert_eq!(e.body_work, 0.0);
+    }
+}
