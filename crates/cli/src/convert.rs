@@ -116,9 +116,66 @@ fn push_ball(balls: &mut Balls, b: &BallEntry) {
     balls.fixity[i] = if ft { FIX_TRANSLATION } else { 0 } | if fr { FIX_ROTATION } else { 0 };
 }
 
-/// The engine wall of a validated `[[wall]]` entry.
+/// The engine walls of a validated `[[wall]]` entry: one, or a mesh's facets (its STL file read
+/// from `scene_dir` when relative), all with the entry's id, contact properties and motion.
+pub fn walls_of(w: &WallEntry, scene_dir: &Path) -> Result<Vec<Wall>> {
+    if w.kind != WallKind::Mesh {
+        return Ok(vec![wall(w)]);
+    }
+    let path = resolve(scene_dir, w.file.as_deref().unwrap_or_default());
+    let ctx = || format!("wall {}: `file` = {}", w.id, path.display());
+    let bytes = std::fs::read(&path).with_context(|| format!("{}: cannot read it", ctx()))?;
+    let facets =
+        soildem_engine::mesh::parse_stl(&bytes).map_err(|e| anyhow::anyhow!("{}: {e}", ctx()))?;
+    let (scale, offset) = (w.scale.unwrap_or(1.0), v3(w.offset.unwrap_or_default()));
+    let mut shapes = Vec::with_capacity(facets.len());
+    for f in facets {
+        let mut v = f.map(|p| p * scale + offset);
+        if w.flip == Some(true) {
+            v.swap(1, 2);
+        }
+        // Facets without area (slivers of a CAD export) push nothing: left out.
+        shapes.extend(soildem_engine::mesh::triangle(v));
+    }
+    if shapes.is_empty() {
+        bail!("{}: no facet with an area", ctx());
+    }
+    // The pivot: as given, or the middle of the mesh's bounding box.
+    let corners = shapes.iter().flat_map(|s| match s {
+        WallShape::Triangle { vertices, .. } => *vertices,
+        _ => unreachable!("facets are triangles"),
+    });
+    let (lo, hi) = corners.fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
+        (lo.min(p), hi.max(p))
+    });
+    let pivot = w.pivot.map_or(0.5 * (lo + hi), v3);
+    let template = wall(w);
+    Ok(shapes
+        .into_iter()
+        .map(|shape| {
+            let mut facet = template.clone();
+            facet.shape = shape;
+            facet.pivot = pivot;
+            facet
+        })
+        .collect())
+}
+
+/// The engine wall of a validated `[[wall]]` entry other than a mesh (a mesh's facets are
+/// [`walls_of`]; here a placeholder plane).
 pub fn wall(w: &WallEntry) -> Wall {
     let shape = match w.kind {
+        WallKind::Triangle => {
+            let v = w.vertices.unwrap_or_default().map(v3);
+            soildem_engine::mesh::triangle(v).unwrap_or(WallShape::Plane {
+                point: DVec3::ZERO,
+                normal: DVec3::Z,
+            })
+        }
+        WallKind::Mesh => WallShape::Plane {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+        },
         WallKind::Plane => WallShape::Plane {
             point: v3(w.point.unwrap_or_default()),
             normal: v3(w.normal.unwrap_or_default()),
@@ -200,10 +257,14 @@ pub fn build(scene: &Scene, scene_dir: &Path) -> Result<Model> {
         );
     }
     let groups = crate::groups::apply(&scene.groups, &mut balls)?;
+    let mut walls = Vec::new();
+    for w in &scene.walls {
+        walls.extend(walls_of(w, scene_dir)?);
+    }
     Ok(Model {
         config: engine_config(scene),
         balls,
-        walls: scene.walls.iter().map(wall).collect(),
+        walls,
         packing_file,
         groups,
     })
@@ -278,9 +339,18 @@ pub fn fill_resolved(scene: &mut Scene, cfg: &EngineConfig, skin: f64, walls: &[
         b.fix_translation.get_or_insert(b.fixed);
         b.fix_rotation.get_or_insert(b.fixed);
     }
-    for (entry, wall) in scene.walls.iter_mut().zip(walls) {
-        // The pivot's default, the wall's reference point as given.
-        let origin = entry.point.or(entry.center);
+    for entry in scene.walls.iter_mut() {
+        // The entry's first engine wall (a mesh's first facet).
+        let Some(wall) = walls.iter().find(|w| w.id == entry.id) else {
+            continue;
+        };
+        // The pivot's default, the wall's reference point as given (a triangle's centroid; a
+        // mesh's, the middle of its bounding box, is left to be found again from its file).
+        let centroid = entry.vertices.map(|v| {
+            let [a, b, c] = v.map(v3);
+            ((a + b + c) / 3.0).to_array()
+        });
+        let origin = entry.point.or(entry.center).or(centroid);
         if entry.pivot.is_none() {
             entry.pivot = origin;
         }

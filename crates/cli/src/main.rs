@@ -33,6 +33,7 @@ mod progress;
 mod run;
 mod run_end;
 mod scene;
+mod scene_walls;
 mod shear_cmd;
 mod specimen_cmd;
 mod stage_plan;

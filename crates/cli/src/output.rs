@@ -9,7 +9,7 @@ use crate::measurements::{Spheres, MEASUREMENTS_HEADER};
 use crate::staged::{rename, Staged};
 use crate::vtk::VtkSeries;
 use anyhow::{Context, Result};
-use soildem_engine::{Crack, RemovedBall, Simulation, WallShape};
+use soildem_engine::{Crack, DVec3, RemovedBall, Simulation, WallShape};
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -513,18 +513,34 @@ impl Writers {
         buf.push('\n');
         self.energy.write(buf)?;
 
-        // walls.csv
+        // walls.csv: a row a [[wall]] entry (a mesh's facets, side by side with its id, summed).
         buf.clear();
-        for w in sim.walls() {
+        let walls = sim.walls();
+        let mut i = 0;
+        while i < walls.len() {
+            let w = &walls[i];
+            let n = walls[i..].iter().take_while(|x| x.id == w.id).count();
+            i += n;
+            let mesh = n > 1;
+            let (force, moment) = walls[i - n..i]
+                .iter()
+                .fold((DVec3::ZERO, DVec3::ZERO), |(f, m), x| {
+                    (f + x.force, m + x.moment)
+                });
+            // A mesh's place is its pivot, and it has no one normal.
+            let (place, normal) = if mesh {
+                (w.pivot, DVec3::ZERO)
+            } else {
+                (w.shape.origin(), w.shape.normal())
+            };
             buf.push_str(&prefix);
             let _ = write!(buf, "{}", w.id);
-            for c in w
-                .force
+            for c in force
                 .to_array()
                 .into_iter()
-                .chain(w.shape.origin().to_array())
-                .chain(w.moment.to_array())
-                .chain(w.shape.normal().to_array())
+                .chain(place.to_array())
+                .chain(moment.to_array())
+                .chain(normal.to_array())
                 .chain([
                     match w.shape {
                         WallShape::Cylinder { radius, .. } | WallShape::Disk { radius, .. } => {

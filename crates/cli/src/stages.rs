@@ -306,32 +306,15 @@ pub fn apply(
         sim.refresh()?;
     }
     for w in &s.walls {
-        let Some(i) = sim.walls().iter().position(|x| x.id == w.id) else {
+        // Every engine wall of the entry (a mesh's facets share its id).
+        let mine: Vec<usize> = (0..sim.walls().len())
+            .filter(|&i| sim.walls()[i].id == w.id)
+            .collect();
+        if mine.is_empty() {
             bail!("`wall` id {} is not a wall of the model", w.id);
-        };
-        let wall = &mut sim.walls_mut()[i];
-        if let Some(v) = w.velocity {
-            wall.velocity = DVec3::from(v);
         }
-        if let Some(v) = w.angular_velocity {
-            wall.angular_velocity = DVec3::from(v);
-        }
-        if w.stop_servo {
-            wall.servo = None;
-        }
-        if let Some(servo) = &w.servo {
-            wall.servo = Some(crate::convert::servo(servo));
-            soildem_engine::validate::validate_wall(wall)?;
-        }
-        if let Some(f) = w.applied_force {
-            let Some(body) = &mut wall.body else {
-                bail!(
-                    "stage `{}`, wall {}: `applied_force` is only for a wall with `mass`",
-                    s.name,
-                    w.id
-                );
-            };
-            body.applied_force = DVec3::from(f);
+        for i in mine {
+            apply_wall(s, w, &mut sim.walls_mut()[i])?;
         }
     }
     let mut index = None;
@@ -385,6 +368,34 @@ pub fn apply(
     for (ids, o) in &set_bonds {
         let bond = bond.context("a group's `bond` needs a [bond] table")?;
         bond.set(sim, ids, o)?;
+    }
+    Ok(())
+}
+
+/// A `[[stage.wall]]` entry `w` of stage `s` applied to one engine wall.
+fn apply_wall(s: &StageEntry, w: &StageWall, wall: &mut soildem_engine::Wall) -> Result<()> {
+    if let Some(v) = w.velocity {
+        wall.velocity = DVec3::from(v);
+    }
+    if let Some(v) = w.angular_velocity {
+        wall.angular_velocity = DVec3::from(v);
+    }
+    if w.stop_servo {
+        wall.servo = None;
+    }
+    if let Some(servo) = &w.servo {
+        wall.servo = Some(crate::convert::servo(servo));
+        soildem_engine::validate::validate_wall(wall)?;
+    }
+    if let Some(f) = w.applied_force {
+        let Some(body) = &mut wall.body else {
+            bail!(
+                "stage `{}`, wall {}: `applied_force` is only for a wall with `mass`",
+                s.name,
+                w.id
+            );
+        };
+        body.applied_force = DVec3::from(f);
     }
     Ok(())
 }

@@ -401,6 +401,11 @@ impl Scene {
                 ("radius", w.radius.is_some()),
                 ("half_length", w.half_length.is_some()),
                 ("inside", w.inside.is_some()),
+                ("vertices", w.vertices.is_some()),
+                ("file", w.file.is_some()),
+                ("scale", w.scale.is_some()),
+                ("offset", w.offset.is_some()),
+                ("flip", w.flip.is_some()),
             ];
             let only = |kind: &str, keys: &[&str]| -> Result<()> {
                 match given.iter().find(|(k, g)| *g && !keys.contains(k)) {
@@ -465,6 +470,38 @@ impl Scene {
                     nonzero("axis", w.axis.with_context(|| missing("axis", "cylinder"))?)?;
                     positive("radius", w.radius, "cylinder")?;
                     positive("half_length", w.half_length, "cylinder")?;
+                }
+                WallKind::Triangle => {
+                    only("triangle", &["vertices"])?;
+                    let v = w
+                        .vertices
+                        .with_context(|| missing("vertices", "triangle"))?;
+                    let p = v.map(soildem_engine::DVec3::from);
+                    if soildem_engine::mesh::triangle(p).is_none() {
+                        bail!(
+                            "{} = {v:?} (allowed: three finite points not on one line)",
+                            key("vertices")
+                        );
+                    }
+                }
+                WallKind::Mesh => {
+                    only("mesh", &["file", "scale", "offset", "flip"])?;
+                    w.file.as_ref().with_context(|| missing("file", "mesh"))?;
+                    if let Some(v) = w.scale.filter(|v| !(v.is_finite() && *v > 0.0)) {
+                        bail!("{} = {v:?} (allowed: > 0)", key("scale"));
+                    }
+                    if let Some(v) = w.offset.filter(|v| !finite_vec(*v)) {
+                        bail!("{} = {v:?} (allowed: finite vector)", key("offset"));
+                    }
+                    for (k, given) in [("mass", w.mass.is_some()), ("servo", w.servo.is_some())] {
+                        if given {
+                            bail!(
+                                "{} is not allowed for kind = \"mesh\" (a mesh's facets move \
+                                 as prescribed)",
+                                key(k)
+                            );
+                        }
+                    }
                 }
             }
             let modulus = self.contact.convention() == ConventionName::Deformability;
@@ -550,6 +587,12 @@ fn check_mass(key: &dyn Fn(&str) -> String, w: &WallEntry) -> Result<()> {
 /// Checks a servo entry; `key` names its keys (`wall 3: `servo.gain_factor``), `plane`: the wall
 /// is an infinite plane (a target stress then needs an area).
 pub fn check_servo(key: &dyn Fn(&str) -> String, s: &ServoEntry, kind: WallKind) -> Result<()> {
+    if kind == WallKind::Mesh {
+        bail!(
+            "{} is not allowed for kind = \"mesh\" (a mesh's facets move as prescribed)",
+            key("servo")
+        );
+    }
     match (s.target_stress, s.target_force) {
         (Some(_), Some(_)) => bail!(
             "{}: give either `target_stress` or `target_force`, not both",

@@ -379,6 +379,14 @@ impl VtkSeries {
                     (Some(c), _) => vec![c],
                     (None, WallShape::Cylinder { .. }) => cylinder_quads(&w.shape),
                     (None, WallShape::Disk { .. }) => disk_quads(&w.shape),
+                    // A triangle as a quad whose last corner repeats its third.
+                    (
+                        None,
+                        WallShape::Triangle {
+                            vertices: [a, b, c],
+                            ..
+                        },
+                    ) => vec![[a, b, c, c]],
                     (None, _) => {
                         // A plane: a square around its point.
                         let (c, n) = (w.shape.origin(), w.shape.normal());

@@ -441,3 +441,58 @@ fn dead_weight_rests_the_plate_on_its_weight_then_on_its_load() {
     let last = e.last().unwrap();
     assert!(num(last, "residual").abs() < 2e-3 * num(last, "body_work"));
 }
+
+#[test]
+fn tine_cuts_the_bonded_bed_and_the_bed_s_walls_take_its_draft() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("tine", tmp.path());
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let pull = run["stages"].as_array().unwrap()[3]["start_step"]
+        .as_u64()
+        .unwrap();
+    let walls = rows(&out.join("walls.csv"));
+    let tine: Vec<_> = walls.iter().filter(|r| r["wall"] == "7").collect();
+    let steps: Vec<u64> = tine.iter().map(|r| r["step"].parse().unwrap()).collect();
+    // One row a step for the whole mesh.
+    let mut unique = steps.clone();
+    unique.dedup();
+    assert_eq!(unique, steps);
+    // Untouched until it reaches the bed.
+    assert_eq!((num(tine[0], "fx"), num(tine[0], "fz")), (0.0, 0.0));
+    // Over the pull the pivot moves with the velocity, exactly.
+    let during: Vec<_> = tine
+        .iter()
+        .filter(|r| r["step"].parse::<u64>().unwrap() >= pull)
+        .collect();
+    let (a, b) = (during[0], during[during.len() - 1]);
+    let dx = num(b, "x") - num(a, "x");
+    // (Within one step's travel: a step whose automatic timestep changes at its neighbour
+    // rebuild moves the walls by the old Δt, before the rebuild, and the clock by the new one; the
+    // differences add up to the change of Δt from the first row to the last.)
+    let vt = 0.05 * (num(b, "time") - num(a, "time"));
+    assert!((dx - vt).abs() < 0.05 * 2e-5, "{dx} {vt}");
+    assert_eq!(num(b, "z"), num(a, "z"));
+    // Its second half: the draft (−fx), and the x forces of all the walls.
+    let half = &during[during.len() / 2..];
+    let draft = -half.iter().map(|r| num(r, "fx")).sum::<f64>() / half.len() as f64;
+    let total = half
+        .iter()
+        .map(|r| {
+            walls
+                .iter()
+                .filter(|w| w["step"] == r["step"])
+                .map(|w| num(w, "fx"))
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        / half.len() as f64;
+    eprintln!("tine: mean draft {draft:.4} N, the walls' x forces summed {total:.4} N");
+    assert!(draft > 0.2, "{draft}");
+    assert!(total.abs() < 0.25 * draft, "{total} {draft}");
+    // Bonds break as it cuts.
+    let cracks = rows(&out.join("cracks.csv"));
+    assert!(cracks
+        .iter()
+        .any(|c| c["step"].parse::<u64>().unwrap() >= pull));
+}

@@ -513,9 +513,25 @@ fn block_forces_body<L: Lanes>(
     for w0 in (0..wall_contacts.len()).step_by(GROUP) {
         let w1 = (w0 + GROUP).min(wall_contacts.len());
         wgroup.len = 0;
-        for (k, c) in wall_contacts.iter_mut().enumerate().take(w1).skip(w0) {
-            if let Some(g) = ball_wall_geometry(c, walls, balls) {
-                wgroup.push(k, c, &g);
+        if p.triangles {
+            for k in w0..w1 {
+                let (ball, wall) = (wall_contacts[k].ball as usize, wall_contacts[k].wall);
+                let x = balls.x.get(ball);
+                if !crate::mesh::facet_acts(k, wall_contacts, walls, x, balls.r[ball]) {
+                    crate::contacts::release_wall_contact(&mut wall_contacts[k]);
+                    continue;
+                }
+                let c = &mut wall_contacts[k];
+                debug_assert_eq!(c.wall, wall);
+                if let Some(g) = ball_wall_geometry(c, walls, balls) {
+                    wgroup.push(k, c, &g);
+                }
+            }
+        } else {
+            for (k, c) in wall_contacts.iter_mut().enumerate().take(w1).skip(w0) {
+                if let Some(g) = ball_wall_geometry(c, walls, balls) {
+                    wgroup.push(k, c, &g);
+                }
             }
         }
         wgroup.pad(L::N);

@@ -448,6 +448,9 @@ pub struct StepParams<'a> {
     /// Some wall has mass (the dashpots of its contacts then take the reduced mass of the ball
     /// and the wall, m_b m_w/(m_b + m_w), as contact mass).
     pub massive_walls: bool,
+    /// Some wall is a triangle (a mesh's facets: the rule of [`crate::mesh`] then picks which
+    /// facet pushes a ball at an edge or a corner they share).
+    pub triangles: bool,
     /// Sum the walls' moments about their pivots ([`crate::Simulation::set_wall_moments`], or
     /// some wall turns).
     pub wall_moments: bool,
@@ -534,19 +537,25 @@ pub fn ball_wall_geometry(
     };
     let gap = dist - balls.r[c.ball as usize];
     if gap > 0.0 || dist == 0.0 {
-        // Written only when they change, so that the cache lines of idle contacts stay clean.
-        if c.flags != 0 || c.fn_ != 0.0 || c.fs != DVec3::ZERO || c.rolling != DVec3::ZERO {
-            c.flags = 0;
-            c.fn_ = 0.0;
-            c.fs = DVec3::ZERO;
-            c.rolling = DVec3::ZERO;
-        }
-        if c.gap <= 0.0 {
-            c.gap = f64::INFINITY;
-        }
+        release_wall_contact(c);
         return None;
     }
     Some(WallGeometry { point, dist, gap })
+}
+
+/// Clears a ball–wall contact that does not act this step (nothing acts; no history is kept).
+#[inline(always)]
+pub fn release_wall_contact(c: &mut WallContact) {
+    // Written only when they change, so that the cache lines of idle contacts stay clean.
+    if c.flags != 0 || c.fn_ != 0.0 || c.fs != DVec3::ZERO || c.rolling != DVec3::ZERO {
+        c.flags = 0;
+        c.fn_ = 0.0;
+        c.fs = DVec3::ZERO;
+        c.rolling = DVec3::ZERO;
+    }
+    if c.gap <= 0.0 {
+        c.gap = f64::INFINITY;
+    }
 }
 
 /// What the law of a ball touching a wall reads (one contact or lanes).

@@ -1,8 +1,10 @@
 //! # soildem-engine
 //!
-//! A small 3D discrete element engine: spheres, the linear contact model with Coulomb friction, the
-//! Potyondy–Cundall parallel bond, planar walls with servo control, local and viscous damping, an
-//! automatic critical timestep, energy bookkeeping and checkpoints. It knows nothing of soil tests;
+//! A small 3D discrete element engine: spheres, the linear contact model with Coulomb friction,
+//! rolling resistance, the Potyondy–Cundall parallel bond, walls (planes, rectangles, discs,
+//! cylinders, triangles and meshes of them) that translate and turn, with servo control or a
+//! mass of their own, local and viscous damping, an automatic critical timestep, energy
+//! bookkeeping and checkpoints. It knows nothing of soil tests;
 //! the virtual laboratory is built on top of it.
 //!
 //! Conventions follow the project's physics specification: SI units; contact normal from end1 (A) to
@@ -38,6 +40,7 @@ mod lanes_avx2;
 #[cfg(target_arch = "x86_64")]
 mod lanes_avx512;
 pub mod law;
+pub mod mesh;
 pub mod motion;
 mod motion_lanes;
 pub mod packing;

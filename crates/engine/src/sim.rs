@@ -593,6 +593,10 @@ impl Simulation {
             radial_sums: s.walls.iter().any(|w| !w.shape.is_flat()),
             moving_tubes: s.walls.iter().any(|w| w.radial_velocity != 0.0),
             massive_walls: s.walls.iter().any(|w| w.body.is_some()),
+            triangles: s
+                .walls
+                .iter()
+                .any(|w| matches!(w.shape, WallShape::Triangle { .. })),
             rolling: s.config.rolling,
             wall_rolling,
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,

@@ -42,9 +42,13 @@ impl Simulation {
                 e += 0.5 * q.kn * u * u;
             }
         }
-        for c in &s.wall_contacts {
+        for (k, c) in s.wall_contacts.iter().enumerate() {
             let i = c.ball as usize;
-            if let Some((cp, _)) = s.walls[c.wall as usize].shape.closest_point(b.position[i]) {
+            let (x, r) = (b.position[i], b.radius[i]);
+            if !crate::mesh::facet_acts(k, &s.wall_contacts, &s.walls, x, r) {
+                continue;
+            }
+            if let Some((cp, _)) = s.walls[c.wall as usize].shape.closest_point(x) {
                 let u = b.radius[i] - cp.distance(b.position[i]);
                 if u > 0.0 {
                     e += 0.5 * c.kn * u * u;

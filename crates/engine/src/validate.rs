@@ -237,6 +237,17 @@ pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
                 }
             }
         }
+        WallShape::Triangle { vertices, normal } => {
+            let Some(WallShape::Triangle { normal: n, .. }) = crate::mesh::triangle(*vertices)
+            else {
+                return Err(invalid(
+                    &key("vertices"),
+                    format!("{vertices:?}"),
+                    "three finite points not on one line",
+                ));
+            };
+            *normal = n;
+        }
     }
     for (k, v) in [
         ("kn", w.kn),

@@ -57,6 +57,13 @@ pub enum WallShape {
         /// The balls are inside the tube (its active side faces the axis).
         inside: bool,
     },
+    /// Flat triangle, a facet of a mesh ([`crate::mesh`]; made with [`crate::mesh::triangle`]).
+    Triangle {
+        /// Vertices a, b, c [m], counter-clockwise seen from the active side.
+        vertices: [DVec3; 3],
+        /// Unit normal (b − a) × (c − a)/|…| towards the active side [-].
+        normal: DVec3,
+    },
 }
 
 impl WallShape {
@@ -65,21 +72,27 @@ impl WallShape {
         match *self {
             WallShape::Plane { normal, .. }
             | WallShape::Rectangle { normal, .. }
-            | WallShape::Disk { normal, .. } => normal,
+            | WallShape::Disk { normal, .. }
+            | WallShape::Triangle { normal, .. } => normal,
             WallShape::Cylinder { axis, .. } => axis,
         }
     }
 
-    /// True for the flat shapes (plane, rectangle, disc), whose normal is the surface's everywhere.
+    /// True for the flat shapes (plane, rectangle, disc, triangle), whose normal is the surface's
+    /// everywhere.
     pub fn is_flat(&self) -> bool {
         !matches!(self, WallShape::Cylinder { .. })
     }
 
-    /// Reference point (plane point, rectangle or disc centre, the middle of a cylinder's axis)
-    /// [m].
+    /// Reference point (plane point, rectangle or disc centre, the middle of a cylinder's axis, a
+    /// triangle's centroid) [m].
     pub fn origin(&self) -> DVec3 {
         match *self {
             WallShape::Plane { point, .. } => point,
+            WallShape::Triangle {
+                vertices: [a, b, c],
+                ..
+            } => (a + b + c) / 3.0,
             WallShape::Rectangle { center, .. }
             | WallShape::Disk { center, .. }
             | WallShape::Cylinder { center, .. } => center,
@@ -90,6 +103,11 @@ impl WallShape {
     pub fn translate(&mut self, d: DVec3) {
         match self {
             WallShape::Plane { point, .. } => *point += d,
+            WallShape::Triangle { vertices, .. } => {
+                for v in vertices {
+                    *v += d;
+                }
+            }
             WallShape::Rectangle { center, .. }
             | WallShape::Disk { center, .. }
             | WallShape::Cylinder { center, .. } => *center += d,
@@ -125,6 +143,12 @@ impl WallShape {
                 turn(center);
                 *axis = (q * *axis).normalize();
             }
+            WallShape::Triangle { vertices, normal } => {
+                for v in vertices {
+                    turn(v);
+                }
+                *normal = (q * *normal).normalize();
+            }
         }
     }
 
@@ -152,13 +176,22 @@ impl WallShape {
                 half_length,
                 ..
             } => Some((center - p).length() + radius.hypot(half_length)),
+            WallShape::Triangle { vertices, .. } => Some(
+                vertices
+                    .iter()
+                    .map(|v| (*v - p).length())
+                    .fold(0.0, f64::max),
+            ),
         }
     }
 
     /// The corners of a rectangle [m]; `None` for the other shapes.
     pub fn corners(&self) -> Option<[DVec3; 4]> {
         match *self {
-            WallShape::Plane { .. } | WallShape::Disk { .. } | WallShape::Cylinder { .. } => None,
+            WallShape::Plane { .. }
+            | WallShape::Disk { .. }
+            | WallShape::Cylinder { .. }
+            | WallShape::Triangle { .. } => None,
             WallShape::Rectangle {
                 center,
                 normal,
@@ -177,13 +210,17 @@ impl WallShape {
         }
     }
 
-    /// Area of a rectangle, 4·half_u·half_v, or of a disc, πR² [m²]; `None` for a plane or a
-    /// cylinder.
+    /// Area of a rectangle, 4·half_u·half_v, of a disc, πR², or of a triangle [m²]; `None` for a
+    /// plane or a cylinder.
     pub fn area(&self) -> Option<f64> {
         match *self {
             WallShape::Plane { .. } | WallShape::Cylinder { .. } => None,
             WallShape::Rectangle { half_u, half_v, .. } => Some(4.0 * half_u * half_v),
             WallShape::Disk { radius, .. } => Some(std::f64::consts::PI * radius * radius),
+            WallShape::Triangle {
+                vertices: [a, b, c],
+                ..
+            } => Some(0.5 * (b - a).cross(c - a).length()),
         }
     }
 
@@ -225,6 +262,10 @@ impl WallShape {
                 half_length,
                 inside,
             } => tube_closest_point(x, center, axis, radius, half_length, inside),
+            WallShape::Triangle {
+                ref vertices,
+                normal,
+            } => triangle_closest_point(x, vertices, normal),
         }
     }
 
@@ -269,6 +310,13 @@ fn disk_closest_point(x: DVec3, center: DVec3, normal: DVec3, radius: f64) -> Op
     let rho = q.length();
     let q = if rho > radius { q * (radius / rho) } else { q };
     Some((center + q, h))
+}
+
+/// [`WallShape::closest_point`] of a triangle ([`crate::mesh::closest_feature`], kept out of
+/// line as the disc's).
+#[inline(never)]
+fn triangle_closest_point(x: DVec3, v: &[DVec3; 3], n: DVec3) -> Option<(DVec3, f64)> {
+    crate::mesh::closest_feature(x, v, n).map(|(cp, _, h)| (cp, h))
 }
 
 /// [`WallShape::closest_point`] of a cylinder (kept out of line, so that the flat walls' stays

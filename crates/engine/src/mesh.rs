@@ -1,0 +1,354 @@
+//! Triangle walls and meshes of them (a tillage tool, a bin, a bucket from a CAD file):
+//! the nearest point of a triangle, the rule that keeps a mesh from pushing a ball twice where
+//! its facets meet, and the STL reader.
+//!
+//! A mesh is a set of [`WallShape::Triangle`] walls; two facets belong together where they share
+//! vertices (bit for bit the same coordinates, as a welded CAD mesh has them). A ball near the edge
+//! or the corner where facets meet finds that point as the nearest of several facets. Only one of
+//! them may push it there:
+//! - a facet's contact through the inside of its face always counts;
+//! - a contact through an edge or a corner of a facet is dropped when another facet touching the
+//!   ball has that edge or corner too and a nearer point of the ball (a face beside a mildly
+//!   convex edge, or the edge next to a corner), or the same point from a lower wall index.
+//!
+//! So a ball rests on a flat seam with one contact, on a convex edge or corner with one, and in a
+//! concave fold on both faces. A ball crossing a seam hands over from one facet to the next, whose
+//! contact starts without shear history (as a new contact does).
+
+use crate::walls::WallShape;
+use glam::DVec3;
+
+/// Where on a triangle its nearest point to a ball lies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Feature {
+    /// Inside the face.
+    Face,
+    /// On the edge from vertex `.0` to vertex `.1` (indices 0–2).
+    Edge(usize, usize),
+    /// At vertex `.0`.
+    Corner(usize),
+}
+
+/// The triangle of vertices `v` (counter-clockwise seen from the active side), or `None` when it
+/// has no area (its vertices on a line, or not finite).
+pub fn triangle(v: [DVec3; 3]) -> Option<WallShape> {
+    let normal = (v[1] - v[0]).cross(v[2] - v[0]).try_normalize()?;
+    v.iter()
+        .all(|p| p.is_finite())
+        .then_some(WallShape::Triangle {
+            vertices: v,
+            normal,
+        })
+}
+
+/// The nearest point of the triangle `v` to `x`, the feature it lies on, and the signed distance
+/// of `x` from the triangle's plane along `n`; `None` when `x` is behind the plane (Ericson,
+/// Real-Time Collision Detection, §5.1.5: the Voronoi regions of the vertices, edges and face).
+#[inline]
+pub fn closest_feature(x: DVec3, v: &[DVec3; 3], n: DVec3) -> Option<(DVec3, Feature, f64)> {
+    let [a, b, c] = *v;
+    let h = (x - a).dot(n);
+    if h <= 0.0 {
+        return None;
+    }
+    let (ab, ac, ap) = (b - a, c - a, x - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return Some((a, Feature::Corner(0), h));
+    }
+    let bp = x - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return Some((b, Feature::Corner(1), h));
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let t = d1 / (d1 - d3);
+        return Some((a + t * ab, Feature::Edge(0, 1), h));
+    }
+    let cp = x - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return Some((c, Feature::Corner(2), h));
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let t = d2 / (d2 - d6);
+        return Some((a + t * ac, Feature::Edge(0, 2), h));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return Some((b + t * (c - b), Feature::Edge(1, 2), h));
+    }
+    // Inside the face: the foot of x on the plane.
+    Some((x - h * n, Feature::Face, h))
+}
+
+/// False when wall contact `k` of `contacts` (one ball's contacts side by side, as the arena
+/// keeps them) is a triangle's contact through an edge or a corner that another triangle touching
+/// the ball pushes instead ([`hidden`]); true for every other contact. `x` [m], `r` [m]: the
+/// ball's centre and radius.
+pub fn facet_acts(
+    k: usize,
+    contacts: &[crate::contacts::WallContact],
+    walls: &[crate::walls::Wall],
+    x: DVec3,
+    r: f64,
+) -> bool {
+    let c = &contacts[k];
+    let WallShape::Triangle { vertices, normal } = &walls[c.wall as usize].shape else {
+        return true;
+    };
+    let Some((cp, feature, _)) = closest_feature(x, vertices, *normal) else {
+        return true;
+    };
+    let dist = (cp - x).length();
+    if feature == Feature::Face || dist > r {
+        return true;
+    }
+    // The ball's other contacts lie just before and after this one.
+    let ball = c.ball;
+    let lo = contacts[..k]
+        .iter()
+        .rposition(|o| o.ball != ball)
+        .map_or(0, |i| i + 1);
+    let hi = contacts[k..]
+        .iter()
+        .position(|o| o.ball != ball)
+        .map_or(contacts.len(), |i| k + i);
+    let others = contacts[lo..hi].iter().map(|o| o.wall as usize);
+    !hidden(x, r, c.wall as usize, dist, feature, walls, others)
+}
+
+/// True when a ball at `x` [m] of radius `r` [m] touching triangle wall `k` of `walls` at a point
+/// on its feature `feature` is pushed there by another triangle instead (see the module's
+/// documentation): one of `others` (indices of the walls the ball has contacts with) has the same
+/// edge or corner and is nearer to `x`, or as near with a lower index.
+pub fn hidden(
+    x: DVec3,
+    r: f64,
+    k: usize,
+    dist: f64,
+    feature: Feature,
+    walls: &[crate::walls::Wall],
+    others: impl Iterator<Item = usize>,
+) -> bool {
+    let WallShape::Triangle { vertices, .. } = &walls[k].shape else {
+        return false;
+    };
+    let shared: &[DVec3] = match feature {
+        Feature::Face => return false,
+        Feature::Edge(i, j) => &[vertices[i], vertices[j]],
+        Feature::Corner(i) => &[vertices[i]],
+    };
+    // Distances within this much of each other are the same point, reached from two facets.
+    let tie = 1e-9 * r;
+    for j in others {
+        if j == k {
+            continue;
+        }
+        let WallShape::Triangle {
+            vertices: w,
+            normal,
+        } = &walls[j].shape
+        else {
+            continue;
+        };
+        if !shared.iter().all(|p| w.contains(p)) {
+            continue;
+        }
+        let Some((cp, _, _)) = closest_feature(x, w, *normal) else {
+            continue;
+        };
+        let d = (cp - x).length();
+        if d > r {
+            continue;
+        }
+        if d < dist - tie || (d <= dist + tie && j < k) {
+            return true;
+        }
+    }
+    false
+}
+
+/// The facets of an STL file (binary or ASCII), each as its three vertices in the file's units;
+/// the file's own normals are ignored (the vertex order gives the active side, counter-clockwise
+/// seen from it, as STL's convention has it). Errors name what is wrong and where.
+pub fn parse_stl(bytes: &[u8]) -> Result<Vec<[DVec3; 3]>, String> {
+    // A binary file: an 80-byte header, a facet count and 50 bytes a facet. An ASCII file starts
+    // with "solid" too, so the size decides.
+    if bytes.len() >= 84 {
+        let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
+        if bytes.len() == 84 + 50 * n {
+            return Ok((0..n)
+                .map(|i| binary_facet(&bytes[84 + 50 * i..]))
+                .collect());
+        }
+        if !bytes.starts_with(b"solid") {
+            return Err(format!(
+                "binary STL: the header gives {n} facets ({} bytes), the file has {} bytes",
+                84 + 50 * n,
+                bytes.len()
+            ));
+        }
+    }
+    let text = std::str::from_utf8(bytes)
+        .map_err(|_| "neither a binary STL (size) nor an ASCII one (not text)".to_string())?;
+    parse_ascii(text)
+}
+
+fn binary_facet(b: &[u8]) -> [DVec3; 3] {
+    let f = |o: usize| f32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]) as f64;
+    // 12 bytes of normal, then the three vertices.
+    let v = |k: usize| DVec3::new(f(12 + 12 * k), f(16 + 12 * k), f(20 + 12 * k));
+    [v(0), v(1), v(2)]
+}
+
+fn parse_ascii(text: &str) -> Result<Vec<[DVec3; 3]>, String> {
+    let mut facets = Vec::new();
+    let mut current: Vec<DVec3> = Vec::new();
+    let mut started = false;
+    for (no, line) in text.lines().enumerate() {
+        let line_no = no + 1;
+        let mut words = line.split_whitespace();
+        match words.next() {
+            None => {}
+            Some("solid") => started = true,
+            Some(_) if !started => {
+                return Err(
+                    "not an STL file (no `solid` line first, and not a binary STL's size)".into(),
+                )
+            }
+            Some("vertex") => {
+                let mut p = [0.0; 3];
+                for c in &mut p {
+                    let w = words
+                        .next()
+                        .ok_or_else(|| format!("line {line_no}: a vertex needs three numbers"))?;
+                    *c = w
+                        .parse()
+                        .map_err(|_| format!("line {line_no}: `{w}` is not a number"))?;
+                }
+                current.push(DVec3::from(p));
+                if current.len() > 3 {
+                    return Err(format!(
+                        "line {line_no}: a facet has more than three vertices"
+                    ));
+                }
+            }
+            Some("endloop") => {
+                if current.len() != 3 {
+                    return Err(format!(
+                        "line {line_no}: a facet has {} vertices (three expected)",
+                        current.len()
+                    ));
+                }
+                facets.push([current[0], current[1], current[2]]);
+                current.clear();
+            }
+            Some("facet" | "outer" | "endfacet" | "endsolid") => {}
+            Some(w) => return Err(format!("line {line_no}: unexpected `{w}`")),
+        }
+    }
+    if facets.is_empty() {
+        return Err("no facets".into());
+    }
+    Ok(facets)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        /// The nearest point lies on the triangle, no point of a barycentric grid over it is
+        /// nearer, and the feature names where it lies.
+        #[test]
+        fn a_triangle_s_nearest_point_is_on_it_and_nearest(
+            (x, y, z) in (-0.3..0.3f64, -0.3..0.3f64, -0.3..0.3f64),
+        ) {
+            let v = [DVec3::new(0.01, -0.02, 0.03), DVec3::new(0.2, 0.05, -0.04), DVec3::new(-0.05, 0.15, 0.1)];
+            let WallShape::Triangle { normal, .. } = triangle(v).unwrap() else { unreachable!() };
+            let p = DVec3::new(x, y, z);
+            let h = (p - v[0]).dot(normal);
+            match closest_feature(p, &v, normal) {
+                None => prop_assert!(h <= 0.0),
+                Some((cp, feature, hh)) => {
+                    prop_assert!(hh == h && h > 0.0);
+                    prop_assert!((cp - v[0]).dot(normal).abs() < 1e-15);
+                    let best = (cp - p).length();
+                    let n = 40;
+                    for i in 0..=n {
+                        for j in 0..=n - i {
+                            let (s, t) = (i as f64 / n as f64, j as f64 / n as f64);
+                            let q = v[0] + s * (v[1] - v[0]) + t * (v[2] - v[0]);
+                            prop_assert!((q - p).length() >= best - 1e-12);
+                        }
+                    }
+                    match feature {
+                        Feature::Face => prop_assert!(((p - cp).cross(normal)).length() < 1e-12),
+                        Feature::Corner(i) => prop_assert_eq!(cp, v[i]),
+                        Feature::Edge(i, j) => {
+                            let e = v[j] - v[i];
+                            prop_assert!((cp - v[i]).cross(e).length() < 1e-12 * e.length());
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn cube_ascii() -> String {
+        let mut s = String::from("solid cube\n");
+        let (a, b, c) = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        for _ in 0..2 {
+            s += "  facet normal 0 0 1\n    outer loop\n";
+            for p in [a, b, c] {
+                s += &format!("      vertex {} {} {}\n", p[0], p[1], p[2]);
+            }
+            s += "    endloop\n  endfacet\n";
+        }
+        s + "endsolid cube\n"
+    }
+
+    #[test]
+    fn ascii_and_binary_stl_read_the_same_facets() {
+        let ascii = parse_stl(cube_ascii().as_bytes()).unwrap();
+        assert_eq!(ascii.len(), 2);
+        let mut bin = vec![0u8; 80];
+        bin.extend(2u32.to_le_bytes());
+        for f in &ascii {
+            bin.extend([0u8; 12]);
+            for p in f {
+                for c in p.to_array() {
+                    bin.extend((c as f32).to_le_bytes());
+                }
+            }
+            bin.extend([0u8; 2]);
+        }
+        assert_eq!(parse_stl(&bin).unwrap(), ascii);
+        // A binary file cut short, and bad ASCII, are refused with the reason.
+        let err = parse_stl(&bin[..bin.len() - 10]).unwrap_err();
+        assert!(err.contains("2 facets"), "{err}");
+        let bad = cube_ascii().replace("vertex 1 0 0", "vertex 1 zero 0");
+        assert!(parse_stl(bad.as_bytes())
+            .unwrap_err()
+            .contains("line 5: `zero`"));
+        let bad = cube_ascii().replacen("      vertex 0 1 0\n", "", 1);
+        assert!(parse_stl(bad.as_bytes())
+            .unwrap_err()
+            .contains("2 vertices"));
+        assert!(parse_stl(b"hello").unwrap_err().contains("not an STL"));
+    }
+
+    #[test]
+    fn a_triangle_without_area_is_none() {
+        let a = DVec3::ZERO;
+        assert!(triangle([a, DVec3::X, 2.0 * DVec3::X]).is_none());
+        assert!(triangle([a, DVec3::X, DVec3::NAN]).is_none());
+        assert!(triangle([a, DVec3::X, DVec3::Y]).is_some());
+    }
+}
