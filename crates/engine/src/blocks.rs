@@ -510,23 +510,12 @@ fn block_forces_body<L: Lanes>(
     zero_sums(f, m, &mut zeroed, f.len());
     // Wall contacts the same way: geometry of a group, then the laws of those that touch.
     let mut wgroup = WallGroup::default();
+    let massive = p.massive_walls && p.dashpot.is_some();
     for w0 in (0..wall_contacts.len()).step_by(GROUP) {
         let w1 = (w0 + GROUP).min(wall_contacts.len());
         wgroup.len = 0;
         if p.triangles {
-            for k in w0..w1 {
-                let (ball, wall) = (wall_contacts[k].ball as usize, wall_contacts[k].wall);
-                let x = balls.x.get(ball);
-                if !crate::mesh::facet_acts(k, wall_contacts, walls, x, balls.r[ball]) {
-                    crate::contacts::release_wall_contact(&mut wall_contacts[k]);
-                    continue;
-                }
-                let c = &mut wall_contacts[k];
-                debug_assert_eq!(c.wall, wall);
-                if let Some(g) = ball_wall_geometry(c, walls, balls) {
-                    wgroup.push(k, c, &g);
-                }
-            }
+            facet_geometry(&mut wgroup, w0..w1, wall_contacts, walls, balls);
         } else {
             for (k, c) in wall_contacts.iter_mut().enumerate().take(w1).skip(w0) {
                 if let Some(g) = ball_wall_geometry(c, walls, balls) {
@@ -536,10 +525,12 @@ fn block_forces_body<L: Lanes>(
         }
         wgroup.pad(L::N);
         for l0 in (0..wgroup.len).step_by(L::N) {
-            if p.wall_rolling {
-                wall_lanes::<L, true>(&mut wgroup, l0, wall_contacts, walls, balls, p);
-            } else {
-                wall_lanes::<L, false>(&mut wgroup, l0, wall_contacts, walls, balls, p);
+            let (g, c) = (&mut wgroup, &mut *wall_contacts);
+            match (p.wall_rolling, massive) {
+                (false, false) => wall_lanes::<L, false, false>(g, l0, c, walls, balls, p),
+                (true, false) => wall_lanes::<L, true, false>(g, l0, c, walls, balls, p),
+                (false, true) => wall_lanes::<L, false, true>(g, l0, c, walls, balls, p),
+                (true, true) => wall_lanes::<L, true, true>(g, l0, c, walls, balls, p),
             }
         }
         for (j, &k) in wgroup.k[..wgroup.len].iter().enumerate() {
@@ -618,5 +609,31 @@ fn group_laws<L: Lanes, const BONDS: bool, const ROLL: bool>(
             sums,
             cracks,
         );
+    }
+}
+
+/// The geometry of the wall contacts `range` into `wgroup` in a model with triangle walls: as
+/// [`ball_wall_geometry`], a mesh's edge and corner contacts that another facet pushes instead
+/// released first ([`crate::mesh::facet_acts`]). Kept out of line, so that the step of a model
+/// without triangles keeps its own code.
+#[inline(never)]
+fn facet_geometry(
+    wgroup: &mut WallGroup,
+    range: std::ops::Range<usize>,
+    wall_contacts: &mut [WallContact],
+    walls: &[Wall],
+    balls: &BallView,
+) {
+    for k in range {
+        let ball = wall_contacts[k].ball as usize;
+        let x = balls.x.get(ball);
+        if !crate::mesh::facet_acts(k, wall_contacts, walls, x, balls.r[ball]) {
+            crate::contacts::release_wall_contact(&mut wall_contacts[k]);
+            continue;
+        }
+        let c = &mut wall_contacts[k];
+        if let Some(g) = ball_wall_geometry(c, walls, balls) {
+            wgroup.push(k, c, &g);
+        }
     }
 }

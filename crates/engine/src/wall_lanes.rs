@@ -99,9 +99,11 @@ const OFF_ROLLING_FRICTION: usize = f64_offset!(Wall, rolling_friction);
 /// The wall contacts `group[l0 .. l0 + L::N]` (fewer at the end of the group): their law, and the
 /// new state stored contact by contact, the force and moment in the group's columns (the caller adds
 /// them to the block's sums). The group must be padded to a multiple of `L::N` ([`WallGroup::pad`]);
-/// with `ROLL` (some wall has rolling friction) the rolling springs too.
+/// with `ROLL` (some wall has rolling friction) the rolling springs too, and with `MASSIVE` (some
+/// wall has mass, and the model dashpots) the dashpots' reduced contact masses: each a copy of
+/// the loop compiled for the models that need it.
 #[inline(always)]
-pub fn wall_lanes<L: Lanes, const ROLL: bool>(
+pub fn wall_lanes<L: Lanes, const ROLL: bool, const MASSIVE: bool>(
     group: &mut WallGroup,
     l0: usize,
     wall_contacts: &mut [WallContact],
@@ -166,16 +168,8 @@ pub fn wall_lanes<L: Lanes, const ROLL: bool>(
         state.vw = state.vw + ww.cross(cpoint - pivot);
         state.ww = Some(ww);
     }
-    if p.massive_walls && p.dashpot.is_some() {
-        // A wall with mass: the dashpot's contact mass is the ball's and the wall's reduced mass.
-        let mut m = [0.0; 8];
-        state.m.write(&mut m);
-        for (l, j) in (l0..l0 + L::N).enumerate() {
-            if let Some(body) = &walls[group.wall[j] as usize].body {
-                m[l] = m[l] * body.mass / (m[l] + body.mass);
-            }
-        }
-        state.m = L::load(&m);
+    if MASSIVE {
+        state.m = L::load(&reduced_masses(state.m, group, l0, L::N, walls));
     }
     if p.moving_tubes {
         // A cylinder whose radius changes: its surface moves along the radius at x_C.
@@ -259,4 +253,24 @@ pub fn wall_lanes<L: Lanes, const ROLL: bool>(
         group.force[l0 + l] = force.at(l);
         group.torque[l0 + l] = torque.at(l);
     }
+}
+
+/// The dashpots' contact masses of lanes `l0..l0 + n` [kg]: the ball's `m`, or with a wall with
+/// mass the ball's and the wall's reduced mass m_b m_w/(m_b + m_w).
+#[inline(always)]
+fn reduced_masses<L: Lanes>(
+    m: L,
+    group: &WallGroup,
+    l0: usize,
+    n: usize,
+    walls: &[Wall],
+) -> [f64; 8] {
+    let mut out = [0.0; 8];
+    m.write(&mut out);
+    for (l, j) in (l0..l0 + n).enumerate() {
+        if let Some(body) = &walls[group.wall[j] as usize].body {
+            out[l] = out[l] * body.mass / (out[l] + body.mass);
+        }
+    }
+    out
 }
