@@ -511,11 +511,17 @@ fn block_forces_body<L: Lanes>(
     // Wall contacts the same way: geometry of a group, then the laws of those that touch.
     let mut wgroup = WallGroup::default();
     let massive = p.massive_walls && p.dashpot.is_some();
+    let hidden = if p.triangles {
+        // A mesh's seams: each ball's history carried from facet to facet first.
+        crate::mesh::hand_over(wall_contacts, walls, |i| balls.x.get(i), |i| balls.r[i])
+    } else {
+        Vec::new()
+    };
     for w0 in (0..wall_contacts.len()).step_by(GROUP) {
         let w1 = (w0 + GROUP).min(wall_contacts.len());
         wgroup.len = 0;
         if p.triangles {
-            facet_geometry(&mut wgroup, w0..w1, wall_contacts, walls, balls);
+            facet_geometry(&mut wgroup, w0..w1, &hidden, wall_contacts, walls, balls);
         } else {
             for (k, c) in wall_contacts.iter_mut().enumerate().take(w1).skip(w0) {
                 if let Some(g) = ball_wall_geometry(c, walls, balls) {
@@ -613,21 +619,20 @@ fn group_laws<L: Lanes, const BONDS: bool, const ROLL: bool>(
 }
 
 /// The geometry of the wall contacts `range` into `wgroup` in a model with triangle walls: as
-/// [`ball_wall_geometry`], a mesh's edge and corner contacts that another facet pushes instead
-/// released first ([`crate::mesh::facet_acts`]). Kept out of line, so that the step of a model
-/// without triangles keeps its own code.
+/// [`ball_wall_geometry`], the contacts `hidden` marks (a mesh's edge and corner contacts that
+/// another facet pushes instead, [`crate::mesh::hand_over`]) released first. Kept out of line,
+/// so that the step of a model without triangles keeps its own code.
 #[inline(never)]
 fn facet_geometry(
     wgroup: &mut WallGroup,
     range: std::ops::Range<usize>,
+    hidden: &[bool],
     wall_contacts: &mut [WallContact],
     walls: &[Wall],
     balls: &BallView,
 ) {
     for k in range {
-        let ball = wall_contacts[k].ball as usize;
-        let x = balls.x.get(ball);
-        if !crate::mesh::facet_acts(k, wall_contacts, walls, x, balls.r[ball]) {
+        if hidden[k] {
             crate::contacts::release_wall_contact(&mut wall_contacts[k]);
             continue;
         }

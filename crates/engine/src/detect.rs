@@ -11,6 +11,7 @@ use crate::law::bond::{Bond, BondSlot};
 use crate::law::linear::{LinearModel, StiffnessConvention};
 use crate::law::rolling::RollingSpring;
 use crate::team::Team;
+use crate::wall_grid::WallIndex;
 use crate::walls::Wall;
 use glam::DVec3;
 
@@ -427,11 +428,17 @@ pub fn wall_contacts(
     };
     const CHUNK: usize = 1024;
     let n = x.len();
+    // A mesh's many facets are looked up in a grid; the other walls are tested by every ball.
+    let rmax = r.iter().copied().fold(0.0, f64::max);
+    let index = WallIndex::new(walls, rmax + extra);
     let chunk = |ch: usize| {
         let mut out = Vec::new();
+        let mut candidates = Vec::new();
         for i in ch * CHUNK..((ch + 1) * CHUNK).min(n) {
             let reach = r[i] + extra;
-            for (w, wall) in walls.iter().enumerate() {
+            index.candidates(x[i], &mut candidates);
+            for &w in &candidates {
+                let (w, wall) = (w as usize, &walls[w as usize]);
                 // Far above a flat wall's plane, the wall is out of reach (the closest point is
                 // no nearer than the plane).
                 if !wall.shape.may_reach(x[i], reach) {

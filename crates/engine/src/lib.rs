@@ -49,11 +49,13 @@ pub mod pass;
 pub mod sim;
 mod sim_energy;
 mod sim_rolling;
+mod sim_walls;
 pub mod state_check;
 pub mod team;
 pub mod timestep;
 pub mod validate;
 pub mod wall_body;
+pub mod wall_grid;
 pub mod wall_lanes;
 pub mod walls;
 

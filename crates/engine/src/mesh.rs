@@ -6,10 +6,12 @@
 //! vertices (bit for bit the same coordinates, as a welded CAD mesh has them). A ball near the edge
 //! or the corner where facets meet finds that point as the nearest of several facets. Only one of
 //! them may push it there:
-//! - a facet's contact through the inside of its face always counts;
+//! - a facet's contact through the inside of its face counts (unless another facet reaches the
+//!   very same point, on their seam, through its face too and has a lower index);
 //! - a contact through an edge or a corner of a facet is dropped when another facet touching the
 //!   ball has that edge or corner too and a nearer point of the ball (a face beside a mildly
-//!   convex edge, or the edge next to a corner), or the same point from a lower wall index.
+//!   convex edge, or the edge next to a corner), or reaches the same point through its face, or
+//!   through an edge or corner with a lower wall index.
 //!
 //! So a ball rests on a flat seam with one contact, on a convex edge or corner with one, and in a
 //! concave fold on both faces. A ball crossing a seam hands over from one facet to the next, whose
@@ -104,7 +106,7 @@ pub fn facet_acts(
         return true;
     };
     let dist = (cp - x).length();
-    if feature == Feature::Face || dist > r {
+    if dist > r {
         return true;
     }
     // The ball's other contacts lie just before and after this one.
@@ -118,17 +120,106 @@ pub fn facet_acts(
         .position(|o| o.ball != ball)
         .map_or(contacts.len(), |i| k + i);
     let others = contacts[lo..hi].iter().map(|o| o.wall as usize);
-    !hidden(x, r, c.wall as usize, dist, feature, walls, others)
+    !hidden(x, r, c.wall as usize, cp, dist, feature, walls, others)
 }
 
-/// True when a ball at `x` [m] of radius `r` [m] touching triangle wall `k` of `walls` at a point
-/// on its feature `feature` is pushed there by another triangle instead (see the module's
-/// documentation): one of `others` (indices of the walls the ball has contacts with) has the same
-/// edge or corner and is nearer to `x`, or as near with a lower index.
+/// Carries each ball's contact history across a mesh's seams: where a ball's contact with one
+/// triangle stops acting this step (it has moved onto the next facet, or the next facet pushes
+/// it at their edge) and its contact with a triangle sharing a vertex with that one starts, the
+/// new contact takes the old one's normal, shear force, rolling moment and flags (the laws then
+/// turn them into its own frame, as a contact's from step to step), and the old one is released.
+/// So a ball sliding or rolling over a mesh of facets smaller than itself keeps its friction.
+/// `contacts`: a block's wall contacts, one ball's side by side; `position`, `radius`: the
+/// balls' [m]. Returns for each contact whether another facet pushes the ball instead
+/// ([`facet_acts`] false, worked out here once for the step).
+pub fn hand_over(
+    contacts: &mut [crate::contacts::WallContact],
+    walls: &[crate::walls::Wall],
+    position: impl Fn(usize) -> DVec3,
+    radius: impl Fn(usize) -> f64,
+) -> Vec<bool> {
+    let mut hidden = vec![false; contacts.len()];
+    use crate::contacts::{release_wall_contact, ACTIVE};
+    let is_triangle = |c: &crate::contacts::WallContact| {
+        matches!(walls[c.wall as usize].shape, WallShape::Triangle { .. })
+    };
+    let mut acts: Vec<bool> = Vec::new();
+    let mut i = 0;
+    while i < contacts.len() {
+        let ball = contacts[i].ball;
+        let end = i + contacts[i..].iter().take_while(|c| c.ball == ball).count();
+        let run = i..end;
+        i = end;
+        if run.len() < 2
+            || contacts[run.clone()]
+                .iter()
+                .filter(|c| is_triangle(c))
+                .count()
+                < 2
+        {
+            continue;
+        }
+        let (x, r) = (position(ball as usize), radius(ball as usize));
+        acts.clear();
+        for k in run.clone() {
+            let c = &contacts[k];
+            let touching = is_triangle(c)
+                && walls[c.wall as usize]
+                    .shape
+                    .closest_point(x)
+                    .is_some_and(|(cp, _)| (cp - x).length() < r);
+            let pushes = facet_acts(k, contacts, walls, x, r);
+            hidden[k] = !pushes;
+            acts.push(touching && pushes);
+        }
+        let base = run.start;
+        for k in run.clone() {
+            if !acts[k - base] || contacts[k].flags & ACTIVE != 0 {
+                continue;
+            }
+            let WallShape::Triangle { vertices: vk, .. } = &walls[contacts[k].wall as usize].shape
+            else {
+                continue;
+            };
+            // The first contact of the ball that acted last step, does not now, and belongs to a
+            // triangle with a vertex of this one.
+            let from = run.clone().find(|&j| {
+                let c = &contacts[j];
+                j != k
+                    && c.flags & ACTIVE != 0
+                    && !acts[j - base]
+                    && match &walls[c.wall as usize].shape {
+                        WallShape::Triangle { vertices: vj, .. } => {
+                            vj.iter().any(|p| vk.contains(p))
+                        }
+                        _ => false,
+                    }
+            });
+            if let Some(j) = from {
+                let old = contacts[j];
+                let c = &mut contacts[k];
+                (c.normal, c.fs, c.rolling, c.flags) = (old.normal, old.fs, old.rolling, old.flags);
+                release_wall_contact(&mut contacts[j]);
+            }
+        }
+    }
+    hidden
+}
+
+/// True when a ball at `x` [m] of radius `r` [m] touching triangle wall `k` of `walls` at `cp`, a
+/// point of its feature `feature` at the distance `dist` [m], is pushed there by another triangle
+/// instead (see the module's documentation). One of `others` (the walls the ball has contacts
+/// with), a triangle sharing a vertex with this one:
+/// - for an edge or a corner, has that edge or corner too and a point nearer to `x`, or as near
+///   (within 1e-9 r) through its face or with a lower index (a point on a seam, which rounding may
+///   place inside one facet's face and on the other's edge, is pushed once);
+/// - for a face, reaches the same point through its face too with a lower index.
+#[allow(clippy::too_many_arguments)]
 pub fn hidden(
     x: DVec3,
     r: f64,
     k: usize,
+    cp: DVec3,
     dist: f64,
     feature: Feature,
     walls: &[crate::walls::Wall],
@@ -138,11 +229,12 @@ pub fn hidden(
         return false;
     };
     let shared: &[DVec3] = match feature {
-        Feature::Face => return false,
+        Feature::Face => &[],
         Feature::Edge(i, j) => &[vertices[i], vertices[j]],
         Feature::Corner(i) => &[vertices[i]],
     };
-    // Distances within this much of each other are the same point, reached from two facets.
+    let face = feature == Feature::Face;
+    // Distances and points within this much of each other are the same, from two facets.
     let tie = 1e-9 * r;
     for j in others {
         if j == k {
@@ -155,18 +247,28 @@ pub fn hidden(
         else {
             continue;
         };
-        if !shared.iter().all(|p| w.contains(p)) {
+        if !vertices.iter().any(|p| w.contains(p)) {
             continue;
         }
-        let Some((cp, _, _)) = closest_feature(x, w, *normal) else {
+        let Some((cj, fj, _)) = closest_feature(x, w, *normal) else {
             continue;
         };
-        let d = (cp - x).length();
+        let d = (cj - x).length();
         if d > r {
             continue;
         }
-        if d < dist - tie || (d <= dist + tie && j < k) {
-            return true;
+        let face_j = fj == Feature::Face;
+        if face {
+            // Two faces at the same point: the facets' seam, rounding putting it inside both.
+            if face_j && j < k && (cj - cp).length() <= tie {
+                return true;
+            }
+        } else if shared.iter().all(|p| w.contains(p)) {
+            // A facet with this edge or corner is never farther from the ball than it (up to
+            // rounding): nearer, it pushes instead; as near, its face, or a lower index.
+            if d < dist - tie || (d <= dist + tie && (face_j || j < k)) {
+                return true;
+            }
         }
     }
     false

@@ -16,8 +16,8 @@ use crate::law::rolling::RollingSpring;
 use crate::motion::MotionParams;
 use crate::pass::step_pass;
 use crate::sim_rolling::{fit_rolling, release_wall_rolling};
+use crate::sim_walls::{accelerate_walls, wall_work, WallsHave};
 use crate::team::Team;
-use crate::wall_body::body_energy;
 use crate::walls::{Wall, WallShape};
 use glam::DVec3;
 use rand_pcg::Pcg64;
@@ -562,7 +562,8 @@ impl Simulation {
     fn forces_and_motion(&mut self) -> Result<(), EngineError> {
         let s = &mut self.state;
         fit_rolling(s);
-        let wall_rolling = s.walls.iter().any(|w| w.rolling_friction > 0.0);
+        let any = WallsHave::of(&s.walls);
+        let wall_rolling = any.rolling;
         if self.wall_rolling_seen {
             release_wall_rolling(s);
         }
@@ -576,7 +577,7 @@ impl Simulation {
             m: &b.inertial_mass,
             id: &b.id,
         };
-        let turning_walls = s.walls.iter().any(Wall::turns);
+        let turning_walls = any.turning;
         let params = StepParams {
             dt: s.dt,
             step: s.step,
@@ -590,13 +591,10 @@ impl Simulation {
             shared: self.shared,
             turning_walls,
             wall_moments: self.wall_moments || turning_walls,
-            radial_sums: s.walls.iter().any(|w| !w.shape.is_flat()),
-            moving_tubes: s.walls.iter().any(|w| w.radial_velocity != 0.0),
-            massive_walls: s.walls.iter().any(|w| w.body.is_some()),
-            triangles: s
-                .walls
-                .iter()
-                .any(|w| matches!(w.shape, WallShape::Triangle { .. })),
+            radial_sums: any.curved,
+            moving_tubes: any.moving_tubes,
+            massive_walls: any.mass,
+            triangles: any.triangles,
             rolling: s.config.rolling,
             wall_rolling,
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
@@ -668,40 +666,11 @@ impl Simulation {
             s.energy.local_damping += report.damping;
             s.energy.body_work += report.body_work;
             s.energy.boundary_work += report.boundary_work;
-            // Work done on the walls by the balls, at the walls' velocities of this step; a wall
-            // with mass is part of the system, its prescribed motion alone does boundary work.
-            for w in &s.walls {
-                if let Some(body) = &w.body {
-                    let g = s.config.gravity;
-                    let e = body_energy(body, &w.shape, w.velocity, w.force, g, s.dt);
-                    s.energy.kinetic += e.kinetic;
-                    s.energy.body_work += e.body_work;
-                    s.energy.boundary_work += e.boundary_work;
-                } else {
-                    s.energy.boundary_work += -w.force.dot(w.velocity) * s.dt;
-                }
-                if w.turns() {
-                    s.energy.boundary_work += -w.moment.dot(w.angular_velocity) * s.dt;
-                }
-                if w.radial_velocity != 0.0 {
-                    s.energy.boundary_work += -w.radial_force * w.radial_velocity * s.dt;
-                }
-            }
+            wall_work(s);
             self.check_energy_finite()?;
         }
         // (5) for the walls with mass, after their energy terms (taken at this step's velocity).
-        let s = &mut self.state;
-        let g = s.config.gravity;
-        for w in &mut s.walls {
-            w.accelerate(s.dt, g);
-            if !w.velocity.is_finite() {
-                return Err(invalid(
-                    &format!("wall {}: velocity", w.id),
-                    w.velocity,
-                    "finite (the wall with mass was flung: a timestep too large for its mass?)",
-                ));
-            }
-        }
+        accelerate_walls(&mut self.state)?;
         Ok(())
     }
 

@@ -522,6 +522,14 @@ impl Wall {
     /// (1) of the cycle for this wall: the servo's velocity, then the translation by v·Δt and the
     /// turn by ω_w·Δt about the (moved) pivot [s].
     pub fn advance(&mut self, dt: f64) {
+        if self.servo.is_none()
+            && self.velocity == DVec3::ZERO
+            && !self.turns()
+            && self.radial_velocity == 0.0
+        {
+            // At rest (a mesh's thousands of facets, most walls of a box): nothing moves.
+            return;
+        }
         self.update_velocity(dt);
         let d = self.velocity * dt;
         self.shape.translate(d);

@@ -2,8 +2,8 @@
 //! contact wherever it stands (inside a facet, on the seam, at a shared corner, at the rim); a
 //! mildly convex ridge pushes a ball beside it through its face only and one on top through the
 //! ridge once; a concave groove pushes a ball in it through both faces; a closed cube mesh pushes
-//! a ball at its corner and one beyond an edge once; a ball sliding over the seam does what it does
-//! on a rectangle.
+//! a ball at its corner and one beyond an edge once; a ball sliding over the seams of a coarse
+//! and a fine mesh does what it does on a rectangle.
 
 mod common;
 
@@ -203,9 +203,10 @@ fn a_cube_mesh_pushes_a_ball_at_its_corner_and_one_beyond_an_edge_once() {
     assert!((force - DVec3::new(0.0, 0.0, KN * delta)).length() < 1e-9 * KN * delta);
 }
 
-/// A ball thrown across the two-facet floor over its seam, with friction and gravity, against
-/// the same ball on a rectangle: it slides, starts rolling, and ends where the rectangle's
-/// ball does, to within what the seam's handover costs.
+/// A ball thrown across the two-facet floor over its seam, and across a floor of 3,200 facets
+/// a quarter of its radius across, with friction and gravity, against the same ball on a
+/// rectangle: it slides, starts rolling, and ends where the rectangle's ball does, its contact's
+/// history carried from facet to facet.
 #[test]
 fn a_ball_sliding_over_the_seam_does_what_it_does_on_a_rectangle() {
     let run = |walls: Vec<Wall>| {
@@ -227,6 +228,24 @@ fn a_ball_sliding_over_the_seam_does_what_it_does_on_a_rectangle() {
     for f in &mut facets {
         f.friction = 0.3;
     }
+    // And a floor of 2 × 40² facets 2.5 mm across, a quarter of the ball's radius.
+    let mut fine = Vec::new();
+    let m = 40;
+    for i in 0..m {
+        for j in 0..m {
+            let p = |a: usize, b: usize| {
+                DVec3::new(0.1 * a as f64 / m as f64, 0.1 * b as f64 / m as f64, 0.0)
+            };
+            for v in [
+                [p(i, j), p(i + 1, j), p(i + 1, j + 1)],
+                [p(i, j), p(i + 1, j + 1), p(i, j + 1)],
+            ] {
+                let mut f = facet(1, v);
+                f.friction = 0.3;
+                fine.push(f);
+            }
+        }
+    }
     let rect = WallShape::Rectangle {
         center: DVec3::new(0.05, 0.05, 0.0),
         normal: DVec3::Z,
@@ -236,15 +255,22 @@ fn a_ball_sliding_over_the_seam_does_what_it_does_on_a_rectangle() {
     };
     let (pm, vm) = run(facets);
     let (pr, vr) = run(vec![Wall::new(1, rect, KN, 0.5 * KN, 0.3)]);
+    let (pf, vf) = run(fine);
     eprintln!(
-        "over the seam: at {pm:?}, {vm:?}; on a rectangle: at {pr:?}, {vr:?}; {:.3e} m apart",
-        (pm - pr).length()
+        "over the seam: at {pm:?}, {vm:?}; on a rectangle: at {pr:?}, {vr:?}; {:.3e} m apart; over 3,200 facets {:.3e} m apart, mean velocities {:.3e} m/s apart",
+        (pm - pr).length(),
+        (pf - pr).length(),
+        (vf - vr).length()
     );
+    // The history carried over each seam: the same motion (bit for bit here, flat facets
+    // turning no frame).
+    assert!((pf - pr).length() < 1e-12, "{pf} {pr}");
+    assert!((vf - vr).length() < 1e-12, "{vf} {vr}");
     // Rolling at 5/7 v₀ once its slip has stopped (after 2v₀/(7μg) = 29 ms).
     assert!((vr.x / (0.3 * 5.0 / 7.0) - 1.0).abs() < 2e-3, "{vr}");
     assert!(pm.x > 0.05, "it crossed the seam");
-    assert!((pm - pr).length() < 1e-6, "{pm} {pr}");
-    assert!((vm - vr).length() < 1e-4 * vr.length(), "{vm} {vr}");
+    assert!((pm - pr).length() < 1e-12, "{pm} {pr}");
+    assert!((vm - vr).length() < 1e-12, "{vm} {vr}");
 }
 
 fn balls_weight() -> f64 {
