@@ -251,12 +251,26 @@ fn model_summary(sim: &Simulation, bonds: usize, critical: f64) -> String {
     } else {
         "none: no free ball with a stiffness to limit it".into()
     };
+    let (walls, engine) = (wall_entries(sim), sim.walls().len());
+    let facets = if engine > walls {
+        format!(" ({engine} with the meshes' facets)")
+    } else {
+        String::new()
+    };
     format!(
-        "{} balls, {} walls, {bonds} bonds, dt = {:.4e} s (critical {critical})",
+        "{} balls, {walls} walls{facets}, {bonds} bonds, dt = {:.4e} s (critical {critical})",
         sim.balls().len(),
-        sim.walls().len(),
         sim.dt()
     )
+}
+
+/// The number of `[[wall]]` entries the model's walls come from (a mesh's facets, side by side,
+/// share its id).
+fn wall_entries(sim: &Simulation) -> usize {
+    let w = sim.walls();
+    (0..w.len())
+        .filter(|&i| i == 0 || w[i].id != w[i - 1].id)
+        .count()
 }
 
 /// The rows `output.history` and `output.bonds` ask for, the ids of `scene` (or of the group it
@@ -677,7 +691,8 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         "seed": sim.state.config.seed,
         "threads": threads,
         "balls": sim.balls().len(),
-        "walls": sim.walls().len(),
+        "walls": wall_entries(&sim),
+        "wall_facets": sim.walls().len(),
         "bonds": sim.bonds().len(),
         "intact_bonds": sim.intact_bond_count(),
         "intact_bond_strengths": crate::bond_rules::strength_summary(&sim),

@@ -83,6 +83,12 @@ fn a_ball_on_a_mesh_floor_rests_on_its_seam() {
         .expect("a walls file");
     let text = read(&vtp);
     assert!(text.contains("NumberOfPolys=\"2\""), "{text}");
+    // run.json counts the entry once and its facets apart.
+    let run: serde_json::Value = serde_json::from_str(&read(&out.join("run.json"))).unwrap();
+    assert_eq!(
+        (run["walls"].as_u64(), run["wall_facets"].as_u64()),
+        (Some(1), Some(2))
+    );
     // Turned over, the floor faces down: the ball goes through it.
     let flipped = FLOOR.replace(
         "kn = 1.0e4\nks = 5.0e3\n[output]",
