@@ -88,9 +88,8 @@ pub fn closest_feature(x: DVec3, v: &[DVec3; 3], n: DVec3) -> Option<(DVec3, Fea
 }
 
 /// False when wall contact `k` of `contacts` (one ball's contacts side by side, as the arena
-/// keeps them) is a triangle's contact through an edge or a corner that another triangle touching
-/// the ball pushes instead ([`hidden`]); true for every other contact. `x` [m], `r` [m]: the
-/// ball's centre and radius.
+/// keeps them) is a triangle's contact that another triangle touching the ball pushes instead
+/// ([`hidden`]); true for every other contact. `x` [m], `r` [m]: the ball's centre and radius.
 pub fn facet_acts(
     k: usize,
     contacts: &[crate::contacts::WallContact],
@@ -98,19 +97,8 @@ pub fn facet_acts(
     x: DVec3,
     r: f64,
 ) -> bool {
-    let c = &contacts[k];
-    let WallShape::Triangle { vertices, normal } = &walls[c.wall as usize].shape else {
-        return true;
-    };
-    let Some((cp, feature, _)) = closest_feature(x, vertices, *normal) else {
-        return true;
-    };
-    let dist = (cp - x).length();
-    if dist > r {
-        return true;
-    }
     // The ball's other contacts lie just before and after this one.
-    let ball = c.ball;
+    let ball = contacts[k].ball;
     let lo = contacts[..k]
         .iter()
         .rposition(|o| o.ball != ball)
@@ -119,8 +107,43 @@ pub fn facet_acts(
         .iter()
         .position(|o| o.ball != ball)
         .map_or(contacts.len(), |i| k + i);
-    let others = contacts[lo..hi].iter().map(|o| o.wall as usize);
-    !hidden(x, r, c.wall as usize, cp, dist, feature, walls, others)
+    let near = nearest(&contacts[lo..hi], walls, x);
+    !hidden(k - lo, &near, r)
+}
+
+/// A facet's nearest point to a ball: the wall's index, its vertices, the point, its feature and
+/// its distance from the ball's centre [m].
+#[derive(Debug, Clone, Copy)]
+pub struct Near {
+    wall: usize,
+    vertices: [DVec3; 3],
+    point: DVec3,
+    feature: Feature,
+    dist: f64,
+}
+
+/// The nearest points of the triangles of `contacts` (one ball's, centre `x`) in order: `None`
+/// for the other walls and where the ball is behind the triangle.
+pub fn nearest(
+    contacts: &[crate::contacts::WallContact],
+    walls: &[crate::walls::Wall],
+    x: DVec3,
+) -> Vec<Option<Near>> {
+    contacts
+        .iter()
+        .map(|c| match &walls[c.wall as usize].shape {
+            WallShape::Triangle { vertices, normal } => {
+                closest_feature(x, vertices, *normal).map(|(point, feature, _)| Near {
+                    wall: c.wall as usize,
+                    vertices: *vertices,
+                    point,
+                    feature,
+                    dist: (point - x).length(),
+                })
+            }
+            _ => None,
+        })
+        .collect()
 }
 
 /// Carries each ball's contact history across a mesh's seams: where a ball's contact with one
@@ -138,7 +161,7 @@ pub fn hand_over(
     position: impl Fn(usize) -> DVec3,
     radius: impl Fn(usize) -> f64,
 ) -> Vec<bool> {
-    let mut hidden = vec![false; contacts.len()];
+    let mut hidden_by = vec![false; contacts.len()];
     use crate::contacts::{release_wall_contact, ACTIVE};
     let is_triangle = |c: &crate::contacts::WallContact| {
         matches!(walls[c.wall as usize].shape, WallShape::Triangle { .. })
@@ -160,17 +183,13 @@ pub fn hand_over(
             continue;
         }
         let (x, r) = (position(ball as usize), radius(ball as usize));
+        let near = nearest(&contacts[run.clone()], walls, x);
         acts.clear();
-        for k in run.clone() {
-            let c = &contacts[k];
-            let touching = is_triangle(c)
-                && walls[c.wall as usize]
-                    .shape
-                    .closest_point(x)
-                    .is_some_and(|(cp, _)| (cp - x).length() < r);
-            let pushes = facet_acts(k, contacts, walls, x, r);
-            hidden[k] = !pushes;
-            acts.push(touching && pushes);
+        for (l, k) in run.clone().enumerate() {
+            let pushed_by_another = hidden(l, &near, r);
+            hidden_by[k] = pushed_by_another;
+            let touching = near[l].is_some_and(|n| n.dist < r);
+            acts.push(touching && !pushed_by_another);
         }
         let base = run.start;
         for k in run.clone() {
@@ -203,70 +222,49 @@ pub fn hand_over(
             }
         }
     }
-    hidden
+    hidden_by
 }
 
-/// True when a ball at `x` [m] of radius `r` [m] touching triangle wall `k` of `walls` at `cp`, a
-/// point of its feature `feature` at the distance `dist` [m], is pushed there by another triangle
-/// instead (see the module's documentation). One of `others` (the walls the ball has contacts
-/// with), a triangle sharing a vertex with this one:
-/// - for an edge or a corner, has that edge or corner too and a point nearer to `x`, or as near
-///   (within 1e-9 r) through its face or with a lower index (a point on a seam, which rounding may
-///   place inside one facet's face and on the other's edge, is pushed once);
+/// True when the ball of radius `r` [m] whose facets' nearest points are `near` (one ball's
+/// contacts, [`nearest`]) touches facet `k` but another triangle pushes it instead (see the
+/// module's documentation). One of the others, touching the ball and sharing a vertex with this
+/// one:
+/// - for an edge or a corner, has that edge or corner too and a point nearer to the ball, or as
+///   near (within 1e-9 r) through its face or with a lower index (a point on a seam, which
+///   rounding may place inside one facet's face and on the other's edge, is pushed once);
 /// - for a face, reaches the same point through its face too with a lower index.
-#[allow(clippy::too_many_arguments)]
-pub fn hidden(
-    x: DVec3,
-    r: f64,
-    k: usize,
-    cp: DVec3,
-    dist: f64,
-    feature: Feature,
-    walls: &[crate::walls::Wall],
-    others: impl Iterator<Item = usize>,
-) -> bool {
-    let WallShape::Triangle { vertices, .. } = &walls[k].shape else {
+pub fn hidden(k: usize, near: &[Option<Near>], r: f64) -> bool {
+    let Some(me) = near[k] else {
         return false;
     };
-    let shared: &[DVec3] = match feature {
+    if me.dist > r {
+        return false;
+    }
+    let v = &me.vertices;
+    let shared: &[DVec3] = match me.feature {
         Feature::Face => &[],
-        Feature::Edge(i, j) => &[vertices[i], vertices[j]],
-        Feature::Corner(i) => &[vertices[i]],
+        Feature::Edge(i, j) => &[v[i], v[j]],
+        Feature::Corner(i) => &[v[i]],
     };
-    let face = feature == Feature::Face;
+    let face = me.feature == Feature::Face;
     // Distances and points within this much of each other are the same, from two facets.
     let tie = 1e-9 * r;
-    for j in others {
-        if j == k {
+    for (j, other) in near.iter().enumerate() {
+        let Some(o) = other else { continue };
+        if j == k || o.dist > r || !v.iter().any(|p| o.vertices.contains(p)) {
             continue;
         }
-        let WallShape::Triangle {
-            vertices: w,
-            normal,
-        } = &walls[j].shape
-        else {
-            continue;
-        };
-        if !vertices.iter().any(|p| w.contains(p)) {
-            continue;
-        }
-        let Some((cj, fj, _)) = closest_feature(x, w, *normal) else {
-            continue;
-        };
-        let d = (cj - x).length();
-        if d > r {
-            continue;
-        }
-        let face_j = fj == Feature::Face;
+        let (face_j, lower) = (o.feature == Feature::Face, o.wall < me.wall);
         if face {
             // Two faces at the same point: the facets' seam, rounding putting it inside both.
-            if face_j && j < k && (cj - cp).length() <= tie {
+            if face_j && lower && (o.point - me.point).length() <= tie {
                 return true;
             }
-        } else if shared.iter().all(|p| w.contains(p)) {
+        } else if shared.iter().all(|p| o.vertices.contains(p)) {
             // A facet with this edge or corner is never farther from the ball than it (up to
             // rounding): nearer, it pushes instead; as near, its face, or a lower index.
-            if d < dist - tie || (d <= dist + tie && (face_j || j < k)) {
+            let d = o.dist;
+            if d < me.dist - tie || (d <= me.dist + tie && (face_j || lower)) {
                 return true;
             }
         }
