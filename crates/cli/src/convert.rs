@@ -128,9 +128,22 @@ pub fn walls_of(w: &WallEntry, scene_dir: &Path) -> Result<Vec<Wall>> {
     let facets =
         soildem_engine::mesh::parse_stl(&bytes).map_err(|e| anyhow::anyhow!("{}: {e}", ctx()))?;
     let (scale, offset) = (w.scale.unwrap_or(1.0), v3(w.offset.unwrap_or_default()));
+    let mut facets: Vec<[DVec3; 3]> = facets
+        .into_iter()
+        .map(|f| f.map(|p| p * scale + offset))
+        .collect();
+    // Vertices a millionth of the mesh's size apart are one vertex written twice: welded, so that
+    // the facets meet.
+    let (lo, hi) = facets
+        .iter()
+        .flatten()
+        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(*p), hi.max(*p))
+        });
+    soildem_engine::mesh::weld(&mut facets, 1e-6 * (hi - lo).length());
     let mut shapes = Vec::with_capacity(facets.len());
     for f in facets {
-        let mut v = f.map(|p| p * scale + offset);
+        let mut v = f;
         if w.flip == Some(true) {
             v.swap(1, 2);
         }

@@ -176,3 +176,30 @@ fn bad_meshes_and_triangles_are_refused_by_name() {
         "{err}"
     );
 }
+
+/// An ASCII floor whose two facets write their shared corners a little differently (1e-7 mm
+/// apart): welded on reading, the ball on the seam is pushed once, at F/k_n.
+#[test]
+fn a_floor_whose_shared_vertices_differ_a_little_is_welded() {
+    let tmp = tempfile::tempdir().unwrap();
+    let facet = |v: [[&str; 3]; 3]| {
+        let mut s = String::from("facet normal 0 0 1\nouter loop\n");
+        for p in v {
+            s += &format!("vertex {} {} {}\n", p[0], p[1], p[2]);
+        }
+        s + "endloop\nendfacet\n"
+    };
+    let stl = format!(
+        "solid floor\n{}{}endsolid floor\n",
+        facet([["0", "0", "0"], ["100", "0", "0"], ["100", "100", "0"]]),
+        facet([
+            ["0.0000001", "0", "0"],
+            ["100", "100.0000001", "0"],
+            ["0", "100", "0"]
+        ])
+    );
+    write(tmp.path(), "floor.stl", &stl);
+    let out = run_scene(tmp.path(), "floor.toml", FLOOR, "o");
+    let h = last_values(&read(&out.join("history.csv")));
+    assert!((0.01 - h["z"] - 2e-5).abs() < 1e-14, "{h:?}");
+}

@@ -272,6 +272,54 @@ pub fn hidden(k: usize, near: &[Option<Near>], r: f64) -> bool {
     false
 }
 
+/// Welds the vertices of `facets` that lie within `tolerance` [m] of one another (an export that
+/// wrote a shared vertex twice with different rounding): each takes the coordinates of the first
+/// of them in the file's order, so that neighbouring facets share their vertices bit for bit, as
+/// the rule of this module needs ([`hidden`]). Returns how many vertices moved.
+pub fn weld(facets: &mut [[DVec3; 3]], tolerance: f64) -> usize {
+    use std::collections::HashMap;
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return 0;
+    }
+    let key = |p: DVec3| {
+        let q = (p / tolerance).floor();
+        [q.x as i64, q.y as i64, q.z as i64]
+    };
+    // The first vertex seen in each cell of the tolerance's size; a vertex looks in its own cell
+    // and the 26 around it.
+    let mut first: HashMap<[i64; 3], Vec<DVec3>> = HashMap::new();
+    let mut moved = 0;
+    for f in facets.iter_mut() {
+        for v in f.iter_mut() {
+            let k = key(*v);
+            let mut found = None;
+            'search: for dz in -1..=1 {
+                for dy in -1..=1 {
+                    for dx in -1..=1 {
+                        let cell = [k[0] + dx, k[1] + dy, k[2] + dz];
+                        if let Some(list) = first.get(&cell) {
+                            if let Some(p) = list.iter().find(|p| (**p - *v).length() <= tolerance)
+                            {
+                                found = Some(*p);
+                                break 'search;
+                            }
+                        }
+                    }
+                }
+            }
+            match found {
+                Some(p) if p != *v => {
+                    *v = p;
+                    moved += 1;
+                }
+                Some(_) => {}
+                None => first.entry(k).or_default().push(*v),
+            }
+        }
+    }
+    moved
+}
+
 /// The facets of an STL file (binary or ASCII), each as its three vertices in the file's units;
 /// the file's own normals are ignored (the vertex order gives the active side, counter-clockwise
 /// seen from it, as STL's convention has it). Errors name what is wrong and where.
@@ -442,6 +490,24 @@ mod tests {
             .unwrap_err()
             .contains("2 vertices"));
         assert!(parse_stl(b"hello").unwrap_err().contains("not an STL"));
+    }
+
+    #[test]
+    fn nearly_shared_vertices_are_welded_to_the_first() {
+        let (a, b) = (DVec3::ZERO, DVec3::new(1.0, 1.0, 0.0));
+        let mut facets = [
+            [a, DVec3::X, b],
+            [
+                a + DVec3::splat(1e-13),
+                b + DVec3::new(0.0, -3e-13, 0.0),
+                DVec3::Y,
+            ],
+        ];
+        assert_eq!(weld(&mut facets, 1e-9), 2);
+        assert_eq!((facets[1][0], facets[1][1]), (a, b));
+        assert_eq!(facets[1][2], DVec3::Y);
+        // Already welded: nothing moves.
+        assert_eq!(weld(&mut facets, 1e-9), 0);
     }
 
     #[test]
