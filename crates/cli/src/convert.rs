@@ -134,12 +134,7 @@ pub fn walls_of(w: &WallEntry, scene_dir: &Path) -> Result<Vec<Wall>> {
         .collect();
     // Vertices a millionth of the mesh's size apart are one vertex written twice: welded, so that
     // the facets meet.
-    let (lo, hi) = facets
-        .iter()
-        .flatten()
-        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(*p), hi.max(*p))
-        });
+    let (lo, hi) = bounds(facets.iter().flatten().copied());
     soildem_engine::mesh::weld(&mut facets, 1e-6 * (hi - lo).length());
     let mut shapes = Vec::with_capacity(facets.len());
     for f in facets {
@@ -158,9 +153,7 @@ pub fn walls_of(w: &WallEntry, scene_dir: &Path) -> Result<Vec<Wall>> {
         WallShape::Triangle { vertices, .. } => *vertices,
         _ => unreachable!("facets are triangles"),
     });
-    let (lo, hi) = corners.fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
-        (lo.min(p), hi.max(p))
-    });
+    let (lo, hi) = bounds(corners);
     let pivot = w.pivot.map_or(0.5 * (lo + hi), v3);
     let template = wall(w);
     Ok(shapes
@@ -172,6 +165,13 @@ pub fn walls_of(w: &WallEntry, scene_dir: &Path) -> Result<Vec<Wall>> {
             facet
         })
         .collect())
+}
+
+/// The corners (lowest, highest) of the box around `points` [m].
+fn bounds(points: impl Iterator<Item = DVec3>) -> (DVec3, DVec3) {
+    points.fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
+        (lo.min(p), hi.max(p))
+    })
 }
 
 /// The engine wall of a validated `[[wall]]` entry other than a mesh (a mesh's facets are

@@ -107,7 +107,8 @@ pub fn facet_acts(
         .iter()
         .position(|o| o.ball != ball)
         .map_or(contacts.len(), |i| k + i);
-    let near = nearest(&contacts[lo..hi], walls, x);
+    let mut near = Vec::new();
+    nearest(&contacts[lo..hi], walls, x, &mut near);
     !hidden(k - lo, &near, r)
 }
 
@@ -122,28 +123,30 @@ pub struct Near {
     dist: f64,
 }
 
-/// The nearest points of the triangles of `contacts` (one ball's, centre `x`) in order: `None`
-/// for the other walls and where the ball is behind the triangle.
+/// The nearest points of the triangles of `contacts` (one ball's, centre `x`) in order, into
+/// `out` (cleared first): `None` for the other walls and where the ball is behind the triangle.
 pub fn nearest(
     contacts: &[crate::contacts::WallContact],
     walls: &[crate::walls::Wall],
     x: DVec3,
-) -> Vec<Option<Near>> {
-    contacts
-        .iter()
-        .map(|c| match &walls[c.wall as usize].shape {
-            WallShape::Triangle { vertices, normal } => {
-                closest_feature(x, vertices, *normal).map(|(point, feature, _)| Near {
-                    wall: c.wall as usize,
-                    vertices: *vertices,
-                    point,
-                    feature,
-                    dist: (point - x).length(),
-                })
-            }
-            _ => None,
-        })
-        .collect()
+    out: &mut Vec<Option<Near>>,
+) {
+    out.clear();
+    out.extend(
+        contacts
+            .iter()
+            .map(|c| match &walls[c.wall as usize].shape {
+                WallShape::Triangle { vertices, normal } => closest_feature(x, vertices, *normal)
+                    .map(|(point, feature, _)| Near {
+                        wall: c.wall as usize,
+                        vertices: *vertices,
+                        point,
+                        feature,
+                        dist: (point - x).length(),
+                    }),
+                _ => None,
+            }),
+    );
 }
 
 /// Carries each ball's contact history across a mesh's seams: where a ball's contact with one
@@ -166,7 +169,7 @@ pub fn hand_over(
     let is_triangle = |c: &crate::contacts::WallContact| {
         matches!(walls[c.wall as usize].shape, WallShape::Triangle { .. })
     };
-    let mut acts: Vec<bool> = Vec::new();
+    let (mut acts, mut near): (Vec<bool>, Vec<Option<Near>>) = (Vec::new(), Vec::new());
     let mut i = 0;
     while i < contacts.len() {
         let ball = contacts[i].ball;
@@ -183,7 +186,7 @@ pub fn hand_over(
             continue;
         }
         let (x, r) = (position(ball as usize), radius(ball as usize));
-        let near = nearest(&contacts[run.clone()], walls, x);
+        nearest(&contacts[run.clone()], walls, x, &mut near);
         acts.clear();
         for (l, k) in run.clone().enumerate() {
             let pushed_by_another = hidden(l, &near, r);
