@@ -138,6 +138,7 @@ impl Simulation {
         for w in &mut walls {
             crate::validate::validate_wall(w)?;
         }
+        crate::validate::validate_bodies(&walls)?;
         let rmin = balls.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let skin = config
             .skin
@@ -193,6 +194,7 @@ impl Simulation {
         for w in &state.walls {
             crate::validate::validate_wall(&mut w.clone())?;
         }
+        crate::validate::validate_bodies(&state.walls)?;
         let team = threads_for(state.config.threads)?;
         let blocks = Blocks::build(state.balls.len(), &state.contacts, &state.wall_contacts);
         let cross = vec![CrossForce::default(); blocks.cross_len()];

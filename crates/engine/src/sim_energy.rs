@@ -83,10 +83,13 @@ impl Simulation {
     }
 
     /// Kinetic energy Σ½m_i v² + ½I_i ω² with the current (half-step) velocities, and
-    /// ½m_w v_w² of each wall with mass along its free directions [J].
+    /// ½m_w v_w² of each wall with mass along its free directions (once for a body of several
+    /// walls) [J].
     pub fn kinetic_energy(&self) -> f64 {
         let b = &self.state.balls;
-        let walls = self.state.walls.iter().filter_map(|w| {
+        let all = &self.state.walls;
+        let walls = crate::sim_walls::bodies(all).filter_map(|r| {
+            let w = &all[r.start];
             let body = w.body.as_ref()?;
             Some(0.5 * body.mass * body.free_part(&w.shape, w.velocity).length_squared())
         });

@@ -5,6 +5,8 @@ use crate::error::{invalid, EngineError};
 use crate::sim::State;
 use crate::wall_body::body_energy;
 use crate::walls::{Wall, WallShape};
+use glam::DVec3;
+use std::ops::Range;
 
 /// What some wall of the model has, for the step's choice of loops (found in one pass: a mesh
 /// has thousands of walls).
@@ -40,18 +42,63 @@ impl WallsHave {
     }
 }
 
+/// The rigid body wall `i` begins: the range of walls that move with it (itself alone, or the
+/// consecutive walls of its [`crate::wall_body::WallBody::group`]); `None` without a mass.
+pub(crate) fn body_at(walls: &[Wall], i: usize) -> Option<Range<usize>> {
+    let group = walls[i].body.as_ref()?.group;
+    let mut end = i + 1;
+    if group.is_some() {
+        while end < walls.len() && walls[end].body.as_ref().is_some_and(|b| b.group == group) {
+            end += 1;
+        }
+    }
+    Some(i..end)
+}
+
+/// The rigid bodies of `walls`, in order: each the range of walls that move as one.
+pub(crate) fn bodies(walls: &[Wall]) -> impl Iterator<Item = Range<usize>> + '_ {
+    let mut i = 0;
+    std::iter::from_fn(move || {
+        while i < walls.len() {
+            match body_at(walls, i) {
+                Some(r) => {
+                    i = r.end;
+                    return Some(r);
+                }
+                None => i += 1,
+            }
+        }
+        None
+    })
+}
+
+/// The balls' force on the body of the walls `r`, summed in their order [N].
+pub(crate) fn body_force(walls: &[Wall], r: Range<usize>) -> DVec3 {
+    match &walls[r.clone()] {
+        [one] => one.force,
+        all => all.iter().fold(DVec3::ZERO, |f, w| f + w.force),
+    }
+}
+
 /// Adds the walls' work of this step to the energy budget: the work done on the balls at the
 /// walls' velocities; a wall with mass is part of the system, its prescribed motion alone does
-/// boundary work, and its kinetic energy and its loads' work count.
+/// boundary work, and its kinetic energy and its loads' work count (once for a body of several
+/// walls, at its first wall).
 pub(crate) fn wall_work(s: &mut State) {
     let (dt, g) = (s.dt, s.config.gravity);
-    for w in &s.walls {
+    let mut body_end = 0;
+    for (i, w) in s.walls.iter().enumerate() {
         if let Some(body) = &w.body {
-            let e = body_energy(body, &w.shape, w.velocity, w.force, g, dt);
-            s.energy.kinetic += e.kinetic;
-            s.energy.body_work += e.body_work;
-            s.energy.boundary_work += e.boundary_work;
-        } else if w.force != glam::DVec3::ZERO {
+            if i >= body_end {
+                let r = body_at(&s.walls, i).unwrap_or(i..i + 1);
+                body_end = r.end;
+                let f = body_force(&s.walls, r);
+                let e = body_energy(body, &w.shape, w.velocity, f, g, dt);
+                s.energy.kinetic += e.kinetic;
+                s.energy.body_work += e.body_work;
+                s.energy.boundary_work += e.boundary_work;
+            }
+        } else if w.force != DVec3::ZERO {
             s.energy.boundary_work += -w.force.dot(w.velocity) * dt;
         }
         if w.turns() {
@@ -63,18 +110,31 @@ pub(crate) fn wall_work(s: &mut State) {
     }
 }
 
-/// Step (5) for the walls with mass: their velocities at t + Δt/2 from this step's forces.
-/// Errors, naming the wall, when one stops being finite.
+/// Step (5) for the walls with mass: their velocities at t + Δt/2 from this step's forces (a body
+/// of several walls from their summed force; each of its walls takes the first one's new
+/// velocity). Errors, naming the wall, when one stops being finite.
 pub(crate) fn accelerate_walls(s: &mut State) -> Result<(), EngineError> {
     let (dt, g) = (s.dt, s.config.gravity);
-    for w in s.walls.iter_mut().filter(|w| w.body.is_some()) {
-        w.accelerate(dt, g);
-        if !w.velocity.is_finite() {
+    let mut i = 0;
+    while i < s.walls.len() {
+        let Some(r) = body_at(&s.walls, i) else {
+            i += 1;
+            continue;
+        };
+        i = r.end;
+        let f = body_force(&s.walls, r.clone());
+        let lead = &mut s.walls[r.start];
+        lead.accelerate(f, dt, g);
+        if !lead.velocity.is_finite() {
             return Err(invalid(
-                &format!("wall {}: velocity", w.id),
-                w.velocity,
+                &format!("wall {}: velocity", lead.id),
+                lead.velocity,
                 "finite (the wall with mass was flung: a timestep too large for its mass?)",
             ));
+        }
+        let v = lead.velocity;
+        for w in &mut s.walls[r.start + 1..r.end] {
+            w.velocity = v;
         }
     }
     Ok(())

@@ -116,29 +116,38 @@ pub fn critical(s: &State) -> (f64, Option<usize>) {
 }
 
 /// Critical timestep √(m_w/K_w) of the walls with mass [s], K_w the summed k_n + k_s of the
-/// wall's touching contacts (or, touching none, of the stiffest contact a ball could make with
-/// it), and the index of the limiting wall; infinite without walls with mass. Density scaling
-/// leaves a wall's mass as given.
+/// touching contacts of the wall (of all the walls of a body of several), or, touching none, of
+/// the stiffest contact a ball could make with it; and the index of the limiting wall (a body's
+/// first); infinite without walls with mass. Density scaling leaves a wall's mass as given.
 pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
     let mut best = (f64::INFINITY, None);
     let model = &s.config.contact.stiffness;
     let dash = dashpot_factor(s);
-    for (j, w) in s.walls.iter().enumerate() {
+    for r in crate::sim_walls::bodies(&s.walls) {
+        let (j, w) = (r.start, &s.walls[r.start]);
         let Some(body) = &w.body else { continue };
         let mut k: f64 = s
             .wall_contacts
             .iter()
-            .filter(|c| c.wall as usize == j && (c.flags & ACTIVE != 0 || c.gap <= 0.0))
+            .filter(|c| r.contains(&(c.wall as usize)) && (c.flags & ACTIVE != 0 || c.gap <= 0.0))
             .map(|c| c.kn + c.ks)
             .sum();
         if k == 0.0 {
-            k = (0..s.balls.len())
-                .map(|i| {
-                    let (kn, ks) =
-                        model.ball_wall(s.balls.stiffness(i), w.kn, w.ks, w.modulus_stiffness);
-                    kn + ks
-                })
-                .fold(0.0, f64::max);
+            // Each of the body's sets of wall stiffnesses once (a mesh's facets share one).
+            let mut seen: Option<(f64, f64, bool)> = None;
+            for w in &s.walls[r.clone()] {
+                let set = (w.kn, w.ks, w.modulus_stiffness);
+                if seen == Some(set) {
+                    continue;
+                }
+                seen = Some(set);
+                k = (0..s.balls.len())
+                    .map(|i| {
+                        let (kn, ks) = model.ball_wall(s.balls.stiffness(i), set.0, set.1, set.2);
+                        kn + ks
+                    })
+                    .fold(k, f64::max);
+            }
         }
         if k > 0.0 {
             let t = (body.mass / (k * dash)).sqrt();

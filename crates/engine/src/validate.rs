@@ -154,6 +154,89 @@ pub fn validate_balls(b: &Balls, convention: &StiffnessConvention) -> Result<(),
     Ok(())
 }
 
+/// The walls with mass that make bodies of several walls ([`crate::wall_body::WallBody::group`]):
+/// each group's walls consecutive, with equal bodies and motions, and free in all directions or
+/// along an axis (their normals differ). Run after [`validate_wall`] on each.
+pub fn validate_bodies(walls: &[Wall]) -> Result<(), EngineError> {
+    let mut done: Vec<u64> = Vec::new();
+    for r in crate::sim_walls::bodies(walls) {
+        let lead = &walls[r.start];
+        let Some(body) = &lead.body else { continue };
+        let Some(group) = body.group else { continue };
+        let key = |w: &Wall, k: &str| format!("wall {}: {}", w.id, k);
+        if done.contains(&group) {
+            return Err(invalid(
+                &key(lead, "group"),
+                group,
+                "the walls of one body listed one after the other",
+            ));
+        }
+        done.push(group);
+        if body.freedom == Freedom::Normal {
+            return Err(invalid(
+                &key(lead, "free"),
+                "normal",
+                "all or an axis for a body of several walls (their normals differ)",
+            ));
+        }
+        for w in &walls[r.start + 1..r.end] {
+            let b = w.body.as_ref().unwrap_or(body);
+            let same = |k: &str, v: String, l: String, eq: bool| {
+                if eq {
+                    Ok(())
+                } else {
+                    Err(invalid(
+                        &key(w, k),
+                        v,
+                        &format!(
+                            "{l}, as at the first wall of its body (group {group}): the walls \
+                             of one body share their mass, load, freedom and motion"
+                        ),
+                    ))
+                }
+            };
+            let show = |v: DVec3| format!("{v}");
+            same(
+                "mass",
+                b.mass.to_string(),
+                body.mass.to_string(),
+                b.mass == body.mass,
+            )?;
+            same(
+                "applied_force",
+                show(b.applied_force),
+                show(body.applied_force),
+                b.applied_force == body.applied_force,
+            )?;
+            same(
+                "free",
+                format!("{:?}", b.freedom),
+                format!("{:?}", body.freedom),
+                b.freedom == body.freedom,
+            )?;
+            same(
+                "velocity",
+                show(w.velocity),
+                show(lead.velocity),
+                w.velocity == lead.velocity,
+            )?;
+            same(
+                "angular_velocity",
+                show(w.angular_velocity),
+                show(lead.angular_velocity),
+                w.angular_velocity == lead.angular_velocity,
+            )?;
+            same(
+                "pivot",
+                show(w.pivot),
+                show(lead.pivot),
+                w.pivot == lead.pivot,
+            )?;
+        }
+    }
+    Ok(())
+}
+
 /// A well-formed wall (unit normal, positive sizes and stiffnesses, a sound servo); normalises
 /// its vectors in place.
 pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {

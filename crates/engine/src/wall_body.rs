@@ -15,6 +15,11 @@
 //! Energy: the free wall is part of the system. Its kinetic energy (at the integer time, as the
 //! balls') counts in `kinetic`, the work of gravity and of its applied force in `body_work`, and
 //! only the prescribed part of its velocity does boundary work.
+//!
+//! Several walls can make one rigid body (a mesh's facets: a tool, a wheel, a box from CAD): the
+//! consecutive walls whose bodies name the same [`WallBody::group`]. The body's mass, load and
+//! free directions are written on each of them alike; the balls' forces on all of them, summed in
+//! the walls' order, move the body, and every member takes the first one's velocity.
 
 use crate::walls::WallShape;
 use glam::DVec3;
@@ -42,6 +47,11 @@ pub struct WallBody {
     pub applied_force: DVec3,
     /// The directions in which the forces move the wall.
     pub freedom: Freedom,
+    /// The rigid body this wall is part of: the consecutive walls whose bodies have the same
+    /// group, and equal mass, load and freedom, move as one (see the module's documentation).
+    /// `None` (the default): the wall alone.
+    #[serde(default)]
+    pub group: Option<u64>,
 }
 
 impl WallBody {
@@ -51,6 +61,7 @@ impl WallBody {
             mass,
             applied_force: DVec3::ZERO,
             freedom: Freedom::All,
+            group: None,
         }
     }
 

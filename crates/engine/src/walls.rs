@@ -510,12 +510,13 @@ impl Wall {
         }
     }
 
-    /// A wall with mass: its velocity at t + Δt/2 from the balls' forces at t (this step's
-    /// [`Wall::force`]), gravity `gravity` [m/s²] and its load, over `dt` [s] (step (5) of the
-    /// cycle, as for the balls; nothing for a wall without mass).
-    pub fn accelerate(&mut self, dt: f64, gravity: DVec3) {
+    /// A wall with mass: its velocity at t + Δt/2 from the balls' forces at t, `balls` [N] (this
+    /// step's [`Wall::force`]; for a body of several walls, the sum over them), gravity `gravity`
+    /// [m/s²] and its load, over `dt` [s] (step (5) of the cycle, as for the balls; nothing for a
+    /// wall without mass).
+    pub fn accelerate(&mut self, balls: DVec3, dt: f64, gravity: DVec3) {
         if let Some(body) = &self.body {
-            self.velocity += body.velocity_change(&self.shape, self.force, gravity, dt);
+            self.velocity += body.velocity_change(&self.shape, balls, gravity, dt);
         }
     }
 
