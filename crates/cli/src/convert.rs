@@ -117,8 +117,9 @@ fn push_ball(balls: &mut Balls, b: &BallEntry) {
 }
 
 /// The engine walls of a validated `[[wall]]` entry: one, or a mesh's facets (its STL file read
-/// from `scene_dir` when relative), all with the entry's id, contact properties and motion.
-pub fn walls_of(w: &WallEntry, scene_dir: &Path) -> Result<Vec<Wall>> {
+/// from `scene_dir` when relative), all with the entry's id, contact properties and motion; a
+/// mesh with mass is one rigid body, its facets' group `entry` (the entry's place in the scene).
+pub fn walls_of(w: &WallEntry, scene_dir: &Path, entry: usize) -> Result<Vec<Wall>> {
     if w.kind != WallKind::Mesh {
         return Ok(vec![wall(w)]);
     }
@@ -155,7 +156,10 @@ pub fn walls_of(w: &WallEntry, scene_dir: &Path) -> Result<Vec<Wall>> {
     });
     let (lo, hi) = bounds(corners);
     let pivot = w.pivot.map_or(0.5 * (lo + hi), v3);
-    let template = wall(w);
+    let mut template = wall(w);
+    if let Some(body) = &mut template.body {
+        body.group = Some(entry as u64);
+    }
     Ok(shapes
         .into_iter()
         .map(|shape| {
@@ -232,6 +236,7 @@ pub fn wall(w: &WallEntry) -> Wall {
             (None, Some(Freedom::Normal)) => soildem_engine::Freedom::Normal,
             (None, _) => soildem_engine::Freedom::All,
         },
+        group: None,
     });
     wall
 }
@@ -271,8 +276,8 @@ pub fn build(scene: &Scene, scene_dir: &Path) -> Result<Model> {
     }
     let groups = crate::groups::apply(&scene.groups, &mut balls)?;
     let mut walls = Vec::new();
-    for w in &scene.walls {
-        walls.extend(walls_of(w, scene_dir)?);
+    for (entry, w) in scene.walls.iter().enumerate() {
+        walls.extend(walls_of(w, scene_dir, entry)?);
     }
     Ok(Model {
         config: engine_config(scene),

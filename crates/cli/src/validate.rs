@@ -493,14 +493,19 @@ impl Scene {
                     if let Some(v) = w.offset.filter(|v| !finite_vec(*v)) {
                         bail!("{} = {v:?} (allowed: finite vector)", key("offset"));
                     }
-                    for (k, given) in [("mass", w.mass.is_some()), ("servo", w.servo.is_some())] {
-                        if given {
-                            bail!(
-                                "{} is not allowed for kind = \"mesh\" (a mesh's facets move \
-                                 as prescribed)",
-                                key(k)
-                            );
-                        }
+                    if w.servo.is_some() {
+                        bail!(
+                            "{} is not allowed for kind = \"mesh\" (a mesh moves as \
+                             prescribed, or by its forces with `mass`)",
+                            key("servo")
+                        );
+                    }
+                    if w.free == Some(crate::scene_walls::Freedom::Normal) {
+                        bail!(
+                            "{} = \"normal\" is not allowed for kind = \"mesh\" (its facets' \
+                             normals differ; allowed: \"all\", or a direction in `free_axis`)",
+                            key("free")
+                        );
                     }
                 }
             }
@@ -589,7 +594,8 @@ fn check_mass(key: &dyn Fn(&str) -> String, w: &WallEntry) -> Result<()> {
 pub fn check_servo(key: &dyn Fn(&str) -> String, s: &ServoEntry, kind: WallKind) -> Result<()> {
     if kind == WallKind::Mesh {
         bail!(
-            "{} is not allowed for kind = \"mesh\" (a mesh's facets move as prescribed)",
+            "{} is not allowed for kind = \"mesh\" (a mesh moves as prescribed, or by its \
+             forces with `mass`)",
             key("servo")
         );
     }

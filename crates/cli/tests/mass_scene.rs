@@ -183,3 +183,47 @@ fn a_light_platen_landing_on_two_balls_is_warned_of() {
         "{err}"
     );
 }
+
+/// The platen of [`DROP`] as a mesh of two facets (an ASCII STL of [−20, 20]² mm, turned over to
+/// face down), free along z: one rigid body, it drops, rests on its weight and then on the stage's
+/// load exactly as the rectangle does, row for row (its force and its pivot's height).
+#[test]
+fn a_mesh_platen_with_mass_drops_and_rests_as_the_rectangle() {
+    let tmp = tempfile::tempdir().unwrap();
+    let facet = |v: [[i32; 3]; 3]| {
+        let mut s = String::from("facet normal 0 0 1\nouter loop\n");
+        for p in v {
+            s += &format!("vertex {} {} {}\n", p[0], p[1], p[2]);
+        }
+        s + "endloop\nendfacet\n"
+    };
+    let stl = format!(
+        "solid plate\n{}{}endsolid plate\n",
+        facet([[-20, -20, 0], [20, -20, 0], [20, 20, 0]]),
+        facet([[-20, -20, 0], [20, 20, 0], [-20, 20, 0]])
+    );
+    write(tmp.path(), "plate.stl", &stl);
+    let rect = "kind = \"rectangle\"\ncenter = [0.0, 0.0, 0.0101]\nnormal = [0.0, 0.0, -1.0]\n\
+                axis_u = [1.0, 0.0, 0.0]\nhalf_u = 0.02\nhalf_v = 0.02\n";
+    assert!(DROP.contains(rect));
+    let mesh = DROP
+        .replace(
+            rect,
+            "kind = \"mesh\"\nfile = \"plate.stl\"\nscale = 0.001\noffset = [0.0, 0.0, 0.0101]\n\
+             flip = true\n",
+        )
+        .replace("free = \"normal\"", "free_axis = [0.0, 0.0, 1.0]");
+    let a = platen_rows(&run_scene(tmp.path(), "rect.toml", DROP, "r"));
+    let b = platen_rows(&run_scene(tmp.path(), "mesh.toml", &mesh, "m"));
+    assert_eq!(b.len(), 201, "one row a record for the mesh");
+    assert_eq!(a, b);
+    // A mesh free along its normal is refused: its facets' normals differ.
+    let err = refused(
+        tmp.path(),
+        &mesh.replace("free_axis = [0.0, 0.0, 1.0]", "free = \"normal\""),
+    );
+    assert!(
+        err.contains("wall 7: `free` = \"normal\" is not allowed for kind = \"mesh\""),
+        "{err}"
+    );
+}

@@ -144,7 +144,7 @@ fn bad_meshes_and_triangles_are_refused_by_name() {
         ("scale = 0.001", "scale = 0.0", "wall 4: `scale` = 0.0 (allowed: > 0)"),
         ("offset = [0.0, 0.0, 0.0]", "offset = [0.0, inf, 0.0]", "wall 4: `offset`"),
         ("scale = 0.001", "scale = 0.001\nradius = 1.0", "`radius` is not allowed for kind = \"mesh\""),
-        ("scale = 0.001", "scale = 0.001\nmass = 1.0", "wall 4: `mass` is not allowed for kind = \"mesh\""),
+        ("scale = 0.001", "scale = 0.001\nmass = 1.0\nfree = \"normal\"", "wall 4: `free` = \"normal\" is not allowed for kind = \"mesh\""),
         (
             "scale = 0.001",
             "scale = 0.001\nservo = { target_force = 1.0, max_velocity = 0.1 }",
