@@ -5,24 +5,36 @@ use crate::contacts::ACTIVE;
 use crate::law::rolling::{effective_radius, rolling_stiffness};
 use crate::sim::State;
 
-/// Translational and rotational stiffness sums K_tran, K_rot of every ball (physics.md §1.4,
-/// recommended rule; K_rot with the rolling springs k_s R̄² where the model has them). Contacts count when overlapping or bonded. A ball without any such contact is
-/// given one hypothetical contact with a ball like itself (or the stiffest wall), so that it stays stable
-/// when it first touches.
+/// Translational and rotational effective stiffnesses K_tran, K_rot of every ball, such that
+/// √(m/K_tran) and √(I/K_rot) are its critical timesteps (physics.md §1.4, recommended rule; K_rot
+/// with the rolling springs k_s R̄² where the model has them). Contacts count when overlapping or
+/// bonded. A ball without any such contact is given one hypothetical contact with a ball like
+/// itself (or the stiffest wall), so that it stays stable when it first touches. With dashpots,
+/// the sums are raised so that the timestep also bounds the damping ([`damped_timestep`]).
 pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
+    let b = &s.balls;
+    stiffness_sums_for(s, &b.inertial_mass, &b.inertial_inertia)
+}
+
+/// [`stiffness_sums`] with the dashpots judged on the masses `mass` [kg] and moments of inertia
+/// `inertia` [kg·m²].
+fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let n = s.balls.len();
     let mut kt = vec![0.0; n];
     let mut kr = vec![0.0; n];
+    // The dashpots' coefficients, summed as the stiffnesses are [N·s/m], [N·m·s].
+    let dashpot = s.config.dashpot;
+    let mut ct = vec![0.0; if dashpot.is_some() { n } else { 0 }];
+    let mut cr = ct.clone();
     let bonds = s.bond_params();
     let rolling = s.config.rolling.is_some();
-    let dash = dashpot_factor(s);
     for ((c, b), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
         let bonded = c.is_bonded();
         // Overlapping pairs count even before their first force update.
         if c.flags & ACTIVE == 0 && c.gap > 0.0 && !bonded {
             continue;
         }
-        let (mut t, mut ks_tot, mut rot) = ((q.kn + q.ks) * dash, q.ks * dash, 0.0);
+        let (mut t, mut ks_tot, mut rot) = (q.kn + q.ks, q.ks, 0.0);
         if let (true, Some(m)) = (bonded, bonds.of(c)) {
             let b = c.bond(b, &bonds, &s.balls.radius);
             let a = b.area();
@@ -39,15 +51,26 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
         for (idx, r) in [(c.a as usize, ra), (c.b as usize, rb)] {
             kt[idx] += t;
             kr[idx] += rot + ks_tot * r * r;
+            if dashpot.is_some() {
+                ct[idx] += q.cn + q.cs;
+                cr[idx] += q.cs * r * r;
+            }
         }
     }
     for c in &s.wall_contacts {
         if c.flags & ACTIVE != 0 || c.gap <= 0.0 {
-            let r = s.balls.radius[c.ball as usize];
-            kt[c.ball as usize] += (c.kn + c.ks) * dash;
-            kr[c.ball as usize] += c.ks * dash * r * r;
+            let i = c.ball as usize;
+            let r = s.balls.radius[i];
+            kt[i] += c.kn + c.ks;
+            kr[i] += c.ks * r * r;
             if s.walls[c.wall as usize].rolling_friction > 0.0 {
-                kr[c.ball as usize] += rolling_stiffness(c.ks, r);
+                kr[i] += rolling_stiffness(c.ks, r);
+            }
+            if let Some(dp) = &dashpot {
+                // On the ball's mass (against a wall with mass the contact's is less).
+                let (cn, cs) = dp.coefficients(mass[i], c.kn, c.ks);
+                ct[i] += cn + cs;
+                cr[i] += cs * r * r;
             }
         }
     }
@@ -61,34 +84,67 @@ pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
         });
         k.fold(0.0, f64::max)
     };
+    let ratio = dashpot.map_or(0.0, |d| d.normal_ratio.max(d.shear_ratio));
     for i in 0..n {
         if kt[i] == 0.0 {
             let r = s.balls.radius[i];
             let ball = s.balls.stiffness(i);
             let (kn, ks) = model.ball_ball(ball, ball);
-            let k = ((kn + ks).max(wall_k(i))) * dash;
+            let k = (kn + ks).max(wall_k(i));
             kt[i] = k;
             kr[i] = k * r * r;
             if rolling {
                 // The hypothetical contact's rolling spring, R̄ = r/2 (a bound: k ≥ k_s).
                 kr[i] += k * 0.25 * r * r;
             }
+            if dashpot.is_some() {
+                // c_n + c_s ≤ 2β√(2 m_c (k_n + k_s)), m_c ≤ m.
+                let c = 2.0 * ratio * (2.0 * mass[i] * k).sqrt();
+                ct[i] = c;
+                cr[i] = c * r * r;
+            }
+        }
+    }
+    if dashpot.is_some() {
+        let a = s.config.local_damping;
+        for i in 0..n {
+            kt[i] = effective_stiffness(mass[i], kt[i], ct[i], a);
+            kr[i] = effective_stiffness(inertia[i], kr[i], cr[i], a);
         }
     }
     (kt, kr)
 }
 
-/// The factor on the stiffnesses that stands for the dashpots in the critical timestep:
-/// 1/(√(1 + β²) − β)², β the larger damping ratio (1 without dashpots) [-].
-fn dashpot_factor(s: &State) -> f64 {
-    s.config
-        .dashpot
-        .map(|d| {
-            let b = d.normal_ratio.max(d.shear_ratio);
-            let f = (1.0 + b * b).sqrt() - b;
-            1.0 / (f * f)
-        })
-        .unwrap_or(1.0)
+/// The critical timestep of a body of mass (or moment of inertia) `m` on springs of summed
+/// stiffness `k` and dashpots of summed coefficient `c`, under local damping `alpha` [s].
+///
+/// The recommended rule √(m/k) (physics.md §1.4) does not bound the dashpots. PFC's rule, which
+/// divides each contact's stiffness by (√(1+β²) − β)² for its own damping ratio β, lets a ball's
+/// many contacts add up to more damping than the step can follow, and local damping, which
+/// raises the forces that oppose the motion by (1 + α), makes it worse: a settling pack with
+/// restitution 0.2 and α = 0.7 gained energy without bound at 0.48 of PFC's timestep. So the
+/// timestep is the smaller of √(m/k) and the explicit scheme's limit for a damped oscillator,
+/// 4/(√(4ω² + λ²) + λ), ω² and λ the largest eigenvalues of K/m and C/m, bounded by
+/// ω² ≤ 2(1 + α)k/m and λ ≤ 2(1 + α)c/m (a row of the stiffness or damping matrix, the
+/// neighbours' entries included, sums to at most twice the ball's own sum):
+/// Δt = min(√(m/k), 2/(√(2a k/m + (a c/m)²) + a c/m)), a = 1 + α. Without dashpots it is √(m/k).
+pub fn damped_timestep(m: f64, k: f64, c: f64, alpha: f64) -> f64 {
+    let plain = (m / k).sqrt();
+    if !(c > 0.0) {
+        return plain;
+    }
+    let a = 1.0 + alpha;
+    let (w2, l) = (2.0 * a * k / m, a * c / m);
+    plain.min(2.0 / ((w2 + l * l).sqrt() + l))
+}
+
+/// The stiffness k' for which √(m/k') is [`damped_timestep`] [N/m or N·m/rad].
+fn effective_stiffness(m: f64, k: f64, c: f64, alpha: f64) -> f64 {
+    if !(c > 0.0 && k > 0.0 && m > 0.0) {
+        return k;
+    }
+    let t = damped_timestep(m, k, c, alpha);
+    m / (t * t)
 }
 
 /// Critical timestep min_i min(√(m_i/K_tran,i), √(I_i/K_rot,i)) [s] over the balls that are free to
@@ -115,23 +171,34 @@ pub fn critical(s: &State) -> (f64, Option<usize>) {
     best
 }
 
-/// Critical timestep √(m_w/K_w) of the walls with mass [s], K_w the summed k_n + k_s of the
-/// touching contacts of the wall (of all the walls of a body of several), or, touching none, of
-/// the stiffest contact a ball could make with it; and the index of the limiting wall (a body's
-/// first); infinite without walls with mass. Density scaling leaves a wall's mass as given.
+/// Critical timestep of the walls with mass [s]: [`damped_timestep`] of the wall's mass m_w on
+/// K_w, the summed k_n + k_s of the touching contacts of the wall (of all the walls of a body of
+/// several), or, touching none, of the stiffest contact a ball could make with it, and on these
+/// contacts' dashpots (no local damping acts on a wall); and the index of the limiting wall (a
+/// body's first); infinite without walls with mass. Density scaling leaves a wall's mass as
+/// given.
 pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
     let mut best = (f64::INFINITY, None);
     let model = &s.config.contact.stiffness;
-    let dash = dashpot_factor(s);
+    let dashpot = s.config.dashpot;
+    let ratio = dashpot.map_or(0.0, |d| d.normal_ratio.max(d.shear_ratio));
     for r in crate::sim_walls::bodies(&s.walls) {
         let (j, w) = (r.start, &s.walls[r.start]);
         let Some(body) = &w.body else { continue };
-        let mut k: f64 = s
+        let (mut k, mut c) = (0.0, 0.0);
+        let touching = s
             .wall_contacts
             .iter()
-            .filter(|c| r.contains(&(c.wall as usize)) && (c.flags & ACTIVE != 0 || c.gap <= 0.0))
-            .map(|c| c.kn + c.ks)
-            .sum();
+            .filter(|c| r.contains(&(c.wall as usize)) && (c.flags & ACTIVE != 0 || c.gap <= 0.0));
+        for wc in touching {
+            k += wc.kn + wc.ks;
+            if let Some(dp) = &dashpot {
+                let mb = s.balls.inertial_mass[wc.ball as usize];
+                let mc = mb * body.mass / (mb + body.mass);
+                let (cn, cs) = dp.coefficients(mc, wc.kn, wc.ks);
+                c += cn + cs;
+            }
+        }
         if k == 0.0 {
             // Each of the body's sets of wall stiffnesses once (a mesh's facets share one).
             let mut seen: Option<(f64, f64, bool)> = None;
@@ -148,9 +215,11 @@ pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
                     })
                     .fold(k, f64::max);
             }
+            // c_n + c_s ≤ 2β√(2 m_c (k_n + k_s)), m_c ≤ m_w.
+            c = 2.0 * ratio * (2.0 * body.mass * k).sqrt();
         }
         if k > 0.0 {
-            let t = (body.mass / (k * dash)).sqrt();
+            let t = damped_timestep(body.mass, k, c, 0.0);
             if t < best.0 {
                 best = (t, Some(j));
             }
@@ -162,7 +231,8 @@ pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
 /// Density scaling: raises each ball's inertial mass and inertia so that its own critical timestep is
 /// at least `dt_target` [s]; gravitational mass stays unchanged.
 pub fn scale_density(s: &mut State, dt_target: f64) {
-    let (kt, kr) = stiffness_sums(s);
+    // Dashpots judged on the unscaled masses: a heavier ball is damped less, so this errs safe.
+    let (kt, kr) = stiffness_sums_for(s, &s.balls.mass, &s.balls.inertia);
     let b = &mut s.balls;
     let d2 = dt_target * dt_target;
     for i in 0..b.len() {

@@ -27,8 +27,10 @@ fn critical_timestep_of_a_pair() {
 }
 
 /// The same pair bonded, with dashpots, on the automatic timestep (physics.md §1.4): the contact
-/// adds K_tran = (k_n + k_s)/(√(1+β²) − β)² + (k̄_n + k̄_s)Ā and K_rot = k̄_nĪ + k̄_sJ̄ +
-/// (k_s/(√(1+β²) − β)² + k̄_sĀ)R² to the free ball, and Δt = 0.8·min(√(m/K_tran), √(I/K_rot)).
+/// adds K_tran = k_n + k_s + (k̄_n + k̄_s)Ā and K_rot = k̄_nĪ + k̄_sJ̄ + (k_s + k̄_sĀ)R² to the free
+/// ball, and its dashpots C_tran = c_n + c_s and C_rot = c_s R² (c = 2β√(m_c k), m_c = m/2); each
+/// of the two gives min(√(m/K), 2/(√(2K/m + (C/m)²) + C/m)) (the damped explicit scheme's limit,
+/// `timestep::damped_timestep`), and Δt = 0.8 × the smaller.
 #[test]
 fn critical_timestep_of_a_bonded_damped_pair_and_the_safety_factor() {
     let (kn, ks, r, rho) = (1e5, 4e4, 0.001, 2600.0);
@@ -51,10 +53,20 @@ fn critical_timestep_of_a_bonded_damped_pair_and_the_safety_factor() {
     let (m, i) = (sim.balls().mass[1], sim.balls().inertia[1]);
     let rb = lambda * r;
     let (a, ib, jb) = (PI * rb * rb, PI * rb.powi(4) / 4.0, PI * rb.powi(4) / 2.0);
-    let f = ((1.0 + beta * beta).sqrt() - beta).powi(2);
-    let k_tran = (kn + ks) / f + (kbn + kbs) * a;
-    let k_rot = kbn * ib + kbs * jb + (ks / f + kbs * a) * r * r;
-    let expected = (m / k_tran).sqrt().min((i / k_rot).sqrt());
+    let k_tran = kn + ks + (kbn + kbs) * a;
+    let k_rot = kbn * ib + kbs * jb + (ks + kbs * a) * r * r;
+    let (cn, cs) = (
+        2.0 * beta * (0.5 * m * kn).sqrt(),
+        2.0 * beta * (0.5 * m * ks).sqrt(),
+    );
+    let limit = |m: f64, k: f64, c: f64| {
+        (m / k)
+            .sqrt()
+            .min(2.0 / ((2.0 * k / m + (c / m).powi(2)).sqrt() + c / m))
+    };
+    let expected = limit(m, k_tran, cn + cs).min(limit(i, k_rot, cs * r * r));
+    // The dashpots bring it below the undamped √(m/K).
+    assert!(expected < 0.99 * (m / k_tran).sqrt().min((i / k_rot).sqrt()));
     let (dt, ball) = sim.critical_timestep();
     assert!(
         (dt - expected).abs() < 1e-9 * expected,
@@ -66,6 +78,80 @@ fn critical_timestep_of_a_bonded_damped_pair_and_the_safety_factor() {
         "timestep {} vs 0.8 × {expected}",
         sim.dt()
     );
+}
+
+/// 324 balls (R = 2 mm) settling from a loose lattice into a box under gravity, with dashpots for
+/// restitution 0.2 on every contact and local damping 0.7 (the combination that PFC's rule for
+/// the timestep does not bound): on the automatic timestep the energy balance closes; on a fixed
+/// timestep of 1.5e-5 s, below what PFC's rule gave (2.5e-5 s at the start; that run threw a ball
+/// out of the box) but above the damped scheme's limit, the pack gains energy from nothing.
+#[test]
+fn a_strongly_damped_settling_pack_is_stable_on_the_automatic_timestep() {
+    let build = |timestep: Timestep| {
+        let (r, s) = (0.002, 0.0044);
+        let mut balls = Balls::new();
+        let mut id = 0;
+        for k in 0..9 {
+            for j in 0..6 {
+                for l in 0..6 {
+                    id += 1;
+                    // A fixed jitter of up to 0.1 mm a coordinate, so that the lattice falls apart.
+                    let jit = |q: u64| 1e-4 * ((id * 7919 + q * 104_729) as f64).sin();
+                    let c = |n: usize, q: u64| (n as f64 + 0.5) * s + jit(q);
+                    balls.push(id, DVec3::new(c(l, 1), c(j, 2), c(k, 3)), r, RHO);
+                }
+            }
+        }
+        let mut cfg = config(1e4, 5e3, 0.5, 1e-6);
+        cfg.timestep = timestep;
+        cfg.gravity = DVec3::new(0.0, 0.0, -9.81);
+        cfg.local_damping = 0.7;
+        let beta = Dashpot::ratio_for_restitution(0.2);
+        cfg.dashpot = Some(Dashpot {
+            normal_ratio: beta,
+            shear_ratio: beta,
+            mode: DashpotMode::Full,
+        });
+        let side = 0.0264;
+        let walls = vec![
+            plane(1, DVec3::ZERO, DVec3::Z, 1e4, 5e3, 0.0),
+            plane(2, DVec3::ZERO, DVec3::X, 1e4, 5e3, 0.0),
+            plane(3, DVec3::new(side, 0.0, 0.0), -DVec3::X, 1e4, 5e3, 0.0),
+            plane(4, DVec3::ZERO, DVec3::Y, 1e4, 5e3, 0.0),
+            plane(5, DVec3::new(0.0, side, 0.0), -DVec3::Y, 1e4, 5e3, 0.0),
+        ];
+        Simulation::new(cfg, balls, walls).unwrap()
+    };
+    let mut auto = build(Timestep::Auto { safety: 0.8 });
+    while auto.state.time < 0.25 {
+        auto.step().unwrap();
+    }
+    let e = auto.energy();
+    eprintln!(
+        "damped settling, automatic Δt (now {:.3e} s): {} steps to t = {:.3} s; residual {:.3e} J of a body work {:.3e} J",
+        auto.dt(),
+        auto.state.step,
+        auto.state.time,
+        e.residual(),
+        e.body_work
+    );
+    assert!(e.residual().abs() < 0.02 * e.body_work, "{e:?}");
+    // A fixed 1.5e-5 s is refused as above the critical timestep: set by hand.
+    let mut fixed = build(Timestep::Fixed(1e-6));
+    fixed.state.dt = 1.5e-5;
+    let mut gained = None;
+    for _ in 0..(0.25 / 1.5e-5) as u64 {
+        if fixed.step().is_err() {
+            break;
+        }
+        let e = fixed.energy();
+        if e.residual().abs() > 10.0 * e.body_work.abs().max(1e-6) {
+            gained = Some((fixed.state.step, e.residual()));
+            break;
+        }
+    }
+    eprintln!("damped settling, Δt = 1.5e-5 s: residual beyond 10 × the body work at {gained:?}");
+    assert!(gained.is_some());
 }
 
 /// A free ball bonded between two fixed ones on a line: a mass on springs of total stiffness 2k
