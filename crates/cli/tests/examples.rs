@@ -496,3 +496,62 @@ fn tine_cuts_the_bonded_bed_and_the_bed_s_walls_take_its_draft() {
         .iter()
         .any(|c| c["step"].parse::<u64>().unwrap() >= pull));
 }
+
+#[test]
+fn wheel_rests_on_its_weight_and_works_the_bed_as_it_is_driven() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("wheel", tmp.path());
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let stages = run["stages"].as_array().unwrap();
+    let start = |name: &str| -> u64 {
+        let s = stages.iter().find(|s| s["name"] == name).unwrap();
+        s["start_step"].as_u64().unwrap()
+    };
+    let (lower, drive) = (start("lower"), start("drive"));
+    let walls = rows(&out.join("walls.csv"));
+    let wheel: Vec<_> = walls.iter().filter(|r| r["wall"] == "7").collect();
+    let step = |r: &HashMap<String, String>| r["step"].parse::<u64>().unwrap();
+    // One row a record for the 288 facets; untouched while it hovers, held up by its own load.
+    assert_eq!(run["wall_facets"].as_u64(), Some(5 + 288));
+    for r in wheel.iter().filter(|r| step(r) < lower) {
+        assert_eq!((num(r, "fz"), num(r, "z")), (0.0, 0.045), "{r:?}");
+    }
+    let during: Vec<_> = wheel.iter().filter(|r| step(r) >= drive).collect();
+    let (a, b) = (during[0], during[during.len() - 1]);
+    // x follows the prescribed 25 mm/s (within one step's travel, as for the tine), z is free.
+    let dx = num(b, "x") - num(a, "x");
+    let vt = 0.025 * (num(b, "time") - num(a, "time"));
+    assert!((dx - vt).abs() < 0.025 * 2e-5, "{dx} {vt}");
+    assert_ne!(num(b, "z"), num(a, "z"));
+    // Over the drive the bed carries the wheel's weight on average: the mean fz is m g.
+    let mean = |k: &str| during.iter().map(|r| num(r, k)).sum::<f64>() / during.len() as f64;
+    let weight = 0.06 * 9.81;
+    eprintln!(
+        "wheel: drive mean fz {:.4} N (weight {weight:.4} N), fx {:.4} N, my {:.3e} N·m; sinkage z {:.5} -> {:.5} m",
+        mean("fz"),
+        mean("fx"),
+        mean("my"),
+        num(a, "z"),
+        num(b, "z")
+    );
+    assert!((mean("fz") - weight).abs() < 0.1 * weight, "{}", mean("fz"));
+    // The prescribed motion works the bed (boundary work), and the balance closes.
+    let energy = rows(&out.join("energy.csv"));
+    let at = |s: u64| energy.iter().find(|r| step(r) >= s).unwrap();
+    let end = energy.last().unwrap();
+    let work = num(end, "boundary_work") - num(at(drive), "boundary_work");
+    eprintln!(
+        "wheel: boundary work over the drive {work:.4e} J; residual {:.3e} J of {:.3e} J put in",
+        num(end, "residual"),
+        num(end, "boundary_work") + num(end, "body_work")
+    );
+    assert!(work > 0.0, "{work}");
+    assert!(
+        num(end, "residual").abs() < 0.02 * (num(end, "boundary_work") + num(end, "body_work")),
+        "{end:?}"
+    );
+    // Bonds break under the lugs.
+    let cracks = rows(&out.join("cracks.csv"));
+    assert!(cracks.iter().any(|c| step(c) >= drive));
+}
