@@ -130,7 +130,7 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
 /// Δt = min(√(m/k), 2/(√(2a k/m + (a c/m)²) + a c/m)), a = 1 + α. Without dashpots it is √(m/k).
 pub fn damped_timestep(m: f64, k: f64, c: f64, alpha: f64) -> f64 {
     let plain = (m / k).sqrt();
-    if !(c > 0.0) {
+    if c.is_nan() || c <= 0.0 {
         return plain;
     }
     let a = 1.0 + alpha;
