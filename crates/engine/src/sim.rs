@@ -592,7 +592,7 @@ impl Simulation {
             track_energy: s.config.track_energy,
             shared: self.shared,
             turning_walls,
-            wall_moments: self.wall_moments || turning_walls,
+            wall_moments: self.wall_moments || turning_walls || any.spinning,
             radial_sums: any.curved,
             moving_tubes: any.moving_tubes,
             massive_walls: any.mass,

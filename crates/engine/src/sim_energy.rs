@@ -83,15 +83,19 @@ impl Simulation {
     }
 
     /// Kinetic energy Σ½m_i v² + ½I_i ω² with the current (half-step) velocities, and
-    /// ½m_w v_w² of each wall with mass along its free directions (once for a body of several
-    /// walls) [J].
+    /// ½m_w v_w² of each wall with mass along its free directions, and ½I_wω² of its free spin
+    /// (once for a body of several walls) [J].
     pub fn kinetic_energy(&self) -> f64 {
         let b = &self.state.balls;
         let all = &self.state.walls;
         let walls = crate::sim_walls::bodies(all).filter_map(|r| {
             let w = &all[r.start];
             let body = w.body.as_ref()?;
-            Some(0.5 * body.mass * body.free_part(&w.shape, w.velocity).length_squared())
+            let spin = body.free_spin(w.angular_velocity).length_squared();
+            Some(
+                0.5 * body.mass * body.free_part(&w.shape, w.velocity).length_squared()
+                    + 0.5 * body.moment_of_inertia * spin,
+            )
         });
         (0..b.len()).map(|i| b.kinetic_energy(i)).sum::<f64>() + walls.sum::<f64>()
     }

@@ -22,6 +22,8 @@ pub(crate) struct WallsHave {
     pub moving_tubes: bool,
     /// A mass of its own.
     pub mass: bool,
+    /// A free spin (a wall with mass and a spin axis: the step sums its moment).
+    pub spinning: bool,
     /// A triangle's shape.
     pub triangles: bool,
 }
@@ -36,6 +38,7 @@ impl WallsHave {
             any.curved |= !w.shape.is_flat();
             any.moving_tubes |= w.radial_velocity != 0.0;
             any.mass |= w.body.is_some();
+            any.spinning |= w.body.as_ref().is_some_and(|b| b.spin_axis.is_some());
             any.triangles |= matches!(w.shape, WallShape::Triangle { .. });
         }
         any
@@ -80,6 +83,14 @@ pub(crate) fn body_force(walls: &[Wall], r: Range<usize>) -> DVec3 {
     }
 }
 
+/// The balls' moment about the pivot on the body of the walls `r`, summed in their order [N·m].
+pub(crate) fn body_moment(walls: &[Wall], r: Range<usize>) -> DVec3 {
+    match &walls[r.clone()] {
+        [one] => one.moment,
+        all => all.iter().fold(DVec3::ZERO, |m, w| m + w.moment),
+    }
+}
+
 /// Adds the walls' work of this step to the energy budget: the work done on the balls at the
 /// walls' velocities; a wall with mass is part of the system, its prescribed motion alone does
 /// boundary work, and its kinetic energy and its loads' work count (once for a body of several
@@ -92,8 +103,13 @@ pub(crate) fn wall_work(s: &mut State) {
             if i >= body_end {
                 let r = body_at(&s.walls, i).unwrap_or(i..i + 1);
                 body_end = r.end;
-                let f = body_force(&s.walls, r);
-                let e = body_energy(body, &w.shape, w.velocity, f, g, dt);
+                let f = body_force(&s.walls, r.clone());
+                let m = if body.spin_axis.is_some() {
+                    body_moment(&s.walls, r)
+                } else {
+                    DVec3::ZERO
+                };
+                let e = body_energy(body, &w.shape, w.velocity, w.angular_velocity, f, m, g, dt);
                 s.energy.kinetic += e.kinetic;
                 s.energy.body_work += e.body_work;
                 s.energy.boundary_work += e.boundary_work;
@@ -102,7 +118,12 @@ pub(crate) fn wall_work(s: &mut State) {
             s.energy.boundary_work += -w.force.dot(w.velocity) * dt;
         }
         if w.turns() {
-            s.energy.boundary_work += -w.moment.dot(w.angular_velocity) * dt;
+            // A free spin is the body's own motion: only the prescribed rest does boundary work.
+            let free = w
+                .body
+                .as_ref()
+                .map_or(DVec3::ZERO, |b| b.free_spin(w.angular_velocity));
+            s.energy.boundary_work += -w.moment.dot(w.angular_velocity - free) * dt;
         }
         if w.radial_velocity != 0.0 {
             s.energy.boundary_work += -w.radial_force * w.radial_velocity * dt;
@@ -123,18 +144,30 @@ pub(crate) fn accelerate_walls(s: &mut State) -> Result<(), EngineError> {
         };
         i = r.end;
         let f = body_force(&s.walls, r.clone());
+        let spins = s.walls[r.start]
+            .body
+            .as_ref()
+            .is_some_and(|b| b.spin_axis.is_some());
+        let m = if spins {
+            body_moment(&s.walls, r.clone())
+        } else {
+            DVec3::ZERO
+        };
         let lead = &mut s.walls[r.start];
-        lead.accelerate(f, dt, g);
-        if !lead.velocity.is_finite() {
+        lead.accelerate(f, m, dt, g);
+        if !(lead.velocity.is_finite() && lead.angular_velocity.is_finite()) {
             return Err(invalid(
                 &format!("wall {}: velocity", lead.id),
                 lead.velocity,
                 "finite (the wall with mass was flung: a timestep too large for its mass?)",
             ));
         }
-        let v = lead.velocity;
-        for w in &mut s.walls[r.start + 1..r.end] {
-            w.velocity = v;
+        let (v, w) = (lead.velocity, lead.angular_velocity);
+        for member in &mut s.walls[r.start + 1..r.end] {
+            member.velocity = v;
+            if spins {
+                member.angular_velocity = w;
+            }
         }
     }
     Ok(())

@@ -174,9 +174,10 @@ pub fn critical(s: &State) -> (f64, Option<usize>) {
 /// Critical timestep of the walls with mass [s]: [`damped_timestep`] of the wall's mass m_w on
 /// K_w, the summed k_n + k_s of the touching contacts of the wall (of all the walls of a body of
 /// several), or, touching none, of the stiffest contact a ball could make with it, and on these
-/// contacts' dashpots (no local damping acts on a wall); and the index of the limiting wall (a
-/// body's first); infinite without walls with mass. Density scaling leaves a wall's mass as
-/// given.
+/// contacts' dashpots (no local damping acts on a wall); with a spin axis also that of its moment
+/// of inertia I_w on Σ(k_n + k_s)d², d = |x − pivot| + R of each touching ball (the farthest
+/// point of the wall, touching none); and the index of the limiting wall (a body's first);
+/// infinite without walls with mass. Density scaling leaves a wall's mass as given.
 pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
     let mut best = (f64::INFINITY, None);
     let model = &s.config.contact.stiffness;
@@ -185,18 +186,28 @@ pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
     for r in crate::sim_walls::bodies(&s.walls) {
         let (j, w) = (r.start, &s.walls[r.start]);
         let Some(body) = &w.body else { continue };
-        let (mut k, mut c) = (0.0, 0.0);
+        let spins = body.spin_axis.is_some();
+        // Translation's k and c, rotation's Σk d² and Σc d².
+        let (mut k, mut c, mut kr, mut cr) = (0.0, 0.0, 0.0, 0.0);
         let touching = s
             .wall_contacts
             .iter()
             .filter(|c| r.contains(&(c.wall as usize)) && (c.flags & ACTIVE != 0 || c.gap <= 0.0));
         for wc in touching {
-            k += wc.kn + wc.ks;
+            let b = wc.ball as usize;
+            let (mut ck, mut cc) = (wc.kn + wc.ks, 0.0);
             if let Some(dp) = &dashpot {
-                let mb = s.balls.inertial_mass[wc.ball as usize];
+                let mb = s.balls.inertial_mass[b];
                 let mc = mb * body.mass / (mb + body.mass);
                 let (cn, cs) = dp.coefficients(mc, wc.kn, wc.ks);
-                c += cn + cs;
+                cc = cn + cs;
+            }
+            (k, c) = (k + ck, c + cc);
+            if spins {
+                let d = (s.balls.position[b] - w.pivot).length() + s.balls.radius[b];
+                ck *= d * d;
+                cc *= d * d;
+                (kr, cr) = (kr + ck, cr + cc);
             }
         }
         if k == 0.0 {
@@ -217,12 +228,23 @@ pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
             }
             // c_n + c_s ≤ 2β√(2 m_c (k_n + k_s)), m_c ≤ m_w.
             c = 2.0 * ratio * (2.0 * body.mass * k).sqrt();
-        }
-        if k > 0.0 {
-            let t = damped_timestep(body.mass, k, c, 0.0);
-            if t < best.0 {
-                best = (t, Some(j));
+            if spins {
+                let far = s.walls[r.clone()]
+                    .iter()
+                    .map(|m| m.shape.farthest_from(m.pivot).unwrap_or(m.reach))
+                    .fold(0.0, f64::max);
+                (kr, cr) = (k * far * far, c * far * far);
             }
+        }
+        let mut t = f64::INFINITY;
+        if k > 0.0 && body.freedom != crate::wall_body::Freedom::None {
+            t = damped_timestep(body.mass, k, c, 0.0);
+        }
+        if kr > 0.0 {
+            t = t.min(damped_timestep(body.moment_of_inertia, kr, cr, 0.0));
+        }
+        if t < best.0 {
+            best = (t, Some(j));
         }
     }
     best

@@ -215,6 +215,24 @@ pub fn validate_bodies(walls: &[Wall]) -> Result<(), EngineError> {
                 b.freedom == body.freedom,
             )?;
             same(
+                "spin_axis",
+                format!("{:?}", b.spin_axis),
+                format!("{:?}", body.spin_axis),
+                b.spin_axis == body.spin_axis,
+            )?;
+            same(
+                "moment_of_inertia",
+                b.moment_of_inertia.to_string(),
+                body.moment_of_inertia.to_string(),
+                b.moment_of_inertia == body.moment_of_inertia,
+            )?;
+            same(
+                "applied_moment",
+                b.applied_moment.to_string(),
+                body.applied_moment.to_string(),
+                b.applied_moment == body.applied_moment,
+            )?;
+            same(
                 "velocity",
                 show(w.velocity),
                 show(lead.velocity),
@@ -364,6 +382,26 @@ pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
         }
         if let Freedom::Axis(a) = &mut b.freedom {
             *a = unit(*a, "free_axis")?;
+        }
+        if let Some(a) = &mut b.spin_axis {
+            *a = unit(*a, "spin_axis")?;
+            let i = b.moment_of_inertia;
+            if !(i.is_finite() && i > 0.0) {
+                return Err(invalid(
+                    &key("moment_of_inertia"),
+                    i,
+                    "> 0 kg·m² with a spin axis",
+                ));
+            }
+            if !b.applied_moment.is_finite() {
+                return Err(invalid(&key("applied_moment"), b.applied_moment, "finite"));
+            }
+        } else if b.applied_moment != 0.0 {
+            return Err(invalid(
+                &key("applied_moment"),
+                b.applied_moment,
+                "0 without a spin axis (the wall turns only as prescribed)",
+            ));
         }
         if w.servo.is_some() {
             return Err(invalid(

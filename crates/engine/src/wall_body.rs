@@ -3,9 +3,13 @@
 //! prescribed velocity or a servo.
 //!
 //! A free wall translates by the same central-difference scheme as the balls (physics.md §1.1),
-//! along all three axes or along one direction only (a guided platen); along the other
-//! directions it keeps its prescribed velocity, and it turns only as prescribed (it has no
-//! moment of inertia). No local damping acts on it: its motion is damped through its contacts.
+//! along all three axes, along one direction only (a guided platen) or not at all; along the
+//! other directions it keeps its prescribed velocity. It turns as prescribed, or, given a spin
+//! axis and a moment of inertia about it, freely about that axis through its pivot (a towed
+//! wheel, a wheel under a drive torque, a hinged flap): the balls' moment about the pivot and a
+//! moment of its own turn it by the same scheme, the other components of its angular velocity
+//! staying as prescribed. No local damping acts on it: its motion is damped through its
+//! contacts.
 //!
 //! Its velocity at t + Δt/2 comes from the forces at t, as a ball's does, right after the
 //! contact laws of the step (the balls' law of motion, step (5)):
@@ -13,8 +17,9 @@
 //! moves it by v_w Δt.
 //!
 //! Energy: the free wall is part of the system. Its kinetic energy (at the integer time, as the
-//! balls') counts in `kinetic`, the work of gravity and of its applied force in `body_work`, and
-//! only the prescribed part of its velocity does boundary work.
+//! balls', with ½I_wω² of a free spin) counts in `kinetic`, the work of gravity, of its applied
+//! force and of its applied moment in `body_work`, and only the prescribed part of its velocity
+//! and of its angular velocity does boundary work.
 //!
 //! Several walls can make one rigid body (a mesh's facets: a tool, a wheel, a box from CAD): the
 //! consecutive walls whose bodies name the same [`WallBody::group`]. The body's mass, load and
@@ -36,6 +41,8 @@ pub enum Freedom {
     /// Free along this unit direction only [-]; the velocity's other components stay as
     /// prescribed.
     Axis(DVec3),
+    /// Not free to translate: the velocity stays as prescribed (a wall that only spins freely).
+    None,
 }
 
 /// The inertia and the loads of a wall with mass ([`crate::Wall::body`]).
@@ -52,6 +59,17 @@ pub struct WallBody {
     /// `None` (the default): the wall alone.
     #[serde(default)]
     pub group: Option<u64>,
+    /// Free to turn about this unit axis through the pivot [-]; `None` (the default): the wall
+    /// turns only as prescribed.
+    #[serde(default)]
+    pub spin_axis: Option<DVec3>,
+    /// Moment of inertia about the spin axis, I_w [kg·m²] (> 0 with a spin axis).
+    #[serde(default)]
+    pub moment_of_inertia: f64,
+    /// Moment about the spin axis besides the balls', T_a [N·m] (a drive torque; positive
+    /// turns the wall counter-clockwise about the axis).
+    #[serde(default)]
+    pub applied_moment: f64,
 }
 
 impl WallBody {
@@ -62,6 +80,9 @@ impl WallBody {
             applied_force: DVec3::ZERO,
             freedom: Freedom::All,
             group: None,
+            spin_axis: None,
+            moment_of_inertia: 0.0,
+            applied_moment: 0.0,
         }
     }
 
@@ -70,7 +91,7 @@ impl WallBody {
     #[inline]
     pub fn axis(&self, shape: &WallShape) -> Option<DVec3> {
         match self.freedom {
-            Freedom::All => None,
+            Freedom::All | Freedom::None => None,
             Freedom::Normal => Some(shape.normal()),
             Freedom::Axis(a) => Some(a),
         }
@@ -86,10 +107,26 @@ impl WallBody {
     /// The part of `v` [m/s] along the free directions.
     #[inline]
     pub fn free_part(&self, shape: &WallShape, v: DVec3) -> DVec3 {
-        match self.axis(shape) {
-            None => v,
-            Some(a) => v.dot(a) * a,
+        match (self.freedom, self.axis(shape)) {
+            (Freedom::None, _) => DVec3::ZERO,
+            (_, None) => v,
+            (_, Some(a)) => v.dot(a) * a,
         }
+    }
+
+    /// The part of the angular velocity `w` [rad/s] about the spin axis (0 without one).
+    #[inline]
+    pub fn free_spin(&self, w: DVec3) -> DVec3 {
+        self.spin_axis.map_or(DVec3::ZERO, |a| w.dot(a) * a)
+    }
+
+    /// The change of angular velocity over one step `dt` [s] under the balls' moment about the
+    /// pivot `moment` [N·m] and the applied moment, about the spin axis [rad/s] (0 without one).
+    #[inline]
+    pub fn spin_change(&self, moment: DVec3, dt: f64) -> DVec3 {
+        self.spin_axis.map_or(DVec3::ZERO, |a| {
+            (moment.dot(a) + self.applied_moment) * (dt / self.moment_of_inertia) * a
+        })
     }
 
     /// The change of velocity over one step `dt` [s] under the balls' force `balls` [N] and
@@ -118,27 +155,38 @@ pub struct BodyEnergy {
     pub boundary_work: f64,
 }
 
-/// The energy terms of a wall of shape `shape` with mass `body`, moving at `v` [m/s] this step and
-/// pushed by the balls with `balls` [N], under gravity `gravity`, over `dt` [s]: the velocity at
-/// the integer time is the mean of this step's and the next one's, as for the balls.
+/// The energy terms of a wall of shape `shape` with mass `body`, moving at `v` [m/s] and turning
+/// at `w` [rad/s] this step, pushed by the balls with `balls` [N] and turned by their moment
+/// about the pivot `moment` [N·m], under gravity `gravity`, over `dt` [s]: the velocities at the
+/// integer time are the means of this step's and the next one's, as for the balls. The boundary
+/// work of the prescribed rotation is the caller's (wall by wall, with [`WallBody::free_spin`]).
+#[allow(clippy::too_many_arguments)]
 pub fn body_energy(
     body: &WallBody,
     shape: &WallShape,
     v: DVec3,
+    w: DVec3,
     balls: DVec3,
+    moment: DVec3,
     gravity: DVec3,
     dt: f64,
 ) -> BodyEnergy {
     let free = body.free_part(shape, v);
     let mean = free + 0.5 * body.velocity_change(shape, balls, gravity, dt);
-    BodyEnergy {
+    let mut e = BodyEnergy {
         kinetic: 0.5 * body.mass * mean.length_squared(),
         body_work: body
             .free_part(shape, body.external_force(gravity))
             .dot(mean)
             * dt,
         boundary_work: -balls.dot(v - free) * dt,
+    };
+    if let Some(a) = body.spin_axis {
+        let spin = (body.free_spin(w) + 0.5 * body.spin_change(moment, dt)).dot(a);
+        e.kinetic += 0.5 * body.moment_of_inertia * spin * spin;
+        e.body_work += body.applied_moment * spin * dt;
     }
+    e
 }
 
 #[cfg(test)]
@@ -183,7 +231,9 @@ mod tests {
             &body,
             &floor(),
             v,
+            DVec3::ZERO,
             DVec3::new(-3.0, 0.0, 0.0),
+            DVec3::ZERO,
             DVec3::ZERO,
             0.01,
         );

@@ -512,11 +512,15 @@ impl Wall {
 
     /// A wall with mass: its velocity at t + Δt/2 from the balls' forces at t, `balls` [N] (this
     /// step's [`Wall::force`]; for a body of several walls, the sum over them), gravity `gravity`
-    /// [m/s²] and its load, over `dt` [s] (step (5) of the cycle, as for the balls; nothing for a
-    /// wall without mass).
-    pub fn accelerate(&mut self, balls: DVec3, dt: f64, gravity: DVec3) {
+    /// [m/s²] and its load, over `dt` [s], and with a spin axis its angular velocity from the
+    /// balls' moment about the pivot `moment` [N·m] and its applied moment (step (5) of the
+    /// cycle, as for the balls; nothing for a wall without mass).
+    pub fn accelerate(&mut self, balls: DVec3, moment: DVec3, dt: f64, gravity: DVec3) {
         if let Some(body) = &self.body {
             self.velocity += body.velocity_change(&self.shape, balls, gravity, dt);
+            if body.spin_axis.is_some() {
+                self.angular_velocity += body.spin_change(moment, dt);
+            }
         }
     }
 
