@@ -234,9 +234,13 @@ pub fn wall(w: &WallEntry) -> Wall {
         freedom: match (w.free_axis, w.free) {
             (Some(a), _) => soildem_engine::Freedom::Axis(v3(a)),
             (None, Some(Freedom::Normal)) => soildem_engine::Freedom::Normal,
+            (None, Some(Freedom::None)) => soildem_engine::Freedom::None,
             (None, _) => soildem_engine::Freedom::All,
         },
         group: None,
+        spin_axis: w.spin_axis.map(v3),
+        moment_of_inertia: w.moment_of_inertia.unwrap_or(0.0),
+        applied_moment: w.applied_moment.unwrap_or(0.0),
     });
     wall
 }
@@ -379,6 +383,9 @@ pub fn fill_resolved(scene: &mut Scene, cfg: &EngineConfig, skin: f64, walls: &[
             entry.applied_force.get_or_insert([0.0; 3]);
             if entry.free_axis.is_none() {
                 entry.free.get_or_insert(Freedom::All);
+            }
+            if entry.spin_axis.is_some() {
+                entry.applied_moment.get_or_insert(0.0);
             }
         }
         if let (Some(s), Some(servo)) = (&mut entry.servo, &wall.servo) {

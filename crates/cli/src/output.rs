@@ -28,7 +28,7 @@ pub const ENERGY_HEADER: &str = "step,time,kinetic,contact_strain,bond_strain,sl
 /// normal (a cylinder's axis) and a cylinder's radius [m] (0 for flat walls), last so that the
 /// columns before them keep their places).
 pub const WALLS_HEADER: &str =
-    "step,time,wall,fx,fy,fz,x,y,z,mx,my,mz,nx,ny,nz,radius,radial_force";
+    "step,time,wall,fx,fy,fz,x,y,z,mx,my,mz,nx,ny,nz,radius,radial_force,vx,vy,vz,wx,wy,wz";
 /// Header of `removed.csv`: one row per ball removed on leaving the domain (centre [m], velocity
 /// [m/s], the energy it took [J]).
 pub const REMOVED_HEADER: &str = "step,time,id,x,y,z,vx,vy,vz,energy";
@@ -550,6 +550,8 @@ impl Writers {
                     },
                     w.radial_force,
                 ])
+                .chain(w.velocity.to_array())
+                .chain(w.angular_velocity.to_array())
             {
                 buf.push(',');
                 num(buf, c);

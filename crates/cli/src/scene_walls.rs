@@ -146,8 +146,9 @@ pub struct WallEntry {
         skip_serializing_if = "Option::is_none"
     )]
     pub applied_force: Option<[f64; 3]>,
-    /// The directions a wall with mass moves in: `"all"` (default) or `"normal"` (along its
-    /// normal only, a guided platen; a cylinder's axis); along the others it keeps `velocity`.
+    /// The directions a wall with mass moves in: `"all"` (default), `"normal"` (along its normal
+    /// only, a guided platen; a cylinder's axis) or `"none"` (it only spins, about
+    /// `spin_axis`); along the others it keeps `velocity`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub free: Option<Freedom>,
     /// A wall with mass moves along this direction only [-] (instead of `free`), normalised.
@@ -157,6 +158,22 @@ pub struct WallEntry {
         skip_serializing_if = "Option::is_none"
     )]
     pub free_axis: Option<[f64; 3]>,
+    /// A wall with mass turns freely about this axis through its `pivot` [-] (normalised; default:
+    /// none, it turns only as prescribed): the balls' moment and `applied_moment` turn it (a
+    /// towed wheel, a wheel under a drive torque, a hinged flap).
+    #[serde(
+        deserialize_with = "three_opt",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub spin_axis: Option<[f64; 3]>,
+    /// Moment of inertia I_w > 0 about `spin_axis` [kg·m²] (required with it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub moment_of_inertia: Option<f64>,
+    /// Moment about `spin_axis` besides the balls', T_a [N·m] (default 0; a drive torque,
+    /// positive counter-clockwise about the axis).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub applied_moment: Option<f64>,
 }
 
 /// `wall.free`.
@@ -167,6 +184,8 @@ pub enum Freedom {
     All,
     /// Free along the wall's normal only.
     Normal,
+    /// Not free to translate (a wall that only spins freely, with `spin_axis`).
+    None,
 }
 
 /// `[wall.servo]`.

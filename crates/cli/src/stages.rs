@@ -139,6 +139,10 @@ pub struct StageWall {
         skip_serializing_if = "Option::is_none"
     )]
     pub applied_force: Option<[f64; 3]>,
+    /// New moment about a free wall's spin axis [N·m] (default: as before), e.g. a drive torque
+    /// put on at the stage's start.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub applied_moment: Option<f64>,
 }
 
 /// Checks the stages of a scene that has `walls` (ids and kinds), `groups` (names) and a `[bond]` table or
@@ -147,7 +151,7 @@ pub struct StageWall {
 /// stiffnesses its groups may set).
 pub fn validate(
     stages: &[StageEntry],
-    walls: &[(u64, WallKind, bool)],
+    walls: &[(u64, WallKind, bool, bool)],
     groups: &[&str],
     bonds: bool,
     length_given: bool,
@@ -232,7 +236,7 @@ pub fn validate(
         }
         for w in &s.walls {
             let wkey = |k: &str| format!("stage `{}`, wall {}: `{k}`", s.name, w.id);
-            let Some(&(_, kind, mass)) = walls.iter().find(|(id, ..)| *id == w.id) else {
+            let Some(&(_, kind, mass, spin)) = walls.iter().find(|(id, ..)| *id == w.id) else {
                 bail!(
                     "stage `{}`: wall id {} is not a [[wall]] of the scene",
                     s.name,
@@ -250,6 +254,17 @@ pub fn validate(
             }
             if w.applied_force.is_some() && !mass {
                 bail!("{} is only for a wall with `mass`", wkey("applied_force"));
+            }
+            if let Some(t) = w.applied_moment {
+                if !spin {
+                    bail!(
+                        "{} is only for a wall with `spin_axis` (free to turn)",
+                        wkey("applied_moment")
+                    );
+                }
+                if !t.is_finite() {
+                    bail!("{} = {t:?} (allowed: finite)", wkey("applied_moment"));
+                }
             }
             if w.servo.is_some() && mass {
                 bail!(
@@ -396,6 +411,16 @@ fn apply_wall(s: &StageEntry, w: &StageWall, wall: &mut soildem_engine::Wall) ->
             );
         };
         body.applied_force = DVec3::from(f);
+    }
+    if let Some(t) = w.applied_moment {
+        match &mut wall.body {
+            Some(body) if body.spin_axis.is_some() => body.applied_moment = t,
+            _ => bail!(
+                "stage `{}`, wall {}: `applied_moment` is only for a wall with `spin_axis`",
+                s.name,
+                w.id
+            ),
+        }
     }
     Ok(())
 }

@@ -199,10 +199,10 @@ impl Scene {
         self.validate_groups()?;
         self.validate_group_bonds()?;
         crate::measurements::validate(&self.measures)?;
-        let walls: Vec<(u64, WallKind, bool)> = self
+        let walls: Vec<(u64, WallKind, bool, bool)> = self
             .walls
             .iter()
-            .map(|w| (w.id, w.kind, w.mass.is_some()))
+            .map(|w| (w.id, w.kind, w.mass.is_some(), w.spin_axis.is_some()))
             .collect();
         let groups: Vec<&str> = self.groups.iter().map(|g| g.name.as_str()).collect();
         crate::stages::validate(
@@ -556,6 +556,9 @@ fn check_mass(key: &dyn Fn(&str) -> String, w: &WallEntry) -> Result<()> {
             ("applied_force", w.applied_force.is_some()),
             ("free", w.free.is_some()),
             ("free_axis", w.free_axis.is_some()),
+            ("spin_axis", w.spin_axis.is_some()),
+            ("moment_of_inertia", w.moment_of_inertia.is_some()),
+            ("applied_moment", w.applied_moment.is_some()),
         ] {
             if given {
                 bail!("{} is only for a wall with `mass`", key(k));
@@ -574,6 +577,46 @@ fn check_mass(key: &dyn Fn(&str) -> String, w: &WallEntry) -> Result<()> {
     }
     if let Some(f) = w.applied_force.filter(|f| !finite_vec(*f)) {
         bail!("{} = {f:?} (allowed: finite vector)", key("applied_force"));
+    }
+    match w.spin_axis {
+        Some(a) => {
+            if !finite_vec(a) || a.iter().all(|x| *x == 0.0) {
+                bail!(
+                    "{} = {a:?} (allowed: finite non-zero vector)",
+                    key("spin_axis")
+                );
+            }
+            let i = w.moment_of_inertia.with_context(|| {
+                format!(
+                    "{} is missing (required with `spin_axis`)",
+                    key("moment_of_inertia")
+                )
+            })?;
+            if !(i.is_finite() && i > 0.0) {
+                bail!("{} = {i:?} (allowed: > 0 kg·m²)", key("moment_of_inertia"));
+            }
+            if let Some(t) = w.applied_moment.filter(|t| !t.is_finite()) {
+                bail!("{} = {t:?} (allowed: finite)", key("applied_moment"));
+            }
+        }
+        None => {
+            for (k, given) in [
+                ("moment_of_inertia", w.moment_of_inertia.is_some()),
+                ("applied_moment", w.applied_moment.is_some()),
+                ("free", w.free == Some(crate::scene_walls::Freedom::None)),
+            ] {
+                if given {
+                    bail!(
+                        "{} is only for a wall with `spin_axis` (free to turn)",
+                        if k == "free" {
+                            format!("{} = \"none\"", key(k))
+                        } else {
+                            key(k)
+                        }
+                    );
+                }
+            }
+        }
     }
     if let Some(a) = w.free_axis {
         if w.free.is_some() {

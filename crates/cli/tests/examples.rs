@@ -555,3 +555,54 @@ fn wheel_rests_on_its_weight_and_works_the_bed_as_it_is_driven() {
     let cracks = rows(&out.join("cracks.csv"));
     assert!(cracks.iter().any(|c| step(c) >= drive));
 }
+
+#[test]
+fn towed_wheel_takes_no_moment_and_the_driven_one_balances_its_torque() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("towed_wheel", tmp.path());
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let stages = run["stages"].as_array().unwrap();
+    let start = |name: &str| -> u64 {
+        let s = stages.iter().find(|s| s["name"] == name).unwrap();
+        s["start_step"].as_u64().unwrap()
+    };
+    let (tow, drive) = (start("tow"), start("drive"));
+    let walls = rows(&out.join("walls.csv"));
+    let wheel: Vec<_> = walls.iter().filter(|r| r["wall"] == "7").collect();
+    let step = |r: &HashMap<String, String>| r["step"].parse::<u64>().unwrap();
+    // Each stage's last three quarters: the means of a column.
+    let mean = |from: u64, to: u64, k: &str| {
+        let rows: Vec<_> = wheel
+            .iter()
+            .filter(|r| (from..to).contains(&step(r)))
+            .collect();
+        let rows = &rows[rows.len() / 4..];
+        rows.iter().map(|r| num(r, k)).sum::<f64>() / rows.len() as f64
+    };
+    let torque = 1.5e-3;
+    let (my_tow, my_drive) = (mean(tow, drive, "my"), mean(drive, u64::MAX, "my"));
+    let (wy_tow, wy_drive) = (mean(tow, drive, "wy"), mean(drive, u64::MAX, "wy"));
+    let (fx_tow, fx_drive) = (mean(tow, drive, "fx"), mean(drive, u64::MAX, "fx"));
+    let slip = |w: f64| 1.0 - 0.025 / (w * 0.008);
+    eprintln!(
+        "towed wheel: my {my_tow:.3e} N·m, wy {wy_tow:.3} rad/s (slip {:.3}), fx {fx_tow:.4} N; driven by {torque:.1e} N·m: my {my_drive:.3e}, wy {wy_drive:.3} (slip {:.3}), fx {fx_drive:.4} N",
+        slip(wy_tow),
+        slip(wy_drive)
+    );
+    // Towed: no net moment, and it rolls forward.
+    assert!(my_tow.abs() < 0.1 * torque, "{my_tow}");
+    assert!(wy_tow > 0.0, "{wy_tow}");
+    // Driven: the soil's moment balances the torque; it turns faster and pulls harder.
+    assert!((my_drive + torque).abs() < 0.3 * torque, "{my_drive}");
+    assert!(wy_drive > wy_tow && fx_drive > fx_tow);
+    let fz = mean(tow, u64::MAX, "fz");
+    assert!((fz - 0.06 * 9.81).abs() < 0.1 * 0.06 * 9.81, "{fz}");
+    let end = rows(&out.join("energy.csv")).pop().unwrap();
+    let put_in = num(&end, "body_work") + num(&end, "boundary_work").abs();
+    eprintln!(
+        "towed wheel: residual {:.3e} J of {put_in:.3e} J",
+        num(&end, "residual")
+    );
+    assert!(num(&end, "residual").abs() < 0.02 * put_in, "{end:?}");
+}

@@ -227,3 +227,100 @@ fn a_mesh_platen_with_mass_drops_and_rests_as_the_rectangle() {
         "{err}"
     );
 }
+
+/// A disc free only to spin (`free = "none"`, `spin_axis`), under a torque a stage puts on:
+/// walls.csv's wz grows as T t/I from the stage's start, the disc stays where it is; `--check`
+/// gives the spin's defaults; bad spin keys are refused by name.
+#[test]
+fn a_free_spinning_disc_spins_up_under_a_stage_s_torque() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = r#"
+[simulation]
+timestep = 1.0e-4
+gravity = [0.0, 0.0, 0.0]
+local_damping = 0.0
+[contact]
+convention = "contact"
+kn = 1.0e4
+ks = 5.0e3
+friction = 0.5
+[[ball]]
+id = 1
+position = [0.0, 0.0, 1.0]
+radius = 0.005
+density = 2600.0
+fixed = true
+[[wall]]
+id = 3
+kind = "disk"
+center = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+radius = 0.1
+kn = 1.0e4
+ks = 5.0e3
+mass = 1.0
+free = "none"
+spin_axis = [0.0, 0.0, 2.0]
+moment_of_inertia = 2.0e-3
+[[stage]]
+name = "rest"
+steps = 100
+[[stage]]
+name = "torque"
+steps = 1000
+[[stage.wall]]
+id = 3
+applied_moment = 1.0e-3
+[output]
+interval = 100
+"#;
+    let out = run_scene(tmp.path(), "spin.toml", scene, "o");
+    let w = last_values(&read(&out.join("walls.csv")));
+    // 1000 steps of T/I·Δt = 0.05 rad/s² × 1e-4 s.
+    let exact = 1e-3 / 2e-3 * 1000.0 * 1e-4;
+    assert!((w["wz"] - exact).abs() < 1e-12 * exact, "{w:?}");
+    assert_eq!((w["x"], w["y"], w["z"], w["vz"]), (0.0, 0.0, 0.0, 0.0));
+    write(tmp.path(), "spin.toml", scene);
+    let o = soildem(&["run", "spin.toml", "--check"], tmp.path());
+    let resolved = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success() && resolved.contains("applied_moment = 0.0"),
+        "{resolved}"
+    );
+    for (from, to, want) in [
+        (
+            "moment_of_inertia = 2.0e-3\n",
+            "",
+            "wall 3: `moment_of_inertia` is missing (required with `spin_axis`)",
+        ),
+        (
+            "moment_of_inertia = 2.0e-3",
+            "moment_of_inertia = -1.0",
+            "wall 3: `moment_of_inertia` = -1.0 (allowed: > 0 kg·m²)",
+        ),
+        (
+            "spin_axis = [0.0, 0.0, 2.0]\n",
+            "",
+            "wall 3: `moment_of_inertia` is only for a wall with `spin_axis`",
+        ),
+        (
+            "spin_axis = [0.0, 0.0, 2.0]\nmoment_of_inertia = 2.0e-3\n",
+            "",
+            "wall 3: `free` = \"none\" is only for a wall with `spin_axis`",
+        ),
+        (
+            "mass = 1.0\nfree = \"none\"\n",
+            "",
+            "wall 3: `spin_axis` is only for a wall with `mass`",
+        ),
+        (
+            "applied_moment = 1.0e-3",
+            "applied_moment = inf",
+            "stage `torque`, wall 3: `applied_moment` = inf (allowed: finite)",
+        ),
+    ] {
+        assert!(scene.contains(from), "{from}");
+        let err = refused(tmp.path(), &scene.replacen(from, to, 1));
+        assert!(err.contains(want), "{to}: {err}");
+    }
+}

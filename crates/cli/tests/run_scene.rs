@@ -80,7 +80,7 @@ fn two_ball_pull_writes_every_file_with_exact_headers() {
             "energy.csv",
             "step,time,kinetic,contact_strain,bond_strain,slip,local_damping,dashpot,bond_break,boundary_work,body_work,residual,removed,rolling_strain,rolling_slip",
         ),
-        ("walls.csv", "step,time,wall,fx,fy,fz,x,y,z,mx,my,mz,nx,ny,nz,radius,radial_force"),
+        ("walls.csv", "step,time,wall,fx,fy,fz,x,y,z,mx,my,mz,nx,ny,nz,radius,radial_force,vx,vy,vz,wx,wy,wz"),
         ("removed.csv", "step,time,id,x,y,z,vx,vy,vz,energy"),
     ];
     for (name, header) in headers {
