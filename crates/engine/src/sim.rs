@@ -372,8 +372,10 @@ impl Simulation {
     /// cylinder's change of radius, which must leave it a radius).
     fn move_walls(&mut self) -> Result<(), EngineError> {
         let dt = self.state.dt;
+        // A mesh's facets turn by one rotation, made once.
+        let mut turn = None;
         for w in &mut self.state.walls {
-            w.advance(dt);
+            w.advance_turning(dt, &mut turn);
             if let WallShape::Cylinder { radius, .. } = w.shape {
                 if radius <= 0.0 || radius.is_nan() {
                     return Err(crate::error::invalid(

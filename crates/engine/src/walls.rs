@@ -527,6 +527,13 @@ impl Wall {
     /// (1) of the cycle for this wall: the servo's velocity, then the translation by v·Δt and the
     /// turn by ω_w·Δt about the (moved) pivot [s].
     pub fn advance(&mut self, dt: f64) {
+        self.advance_turning(dt, &mut None);
+    }
+
+    /// [`Wall::advance`] with the turn of the last wall that turned, `last`: (its angle ω_wΔt
+    /// [rad], the rotation), reused when this wall turns by the same angle (a mesh's facets), and
+    /// replaced by this wall's otherwise.
+    pub(crate) fn advance_turning(&mut self, dt: f64, last: &mut Option<(DVec3, DQuat)>) {
         if self.servo.is_none()
             && self.velocity == DVec3::ZERO
             && !self.turns()
@@ -542,8 +549,15 @@ impl Wall {
         self.displacement += d;
         if self.turns() {
             let angle = self.angular_velocity * dt;
-            self.shape
-                .rotate(DQuat::from_scaled_axis(angle), self.pivot);
+            let q = match *last {
+                Some((a, q)) if a == angle => q,
+                _ => {
+                    let q = DQuat::from_scaled_axis(angle);
+                    *last = Some((angle, q));
+                    q
+                }
+            };
+            self.shape.rotate(q, self.pivot);
             self.turned += angle.length();
         }
         if let WallShape::Cylinder { radius, .. } = &mut self.shape {
