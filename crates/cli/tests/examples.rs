@@ -54,6 +54,23 @@ fn num(r: &HashMap<String, String>, k: &str) -> f64 {
     r[k].parse().unwrap()
 }
 
+/// The step of a row.
+fn step(r: &HashMap<String, String>) -> u64 {
+    r["step"].parse().unwrap()
+}
+
+/// `run.json` of the run in `out`.
+fn run_json(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap()
+}
+
+/// The first step of the stage `name` of a run's `run.json`.
+fn stage_start(run: &serde_json::Value, name: &str) -> u64 {
+    let stages = run["stages"].as_array().unwrap();
+    let s = stages.iter().find(|s| s["name"] == name).unwrap();
+    s["start_step"].as_u64().unwrap()
+}
+
 /// The rows of `walls.csv` of wall `id` at the last step.
 fn last_wall(out: &Path, id: &str) -> HashMap<String, String> {
     rows(&out.join("walls.csv"))
@@ -501,17 +518,11 @@ fn tine_cuts_the_bonded_bed_and_the_bed_s_walls_take_its_draft() {
 fn wheel_rests_on_its_weight_and_works_the_bed_as_it_is_driven() {
     let tmp = tempfile::tempdir().unwrap();
     let out = run("wheel", tmp.path());
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
-    let stages = run["stages"].as_array().unwrap();
-    let start = |name: &str| -> u64 {
-        let s = stages.iter().find(|s| s["name"] == name).unwrap();
-        s["start_step"].as_u64().unwrap()
-    };
+    let run = run_json(&out);
+    let start = |name: &str| stage_start(&run, name);
     let (lower, drive) = (start("lower"), start("drive"));
     let walls = rows(&out.join("walls.csv"));
     let wheel: Vec<_> = walls.iter().filter(|r| r["wall"] == "7").collect();
-    let step = |r: &HashMap<String, String>| r["step"].parse::<u64>().unwrap();
     // One row a record for the 288 facets; untouched while it hovers, held up by its own load.
     assert_eq!(run["wall_facets"].as_u64(), Some(5 + 288));
     for r in wheel.iter().filter(|r| step(r) < lower) {
@@ -560,17 +571,11 @@ fn wheel_rests_on_its_weight_and_works_the_bed_as_it_is_driven() {
 fn towed_wheel_takes_no_moment_and_the_driven_one_balances_its_torque() {
     let tmp = tempfile::tempdir().unwrap();
     let out = run("towed_wheel", tmp.path());
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
-    let stages = run["stages"].as_array().unwrap();
-    let start = |name: &str| -> u64 {
-        let s = stages.iter().find(|s| s["name"] == name).unwrap();
-        s["start_step"].as_u64().unwrap()
-    };
+    let run = run_json(&out);
+    let start = |name: &str| stage_start(&run, name);
     let (tow, drive) = (start("tow"), start("drive"));
     let walls = rows(&out.join("walls.csv"));
     let wheel: Vec<_> = walls.iter().filter(|r| r["wall"] == "7").collect();
-    let step = |r: &HashMap<String, String>| r["step"].parse::<u64>().unwrap();
     // Each stage's last three quarters: the means of a column.
     let mean = |from: u64, to: u64, k: &str| {
         let rows: Vec<_> = wheel

@@ -181,75 +181,49 @@ pub fn validate_bodies(walls: &[Wall]) -> Result<(), EngineError> {
         }
         for w in &walls[r.start + 1..r.end] {
             let b = w.body.as_ref().unwrap_or(body);
-            let same = |k: &str, v: String, l: String, eq: bool| {
-                if eq {
-                    Ok(())
-                } else {
-                    Err(invalid(
-                        &key(w, k),
-                        v,
-                        &format!(
-                            "{l}, as at the first wall of its body (group {group}): the walls \
-                             of one body share their mass, load, freedom and motion"
-                        ),
-                    ))
-                }
-            };
-            let show = |v: DVec3| format!("{v}");
-            same(
-                "mass",
-                b.mass.to_string(),
-                body.mass.to_string(),
-                b.mass == body.mass,
-            )?;
-            same(
-                "applied_force",
-                show(b.applied_force),
-                show(body.applied_force),
-                b.applied_force == body.applied_force,
-            )?;
-            same(
-                "free",
-                format!("{:?}", b.freedom),
-                format!("{:?}", body.freedom),
-                b.freedom == body.freedom,
-            )?;
-            same(
-                "spin_axis",
-                format!("{:?}", b.spin_axis),
-                format!("{:?}", body.spin_axis),
-                b.spin_axis == body.spin_axis,
-            )?;
-            same(
+            // The first key in which the member differs from the body's first wall.
+            macro_rules! same {
+                ($k:expr, $v:expr, $l:expr, $f:literal) => {
+                    if $v != $l {
+                        return Err(invalid(
+                            &key(w, $k),
+                            format!($f, $v),
+                            &format!(
+                                concat!(
+                                    $f,
+                                    ", as at the first wall of its body (group {}): the walls of ",
+                                    "one body share their mass, load, freedom and motion"
+                                ),
+                                $l, group
+                            ),
+                        ));
+                    }
+                };
+            }
+            same!("mass", b.mass, body.mass, "{}");
+            same!("applied_force", b.applied_force, body.applied_force, "{}");
+            same!("free", b.freedom, body.freedom, "{:?}");
+            same!("spin_axis", b.spin_axis, body.spin_axis, "{:?}");
+            same!(
                 "moment_of_inertia",
-                b.moment_of_inertia.to_string(),
-                body.moment_of_inertia.to_string(),
-                b.moment_of_inertia == body.moment_of_inertia,
-            )?;
-            same(
+                b.moment_of_inertia,
+                body.moment_of_inertia,
+                "{}"
+            );
+            same!(
                 "applied_moment",
-                b.applied_moment.to_string(),
-                body.applied_moment.to_string(),
-                b.applied_moment == body.applied_moment,
-            )?;
-            same(
-                "velocity",
-                show(w.velocity),
-                show(lead.velocity),
-                w.velocity == lead.velocity,
-            )?;
-            same(
+                b.applied_moment,
+                body.applied_moment,
+                "{}"
+            );
+            same!("velocity", w.velocity, lead.velocity, "{}");
+            same!(
                 "angular_velocity",
-                show(w.angular_velocity),
-                show(lead.angular_velocity),
-                w.angular_velocity == lead.angular_velocity,
-            )?;
-            same(
-                "pivot",
-                show(w.pivot),
-                show(lead.pivot),
-                w.pivot == lead.pivot,
-            )?;
+                w.angular_velocity,
+                lead.angular_velocity,
+                "{}"
+            );
+            same!("pivot", w.pivot, lead.pivot, "{}");
         }
     }
     Ok(())

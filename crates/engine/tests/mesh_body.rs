@@ -43,18 +43,8 @@ fn facet_platen(z: f64, mass: f64) -> Vec<Wall> {
 
 /// The same platen as one rectangle.
 fn rectangle_platen(z: f64, mass: f64) -> Wall {
-    let shape = WallShape::Rectangle {
-        center: DVec3::new(0.0, 0.0, z),
-        normal: -DVec3::Z,
-        axis_u: DVec3::X,
-        half_u: 0.05,
-        half_v: 0.05,
-    };
-    let mut w = Wall::new(1, shape, KN, 0.5 * KN, 0.0);
-    w.body = Some(WallBody {
-        freedom: Freedom::Axis(DVec3::Z),
-        ..WallBody::new(mass)
-    });
+    let mut w = common::platen(z, mass, KN);
+    w.body.as_mut().unwrap().freedom = Freedom::Axis(DVec3::Z);
     w
 }
 
@@ -114,30 +104,18 @@ fn a_platen_of_two_facets_moves_as_the_rectangle_of_its_mass() {
     }
 }
 
-/// The cube [0, 0.1]³ as twelve facets facing out.
+/// The cube [0, 0.1]³ as twelve facets facing out, one body of mass `mass` free in all
+/// directions.
 fn cube(mass: f64) -> Vec<Wall> {
-    let c = |i: u8| {
-        let b = |k: u8| if (i >> k) & 1 == 1 { 0.1 } else { 0.0 };
-        DVec3::new(b(0), b(1), b(2))
-    };
-    let faces = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let mut walls = Vec::new();
-    for f in faces {
-        for t in [[f[0], f[1], f[2]], [f[0], f[2], f[3]]] {
-            let mut w = Wall::new(3, triangle(t.map(c)).unwrap(), KN, 0.5 * KN, 0.0);
+    common::cube_facets()
+        .into_iter()
+        .map(|t| {
+            let mut w = Wall::new(3, triangle(t).unwrap(), KN, 0.5 * KN, 0.0);
             w.pivot = DVec3::splat(0.05);
             w.body = Some(body(mass, 3, Freedom::All));
-            walls.push(w);
-        }
-    }
-    walls
+            w
+        })
+        .collect()
 }
 
 /// A ball at v₀ along the cube's diagonal strikes its corner; the cube of mass M is free, no

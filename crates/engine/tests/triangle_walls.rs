@@ -146,29 +146,13 @@ fn a_concave_groove_pushes_a_ball_in_it_through_both_faces() {
 
 /// The unit cube [0, 0.1]³ as an ASCII STL of 12 facets, counter-clockwise seen from outside.
 fn cube_stl() -> String {
-    let c = |i: u8| {
-        let b = |k: u8| if (i >> k) & 1 == 1 { 0.1 } else { 0.0 };
-        [b(0), b(1), b(2)]
-    };
-    // Each face as four corners counter-clockwise from outside (bits x = 1, y = 2, z = 4).
-    let faces = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
     let mut s = String::from("solid cube\n");
-    for f in faces {
-        for tri in [[f[0], f[1], f[2]], [f[0], f[2], f[3]]] {
-            s += "facet normal 0 0 0\nouter loop\n";
-            for v in tri {
-                let p = c(v);
-                s += &format!("vertex {} {} {}\n", p[0], p[1], p[2]);
-            }
-            s += "endloop\nendfacet\n";
+    for tri in common::cube_facets() {
+        s += "facet normal 0 0 0\nouter loop\n";
+        for p in tri {
+            s += &format!("vertex {} {} {}\n", p.x, p.y, p.z);
         }
+        s += "endloop\nendfacet\n";
     }
     s + "endsolid cube\n"
 }

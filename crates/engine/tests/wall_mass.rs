@@ -11,18 +11,9 @@ use soildem_engine::*;
 const R: f64 = 0.01;
 const KN: f64 = 1e4;
 
-/// A square platen of half size 0.05 m at height `z`, facing down onto the balls.
+/// The common platen with this file's stiffness.
 fn platen(z: f64, mass: f64) -> Wall {
-    let shape = WallShape::Rectangle {
-        center: DVec3::new(0.0, 0.0, z),
-        normal: -DVec3::Z,
-        axis_u: DVec3::X,
-        half_u: 0.05,
-        half_v: 0.05,
-    };
-    let mut w = Wall::new(1, shape, KN, 0.5 * KN, 0.0);
-    w.body = Some(WallBody::new(mass));
-    w
+    common::platen(z, mass, KN)
 }
 
 fn held_ball() -> Balls {

@@ -119,3 +119,40 @@ pub fn fingerprint(sim: &Simulation) -> Vec<u64> {
     v.push(sim.energy().slip.to_bits());
     v
 }
+
+/// A square platen of half size 0.05 m centred on the z axis at height `z`, facing down onto the
+/// balls, of mass `mass` [kg] free in all directions, with k_n = `kn`, k_s = k_n/2, no friction.
+pub fn platen(z: f64, mass: f64, kn: f64) -> Wall {
+    let shape = WallShape::Rectangle {
+        center: DVec3::new(0.0, 0.0, z),
+        normal: -DVec3::Z,
+        axis_u: DVec3::X,
+        half_u: 0.05,
+        half_v: 0.05,
+    };
+    let mut w = Wall::new(1, shape, kn, 0.5 * kn, 0.0);
+    w.body = Some(WallBody::new(mass));
+    w
+}
+
+/// The cube [0, 0.1]³ as 12 triangles, counter-clockwise seen from outside.
+pub fn cube_facets() -> Vec<[DVec3; 3]> {
+    let c = |i: u8| {
+        let b = |k: u8| if (i >> k) & 1 == 1 { 0.1 } else { 0.0 };
+        DVec3::new(b(0), b(1), b(2))
+    };
+    // Each face as four corners counter-clockwise from outside (bits x = 1, y = 2, z = 4).
+    let faces = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    faces
+        .iter()
+        .flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])
+        .map(|t| t.map(c))
+        .collect()
+}
