@@ -27,7 +27,9 @@ use std::time::Instant;
 /// What a block's contact laws hand to its law of motion.
 struct Contacted<'a> {
     cracks: Vec<Crack>,
-    walls: Vec<WallSum>,
+    /// The sums of the walls the block's contacts touched (a mesh has thousands of walls, a
+    /// block touches a few).
+    walls: Vec<(u32, WallSum)>,
     cross: &'a [CrossForce],
     sums: Mutex<Option<(&'a mut [DVec3], &'a mut [DVec3])>>,
 }
@@ -119,12 +121,20 @@ pub fn step_pass(
         if members > 1 && !mine.is_empty() {
             prefetch_boundary(blocks, balls, mine.end);
         }
-        // (3) Contact laws, block by block.
+        // (3) Contact laws, block by block; the walls' sums of each block in one buffer of the
+        // member's, taken out (and zeroed) wall by wall after the block.
+        let mut sums = vec![WallSum::default(); walls.len()];
         for k in mine.clone() {
             let start = timed.then(Instant::now);
             let mut job = take(&jobs[k]);
-            let mut sums = vec![WallSum::default(); walls.len()];
             let cracks = block_forces(k * blocks.size, &mut job, walls, balls, p, &mut sums);
+            let mut touched = Vec::new();
+            for c in job.wall_contacts.iter() {
+                let sum = &mut sums[c.wall as usize];
+                if sum.count > 0 {
+                    touched.push((c.wall, std::mem::take(sum)));
+                }
+            }
             let ForcePass {
                 cross,
                 force,
@@ -133,7 +143,7 @@ pub fn step_pass(
             } = job;
             let done = Contacted {
                 cracks,
-                walls: sums,
+                walls: touched,
                 cross,
                 sums: Mutex::new(Some((force, moment))),
             };
@@ -228,8 +238,9 @@ pub fn step_pass(
     for (c, r) in contacted.into_iter().zip(reports) {
         let c = c.into_inner().expect("every block contacted");
         cracks.extend(c.cracks);
-        for (w, b) in wall_sums.iter_mut().zip(&c.walls) {
-            w.add(b);
+        // Block by block in order, as a dense sum would be (the walls a block left alone add 0).
+        for (w, b) in &c.walls {
+            wall_sums[*w as usize].add(b);
         }
         report = report.combine(r.into_inner().expect("every block moved"));
     }
