@@ -16,7 +16,7 @@ use crate::law::rolling::RollingSpring;
 use crate::motion::MotionParams;
 use crate::pass::step_pass;
 use crate::sim_rolling::{fit_rolling, release_wall_rolling};
-use crate::sim_walls::{accelerate_walls, wall_work, WallsHave};
+use crate::sim_walls::{accelerate_walls, take_sums, WallsHave};
 use crate::team::Team;
 use crate::walls::{Wall, WallShape};
 use glam::DVec3;
@@ -351,8 +351,8 @@ impl Simulation {
 
     fn cycle(&mut self) -> Result<(), EngineError> {
         {
-            self.move_walls()?;
-            if self.needs_rebuild() {
+            let (any, wall_move) = self.move_walls()?;
+            if self.needs_rebuild(wall_move) {
                 self.apply_domain()?;
                 self.rebuild();
                 if matches!(self.state.config.timestep, Timestep::Auto { .. })
@@ -361,7 +361,7 @@ impl Simulation {
                     self.choose_timestep(false)?;
                 }
             }
-            self.forces_and_motion()?;
+            self.forces_and_motion(any)?;
             self.state.step += 1;
             self.state.time += self.state.dt;
             Ok(())
@@ -369,12 +369,19 @@ impl Simulation {
     }
 
     /// (1) Walls: servo velocities from last step's forces, then translation and turn (and a
-    /// cylinder's change of radius, which must leave it a radius).
-    fn move_walls(&mut self) -> Result<(), EngineError> {
-        let dt = self.state.dt;
+    /// cylinder's change of radius, which must leave it a radius). In the same pass (a mesh has
+    /// thousands of walls): what the walls have, for the step's choice of loops, and how far a
+    /// point of a wall may have moved since the last neighbour rebuild [m]: its reference
+    /// point's displacement, plus, for a turning wall, the angle turned times the reach
+    /// (|(R − I)r| ≤ θ|r| for a turn R by θ), and a cylinder's change of radius.
+    fn move_walls(&mut self) -> Result<(WallsHave, f64), EngineError> {
+        let s = &mut self.state;
+        let dt = s.dt;
+        let mut any = WallsHave::default();
+        let mut wall_move: f64 = 0.0;
         // A mesh's facets turn by one rotation, made once.
         let mut turn = None;
-        for w in &mut self.state.walls {
+        for (i, w) in s.walls.iter_mut().enumerate() {
             w.advance_turning(dt, &mut turn);
             if let WallShape::Cylinder { radius, .. } = w.shape {
                 if radius <= 0.0 || radius.is_nan() {
@@ -385,19 +392,8 @@ impl Simulation {
                     ));
                 }
             }
-        }
-        Ok(())
-    }
-
-    fn needs_rebuild(&self) -> bool {
-        let s = &self.state;
-        // How far a point of a wall may have moved: its reference point's displacement, plus, for
-        // a turning wall, the angle turned times the reach (|(R − I)r| ≤ θ|r| for a turn R by θ).
-        let wall_move = s
-            .walls
-            .iter()
-            .zip(&s.reference_walls)
-            .map(|(w, r)| {
+            any.add(w);
+            if let Some(r) = s.reference_walls.get(i) {
                 let mut d = (w.shape.origin() - *r).length();
                 if w.turned > 0.0 {
                     d += w.turned * w.reach;
@@ -405,11 +401,17 @@ impl Simulation {
                 if w.radial_travel > 0.0 {
                     d += w.radial_travel;
                 }
-                d
-            })
-            .fold(0.0, f64::max);
-        let d = s.max_displacement;
-        d + d.max(wall_move) > s.skin
+                wall_move = wall_move.max(d);
+            }
+        }
+        Ok((any, wall_move))
+    }
+
+    /// Whether the balls' largest displacement since the last rebuild, with the walls'
+    /// `wall_move` [m], may have used up the skin.
+    fn needs_rebuild(&self, wall_move: f64) -> bool {
+        let d = self.state.max_displacement;
+        d + d.max(wall_move) > self.state.skin
     }
 
     /// (2) Detection: candidate pairs within the margin plus the skin, merged with the old arena.
@@ -563,10 +565,9 @@ impl Simulation {
 
     /// (3) Force–displacement law on every contact (bonds that break become cracks), then (4)+(5)
     /// the force sums, damping and the law of motion, in one pass; see [`crate::pass`].
-    fn forces_and_motion(&mut self) -> Result<(), EngineError> {
+    fn forces_and_motion(&mut self, any: WallsHave) -> Result<(), EngineError> {
         let s = &mut self.state;
         fit_rolling(s);
-        let any = WallsHave::of(&s.walls);
         let wall_rolling = any.rolling;
         if self.wall_rolling_seen {
             release_wall_rolling(s);
@@ -635,13 +636,6 @@ impl Simulation {
             &motion,
             &mut self.block_costs,
         );
-        for (w, sum) in s.walls.iter_mut().zip(&wall_sums) {
-            w.force = sum.force;
-            w.moment = sum.moment;
-            w.radial_force = sum.radial;
-            w.contact_stiffness = sum.stiffness;
-            w.contact_count = sum.count;
-        }
         if let Some(c) = cracks
             .iter()
             .find(|c| !(c.sigma.is_finite() && c.tau.is_finite()))
@@ -665,16 +659,21 @@ impl Simulation {
             });
         }
         s.max_displacement = report.max_displacement;
-        if s.config.track_energy {
+        let energy = s.config.track_energy;
+        if energy {
             s.energy.kinetic = report.kinetic;
             s.energy.local_damping += report.damping;
             s.energy.body_work += report.body_work;
             s.energy.boundary_work += report.boundary_work;
-            wall_work(s);
+        }
+        take_sums(s, &wall_sums, energy);
+        if energy {
             self.check_energy_finite()?;
         }
         // (5) for the walls with mass, after their energy terms (taken at this step's velocity).
-        accelerate_walls(&mut self.state)?;
+        if any.mass {
+            accelerate_walls(&mut self.state)?;
+        }
         Ok(())
     }
 

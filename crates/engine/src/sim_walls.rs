@@ -1,6 +1,7 @@
 //! The walls' part of a step's bookkeeping: what the walls ask of the step's loops, their work
 //! on the model, and the law of motion of the walls with mass ([`crate::wall_body`]).
 
+use crate::blocks::WallSum;
 use crate::error::{invalid, EngineError};
 use crate::sim::State;
 use crate::wall_body::body_energy;
@@ -29,19 +30,16 @@ pub(crate) struct WallsHave {
 }
 
 impl WallsHave {
-    /// What `walls` have.
-    pub fn of(walls: &[Wall]) -> Self {
-        let mut any = Self::default();
-        for w in walls {
-            any.rolling |= w.rolling_friction > 0.0;
-            any.turning |= w.turns();
-            any.curved |= !w.shape.is_flat();
-            any.moving_tubes |= w.radial_velocity != 0.0;
-            any.mass |= w.body.is_some();
-            any.spinning |= w.body.as_ref().is_some_and(|b| b.spin_axis.is_some());
-            any.triangles |= matches!(w.shape, WallShape::Triangle { .. });
-        }
-        any
+    /// Adds what wall `w` has.
+    #[inline]
+    pub fn add(&mut self, w: &Wall) {
+        self.rolling |= w.rolling_friction > 0.0;
+        self.turning |= w.turns();
+        self.curved |= !w.shape.is_flat();
+        self.moving_tubes |= w.radial_velocity != 0.0;
+        self.mass |= w.body.is_some();
+        self.spinning |= w.body.as_ref().is_some_and(|b| b.spin_axis.is_some());
+        self.triangles |= matches!(w.shape, WallShape::Triangle { .. });
     }
 }
 
@@ -75,37 +73,52 @@ pub(crate) fn bodies(walls: &[Wall]) -> impl Iterator<Item = Range<usize>> + '_ 
     })
 }
 
+/// `part` of `items` summed in their order (one item: itself).
+fn summed<T>(items: &[T], part: impl Fn(&T) -> DVec3) -> DVec3 {
+    match items {
+        [one] => part(one),
+        all => all.iter().fold(DVec3::ZERO, |f, w| f + part(w)),
+    }
+}
+
 /// The balls' force on the body of the walls `r`, summed in their order [N].
 pub(crate) fn body_force(walls: &[Wall], r: Range<usize>) -> DVec3 {
-    match &walls[r.clone()] {
-        [one] => one.force,
-        all => all.iter().fold(DVec3::ZERO, |f, w| f + w.force),
-    }
+    summed(&walls[r], |w| w.force)
 }
 
 /// The balls' moment about the pivot on the body of the walls `r`, summed in their order [N·m].
 pub(crate) fn body_moment(walls: &[Wall], r: Range<usize>) -> DVec3 {
-    match &walls[r.clone()] {
-        [one] => one.moment,
-        all => all.iter().fold(DVec3::ZERO, |m, w| m + w.moment),
-    }
+    summed(&walls[r], |w| w.moment)
 }
 
-/// Adds the walls' work of this step to the energy budget: the work done on the balls at the
-/// walls' velocities; a wall with mass is part of the system, its prescribed motion alone does
-/// boundary work, and its kinetic energy and its loads' work count (once for a body of several
-/// walls, at its first wall).
-pub(crate) fn wall_work(s: &mut State) {
+/// Takes this step's sums of the balls' forces on each wall (`sums`, one a wall) into the walls
+/// and, with `energy`, adds the walls' work of this step to the energy budget, in one pass: the
+/// work done on the balls at the walls' velocities; a wall with mass is part of the system, its
+/// prescribed motion alone does boundary work, and its kinetic energy and its loads' work count
+/// (once for a body of several walls, at its first wall).
+pub(crate) fn take_sums(s: &mut State, sums: &[WallSum], energy: bool) {
     let (dt, g) = (s.dt, s.config.gravity);
     let mut body_end = 0;
-    for (i, w) in s.walls.iter().enumerate() {
+    for i in 0..s.walls.len().min(sums.len()) {
+        let sum = &sums[i];
+        let w = &mut s.walls[i];
+        w.force = sum.force;
+        w.moment = sum.moment;
+        w.radial_force = sum.radial;
+        w.contact_stiffness = sum.stiffness;
+        w.contact_count = sum.count;
+        if !energy {
+            continue;
+        }
+        let w = &s.walls[i];
         if let Some(body) = &w.body {
             if i >= body_end {
+                // The body's later walls are not taken yet: their sums are read from `sums`.
                 let r = body_at(&s.walls, i).unwrap_or(i..i + 1);
                 body_end = r.end;
-                let f = body_force(&s.walls, r.clone());
+                let f = summed(&sums[r.clone()], |x| x.force);
                 let m = if body.spin_axis.is_some() {
-                    body_moment(&s.walls, r)
+                    summed(&sums[r], |x| x.moment)
                 } else {
                     DVec3::ZERO
                 };
