@@ -128,11 +128,21 @@ pub fn step_pass(
             let start = timed.then(Instant::now);
             let mut job = take(&jobs[k]);
             let cracks = block_forces(k * blocks.size, &mut job, walls, balls, p, &mut sums);
+            // The touched walls found through the shorter list: the walls (a box's six), or the
+            // block's wall contacts (a mesh's thousands of facets).
             let mut touched = Vec::new();
-            for c in job.wall_contacts.iter() {
-                let sum = &mut sums[c.wall as usize];
-                if sum.count > 0 {
-                    touched.push((c.wall, std::mem::take(sum)));
+            if walls.len() <= job.wall_contacts.len() {
+                for (w, sum) in sums.iter_mut().enumerate() {
+                    if sum.count > 0 {
+                        touched.push((w as u32, std::mem::take(sum)));
+                    }
+                }
+            } else {
+                for c in job.wall_contacts.iter() {
+                    let sum = &mut sums[c.wall as usize];
+                    if sum.count > 0 {
+                        touched.push((c.wall, std::mem::take(sum)));
+                    }
                 }
             }
             let ForcePass {
