@@ -7,26 +7,17 @@ STEPS steps (default 300) on a floor made of an N x N grid of squares split into
     python3 bench/mesh_bin.py [N] [DIR] [STEPS]
     soildem run -q DIR/mesh.toml; soildem run -q DIR/plane.toml
 """
-import os, struct, sys
+import os, sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from floor_stl import write_floor  # noqa: E402
 
 n = int(sys.argv[1]) if len(sys.argv) > 1 else 100
 d = sys.argv[2] if len(sys.argv) > 2 else "/tmp/mesh_bin"
 steps = int(sys.argv[3]) if len(sys.argv) > 3 else 300
 os.makedirs(d, exist_ok=True)
 L = 0.1575
-facets = []
-for i in range(n):
-    for j in range(n):
-        x0, x1, y0, y1 = L * i / n, L * (i + 1) / n, L * j / n, L * (j + 1) / n
-        facets.append(((x0, y0, 0), (x1, y0, 0), (x1, y1, 0)))
-        facets.append(((x0, y0, 0), (x1, y1, 0), (x0, y1, 0)))
-with open(os.path.join(d, "floor.stl"), "wb") as f:
-    f.write(b"\0" * 80 + struct.pack("<I", len(facets)))
-    for t in facets:
-        f.write(struct.pack("<3f", 0, 0, 1))
-        for p in t:
-            f.write(struct.pack("<3f", *p))
-        f.write(b"\0\0")
+count = write_floor(os.path.join(d, "floor.stl"), n, L)
 pack = os.path.abspath(os.path.join(os.path.dirname(__file__), "packs", "settled20000.csv"))
 head = f"""[simulation]
 timestep = 1.0e-5
@@ -73,4 +64,4 @@ friction = 0.6
 """
 open(os.path.join(d, "mesh.toml"), "w").write(head + floor_mesh + sides + tail)
 open(os.path.join(d, "plane.toml"), "w").write(head + floor_plane + sides + tail)
-print(len(facets), "facets ->", d)
+print(count, "facets ->", d)

@@ -7,25 +7,16 @@ floor, for timing `soildem run` on each:
     python3 bench/mesh_floor.py [N] [DIR]
     soildem run -q DIR/mesh.toml; soildem run -q DIR/rect.toml
 """
-import os, struct, sys
+import os, sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from floor_stl import write_floor  # noqa: E402
 
 n = int(sys.argv[1]) if len(sys.argv) > 1 else 100
 d = sys.argv[2] if len(sys.argv) > 2 else "/tmp/mesh_floor"
 os.makedirs(d, exist_ok=True)
 L = 0.0264
-facets = []
-for i in range(n):
-    for j in range(n):
-        x0, x1, y0, y1 = L * i / n, L * (i + 1) / n, L * j / n, L * (j + 1) / n
-        facets.append(((x0, y0, 0), (x1, y0, 0), (x1, y1, 0)))
-        facets.append(((x0, y0, 0), (x1, y1, 0), (x0, y1, 0)))
-with open(os.path.join(d, "floor.stl"), "wb") as f:
-    f.write(b"\0" * 80 + struct.pack("<I", len(facets)))
-    for t in facets:
-        f.write(struct.pack("<3f", 0, 0, 1))
-        for p in t:
-            f.write(struct.pack("<3f", *p))
-        f.write(b"\0\0")
+count = write_floor(os.path.join(d, "floor.stl"), n, L)
 pack = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "examples", "packs", "settle_box.csv"))
 head = f'''[simulation]
 timestep = "auto"
@@ -81,4 +72,4 @@ ks = 5.0e3
 out = "[output]\ninterval = 4000\n"
 open(os.path.join(d, "mesh.toml"), "w").write(head + floor_mesh + sides + out)
 open(os.path.join(d, "rect.toml"), "w").write(head + floor_rect + sides + out)
-print(f"{len(facets)} facets in {d}")
+print(f"{count} facets in {d}")
