@@ -600,20 +600,16 @@ fn check_mass(key: &dyn Fn(&str) -> String, w: &WallEntry) -> Result<()> {
             }
         }
         None => {
-            for (k, given) in [
-                ("moment_of_inertia", w.moment_of_inertia.is_some()),
-                ("applied_moment", w.applied_moment.is_some()),
-                ("free", w.free == Some(crate::scene_walls::Freedom::None)),
+            for (what, given) in [
+                (key("moment_of_inertia"), w.moment_of_inertia.is_some()),
+                (key("applied_moment"), w.applied_moment.is_some()),
+                (
+                    format!("{} = \"none\"", key("free")),
+                    w.free == Some(crate::scene_walls::Freedom::None),
+                ),
             ] {
                 if given {
-                    bail!(
-                        "{} is only for a wall with `spin_axis` (free to turn)",
-                        if k == "free" {
-                            format!("{} = \"none\"", key(k))
-                        } else {
-                            key(k)
-                        }
-                    );
+                    bail!("{what} is only for a wall with `spin_axis` (free to turn)");
                 }
             }
         }
