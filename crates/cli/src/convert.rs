@@ -160,6 +160,9 @@ pub fn walls_of(w: &WallEntry, scene_dir: &Path, entry: usize) -> Result<Vec<Wal
     if let Some(body) = &mut template.body {
         body.group = Some(entry as u64);
     }
+    if let Some(servo) = &mut template.servo {
+        servo.group = Some(mesh_servo_group(w.id));
+    }
     Ok(shapes
         .into_iter()
         .map(|shape| {
@@ -169,6 +172,12 @@ pub fn walls_of(w: &WallEntry, scene_dir: &Path, entry: usize) -> Result<Vec<Wal
             facet
         })
         .collect())
+}
+
+/// The group of the one servo of the mesh entry with id `id` (its facets share the id, so a
+/// stage's servo for that id finds the same group).
+pub fn mesh_servo_group(id: u64) -> u64 {
+    id
 }
 
 /// The corners (lowest, highest) of the box around `points` [m].
@@ -255,6 +264,8 @@ pub fn servo(s: &ServoEntry) -> Servo {
         gain_factor: s.gain_factor,
         max_velocity: s.max_velocity,
         area: s.area.unwrap_or(0.0),
+        direction: s.direction.map(v3),
+        group: None,
     }
 }
 

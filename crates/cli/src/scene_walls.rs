@@ -117,8 +117,8 @@ pub struct WallEntry {
     /// rolling spring k_s R² at each, its moment capped at μ_r R F_n, R the ball's radius.
     #[serde(default)]
     pub rolling_friction: f64,
-    /// Prescribed velocity [m/s] of the pivot (default 0); with a servo only its in-plane part is
-    /// used.
+    /// Prescribed velocity [m/s] of the pivot (default 0); with a servo only its part across the
+    /// servo's direction (in-plane by default) is used.
     #[serde(deserialize_with = "three", default)]
     pub velocity: [f64; 3],
     /// Prescribed angular velocity ω_w [rad/s] about `pivot` (default 0: the wall only
@@ -132,7 +132,7 @@ pub struct WallEntry {
         skip_serializing_if = "Option::is_none"
     )]
     pub pivot: Option<[f64; 3]>,
-    /// Optional servo along the normal.
+    /// Optional servo along the normal (or its `direction`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub servo: Option<ServoEntry>,
     /// Mass m_w > 0 [kg] (default: none, the wall moves as prescribed): the balls' forces,
@@ -203,9 +203,16 @@ pub struct ServoEntry {
     pub gain_factor: f64,
     /// Largest wall speed > 0 [m/s].
     pub max_velocity: f64,
-    /// Area turning a stress into a force [m²] (default: the rectangle's area; required for planes).
+    /// Area turning a stress into a force [m²] (default: the rectangle's, disc's or triangle's
+    /// area; required for planes and meshes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub area: Option<f64>,
+    /// Direction in which the servo moves the wall towards the balls, d (a non-zero vector,
+    /// normalised) [-]: it holds the balls' push against it, F^c = −F·d, and keeps the wall's
+    /// velocity across d. Default: the wall's normal; required for a mesh (one servo for all its
+    /// facets: their forces and stiffnesses summed); not for a cylinder.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direction: Option<[f64; 3]>,
 }
 
 fn default_gain() -> f64 {

@@ -328,9 +328,14 @@ pub fn apply(
         if mine.is_empty() {
             bail!("`wall` id {} is not a wall of the model", w.id);
         }
+        // A mesh's facets share one servo.
+        let group = (mine.len() > 1).then(|| crate::convert::mesh_servo_group(w.id));
         for i in mine {
-            apply_wall(s, w, &mut sim.walls_mut()[i])?;
+            apply_wall(s, w, &mut sim.walls_mut()[i], group)?;
         }
+    }
+    if s.walls.iter().any(|w| w.servo.is_some()) {
+        soildem_engine::validate::validate_servo_groups(sim.walls())?;
     }
     let mut index = None;
     // This stage's own selections, as they were made (a `bond_group` may name one).
@@ -387,8 +392,14 @@ pub fn apply(
     Ok(())
 }
 
-/// A `[[stage.wall]]` entry `w` of stage `s` applied to one engine wall.
-fn apply_wall(s: &StageEntry, w: &StageWall, wall: &mut soildem_engine::Wall) -> Result<()> {
+/// A `[[stage.wall]]` entry `w` of stage `s` applied to one engine wall, `wall`; a new servo
+/// shares `group` (a mesh's).
+fn apply_wall(
+    s: &StageEntry,
+    w: &StageWall,
+    wall: &mut soildem_engine::Wall,
+    group: Option<u64>,
+) -> Result<()> {
     if let Some(v) = w.velocity {
         wall.velocity = DVec3::from(v);
     }
@@ -399,7 +410,10 @@ fn apply_wall(s: &StageEntry, w: &StageWall, wall: &mut soildem_engine::Wall) ->
         wall.servo = None;
     }
     if let Some(servo) = &w.servo {
-        wall.servo = Some(crate::convert::servo(servo));
+        wall.servo = Some(soildem_engine::Servo {
+            group,
+            ..crate::convert::servo(servo)
+        });
         soildem_engine::validate::validate_wall(wall)?;
     }
     if let Some(f) = w.applied_force {

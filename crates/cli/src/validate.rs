@@ -493,13 +493,6 @@ impl Scene {
                     if let Some(v) = w.offset.filter(|v| !finite_vec(*v)) {
                         bail!("{} = {v:?} (allowed: finite vector)", key("offset"));
                     }
-                    if w.servo.is_some() {
-                        bail!(
-                            "{} is not allowed for kind = \"mesh\" (a mesh moves as \
-                             prescribed, or by its forces with `mass`)",
-                            key("servo")
-                        );
-                    }
                     if w.free == Some(crate::scene_walls::Freedom::Normal) {
                         bail!(
                             "{} = \"normal\" is not allowed for kind = \"mesh\" (its facets' \
@@ -631,13 +624,6 @@ fn check_mass(key: &dyn Fn(&str) -> String, w: &WallEntry) -> Result<()> {
 /// Checks a servo entry; `key` names its keys (`wall 3: `servo.gain_factor``), `plane`: the wall
 /// is an infinite plane (a target stress then needs an area).
 pub fn check_servo(key: &dyn Fn(&str) -> String, s: &ServoEntry, kind: WallKind) -> Result<()> {
-    if kind == WallKind::Mesh {
-        bail!(
-            "{} is not allowed for kind = \"mesh\" (a mesh moves as prescribed, or by its \
-             forces with `mass`)",
-            key("servo")
-        );
-    }
     match (s.target_stress, s.target_force) {
         (Some(_), Some(_)) => bail!(
             "{}: give either `target_stress` or `target_force`, not both",
@@ -684,6 +670,29 @@ pub fn check_servo(key: &dyn Fn(&str) -> String, s: &ServoEntry, kind: WallKind)
             "{} is missing (required for a plane wall with a target stress)",
             key("servo.area")
         );
+    }
+    if s.target_stress.is_some() && s.area.is_none() && kind == WallKind::Mesh {
+        bail!(
+            "{} is missing (required for a mesh with a target stress: the area its facets \
+             press on is the user's to say)",
+            key("servo.area")
+        );
+    }
+    match (s.direction, kind) {
+        (None, WallKind::Mesh) => bail!(
+            "{} is missing (required for a mesh: its facets' normals differ, so the servo \
+             needs the direction in which it moves the mesh towards the balls)",
+            key("servo.direction")
+        ),
+        (Some(_), WallKind::Cylinder) => bail!(
+            "{} is not used on a cylinder (its servo moves its radius)",
+            key("servo.direction")
+        ),
+        (Some(d), _) if !finite_vec(d) || d.iter().all(|x| *x == 0.0) => bail!(
+            "{} = {d:?} (allowed: finite non-zero vector)",
+            key("servo.direction")
+        ),
+        _ => {}
     }
     if s.area.is_some() && kind == WallKind::Cylinder {
         bail!(

@@ -1,7 +1,8 @@
 //! Triangle and mesh walls in scenes: a ball pressed onto a floor read from a binary STL in
 //! millimetres (scaled and moved into place) rests at F/k_n on its seam, `walls.csv` gives the
 //! mesh one row, VTK draws its facets, `flip` turns it over, a single `triangle` holds a ball,
-//! and bad input is refused by name.
+//! a mesh lid under one servo holds its targets as a rectangle does, and bad input is refused by
+//! name.
 
 mod common;
 
@@ -148,7 +149,22 @@ fn bad_meshes_and_triangles_are_refused_by_name() {
         (
             "scale = 0.001",
             "scale = 0.001\nservo = { target_force = 1.0, max_velocity = 0.1 }",
-            "wall 4: `servo` is not allowed for kind = \"mesh\"",
+            "wall 4: `servo.direction` is missing (required for a mesh",
+        ),
+        (
+            "scale = 0.001",
+            "scale = 0.001\nservo = { target_stress = 1.0, max_velocity = 0.1, direction = [0.0, 0.0, 1.0] }",
+            "wall 4: `servo.area` is missing (required for a mesh with a target stress",
+        ),
+        (
+            "scale = 0.001",
+            "scale = 0.001\nservo = { target_force = 1.0, max_velocity = 0.1, direction = [0.0, 0.0, 0.0] }",
+            "wall 4: `servo.direction` = [0.0, 0.0, 0.0] (allowed: finite non-zero vector)",
+        ),
+        (
+            "scale = 0.001",
+            "scale = 0.001\nmass = 1.0\nservo = { target_force = 1.0, max_velocity = 0.1, direction = [0.0, 0.0, 1.0] }",
+            "wall 4: `servo`: a wall with `mass` is moved by its forces, not by a servo",
         ),
         (
             "kind = \"mesh\"\nfile = \"floor.stl\"\nscale = 0.001\noffset = [0.0, 0.0, 0.0]\n",
@@ -172,9 +188,93 @@ fn bad_meshes_and_triangles_are_refused_by_name() {
     );
     let err = refused(tmp.path(), &staged);
     assert!(
-        err.contains("stage `s`, wall 4: `servo` is not allowed for kind = \"mesh\""),
+        err.contains("stage `s`, wall 4: `servo.direction` is missing (required for a mesh"),
         "{err}"
     );
+}
+
+/// A held ball below one facet of the floor of [`floor_stl`] turned over into a lid (0.1 mm above
+/// it, facing down), under one servo along −z: 2 N from the start, 5 N from a stage's new servo.
+/// The lid moves row for row as the rectangle under the same servos (its facets' forces and
+/// stiffnesses summed are the one facet's), and holds each target.
+#[test]
+fn a_mesh_lid_under_one_servo_holds_its_targets_as_the_rectangle() {
+    let tmp = tempfile::tempdir().unwrap();
+    floor_stl(tmp.path());
+    let scene = |lid: &str, servo: &str| {
+        format!(
+            r#"
+[simulation]
+timestep = 2.0e-5
+local_damping = 0.0
+[contact]
+convention = "contact"
+kn = 1.0e4
+ks = 5.0e3
+friction = 0.3
+[[ball]]
+id = 1
+position = [0.07, 0.03, 0.0]
+radius = 0.01
+density = 2600.0
+fixed = true
+[[wall]]
+id = 4
+{lid}kn = 1.0e4
+ks = 5.0e3
+servo = {{ target_force = 2.0, max_velocity = 0.05{servo} }}
+[[stage]]
+name = "two"
+steps = 2000
+[[stage]]
+name = "five"
+steps = 2000
+[[stage.wall]]
+id = 4
+servo = {{ target_force = 5.0, max_velocity = 0.05{servo} }}
+[output]
+interval = 100
+"#
+        )
+    };
+    let rect = scene(
+        "kind = \"rectangle\"\ncenter = [0.05, 0.05, 0.0101]\nnormal = [0.0, 0.0, -1.0]\n\
+         axis_u = [1.0, 0.0, 0.0]\nhalf_u = 0.05\nhalf_v = 0.05\n",
+        "",
+    );
+    let mesh = scene(
+        "kind = \"mesh\"\nfile = \"floor.stl\"\nscale = 0.001\noffset = [0.0, 0.0, 0.0101]\n\
+         flip = true\n",
+        ", direction = [0.0, 0.0, -1.0]",
+    );
+    // Each row but its normal (nx, ny, nz: a mesh has no one normal, its row gives 0).
+    let rows = |out: std::path::PathBuf| -> Vec<String> {
+        read(&out.join("walls.csv"))
+            .lines()
+            .map(|l| {
+                let mut c: Vec<&str> = l.split(',').collect();
+                c.drain(12..15);
+                c.join(",")
+            })
+            .collect()
+    };
+    let (a, b) = (
+        rows(run_scene(tmp.path(), "rect.toml", &rect, "r")),
+        rows(run_scene(tmp.path(), "mesh.toml", &mesh, "m")),
+    );
+    assert_eq!(b.len(), 42, "a row an output step for the mesh");
+    assert!(a[0].contains(",mz,radius,"), "{}", a[0]);
+    assert_eq!(a, b);
+    let fz = |step: &str| -> f64 {
+        let row = b
+            .iter()
+            .find(|l| l.starts_with(&format!("{step},")))
+            .unwrap();
+        row.split(',').nth(5).unwrap().parse().unwrap()
+    };
+    // The balls push the lid up: fz = +F^c.
+    assert!((fz("2000") - 2.0).abs() < 1e-9, "{}", fz("2000"));
+    assert!((fz("4000") - 5.0).abs() < 1e-9, "{}", fz("4000"));
 }
 
 /// An ASCII floor whose two facets write their shared corners a little differently (1e-7 mm

@@ -138,7 +138,7 @@ impl Simulation {
         for w in &mut walls {
             crate::validate::validate_wall(w)?;
         }
-        crate::validate::validate_bodies(&walls)?;
+        crate::validate::validate_groups(&walls)?;
         let rmin = balls.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let skin = config
             .skin
@@ -194,7 +194,7 @@ impl Simulation {
         for w in &state.walls {
             crate::validate::validate_wall(&mut w.clone())?;
         }
-        crate::validate::validate_bodies(&state.walls)?;
+        crate::validate::validate_groups(&state.walls)?;
         let team = threads_for(state.config.threads)?;
         let blocks = Blocks::build(state.balls.len(), &state.contacts, &state.wall_contacts);
         let cross = vec![CrossForce::default(); blocks.cross_len()];
@@ -381,7 +381,16 @@ impl Simulation {
         let mut wall_move: f64 = 0.0;
         // A mesh's facets turn by one rotation, made once.
         let mut turn = None;
-        for (i, w) in s.walls.iter_mut().enumerate() {
+        // The end of the last servo group driven.
+        let mut servo_end = 0;
+        for i in 0..s.walls.len() {
+            if i >= servo_end {
+                if let Some(r) = crate::sim_walls::servo_group_at(&s.walls, i) {
+                    servo_end = r.end;
+                    crate::sim_walls::drive_servo_group(&mut s.walls[r], dt);
+                }
+            }
+            let w = &mut s.walls[i];
             w.advance_turning(dt, &mut turn);
             if let WallShape::Cylinder { radius, .. } = w.shape {
                 if radius <= 0.0 || radius.is_nan() {

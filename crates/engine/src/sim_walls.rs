@@ -46,22 +46,42 @@ impl WallsHave {
 /// The rigid body wall `i` begins: the range of walls that move with it (itself alone, or the
 /// consecutive walls of its [`crate::wall_body::WallBody::group`]); `None` without a mass.
 pub(crate) fn body_at(walls: &[Wall], i: usize) -> Option<Range<usize>> {
-    let group = walls[i].body.as_ref()?.group;
+    walls[i].body.as_ref()?;
+    Some(run_of(walls, i, |w| w.body.as_ref().and_then(|b| b.group)))
+}
+
+/// The walls from `i` on that share wall `i`'s `group` (consecutive; itself alone without one).
+fn run_of(walls: &[Wall], i: usize, group: impl Fn(&Wall) -> Option<u64>) -> Range<usize> {
     let mut end = i + 1;
-    if group.is_some() {
-        while end < walls.len() && walls[end].body.as_ref().is_some_and(|b| b.group == group) {
+    if let Some(g) = group(&walls[i]) {
+        while end < walls.len() && group(&walls[end]) == Some(g) {
             end += 1;
         }
     }
-    Some(i..end)
+    i..end
 }
 
-/// The rigid bodies of `walls`, in order: each the range of walls that move as one.
-pub(crate) fn bodies(walls: &[Wall]) -> impl Iterator<Item = Range<usize>> + '_ {
+/// The walls that share the servo of several walls ([`crate::walls::Servo::group`]) wall `i`
+/// begins; `None` when wall `i` has no such servo.
+pub(crate) fn servo_group_at(walls: &[Wall], i: usize) -> Option<Range<usize>> {
+    walls[i].servo?.group?;
+    Some(run_of(walls, i, |w| w.servo.and_then(|s| s.group)))
+}
+
+/// The servo groups of `walls`, in order.
+pub(crate) fn servo_groups(walls: &[Wall]) -> impl Iterator<Item = Range<usize>> + '_ {
+    runs(walls, servo_group_at)
+}
+
+/// The ranges `at` finds in `walls`, in order, each searched from the end of the last.
+fn runs(
+    walls: &[Wall],
+    at: fn(&[Wall], usize) -> Option<Range<usize>>,
+) -> impl Iterator<Item = Range<usize>> + '_ {
     let mut i = 0;
     std::iter::from_fn(move || {
         while i < walls.len() {
-            match body_at(walls, i) {
+            match at(walls, i) {
                 Some(r) => {
                     i = r.end;
                     return Some(r);
@@ -71,6 +91,25 @@ pub(crate) fn bodies(walls: &[Wall]) -> impl Iterator<Item = Range<usize>> + '_ 
         }
         None
     })
+}
+
+/// Step (1) for the walls of one servo group (`group`, validated: one servo with a direction d,
+/// one velocity): F^c = −(ΣF)·d and K^c = ΣK over them from last step's sums, in their order,
+/// and the servo's velocity given to each.
+pub(crate) fn drive_servo_group(group: &mut [Wall], dt: f64) {
+    let Some(servo) = group[0].servo else { return };
+    let d = servo.direction.unwrap_or_else(|| group[0].shape.normal());
+    let f_c = -summed(group, |w| w.force).dot(d);
+    let k_c = group.iter().fold(0.0, |k, w| k + w.contact_stiffness);
+    let v = servo.velocity(group[0].velocity, d, f_c, k_c, dt);
+    for w in group {
+        w.velocity = v;
+    }
+}
+
+/// The rigid bodies of `walls`, in order: each the range of walls that move as one.
+pub(crate) fn bodies(walls: &[Wall]) -> impl Iterator<Item = Range<usize>> + '_ {
+    runs(walls, body_at)
 }
 
 /// `part` of `items` summed in their order (one item: itself).

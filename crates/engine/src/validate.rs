@@ -154,6 +154,62 @@ pub fn validate_balls(b: &Balls, convention: &StiffnessConvention) -> Result<(),
     Ok(())
 }
 
+/// The walls that move as one: [`validate_bodies`] and [`validate_servo_groups`].
+pub fn validate_groups(walls: &[Wall]) -> Result<(), EngineError> {
+    validate_bodies(walls)?;
+    validate_servo_groups(walls)
+}
+
+/// The servos of several walls ([`crate::walls::Servo::group`]): each group's walls consecutive,
+/// with one servo and one motion. Run after [`validate_wall`] on each.
+pub fn validate_servo_groups(walls: &[Wall]) -> Result<(), EngineError> {
+    let mut done: Vec<u64> = Vec::new();
+    for r in crate::sim_walls::servo_groups(walls) {
+        let lead = &walls[r.start];
+        let Some(group) = lead.servo.and_then(|s| s.group) else {
+            continue;
+        };
+        let key = |w: &Wall, k: &str| format!("wall {}: {}", w.id, k);
+        if done.contains(&group) {
+            return Err(invalid(
+                &key(lead, "servo.group"),
+                group,
+                "the walls of one servo listed one after the other",
+            ));
+        }
+        done.push(group);
+        let allowed = |what: &str| {
+            format!(
+                "{what}, as at the first wall of its servo (group {group}): the walls of one \
+                 servo share it and their motion"
+            )
+        };
+        for w in &walls[r.start + 1..r.end] {
+            if w.servo != lead.servo {
+                return Err(invalid(
+                    &key(w, "servo"),
+                    format!("{:?}", w.servo),
+                    &allowed(&format!("{:?}", lead.servo)),
+                ));
+            }
+            for (k, v, l) in [
+                ("velocity", w.velocity, lead.velocity),
+                (
+                    "angular_velocity",
+                    w.angular_velocity,
+                    lead.angular_velocity,
+                ),
+                ("pivot", w.pivot, lead.pivot),
+            ] {
+                if v != l {
+                    return Err(invalid(&key(w, k), v, &allowed(&l.to_string())));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The walls with mass that make bodies of several walls ([`crate::wall_body::WallBody::group`]):
 /// each group's walls consecutive, with equal bodies and motions, and free in all directions or
 /// along an axis (their normals differ). Run after [`validate_wall`] on each.
@@ -406,8 +462,39 @@ pub fn validate_wall(w: &mut Wall) -> Result<(), EngineError> {
         if !t.is_finite() {
             return Err(invalid(&key("servo target"), t, "finite"));
         }
+        if let Some(d) = s.direction {
+            if !w.shape.is_flat() {
+                return Err(invalid(
+                    &key("servo.direction"),
+                    d,
+                    "none for a cylinder (its servo moves its radius)",
+                ));
+            }
+            if !(d.is_finite() && d != DVec3::ZERO) {
+                return Err(invalid(
+                    &key("servo.direction"),
+                    d,
+                    "a finite non-zero vector",
+                ));
+            }
+            s.direction = Some(d.normalize());
+        } else if s.group.is_some() {
+            return Err(invalid(
+                &key("servo.direction"),
+                "none",
+                "a direction for a servo of several walls (their normals differ)",
+            ));
+        }
+        let stress = matches!(s.target, ServoTarget::Stress(_));
+        if stress && s.group.is_some() && !(s.area.is_finite() && s.area > 0.0) {
+            return Err(invalid(
+                &key("servo.area"),
+                s.area,
+                "> 0 m2 (required for a servo of several walls with a target stress)",
+            ));
+        }
         // A cylinder's target stress acts on its side area, 2πR·2L as R changes.
-        if matches!(s.target, ServoTarget::Stress(_)) && w.shape.is_flat() {
+        if stress && w.shape.is_flat() {
             if s.area <= 0.0 {
                 if let Some(a) = w.shape.area() {
                     s.area = a;

@@ -348,7 +348,7 @@ fn tube_closest_point(
 /// What a servo holds.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub enum ServoTarget {
-    /// Target compressive force on the wall along its normal, F^t [N].
+    /// Target compressive force on the wall along its normal (or [`Servo::direction`]), F^t [N].
     Force(f64),
     /// Target compressive stress σ_req [Pa]; the force is σ·A with A = [`Servo::area`].
     Stress(f64),
@@ -356,8 +356,8 @@ pub enum ServoTarget {
 
 /// Servo controller for a wall, PFC5 form v = G(F^t − F^c) with G = α/(K^c Δt) (physics.md §4.2).
 ///
-/// The wall moves along its normal towards the balls when the measured compressive force F^c is below
-/// the target, away from them when above.
+/// The wall moves along its normal (or [`Servo::direction`]) towards the balls when the measured
+/// compressive force F^c is below the target, away from them when above.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub struct Servo {
     /// Target force or stress.
@@ -366,8 +366,20 @@ pub struct Servo {
     pub gain_factor: f64,
     /// Largest wall speed |v| [m/s].
     pub max_velocity: f64,
-    /// Area A used to turn a target stress into a force [m²]; defaults to the rectangle area.
+    /// Area A used to turn a target stress into a force [m²]; defaults to the rectangle area
+    /// (required for a plane and for a servo of several walls).
     pub area: f64,
+    /// The unit direction d in which the servo moves the wall towards the balls [-]; the force it
+    /// measures is the balls' push against it, F^c = −F·d. `None`: the wall's normal. Required for
+    /// a servo of several walls (their normals differ); a cylinder's servo, which moves its radius,
+    /// takes none.
+    #[serde(default)]
+    pub direction: Option<DVec3>,
+    /// One servo for the consecutive walls of this group (a mesh's facets): F^c = −(ΣF)·d and
+    /// K^c = ΣK over all of them, and all of them moved at one velocity by the step. `None`: this
+    /// wall's own servo.
+    #[serde(default)]
+    pub group: Option<u64>,
 }
 
 impl Servo {
@@ -383,6 +395,14 @@ impl Servo {
     /// `f_c` [N], the summed contact stiffness `k_c` [N/m] and the timestep `dt` [s].
     pub fn speed(&self, f_c: f64, k_c: f64, dt: f64) -> f64 {
         self.speed_to(self.target_force(), f_c, k_c, dt)
+    }
+
+    /// The new velocity [m/s] of a wall moving at `velocity` [m/s] under this servo along the
+    /// unit direction `d` [-] (its normal, or [`Servo::direction`]): the components across `d`
+    /// kept, along `d` [`Servo::speed`] of `f_c` [N], `k_c` [N/m] and `dt` [s].
+    pub fn velocity(&self, velocity: DVec3, d: DVec3, f_c: f64, k_c: f64, dt: f64) -> DVec3 {
+        let across = velocity - velocity.dot(d) * d;
+        across + self.speed(f_c, k_c, dt) * d
     }
 
     /// [`Servo::speed`] towards the target force `target` [N] (a cylinder's, whose area changes
@@ -422,8 +442,8 @@ pub struct Wall {
     /// ([`crate::law::rolling`]) [-].
     #[serde(default)]
     pub rolling_friction: f64,
-    /// Prescribed velocity of the pivot [m/s]; with a servo, only its components in the wall plane
-    /// are used.
+    /// Prescribed velocity of the pivot [m/s]; with a servo, only its components across the servo's
+    /// direction (in the wall plane by default) are used.
     pub velocity: DVec3,
     /// Prescribed angular velocity ω_w about the pivot [rad/s] (default 0: the wall only
     /// translates). A point p of the wall moves at `velocity` + ω_w × (p − `pivot`).
@@ -432,7 +452,7 @@ pub struct Wall {
     /// point (the plane's point, the rectangle's or cylinder's centre). Moved by hand during a
     /// run, it needs [`crate::Simulation::refresh`] (the rebuild test measures turns from it).
     pub pivot: DVec3,
-    /// Optional servo acting along the normal.
+    /// Optional servo acting along the normal (or [`Servo::direction`]).
     pub servo: Option<Servo>,
     /// A wall with mass: the balls' forces, gravity and its own load move it
     /// ([`crate::wall_body`]) instead of `velocity` (along its free directions) or a servo.
@@ -618,10 +638,15 @@ impl Wall {
             return;
         }
         if let Some(servo) = self.servo {
-            let n = self.shape.normal();
-            let tangential = self.velocity - self.velocity.dot(n) * n;
-            let speed = servo.speed(self.normal_force(), self.contact_stiffness, dt);
-            self.velocity = tangential + speed * n;
+            if servo.group.is_some() {
+                // A servo of several walls: set over all of them by the step.
+                return;
+            }
+            let (n, f_c) = match servo.direction {
+                None => (self.shape.normal(), self.normal_force()),
+                Some(d) => (d, -self.force.dot(d)),
+            };
+            self.velocity = servo.velocity(self.velocity, n, f_c, self.contact_stiffness, dt);
         }
     }
 }

@@ -156,6 +156,8 @@ fn a_cylinder_s_servo_holds_its_target_on_the_radius() {
             gain_factor: alpha,
             max_velocity: 1.0,
             area: 0.0,
+            direction: None,
+            group: None,
         });
         let mut balls = Balls::new();
         balls.push(1, DVec3::new(0.0, 0.07, 0.0), R, RHO);
@@ -204,6 +206,8 @@ fn a_cylinder_s_servo_holds_its_target_on_the_radius() {
         gain_factor: 0.4,
         max_velocity: 1.0,
         area: 0.0,
+        direction: None,
+        group: None,
     });
     let mut balls = Balls::new();
     balls.push(1, DVec3::new(0.0, 0.07, 0.0), R, RHO);
@@ -240,6 +244,8 @@ fn a_cylinder_s_radial_work_balances_the_energy() {
             gain_factor: 0.3,
             max_velocity: 0.5,
             area: 0.0,
+            direction: None,
+            group: None,
         });
         // A floor through the axis: the ball is pressed between it and the closing tube.
         let floor = common::plane(2, DVec3::ZERO, DVec3::Z, KN, 0.5 * KN, 0.3);
@@ -293,6 +299,8 @@ fn a_closing_tube_s_surface_motion_reaches_the_dashpot() {
         gain_factor: 0.5,
         max_velocity: v,
         area: 0.0,
+        direction: None,
+        group: None,
     });
     let mut balls = Balls::new();
     balls.push(1, DVec3::new(0.0, 0.07, 0.0), R, RHO);

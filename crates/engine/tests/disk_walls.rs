@@ -69,6 +69,8 @@ fn a_round_platen_s_servo_holds_a_stress_on_its_area() {
         gain_factor: 0.4,
         max_velocity: 1.0,
         area: 0.0,
+        direction: None,
+        group: None,
     });
     let mut balls = Balls::new();
     balls.push(1, DVec3::new(0.01, 0.0, 0.0), R, RHO);

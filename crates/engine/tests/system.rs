@@ -43,6 +43,8 @@ fn servo_converges_geometrically() {
             gain_factor: alpha,
             max_velocity: 10.0,
             area: 0.0,
+            direction: None,
+            group: None,
         });
         let cfg = config(kn, kn / 2.0, 0.5, dt);
         let mut sim = Simulation::new(cfg, balls.clone(), vec![top.clone()]).unwrap();
@@ -83,6 +85,8 @@ fn servo_stress_target_and_speed_limit() {
         gain_factor: alpha,
         max_velocity: 10.0,
         area: 0.0,
+        direction: None,
+        group: None,
     };
     let mut sim = Simulation::new(cfg.clone(), balls.clone(), vec![top(servo)]).unwrap();
     let a = sim.walls()[0].servo.as_ref().unwrap().area;

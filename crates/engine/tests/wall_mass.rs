@@ -201,6 +201,8 @@ fn bad_walls_with_mass_are_refused_by_name() {
                 gain_factor: 0.5,
                 max_velocity: 1.0,
                 area: 0.0,
+                direction: None,
+                group: None,
             });
         }
         let Err(err) = Simulation::new(config(KN, KN, 0.0, 1e-5), held_ball(), vec![w]) else {

@@ -342,6 +342,8 @@ pub fn run_shear_test_from(
         gain_factor: cfg.servo_gain,
         max_velocity: cfg.servo_max_velocity,
         area: l * l,
+        direction: None,
+        group: None,
     });
     let engine = EngineConfig {
         timestep: if cfg.density_scaling {

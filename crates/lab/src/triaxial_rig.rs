@@ -235,6 +235,8 @@ impl TriaxialRig {
                 gain_factor: s.gain_factor,
                 max_velocity: s.max_velocity,
                 area: a,
+                direction: None,
+                group: None,
             });
         }
     }
