@@ -514,6 +514,45 @@ fn tine_cuts_the_bonded_bed_and_the_bed_s_walls_take_its_draft() {
         .any(|c| c["step"].parse::<u64>().unwrap() >= pull));
 }
 
+/// The tine under one servo for its twelve facets: it holds 1 N on the bed's surface, then, towed,
+/// sinks as it cuts the bonds under it, the servo keeping the load on average below its target
+/// (at its speed limit while the bed gives way); its x follows the towing velocity; the energy
+/// balance closes.
+#[test]
+fn loaded_tine_holds_its_load_and_finds_its_depth_as_it_is_towed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("loaded_tine", tmp.path());
+    let run = run_json(&out);
+    let pull = stage_start(&run, "pull");
+    let walls = rows(&out.join("walls.csv"));
+    let tine: Vec<_> = walls.iter().filter(|r| r["wall"] == "7").collect();
+    // The last row of "press": the servo's target, held on the surface.
+    let pressed = tine.iter().rfind(|r| step(r) <= pull).unwrap();
+    assert!((num(pressed, "fz") - 1.0).abs() < 1e-3, "{pressed:?}");
+    let during: Vec<_> = tine.iter().filter(|r| step(r) > pull).collect();
+    let (a, b) = (during[0], during[during.len() - 1]);
+    let fz = during.iter().map(|r| num(r, "fz")).sum::<f64>() / during.len() as f64;
+    let draft = -during.iter().map(|r| num(r, "fx")).sum::<f64>() / during.len() as f64;
+    let sank = num(pressed, "z") - num(b, "z");
+    eprintln!(
+        "loaded tine: pressed to fz = {:.6} N at z = {:.5} m; over the pull mean fz {fz:.4} N, \
+         mean draft {draft:.4} N, sank {sank:.5} m",
+        num(pressed, "fz"),
+        num(pressed, "z")
+    );
+    assert!(fz > 0.5 && fz < 1.1, "{fz}");
+    assert!(sank > 5e-3, "{sank}");
+    assert!(draft > 0.0, "{draft}");
+    // x as towed (within one step's travel, as for the tine at a set depth).
+    let vt = 0.05 * (num(b, "time") - num(a, "time"));
+    assert!((num(b, "x") - num(a, "x") - vt).abs() < 0.05 * 2e-5);
+    let cracks = rows(&out.join("cracks.csv"));
+    assert!(cracks.iter().any(|c| step(c) > pull));
+    let e = rows(&out.join("energy.csv"));
+    let last = e.last().unwrap();
+    assert!(num(last, "residual").abs() < 2e-3 * num(last, "boundary_work"));
+}
+
 #[test]
 fn wheel_rests_on_its_weight_and_works_the_bed_as_it_is_driven() {
     let tmp = tempfile::tempdir().unwrap();
