@@ -17,6 +17,7 @@ use crate::blocks::{block_forces, Blocks, CrossForce, ForcePass, WallSum};
 use crate::contacts::{BallView, StepParams};
 use crate::law::bond::Crack;
 use crate::motion::{integrate_block, MotionBlock, MotionParams, MotionReport};
+use crate::sim_walls::WallSums;
 use crate::team::Team;
 use crate::walls::Wall;
 use glam::DVec3;
@@ -36,10 +37,10 @@ struct Contacted<'a> {
 
 /// Steps (3)–(5) for all balls, run by every member of `team`: the contact laws summed per block into `out.force`/`out.moment` (full
 /// sums on return), the law of motion writing the new state into `next`. Returns the cracks of the
-/// step in contact order, the motion report and each wall's force and stiffness sums (summed per
-/// block in contact order, then over the blocks in order).
+/// step in contact order and the motion report; each wall's force and stiffness sums (summed per
+/// block in contact order, then over the blocks in order) into `wall_sums`.
 #[allow(clippy::too_many_arguments)]
-pub fn step_pass(
+pub(crate) fn step_pass(
     team: &Team,
     out: ForcePass,
     blocks: &Blocks,
@@ -48,7 +49,8 @@ pub fn step_pass(
     p: &StepParams,
     motion: &MotionParams,
     costs: &mut Vec<f64>,
-) -> (Vec<Crack>, MotionReport, Vec<WallSum>) {
+    wall_sums: &mut WallSums,
+) -> (Vec<Crack>, MotionReport) {
     let nb = blocks.contact_start.len().saturating_sub(1);
     // Cut the arenas and the ball arrays into per-block pieces.
     let mut rest = out;
@@ -113,6 +115,7 @@ pub fn step_pass(
     let failed = AtomicBool::new(false);
     let moving: Vec<AtomicBool> = (0..nb).map(|_| AtomicBool::new(false)).collect();
 
+    let scratch = wall_sums.scratch(members, walls.len());
     let work = |member: usize| {
         // A thread that panics tells the others, which would otherwise wait for it forever.
         let _flag = PanicFlag(&failed);
@@ -122,8 +125,9 @@ pub fn step_pass(
             prefetch_boundary(blocks, balls, mine.end);
         }
         // (3) Contact laws, block by block; the walls' sums of each block in one buffer of the
-        // member's, taken out (and zeroed) wall by wall after the block.
-        let mut sums = vec![WallSum::default(); walls.len()];
+        // member's, taken out (and zeroed) wall by wall after the block, so zero between blocks
+        // and steps.
+        let mut sums = scratch[member].lock().unwrap_or_else(|e| e.into_inner());
         for k in mine.clone() {
             let start = timed.then(Instant::now);
             let mut job = take(&jobs[k]);
@@ -244,17 +248,18 @@ pub fn step_pass(
     }
     let mut cracks = Vec::new();
     let mut report = MotionReport::default();
-    let mut wall_sums = vec![WallSum::default(); walls.len()];
+    wall_sums.start(walls.len());
     for (c, r) in contacted.into_iter().zip(reports) {
         let c = c.into_inner().expect("every block contacted");
         cracks.extend(c.cracks);
         // Block by block in order, as a dense sum would be (the walls a block left alone add 0).
         for (w, b) in &c.walls {
-            wall_sums[*w as usize].add(b);
+            wall_sums.add(*w, b);
         }
         report = report.combine(r.into_inner().expect("every block moved"));
     }
-    (cracks, report, wall_sums)
+    wall_sums.finish();
+    (cracks, report)
 }
 
 /// Prefetches position, velocity and angular velocity of the balls of block `k` that contacts of

@@ -18,7 +18,7 @@ use crate::pass::step_pass;
 use crate::sim_rolling::{fit_rolling, release_wall_rolling};
 use crate::sim_walls::{accelerate_walls, take_sums, WallsHave};
 use crate::team::Team;
-use crate::walls::{Wall, WallShape};
+use crate::walls::Wall;
 use glam::DVec3;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
@@ -115,6 +115,9 @@ pub struct Simulation {
     /// Some wall had rolling friction on the last step (derived; true on a new model, so that
     /// the first step looks): the walls without it then drop their contacts' rolling springs.
     wall_rolling_seen: bool,
+    /// Which walls move, and the walls' sums of the last step (derived: a model of many walls
+    /// at rest, a mesh's facets, reads only the moving ones and those the balls touch).
+    walls_seen: crate::sim_walls::WallsSeen,
     team: Arc<Team>,
 }
 
@@ -207,6 +210,7 @@ impl Simulation {
             shared_allowed: true,
             wall_moments: false,
             wall_rolling_seen: true,
+            walls_seen: Default::default(),
             team,
         };
         sim.update_dashpots();
@@ -234,8 +238,10 @@ impl Simulation {
     pub fn walls(&self) -> &[Wall] {
         &self.state.walls
     }
-    /// Walls, mutable (velocities, servos, geometry).
+    /// Walls, mutable (velocities, servos, geometry). Change the walls through this (not
+    /// `state.walls`): the next step then looks at every wall again.
     pub fn walls_mut(&mut self) -> &mut [Wall] {
+        self.walls_seen.forget();
         &mut self.state.walls
     }
     /// Ball–ball contacts with their bonds ([`Bond::NONE`] where none was installed) and their
@@ -368,52 +374,10 @@ impl Simulation {
         }
     }
 
-    /// (1) Walls: servo velocities from last step's forces, then translation and turn (and a
-    /// cylinder's change of radius, which must leave it a radius). In the same pass (a mesh has
-    /// thousands of walls): what the walls have, for the step's choice of loops, and how far a
-    /// point of a wall may have moved since the last neighbour rebuild [m]: its reference
-    /// point's displacement, plus, for a turning wall, the angle turned times the reach
-    /// (|(R − I)r| ≤ θ|r| for a turn R by θ), and a cylinder's change of radius.
+    /// (1) Walls: servo velocities from last step's forces, then translation and turn
+    /// ([`crate::sim_walls::move_walls`]).
     fn move_walls(&mut self) -> Result<(WallsHave, f64), EngineError> {
-        let s = &mut self.state;
-        let dt = s.dt;
-        let mut any = WallsHave::default();
-        let mut wall_move: f64 = 0.0;
-        // A mesh's facets turn by one rotation, made once.
-        let mut turn = None;
-        // The end of the last servo group driven.
-        let mut servo_end = 0;
-        for i in 0..s.walls.len() {
-            if i >= servo_end {
-                if let Some(r) = crate::sim_walls::servo_group_at(&s.walls, i) {
-                    servo_end = r.end;
-                    crate::sim_walls::drive_servo_group(&mut s.walls[r], dt);
-                }
-            }
-            let w = &mut s.walls[i];
-            w.advance_turning(dt, &mut turn);
-            if let WallShape::Cylinder { radius, .. } = w.shape {
-                if radius <= 0.0 || radius.is_nan() {
-                    return Err(crate::error::invalid(
-                        &format!("wall {}: radius", w.id),
-                        radius,
-                        "> 0 m (its servo closed the cylinder: a target it cannot reach)",
-                    ));
-                }
-            }
-            any.add(w);
-            if let Some(r) = s.reference_walls.get(i) {
-                let mut d = (w.shape.origin() - *r).length();
-                if w.turned > 0.0 {
-                    d += w.turned * w.reach;
-                }
-                if w.radial_travel > 0.0 {
-                    d += w.radial_travel;
-                }
-                wall_move = wall_move.max(d);
-            }
-        }
-        Ok((any, wall_move))
+        crate::sim_walls::move_walls(&mut self.state, &mut self.walls_seen)
     }
 
     /// Whether the balls' largest displacement since the last rebuild, with the walls'
@@ -470,6 +434,7 @@ impl Simulation {
         s.reference_positions.clone_from(&s.balls.position);
         s.reference_walls = s.walls.iter().map(|w| w.shape.origin()).collect();
         crate::walls::set_reach(&mut s.walls, &s.balls, extra + s.skin);
+        self.walls_seen.rebuilt();
         s.max_displacement = 0.0;
         s.rebuilds += 1;
         self.blocks = Blocks::build(s.balls.len(), &s.contacts, &s.wall_contacts);
@@ -635,7 +600,7 @@ impl Simulation {
             force: &mut b.force,
             moment: &mut b.moment,
         };
-        let (cracks, report, wall_sums) = step_pass(
+        let (cracks, report) = step_pass(
             &self.team,
             out,
             &self.blocks,
@@ -644,6 +609,7 @@ impl Simulation {
             &params,
             &motion,
             &mut self.block_costs,
+            &mut self.walls_seen.sums,
         );
         if let Some(c) = cracks
             .iter()
@@ -675,13 +641,13 @@ impl Simulation {
             s.energy.body_work += report.body_work;
             s.energy.boundary_work += report.boundary_work;
         }
-        take_sums(s, &wall_sums, energy);
+        take_sums(s, &mut self.walls_seen, energy);
         if energy {
             self.check_energy_finite()?;
         }
         // (5) for the walls with mass, after their energy terms (taken at this step's velocity).
         if any.mass {
-            accelerate_walls(&mut self.state)?;
+            accelerate_walls(&mut self.state, &self.walls_seen)?;
         }
         Ok(())
     }
