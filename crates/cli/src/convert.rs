@@ -81,7 +81,9 @@ pub fn engine_config(scene: &Scene) -> EngineConfig {
             friction: c.friction,
         },
         bond,
-        rolling: c.rolling_friction.and_then(rolling_model),
+        rolling: c
+            .rolling_friction
+            .and_then(|mu| rolling_model(mu, scene.own_rolling())),
         detection_margin: scene.bond.as_ref().map(|b| b.gap).unwrap_or(0.0),
         skin: s.skin,
         density_scaling: s.density_scaling,
@@ -97,9 +99,10 @@ pub fn engine_config(scene: &Scene) -> EngineConfig {
     }
 }
 
-/// The rolling resistance of a `rolling_friction` μ_r: none for 0.
-pub fn rolling_model(friction: f64) -> Option<RollingModel> {
-    (friction > 0.0).then_some(RollingModel { friction })
+/// The rolling resistance of a `rolling_friction` μ_r: none for 0, unless some ball has its own
+/// (`own`: the balls without one then have none).
+pub fn rolling_model(friction: f64, own: bool) -> Option<RollingModel> {
+    (friction > 0.0 || own).then_some(RollingModel { friction })
 }
 
 fn push_ball(balls: &mut Balls, b: &BallEntry) {
@@ -108,6 +111,7 @@ fn push_ball(balls: &mut Balls, b: &BallEntry) {
     balls.angular_velocity[i] = v3(b.angular_velocity);
     balls.applied_force[i] = v3(b.applied_force);
     balls.friction[i] = b.friction.unwrap_or(f64::NAN);
+    balls.rolling_friction[i] = b.rolling_friction.unwrap_or(f64::NAN);
     balls.kn[i] = b.kn.unwrap_or(f64::NAN);
     balls.ks[i] = b.ks.unwrap_or(f64::NAN);
     balls.emod[i] = b.emod.unwrap_or(f64::NAN);

@@ -77,6 +77,11 @@ pub struct GroupEntry {
     /// (PFC4), a ball–wall contact under `ball_series` the smaller of the ball's and the wall's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction: Option<f64>,
+    /// Sets the balls' own rolling friction coefficient μ_r ≥ 0 [-] (default: left as it is; a
+    /// ball without one takes `contact.rolling_friction`, which must then be given). A ball–ball
+    /// contact takes the smaller of its balls'; a ball–wall contact the wall's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_friction: Option<f64>,
     /// Sets the balls' own normal stiffness k_n ≥ 0 [N/m] (PFC4's ball `kn`; only with
     /// `contact.convention = "ball_series"`; default: left as it is, a ball without one takes
     /// `contact.kn`). A contact puts its two balls' values, or the ball's and the wall's, in
@@ -210,6 +215,7 @@ impl GroupEntry {
         }
         let own = [self.friction, self.kn, self.ks, self.emod];
         check_own(&|k| self.key(k), own, convention)?;
+        check_rolling(&|k| self.key(k), self.rolling_friction)?;
         if self.delete {
             let settings = [
                 ("velocity", self.velocity.is_some()),
@@ -219,6 +225,7 @@ impl GroupEntry {
                 ("fix_rotation", self.fix_rotation.is_some()),
                 ("applied_force", self.applied_force.is_some()),
                 ("friction", self.friction.is_some()),
+                ("rolling_friction", self.rolling_friction.is_some()),
                 ("kn", self.kn.is_some()),
                 ("ks", self.ks.is_some()),
                 ("emod", self.emod.is_some()),
@@ -338,6 +345,16 @@ pub fn check_own(
     Ok(())
 }
 
+/// Checks a ball's own `rolling_friction` as a scene entry gives it (`key` names the entry's key).
+pub fn check_rolling(key: &dyn Fn(&str) -> String, mu: Option<f64>) -> Result<()> {
+    match mu {
+        Some(mu) if !(mu.is_finite() && mu >= 0.0) => {
+            bail!("{} = {mu:?} (allowed: >= 0)", key("rolling_friction"))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// The balls one group selected: its name and their ids, in the model's order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Members {
@@ -440,6 +457,9 @@ impl GroupEntry {
             }
             if let Some(mu) = self.friction {
                 balls.friction[i] = mu;
+            }
+            if let Some(mu) = self.rolling_friction {
+                balls.rolling_friction[i] = mu;
             }
             if let Some(k) = self.kn {
                 balls.kn[i] = k;

@@ -396,7 +396,8 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
     let dir = output_dir(opts, &scene);
     let fingerprint = format!("{:016x}", fnv1a(&scene_text));
 
-    let mut plan = (!scene.stages.is_empty()).then(|| Plan::new(&scene.stages));
+    let mut plan =
+        (!scene.stages.is_empty()).then(|| Plan::new(&scene.stages, scene.own_rolling()));
     let (mut sim, mut bonds_installed, packing_file, groups) = match &opts.resume {
         None => fresh(&scene, &opts.scene, threads).with_context(scene_ctx)?,
         Some(ck) => {

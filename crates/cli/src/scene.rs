@@ -355,6 +355,11 @@ pub struct BallEntry {
     /// contact takes the smaller of its balls' (PFC4).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction: Option<f64>,
+    /// The ball's own rolling friction coefficient μ_r ≥ 0 [-] (default: none,
+    /// `contact.rolling_friction`, which must then be given); a ball–ball contact takes the
+    /// smaller of its balls'.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_friction: Option<f64>,
     /// The ball's own normal stiffness k_n ≥ 0 [N/m] (only with `ball_series`; default: none,
     /// `contact.kn`), in series with the other ball's or the wall's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -483,6 +488,26 @@ impl Scene {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read scene file {}", path.display()))?;
         Self::parse(&text).with_context(|| format!("scene file {}", path.display()))
+    }
+
+    /// The first entry that gives a ball its own rolling friction: a `[[ball]]`'s id or a
+    /// group's name (of the scene or of a stage).
+    pub fn own_rolling_entry(&self) -> Option<String> {
+        if let Some(b) = self.balls.iter().find(|b| b.rolling_friction.is_some()) {
+            return Some(format!("ball {}", b.id));
+        }
+        let stage_groups = self.stages.iter().flat_map(|s| &s.groups);
+        self.groups
+            .iter()
+            .chain(stage_groups)
+            .find(|g| g.rolling_friction.is_some())
+            .map(|g| format!("group `{}`", g.name))
+    }
+
+    /// Whether some ball of the scene has its own rolling friction (then the model's rolling
+    /// resistance stays on at μ_r = 0, for them).
+    pub fn own_rolling(&self) -> bool {
+        self.own_rolling_entry().is_some()
     }
 
     /// Parses and validates scene text.

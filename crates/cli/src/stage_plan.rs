@@ -40,6 +40,9 @@ pub struct Unsettled {
 /// The stages of a run and how far it is through them.
 pub struct Plan {
     stages: Vec<StageEntry>,
+    /// Some ball of the scene has its own rolling friction (a stage's model μ_r of 0 then keeps
+    /// the rolling resistance, for them).
+    own_rolling: bool,
     /// Stages begun (the one in progress is `applied - 1`).
     applied: usize,
     /// Step and time [s] at which the stage in progress began.
@@ -51,10 +54,12 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The plan of `stages` (validated, not empty), none begun yet.
-    pub fn new(stages: &[StageEntry]) -> Self {
+    /// The plan of `stages` (validated, not empty), none begun yet; `own_rolling`: some ball of
+    /// the scene has its own rolling friction ([`crate::scene::Scene::own_rolling`]).
+    pub fn new(stages: &[StageEntry], own_rolling: bool) -> Self {
         Self {
             stages: stages.to_vec(),
+            own_rolling,
             applied: 0,
             start: (0, 0.0),
             started: Vec::new(),
@@ -105,7 +110,7 @@ impl Plan {
                 cfg.local_damping = a;
             }
             if let Some(mu) = s.rolling_friction {
-                cfg.rolling = crate::convert::rolling_model(mu);
+                cfg.rolling = crate::convert::rolling_model(mu, self.own_rolling);
             }
         }
     }
@@ -201,7 +206,7 @@ impl Plan {
                 }
             }
             let s = &self.stages[self.applied];
-            crate::stages::apply(s, sim, groups, bond)
+            crate::stages::apply(s, sim, groups, bond, self.own_rolling)
                 .with_context(|| format!("stage `{}` (from step {})", s.name, sim.step_count()))?;
             self.started.push(Started {
                 name: s.name.clone(),

@@ -308,6 +308,7 @@ pub fn apply(
     sim: &mut Simulation,
     groups: &[Members],
     bond: Option<&BondRules>,
+    own_rolling: bool,
 ) -> Result<()> {
     if let Some(g) = s.gravity {
         sim.state.config.gravity = DVec3::from(g);
@@ -316,7 +317,7 @@ pub fn apply(
         sim.state.config.local_damping = a;
     }
     if let Some(mu) = s.rolling_friction {
-        sim.state.config.rolling = crate::convert::rolling_model(mu);
+        sim.state.config.rolling = crate::convert::rolling_model(mu, own_rolling);
         // The rolling springs stiffen the balls' rotation: the timestep again.
         sim.refresh()?;
     }

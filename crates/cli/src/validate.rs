@@ -121,6 +121,12 @@ fn check_bond_section(b: &BondSection, key: &str) -> Result<()> {
 impl Scene {
     /// Checks values and key combinations and fills in the defaults that depend on other keys.
     pub fn validate(&mut self) -> Result<()> {
+        if let (None, Some(entry)) = (self.contact.rolling_friction, self.own_rolling_entry()) {
+            bail!(
+                "{entry}: `rolling_friction` needs `contact.rolling_friction` (the model's \
+                 rolling resistance, for the balls without their own; 0.0 for none)"
+            );
+        }
         let s = &mut self.simulation;
         match s.timestep {
             TimestepSpec::Fixed(dt) => {
@@ -262,6 +268,7 @@ impl Scene {
         if let Some(mu) = c.rolling_friction {
             check("contact.rolling_friction", mu, mu >= 0.0, ">= 0")?;
         }
+
         if let Some(e) = c.restitution {
             check("contact.restitution", e, e > 0.0 && e <= 1.0, "0 < e <= 1")?;
             forbid(
@@ -337,6 +344,7 @@ impl Scene {
                 }
             }
             crate::groups::check_own(&key, [b.friction, b.kn, b.ks, b.emod], convention)?;
+            crate::groups::check_rolling(&key, b.rolling_friction)?;
         }
         Ok(())
     }

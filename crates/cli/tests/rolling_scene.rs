@@ -117,3 +117,59 @@ fn bad_rolling_friction_is_refused_by_name() {
     let err = refused(tmp.path(), &PAIR.replace("[output]", wall));
     assert!(err.contains("wall 1: `rolling_friction` = NaN"), "{err}");
 }
+
+/// Ball 2 of [`PAIR`] with its own μ_r = 0.03 (as a `[[ball]]` key, or set by a group), the
+/// model's 0 at first: the pair takes the smaller of its balls' (ball 1 the model's), so no
+/// moment while the model's is 0; once the stage sets it to 0.1, the spring loads to the cap of
+/// ball 2's, 0.03 R̄ k_n δ = 1.5e-3 N·m, not the model's 5e-3. Without a model's μ_r, or with a
+/// bad own one, the scene is refused by name.
+#[test]
+fn a_ball_s_own_rolling_friction_caps_its_contacts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = PAIR.replace(
+        "friction = 0.0\n",
+        "friction = 0.0\nrolling_friction = 0.0\n",
+    );
+    let ball2 = "angular_velocity = [0.0, 0.0, 2.0]\nfixed = true\n";
+    assert!(base.contains(ball2));
+    let own = base.replace(ball2, &format!("{ball2}rolling_friction = 0.03\n"));
+    let grouped = base.replace(
+        "[[stage]]\nname = \"free\"",
+        "[[group]]\nname = \"two\"\nids = [2]\nrolling_friction = 0.03\n[[stage]]\nname = \"free\"",
+    );
+    let mut histories = Vec::new();
+    for (name, scene) in [("own", &own), ("grouped", &grouped)] {
+        let out = run_scene(tmp.path(), &format!("{name}.toml"), scene, name);
+        let history = read(&out.join("history.csv"));
+        let mz = |step: &str, id: &str| -> f64 {
+            let row = history
+                .lines()
+                .find(|l| l.starts_with(&format!("{step},")) && l.split(',').nth(2) == Some(id))
+                .unwrap();
+            row.split(',').nth(17).unwrap().parse().unwrap()
+        };
+        assert_eq!(mz("1000", "2"), 0.0, "{name}: the model's μ_r 0 for ball 1");
+        let (cap, end) = (0.03 * 0.005 * 1e5 * 1e-4, mz("61000", "2"));
+        eprintln!("{name}: M_r at the end {end:.6e} N·m, the own cap {cap:.6e}");
+        assert!((end + cap).abs() < 1e-12 * cap, "{name}: {end}");
+        histories.push(history);
+    }
+    assert_eq!(histories[0], histories[1]);
+    let err = refused(tmp.path(), &own.replace("rolling_friction = 0.0\n", ""));
+    assert!(
+        err.contains("ball 2: `rolling_friction` needs `contact.rolling_friction`"),
+        "{err}"
+    );
+    let err = refused(tmp.path(), &grouped.replace("rolling_friction = 0.0\n", ""));
+    assert!(
+        err.contains("group `two`: `rolling_friction` needs `contact.rolling_friction`"),
+        "{err}"
+    );
+    let err = refused(tmp.path(), &own.replace("= 0.03", "= -0.5"));
+    assert!(err.contains("ball 2: `rolling_friction` = -0.5"), "{err}");
+    let err = refused(tmp.path(), &grouped.replace("= 0.03", "= inf"));
+    assert!(
+        err.contains("group `two`: `rolling_friction` = inf"),
+        "{err}"
+    );
+}

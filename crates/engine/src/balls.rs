@@ -46,6 +46,12 @@ pub struct Balls {
     /// [`contact_friction`]); a ball–wall contact under `ball_series` the smaller of the ball's
     /// and the wall's.
     pub friction: Vec<f64>,
+    /// The ball's own rolling friction coefficient μ_r ≥ 0 [-] (as `friction`, for the rolling
+    /// resistance of [`crate::law::rolling`]); NaN: none, the model's μ_r stands for it. A
+    /// ball–ball contact takes the smaller of its two balls' (see [`contact_friction`]); read
+    /// only in a model with rolling resistance (`EngineConfig::rolling`). A ball–wall contact
+    /// takes the wall's.
+    pub rolling_friction: Vec<f64>,
     /// The ball's own normal stiffness k_n ≥ 0 [N/m] (PFC4's ball `kn`), read only under the
     /// `ball_series` convention: a contact puts its two balls' values (or the ball's and the
     /// wall's) in series. NaN: none, the model's `kn` stands for it.
@@ -112,6 +118,7 @@ impl Balls {
             &mut self.inertial_mass,
             &mut self.inertial_inertia,
             &mut self.friction,
+            &mut self.rolling_friction,
             &mut self.kn,
             &mut self.ks,
             &mut self.emod,
@@ -160,6 +167,7 @@ impl Balls {
         self.fixity.push(0);
         self.applied_force.push(DVec3::ZERO);
         self.friction.push(f64::NAN);
+        self.rolling_friction.push(f64::NAN);
         self.kn.push(f64::NAN);
         self.ks.push(f64::NAN);
         self.emod.push(f64::NAN);
@@ -192,6 +200,7 @@ impl Balls {
         filt(&mut self.fixity, keep);
         filt(&mut self.applied_force, keep);
         filt(&mut self.friction, keep);
+        filt(&mut self.rolling_friction, keep);
         filt(&mut self.kn, keep);
         filt(&mut self.ks, keep);
         filt(&mut self.emod, keep);

@@ -332,6 +332,9 @@ pub struct BallView<'a> {
     pub m: &'a [f64],
     /// Ball identifiers (for crack records).
     pub id: &'a [u64],
+    /// The balls' own rolling friction coefficients μ_r (NaN: the model's) [-], where some ball
+    /// has one in a model with rolling resistance; `None`: every contact takes the model's.
+    pub rolling_friction: Option<&'a [f64]>,
 }
 
 impl BallView<'_> {

@@ -477,12 +477,26 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool, const ROLL: bool>(
         };
         let m_rot = V3::select(m0.is_zero(), V3::splat(0.0), law.rot.rotate(m0));
         let r_eff = ra * rb / (ra + rb);
+        let mu_r = match balls.rolling_friction {
+            None => L::splat(model.friction),
+            Some(own) => {
+                // SAFETY: the indices are below the number of balls (checked by `offsets`), the
+                // length of `own`.
+                let (a, b) =
+                    unsafe { (L::gather(own.as_ptr(), &ia), L::gather(own.as_ptr(), &ib)) };
+                // Each ball's own (NaN: the model's), the smaller of the two (PFC4's rule, as
+                // `contact_friction`).
+                let m = L::splat(model.friction);
+                let (a, b) = (L::select(a.eq(a), a, m), L::select(b.eq(b), b, m));
+                L::select(b.lt(a), b, a)
+            }
+        };
         let u = rolling_lanes(
             m_rot,
             (state.wb - state.wa).scale(L::splat(p.dt)),
             n,
             ks * r_eff * r_eff,
-            L::splat(model.friction) * r_eff * law.lin.fn_,
+            mu_r * r_eff * law.lin.fn_,
             gap.lt(L::splat(0.0)),
             p.track_energy,
         );

@@ -555,6 +555,9 @@ impl Simulation {
             r: &b.radius,
             m: &b.inertial_mass,
             id: &b.id,
+            rolling_friction: (s.config.rolling.is_some()
+                && b.rolling_friction.iter().any(|mu| !mu.is_nan()))
+            .then_some(&b.rolling_friction),
         };
         let turning_walls = any.turning;
         let params = StepParams {
@@ -665,7 +668,7 @@ impl Simulation {
             + (b.radius.capacity() + b.mass.capacity() + b.inertia.capacity()) * 8
             + (b.inertial_mass.capacity() + b.inertial_inertia.capacity()) * 8
             + (b.friction.capacity() + b.kn.capacity() + b.ks.capacity()) * 8
-            + b.emod.capacity() * 8
+            + (b.emod.capacity() + b.rolling_friction.capacity()) * 8
             + b.fixity.capacity()
             + s.reference_positions.capacity() * v3;
         let contacts = s.contacts.capacity() * size_of::<BallContact>()

@@ -29,6 +29,7 @@ pub fn check_state(s: &State, started: bool) -> Result<(), String> {
         ("fixity", b.fixity.len()),
         ("applied_force", b.applied_force.len()),
         ("friction", b.friction.len()),
+        ("rolling_friction", b.rolling_friction.len()),
         ("kn", b.kn.len()),
         ("ks", b.ks.len()),
         ("emod", b.emod.len()),

@@ -106,13 +106,17 @@ pub fn validate_balls(b: &Balls, convention: &StiffnessConvention) -> Result<(),
                 "finite",
             ));
         }
-        let mu = b.friction[i];
-        if !(mu.is_nan() || (mu.is_finite() && mu >= 0.0)) {
-            return Err(bad(
-                "friction",
-                format!("{mu:e}"),
-                ">= 0 and finite (or none: the model's)",
-            ));
+        for (key, mu) in [
+            ("friction", b.friction[i]),
+            ("rolling_friction", b.rolling_friction[i]),
+        ] {
+            if !(mu.is_nan() || (mu.is_finite() && mu >= 0.0)) {
+                return Err(bad(
+                    key,
+                    format!("{mu:e}"),
+                    ">= 0 and finite (or none: the model's)",
+                ));
+            }
         }
         let e = b.emod[i];
         if !e.is_nan() {

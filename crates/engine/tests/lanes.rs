@@ -57,41 +57,62 @@ fn vector_lanes_and_one_lane_are_bit_identical() {
     assert_eq!(one.crack_count(), eight.crack_count());
 }
 
-/// The rolling springs (ball–ball and ball–wall) in lanes and one contact at a time.
+/// The rolling springs (ball–ball and ball–wall) in lanes and one contact at a time: with the
+/// model's μ_r alone, and with some balls' own (the smaller of a pair's taken, lane by lane).
 #[test]
 fn rolling_resistance_in_lanes_and_one_lane_is_bit_identical() {
     let _turn = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
-    let roll = |sim: &mut soildem_engine::Simulation| {
-        sim.state.config.rolling = Some(soildem_engine::RollingModel { friction: 0.2 });
-        for w in sim.walls_mut() {
-            w.rolling_friction = 0.3;
+    for own in [false, true] {
+        let roll = |sim: &mut soildem_engine::Simulation| {
+            sim.state.config.rolling = Some(soildem_engine::RollingModel { friction: 0.2 });
+            for w in sim.walls_mut() {
+                w.rolling_friction = 0.3;
+            }
+            if own {
+                let b = sim.balls_mut();
+                for i in 0..b.len() {
+                    b.rolling_friction[i] = match i % 5 {
+                        0 => 0.05,
+                        3 => 0.4,
+                        _ => f64::NAN,
+                    };
+                }
+            }
+        };
+        let springs = |sim: &soildem_engine::Simulation| {
+            let walls: Vec<_> = sim.wall_contacts().iter().map(|c| c.rolling).collect();
+            (sim.state.rolling.clone(), walls)
+        };
+        soildem_engine::blocks::set_vector_lanes(false);
+        let one = torn_pack_with(roll);
+        soildem_engine::blocks::set_vector_lanes(true);
+        let eight = torn_pack_with(roll);
+        assert!(one
+            .state
+            .rolling
+            .iter()
+            .any(|r| r.moment != soildem_engine::DVec3::ZERO));
+        assert!(one
+            .wall_contacts()
+            .iter()
+            .any(|c| c.rolling != soildem_engine::DVec3::ZERO));
+        assert_eq!(fingerprint(&one), fingerprint(&eight), "own {own}");
+        assert_eq!(springs(&one), springs(&eight), "own {own}");
+        for gathers in [true, false] {
+            soildem_engine::blocks::set_gathers(Some(gathers));
+            let other = torn_pack_with(roll);
+            soildem_engine::blocks::set_gathers(None);
+            assert_eq!(
+                fingerprint(&one),
+                fingerprint(&other),
+                "gathers {gathers}, own {own}"
+            );
+            assert_eq!(
+                springs(&one),
+                springs(&other),
+                "gathers {gathers}, own {own}"
+            );
         }
-    };
-    let springs = |sim: &soildem_engine::Simulation| {
-        let walls: Vec<_> = sim.wall_contacts().iter().map(|c| c.rolling).collect();
-        (sim.state.rolling.clone(), walls)
-    };
-    soildem_engine::blocks::set_vector_lanes(false);
-    let one = torn_pack_with(roll);
-    soildem_engine::blocks::set_vector_lanes(true);
-    let eight = torn_pack_with(roll);
-    assert!(one
-        .state
-        .rolling
-        .iter()
-        .any(|r| r.moment != soildem_engine::DVec3::ZERO));
-    assert!(one
-        .wall_contacts()
-        .iter()
-        .any(|c| c.rolling != soildem_engine::DVec3::ZERO));
-    assert_eq!(fingerprint(&one), fingerprint(&eight));
-    assert_eq!(springs(&one), springs(&eight));
-    for gathers in [true, false] {
-        soildem_engine::blocks::set_gathers(Some(gathers));
-        let other = torn_pack_with(roll);
-        soildem_engine::blocks::set_gathers(None);
-        assert_eq!(fingerprint(&one), fingerprint(&other), "gathers {gathers}");
-        assert_eq!(springs(&one), springs(&other), "gathers {gathers}");
     }
 }
 

@@ -144,6 +144,50 @@ fn the_rolling_moment_grows_to_its_cap_and_then_slips() {
     assert!(e.residual().abs() < 2e-3 * e.boundary_work, "{e:?}");
 }
 
+/// The same held pair with the balls' own μ_r (NaN: the model's 0.1): the moment stops at the
+/// cap of the smaller of the two, μ_r R̄ k_n δ, whichever ball has it; with none of their own,
+/// the model's. The moment then stays at the cap exactly.
+#[test]
+fn the_rolling_cap_takes_the_smaller_of_the_balls_own_coefficients() {
+    let (delta, w, dt) = (1e-4, 2.0, 1e-6);
+    let fixed = FIX_TRANSLATION | FIX_ROTATION;
+    let (kr, r_eff) = (KS * 0.25 * R * R, 0.5 * R);
+    let nan = f64::NAN;
+    for (own_a, own_b, expected) in [
+        (nan, nan, 0.1),
+        (0.05, nan, 0.05),
+        (nan, 0.3, 0.1),
+        (0.3, 0.02, 0.02),
+        (0.0, nan, 0.0),
+    ] {
+        let mut sim = pair(delta, DVec3::new(0.0, 0.0, w), fixed, 0.0, Some(0.1), dt);
+        let b = sim.balls_mut();
+        (b.rolling_friction[0], b.rolling_friction[1]) = (own_a, own_b);
+        let cap = expected * r_eff * KN * delta;
+        // Past the model's cap's time (the largest), so every case has reached its own.
+        let steps = (2.0 * 0.1 * r_eff * KN * delta / (kr * w) / dt) as u64;
+        sim.run(steps).unwrap();
+        let m = sim.state.rolling[0].moment;
+        eprintln!(
+            "own μ_r {own_a} and {own_b}: M_r {:.6e} N·m, cap {cap:.6e}",
+            m.z
+        );
+        assert!(
+            (m.z + cap).abs() <= 1e-12 * (0.1 * r_eff * KN * delta),
+            "{m} {cap}"
+        );
+    }
+    // A bad own coefficient is refused, naming the ball and the key.
+    let mut balls = Balls::new();
+    balls.push(7, DVec3::ZERO, R, RHO);
+    balls.rolling_friction[0] = -0.1;
+    let e = Simulation::new(config(KN, KS, 0.0, dt), balls, vec![])
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(e.contains("rolling_friction") && e.contains('7'), "{e}");
+}
+
 /// The floor z = 0 with rolling friction μ_r, and a ball on it at its static overlap.
 fn on_floor(mu_r: f64, g: DVec3, v0: f64) -> Simulation {
     let m = mass();
