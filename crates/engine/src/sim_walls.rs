@@ -354,7 +354,8 @@ impl WallSums {
         if self.sums.len() != walls {
             self.sums.clear();
             self.sums.resize(walls, WallSum::default());
-            (self.touched.clear(), self.before.clear());
+            self.touched.clear();
+            self.before.clear();
             self.all = true;
         }
         for &i in &self.touched {

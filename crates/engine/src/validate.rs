@@ -158,6 +158,20 @@ pub fn validate_balls(b: &Balls, convention: &StiffnessConvention) -> Result<(),
     Ok(())
 }
 
+/// Notes `group` in `done`, refusing it (as `key`) when met before: the walls of one `what` (a
+/// body, a servo) split by another wall.
+fn first_time(done: &mut Vec<u64>, group: u64, key: &str, what: &str) -> Result<(), EngineError> {
+    if done.contains(&group) {
+        return Err(invalid(
+            key,
+            group,
+            &format!("the walls of one {what} listed one after the other"),
+        ));
+    }
+    done.push(group);
+    Ok(())
+}
+
 /// The walls that move as one: [`validate_bodies`] and [`validate_servo_groups`].
 pub fn validate_groups(walls: &[Wall]) -> Result<(), EngineError> {
     validate_bodies(walls)?;
@@ -174,14 +188,7 @@ pub fn validate_servo_groups(walls: &[Wall]) -> Result<(), EngineError> {
             continue;
         };
         let key = |w: &Wall, k: &str| format!("wall {}: {}", w.id, k);
-        if done.contains(&group) {
-            return Err(invalid(
-                &key(lead, "servo.group"),
-                group,
-                "the walls of one servo listed one after the other",
-            ));
-        }
-        done.push(group);
+        first_time(&mut done, group, &key(lead, "servo.group"), "servo")?;
         let allowed = |what: &str| {
             format!(
                 "{what}, as at the first wall of its servo (group {group}): the walls of one \
@@ -224,14 +231,7 @@ pub fn validate_bodies(walls: &[Wall]) -> Result<(), EngineError> {
         let Some(body) = &lead.body else { continue };
         let Some(group) = body.group else { continue };
         let key = |w: &Wall, k: &str| format!("wall {}: {}", w.id, k);
-        if done.contains(&group) {
-            return Err(invalid(
-                &key(lead, "group"),
-                group,
-                "the walls of one body listed one after the other",
-            ));
-        }
-        done.push(group);
+        first_time(&mut done, group, &key(lead, "group"), "body")?;
         if body.freedom == Freedom::Normal {
             return Err(invalid(
                 &key(lead, "free"),

@@ -136,7 +136,7 @@ fn a_floor_of_many_facets_at_rest_matches_visiting_every_wall() {
         lazy.walls().len()
     );
     assert!((fz + weight).abs() < 1e-6 * weight, "{fz} {weight}");
-    assert!(touched >= 4 && touched <= 8, "{touched}");
+    assert!((4..=8).contains(&touched), "{touched}");
     for (a, b) in lazy.walls().iter().zip(eager.walls()) {
         assert_eq!(
             (a.force, a.moment, a.contact_count),
