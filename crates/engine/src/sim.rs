@@ -31,7 +31,8 @@ pub struct State {
     pub config: EngineConfig,
     /// Balls.
     pub balls: Balls,
-    /// Walls.
+    /// Walls (change them through `Simulation::walls_mut`, which tells the step to look at
+    /// every wall again: the step visits only the moving ones and those the balls touch).
     pub walls: Vec<Wall>,
     /// Ball–ball contacts, sorted by (end1, end2).
     pub contacts: Vec<BallContact>,
