@@ -31,9 +31,10 @@ pub struct State {
     pub config: EngineConfig,
     /// Balls.
     pub balls: Balls,
-    /// Walls (change them through `Simulation::walls_mut`, which tells the step to look at
-    /// every wall again: the step visits only the moving ones and those the balls touch).
-    pub walls: Vec<Wall>,
+    /// Walls: read through `Simulation::walls`, changed through `Simulation::walls_mut`, which
+    /// tells the step to look at every wall again (the step visits only the moving ones and
+    /// those the balls touch).
+    pub(crate) walls: Vec<Wall>,
     /// Ball–ball contacts, sorted by (end1, end2).
     pub contacts: Vec<BallContact>,
     /// Bond loads of each ball–ball contact (same length as `contacts`; the bond's state is in the
