@@ -160,18 +160,31 @@ pub(crate) fn take_sums(s: &mut State, seen: &mut WallsSeen, energy: bool) {
         return;
     }
     let mut visit = std::mem::take(&mut seen.visit);
-    visit.clear();
-    visit.extend_from_slice(&seen.moving);
-    visit.extend_from_slice(&seen.sums.touched);
-    visit.extend_from_slice(&seen.sums.before);
-    visit.sort_unstable();
-    visit.dedup();
+    merge_ascending(
+        &mut visit,
+        [&seen.moving, &seen.sums.touched, &seen.sums.before],
+    );
     // A body's walls all move: visited in order, from its first.
     let mut body_end = 0;
     for &i in &visit {
         take_sum(s, &seen.sums.sums, i as usize, energy, &mut body_end);
     }
     seen.visit = visit;
+}
+
+/// The lists `from` (each ascending, without repeats) merged into `out`: ascending, each index
+/// once, in one pass.
+fn merge_ascending(out: &mut Vec<u32>, from: [&[u32]; 3]) {
+    out.clear();
+    let mut at = [0usize; 3];
+    while let Some(x) = (0..3).filter_map(|l| from[l].get(at[l])).min().copied() {
+        out.push(x);
+        for l in 0..3 {
+            if from[l].get(at[l]) == Some(&x) {
+                at[l] += 1;
+            }
+        }
+    }
 }
 
 /// [`take_sums`] for wall `i`; `body_end`: the end of the last body counted (the walls are
