@@ -114,12 +114,13 @@ struct Chain {
 /// follow the balls' in the point list).
 fn force_chains(sim: &Simulation) -> String {
     let b = sim.balls();
+    let hertz = sim.state.config.contact.stiffness.is_hertz();
     let mut chains: Vec<Chain> = sim
         .contacts()
         .filter(|(c, _, _)| c.is_active())
         .map(|(c, _, k)| Chain {
             ends: [i64::from(c.a), i64::from(c.b)],
-            fn_: c.normal_force(k),
+            fn_: c.normal_force(k, hertz),
             fs: c.fs.length(),
             sliding: c.is_sliding(),
             wall: -1,

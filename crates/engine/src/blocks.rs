@@ -548,7 +548,11 @@ fn block_forces_body<L: Lanes>(
             if c.flags & ACTIVE != 0 {
                 let sum = &mut wall_sums[c.wall as usize];
                 sum.force += force;
-                sum.stiffness += c.kn;
+                sum.stiffness += if p.hertz {
+                    crate::law::hertz::tangent_normal(c.kn, -c.gap)
+                } else {
+                    c.kn
+                };
                 sum.count += 1;
                 if p.wall_moments || p.radial_sums {
                     let point = DVec3::new(wgroup.px[j], wgroup.py[j], wgroup.pz[j]);

@@ -177,6 +177,25 @@ impl EngineConfig {
                 check("contact.emod", emod, emod >= 0.0, ">= 0 Pa")?;
                 check("contact.kratio", kratio, kratio > 0.0, "> 0")?;
             }
+            StiffnessConvention::Hertz {
+                shear_modulus,
+                poisson,
+            } => {
+                let g = shear_modulus;
+                check(
+                    "contact.shear_modulus",
+                    g,
+                    g > 0.0 && g.is_finite(),
+                    "> 0 Pa",
+                )?;
+                let nu = poisson;
+                check(
+                    "contact.poisson",
+                    nu,
+                    (0.0..0.5).contains(&nu),
+                    "0 <= nu < 0.5",
+                )?;
+            }
         }
         let mu = self.contact.friction;
         check("contact.friction", mu, mu >= 0.0, ">= 0")?;

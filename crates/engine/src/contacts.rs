@@ -96,13 +96,16 @@ impl BallContact {
         }
     }
 
-    /// Linear normal force F_n = k_n U (compression +; 0 without overlap) [N] at the last gap, with
-    /// the contact's constants `k`: the force the linear law gave on the last step (physics.md §2.1).
-    pub fn normal_force(&self, k: &Coefficients) -> f64 {
-        if self.gap < 0.0 {
-            k.kn * -self.gap
-        } else {
+    /// Normal force F_n = k_n U (compression +; 0 without overlap) [N] at the last gap, with the
+    /// contact's constants `k`: the force the law gave on the last step (physics.md §2.1); with
+    /// `hertz` (the model's [`crate::law::linear::StiffnessConvention::is_hertz`]) h_n U^{3/2}.
+    pub fn normal_force(&self, k: &Coefficients, hertz: bool) -> f64 {
+        if self.gap >= 0.0 {
             0.0
+        } else if hertz {
+            crate::law::hertz::normal_force(k.kn, -self.gap)
+        } else {
+            k.kn * -self.gap
         }
     }
 
@@ -162,10 +165,17 @@ impl BallContact {
         self.flags & SLIP != 0
     }
 
-    /// Linear strain energy F_n²/(2k_n) + |F_s|²/(2k_s) [J], with the contact's constants `k`.
-    pub fn strain_energy(&self, k: &Coefficients) -> f64 {
-        spring_energy(self.normal_force(k), k.kn)
-            + spring_energy(self.fs.length_squared().sqrt(), k.ks)
+    /// Strain energy F_n²/(2k_n) + |F_s|²/(2k_s) [J], with the contact's constants `k`; with
+    /// `hertz`, (2/5)F_n U + |F_s|²/(2k_s) at the secant k_s = h_s √U ([`crate::law::hertz`]).
+    pub fn strain_energy(&self, k: &Coefficients, hertz: bool) -> f64 {
+        let fs = self.fs.length_squared().sqrt();
+        if hertz {
+            let u = (-self.gap).max(0.0);
+            crate::law::hertz::normal_energy(k.kn, u)
+                + spring_energy(fs, crate::law::hertz::stiffness_at(k.ks, u))
+        } else {
+            spring_energy(self.normal_force(k, false), k.kn) + spring_energy(fs, k.ks)
+        }
     }
 }
 
@@ -196,6 +206,16 @@ impl Coefficients {
             mu,
             cn: 0.0,
             cs: 0.0,
+        }
+    }
+
+    /// The shear stiffness k_s [N/m] at the gap `gap` [m]: the contact's own, or with `hertz`
+    /// the secant h_s √U ([`crate::law::hertz`]).
+    pub fn shear_stiffness(&self, gap: f64, hertz: bool) -> f64 {
+        if hertz {
+            crate::law::hertz::stiffness_at(self.ks, -gap)
+        } else {
+            self.ks
         }
     }
 
@@ -294,17 +314,34 @@ impl WallContact {
         self.flags & SLIP != 0
     }
 
-    /// Linear strain energy [J].
-    pub fn strain_energy(&self) -> f64 {
-        spring_energy(self.fn_, self.kn) + spring_energy(self.fs.length(), self.ks)
+    /// Strain energy F_n²/(2k_n) + |F_s|²/(2k_s) [J]; with `hertz` (the model's
+    /// [`crate::law::linear::StiffnessConvention::is_hertz`]), (2/5)F_n U + |F_s|²/(2k_s) at the
+    /// secant k_s = h_s √U ([`crate::law::hertz`]).
+    pub fn strain_energy(&self, hertz: bool) -> f64 {
+        if hertz {
+            let u = (-self.gap).max(0.0);
+            0.4 * self.fn_ * u + spring_energy(self.fs.length(), self.shear_stiffness(hertz))
+        } else {
+            spring_energy(self.fn_, self.kn) + spring_energy(self.fs.length(), self.ks)
+        }
+    }
+
+    /// The shear stiffness k_s [N/m] at the last gap: the contact's own, or with `hertz` the
+    /// secant h_s √U.
+    pub fn shear_stiffness(&self, hertz: bool) -> f64 {
+        if hertz {
+            crate::law::hertz::stiffness_at(self.ks, -self.gap)
+        } else {
+            self.ks
+        }
     }
 
     /// Strain energy of the rolling spring ½|M_r|²/k_r, k_r = k_s R² with the ball's radius
-    /// `radius` [m] [J].
-    pub fn rolling_energy(&self, radius: f64) -> f64 {
+    /// `radius` [m] and k_s at the last gap ([`WallContact::shear_stiffness`]) [J].
+    pub fn rolling_energy(&self, radius: f64, hertz: bool) -> f64 {
         crate::law::rolling::rolling_strain_energy(
             self.rolling,
-            crate::law::rolling::rolling_stiffness(self.ks, radius),
+            crate::law::rolling::rolling_stiffness(self.shear_stiffness(hertz), radius),
         )
     }
 }
@@ -464,6 +501,9 @@ pub struct StepParams<'a> {
     pub rolling: Option<RollingModel>,
     /// Some wall has rolling friction (the wall laws then load their contacts' rolling springs).
     pub wall_rolling: bool,
+    /// The contacts follow the Hertz–Mindlin law ([`crate::law::hertz`]): their constants are
+    /// the coefficients h_n, h_s of √U, turned into stiffnesses at each step's overlap.
+    pub hertz: bool,
     /// Prefetch the contact records ahead of the one-contact approach test (the four-lane path's):
     /// only for arenas far larger than a processor's caches (see [`PREFETCH_ARENA`]). The
     /// eight-lane test always prefetches.

@@ -95,15 +95,17 @@ impl Simulation {
         let mut e: Vec<f64> = (0..b.len())
             .map(|i| if keep[i] { 0.0 } else { b.kinetic_energy(i) })
             .collect();
+        let hertz = s.config.contact.stiffness.is_hertz();
         let arenas = s.contacts.iter().zip(&s.bonds).zip(&s.coefficients);
         for (k, ((c, bond), q)) in arenas.enumerate() {
             let (ia, ib) = (c.a as usize, c.b as usize);
             let Some(i) = [ia, ib].into_iter().find(|&i| !keep[i]) else {
                 continue;
             };
-            e[i] += c.strain_energy(q);
+            e[i] += c.strain_energy(q, hertz);
             if let Some(spring) = s.rolling.get(k) {
-                let kr = rolling_stiffness(q.ks, effective_radius(b.radius[ia], b.radius[ib]));
+                let ks = q.shear_stiffness(c.gap, hertz);
+                let kr = rolling_stiffness(ks, effective_radius(b.radius[ia], b.radius[ib]));
                 e[i] += rolling_strain_energy(spring.moment, kr);
             }
             if let (true, Some(m)) = (c.flags & HAS_BOND != 0, s.bond_model_of(c)) {
@@ -111,7 +113,8 @@ impl Simulation {
             }
         }
         for c in s.wall_contacts.iter().filter(|c| !keep[c.ball as usize]) {
-            e[c.ball as usize] += c.strain_energy() + c.rolling_energy(b.radius[c.ball as usize]);
+            e[c.ball as usize] +=
+                c.strain_energy(hertz) + c.rolling_energy(b.radius[c.ball as usize], hertz);
         }
         e
     }

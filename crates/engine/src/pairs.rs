@@ -357,6 +357,12 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool, const ROLL: bool>(
         }
     };
     let (n, gap, ra, rb) = (V3::new(col(0), col(1), col(2)), col(3), col(4), col(5));
+    // Hertz–Mindlin: the secant stiffnesses at this step's overlap (law::hertz).
+    let (kn, ks, cn, cs) = if p.hertz {
+        crate::law::hertz::secant(kn, ks, cn, cs, -gap)
+    } else {
+        (kn, ks, cn, cs)
+    };
     // SAFETY: the offsets address records of the contact arena and the ball arrays (checked by
     // `offsets`); the field offsets name f64 fields of `BallContact` (asserted at compile time),
     // and `DVec3` is three f64 in a row.

@@ -581,6 +581,7 @@ impl Simulation {
             triangles: any.triangles,
             rolling: s.config.rolling,
             wall_rolling,
+            hertz: s.config.contact.stiffness.is_hertz(),
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
         };
         let motion = MotionParams {

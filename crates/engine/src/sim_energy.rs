@@ -30,16 +30,25 @@ impl Simulation {
         self.state.energy.initial = self.energy().mechanical();
     }
 
-    /// Strain energy ½k_nU² of the overlaps present before the first step [J].
+    /// Strain energy ½k_nU² (Hertz: (2/5)h_n U^{5/2}) of the overlaps present before the first
+    /// step [J].
     pub(crate) fn overlap_energy(&self) -> f64 {
         let s = &self.state;
         let b = &s.balls;
+        let hertz = s.config.contact.stiffness.is_hertz();
+        let spring = |kn: f64, u: f64| {
+            if hertz {
+                crate::law::hertz::normal_energy(kn, u)
+            } else {
+                0.5 * kn * u * u
+            }
+        };
         let mut e = 0.0;
         for (c, q) in s.contacts.iter().zip(&s.coefficients) {
             let (ia, ib) = (c.a as usize, c.b as usize);
             let u = b.radius[ia] + b.radius[ib] - b.position[ia].distance(b.position[ib]);
             if u > 0.0 {
-                e += 0.5 * q.kn * u * u;
+                e += spring(q.kn, u);
             }
         }
         for (k, c) in s.wall_contacts.iter().enumerate() {
@@ -51,7 +60,7 @@ impl Simulation {
             if let Some((cp, _)) = s.walls[c.wall as usize].shape.closest_point(x) {
                 let u = b.radius[i] - cp.distance(b.position[i]);
                 if u > 0.0 {
-                    e += 0.5 * c.kn * u * u;
+                    e += spring(c.kn, u);
                 }
             }
         }
@@ -66,10 +75,11 @@ impl Simulation {
 
     fn strain_energies(&self) -> (f64, f64) {
         let s = &self.state;
+        let hertz = s.config.contact.stiffness.is_hertz();
         let mut ec = 0.0;
         let mut eb = 0.0;
         for ((c, b), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
-            ec += c.strain_energy(q);
+            ec += c.strain_energy(q, hertz);
             if let (true, Some(m)) = (c.flags & HAS_BOND != 0, s.bond_model_of(c)) {
                 eb += c
                     .bond(b, &s.bond_params(), &s.balls.radius)
@@ -77,7 +87,7 @@ impl Simulation {
             }
         }
         for c in &s.wall_contacts {
-            ec += c.strain_energy();
+            ec += c.strain_energy(hertz);
         }
         (ec, eb)
     }
@@ -130,13 +140,15 @@ impl Simulation {
     pub fn rolling_energy(&self) -> f64 {
         let s = &self.state;
         let r = &s.balls.radius;
+        let hertz = s.config.contact.stiffness.is_hertz();
         let mut e = 0.0;
         for ((c, q), spring) in s.contacts.iter().zip(&s.coefficients).zip(&s.rolling) {
             let r_eff = effective_radius(r[c.a as usize], r[c.b as usize]);
-            e += rolling_strain_energy(spring.moment, rolling_stiffness(q.ks, r_eff));
+            let ks = q.shear_stiffness(c.gap, hertz);
+            e += rolling_strain_energy(spring.moment, rolling_stiffness(ks, r_eff));
         }
         for c in &s.wall_contacts {
-            e += c.rolling_energy(r[c.ball as usize]);
+            e += c.rolling_energy(r[c.ball as usize], hertz);
         }
         e
     }
@@ -186,8 +198,9 @@ impl Simulation {
             }
         }
         let mut contact = 0.0;
+        let hertz = self.state.config.contact.stiffness.is_hertz();
         for (c, _, k) in self.contacts() {
-            contact += c.normal_force(k).abs();
+            contact += c.normal_force(k, hertz).abs();
         }
         for c in self.wall_contacts() {
             contact += c.fn_.abs();

@@ -17,9 +17,11 @@ pub(crate) fn fit_rolling(s: &mut State) {
         }
     } else if !s.rolling.is_empty() {
         let r = &s.balls.radius;
+        let hertz = s.config.contact.stiffness.is_hertz();
         let springs = s.contacts.iter().zip(&s.coefficients).zip(&s.rolling);
         for ((c, q), spring) in springs {
-            let kr = rolling_stiffness(q.ks, effective_radius(r[c.a as usize], r[c.b as usize]));
+            let ks = q.shear_stiffness(c.gap, hertz);
+            let kr = rolling_stiffness(ks, effective_radius(r[c.a as usize], r[c.b as usize]));
             s.retired_rolling += spring.slip_energy + rolling_strain_energy(spring.moment, kr);
         }
         s.rolling = Vec::new();
@@ -33,9 +35,10 @@ pub(crate) fn release_wall_rolling(s: &mut State) {
         return;
     }
     let r = &s.balls.radius;
+    let hertz = s.config.contact.stiffness.is_hertz();
     for c in &mut s.wall_contacts {
         if c.rolling != DVec3::ZERO && s.walls[c.wall as usize].rolling_friction <= 0.0 {
-            c.rolling_slip += c.rolling_energy(r[c.ball as usize]);
+            c.rolling_slip += c.rolling_energy(r[c.ball as usize], hertz);
             c.rolling = DVec3::ZERO;
         }
     }

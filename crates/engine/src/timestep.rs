@@ -2,8 +2,38 @@
 
 use crate::balls::FIX_TRANSLATION;
 use crate::contacts::ACTIVE;
+use crate::law::hertz;
 use crate::law::rolling::{effective_radius, rolling_stiffness};
 use crate::sim::State;
+
+/// The stiffnesses (k_n, k_s) [N/m] the timestep takes for a contact of constants `kn`, `ks` at
+/// the gap `gap` [m], and the factor of its dashpot coefficients: the constants themselves and 1,
+/// or with `hertz` the tangent stiffnesses (3/2)h_n √U, h_s √U and U^{1/4} at the larger of the
+/// overlap U and [`hertz::REFERENCE_OVERLAP`] of the contact's R̃ `r_tilde` [m].
+fn judged(kn: f64, ks: f64, r_tilde: f64, gap: f64, hertz: bool) -> (f64, f64, f64) {
+    if hertz {
+        let u = (-gap).max(hertz::REFERENCE_OVERLAP * r_tilde);
+        (
+            hertz::tangent_normal(kn, u),
+            hertz::stiffness_at(ks, u),
+            u.sqrt().sqrt(),
+        )
+    } else {
+        (kn, ks, 1.0)
+    }
+}
+
+/// The stiffnesses (k_n, k_s) [N/m] on which a dashpot of a contact of constants `kn`, `ks` at
+/// the gap `gap` [m] is judged: the constants, or with `hertz` the secant h_n √U, h_s √U at the
+/// overlap of [`judged`].
+fn secant_of(kn: f64, ks: f64, r_tilde: f64, gap: f64, hertz: bool) -> (f64, f64) {
+    if hertz {
+        let u = (-gap).max(hertz::REFERENCE_OVERLAP * r_tilde);
+        (hertz::stiffness_at(kn, u), hertz::stiffness_at(ks, u))
+    } else {
+        (kn, ks)
+    }
+}
 
 /// Translational and rotational effective stiffnesses K_tran, K_rot of every ball, such that
 /// √(m/K_tran) and √(I/K_rot) are its critical timesteps (physics.md §1.4, recommended rule; K_rot
@@ -28,13 +58,18 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
     let mut cr = ct.clone();
     let bonds = s.bond_params();
     let rolling = s.config.rolling.is_some();
+    let is_hertz = s.config.contact.stiffness.is_hertz();
+    let radius = &s.balls.radius;
     for ((c, b), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
         let bonded = c.is_bonded();
         // Overlapping pairs count even before their first force update.
         if c.flags & ACTIVE == 0 && c.gap > 0.0 && !bonded {
             continue;
         }
-        let (mut t, mut ks_tot, mut rot) = (q.kn + q.ks, q.ks, 0.0);
+        let (ra, rb) = (radius[c.a as usize], radius[c.b as usize]);
+        let r_tilde = hertz::effective_radius(ra, rb);
+        let (kn, ks, damp) = judged(q.kn, q.ks, r_tilde, c.gap, is_hertz);
+        let (mut t, mut ks_tot, mut rot) = (kn + ks, ks, 0.0);
         if let (true, Some(m)) = (bonded, bonds.of(c)) {
             let b = c.bond(b, &bonds, &s.balls.radius);
             let a = b.area();
@@ -43,17 +78,17 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
             ks_tot += m.ks * a;
             rot += m.kn * i + m.ks * 2.0 * i;
         }
-        let (ra, rb) = (s.balls.radius[c.a as usize], s.balls.radius[c.b as usize]);
         // The rolling spring k_s R̄² (while the pair overlaps).
         if rolling && (c.flags & ACTIVE != 0 || c.gap <= 0.0) {
-            rot += rolling_stiffness(q.ks, effective_radius(ra, rb));
+            rot += rolling_stiffness(ks, effective_radius(ra, rb));
         }
+        let (cn, cs) = (q.cn * damp, q.cs * damp);
         for (idx, r) in [(c.a as usize, ra), (c.b as usize, rb)] {
             kt[idx] += t;
             kr[idx] += rot + ks_tot * r * r;
             if dashpot.is_some() {
-                ct[idx] += q.cn + q.cs;
-                cr[idx] += q.cs * r * r;
+                ct[idx] += cn + cs;
+                cr[idx] += cs * r * r;
             }
         }
     }
@@ -61,14 +96,17 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
         if c.flags & ACTIVE != 0 || c.gap <= 0.0 {
             let i = c.ball as usize;
             let r = s.balls.radius[i];
-            kt[i] += c.kn + c.ks;
-            kr[i] += c.ks * r * r;
+            let (kn, ks, _) = judged(c.kn, c.ks, r, c.gap, is_hertz);
+            kt[i] += kn + ks;
+            kr[i] += ks * r * r;
             if s.walls[c.wall as usize].rolling_friction > 0.0 {
-                kr[i] += rolling_stiffness(c.ks, r);
+                kr[i] += rolling_stiffness(ks, r);
             }
             if let Some(dp) = &dashpot {
-                // On the ball's mass (against a wall with mass the contact's is less).
-                let (cn, cs) = dp.coefficients(mass[i], c.kn, c.ks);
+                // On the ball's mass (against a wall with mass the contact's is less), on the
+                // secant stiffnesses of a Hertz contact.
+                let (kn, ks) = secant_of(c.kn, c.ks, r, c.gap, is_hertz);
+                let (cn, cs) = dp.coefficients(mass[i], kn, ks);
                 ct[i] += cn + cs;
                 cr[i] += cs * r * r;
             }
@@ -80,6 +118,7 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
         let k = s.walls.iter().map(|w| {
             let ball = s.balls.stiffness(i);
             let (kn, ks) = model.ball_wall(ball, w.kn, w.ks, w.modulus_stiffness);
+            let (kn, ks, _) = judged(kn, ks, ball.radius, f64::INFINITY, is_hertz);
             kn + ks
         });
         k.fold(0.0, f64::max)
@@ -90,6 +129,7 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
             let r = s.balls.radius[i];
             let ball = s.balls.stiffness(i);
             let (kn, ks) = model.ball_ball(ball, ball);
+            let (kn, ks, _) = judged(kn, ks, r, f64::INFINITY, is_hertz);
             let k = (kn + ks).max(wall_k(i));
             kt[i] = k;
             kr[i] = k * r * r;
@@ -181,6 +221,7 @@ pub fn critical(s: &State) -> (f64, Option<usize>) {
 pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
     let mut best = (f64::INFINITY, None);
     let model = &s.config.contact.stiffness;
+    let is_hertz = model.is_hertz();
     let dashpot = s.config.dashpot;
     let ratio = dashpot.map_or(0.0, |d| d.normal_ratio.max(d.shear_ratio));
     for r in crate::sim_walls::bodies(&s.walls) {
@@ -195,11 +236,14 @@ pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
             .filter(|c| r.contains(&(c.wall as usize)) && (c.flags & ACTIVE != 0 || c.gap <= 0.0));
         for wc in touching {
             let b = wc.ball as usize;
-            let (mut ck, mut cc) = (wc.kn + wc.ks, 0.0);
+            let rb = s.balls.radius[b];
+            let (kn, ks, _) = judged(wc.kn, wc.ks, rb, wc.gap, is_hertz);
+            let (mut ck, mut cc) = (kn + ks, 0.0);
             if let Some(dp) = &dashpot {
                 let mb = s.balls.inertial_mass[b];
                 let mc = mb * body.mass / (mb + body.mass);
-                let (cn, cs) = dp.coefficients(mc, wc.kn, wc.ks);
+                let (kn, ks) = secant_of(wc.kn, wc.ks, rb, wc.gap, is_hertz);
+                let (cn, cs) = dp.coefficients(mc, kn, ks);
                 cc = cn + cs;
             }
             (k, c) = (k + ck, c + cc);
@@ -221,7 +265,9 @@ pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
                 seen = Some(set);
                 k = (0..s.balls.len())
                     .map(|i| {
-                        let (kn, ks) = model.ball_wall(s.balls.stiffness(i), set.0, set.1, set.2);
+                        let ball = s.balls.stiffness(i);
+                        let (kn, ks) = model.ball_wall(ball, set.0, set.1, set.2);
+                        let (kn, ks, _) = judged(kn, ks, ball.radius, f64::INFINITY, is_hertz);
                         kn + ks
                     })
                     .fold(k, f64::max);

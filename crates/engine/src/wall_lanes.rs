@@ -156,6 +156,13 @@ pub fn wall_lanes<L: Lanes, const ROLL: bool, const MASSIVE: bool>(
             m: L::gather(balls.m.as_ptr(), &ib),
         }
     };
+    if p.hertz {
+        // Hertz–Mindlin: the secant stiffnesses at this step's overlap (law::hertz); the
+        // dashpot takes its coefficients on them.
+        let zero = L::splat(0.0);
+        (state.kn, state.ks, _, _) =
+            crate::law::hertz::secant(state.kn, state.ks, zero, zero, -state.gap);
+    }
     if p.turning_walls {
         // SAFETY: as above; the offsets name f64 fields of `Wall` (asserted at compile time).
         let (ww, pivot) = unsafe {

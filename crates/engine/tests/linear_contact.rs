@@ -414,7 +414,7 @@ fn a_contact_takes_the_smaller_of_its_balls_friction() {
     // (|F_s|, μ, F_n): the normal force of the last step, a little under 0.1 N as B moves off.
     let shear = |sim: &Simulation| {
         let (c, _, k) = sim.contacts().next().expect("one contact");
-        (c.fs.length(), k.mu, c.normal_force(k))
+        (c.fs.length(), k.mu, c.normal_force(k, false))
     };
     // k_s v Δt = 5e-6 N a step: the limit 0.02 N is reached after 4,000 steps.
     sim.run(6000).unwrap();

@@ -21,8 +21,9 @@ pub fn sphere_records(
     let b = sim.balls();
     let counts = sim.contact_counts();
     let (mut points, mut slipping) = (Vec::new(), Vec::new());
+    let hertz = sim.state.config.contact.stiffness.is_hertz();
     for (c, bond, k) in sim.contacts() {
-        let fn_ = c.normal_force(k);
+        let fn_ = c.normal_force(k, hertz);
         if !(c.is_active() && fn_ > 0.0) {
             continue;
         }

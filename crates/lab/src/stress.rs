@@ -41,10 +41,11 @@ pub struct BallForce {
 pub fn ball_forces(sim: &Simulation) -> Vec<BallForce> {
     let b = sim.balls();
     let mut out = Vec::new();
+    let hertz = sim.state.config.contact.stiffness.is_hertz();
     for (c, bond, k) in sim.contacts() {
         let mut f = DVec3::ZERO;
         if c.is_active() {
-            f += c.normal * c.normal_force(k) + c.fs;
+            f += c.normal * c.normal_force(k, hertz) + c.fs;
         }
         if bond.is_bonded() {
             f += c.normal * bond.fn_ + bond.fs;

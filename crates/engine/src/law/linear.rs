@@ -29,6 +29,16 @@ pub enum StiffnessConvention {
         /// Normal-to-shear stiffness ratio κ* = k_n/k_s [-].
         kratio: f64,
     },
+    /// The Hertz–Mindlin law (PFC5 `hertz`, [`super::hertz`]): F_n = h_n U^{3/2} and k_s = h_s √U,
+    /// with h_n, h_s from G, ν and R̃ = 2R_A R_B/(R_A + R_B) (R̃ = 2R on a wall: a flat of the
+    /// balls' material, whose own stiffnesses are then not used). The contacts keep h_n, h_s [N/m^{3/2}] where the other
+    /// conventions keep k_n, k_s.
+    Hertz {
+        /// Shear modulus G (PFC5 `hz_shear`) [Pa].
+        shear_modulus: f64,
+        /// Poisson's ratio ν (PFC5 `hz_poiss`) [-].
+        poisson: f64,
+    },
 }
 
 /// A ball as the stiffness conventions see it: its radius and its own stiffnesses and modulus.
@@ -58,7 +68,8 @@ fn series(a: f64, b: f64) -> f64 {
 }
 
 impl StiffnessConvention {
-    /// (k_n, k_s) [N/m] of a ball–ball contact between balls `a` and `b`. Under `ball_series`
+    /// (k_n, k_s) [N/m] of a ball–ball contact between balls `a` and `b` ((h_n, h_s)
+    /// [N/m^{3/2}] under `hertz`). Under `ball_series`
     /// each ball brings its own stiffnesses (or the model's where it has none), in series
     /// (PFC4); under `deformability` its own modulus (or E*), the two halves in series;
     /// `contact` reads nothing of the balls.
@@ -82,7 +93,21 @@ impl StiffnessConvention {
                 };
                 (kn, kn / kratio)
             }
+            StiffnessConvention::Hertz {
+                shear_modulus,
+                poisson,
+            } => super::hertz::coefficients(
+                shear_modulus,
+                poisson,
+                super::hertz::effective_radius(a.radius, b.radius),
+            ),
         }
+    }
+
+    /// True for the Hertz–Mindlin law, whose contacts keep the coefficients h_n, h_s
+    /// [N/m^{3/2}] of √U in the place of k_n, k_s.
+    pub fn is_hertz(&self) -> bool {
+        matches!(self, StiffnessConvention::Hertz { .. })
     }
 
     /// (k_n, k_s) [N/m] of a contact between ball `ball` and a wall whose own stiffnesses are
@@ -110,6 +135,10 @@ impl StiffnessConvention {
                 let kn = std::f64::consts::PI * ball.radius * own_or_model(emod, ball.emod);
                 (kn, kn / kratio)
             }
+            StiffnessConvention::Hertz {
+                shear_modulus,
+                poisson,
+            } => super::hertz::coefficients(shear_modulus, poisson, 2.0 * ball.radius),
             _ => (wall_kn, wall_ks),
         }
     }

@@ -4,6 +4,7 @@
 
 pub mod bond;
 pub mod damping;
+pub mod hertz;
 pub mod linear;
 pub mod rolling;
 

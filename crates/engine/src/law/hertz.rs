@@ -1,0 +1,141 @@
+//! The Hertz–Mindlin contact law (PFC5's `hertz` model with its exponent α_h = 3/2; EDEM's and
+//! LIGGGHTS's Hertz–Mindlin "no slip"): a normal force that grows as U^{3/2} and a shear spring
+//! whose stiffness grows as √U, with the same Coulomb cap, frame rotation and bonds as the linear
+//! law.
+//!
+//! A contact of the convention [`super::linear::StiffnessConvention::Hertz`] keeps two
+//! coefficients in the place of its stiffnesses (in [`crate::contacts::Coefficients`] and
+//! [`crate::contacts::WallContact`]):
+//! - h_n = 2G√(2R̃) / (3(1 − ν)) [N/m^{3/2}], so that F_n = h_n U^{3/2};
+//! - h_s = 2√2 G √R̃ / (2 − ν) [N/m^{3/2}], so that the shear stiffness is k_s = h_s √U,
+//!
+//! with G the shear modulus [Pa], ν Poisson's ratio [-] and R̃ = 2R_A R_B/(R_A + R_B) between
+//! balls (PFC5's R̃). These are the textbook forms F_n = (4/3)E*√(R*) U^{3/2} and
+//! k_s = 8G*√(R* U) with R* = R̃/2, E* = G/(1 − ν) and G* = G/(2(2 − ν)) for two bodies of one
+//! material. A wall is a flat of the balls' material: R* = R, R̃ = 2R (as LIGGGHTS and EDEM
+//! take a wall of the particles' material; its own k_n, k_s are not used, its friction is).
+//!
+//! Each step the law turns them into the secant stiffnesses at the contact's overlap,
+//! k_n = h_n √U and k_s = h_s √U, and runs the linear law with them: F_n = k_n U = h_n U^{3/2},
+//! F_s ← F_s − k_s Δδ_s (incremental, as PFC5's `hertz`), capped at μF_n. A dashpot's coefficient
+//! is taken on the secant stiffness, c = 2β√(m_c k_n) ∝ U^{1/4}: Tsuji's (1992) form, which gives
+//! one restitution for every impact velocity.
+//!
+//! Strain energy: (2/5) F_n U in the normal spring (the work of F_n = h_n U^{3/2}), and
+//! |F_s|²/(2k_s) in the shear spring at the current k_s. The shear spring's stiffness changes with
+//! the overlap while its force is kept, so this energy is not a potential: a contact loaded in
+//! shear and then pressed or released shows the change in the energy balance's residual (as a
+//! linear contact whose stiffness is changed by hand).
+
+use crate::lanes::Real;
+
+/// The coefficients (h_n, h_s) [N/m^{3/2}] of a Hertz contact of effective radius `r_tilde`
+/// (R̃ [m]) under shear modulus `g` (G [Pa]) and Poisson's ratio `nu` (ν [-]).
+pub fn coefficients(g: f64, nu: f64, r_tilde: f64) -> (f64, f64) {
+    let s = (2.0 * r_tilde).sqrt();
+    (2.0 * g * s / (3.0 * (1.0 - nu)), 2.0 * g * s / (2.0 - nu))
+}
+
+/// PFC5's effective radius R̃ = 2R_A R_B/(R_A + R_B) of two balls [m] (R for equal ones).
+pub fn effective_radius(ra: f64, rb: f64) -> f64 {
+    if ra == rb {
+        ra
+    } else {
+        2.0 * ra * rb / (ra + rb)
+    }
+}
+
+/// The secant stiffnesses and dashpot coefficients of Hertz contacts at overlap `overlap` (U [m];
+/// none acts at U ≤ 0): (h_n √U, h_s √U, c_n U^{1/4}, c_s U^{1/4}) from the coefficients `hn`,
+/// `hs` [N/m^{3/2}] and the dashpot coefficients `cn`, `cs` taken on them [N·s/m^{5/4}].
+#[inline(always)]
+pub fn secant<T: Real>(hn: T, hs: T, cn: T, cs: T, overlap: T) -> (T, T, T, T) {
+    let zero = T::splat(0.0);
+    let root = T::select(overlap.gt(zero), overlap, zero).sqrt();
+    let quarter = root.sqrt();
+    (hn * root, hs * root, cn * quarter, cs * quarter)
+}
+
+/// The normal force h_n U^{3/2} [N] at overlap `u` [m] (0 at U ≤ 0).
+pub fn normal_force(hn: f64, u: f64) -> f64 {
+    if u > 0.0 {
+        hn * u * u.sqrt()
+    } else {
+        0.0
+    }
+}
+
+/// The tangent normal stiffness dF_n/dU = (3/2) h_n √U [N/m] at overlap `u` [m] (0 at U ≤ 0):
+/// what a servo and the timestep take as the contact's stiffness.
+pub fn tangent_normal(hn: f64, u: f64) -> f64 {
+    1.5 * hn * u.max(0.0).sqrt()
+}
+
+/// The secant stiffness h √U [N/m] of coefficient `h` [N/m^{3/2}] at overlap `u` [m] (0 at
+/// U ≤ 0): k_n = h_n √U (F_n = k_n U), k_s = h_s √U.
+pub fn stiffness_at(h: f64, u: f64) -> f64 {
+    h * u.max(0.0).sqrt()
+}
+
+/// The strain energy of the normal spring, (2/5) h_n U^{5/2} = (2/5) F_n U [J], at overlap `u`
+/// [m].
+pub fn normal_energy(hn: f64, u: f64) -> f64 {
+    0.4 * normal_force(hn, u) * u.max(0.0)
+}
+
+/// The overlap at which the timestep judges a Hertz contact that overlaps less, or a ball that
+/// touches nothing, as a fraction of the contact's R̃ [-]. Its stiffness grows as √U: an impact
+/// or a load that presses a contact deeper than 2 % of R̃ calls for a smaller step, which an
+/// automatic timestep takes at each neighbour rebuild (see [`crate::timestep`]).
+pub const REFERENCE_OVERLAP: f64 = 0.02;
+
+/// The (k_n + k_s, k_s) [N/m] that the timestep takes for a Hertz contact of coefficients `hn`,
+/// `hs` [N/m^{3/2}] and effective radius `r_tilde` [m] at overlap `u` [m]: its tangent
+/// stiffnesses at the larger of U and [`REFERENCE_OVERLAP`] R̃.
+pub fn timestep_stiffness(hn: f64, hs: f64, r_tilde: f64, u: f64) -> (f64, f64) {
+    let u = u.max(REFERENCE_OVERLAP * r_tilde);
+    let ks = stiffness_at(hs, u);
+    (tangent_normal(hn, u) + ks, ks)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coefficients_are_the_textbook_forms() {
+        // Two equal balls of one material: E* = E/(2(1 − ν²)), E = 2G(1 + ν), R* = R/2,
+        // G* = G/(2(2 − ν)); F_n = (4/3)E*√R* U^{3/2}, k_s = 8G*√(R* U).
+        let (g, nu, r) = (1e8, 0.3, 0.004);
+        let (hn, hs) = coefficients(g, nu, effective_radius(r, r));
+        let e = 2.0 * g * (1.0 + nu);
+        let (es, gs, rs) = (e / (2.0 * (1.0 - nu * nu)), g / (2.0 * (2.0 - nu)), r / 2.0);
+        assert!((hn / (4.0 / 3.0 * es * rs.sqrt()) - 1.0).abs() < 1e-14);
+        assert!((hs / (8.0 * gs * rs.sqrt()) - 1.0).abs() < 1e-14);
+        // PFC5's k_s = 2(3G²(1 − ν)R̃)^{1/3}/(2 − ν) F_n^{1/3} at any overlap.
+        let u = 1e-5;
+        let pfc =
+            2.0 * (3.0 * g * g * (1.0 - nu) * r).cbrt() / (2.0 - nu) * normal_force(hn, u).cbrt();
+        assert!((stiffness_at(hs, u) / pfc - 1.0).abs() < 1e-13);
+        assert_eq!(effective_radius(0.002, 0.006), 0.003);
+    }
+
+    #[test]
+    fn secant_stiffnesses_give_the_hertz_force_and_vanish_apart() {
+        let (hn, hs, cn, cs) = (3.0e6, 2.0e6, 5.0, 4.0);
+        let u: f64 = 4e-6;
+        let (kn, ks, c_n, c_s) = secant(hn, hs, cn, cs, u);
+        assert!((kn * u / normal_force(hn, u) - 1.0).abs() < 1e-15);
+        assert_eq!(ks, hs * u.sqrt());
+        assert!((c_n / (cn * u.powf(0.25)) - 1.0).abs() < 1e-15);
+        assert!((c_s / (cs * u.powf(0.25)) - 1.0).abs() < 1e-15);
+        assert_eq!(secant(hn, hs, cn, cs, -1e-6), (0.0, 0.0, 0.0, 0.0));
+        // The normal energy is the work of the force: ∫ h_n U^{3/2} dU = (2/5) h_n U^{5/2}.
+        let steps = 100_000;
+        let du = u / steps as f64;
+        let work: f64 = (0..steps)
+            .map(|i| normal_force(hn, (i as f64 + 0.5) * du) * du)
+            .sum();
+        assert!((work / normal_energy(hn, u) - 1.0).abs() < 1e-8);
+    }
+}
