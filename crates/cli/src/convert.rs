@@ -55,6 +55,10 @@ pub fn engine_config(scene: &Scene) -> EngineConfig {
             emod: c.emod.unwrap_or(0.0),
             kratio: c.kratio.unwrap_or(1.0),
         },
+        ConventionName::Hertz => StiffnessConvention::Hertz {
+            shear_modulus: c.shear_modulus.unwrap_or(0.0),
+            poisson: c.poisson.unwrap_or(0.0),
+        },
     };
     let (bn, bs) = (
         c.dashpot_normal_ratio.unwrap_or(0.0),

@@ -182,6 +182,10 @@ pub enum ConventionName {
     BallSeries,
     /// PFC5 deformability: `emod` [Pa] and `kratio` [-].
     Deformability,
+    /// The Hertz–Mindlin law (PFC5 `hertz`): `shear_modulus` G [Pa] and `poisson` ν [-];
+    /// F_n = h_n U^{3/2}, k_s = h_s √U (docs/engine.md). Walls take no `kn`, `ks`: a wall is a
+    /// flat of the balls' material.
+    Hertz,
 }
 
 /// `contact.dashpot_mode` (PFC5 `dp_mode`).
@@ -229,6 +233,12 @@ pub struct ContactSection {
     /// Stiffness ratio κ* = k_n/k_s [-] (`deformability`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kratio: Option<f64>,
+    /// Shear modulus G > 0 [Pa] (`hertz`; PFC5 `hz_shear`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shear_modulus: Option<f64>,
+    /// Poisson's ratio ν, 0 ≤ ν < 0.5 [-] (`hertz`; PFC5 `hz_poiss`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poisson: Option<f64>,
     /// Ball–ball friction coefficient μ ≥ 0 [-] (default 0).
     #[serde(default)]
     pub friction: f64,
@@ -243,7 +253,8 @@ pub struct ContactSection {
     /// Shear dashpot critical damping ratio β_s, 0 ≤ β_s < 1 [-] (default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dashpot_shear_ratio: Option<f64>,
-    /// Coefficient of restitution e, 0 < e ≤ 1 [-]: sets β_n = −ln e/√(π² + ln²e) (and β_s, unless given).
+    /// Coefficient of restitution e, 0 < e ≤ 1 [-]: sets β_n = −ln e/√(π² + ln²e) (and β_s, unless
+    /// given); under `hertz` the β_n of Tsuji's dashpot that gives e.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub restitution: Option<f64>,
     /// Dashpot mode (default `"full"`).

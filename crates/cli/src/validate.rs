@@ -239,9 +239,15 @@ impl Scene {
     fn validate_contact(&mut self) -> Result<()> {
         let c = &mut self.contact;
         let convention = c.convention.context(
-            "missing key `contact.convention` (required: \"contact\", \"ball_series\" or \
-             \"deformability\"; each reads its stiffness keys differently, docs/scene-files.md)",
+            "missing key `contact.convention` (required: \"contact\", \"ball_series\", \
+             \"deformability\" or \"hertz\"; each reads its stiffness keys differently, \
+             docs/scene-files.md)",
         )?;
+        if convention != ConventionName::Hertz {
+            let why = "only with convention = \"hertz\"";
+            forbid("contact.shear_modulus", c.shear_modulus.is_some(), why)?;
+            forbid("contact.poisson", c.poisson.is_some(), why)?;
+        }
         match convention {
             ConventionName::Contact | ConventionName::BallSeries => {
                 let why = "required with convention = \"contact\" or \"ball_series\"";
@@ -263,6 +269,27 @@ impl Scene {
                 forbid("contact.kn", c.kn.is_some(), why)?;
                 forbid("contact.ks", c.ks.is_some(), why)?;
             }
+            ConventionName::Hertz => {
+                let why = "required with convention = \"hertz\"";
+                let g = need("contact.shear_modulus", c.shear_modulus, why)?;
+                let nu = need("contact.poisson", c.poisson, why)?;
+                check("contact.shear_modulus", g, g > 0.0, "> 0 Pa")?;
+                check(
+                    "contact.poisson",
+                    nu,
+                    (0.0..0.5).contains(&nu),
+                    "0 <= nu < 0.5",
+                )?;
+                let why = "not with convention = \"hertz\" (use shear_modulus and poisson)";
+                for (key, given) in [
+                    ("contact.kn", c.kn.is_some()),
+                    ("contact.ks", c.ks.is_some()),
+                    ("contact.emod", c.emod.is_some()),
+                    ("contact.kratio", c.kratio.is_some()),
+                ] {
+                    forbid(key, given, why)?;
+                }
+            }
         }
         check("contact.friction", c.friction, c.friction >= 0.0, ">= 0")?;
         if let Some(mu) = c.rolling_friction {
@@ -276,7 +303,18 @@ impl Scene {
                 c.dashpot_normal_ratio.is_some(),
                 "give either `restitution` or `dashpot_normal_ratio`",
             )?;
-            let beta = soildem_engine::Dashpot::ratio_for_restitution(e);
+            let beta = if convention == ConventionName::Hertz {
+                let low = soildem_engine::law::hertz::restitution(0.999);
+                check(
+                    "contact.restitution",
+                    e,
+                    e >= low,
+                    &format!("{low:.4} <= e <= 1 under convention = \"hertz\""),
+                )?;
+                soildem_engine::law::hertz::ratio_for_restitution(e)
+            } else {
+                soildem_engine::Dashpot::ratio_for_restitution(e)
+            };
             c.dashpot_normal_ratio = Some(beta);
             c.dashpot_shear_ratio.get_or_insert(beta);
         }
@@ -511,7 +549,14 @@ impl Scene {
                 }
             }
             let modulus = self.contact.convention() == ConventionName::Deformability;
+            let hertz = self.contact.convention() == ConventionName::Hertz;
             match (w.kn, w.ks) {
+                (None, None) if hertz => {}
+                (kn, _) if hertz => bail!(
+                    "{} is not allowed with `contact.convention` = \"hertz\" (a wall is a flat \
+                     of the balls' material, G and ν of `[contact]`)",
+                    key(if kn.is_some() { "kn" } else { "ks" })
+                ),
                 (Some(_), Some(_)) => {}
                 (None, None) if modulus => {}
                 (None, None) => bail!(

@@ -116,6 +116,29 @@ fn bounce_rises_to_e_squared_h0_and_the_dashpot_takes_the_drop() {
 }
 
 #[test]
+fn hertz_bounce_keeps_one_restitution_for_every_impact() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("hertz_bounce", tmp.path());
+    let h = rows(&out.join("history.csv"));
+    let apex = |t0: f64, t1: f64| {
+        h.iter()
+            .filter(|r| (t0..t1).contains(&num(r, "time")))
+            .map(|r| num(r, "z"))
+            .fold(0.0, f64::max)
+    };
+    // R + e²h0 = 30 mm after the first impact (1.4 m/s), R + e⁴h0 = 11.25 mm after the second
+    // (0.7 m/s): Tsuji's dashpot keeps e at both speeds (measured 29.85 and 11.13 mm).
+    let (first, second) = (apex(0.15, 0.28), apex(0.29, 0.35));
+    assert!((first - 0.030).abs() < 2e-4, "first apex {first} m");
+    assert!((second - 0.01125).abs() < 2e-4, "second apex {second} m");
+    let e = rows(&out.join("energy.csv")).pop().unwrap();
+    assert!(
+        num(&e, "residual").abs() < 1e-3 * num(&e, "body_work"),
+        "{e:?}"
+    );
+}
+
+#[test]
 fn cantilever_sags_as_the_beam_of_point_loads() {
     let tmp = tempfile::tempdir().unwrap();
     let out = run("cantilever", tmp.path());

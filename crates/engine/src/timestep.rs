@@ -5,14 +5,16 @@ use crate::contacts::ACTIVE;
 use crate::law::hertz;
 use crate::law::rolling::{effective_radius, rolling_stiffness};
 use crate::sim::State;
+use glam::DVec3;
 
 /// The stiffnesses (k_n, k_s) [N/m] the timestep takes for a contact of constants `kn`, `ks` at
 /// the gap `gap` [m], and the factor of its dashpot coefficients: the constants themselves and 1,
-/// or with `hertz` the tangent stiffnesses (3/2)h_n √U, h_s √U and U^{1/4} at the larger of the
-/// overlap U and [`hertz::REFERENCE_OVERLAP`] of the contact's R̃ `r_tilde` [m].
-fn judged(kn: f64, ks: f64, r_tilde: f64, gap: f64, hertz: bool) -> (f64, f64, f64) {
+/// or with `hertz` the tangent stiffnesses (3/2)h_n √U, h_s √U and U^{1/4} at the overlap
+/// [`hertz::judged_overlap`] of the contact's R̃ `r_tilde` [m] and its `impact` m* v² [J]
+/// (twice the kinetic energy of its approach).
+fn judged(kn: f64, ks: f64, r_tilde: f64, gap: f64, impact: f64, hertz: bool) -> (f64, f64, f64) {
     if hertz {
-        let u = (-gap).max(hertz::REFERENCE_OVERLAP * r_tilde);
+        let u = hertz::judged_overlap(kn, r_tilde, -gap, impact);
         (
             hertz::tangent_normal(kn, u),
             hertz::stiffness_at(ks, u),
@@ -26,9 +28,9 @@ fn judged(kn: f64, ks: f64, r_tilde: f64, gap: f64, hertz: bool) -> (f64, f64, f
 /// The stiffnesses (k_n, k_s) [N/m] on which a dashpot of a contact of constants `kn`, `ks` at
 /// the gap `gap` [m] is judged: the constants, or with `hertz` the secant h_n √U, h_s √U at the
 /// overlap of [`judged`].
-fn secant_of(kn: f64, ks: f64, r_tilde: f64, gap: f64, hertz: bool) -> (f64, f64) {
+fn secant_of(kn: f64, ks: f64, r_tilde: f64, gap: f64, impact: f64, hertz: bool) -> (f64, f64) {
     if hertz {
-        let u = (-gap).max(hertz::REFERENCE_OVERLAP * r_tilde);
+        let u = hertz::judged_overlap(kn, r_tilde, -gap, impact);
         (hertz::stiffness_at(kn, u), hertz::stiffness_at(ks, u))
     } else {
         (kn, ks)
@@ -59,16 +61,28 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
     let bonds = s.bond_params();
     let rolling = s.config.rolling.is_some();
     let is_hertz = s.config.contact.stiffness.is_hertz();
-    let radius = &s.balls.radius;
+    let (radius, v) = (&s.balls.radius, &s.balls.velocity);
+    // A Hertz contact's m* v² at its relative speed (a free ball's: against a like ball coming
+    // at its speed, on its whole mass: a bound for walls too).
+    let impact = |m: f64, dv: DVec3| {
+        if is_hertz {
+            m * dv.length_squared()
+        } else {
+            0.0
+        }
+    };
     for ((c, b), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
         let bonded = c.is_bonded();
         // Overlapping pairs count even before their first force update.
         if c.flags & ACTIVE == 0 && c.gap > 0.0 && !bonded {
             continue;
         }
-        let (ra, rb) = (radius[c.a as usize], radius[c.b as usize]);
+        let (ia, ib) = (c.a as usize, c.b as usize);
+        let (ra, rb) = (radius[ia], radius[ib]);
         let r_tilde = hertz::effective_radius(ra, rb);
-        let (kn, ks, damp) = judged(q.kn, q.ks, r_tilde, c.gap, is_hertz);
+        let m_star = mass[ia] * mass[ib] / (mass[ia] + mass[ib]);
+        let hit = impact(m_star, v[ib] - v[ia]);
+        let (kn, ks, damp) = judged(q.kn, q.ks, r_tilde, c.gap, hit, is_hertz);
         let (mut t, mut ks_tot, mut rot) = (kn + ks, ks, 0.0);
         if let (true, Some(m)) = (bonded, bonds.of(c)) {
             let b = c.bond(b, &bonds, &s.balls.radius);
@@ -96,7 +110,8 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
         if c.flags & ACTIVE != 0 || c.gap <= 0.0 {
             let i = c.ball as usize;
             let r = s.balls.radius[i];
-            let (kn, ks, _) = judged(c.kn, c.ks, r, c.gap, is_hertz);
+            let hit = impact(mass[i], v[i] - s.walls[c.wall as usize].velocity);
+            let (kn, ks, _) = judged(c.kn, c.ks, r, c.gap, hit, is_hertz);
             kt[i] += kn + ks;
             kr[i] += ks * r * r;
             if s.walls[c.wall as usize].rolling_friction > 0.0 {
@@ -105,7 +120,7 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
             if let Some(dp) = &dashpot {
                 // On the ball's mass (against a wall with mass the contact's is less), on the
                 // secant stiffnesses of a Hertz contact.
-                let (kn, ks) = secant_of(c.kn, c.ks, r, c.gap, is_hertz);
+                let (kn, ks) = secant_of(c.kn, c.ks, r, c.gap, hit, is_hertz);
                 let (cn, cs) = dp.coefficients(mass[i], kn, ks);
                 ct[i] += cn + cs;
                 cr[i] += cs * r * r;
@@ -118,7 +133,8 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
         let k = s.walls.iter().map(|w| {
             let ball = s.balls.stiffness(i);
             let (kn, ks) = model.ball_wall(ball, w.kn, w.ks, w.modulus_stiffness);
-            let (kn, ks, _) = judged(kn, ks, ball.radius, f64::INFINITY, is_hertz);
+            let hit = impact(mass[i], v[i] * 2.0);
+            let (kn, ks, _) = judged(kn, ks, ball.radius, f64::INFINITY, hit, is_hertz);
             kn + ks
         });
         k.fold(0.0, f64::max)
@@ -129,7 +145,8 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
             let r = s.balls.radius[i];
             let ball = s.balls.stiffness(i);
             let (kn, ks) = model.ball_ball(ball, ball);
-            let (kn, ks, _) = judged(kn, ks, r, f64::INFINITY, is_hertz);
+            let hit = impact(mass[i], v[i] * 2.0);
+            let (kn, ks, _) = judged(kn, ks, r, f64::INFINITY, hit, is_hertz);
             let k = (kn + ks).max(wall_k(i));
             kt[i] = k;
             kr[i] = k * r * r;
@@ -237,12 +254,18 @@ pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
         for wc in touching {
             let b = wc.ball as usize;
             let rb = s.balls.radius[b];
-            let (kn, ks, _) = judged(wc.kn, wc.ks, rb, wc.gap, is_hertz);
+            let mb = s.balls.inertial_mass[b];
+            let mc = mb * body.mass / (mb + body.mass);
+            let dv = s.balls.velocity[b] - w.velocity;
+            let hit = if is_hertz {
+                mc * dv.length_squared()
+            } else {
+                0.0
+            };
+            let (kn, ks, _) = judged(wc.kn, wc.ks, rb, wc.gap, hit, is_hertz);
             let (mut ck, mut cc) = (kn + ks, 0.0);
             if let Some(dp) = &dashpot {
-                let mb = s.balls.inertial_mass[b];
-                let mc = mb * body.mass / (mb + body.mass);
-                let (kn, ks) = secant_of(wc.kn, wc.ks, rb, wc.gap, is_hertz);
+                let (kn, ks) = secant_of(wc.kn, wc.ks, rb, wc.gap, hit, is_hertz);
                 let (cn, cs) = dp.coefficients(mc, kn, ks);
                 cc = cn + cs;
             }
@@ -267,7 +290,13 @@ pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
                     .map(|i| {
                         let ball = s.balls.stiffness(i);
                         let (kn, ks) = model.ball_wall(ball, set.0, set.1, set.2);
-                        let (kn, ks, _) = judged(kn, ks, ball.radius, f64::INFINITY, is_hertz);
+                        let v = s.balls.velocity[i] * 2.0;
+                        let hit = if is_hertz {
+                            s.balls.inertial_mass[i] * v.length_squared()
+                        } else {
+                            0.0
+                        };
+                        let (kn, ks, _) = judged(kn, ks, ball.radius, f64::INFINITY, hit, is_hertz);
                         kn + ks
                     })
                     .fold(k, f64::max);

@@ -401,3 +401,36 @@ fn a_hertz_pack_is_bit_identical_across_threads_lanes_and_restarts() {
     std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(fingerprint(&one), fingerprint(&resumed));
 }
+
+#[test]
+fn automatic_timestep_resolves_a_fast_impact() {
+    // At 3 m/s this ball presses the wall 13 % of its radius deep, beyond the reference overlap
+    // of 2 %: the automatic step is judged at that depth, from the ball's speed (2.1e-5 s
+    // against 3.3e-5 s at 0.3 m/s). It is a stability limit, as the linear law's (which passes
+    // a linear contact in about 5 steps): measured 13 and 8 steps in contact, the rebound
+    // within 0.07 % and 2.8 %, the deepest overlap within 0.3 % and 1.8 %.
+    for v in [0.3, 3.0] {
+        let mut cfg = hertz_config(0.0);
+        cfg.timestep = Timestep::Auto { safety: 0.8 };
+        let mut balls = Balls::new();
+        balls.push(1, DVec3::new(0.0, 0.0, RADIUS + 1e-4), RADIUS, DENSITY);
+        balls.velocity[0] = DVec3::new(0.0, 0.0, -v);
+        let walls = vec![plane(1, DVec3::ZERO, DVec3::Z, 1.0, 1.0, 0.0)];
+        let mut sim = Simulation::new(cfg, balls, walls).unwrap();
+        let (delta, tc) = impact(mass(), RADIUS, v);
+        let dt = sim.dt();
+        let overlap = |s: &Simulation| RADIUS - s.balls().position[0].z;
+        let e0 = 0.5 * mass() * v * v;
+        let steps = ((1e-4 / v + 2.0 * tc) / dt) as usize;
+        let (touching, deepest, _) = watch(&mut sim, steps, overlap, e0);
+        let rebound = sim.balls().velocity[0].z / v;
+        eprintln!(
+            "v = {v} m/s: dt {dt:e} s, δ/R = {:.4}, {touching} steps in contact (t_c {tc:e} s), \
+             δ {deepest:e} m (Hertz {delta:e}), rebound {rebound:.6}",
+            delta / RADIUS
+        );
+        assert!(touching >= 8, "{touching} steps");
+        assert!((rebound - 1.0).abs() < 4e-2, "rebound {rebound}");
+        assert!((deepest / delta - 1.0).abs() < 3e-2, "{deepest} vs {delta}");
+    }
+}

@@ -83,19 +83,76 @@ pub fn normal_energy(hn: f64, u: f64) -> f64 {
     0.4 * normal_force(hn, u) * u.max(0.0)
 }
 
-/// The overlap at which the timestep judges a Hertz contact that overlaps less, or a ball that
-/// touches nothing, as a fraction of the contact's R̃ [-]. Its stiffness grows as √U: an impact
-/// or a load that presses a contact deeper than 2 % of R̃ calls for a smaller step, which an
-/// automatic timestep takes at each neighbour rebuild (see [`crate::timestep`]).
+/// The least overlap at which the timestep judges a Hertz contact, as a fraction of its R̃ [-]:
+/// its stiffness grows as √U, so a contact that overlaps less (or a ball that touches nothing)
+/// is judged as if it were pressed this deep.
 pub const REFERENCE_OVERLAP: f64 = 0.02;
 
-/// The (k_n + k_s, k_s) [N/m] that the timestep takes for a Hertz contact of coefficients `hn`,
-/// `hs` [N/m^{3/2}] and effective radius `r_tilde` [m] at overlap `u` [m]: its tangent
-/// stiffnesses at the larger of U and [`REFERENCE_OVERLAP`] R̃.
-pub fn timestep_stiffness(hn: f64, hs: f64, r_tilde: f64, u: f64) -> (f64, f64) {
-    let u = u.max(REFERENCE_OVERLAP * r_tilde);
-    let ks = stiffness_at(hs, u);
-    (tangent_normal(hn, u) + ks, ks)
+/// The deepest overlap δ = (15 m* v²/(16 E* √R*))^{2/5} = (5 m* v²/(4 h_n))^{2/5} [m] of an
+/// elastic Hertz impact of `impact` = m* v² [J] (reduced mass times the square of the approach
+/// speed) on a contact of coefficient `hn` [N/m^{3/2}].
+pub fn impact_overlap(hn: f64, impact: f64) -> f64 {
+    if impact > 0.0 && hn > 0.0 {
+        (1.25 * impact / hn).powf(0.4)
+    } else {
+        0.0
+    }
+}
+
+/// The overlap [m] at which the timestep judges a Hertz contact of coefficient `hn`
+/// [N/m^{3/2}] and effective radius `r_tilde` [m] now at overlap `u` [m] and approaching with
+/// `impact` = m* v² [J]: the largest of U, [`REFERENCE_OVERLAP`] R̃ and the deepest overlap of an
+/// elastic impact at that speed ([`impact_overlap`]). An automatic timestep is chosen again at
+/// each neighbour rebuild from the overlaps and velocities of then.
+pub fn judged_overlap(hn: f64, r_tilde: f64, u: f64, impact: f64) -> f64 {
+    u.max(REFERENCE_OVERLAP * r_tilde)
+        .max(impact_overlap(hn, impact))
+}
+
+/// The restitution e of a normal impact under Tsuji's dashpot of critical damping ratio `beta`
+/// (β [-], mode `full`), which does not depend on the velocity: the exit speed of
+/// x'' = −x^{3/2} − 2β x^{1/4} x' from x = 0, x' = 1 (the impact in units of
+/// (m v²/h_n)^{2/5} and its time), integrated by RK4 (steps of 2·10⁻⁴, error below 10⁻⁶).
+pub fn restitution(beta: f64) -> f64 {
+    let f = |x: f64, y: f64| {
+        let x = x.max(0.0);
+        -x * x.sqrt() - 2.0 * beta * x.sqrt().sqrt() * y
+    };
+    let (mut x, mut y, h) = (0.0_f64, 1.0_f64, 2e-4);
+    // The undamped contact lasts 3.22 units; damping shortens it.
+    for _ in 0..200_000 {
+        let (k1x, k1y) = (y, f(x, y));
+        let (k2x, k2y) = (y + 0.5 * h * k1y, f(x + 0.5 * h * k1x, y + 0.5 * h * k1y));
+        let (k3x, k3y) = (y + 0.5 * h * k2y, f(x + 0.5 * h * k2x, y + 0.5 * h * k2y));
+        let (k4x, k4y) = (y + h * k3y, f(x + h * k3x, y + h * k3y));
+        let nx = x + h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        let ny = y + h / 6.0 * (k1y + 2.0 * k2y + 2.0 * k3y + k4y);
+        if nx < 0.0 {
+            // The exit, interpolated within the step.
+            return -(y + x / (x - nx) * (ny - y));
+        }
+        (x, y) = (nx, ny);
+    }
+    0.0
+}
+
+/// The critical damping ratio β [-] of Tsuji's dashpot that gives the restitution `e`
+/// (0 < e ≤ 1; below [`restitution`]`(0.999)` the largest ratio allowed, 0.999): the inverse of
+/// [`restitution`], by bisection to 10⁻¹².
+pub fn ratio_for_restitution(e: f64) -> f64 {
+    if e >= 1.0 {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (0.0_f64, 0.999_f64);
+    while hi - lo > 1e-12 {
+        let mid = 0.5 * (lo + hi);
+        if restitution(mid) > e {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 #[cfg(test)]
@@ -137,5 +194,22 @@ mod tests {
             .map(|i| normal_force(hn, (i as f64 + 0.5) * du) * du)
             .sum();
         assert!((work / normal_energy(hn, u) - 1.0).abs() < 1e-8);
+    }
+
+    #[test]
+    fn tsuji_restitution_and_its_inverse() {
+        assert!(
+            (restitution(0.0) - 1.0).abs() < 1e-6,
+            "{}",
+            restitution(0.0)
+        );
+        let e = restitution(0.2);
+        // The engine's impact on a wall at β = 0.2 (tests/hertz.rs) rebounds at 0.564843–0.564845.
+        assert!((e - 0.564_848).abs() < 2e-6, "{e}");
+        for e in [0.3, 0.5, 0.9] {
+            let beta = ratio_for_restitution(e);
+            assert!((restitution(beta) - e).abs() < 1e-9, "{e}: β {beta}");
+        }
+        assert_eq!(ratio_for_restitution(1.0), 0.0);
     }
 }
