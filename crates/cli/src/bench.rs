@@ -41,7 +41,13 @@ pub struct BenchOptions {
     /// Rolling friction coefficient μ_r of every ball–ball and ball–wall contact [-] (0: no
     /// rolling resistance, the peers' model).
     pub rolling_friction: f64,
+    /// Shear modulus G of the Hertz–Mindlin law instead of the linear springs [Pa] (ν =
+    /// [`HERTZ_POISSON`]; 0: the linear law, the peers' model).
+    pub hertz_shear_modulus: f64,
 }
+
+/// Poisson's ratio ν of the benchmark's Hertz runs [-].
+pub const HERTZ_POISSON: f64 = 0.3;
 
 /// Contact normal stiffness kn [N/m].
 pub const KN: f64 = 2e4;
@@ -203,6 +209,9 @@ pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
     if o.rolling_friction > 0.0 {
         gap += &format!(" rolling_friction={}", o.rolling_friction);
     }
+    if o.hertz_shear_modulus > 0.0 {
+        gap += &format!(" hertz_shear_modulus={}", o.hertz_shear_modulus);
+    }
     println!(
         "RESULT n={n} threads={} bonded={} steps={} seconds={seconds:.6} psps={psps:.6e} contacts={contacts} bytes_per_ball={per_ball:.0} lanes={}{gap}",
         o.threads, o.bonded, o.steps, soildem_engine::blocks::lane_width()
@@ -250,7 +259,14 @@ pub(crate) fn model(
             mode: DashpotMode::NoShearWhileSliding,
         }),
         contact: LinearModel {
-            stiffness: StiffnessConvention::Contact { kn: KN, ks: KS },
+            stiffness: if o.hertz_shear_modulus > 0.0 {
+                StiffnessConvention::Hertz {
+                    shear_modulus: o.hertz_shear_modulus,
+                    poisson: HERTZ_POISSON,
+                }
+            } else {
+                StiffnessConvention::Contact { kn: KN, ks: KS }
+            },
             friction,
         },
         bond: o.bonded.then_some(BondModel {

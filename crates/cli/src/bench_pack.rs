@@ -192,6 +192,7 @@ mod tests {
             bond_gap: 0.0,
             warmup: 0,
             rolling_friction: 0.0,
+            hertz_shear_modulus: 0.0,
         }
     }
 

@@ -124,6 +124,7 @@ pub fn make_standard(p: &StandardPack, threads: usize) -> Result<Balls> {
         bond_gap: 0.0,
         warmup: 0,
         rolling_friction: 0.0,
+        hertz_shear_modulus: 0.0,
     };
     let balls = lattice(p.n, 0.003, &o)?;
     let mut progress = crate::progress::steps_bar("settling");
@@ -209,6 +210,7 @@ pub fn suite(o: &SuiteOptions) -> Result<Vec<BenchResult>> {
                     bond_gap: gap.unwrap_or(crate::bench::BOND_GAP),
                     warmup: o.warmup,
                     rolling_friction: 0.0,
+                    hertz_shear_modulus: 0.0,
                 };
                 let r = run_one(balls.clone(), &run)?;
                 if slot.is_none_or(|b| r.psps > b.psps) {

@@ -226,6 +226,7 @@ enum Command {
     ///          contacts=<active ball-ball contacts> bytes_per_ball=<approx. model memory per ball>
     ///          lanes=<contacts the laws evaluate at a time: 8, 4 or 1> [bond_gap=<m>, bonded runs]
     ///          [rolling_friction=<mu_r>, runs with --rolling-friction]
+    ///          [hertz_shear_modulus=<G>, runs with --hertz-shear-modulus]
     ///
     /// followed by a human-readable line.
     Bench {
@@ -274,6 +275,17 @@ enum Command {
             allow_negative_numbers = true
         )]
         rolling_friction: f64,
+        /// Shear modulus G [Pa] of the Hertz–Mindlin law on every contact instead of the
+        /// linear springs (with --pack; ν = 0.3; 0: the linear law, the peers' model): what the
+        /// Hertz law costs. G = 5e7 keeps the benchmark's dt = 1e-5 s below the critical step
+        /// (judged at overlaps of 2 % of R).
+        #[arg(
+            long,
+            value_name = "G",
+            default_value_t = 0.0,
+            allow_negative_numbers = true
+        )]
+        hertz_shear_modulus: f64,
         /// Untimed warm-up steps.
         #[arg(
             long,
@@ -440,6 +452,7 @@ fn main() -> ExitCode {
             unbonded,
             bond_gap,
             rolling_friction,
+            hertz_shear_modulus,
             warmup,
             packs,
             sizes,
@@ -459,11 +472,12 @@ fn main() -> ExitCode {
                 steps,
                 threads,
                 (bonded, bond_gap),
-                rolling_friction,
+                (rolling_friction, hertz_shear_modulus),
                 warmup,
             ),
             (None, _, _) => only_with_pack(&[
                 ("--rolling-friction", rolling_friction != 0.0),
+                ("--hertz-shear-modulus", hertz_shear_modulus != 0.0),
                 ("--lx", lx.is_some()),
                 ("--ly", ly.is_some()),
                 ("--h", h.is_some()),
@@ -567,6 +581,7 @@ fn settle_pack(
         bond_gap: 0.0,
         warmup: 0,
         rolling_friction: 0.0,
+        hertz_shear_modulus: 0.0,
     };
     let balls = match (pack, lattice) {
         (Some(p), _) => bench::load(&p)?,
@@ -599,11 +614,17 @@ fn bench_one_pack(
     steps: Option<u64>,
     threads: Option<Vec<usize>>,
     (bonded, bond_gaps): (bool, Vec<f64>),
-    rolling_friction: f64,
+    (rolling_friction, hertz_shear_modulus): (f64, f64),
     warmup: u64,
 ) -> anyhow::Result<()> {
     if !(rolling_friction.is_finite() && rolling_friction >= 0.0) {
         anyhow::bail!("invalid value for `--rolling-friction`: {rolling_friction} (allowed: >= 0)");
+    }
+    if !(hertz_shear_modulus.is_finite() && hertz_shear_modulus >= 0.0) {
+        anyhow::bail!(
+            "invalid value for `--hertz-shear-modulus`: {hertz_shear_modulus} (allowed: >= 0 Pa; \
+             0: the linear law)"
+        );
     }
     let (lx, ly, h) = pack_box(lx, ly, h)?;
     let steps = steps.ok_or_else(|| anyhow::anyhow!("missing `--steps` (timed steps, >= 1)"))?;
@@ -617,6 +638,7 @@ fn bench_one_pack(
         bond_gap: bench::BOND_GAP,
         warmup,
         rolling_friction,
+        hertz_shear_modulus,
     };
     if bond_gaps.is_empty() {
         anyhow::bail!("invalid value for `--bond-gap`: empty (allowed: a list of gaps >= 0 m)");

@@ -500,11 +500,15 @@ fn block_forces_body<L: Lanes>(
             &mut *rolling,
         );
         let g = (args, balls, p, &mut sums, &mut cracks);
-        match (group.bonded != 0, p.rolling.is_some()) {
-            (true, false) => group_laws::<L, true, false>(g),
-            (false, false) => group_laws::<L, false, false>(g),
-            (true, true) => group_laws::<L, true, true>(g),
-            (false, true) => group_laws::<L, false, true>(g),
+        match (group.bonded != 0, p.rolling.is_some(), p.hertz) {
+            (true, false, false) => group_laws::<L, true, false, false>(g),
+            (false, false, false) => group_laws::<L, false, false, false>(g),
+            (true, true, false) => group_laws::<L, true, true, false>(g),
+            (false, true, false) => group_laws::<L, false, true, false>(g),
+            (true, false, true) => group_laws::<L, true, false, true>(g),
+            (false, false, true) => group_laws::<L, false, false, true>(g),
+            (true, true, true) => group_laws::<L, true, true, true>(g),
+            (false, true, true) => group_laws::<L, false, true, true>(g),
         }
     }
     zero_sums(f, m, &mut zeroed, f.len());
@@ -532,11 +536,29 @@ fn block_forces_body<L: Lanes>(
         wgroup.pad(L::N);
         for l0 in (0..wgroup.len).step_by(L::N) {
             let (g, c) = (&mut wgroup, &mut *wall_contacts);
-            match (p.wall_rolling, massive) {
-                (false, false) => wall_lanes::<L, false, false>(g, l0, c, walls, balls, p),
-                (true, false) => wall_lanes::<L, true, false>(g, l0, c, walls, balls, p),
-                (false, true) => wall_lanes::<L, false, true>(g, l0, c, walls, balls, p),
-                (true, true) => wall_lanes::<L, true, true>(g, l0, c, walls, balls, p),
+            match (p.wall_rolling, massive, p.hertz) {
+                (false, false, false) => {
+                    wall_lanes::<L, false, false, false>(g, l0, c, walls, balls, p)
+                }
+                (true, false, false) => {
+                    wall_lanes::<L, true, false, false>(g, l0, c, walls, balls, p)
+                }
+                (false, true, false) => {
+                    wall_lanes::<L, false, true, false>(g, l0, c, walls, balls, p)
+                }
+                (true, true, false) => {
+                    wall_lanes::<L, true, true, false>(g, l0, c, walls, balls, p)
+                }
+                (false, false, true) => {
+                    wall_lanes::<L, false, false, true>(g, l0, c, walls, balls, p)
+                }
+                (true, false, true) => {
+                    wall_lanes::<L, true, false, true>(g, l0, c, walls, balls, p)
+                }
+                (false, true, true) => {
+                    wall_lanes::<L, false, true, true>(g, l0, c, walls, balls, p)
+                }
+                (true, true, true) => wall_lanes::<L, true, true, true>(g, l0, c, walls, balls, p),
             }
         }
         for (j, &k) in wgroup.k[..wgroup.len].iter().enumerate() {
@@ -594,9 +616,9 @@ type GroupArenas<'a> = (
 );
 
 /// The laws of a group's engaged contacts, eight at a time ([`engaged_lanes`]), with or without
-/// the bond block and the rolling block.
+/// the bond block and the rolling block, under the linear or the Hertz law.
 #[inline(always)]
-fn group_laws<L: Lanes, const BONDS: bool, const ROLL: bool>(
+fn group_laws<L: Lanes, const BONDS: bool, const ROLL: bool, const HERTZ: bool>(
     ((group, contacts, bonds, tallies, coefficients, rolling), balls, p, sums, cracks): (
         GroupArenas,
         &BallView,
@@ -606,7 +628,7 @@ fn group_laws<L: Lanes, const BONDS: bool, const ROLL: bool>(
     ),
 ) {
     for l0 in (0..group.len).step_by(L::N) {
-        engaged_lanes::<L, BONDS, ROLL>(
+        engaged_lanes::<L, BONDS, ROLL, HERTZ>(
             group,
             l0,
             contacts,

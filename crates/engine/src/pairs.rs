@@ -296,11 +296,12 @@ pub struct BlockSums<'a> {
 /// contacts and their bonds, adds the forces to `sums` in contact order, and appends any crack to
 /// `cracks`. The group must be padded to a multiple of `L::N` ([`Engaged::pad`]). With `BONDS`
 /// false (a group without intact bonds) the bond block is compiled out, and with `ROLL` false (a
-/// model without rolling resistance) the rolling block: the loop then holds only the code it
-/// runs, which this loop's speed depends on (BENCHMARKS.md).
+/// model without rolling resistance) the rolling block, and with `HERTZ` (the Hertz–Mindlin law)
+/// the stiffnesses are taken at the overlap: the loop then holds only the code it runs, which this
+/// loop's speed depends on (BENCHMARKS.md).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn engaged_lanes<L: Lanes, const BONDS: bool, const ROLL: bool>(
+pub fn engaged_lanes<L: Lanes, const BONDS: bool, const ROLL: bool, const HERTZ: bool>(
     group: &Engaged,
     l0: usize,
     contacts: &mut [BallContact],
@@ -358,7 +359,7 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool, const ROLL: bool>(
     };
     let (n, gap, ra, rb) = (V3::new(col(0), col(1), col(2)), col(3), col(4), col(5));
     // Hertz–Mindlin: the secant stiffnesses at this step's overlap (law::hertz).
-    let (kn, ks, cn, cs) = if p.hertz {
+    let (kn, ks, cn, cs) = if HERTZ {
         crate::law::hertz::secant(kn, ks, cn, cs, -gap)
     } else {
         (kn, ks, cn, cs)

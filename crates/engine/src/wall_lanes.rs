@@ -100,10 +100,11 @@ const OFF_ROLLING_FRICTION: usize = f64_offset!(Wall, rolling_friction);
 /// new state stored contact by contact, the force and moment in the group's columns (the caller adds
 /// them to the block's sums). The group must be padded to a multiple of `L::N` ([`WallGroup::pad`]);
 /// with `ROLL` (some wall has rolling friction) the rolling springs too, and with `MASSIVE` (some
-/// wall has mass, and the model dashpots) the dashpots' reduced contact masses: each a copy of
-/// the loop compiled for the models that need it.
+/// wall has mass, and the model dashpots) the dashpots' reduced contact masses, and with `HERTZ`
+/// the Hertz–Mindlin stiffnesses at the overlap: each a copy of the loop compiled for the models
+/// that need it.
 #[inline(always)]
-pub fn wall_lanes<L: Lanes, const ROLL: bool, const MASSIVE: bool>(
+pub fn wall_lanes<L: Lanes, const ROLL: bool, const MASSIVE: bool, const HERTZ: bool>(
     group: &mut WallGroup,
     l0: usize,
     wall_contacts: &mut [WallContact],
@@ -156,7 +157,7 @@ pub fn wall_lanes<L: Lanes, const ROLL: bool, const MASSIVE: bool>(
             m: L::gather(balls.m.as_ptr(), &ib),
         }
     };
-    if p.hertz {
+    if HERTZ {
         // Hertz–Mindlin: the secant stiffnesses at this step's overlap (law::hertz); the
         // dashpot takes its coefficients on them.
         let zero = L::splat(0.0);
