@@ -19,6 +19,9 @@ pub enum StiffnessInput {
     BallSeries,
     /// PFC5 deformability: k_n = π·min(R)²·E_c/(R_A + R_B), k_s = k_n/κ, from `emod` and `kratio`.
     Deformability,
+    /// The Hertz–Mindlin law (PFC5 `hertz`, EDEM's default) from `shear_modulus` and `poisson`:
+    /// F_n = h_n U^{3/2}, k_s = h_s √U; the walls are flats of the balls' material.
+    Hertz,
 }
 
 /// Strength form of the parallel bond (physics.md §3.4).
@@ -36,7 +39,7 @@ pub enum StrengthForm {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct ContactParams {
-    /// Stiffness input convention: `contact`, `ball_series` or `deformability`.
+    /// Stiffness input convention: `contact`, `ball_series`, `deformability` or `hertz`.
     pub stiffness_input: StiffnessInput,
     /// Normal stiffness k_n [N/m] (contact or ball value, see `stiffness_input`).
     pub kn: f64,
@@ -46,6 +49,10 @@ pub struct ContactParams {
     pub emod: f64,
     /// Stiffness ratio κ = k_n/k_s [-] (used by `deformability`).
     pub kratio: f64,
+    /// Shear modulus G of the grains [Pa] (used by `hertz`; PFC5 `hz_shear`).
+    pub shear_modulus: f64,
+    /// Poisson's ratio ν of the grains [-] (used by `hertz`; PFC5 `hz_poiss`).
+    pub poisson: f64,
     /// Ball–ball friction coefficient μ [-].
     pub friction: f64,
     /// Ball–ball rolling friction coefficient μ_r [-] (PFC5 `rrlinear`'s `rr_fric`; 0, the
@@ -124,6 +131,8 @@ impl Default for ContactParams {
             ks: 1.0e4,
             emod: 2.2e6,
             kratio: 2.0,
+            shear_modulus: 1.0e7,
+            poisson: 0.3,
             friction: 0.6,
             rolling_friction: 0.0,
         }
@@ -212,6 +221,10 @@ impl Material {
             StiffnessInput::Deformability => StiffnessConvention::Deformability {
                 emod: c.emod,
                 kratio: c.kratio,
+            },
+            StiffnessInput::Hertz => StiffnessConvention::Hertz {
+                shear_modulus: c.shear_modulus,
+                poisson: c.poisson,
             },
         };
         LinearModel {
@@ -312,11 +325,30 @@ impl Material {
         (self.wall.kn.unwrap_or(kn), self.wall.ks.unwrap_or(ks))
     }
 
+    /// The contact law and its stiffness in words, for the assumptions of a run.
+    pub fn contact_text(&self) -> String {
+        let c = &self.contact;
+        match c.stiffness_input {
+            StiffnessInput::Hertz => format!(
+                "Hertz-Mindlin law (PFC5 hertz) instead of Table 1's linear springs: G = {} Pa, nu = \
+                 {}, F_n = h_n U^1.5, k_s = h_s U^0.5, mu = {}",
+                c.shear_modulus, c.poisson, c.friction
+            ),
+            input => format!(
+                "Table 1 values entered as {input:?} (kn = {} N/m, ks = {} N/m), mu = {}",
+                c.kn, c.ks, c.friction
+            ),
+        }
+    }
+
     /// The walls' stiffness in words, for the assumptions of a run with balls of mean radius
     /// `r_mean` [m].
     pub fn wall_stiffness_text(&self, r_mean: f64) -> String {
         let (kn, ks) = self.wall_stiffness(r_mean);
-        if self.walls_from_modulus() {
+        if self.contact.stiffness_input == StiffnessInput::Hertz {
+            "flats of the balls' material under the Hertz-Mindlin law (R* = R, the contact's G and nu)"
+                .to_string()
+        } else if self.walls_from_modulus() {
             format!(
                 "kn = pi R E_c from the radius R of each ball (PFC5 ball-facet deformability, {kn} N/m at \
                  the mean radius), ks = kn/{}",
@@ -365,6 +397,22 @@ impl Material {
             _ => pos("contact.kn", self.contact.kn)?,
         }
         pos("contact.kratio", self.contact.kratio)?;
+        pos("contact.shear_modulus", self.contact.shear_modulus)?;
+        if !(0.0..0.5).contains(&self.contact.poisson) {
+            return bad("contact.poisson", self.contact.poisson, "0 <= nu < 0.5");
+        }
+        if self.contact.stiffness_input == StiffnessInput::Hertz {
+            for (k, v) in [("wall.kn", self.wall.kn), ("wall.ks", self.wall.ks)] {
+                if let Some(v) = v {
+                    return bad(
+                        k,
+                        v,
+                        "none with contact.stiffness_input = \"hertz\" (the walls are flats of \
+                         the balls' material)",
+                    );
+                }
+            }
+        }
         nonneg("contact.friction", self.contact.friction)?;
         nonneg("contact.rolling_friction", self.contact.rolling_friction)?;
         pos("bond.radius_multiplier", self.bond.radius_multiplier)?;

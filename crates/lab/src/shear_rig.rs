@@ -644,9 +644,9 @@ fn assumptions(
         })
     ));
     a.push(format!(
-        "contact stiffness: Table 1 values entered as {:?} (kn = {} N/m, ks = {} N/m), mu = {}; parallel bonds \
+        "contact stiffness: {}; parallel bonds \
          {:?} strength form, lambda = {}, kn_bar = {} Pa/m, ks_bar = {} Pa/m, sigma_c = {} Pa, tau_c = {} Pa, beta = {}",
-        m.contact.stiffness_input, m.contact.kn, m.contact.ks, m.contact.friction, m.bond.strength,
+        m.contact_text(), m.bond.strength,
         m.bond.radius_multiplier, m.bond.kn, m.bond.ks, m.bond.normal_strength, m.bond.shear_strength,
         m.bond.moment_factor
     ));
