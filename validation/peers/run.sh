@@ -14,7 +14,10 @@
 #                  linear contacts), a shear wave runs through the pack: soildem and Yade
 #                  (make_spin.py, yade_spin.py);
 #   bonded_spin    the same pack spinning at 20 rad/s about z (the displacement is measured from
-#                  the rigid spin): soildem and Yade.
+#                  the rigid spin): soildem and Yade;
+#   hertz          the tilted pack under the Hertz–Mindlin law (G = 50 MPa, nu = 0.3, mu = 0.6, no
+#                  damping): soildem and LIGGGHTS (model hertz);
+#   hertz_frictionless  the same without friction: soildem and LIGGGHTS.
 # Needs target/release/soildem (cargo build --release -p soildem), and `lmp`, `liggghts` and `yade`
 # (Debian packages lammps, liggghts, yade); a code that is missing is skipped. Writes DIR (default out/validation)
 # and the summary DIR/cross-check.csv: for every pair of codes and every EVERY steps, the RMS
@@ -43,7 +46,7 @@ GRAV=-3.3552176060248105,0,-9.218384609909762    # 9.81 m/s2 turned by 20 degree
 mkdir -p "$OUT"
 have() { command -v "$1" >/dev/null 2>&1; }
 
-for m in elastic local_damping viscous; do
+for m in elastic local_damping viscous hertz hertz_frictionless; do
   # The scenes run 5,000 steps with output every 500; other lengths go through a copy.
   scene="$HERE/tilt_$m.toml"
   if [ "$STEPS" != 5000 ] || [ "$EVERY" != 500 ]; then
@@ -73,6 +76,16 @@ for code in lammps liggghts; do
       -log "$OUT/$code-$m/log.$code" -screen none
   done
 done
+if have "$LIGGGHTS"; then
+  for m in hertz hertz_frictionless; do
+    echo "liggghts: $m"
+    mkdir -p "$OUT/liggghts-$m"
+    mu=$([ $m = hertz ] && echo 0.6 || echo 0)
+    "$LIGGGHTS" -in "$HERE/liggghts-tilt-hertz.in" -var data "$OUT/pack2000.data" -var L $L -var H $H \
+      -var nsteps "$STEPS" -var every "$EVERY" -var dump "$OUT/liggghts-$m/liggghts" -var friction $mu \
+      -log "$OUT/liggghts-$m/log.liggghts" -screen none
+  done
+fi
 if have "$YADE"; then
   # case, script, its options
   while read -r m script opts; do
@@ -108,6 +121,8 @@ cmp_pair local_damping:soildem-yade "$OUT/soildem-local_damping/history.csv" "$O
 cmp_pair viscous:soildem-lammps "$OUT/soildem-viscous/history.csv" "$OUT/lammps-viscous/lammps.*.dump" --gravity=$GRAV
 cmp_pair viscous:soildem-liggghts "$OUT/soildem-viscous/history.csv" "$OUT/liggghts-viscous/liggghts.*.dump" --gravity=$GRAV
 cmp_pair viscous:lammps-liggghts "$OUT/lammps-viscous/lammps.*.dump" "$OUT/liggghts-viscous/liggghts.*.dump" --gravity=$GRAV
+cmp_pair hertz:soildem-liggghts "$OUT/soildem-hertz/history.csv" "$OUT/liggghts-hertz/liggghts.*.dump" --gravity=$GRAV
+cmp_pair hertz_frictionless:soildem-liggghts "$OUT/soildem-hertz_frictionless/history.csv" "$OUT/liggghts-hertz_frictionless/liggghts.*.dump" --gravity=$GRAV
 # The spin axis passes through the pack's centre of mass (make_spin.py).
 AXIS=$(PYTHONDONTWRITEBYTECODE=1 python3 -c "import csv, sys; sys.path.insert(0, '$HERE'); import make_spin; c = make_spin.centre(list(csv.DictReader(open('$PACK')))); print('%r,%r' % c[:2])")
 cmp_pair bonded_wave:soildem-yade "$OUT/soildem-bonded_wave/history.csv" "$OUT/yade-bonded_wave.csv"

@@ -16,6 +16,15 @@
 //! |d|(ωΔt)²/2 a step under a spin, Yade's cohesive law works on the total gap; halving Δt halves
 //! it). The full comparison with LAMMPS and LIGGGHTS over 5,000 steps is
 //! `validation/peers/run.sh`.
+//!
+//! The Hertz–Mindlin law against LIGGGHTS-PUBLIC 3.8.0 (`validation/peers/liggghts-tilt-hertz.in`,
+//! `model hertz tangential history`): the tilted pack with G = 50 MPa, ν = 0.3, no damping, its
+//! positions after 500 steps kept in `tests/data/`. Without friction (the normal law alone, which
+//! both write alike) soildem is 0.20 % of the displacement off, as close as the linear law is to
+//! LAMMPS; with μ = 0.6, 0.87 %: LIGGGHTS multiplies the accumulated shear displacement by the
+//! current k_s = 8G*√(R*U), soildem (as PFC5 and Yade) adds k_s Δδ_s to the stored force, and the
+//! two differ wherever an overlap changes under a shear load (as here, where the pack settled
+//! under the linear law finds its Hertz overlaps).
 
 mod common;
 use common::*;
@@ -47,7 +56,7 @@ fn read_csv(path: &PathBuf) -> Vec<(u64, DVec3, f64)> {
 
 /// Runs the tilted pack for 500 steps and returns (RMS position difference to Yade, RMS
 /// displacement) [m].
-fn tilt_against_yade(local_damping: f64, reference: &str) -> (f64, f64) {
+fn tilt_against_reference(local_damping: f64, reference: &str) -> (f64, f64) {
     let mut balls = Balls::new();
     for (id, x, r) in read_csv(&repo("../../bench/packs/settled2000.csv")) {
         balls.push(id, x, r, 2600.0);
@@ -74,12 +83,65 @@ fn tilt_against_yade(local_damping: f64, reference: &str) -> (f64, f64) {
     ];
     let mut sim = Simulation::new(cfg, balls, walls).unwrap();
     sim.run(500).unwrap();
-    against_yade(&sim, reference, |id| start[&id])
+    against_reference(&sim, reference, |id| start[&id])
 }
 
-/// (RMS difference of the ball positions to Yade's in `reference`, RMS distance of the balls from
-/// where `unmoved` puts them) [m].
-fn against_yade(sim: &Simulation, reference: &str, unmoved: impl Fn(u64) -> DVec3) -> (f64, f64) {
+/// Runs the tilted pack under the Hertz law (G = 50 MPa, ν = 0.3, friction `mu` on balls and
+/// walls, no damping) for 500 steps and returns (RMS position difference to LIGGGHTS's
+/// `reference`, RMS displacement) [m].
+fn hertz_tilt_against_liggghts(mu: f64, reference: &str) -> (f64, f64) {
+    let mut balls = Balls::new();
+    for (id, x, r) in read_csv(&repo("../../bench/packs/settled2000.csv")) {
+        balls.push(id, x, r, 2600.0);
+    }
+    let start: HashMap<u64, DVec3> = balls
+        .id
+        .iter()
+        .copied()
+        .zip(balls.position.clone())
+        .collect();
+    let tilt = 20f64.to_radians();
+    let mut cfg = config(0.0, 0.0, mu, 1e-5);
+    cfg.contact.stiffness = StiffnessConvention::Hertz {
+        shear_modulus: 5e7,
+        poisson: 0.3,
+    };
+    cfg.gravity = DVec3::new(-9.81 * tilt.sin(), 0.0, -9.81 * tilt.cos());
+    cfg.skin = Some(0.0015);
+    // The walls' own stiffnesses are not used by the Hertz law.
+    let w = |id, p, n| plane(id, p, n, 0.0, 0.0, mu);
+    let walls = vec![
+        w(1, DVec3::ZERO, DVec3::X),
+        w(2, DVec3::new(L, 0.0, 0.0), -DVec3::X),
+        w(3, DVec3::ZERO, DVec3::Y),
+        w(4, DVec3::new(0.0, L, 0.0), -DVec3::Y),
+        w(5, DVec3::ZERO, DVec3::Z),
+        w(6, DVec3::new(0.0, 0.0, H), -DVec3::Z),
+    ];
+    let mut sim = Simulation::new(cfg, balls, walls).unwrap();
+    sim.run(500).unwrap();
+    against_reference(&sim, reference, |id| start[&id])
+}
+
+#[test]
+fn tilted_hertz_pack_follows_liggghts_without_friction() {
+    let r = hertz_tilt_against_liggghts(0.0, "tests/data/liggghts-tilt-hertz-frictionless-500.csv");
+    check(r, 7e-5..1.2e-4, 5e-3); // moves ≈ 92 µm; measured 0.20 %
+}
+
+#[test]
+fn tilted_hertz_pack_follows_liggghts_with_friction() {
+    let r = hertz_tilt_against_liggghts(0.6, "tests/data/liggghts-tilt-hertz-500.csv");
+    check(r, 3e-5..5.5e-5, 2e-2); // moves ≈ 42 µm; measured 0.87 % (their shear springs differ)
+}
+
+/// (RMS difference of the ball positions to the other code's in `reference`, RMS distance of the
+/// balls from where `unmoved` puts them) [m].
+fn against_reference(
+    sim: &Simulation,
+    reference: &str,
+    unmoved: impl Fn(u64) -> DVec3,
+) -> (f64, f64) {
     let yade: HashMap<u64, DVec3> = read_csv(&repo(reference))
         .into_iter()
         .map(|(id, x, _)| (id, x))
@@ -114,20 +176,20 @@ fn check((diff, disp): (f64, f64), moved: std::ops::Range<f64>, tol: f64) {
 
 #[test]
 fn tilted_pack_follows_yade_without_damping() {
-    let r = tilt_against_yade(0.0, "tests/data/yade-tilt-elastic-500.csv");
+    let r = tilt_against_reference(0.0, "tests/data/yade-tilt-elastic-500.csv");
     check(r, 4e-6..7e-6, 1.5e-3); // moves ≈ 5.6 µm
 }
 
 #[test]
 fn tilted_pack_follows_yade_with_local_damping() {
-    let r = tilt_against_yade(0.7, "tests/data/yade-tilt-local_damping-500.csv");
+    let r = tilt_against_reference(0.7, "tests/data/yade-tilt-local_damping-500.csv");
     check(r, 1.5e-6..3.5e-6, 1.5e-2); // moves ≈ 2.4 µm
 }
 
 /// Runs the bonded pack (a shear wave, and a rigid spin `omega` about z through the centre of
 /// mass) for 500 steps and returns (RMS position difference to Yade, RMS displacement from the
 /// rigid spin of the initial positions) [m].
-fn bonded_against_yade(omega: f64, reference: &str) -> (f64, f64) {
+fn bonded_against_reference(omega: f64, reference: &str) -> (f64, f64) {
     let pack = read_csv(&repo("../../bench/packs/settled2000.csv"));
     let n = pack.len() as f64;
     let c = pack.iter().fold(DVec3::ZERO, |s, (_, x, _)| s + *x) / n;
@@ -148,7 +210,7 @@ fn bonded_against_yade(omega: f64, reference: &str) -> (f64, f64) {
     sim.run(500).unwrap();
     let start: HashMap<u64, DVec3> = pack.iter().map(|(id, x, _)| (*id, *x)).collect();
     let (cos, sin) = ((omega * 500.0 * 1e-5).cos(), (omega * 500.0 * 1e-5).sin());
-    against_yade(&sim, reference, |id| {
+    against_reference(&sim, reference, |id| {
         let r = start[&id] - c;
         c + DVec3::new(cos * r.x - sin * r.y, sin * r.x + cos * r.y, r.z)
     })
@@ -156,12 +218,12 @@ fn bonded_against_yade(omega: f64, reference: &str) -> (f64, f64) {
 
 #[test]
 fn bonded_pack_follows_yade() {
-    let r = bonded_against_yade(0.0, "tests/data/yade-bonded-wave-500.csv");
+    let r = bonded_against_reference(0.0, "tests/data/yade-bonded-wave-500.csv");
     check(r, 2e-5..3e-5, 3e-3); // the wave moves the balls ≈ 23 µm
 }
 
 #[test]
 fn spinning_bonded_pack_follows_yade() {
-    let r = bonded_against_yade(20.0, "tests/data/yade-bonded-spin-500.csv");
+    let r = bonded_against_reference(20.0, "tests/data/yade-bonded-spin-500.csv");
     check(r, 2e-5..3e-5, 1.5e-2); // ≈ 24 µm off the rigid spin
 }

@@ -42,11 +42,22 @@ fn a_hertz_shear_box_consolidates_holds_its_servo_and_shears() {
         r.peak_shear_stress,
         r.peak_displacement
     );
-    assert!((r.specimen.porosity - 0.42).abs() < 0.01, "{}", r.specimen.porosity);
+    assert!(
+        (r.specimen.porosity - 0.42).abs() < 0.01,
+        "{}",
+        r.specimen.porosity
+    );
     assert!(r.consolidation_converged && r.consolidation_error < cfg.consolidation_tolerance);
-    assert!(r.max_servo_error < 0.01, "servo error {}", r.max_servo_error);
+    assert!(
+        r.max_servo_error < 0.01,
+        "servo error {}",
+        r.max_servo_error
+    );
     assert!(r.peak_shear_stress > 0.3 * 54.1e3 && r.peak_shear_stress < 1.5 * 54.1e3);
-    let law = r.assumptions.iter().find(|a| a.starts_with("contact stiffness"));
+    let law = r
+        .assumptions
+        .iter()
+        .find(|a| a.starts_with("contact stiffness"));
     assert!(
         law.is_some_and(|a| a.contains("Hertz-Mindlin law") && a.contains("G = 30000000 Pa")),
         "{:?}",
@@ -59,7 +70,10 @@ fn bad_hertz_keys_are_refused_by_name() {
     let mut cfg = small_hertz();
     cfg.material.contact.poisson = 0.5;
     let err = format!("{}", cfg.validate().unwrap_err());
-    assert!(err.contains("material.contact.poisson") && err.contains("0.5"), "{err}");
+    assert!(
+        err.contains("material.contact.poisson") && err.contains("0.5"),
+        "{err}"
+    );
     let mut cfg = small_hertz();
     cfg.material.contact.shear_modulus = 0.0;
     let err = format!("{}", cfg.validate().unwrap_err());
@@ -67,5 +81,8 @@ fn bad_hertz_keys_are_refused_by_name() {
     let mut cfg = small_hertz();
     cfg.material.wall.kn = Some(1e5);
     let err = format!("{}", cfg.validate().unwrap_err());
-    assert!(err.contains("material.wall.kn") && err.contains("hertz"), "{err}");
+    assert!(
+        err.contains("material.wall.kn") && err.contains("hertz"),
+        "{err}"
+    );
 }
