@@ -54,9 +54,11 @@ fn read_csv(path: &PathBuf) -> Vec<(u64, DVec3, f64)> {
         .collect()
 }
 
-/// Runs the tilted pack for 500 steps and returns (RMS position difference to Yade, RMS
+/// Runs the benchmark's settled 2,000-ball pack in its box of six planes (stiffnesses `k` and
+/// friction `mu`, as the model's linear ones) under `cfg` with gravity turned by 20° towards −x,
+/// for 500 steps, and returns (RMS position difference to the other code's `reference`, RMS
 /// displacement) [m].
-fn tilt_against_reference(local_damping: f64, reference: &str) -> (f64, f64) {
+fn tilt_run(mut cfg: EngineConfig, (k, mu): ((f64, f64), f64), reference: &str) -> (f64, f64) {
     let mut balls = Balls::new();
     for (id, x, r) in read_csv(&repo("../../bench/packs/settled2000.csv")) {
         balls.push(id, x, r, 2600.0);
@@ -68,11 +70,9 @@ fn tilt_against_reference(local_damping: f64, reference: &str) -> (f64, f64) {
         .zip(balls.position.clone())
         .collect();
     let tilt = 20f64.to_radians();
-    let mut cfg = config(2e4, 1e4, 0.6, 1e-5);
     cfg.gravity = DVec3::new(-9.81 * tilt.sin(), 0.0, -9.81 * tilt.cos());
-    cfg.local_damping = local_damping;
     cfg.skin = Some(0.0015);
-    let w = |id, p, n| plane(id, p, n, 2e4, 1e4, 0.6);
+    let w = |id, p, n| plane(id, p, n, k.0, k.1, mu);
     let walls = vec![
         w(1, DVec3::ZERO, DVec3::X),
         w(2, DVec3::new(L, 0.0, 0.0), -DVec3::X),
@@ -86,41 +86,23 @@ fn tilt_against_reference(local_damping: f64, reference: &str) -> (f64, f64) {
     against_reference(&sim, reference, |id| start[&id])
 }
 
-/// Runs the tilted pack under the Hertz law (G = 50 MPa, ν = 0.3, friction `mu` on balls and
-/// walls, no damping) for 500 steps and returns (RMS position difference to LIGGGHTS's
-/// `reference`, RMS displacement) [m].
+/// The tilted pack under the linear law with local damping `local_damping`, against Yade.
+fn tilt_against_reference(local_damping: f64, reference: &str) -> (f64, f64) {
+    let mut cfg = config(2e4, 1e4, 0.6, 1e-5);
+    cfg.local_damping = local_damping;
+    tilt_run(cfg, ((2e4, 1e4), 0.6), reference)
+}
+
+/// The tilted pack under the Hertz law (G = 50 MPa, ν = 0.3, friction `mu` on balls and walls,
+/// no damping), against LIGGGHTS.
 fn hertz_tilt_against_liggghts(mu: f64, reference: &str) -> (f64, f64) {
-    let mut balls = Balls::new();
-    for (id, x, r) in read_csv(&repo("../../bench/packs/settled2000.csv")) {
-        balls.push(id, x, r, 2600.0);
-    }
-    let start: HashMap<u64, DVec3> = balls
-        .id
-        .iter()
-        .copied()
-        .zip(balls.position.clone())
-        .collect();
-    let tilt = 20f64.to_radians();
     let mut cfg = config(0.0, 0.0, mu, 1e-5);
     cfg.contact.stiffness = StiffnessConvention::Hertz {
         shear_modulus: 5e7,
         poisson: 0.3,
     };
-    cfg.gravity = DVec3::new(-9.81 * tilt.sin(), 0.0, -9.81 * tilt.cos());
-    cfg.skin = Some(0.0015);
     // The walls' own stiffnesses are not used by the Hertz law.
-    let w = |id, p, n| plane(id, p, n, 0.0, 0.0, mu);
-    let walls = vec![
-        w(1, DVec3::ZERO, DVec3::X),
-        w(2, DVec3::new(L, 0.0, 0.0), -DVec3::X),
-        w(3, DVec3::ZERO, DVec3::Y),
-        w(4, DVec3::new(0.0, L, 0.0), -DVec3::Y),
-        w(5, DVec3::ZERO, DVec3::Z),
-        w(6, DVec3::new(0.0, 0.0, H), -DVec3::Z),
-    ];
-    let mut sim = Simulation::new(cfg, balls, walls).unwrap();
-    sim.run(500).unwrap();
-    against_reference(&sim, reference, |id| start[&id])
+    tilt_run(cfg, ((0.0, 0.0), mu), reference)
 }
 
 #[test]
