@@ -4,6 +4,7 @@
 #
 #   bench/run_peers.sh [--quick] [--sizes 2000,20000,200000] [--ranks 1,2] [--reps 3]
 #                      [--ps 5e7] [--no-peers] [--keep] [--max-load 0.2] [--retries 2]
+#                      [--hertz G]
 #
 #   --quick         1 repetition, runs 10x shorter (smoke test; results go to *-quick.csv)
 #   --sizes LIST    pack sizes to run (default 2000,20000,200000)
@@ -18,6 +19,11 @@
 #                   time); before each run the script waits (up to --max-wait s, default
 #                   300) for the machine to be that quiet, and reruns a disturbed run up to
 #                   --retries times (default 2). The load is reported per run.
+#   --hertz G       the Hertz–Mindlin law instead of the linear springs, shear modulus G [Pa],
+#                   Poisson's ratio 0.3: LIGGGHTS runs peers/liggghts-bench-hertz.in (model hertz,
+#                   restitution 0.5), soildem `bench --hertz-shear-modulus G`; LAMMPS, whose
+#                   gran/hertz/history takes other parameters, is skipped. Results go to
+#                   *-hertz.csv. G = 5e7 keeps dt = 1e-5 s stable.
 #
 # Environment: LMP (default lmp), LIGGGHTS (default liggghts), MPIRUN (default mpirun),
 #   MPIRUN_FLAGS (extra mpirun flags), SOILDEM (default target/release/soildem),
@@ -33,7 +39,7 @@ REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BENCH="$REPO/bench"
 
 QUICK=0; SIZES="2000,20000,200000"; RANKS="1,2"; REPS=""; PS=""; PEERS=1; KEEP=0
-MAX_LOAD=0.2; MAX_WAIT=300; RETRIES=2
+MAX_LOAD=0.2; MAX_WAIT=300; RETRIES=2; HERTZ=
 while [ $# -gt 0 ]; do
   case "$1" in
     --quick) QUICK=1 ;;
@@ -49,6 +55,7 @@ while [ $# -gt 0 ]; do
     --max-wait) MAX_WAIT="$2"; shift ;;
     --retries) RETRIES="$2"; shift ;;
     --no-peers) PEERS=0 ;;
+    --hertz) HERTZ="$2"; shift ;;
     --keep) KEEP=1 ;;
     -h|--help) sed -n '2,30p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "unknown option: $1 (see --help)" >&2; exit 2 ;;
@@ -156,6 +163,7 @@ peer_once() {
   local log="$SCRATCH/logs/$code-np$np-n$n-rep$rep.log"
   local cmd=("$exe" -in "$in" -log none -var data "$data" -var L "$lx" -var Ly "$ly" -var H "$h"
              -var nsteps "$steps" -var out "$SCRATCH/final-$code-np$np-n$n.data")
+  if [ -n "$HERTZ" ]; then cmd+=(-var G "$HERTZ"); fi
   if [ "$np" -gt 1 ]; then
     # shellcheck disable=SC2086
     cmd=("$MPIRUN" $MPIRUN_FLAGS -np "$np" "${cmd[@]}")
@@ -187,6 +195,7 @@ soildem_once() {
   local th=$1 bonded=$2 n=$3 steps=$4 rep=$5 pack=$6 lx=$7 ly=$8 h=$9
   local code=soildem; local extra=()
   if [ "$bonded" = 1 ]; then code=soildem-bonded; extra=(--bonded); fi
+  if [ -n "$HERTZ" ]; then extra+=(--hertz-shear-modulus "$HERTZ"); fi
   local log="$SCRATCH/logs/$code-t$th-n$n-rep$rep.log"
   timed "$log" "$SOILDEM" bench --pack "$pack" --lx "$lx" --ly "$ly" --h "$h" \
       --steps "$steps" --threads "$th" "${extra[@]}"
@@ -239,7 +248,8 @@ echo "sizes=$SIZES ranks=$RANKS reps=$REPS particle-steps/run=$PS max-load=$MAX_
 
 DO_LMP=0; DO_LIG=0; DO_SOIL=0
 if [ $PEERS = 1 ]; then
-  if have "$LMP"; then DO_LMP=1; else echo "LAMMPS ($LMP) not found: skipped" >&2; fi
+  if [ -n "$HERTZ" ]; then echo "--hertz: LAMMPS skipped (its gran/hertz/history takes other parameters)" >&2
+  elif have "$LMP"; then DO_LMP=1; else echo "LAMMPS ($LMP) not found: skipped" >&2; fi
   if have "$LIGGGHTS"; then DO_LIG=1; else echo "LIGGGHTS ($LIGGGHTS) not found: skipped" >&2; fi
   if [ "$RANKS" != 1 ] && ! have "$MPIRUN"; then
     echo "$MPIRUN not found: only 1-rank runs" >&2; RANKS=1
@@ -265,7 +275,7 @@ for n in "${SIZE_LIST[@]}"; do
           "$np" "$n" "$steps" "$rep" "$data" "$lx" "$ly" "$h"
       fi
       if [ $DO_LIG = 1 ]; then
-        measure liggghts "$np" "$n" "$rep" peer_once liggghts "$LIGGGHTS" "$BENCH/peers/liggghts-bench.in" \
+        measure liggghts "$np" "$n" "$rep" peer_once liggghts "$LIGGGHTS" "$BENCH/peers/liggghts-bench${HERTZ:+-hertz}.in" \
           "$np" "$n" "$steps" "$rep" "$data" "$lx" "$ly" "$h"
       fi
       if [ $DO_SOIL = 1 ]; then
@@ -278,7 +288,7 @@ done
 
 mkdir -p "$BENCH/results"
 stamp=$(date +%Y-%m-%d)
-suffix=$([ $QUICK = 1 ] && echo "-quick" || echo "")
+suffix=$([ -n "$HERTZ" ] && echo "-hertz" || echo "")$([ $QUICK = 1 ] && echo "-quick" || echo "")
 OUTCSV="$BENCH/results/peers-$stamp$suffix.csv"
 [ -e "$OUTCSV" ] && OUTCSV="$BENCH/results/peers-$stamp-$(date +%H%M%S)$suffix.csv"
 
