@@ -17,7 +17,9 @@
 #                  the rigid spin): soildem and Yade;
 #   hertz          the tilted pack under the Hertz–Mindlin law (G = 50 MPa, nu = 0.3, mu = 0.6, no
 #                  damping): soildem and LIGGGHTS (model hertz);
-#   hertz_frictionless  the same without friction: soildem and LIGGGHTS.
+#   hertz_frictionless  the same without friction: soildem and LIGGGHTS;
+#   hertz_displacement  hertz with soildem's shear springs keeping their displacement, as
+#                  LIGGGHTS's do: against the LIGGGHTS run of hertz.
 # Needs target/release/soildem (cargo build --release -p soildem), and `lmp`, `liggghts` and `yade`
 # (Debian packages lammps, liggghts, yade); a code that is missing is skipped. Writes DIR (default out/validation)
 # and the summary DIR/cross-check.csv: for every pair of codes and every EVERY steps, the RMS
@@ -46,7 +48,7 @@ GRAV=-3.3552176060248105,0,-9.218384609909762    # 9.81 m/s2 turned by 20 degree
 mkdir -p "$OUT"
 have() { command -v "$1" >/dev/null 2>&1; }
 
-for m in elastic local_damping viscous hertz hertz_frictionless; do
+for m in elastic local_damping viscous hertz hertz_frictionless hertz_displacement; do
   # The scenes run 5,000 steps with output every 500; other lengths go through a copy.
   scene="$HERE/tilt_$m.toml"
   if [ "$STEPS" != 5000 ] || [ "$EVERY" != 500 ]; then
@@ -122,6 +124,7 @@ cmp_pair viscous:soildem-lammps "$OUT/soildem-viscous/history.csv" "$OUT/lammps-
 cmp_pair viscous:soildem-liggghts "$OUT/soildem-viscous/history.csv" "$OUT/liggghts-viscous/liggghts.*.dump" --gravity=$GRAV
 cmp_pair viscous:lammps-liggghts "$OUT/lammps-viscous/lammps.*.dump" "$OUT/liggghts-viscous/liggghts.*.dump" --gravity=$GRAV
 cmp_pair hertz:soildem-liggghts "$OUT/soildem-hertz/history.csv" "$OUT/liggghts-hertz/liggghts.*.dump" --gravity=$GRAV
+cmp_pair hertz_displacement:soildem-liggghts "$OUT/soildem-hertz_displacement/history.csv" "$OUT/liggghts-hertz/liggghts.*.dump" --gravity=$GRAV
 cmp_pair hertz_frictionless:soildem-liggghts "$OUT/soildem-hertz_frictionless/history.csv" "$OUT/liggghts-hertz_frictionless/liggghts.*.dump" --gravity=$GRAV
 # The spin axis passes through the pack's centre of mass (make_spin.py).
 AXIS=$(PYTHONDONTWRITEBYTECODE=1 python3 -c "import csv, sys; sys.path.insert(0, '$HERE'); import make_spin; c = make_spin.centre(list(csv.DictReader(open('$PACK')))); print('%r,%r' % c[:2])")

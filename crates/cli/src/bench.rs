@@ -263,6 +263,7 @@ pub(crate) fn model(
                 StiffnessConvention::Hertz {
                     shear_modulus: o.hertz_shear_modulus,
                     poisson: HERTZ_POISSON,
+                    shear_history: soildem_engine::ShearHistory::Force,
                 }
             } else {
                 StiffnessConvention::Contact { kn: KN, ks: KS }

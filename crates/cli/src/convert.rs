@@ -58,6 +58,7 @@ pub fn engine_config(scene: &Scene) -> EngineConfig {
         ConventionName::Hertz => StiffnessConvention::Hertz {
             shear_modulus: c.shear_modulus.unwrap_or(0.0),
             poisson: c.poisson.unwrap_or(0.0),
+            shear_history: c.shear_history.unwrap_or_default(),
         },
     };
     let (bn, bs) = (

@@ -239,6 +239,10 @@ pub struct ContactSection {
     /// Poisson's ratio ν, 0 ≤ ν < 0.5 [-] (`hertz`; PFC5 `hz_poiss`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub poisson: Option<f64>,
+    /// What the Hertz shear springs keep (`hertz`; default `"force"`, PFC5's and Yade's;
+    /// `"displacement"`: EDEM's and LIGGGHTS's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shear_history: Option<soildem_engine::ShearHistory>,
     /// Ball–ball friction coefficient μ ≥ 0 [-] (default 0).
     #[serde(default)]
     pub friction: f64,

@@ -247,6 +247,7 @@ impl Scene {
             let why = "only with convention = \"hertz\"";
             forbid("contact.shear_modulus", c.shear_modulus.is_some(), why)?;
             forbid("contact.poisson", c.poisson.is_some(), why)?;
+            forbid("contact.shear_history", c.shear_history.is_some(), why)?;
         }
         match convention {
             ConventionName::Contact | ConventionName::BallSeries => {

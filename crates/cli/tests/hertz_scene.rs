@@ -167,3 +167,31 @@ fn bad_hertz_keys_are_refused_by_name() {
     let o = soildem(&["run", "ok.toml", "--check"], tmp.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+#[test]
+fn shear_history_is_read_with_hertz_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = PAIR.replace(
+        "poisson = 0.3\n",
+        "poisson = 0.3\nshear_history = \"displacement\"\n",
+    );
+    let out = run_scene(tmp.path(), "pair.toml", &scene, "o");
+    let run = read(&out.join("run.json"));
+    assert!(run.contains("\"shear_history\": \"displacement\""), "{run}");
+    let err = refused(tmp.path(), &scene.replace("\"displacement\"", "\"total\""));
+    assert!(
+        err.contains("shear_history") && err.contains("total"),
+        "{err}"
+    );
+    let linear = scene.replace(
+        "convention = \"hertz\"\nshear_modulus = 1.0e7\npoisson = 0.3\n",
+        "convention = \"contact\"\nkn = 1e5\nks = 5e4\n",
+    );
+    let err = refused(tmp.path(), &linear);
+    assert!(
+        err.contains(
+            "key `contact.shear_history` is not allowed here (only with convention = \"hertz\")"
+        ),
+        "{err}"
+    );
+}

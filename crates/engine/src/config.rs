@@ -180,6 +180,7 @@ impl EngineConfig {
             StiffnessConvention::Hertz {
                 shear_modulus,
                 poisson,
+                ..
             } => {
                 let g = shear_modulus;
                 check(

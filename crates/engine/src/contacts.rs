@@ -504,6 +504,9 @@ pub struct StepParams<'a> {
     /// The contacts follow the Hertz–Mindlin law ([`crate::law::hertz`]): their constants are
     /// the coefficients h_n, h_s of √U, turned into stiffnesses at each step's overlap.
     pub hertz: bool,
+    /// Under the Hertz law, the shear springs keep their displacement, not their force
+    /// ([`crate::law::hertz::ShearHistory::Displacement`]).
+    pub hertz_displacement: bool,
     /// Prefetch the contact records ahead of the one-contact approach test (the four-lane path's):
     /// only for arenas far larger than a processor's caches (see [`PREFETCH_ARENA`]). The
     /// eight-lane test always prefetches.

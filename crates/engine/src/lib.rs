@@ -70,6 +70,7 @@ pub use error::EngineError;
 pub use glam::DVec3;
 pub use law::bond::{Bond, BondModel, BondState, BondStrength, Crack, CrackMode};
 pub use law::damping::{Dashpot, DashpotMode};
+pub use law::hertz::ShearHistory;
 pub use law::linear::{BallStiffness, LinearModel, StiffnessConvention};
 pub use law::rolling::{RollingModel, RollingSpring};
 pub use sim::{Simulation, State};

@@ -367,7 +367,7 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool, const ROLL: bool, const HERTZ:
     // SAFETY: the offsets address records of the contact arena and the ball arrays (checked by
     // `offsets`); the field offsets name f64 fields of `BallContact` (asserted at compile time),
     // and `DVec3` is three f64 in a row.
-    let state = unsafe {
+    let mut state = unsafe {
         PairState::<L> {
             n,
             gap,
@@ -395,6 +395,14 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool, const ROLL: bool, const HERTZ:
             }),
         }
     };
+    if HERTZ && p.hertz_displacement {
+        // The stored force follows the stiffness: k_s(U)/k_s(U_old) = √(U/U_old).
+        // SAFETY: as above.
+        let old = unsafe { L::gather(cp.add(OFF_NORMAL + 3), &ic) };
+        state.fs = state
+            .fs
+            .scale(crate::law::hertz::displacement_scale(-old, -gap));
+    }
     let law = pair_law(&state, p.dt, p.dashpot, p.track_energy);
     let (mut slip_energy, mut dashpot_work) = ([0.0; 8], [0.0; 8]);
     law.lin.slip_energy.write(&mut slip_energy);

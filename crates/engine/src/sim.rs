@@ -582,6 +582,7 @@ impl Simulation {
             rolling: s.config.rolling,
             wall_rolling,
             hertz: s.config.contact.stiffness.is_hertz(),
+            hertz_displacement: s.config.contact.stiffness.keeps_shear_displacement(),
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
         };
         let motion = MotionParams {

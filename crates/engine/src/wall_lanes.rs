@@ -85,6 +85,7 @@ impl WallGroup {
 /// Where the f64 fields of a wall contact and a wall lie, in f64 units, for the lane gathers.
 const STRIDE: usize = f64_stride!(WallContact);
 const OFF_NORMAL: usize = f64_offset!(WallContact, normal);
+const OFF_GAP: usize = f64_offset!(WallContact, gap);
 const OFF_FS: usize = f64_offset!(WallContact, fs);
 const OFF_KN: usize = f64_offset!(WallContact, kn);
 const OFF_KS: usize = f64_offset!(WallContact, ks);
@@ -163,6 +164,16 @@ pub fn wall_lanes<L: Lanes, const ROLL: bool, const MASSIVE: bool, const HERTZ: 
         let zero = L::splat(0.0);
         (state.kn, state.ks, _, _) =
             crate::law::hertz::secant(state.kn, state.ks, zero, zero, -state.gap);
+        if p.hertz_displacement {
+            // The stored force follows the stiffness: k_s(U)/k_s(U_old) = √(U/U_old) (a
+            // contact not active last step has no force to carry).
+            // SAFETY: as above; the offset names an f64 field of `WallContact`.
+            let old = unsafe { L::gather(cp.add(OFF_GAP), &ic) };
+            let old = L::select(state.active, old, L::splat(0.0));
+            state.fs = state
+                .fs
+                .scale(crate::law::hertz::displacement_scale(-old, -state.gap));
+        }
     }
     if p.turning_walls {
         // SAFETY: as above; the offsets name f64 fields of `Wall` (asserted at compile time).

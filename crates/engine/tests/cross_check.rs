@@ -24,7 +24,8 @@
 //! LAMMPS; with μ = 0.6, 0.87 %: LIGGGHTS multiplies the accumulated shear displacement by the
 //! current k_s = 8G*√(R*U), soildem (as PFC5 and Yade) adds k_s Δδ_s to the stored force, and the
 //! two differ wherever an overlap changes under a shear load (as here, where the pack settled
-//! under the linear law finds its Hertz overlaps).
+//! under the linear law finds its Hertz overlaps). With `ShearHistory::Displacement`, LIGGGHTS's
+//! and EDEM's form, 0.11 %.
 
 mod common;
 use common::*;
@@ -94,12 +95,13 @@ fn tilt_against_reference(local_damping: f64, reference: &str) -> (f64, f64) {
 }
 
 /// The tilted pack under the Hertz law (G = 50 MPa, ν = 0.3, friction `mu` on balls and walls,
-/// no damping), against LIGGGHTS.
-fn hertz_tilt_against_liggghts(mu: f64, reference: &str) -> (f64, f64) {
+/// no damping, the shear springs keeping `shear`), against LIGGGHTS.
+fn hertz_tilt_against_liggghts(mu: f64, shear: ShearHistory, reference: &str) -> (f64, f64) {
     let mut cfg = config(0.0, 0.0, mu, 1e-5);
     cfg.contact.stiffness = StiffnessConvention::Hertz {
         shear_modulus: 5e7,
         poisson: 0.3,
+        shear_history: shear,
     };
     // The walls' own stiffnesses are not used by the Hertz law.
     tilt_run(cfg, ((0.0, 0.0), mu), reference)
@@ -107,14 +109,19 @@ fn hertz_tilt_against_liggghts(mu: f64, reference: &str) -> (f64, f64) {
 
 #[test]
 fn tilted_hertz_pack_follows_liggghts_without_friction() {
-    let r = hertz_tilt_against_liggghts(0.0, "tests/data/liggghts-tilt-hertz-frictionless-500.csv");
+    let reference = "tests/data/liggghts-tilt-hertz-frictionless-500.csv";
+    let r = hertz_tilt_against_liggghts(0.0, ShearHistory::Force, reference);
     check(r, 7e-5..1.2e-4, 5e-3); // moves ≈ 92 µm; measured 0.20 %
 }
 
 #[test]
 fn tilted_hertz_pack_follows_liggghts_with_friction() {
-    let r = hertz_tilt_against_liggghts(0.6, "tests/data/liggghts-tilt-hertz-500.csv");
+    let reference = "tests/data/liggghts-tilt-hertz-500.csv";
+    let r = hertz_tilt_against_liggghts(0.6, ShearHistory::Force, reference);
     check(r, 3e-5..5.5e-5, 2e-2); // moves ≈ 42 µm; measured 0.87 % (their shear springs differ)
+                                  // With LIGGGHTS's (and EDEM's) shear spring, which keeps the displacement: measured 0.11 %.
+    let r = hertz_tilt_against_liggghts(0.6, ShearHistory::Displacement, reference);
+    check(r, 3e-5..5.5e-5, 3e-3);
 }
 
 /// (RMS difference of the ball positions to the other code's in `reference`, RMS distance of the

@@ -21,6 +21,7 @@ fn hertz_config(dt: f64) -> EngineConfig {
     cfg.contact.stiffness = StiffnessConvention::Hertz {
         shear_modulus: G,
         poisson: NU,
+        shear_history: ShearHistory::Force,
     };
     cfg
 }
@@ -182,6 +183,70 @@ fn mindlin_shear_stiffness_and_its_coulomb_cap() {
     let (c, _, k) = sim.contacts().next().unwrap();
     assert!((c.normal_force(k, true) / hertz_force(last) - 1.0).abs() < 1e-12);
     assert!(c.is_sliding());
+}
+
+/// A held pair sheared at overlap U₁, then pressed along its normal to U₂ without sliding:
+/// keeping the force, F_s stays; keeping the displacement (EDEM, LIGGGHTS), F_s = k_s(U₂)δ_s
+/// grows by √(U₂/U₁).
+#[test]
+fn the_shear_history_keeps_the_force_or_the_displacement() {
+    let (u1, v, dt) = (1e-6, 1e-4, 1e-6);
+    let mut ends = Vec::new();
+    for history in [ShearHistory::Force, ShearHistory::Displacement] {
+        let mut cfg = hertz_config(dt);
+        cfg.contact.friction = 0.5;
+        if let StiffnessConvention::Hertz { shear_history, .. } = &mut cfg.contact.stiffness {
+            *shear_history = history;
+        }
+        let mut balls = Balls::new();
+        balls.push(1, DVec3::ZERO, RADIUS, DENSITY);
+        balls.push(2, DVec3::new(2.0 * RADIUS - u1, 0.0, 0.0), RADIUS, DENSITY);
+        for i in 0..2 {
+            balls.fixity[i] = FIX_TRANSLATION | FIX_ROTATION;
+        }
+        balls.velocity[1] = DVec3::new(0.0, v, 0.0);
+        let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+        // 1000 steps of shear (well below the cap), then 1000 of pressing along the normal
+        // that doubles the overlap.
+        sim.run(1000).unwrap();
+        let parts = |sim: &Simulation| {
+            let x = &sim.balls().position;
+            let n = (x[1] - x[0]).normalize();
+            let f = sim.balls().force[1];
+            (
+                (f - n * f.dot(n)).length(),
+                2.0 * RADIUS - x[0].distance(x[1]),
+                n,
+            )
+        };
+        // A step's law acts at the overlap its step starts from: the press's first step at
+        // u1b, its last at u2.
+        let (fs1, u1b, n) = parts(&sim);
+        sim.balls_mut().velocity[1] = -n * (u1 / (1000.0 * dt));
+        sim.run(1).unwrap();
+        let (fs1b, _, _) = parts(&sim);
+        sim.run(998).unwrap();
+        let (_, u2, _) = parts(&sim);
+        sim.run(1).unwrap();
+        let (fs2, _, _) = parts(&sim);
+        eprintln!(
+            "{history:?}: F_s {fs1:e} N after the shear, {fs2:e} N after pressing U {u1b:e} → \
+             {u2:e} m"
+        );
+        ends.push((fs1, fs1b, fs2, u1b, u2));
+    }
+    let (_, fs1b, fs2, _, _) = ends[0];
+    assert!(
+        (fs2 / fs1b - 1.0).abs() < 1e-9,
+        "force kept: {fs2} vs {fs1b}"
+    );
+    let (_, fs1b, fs2, u1b, u2) = ends[1];
+    let expected = fs1b * (u2 / u1b).sqrt();
+    assert!(
+        (fs2 / expected - 1.0).abs() < 1e-9,
+        "displacement kept: {fs2} vs {expected}"
+    );
+    assert!(u2 / u1b > 1.9, "pressed: {u1b} → {u2}");
 }
 
 /// Restitution of Tsuji's dashpot, m Ü = −h U^{3/2} − 2β√(m h) U^{1/4} U̇, from its dimensionless

@@ -4,7 +4,7 @@
 use crate::scatter::{scattered, StrengthScatter};
 use serde::{Deserialize, Serialize};
 use soildem_engine::{
-    BondModel, BondStrength, EngineError, LinearModel, RollingModel, Simulation,
+    BondModel, BondStrength, EngineError, LinearModel, RollingModel, ShearHistory, Simulation,
     StiffnessConvention, Wall,
 };
 
@@ -53,6 +53,9 @@ pub struct ContactParams {
     pub shear_modulus: f64,
     /// Poisson's ratio ν of the grains [-] (used by `hertz`; PFC5 `hz_poiss`).
     pub poisson: f64,
+    /// What the Hertz shear springs keep: `force` (PFC5, Yade) or `displacement` (EDEM,
+    /// LIGGGHTS) (used by `hertz`).
+    pub shear_history: ShearHistory,
     /// Ball–ball friction coefficient μ [-].
     pub friction: f64,
     /// Ball–ball rolling friction coefficient μ_r [-] (PFC5 `rrlinear`'s `rr_fric`; 0, the
@@ -133,6 +136,7 @@ impl Default for ContactParams {
             kratio: 2.0,
             shear_modulus: 1.0e7,
             poisson: 0.3,
+            shear_history: ShearHistory::Force,
             friction: 0.6,
             rolling_friction: 0.0,
         }
@@ -225,6 +229,7 @@ impl Material {
             StiffnessInput::Hertz => StiffnessConvention::Hertz {
                 shear_modulus: c.shear_modulus,
                 poisson: c.poisson,
+                shear_history: c.shear_history,
             },
         };
         LinearModel {
@@ -331,8 +336,8 @@ impl Material {
         match c.stiffness_input {
             StiffnessInput::Hertz => format!(
                 "Hertz-Mindlin law (PFC5 hertz) instead of Table 1's linear springs: G = {} Pa, nu = \
-                 {}, F_n = h_n U^1.5, k_s = h_s U^0.5, mu = {}",
-                c.shear_modulus, c.poisson, c.friction
+                 {}, F_n = h_n U^1.5, k_s = h_s U^0.5, the shear springs keeping their {:?}, mu = {}",
+                c.shear_modulus, c.poisson, c.shear_history, c.friction
             ),
             input => format!(
                 "Table 1 values entered as {input:?} (kn = {} N/m, ks = {} N/m), mu = {}",

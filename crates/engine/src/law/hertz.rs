@@ -28,6 +28,37 @@
 //! linear contact whose stiffness is changed by hand).
 
 use crate::lanes::Real;
+use serde::{Deserialize, Serialize};
+
+/// What a Hertz contact's shear spring keeps from step to step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ShearHistory {
+    /// The force (PFC5's `hertz`, Yade's Mindlin law): F_s ← rot(F_s) − k_s Δδ_s, the force
+    /// kept when k_s = h_s √U changes with the overlap.
+    #[default]
+    Force,
+    /// The displacement (EDEM's Hertz–Mindlin, LIGGGHTS's `tangential history`): F_s = −k_s δ_s
+    /// with the accumulated δ_s, so the stored force follows the stiffness, scaled by
+    /// √(U/U_old) before the step's increment (and δ_s shortened where the Coulomb cap holds the
+    /// force, as LIGGGHTS does).
+    Displacement,
+}
+
+/// The factor √(U/U_old) that carries a stored shear force to this step's stiffness under
+/// [`ShearHistory::Displacement`], from the last step's overlap `u_old` and this step's `u` [m]
+/// (1 unless both are positive).
+#[inline(always)]
+pub fn displacement_scale<T: Real>(u_old: T, u: T) -> T {
+    let zero = T::splat(0.0);
+    let both = u_old.gt(zero) & u.gt(zero);
+    // The lanes where the factor is not used may hold anything (their quotient is not read).
+    T::select(
+        both,
+        (u / T::select(both, u_old, T::splat(1.0))).sqrt(),
+        T::splat(1.0),
+    )
+}
 
 /// The coefficients (h_n, h_s) [N/m^{3/2}] of a Hertz contact of effective radius `r_tilde`
 /// (R̃ [m]) under shear modulus `g` (G [Pa]) and Poisson's ratio `nu` (ν [-]).

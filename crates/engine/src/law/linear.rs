@@ -38,6 +38,8 @@ pub enum StiffnessConvention {
         shear_modulus: f64,
         /// Poisson's ratio ν (PFC5 `hz_poiss`) [-].
         poisson: f64,
+        /// What the shear spring keeps from step to step ([`super::hertz::ShearHistory`]).
+        shear_history: super::hertz::ShearHistory,
     },
 }
 
@@ -96,6 +98,7 @@ impl StiffnessConvention {
             StiffnessConvention::Hertz {
                 shear_modulus,
                 poisson,
+                ..
             } => super::hertz::coefficients(
                 shear_modulus,
                 poisson,
@@ -108,6 +111,17 @@ impl StiffnessConvention {
     /// [N/m^{3/2}] of √U in the place of k_n, k_s.
     pub fn is_hertz(&self) -> bool {
         matches!(self, StiffnessConvention::Hertz { .. })
+    }
+
+    /// True for the Hertz–Mindlin law with [`super::hertz::ShearHistory::Displacement`].
+    pub fn keeps_shear_displacement(&self) -> bool {
+        matches!(
+            self,
+            StiffnessConvention::Hertz {
+                shear_history: super::hertz::ShearHistory::Displacement,
+                ..
+            }
+        )
     }
 
     /// (k_n, k_s) [N/m] of a contact between ball `ball` and a wall whose own stiffnesses are
@@ -138,6 +152,7 @@ impl StiffnessConvention {
             StiffnessConvention::Hertz {
                 shear_modulus,
                 poisson,
+                ..
             } => super::hertz::coefficients(shear_modulus, poisson, 2.0 * ball.radius),
             _ => (wall_kn, wall_ks),
         }
