@@ -7,33 +7,40 @@ use crate::law::rolling::{effective_radius, rolling_stiffness};
 use crate::sim::State;
 use glam::DVec3;
 
-/// The stiffnesses (k_n, k_s) [N/m] the timestep takes for a contact of constants `kn`, `ks` at
-/// the gap `gap` [m], and the factor of its dashpot coefficients: the constants themselves and 1,
-/// or with `hertz` the tangent stiffnesses (3/2)h_n √U, h_s √U and U^{1/4} at the overlap
-/// [`hertz::judged_overlap`] of the contact's R̃ `r_tilde` [m] and its `impact` m* v² [J]
-/// (twice the kinetic energy of its approach).
-fn judged(kn: f64, ks: f64, r_tilde: f64, gap: f64, impact: f64, hertz: bool) -> (f64, f64, f64) {
-    if hertz {
-        let u = hertz::judged_overlap(kn, r_tilde, -gap, impact);
-        (
-            hertz::tangent_normal(kn, u),
-            hertz::stiffness_at(ks, u),
-            u.sqrt().sqrt(),
-        )
-    } else {
-        (kn, ks, 1.0)
-    }
+/// How the timestep judges a contact: the stiffnesses it counts and those its dashpot is
+/// judged on.
+#[derive(Debug, Clone, Copy)]
+struct Judged {
+    /// Normal stiffness counted [N/m]: the contact's k_n, or a Hertz contact's tangent
+    /// (3/2)h_n √U.
+    kn: f64,
+    /// Shear stiffness counted [N/m]: k_s, or h_s √U.
+    ks: f64,
+    /// Normal stiffness the dashpot is judged on [N/m]: k_n, or the secant h_n √U.
+    kn_secant: f64,
+    /// Factor of the contact's dashpot coefficients [-]: 1, or U^{1/4}.
+    damp: f64,
 }
 
-/// The stiffnesses (k_n, k_s) [N/m] on which a dashpot of a contact of constants `kn`, `ks` at
-/// the gap `gap` [m] is judged: the constants, or with `hertz` the secant h_n √U, h_s √U at the
-/// overlap of [`judged`].
-fn secant_of(kn: f64, ks: f64, r_tilde: f64, gap: f64, impact: f64, hertz: bool) -> (f64, f64) {
+/// How the timestep judges a contact of constants `kn`, `ks` at the gap `gap` [m]: as they are,
+/// or with `hertz` at the overlap U of [`hertz::judged_overlap`] from the contact's R̃ `r_tilde`
+/// [m] and its `impact` m* v² [J] (twice the kinetic energy of its approach).
+fn judged(kn: f64, ks: f64, r_tilde: f64, gap: f64, impact: f64, hertz: bool) -> Judged {
     if hertz {
         let u = hertz::judged_overlap(kn, r_tilde, -gap, impact);
-        (hertz::stiffness_at(kn, u), hertz::stiffness_at(ks, u))
+        Judged {
+            kn: hertz::tangent_normal(kn, u),
+            ks: hertz::stiffness_at(ks, u),
+            kn_secant: hertz::stiffness_at(kn, u),
+            damp: u.sqrt().sqrt(),
+        }
     } else {
-        (kn, ks)
+        Judged {
+            kn,
+            ks,
+            kn_secant: kn,
+            damp: 1.0,
+        }
     }
 }
 
@@ -82,7 +89,7 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
         let r_tilde = hertz::effective_radius(ra, rb);
         let m_star = mass[ia] * mass[ib] / (mass[ia] + mass[ib]);
         let hit = impact(m_star, v[ib] - v[ia]);
-        let (kn, ks, damp) = judged(q.kn, q.ks, r_tilde, c.gap, hit, is_hertz);
+        let Judged { kn, ks, damp, .. } = judged(q.kn, q.ks, r_tilde, c.gap, hit, is_hertz);
         let (mut t, mut ks_tot, mut rot) = (kn + ks, ks, 0.0);
         if let (true, Some(m)) = (bonded, bonds.of(c)) {
             let b = c.bond(b, &bonds, &s.balls.radius);
@@ -111,7 +118,8 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
             let i = c.ball as usize;
             let r = s.balls.radius[i];
             let hit = impact(mass[i], v[i] - s.walls[c.wall as usize].velocity);
-            let (kn, ks, _) = judged(c.kn, c.ks, r, c.gap, hit, is_hertz);
+            let j = judged(c.kn, c.ks, r, c.gap, hit, is_hertz);
+            let (kn, ks) = (j.kn, j.ks);
             kt[i] += kn + ks;
             kr[i] += ks * r * r;
             if s.walls[c.wall as usize].rolling_friction > 0.0 {
@@ -120,8 +128,7 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
             if let Some(dp) = &dashpot {
                 // On the ball's mass (against a wall with mass the contact's is less), on the
                 // secant stiffnesses of a Hertz contact.
-                let (kn, ks) = secant_of(c.kn, c.ks, r, c.gap, hit, is_hertz);
-                let (cn, cs) = dp.coefficients(mass[i], kn, ks);
+                let (cn, cs) = dp.coefficients(mass[i], j.kn_secant, j.ks);
                 ct[i] += cn + cs;
                 cr[i] += cs * r * r;
             }
@@ -134,8 +141,8 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
             let ball = s.balls.stiffness(i);
             let (kn, ks) = model.ball_wall(ball, w.kn, w.ks, w.modulus_stiffness);
             let hit = impact(mass[i], v[i] * 2.0);
-            let (kn, ks, _) = judged(kn, ks, ball.radius, f64::INFINITY, hit, is_hertz);
-            kn + ks
+            let j = judged(kn, ks, ball.radius, f64::INFINITY, hit, is_hertz);
+            j.kn + j.ks
         });
         k.fold(0.0, f64::max)
     };
@@ -146,8 +153,8 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
             let ball = s.balls.stiffness(i);
             let (kn, ks) = model.ball_ball(ball, ball);
             let hit = impact(mass[i], v[i] * 2.0);
-            let (kn, ks, _) = judged(kn, ks, r, f64::INFINITY, hit, is_hertz);
-            let k = (kn + ks).max(wall_k(i));
+            let j = judged(kn, ks, r, f64::INFINITY, hit, is_hertz);
+            let k = (j.kn + j.ks).max(wall_k(i));
             kt[i] = k;
             kr[i] = k * r * r;
             if rolling {
@@ -262,11 +269,10 @@ pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
             } else {
                 0.0
             };
-            let (kn, ks, _) = judged(wc.kn, wc.ks, rb, wc.gap, hit, is_hertz);
-            let (mut ck, mut cc) = (kn + ks, 0.0);
+            let j = judged(wc.kn, wc.ks, rb, wc.gap, hit, is_hertz);
+            let (mut ck, mut cc) = (j.kn + j.ks, 0.0);
             if let Some(dp) = &dashpot {
-                let (kn, ks) = secant_of(wc.kn, wc.ks, rb, wc.gap, hit, is_hertz);
-                let (cn, cs) = dp.coefficients(mc, kn, ks);
+                let (cn, cs) = dp.coefficients(mc, j.kn_secant, j.ks);
                 cc = cn + cs;
             }
             (k, c) = (k + ck, c + cc);
@@ -296,8 +302,8 @@ pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
                         } else {
                             0.0
                         };
-                        let (kn, ks, _) = judged(kn, ks, ball.radius, f64::INFINITY, hit, is_hertz);
-                        kn + ks
+                        let j = judged(kn, ks, ball.radius, f64::INFINITY, hit, is_hertz);
+                        j.kn + j.ks
                     })
                     .fold(k, f64::max);
             }
