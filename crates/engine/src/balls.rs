@@ -11,6 +11,9 @@ use serde::{Deserialize, Serialize};
 pub const FIX_TRANSLATION: u8 = 1;
 /// Bit flag in [`Balls::fixity`]: the angular velocity is held at its current value.
 pub const FIX_ROTATION: u8 = 2;
+/// Bit flag in [`Balls::fixity`]: the ball is a member of a clump ([`crate::clump`]), which moves
+/// it; the law of motion of free balls leaves it alone.
+pub const CLUMP_MEMBER: u8 = 4;
 
 /// All balls of a model, structure-of-arrays, SI units, f64.
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]

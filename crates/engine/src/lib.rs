@@ -1,7 +1,7 @@
 //! # soildem-engine
 //!
 //! A small 3D discrete element engine: spheres, the linear contact model with Coulomb friction,
-//! rolling resistance, the Potyondy–Cundall parallel bond, walls (planes, rectangles, discs,
+//! rolling resistance, the Potyondy–Cundall parallel bond, rigid clumps of balls, walls (planes, rectangles, discs,
 //! cylinders, triangles and meshes of them) that translate and turn, with servo control or a
 //! mass of their own, local and viscous damping, an automatic critical timestep, energy
 //! bookkeeping and checkpoints. It knows nothing of soil tests;
@@ -27,6 +27,7 @@ pub mod balls;
 pub mod blocks;
 pub mod bonding;
 pub mod checkpoint;
+pub mod clump;
 pub mod config;
 pub mod contacts;
 pub mod detect;
@@ -47,6 +48,7 @@ pub mod packing;
 pub mod pairs;
 pub mod pass;
 pub mod sim;
+mod sim_clumps;
 mod sim_energy;
 mod sim_rolling;
 mod sim_walls;
@@ -60,8 +62,10 @@ pub mod wall_lanes;
 pub mod walls;
 
 pub use balls::{
-    ball_friction, contact_friction, own_or_model, Balls, FIX_ROTATION, FIX_TRANSLATION,
+    ball_friction, contact_friction, own_or_model, Balls, CLUMP_MEMBER, FIX_ROTATION,
+    FIX_TRANSLATION,
 };
+pub use clump::Clump;
 pub use config::{check_threads, Domain, DomainExit, EngineConfig, Timestep, MAX_THREADS};
 pub use contacts::{BallContact, WallContact};
 pub use domain::RemovedBall;

@@ -1,7 +1,7 @@
 //! Steps (4) and (5) of the cycle: sum the contact forces on each ball, add gravity and applied
 //! forces, apply local damping, and integrate with the central-difference scheme (physics.md §1.1–1.2).
 
-use crate::balls::{FIX_ROTATION, FIX_TRANSLATION};
+use crate::balls::{CLUMP_MEMBER, FIX_ROTATION, FIX_TRANSLATION};
 use crate::blocks::{Blocks, CrossForce};
 use crate::config::EngineConfig;
 use crate::law::damping::local_damping;
@@ -323,6 +323,10 @@ fn move_ball(
     let dt = p.dt;
     let (im, ii) = (p.inertial_mass, p.inertial_inertia);
     let i = base + k;
+    if p.fixity[i] & CLUMP_MEMBER != 0 {
+        // Its clump moves it ([`crate::clump::move_clumps`]).
+        return;
+    }
     let body = p.mass[i] * g + p.applied[i];
     let ftot = f + body;
     let v0 = vs[k];

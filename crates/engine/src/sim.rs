@@ -90,6 +90,9 @@ pub struct State {
     pub rebuilds: u64,
     /// The model's random number generator (used by the lab for generation).
     pub rng: Pcg64,
+    /// Rigid clumps of balls ([`crate::clump`]); their members' indices are into `balls`.
+    #[serde(default)]
+    pub clumps: Vec<crate::clump::Clump>,
     /// Data an application keeps with the model, saved in checkpoints and never read by the engine
     /// (`soildem run`: the stage a staged scene is in) [-].
     pub application_data: Vec<u8>,
@@ -137,6 +140,19 @@ fn threads_for(threads: usize) -> Result<Arc<Team>, EngineError> {
 impl Simulation {
     /// Builds a model, checks every input and detects the initial contacts.
     pub fn new(config: EngineConfig, balls: Balls, walls: Vec<Wall>) -> Result<Self, EngineError> {
+        Self::with_clumps(config, balls, walls, &[])
+    }
+
+    /// [`Simulation::new`] with rigid clumps of balls ([`crate::clump`]): each entry is a clump's
+    /// id and its members' indices. Made before the contacts are detected, so members may
+    /// overlap (the overlap limit applies only between balls of different clumps). Refused as
+    /// [`Simulation::add_clump`] refuses.
+    pub fn with_clumps(
+        config: EngineConfig,
+        balls: Balls,
+        walls: Vec<Wall>,
+        clumps: &[(u64, Vec<usize>)],
+    ) -> Result<Self, EngineError> {
         config.validate()?;
         crate::validate::validate_balls(&balls, &config.contact.stiffness)?;
         let mut walls = walls;
@@ -178,9 +194,14 @@ impl Simulation {
             retired_energy: (0.0, 0.0),
             retired_rolling: 0.0,
             rebuilds: 0,
+            clumps: Vec::new(),
             application_data: Vec::new(),
         };
         let mut sim = Self::from_state(state)?;
+        for (id, members) in clumps {
+            let c = sim.new_clump(*id, members)?;
+            sim.state.clumps.push(c);
+        }
         sim.check_domain()?;
         sim.rebuild();
         crate::validate::check_overlaps(&sim.state)?;
@@ -325,9 +346,15 @@ impl Simulation {
         self.state.balls.id.iter().position(|&x| x == id)
     }
 
-    /// Recomputes the contacts and the timestep after balls were moved, added or resized by hand.
+    /// Recomputes the contacts and the timestep after balls were moved, added or resized by hand
+    /// (a clump keeps the mass properties it was made with, and moves its members back onto
+    /// itself at the next step).
     pub fn refresh(&mut self) -> Result<(), EngineError> {
         self.validate_balls()?;
+        crate::clump::check_clumps(&self.state.clumps, &self.state.balls).map_err(|r| {
+            let allowed = "every member a ball of the model, in one clump, marked CLUMP_MEMBER";
+            invalid("clumps", r, allowed)
+        })?;
         if self.state.reference_positions.len() != self.state.balls.len() {
             // Ball count changed: contacts refer to old indices, so start afresh (bonds are lost).
             self.state.contacts.clear();
@@ -394,7 +421,16 @@ impl Simulation {
         let s = &mut self.state;
         let extra = s.config.detection_margin + s.skin;
         let team = Some(&*self.team);
-        let pairs = candidate_pairs(&s.balls.position, &s.balls.radius, extra, team);
+        let mut pairs = candidate_pairs(&s.balls.position, &s.balls.radius, extra, team);
+        if !s.clumps.is_empty() {
+            // A clump's members make no contacts among themselves.
+            let of = crate::clump::clump_of(&s.clumps, s.balls.len());
+            let apart = |a: u32, b: u32| {
+                let (ca, cb) = (of[a as usize], of[b as usize]);
+                ca == crate::clump::NO_CLUMP || ca != cb
+            };
+            pairs.retain(|&(a, b)| apart(a, b));
+        }
         let mut retired = Dropped::default();
         fit_rolling(s);
         let (contacts, bonds, tallies, coefficients, rolling) = merge_ball_contacts(
@@ -640,6 +676,12 @@ impl Simulation {
                 step: s.step,
             });
         }
+        let report = if s.clumps.is_empty() {
+            report
+        } else {
+            self.move_clumps(report)?
+        };
+        let s = &mut self.state;
         s.max_displacement = report.max_displacement;
         let energy = s.config.track_energy;
         if energy {

@@ -107,7 +107,14 @@ impl Simulation {
                     + 0.5 * body.moment_of_inertia * spin,
             )
         });
-        (0..b.len()).map(|i| b.kinetic_energy(i)).sum::<f64>() + walls.sum::<f64>()
+        let member = |i: &usize| b.fixity[*i] & crate::balls::CLUMP_MEMBER != 0;
+        let clumps = self.state.clumps.iter().map(|c| c.kinetic_energy());
+        (0..b.len())
+            .filter(|i| !member(i))
+            .map(|i| b.kinetic_energy(i))
+            .sum::<f64>()
+            + clumps.sum::<f64>()
+            + walls.sum::<f64>()
     }
 
     /// The energy budget now (stored terms evaluated now, dissipation accumulated).

@@ -39,6 +39,7 @@ pub fn check_state(s: &State, started: bool) -> Result<(), String> {
             return Err(format!("{n} balls but {len} entries in `balls.{name}`"));
         }
     }
+    crate::clump::check_clumps(&s.clumps, b)?;
     let m = s.contacts.len();
     for (name, len) in [
         ("bonds", s.bonds.len()),

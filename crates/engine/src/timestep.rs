@@ -218,7 +218,8 @@ pub fn critical(s: &State) -> (f64, Option<usize>) {
     let b = &s.balls;
     let mut best = (f64::INFINITY, None);
     for i in 0..b.len() {
-        if b.fixity[i] & FIX_TRANSLATION != 0 && b.fixity[i] & crate::balls::FIX_ROTATION != 0 {
+        let fixed = FIX_TRANSLATION | crate::balls::FIX_ROTATION;
+        if b.fixity[i] & fixed == fixed || b.fixity[i] & crate::balls::CLUMP_MEMBER != 0 {
             continue;
         }
         let mut t = f64::INFINITY;
@@ -231,6 +232,10 @@ pub fn critical(s: &State) -> (f64, Option<usize>) {
         if t < best.0 {
             best = (t, Some(i));
         }
+    }
+    let clumps = crate::clump::critical(&s.clumps, b, &kt, &kr);
+    if clumps.0 < best.0 {
+        best = clumps;
     }
     best
 }
@@ -341,5 +346,8 @@ pub fn scale_density(s: &mut State, dt_target: f64) {
     for i in 0..b.len() {
         b.inertial_mass[i] = b.mass[i].max(kt[i] * d2);
         b.inertial_inertia[i] = b.inertia[i].max(kr[i] * d2);
+    }
+    for c in &mut s.clumps {
+        crate::clump::scale_clump(c, &s.balls, (&kt, &kr), dt_target);
     }
 }

@@ -1,0 +1,395 @@
+//! Clumps: rigid bodies made of balls (PFC's clumps, EDEM's and LIGGGHTS's multi-sphere
+//! particles; physics.md §1.5).
+//!
+//! A clump's members are ordinary balls: they touch other balls and walls, carry bonds to balls
+//! of other clumps, and appear in every output. They make no contacts among themselves and are
+//! not moved by the law of motion of free balls ([`crate::balls::CLUMP_MEMBER`]). After the
+//! contact laws, each clump sums its members' forces and moments, applies gravity, applied
+//! forces and local damping to the sums, and moves as one rigid body: the centre of mass by the
+//! central-difference scheme, the rotation by its angular momentum L (Δt-leapfrog, L exact under
+//! a zero moment), ω = R I⁻¹ Rᵀ L taken at the half step's orientation. The members are then put
+//! back on the body: x_i = x_c + R b_i, v_i = V + ω × r_i, ω_i = ω.
+//!
+//! Mass properties are the members' sums: M = Σm_i, x_c = Σm_i x_i / M and
+//! I = Σ[I_i 1 + m_i(|r_i|² 1 − r_i r_iᵀ)], as PFC5 computes them from pebbles; the volume that
+//! overlapping members share counts once for each.
+
+use crate::balls::{Balls, CLUMP_MEMBER, FIX_ROTATION, FIX_TRANSLATION};
+use crate::law::damping::local_damping;
+use crate::motion::MotionReport;
+use glam::{DMat3, DQuat, DVec3};
+use serde::{Deserialize, Serialize};
+
+/// One rigid clump of balls.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Clump {
+    /// User identifier (PFC `cl_id`); unique among the clumps.
+    pub id: u64,
+    /// Indices of the member balls, ascending.
+    pub members: Vec<u32>,
+    /// Each member's centre in the body frame, relative to the centre of mass, b_i [m].
+    pub offsets: Vec<DVec3>,
+    /// Mass M = Σm_i (the members' gravitational masses) [kg].
+    pub mass: f64,
+    /// Inertial mass Σ of the members' inertial masses [kg].
+    pub inertial_mass: f64,
+    /// Inertia tensor about the centre of mass in the body frame, I [kg·m²] (the members'
+    /// inertial masses and moments).
+    pub inertia: DMat3,
+    /// Its inverse I⁻¹ [1/(kg·m²)].
+    pub inverse_inertia: DMat3,
+    /// Centre of mass x_c [m], at the step's time t.
+    pub position: DVec3,
+    /// Orientation q: the rotation from the body frame to the world frame, at t.
+    pub orientation: DQuat,
+    /// Velocity of the centre of mass V [m/s], at t − Δt/2.
+    pub velocity: DVec3,
+    /// Angular velocity ω [rad/s], world frame, at t − Δt/2.
+    pub angular_velocity: DVec3,
+    /// Angular momentum L about the centre of mass [kg·m²/s], world frame, at t − Δt/2.
+    pub angular_momentum: DVec3,
+    /// Fixity flags ([`FIX_TRANSLATION`], [`FIX_ROTATION`]): fixed components keep their velocity.
+    pub fixity: u8,
+    /// Summed contact force on the members, F [N], of the last step.
+    pub force: DVec3,
+    /// Summed contact moment about the centre of mass, M [N·m], of the last step.
+    pub moment: DVec3,
+}
+
+/// Marks a ball in no clump in [`clump_of`].
+pub const NO_CLUMP: u32 = u32::MAX;
+
+impl Clump {
+    /// A clump of the balls `members` (indices, any order, at least one) as they are now: its
+    /// mass properties from theirs, its velocity and angular momentum those of the members
+    /// (their momentum and angular momentum are kept: a perfectly inelastic joining), the body
+    /// frame the world frame. The members are not changed: see [`Clump::place_members`]. Gives
+    /// the reason when the members are not a valid set (empty, repeated, out of range).
+    pub fn from_balls(id: u64, members: &[usize], balls: &Balls) -> Result<Self, String> {
+        let mut m: Vec<u32> = Vec::with_capacity(members.len());
+        for &i in members {
+            if i >= balls.len() {
+                return Err(format!("ball index {i} (the model has {})", balls.len()));
+            }
+            m.push(i as u32);
+        }
+        m.sort_unstable();
+        if m.is_empty() {
+            return Err("no members (a clump needs at least one ball)".into());
+        }
+        if let Some(w) = m.windows(2).find(|w| w[0] == w[1]) {
+            return Err(format!("ball id {} listed twice", balls.id[w[0] as usize]));
+        }
+        let mass: f64 = m.iter().map(|&i| balls.mass[i as usize]).sum();
+        let mut moment = DVec3::ZERO;
+        for &i in &m {
+            moment += balls.mass[i as usize] * balls.position[i as usize];
+        }
+        let position = moment / mass;
+        let offsets: Vec<DVec3> = m
+            .iter()
+            .map(|&i| balls.position[i as usize] - position)
+            .collect();
+        let mut c = Self {
+            id,
+            members: m,
+            offsets,
+            mass,
+            inertial_mass: 0.0,
+            inertia: DMat3::ZERO,
+            inverse_inertia: DMat3::ZERO,
+            position,
+            orientation: DQuat::IDENTITY,
+            velocity: DVec3::ZERO,
+            angular_velocity: DVec3::ZERO,
+            angular_momentum: DVec3::ZERO,
+            fixity: 0,
+            force: DVec3::ZERO,
+            moment: DVec3::ZERO,
+        };
+        c.update_inertia(balls);
+        // The members' momentum and angular momentum about the centre of mass.
+        let (mut p, mut l) = (DVec3::ZERO, DVec3::ZERO);
+        for (&i, b) in c.members.iter().zip(&c.offsets) {
+            let i = i as usize;
+            p += balls.inertial_mass[i] * balls.velocity[i];
+            l += balls.inertial_mass[i] * b.cross(balls.velocity[i])
+                + balls.inertial_inertia[i] * balls.angular_velocity[i];
+        }
+        c.velocity = p / c.inertial_mass;
+        c.angular_momentum = l;
+        c.angular_velocity = c.world_inverse(c.orientation) * c.angular_momentum;
+        Ok(c)
+    }
+
+    /// Computes the inertial mass and the body-frame inertia tensor again from the members'
+    /// inertial masses and moments (after density scaling changed them).
+    pub fn update_inertia(&mut self, balls: &Balls) {
+        let (mut mi, mut t) = (0.0, DMat3::ZERO);
+        for (&i, b) in self.members.iter().zip(&self.offsets) {
+            let i = i as usize;
+            let (m, ii) = (balls.inertial_mass[i], balls.inertial_inertia[i]);
+            mi += m;
+            let outer = DMat3::from_cols(b * b.x, b * b.y, b * b.z);
+            t += DMat3::from_diagonal(DVec3::splat(ii + m * b.length_squared())) - outer * m;
+        }
+        self.inertial_mass = mi;
+        self.inertia = t;
+        self.inverse_inertia = t.inverse();
+    }
+
+    /// The inertia tensor in the world frame at orientation `q`, R I Rᵀ [kg·m²].
+    pub fn world_inertia(&self, q: DQuat) -> DMat3 {
+        let r = DMat3::from_quat(q);
+        r * self.inertia * r.transpose()
+    }
+
+    /// The inverse inertia tensor in the world frame at orientation `q` [1/(kg·m²)].
+    fn world_inverse(&self, q: DQuat) -> DMat3 {
+        let r = DMat3::from_quat(q);
+        r * self.inverse_inertia * r.transpose()
+    }
+
+    /// A lower bound of the smallest principal moment of inertia λ_min [kg·m²], for the timestep:
+    /// the better of Gershgorin's (the smallest diagonal entry less its row's off-diagonal
+    /// magnitudes) and 1/tr(I⁻¹) (tr(I⁻¹) = Σ1/λ_k ≥ 1/λ_min); exact for a tensor diagonal in
+    /// the body frame.
+    pub fn smallest_moment(&self) -> f64 {
+        let t = self.inertia;
+        let mut lo = f64::INFINITY;
+        for i in 0..3 {
+            let off: f64 = (0..3).filter(|&j| j != i).map(|j| t.col(j)[i].abs()).sum();
+            lo = lo.min(t.col(i)[i] - off);
+        }
+        let inv = self.inverse_inertia;
+        let spectral = 1.0 / (inv.x_axis.x + inv.y_axis.y + inv.z_axis.z);
+        lo.max(spectral)
+    }
+
+    /// Sets the clump's velocity `v` [m/s] and angular velocity `w` [rad/s] (world frame) and
+    /// its members' (see [`Clump::place_members`]).
+    pub fn set_motion(&mut self, v: DVec3, w: DVec3, balls: &mut Balls) {
+        self.velocity = v;
+        self.angular_velocity = w;
+        self.angular_momentum = self.world_inertia(self.orientation) * w;
+        self.place_members(balls, self.orientation);
+    }
+
+    /// Puts the members on the body: x_i = x_c + R b_i at the clump's orientation, and
+    /// v_i = V + ω × R_mid b_i, ω_i = ω with `mid` the orientation halfway through the last step
+    /// (the velocities' time).
+    pub fn place_members(&self, balls: &mut Balls, mid: DQuat) {
+        let (r, rm) = (DMat3::from_quat(self.orientation), DMat3::from_quat(mid));
+        for (&i, b) in self.members.iter().zip(&self.offsets) {
+            let i = i as usize;
+            balls.position[i] = self.position + r * *b;
+            balls.velocity[i] = self.velocity + self.angular_velocity.cross(rm * *b);
+            balls.angular_velocity[i] = self.angular_velocity;
+        }
+    }
+
+    /// Kinetic energy ½MV² + ½ω·Iω with the current velocities [J].
+    pub fn kinetic_energy(&self) -> f64 {
+        let w = self.angular_velocity;
+        0.5 * self.inertial_mass * self.velocity.length_squared()
+            + 0.5 * w.dot(self.world_inertia(self.orientation) * w)
+    }
+}
+
+/// The clump of each of `n` balls (its index in `clumps`), or [`NO_CLUMP`].
+pub fn clump_of(clumps: &[Clump], n: usize) -> Vec<u32> {
+    let mut of = vec![NO_CLUMP; n];
+    for (k, c) in clumps.iter().enumerate() {
+        for &i in &c.members {
+            of[i as usize] = k as u32;
+        }
+    }
+    of
+}
+
+/// What the clumps' law of motion reads.
+pub struct ClumpStep {
+    /// Timestep Δt [s].
+    pub dt: f64,
+    /// Gravity g [m/s²].
+    pub gravity: DVec3,
+    /// Local damping α [-].
+    pub alpha: f64,
+    /// Whether to report the energy terms.
+    pub energy: bool,
+}
+
+/// Steps (4) and (5) for every clump, in order: sums its members' contact forces and moments
+/// (already complete in `balls`), adds gravity and the members' applied forces, applies local
+/// damping, moves it one step and puts its members on it. `reference` holds the positions at
+/// the last rebuild, for the report's largest displacement.
+pub fn move_clumps(
+    clumps: &mut [Clump],
+    balls: &mut Balls,
+    p: &ClumpStep,
+    reference: &[DVec3],
+) -> MotionReport {
+    let mut rep = MotionReport::default();
+    let mut dmax2: f64 = 0.0;
+    for c in clumps.iter_mut() {
+        let dt = p.dt;
+        let r0 = DMat3::from_quat(c.orientation);
+        // (4) The sums about the centre of mass at t.
+        let (mut f, mut m, mut applied, mut applied_m) =
+            (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+        for (&i, b) in c.members.iter().zip(&c.offsets) {
+            let i = i as usize;
+            let arm = r0 * *b;
+            f += balls.force[i];
+            m += balls.moment[i] + arm.cross(balls.force[i]);
+            applied += balls.applied_force[i];
+            applied_m += arm.cross(balls.applied_force[i]);
+        }
+        (c.force, c.moment) = (f, m);
+        let body = c.mass * p.gravity + applied;
+        let ftot = f + body;
+        let mtot = m + applied_m;
+        let (v0, w0) = (c.velocity, c.angular_velocity);
+        // (5) Translation.
+        let (v1, fw) = if c.fixity & FIX_TRANSLATION != 0 {
+            if p.energy {
+                rep.boundary_work -= ftot.dot(v0) * dt;
+            }
+            (v0, DVec3::ZERO)
+        } else {
+            let fd = local_damping(ftot, v0, p.alpha);
+            (v0 + fd * (dt / c.inertial_mass), fd - ftot)
+        };
+        // Rotation: L from the damped moment, ω at the half step's orientation.
+        let (w1, mw, mid) = if c.fixity & FIX_ROTATION != 0 {
+            if p.energy {
+                rep.boundary_work -= mtot.dot(w0) * dt;
+            }
+            let mid = turn(c.orientation, w0, 0.5 * dt);
+            c.angular_momentum = c.world_inertia(mid) * w0;
+            (w0, DVec3::ZERO, mid)
+        } else {
+            let md = local_damping(mtot, w0, p.alpha);
+            let l1 = c.angular_momentum + md * dt;
+            let guess = c.world_inverse(c.orientation) * l1;
+            let mid = turn(c.orientation, guess, 0.5 * dt);
+            c.angular_momentum = l1;
+            (c.world_inverse(mid) * l1, md - mtot, mid)
+        };
+        if p.energy {
+            let (vm, wm) = (0.5 * (v0 + v1), 0.5 * (w0 + w1));
+            rep.kinetic += 0.5 * c.inertial_mass * vm.length_squared()
+                + 0.5 * wm.dot(c.world_inertia(c.orientation) * wm);
+            rep.damping -= (fw.dot(vm) + mw.dot(wm)) * dt;
+            rep.body_work += (body.dot(vm) + applied_m.dot(wm)) * dt;
+        }
+        c.velocity = v1;
+        c.angular_velocity = w1;
+        c.position += v1 * dt;
+        c.orientation = turn(c.orientation, w1, dt);
+        c.place_members(balls, mid);
+        for &i in &c.members {
+            let i = i as usize;
+            let ok = balls.position[i].is_finite()
+                && balls.velocity[i].is_finite()
+                && balls.angular_velocity[i].is_finite();
+            if !ok && rep.bad_ball.is_none() {
+                rep.bad_ball = Some(i);
+            }
+            dmax2 = dmax2.max(balls.position[i].distance_squared(reference[i]));
+        }
+    }
+    rep.max_displacement = dmax2.sqrt();
+    rep
+}
+
+/// The orientation `q` turned by the angular velocity `w` [rad/s] for `dt` [s]: the exact
+/// rotation by the angle |w|dt about w, normalised.
+fn turn(q: DQuat, w: DVec3, dt: f64) -> DQuat {
+    (DQuat::from_scaled_axis(w * dt) * q).normalize()
+}
+
+/// Critical timestep of the clumps [s] (physics.md §1.5): √(M/K_t) and √(I_min/K_r) with K_t the
+/// members' summed translational stiffnesses `kt` [N/m] and K_r = Σ(k_r,i + k_t,i(|b_i| + R_i)²)
+/// their rotational stiffnesses about the centre of mass (`kr` [N·m]), and the index of the
+/// limiting clump's first member; infinite without clumps. A fixed clump counts only in its
+/// free parts.
+pub fn critical(clumps: &[Clump], balls: &Balls, kt: &[f64], kr: &[f64]) -> (f64, Option<usize>) {
+    let mut best = (f64::INFINITY, None);
+    for c in clumps {
+        let (kt_sum, kr_sum) = sums(c, balls, kt, kr);
+        let mut t = f64::INFINITY;
+        if c.fixity & FIX_TRANSLATION == 0 && kt_sum > 0.0 {
+            t = t.min((c.inertial_mass / kt_sum).sqrt());
+        }
+        if c.fixity & FIX_ROTATION == 0 && kr_sum > 0.0 {
+            t = t.min((c.smallest_moment() / kr_sum).sqrt());
+        }
+        if t < best.0 {
+            best = (t, Some(c.members[0] as usize));
+        }
+    }
+    best
+}
+
+/// Density scaling of one clump (see [`crate::timestep::scale_density`]): its inertial mass and
+/// inertia from its members' (already scaled), raised so that both limits of [`critical`] are at
+/// least `dt_target` [s] on the members' stiffnesses `kt`, `kr`.
+pub fn scale_clump(c: &mut Clump, balls: &Balls, (kt, kr): (&[f64], &[f64]), dt_target: f64) {
+    c.update_inertia(balls);
+    let (k_t, k_r) = sums(c, balls, kt, kr);
+    let d2 = dt_target * dt_target;
+    c.inertial_mass = c.inertial_mass.max(k_t * d2);
+    let lo = c.smallest_moment();
+    if lo < k_r * d2 {
+        let f = k_r * d2 / lo;
+        c.inertia *= f;
+        c.inverse_inertia *= 1.0 / f;
+    }
+}
+
+/// A clump's K_t = Σk_t,i [N/m] and K_r = Σ(k_r,i + k_t,i(|b_i| + R_i)²) [N·m] (see [`critical`]).
+fn sums(c: &Clump, balls: &Balls, kt: &[f64], kr: &[f64]) -> (f64, f64) {
+    let (mut kt_sum, mut kr_sum) = (0.0, 0.0);
+    for (&i, b) in c.members.iter().zip(&c.offsets) {
+        let i = i as usize;
+        let arm = b.length() + balls.radius[i];
+        kt_sum += kt[i];
+        kr_sum += kr[i] + kt[i] * arm * arm;
+    }
+    (kt_sum, kr_sum)
+}
+
+/// Checks that every clump's members are in range, in no other clump, marked
+/// [`CLUMP_MEMBER`], and that no other ball is; gives the reason otherwise.
+pub fn check_clumps(clumps: &[Clump], balls: &Balls) -> Result<(), String> {
+    let n = balls.len();
+    let mut of = vec![false; n];
+    let mut ids = std::collections::BTreeSet::new();
+    for c in clumps {
+        if !ids.insert(c.id) {
+            return Err(format!("clump id {} used twice", c.id));
+        }
+        if c.members.is_empty() || c.members.len() != c.offsets.len() {
+            return Err(format!("clump {}: members and offsets differ", c.id));
+        }
+        for &i in &c.members {
+            let i = i as usize;
+            if i >= n {
+                return Err(format!("clump {}: ball index {i} out of range", c.id));
+            }
+            if std::mem::replace(&mut of[i], true) {
+                return Err(format!("ball {} in two clumps", balls.id[i]));
+            }
+        }
+    }
+    for (i, &m) in of.iter().enumerate() {
+        if m != (balls.fixity[i] & CLUMP_MEMBER != 0) {
+            return Err(format!(
+                "ball {}: its clump-member flag does not match the clumps",
+                balls.id[i]
+            ));
+        }
+    }
+    Ok(())
+}
