@@ -18,6 +18,7 @@ mod bench;
 mod bench_pack;
 mod bench_suite;
 mod bond_rules;
+mod clumps;
 mod commented;
 mod config_cmd;
 mod config_docs;

@@ -1,10 +1,11 @@
 //! CSV output of `soildem run`: `history.csv`, `bonds.csv`, `cracks.csv`, `energy.csv`, `walls.csv`,
-//! `removed.csv`, `measurements.csv`.
+//! `removed.csv`, `measurements.csv` and, for a model with clumps, `clumps.csv`.
 //!
 //! Each file is written as `NAME.csv.part` while the run goes on and renamed to `NAME.csv` only when
 //! the run ends successfully ([`Writers::stage`], [`Staged::commit`]), so an interrupted run never leaves a file that
 //! looks complete. Column names are a stable interface (see `docs/scene-files.md`).
 
+use crate::clumps::CLUMPS_HEADER;
 use crate::measurements::{Spheres, MEASUREMENTS_HEADER};
 use crate::staged::{rename, Staged};
 use crate::vtk::VtkSeries;
@@ -56,12 +57,15 @@ const CSV_FILES: [(&str, &str); 7] = [
     ("measurements.csv", MEASUREMENTS_HEADER),
 ];
 
+/// The per-step CSV file of a model with clumps.
+const CLUMPS_FILE: &str = "clumps.csv";
+
 /// Name of the final packing a run writes into its output directory: the balls at the last step
 /// in the packing CSV format, which `[packing] file` reads back bit for bit.
 pub const FINAL_PACKING: &str = "packing.csv";
 
 /// Final output names of a run, relative to the output directory.
-pub const OUTPUT_FILES: [&str; 10] = [
+pub const OUTPUT_FILES: [&str; 11] = [
     FINAL_PACKING,
     "history.csv",
     "bonds.csv",
@@ -70,6 +74,7 @@ pub const OUTPUT_FILES: [&str; 10] = [
     "walls.csv",
     "removed.csv",
     "measurements.csv",
+    CLUMPS_FILE,
     "run.json",
     "series.pvd",
 ];
@@ -242,6 +247,8 @@ pub struct Writers {
     walls: PartFile,
     removed: PartFile,
     measurements: PartFile,
+    /// `clumps.csv`, for a model with clumps.
+    clumps: Option<PartFile>,
     /// The measurement spheres `measurements.csv` records.
     spheres: Spheres,
     vtk: Option<VtkSeries>,
@@ -274,32 +281,43 @@ impl Default for Rows {
 }
 
 impl Writers {
-    /// Opens every `.part` file in `dir` (which must exist); `vtk` adds the VTK series.
-    pub fn create(dir: &Path, vtk: Option<VtkSeries>) -> Result<Self> {
+    /// Opens every `.part` file in `dir` (which must exist), `clumps.csv.part` too with
+    /// `clumps`; `vtk` adds the VTK series.
+    pub fn create(dir: &Path, vtk: Option<VtkSeries>, clumps: bool) -> Result<Self> {
         let mut files = Vec::new();
         for (name, header) in CSV_FILES {
             files.push(PartFile::create(dir, name, header)?);
         }
-        Ok(Self::of(dir, files, vtk))
+        let clumps = match clumps {
+            true => Some(PartFile::create(dir, CLUMPS_FILE, CLUMPS_HEADER)?),
+            false => None,
+        };
+        Ok(Self::of(dir, files, clumps, vtk))
     }
 
     /// Continues the `.part` files an interrupted run left in `dir`, each cut after the rows of
-    /// engine step `step` ([`PartFile::resume`]); `None` unless all six are there. Without a VTK
-    /// series ([`Writers::set_vtk`] adds one).
+    /// engine step `step` ([`PartFile::resume`]); `None` unless all seven are there (and, with
+    /// `clumps`, `clumps.csv.part`). Without a VTK series ([`Writers::set_vtk`] adds one).
     ///
     /// `info`: what `checkpoint.json` recorded of the files when the checkpoint was saved (its
     /// `parts`, [`Writers::part_sizes`], and `parts_crc32`, [`Writers::part_crcs`]), when known.
     /// A file that holds other bytes up to that step (fewer, more, or as many but different) was
     /// cut or edited since, and continuing it would end in a file that looks complete but is not
     /// what the run wrote, so it is an error.
-    pub fn resume(dir: &Path, step: u64, info: Option<&serde_json::Value>) -> Result<Option<Self>> {
+    pub fn resume(
+        dir: &Path,
+        step: u64,
+        info: Option<&serde_json::Value>,
+        clumps: bool,
+    ) -> Result<Option<Self>> {
         let saved = |key: &str, name: &str| {
             info.and_then(|i| i.get(key))
                 .and_then(|s| s.get(name))
                 .and_then(|v| v.as_u64())
         };
         let mut files = Vec::new();
-        for (name, header) in CSV_FILES {
+        let clumps_file = clumps.then_some((CLUMPS_FILE, CLUMPS_HEADER));
+        for (name, header) in CSV_FILES.into_iter().chain(clumps_file) {
             let Some(f) = PartFile::resume(dir, name, header, step)? else {
                 return Ok(None);
             };
@@ -322,21 +340,23 @@ impl Writers {
             }
             files.push(f)
         }
-        Ok(Some(Self::of(dir, files, None)))
+        let clumps = if clumps { files.pop() } else { None };
+        Ok(Some(Self::of(dir, files, clumps, None)))
     }
 
     /// The CRC-32 of each `.part` file's bytes written so far, by final name (saved beside a
     /// checkpoint for [`Writers::resume`]).
     pub fn part_crcs(&self) -> serde_json::Value {
         let mut m = serde_json::Map::new();
-        for (f, (name, _)) in self.csv_files().into_iter().zip(CSV_FILES) {
+        for (name, f) in self.csv_files() {
             m.insert(name.to_string(), f.crc().into());
         }
         serde_json::Value::Object(m)
     }
 
-    fn csv_files(&self) -> [&PartFile; 7] {
-        [
+    /// The CSV files being written, by final name.
+    fn csv_files(&self) -> Vec<(&'static str, &PartFile)> {
+        let files = [
             &self.history,
             &self.bonds,
             &self.cracks,
@@ -344,14 +364,17 @@ impl Writers {
             &self.walls,
             &self.removed,
             &self.measurements,
-        ]
+        ];
+        let names = CSV_FILES.map(|(name, _)| name);
+        let clumps = self.clumps.as_ref().map(|f| (CLUMPS_FILE, f));
+        names.into_iter().zip(files).chain(clumps).collect()
     }
 
     /// The sizes [bytes] of the `.part` files as flushed now, by final name (saved beside a
     /// checkpoint for [`Writers::resume`]).
     pub fn part_sizes(&self) -> serde_json::Value {
         let mut m = serde_json::Map::new();
-        for (f, (name, _)) in self.csv_files().into_iter().zip(CSV_FILES) {
+        for (name, f) in self.csv_files() {
             if let Ok(meta) = std::fs::metadata(&f.part) {
                 m.insert(name.to_string(), meta.len().into());
             }
@@ -359,8 +382,13 @@ impl Writers {
         serde_json::Value::Object(m)
     }
 
-    /// The writers of the files of [`CSV_FILES`], in that order.
-    fn of(dir: &Path, files: Vec<PartFile>, vtk: Option<VtkSeries>) -> Self {
+    /// The writers of the files of [`CSV_FILES`], in that order, and of `clumps.csv`.
+    fn of(
+        dir: &Path,
+        files: Vec<PartFile>,
+        clumps: Option<PartFile>,
+        vtk: Option<VtkSeries>,
+    ) -> Self {
         let [history, bonds, cracks, energy, walls, removed, measurements] =
             <[PartFile; 7]>::try_from(files).unwrap_or_else(|_| unreachable!("seven files"));
         Self {
@@ -372,6 +400,7 @@ impl Writers {
             walls,
             removed,
             measurements,
+            clumps,
             spheres: Vec::new(),
             vtk,
             buf: String::with_capacity(1 << 16),
@@ -565,6 +594,12 @@ impl Writers {
         crate::measurements::rows(sim, &self.spheres, &prefix, buf)?;
         self.measurements.write(buf)?;
 
+        if let Some(f) = &mut self.clumps {
+            buf.clear();
+            crate::clumps::rows(sim, &prefix, buf);
+            f.write(buf)?;
+        }
+
         if let Some(v) = &mut self.vtk {
             v.write_step(sim)?;
         }
@@ -643,6 +678,9 @@ impl Writers {
         ] {
             f.flush()?;
         }
+        if let Some(f) = &mut self.clumps {
+            f.flush()?;
+        }
         Ok(())
     }
 
@@ -654,7 +692,7 @@ impl Writers {
             renames: Vec::new(),
             files: Vec::new(),
         };
-        for f in [
+        let files = [
             self.history,
             self.bonds,
             self.cracks,
@@ -662,7 +700,8 @@ impl Writers {
             self.walls,
             self.removed,
             self.measurements,
-        ] {
+        ];
+        for f in files.into_iter().chain(self.clumps) {
             let (part, path) = f.stage()?;
             staged.files.push(rel(&self.dir, &path));
             staged.renames.push((part, path));

@@ -213,7 +213,8 @@ fn fresh(
         bail!("the scene has no balls: add [[ball]] entries or a [packing] table");
     }
     model.config.threads = threads;
-    let mut sim = Simulation::new(model.config, model.balls, model.walls)?;
+    // The clumps are made before the bonds go in: bonds form only between clumps and free balls.
+    let mut sim = crate::clumps::new_model(model.config, model.balls, model.walls, &scene.clumps)?;
     // Balls pressed into walls, as into each other, beyond `max_overlap_ratio`.
     soildem_engine::validate::check_wall_overlaps(&sim.state)?;
     let mut bonds = 0;
@@ -257,8 +258,15 @@ fn model_summary(sim: &Simulation, bonds: usize, critical: f64) -> String {
     } else {
         String::new()
     };
+    let clumps = match sim.clumps().len() {
+        0 => String::new(),
+        n => {
+            let members: usize = sim.clumps().iter().map(|c| c.members.len()).sum();
+            format!(" ({members} of them in {n} clump(s))")
+        }
+    };
     format!(
-        "{} balls, {walls} walls{facets}, {bonds} bonds, dt = {:.4e} s (critical {critical})",
+        "{} balls{clumps}, {walls} walls{facets}, {bonds} bonds, dt = {:.4e} s (critical {critical})",
         sim.balls().len(),
         sim.dt()
     )
@@ -509,8 +517,10 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         let parent = parent.unwrap_or(Path::new("."));
         matches!((parent.canonicalize(), dir.canonicalize()), (Ok(a), Ok(b)) if a == b)
     };
+    // clumps.csv, for a model with clumps.
+    let clumps = !sim.clumps().is_empty();
     let continued = match &opts.resume {
-        Some(ck) if same_dir(ck) => Writers::resume(&dir, start_step, info.as_ref())?,
+        Some(ck) if same_dir(ck) => Writers::resume(&dir, start_step, info.as_ref(), clumps)?,
         _ => None,
     };
     let continuing = continued.is_some();
@@ -533,7 +543,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             w
         }
         None => {
-            let mut w = Writers::create(&dir, vtk)?;
+            let mut w = Writers::create(&dir, vtk, clumps)?;
             w.set_rows(rows, &sim);
             w.set_spheres(crate::measurements::spheres(&scene.measures));
             w.output(&sim)?;
@@ -692,6 +702,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         "seed": sim.state.config.seed,
         "threads": threads,
         "balls": sim.balls().len(),
+        "clumps": sim.clumps().len(),
         "walls": wall_entries(&sim),
         "wall_facets": sim.walls().len(),
         "bonds": sim.bonds().len(),

@@ -6,6 +6,7 @@
 //! The checks live in [`crate::validate`], the conversion to engine types in [`crate::convert`].
 //! The reference is `docs/scene-files.md`.
 
+use crate::clumps::ClumpEntry;
 use crate::groups::GroupEntry;
 use crate::measurements::MeasureEntry;
 use crate::stages::StageEntry;
@@ -29,6 +30,9 @@ pub struct Scene {
     /// `[[ball]]` entries.
     #[serde(default, rename = "ball", skip_serializing_if = "Vec::is_empty")]
     pub balls: Vec<BallEntry>,
+    /// `[[clump]]` entries: rigid bodies of balls (see [`crate::clumps`]).
+    #[serde(default, rename = "clump", skip_serializing_if = "Vec::is_empty")]
+    pub clumps: Vec<ClumpEntry>,
     /// `[[wall]]` entries.
     #[serde(default, rename = "wall", skip_serializing_if = "Vec::is_empty")]
     pub walls: Vec<WallEntry>,

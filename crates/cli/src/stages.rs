@@ -364,6 +364,7 @@ pub fn apply(
             index = None;
             continue;
         }
+        crate::clumps::check_stage_group(sim, g, &chosen)?;
         g.set(sim.balls_mut(), &chosen);
         if let Some(o) = &g.bond {
             set_bonds.push((

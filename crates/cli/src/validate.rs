@@ -201,6 +201,7 @@ impl Scene {
             }
         }
         self.validate_balls()?;
+        crate::clumps::validate(self)?;
         self.validate_walls()?;
         self.validate_groups()?;
         self.validate_group_bonds()?;

@@ -308,6 +308,11 @@ impl VtkSeries {
             3,
             b.force.iter().flat_map(|v| v.to_array()),
         );
+        if !sim.clumps().is_empty() {
+            // Each ball's clump id, −1 for a free ball.
+            let ids = crate::clumps::clump_ids(sim);
+            array_int(&mut s, "Int64", "clump", ids.into_iter());
+        }
         s.push_str("</PointData>\n");
         points(&mut s, &b.position);
         cells(&mut s, "Verts", 1, n, 0..n as i64);

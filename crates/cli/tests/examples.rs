@@ -673,3 +673,82 @@ fn towed_wheel_takes_no_moment_and_the_driven_one_balances_its_torque() {
     );
     assert!(num(&end, "residual").abs() < 0.02 * put_in, "{end:?}");
 }
+
+#[test]
+fn clump_drop_rests_its_clumps_flat_on_the_plane_and_keeps_them_rigid() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("clump_drop", tmp.path());
+    let clumps = rows(&out.join("clumps.csv"));
+    let history = rows(&out.join("history.csv"));
+    let end = step(history.last().unwrap());
+    let (r, kn, g) = (0.005, 1e5, 9.81);
+    let mass = |r: f64| 2600.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+    let ball = |id: &str, at: u64| {
+        let b = history
+            .iter()
+            .find(|b| b["id"] == id && step(b) == at)
+            .unwrap();
+        [num(b, "x"), num(b, "y"), num(b, "z")]
+    };
+    let distance = |a: [f64; 3], b: [f64; 3]| {
+        a.iter()
+            .zip(&b)
+            .map(|(p, q)| (p - q).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    for (id, members) in [("1", &["1", "2"][..]), ("2", &["3", "4", "5"][..])] {
+        let last = clumps.iter().rfind(|c| c["id"] == id).unwrap();
+        assert_eq!(step(last), end);
+        // At rest (measured: 3e-14 m/s and rad/s at most).
+        for k in ["vx", "vy", "vz", "wx", "wy", "wz"] {
+            assert!(num(last, k).abs() < 1e-9, "clump {id}: {last:?}");
+        }
+        // Flat on the plane: every member pressed in by its own weight, m g/k_n = 0.134 µm
+        // (measured to 2e-18 m), and the centre of mass at that height.
+        let z = r - mass(r) * g / kn;
+        assert!((num(last, "z") - z).abs() < 1e-9, "clump {id}: {last:?}");
+        for m in members {
+            assert!((ball(m, end)[2] - z).abs() < 1e-9, "ball {m}");
+        }
+        // Rigid: the members' distances as at the start (measured to 2e-18 m).
+        for (i, a) in members.iter().enumerate() {
+            for b in &members[i + 1..] {
+                let (d0, d1) = (
+                    distance(ball(a, 0), ball(b, 0)),
+                    distance(ball(a, end), ball(b, end)),
+                );
+                assert!(
+                    (d1 - d0).abs() < 1e-9,
+                    "balls {a} and {b}: {d0} m, then {d1} m"
+                );
+            }
+        }
+    }
+    // The dumbbell's members 6 mm apart.
+    assert!((distance(ball("1", 0), ball("2", 0)) - 0.006).abs() < 1e-9);
+    // The plane carries the weight of the eight balls, 0.0872877 N (measured to 7.7e-13).
+    let weight = (5.0 * mass(0.005) + 3.0 * mass(0.004)) * g;
+    let fz = num(&last_wall(&out, "1"), "fz");
+    assert!(
+        (fz / -weight - 1.0).abs() < 1e-6,
+        "plane fz {fz} N vs {weight} N"
+    );
+    // The members' overlaps are no contacts: the balance closes (measured 1.6e-3).
+    let e = rows(&out.join("energy.csv")).pop().unwrap();
+    assert!(num(&e, "kinetic") < 1e-12 * num(&e, "body_work"), "{e:?}");
+    assert!(
+        num(&e, "residual").abs() < 5e-3 * num(&e, "body_work"),
+        "{e:?}"
+    );
+    // The balls' VTK frames carry each ball's clump.
+    let vtk = std::fs::read_to_string(out.join(format!("vtk/balls_{end:09}.vtp"))).unwrap();
+    let at = vtk.find("Name=\"clump\"").expect("a clump array");
+    let values: Vec<&str> = vtk[at..]
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .collect();
+    assert_eq!(values, ["1", "1", "2", "2", "2", "-1", "-1", "-1"]);
+}

@@ -56,6 +56,33 @@ pub struct Clump {
     pub moment: DVec3,
 }
 
+/// A clump to make with [`crate::Simulation::with_clumps`]: its id, its members' indices, and
+/// optionally its motion and fixity.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ClumpSpec {
+    /// User identifier.
+    pub id: u64,
+    /// Indices of the member balls.
+    pub members: Vec<usize>,
+    /// Velocity of the centre of mass V [m/s]; `None`: the members' momentum over M.
+    pub velocity: Option<DVec3>,
+    /// Angular velocity ω [rad/s], world frame; `None`: from the members' angular momentum.
+    pub angular_velocity: Option<DVec3>,
+    /// Fixity flags ([`FIX_TRANSLATION`], [`FIX_ROTATION`]).
+    pub fixity: u8,
+}
+
+impl ClumpSpec {
+    /// A free clump `id` of the balls `members`, moving as they do.
+    pub fn new(id: u64, members: Vec<usize>) -> Self {
+        Self {
+            id,
+            members,
+            ..Self::default()
+        }
+    }
+}
+
 /// Marks a ball in no clump in [`clump_of`].
 pub const NO_CLUMP: u32 = u32::MAX;
 

@@ -65,7 +65,7 @@ pub use balls::{
     ball_friction, contact_friction, own_or_model, Balls, CLUMP_MEMBER, FIX_ROTATION,
     FIX_TRANSLATION,
 };
-pub use clump::Clump;
+pub use clump::{Clump, ClumpSpec};
 pub use config::{check_threads, Domain, DomainExit, EngineConfig, Timestep, MAX_THREADS};
 pub use contacts::{BallContact, WallContact};
 pub use domain::RemovedBall;

@@ -143,15 +143,15 @@ impl Simulation {
         Self::with_clumps(config, balls, walls, &[])
     }
 
-    /// [`Simulation::new`] with rigid clumps of balls ([`crate::clump`]): each entry is a clump's
-    /// id and its members' indices. Made before the contacts are detected, so members may
-    /// overlap (the overlap limit applies only between balls of different clumps). Refused as
-    /// [`Simulation::add_clump`] refuses.
+    /// [`Simulation::new`] with rigid clumps of balls ([`crate::clump`]), made before the
+    /// contacts are detected: members may overlap (the overlap limit applies between balls of
+    /// different clumps), and a fixed timestep is checked against the clumps as they are set
+    /// moving and held. Refused as [`Simulation::add_clump`] refuses.
     pub fn with_clumps(
         config: EngineConfig,
         balls: Balls,
         walls: Vec<Wall>,
-        clumps: &[(u64, Vec<usize>)],
+        clumps: &[crate::clump::ClumpSpec],
     ) -> Result<Self, EngineError> {
         config.validate()?;
         crate::validate::validate_balls(&balls, &config.contact.stiffness)?;
@@ -198,8 +198,8 @@ impl Simulation {
             application_data: Vec::new(),
         };
         let mut sim = Self::from_state(state)?;
-        for (id, members) in clumps {
-            let c = sim.new_clump(*id, members)?;
+        for spec in clumps {
+            let c = sim.new_clump(spec)?;
             sim.state.clumps.push(c);
         }
         sim.check_domain()?;

@@ -2,7 +2,7 @@
 //! their part of the step.
 
 use crate::balls::{CLUMP_MEMBER, FIX_ROTATION, FIX_TRANSLATION};
-use crate::clump::{move_clumps, Clump, ClumpStep};
+use crate::clump::{move_clumps, Clump, ClumpSpec, ClumpStep};
 use crate::config::DomainExit;
 use crate::error::{invalid, EngineError};
 use crate::motion::MotionReport;
@@ -41,6 +41,7 @@ impl Simulation {
             ));
         }
         let ke0 = self.kinetic_energy();
+        let strain0 = self.strain_energies().0;
         let s = &mut self.state;
         // The contacts among the members go, their dissipated energy kept as a deleted contact's.
         for (t, _) in s.tallies.iter().zip(&inside).filter(|(_, &inn)| inn) {
@@ -64,14 +65,34 @@ impl Simulation {
         s.clumps.push(c);
         // (Under density scaling `refresh` scales the clump with its members.)
         self.refresh()?;
+        // The strain of the deleted overlaps goes with them, as the joining's kinetic energy does.
+        let lost = strain0 - self.strain_energies().0;
+        self.state.energy.initial -= lost;
         self.book_kinetic_change(ke0);
         Ok(self.state.clumps.len() - 1)
     }
 
-    /// A clump `id` of the balls `members` as they are, after the checks of
-    /// [`Simulation::add_clump`] (all but the bonds), its members marked and put on it.
-    pub(crate) fn new_clump(&mut self, id: u64, members: &[usize]) -> Result<Clump, EngineError> {
-        let c = self.new_clump_checked(id, members)?;
+    /// The clump of `spec`, after the checks of [`Simulation::add_clump`] (all but the bonds),
+    /// its members marked and put on it.
+    pub(crate) fn new_clump(&mut self, spec: &ClumpSpec) -> Result<Clump, EngineError> {
+        let mut c = self.new_clump_checked(spec.id, &spec.members)?;
+        let (v, w, f) = (spec.velocity, spec.angular_velocity, spec.fixity);
+        let key = |k: &str| format!("clump {}: {k}", spec.id);
+        if let Some(v) = v.filter(|v| !v.is_finite()) {
+            return Err(invalid(&key("velocity"), v, "finite numbers"));
+        }
+        if let Some(w) = w.filter(|w| !w.is_finite()) {
+            return Err(invalid(&key("angular_velocity"), w, "finite numbers"));
+        }
+        if f & !(FIX_TRANSLATION | FIX_ROTATION) != 0 {
+            return Err(invalid(&key("fixity"), f, "FIX_TRANSLATION | FIX_ROTATION"));
+        }
+        c.velocity = v.unwrap_or(c.velocity);
+        if let Some(w) = w {
+            c.angular_velocity = w;
+            c.angular_momentum = c.world_inertia(c.orientation) * w;
+        }
+        c.fixity = f;
         let b = &mut self.state.balls;
         for &i in &c.members {
             b.fixity[i as usize] = CLUMP_MEMBER;

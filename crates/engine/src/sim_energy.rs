@@ -73,7 +73,7 @@ impl Simulation {
         c + b + self.rolling_energy()
     }
 
-    fn strain_energies(&self) -> (f64, f64) {
+    pub(crate) fn strain_energies(&self) -> (f64, f64) {
         let s = &self.state;
         let hertz = s.config.contact.stiffness.is_hertz();
         let mut ec = 0.0;

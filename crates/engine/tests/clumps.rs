@@ -19,7 +19,7 @@ fn dumbbell(cfg: EngineConfig, c: DVec3, a: f64, walls: Vec<Wall>) -> Simulation
     let mut balls = Balls::new();
     balls.push(1, c - DVec3::X * a, RC, RHO_C);
     balls.push(2, c + DVec3::X * a, RC, RHO_C);
-    Simulation::with_clumps(cfg, balls, walls, &[(7, vec![0, 1])]).unwrap()
+    Simulation::with_clumps(cfg, balls, walls, &[ClumpSpec::new(7, vec![0, 1])]).unwrap()
 }
 
 /// An L of three balls (radius RC, RC, 0.8 RC) in the x–y plane, corner at `c`.
@@ -28,7 +28,7 @@ fn ell(cfg: EngineConfig, c: DVec3, walls: Vec<Wall>) -> Simulation {
     balls.push(1, c, RC, RHO_C);
     balls.push(2, c + DVec3::new(1.5 * RC, 0.0, 0.0), RC, RHO_C);
     balls.push(3, c + DVec3::new(0.0, 1.4 * RC, 0.3 * RC), 0.8 * RC, RHO_C);
-    Simulation::with_clumps(cfg, balls, walls, &[(1, vec![0, 1, 2])]).unwrap()
+    Simulation::with_clumps(cfg, balls, walls, &[ClumpSpec::new(1, vec![0, 1, 2])]).unwrap()
 }
 
 fn distances(sim: &Simulation) -> Vec<f64> {
@@ -374,4 +374,41 @@ fn bad_clumps_are_refused_by_name() {
     let mut sim = Simulation::new(dom, balls, vec![]).unwrap();
     let e = msg(sim.add_clump(1, &[0, 1]));
     assert!(e.contains("domain.exit"), "{e}");
+}
+
+#[test]
+fn joining_balls_leaves_the_energy_balance_closed() {
+    // Two balls pressed 5 % of a radius into each other and moving apart and about, joined
+    // into a clump: the joining's kinetic energy and the deleted overlap's strain leave the
+    // initial energy, and the free flight that follows keeps the balance.
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::ZERO, RC, RHO_C);
+    balls.push(2, DVec3::new(1.95 * RC, 0.0, 0.0), RC, RHO_C);
+    balls.velocity[0] = DVec3::new(0.0, 0.1, 0.0);
+    balls.velocity[1] = DVec3::new(0.05, -0.1, 0.02);
+    balls.angular_velocity[1] = DVec3::new(0.0, 0.0, 30.0);
+    let mut sim = Simulation::new(config(1e5, 5e4, 0.5, 1e-6), balls, vec![]).unwrap();
+    let before = sim.energy();
+    assert!(before.contact_strain > 0.0);
+    sim.add_clump(1, &[0, 1]).unwrap();
+    let after = sim.energy();
+    sim.run(5000).unwrap();
+    let end = sim.energy();
+    let scale = before.kinetic + before.contact_strain;
+    eprintln!(
+        "kinetic {:.4e} → {:.4e} J, strain {:.3e} → {:.1e} J; residual {:.1e}, {:.1e} of {scale:.3e} J",
+        before.kinetic,
+        after.kinetic,
+        before.contact_strain,
+        after.contact_strain,
+        after.residual() / scale,
+        end.residual() / scale
+    );
+    assert!(after.kinetic < before.kinetic && after.contact_strain == 0.0);
+    assert!(
+        after.residual().abs() < 1e-12 * scale,
+        "{}",
+        after.residual()
+    );
+    assert!(end.residual().abs() < 1e-9 * scale, "{}", end.residual());
 }
