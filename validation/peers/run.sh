@@ -4,7 +4,7 @@
 #   validation/peers/run.sh [--out DIR] [--steps 5000] [--every 500]
 #
 # The benchmark's settled 2,000-ball pack (bench/packs/settled2000.csv) at rest in its box of six
-# walls when gravity turns by 20 degrees towards -x, and a bonded pack. Five scenes:
+# walls when gravity turns by 20 degrees towards -x, a bonded pack and a pack of rigid dumbbells. The scenes:
 #   elastic        linear springs kn = 2e4, ks = 1e4 N/m and Coulomb mu = 0.6, no damping:
 #                  soildem, LAMMPS, LIGGGHTS and Yade;
 #   local_damping  the same with Cundall's local damping 0.7: soildem and Yade;
@@ -20,6 +20,10 @@
 #   hertz_frictionless  the same without friction: soildem and LIGGGHTS;
 #   hertz_displacement  hertz with soildem's shear springs keeping their displacement, as
 #                  LIGGGHTS's do: against the LIGGGHTS run of hertz.
+#   clumps         the tilted pack with its touching balls joined two by two into rigid dumbbells
+#                  (make_clumps.py; 961 dumbbells, 78 free balls), elastic: soildem and LAMMPS
+#                  (fix rigid/small);
+#   clumps_frictionless  the same without friction: soildem and LAMMPS.
 # Needs target/release/soildem (cargo build --release -p soildem), and `lmp`, `liggghts` and `yade`
 # (Debian packages lammps, liggghts, yade); a code that is missing is skipped. Writes DIR (default out/validation)
 # and the summary DIR/cross-check.csv: for every pair of codes and every EVERY steps, the RMS
@@ -66,6 +70,21 @@ for m in bonded_wave bonded_spin; do
   "$SOILDEM" run "$OUT/$m.toml" --out "$OUT/soildem-$m" --quiet
 done
 python3 "$REPO/bench/csv2lammps.py" "$PACK" "$OUT/pack2000.data" --lx $L --h $H >/dev/null
+for m in clumps clumps_frictionless; do
+  mu=$([ $m = clumps ] && echo 0.6 || echo 0.0)
+  python3 "$HERE/make_clumps.py" "$PACK" "$HERE/tilt_elastic.toml" "$OUT/tilt_$m.toml" \
+    "$OUT/pack2000.data" "$OUT/pack2000-$m.data" --friction $mu >/dev/null
+  sed -i -e "s/^steps = .*/steps = $STEPS/" -e "s/^interval = .*/interval = $EVERY/" "$OUT/tilt_$m.toml"
+  echo "soildem: $m"
+  "$SOILDEM" run "$OUT/tilt_$m.toml" --out "$OUT/soildem-$m" --quiet
+  if have "$LMP"; then
+    echo "lammps: $m"
+    mkdir -p "$OUT/lammps-$m"
+    "$LMP" -in "$HERE/lammps-tilt-clumps.in" -var data "$OUT/pack2000-$m.data" -var L $L -var H $H \
+      -var nsteps "$STEPS" -var every "$EVERY" -var dump "$OUT/lammps-$m/lammps" -var friction $mu \
+      -log "$OUT/lammps-$m/log.lammps" -screen none
+  fi
+done
 for code in lammps liggghts; do
   exe=$([ $code = lammps ] && echo "$LMP" || echo "$LIGGGHTS")
   if ! have "$exe"; then echo "no $exe: $code skipped" >&2; continue; fi
@@ -126,6 +145,8 @@ cmp_pair viscous:lammps-liggghts "$OUT/lammps-viscous/lammps.*.dump" "$OUT/liggg
 cmp_pair hertz:soildem-liggghts "$OUT/soildem-hertz/history.csv" "$OUT/liggghts-hertz/liggghts.*.dump" --gravity=$GRAV
 cmp_pair hertz_displacement:soildem-liggghts "$OUT/soildem-hertz_displacement/history.csv" "$OUT/liggghts-hertz/liggghts.*.dump" --gravity=$GRAV
 cmp_pair hertz_frictionless:soildem-liggghts "$OUT/soildem-hertz_frictionless/history.csv" "$OUT/liggghts-hertz_frictionless/liggghts.*.dump" --gravity=$GRAV
+cmp_pair clumps:soildem-lammps "$OUT/soildem-clumps/history.csv" "$OUT/lammps-clumps/lammps.*.dump" --gravity=$GRAV
+cmp_pair clumps_frictionless:soildem-lammps "$OUT/soildem-clumps_frictionless/history.csv" "$OUT/lammps-clumps_frictionless/lammps.*.dump" --gravity=$GRAV
 # The spin axis passes through the pack's centre of mass (make_spin.py).
 AXIS=$(PYTHONDONTWRITEBYTECODE=1 python3 -c "import csv, sys; sys.path.insert(0, '$HERE'); import make_spin; c = make_spin.centre(list(csv.DictReader(open('$PACK')))); print('%r,%r' % c[:2])")
 cmp_pair bonded_wave:soildem-yade "$OUT/soildem-bonded_wave/history.csv" "$OUT/yade-bonded_wave.csv"

@@ -177,22 +177,6 @@ impl Clump {
         r * self.inverse_inertia * r.transpose()
     }
 
-    /// A lower bound of the smallest principal moment of inertia λ_min [kg·m²], for the timestep:
-    /// the better of Gershgorin's (the smallest diagonal entry less its row's off-diagonal
-    /// magnitudes) and 1/tr(I⁻¹) (tr(I⁻¹) = Σ1/λ_k ≥ 1/λ_min); exact for a tensor diagonal in
-    /// the body frame.
-    pub fn smallest_moment(&self) -> f64 {
-        let t = self.inertia;
-        let mut lo = f64::INFINITY;
-        for i in 0..3 {
-            let off: f64 = (0..3).filter(|&j| j != i).map(|j| t.col(j)[i].abs()).sum();
-            lo = lo.min(t.col(i)[i] - off);
-        }
-        let inv = self.inverse_inertia;
-        let spectral = 1.0 / (inv.x_axis.x + inv.y_axis.y + inv.z_axis.z);
-        lo.max(spectral)
-    }
-
     /// Sets the clump's velocity `v` [m/s] and angular velocity `w` [rad/s] (world frame) and
     /// its members' (see [`Clump::place_members`]).
     pub fn set_motion(&mut self, v: DVec3, w: DVec3, balls: &mut Balls) {
@@ -336,21 +320,27 @@ fn turn(q: DQuat, w: DVec3, dt: f64) -> DQuat {
     (DQuat::from_scaled_axis(w * dt) * q).normalize()
 }
 
-/// Critical timestep of the clumps [s] (physics.md §1.5): √(M/K_t) and √(I_min/K_r) with K_t the
-/// members' summed translational stiffnesses `kt` [N/m] and K_r = Σ(k_r,i + k_t,i(|b_i| + R_i)²)
-/// their rotational stiffnesses about the centre of mass (`kr` [N·m]), and the index of the
-/// limiting clump's first member; infinite without clumps. A fixed clump counts only in its
-/// free parts.
-pub fn critical(clumps: &[Clump], balls: &Balls, kt: &[f64], kr: &[f64]) -> (f64, Option<usize>) {
+/// Critical timestep of the clumps [s] (physics.md §1.5), and the index of the limiting clump's
+/// first member; infinite without clumps. A clump is judged as a body: √(M/K_t) with K_t the
+/// members' summed K_tran (`kt` [N/m]), and 1/√λ_max(I⁻¹K_r) with K_r the rotational stiffness
+/// tensor about the centre of mass: Σ_i [K_rot,i 1 + Σ_c t(|p|² 1 − p pᵀ)] over each member's
+/// contacts at p = b_i + R_i n (from `dirs`; a member without contacts takes the bound
+/// 2K_tran,i(|b_i|² 1 − b_i b_iᵀ + R_i² 1)). A fixed clump counts only in its free parts.
+pub fn critical(
+    clumps: &[Clump],
+    balls: &Balls,
+    (kt, kr): (&[f64], &[f64]),
+    dirs: &crate::timestep::Directions,
+) -> (f64, Option<usize>) {
     let mut best = (f64::INFINITY, None);
     for c in clumps {
-        let (kt_sum, kr_sum) = sums(c, balls, kt, kr);
+        let (kt_sum, w2) = frequencies(c, balls, (kt, kr), dirs);
         let mut t = f64::INFINITY;
         if c.fixity & FIX_TRANSLATION == 0 && kt_sum > 0.0 {
             t = t.min((c.inertial_mass / kt_sum).sqrt());
         }
-        if c.fixity & FIX_ROTATION == 0 && kr_sum > 0.0 {
-            t = t.min((c.smallest_moment() / kr_sum).sqrt());
+        if c.fixity & FIX_ROTATION == 0 && w2 > 0.0 {
+            t = t.min(1.0 / w2.sqrt());
         }
         if t < best.0 {
             best = (t, Some(c.members[0] as usize));
@@ -359,32 +349,102 @@ pub fn critical(clumps: &[Clump], balls: &Balls, kt: &[f64], kr: &[f64]) -> (f64
     best
 }
 
+/// A clump's K_t [N/m] and the largest ω² [1/s²] of its rotation, λ_max(I⁻¹K_r) (see
+/// [`critical`]), at its present orientation.
+fn frequencies(
+    c: &Clump,
+    balls: &Balls,
+    (kt, kr): (&[f64], &[f64]),
+    dirs: &crate::timestep::Directions,
+) -> (f64, f64) {
+    let rot = DMat3::from_quat(c.orientation);
+    let (mut kt_sum, mut k) = (0.0, DMat3::ZERO);
+    let diag = |v: f64| DMat3::from_diagonal(DVec3::splat(v));
+    let arm = |b: DVec3| diag(b.length_squared()) - outer(b, b);
+    for (&i, b) in c.members.iter().zip(&c.offsets) {
+        let i = i as usize;
+        let (b, r, t) = (rot * *b, balls.radius[i], kt[i]);
+        kt_sum += t;
+        k += diag(kr[i]);
+        if dirs.undirected.get(i).copied().unwrap_or(true) {
+            k += (arm(b) + diag(r * r)) * (2.0 * t);
+        } else {
+            let (m1, m2) = (dirs.first[i], dirs.second[i]);
+            k += arm(b) * t
+                + (diag(t) - m2) * (r * r)
+                + (diag(2.0 * b.dot(m1)) - outer(b, m1) - outer(m1, b)) * r;
+        }
+    }
+    (kt_sum, largest_ratio(c.world_inertia(c.orientation), k))
+}
+
+/// The outer product a bᵀ.
+fn outer(a: DVec3, b: DVec3) -> DMat3 {
+    DMat3::from_cols(a * b.x, a * b.y, a * b.z)
+}
+
+/// The largest eigenvalue of I⁻¹K for a symmetric positive definite I and a symmetric K: that
+/// of L⁻¹KL⁻ᵀ, I = LLᵀ (Cholesky), by the closed form for symmetric 3 × 3 matrices. 0 when K
+/// vanishes; infinite when I is not positive definite.
+pub fn largest_ratio(i: DMat3, k: DMat3) -> f64 {
+    let e = |m: DMat3, r: usize, c: usize| m.col(c)[r];
+    // Cholesky, lower triangular.
+    let l00 = e(i, 0, 0).sqrt();
+    let l10 = e(i, 1, 0) / l00;
+    let l20 = e(i, 2, 0) / l00;
+    let l11 = (e(i, 1, 1) - l10 * l10).sqrt();
+    let l21 = (e(i, 2, 1) - l20 * l10) / l11;
+    let l22 = (e(i, 2, 2) - l20 * l20 - l21 * l21).sqrt();
+    if !(l00 > 0.0 && l11 > 0.0 && l22 > 0.0) {
+        return f64::INFINITY;
+    }
+    let l = DMat3::from_cols(
+        DVec3::new(l00, l10, l20),
+        DVec3::new(0.0, l11, l21),
+        DVec3::new(0.0, 0.0, l22),
+    );
+    let li = l.inverse();
+    let a = li * k * li.transpose();
+    let (a00, a11, a22) = (e(a, 0, 0), e(a, 1, 1), e(a, 2, 2));
+    let (a01, a02, a12) = (
+        0.5 * (e(a, 0, 1) + e(a, 1, 0)),
+        0.5 * (e(a, 0, 2) + e(a, 2, 0)),
+        0.5 * (e(a, 1, 2) + e(a, 2, 1)),
+    );
+    let p1 = a01 * a01 + a02 * a02 + a12 * a12;
+    if p1 == 0.0 {
+        return a00.max(a11).max(a22).max(0.0);
+    }
+    let q = (a00 + a11 + a22) / 3.0;
+    let p2 = (a00 - q).powi(2) + (a11 - q).powi(2) + (a22 - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    let (b00, b11, b22) = ((a00 - q) / p, (a11 - q) / p, (a22 - q) / p);
+    let (b01, b02, b12) = (a01 / p, a02 / p, a12 / p);
+    let det = b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02)
+        + b02 * (b01 * b12 - b11 * b02);
+    let phi = (0.5 * det).clamp(-1.0, 1.0).acos() / 3.0;
+    (q + 2.0 * p * phi.cos()).max(0.0)
+}
+
 /// Density scaling of one clump (see [`crate::timestep::scale_density`]): its inertial mass and
 /// inertia from its members' (already scaled), raised so that both limits of [`critical`] are at
-/// least `dt_target` [s] on the members' stiffnesses `kt`, `kr`.
-pub fn scale_clump(c: &mut Clump, balls: &Balls, (kt, kr): (&[f64], &[f64]), dt_target: f64) {
+/// least `dt_target` [s] on the members' stiffnesses `kt`, `kr` and directions `dirs`.
+pub fn scale_clump(
+    c: &mut Clump,
+    balls: &Balls,
+    (kt, kr): (&[f64], &[f64]),
+    dirs: &crate::timestep::Directions,
+    dt_target: f64,
+) {
     c.update_inertia(balls);
-    let (k_t, k_r) = sums(c, balls, kt, kr);
+    let (k_t, w2) = frequencies(c, balls, (kt, kr), dirs);
     let d2 = dt_target * dt_target;
     c.inertial_mass = c.inertial_mass.max(k_t * d2);
-    let lo = c.smallest_moment();
-    if lo < k_r * d2 {
-        let f = k_r * d2 / lo;
+    let f = w2 * d2;
+    if f > 1.0 && f.is_finite() {
         c.inertia *= f;
         c.inverse_inertia *= 1.0 / f;
     }
-}
-
-/// A clump's K_t = Σk_t,i [N/m] and K_r = Σ(k_r,i + k_t,i(|b_i| + R_i)²) [N·m] (see [`critical`]).
-fn sums(c: &Clump, balls: &Balls, kt: &[f64], kr: &[f64]) -> (f64, f64) {
-    let (mut kt_sum, mut kr_sum) = (0.0, 0.0);
-    for (&i, b) in c.members.iter().zip(&c.offsets) {
-        let i = i as usize;
-        let arm = b.length() + balls.radius[i];
-        kt_sum += kt[i];
-        kr_sum += kr[i] + kt[i] * arm * arm;
-    }
-    (kt_sum, kr_sum)
 }
 
 /// Checks that every clump's members are in range, in no other clump, marked
@@ -419,4 +479,28 @@ pub fn check_clumps(clumps: &[Clump], balls: &Balls) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn largest_ratio_is_the_largest_generalised_eigenvalue() {
+        // Commuting: I = R diag(1, 2, 4) Rᵀ, K = R diag(3, 1, 2) Rᵀ: ratios 3, 1/2, 1/2.
+        let r = DMat3::from_quat(DQuat::from_scaled_axis(DVec3::new(0.3, -0.7, 0.5)));
+        let i = r * DMat3::from_diagonal(DVec3::new(1.0, 2.0, 4.0)) * r.transpose();
+        let k = r * DMat3::from_diagonal(DVec3::new(3.0, 1.0, 2.0)) * r.transpose();
+        assert!((largest_ratio(i, k) - 3.0).abs() < 1e-12);
+        // Not commuting: I⁻¹K has the block [[1, 1/2], [1, 2]], λ = (3 + √3)/2.
+        let i = DMat3::from_diagonal(DVec3::new(2.0, 1.0, 1.0));
+        let k = DMat3::from_cols(
+            DVec3::new(2.0, 1.0, 0.0),
+            DVec3::new(1.0, 2.0, 0.0),
+            DVec3::new(0.0, 0.0, 1.0),
+        );
+        assert!((largest_ratio(i, k) - (3.0 + 3f64.sqrt()) / 2.0).abs() < 1e-12);
+        assert_eq!(largest_ratio(i, DMat3::ZERO), 0.0);
+        assert_eq!(largest_ratio(DMat3::ZERO, k), f64::INFINITY);
+    }
 }

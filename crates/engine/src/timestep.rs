@@ -5,7 +5,7 @@ use crate::contacts::ACTIVE;
 use crate::law::hertz;
 use crate::law::rolling::{effective_radius, rolling_stiffness};
 use crate::sim::State;
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 
 /// How the timestep judges a contact: the stiffnesses it counts and those its dashpot is
 /// judged on.
@@ -52,13 +52,49 @@ fn judged(kn: f64, ks: f64, r_tilde: f64, gap: f64, impact: f64, hertz: bool) ->
 /// the sums are raised so that the timestep also bounds the damping ([`damped_timestep`]).
 pub fn stiffness_sums(s: &State) -> (Vec<f64>, Vec<f64>) {
     let b = &s.balls;
-    stiffness_sums_for(s, &b.inertial_mass, &b.inertial_inertia)
+    let (kt, kr, _) = stiffness_sums_for(s, &b.inertial_mass, &b.inertial_inertia);
+    (kt, kr)
+}
+
+/// Where the contacts of each clump member push ([`crate::clump::critical`]): over its counted
+/// contacts of translational stiffness t (k_n + k_s, bond included) and unit direction n from
+/// its centre to the contact, Σt n [N/m] and Σt n nᵀ [N/m], scaled as K_tran is for dashpots;
+/// a member without contacts, judged on a hypothetical one, has no directions (`undirected`).
+#[derive(Debug, Clone, Default)]
+pub struct Directions {
+    /// Σ t n of each ball [N/m] (members only; zero for the other balls).
+    pub first: Vec<DVec3>,
+    /// Σ t n nᵀ of each ball [N/m].
+    pub second: Vec<DMat3>,
+    /// Whether the ball's K_tran comes from a hypothetical contact of unknown direction.
+    pub undirected: Vec<bool>,
+}
+
+impl Directions {
+    fn new(n: usize) -> Self {
+        Self {
+            first: vec![DVec3::ZERO; n],
+            second: vec![DMat3::ZERO; n],
+            undirected: vec![false; n],
+        }
+    }
+
+    fn add(&mut self, i: usize, t: f64, n: DVec3) {
+        self.first[i] += t * n;
+        self.second[i] += DMat3::from_cols(n * n.x, n * n.y, n * n.z) * t;
+    }
 }
 
 /// [`stiffness_sums`] with the dashpots judged on the masses `mass` [kg] and moments of inertia
 /// `inertia` [kg·m²].
-fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Vec<f64>) {
+fn stiffness_sums_for(
+    s: &State,
+    mass: &[f64],
+    inertia: &[f64],
+) -> (Vec<f64>, Vec<f64>, Option<Directions>) {
     let n = s.balls.len();
+    let mut dirs = (!s.clumps.is_empty()).then(|| Directions::new(n));
+    let x = &s.balls.position;
     let mut kt = vec![0.0; n];
     let mut kr = vec![0.0; n];
     // The dashpots' coefficients, summed as the stiffnesses are [N·s/m], [N·m·s].
@@ -104,6 +140,11 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
             rot += rolling_stiffness(ks, effective_radius(ra, rb));
         }
         let (cn, cs) = (q.cn * damp, q.cs * damp);
+        if let Some(d) = dirs.as_mut() {
+            let n = (x[ib] - x[ia]).normalize_or_zero();
+            d.add(ia, t, n);
+            d.add(ib, t, -n);
+        }
         for (idx, r) in [(c.a as usize, ra), (c.b as usize, rb)] {
             kt[idx] += t;
             kr[idx] += rot + ks_tot * r * r;
@@ -121,6 +162,9 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
             let j = judged(c.kn, c.ks, r, c.gap, hit, is_hertz);
             let (kn, ks) = (j.kn, j.ks);
             kt[i] += kn + ks;
+            if let Some(d) = dirs.as_mut() {
+                d.add(i, kn + ks, c.normal);
+            }
             kr[i] += ks * r * r;
             if s.walls[c.wall as usize].rolling_friction > 0.0 {
                 kr[i] += rolling_stiffness(ks, r);
@@ -156,6 +200,9 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
             let j = judged(kn, ks, r, f64::INFINITY, hit, is_hertz);
             let k = (j.kn + j.ks).max(wall_k(i));
             kt[i] = k;
+            if let Some(d) = dirs.as_mut() {
+                d.undirected[i] = true;
+            }
             kr[i] = k * r * r;
             if rolling {
                 // The hypothetical contact's rolling spring, R̄ = r/2 (a bound: k ≥ k_s).
@@ -172,11 +219,17 @@ fn stiffness_sums_for(s: &State, mass: &[f64], inertia: &[f64]) -> (Vec<f64>, Ve
     if dashpot.is_some() {
         let a = s.config.local_damping;
         for i in 0..n {
+            let raw = kt[i];
             kt[i] = effective_stiffness(mass[i], kt[i], ct[i], a);
             kr[i] = effective_stiffness(inertia[i], kr[i], cr[i], a);
+            if let Some(d) = dirs.as_mut().filter(|_| raw > 0.0) {
+                let f = kt[i] / raw;
+                d.first[i] *= f;
+                d.second[i] *= f;
+            }
         }
     }
-    (kt, kr)
+    (kt, kr, dirs)
 }
 
 /// The critical timestep of a body of mass (or moment of inertia) `m` on springs of summed
@@ -214,8 +267,8 @@ fn effective_stiffness(m: f64, k: f64, c: f64, alpha: f64) -> f64 {
 /// Critical timestep min_i min(√(m_i/K_tran,i), √(I_i/K_rot,i)) [s] over the balls that are free to
 /// move, and the index of the limiting ball. Infinite when nothing constrains it.
 pub fn critical(s: &State) -> (f64, Option<usize>) {
-    let (kt, kr) = stiffness_sums(s);
     let b = &s.balls;
+    let (kt, kr, dirs) = stiffness_sums_for(s, &b.inertial_mass, &b.inertial_inertia);
     let mut best = (f64::INFINITY, None);
     for i in 0..b.len() {
         let fixed = FIX_TRANSLATION | crate::balls::FIX_ROTATION;
@@ -233,7 +286,8 @@ pub fn critical(s: &State) -> (f64, Option<usize>) {
             best = (t, Some(i));
         }
     }
-    let clumps = crate::clump::critical(&s.clumps, b, &kt, &kr);
+    let dirs = dirs.unwrap_or_default();
+    let clumps = crate::clump::critical(&s.clumps, b, (&kt, &kr), &dirs);
     if clumps.0 < best.0 {
         best = clumps;
     }
@@ -340,7 +394,8 @@ pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
 /// at least `dt_target` [s]; gravitational mass stays unchanged.
 pub fn scale_density(s: &mut State, dt_target: f64) {
     // Dashpots judged on the unscaled masses: a heavier ball is damped less, so this errs safe.
-    let (kt, kr) = stiffness_sums_for(s, &s.balls.mass, &s.balls.inertia);
+    let (kt, kr, dirs) = stiffness_sums_for(s, &s.balls.mass, &s.balls.inertia);
+    let dirs = dirs.unwrap_or_default();
     let b = &mut s.balls;
     let d2 = dt_target * dt_target;
     for i in 0..b.len() {
@@ -348,6 +403,6 @@ pub fn scale_density(s: &mut State, dt_target: f64) {
         b.inertial_inertia[i] = b.inertia[i].max(kr[i] * d2);
     }
     for c in &mut s.clumps {
-        crate::clump::scale_clump(c, &s.balls, (&kt, &kr), dt_target);
+        crate::clump::scale_clump(c, &s.balls, (&kt, &kr), &dirs, dt_target);
     }
 }

@@ -185,10 +185,15 @@ fn a_flat_landing_is_two_springs_and_local_damping_takes_its_share() {
 
 #[test]
 fn a_tumbling_clump_keeps_the_energy_balance() {
+    for dt in [2e-6, 1e-6, 5e-7] {
+        tumbling(dt);
+    }
+}
+
+fn tumbling(dt: f64) {
     // An L spun and thrown at a frictionless floor under gravity, no damping: every bounce
     // trades kinetic, rotational and strain energy, and the balance must close.
-    let mut cfg = config(2e4, 1e4, 0.0, 1e-6);
-    cfg.timestep = Timestep::Auto { safety: 0.25 };
+    let mut cfg = config(2e4, 1e4, 0.0, dt);
     cfg.gravity = DVec3::new(0.0, 0.0, -9.81);
     let walls = vec![
         plane(1, DVec3::ZERO, DVec3::Z, 2e4, 1e4, 0.0),
@@ -201,7 +206,7 @@ fn a_tumbling_clump_keeps_the_energy_balance() {
     let e0 = sim.energy();
     let mut bounces = 0;
     let mut was = false;
-    for _ in 0..80_000 {
+    for _ in 0..(0.2 / dt) as usize {
         sim.step().unwrap();
         let now = sim.walls().iter().any(|w| w.contact_count > 0);
         bounces += usize::from(now && !was);
@@ -215,8 +220,10 @@ fn a_tumbling_clump_keeps_the_energy_balance() {
         sim.dt()
     );
     assert!(bounces >= 3);
-    // The error is the impacts' discretisation: 4.5e-3 at safety 0.5, 2.1e-4 at 0.25, 1.9e-5 at
-    // 0.125 (no term of the balance is missing).
+    // The error is the impacts' discretisation, which falls as the contacts are resolved (a
+    // single ball in the same throw, at the automatic step of safety 0.8, 0.5 and 0.25: 19 %,
+    // 7 % and 0.5 %); measured 4.3e-4, −7.5e-5 and −1.2e-4 at Δt = 2, 1 and 0.5 µs (about 50
+    // to 200 steps a contact).
     assert!(
         e.residual().abs() < 1e-3 * scale,
         "residual {}",
@@ -411,4 +418,41 @@ fn joining_balls_leaves_the_energy_balance_closed() {
         after.residual()
     );
     assert!(end.residual().abs() < 1e-9 * scale, "{}", end.residual());
+}
+
+/// The L resting on a plane under gravity, no damping, run for `steps` at `factor` times the
+/// automatic (critical) step: the largest kinetic energy over the run against M g R.
+fn resting_ell(factor: f64, steps: usize) -> f64 {
+    let mut cfg = config(1e4, 5e3, 0.5, 1e-6);
+    cfg.timestep = Timestep::Auto { safety: 1.0 };
+    cfg.gravity = DVec3::new(0.0, 0.0, -9.81);
+    let walls = vec![plane(1, DVec3::ZERO, DVec3::Z, 1e4, 5e3, 0.5)];
+    let mut sim = ell(cfg, DVec3::new(0.0, 0.0, RC), walls);
+    sim.step().unwrap();
+    let scale = sim.clumps()[0].mass * 9.81 * RC;
+    sim.state.config.timestep = Timestep::Fixed(factor * sim.dt());
+    sim.state.dt *= factor;
+    let mut worst: f64 = 0.0;
+    for _ in 0..steps {
+        if sim.step().is_err() {
+            return f64::INFINITY;
+        }
+        worst = worst.max(sim.clumps()[0].kinetic_energy());
+    }
+    worst / scale
+}
+
+#[test]
+fn the_clump_timestep_is_stable_and_within_reach_of_the_limit() {
+    // Measured (largest kinetic energy / MgR over 100,000 steps): 0.102 at 1, 1.5, 2, 2.5 and
+    // 3.5 times the automatic step (the L rocks on its balls within the energy it settles
+    // with), 1.1 at 4, 6.1e3 at 5 and 3.5e4 at 6. The leapfrog's own limit on a spring is twice
+    // the √(M/K) rule (physics.md §1.4), which counts k_n + k_s: about 2.4 times the step here.
+    let at_one = resting_ell(1.0, 100_000);
+    let at_five = resting_ell(5.0, 100_000);
+    eprintln!(
+        "largest kinetic energy / MgR: {at_one:.3e} at the step, {at_five:.2e} at 5 times it"
+    );
+    assert!(at_one < 0.2, "{at_one}");
+    assert!(at_five > 1e2, "{at_five}");
 }

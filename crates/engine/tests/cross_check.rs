@@ -26,6 +26,11 @@
 //! two differ wherever an overlap changes under a shear load (as here, where the pack settled
 //! under the linear law finds its Hertz overlaps). With `ShearHistory::Displacement`, LIGGGHTS's
 //! and EDEM's form, 0.11 %.
+//!
+//! Rigid clumps against LAMMPS (29 Sep 2021, `fix rigid/small`; `validation/peers/make_clumps.py`,
+//! `lammps-tilt-clumps.in`): the tilted pack with its touching balls joined two by two into 961
+//! rigid dumbbells (78 left free), linear springs, no damping. After 500 steps soildem is 0.26 %
+//! of the motion off with μ = 0.6 and 0.20 % without friction.
 
 mod common;
 use common::*;
@@ -59,7 +64,17 @@ fn read_csv(path: &PathBuf) -> Vec<(u64, DVec3, f64)> {
 /// friction `mu`, as the model's linear ones) under `cfg` with gravity turned by 20° towards −x,
 /// for 500 steps, and returns (RMS position difference to the other code's `reference`, RMS
 /// displacement) [m].
-fn tilt_run(mut cfg: EngineConfig, (k, mu): ((f64, f64), f64), reference: &str) -> (f64, f64) {
+fn tilt_run(cfg: EngineConfig, k_mu: ((f64, f64), f64), reference: &str) -> (f64, f64) {
+    tilt_run_clumped(cfg, k_mu, &[], reference)
+}
+
+/// [`tilt_run`] with the balls of each pair of ids in `pairs` joined into a rigid dumbbell.
+fn tilt_run_clumped(
+    mut cfg: EngineConfig,
+    (k, mu): ((f64, f64), f64),
+    pairs: &[(u64, u64)],
+    reference: &str,
+) -> (f64, f64) {
     let mut balls = Balls::new();
     for (id, x, r) in read_csv(&repo("../../bench/packs/settled2000.csv")) {
         balls.push(id, x, r, 2600.0);
@@ -82,7 +97,18 @@ fn tilt_run(mut cfg: EngineConfig, (k, mu): ((f64, f64), f64), reference: &str) 
         w(5, DVec3::ZERO, DVec3::Z),
         w(6, DVec3::new(0.0, 0.0, H), -DVec3::Z),
     ];
-    let mut sim = Simulation::new(cfg, balls, walls).unwrap();
+    let index: HashMap<u64, usize> = balls
+        .id
+        .iter()
+        .enumerate()
+        .map(|(i, &id)| (id, i))
+        .collect();
+    let clumps: Vec<ClumpSpec> = pairs
+        .iter()
+        .enumerate()
+        .map(|(k, (a, b))| ClumpSpec::new(k as u64 + 1, vec![index[a], index[b]]))
+        .collect();
+    let mut sim = Simulation::with_clumps(cfg, balls, walls, &clumps).unwrap();
     sim.run(500).unwrap();
     against_reference(&sim, reference, |id| start[&id])
 }
@@ -122,6 +148,46 @@ fn tilted_hertz_pack_follows_liggghts_with_friction() {
                                   // With LIGGGHTS's (and EDEM's) shear spring, which keeps the displacement: measured 0.11 %.
     let r = hertz_tilt_against_liggghts(0.6, ShearHistory::Displacement, reference);
     check(r, 3e-5..5.5e-5, 3e-3);
+}
+
+/// The dumbbells of the clump cross-check (`validation/peers/make_clumps.py`).
+fn clump_pairs() -> Vec<(u64, u64)> {
+    let path = repo("tests/data/tilt-clump-pairs.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("id1"))
+        .map(|l| {
+            let (a, b) = l.split_once(',').unwrap();
+            (a.parse().unwrap(), b.parse().unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn tilted_pack_of_dumbbells_follows_lammps_rigid_bodies() {
+    // 961 rigid dumbbells of touching balls and 78 free balls; LAMMPS's fix rigid/small.
+    let pairs = clump_pairs();
+    assert_eq!(pairs.len(), 961);
+    for (mu, reference, moved, tol) in [
+        (
+            0.6,
+            "tests/data/lammps-tilt-clumps-500.csv",
+            2e-6..3.5e-6,
+            6e-3,
+        ),
+        (
+            0.0,
+            "tests/data/lammps-tilt-clumps-frictionless-500.csv",
+            7e-5..1.1e-4,
+            5e-3,
+        ),
+    ] {
+        let cfg = config(2e4, 1e4, mu, 1e-5);
+        let r = tilt_run_clumped(cfg, ((2e4, 1e4), mu), &pairs, reference);
+        // Measured: 0.26 % of the motion with friction (the linear law's own 0.2 %: LAMMPS
+        // projects the shear spring), 0.20 % without.
+        check(r, moved, tol);
+    }
 }
 
 /// (RMS difference of the ball positions to the other code's in `reference`, RMS distance of the
