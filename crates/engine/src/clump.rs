@@ -271,26 +271,28 @@ pub fn move_clumps(
             let fd = local_damping(ftot, v0, p.alpha);
             (v0 + fd * (dt / c.inertial_mass), fd - ftot)
         };
-        // Rotation: L from the damped moment, ω at the half step's orientation.
-        let (w1, mw, mid) = if c.fixity & FIX_ROTATION != 0 {
+        // Rotation: L from the damped moment, ω at the half step's orientation
+        // (R I⁻¹ Rᵀ L as three products with vectors).
+        let (w1, mw, rm) = if c.fixity & FIX_ROTATION != 0 {
             if p.energy {
                 rep.boundary_work -= mtot.dot(w0) * dt;
             }
-            let mid = turn(c.orientation, w0, 0.5 * dt);
-            c.angular_momentum = c.world_inertia(mid) * w0;
-            (w0, DVec3::ZERO, mid)
+            let rm = DMat3::from_quat(turn(c.orientation, w0, 0.5 * dt));
+            c.angular_momentum = rm * (c.inertia * (rm.transpose() * w0));
+            (w0, DVec3::ZERO, rm)
         } else {
             let md = local_damping(mtot, w0, p.alpha);
             let l1 = c.angular_momentum + md * dt;
-            let guess = c.world_inverse(c.orientation) * l1;
-            let mid = turn(c.orientation, guess, 0.5 * dt);
+            let guess = r0 * (c.inverse_inertia * (r0.transpose() * l1));
+            let rm = DMat3::from_quat(turn(c.orientation, guess, 0.5 * dt));
             c.angular_momentum = l1;
-            (c.world_inverse(mid) * l1, md - mtot, mid)
+            (rm * (c.inverse_inertia * (rm.transpose() * l1)), md - mtot, rm)
         };
         if p.energy {
             let (vm, wm) = (0.5 * (v0 + v1), 0.5 * (w0 + w1));
-            rep.kinetic += 0.5 * c.inertial_mass * vm.length_squared()
-                + 0.5 * wm.dot(c.world_inertia(c.orientation) * wm);
+            let wb = r0.transpose() * wm;
+            rep.kinetic +=
+                0.5 * c.inertial_mass * vm.length_squared() + 0.5 * wb.dot(c.inertia * wb);
             rep.damping -= (fw.dot(vm) + mw.dot(wm)) * dt;
             rep.body_work += (body.dot(vm) + applied_m.dot(wm)) * dt;
         }
@@ -298,16 +300,16 @@ pub fn move_clumps(
         c.angular_velocity = w1;
         c.position += v1 * dt;
         c.orientation = turn(c.orientation, w1, dt);
-        c.place_members(balls, mid);
-        for &i in &c.members {
+        let r1 = DMat3::from_quat(c.orientation);
+        for (&i, b) in c.members.iter().zip(&c.offsets) {
             let i = i as usize;
-            let ok = balls.position[i].is_finite()
-                && balls.velocity[i].is_finite()
-                && balls.angular_velocity[i].is_finite();
-            if !ok && rep.bad_ball.is_none() {
+            let x = c.position + r1 * *b;
+            let v = v1 + w1.cross(rm * *b);
+            (balls.position[i], balls.velocity[i], balls.angular_velocity[i]) = (x, v, w1);
+            if !(x.is_finite() && v.is_finite() && w1.is_finite()) && rep.bad_ball.is_none() {
                 rep.bad_ball = Some(i);
             }
-            dmax2 = dmax2.max(balls.position[i].distance_squared(reference[i]));
+            dmax2 = dmax2.max(x.distance_squared(reference[i]));
         }
     }
     rep.max_displacement = dmax2.sqrt();
@@ -315,9 +317,23 @@ pub fn move_clumps(
 }
 
 /// The orientation `q` turned by the angular velocity `w` [rad/s] for `dt` [s]: the exact
-/// rotation by the angle |w|dt about w, normalised.
+/// rotation by the angle θ = |w|dt about w, normalised. Below θ/2 = 10⁻² the half angle's sine
+/// and cosine come from their series to the x⁸ and x⁹ terms (relative error below 10⁻²⁰,
+/// beneath the rounding of the product), which spares the two library calls.
 fn turn(q: DQuat, w: DVec3, dt: f64) -> DQuat {
-    (DQuat::from_scaled_axis(w * dt) * q).normalize()
+    let v = w * dt;
+    let x2 = 0.25 * v.length_squared();
+    let dq = if x2 < 1e-4 {
+        // sin(x)/x and cos(x) for x = θ/2.
+        let k = |n: f64| x2 * (1.0 / n);
+        let s = 1.0 - k(6.0) * (1.0 - k(20.0) * (1.0 - k(42.0) * (1.0 - k(72.0))));
+        let c = 1.0 - k(2.0) * (1.0 - k(12.0) * (1.0 - k(30.0) * (1.0 - k(56.0))));
+        let h = 0.5 * s;
+        DQuat::from_xyzw(v.x * h, v.y * h, v.z * h, c)
+    } else {
+        DQuat::from_scaled_axis(v)
+    };
+    (dq * q).normalize()
 }
 
 /// Critical timestep of the clumps [s] (physics.md §1.5), and the index of the limiting clump's

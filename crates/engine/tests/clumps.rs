@@ -446,7 +446,7 @@ fn resting_ell(factor: f64, steps: usize) -> f64 {
 fn the_clump_timestep_is_stable_and_within_reach_of_the_limit() {
     // Measured (largest kinetic energy / MgR over 100,000 steps): 0.102 at 1, 1.5, 2, 2.5 and
     // 3.5 times the automatic step (the L rocks on its balls within the energy it settles
-    // with), 1.1 at 4, 6.1e3 at 5 and 3.5e4 at 6. The leapfrog's own limit on a spring is twice
+    // with), 1.1 at 4, 7.5e2 at 5, 3.5e4 at 6. The leapfrog's own limit on a spring is twice
     // the √(M/K) rule (physics.md §1.4), which counts k_n + k_s: about 2.4 times the step here.
     let at_one = resting_ell(1.0, 100_000);
     let at_five = resting_ell(5.0, 100_000);
