@@ -230,90 +230,197 @@ pub struct ClumpStep {
     pub energy: bool,
 }
 
-/// Steps (4) and (5) for every clump, in order: sums its members' contact forces and moments
-/// (already complete in `balls`), adds gravity and the members' applied forces, applies local
-/// damping, moves it one step and puts its members on it. `reference` holds the positions at
-/// the last rebuild, for the report's largest displacement.
+/// Steps (4) and (5) for every clump: sums its members' contact forces and moments (already
+/// complete in `balls`), adds gravity and the members' applied forces, applies local damping,
+/// moves it one step and puts its members on it. `reference` holds the positions at the last
+/// rebuild, for the report's largest displacement. The clumps are taken in chunks of
+/// [`CLUMP_CHUNK`], shared out among the members of `team` when there is one; each chunk's
+/// report is summed in clump order and the chunks' in chunk order, so that the results are the
+/// same for any number of threads.
 pub fn move_clumps(
     clumps: &mut [Clump],
     balls: &mut Balls,
     p: &ClumpStep,
     reference: &[DVec3],
+    team: Option<&crate::team::Team>,
 ) -> MotionReport {
-    let mut rep = MotionReport::default();
-    let mut dmax2: f64 = 0.0;
-    for c in clumps.iter_mut() {
-        let dt = p.dt;
-        let r0 = DMat3::from_quat(c.orientation);
-        // (4) The sums about the centre of mass at t.
-        let (mut f, mut m, mut applied, mut applied_m) =
-            (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
-        for (&i, b) in c.members.iter().zip(&c.offsets) {
-            let i = i as usize;
-            let arm = r0 * *b;
-            f += balls.force[i];
-            m += balls.moment[i] + arm.cross(balls.force[i]);
-            applied += balls.applied_force[i];
-            applied_m += arm.cross(balls.applied_force[i]);
+    let n = clumps.len();
+    let chunks = n.div_ceil(CLUMP_CHUNK);
+    let inp = Inputs {
+        force: &balls.force,
+        moment: &balls.moment,
+        applied: &balls.applied_force,
+        reference,
+    };
+    let nb = balls.len();
+    assert!(inp.force.len() == nb && inp.moment.len() == nb && inp.applied.len() == nb);
+    assert!(reference.len() == nb && balls.position.len() == nb);
+    assert!(balls.velocity.len() == nb && balls.angular_velocity.len() == nb);
+    let out = Outputs {
+        position: balls.position.as_mut_ptr(),
+        velocity: balls.velocity.as_mut_ptr(),
+        angular_velocity: balls.angular_velocity.as_mut_ptr(),
+        len: nb,
+    };
+    let cl = ClumpsPtr(clumps.as_mut_ptr());
+    let run = |k: usize| {
+        let mut rep = MotionReport::default();
+        let mut dmax2: f64 = 0.0;
+        for j in k * CLUMP_CHUNK..((k + 1) * CLUMP_CHUNK).min(n) {
+            // SAFETY: each chunk, so each clump, is taken by one member only (`Team::map`), and
+            // the clumps' members are disjoint sets of balls (`check_clumps`).
+            let c = unsafe { cl.get(j) };
+            move_one(c, &inp, &out, p, &mut rep, &mut dmax2);
         }
-        (c.force, c.moment) = (f, m);
-        let body = c.mass * p.gravity + applied;
-        let ftot = f + body;
-        let mtot = m + applied_m;
-        let (v0, w0) = (c.velocity, c.angular_velocity);
-        // (5) Translation.
-        let (v1, fw) = if c.fixity & FIX_TRANSLATION != 0 {
-            if p.energy {
-                rep.boundary_work -= ftot.dot(v0) * dt;
-            }
-            (v0, DVec3::ZERO)
-        } else {
-            let fd = local_damping(ftot, v0, p.alpha);
-            (v0 + fd * (dt / c.inertial_mass), fd - ftot)
-        };
-        // Rotation: L from the damped moment, ω at the half step's orientation
-        // (R I⁻¹ Rᵀ L as three products with vectors).
-        let (w1, mw, rm) = if c.fixity & FIX_ROTATION != 0 {
-            if p.energy {
-                rep.boundary_work -= mtot.dot(w0) * dt;
-            }
-            let rm = DMat3::from_quat(turn(c.orientation, w0, 0.5 * dt));
-            c.angular_momentum = rm * (c.inertia * (rm.transpose() * w0));
-            (w0, DVec3::ZERO, rm)
-        } else {
-            let md = local_damping(mtot, w0, p.alpha);
-            let l1 = c.angular_momentum + md * dt;
-            let guess = r0 * (c.inverse_inertia * (r0.transpose() * l1));
-            let rm = DMat3::from_quat(turn(c.orientation, guess, 0.5 * dt));
-            c.angular_momentum = l1;
-            (rm * (c.inverse_inertia * (rm.transpose() * l1)), md - mtot, rm)
-        };
-        if p.energy {
-            let (vm, wm) = (0.5 * (v0 + v1), 0.5 * (w0 + w1));
-            let wb = r0.transpose() * wm;
-            rep.kinetic +=
-                0.5 * c.inertial_mass * vm.length_squared() + 0.5 * wb.dot(c.inertia * wb);
-            rep.damping -= (fw.dot(vm) + mw.dot(wm)) * dt;
-            rep.body_work += (body.dot(vm) + applied_m.dot(wm)) * dt;
-        }
-        c.velocity = v1;
-        c.angular_velocity = w1;
-        c.position += v1 * dt;
-        c.orientation = turn(c.orientation, w1, dt);
-        let r1 = DMat3::from_quat(c.orientation);
-        for (&i, b) in c.members.iter().zip(&c.offsets) {
-            let i = i as usize;
-            let x = c.position + r1 * *b;
-            let v = v1 + w1.cross(rm * *b);
-            (balls.position[i], balls.velocity[i], balls.angular_velocity[i]) = (x, v, w1);
-            if !(x.is_finite() && v.is_finite() && w1.is_finite()) && rep.bad_ball.is_none() {
-                rep.bad_ball = Some(i);
-            }
-            dmax2 = dmax2.max(x.distance_squared(reference[i]));
+        rep.max_displacement = dmax2.sqrt();
+        rep
+    };
+    let reports = match team {
+        Some(t) if t.threads() > 1 && chunks > 1 => t.map(chunks, run),
+        _ => (0..chunks).map(run).collect(),
+    };
+    reports
+        .into_iter()
+        .fold(MotionReport::default(), MotionReport::combine)
+}
+
+/// Clumps per chunk of [`move_clumps`].
+pub const CLUMP_CHUNK: usize = 64;
+
+/// What [`move_one`] reads of the balls.
+struct Inputs<'a> {
+    force: &'a [DVec3],
+    moment: &'a [DVec3],
+    applied: &'a [DVec3],
+    reference: &'a [DVec3],
+}
+
+/// Where [`move_one`] writes the members' states: the balls' arrays, of length `len`.
+struct Outputs {
+    position: *mut DVec3,
+    velocity: *mut DVec3,
+    angular_velocity: *mut DVec3,
+    len: usize,
+}
+
+// SAFETY: the members of different clumps are different balls, so threads moving different
+// clumps write different elements ([`move_clumps`]).
+unsafe impl Sync for Outputs {}
+
+impl Outputs {
+    /// Writes ball `i`'s position, velocity and angular velocity.
+    ///
+    /// # Safety
+    /// No other thread may write or read ball `i` meanwhile.
+    unsafe fn put(&self, i: usize, (x, v, w): (DVec3, DVec3, DVec3)) {
+        assert!(i < self.len);
+        // SAFETY: in range (above); exclusive (the caller's contract).
+        unsafe {
+            *self.position.add(i) = x;
+            *self.velocity.add(i) = v;
+            *self.angular_velocity.add(i) = w;
         }
     }
-    rep.max_displacement = dmax2.sqrt();
-    rep
+}
+
+struct ClumpsPtr(*mut Clump);
+// SAFETY: each clump is reached by one thread only ([`move_clumps`]).
+unsafe impl Sync for ClumpsPtr {}
+
+impl ClumpsPtr {
+    /// Clump `j`.
+    ///
+    /// # Safety
+    /// `j` in range, and no other reference to clump `j` meanwhile.
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn get(&self, j: usize) -> &mut Clump {
+        // SAFETY: the caller's contract.
+        unsafe { &mut *self.0.add(j) }
+    }
+}
+
+/// [`move_clumps`] for one clump `c`, reporting into `rep` and the squared displacement into
+/// `dmax2`.
+fn move_one(
+    c: &mut Clump,
+    inp: &Inputs,
+    out: &Outputs,
+    p: &ClumpStep,
+    rep: &mut MotionReport,
+    dmax2: &mut f64,
+) {
+    let dt = p.dt;
+    let r0 = DMat3::from_quat(c.orientation);
+    // (4) The sums about the centre of mass at t.
+    let (mut f, mut m, mut applied, mut applied_m) =
+        (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+    for (&i, b) in c.members.iter().zip(&c.offsets) {
+        let i = i as usize;
+        let arm = r0 * *b;
+        f += inp.force[i];
+        m += inp.moment[i] + arm.cross(inp.force[i]);
+        applied += inp.applied[i];
+        applied_m += arm.cross(inp.applied[i]);
+    }
+    (c.force, c.moment) = (f, m);
+    let body = c.mass * p.gravity + applied;
+    let ftot = f + body;
+    let mtot = m + applied_m;
+    let (v0, w0) = (c.velocity, c.angular_velocity);
+    // (5) Translation.
+    let (v1, fw) = if c.fixity & FIX_TRANSLATION != 0 {
+        if p.energy {
+            rep.boundary_work -= ftot.dot(v0) * dt;
+        }
+        (v0, DVec3::ZERO)
+    } else {
+        let fd = local_damping(ftot, v0, p.alpha);
+        (v0 + fd * (dt / c.inertial_mass), fd - ftot)
+    };
+    // Rotation: L from the damped moment, ω at the half step's orientation
+    // (R I⁻¹ Rᵀ L as three products with vectors).
+    let (w1, mw, rm) = if c.fixity & FIX_ROTATION != 0 {
+        if p.energy {
+            rep.boundary_work -= mtot.dot(w0) * dt;
+        }
+        let rm = DMat3::from_quat(turn(c.orientation, w0, 0.5 * dt));
+        c.angular_momentum = rm * (c.inertia * (rm.transpose() * w0));
+        (w0, DVec3::ZERO, rm)
+    } else {
+        let md = local_damping(mtot, w0, p.alpha);
+        let l1 = c.angular_momentum + md * dt;
+        let guess = r0 * (c.inverse_inertia * (r0.transpose() * l1));
+        let rm = DMat3::from_quat(turn(c.orientation, guess, 0.5 * dt));
+        c.angular_momentum = l1;
+        (
+            rm * (c.inverse_inertia * (rm.transpose() * l1)),
+            md - mtot,
+            rm,
+        )
+    };
+    if p.energy {
+        let (vm, wm) = (0.5 * (v0 + v1), 0.5 * (w0 + w1));
+        let wb = r0.transpose() * wm;
+        rep.kinetic += 0.5 * c.inertial_mass * vm.length_squared() + 0.5 * wb.dot(c.inertia * wb);
+        rep.damping -= (fw.dot(vm) + mw.dot(wm)) * dt;
+        rep.body_work += (body.dot(vm) + applied_m.dot(wm)) * dt;
+    }
+    c.velocity = v1;
+    c.angular_velocity = w1;
+    c.position += v1 * dt;
+    c.orientation = turn(c.orientation, w1, dt);
+    let r1 = DMat3::from_quat(c.orientation);
+    for (&i, b) in c.members.iter().zip(&c.offsets) {
+        let i = i as usize;
+        let x = c.position + r1 * *b;
+        let v = v1 + w1.cross(rm * *b);
+        // SAFETY: `i` is a ball of this clump's and of no other (the caller's contract), in range.
+        unsafe { out.put(i, (x, v, w1)) };
+        if !(x.is_finite() && v.is_finite() && w1.is_finite()) && rep.bad_ball.is_none() {
+            rep.bad_ball = Some(i);
+        }
+        *dmax2 = dmax2.max(x.distance_squared(inp.reference[i]));
+    }
 }
 
 /// The orientation `q` turned by the angular velocity `w` [rad/s] for `dt` [s]: the exact

@@ -123,7 +123,7 @@ pub struct Simulation {
     /// Which walls move, and the walls' sums of the last step (derived: a model of many walls
     /// at rest, a mesh's facets, reads only the moving ones and those the balls touch).
     walls_seen: crate::sim_walls::WallsSeen,
-    team: Arc<Team>,
+    pub(crate) team: Arc<Team>,
 }
 
 /// The team of threads for the step's pass and the detection, `threads` members (0: one per

@@ -211,7 +211,14 @@ impl Simulation {
             alpha: s.config.local_damping,
             energy: s.config.track_energy,
         };
-        let rep = move_clumps(&mut s.clumps, &mut s.balls, &p, &s.reference_positions);
+        let team = Some(&*self.team);
+        let rep = move_clumps(
+            &mut s.clumps,
+            &mut s.balls,
+            &p,
+            &s.reference_positions,
+            team,
+        );
         let rep = free.combine(rep);
         if let Some(i) = rep.bad_ball {
             return Err(EngineError::NonFinite {
