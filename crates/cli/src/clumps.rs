@@ -155,12 +155,7 @@ pub fn new_model(
 /// The indices of each clump's balls in `balls`; an error names a ball that is not there or is
 /// fixed.
 fn member_indices(balls: &Balls, clumps: &[ClumpEntry]) -> Result<Vec<Vec<usize>>> {
-    let index: HashMap<u64, usize> = balls
-        .id
-        .iter()
-        .enumerate()
-        .map(|(i, &id)| (id, i))
-        .collect();
+    let index = balls.index_by_id();
     let b = balls;
     let mut out = Vec::with_capacity(clumps.len());
     for c in clumps {

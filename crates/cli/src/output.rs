@@ -717,12 +717,7 @@ impl Writers {
 
 /// Each ball's index in the model, by its id.
 pub fn ball_index(sim: &Simulation) -> std::collections::HashMap<u64, usize> {
-    sim.balls()
-        .id
-        .iter()
-        .enumerate()
-        .map(|(i, &id)| (id, i))
-        .collect()
+    sim.balls().index_by_id()
 }
 
 /// `p` relative to `dir`, with `/` separators.

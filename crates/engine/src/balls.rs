@@ -226,6 +226,11 @@ impl Balls {
             + 0.5 * self.inertial_inertia[i] * self.angular_velocity[i].length_squared()
     }
 
+    /// The index of each ball by its identifier.
+    pub fn index_by_id(&self) -> std::collections::HashMap<u64, usize> {
+        self.id.iter().enumerate().map(|(i, &id)| (id, i)).collect()
+    }
+
     /// Total solid volume Σ(4/3)πR³ [m³].
     pub fn solid_volume(&self) -> f64 {
         self.radius

@@ -157,8 +157,8 @@ impl Clump {
             let i = i as usize;
             let (m, ii) = (balls.inertial_mass[i], balls.inertial_inertia[i]);
             mi += m;
-            let outer = DMat3::from_cols(b * b.x, b * b.y, b * b.z);
-            t += DMat3::from_diagonal(DVec3::splat(ii + m * b.length_squared())) - outer * m;
+            t +=
+                DMat3::from_diagonal(DVec3::splat(ii + m * b.length_squared())) - outer(*b, *b) * m;
         }
         self.inertial_mass = mi;
         self.inertia = t;
@@ -502,7 +502,7 @@ fn frequencies(
 }
 
 /// The outer product a bᵀ.
-fn outer(a: DVec3, b: DVec3) -> DMat3 {
+pub(crate) fn outer(a: DVec3, b: DVec3) -> DMat3 {
     DMat3::from_cols(a * b.x, a * b.y, a * b.z)
 }
 

@@ -81,7 +81,7 @@ impl Directions {
 
     fn add(&mut self, i: usize, t: f64, n: DVec3) {
         self.first[i] += t * n;
-        self.second[i] += DMat3::from_cols(n * n.x, n * n.y, n * n.z) * t;
+        self.second[i] += crate::clump::outer(n, n) * t;
     }
 }
 

@@ -275,12 +275,8 @@ fn clump_pack(threads: usize) -> Simulation {
 }
 
 fn pack_sim_unbonded(threads: usize) -> Simulation {
-    // The shared test pack's lattice before it settles: rebuilt here without the settle.
-    let mut cfg = config(2e4, 1e4, 0.6, 1e-5);
-    cfg.gravity = DVec3::new(0.0, 0.0, -9.81);
-    cfg.local_damping = 0.3;
-    cfg.threads = threads;
-    cfg.bond = Some(bond_model(0.5, 2e6, 1e6, 8e3, 4e3, 1.0));
+    // A lattice like the shared test pack's (five layers, unjittered heights), not settled.
+    let cfg = pack_config(threads);
     let mut balls = Balls::new();
     for k in 0..5 {
         for j in 0..8 {
@@ -294,15 +290,7 @@ fn pack_sim_unbonded(threads: usize) -> Simulation {
             }
         }
     }
-    let l = 0.053;
-    let walls = vec![
-        plane(1, DVec3::ZERO, DVec3::Z, 2e4, 1e4, 0.3),
-        plane(2, DVec3::ZERO, DVec3::X, 2e4, 1e4, 0.3),
-        plane(3, DVec3::new(l, 0.0, 0.0), -DVec3::X, 2e4, 1e4, 0.3),
-        plane(4, DVec3::ZERO, DVec3::Y, 2e4, 1e4, 0.3),
-        plane(5, DVec3::new(0.0, l, 0.0), -DVec3::Y, 2e4, 1e4, 0.3),
-    ];
-    Simulation::new(cfg, balls, walls).unwrap()
+    Simulation::new(cfg, balls, pack_box()).unwrap()
 }
 
 fn clump_bits(sim: &Simulation) -> Vec<u64> {

@@ -97,12 +97,7 @@ fn tilt_run_clumped(
         w(5, DVec3::ZERO, DVec3::Z),
         w(6, DVec3::new(0.0, 0.0, H), -DVec3::Z),
     ];
-    let index: HashMap<u64, usize> = balls
-        .id
-        .iter()
-        .enumerate()
-        .map(|(i, &id)| (id, i))
-        .collect();
+    let index = balls.index_by_id();
     let clumps: Vec<ClumpSpec> = pairs
         .iter()
         .enumerate()

@@ -56,11 +56,7 @@ pub const RHO: f64 = 2600.0;
 
 /// A small bonded pack in a box with gravity: used for determinism and restart checks.
 pub fn pack_sim(threads: usize) -> Simulation {
-    let mut cfg = config(2e4, 1e4, 0.6, 1e-5);
-    cfg.gravity = DVec3::new(0.0, 0.0, -9.81);
-    cfg.local_damping = 0.3;
-    cfg.threads = threads;
-    cfg.bond = Some(bond_model(0.5, 2e6, 1e6, 8e3, 4e3, 1.0));
+    let cfg = pack_config(threads);
     let mut balls = Balls::new();
     let mut id = 1;
     // A jittered cubic lattice, deterministic.
@@ -85,18 +81,33 @@ pub fn pack_sim(threads: usize) -> Simulation {
             }
         }
     }
+    let mut sim = Simulation::new(cfg, balls, pack_box()).unwrap();
+    sim.run(3000).unwrap();
+    sim.install_bonds(2e-4).unwrap();
+    sim
+}
+
+/// The test packs' model: the linear law (μ = 0.6), gravity, local damping 0.3, bonds of
+/// λ̄ = 0.5 for `install_bonds`, on `threads` threads.
+pub fn pack_config(threads: usize) -> EngineConfig {
+    let mut cfg = config(2e4, 1e4, 0.6, 1e-5);
+    cfg.gravity = DVec3::new(0.0, 0.0, -9.81);
+    cfg.local_damping = 0.3;
+    cfg.threads = threads;
+    cfg.bond = Some(bond_model(0.5, 2e6, 1e6, 8e3, 4e3, 1.0));
+    cfg
+}
+
+/// The test packs' open box: a floor and four sides, 53 mm square, μ = 0.3.
+pub fn pack_box() -> Vec<Wall> {
     let l = 0.053;
-    let walls = vec![
+    vec![
         plane(1, DVec3::ZERO, DVec3::Z, 2e4, 1e4, 0.3),
         plane(2, DVec3::ZERO, DVec3::X, 2e4, 1e4, 0.3),
         plane(3, DVec3::new(l, 0.0, 0.0), -DVec3::X, 2e4, 1e4, 0.3),
         plane(4, DVec3::ZERO, DVec3::Y, 2e4, 1e4, 0.3),
         plane(5, DVec3::new(0.0, l, 0.0), -DVec3::Y, 2e4, 1e4, 0.3),
-    ];
-    let mut sim = Simulation::new(cfg, balls, walls).unwrap();
-    sim.run(3000).unwrap();
-    sim.install_bonds(2e-4).unwrap();
-    sim
+    ]
 }
 
 /// Bits of every ball state, bond normal force and the slip energy.
