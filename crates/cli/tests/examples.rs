@@ -700,7 +700,7 @@ fn clump_drop_rests_its_clumps_flat_on_the_plane_and_keeps_them_rigid() {
     for (id, members) in [("1", &["1", "2"][..]), ("2", &["3", "4", "5"][..])] {
         let last = clumps.iter().rfind(|c| c["id"] == id).unwrap();
         assert_eq!(step(last), end);
-        // At rest (measured: 3e-14 m/s and rad/s at most).
+        // At rest (measured: 6e-14 m/s and rad/s at most).
         for k in ["vx", "vy", "vz", "wx", "wy", "wz"] {
             assert!(num(last, k).abs() < 1e-9, "clump {id}: {last:?}");
         }
@@ -734,7 +734,7 @@ fn clump_drop_rests_its_clumps_flat_on_the_plane_and_keeps_them_rigid() {
         (fz / -weight - 1.0).abs() < 1e-6,
         "plane fz {fz} N vs {weight} N"
     );
-    // The members' overlaps are no contacts: the balance closes (measured 1.6e-3).
+    // The members' overlaps are no contacts: the balance closes (measured −5.3e-4).
     let e = rows(&out.join("energy.csv")).pop().unwrap();
     assert!(num(&e, "kinetic") < 1e-12 * num(&e, "body_work"), "{e:?}");
     assert!(
