@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{read, refused, run_scene, soildem, write, BIN};
+use common::{read, refused, run_scene, soildem, write};
 use std::path::Path;
 
 /// A dumbbell of balls 1 and 2 (R = 5 mm, centres 6 mm apart) and ball 3, free, far off; no
@@ -463,26 +463,8 @@ fn an_interrupted_run_continues_its_clumps_csv() {
     let tmp = tempfile::tempdir().unwrap();
     let t = tmp.path();
     write(t, "long.toml", &drop(200_000));
-    let mut child = std::process::Command::new(BIN)
-        .args(["run", "long.toml", "--out", "cut", "-q"])
-        .current_dir(t)
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    // Wait for the first flushed output, then interrupt.
     let part = t.join("cut/clumps.csv.part");
-    let t0 = std::time::Instant::now();
-    while std::fs::metadata(&part).map_or(0, |m| m.len()) == 0 {
-        assert!(t0.elapsed().as_secs() < 120, "no output flushed");
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the run ended too soon"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    // SAFETY: sends a signal to the child process, which is still running (checked above).
-    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
-    let o = child.wait_with_output().unwrap();
+    let o = common::interrupt_when_flushed(&["run", "long.toml", "--out", "cut", "-q"], t, &part);
     let err = String::from_utf8_lossy(&o.stderr).into_owned();
     assert_eq!(o.status.code(), Some(130), "{err}");
     let info: serde_json::Value =

@@ -1,5 +1,6 @@
 //! End-to-end tests of `soildem run`: outputs and their headers, scene errors, VTK, resume.
 
+mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -696,26 +697,8 @@ fn interrupt_saves_the_state_and_the_resumed_run_ends_as_an_uninterrupted_one() 
     let t = tmp.path();
     let scene = write(t, "long.toml", &tumbling_cube(200_000));
     let scene = scene.to_str().unwrap();
-    let mut child = Command::new(BIN)
-        .args(["run", scene, "--out", "cut", "-q"])
-        .current_dir(t)
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    // Wait for the first flushed output, then interrupt.
     let part = t.join("cut/history.csv.part");
-    let t0 = std::time::Instant::now();
-    while std::fs::metadata(&part).map_or(0, |m| m.len()) == 0 {
-        assert!(t0.elapsed().as_secs() < 120, "no output flushed");
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the run ended too soon"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    // SAFETY: sends a signal to the child process, which is still running (checked above).
-    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
-    let o = child.wait_with_output().unwrap();
+    let o = common::interrupt_when_flushed(&["run", scene, "--out", "cut", "-q"], t, &part);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(130), "{err}");
     assert!(

@@ -193,10 +193,20 @@ impl Clump {
         let (r, rm) = (DMat3::from_quat(self.orientation), DMat3::from_quat(mid));
         for (&i, b) in self.members.iter().zip(&self.offsets) {
             let i = i as usize;
-            balls.position[i] = self.position + r * *b;
-            balls.velocity[i] = self.velocity + self.angular_velocity.cross(rm * *b);
-            balls.angular_velocity[i] = self.angular_velocity;
+            (
+                balls.position[i],
+                balls.velocity[i],
+                balls.angular_velocity[i],
+            ) = self.member_state(&r, &rm, *b);
         }
+    }
+
+    /// The position, velocity and angular velocity of the member at body offset `b`, with the
+    /// rotation matrices `r` of the clump's orientation and `rm` of the half step's.
+    #[inline(always)]
+    fn member_state(&self, r: &DMat3, rm: &DMat3, b: DVec3) -> (DVec3, DVec3, DVec3) {
+        let w = self.angular_velocity;
+        (self.position + *r * b, self.velocity + w.cross(*rm * b), w)
     }
 
     /// Kinetic energy ½MV² + ½ω·Iω with the current velocities [J].
@@ -412,11 +422,10 @@ fn move_one(
     let r1 = DMat3::from_quat(c.orientation);
     for (&i, b) in c.members.iter().zip(&c.offsets) {
         let i = i as usize;
-        let x = c.position + r1 * *b;
-        let v = v1 + w1.cross(rm * *b);
+        let (x, v, w) = c.member_state(&r1, &rm, *b);
         // SAFETY: `i` is a ball of this clump's and of no other (the caller's contract), in range.
-        unsafe { out.put(i, (x, v, w1)) };
-        if !(x.is_finite() && v.is_finite() && w1.is_finite()) && rep.bad_ball.is_none() {
+        unsafe { out.put(i, (x, v, w)) };
+        if !(x.is_finite() && v.is_finite() && w.is_finite()) && rep.bad_ball.is_none() {
             rep.bad_ball = Some(i);
         }
         *dmax2 = dmax2.max(x.distance_squared(inp.reference[i]));

@@ -88,3 +88,27 @@ pub fn interrupt_at(args: &[&str], dir: &Path, marker: &str) -> (std::process::E
     err.read_to_string(&mut log).unwrap();
     (child.wait().unwrap(), log)
 }
+
+/// Runs `soildem ARGS` in `dir` and sends it SIGINT once the file `part` holds its first flushed
+/// output (a quiet run logs nothing to wait for); returns its output.
+#[cfg(unix)]
+pub fn interrupt_when_flushed(args: &[&str], dir: &Path, part: &Path) -> Output {
+    let mut child = Command::new(BIN)
+        .args(args)
+        .current_dir(dir)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while std::fs::metadata(part).map_or(0, |m| m.len()) == 0 {
+        assert!(t0.elapsed().as_secs() < 120, "no output flushed");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended too soon"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    // SAFETY: sends a signal to the child process, which is still running (checked above).
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
+    child.wait_with_output().unwrap()
+}
