@@ -44,6 +44,9 @@ pub struct BenchOptions {
     /// Shear modulus G of the Hertz–Mindlin law instead of the linear springs [Pa] (ν =
     /// [`HERTZ_POISSON`]; 0: the linear law, the peers' model).
     pub hertz_shear_modulus: f64,
+    /// Periodic boundaries on x and y over the box instead of its four side walls (the floor
+    /// and the lid stay): what periodic boundaries cost.
+    pub periodic: bool,
 }
 
 /// Poisson's ratio ν of the benchmark's Hertz runs [-].
@@ -212,6 +215,9 @@ pub fn run_one(balls: Balls, o: &BenchOptions) -> Result<BenchResult> {
     if o.hertz_shear_modulus > 0.0 {
         gap += &format!(" hertz_shear_modulus={}", o.hertz_shear_modulus);
     }
+    if o.periodic {
+        gap += " periodic=xy";
+    }
     println!(
         "RESULT n={n} threads={} bonded={} steps={} seconds={seconds:.6} psps={psps:.6e} contacts={contacts} bytes_per_ball={per_ball:.0} lanes={}{gap}",
         o.threads, o.bonded, o.steps, soildem_engine::blocks::lane_width()
@@ -291,13 +297,18 @@ pub(crate) fn model(
         threads: o.threads,
         seed: 1,
         domain: None,
+        periodic: o.periodic.then_some(soildem_engine::Periodic {
+            x: Some([0.0, o.lx]),
+            y: Some([0.0, o.ly]),
+            z: None,
+        }),
     };
     let plane = |id: u64, point: DVec3, normal: DVec3| {
         let mut wall = Wall::new(id, WallShape::Plane { point, normal }, KN, KS, friction);
         wall.rolling_friction = o.rolling_friction;
         wall
     };
-    let walls = vec![
+    let mut walls = vec![
         plane(1, DVec3::ZERO, DVec3::X),
         plane(2, DVec3::new(o.lx, 0.0, 0.0), -DVec3::X),
         plane(3, DVec3::ZERO, DVec3::Y),
@@ -305,5 +316,8 @@ pub(crate) fn model(
         plane(5, DVec3::ZERO, DVec3::Z),
         plane(6, DVec3::new(0.0, 0.0, o.h), -DVec3::Z),
     ];
+    if o.periodic {
+        walls.drain(..4);
+    }
     Simulation::new(config, balls, walls).context("bench model")
 }

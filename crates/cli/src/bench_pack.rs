@@ -140,8 +140,15 @@ pub fn settle(
     };
     let mut out = Balls::new();
     let d = 2.0 * b.radius.iter().fold(0.0_f64, |a, &r| a.max(r));
-    for (k, i) in column_order(&b.position, d).into_iter().enumerate() {
-        out.push(k as u64 + 1, b.position[i], b.radius[i], DENSITY);
+    // A periodic pack's balls may stand up to half a skin outside the cell: brought in.
+    let mut at = b.position.clone();
+    if o.periodic {
+        for p in &mut at {
+            (p.x, p.y) = (p.x.rem_euclid(o.lx), p.y.rem_euclid(o.ly));
+        }
+    }
+    for (k, i) in column_order(&at, d).into_iter().enumerate() {
+        out.push(k as u64 + 1, at[i], b.radius[i], DENSITY);
     }
     Ok((out, settled))
 }
@@ -193,6 +200,7 @@ mod tests {
             warmup: 0,
             rolling_friction: 0.0,
             hertz_shear_modulus: 0.0,
+            periodic: false,
         }
     }
 

@@ -125,6 +125,7 @@ pub fn make_standard(p: &StandardPack, threads: usize) -> Result<Balls> {
         warmup: 0,
         rolling_friction: 0.0,
         hertz_shear_modulus: 0.0,
+        periodic: false,
     };
     let balls = lattice(p.n, 0.003, &o)?;
     let mut progress = crate::progress::steps_bar("settling");
@@ -211,6 +212,7 @@ pub fn suite(o: &SuiteOptions) -> Result<Vec<BenchResult>> {
                     warmup: o.warmup,
                     rolling_friction: 0.0,
                     hertz_shear_modulus: 0.0,
+                    periodic: false,
                 };
                 let r = run_one(balls.clone(), &run)?;
                 if slot.is_none_or(|b| r.psps > b.psps) {

@@ -101,6 +101,7 @@ pub fn engine_config(scene: &Scene) -> EngineConfig {
             max: v3(d.max),
             exit: d.exit,
         }),
+        periodic: s.periodic,
     }
 }
 

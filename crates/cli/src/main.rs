@@ -228,6 +228,7 @@ enum Command {
     ///          lanes=<contacts the laws evaluate at a time: 8, 4 or 1> [bond_gap=<m>, bonded runs]
     ///          [rolling_friction=<mu_r>, runs with --rolling-friction]
     ///          [hertz_shear_modulus=<G>, runs with --hertz-shear-modulus]
+    ///          [periodic=xy, runs with --periodic]
     ///
     /// followed by a human-readable line.
     Bench {
@@ -287,6 +288,11 @@ enum Command {
             allow_negative_numbers = true
         )]
         hertz_shear_modulus: f64,
+        /// Periodic boundaries on x and y over the box instead of its four side walls (the floor
+        /// and the lid stay; with --pack, or with --settle to settle a periodic pack): what
+        /// periodic boundaries cost.
+        #[arg(long)]
+        periodic: bool,
         /// Untimed warm-up steps.
         #[arg(
             long,
@@ -454,6 +460,7 @@ fn main() -> ExitCode {
             bond_gap,
             rolling_friction,
             hertz_shear_modulus,
+            periodic,
             warmup,
             packs,
             sizes,
@@ -465,7 +472,7 @@ fn main() -> ExitCode {
             write_pack,
         } => match (pack, settle, write_pack) {
             (pack, Some(steps), Some(out)) => {
-                settle_pack((pack, lattice), (lx, ly, h), steps, threads, out)
+                settle_pack((pack, lattice, periodic), (lx, ly, h), steps, threads, out)
             }
             (Some(pack), _, _) => bench_one_pack(
                 pack,
@@ -473,12 +480,13 @@ fn main() -> ExitCode {
                 steps,
                 threads,
                 (bonded, bond_gap),
-                (rolling_friction, hertz_shear_modulus),
+                (rolling_friction, hertz_shear_modulus, periodic),
                 warmup,
             ),
             (None, _, _) => only_with_pack(&[
                 ("--rolling-friction", rolling_friction != 0.0),
                 ("--hertz-shear-modulus", hertz_shear_modulus != 0.0),
+                ("--periodic", periodic),
                 ("--lx", lx.is_some()),
                 ("--ly", ly.is_some()),
                 ("--h", h.is_some()),
@@ -560,7 +568,7 @@ fn pack_box(lx: Option<f64>, ly: Option<f64>, h: Option<f64>) -> anyhow::Result<
 /// `soildem bench (--pack FILE | --lattice N) --settle STEPS --write-pack OUT`: settles the pack
 /// and writes it.
 fn settle_pack(
-    (pack, lattice): (Option<PathBuf>, Option<usize>),
+    (pack, lattice, periodic): (Option<PathBuf>, Option<usize>, bool),
     (lx, ly, h): (Option<f64>, Option<f64>, Option<f64>),
     steps: u64,
     threads: Option<Vec<usize>>,
@@ -583,6 +591,7 @@ fn settle_pack(
         warmup: 0,
         rolling_friction: 0.0,
         hertz_shear_modulus: 0.0,
+        periodic,
     };
     let balls = match (pack, lattice) {
         (Some(p), _) => bench::load(&p)?,
@@ -615,7 +624,7 @@ fn bench_one_pack(
     steps: Option<u64>,
     threads: Option<Vec<usize>>,
     (bonded, bond_gaps): (bool, Vec<f64>),
-    (rolling_friction, hertz_shear_modulus): (f64, f64),
+    (rolling_friction, hertz_shear_modulus, periodic): (f64, f64, bool),
     warmup: u64,
 ) -> anyhow::Result<()> {
     if !(rolling_friction.is_finite() && rolling_friction >= 0.0) {
@@ -640,6 +649,7 @@ fn bench_one_pack(
         warmup,
         rolling_friction,
         hertz_shear_modulus,
+        periodic,
     };
     if bond_gaps.is_empty() {
         anyhow::bail!("invalid value for `--bond-gap`: empty (allowed: a list of gaps >= 0 m)");

@@ -145,6 +145,10 @@ pub struct SimulationSection {
     /// with an error naming the ball and the step.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub domain: Option<DomainEntry>,
+    /// Periodic boundaries (default none): `{ x = [min, max], y = ..., z = ... }`, the cell's
+    /// span on each periodic axis [m] (soildem_engine::periodic).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub periodic: Option<soildem_engine::Periodic>,
 }
 
 /// `[simulation] domain = { min = [...], max = [...] }`.

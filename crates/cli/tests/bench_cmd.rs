@@ -435,3 +435,23 @@ fn bench_rolling_friction_and_a_closed_pipe() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// `--periodic` runs the pack periodic on x and y without its four side walls (the RESULT line
+/// says so; the pack settled that way, bench/packs/periodic2000.csv, has its balls inside the
+/// cell), and is refused without `--pack`.
+#[test]
+fn bench_periodic_runs_without_side_walls_and_needs_a_pack() {
+    let pack = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/packs/periodic2000.csv");
+    let mut args = pack_args("20", &["--periodic"]);
+    args[2] = pack.display().to_string();
+    let o = Command::new(BIN).args(&args).output().unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("periodic=xy") && out.contains("n=2000"), "{out}");
+    let o = Command::new(BIN)
+        .args(["bench", "--periodic"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--periodic"), "{err}");
+}

@@ -752,3 +752,61 @@ fn clump_drop_rests_its_clumps_flat_on_the_plane_and_keeps_them_rigid() {
         .collect();
     assert_eq!(values, ["1", "1", "2", "2", "2", "-1", "-1", "-1"]);
 }
+
+#[test]
+fn periodic_ring_swings_at_the_periodic_chain_s_frequency() {
+    use std::f64::consts::PI;
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("periodic_ring", tmp.path());
+    let history = rows(&out.join("history.csv"));
+    let (l, r, dt) = (0.016, 1e-3, 1e-6);
+    let q = 2.0 * PI / l;
+    // The modal velocity Σ v_i sin(q x_i) at each output step (x_i the balls' starting centres).
+    let x0: HashMap<String, f64> = history
+        .iter()
+        .filter(|b| step(b) == 0)
+        .map(|b| (b["id"].clone(), num(b, "x")))
+        .collect();
+    assert_eq!(x0.len(), 8);
+    let mut modal: Vec<(f64, f64)> = Vec::new();
+    for b in &history {
+        let t = num(b, "time");
+        if modal.last().is_none_or(|m| m.0 != t) {
+            modal.push((t, 0.0));
+        }
+        modal.last_mut().unwrap().1 += num(b, "vx") * (q * x0[&b["id"]]).sin();
+    }
+    let mut crossings = Vec::new();
+    for w in modal.windows(2) {
+        let ((t0, m0), (t1, m1)) = (w[0], w[1]);
+        if m0 > 0.0 && m1 <= 0.0 || m0 < 0.0 && m1 >= 0.0 {
+            crossings.push(t0 + (t1 - t0) * m0 / (m0 - m1));
+        }
+    }
+    assert!(crossings.len() >= 19, "{} crossings", crossings.len());
+    let half = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    // ω = 2√(K/m) sin(qa/2), K = k̄n π R̄², at the central-difference scheme's frequency.
+    let m = 2600.0 * 4.0 / 3.0 * PI * r * r * r;
+    let k = 1e9 * PI * r * r;
+    let omega = 2.0 * (k / m).sqrt() * (0.5 * q * 2.0 * r).sin();
+    let omega_cd = 2.0 / dt * (0.5 * omega * dt).asin();
+    let want = PI / omega_cd;
+    assert!(
+        (half / want - 1.0).abs() < 1e-6,
+        "half period {half} s against {want} s"
+    );
+    assert!(
+        (PI / omega - 0.241678e-3).abs() < 1e-9,
+        "the header's figure"
+    );
+    // Eight bonds, one through the faces, none broken.
+    let bonds = rows(&out.join("bonds.csv"));
+    let end = step(bonds.last().unwrap());
+    let last: Vec<_> = bonds.iter().filter(|b| step(b) == end).collect();
+    assert_eq!(last.len(), 8);
+    assert!(last.iter().all(|b| b["state"] == "bonded"));
+    assert!(last.iter().any(|b| b["id1"] == "1" && b["id2"] == "8"));
+    let e = rows(&out.join("energy.csv")).pop().unwrap();
+    let e0 = 0.5 * m * 4.0 * 1e-8;
+    assert!(num(&e, "residual").abs() < 1e-6 * e0, "{e:?}");
+}

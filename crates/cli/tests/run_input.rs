@@ -211,3 +211,35 @@ fn wall_overlaps_servo_areas_and_empty_durations_are_refused() {
         "{err}"
     );
 }
+
+#[test]
+fn periodic_cells_too_short_reversed_or_with_unknown_axes_are_refused_by_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = |cell: &str| {
+        format!(
+            "[simulation]\ntimestep = 1.0e-6\nsteps = 10\nperiodic = {cell}\n[contact]\nconvention = \"contact\"\nkn = 1.0e5\nks = 5.0e4\n{BALL}"
+        )
+    };
+    let ok = check(tmp.path(), &scene("{ x = [-0.005, 0.005] }"));
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    // The resolved scene keeps the cell.
+    let printed = String::from_utf8_lossy(&ok.stdout);
+    assert!(printed.contains("[simulation.periodic]"), "{printed}");
+    // 3 × (2 R + skin) = 3 × 2.2 mm: a 5 mm cell is too short for the 1 mm ball.
+    let err = refused(tmp.path(), &scene("{ y = [0.0, 0.005] }"));
+    assert!(
+        err.contains("simulation.periodic.y") && err.contains("0.0066"),
+        "{err}"
+    );
+    let err = refused(tmp.path(), &scene("{ z = [0.01, -0.01] }"));
+    assert!(
+        err.contains("simulation.periodic.z") && err.contains("min < max"),
+        "{err}"
+    );
+    let err = refused(tmp.path(), &scene("{ w = [0.0, 1.0] }"));
+    assert!(err.contains("unknown field `w`"), "{err}");
+}

@@ -10,9 +10,12 @@
 //! [`crate::blocks::gathers_are_quick`]) the step runs `approach_avx512` instead, eight
 //! contacts at a time with the same IEEE operations, so the lists come out identical.
 
-use crate::contacts::{ball_ball_approach, BallContact, BallView, CLEAN, INTACT};
+use crate::contacts::{
+    ball_ball_approach, ball_ball_approach_periodic, BallContact, BallView, CLEAN, INTACT,
+};
 use crate::law::bond::BondSlot;
 use crate::pairs::{Engaged, GROUP};
+use crate::periodic::Image;
 
 /// The pairs of a group found apart and not yet cleared: contact index and cross slot (or
 /// `u32::MAX`).
@@ -53,12 +56,49 @@ pub struct Span<'a> {
     /// Prefetch the records ahead in the one-contact test ([`crate::contacts::StepParams::prefetch`];
     /// the eight-lane test always does).
     pub prefetch: bool,
+    /// The minimum-image rule of a model with periodic boundaries (read by [`approach_periodic`]
+    /// only).
+    pub image: Option<Image>,
 }
 
 /// Sorts the contacts `g0..g1` into `group` (engaged) and `idle`, one at a time; `slot` is the
 /// next cross slot of the block and advances past the group's cross contacts.
 #[inline(always)]
 pub fn approach(s: &Span, balls: &BallView, slot: &mut u32, group: &mut Engaged, idle: &mut Idle) {
+    approach_in::<false>(s, balls, slot, group, idle)
+}
+
+/// [`approach`] in a model with periodic boundaries: each pair's centre-to-centre vector is the
+/// nearest image ([`Span::image`], which must be set).
+#[inline(always)]
+pub fn approach_periodic(
+    s: &Span,
+    balls: &BallView,
+    slot: &mut u32,
+    group: &mut Engaged,
+    idle: &mut Idle,
+) {
+    approach_in::<true>(s, balls, slot, group, idle)
+}
+
+#[inline(always)]
+fn approach_in<const PERIODIC: bool>(
+    s: &Span,
+    balls: &BallView,
+    slot: &mut u32,
+    group: &mut Engaged,
+    idle: &mut Idle,
+) {
+    let image = if PERIODIC {
+        s.image.expect("the periodic approach test without a cell")
+    } else {
+        Image {
+            min: glam::DVec3::ZERO,
+            length: glam::DVec3::ZERO,
+            half: glam::DVec3::ZERO,
+            axes: [false; 3],
+        }
+    };
     assert!(s.bonds.len() == s.contacts.len());
     assert!(s.g1 <= s.g0 + GROUP);
     // The counters live in registers through the loop (in the lists, each append would wait for
@@ -75,7 +115,11 @@ pub fn approach(s: &Span, balls: &BallView, slot: &mut u32, group: &mut Engaged,
         let c = &s.contacts[k];
         let cross_pair = c.b as usize >= s.end;
         let slot_of = if cross_pair { next_slot } else { u32::MAX };
-        let (d, bonded, engaged) = ball_ball_approach(c, balls);
+        let (d, bonded, engaged) = if PERIODIC {
+            ball_ball_approach_periodic(c, balls, &image)
+        } else {
+            ball_ball_approach(c, balls)
+        };
         // A branch-free append: always written, kept when engaged (a bonded pair is engaged).
         group.k[len] = k as u32;
         group.slot[len] = slot_of;

@@ -328,6 +328,9 @@ pub(crate) fn block_forces(
     p: &StepParams,
     wall_sums: &mut [WallSum],
 ) -> Vec<Crack> {
+    if p.periodic.is_some() {
+        return crate::periodic::block_forces(base, job, walls, balls, p, wall_sums);
+    }
     #[cfg(target_arch = "x86_64")]
     {
         if eight_lanes() {
@@ -410,7 +413,7 @@ fn approach_avx512_checked(
 }
 
 #[inline(always)]
-fn block_forces_body<L: Lanes>(
+pub(crate) fn block_forces_body<L: Lanes>(
     base: usize,
     job: &mut ForcePass,
     walls: &[Wall],
@@ -463,6 +466,7 @@ fn block_forces_body<L: Lanes>(
             end,
             bond_model: p.bonds.model.is_some(),
             prefetch: p.prefetch,
+            image: p.periodic,
         };
         sort(&span, balls, &mut slot, &mut group, &mut idle);
         // Pairs apart exert nothing: their history is cleared, their cross slots zeroed.

@@ -68,11 +68,13 @@ impl Simulation {
         if !(gap.is_finite() && gap >= 0.0) {
             return Err(invalid("bond.gap", gap, ">= 0 m"));
         }
+        self.check_periodic_with(gap.max(self.state.config.detection_margin))?;
         if gap > self.state.config.detection_margin {
             self.state.config.detection_margin = gap;
             self.rebuild();
         }
         let s = &self.state;
+        let image = crate::periodic::image_of(&s.config);
         let mut new = Vec::new();
         for (k, c) in s.contacts.iter().enumerate() {
             let (ia, ib) = (c.a as usize, c.b as usize);
@@ -80,7 +82,8 @@ impl Simulation {
                 continue;
             }
             let (ra, rb) = (s.balls.radius[ia], s.balls.radius[ib]);
-            let g = s.balls.position[ia].distance(s.balls.position[ib]) - ra - rb;
+            let d = s.balls.position[ib] - s.balls.position[ia];
+            let g = image.map_or(d, |im| im.nearest(d)).length() - ra - rb;
             if g <= gap {
                 new.push((k, self.own_params(params, ia, ib)?));
             }

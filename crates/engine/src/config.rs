@@ -95,6 +95,9 @@ pub struct EngineConfig {
     pub seed: u64,
     /// The box the balls must stay in ([`Domain`]); `None`: anywhere.
     pub domain: Option<Domain>,
+    /// Periodic boundaries ([`crate::periodic::Periodic`]); `None`: none.
+    #[serde(default)]
+    pub periodic: Option<crate::periodic::Periodic>,
 }
 
 impl Default for EngineConfig {
@@ -118,6 +121,7 @@ impl Default for EngineConfig {
             threads: 1,
             seed: 1,
             domain: None,
+            periodic: None,
         }
     }
 }
@@ -223,6 +227,9 @@ impl EngineConfig {
                     "finite corners, min < max on every axis",
                 ));
             }
+        }
+        if let Some(p) = &self.periodic {
+            p.validate()?;
         }
         Ok(())
     }

@@ -511,6 +511,8 @@ pub struct StepParams<'a> {
     /// only for arenas far larger than a processor's caches (see [`PREFETCH_ARENA`]). The
     /// eight-lane test always prefetches.
     pub prefetch: bool,
+    /// The minimum-image rule of a model with periodic boundaries ([`crate::periodic`]).
+    pub periodic: Option<crate::periodic::Image>,
 }
 
 /// Above this size of the ball–ball contact arena [bytes] the approach test prefetches the
@@ -528,6 +530,22 @@ pub fn ball_ball_approach(c: &BallContact, balls: &BallView) -> (DVec3, bool, bo
     let d = balls.x.get(ib) - balls.x.get(ia);
     let bonded = c.flags & INTACT != 0;
     // Apart only when |d|² > (R_A + R_B)²: a NaN distance counts as engaged (and fails later).
+    let apart = d.length_squared() > rsum * rsum;
+    (d, bonded, bonded || !apart)
+}
+
+/// [`ball_ball_approach`] in a model with periodic boundaries: d is the nearest image of
+/// x_B − x_A ([`crate::periodic::Image::nearest`]).
+#[inline(always)]
+pub fn ball_ball_approach_periodic(
+    c: &BallContact,
+    balls: &BallView,
+    image: &crate::periodic::Image,
+) -> (DVec3, bool, bool) {
+    let (ia, ib) = (c.a as usize, c.b as usize);
+    let rsum = balls.r[ia] + balls.r[ib];
+    let d = image.nearest(balls.x.get(ib) - balls.x.get(ia));
+    let bonded = c.flags & INTACT != 0;
     let apart = d.length_squared() > rsum * rsum;
     (d, bonded, bonded || !apart)
 }

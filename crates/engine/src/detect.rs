@@ -10,6 +10,7 @@ use crate::contacts::{BallContact, BondModels, Coefficients, Tally, WallContact,
 use crate::law::bond::{Bond, BondSlot};
 use crate::law::linear::{LinearModel, StiffnessConvention};
 use crate::law::rolling::RollingSpring;
+use crate::periodic::Image;
 use crate::team::Team;
 use crate::wall_grid::WallIndex;
 use crate::walls::Wall;
@@ -173,7 +174,7 @@ pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64, team: Option<&Team>) 
 
 /// `f(0) … f(count − 1)` in index order, shared out among the members of `team` (one thread
 /// without it).
-fn map_on<T: Send + Sync>(
+pub(crate) fn map_on<T: Send + Sync>(
     team: Option<&Team>,
     count: usize,
     f: impl Fn(usize) -> T + Sync,
@@ -270,6 +271,7 @@ pub fn merge_ball_contacts(
     (old, old_bonds, old_tallies, old_coefficients, old_rolling): OldArenas,
     pairs: &[(u32, u32)],
     balls: &Balls,
+    image: Option<&Image>,
     model: &StiffnessConvention,
     friction: f64,
     bond_models: &BondModels,
@@ -293,7 +295,10 @@ pub fn merge_ball_contacts(
         let (ra, rb) = (r[a as usize], r[b as usize]);
         let (kn, ks) = model.ball_ball(balls.stiffness(a as usize), balls.stiffness(b as usize));
         let mut c = BallContact::new(a, b);
-        let d = x[b as usize] - x[a as usize];
+        let mut d = x[b as usize] - x[a as usize];
+        if let Some(im) = image {
+            d = im.nearest(d);
+        }
         c.normal = d.normalize_or(DVec3::X);
         c.gap = d.length() - ra - rb;
         let mu = contact_friction(friction, mu[a as usize], mu[b as usize]);

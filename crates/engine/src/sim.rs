@@ -202,6 +202,8 @@ impl Simulation {
             let c = sim.new_clump(spec)?;
             sim.state.clumps.push(c);
         }
+        sim.check_periodic()?;
+        sim.wrap_periodic();
         sim.check_domain()?;
         sim.rebuild();
         crate::validate::check_overlaps(&sim.state)?;
@@ -366,6 +368,8 @@ impl Simulation {
             self.state.wall_contacts.clear();
             self.state.retired_bonds.clear();
         }
+        self.check_periodic()?;
+        self.wrap_periodic();
         self.check_domain()?;
         self.rebuild();
         self.choose_timestep(false)
@@ -388,6 +392,7 @@ impl Simulation {
         {
             let (any, wall_move) = self.move_walls()?;
             if self.needs_rebuild(wall_move) {
+                self.wrap_periodic();
                 self.apply_domain()?;
                 self.rebuild();
                 if matches!(self.state.config.timestep, Timestep::Auto { .. })
@@ -421,7 +426,20 @@ impl Simulation {
         let s = &mut self.state;
         let extra = s.config.detection_margin + s.skin;
         let team = Some(&*self.team);
-        let mut pairs = candidate_pairs(&s.balls.position, &s.balls.radius, extra, team);
+        let image = crate::periodic::image_of(&s.config);
+        let mut pairs = match &image {
+            Some(im) => {
+                crate::periodic::wrap_balls(s, im);
+                crate::periodic::candidate_pairs(
+                    &s.balls.position,
+                    &s.balls.radius,
+                    extra,
+                    im,
+                    team,
+                )
+            }
+            None => candidate_pairs(&s.balls.position, &s.balls.radius, extra, team),
+        };
         if !s.clumps.is_empty() {
             // A clump's members make no contacts among themselves.
             let of = crate::clump::clump_of(&s.clumps, s.balls.len());
@@ -443,6 +461,7 @@ impl Simulation {
             ),
             &pairs,
             &s.balls,
+            image.as_ref(),
             &s.config.contact.stiffness,
             s.config.contact.friction,
             &BondModels {
@@ -620,6 +639,7 @@ impl Simulation {
             hertz: s.config.contact.stiffness.is_hertz(),
             hertz_displacement: s.config.contact.stiffness.keeps_shear_displacement(),
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
+            periodic: crate::periodic::image_of(&s.config),
         };
         let motion = MotionParams {
             cfg: &s.config,

@@ -12,10 +12,12 @@ use glam::DVec3;
 /// Every ball–ball overlap within the allowed ratio of the smaller radius.
 pub fn check_overlaps(s: &State) -> Result<(), EngineError> {
     let limit = s.config.max_overlap_ratio;
+    let image = crate::periodic::image_of(&s.config);
     for c in &s.contacts {
         let (ia, ib) = (c.a as usize, c.b as usize);
         let (ra, rb) = (s.balls.radius[ia], s.balls.radius[ib]);
-        let ov = ra + rb - s.balls.position[ia].distance(s.balls.position[ib]);
+        let d = s.balls.position[ib] - s.balls.position[ia];
+        let ov = ra + rb - image.map_or(d, |im| im.nearest(d)).length();
         let ratio = ov / ra.min(rb);
         if ratio > limit {
             return Err(EngineError::Overlap {

@@ -373,6 +373,7 @@ pub fn run_shear_test_from(
         threads: cfg.threads,
         seed: cfg.specimen.seed,
         domain: Some(crate::rig::lab_domain(size)),
+        periodic: None,
     };
     let mut sim = Simulation::new(engine, balls, walls)?;
     let mut rig = Rig {

@@ -171,6 +171,7 @@ pub(crate) fn engine_config(
         max_overlap_ratio: 0.5,
         threads: 1,
         domain: Some(crate::rig::lab_domain(size)),
+        periodic: None,
         ..EngineConfig::default()
     }
 }

@@ -344,6 +344,7 @@ fn build_rig(specimen: &Specimen, cfg: &TriaxialConfig) -> Result<(TriaxialRig, 
         max_overlap_ratio: 0.5,
         threads: cfg.threads,
         domain: Some(crate::rig::lab_domain(specimen.size)),
+        periodic: None,
         ..EngineConfig::default()
     };
     let mut sim = Simulation::new(config, balls, walls)?;

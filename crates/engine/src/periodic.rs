@@ -1,0 +1,526 @@
+//! Periodic boundaries (PFC's periodic space, LAMMPS's `boundary p`): on a periodic axis the model
+//! is one cell of an infinite row of copies of itself (physics.md §1.6).
+//!
+//! A ball near one face of the cell touches the balls near the opposite face through the face:
+//! each ball–ball contact takes the nearest image of its end2, d = x_B − x_A − kL with k the whole
+//! number of cell lengths that brings |d_i| to at most L_i/2 (the minimum-image convention). The
+//! balls are brought back into the cell at each neighbour rebuild (so between rebuilds a ball may
+//! stand up to half a skin outside it), a clump by its centre with all its members. The cell is
+//! fixed: it does not deform, so velocities are the same in every image. Walls see the balls where
+//! they stand, not their images: a wall on a periodic axis either spans the whole cell (a floor)
+//! or keeps clear of its faces.
+
+use crate::approach::approach_periodic;
+use crate::balls::CLUMP_MEMBER;
+use crate::blocks::{block_forces_body, ForcePass, WallSum};
+use crate::contacts::{BallView, StepParams};
+use crate::error::{invalid, EngineError};
+use crate::law::bond::Crack;
+use crate::sim::{Simulation, State};
+use crate::team::Team;
+use crate::walls::Wall;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// The periodic cell: its span [min, max] on each periodic axis (`None`: the axis is not
+/// periodic).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Periodic {
+    /// The cell's span on x, [x_min, x_max] [m]; `None`: x is not periodic.
+    #[serde(default)]
+    pub x: Option<[f64; 2]>,
+    /// The cell's span on y, [y_min, y_max] [m]; `None`: y is not periodic.
+    #[serde(default)]
+    pub y: Option<[f64; 2]>,
+    /// The cell's span on z, [z_min, z_max] [m]; `None`: z is not periodic.
+    #[serde(default)]
+    pub z: Option<[f64; 2]>,
+}
+
+impl Periodic {
+    /// The spans by axis.
+    fn spans(&self) -> [Option<[f64; 2]>; 3] {
+        [self.x, self.y, self.z]
+    }
+
+    /// True when some axis is periodic.
+    pub fn any(&self) -> bool {
+        self.spans().iter().any(Option::is_some)
+    }
+
+    /// Checks every span: finite, min < max. The error names `simulation.periodic.x` (y, z).
+    pub fn validate(&self) -> Result<(), EngineError> {
+        for (axis, span) in ["x", "y", "z"].iter().zip(self.spans()) {
+            if let Some([lo, hi]) = span {
+                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                    return Err(invalid(
+                        &format!("simulation.periodic.{axis}"),
+                        format!("[{lo}, {hi}]"),
+                        "[min, max] with finite min < max [m]",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The minimum-image rule of this cell.
+    pub fn image(&self) -> Image {
+        let mut im = Image {
+            min: DVec3::ZERO,
+            length: DVec3::ZERO,
+            half: DVec3::ZERO,
+            axes: [false; 3],
+        };
+        for (k, span) in self.spans().into_iter().enumerate() {
+            if let Some([lo, hi]) = span {
+                im.min[k] = lo;
+                im.length[k] = hi - lo;
+                im.half[k] = 0.5 * (hi - lo);
+                im.axes[k] = true;
+            }
+        }
+        im
+    }
+
+    /// Checks that each periodic length L is at least three detection cells (3 × (2R_max +
+    /// `extra`), `extra` the detection margin plus the skin [m]), so that a pair meets through at
+    /// most one face and the cell list finds it once. The error names the axis, L and the least
+    /// length.
+    pub fn check_length(&self, rmax: f64, extra: f64) -> Result<(), EngineError> {
+        let least = 3.0 * (2.0 * rmax + extra);
+        for (axis, span) in ["x", "y", "z"].iter().zip(self.spans()) {
+            if let Some([lo, hi]) = span {
+                if hi - lo < least {
+                    return Err(invalid(
+                        &format!("simulation.periodic.{axis}"),
+                        format!("[{lo}, {hi}] (length {} m)", hi - lo),
+                        &format!(
+                            "a length of at least 3 × (2 R_max + bond gap + skin) = {least} m"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The minimum-image rule of a periodic cell, as the contact loops use it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Image {
+    /// The cell's lower corner on the periodic axes (0 on the others) [m].
+    pub min: DVec3,
+    /// The cell's length L on the periodic axes (0 on the others) [m].
+    pub length: DVec3,
+    /// L/2 [m].
+    pub half: DVec3,
+    /// Which axes are periodic (x, y, z).
+    pub axes: [bool; 3],
+}
+
+impl Image {
+    /// The nearest image of a centre-to-centre vector `d` [m]: on each periodic axis one length
+    /// L is taken off (or added) where |d_i| > L/2. Exact for |d_i| < 3L/2, which every pair of
+    /// balls in or near the cell satisfies.
+    #[inline(always)]
+    pub fn nearest(&self, mut d: DVec3) -> DVec3 {
+        for k in 0..3 {
+            if self.axes[k] {
+                let (l, h) = (self.length[k], self.half[k]);
+                let shift = f64::from(i8::from(d[k] > h) - i8::from(d[k] < -h));
+                d[k] -= shift * l;
+            }
+        }
+        d
+    }
+
+    /// The shift [m] that brings `p` into the cell [min, min + L) on every periodic axis (zero
+    /// where it is inside).
+    pub fn into_cell(&self, p: DVec3) -> DVec3 {
+        let mut s = DVec3::ZERO;
+        for k in 0..3 {
+            if self.axes[k] {
+                let (lo, l) = (self.min[k], self.length[k]);
+                if !(p[k] >= lo && p[k] < lo + l) && p[k].is_finite() {
+                    s[k] = -((p[k] - lo) / l).floor() * l;
+                    // Rounding may leave p + s on the far face: one more length.
+                    if p[k] + s[k] >= lo + l {
+                        s[k] -= l;
+                    } else if p[k] + s[k] < lo {
+                        s[k] += l;
+                    }
+                }
+            }
+        }
+        s
+    }
+}
+
+/// The minimum-image rule of a model's configuration: `None` without a periodic axis.
+pub fn image_of(config: &crate::config::EngineConfig) -> Option<Image> {
+    config.periodic.filter(Periodic::any).map(|p| p.image())
+}
+
+/// Brings every ball into the cell: a free ball by itself, a clump's members by the shift that
+/// brings the clump's centre in (so the body stays whole). Balls inside keep their bits.
+pub(crate) fn wrap_balls(s: &mut State, im: &Image) {
+    let b = &mut s.balls;
+    for (p, &f) in b.position.iter_mut().zip(&b.fixity) {
+        if f & CLUMP_MEMBER == 0 {
+            *p += im.into_cell(*p);
+        }
+    }
+    for c in &mut s.clumps {
+        let shift = im.into_cell(c.position);
+        if shift != DVec3::ZERO {
+            c.position += shift;
+            for &m in &c.members {
+                b.position[m as usize] += shift;
+            }
+        }
+    }
+}
+
+impl Simulation {
+    /// Brings the balls into the periodic cell ([`wrap_balls`]); nothing without one.
+    pub(crate) fn wrap_periodic(&mut self) {
+        if let Some(im) = image_of(&self.state.config) {
+            wrap_balls(&mut self.state, &im);
+        }
+    }
+
+    /// Checks the periodic lengths against the largest ball, the detection margin and the skin
+    /// ([`Periodic::check_length`]); nothing without a periodic axis.
+    pub(crate) fn check_periodic(&self) -> Result<(), EngineError> {
+        self.check_periodic_with(self.state.config.detection_margin)
+    }
+
+    /// [`Simulation::check_periodic`] with the detection margin `margin` [m].
+    pub(crate) fn check_periodic_with(&self, margin: f64) -> Result<(), EngineError> {
+        let s = &self.state;
+        match s.config.periodic.filter(Periodic::any) {
+            Some(p) => {
+                let rmax = s.balls.radius.iter().cloned().fold(0.0, f64::max);
+                p.check_length(rmax, margin + s.skin)
+            }
+            None => Ok(()),
+        }
+    }
+}
+
+/// [`crate::blocks::block_forces`] in a model with periodic boundaries: the same laws, eight,
+/// four or one contact at a time as the processor allows, after the approach test that takes the
+/// nearest images ([`crate::approach::approach_periodic`]). Kept apart from the paths of models
+/// without periodic axes, which stay as they were.
+pub(crate) fn block_forces(
+    base: usize,
+    job: &mut ForcePass,
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+    wall_sums: &mut [WallSum],
+) -> Vec<Crack> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if crate::blocks::eight_lanes() {
+            // SAFETY: the processor has the instructions enabled for this call.
+            return unsafe { block_forces_avx512(base, job, walls, balls, p, wall_sums) };
+        }
+        if crate::blocks::four_lanes() {
+            // SAFETY: the processor has the instructions enabled for this call.
+            return unsafe { block_forces_avx2(base, job, walls, balls, p, wall_sums) };
+        }
+    }
+    block_forces_body::<f64>(base, job, walls, balls, p, wall_sums, approach_periodic)
+}
+
+/// [`block_forces`] four contacts at a time.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,bmi1,bmi2,popcnt,lzcnt")]
+unsafe fn block_forces_avx2(
+    base: usize,
+    job: &mut ForcePass,
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+    wall_sums: &mut [WallSum],
+) -> Vec<Crack> {
+    let sort = approach_periodic;
+    block_forces_body::<crate::lanes::Y4>(base, job, walls, balls, p, wall_sums, sort)
+}
+
+/// [`block_forces`] eight contacts at a time, the lanes loaded one at a time (the results are
+/// the same with gathers).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx512cd,bmi1,bmi2,popcnt,lzcnt")]
+unsafe fn block_forces_avx512(
+    base: usize,
+    job: &mut ForcePass,
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+    wall_sums: &mut [WallSum],
+) -> Vec<Crack> {
+    let sort = approach_periodic;
+    block_forces_body::<crate::lanes::Z8<false>>(base, job, walls, balls, p, wall_sums, sort)
+}
+
+/// Candidate ball–ball pairs (i < j) whose nearest images lie within `R_i + R_j + extra`, sorted
+/// by (i, j), in a model with periodic axes: [`crate::detect::candidate_pairs`] with cells that
+/// wrap round the periodic faces. The cell's lengths must pass [`Periodic::check_length`]. The
+/// same list for any number of threads.
+pub fn candidate_pairs(
+    x: &[DVec3],
+    r: &[f64],
+    extra: f64,
+    im: &Image,
+    team: Option<&Team>,
+) -> Vec<(u32, u32)> {
+    let n = x.len();
+    if n < 2 {
+        return Vec::new();
+    }
+    let rmax = r.iter().cloned().fold(0.0, f64::max);
+    let cell = (2.0 * rmax + extra).max(1e-12);
+    // Positions brought into the cell on the periodic axes; the box of the balls on the others.
+    let xs: Vec<DVec3> = x.iter().map(|p| *p + im.into_cell(*p)).collect();
+    let (mut lo, mut hi) = (xs[0], xs[0]);
+    for p in &xs {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let mut size = cell;
+    let cap = (8 * n).max(64) as f64;
+    let dims_for = |size: f64| -> [usize; 3] {
+        std::array::from_fn(|k| {
+            if im.axes[k] {
+                ((im.length[k] / size).floor() as usize).max(3)
+            } else {
+                ((hi[k] - lo[k]) / size).floor() as usize + 1
+            }
+        })
+    };
+    while dims_for(size).iter().map(|&d| d as f64).product::<f64>() > cap {
+        size *= 1.5;
+    }
+    let dims = dims_for(size);
+    let mut origin = lo;
+    let mut side = DVec3::splat(size);
+    for k in 0..3 {
+        if im.axes[k] {
+            origin[k] = im.min[k];
+            side[k] = im.length[k] / dims[k] as f64;
+        }
+    }
+    let cell_of = |p: DVec3| -> [usize; 3] {
+        std::array::from_fn(|k| {
+            (((p[k] - origin[k]) / side[k]).floor().max(0.0) as usize).min(dims[k] - 1)
+        })
+    };
+    let flat = |c: [usize; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
+    let ncell = dims[0] * dims[1] * dims[2];
+    let mut start = vec![0u32; ncell + 1];
+    let cells: Vec<usize> = xs.iter().map(|p| flat(cell_of(*p))).collect();
+    for &c in &cells {
+        start[c + 1] += 1;
+    }
+    for c in 0..ncell {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut sorted = vec![0u32; n];
+    for (i, &c) in cells.iter().enumerate() {
+        sorted[fill[c] as usize] = i as u32;
+        fill[c] += 1;
+    }
+    // The neighbour of cell `c` at offset `o`, wrapped on the periodic axes; `None` past the edge
+    // of a non-periodic one. With at least three cells on each periodic axis, each pair of
+    // neighbouring cells is one cell and one of the 13 offsets of the upper half.
+    let neighbour = |c: [usize; 3], o: [i64; 3]| -> Option<[usize; 3]> {
+        let mut out = [0usize; 3];
+        for k in 0..3 {
+            let (d, v) = (dims[k] as i64, c[k] as i64 + o[k]);
+            out[k] = if im.axes[k] {
+                v.rem_euclid(d) as usize
+            } else if (0..d).contains(&v) {
+                v as usize
+            } else {
+                return None;
+            };
+        }
+        Some(out)
+    };
+    let mut offsets = Vec::with_capacity(13);
+    for dz in -1i64..=1 {
+        for dy in -1i64..=1 {
+            for dx in -1i64..=1 {
+                if dz > 0 || (dz == 0 && dy > 0) || (dz == 0 && dy == 0 && dx > 0) {
+                    offsets.push([dx, dy, dz]);
+                }
+            }
+        }
+    }
+    let close = |a: u32, b: u32| {
+        let d = im.nearest(xs[b as usize] - xs[a as usize]);
+        let cut = r[a as usize] + r[b as usize] + extra;
+        d.length_squared() < cut * cut
+    };
+    let layer_pairs = |ck: usize| {
+        let mut out: Vec<(u32, u32)> = Vec::new();
+        for cj in 0..dims[1] {
+            for ci in 0..dims[0] {
+                let c = [ci, cj, ck];
+                let own = &sorted[start[flat(c)] as usize..start[flat(c) + 1] as usize];
+                for (p, &a) in own.iter().enumerate() {
+                    for &b in &own[p + 1..] {
+                        if close(a, b) {
+                            out.push((a.min(b), a.max(b)));
+                        }
+                    }
+                }
+                if own.is_empty() {
+                    continue;
+                }
+                for o in &offsets {
+                    let Some(nc) = neighbour(c, *o) else {
+                        continue;
+                    };
+                    let f = flat(nc);
+                    for &b in &sorted[start[f] as usize..start[f + 1] as usize] {
+                        for &a in own {
+                            if close(a, b) {
+                                out.push((a.min(b), a.max(b)));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out
+    };
+    let mut pairs = crate::detect::map_on(team, dims[2], layer_pairs).concat();
+    pairs.sort_unstable();
+    pairs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A uniform number in [0, 1) from a splitmix64 state.
+    fn unit(state: &mut u64) -> f64 {
+        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Every pair the brute-force nearest-image test finds, and none twice.
+    fn brute(x: &[DVec3], r: &[f64], extra: f64, im: &Image) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        for i in 0..x.len() {
+            for j in i + 1..x.len() {
+                let d = im.nearest(x[j] - x[i]);
+                let cut = r[i] + r[j] + extra;
+                if d.length_squared() < cut * cut {
+                    out.push((i as u32, j as u32));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_cell_list_finds_the_pairs_through_the_faces() {
+        let mut rng = 7u64;
+        for (case, cell) in [
+            Periodic {
+                x: Some([0.0, 0.03]),
+                y: None,
+                z: None,
+            },
+            Periodic {
+                x: Some([-0.01, 0.02]),
+                y: Some([0.0, 0.012]),
+                z: None,
+            },
+            Periodic {
+                x: Some([0.0, 0.012]),
+                y: Some([0.0, 0.012]),
+                z: Some([0.0, 0.012]),
+            },
+        ]
+        .iter()
+        .enumerate()
+        {
+            let im = cell.image();
+            let n = 400;
+            let (r, extra) = (1e-3, 1e-4);
+            cell.check_length(r, extra).unwrap();
+            // Balls in and a little outside the cell (as between rebuilds), z from 0 to 0.02.
+            let x: Vec<DVec3> = (0..n)
+                .map(|_| {
+                    let mut p = DVec3::new(unit(&mut rng), unit(&mut rng), unit(&mut rng)) * 0.02;
+                    for k in 0..3 {
+                        if im.axes[k] {
+                            p[k] = im.min[k] + (unit(&mut rng) * 1.04 - 0.02) * im.length[k];
+                        }
+                    }
+                    p
+                })
+                .collect();
+            let radii = vec![r; n];
+            let want = brute(&x, &radii, extra, &im);
+            assert!(want.len() > 50, "case {case}: {} pairs", want.len());
+            assert_eq!(
+                candidate_pairs(&x, &radii, extra, &im, None),
+                want,
+                "case {case}"
+            );
+            let team = Team::new(2).unwrap();
+            assert_eq!(candidate_pairs(&x, &radii, extra, &im, Some(&team)), want);
+        }
+    }
+
+    #[test]
+    fn nearest_images_and_the_shift_into_the_cell() {
+        let cell = Periodic {
+            x: Some([1.0, 3.0]),
+            y: None,
+            z: Some([0.0, 1.0]),
+        };
+        let im = cell.image();
+        let d = im.nearest(DVec3::new(1.9, 5.0, -0.7));
+        assert_eq!(d, DVec3::new(1.9 - 2.0, 5.0, -0.7 + 1.0));
+        assert_eq!(
+            im.nearest(DVec3::new(0.5, 0.0, 0.2)),
+            DVec3::new(0.5, 0.0, 0.2)
+        );
+        for p in [
+            DVec3::new(3.0, 9.0, 1.0),
+            DVec3::new(0.99, -4.0, -2.5),
+            DVec3::new(7.25, 0.0, 0.5),
+        ] {
+            let q = p + im.into_cell(p);
+            assert!(
+                (1.0..3.0).contains(&q.x) && (0.0..1.0).contains(&q.z),
+                "{p} -> {q}"
+            );
+            assert_eq!(q.y, p.y);
+        }
+        // A ball inside is not moved, not even by a rounding.
+        let inside = DVec3::new(2.9999999, 0.3, 0.1);
+        assert_eq!(im.into_cell(inside), DVec3::ZERO);
+        let bad = Periodic {
+            x: Some([1.0, 1.0]),
+            ..Default::default()
+        };
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("periodic.x") && e.contains("min < max"), "{e}");
+        let e = cell.check_length(0.2, 0.1).unwrap_err().to_string();
+        assert!(e.contains("periodic.z") && e.contains("1.5"), "{e}");
+    }
+}

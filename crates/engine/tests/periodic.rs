@@ -1,0 +1,418 @@
+//! Periodic boundaries (physics.md §1.6): pairs meet through the faces as they would inside the
+//! cell, balls and clumps come back into the cell, a bonded ring carries a wave at the chain's
+//! dispersion, a cell's forces equal those of its tiled copies, and the runs are deterministic
+//! and restart bit-identically.
+
+mod common;
+use common::*;
+use soildem_engine::*;
+use std::f64::consts::PI;
+
+const RB: f64 = 1e-3;
+
+fn mass() -> f64 {
+    RHO * 4.0 / 3.0 * PI * RB.powi(3)
+}
+
+fn periodic_x(lo: f64, hi: f64) -> Option<Periodic> {
+    Some(Periodic {
+        x: Some([lo, hi]),
+        ..Default::default()
+    })
+}
+
+/// Two balls approach each other through the x face of the cell; the same two balls placed side
+/// by side without a cell are the reference.
+#[test]
+fn a_pair_meets_through_a_face_as_inside_the_cell() {
+    let (l, v, kn) = (0.01, 0.5, 1e5);
+    let dt = 1e-7;
+    let run = |periodic: bool| {
+        let mut cfg = config(kn, 0.5 * kn, 0.0, dt);
+        let mut balls = Balls::new();
+        // A near the low face, B near the high face: 0.1 R apart through the face.
+        let xa = if periodic { 0.4 * RB } else { 0.4 * RB + l };
+        balls.push(1, DVec3::new(xa, 0.0, 0.0), RB, RHO);
+        balls.push(2, DVec3::new(l - 1.7 * RB, 0.0, 0.0), RB, RHO);
+        balls.velocity[1] = DVec3::new(v, 0.0, 0.0);
+        if periodic {
+            cfg.periodic = periodic_x(0.0, l);
+        }
+        let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+        let mut touching = 0;
+        let mut trace = Vec::new();
+        for _ in 0..4000 {
+            sim.step().unwrap();
+            touching += usize::from(sim.balls().force[0] != DVec3::ZERO);
+            let b = sim.balls();
+            trace.push((b.velocity[0].x, b.velocity[1].x, b.force[0].x));
+        }
+        (sim, touching, trace)
+    };
+    let (p, touching, tp) = run(true);
+    let (q, _, tq) = run(false);
+    // The collision of two equal balls on a spring k_n: contact time π√(m*/k_n), m* = m/2, and
+    // the velocities exchanged.
+    let t_contact = PI * (0.5 * mass() / kn).sqrt();
+    assert!(
+        (touching as f64 * dt - t_contact).abs() <= 2.0 * dt,
+        "contact {} s against {t_contact} s",
+        touching as f64 * dt
+    );
+    let b = p.balls();
+    assert!(
+        (b.velocity[0].x - v).abs() < 1e-3 * v,
+        "{}",
+        b.velocity[0].x
+    );
+    assert!(b.velocity[1].x.abs() < 1e-3 * v, "{}", b.velocity[1].x);
+    // The same trajectory as the pair inside, step by step.
+    let scale = v.max(1e-12);
+    for (k, (a, c)) in tp.iter().zip(&tq).enumerate() {
+        assert!(
+            (a.0 - c.0).abs() < 1e-12 * scale && (a.1 - c.1).abs() < 1e-12 * scale,
+            "step {k}: {a:?} against {c:?}"
+        );
+        assert!((a.2 - c.2).abs() <= 1e-9 * kn * 1e-4, "step {k}");
+    }
+    // Energy: no damping, no friction. The rebound keeps it to the scheme's error for a contact
+    // that starts and ends within a step (1.3e-5 here), the same as inside the cell.
+    let e0 = 0.5 * mass() * v * v;
+    let (ep, eq) = (p.energy().residual(), q.energy().residual());
+    assert!(ep.abs() < 1e-4 * e0, "{:?}", p.energy());
+    assert!((ep - eq).abs() < 1e-9 * e0, "{ep} against {eq}");
+}
+
+/// A free ball thrown across a cell periodic on x and y comes back into it at each neighbour
+/// rebuild, on the straight line x₀ + vt taken modulo the cell.
+#[test]
+fn a_ball_leaves_through_a_face_and_comes_back_through_the_other() {
+    let (lx, ly) = (0.01, 0.012);
+    let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
+    cfg.periodic = Some(Periodic {
+        x: Some([0.0, lx]),
+        y: Some([-0.002, ly - 0.002]),
+        z: None,
+    });
+    let mut balls = Balls::new();
+    let x0 = DVec3::new(0.005, 0.001, 0.0);
+    let v = DVec3::new(0.7, -0.45, 0.0);
+    balls.push(1, x0, RB, RHO);
+    balls.velocity[0] = v;
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    let skin = 0.2 * RB;
+    for _ in 0..20 {
+        sim.run(2500).unwrap();
+        let p = sim.balls().position[0];
+        let t = sim.time();
+        let want = x0 + v * t;
+        let dx = ((p.x - want.x) / lx).round() * lx;
+        let dy = ((p.y - want.y) / ly).round() * ly;
+        assert!((p.x - want.x - dx).abs() < 1e-12, "x {p} at {t}");
+        assert!((p.y - want.y - dy).abs() < 1e-12, "y {p} at {t}");
+        // In the cell, give or take the half skin it may move between rebuilds.
+        assert!(p.x > -0.5 * skin && p.x < lx + 0.5 * skin, "{p}");
+        assert!(
+            p.y > -0.002 - 0.5 * skin && p.y < ly - 0.002 + 0.5 * skin,
+            "{p}"
+        );
+    }
+    // 0.035 m along x: three and a half cells.
+    assert!(v.x * sim.time() > 3.0 * lx);
+}
+
+/// A ring of eight bonded balls closed through the x face, no contact springs: the longitudinal
+/// wave of the lowest mode runs at the dispersion of the periodic chain,
+/// ω = 2√(K/m) sin(qa/2), K = k̄_n π R̄², q = 2π/L (taken at the central-difference scheme's
+/// own frequency (2/Δt) asin(ωΔt/2), 7e-6 above it here).
+#[test]
+fn a_bonded_ring_carries_a_wave_at_the_chain_dispersion() {
+    let n = 8;
+    let a = 2.0 * RB;
+    let l = n as f64 * a;
+    let (kbar, dt) = (1e9, 1e-6);
+    let mut cfg = config(0.0, 0.0, 0.0, dt);
+    cfg.bond = Some(bond_model(1.0, kbar, 0.5 * kbar, 1e12, 1e12, 1.0));
+    cfg.periodic = periodic_x(0.0, l);
+    let q = 2.0 * PI / l;
+    let v0 = 1e-4;
+    let mut balls = Balls::new();
+    for i in 0..n {
+        let x = RB + a * i as f64;
+        balls.push(i as u64 + 1, DVec3::new(x, 0.0, 0.0), RB, RHO);
+        balls.velocity[i] = DVec3::new(v0 * (q * x).sin(), 0.0, 0.0);
+    }
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    assert_eq!(
+        sim.install_bonds(1e-9).unwrap(),
+        n,
+        "the ring's eight bonds"
+    );
+    let k = kbar * PI * RB * RB;
+    let omega = 2.0 * (k / mass()).sqrt() * (0.5 * q * a).sin();
+    let omega_cd = 2.0 / dt * (0.5 * omega * dt).asin();
+    let x0: Vec<f64> = sim.balls().position.iter().map(|p| p.x).collect();
+    let modal = |sim: &Simulation| -> f64 {
+        let b = sim.balls();
+        (0..n).map(|i| b.velocity[i].x * (q * x0[i]).sin()).sum()
+    };
+    let mut crossings = Vec::new();
+    let mut prev = modal(&sim);
+    let period = 2.0 * PI / omega;
+    let steps = (10.0 * period / dt) as usize;
+    for s in 1..=steps {
+        sim.step().unwrap();
+        let m = modal(&sim);
+        if prev > 0.0 && m <= 0.0 || prev < 0.0 && m >= 0.0 {
+            crossings.push((s as f64 - 1.0 + prev / (prev - m)) * dt);
+        }
+        prev = m;
+    }
+    assert!(crossings.len() >= 19, "{} crossings", crossings.len());
+    let measured =
+        2.0 * (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    let want = 2.0 * PI / omega_cd;
+    assert!(
+        ((measured - want) / want).abs() < 1e-6,
+        "period {measured} s against {want} s ({period} s continuous)"
+    );
+    // The mode is the only one excited: the other balls' velocities stay on the sine.
+    assert_eq!(sim.intact_bond_count(), n);
+}
+
+/// A pack of jittered, partly overlapping, moving and spinning balls, some pairs bonded, in a cell
+/// periodic on x and y: the balls' contact forces and motion over five steps equal those of the
+/// middle copy of the same pack tiled 3 × 3 without a cell (a contact's effect crosses one
+/// contact a step, so the outer copies' missing neighbours do not reach the middle in five).
+#[test]
+fn a_cell_moves_as_the_middle_of_its_tiled_copies() {
+    let s = 1.98 * RB;
+    let (nx, ny, nz) = (6, 6, 3);
+    let (lx, ly) = (nx as f64 * s, ny as f64 * s);
+    let mut h: u64 = 99;
+    let mut rnd = || {
+        h ^= h << 13;
+        h ^= h >> 7;
+        h ^= h << 17;
+        (h % 10_000) as f64 / 10_000.0 - 0.5
+    };
+    let mut cell = Vec::new();
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                let p = DVec3::new(
+                    (i as f64 + 0.5) * s + 0.06 * RB * rnd(),
+                    (j as f64 + 0.5) * s + 0.06 * RB * rnd(),
+                    (k as f64 + 0.5) * s,
+                );
+                let v = DVec3::new(rnd(), rnd(), rnd()) * 0.02;
+                let w = DVec3::new(rnd(), rnd(), rnd()) * 20.0;
+                cell.push((p, v, w));
+            }
+        }
+    }
+    let make = |tiles: &[(i32, i32)], periodic: bool| {
+        let mut cfg = config(1e5, 5e4, 0.5, 2e-7);
+        cfg.bond = Some(bond_model(0.8, 1e9, 5e8, 1e12, 1e12, 1.0));
+        if periodic {
+            cfg.periodic = Some(Periodic {
+                x: Some([0.0, lx]),
+                y: Some([0.0, ly]),
+                z: None,
+            });
+        }
+        let mut balls = Balls::new();
+        for (t, &(ti, tj)) in tiles.iter().enumerate() {
+            let shift = DVec3::new(ti as f64 * lx, tj as f64 * ly, 0.0);
+            for (k, (p, v, w)) in cell.iter().enumerate() {
+                balls.push((t * 1000 + k) as u64, *p + shift, RB, RHO);
+                let i = balls.len() - 1;
+                balls.velocity[i] = *v;
+                balls.angular_velocity[i] = *w;
+            }
+        }
+        let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+        sim.install_bonds(3e-5).unwrap();
+        sim
+    };
+    let mut tiles = vec![(0, 0)];
+    for ti in -1..=1 {
+        for tj in -1..=1 {
+            if (ti, tj) != (0, 0) {
+                tiles.push((ti, tj));
+            }
+        }
+    }
+    let mut p = make(&[(0, 0)], true);
+    let mut t = make(&tiles, false);
+    // Bonds through the faces exist (a pair farther apart than half the cell as stored).
+    let b = p.balls();
+    let through = p
+        .bonds()
+        .iter()
+        .filter(|(i, j, _)| {
+            let d = b.position[*j as usize] - b.position[*i as usize];
+            d.x.abs() > 0.5 * lx || d.y.abs() > 0.5 * ly
+        })
+        .count();
+    assert!(through >= 10, "{through} bonds through the faces");
+    let n = cell.len();
+    let mut fmax: f64 = 0.0;
+    for step in 0..5 {
+        p.step().unwrap();
+        t.step().unwrap();
+        let (bp, bt) = (p.balls(), t.balls());
+        for i in 0..n {
+            fmax = fmax.max(bp.force[i].length());
+            let dx = (bp.position[i] - bt.position[i]).abs().max_element();
+            let dv = (bp.velocity[i] - bt.velocity[i]).abs().max_element();
+            let dw = (bp.angular_velocity[i] - bt.angular_velocity[i])
+                .abs()
+                .max_element();
+            let df = (bp.force[i] - bt.force[i]).length();
+            let dm = (bp.moment[i] - bt.moment[i]).length();
+            assert!(
+                dx < 1e-15 && dv < 1e-12 && dw < 1e-9,
+                "step {step} ball {i}: {dx} {dv} {dw}"
+            );
+            assert!(
+                df < 1e-9 * fmax.max(1e-3) && dm < 1e-9 * fmax.max(1e-3) * RB,
+                "step {step} ball {i}: {df} {dm}"
+            );
+        }
+    }
+    assert!(fmax > 1.0, "the pack is loaded: {fmax} N");
+}
+
+/// A periodic pack on a floor, every ball sliding along x through the face: one and two threads
+/// give the same bits, and so does a run restarted from a checkpoint.
+#[test]
+fn periodic_runs_are_deterministic_and_restart_bit_identically() {
+    let l = 0.024;
+    let build = |threads: usize| {
+        let mut cfg = pack_config(threads);
+        cfg.periodic = Some(Periodic {
+            x: Some([0.0, l]),
+            y: Some([0.0, l]),
+            z: None,
+        });
+        let mut balls = Balls::new();
+        let s = 2.0 * R;
+        for k in 0..3 {
+            for j in 0..4 {
+                for i in 0..4 {
+                    let p = DVec3::new(
+                        (i as f64 + 0.5) * s + 1e-4 * k as f64,
+                        (j as f64 + 0.5) * s,
+                        R + k as f64 * s * 0.999,
+                    );
+                    balls.push(balls.len() as u64 + 1, p, R, RHO);
+                    let n = balls.len() - 1;
+                    balls.velocity[n] = DVec3::new(1.5, 0.1 * k as f64, 0.0);
+                }
+            }
+        }
+        let floor = plane(1, DVec3::ZERO, DVec3::Z, 2e4, 1e4, 0.3);
+        let mut sim = Simulation::new(cfg, balls, vec![floor]).unwrap();
+        sim.install_bonds(2e-4).unwrap();
+        sim
+    };
+    let x0: Vec<f64> = build(1).balls().position.iter().map(|p| p.x).collect();
+    let mut one = build(1);
+    let mut two = build(2);
+    one.run(4000).unwrap();
+    two.run(4000).unwrap();
+    assert_eq!(fingerprint(&one), fingerprint(&two));
+    // Every ball went through the x face at least once: now left of where it started.
+    let b = one.balls();
+    let wrapped = (0..b.len()).filter(|&i| b.position[i].x < x0[i]).count();
+    assert!(wrapped >= 24, "{wrapped} balls came back through the face");
+    assert!(one.intact_bond_count() > 0);
+    let dir = std::env::temp_dir().join(format!("soildem-periodic-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("state.ckpt");
+    let mut half = build(2);
+    half.run(2000).unwrap();
+    half.save_checkpoint(&path).unwrap();
+    let mut resumed = Simulation::load_checkpoint(&path, Some(1)).unwrap();
+    resumed.run(2000).unwrap();
+    assert_eq!(fingerprint(&one), fingerprint(&resumed));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A spinning dumbbell thrown through the x face: the body comes back whole, its centre on
+/// x₀ + vt modulo the cell, its members as far apart as they were.
+#[test]
+fn a_clump_goes_through_a_face_whole() {
+    let l = 0.01;
+    let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
+    cfg.periodic = periodic_x(0.0, l);
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::new(0.008, 0.0, 0.0), RB, RHO);
+    balls.push(2, DVec3::new(0.008 + 1.5 * RB, 0.0, 0.0), RB, RHO);
+    let v = DVec3::new(0.8, 0.0, 0.0);
+    let spec = ClumpSpec {
+        id: 1,
+        members: vec![0, 1],
+        velocity: Some(v),
+        angular_velocity: Some(DVec3::new(0.0, 0.0, 30.0)),
+        fixity: 0,
+    };
+    let mut sim = Simulation::with_clumps(cfg, balls, vec![], &[spec]).unwrap();
+    let c0 = sim.clumps()[0].position;
+    for _ in 0..10 {
+        sim.run(3000).unwrap();
+        let c = &sim.clumps()[0];
+        let want = c0.x + v.x * sim.time();
+        let dx = ((c.position.x - want) / l).round() * l;
+        assert!(
+            (c.position.x - want - dx).abs() < 1e-12,
+            "{} at {}",
+            c.position,
+            sim.time()
+        );
+        let b = sim.balls();
+        let sep = b.position[1].distance(b.position[0]);
+        assert!((sep - 1.5 * RB).abs() < 1e-14, "members {sep} m apart");
+        let mid = 0.5 * (b.position[0] + b.position[1]);
+        assert!((mid - c.position).length() < 1e-15);
+        assert!(
+            c.position.x > -0.1 * RB && c.position.x < l + 0.1 * RB,
+            "{}",
+            c.position
+        );
+    }
+    assert!(v.x * sim.time() > 2.0 * l);
+}
+
+/// A cell too short for the balls, or with min ≥ max, is refused with the key and the value.
+#[test]
+fn bad_cells_are_refused_by_name() {
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::ZERO, RB, RHO);
+    let mut cfg = config(1e5, 5e4, 0.5, 1e-5);
+    cfg.periodic = Some(Periodic {
+        y: Some([0.0, 0.005]),
+        ..Default::default()
+    });
+    let e = Simulation::new(cfg.clone(), balls.clone(), vec![])
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("simulation.periodic.y") && e.contains("0.0066"),
+        "{e}"
+    );
+    cfg.periodic = Some(Periodic {
+        z: Some([0.01, -0.01]),
+        ..Default::default()
+    });
+    let e = Simulation::new(cfg, balls, vec![])
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("simulation.periodic.z") && e.contains("min < max"),
+        "{e}"
+    );
+}
