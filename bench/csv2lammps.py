@@ -10,11 +10,12 @@ declares two atom types, the second being the walls' material in LIGGGHTS
 The walls of the benchmark (fix wall/gran in the .in files) are planes at
 x = 0 and Lx, y = 0 and Ly, z = 0 and H.  With `boundary f f f` the simulation
 box must contain them, so the box written here is the wall box grown by
---margin on every side (default 1 mm, a third of a ball radius).
+--margin on every side (default 1 mm, a third of a ball radius). With --periodic the box is
+the cell [0, Lx] x [0, Ly] itself (`boundary p p f`), grown along z alone.
 
 Usage:
     python3 bench/csv2lammps.py PACK.csv OUT.data --lx LX [--ly LY] --h H
-        [--density 2600] [--margin 0.001]
+        [--density 2600] [--margin 0.001] [--periodic]
 Standard library only.
 """
 import argparse
@@ -32,6 +33,9 @@ def main(argv=None):
     ap.add_argument("--density", type=float, default=2600.0, help="kg/m^3")
     ap.add_argument("--margin", type=float, default=0.001,
                     help="box extends this far (m) beyond the walls on every side")
+    ap.add_argument("--periodic", action="store_true",
+                    help="the box is exactly [0, lx] x [0, ly] (a cell periodic on x and y); the "
+                         "margin applies along z alone")
     a = ap.parse_args(argv)
     ly = a.lx if a.ly is None else a.ly
     m = a.margin
@@ -54,13 +58,15 @@ def main(argv=None):
         f.write("# soildem bench pack from %s: %d balls, walls [0,%r]x[0,%r]x[0,%r]\n\n"
                 % (a.csv.replace("\\", "/").split("/")[-1], len(rows), a.lx, ly, a.h))
         f.write("%d atoms\n2 atom types\n\n" % len(rows))  # type 2: the walls' material (LIGGGHTS)
-        f.write("%r %r xlo xhi\n" % (-m, a.lx + m))
-        f.write("%r %r ylo yhi\n" % (-m, ly + m))
+        mx = 0.0 if a.periodic else m
+        f.write("%r %r xlo xhi\n" % (0.0 - mx, a.lx + mx))
+        f.write("%r %r ylo yhi\n" % (0.0 - mx, ly + mx))
         f.write("%r %r zlo zhi\n\n" % (-m, a.h + m))
         f.write("Atoms\n\n")
         f.writelines(out)
+    mx = 0.0 if a.periodic else m
     print("wrote %s: %d atoms, box [%g,%g]x[%g,%g]x[%g,%g]"
-          % (a.data, len(rows), -m, a.lx + m, -m, ly + m, -m, a.h + m), file=sys.stderr)
+          % (a.data, len(rows), 0.0 - mx, a.lx + mx, 0.0 - mx, ly + mx, -m, a.h + m), file=sys.stderr)
 
 
 if __name__ == "__main__":

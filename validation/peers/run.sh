@@ -24,6 +24,9 @@
 #                  (make_clumps.py; 961 dumbbells, 78 free balls), elastic: soildem and LAMMPS
 #                  (fix rigid/small);
 #   clumps_frictionless  the same without friction: soildem and LAMMPS.
+#   periodic       the pack settled in a cell periodic on x and y (bench/packs/periodic2000.csv),
+#                  on its floor under its lid, tilted, elastic: it flows through the x faces;
+#                  soildem and LAMMPS (boundary p p f, lammps-tilt-periodic.in).
 # Needs target/release/soildem (cargo build --release -p soildem), and `lmp`, `liggghts` and `yade`
 # (Debian packages lammps, liggghts, yade); a code that is missing is skipped. Writes DIR (default out/validation)
 # and the summary DIR/cross-check.csv: for every pair of codes and every EVERY steps, the RMS
@@ -85,6 +88,19 @@ for m in clumps clumps_frictionless; do
       -log "$OUT/lammps-$m/log.lammps" -screen none
   fi
 done
+PPACK="$REPO/bench/packs/periodic2000.csv"
+python3 "$REPO/bench/csv2lammps.py" "$PPACK" "$OUT/periodic2000.data" --lx $L --h $H --periodic >/dev/null
+sed -e "s/^steps = .*/steps = $STEPS/" -e "s/^interval = .*/interval = $EVERY/" \
+    -e "s#\.\./\.\./bench#$REPO/bench#" "$HERE/tilt_periodic.toml" > "$OUT/tilt_periodic.toml"
+echo "soildem: periodic"
+"$SOILDEM" run "$OUT/tilt_periodic.toml" --out "$OUT/soildem-periodic" --quiet
+if have "$LMP"; then
+  echo "lammps: periodic"
+  mkdir -p "$OUT/lammps-periodic"
+  "$LMP" -in "$HERE/lammps-tilt-periodic.in" -var data "$OUT/periodic2000.data" -var H $H \
+    -var nsteps "$STEPS" -var every "$EVERY" -var dump "$OUT/lammps-periodic/lammps" \
+    -log "$OUT/lammps-periodic/log.lammps" -screen none
+fi
 for code in lammps liggghts; do
   exe=$([ $code = lammps ] && echo "$LMP" || echo "$LIGGGHTS")
   if ! have "$exe"; then echo "no $exe: $code skipped" >&2; continue; fi
@@ -147,6 +163,7 @@ cmp_pair hertz_displacement:soildem-liggghts "$OUT/soildem-hertz_displacement/hi
 cmp_pair hertz_frictionless:soildem-liggghts "$OUT/soildem-hertz_frictionless/history.csv" "$OUT/liggghts-hertz_frictionless/liggghts.*.dump" --gravity=$GRAV
 cmp_pair clumps:soildem-lammps "$OUT/soildem-clumps/history.csv" "$OUT/lammps-clumps/lammps.*.dump" --gravity=$GRAV
 cmp_pair clumps_frictionless:soildem-lammps "$OUT/soildem-clumps_frictionless/history.csv" "$OUT/lammps-clumps_frictionless/lammps.*.dump" --gravity=$GRAV
+cmp_pair periodic:soildem-lammps "$OUT/soildem-periodic/history.csv" "$OUT/lammps-periodic/lammps.*.dump" --gravity=$GRAV --periodic $L,$L
 # The spin axis passes through the pack's centre of mass (make_spin.py).
 AXIS=$(PYTHONDONTWRITEBYTECODE=1 python3 -c "import csv, sys; sys.path.insert(0, '$HERE'); import make_spin; c = make_spin.centre(list(csv.DictReader(open('$PACK')))); print('%r,%r' % c[:2])")
 cmp_pair bonded_wave:soildem-yade "$OUT/soildem-bonded_wave/history.csv" "$OUT/yade-bonded_wave.csv"

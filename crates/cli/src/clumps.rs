@@ -16,7 +16,7 @@ use crate::scene::{three, Scene};
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 use soildem_engine::{
-    Balls, ClumpSpec, DVec3, DomainExit, EngineConfig, Simulation, Wall, CLUMP_MEMBER,
+    Balls, ClumpSpec, DVec3, EngineConfig, Simulation, Wall, CLUMP_MEMBER,
     FIX_ROTATION, FIX_TRANSLATION,
 };
 use std::collections::HashMap;
@@ -90,27 +90,6 @@ pub fn validate(scene: &Scene) -> Result<()> {
             if !v.iter().all(|x| x.is_finite()) {
                 bail!("{} = {v:?} (allowed: finite vector)", key(k));
             }
-        }
-    }
-    if scene
-        .simulation
-        .domain
-        .is_some_and(|d| d.exit == DomainExit::Remove)
-    {
-        bail!(
-            "`simulation.domain.exit` = \"remove\" is not allowed with [[clump]] entries (a clump \
-             would lose members; allowed: \"stop\")"
-        );
-    }
-    for s in &scene.stages {
-        if let Some(g) = s.groups.iter().find(|g| g.delete) {
-            bail!(
-                "stage `{}`: group `{}`: `delete = true` is not allowed in a scene with [[clump]] \
-                 entries (deleting balls during the run would renumber the clumps' members; a \
-                 scene [[group]] may delete balls before the clumps are made)",
-                s.name,
-                g.name
-            );
         }
     }
     Ok(())

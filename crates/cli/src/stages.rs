@@ -359,7 +359,8 @@ pub fn apply(
         }
         if g.delete {
             let keep = g.keep_all_but(sim.balls().len(), &chosen)?;
-            sim.retain_balls(&keep)?;
+            sim.retain_balls(&keep)
+                .with_context(|| format!("stage `{}`: group `{}`: delete", s.name, g.name))?;
             // The balls after them have moved down.
             index = None;
             continue;

@@ -290,32 +290,38 @@ fn bad_clumps_are_refused_by_name() {
             "unknown field `mass`",
         ),
         (with("[[clump]]\nid = 1\n"), "missing field `balls`"),
-        (
-            with("[[clump]]\nid = 1\nballs = [1, 2]\n").replace(
-                "local_damping = 0.0",
-                "local_damping = 0.0\ndomain = { min = [-2.0, -2.0, -2.0], max = [2.0, 2.0, 2.0], exit = \"remove\" }",
-            ),
-            "`simulation.domain.exit` = \"remove\" is not allowed with [[clump]] entries",
-        ),
     ];
     for (scene, expected) in cases {
         let err = refused(tmp.path(), &scene);
         assert!(err.contains(expected), "expected {expected:?} in {err}");
         assert!(!err.contains("panicked"), "{err}");
     }
-    // Stages: no ball deleted, no member's motion or fixity set.
-    let staged = |group: &str| {
+    // Stages: a clump deleted whole or not at all, no member's motion or fixity set.
+    let staged_ids = |ids: &str, group: &str| {
         with("[[clump]]\nid = 1\nballs = [1, 2]\n").replace("steps = 20000\n", "")
-            + "[[stage]]\nname = \"a\"\nsteps = 10\n[[stage]]\nname = \"b\"\nsteps = 10\n[[stage.group]]\nname = \"g\"\nids = [2, 3]\n"
+            + "[[stage]]\nname = \"a\"\nsteps = 10\n[[stage]]\nname = \"b\"\nsteps = 10\n[[stage.group]]\nname = \"g\"\nids = "
+            + ids
+            + "\n"
             + group
     };
-    let err = refused(tmp.path(), &staged("delete = true\n"));
+    let staged = |group: &str| staged_ids("[2, 3]", group);
+    let run = |scene: &str| {
+        let path = write(tmp.path(), "s.toml", scene);
+        soildem(&["run", path.to_str().unwrap(), "--out", "s", "-q"], tmp.path())
+    };
+    let o = run(&staged("delete = true\n"));
+    let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains(
-            "stage `b`: group `g`: `delete = true` is not allowed in a scene with [[clump]]"
-        ),
+        !o.status.success()
+            && err.contains("stage `b`: group `g`")
+            && err.contains("1 of the 2 members of clump 1")
+            && !err.contains("panicked"),
         "{err}"
     );
+    let o = run(&staged_ids("[1, 2]", "delete = true\n"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run_json = read(&tmp.path().join("s/run.json"));
+    assert!(run_json.contains("\"clumps\": 0"), "{run_json}");
     let err = refused(tmp.path(), &staged("velocity = [0.0, 0.0, 1.0]\n"));
     assert!(
         err.contains(

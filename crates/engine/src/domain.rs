@@ -57,7 +57,7 @@ impl Simulation {
         if d.exit == DomainExit::Stop {
             return self.check_domain();
         }
-        let keep: Vec<bool> = self
+        let mut keep: Vec<bool> = self
             .state
             .balls
             .position
@@ -66,6 +66,14 @@ impl Simulation {
             .collect();
         if keep.iter().all(|&k| k) {
             return Ok(());
+        }
+        // A clump goes whole, with the first of its members that leaves.
+        for c in &self.state.clumps {
+            if c.members.iter().any(|&m| !keep[m as usize]) {
+                for &m in &c.members {
+                    keep[m as usize] = false;
+                }
+            }
         }
         let taken = self.energy_of(&keep);
         let s = &mut self.state;
@@ -92,9 +100,20 @@ impl Simulation {
     fn energy_of(&self, keep: &[bool]) -> Vec<f64> {
         let s = &self.state;
         let b = &s.balls;
+        let member = |i: usize| b.fixity[i] & crate::balls::CLUMP_MEMBER != 0;
         let mut e: Vec<f64> = (0..b.len())
-            .map(|i| if keep[i] { 0.0 } else { b.kinetic_energy(i) })
+            .map(|i| {
+                if keep[i] || member(i) {
+                    0.0
+                } else {
+                    b.kinetic_energy(i)
+                }
+            })
             .collect();
+        // A clump's kinetic energy, as the model counts it, on its first member.
+        for c in s.clumps.iter().filter(|c| !keep[c.members[0] as usize]) {
+            e[c.members[0] as usize] += c.kinetic_energy();
+        }
         let hertz = s.config.contact.stiffness.is_hertz();
         let arenas = s.contacts.iter().zip(&s.bonds).zip(&s.coefficients);
         for (k, ((c, bond), q)) in arenas.enumerate() {
@@ -122,7 +141,8 @@ impl Simulation {
     /// Keeps only the balls for which `keep[i]` is true (PFC's `ball delete`); contacts and bonds
     /// of removed balls vanish. The energy the removed balls take (kinetic, and their contacts'
     /// and bonds' strain energy) is booked in [`crate::energy::Energy::removed`]; the energy their
-    /// contacts dissipated stays in the slip and dashpot terms.
+    /// contacts dissipated stays in the slip and dashpot terms. A clump is kept or removed whole:
+    /// some of its members without the others is refused, naming the clump.
     pub fn retain_balls(&mut self, keep: &[bool]) -> Result<(), EngineError> {
         let n = self.state.balls.len();
         if keep.len() != n {
@@ -131,6 +151,16 @@ impl Simulation {
                 keep.len(),
                 &format!("one flag per ball ({n})"),
             ));
+        }
+        for c in &self.state.clumps {
+            let kept = c.members.iter().filter(|&&m| keep[m as usize]).count();
+            if kept != 0 && kept != c.members.len() {
+                return Err(invalid(
+                    "keep",
+                    format!("{kept} of the {} members of clump {}", c.members.len(), c.id),
+                    "all of a clump's members or none",
+                ));
+            }
         }
         let taken: f64 = self.energy_of(keep).iter().sum();
         self.state.energy.removed += taken;
@@ -198,6 +228,14 @@ impl Simulation {
         for (a, b, _) in &mut s.retired_bonds {
             *a = new_index[*a as usize];
             *b = new_index[*b as usize];
+        }
+        // The clumps: those removed whole go, the others take their members' new indices.
+        s.clumps
+            .retain(|c| new_index[c.members[0] as usize] != u32::MAX);
+        for c in &mut s.clumps {
+            for m in &mut c.members {
+                *m = new_index[*m as usize];
+            }
         }
         s.balls.rehome_large();
         s.reference_positions = crate::huge::copy(&s.balls.position);

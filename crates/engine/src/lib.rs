@@ -1,7 +1,7 @@
 //! # soildem-engine
 //!
 //! A small 3D discrete element engine: spheres, the linear contact model with Coulomb friction,
-//! rolling resistance, the Potyondy–Cundall parallel bond, rigid clumps of balls, walls (planes, rectangles, discs,
+//! rolling resistance, the Potyondy–Cundall parallel bond, rigid clumps of balls, periodic boundaries, walls (planes, rectangles, discs,
 //! cylinders, triangles and meshes of them) that translate and turn, with servo control or a
 //! mass of their own, local and viscous damping, an automatic critical timestep, energy
 //! bookkeeping and checkpoints. It knows nothing of soil tests;

@@ -3,7 +3,6 @@
 
 use crate::balls::{CLUMP_MEMBER, FIX_ROTATION, FIX_TRANSLATION};
 use crate::clump::{move_clumps, Clump, ClumpSpec, ClumpStep};
-use crate::config::DomainExit;
 use crate::error::{invalid, EngineError};
 use crate::motion::MotionReport;
 use crate::sim::Simulation;
@@ -15,8 +14,9 @@ impl Simulation {
     /// and angular momentum as they are (their velocities become the rigid body's); the contacts
     /// among them are deleted (their dissipated energy kept) and none forms again. Refused, by
     /// name: an id already used, a ball in another clump, a fixed ball (fix the clump instead,
-    /// [`Simulation::set_clump_fixity`]), an intact bond between two members, and a model whose
-    /// domain removes the balls that leave it. Members that overlap beyond the overlap limit
+    /// [`Simulation::set_clump_fixity`]) and an intact bond between two members. A domain that
+    /// removes the balls leaving it takes a clump whole, with the first of its members that
+    /// leaves. Members that overlap beyond the overlap limit
     /// cannot be in a model before they are a clump: make those with [`Simulation::with_clumps`].
     pub fn add_clump(&mut self, id: u64, members: &[usize]) -> Result<usize, EngineError> {
         let c = self.new_clump_checked(id, members)?;
@@ -103,16 +103,6 @@ impl Simulation {
 
     fn new_clump_checked(&self, id: u64, members: &[usize]) -> Result<Clump, EngineError> {
         let s = &self.state;
-        if s.config
-            .domain
-            .is_some_and(|d| d.exit == DomainExit::Remove)
-        {
-            return Err(invalid(
-                "domain.exit",
-                "remove",
-                "\"stop\" in a model with clumps (a clump would lose members)",
-            ));
-        }
         if s.clumps.iter().any(|c| c.id == id) {
             return Err(invalid("clump.id", id, "an id no other clump has"));
         }

@@ -359,7 +359,7 @@ fn bad_clumps_are_refused_by_name() {
     sim.install_bonds(1e-6).unwrap();
     let e = msg(sim.add_clump(1, &[0, 1]));
     assert!(e.contains("balls 1 and 2, bonded"), "{e}");
-    // A domain that removes balls.
+    // A domain that removes balls is no reason (it takes a clump whole: tests/domain.rs).
     let mut dom = cfg;
     dom.domain = Some(Domain {
         min: DVec3::splat(-1.0),
@@ -367,8 +367,7 @@ fn bad_clumps_are_refused_by_name() {
         exit: DomainExit::Remove,
     });
     let mut sim = Simulation::new(dom, balls, vec![]).unwrap();
-    let e = msg(sim.add_clump(1, &[0, 1]));
-    assert!(e.contains("domain.exit"), "{e}");
+    assert_eq!(sim.add_clump(1, &[0, 1]).unwrap(), 0);
 }
 
 #[test]

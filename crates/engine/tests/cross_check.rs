@@ -31,6 +31,11 @@
 //! `lammps-tilt-clumps.in`): the tilted pack with its touching balls joined two by two into 961
 //! rigid dumbbells (78 left free), linear springs, no damping. After 500 steps soildem is 0.26 %
 //! of the motion off with μ = 0.6 and 0.20 % without friction.
+//!
+//! Periodic boundaries against LAMMPS (`validation/peers/lammps-tilt-periodic.in`, `boundary p p
+//! f`): the pack settled in a cell periodic on x and y (`bench/packs/periodic2000.csv`), on its
+//! floor under its lid, tilted: it flows through the x faces. After 500 steps soildem is 0.17 % of
+//! the motion (34 µm) off, the box pack's 0.19 %.
 
 mod common;
 use common::*;
@@ -183,6 +188,61 @@ fn tilted_pack_of_dumbbells_follows_lammps_rigid_bodies() {
         // projects the shear spring), 0.20 % without.
         check(r, moved, tol);
     }
+}
+
+#[test]
+fn tilted_periodic_pack_follows_lammps() {
+    let mut balls = Balls::new();
+    for (id, x, r) in read_csv(&repo("../../bench/packs/periodic2000.csv")) {
+        balls.push(id, x, r, 2600.0);
+    }
+    let start: HashMap<u64, DVec3> = balls
+        .id
+        .iter()
+        .copied()
+        .zip(balls.position.clone())
+        .collect();
+    let mut cfg = config(2e4, 1e4, 0.6, 1e-5);
+    let tilt = 20f64.to_radians();
+    cfg.gravity = DVec3::new(-9.81 * tilt.sin(), 0.0, -9.81 * tilt.cos());
+    cfg.skin = Some(0.0015);
+    cfg.periodic = Some(Periodic {
+        x: Some([0.0, L]),
+        y: Some([0.0, L]),
+        z: None,
+    });
+    let walls = vec![
+        plane(5, DVec3::ZERO, DVec3::Z, 2e4, 1e4, 0.6),
+        plane(6, DVec3::new(0.0, 0.0, H), -DVec3::Z, 2e4, 1e4, 0.6),
+    ];
+    let mut sim = Simulation::new(cfg, balls, walls).unwrap();
+    sim.run(500).unwrap();
+    let lammps: HashMap<u64, DVec3> = read_csv(&repo("tests/data/lammps-tilt-periodic-500.csv"))
+        .into_iter()
+        .map(|(id, x, _)| (id, x))
+        .collect();
+    // Differences to the nearest image: either code may have brought a ball back already.
+    let near = |d: DVec3| DVec3::new(d.x - L * (d.x / L).round(), d.y - L * (d.y / L).round(), d.z);
+    let b = sim.balls();
+    assert_eq!(lammps.len(), b.len());
+    let (mut diff, mut disp) = (0.0, 0.0);
+    for (id, x) in b.id.iter().zip(&b.position) {
+        diff += near(*x - lammps[id]).length_squared();
+        disp += near(*x - start[id]).length_squared();
+    }
+    let n = b.len() as f64;
+    // Measured: 0.17 % of the motion.
+    check(((diff / n).sqrt(), (disp / n).sqrt()), 2.5e-5..4.5e-5, 3e-3);
+    // The pack leans on itself through the faces: 301 active contacts pass through them.
+    let through = sim
+        .contacts()
+        .filter(|(c, _, _)| {
+            let d = b.position[c.b as usize] - b.position[c.a as usize];
+            c.is_active() && (d.x.abs() > 0.5 * L || d.y.abs() > 0.5 * L)
+        })
+        .count();
+    eprintln!("{through} active contacts through the faces");
+    assert!(through > 200, "{through} contacts through the faces");
 }
 
 /// (RMS difference of the ball positions to the other code's in `reference`, RMS distance of the

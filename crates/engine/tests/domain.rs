@@ -123,3 +123,87 @@ fn the_balls_that_stay_go_on_bit_for_bit_and_the_rebuilds_stop() {
         free.state.rebuilds
     );
 }
+
+/// A spinning dumbbell thrown up out of a removing domain goes whole, with the first of its
+/// members that leaves: both members logged, the clump gone, its kinetic energy (the rigid
+/// body's) and its strain booked, so the balance still closes; an L clump resting on the floor
+/// stays, renumbered, and goes on at rest.
+#[test]
+fn a_clump_leaving_a_removing_domain_goes_whole() {
+    let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
+    cfg.gravity = DVec3::new(0.0, 0.0, -9.81);
+    cfg.local_damping = 0.0;
+    cfg.domain = Some(removing());
+    let mut b = Balls::new();
+    // The dumbbell: balls 1 and 2, 1.5 R apart.
+    b.push(1, DVec3::new(-0.004, 0.0, 0.003), RB, 2600.0);
+    b.push(2, DVec3::new(-0.004 + 1.5 * RB, 0.0, 0.003), RB, 2600.0);
+    // A free ball between them and the L, and the L of balls 4, 5, 6 on the floor.
+    b.push(3, DVec3::new(0.0, 0.004, RB * (1.0 - 1e-6)), RB, 2600.0);
+    let z = RB * (1.0 - 1e-6);
+    b.push(4, DVec3::new(0.004, 0.0, z), RB, 2600.0);
+    b.push(5, DVec3::new(0.004 + 1.6 * RB, 0.0, z), RB, 2600.0);
+    b.push(6, DVec3::new(0.004, 1.6 * RB, z), RB, 2600.0);
+    let specs = [
+        ClumpSpec {
+            id: 10,
+            members: vec![0, 1],
+            velocity: Some(DVec3::new(0.0, 0.0, 2.0)),
+            angular_velocity: Some(DVec3::new(0.0, 40.0, 0.0)),
+            fixity: 0,
+        },
+        ClumpSpec::new(20, vec![3, 4, 5]),
+    ];
+    let floor = plane(1, DVec3::ZERO, DVec3::Z, 1e5, 5e4, 0.5);
+    let mut sim = Simulation::with_clumps(cfg, b, vec![floor], &specs).unwrap();
+    let scale = sim.energy().initial;
+    sim.run(8000).unwrap();
+    let removed = sim.take_removed();
+    let ids: Vec<u64> = removed.iter().map(|r| r.id).collect();
+    assert_eq!(ids, vec![1, 2], "{removed:?}");
+    assert_eq!(removed[0].step, removed[1].step);
+    assert_eq!(sim.balls().id, vec![3, 4, 5, 6]);
+    assert_eq!(sim.clumps().len(), 1);
+    let c = &sim.clumps()[0];
+    assert_eq!((c.id, c.members.clone()), (20, vec![1, 2, 3]));
+    // The L rests on the floor: its members 1.6 R apart, the clump barely moving.
+    let bl = sim.balls();
+    assert!((bl.position[2].distance(bl.position[1]) - 1.6 * RB).abs() < 1e-15);
+    assert!(c.velocity.length() < 1e-4, "{}", c.velocity);
+    // The balance closes: the dumbbell took its kinetic energy (translation and spin).
+    let e = sim.energy();
+    assert!(e.removed > 0.9 * scale, "{e:?}");
+    assert!(e.residual().abs() < 1e-9 * scale, "{e:?}");
+    sim.run(2000).unwrap();
+    assert!(sim.energy().residual().abs() < 1e-9 * scale);
+}
+
+/// Deleting some members of a clump without the others is refused, naming the clump; deleting
+/// a whole clump renumbers the others' members.
+#[test]
+fn a_clump_is_deleted_whole_or_not_at_all() {
+    let cfg = config(1e5, 5e4, 0.5, 1e-6);
+    let mut b = Balls::new();
+    for (k, x) in [0.0, 1.5, 5.0, 6.5].iter().enumerate() {
+        b.push(k as u64 + 1, DVec3::new(x * RB, 0.0, 0.0), RB, 2600.0);
+    }
+    let specs = [ClumpSpec::new(1, vec![0, 1]), ClumpSpec::new(2, vec![2, 3])];
+    let mut sim = Simulation::with_clumps(cfg, b, vec![], &specs).unwrap();
+    sim.set_clump_motion(0, DVec3::new(0.0, 0.1, 0.0), DVec3::ZERO).unwrap();
+    let e = sim
+        .retain_balls(&[true, false, true, true])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("1 of the 2 members of clump 1"), "{e}");
+    sim.retain_balls(&[false, false, true, true]).unwrap();
+    assert_eq!(sim.clumps().len(), 1);
+    assert_eq!(sim.clumps()[0].members, vec![0, 1]);
+    let x0 = sim.clumps()[0].position;
+    sim.run(100).unwrap();
+    assert_eq!(sim.clumps()[0].position, x0);
+    sim.set_clump_motion(0, DVec3::new(0.2, 0.0, 0.0), DVec3::ZERO).unwrap();
+    sim.run(1000).unwrap();
+    let want = x0.x + 0.2 * 1000.0 * 1e-6;
+    assert!((sim.clumps()[0].position.x - want).abs() < 1e-15);
+    assert!((sim.balls().position[0].x - (want - 0.75 * RB)).abs() < 1e-15);
+}
