@@ -109,24 +109,41 @@ struct Chain {
     wall: i64,
 }
 
+/// The far end of a line from ball `a` to ball `b` [point index]: `b` itself, or, in a periodic
+/// model where the pair meets through a face, a point appended to `pts` at b's image next to
+/// `a`, so that the line is drawn across the face rather than across the cell.
+fn line_end(sim: &Simulation, a: u32, b: u32, pts: &mut Vec<DVec3>) -> i64 {
+    let x = &sim.balls().position;
+    let Some(im) = soildem_engine::periodic::image_of(&sim.state.config) else {
+        return i64::from(b);
+    };
+    let d = x[b as usize] - x[a as usize];
+    let near = im.nearest(d);
+    if near == d {
+        return i64::from(b);
+    }
+    pts.push(x[a as usize] + near);
+    (pts.len() - 1) as i64
+}
+
 /// The frame of the force chains: a line per contact whose linear part is active, between the
 /// centres of two balls, or from a ball's centre to its contact point on a wall (those points
 /// follow the balls' in the point list).
 fn force_chains(sim: &Simulation) -> String {
     let b = sim.balls();
     let hertz = sim.state.config.contact.stiffness.is_hertz();
+    let mut pts = b.position.clone();
     let mut chains: Vec<Chain> = sim
         .contacts()
         .filter(|(c, _, _)| c.is_active())
         .map(|(c, _, k)| Chain {
-            ends: [i64::from(c.a), i64::from(c.b)],
+            ends: [i64::from(c.a), line_end(sim, c.a, c.b, &mut pts)],
             fn_: c.normal_force(k, hertz),
             fs: c.fs.length(),
             sliding: c.is_sliding(),
             wall: -1,
         })
         .collect();
-    let mut pts = b.position.clone();
     for c in sim.wall_contacts().iter().filter(|c| c.is_active()) {
         let i = c.ball as usize;
         // The contact point: the normal runs from the ball to the wall, R + g from the centre.
@@ -322,8 +339,13 @@ impl VtkSeries {
         if sim.state.config.bond.is_some() {
             let bonds = sim.bonds();
             let nb = bonds.len();
+            let mut pts = b.position.clone();
+            let ends: Vec<[i64; 2]> = bonds
+                .iter()
+                .map(|(a, c, _)| [i64::from(*a), line_end(sim, *a, *c, &mut pts)])
+                .collect();
             let mut s = String::new();
-            header(&mut s, n, 0, nb, 0);
+            header(&mut s, pts.len(), 0, nb, 0);
             s.push_str("<CellData Scalars=\"normal_force\">\n");
             array_f64(
                 &mut s,
@@ -362,14 +384,8 @@ impl VtkSeries {
                 }),
             );
             s.push_str("</CellData>\n");
-            points(&mut s, &b.position);
-            cells(
-                &mut s,
-                "Lines",
-                2,
-                nb,
-                bonds.iter().flat_map(|(a, c, _)| [*a as i64, *c as i64]),
-            );
+            points(&mut s, &pts);
+            cells(&mut s, "Lines", 2, nb, ends.into_iter().flatten());
             footer(&mut s);
             self.save(format!("bonds_{step:09}.vtp"), &s, time, 1, "bonds")?;
         }

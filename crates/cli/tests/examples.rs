@@ -809,4 +809,18 @@ fn periodic_ring_swings_at_the_periodic_chain_s_frequency() {
     let e = rows(&out.join("energy.csv")).pop().unwrap();
     let e0 = 0.5 * m * 4.0 * 1e-8;
     assert!(num(&e, "residual").abs() < 1e-6 * e0, "{e:?}");
+    // The bonds' VTK frame: the bond through the faces ends at ball 8's image, x = −1 mm, a
+    // ninth point after the balls'.
+    let vtk = std::fs::read_to_string(out.join("vtk/bonds_000000000.vtp")).unwrap();
+    assert!(vtk.contains("NumberOfPoints=\"9\""), "{vtk}");
+    let at = vtk.find("Name=\"Points\"").unwrap();
+    let xs: Vec<f64> = vtk[at..]
+        .lines()
+        .skip(1)
+        .take_while(|l| !l.starts_with("</DataArray>"))
+        .flat_map(|l| l.split_whitespace())
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(xs.len(), 27);
+    assert!((xs[24] + 0.001).abs() < 1e-12, "{:?}", &xs[24..]);
 }
