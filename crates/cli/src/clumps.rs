@@ -16,8 +16,8 @@ use crate::scene::{three, Scene};
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 use soildem_engine::{
-    Balls, ClumpSpec, DVec3, EngineConfig, Simulation, Wall, CLUMP_MEMBER,
-    FIX_ROTATION, FIX_TRANSLATION,
+    Balls, ClumpSpec, DVec3, EngineConfig, Simulation, Wall, CLUMP_MEMBER, FIX_ROTATION,
+    FIX_TRANSLATION,
 };
 use std::collections::HashMap;
 use std::fmt::Write as _;

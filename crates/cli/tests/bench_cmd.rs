@@ -446,8 +446,15 @@ fn bench_periodic_runs_without_side_walls_and_needs_a_pack() {
     args[2] = pack.display().to_string();
     let o = Command::new(BIN).args(&args).output().unwrap();
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "{out}{}", String::from_utf8_lossy(&o.stderr));
-    assert!(out.contains("periodic=xy") && out.contains("n=2000"), "{out}");
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains("periodic=xy") && out.contains("n=2000"),
+        "{out}"
+    );
     let o = Command::new(BIN)
         .args(["bench", "--periodic"])
         .output()

@@ -307,7 +307,10 @@ fn bad_clumps_are_refused_by_name() {
     let staged = |group: &str| staged_ids("[2, 3]", group);
     let run = |scene: &str| {
         let path = write(tmp.path(), "s.toml", scene);
-        soildem(&["run", path.to_str().unwrap(), "--out", "s", "-q"], tmp.path())
+        soildem(
+            &["run", path.to_str().unwrap(), "--out", "s", "-q"],
+            tmp.path(),
+        )
     };
     let o = run(&staged("delete = true\n"));
     let err = String::from_utf8_lossy(&o.stderr);

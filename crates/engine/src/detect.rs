@@ -152,9 +152,14 @@ pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64, team: Option<&Team>) 
         out
     };
     let found = map_on(team, nz, layer_pairs).concat();
-    // Sorted by (i, j): a counting sort by i, then each ball's partners in ascending order.
+    sorted_pairs(&found, n)
+}
+
+/// The pairs `found` (each (i, j), i < j < `n`) sorted by (i, j): a counting sort by i, then each
+/// ball's partners in ascending order.
+pub(crate) fn sorted_pairs(found: &[(u32, u32)], n: usize) -> Vec<(u32, u32)> {
     let mut first = vec![0u32; n + 1];
-    for &(a, _) in &found {
+    for &(a, _) in found {
         first[a as usize + 1] += 1;
     }
     for i in 0..n {
@@ -162,7 +167,7 @@ pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64, team: Option<&Team>) 
     }
     let mut at = first.clone();
     let mut pairs = vec![(0u32, 0u32); found.len()];
-    for &(a, b) in &found {
+    for &(a, b) in found {
         pairs[at[a as usize] as usize] = (a, b);
         at[a as usize] += 1;
     }
@@ -211,7 +216,7 @@ impl Near {
 /// `xs`, `rs`, `ids` closer than R_a + R_b + `extra`, as (lower index, higher index).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn pairs_within(
+pub(crate) fn pairs_within(
     xp: DVec3,
     rp: f64,
     a: u32,

@@ -157,7 +157,11 @@ impl Simulation {
             if kept != 0 && kept != c.members.len() {
                 return Err(invalid(
                     "keep",
-                    format!("{kept} of the {} members of clump {}", c.members.len(), c.id),
+                    format!(
+                        "{kept} of the {} members of clump {}",
+                        c.members.len(),
+                        c.id
+                    ),
                     "all of a clump's members or none",
                 ));
             }

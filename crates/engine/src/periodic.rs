@@ -14,6 +14,7 @@ use crate::approach::approach_periodic;
 use crate::balls::CLUMP_MEMBER;
 use crate::blocks::{block_forces_body, ForcePass, WallSum};
 use crate::contacts::{BallView, StepParams};
+use crate::detect::{pairs_within, sorted_pairs};
 use crate::error::{invalid, EngineError};
 use crate::law::bond::Crack;
 use crate::sim::{Simulation, State};
@@ -321,6 +322,7 @@ pub fn candidate_pairs(
     };
     let flat = |c: [usize; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
     let ncell = dims[0] * dims[1] * dims[2];
+    // Counting sort of the balls into cells, their positions and radii copied in that order.
     let mut start = vec![0u32; ncell + 1];
     let cells: Vec<usize> = xs.iter().map(|p| flat(cell_of(*p))).collect();
     for &c in &cells {
@@ -335,22 +337,34 @@ pub fn candidate_pairs(
         sorted[fill[c] as usize] = i as u32;
         fill[c] += 1;
     }
-    // The neighbour of cell `c` at offset `o`, wrapped on the periodic axes; `None` past the edge
-    // of a non-periodic one. With at least three cells on each periodic axis, each pair of
-    // neighbouring cells is one cell and one of the 13 offsets of the upper half.
-    let neighbour = |c: [usize; 3], o: [i64; 3]| -> Option<[usize; 3]> {
+    let xo: Vec<DVec3> = sorted.iter().map(|&j| xs[j as usize]).collect();
+    let ro: Vec<f64> = sorted.iter().map(|&j| r[j as usize]).collect();
+    // The neighbour of cell `c` at offset `o`, wrapped on the periodic axes, with the shift [m]
+    // that carries its balls to their images beside `c`; `None` past the edge of a non-periodic
+    // axis. With at least three cells on each periodic axis, each pair of neighbouring cells is
+    // one cell and one of the 13 offsets of the upper half, and the shift gives the nearest image.
+    let neighbour = |c: [usize; 3], o: [i64; 3]| -> Option<(usize, DVec3)> {
         let mut out = [0usize; 3];
+        let mut shift = DVec3::ZERO;
         for k in 0..3 {
             let (d, v) = (dims[k] as i64, c[k] as i64 + o[k]);
             out[k] = if im.axes[k] {
-                v.rem_euclid(d) as usize
+                if v < 0 {
+                    shift[k] = -im.length[k];
+                    (v + d) as usize
+                } else if v >= d {
+                    shift[k] = im.length[k];
+                    (v - d) as usize
+                } else {
+                    v as usize
+                }
             } else if (0..d).contains(&v) {
                 v as usize
             } else {
                 return None;
             };
         }
-        Some(out)
+        Some((flat(out), shift))
     };
     let mut offsets = Vec::with_capacity(13);
     for dz in -1i64..=1 {
@@ -362,47 +376,41 @@ pub fn candidate_pairs(
             }
         }
     }
-    let close = |a: u32, b: u32| {
-        let d = im.nearest(xs[b as usize] - xs[a as usize]);
-        let cut = r[a as usize] + r[b as usize] + extra;
-        d.length_squared() < cut * cut
-    };
     let layer_pairs = |ck: usize| {
         let mut out: Vec<(u32, u32)> = Vec::new();
+        // The balls of a cell's upper-half neighbours at their images beside it, gathered once a
+        // cell.
+        let (mut nx, mut nr, mut nid) = (Vec::new(), Vec::new(), Vec::new());
         for cj in 0..dims[1] {
             for ci in 0..dims[0] {
                 let c = [ci, cj, ck];
-                let own = &sorted[start[flat(c)] as usize..start[flat(c) + 1] as usize];
-                for (p, &a) in own.iter().enumerate() {
-                    for &b in &own[p + 1..] {
-                        if close(a, b) {
-                            out.push((a.min(b), a.max(b)));
-                        }
-                    }
-                }
-                if own.is_empty() {
+                let (lo, hi) = (start[flat(c)] as usize, start[flat(c) + 1] as usize);
+                if lo == hi {
                     continue;
                 }
+                (nx.clear(), nr.clear(), nid.clear());
                 for o in &offsets {
-                    let Some(nc) = neighbour(c, *o) else {
-                        continue;
-                    };
-                    let f = flat(nc);
-                    for &b in &sorted[start[f] as usize..start[f + 1] as usize] {
-                        for &a in own {
-                            if close(a, b) {
-                                out.push((a.min(b), a.max(b)));
-                            }
-                        }
+                    if let Some((f, shift)) = neighbour(c, *o) {
+                        let range = start[f] as usize..start[f + 1] as usize;
+                        nx.extend(xo[range.clone()].iter().map(|q| *q + shift));
+                        nr.extend_from_slice(&ro[range.clone()]);
+                        nid.extend_from_slice(&sorted[range]);
                     }
+                }
+                for p in lo..hi {
+                    let (xp, rp, a) = (xo[p], ro[p], sorted[p]);
+                    let rest = p + 1..hi;
+                    let (x, rr, ids) = (&xo[rest.clone()], &ro[rest.clone()], &sorted[rest]);
+                    // The cell with itself (each pair once), then the neighbours.
+                    pairs_within(xp, rp, a, x, rr, ids, extra, &mut out);
+                    pairs_within(xp, rp, a, &nx, &nr, &nid, extra, &mut out);
                 }
             }
         }
         out
     };
-    let mut pairs = crate::detect::map_on(team, dims[2], layer_pairs).concat();
-    pairs.sort_unstable();
-    pairs
+    let found = crate::detect::map_on(team, dims[2], layer_pairs).concat();
+    sorted_pairs(&found, n)
 }
 
 #[cfg(test)]
@@ -451,6 +459,12 @@ mod tests {
                 x: Some([0.0, 0.012]),
                 y: Some([0.0, 0.012]),
                 z: Some([0.0, 0.012]),
+            },
+            // Three cells along x and y, the fewest the list allows.
+            Periodic {
+                x: Some([0.0, 0.0065]),
+                y: Some([0.0, 0.0065]),
+                z: None,
             },
         ]
         .iter()

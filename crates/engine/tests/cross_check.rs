@@ -222,7 +222,13 @@ fn tilted_periodic_pack_follows_lammps() {
         .map(|(id, x, _)| (id, x))
         .collect();
     // Differences to the nearest image: either code may have brought a ball back already.
-    let near = |d: DVec3| DVec3::new(d.x - L * (d.x / L).round(), d.y - L * (d.y / L).round(), d.z);
+    let near = |d: DVec3| {
+        DVec3::new(
+            d.x - L * (d.x / L).round(),
+            d.y - L * (d.y / L).round(),
+            d.z,
+        )
+    };
     let b = sim.balls();
     assert_eq!(lammps.len(), b.len());
     let (mut diff, mut disp) = (0.0, 0.0);

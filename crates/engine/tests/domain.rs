@@ -189,7 +189,8 @@ fn a_clump_is_deleted_whole_or_not_at_all() {
     }
     let specs = [ClumpSpec::new(1, vec![0, 1]), ClumpSpec::new(2, vec![2, 3])];
     let mut sim = Simulation::with_clumps(cfg, b, vec![], &specs).unwrap();
-    sim.set_clump_motion(0, DVec3::new(0.0, 0.1, 0.0), DVec3::ZERO).unwrap();
+    sim.set_clump_motion(0, DVec3::new(0.0, 0.1, 0.0), DVec3::ZERO)
+        .unwrap();
     let e = sim
         .retain_balls(&[true, false, true, true])
         .unwrap_err()
@@ -201,7 +202,8 @@ fn a_clump_is_deleted_whole_or_not_at_all() {
     let x0 = sim.clumps()[0].position;
     sim.run(100).unwrap();
     assert_eq!(sim.clumps()[0].position, x0);
-    sim.set_clump_motion(0, DVec3::new(0.2, 0.0, 0.0), DVec3::ZERO).unwrap();
+    sim.set_clump_motion(0, DVec3::new(0.2, 0.0, 0.0), DVec3::ZERO)
+        .unwrap();
     sim.run(1000).unwrap();
     let want = x0.x + 0.2 * 1000.0 * 1e-6;
     assert!((sim.clumps()[0].position.x - want).abs() < 1e-15);

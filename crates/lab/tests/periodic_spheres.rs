@@ -50,20 +50,39 @@ fn a_sphere_across_the_faces_measures_what_one_inside_measures() {
     let middle = DVec3::splat(5.5 * a);
     let corner = DVec3::splat(0.5 * a);
     let rs = 2.5 * a;
-    let rec = sphere_records(&sim, &[(middle, rs), (corner, rs)], SlidingRule::IncludeBonded).unwrap();
+    let rec = sphere_records(
+        &sim,
+        &[(middle, rs), (corner, rs)],
+        SlidingRule::IncludeBonded,
+    )
+    .unwrap();
     let (m, c) = (&rec[0], &rec[1]);
-    assert!((m.porosity - c.porosity).abs() < 1e-12, "{} {}", m.porosity, c.porosity);
+    assert!(
+        (m.porosity - c.porosity).abs() < 1e-12,
+        "{} {}",
+        m.porosity,
+        c.porosity
+    );
     assert_eq!(m.coordination_number, Some(6.0));
     assert_eq!(c.coordination_number, Some(6.0));
     let (sm, sc) = (m.stress.unwrap(), c.stress.unwrap());
     // Uniform compression along the axes: F = k_n δ on each contact.
-    assert!(sm[0] > 0.0 && (sm[0] - sm[2]).abs() < 1e-9 * sm[0], "{sm:?}");
+    assert!(
+        sm[0] > 0.0 && (sm[0] - sm[2]).abs() < 1e-9 * sm[0],
+        "{sm:?}"
+    );
     for k in 0..6 {
-        assert!((sm[k] - sc[k]).abs() <= 1e-9 * sm[0], "component {k}: {sm:?} against {sc:?}");
+        assert!(
+            (sm[k] - sc[k]).abs() <= 1e-9 * sm[0],
+            "component {k}: {sm:?} against {sc:?}"
+        );
     }
     // Too large for the cell: R_S + 2 R_max beyond half its length.
     let e = sphere_records(&sim, &[(middle, 4.5 * a)], SlidingRule::IncludeBonded)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("R_S") && e.contains("half the periodic cell"), "{e}");
+    assert!(
+        e.contains("R_S") && e.contains("half the periodic cell"),
+        "{e}"
+    );
 }
