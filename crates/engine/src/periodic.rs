@@ -388,7 +388,9 @@ pub fn candidate_pairs(
                 if lo == hi {
                     continue;
                 }
-                (nx.clear(), nr.clear(), nid.clear());
+                nx.clear();
+                nr.clear();
+                nid.clear();
                 for o in &offsets {
                     if let Some((f, shift)) = neighbour(c, *o) {
                         let range = start[f] as usize..start[f + 1] as usize;

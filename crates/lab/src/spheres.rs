@@ -46,7 +46,7 @@ pub fn sphere_records(
         // to the centre.
         let seen = image.map(|im| {
             for k in (0..3).filter(|&k| im.axes[k]) {
-                if !(radius_s + 2.0 * rmax <= im.half[k]) {
+                if radius_s + 2.0 * rmax > im.half[k] {
                     return Err(MeasureError::OutOfRange {
                         quantity: "R_S (measurement sphere radius) [m]",
                         index: 0,
