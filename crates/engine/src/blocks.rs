@@ -339,13 +339,13 @@ pub(crate) fn block_forces(
                 if gathers_are_quick() {
                     block_forces_avx512(base, job, walls, balls, p, wall_sums)
                 } else {
-                    block_forces_avx512_loads(base, job, walls, balls, p, wall_sums)
+                    block_forces_avx512_loads(base, job, walls, balls, p, wall_sums, approach)
                 }
             };
         }
         if four_lanes() {
             // SAFETY: the processor has the instructions enabled for this call.
-            return unsafe { block_forces_avx2(base, job, walls, balls, p, wall_sums) };
+            return unsafe { block_forces_avx2(base, job, walls, balls, p, wall_sums, approach) };
         }
     }
     block_forces_body::<f64>(base, job, walls, balls, p, wall_sums, approach)
@@ -354,15 +354,16 @@ pub(crate) fn block_forces(
 /// The contact laws four contacts at a time, compiled for the extensions [`four_lanes`] checks.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,bmi1,bmi2,popcnt,lzcnt")]
-unsafe fn block_forces_avx2(
+pub(crate) unsafe fn block_forces_avx2(
     base: usize,
     job: &mut ForcePass,
     walls: &[Wall],
     balls: &BallView,
     p: &StepParams,
     wall_sums: &mut [WallSum],
+    sort: impl Fn(&Span, &BallView, &mut u32, &mut Engaged, &mut Idle),
 ) -> Vec<Crack> {
-    block_forces_body::<crate::lanes::Y4>(base, job, walls, balls, p, wall_sums, approach)
+    block_forces_body::<crate::lanes::Y4>(base, job, walls, balls, p, wall_sums, sort)
 }
 
 /// The contact laws compiled for the extensions [`eight_lanes`] checks (measured with
@@ -387,15 +388,16 @@ unsafe fn block_forces_avx512(
 /// ran slower, measured on a Zen 5).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx512cd,bmi1,bmi2,popcnt,lzcnt")]
-unsafe fn block_forces_avx512_loads(
+pub(crate) unsafe fn block_forces_avx512_loads(
     base: usize,
     job: &mut ForcePass,
     walls: &[Wall],
     balls: &BallView,
     p: &StepParams,
     wall_sums: &mut [WallSum],
+    sort: impl Fn(&Span, &BallView, &mut u32, &mut Engaged, &mut Idle),
 ) -> Vec<Crack> {
-    block_forces_body::<crate::lanes::Z8<false>>(base, job, walls, balls, p, wall_sums, approach)
+    block_forces_body::<crate::lanes::Z8<false>>(base, job, walls, balls, p, wall_sums, sort)
 }
 
 /// [`crate::approach::approach_avx512`] for a caller compiled with `avx512f`.

@@ -75,25 +75,15 @@ pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64, team: Option<&Team>) 
         )
     };
     let flat = |(i, j, k): (usize, usize, usize)| (k * ny + j) * nx + i;
-    // Counting sort of the balls into cells, their positions and radii copied in that order, so
-    // that the balls of a run of neighbouring cells along x lie side by side.
-    let ncell = nx * ny * nz;
-    let mut start = vec![0u32; ncell + 1];
+    // The balls sorted into cells, so that the balls of a run of neighbouring cells along x lie
+    // side by side.
     let cells: Vec<usize> = x.iter().map(|p| flat(cell_of(*p))).collect();
-    for &c in &cells {
-        start[c + 1] += 1;
-    }
-    for c in 0..ncell {
-        start[c + 1] += start[c];
-    }
-    let mut fill = start.clone();
-    let mut sorted = vec![0u32; n];
-    for (i, &c) in cells.iter().enumerate() {
-        sorted[fill[c] as usize] = i as u32;
-        fill[c] += 1;
-    }
-    let xs: Vec<DVec3> = sorted.iter().map(|&j| x[j as usize]).collect();
-    let rs: Vec<f64> = sorted.iter().map(|&j| r[j as usize]).collect();
+    let CellSort {
+        start,
+        sorted,
+        x: xs,
+        r: rs,
+    } = cell_sort(&cells, nx * ny * nz, x, r);
     // Each pair of cells once (a cell with itself and with the 13 neighbours of its upper half),
     // layer by layer in parallel; the neighbours of one (dy, dz) row are one run of the sorted
     // balls. A pair is kept as (lower index, higher index).
@@ -175,6 +165,43 @@ pub(crate) fn sorted_pairs(found: &[(u32, u32)], n: usize) -> Vec<(u32, u32)> {
         pairs[first[i] as usize..first[i + 1] as usize].sort_unstable();
     }
     pairs
+}
+
+/// Balls sorted into the cells of a cell list.
+pub(crate) struct CellSort {
+    /// Cell c holds the balls `sorted[start[c]..start[c + 1]]`.
+    pub start: Vec<u32>,
+    /// Ball indices in cell order.
+    pub sorted: Vec<u32>,
+    /// Their positions [m], in that order.
+    pub x: Vec<DVec3>,
+    /// Their radii [m], in that order.
+    pub r: Vec<f64>,
+}
+
+/// The counting sort of the balls at `x` (radii `r`) into `ncell` cells, ball i in `cells[i]`.
+pub(crate) fn cell_sort(cells: &[usize], ncell: usize, x: &[DVec3], r: &[f64]) -> CellSort {
+    let mut start = vec![0u32; ncell + 1];
+    for &c in cells {
+        start[c + 1] += 1;
+    }
+    for c in 0..ncell {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut sorted = vec![0u32; cells.len()];
+    for (i, &c) in cells.iter().enumerate() {
+        sorted[fill[c] as usize] = i as u32;
+        fill[c] += 1;
+    }
+    let xs = sorted.iter().map(|&j| x[j as usize]).collect();
+    let rs = sorted.iter().map(|&j| r[j as usize]).collect();
+    CellSort {
+        start,
+        sorted,
+        x: xs,
+        r: rs,
+    }
 }
 
 /// `f(0) … f(count − 1)` in index order, shared out among the members of `team` (one thread

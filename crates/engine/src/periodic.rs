@@ -14,7 +14,7 @@ use crate::approach::approach_periodic;
 use crate::balls::CLUMP_MEMBER;
 use crate::blocks::{block_forces_body, ForcePass, WallSum};
 use crate::contacts::{BallView, StepParams};
-use crate::detect::{pairs_within, sorted_pairs};
+use crate::detect::{cell_sort, pairs_within, sorted_pairs, CellSort};
 use crate::error::{invalid, EngineError};
 use crate::law::bond::Crack;
 use crate::sim::{Simulation, State};
@@ -212,7 +212,8 @@ impl Simulation {
 }
 
 /// [`crate::blocks::block_forces`] in a model with periodic boundaries: the same laws, eight,
-/// four or one contact at a time as the processor allows, after the approach test that takes the
+/// four or one contact at a time as the processor allows (eight with the lanes loaded one at a
+/// time, whose results are the same as with gathers), after the approach test that takes the
 /// nearest images ([`crate::approach::approach_periodic`]). Kept apart from the paths of models
 /// without periodic axes, which stay as they were.
 pub(crate) fn block_forces(
@@ -225,47 +226,20 @@ pub(crate) fn block_forces(
 ) -> Vec<Crack> {
     #[cfg(target_arch = "x86_64")]
     {
+        use crate::blocks::{block_forces_avx2, block_forces_avx512_loads};
+        let sort = approach_periodic;
         if crate::blocks::eight_lanes() {
             // SAFETY: the processor has the instructions enabled for this call.
-            return unsafe { block_forces_avx512(base, job, walls, balls, p, wall_sums) };
+            return unsafe {
+                block_forces_avx512_loads(base, job, walls, balls, p, wall_sums, sort)
+            };
         }
         if crate::blocks::four_lanes() {
             // SAFETY: the processor has the instructions enabled for this call.
-            return unsafe { block_forces_avx2(base, job, walls, balls, p, wall_sums) };
+            return unsafe { block_forces_avx2(base, job, walls, balls, p, wall_sums, sort) };
         }
     }
     block_forces_body::<f64>(base, job, walls, balls, p, wall_sums, approach_periodic)
-}
-
-/// [`block_forces`] four contacts at a time.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,bmi1,bmi2,popcnt,lzcnt")]
-unsafe fn block_forces_avx2(
-    base: usize,
-    job: &mut ForcePass,
-    walls: &[Wall],
-    balls: &BallView,
-    p: &StepParams,
-    wall_sums: &mut [WallSum],
-) -> Vec<Crack> {
-    let sort = approach_periodic;
-    block_forces_body::<crate::lanes::Y4>(base, job, walls, balls, p, wall_sums, sort)
-}
-
-/// [`block_forces`] eight contacts at a time, the lanes loaded one at a time (the results are
-/// the same with gathers).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx512cd,bmi1,bmi2,popcnt,lzcnt")]
-unsafe fn block_forces_avx512(
-    base: usize,
-    job: &mut ForcePass,
-    walls: &[Wall],
-    balls: &BallView,
-    p: &StepParams,
-    wall_sums: &mut [WallSum],
-) -> Vec<Crack> {
-    let sort = approach_periodic;
-    block_forces_body::<crate::lanes::Z8<false>>(base, job, walls, balls, p, wall_sums, sort)
 }
 
 /// Candidate ball–ball pairs (i < j) whose nearest images lie within `R_i + R_j + extra`, sorted
@@ -321,24 +295,14 @@ pub fn candidate_pairs(
         })
     };
     let flat = |c: [usize; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
-    let ncell = dims[0] * dims[1] * dims[2];
-    // Counting sort of the balls into cells, their positions and radii copied in that order.
-    let mut start = vec![0u32; ncell + 1];
+    // The balls sorted into cells, their positions (in the cell) and radii in that order.
     let cells: Vec<usize> = xs.iter().map(|p| flat(cell_of(*p))).collect();
-    for &c in &cells {
-        start[c + 1] += 1;
-    }
-    for c in 0..ncell {
-        start[c + 1] += start[c];
-    }
-    let mut fill = start.clone();
-    let mut sorted = vec![0u32; n];
-    for (i, &c) in cells.iter().enumerate() {
-        sorted[fill[c] as usize] = i as u32;
-        fill[c] += 1;
-    }
-    let xo: Vec<DVec3> = sorted.iter().map(|&j| xs[j as usize]).collect();
-    let ro: Vec<f64> = sorted.iter().map(|&j| r[j as usize]).collect();
+    let CellSort {
+        start,
+        sorted,
+        x: xo,
+        r: ro,
+    } = cell_sort(&cells, dims[0] * dims[1] * dims[2], &xs, r);
     // The neighbour of cell `c` at offset `o`, wrapped on the periodic axes, with the shift [m]
     // that carries its balls to their images beside `c`; `None` past the edge of a non-periodic
     // axis. With at least three cells on each periodic axis, each pair of neighbouring cells is

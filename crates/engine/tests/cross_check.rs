@@ -73,18 +73,14 @@ fn tilt_run(cfg: EngineConfig, k_mu: ((f64, f64), f64), reference: &str) -> (f64
     tilt_run_clumped(cfg, k_mu, &[], reference)
 }
 
-/// [`tilt_run`] with the balls of each pair of ids in `pairs` joined into a rigid dumbbell.
-fn tilt_run_clumped(
-    mut cfg: EngineConfig,
-    (k, mu): ((f64, f64), f64),
-    pairs: &[(u64, u64)],
-    reference: &str,
-) -> (f64, f64) {
+/// The balls of the pack `path` (2600 kg/m³) and where each id starts, with `cfg` given the
+/// cross-check's gravity turned by 20° towards −x and its skin of 1.5 mm.
+fn tilted(path: &str, cfg: &mut EngineConfig) -> (Balls, HashMap<u64, DVec3>) {
     let mut balls = Balls::new();
-    for (id, x, r) in read_csv(&repo("../../bench/packs/settled2000.csv")) {
+    for (id, x, r) in read_csv(&repo(path)) {
         balls.push(id, x, r, 2600.0);
     }
-    let start: HashMap<u64, DVec3> = balls
+    let start = balls
         .id
         .iter()
         .copied()
@@ -93,6 +89,17 @@ fn tilt_run_clumped(
     let tilt = 20f64.to_radians();
     cfg.gravity = DVec3::new(-9.81 * tilt.sin(), 0.0, -9.81 * tilt.cos());
     cfg.skin = Some(0.0015);
+    (balls, start)
+}
+
+/// [`tilt_run`] with the balls of each pair of ids in `pairs` joined into a rigid dumbbell.
+fn tilt_run_clumped(
+    mut cfg: EngineConfig,
+    (k, mu): ((f64, f64), f64),
+    pairs: &[(u64, u64)],
+    reference: &str,
+) -> (f64, f64) {
+    let (balls, start) = tilted("../../bench/packs/settled2000.csv", &mut cfg);
     let w = |id, p, n| plane(id, p, n, k.0, k.1, mu);
     let walls = vec![
         w(1, DVec3::ZERO, DVec3::X),
@@ -192,20 +199,8 @@ fn tilted_pack_of_dumbbells_follows_lammps_rigid_bodies() {
 
 #[test]
 fn tilted_periodic_pack_follows_lammps() {
-    let mut balls = Balls::new();
-    for (id, x, r) in read_csv(&repo("../../bench/packs/periodic2000.csv")) {
-        balls.push(id, x, r, 2600.0);
-    }
-    let start: HashMap<u64, DVec3> = balls
-        .id
-        .iter()
-        .copied()
-        .zip(balls.position.clone())
-        .collect();
     let mut cfg = config(2e4, 1e4, 0.6, 1e-5);
-    let tilt = 20f64.to_radians();
-    cfg.gravity = DVec3::new(-9.81 * tilt.sin(), 0.0, -9.81 * tilt.cos());
-    cfg.skin = Some(0.0015);
+    let (balls, start) = tilted("../../bench/packs/periodic2000.csv", &mut cfg);
     cfg.periodic = Some(Periodic {
         x: Some([0.0, L]),
         y: Some([0.0, L]),
