@@ -172,6 +172,13 @@ fn a_clump_leaving_a_removing_domain_goes_whole() {
     assert!(c.velocity.length() < 1e-4, "{}", c.velocity);
     // The balance closes: the dumbbell took its kinetic energy (translation and spin).
     let e = sim.energy();
+    eprintln!(
+        "removed at step {}: {:.4e} J of {:.4e} J; residual {:.1e} of it",
+        removed[0].step,
+        e.removed,
+        scale,
+        e.residual() / scale
+    );
     assert!(e.removed > 0.9 * scale, "{e:?}");
     assert!(e.residual().abs() < 1e-9 * scale, "{e:?}");
     sim.run(2000).unwrap();

@@ -60,6 +60,13 @@ fn a_pair_meets_through_a_face_as_inside_the_cell() {
         touching as f64 * dt
     );
     let b = p.balls();
+    eprintln!(
+        "contact {} steps for {:.1}; rebound {:.3e}, {:.3e} of v",
+        touching,
+        t_contact / dt,
+        b.velocity[0].x / v - 1.0,
+        b.velocity[1].x / v
+    );
     assert!(
         (b.velocity[0].x - v).abs() < 1e-3 * v,
         "{}",
@@ -68,6 +75,13 @@ fn a_pair_meets_through_a_face_as_inside_the_cell() {
     assert!(b.velocity[1].x.abs() < 1e-3 * v, "{}", b.velocity[1].x);
     // The same trajectory as the pair inside, step by step.
     let scale = v.max(1e-12);
+    let worst = tp.iter().zip(&tq).fold(0.0f64, |w, (a, c)| {
+        w.max((a.0 - c.0).abs()).max((a.1 - c.1).abs())
+    });
+    eprintln!(
+        "largest velocity difference to the pair inside: {:.1e} of v",
+        worst / v
+    );
     for (k, (a, c)) in tp.iter().zip(&tq).enumerate() {
         assert!(
             (a.0 - c.0).abs() < 1e-12 * scale && (a.1 - c.1).abs() < 1e-12 * scale,
@@ -79,6 +93,11 @@ fn a_pair_meets_through_a_face_as_inside_the_cell() {
     // that starts and ends within a step (1.3e-5 here), the same as inside the cell.
     let e0 = 0.5 * mass() * v * v;
     let (ep, eq) = (p.energy().residual(), q.energy().residual());
+    eprintln!(
+        "energy residual {:.2e} (inside the cell {:.2e}) of ½mv²",
+        ep / e0,
+        eq / e0
+    );
     assert!(ep.abs() < 1e-4 * e0, "{:?}", p.energy());
     assert!((ep - eq).abs() < 1e-9 * e0, "{ep} against {eq}");
 }
@@ -101,6 +120,7 @@ fn a_ball_leaves_through_a_face_and_comes_back_through_the_other() {
     balls.velocity[0] = v;
     let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
     let skin = 0.2 * RB;
+    let mut worst: f64 = 0.0;
     for _ in 0..20 {
         sim.run(2500).unwrap();
         let p = sim.balls().position[0];
@@ -108,6 +128,9 @@ fn a_ball_leaves_through_a_face_and_comes_back_through_the_other() {
         let want = x0 + v * t;
         let dx = ((p.x - want.x) / lx).round() * lx;
         let dy = ((p.y - want.y) / ly).round() * ly;
+        worst = worst
+            .max((p.x - want.x - dx).abs())
+            .max((p.y - want.y - dy).abs());
         assert!((p.x - want.x - dx).abs() < 1e-12, "x {p} at {t}");
         assert!((p.y - want.y - dy).abs() < 1e-12, "y {p} at {t}");
         // In the cell, give or take the half skin it may move between rebuilds.
@@ -117,6 +140,7 @@ fn a_ball_leaves_through_a_face_and_comes_back_through_the_other() {
             "{p}"
         );
     }
+    eprintln!("largest distance from x0 + vt modulo the cell: {worst:.1e} m");
     // 0.035 m along x: three and a half cells.
     assert!(v.x * sim.time() > 3.0 * lx);
 }
@@ -258,6 +282,7 @@ fn a_cell_moves_as_the_middle_of_its_tiled_copies() {
     assert!(through >= 10, "{through} bonds through the faces");
     let n = cell.len();
     let mut fmax: f64 = 0.0;
+    let mut worst = [0.0f64; 5];
     for step in 0..5 {
         p.step().unwrap();
         t.step().unwrap();
@@ -271,6 +296,9 @@ fn a_cell_moves_as_the_middle_of_its_tiled_copies() {
                 .max_element();
             let df = (bp.force[i] - bt.force[i]).length();
             let dm = (bp.moment[i] - bt.moment[i]).length();
+            for (w, d) in worst.iter_mut().zip([dx, dv, dw, df, dm]) {
+                *w = w.max(d);
+            }
             assert!(
                 dx < 1e-15 && dv < 1e-12 && dw < 1e-9,
                 "step {step} ball {i}: {dx} {dv} {dw}"
@@ -281,6 +309,15 @@ fn a_cell_moves_as_the_middle_of_its_tiled_copies() {
             );
         }
     }
+    eprintln!(
+        "largest differences: x {:.1e} m, v {:.1e} m/s, w {:.1e} rad/s, f {:.1e} and m {:.1e} \
+         of the largest force {fmax:.3} N (and × R)",
+        worst[0],
+        worst[1],
+        worst[2],
+        worst[3] / fmax,
+        worst[4] / (fmax * RB)
+    );
     assert!(fmax > 1.0, "the pack is loaded: {fmax} N");
 }
 
@@ -360,6 +397,7 @@ fn a_clump_goes_through_a_face_whole() {
     };
     let mut sim = Simulation::with_clumps(cfg, balls, vec![], &[spec]).unwrap();
     let c0 = sim.clumps()[0].position;
+    let (mut worst_x, mut worst_sep): (f64, f64) = (0.0, 0.0);
     for _ in 0..10 {
         sim.run(3000).unwrap();
         let c = &sim.clumps()[0];
@@ -373,6 +411,8 @@ fn a_clump_goes_through_a_face_whole() {
         );
         let b = sim.balls();
         let sep = b.position[1].distance(b.position[0]);
+        worst_x = worst_x.max((c.position.x - want - dx).abs());
+        worst_sep = worst_sep.max((sep - 1.5 * RB).abs());
         assert!((sep - 1.5 * RB).abs() < 1e-14, "members {sep} m apart");
         let mid = 0.5 * (b.position[0] + b.position[1]);
         assert!((mid - c.position).length() < 1e-15);
@@ -382,6 +422,7 @@ fn a_clump_goes_through_a_face_whole() {
             c.position
         );
     }
+    eprintln!("centre off x0 + vt by {worst_x:.1e} m, members' distance off by {worst_sep:.1e} m");
     assert!(v.x * sim.time() > 2.0 * l);
 }
 

@@ -66,6 +66,11 @@ fn a_sphere_across_the_faces_measures_what_one_inside_measures() {
     assert_eq!(m.coordination_number, Some(6.0));
     assert_eq!(c.coordination_number, Some(6.0));
     let (sm, sc) = (m.stress.unwrap(), c.stress.unwrap());
+    let ds = (0..6).fold(0.0f64, |w, k| w.max((sm[k] - sc[k]).abs())) / sm[0];
+    eprintln!(
+        "porosity {} and {}; stress {:.4e} Pa, components differ by {ds:.1e} of it",
+        m.porosity, c.porosity, sm[0]
+    );
     // Uniform compression along the axes: F = k_n δ on each contact.
     assert!(
         sm[0] > 0.0 && (sm[0] - sm[2]).abs() < 1e-9 * sm[0],
