@@ -83,7 +83,7 @@ impl Simulation {
             }
             let (ra, rb) = (s.balls.radius[ia], s.balls.radius[ib]);
             let d = s.balls.position[ib] - s.balls.position[ia];
-            let g = image.map_or(d, |im| im.nearest(d)).length() - ra - rb;
+            let g = crate::periodic::nearest_in(image.as_ref(), d).length() - ra - rb;
             if g <= gap {
                 new.push((k, self.own_params(params, ia, ib)?));
             }

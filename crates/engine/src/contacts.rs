@@ -525,13 +525,7 @@ pub const PREFETCH_ARENA: usize = 16 << 20;
 /// follow in lanes ([`pair_geometry`]).
 #[inline(always)]
 pub fn ball_ball_approach(c: &BallContact, balls: &BallView) -> (DVec3, bool, bool) {
-    let (ia, ib) = (c.a as usize, c.b as usize);
-    let rsum = balls.r[ia] + balls.r[ib];
-    let d = balls.x.get(ib) - balls.x.get(ia);
-    let bonded = c.flags & INTACT != 0;
-    // Apart only when |d|² > (R_A + R_B)²: a NaN distance counts as engaged (and fails later).
-    let apart = d.length_squared() > rsum * rsum;
-    (d, bonded, bonded || !apart)
+    approach_with(c, balls, |d| d)
 }
 
 /// [`ball_ball_approach`] in a model with periodic boundaries: d is the nearest image of
@@ -542,10 +536,21 @@ pub fn ball_ball_approach_periodic(
     balls: &BallView,
     image: &crate::periodic::Image,
 ) -> (DVec3, bool, bool) {
+    approach_with(c, balls, |d| image.nearest(d))
+}
+
+/// [`ball_ball_approach`] with the centre-to-centre vector taken through `image`.
+#[inline(always)]
+fn approach_with(
+    c: &BallContact,
+    balls: &BallView,
+    image: impl Fn(DVec3) -> DVec3,
+) -> (DVec3, bool, bool) {
     let (ia, ib) = (c.a as usize, c.b as usize);
     let rsum = balls.r[ia] + balls.r[ib];
-    let d = image.nearest(balls.x.get(ib) - balls.x.get(ia));
+    let d = image(balls.x.get(ib) - balls.x.get(ia));
     let bonded = c.flags & INTACT != 0;
+    // Apart only when |d|² > (R_A + R_B)²: a NaN distance counts as engaged (and fails later).
     let apart = d.length_squared() > rsum * rsum;
     (d, bonded, bonded || !apart)
 }

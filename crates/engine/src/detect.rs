@@ -327,10 +327,7 @@ pub fn merge_ball_contacts(
         let (ra, rb) = (r[a as usize], r[b as usize]);
         let (kn, ks) = model.ball_ball(balls.stiffness(a as usize), balls.stiffness(b as usize));
         let mut c = BallContact::new(a, b);
-        let mut d = x[b as usize] - x[a as usize];
-        if let Some(im) = image {
-            d = im.nearest(d);
-        }
+        let d = crate::periodic::nearest_in(image, x[b as usize] - x[a as usize]);
         c.normal = d.normalize_or(DVec3::X);
         c.gap = d.length() - ra - rb;
         let mu = contact_friction(friction, mu[a as usize], mu[b as usize]);

@@ -164,6 +164,12 @@ pub fn image_of(config: &crate::config::EngineConfig) -> Option<Image> {
     config.periodic.filter(Periodic::any).map(|p| p.image())
 }
 
+/// The centre-to-centre vector `d` [m] of a pair: its nearest image in a model with periodic
+/// axes (`image`), `d` itself without.
+pub fn nearest_in(image: Option<&Image>, d: DVec3) -> DVec3 {
+    image.map_or(d, |im| im.nearest(d))
+}
+
 /// Brings every ball into the cell: a free ball by itself, a clump's members by the shift that
 /// brings the clump's centre in (so the body stays whole). Balls inside keep their bits.
 pub(crate) fn wrap_balls(s: &mut State, im: &Image) {

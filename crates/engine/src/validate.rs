@@ -17,7 +17,7 @@ pub fn check_overlaps(s: &State) -> Result<(), EngineError> {
         let (ia, ib) = (c.a as usize, c.b as usize);
         let (ra, rb) = (s.balls.radius[ia], s.balls.radius[ib]);
         let d = s.balls.position[ib] - s.balls.position[ia];
-        let ov = ra + rb - image.map_or(d, |im| im.nearest(d)).length();
+        let ov = ra + rb - crate::periodic::nearest_in(image.as_ref(), d).length();
         let ratio = ov / ra.min(rb);
         if ratio > limit {
             return Err(EngineError::Overlap {
