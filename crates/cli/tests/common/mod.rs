@@ -3,6 +3,8 @@
 
 #![allow(dead_code)]
 
+pub mod examples;
+
 use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
