@@ -243,3 +243,28 @@ fn periodic_cells_too_short_reversed_or_with_unknown_axes_are_refused_by_key() {
     let err = refused(tmp.path(), &scene("{ w = [0.0, 1.0] }"));
     assert!(err.contains("unknown field `w`"), "{err}");
 }
+
+#[test]
+fn a_wall_within_reach_of_a_periodic_face_is_refused_by_its_id() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = |center_x: f64| {
+        format!(
+            "[simulation]\ntimestep = 1.0e-6\nsteps = 10\nperiodic = {{ x = [-0.01, 0.01] }}\n[contact]\nconvention = \"contact\"\nkn = 1.0e5\nks = 5.0e4\n{BALL}\
+             [[wall]]\nid = 12\nkind = \"rectangle\"\ncenter = [{center_x}, 0.0, -0.0015]\nnormal = [0.0, 0.0, 1.0]\naxis_u = [1.0, 0.0, 0.0]\nhalf_u = 0.002\nhalf_v = 0.002\nkn = 1.0e5\nks = 5.0e4\nfriction = 0.5\n"
+        )
+    };
+    let ok = check(tmp.path(), &scene(0.0));
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    // Its edge 1 mm from the face x = 0.01: the 1 mm ball's image beyond the face would reach it.
+    let err = refused(tmp.path(), &scene(0.007));
+    assert!(
+        err.contains("wall 12: extent")
+            && err.contains("[0.005000, 0.009000] m along x")
+            && err.contains("simulation.periodic.x"),
+        "{err}"
+    );
+}

@@ -7,8 +7,8 @@
 //! balls are brought back into the cell at each neighbour rebuild (so between rebuilds a ball may
 //! stand up to half a skin outside it), a clump by its centre with all its members. The cell is
 //! fixed: it does not deform, so velocities are the same in every image. Walls see the balls where
-//! they stand, not their images: a wall on a periodic axis either spans the whole cell (a floor)
-//! or keeps clear of its faces.
+//! they stand, not their images: a wall on a periodic axis either spans the whole cell and beyond
+//! (a floor) or keeps clear of its faces, and [`Periodic::check_walls`] refuses any other.
 
 use crate::approach::approach_periodic;
 use crate::balls::CLUMP_MEMBER;
@@ -19,7 +19,7 @@ use crate::error::{invalid, EngineError};
 use crate::law::bond::Crack;
 use crate::sim::{Simulation, State};
 use crate::team::Team;
-use crate::walls::Wall;
+use crate::walls::{Wall, WallShape};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -99,6 +99,106 @@ impl Periodic {
                         format!("[{lo}, {hi}] (length {} m)", hi - lo),
                         &format!(
                             "a length of at least 3 × (2 R_max + bond gap + skin) = {least} m"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A unit vector's component below this counts as none: a wall lies along that axis [-].
+const ALONG: f64 = 1e-9;
+
+/// The wall's extent [lo, hi] [m] along axis `k` (0, 1, 2 for x, y, z); `None` for a plane.
+fn extent(shape: &WallShape, k: usize) -> Option<[f64; 2]> {
+    // The half extent along k of a disc of radius r and unit normal n: r √(1 − n_k²).
+    let across = |r: f64, n: DVec3| r * (1.0 - n[k] * n[k]).max(0.0).sqrt();
+    let (c, h) = match *shape {
+        WallShape::Plane { .. } => return None,
+        WallShape::Rectangle {
+            center,
+            normal,
+            axis_u,
+            half_u,
+            half_v,
+        } => {
+            let v = normal.cross(axis_u);
+            (center[k], axis_u[k].abs() * half_u + v[k].abs() * half_v)
+        }
+        WallShape::Disk {
+            center,
+            normal,
+            radius,
+        } => (center[k], across(radius, normal)),
+        WallShape::Cylinder {
+            center,
+            axis,
+            radius,
+            half_length,
+            ..
+        } => (
+            center[k],
+            axis[k].abs() * half_length + across(radius, axis),
+        ),
+        WallShape::Triangle { vertices: v, .. } => {
+            let lo = v[0][k].min(v[1][k]).min(v[2][k]);
+            let hi = v[0][k].max(v[1][k]).max(v[2][k]);
+            return Some([lo, hi]);
+        }
+    };
+    Some([c - h, c + h])
+}
+
+/// True when the wall is the same all along axis `k`, had it no ends: a plane or a rectangle
+/// with `k` in its plane, a tube whose axis is `k`.
+fn lies_along(shape: &WallShape, k: usize) -> bool {
+    match *shape {
+        WallShape::Plane { normal, .. } | WallShape::Rectangle { normal, .. } => {
+            normal[k].abs() <= ALONG
+        }
+        WallShape::Cylinder { axis, .. } => 1.0 - axis[k].abs() <= ALONG,
+        WallShape::Disk { .. } | WallShape::Triangle { .. } => false,
+    }
+}
+
+impl Periodic {
+    /// Checks that each wall either keeps clear of the faces of every periodic axis by `reach`
+    /// (R_max + detection margin + skin [m]) or lies along the axis across the whole cell and
+    /// `reach` beyond both faces (a floor, a lid, a tube along it): walls see the balls where they
+    /// stand, not their images, so a wall near a face would miss the balls beyond it. A plane
+    /// across a periodic axis is refused too. The error names the wall, its extent, the cell
+    /// and `step` (the step of the neighbour rebuild that found it).
+    pub fn check_walls(&self, walls: &[Wall], reach: f64, step: u64) -> Result<(), EngineError> {
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            let Some([min, max]) = self.spans()[k] else {
+                continue;
+            };
+            for w in walls {
+                let along = lies_along(&w.shape, k);
+                let fits = match extent(&w.shape, k) {
+                    None => along,
+                    Some([lo, hi]) => {
+                        (lo - reach >= min && hi + reach <= max)
+                            || (along && lo <= min - reach && hi >= max + reach)
+                    }
+                };
+                if !fits {
+                    let value = match extent(&w.shape, k) {
+                        None => format!("a plane of normal {} at step {step}", w.shape.normal()),
+                        Some([lo, hi]) => {
+                            format!("[{lo:.6}, {hi:.6}] m along {axis} at step {step}")
+                        }
+                    };
+                    return Err(invalid(
+                        &format!("wall {}: extent", w.id),
+                        value,
+                        &format!(
+                            "inside the cell's {axis} span [{min}, {max}] m, {reach:.3e} m (R_max + \
+                             margin + skin) clear of its faces, or a plane, rectangle or tube lying \
+                             along {axis} across the whole span and as far beyond it: walls see the \
+                             balls where they stand, not their images through simulation.periodic.{axis}"
                         ),
                     ));
                 }
@@ -199,7 +299,8 @@ impl Simulation {
     }
 
     /// Checks the periodic lengths against the largest ball, the detection margin and the skin
-    /// ([`Periodic::check_length`]); nothing without a periodic axis.
+    /// ([`Periodic::check_length`]), and the walls against the faces ([`Periodic::check_walls`]);
+    /// nothing without a periodic axis.
     pub(crate) fn check_periodic(&self) -> Result<(), EngineError> {
         self.check_periodic_with(self.state.config.detection_margin)
     }
@@ -210,7 +311,8 @@ impl Simulation {
         match s.config.periodic.filter(Periodic::any) {
             Some(p) => {
                 let rmax = s.balls.radius.iter().cloned().fold(0.0, f64::max);
-                p.check_length(rmax, margin + s.skin)
+                p.check_length(rmax, margin + s.skin)?;
+                p.check_walls(&s.walls, rmax + margin + s.skin, s.step)
             }
             None => Ok(()),
         }

@@ -392,6 +392,7 @@ impl Simulation {
         {
             let (any, wall_move) = self.move_walls()?;
             if self.needs_rebuild(wall_move) {
+                self.check_periodic()?;
                 self.wrap_periodic();
                 self.apply_domain()?;
                 self.rebuild();

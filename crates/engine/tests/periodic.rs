@@ -457,3 +457,78 @@ fn bad_cells_are_refused_by_name() {
         "{e}"
     );
 }
+
+/// A rectangle of normal `normal` and in-plane axis `axis_u` about `center`, half sizes `hu`, `hv`.
+fn rectangle(id: u64, center: DVec3, normal: DVec3, axis_u: DVec3, hu: f64, hv: f64) -> Wall {
+    let shape = WallShape::Rectangle {
+        center,
+        normal,
+        axis_u,
+        half_u: hu,
+        half_v: hv,
+    };
+    Wall::new(id, shape, 1e5, 5e4, 0.5)
+}
+
+/// Walls see the balls where they stand, not their images: a wall near a periodic face, a plane
+/// across a periodic axis, or a floor that does not reach past both faces is refused with its id,
+/// its extent and the cell; a floor across the cell and beyond, a plane along the axis, and a
+/// plate clear of the faces run. A plate towed towards a face is refused at the rebuild that
+/// finds it within reach, before it could miss a ball beyond the face.
+#[test]
+fn walls_near_the_periodic_faces_are_refused_by_name() {
+    let l = 0.02;
+    let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
+    cfg.periodic = periodic_x(0.0, l);
+    let mut balls = Balls::new();
+    balls.push(1, DVec3::new(0.01, 0.0, 0.003), RB, RHO);
+    let sim = |walls: Vec<Wall>| Simulation::new(cfg.clone(), balls.clone(), walls);
+    let refused = |walls: Vec<Wall>| sim(walls).err().expect("refused").to_string();
+    let (z, x) = (DVec3::Z, DVec3::X);
+    // Run: a floor across the cell and 10 mm beyond, a plane along x, a plate in the middle.
+    let floor = rectangle(1, DVec3::new(0.01, 0.0, 0.0), z, x, 0.02, 0.01);
+    let lid = plane(2, DVec3::new(0.0, 0.0, 0.01), -z, 1e5, 5e4, 0.5);
+    let plate = rectangle(3, DVec3::new(0.01, 0.0, 0.006), -z, x, 0.002, 0.002);
+    sim(vec![floor.clone(), lid, plate]).expect("walls along x or clear of the faces run");
+    // Refused: a plate within reach of the face x = 0.
+    let near = rectangle(4, DVec3::new(0.0015, 0.0, 0.006), -z, x, 0.002, 0.002);
+    let e = refused(vec![floor.clone(), near]);
+    assert!(
+        e.contains("wall 4: extent") && e.contains("along x at step 0") && e.contains("[0, 0.02]"),
+        "{e}"
+    );
+    assert!(e.contains("simulation.periodic.x"), "{e}");
+    // A floor of exactly the cell: a ball over the face would see its edge, not the next copy.
+    let exact = rectangle(5, DVec3::new(0.01, 0.0, 0.0), z, x, 0.01, 0.01);
+    let e = refused(vec![exact]);
+    assert!(e.contains("wall 5: extent") && e.contains("along x"), "{e}");
+    // A plane across x, and a floor tilted along x (not the same all along it).
+    let e = refused(vec![plane(6, DVec3::ZERO, x, 1e5, 5e4, 0.5)]);
+    assert!(
+        e.contains("wall 6: extent") && e.contains("a plane of normal"),
+        "{e}"
+    );
+    let tilted = (z + 0.1 * x).normalize();
+    let u = tilted.cross(DVec3::Y).normalize();
+    let ramp = rectangle(7, DVec3::new(0.01, 0.0, 0.0), tilted, u, 0.03, 0.01);
+    let e = refused(vec![ramp]);
+    assert!(e.contains("wall 7: extent"), "{e}");
+    // y and z are not periodic: a plate at the cell's y or z is nothing to refuse.
+    let side = rectangle(8, DVec3::new(0.01, 0.0, 0.0), z, x, 0.002, 0.05);
+    sim(vec![floor.clone(), side]).expect("only x is periodic");
+    // A plate towed along x at 1 m/s from the middle: refused once within reach of x = 0.02.
+    let mut towed = rectangle(9, DVec3::new(0.01, 0.0, 0.006), -z, x, 0.002, 0.002);
+    towed.velocity = DVec3::new(1.0, 0.0, 0.0);
+    let mut s = sim(vec![floor, towed]).unwrap();
+    let e = s.run(20_000).err().expect("refused on the way").to_string();
+    assert!(e.contains("wall 9: extent") && e.contains("at step"), "{e}");
+    let hi = s.walls()[1].shape.origin().x + 0.002;
+    eprintln!(
+        "{e}\nthe plate stopped with its edge at x = {hi} m, {} m from the face",
+        l - hi
+    );
+    assert!(
+        hi < l - RB && hi > 0.015,
+        "stopped in reach of the face, not before: {hi}"
+    );
+}
