@@ -520,7 +520,7 @@ fn walls_near_the_periodic_faces_are_refused_by_name() {
     let mut towed = rectangle(9, DVec3::new(0.01, 0.0, 0.006), -z, x, 0.002, 0.002);
     towed.velocity = DVec3::new(1.0, 0.0, 0.0);
     let mut s = sim(vec![floor, towed]).unwrap();
-    let e = s.run(20_000).err().expect("refused on the way").to_string();
+    let e = s.run(20_000).expect_err("refused on the way").to_string();
     assert!(e.contains("wall 9: extent") && e.contains("at step"), "{e}");
     let hi = s.walls()[1].shape.origin().x + 0.002;
     eprintln!(
