@@ -113,20 +113,17 @@ const ALONG: f64 = 1e-9;
 
 /// The wall's extent [lo, hi] [m] along axis `k` (0, 1, 2 for x, y, z); `None` for a plane.
 fn extent(shape: &WallShape, k: usize) -> Option<[f64; 2]> {
-    // The half extent along k of a disc of radius r and unit normal n: r √(1 − n_k²).
+    // The span along k of corner points; the half extent along k of a circle of radius r and
+    // unit normal n, r √(1 − n_k²).
+    let span = |p: &[DVec3]| {
+        let lo = p.iter().map(|q| q[k]).fold(f64::INFINITY, f64::min);
+        [lo, p.iter().map(|q| q[k]).fold(f64::NEG_INFINITY, f64::max)]
+    };
     let across = |r: f64, n: DVec3| r * (1.0 - n[k] * n[k]).max(0.0).sqrt();
     let (c, h) = match *shape {
         WallShape::Plane { .. } => return None,
-        WallShape::Rectangle {
-            center,
-            normal,
-            axis_u,
-            half_u,
-            half_v,
-        } => {
-            let v = normal.cross(axis_u);
-            (center[k], axis_u[k].abs() * half_u + v[k].abs() * half_v)
-        }
+        WallShape::Rectangle { .. } => return shape.corners().map(|q| span(&q)),
+        WallShape::Triangle { vertices, .. } => return Some(span(&vertices)),
         WallShape::Disk {
             center,
             normal,
@@ -142,11 +139,6 @@ fn extent(shape: &WallShape, k: usize) -> Option<[f64; 2]> {
             center[k],
             axis[k].abs() * half_length + across(radius, axis),
         ),
-        WallShape::Triangle { vertices: v, .. } => {
-            let lo = v[0][k].min(v[1][k]).min(v[2][k]);
-            let hi = v[0][k].max(v[1][k]).max(v[2][k]);
-            return Some([lo, hi]);
-        }
     };
     Some([c - h, c + h])
 }
