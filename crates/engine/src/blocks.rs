@@ -319,7 +319,10 @@ pub fn vector_lanes() -> bool {
 }
 
 /// One block's contacts; `base` is the index of the block's first ball. The laws run eight or
-/// four contacts at a time where the processor allows it ([`lane_width`]), else one at a time.
+/// four contacts at a time where the processor allows it ([`lane_width`]), else one at a time. A
+/// model with periodic boundaries takes the nearest images in its approach test
+/// ([`crate::approach::approach_periodic`], one contact at a time, with the lanes loaded one at a
+/// time); the paths of models without periodic axes stay as they were.
 pub(crate) fn block_forces(
     base: usize,
     job: &mut ForcePass,
@@ -328,33 +331,54 @@ pub(crate) fn block_forces(
     p: &StepParams,
     wall_sums: &mut [WallSum],
 ) -> Vec<Crack> {
-    if p.periodic.is_some() {
-        return crate::periodic::block_forces(base, job, walls, balls, p, wall_sums);
+    match p.periodic {
+        Some(_) => {
+            let sort = crate::approach::approach_periodic;
+            block_forces_with(base, job, walls, balls, p, wall_sums, sort, false)
+        }
+        None => block_forces_with(base, job, walls, balls, p, wall_sums, approach, true),
     }
+}
+
+/// [`block_forces`] with the approach test `sort`; `gathers`: the eight-lane path may use the
+/// gather instruction and its own approach test where gathers are quick ([`gathers_are_quick`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(unused_variables))]
+fn block_forces_with(
+    base: usize,
+    job: &mut ForcePass,
+    walls: &[Wall],
+    balls: &BallView,
+    p: &StepParams,
+    wall_sums: &mut [WallSum],
+    sort: impl Fn(&Span, &BallView, &mut u32, &mut Engaged, &mut Idle),
+    gathers: bool,
+) -> Vec<Crack> {
     #[cfg(target_arch = "x86_64")]
     {
         if eight_lanes() {
             // SAFETY: the processor has the instructions enabled for this call.
             return unsafe {
-                if gathers_are_quick() {
+                if gathers && gathers_are_quick() {
                     block_forces_avx512(base, job, walls, balls, p, wall_sums)
                 } else {
-                    block_forces_avx512_loads(base, job, walls, balls, p, wall_sums, approach)
+                    block_forces_avx512_loads(base, job, walls, balls, p, wall_sums, sort)
                 }
             };
         }
         if four_lanes() {
             // SAFETY: the processor has the instructions enabled for this call.
-            return unsafe { block_forces_avx2(base, job, walls, balls, p, wall_sums, approach) };
+            return unsafe { block_forces_avx2(base, job, walls, balls, p, wall_sums, sort) };
         }
     }
-    block_forces_body::<f64>(base, job, walls, balls, p, wall_sums, approach)
+    block_forces_body::<f64>(base, job, walls, balls, p, wall_sums, sort)
 }
 
 /// The contact laws four contacts at a time, compiled for the extensions [`four_lanes`] checks.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,bmi1,bmi2,popcnt,lzcnt")]
-pub(crate) unsafe fn block_forces_avx2(
+unsafe fn block_forces_avx2(
     base: usize,
     job: &mut ForcePass,
     walls: &[Wall],
@@ -388,7 +412,7 @@ unsafe fn block_forces_avx512(
 /// ran slower, measured on a Zen 5).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx512cd,bmi1,bmi2,popcnt,lzcnt")]
-pub(crate) unsafe fn block_forces_avx512_loads(
+unsafe fn block_forces_avx512_loads(
     base: usize,
     job: &mut ForcePass,
     walls: &[Wall],

@@ -10,13 +10,9 @@
 //! they stand, not their images: a wall on a periodic axis either spans the whole cell and beyond
 //! (a floor) or keeps clear of its faces, and [`Periodic::check_walls`] refuses any other.
 
-use crate::approach::approach_periodic;
 use crate::balls::CLUMP_MEMBER;
-use crate::blocks::{block_forces_body, ForcePass, WallSum};
-use crate::contacts::{BallView, StepParams};
 use crate::detect::{cell_sort, pairs_within, sorted_pairs, CellSort};
 use crate::error::{invalid, EngineError};
-use crate::law::bond::Crack;
 use crate::sim::{Simulation, State};
 use crate::team::Team;
 use crate::walls::{Wall, WallShape};
@@ -169,7 +165,8 @@ impl Periodic {
             };
             for w in walls {
                 let along = lies_along(&w.shape, k);
-                let fits = match extent(&w.shape, k) {
+                let span = extent(&w.shape, k);
+                let fits = match span {
                     None => along,
                     Some([lo, hi]) => {
                         (lo - reach >= min && hi + reach <= max)
@@ -177,7 +174,7 @@ impl Periodic {
                     }
                 };
                 if !fits {
-                    let value = match extent(&w.shape, k) {
+                    let value = match span {
                         None => format!("a plane of normal {} at step {step}", w.shape.normal()),
                         Some([lo, hi]) => {
                             format!("[{lo:.6}, {hi:.6}] m along {axis} at step {step}")
@@ -309,37 +306,6 @@ impl Simulation {
             None => Ok(()),
         }
     }
-}
-
-/// [`crate::blocks::block_forces`] in a model with periodic boundaries: the same laws, eight,
-/// four or one contact at a time as the processor allows (eight with the lanes loaded one at a
-/// time, whose results are the same as with gathers), after the approach test that takes the
-/// nearest images ([`crate::approach::approach_periodic`]). Kept apart from the paths of models
-/// without periodic axes, which stay as they were.
-pub(crate) fn block_forces(
-    base: usize,
-    job: &mut ForcePass,
-    walls: &[Wall],
-    balls: &BallView,
-    p: &StepParams,
-    wall_sums: &mut [WallSum],
-) -> Vec<Crack> {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use crate::blocks::{block_forces_avx2, block_forces_avx512_loads};
-        let sort = approach_periodic;
-        if crate::blocks::eight_lanes() {
-            // SAFETY: the processor has the instructions enabled for this call.
-            return unsafe {
-                block_forces_avx512_loads(base, job, walls, balls, p, wall_sums, sort)
-            };
-        }
-        if crate::blocks::four_lanes() {
-            // SAFETY: the processor has the instructions enabled for this call.
-            return unsafe { block_forces_avx2(base, job, walls, balls, p, wall_sums, sort) };
-        }
-    }
-    block_forces_body::<f64>(base, job, walls, balls, p, wall_sums, approach_periodic)
 }
 
 /// Candidate ball–ball pairs (i < j) whose nearest images lie within `R_i + R_j + extra`, sorted
