@@ -365,7 +365,8 @@ pub struct BallView<'a> {
     pub w: Column<'a>,
     /// Radii [m].
     pub r: &'a [f64],
-    /// Inertial masses [kg] (for the dashpot contact mass).
+    /// The masses the dashpots act on [kg]: the inertial masses, a clump member's its clump's
+    /// (for the dashpot contact mass).
     pub m: &'a [f64],
     /// Ball identifiers (for crack records).
     pub id: &'a [u64],

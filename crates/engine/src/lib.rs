@@ -50,6 +50,7 @@ pub mod pass;
 pub mod periodic;
 pub mod sim;
 mod sim_clumps;
+mod sim_constants;
 mod sim_energy;
 mod sim_rolling;
 mod sim_walls;

@@ -5,7 +5,7 @@ use crate::balls::{CLUMP_MEMBER, FIX_ROTATION, FIX_TRANSLATION};
 use crate::clump::{move_clumps, Clump, ClumpSpec, ClumpStep};
 use crate::error::{invalid, EngineError};
 use crate::motion::MotionReport;
-use crate::sim::Simulation;
+use crate::sim::{Simulation, State};
 use glam::DVec3;
 
 impl Simulation {
@@ -218,6 +218,26 @@ impl Simulation {
             });
         }
         Ok(rep)
+    }
+}
+
+impl State {
+    /// The masses the dashpots are judged on [kg], m_A of physics.md §1.3, from the balls' masses
+    /// `mass` (inertial or gravitational): a free ball's own, a clump member's the sum of `mass`
+    /// over its clump's members (the body's, as PFC takes a pebble's piece); `None` in a model
+    /// without clumps (each ball's own).
+    pub(crate) fn dashpot_masses(&self, mass: &[f64]) -> Option<Vec<f64>> {
+        if self.clumps.is_empty() {
+            return None;
+        }
+        let mut out = mass.to_vec();
+        for c in &self.clumps {
+            let body: f64 = c.members.iter().map(|&i| mass[i as usize]).sum();
+            for &i in &c.members {
+                out[i as usize] = body;
+            }
+        }
+        Some(out)
     }
 }
 

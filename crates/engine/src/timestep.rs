@@ -92,6 +92,15 @@ fn stiffness_sums_for(
     mass: &[f64],
     inertia: &[f64],
 ) -> (Vec<f64>, Vec<f64>, Option<Directions>) {
+    // A clump member's dashpots act on its clump's mass M (and its impacts carry it); its moment
+    // of inertia is judged as raised by M/m, so that its rotation sees the damping ratio it had.
+    let own = s.dashpot_masses(mass);
+    let raised: Option<Vec<f64>> = own.as_ref().map(|m_c| {
+        let pairs = inertia.iter().zip(m_c.iter().zip(mass));
+        pairs.map(|(i, (m_c, m))| i * (m_c / m)).collect()
+    });
+    let mass = own.as_deref().unwrap_or(mass);
+    let inertia = raised.as_deref().unwrap_or(inertia);
     let n = s.balls.len();
     let mut dirs = (!s.clumps.is_empty()).then(|| Directions::new(n));
     let x = &s.balls.position;
@@ -307,6 +316,8 @@ pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
     let is_hertz = model.is_hertz();
     let dashpot = s.config.dashpot;
     let ratio = dashpot.map_or(0.0, |d| d.normal_ratio.max(d.shear_ratio));
+    let own = s.dashpot_masses(&s.balls.inertial_mass);
+    let masses = own.as_deref().unwrap_or(&s.balls.inertial_mass);
     for r in crate::sim_walls::bodies(&s.walls) {
         let (j, w) = (r.start, &s.walls[r.start]);
         let Some(body) = &w.body else { continue };
@@ -320,7 +331,7 @@ pub fn wall_critical(s: &State) -> (f64, Option<usize>) {
         for wc in touching {
             let b = wc.ball as usize;
             let rb = s.balls.radius[b];
-            let mb = s.balls.inertial_mass[b];
+            let mb = masses[b];
             let mc = mb * body.mass / (mb + body.mass);
             let dv = s.balls.velocity[b] - w.velocity;
             let hit = if is_hertz {

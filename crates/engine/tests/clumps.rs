@@ -183,6 +183,90 @@ fn a_flat_landing_is_two_springs_and_local_damping_takes_its_share() {
     }
 }
 
+/// The restitution e(ζ) = exp(−πζ/√(1 − ζ²)) of a linear spring–dashpot of damping ratio ζ
+/// (the full dashpot: Kawaguchi et al.).
+fn restitution(zeta: f64) -> f64 {
+    (-PI * zeta / (1.0 - zeta * zeta).sqrt()).exp()
+}
+
+/// The rebound velocity ratio of a clump landing on a floor at 0.1 m/s (no gravity, no local
+/// damping, dashpots for restitution `e`): members along z (one contact, through the centre of
+/// mass) or along x (two at once).
+fn dashpot_landing(e: f64, upright: bool) -> f64 {
+    let (k, m) = (1e4, 2.0 * ball_mass(RC));
+    let dt = PI * (m / k).sqrt() / 5000.0;
+    let mut cfg = config(k, 5e3, 0.0, dt);
+    cfg.dashpot = Some(Dashpot {
+        normal_ratio: Dashpot::ratio_for_restitution(e),
+        shear_ratio: 0.0,
+        mode: DashpotMode::Full,
+    });
+    let walls = vec![plane(1, DVec3::ZERO, DVec3::Z, k, 5e3, 0.0)];
+    let mut balls = Balls::new();
+    let (arm, c) = if upright {
+        (DVec3::Z * RC, DVec3::new(0.0, 0.0, 2.0 * RC + 1e-6))
+    } else {
+        (DVec3::X * RC, DVec3::new(0.0, 0.0, RC + 1e-6))
+    };
+    balls.push(1, c - arm, RC, RHO_C);
+    balls.push(2, c + arm, RC, RHO_C);
+    let clumps = [ClumpSpec::new(7, vec![0, 1])];
+    let mut sim = Simulation::with_clumps(cfg, balls, walls, &clumps).unwrap();
+    let v = 0.1;
+    sim.set_clump_motion(0, DVec3::new(0.0, 0.0, -v), DVec3::ZERO)
+        .unwrap();
+    sim.run(40_000).unwrap();
+    assert!(sim.wall_contacts().iter().all(|c| !c.is_active()));
+    sim.clumps()[0].velocity.z / v
+}
+
+#[test]
+fn a_clump_members_dashpots_act_on_the_clumps_mass() {
+    for e in [0.5, 0.8] {
+        let beta = Dashpot::ratio_for_restitution(e);
+        // One contact whose normal passes through the centre of mass: the body's restitution is
+        // the dashpot's own (on a member's mass, M/2, it would be e(β/√2)).
+        let up = dashpot_landing(e, true);
+        eprintln!(
+            "upright, e = {e}: rebound {up:.6} (on the member's mass: {:.6})",
+            restitution(beta / 2f64.sqrt())
+        );
+        assert!((up - e).abs() < 5e-4, "{up} vs {e}");
+        // Two contacts at once: M on 2k and 2c, damping ratio √2 β.
+        let flat = dashpot_landing(e, false);
+        let expect = restitution(2f64.sqrt() * beta);
+        eprintln!("flat, e = {e}: rebound {flat:.6} against e(√2β) = {expect:.6}");
+        assert!((flat - expect).abs() < 5e-4, "{flat} vs {expect}");
+    }
+    // A free ball (m) hitting the end of a dumbbell (M = 2m) along its axis: two bodies, m* =
+    // mM/(m + M), and the relative velocity comes back times e.
+    let e = 0.5;
+    let (k, m) = (1e4, ball_mass(RC));
+    let m_star = m * 2.0 * m / (3.0 * m);
+    let dt = PI * (m_star / k).sqrt() / 5000.0;
+    let mut cfg = config(k, 5e3, 0.0, dt);
+    cfg.dashpot = Some(Dashpot {
+        normal_ratio: Dashpot::ratio_for_restitution(e),
+        shear_ratio: 0.0,
+        mode: DashpotMode::Full,
+    });
+    let mut b = Balls::new();
+    b.push(1, DVec3::new(-RC, 0.0, 0.0), RC, RHO_C);
+    b.push(2, DVec3::new(RC, 0.0, 0.0), RC, RHO_C);
+    let id = b.push(3, DVec3::new(-3.0 * RC - 1e-6, 0.0, 0.0), RC, RHO_C);
+    b.velocity[id] = DVec3::new(0.1, 0.0, 0.0);
+    let clumps = [ClumpSpec::new(7, vec![0, 1])];
+    let mut sim = Simulation::with_clumps(cfg, b, vec![], &clumps).unwrap();
+    sim.run(40_000).unwrap();
+    let rel = sim.clumps()[0].velocity.x - sim.balls().velocity[2].x;
+    eprintln!(
+        "ball on a clump, e = {e}: relative rebound {:.6}",
+        rel / 0.1
+    );
+    assert!((rel / 0.1 - e).abs() < 5e-4, "{}", rel / 0.1);
+    assert!(sim.contacts().all(|(c, _, _)| !c.is_active()));
+}
+
 #[test]
 fn a_tumbling_clump_keeps_the_energy_balance() {
     for dt in [2e-6, 1e-6, 5e-7] {
@@ -262,8 +346,9 @@ fn a_clump_at_rest_on_a_wall_carries_its_weight() {
     );
 }
 
-/// 320 dumbbells (pairs of the jittered lattice's balls along x) dropped into a box, bonded
-/// to one another after settling and pressed by gravity.
+/// 320 dumbbells (pairs of the jittered lattice's balls along x) dropped into a box with
+/// dashpots (on the clumps' masses), bonded to one another after settling and pressed by
+/// gravity.
 fn clump_pack(threads: usize) -> Simulation {
     let mut sim = pack_sim_unbonded(threads);
     for k in 0..sim.balls().len() / 2 {
@@ -276,7 +361,12 @@ fn clump_pack(threads: usize) -> Simulation {
 
 fn pack_sim_unbonded(threads: usize) -> Simulation {
     // A lattice like the shared test pack's (five layers, unjittered heights), not settled.
-    let cfg = pack_config(threads);
+    let mut cfg = pack_config(threads);
+    cfg.dashpot = Some(Dashpot {
+        normal_ratio: 0.2,
+        shear_ratio: 0.1,
+        mode: DashpotMode::Full,
+    });
     let mut balls = Balls::new();
     for k in 0..5 {
         for j in 0..8 {
