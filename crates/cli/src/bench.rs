@@ -301,6 +301,7 @@ pub(crate) fn model(
             x: Some([0.0, o.lx]),
             y: Some([0.0, o.ly]),
             z: None,
+            ..Default::default()
         }),
     };
     let plane = |id: u64, point: DVec3, normal: DVec3| {

@@ -24,6 +24,7 @@ fn main() {
             x: Some([0.0, v[0]]),
             y: Some([0.0, v[1]]),
             z: None,
+            ..Default::default()
         }
         .image()
     });

@@ -514,6 +514,9 @@ pub struct StepParams<'a> {
     pub prefetch: bool,
     /// The minimum-image rule of a model with periodic boundaries ([`crate::periodic`]).
     pub periodic: Option<crate::periodic::Image>,
+    /// The strain rates and centre of a deforming periodic cell ([`crate::cell`]): the laws add
+    /// the homogeneous field's relative velocity.
+    pub cell: Option<crate::cell::CellRate>,
 }
 
 /// Above this size of the ball–ball contact arena [bytes] the approach test prefetches the

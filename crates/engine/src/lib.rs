@@ -26,6 +26,7 @@ pub mod approach;
 pub mod balls;
 pub mod blocks;
 pub mod bonding;
+pub mod cell;
 pub mod checkpoint;
 pub mod clump;
 pub mod config;

@@ -395,6 +395,12 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool, const ROLL: bool, const HERTZ:
             }),
         }
     };
+    if let Some(cell) = p.cell {
+        // A deforming cell: the field's share of the relative velocity, ε̇ ⊙ d.
+        let d = |c: &[f64; GROUP + 8], r: f64| L::load(&c[l0..]) * L::splat(r);
+        let r = cell.rate;
+        state.vb = state.vb + V3::new(d(&group.dx, r.x), d(&group.dy, r.y), d(&group.dz, r.z));
+    }
     if HERTZ && p.hertz_displacement {
         // The stored force follows the stiffness: k_s(U)/k_s(U_old) = √(U/U_old).
         // SAFETY: as above.

@@ -33,6 +33,12 @@ pub struct Periodic {
     /// The cell's span on z, [z_min, z_max] [m]; `None`: z is not periodic.
     #[serde(default)]
     pub z: Option<[f64; 2]>,
+    /// The cell's strain rate ε̇ on x, y, z [1/s] (positive: the cell lengthens), 0 on the axes
+    /// that are not periodic; all 0 (the default): a fixed cell. A deforming cell grows about its
+    /// centre, L_i ← L_i(1 + ε̇_i Δt) a step, carrying the balls with it
+    /// ([`crate::cell`]); the spans above are then the cell of the present step.
+    #[serde(default)]
+    pub strain_rate: [f64; 3],
 }
 
 impl Periodic {
@@ -46,8 +52,31 @@ impl Periodic {
         self.spans().iter().any(Option::is_some)
     }
 
-    /// Checks every span: finite, min < max. The error names `simulation.periodic.x` (y, z).
+    /// True when the cell deforms (some strain rate is not 0).
+    pub fn deforms(&self) -> bool {
+        self.strain_rate.iter().any(|&r| r != 0.0)
+    }
+
+    /// Checks every span: finite, min < max, and the strain rates: finite, 0 on an axis that is
+    /// not periodic. The error names `simulation.periodic.x` (y, z) or
+    /// `simulation.periodic.strain_rate`.
     pub fn validate(&self) -> Result<(), EngineError> {
+        for ((axis, span), rate) in ["x", "y", "z"]
+            .iter()
+            .zip(self.spans())
+            .zip(self.strain_rate)
+        {
+            if !rate.is_finite() || (span.is_none() && rate != 0.0) {
+                return Err(invalid(
+                    "simulation.periodic.strain_rate",
+                    format!("{:?}", self.strain_rate),
+                    &format!(
+                        "finite rates [1/s], 0 on an axis that is not periodic ({axis} is {})",
+                        if span.is_some() { "periodic" } else { "not" }
+                    ),
+                ));
+            }
+        }
         for (axis, span) in ["x", "y", "z"].iter().zip(self.spans()) {
             if let Some([lo, hi]) = span {
                 if !(lo.is_finite() && hi.is_finite() && lo < hi) {
@@ -481,22 +510,26 @@ mod tests {
                 x: Some([0.0, 0.03]),
                 y: None,
                 z: None,
+                ..Default::default()
             },
             Periodic {
                 x: Some([-0.01, 0.02]),
                 y: Some([0.0, 0.012]),
                 z: None,
+                ..Default::default()
             },
             Periodic {
                 x: Some([0.0, 0.012]),
                 y: Some([0.0, 0.012]),
                 z: Some([0.0, 0.012]),
+                ..Default::default()
             },
             // Three cells along x and y, the fewest the list allows.
             Periodic {
                 x: Some([0.0, 0.0065]),
                 y: Some([0.0, 0.0065]),
                 z: None,
+                ..Default::default()
             },
         ]
         .iter()
@@ -537,6 +570,7 @@ mod tests {
             x: Some([1.0, 3.0]),
             y: None,
             z: Some([0.0, 1.0]),
+            ..Default::default()
         };
         let im = cell.image();
         let d = im.nearest(DVec3::new(1.9, 5.0, -0.7));
@@ -568,5 +602,20 @@ mod tests {
         assert!(e.contains("periodic.x") && e.contains("min < max"), "{e}");
         let e = cell.check_length(0.2, 0.1).unwrap_err().to_string();
         assert!(e.contains("periodic.z") && e.contains("1.5"), "{e}");
+        // A strain rate on an axis that is not periodic, or not finite.
+        for rate in [[0.0, 1.0, 0.0], [f64::NAN, 0.0, 0.0]] {
+            let bad = Periodic {
+                strain_rate: rate,
+                ..cell
+            };
+            let e = bad.validate().unwrap_err().to_string();
+            assert!(e.contains("periodic.strain_rate"), "{e}");
+        }
+        assert!(Periodic {
+            strain_rate: [1.0, 0.0, -2.0],
+            ..cell
+        }
+        .validate()
+        .is_ok());
     }
 }

@@ -390,6 +390,7 @@ impl Simulation {
 
     fn cycle(&mut self) -> Result<(), EngineError> {
         {
+            crate::cell::deform(&mut self.state)?;
             let (any, wall_move) = self.move_walls()?;
             if self.needs_rebuild(wall_move) {
                 self.check_periodic()?;
@@ -403,6 +404,7 @@ impl Simulation {
                 }
             }
             self.forces_and_motion(any)?;
+            self.book_cell_work();
             self.state.step += 1;
             self.state.time += self.state.dt;
             Ok(())
@@ -525,6 +527,7 @@ impl Simulation {
             .config
             .dashpot
             .and_then(|_| s.dashpot_masses(&s.balls.inertial_mass));
+        let cell = crate::cell::cell_rate(s);
         let b = &mut s.balls;
         let view = BallView {
             x: Column::new(&mut b.position),
@@ -561,6 +564,7 @@ impl Simulation {
             hertz_displacement: s.config.contact.stiffness.keeps_shear_displacement(),
             prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
             periodic: crate::periodic::image_of(&s.config),
+            cell,
         };
         let motion = MotionParams {
             cfg: &s.config,

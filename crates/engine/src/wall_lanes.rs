@@ -190,6 +190,18 @@ pub fn wall_lanes<L: Lanes, const ROLL: bool, const MASSIVE: bool, const HERTZ: 
     if MASSIVE {
         state.m = L::load(&reduced_masses(state.m, group, l0, L::N, walls));
     }
+    if let Some(cell) = p.cell {
+        // A deforming cell: the ball moves with the field, ε̇ ⊙ (x − c), as well.
+        let (r, c) = (cell.rate, cell.centre);
+        let field = |x: L, r: f64, c: f64| (x - L::splat(c)) * L::splat(r);
+        let xa = state.xa;
+        state.va = state.va
+            + V3::new(
+                field(xa.x, r.x, c.x),
+                field(xa.y, r.y, c.y),
+                field(xa.z, r.z, c.z),
+            );
+    }
     if p.moving_tubes {
         // A cylinder whose radius changes: its surface moves along the radius at x_C.
         let [mut vx, mut vy, mut vz] = [[0.0; 8]; 3];

@@ -205,6 +205,7 @@ fn tilted_periodic_pack_follows_lammps() {
         x: Some([0.0, L]),
         y: Some([0.0, L]),
         z: None,
+        ..Default::default()
     });
     let walls = vec![
         plane(5, DVec3::ZERO, DVec3::Z, 2e4, 1e4, 0.6),

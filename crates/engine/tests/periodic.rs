@@ -112,6 +112,7 @@ fn a_ball_leaves_through_a_face_and_comes_back_through_the_other() {
         x: Some([0.0, lx]),
         y: Some([-0.002, ly - 0.002]),
         z: None,
+        ..Default::default()
     });
     let mut balls = Balls::new();
     let x0 = DVec3::new(0.005, 0.001, 0.0);
@@ -243,6 +244,7 @@ fn a_cell_moves_as_the_middle_of_its_tiled_copies() {
                 x: Some([0.0, lx]),
                 y: Some([0.0, ly]),
                 z: None,
+                ..Default::default()
             });
         }
         let mut balls = Balls::new();
@@ -332,6 +334,7 @@ fn periodic_runs_are_deterministic_and_restart_bit_identically() {
             x: Some([0.0, l]),
             y: Some([0.0, l]),
             z: None,
+            ..Default::default()
         });
         let mut balls = Balls::new();
         let s = 2.0 * R;

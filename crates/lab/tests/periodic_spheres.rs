@@ -24,6 +24,7 @@ fn lattice() -> Simulation {
             x: Some([0.0, l]),
             y: Some([0.0, l]),
             z: Some([0.0, l]),
+            ..Default::default()
         }),
         ..EngineConfig::default()
     };

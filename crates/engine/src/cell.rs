@@ -1,0 +1,150 @@
+//! A deforming periodic cell (physics.md §1.6; Yade's periodic cell with a velocity gradient,
+//! LAMMPS's `fix deform ... remap x`): a homogeneous stretch or compression of the whole model at
+//! the strain rates ε̇ of [`crate::periodic::Periodic::strain_rate`].
+//!
+//! The balls' velocities are their fluctuations about the homogeneous field; the field itself is
+//! applied as a map. Each step, at step (1) of the cycle, the cell grows about its centre c,
+//! L_i ← L_i(1 + ε̇_i Δt), and every free ball and every clump's centre with it:
+//! x_i ← c_i + (x_i − c_i)(1 + ε̇_i Δt) (a clump's members by its centre's shift, so the body stays
+//! rigid). The contact laws then see each pair's relative velocity with the field's share,
+//! v_B − v_A + ε̇ ⊙ d (d the centre-to-centre vector of the nearest image), and a ball–wall contact
+//! the ball's ε̇ ⊙ (x − c): the shear springs follow the deformation as the gaps do. Local damping
+//! acts on the fluctuations alone, so it does not resist the deformation. The work the
+//! deformation does on the model, −Σ_c f_B·(ε̇ ⊙ d)Δt over the contacts (f_B the force on B), is
+//! booked as boundary work, and [`Simulation::cell_stress`] gives the cell's average stress.
+//!
+//! The map is first order in ε̇Δt and leaves out the field's inertia (the fluctuations feel no
+//! m ε̇ ⊙ v force): right for the quasi-static rates of soil tests, where ε̇Δt is 10⁻⁸ to 10⁻⁵.
+
+use crate::balls::CLUMP_MEMBER;
+use crate::error::{invalid, EngineError};
+use crate::sim::{Simulation, State};
+use glam::{DMat3, DVec3};
+
+/// The largest |ε̇_i Δt| a step accepts [-] (the map is first order in it).
+pub const MAX_STRAIN_STEP: f64 = 1e-3;
+
+/// What the contact laws of a deforming cell read: the strain rates ε̇ [1/s] and the cell's
+/// centre c [m] (about which it grows).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellRate {
+    /// ε̇ on x, y, z [1/s] (0 on the axes that are not periodic).
+    pub rate: DVec3,
+    /// The cell's centre c [m] (0 on the axes that are not periodic).
+    pub centre: DVec3,
+}
+
+/// The deformation of the model's cell, if it deforms.
+pub(crate) fn cell_rate(s: &State) -> Option<CellRate> {
+    let p = s.config.periodic.filter(|p| p.deforms())?;
+    let mut centre = DVec3::ZERO;
+    for (k, span) in [p.x, p.y, p.z].into_iter().enumerate() {
+        if let Some([lo, hi]) = span {
+            centre[k] = 0.5 * (lo + hi);
+        }
+    }
+    Some(CellRate {
+        rate: DVec3::from_array(p.strain_rate),
+        centre,
+    })
+}
+
+/// Step (1) for a deforming cell: the cell and the balls in it grow by 1 + ε̇_i Δt about the
+/// centre ([`crate::cell`]); nothing for a fixed cell. Refused, naming the key, where |ε̇_i Δt|
+/// exceeds [`MAX_STRAIN_STEP`].
+pub(crate) fn deform(s: &mut State) -> Result<(), EngineError> {
+    let Some(cr) = cell_rate(s) else {
+        return Ok(());
+    };
+    let dt = s.dt;
+    if let Some(k) = (0..3).find(|&k| (cr.rate[k] * dt).abs() > MAX_STRAIN_STEP) {
+        return Err(invalid(
+            "simulation.periodic.strain_rate",
+            format!("{:?} with Δt = {dt:e} s", cr.rate.to_array()),
+            &format!(
+                "|ε̇ Δt| at most {MAX_STRAIN_STEP:e} on each axis ({} has {:e})",
+                ["x", "y", "z"][k],
+                cr.rate[k] * dt
+            ),
+        ));
+    }
+    let f = DVec3::ONE + cr.rate * dt;
+    let map = |x: DVec3| cr.centre + (x - cr.centre) * f;
+    let p = s.config.periodic.as_mut().expect("a deforming cell");
+    for (k, span) in [&mut p.x, &mut p.y, &mut p.z].into_iter().enumerate() {
+        if let Some([lo, hi]) = span.as_mut() {
+            let c = cr.centre[k];
+            (*lo, *hi) = (c + (*lo - c) * f[k], c + (*hi - c) * f[k]);
+        }
+    }
+    let b = &mut s.balls;
+    for (x, &fix) in b.position.iter_mut().zip(&b.fixity) {
+        if fix & CLUMP_MEMBER == 0 {
+            *x = map(*x);
+        }
+    }
+    for c in &mut s.clumps {
+        let shift = map(c.position) - c.position;
+        c.position += shift;
+        for &m in &c.members {
+            b.position[m as usize] += shift;
+        }
+    }
+    Ok(())
+}
+
+impl Simulation {
+    /// The sum Σ_c f_B ⊗ d over the ball–ball contacts [N·m]: f_B the force of contact c on its
+    /// ball B (the linear part while it overlaps and an intact bond's F̄, dashpots left out), d the
+    /// centre-to-centre vector from A to B (of the nearest image in a periodic model), entry (i, j)
+    /// = Σ f_i d_j. Divided by the volume it is the contacts' average stress, compression
+    /// positive (Love–Weber: a compressed contact pushes B along d); [`Simulation::cell_stress`]
+    /// turns it into the cell's.
+    pub fn contact_dyad_sum(&self) -> DMat3 {
+        let s = &self.state;
+        let hertz = s.config.contact.stiffness.is_hertz();
+        let r = &s.balls.radius;
+        let mut sum = DMat3::ZERO;
+        for (c, bond, k) in self.contacts() {
+            let mut f = DVec3::ZERO;
+            if c.is_active() {
+                f += c.normal * c.normal_force(k, hertz) + c.fs;
+            }
+            if bond.is_bonded() {
+                f += c.normal * bond.fn_ + bond.fs;
+            }
+            if f != DVec3::ZERO {
+                let d = c.normal * (r[c.a as usize] + r[c.b as usize] + c.gap);
+                sum += DMat3::from_cols(f * d.x, f * d.y, f * d.z);
+            }
+        }
+        sum
+    }
+
+    /// The average stress σ [Pa] of a model periodic on all three axes, compression positive
+    /// (the rigs' sign, physics.md §4.4): σ = (1/V) Σ_c f_B ⊗ d over the ball–ball contacts
+    /// ([`Simulation::contact_dyad_sum`]), V the cell's volume. `None` unless x, y and z are all
+    /// periodic (a model with walls takes its stresses from them).
+    pub fn cell_stress(&self) -> Option<DMat3> {
+        let p = self.state.config.periodic?;
+        let (Some(x), Some(y), Some(z)) = (p.x, p.y, p.z) else {
+            return None;
+        };
+        let volume = (x[1] - x[0]) * (y[1] - y[0]) * (z[1] - z[0]);
+        Some(self.contact_dyad_sum() * (1.0 / volume))
+    }
+
+    /// Books the work the deformation of a deforming cell did on the model this step,
+    /// −Σ_c f_B·(ε̇ ⊙ d)Δt, as boundary work (nothing for a fixed cell or without energy
+    /// bookkeeping).
+    pub(crate) fn book_cell_work(&mut self) {
+        let s = &self.state;
+        if !s.config.track_energy {
+            return;
+        }
+        let Some(cr) = cell_rate(s) else { return };
+        let m = self.contact_dyad_sum();
+        let work = -(m.x_axis.x * cr.rate.x + m.y_axis.y * cr.rate.y + m.z_axis.z * cr.rate.z);
+        self.state.energy.boundary_work += work * self.state.dt;
+    }
+}
