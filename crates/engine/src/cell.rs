@@ -53,6 +53,7 @@ pub(crate) fn cell_rate(s: &State) -> Option<CellRate> {
 /// centre ([`crate::cell`]); nothing for a fixed cell. Refused, naming the key, where |ε̇_i Δt|
 /// exceeds [`MAX_STRAIN_STEP`].
 pub(crate) fn deform(s: &mut State) -> Result<(), EngineError> {
+    drive_servo(s);
     let Some(cr) = cell_rate(s) else {
         return Ok(());
     };
@@ -93,6 +94,68 @@ pub(crate) fn deform(s: &mut State) -> Result<(), EngineError> {
     Ok(())
 }
 
+/// The cell's servo ([`crate::periodic::CellServo`]): each axis with a target stress gets
+/// ε̇_i = α(σ_ii − σ^t_i)/(K_i Δt), clamped to ± the servo's largest rate, from the contacts as
+/// the last step left them (−max where the axis has no stiffness and the target is higher).
+fn drive_servo(s: &mut State) {
+    let Some(p) = s.config.periodic else { return };
+    let Some(sv) = p.servo else { return };
+    let (Some(x), Some(y), Some(z)) = (p.x, p.y, p.z) else {
+        return;
+    };
+    let volume = (x[1] - x[0]) * (y[1] - y[0]) * (z[1] - z[0]);
+    let (sum, k) = dyads(s);
+    let p = s.config.periodic.as_mut().expect("a periodic cell");
+    for (i, target) in sv.targets().into_iter().enumerate() {
+        let Some(target) = target else { continue };
+        let (sigma, stiff) = (sum.col(i)[i] / volume, k[i] / volume);
+        let rate = if stiff > 0.0 {
+            sv.gain_factor * (sigma - target) / (stiff * s.dt)
+        } else if sigma < target {
+            -sv.max_rate
+        } else {
+            sv.max_rate
+        };
+        p.strain_rate[i] = rate.clamp(-sv.max_rate, sv.max_rate);
+    }
+}
+
+/// Σ_c f_B ⊗ d over the ball–ball contacts [N·m] (see [`Simulation::contact_dyad_sum`]), and
+/// Σ_c k_c (n_i d_i)² on each axis [N·m], k_c the contact's normal stiffness (k_n, or the
+/// secant of a Hertz contact, while it touches) plus an intact bond's k̄_n Ā.
+fn dyads(s: &State) -> (DMat3, DVec3) {
+    let hertz = s.config.contact.stiffness.is_hertz();
+    let bonds = s.bond_params();
+    let r = &s.balls.radius;
+    let (mut sum, mut k) = (DMat3::ZERO, DVec3::ZERO);
+    for ((c, slot), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
+        let (mut f, mut kc) = (DVec3::ZERO, 0.0);
+        if c.is_active() {
+            f += c.normal * c.normal_force(q, hertz) + c.fs;
+        }
+        if c.gap <= 0.0 || c.is_active() {
+            kc += if hertz {
+                crate::law::hertz::stiffness_at(q.kn, -c.gap.min(0.0))
+            } else {
+                q.kn
+            };
+        }
+        if let (true, Some(model)) = (c.is_bonded(), bonds.of(c)) {
+            let b = c.bond(slot, &bonds, r);
+            f += c.normal * b.fn_ + b.fs;
+            kc += model.kn * b.area();
+        }
+        if kc == 0.0 && f == DVec3::ZERO {
+            continue;
+        }
+        let d = c.normal * (r[c.a as usize] + r[c.b as usize] + c.gap);
+        sum += DMat3::from_cols(f * d.x, f * d.y, f * d.z);
+        let nd = c.normal * d;
+        k += nd * nd * kc;
+    }
+    (sum, k)
+}
+
 impl Simulation {
     /// The sum Σ_c f_B ⊗ d over the ball–ball contacts [N·m]: f_B the force of contact c on its
     /// ball B (the linear part while it overlaps and an intact bond's F̄, dashpots left out), d the
@@ -101,24 +164,7 @@ impl Simulation {
     /// positive (Love–Weber: a compressed contact pushes B along d); [`Simulation::cell_stress`]
     /// turns it into the cell's.
     pub fn contact_dyad_sum(&self) -> DMat3 {
-        let s = &self.state;
-        let hertz = s.config.contact.stiffness.is_hertz();
-        let r = &s.balls.radius;
-        let mut sum = DMat3::ZERO;
-        for (c, bond, k) in self.contacts() {
-            let mut f = DVec3::ZERO;
-            if c.is_active() {
-                f += c.normal * c.normal_force(k, hertz) + c.fs;
-            }
-            if bond.is_bonded() {
-                f += c.normal * bond.fn_ + bond.fs;
-            }
-            if f != DVec3::ZERO {
-                let d = c.normal * (r[c.a as usize] + r[c.b as usize] + c.gap);
-                sum += DMat3::from_cols(f * d.x, f * d.y, f * d.z);
-            }
-        }
-        sum
+        dyads(&self.state).0
     }
 
     /// The average stress σ [Pa] of a model periodic on all three axes, compression positive

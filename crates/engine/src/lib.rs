@@ -80,7 +80,7 @@ pub use law::damping::{Dashpot, DashpotMode};
 pub use law::hertz::ShearHistory;
 pub use law::linear::{BallStiffness, LinearModel, StiffnessConvention};
 pub use law::rolling::{RollingModel, RollingSpring};
-pub use periodic::Periodic;
+pub use periodic::{CellServo, Periodic};
 pub use sim::{Simulation, State};
 pub use wall_body::{Freedom, WallBody};
 pub use walls::{Servo, ServoTarget, Wall, WallShape};

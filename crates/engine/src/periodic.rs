@@ -39,6 +39,43 @@ pub struct Periodic {
     /// ([`crate::cell`]); the spans above are then the cell of the present step.
     #[serde(default)]
     pub strain_rate: [f64; 3],
+    /// A stress servo on the cell's axes (x, y and z all periodic): each axis given a target
+    /// stress has its strain rate set every step ([`crate::cell`]); the others keep theirs.
+    #[serde(default)]
+    pub servo: Option<CellServo>,
+}
+
+/// A stress servo for a periodic cell (the walls' servo of physics.md §4.2 on the cell's
+/// lengths): ε̇_i = α(σ_ii − σ^t_i)/(K_i Δt), at most `max_rate` either way, with σ the cell's
+/// stress and K_i = (1/V) Σ_c k_c (n_i d_i)² the contacts' stiffness of σ_ii against ε_i.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CellServo {
+    /// Target stress σ^t_xx [Pa] (compression +); `None`: x keeps its strain rate.
+    #[serde(default)]
+    pub x: Option<f64>,
+    /// Target stress σ^t_yy [Pa] (compression +); `None`: y keeps its strain rate.
+    #[serde(default)]
+    pub y: Option<f64>,
+    /// Target stress σ^t_zz [Pa] (compression +); `None`: z keeps its strain rate.
+    #[serde(default)]
+    pub z: Option<f64>,
+    /// Gain factor α, 0 < α ≤ 1 [-].
+    #[serde(default = "default_cell_gain")]
+    pub gain_factor: f64,
+    /// Largest |ε̇_i| the servo sets [1/s].
+    pub max_rate: f64,
+}
+
+fn default_cell_gain() -> f64 {
+    0.5
+}
+
+impl CellServo {
+    /// The targets by axis.
+    pub fn targets(&self) -> [Option<f64>; 3] {
+        [self.x, self.y, self.z]
+    }
 }
 
 impl Periodic {
@@ -52,9 +89,9 @@ impl Periodic {
         self.spans().iter().any(Option::is_some)
     }
 
-    /// True when the cell deforms (some strain rate is not 0).
+    /// True when the cell deforms (some strain rate is not 0, or a servo drives it).
     pub fn deforms(&self) -> bool {
-        self.strain_rate.iter().any(|&r| r != 0.0)
+        self.strain_rate.iter().any(|&r| r != 0.0) || self.servo.is_some()
     }
 
     /// Checks every span: finite, min < max, and the strain rates: finite, 0 on an axis that is
@@ -75,6 +112,27 @@ impl Periodic {
                         if span.is_some() { "periodic" } else { "not" }
                     ),
                 ));
+            }
+        }
+        if let Some(sv) = &self.servo {
+            let key = |k: &str| format!("simulation.periodic.servo.{k}");
+            if self.spans().iter().any(Option::is_none) {
+                return Err(invalid(
+                    "simulation.periodic.servo",
+                    "a cell not periodic on all of x, y and z",
+                    "a cell periodic on x, y and z (its stress is taken over its volume)",
+                ));
+            }
+            for (axis, t) in ["x", "y", "z"].iter().zip(sv.targets()) {
+                if let Some(t) = t.filter(|t| !t.is_finite()) {
+                    return Err(invalid(&key(axis), t, "a finite stress [Pa]"));
+                }
+            }
+            if !(sv.gain_factor > 0.0 && sv.gain_factor <= 1.0) {
+                return Err(invalid(&key("gain_factor"), sv.gain_factor, "0 < α ≤ 1"));
+            }
+            if !(sv.max_rate > 0.0 && sv.max_rate.is_finite()) {
+                return Err(invalid(&key("max_rate"), sv.max_rate, "> 0 [1/s], finite"));
             }
         }
         for (axis, span) in ["x", "y", "z"].iter().zip(self.spans()) {

@@ -121,6 +121,7 @@ fn cubic(rate: f64, threads: usize) -> Simulation {
         y: Some([0.0, l]),
         z: Some([0.0, l]),
         strain_rate: [-rate; 3],
+        servo: None,
     });
     let mut balls = Balls::new();
     for k in 0..n {
@@ -188,6 +189,7 @@ fn pressed_pack(threads: usize) -> Simulation {
         y: Some([0.0, l]),
         z: Some([0.0, l]),
         strain_rate: [-20.0, -20.0, 5.0],
+        servo: None,
     });
     let mut balls = Balls::new();
     for k in 0..n {
@@ -286,4 +288,35 @@ fn a_ball_on_a_floor_is_carried_over_it_by_the_field() {
         );
         assert!(c.fs.y.abs() + c.fs.z.abs() < 1e-12, "{}", c.fs);
     }
+}
+
+#[test]
+fn the_cell_servo_brings_the_stress_to_its_target_geometrically() {
+    // The touching cubic lattice, its three axes under one servo to σ^t = 50 kPa: the lattice
+    // stays a lattice, so σ follows the map at once and the error shrinks by about 1 − α a step
+    // (1 − α(1 + 2U/a), U/a ≈ 1e-3, as σ = k_n U/a² is not quite linear in the strain).
+    let (target, alpha) = (5e4, 0.5);
+    let mut sim = cubic(0.0, 1);
+    let mut p = sim.state.config.periodic.unwrap();
+    p.servo = Some(CellServo {
+        x: Some(target),
+        y: Some(target),
+        z: Some(target),
+        gain_factor: alpha,
+        max_rate: 500.0,
+    });
+    sim.state.config.periodic = Some(p);
+    let mut errors = Vec::new();
+    for _ in 0..40 {
+        sim.step().unwrap();
+        let s = sim.cell_stress().unwrap();
+        errors.push((s.x_axis.x - target) / target);
+        assert!((s.x_axis.x - s.z_axis.z).abs() < 1e-12 * target, "{s}");
+    }
+    eprintln!("relative errors: {:?}", &errors[..12]);
+    for w in errors[2..20].windows(2) {
+        let ratio = w[1] / w[0];
+        assert!((ratio - (1.0 - alpha)).abs() < 5e-3, "{ratio} ({errors:?})");
+    }
+    assert!(errors.last().unwrap().abs() < 1e-9, "{errors:?}");
 }
