@@ -60,12 +60,88 @@ const CSV_FILES: [(&str, &str); 7] = [
 /// The per-step CSV file of a model with clumps.
 const CLUMPS_FILE: &str = "clumps.csv";
 
+/// The per-step CSV file of a model with periodic axes.
+const CELL_FILE: &str = "cell.csv";
+
+/// Header of `cell.csv`: one row per output step, the periodic cell's span on each axis [m]
+/// (empty on an axis that is not periodic), its strain rates ε̇ [1/s] and, in a cell periodic on
+/// x, y and z, its stress σ [Pa] (compression +; empty otherwise).
+pub const CELL_HEADER: &str =
+    "step,time,x_min,x_max,y_min,y_max,z_min,z_max,rate_x,rate_y,rate_z,sxx,syy,szz,sxy,sxz,syz";
+
+/// The per-step CSV files only some models write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Extra {
+    /// `clumps.csv`, for a model with clumps.
+    Clumps,
+    /// `cell.csv`, for a model with periodic axes.
+    Cell,
+}
+
+impl Extra {
+    /// The extra files of `sim`: clumps.csv with clumps, cell.csv with periodic axes.
+    pub fn of(sim: &Simulation) -> Vec<Extra> {
+        let periodic = sim.state.config.periodic.is_some_and(|p| p.any());
+        [
+            (!sim.clumps().is_empty()).then_some(Extra::Clumps),
+            periodic.then_some(Extra::Cell),
+        ]
+        .into_iter()
+        .flatten()
+        .collect()
+    }
+
+    fn file(self) -> (&'static str, &'static str) {
+        match self {
+            Extra::Clumps => (CLUMPS_FILE, CLUMPS_HEADER),
+            Extra::Cell => (CELL_FILE, CELL_HEADER),
+        }
+    }
+
+    fn rows(self, sim: &Simulation, prefix: &str, buf: &mut String) {
+        match self {
+            Extra::Clumps => crate::clumps::rows(sim, prefix, buf),
+            Extra::Cell => cell_row(sim, prefix, buf),
+        }
+    }
+}
+
+/// The row of `cell.csv` for the present step.
+fn cell_row(sim: &Simulation, prefix: &str, buf: &mut String) {
+    let Some(p) = sim.state.config.periodic else {
+        return;
+    };
+    buf.push_str(prefix);
+    let mut first = true;
+    let mut field = |buf: &mut String, v: Option<f64>| {
+        if !first {
+            buf.push(',');
+        }
+        first = false;
+        if let Some(v) = v {
+            num(buf, v);
+        }
+    };
+    for span in [p.x, p.y, p.z] {
+        field(buf, span.map(|s| s[0]));
+        field(buf, span.map(|s| s[1]));
+    }
+    for r in p.strain_rate {
+        field(buf, Some(r));
+    }
+    let s = sim.cell_stress();
+    for (i, j) in [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)] {
+        field(buf, s.map(|s| s.col(j)[i]));
+    }
+    buf.push('\n');
+}
+
 /// Name of the final packing a run writes into its output directory: the balls at the last step
 /// in the packing CSV format, which `[packing] file` reads back bit for bit.
 pub const FINAL_PACKING: &str = "packing.csv";
 
 /// Final output names of a run, relative to the output directory.
-pub const OUTPUT_FILES: [&str; 11] = [
+pub const OUTPUT_FILES: [&str; 12] = [
     FINAL_PACKING,
     "history.csv",
     "bonds.csv",
@@ -75,6 +151,7 @@ pub const OUTPUT_FILES: [&str; 11] = [
     "removed.csv",
     "measurements.csv",
     CLUMPS_FILE,
+    CELL_FILE,
     "run.json",
     "series.pvd",
 ];
@@ -247,8 +324,8 @@ pub struct Writers {
     walls: PartFile,
     removed: PartFile,
     measurements: PartFile,
-    /// `clumps.csv`, for a model with clumps.
-    clumps: Option<PartFile>,
+    /// The extra files (`clumps.csv`, `cell.csv`) the model writes.
+    extras: Vec<(Extra, PartFile)>,
     /// The measurement spheres `measurements.csv` records.
     spheres: Spheres,
     vtk: Option<VtkSeries>,
@@ -281,23 +358,24 @@ impl Default for Rows {
 }
 
 impl Writers {
-    /// Opens every `.part` file in `dir` (which must exist), `clumps.csv.part` too with
-    /// `clumps`; `vtk` adds the VTK series.
-    pub fn create(dir: &Path, vtk: Option<VtkSeries>, clumps: bool) -> Result<Self> {
+    /// Opens every `.part` file in `dir` (which must exist), those of `extras` too; `vtk` adds
+    /// the VTK series.
+    pub fn create(dir: &Path, vtk: Option<VtkSeries>, extras: &[Extra]) -> Result<Self> {
         let mut files = Vec::new();
         for (name, header) in CSV_FILES {
             files.push(PartFile::create(dir, name, header)?);
         }
-        let clumps = match clumps {
-            true => Some(PartFile::create(dir, CLUMPS_FILE, CLUMPS_HEADER)?),
-            false => None,
-        };
-        Ok(Self::of(dir, files, clumps, vtk))
+        let mut extra = Vec::new();
+        for &e in extras {
+            let (name, header) = e.file();
+            extra.push((e, PartFile::create(dir, name, header)?));
+        }
+        Ok(Self::of(dir, files, extra, vtk))
     }
 
     /// Continues the `.part` files an interrupted run left in `dir`, each cut after the rows of
-    /// engine step `step` ([`PartFile::resume`]); `None` unless all seven are there (and, with
-    /// `clumps`, `clumps.csv.part`). Without a VTK series ([`Writers::set_vtk`] adds one).
+    /// engine step `step` ([`PartFile::resume`]); `None` unless all seven are there (and those
+    /// of `extras`). Without a VTK series ([`Writers::set_vtk`] adds one).
     ///
     /// `info`: what `checkpoint.json` recorded of the files when the checkpoint was saved (its
     /// `parts`, [`Writers::part_sizes`], and `parts_crc32`, [`Writers::part_crcs`]), when known.
@@ -308,7 +386,7 @@ impl Writers {
         dir: &Path,
         step: u64,
         info: Option<&serde_json::Value>,
-        clumps: bool,
+        extras: &[Extra],
     ) -> Result<Option<Self>> {
         let saved = |key: &str, name: &str| {
             info.and_then(|i| i.get(key))
@@ -316,8 +394,8 @@ impl Writers {
                 .and_then(|v| v.as_u64())
         };
         let mut files = Vec::new();
-        let clumps_file = clumps.then_some((CLUMPS_FILE, CLUMPS_HEADER));
-        for (name, header) in CSV_FILES.into_iter().chain(clumps_file) {
+        let extra_files = extras.iter().map(|e| e.file());
+        for (name, header) in CSV_FILES.into_iter().chain(extra_files) {
             let Some(f) = PartFile::resume(dir, name, header, step)? else {
                 return Ok(None);
             };
@@ -340,8 +418,12 @@ impl Writers {
             }
             files.push(f)
         }
-        let clumps = if clumps { files.pop() } else { None };
-        Ok(Some(Self::of(dir, files, clumps, None)))
+        let extra = extras
+            .iter()
+            .copied()
+            .zip(files.split_off(CSV_FILES.len()))
+            .collect();
+        Ok(Some(Self::of(dir, files, extra, None)))
     }
 
     /// The CRC-32 of each `.part` file's bytes written so far, by final name (saved beside a
@@ -366,8 +448,8 @@ impl Writers {
             &self.measurements,
         ];
         let names = CSV_FILES.map(|(name, _)| name);
-        let clumps = self.clumps.as_ref().map(|f| (CLUMPS_FILE, f));
-        names.into_iter().zip(files).chain(clumps).collect()
+        let extras = self.extras.iter().map(|(e, f)| (e.file().0, f));
+        names.into_iter().zip(files).chain(extras).collect()
     }
 
     /// The sizes [bytes] of the `.part` files as flushed now, by final name (saved beside a
@@ -382,11 +464,11 @@ impl Writers {
         serde_json::Value::Object(m)
     }
 
-    /// The writers of the files of [`CSV_FILES`], in that order, and of `clumps.csv`.
+    /// The writers of the files of [`CSV_FILES`], in that order, and of the extras.
     fn of(
         dir: &Path,
         files: Vec<PartFile>,
-        clumps: Option<PartFile>,
+        extras: Vec<(Extra, PartFile)>,
         vtk: Option<VtkSeries>,
     ) -> Self {
         let [history, bonds, cracks, energy, walls, removed, measurements] =
@@ -400,7 +482,7 @@ impl Writers {
             walls,
             removed,
             measurements,
-            clumps,
+            extras,
             spheres: Vec::new(),
             vtk,
             buf: String::with_capacity(1 << 16),
@@ -594,9 +676,9 @@ impl Writers {
         crate::measurements::rows(sim, &self.spheres, &prefix, buf)?;
         self.measurements.write(buf)?;
 
-        if let Some(f) = &mut self.clumps {
+        for (e, f) in &mut self.extras {
             buf.clear();
-            crate::clumps::rows(sim, &prefix, buf);
+            e.rows(sim, &prefix, buf);
             f.write(buf)?;
         }
 
@@ -678,7 +760,7 @@ impl Writers {
         ] {
             f.flush()?;
         }
-        if let Some(f) = &mut self.clumps {
+        for (_, f) in &mut self.extras {
             f.flush()?;
         }
         Ok(())
@@ -701,7 +783,10 @@ impl Writers {
             self.removed,
             self.measurements,
         ];
-        for f in files.into_iter().chain(self.clumps) {
+        for f in files
+            .into_iter()
+            .chain(self.extras.into_iter().map(|(_, f)| f))
+        {
             let (part, path) = f.stage()?;
             staged.files.push(rel(&self.dir, &path));
             staged.renames.push((part, path));

@@ -419,6 +419,13 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             }
             cfg.threads = sim.state.config.threads;
             cfg.detection_margin = sim.state.config.detection_margin;
+            if let (Some(scene_cell), Some(now)) = (&mut cfg.periodic, sim.state.config.periodic) {
+                if scene_cell.deforms() {
+                    // A deforming cell's spans and rates are its state at the checkpoint.
+                    (scene_cell.x, scene_cell.y, scene_cell.z) = (now.x, now.y, now.z);
+                    scene_cell.strain_rate = now.strain_rate;
+                }
+            }
             if cfg != sim.state.config {
                 eprintln!(
                     "warning: the scene's [simulation]/[contact]/[bond] settings differ from those in {}; \
@@ -517,10 +524,10 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         let parent = parent.unwrap_or(Path::new("."));
         matches!((parent.canonicalize(), dir.canonicalize()), (Ok(a), Ok(b)) if a == b)
     };
-    // clumps.csv, for a model with clumps.
-    let clumps = !sim.clumps().is_empty();
+    // clumps.csv, for a model with clumps; cell.csv, for one with periodic axes.
+    let extras = crate::output::Extra::of(&sim);
     let continued = match &opts.resume {
-        Some(ck) if same_dir(ck) => Writers::resume(&dir, start_step, info.as_ref(), clumps)?,
+        Some(ck) if same_dir(ck) => Writers::resume(&dir, start_step, info.as_ref(), &extras)?,
         _ => None,
     };
     let continuing = continued.is_some();
@@ -543,7 +550,7 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             w
         }
         None => {
-            let mut w = Writers::create(&dir, vtk, clumps)?;
+            let mut w = Writers::create(&dir, vtk, &extras)?;
             w.set_rows(rows, &sim);
             w.set_spheres(crate::measurements::spheres(&scene.measures));
             w.output(&sim)?;

@@ -349,3 +349,28 @@ fn periodic_ring_swings_at_the_periodic_chain_s_frequency() {
     assert_eq!(xs.len(), 27);
     assert!((xs[24] + 0.001).abs() < 1e-12, "{:?}", &xs[24..]);
 }
+
+#[test]
+fn periodic_press_brings_the_cell_to_its_target_stress() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("periodic_press", tmp.path());
+    let cell = rows(&out.join("cell.csv"));
+    assert_eq!(cell.len(), 31, "a row every 1,000 steps, step 0 too");
+    let (first, last) = (&cell[0], &cell[cell.len() - 1]);
+    for axis in ["x", "y", "z"] {
+        let span = |r: &HashMap<String, String>| {
+            num(r, &format!("{axis}_max")) - num(r, &format!("{axis}_min"))
+        };
+        // The loose lattice has shrunk by about a tenth to make its contacts.
+        assert!(span(last) < 0.95 * 0.0132, "{axis}: {}", span(last));
+        assert!((span(first) - 0.0132).abs() < 1e-6 && span(first) > span(last));
+        let s = num(last, &format!("s{axis}{axis}"));
+        assert!((s / 5e4 - 1.0).abs() < 1e-4, "σ_{axis}{axis} = {s}");
+    }
+    // The cell's work is the boundary work; the balance closes to its first-order rule.
+    let energy = rows(&out.join("energy.csv"));
+    let e = energy.last().unwrap();
+    let work = num(e, "boundary_work");
+    assert!(work > 0.0);
+    assert!(num(e, "residual").abs() < 5e-3 * work, "{e:?}");
+}

@@ -5,8 +5,10 @@
 //! each ball–ball contact takes the nearest image of its end2, d = x_B − x_A − kL with k the whole
 //! number of cell lengths that brings |d_i| to at most L_i/2 (the minimum-image convention). The
 //! balls are brought back into the cell at each neighbour rebuild (so between rebuilds a ball may
-//! stand up to half a skin outside it), a clump by its centre with all its members. The cell is
-//! fixed: it does not deform, so velocities are the same in every image. Walls see the balls where
+//! stand up to half a skin outside it), a clump by its centre with all its members. A fixed cell
+//! (the default) does not deform, so velocities are the same in every image; a deforming one
+//! ([`Periodic::strain_rate`], [`Periodic::servo`]) carries the balls with it, and the laws add
+//! the homogeneous field's relative velocity ([`crate::cell`]). Walls see the balls where
 //! they stand, not their images: a wall on a periodic axis either spans the whole cell and beyond
 //! (a floor) or keeps clear of its faces, and [`Periodic::check_walls`] refuses any other.
 
