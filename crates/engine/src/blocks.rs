@@ -530,7 +530,12 @@ pub(crate) fn block_forces_body<L: Lanes>(
             &mut *rolling,
         );
         let g = (args, balls, p, &mut sums, &mut cracks);
-        match (group.bonded != 0, p.rolling.is_some(), p.hertz) {
+        // The rolling copies also carry a deforming cell's field (rare: the others stay lean).
+        match (
+            group.bonded != 0,
+            p.rolling.is_some() || p.cell.is_some(),
+            p.hertz,
+        ) {
             (true, false, false) => group_laws::<L, true, false, false>(g),
             (false, false, false) => group_laws::<L, false, false, false>(g),
             (true, true, false) => group_laws::<L, true, true, false>(g),
@@ -566,7 +571,8 @@ pub(crate) fn block_forces_body<L: Lanes>(
         wgroup.pad(L::N);
         for l0 in (0..wgroup.len).step_by(L::N) {
             let (g, c) = (&mut wgroup, &mut *wall_contacts);
-            match (p.wall_rolling, massive, p.hertz) {
+            // The copies for walls with mass also carry a deforming cell's field.
+            match (p.wall_rolling, massive || p.cell.is_some(), p.hertz) {
                 (false, false, false) => {
                     wall_lanes::<L, false, false, false>(g, l0, c, walls, balls, p)
                 }

@@ -4,7 +4,8 @@
 //!
 //! The balls' velocities are their fluctuations about the homogeneous field; the field itself is
 //! applied as a map. Each step, at step (1) of the cycle, the cell grows about its centre c,
-//! L_i ← L_i(1 + ε̇_i Δt), and every free ball and every clump's centre with it:
+//! L_i ← L_i(1 + ε̇_i Δt), and every ball (held ones too: their velocities are
+//! fluctuations held at their values) and every clump's centre with it:
 //! x_i ← c_i + (x_i − c_i)(1 + ε̇_i Δt) (a clump's members by its centre's shift, so the body stays
 //! rigid). The contact laws then see each pair's relative velocity with the field's share,
 //! v_B − v_A + ε̇ ⊙ d (d the centre-to-centre vector of the nearest image), and a ball–wall contact

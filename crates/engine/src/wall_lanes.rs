@@ -101,7 +101,8 @@ const OFF_ROLLING_FRICTION: usize = f64_offset!(Wall, rolling_friction);
 /// new state stored contact by contact, the force and moment in the group's columns (the caller adds
 /// them to the block's sums). The group must be padded to a multiple of `L::N` ([`WallGroup::pad`]);
 /// with `ROLL` (some wall has rolling friction) the rolling springs too, and with `MASSIVE` (some
-/// wall has mass, and the model dashpots) the dashpots' reduced contact masses, and with `HERTZ`
+/// wall has mass, and the model dashpots; or a deforming periodic cell) the dashpots' reduced
+/// contact masses and the cell's field, and with `HERTZ`
 /// the Hertz–Mindlin stiffnesses at the overlap: each a copy of the loop compiled for the models
 /// that need it.
 #[inline(always)]
@@ -190,17 +191,11 @@ pub fn wall_lanes<L: Lanes, const ROLL: bool, const MASSIVE: bool, const HERTZ: 
     if MASSIVE {
         state.m = L::load(&reduced_masses(state.m, group, l0, L::N, walls));
     }
-    if let Some(cell) = p.cell {
-        // A deforming cell: the ball moves with the field, ε̇ ⊙ (x − c), as well.
-        let (r, c) = (cell.rate, cell.centre);
-        let field = |x: L, r: f64, c: f64| (x - L::splat(c)) * L::splat(r);
-        let xa = state.xa;
-        state.va = state.va
-            + V3::new(
-                field(xa.x, r.x, c.x),
-                field(xa.y, r.y, c.y),
-                field(xa.z, r.z, c.z),
-            );
+    if let (true, Some(cell)) = (MASSIVE, p.cell) {
+        // A deforming cell (in the copies for walls with mass, so that the others compile as they
+        // did): the ball moves with the field, ε̇ ⊙ (x − c), as well.
+        let [x, y, z] = field_at(&state.xa.write(), cell);
+        state.va = state.va + V3::new(L::load(&x), L::load(&y), L::load(&z));
     }
     if p.moving_tubes {
         // A cylinder whose radius changes: its surface moves along the radius at x_C.
@@ -302,6 +297,21 @@ fn reduced_masses<L: Lanes>(
         if let Some(body) = &walls[group.wall[j] as usize].body {
             out[l] = out[l] * body.mass / (out[l] + body.mass);
         }
+    }
+    out
+}
+
+/// The homogeneous field ε̇ ⊙ (x − c) [m/s] at the ball centres `x` of eight lanes, by
+/// component.
+#[cold]
+#[inline(never)]
+fn field_at(x: &crate::lanes::Columns, cell: crate::cell::CellRate) -> [[f64; 8]; 3] {
+    let (r, c) = (cell.rate, cell.centre);
+    let mut out = [[0.0; 8]; 3];
+    for l in 0..8 {
+        out[0][l] = (x.x[l] - c.x) * r.x;
+        out[1][l] = (x.y[l] - c.y) * r.y;
+        out[2][l] = (x.z[l] - c.z) * r.z;
     }
     out
 }
