@@ -399,8 +399,9 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool, const ROLL: bool, const HERTZ:
     if let (true, Some(cell)) = (ROLL, p.cell) {
         // A deforming cell (in the rolling copies, so that the others compile as they did): the
         // field's share of the relative velocity, ε̇ ⊙ d.
-        let [x, y, z] = field_velocity(group, l0, cell.rate);
-        state.vb = state.vb + V3::new(L::load(&x), L::load(&y), L::load(&z));
+        let d = |c: &[f64; GROUP + 8], r: f64| L::load(&c[l0..]) * L::splat(r);
+        let r = cell.rate;
+        state.vb = state.vb + V3::new(d(&group.dx, r.x), d(&group.dy, r.y), d(&group.dz, r.z));
     }
     if HERTZ && p.hertz_displacement {
         // The stored force follows the stiffness: k_s(U)/k_s(U_old) = √(U/U_old).
@@ -662,18 +663,4 @@ fn check_bond(
     *bond = BondSlot::EMPTY;
     c.break_bond(mode);
     true
-}
-
-/// The homogeneous field's relative velocity ε̇ ⊙ d [m/s] of the engaged pairs `l0..l0 + 8` of
-/// `group` (eight lanes; those past the group's end hold its stale entries), by component.
-#[cold]
-#[inline(never)]
-pub(crate) fn field_velocity(group: &Engaged, l0: usize, rate: DVec3) -> [[f64; 8]; 3] {
-    let mut out = [[0.0; 8]; 3];
-    for l in 0..8 {
-        out[0][l] = group.dx[l0 + l] * rate.x;
-        out[1][l] = group.dy[l0 + l] * rate.y;
-        out[2][l] = group.dz[l0 + l] * rate.z;
-    }
-    out
 }

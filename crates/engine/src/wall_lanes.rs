@@ -194,8 +194,15 @@ pub fn wall_lanes<L: Lanes, const ROLL: bool, const MASSIVE: bool, const HERTZ: 
     if let (true, Some(cell)) = (MASSIVE, p.cell) {
         // A deforming cell (in the copies for walls with mass, so that the others compile as they
         // did): the ball moves with the field, ε̇ ⊙ (x − c), as well.
-        let [x, y, z] = field_at(&state.xa.write(), cell);
-        state.va = state.va + V3::new(L::load(&x), L::load(&y), L::load(&z));
+        let (r, c) = (cell.rate, cell.centre);
+        let field = |x: L, r: f64, c: f64| (x - L::splat(c)) * L::splat(r);
+        let xa = state.xa;
+        let v = V3::new(
+            field(xa.x, r.x, c.x),
+            field(xa.y, r.y, c.y),
+            field(xa.z, r.z, c.z),
+        );
+        state.va = state.va + v;
     }
     if p.moving_tubes {
         // A cylinder whose radius changes: its surface moves along the radius at x_C.
@@ -297,21 +304,6 @@ fn reduced_masses<L: Lanes>(
         if let Some(body) = &walls[group.wall[j] as usize].body {
             out[l] = out[l] * body.mass / (out[l] + body.mass);
         }
-    }
-    out
-}
-
-/// The homogeneous field ε̇ ⊙ (x − c) [m/s] at the ball centres `x` of eight lanes, by
-/// component.
-#[cold]
-#[inline(never)]
-fn field_at(x: &crate::lanes::Columns, cell: crate::cell::CellRate) -> [[f64; 8]; 3] {
-    let (r, c) = (cell.rate, cell.centre);
-    let mut out = [[0.0; 8]; 3];
-    for l in 0..8 {
-        out[0][l] = (x.x[l] - c.x) * r.x;
-        out[1][l] = (x.y[l] - c.y) * r.y;
-        out[2][l] = (x.z[l] - c.z) * r.z;
     }
     out
 }
