@@ -189,18 +189,24 @@ fn restitution(zeta: f64) -> f64 {
     (-PI * zeta / (1.0 - zeta * zeta).sqrt()).exp()
 }
 
-/// The rebound velocity ratio of a clump landing on a floor at 0.1 m/s (no gravity, no local
-/// damping, dashpots for restitution `e`): members along z (one contact, through the centre of
-/// mass) or along x (two at once).
-fn dashpot_landing(e: f64, upright: bool) -> f64 {
-    let (k, m) = (1e4, 2.0 * ball_mass(RC));
-    let dt = PI * (m / k).sqrt() / 5000.0;
-    let mut cfg = config(k, 5e3, 0.0, dt);
+/// Frictionless contacts of k_n = `k`, k_s = k/2 with full normal dashpots for restitution `e`,
+/// Δt a 5,000th of the contact time π√(m/k) of the contact mass `m`.
+fn dashpot_config(k: f64, m: f64, e: f64) -> EngineConfig {
+    let mut cfg = config(k, 0.5 * k, 0.0, PI * (m / k).sqrt() / 5000.0);
     cfg.dashpot = Some(Dashpot {
         normal_ratio: Dashpot::ratio_for_restitution(e),
         shear_ratio: 0.0,
         mode: DashpotMode::Full,
     });
+    cfg
+}
+
+/// The rebound velocity ratio of a clump landing on a floor at 0.1 m/s (no gravity, no local
+/// damping, dashpots for restitution `e`): members along z (one contact, through the centre of
+/// mass) or along x (two at once).
+fn dashpot_landing(e: f64, upright: bool) -> f64 {
+    let (k, m) = (1e4, 2.0 * ball_mass(RC));
+    let cfg = dashpot_config(k, m, e);
     let walls = vec![plane(1, DVec3::ZERO, DVec3::Z, k, 5e3, 0.0)];
     let mut balls = Balls::new();
     let (arm, c) = if upright {
@@ -242,14 +248,7 @@ fn a_clump_members_dashpots_act_on_the_clumps_mass() {
     // mM/(m + M), and the relative velocity comes back times e.
     let e = 0.5;
     let (k, m) = (1e4, ball_mass(RC));
-    let m_star = m * 2.0 * m / (3.0 * m);
-    let dt = PI * (m_star / k).sqrt() / 5000.0;
-    let mut cfg = config(k, 5e3, 0.0, dt);
-    cfg.dashpot = Some(Dashpot {
-        normal_ratio: Dashpot::ratio_for_restitution(e),
-        shear_ratio: 0.0,
-        mode: DashpotMode::Full,
-    });
+    let cfg = dashpot_config(k, m * 2.0 * m / (3.0 * m), e);
     let mut b = Balls::new();
     b.push(1, DVec3::new(-RC, 0.0, 0.0), RC, RHO_C);
     b.push(2, DVec3::new(RC, 0.0, 0.0), RC, RHO_C);
