@@ -535,10 +535,38 @@ impl Scene {
 
     /// Parses and validates scene text.
     pub fn parse(text: &str) -> Result<Scene> {
+        check_periodic_arrays(text)?;
         let mut scene: Scene = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
         scene.validate()?;
         Ok(scene)
     }
+}
+
+/// The array lengths of `[simulation.periodic]`: the engine's type reads fixed-size arrays, which
+/// would cut a longer one short, so a span must be two numbers and `strain_rate` three.
+fn check_periodic_arrays(text: &str) -> Result<()> {
+    let Ok(v) = toml::from_str::<toml::Value>(text) else {
+        return Ok(());
+    };
+    let Some(p) = v.get("simulation").and_then(|s| s.get("periodic")) else {
+        return Ok(());
+    };
+    for (key, n, what) in [
+        ("x", 2, "[min, max]"),
+        ("y", 2, "[min, max]"),
+        ("z", 2, "[min, max]"),
+        ("strain_rate", 3, "[ε̇x, ε̇y, ε̇z]"),
+    ] {
+        if let Some(a) = p.get(key).and_then(|a| a.as_array()) {
+            if a.len() != n {
+                anyhow::bail!(
+                    "invalid value for `simulation.periodic.{key}`: {} numbers (allowed: exactly {n}, {what})",
+                    a.len()
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 /// A vector [x, y, z]: exactly three numbers (a longer array is an error, not cut short).
@@ -575,6 +603,24 @@ mod tests {
         let e = Scene::parse(&MIN.replace("steps = 10", "steps = 10\ntimestep = \"fast\""))
             .unwrap_err();
         assert!(format!("{e:#}").contains("auto"), "{e:#}");
+    }
+
+    #[test]
+    fn periodic_arrays_of_the_wrong_length_are_refused_by_key() {
+        let with = |p: &str| MIN.replace("steps = 10", &format!("steps = 10\nperiodic = {p}"));
+        for (p, key) in [
+            ("{ x = [0.0, 0.02, 0.04] }", "simulation.periodic.x"),
+            ("{ z = [0.0] }", "simulation.periodic.z"),
+            (
+                "{ x = [0.0, 0.02], strain_rate = [1.0, 0.0, 0.0, 4.0] }",
+                "simulation.periodic.strain_rate",
+            ),
+        ] {
+            let e = Scene::parse(&with(p)).unwrap_err().to_string();
+            assert!(e.contains(key) && e.contains("exactly"), "{p}: {e}");
+        }
+        let s = Scene::parse(&with("{ x = [0.0, 0.02], strain_rate = [1.0, 0.0, 0.0] }")).unwrap();
+        assert_eq!(s.simulation.periodic.unwrap().strain_rate, [1.0, 0.0, 0.0]);
     }
 
     #[test]
