@@ -115,6 +115,9 @@ pub struct Simulation {
     /// Whether the step may read one shared set of constants (see
     /// [`Simulation::set_shared_coefficients`]).
     pub(crate) shared_allowed: bool,
+    /// The masses the dashpots act on [kg] where some are not the balls' own (clump members:
+    /// their clump's; derived with the dashpot coefficients, [`Simulation::update_dashpots`]).
+    pub(crate) dashpot_masses: Option<Vec<f64>>,
     /// Whether the step sums every wall's moment (see [`Simulation::set_wall_moments`]).
     wall_moments: bool,
     /// Some wall had rolling friction on the last step (derived; true on a new model, so that
@@ -233,6 +236,7 @@ impl Simulation {
             block_costs: Vec::new(),
             shared: None,
             shared_allowed: true,
+            dashpot_masses: None,
             wall_moments: false,
             wall_rolling_seen: true,
             walls_seen: Default::default(),
@@ -522,11 +526,12 @@ impl Simulation {
             release_wall_rolling(s);
         }
         self.wall_rolling_seen = wall_rolling;
-        // The ball–wall dashpots' masses (a clump member's is its clump's).
-        let masses = s
-            .config
-            .dashpot
-            .and_then(|_| s.dashpot_masses(&s.balls.inertial_mass));
+        // The ball–wall dashpots' masses (a clump member's is its clump's), as the ball–ball
+        // coefficients were set from them.
+        let masses = self
+            .dashpot_masses
+            .as_deref()
+            .filter(|m| m.len() == s.balls.len());
         let cell = crate::cell::cell_rate(s);
         let b = &mut s.balls;
         let view = BallView {
@@ -534,7 +539,7 @@ impl Simulation {
             v: Column::new(&mut b.velocity),
             w: Column::new(&mut b.angular_velocity),
             r: &b.radius,
-            m: masses.as_deref().unwrap_or(&b.inertial_mass),
+            m: masses.unwrap_or(&b.inertial_mass),
             id: &b.id,
             rolling_friction: (s.config.rolling.is_some()
                 && b.rolling_friction.iter().any(|mu| !mu.is_nan()))

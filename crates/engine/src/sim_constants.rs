@@ -7,13 +7,18 @@ use crate::error::EngineError;
 use crate::sim::Simulation;
 
 impl Simulation {
-    /// Dashpot coefficients of every ball–ball contact from the current inertial masses, and the
-    /// note of whether all contacts share one set of constants.
+    /// Dashpot coefficients of every ball–ball contact from the current inertial masses (a clump
+    /// member's its clump's, kept for the ball–wall dashpots), and the note of whether all
+    /// contacts share one set of constants.
     pub(crate) fn update_dashpots(&mut self) {
         let s = &mut self.state;
+        self.dashpot_masses = None;
         if let Some(dp) = s.config.dashpot {
-            let own = s.dashpot_masses(&s.balls.inertial_mass);
-            let m = own.as_deref().unwrap_or(&s.balls.inertial_mass);
+            self.dashpot_masses = s.dashpot_masses(&s.balls.inertial_mass);
+            let m = self
+                .dashpot_masses
+                .as_deref()
+                .unwrap_or(&s.balls.inertial_mass);
             for (c, q) in s.contacts.iter().zip(&mut s.coefficients) {
                 let (ma, mb) = (m[c.a as usize], m[c.b as usize]);
                 (q.cn, q.cs) = dp.coefficients(ma * mb / (ma + mb), q.kn, q.ks);
