@@ -37,6 +37,7 @@ mod scene;
 mod scene_walls;
 mod shear_cmd;
 mod specimen_cmd;
+mod stage_cell;
 mod stage_plan;
 mod staged;
 mod stages;

@@ -67,7 +67,7 @@ const CELL_FILE: &str = "cell.csv";
 /// (empty on an axis that is not periodic), its strain rates ε̇ [1/s] and, in a cell periodic on
 /// x, y and z, its stress σ [Pa] (compression +; empty otherwise).
 pub const CELL_HEADER: &str =
-    "step,time,x_min,x_max,y_min,y_max,z_min,z_max,rate_x,rate_y,rate_z,sxx,syy,szz,sxy,sxz,syz";
+    "step,time,x_min,x_max,y_min,y_max,z_min,z_max,rate_x,rate_y,rate_z,sxx,syy,szz,sxy,sxz,syz,shear_rate,shear_offset";
 
 /// The per-step CSV files only some models write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -133,6 +133,8 @@ fn cell_row(sim: &Simulation, prefix: &str, buf: &mut String) {
     for (i, j) in [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)] {
         field(buf, s.map(|s| s.col(j)[i]));
     }
+    field(buf, p.shear.map(|sh| sh.rate));
+    field(buf, p.shear.map(|sh| sh.offset));
     buf.push('\n');
 }
 

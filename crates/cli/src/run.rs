@@ -420,10 +420,12 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
             cfg.threads = sim.state.config.threads;
             cfg.detection_margin = sim.state.config.detection_margin;
             if let (Some(scene_cell), Some(now)) = (&mut cfg.periodic, sim.state.config.periodic) {
-                if scene_cell.deforms() {
-                    // A deforming cell's spans and rates are its state at the checkpoint.
-                    (scene_cell.x, scene_cell.y, scene_cell.z) = (now.x, now.y, now.z);
-                    scene_cell.strain_rate = now.strain_rate;
+                // A cell's spans, rates (a servo's) and shear offset are its state at the
+                // checkpoint (a deforming cell, or one an earlier stage deformed).
+                (scene_cell.x, scene_cell.y, scene_cell.z) = (now.x, now.y, now.z);
+                scene_cell.strain_rate = now.strain_rate;
+                if let (Some(sh), Some(at)) = (&mut scene_cell.shear, now.shear) {
+                    sh.offset = at.offset;
                 }
             }
             if cfg != sim.state.config {

@@ -98,8 +98,8 @@ impl Plan {
         sim.state.application_data = d;
     }
 
-    /// The changes of the stages begun so far, in order, made on `cfg`: gravity, local damping and
-    /// rolling resistance (a resumed run compares the scene's settings, so changed, with the
+    /// The changes of the stages begun so far, in order, made on `cfg`: gravity, local damping,
+    /// the periodic cell and rolling resistance (a resumed run compares the scene's settings, so changed, with the
     /// checkpoint's).
     pub fn settings(&self, cfg: &mut soildem_engine::EngineConfig) {
         for s in &self.stages[..self.applied] {
@@ -108,6 +108,10 @@ impl Plan {
             }
             if let Some(a) = s.local_damping {
                 cfg.local_damping = a;
+            }
+            if let Some(sp) = &s.periodic {
+                // Checked with the scene (`stages::validate`).
+                let _ = sp.apply_to(&mut cfg.periodic, &s.name);
             }
             if let Some(mu) = s.rolling_friction {
                 cfg.rolling = crate::convert::rolling_model(mu, self.own_rolling);

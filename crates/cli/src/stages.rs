@@ -52,6 +52,9 @@ pub struct StageEntry {
     /// groups).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bond_group: Option<String>,
+    /// Changes to the periodic cell: strain rates, its servo, simple shear.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub periodic: Option<crate::stage_cell::StagePeriodic>,
     /// Wall changes.
     #[serde(default, rename = "wall", skip_serializing_if = "Vec::is_empty")]
     pub walls: Vec<StageWall>,
@@ -156,9 +159,17 @@ pub fn validate(
     bonds: bool,
     length_given: bool,
     convention: ConventionName,
+    periodic: Option<soildem_engine::Periodic>,
 ) -> Result<()> {
     if stages.is_empty() {
         return Ok(());
+    }
+    // The cell as the stages change it, in turn.
+    let mut cell = periodic;
+    for s in stages {
+        if let Some(sp) = &s.periodic {
+            sp.apply_to(&mut cell, &s.name)?;
+        }
     }
     if length_given {
         bail!(
@@ -315,6 +326,9 @@ pub fn apply(
     }
     if let Some(a) = s.local_damping {
         sim.state.config.local_damping = a;
+    }
+    if let Some(sp) = &s.periodic {
+        sp.apply_to(&mut sim.state.config.periodic, &s.name)?;
     }
     if let Some(mu) = s.rolling_friction {
         sim.state.config.rolling = crate::convert::rolling_model(mu, own_rolling);

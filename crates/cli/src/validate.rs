@@ -219,6 +219,7 @@ impl Scene {
             self.bond.is_some(),
             self.simulation.steps.is_some() || self.simulation.duration.is_some(),
             self.contact.convention(),
+            self.simulation.periodic,
         )?;
         if let Some(p) = &self.packing {
             check("packing.density", p.density, p.density > 0.0, "> 0 kg/m3")?;

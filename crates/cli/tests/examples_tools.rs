@@ -374,3 +374,54 @@ fn periodic_press_brings_the_cell_to_its_target_stress() {
     assert!(work > 0.0);
     assert!(num(e, "residual").abs() < 5e-3 * work, "{e:?}");
 }
+
+#[test]
+fn periodic_shear_peaks_and_softens_at_a_constant_normal_stress() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("periodic_shear", tmp.path());
+    let cell = rows(&out.join("cell.csv"));
+    // The shear stage: the rows with a shear rate.
+    let shear: Vec<_> = cell
+        .iter()
+        .filter(|r| !r["shear_rate"].is_empty())
+        .collect();
+    assert!(shear.len() > 50, "{}", shear.len());
+    let (start, last) = (shear[0], shear[shear.len() - 1]);
+    // σ_zz held at 50 kPa by the servo (a loose, breaking pack: within a few per cent), x and y
+    // at their lengths.
+    for r in &shear[1..] {
+        let szz = num(r, "szz");
+        assert!(
+            (szz / 5e4 - 1.0).abs() < 0.05,
+            "σ_zz = {szz} at step {}",
+            r["step"]
+        );
+        for a in ["x", "y"] {
+            let span = |r: &HashMap<String, String>| {
+                num(r, &format!("{a}_max")) - num(r, &format!("{a}_min"))
+            };
+            assert_eq!(span(r), span(start), "{a} keeps its length");
+        }
+    }
+    // The offset is γ̇ L_z t (L_z moving a little under the servo).
+    let lz = num(last, "z_max") - num(last, "z_min");
+    let gamma = 2.0 * (num(last, "time") - num(start, "time"));
+    let offset = num(last, "shear_offset");
+    assert!(
+        (offset / (gamma * lz) - 1.0).abs() < 0.02,
+        "{offset} vs {}",
+        gamma * lz
+    );
+    // The bonded pack's shear stress (−σ_xz) peaks while the bonds hold, then falls to a
+    // residual as they break.
+    let tau: Vec<f64> = shear.iter().map(|r| -num(r, "sxz")).collect();
+    let peak = tau.iter().cloned().fold(0.0, f64::max);
+    let end = *tau.last().unwrap();
+    eprintln!("peak τ = {peak:.0} Pa, end τ = {end:.0} Pa, offset {offset:e} m");
+    assert!(peak > 5e4 && end < 0.6 * peak && end > 0.0, "{peak} {end}");
+    assert!(rows(&out.join("cracks.csv")).len() > 50);
+    let energy = rows(&out.join("energy.csv"));
+    let e = energy.last().unwrap();
+    let work = num(e, "boundary_work");
+    assert!(num(e, "residual").abs() < 5e-3 * work, "{e:?}");
+}

@@ -97,6 +97,7 @@ fn approach_in<const PERIODIC: bool>(
             length: glam::DVec3::ZERO,
             half: glam::DVec3::ZERO,
             axes: [false; 3],
+            shear: None,
         }
     };
     assert!(s.bonds.len() == s.contacts.len());

@@ -19,6 +19,7 @@
 
 use crate::balls::CLUMP_MEMBER;
 use crate::error::{invalid, EngineError};
+use crate::shear::ShearRate;
 use crate::sim::{Simulation, State};
 use glam::{DMat3, DVec3};
 
@@ -33,6 +34,32 @@ pub struct CellRate {
     pub rate: DVec3,
     /// The cell's centre c [m] (0 on the axes that are not periodic).
     pub centre: DVec3,
+    /// The cell's simple shear ([`crate::shear`]): the field adds γ̇ (x_j − c_j) along the flow
+    /// axis i; `None`: none (or at rate 0).
+    pub shear: Option<ShearRate>,
+}
+
+impl CellRate {
+    /// The field's velocity gradient applied to `d` [m/s]: ε̇ ⊙ d, plus γ̇ d_j along i in a
+    /// sheared cell.
+    pub fn field(&self, d: DVec3) -> DVec3 {
+        let mut v = self.rate * d;
+        if let Some(sh) = self.shear {
+            v[sh.flow] += sh.rate * d[sh.gradient];
+        }
+        v
+    }
+
+    /// The field's work rate on a dyad sum M = Σ f_B ⊗ d [W]: Σ_ij L_ij M_ij (L the velocity
+    /// gradient).
+    fn power(&self, m: &DMat3) -> f64 {
+        let mut p = m.x_axis.x * self.rate.x + m.y_axis.y * self.rate.y + m.z_axis.z * self.rate.z;
+        if let Some(sh) = self.shear {
+            // Entry (i, j) of M is column j's row i.
+            p += m.col(sh.gradient)[sh.flow] * sh.rate;
+        }
+        p
+    }
 }
 
 /// The deformation of the model's cell, if it deforms.
@@ -47,6 +74,7 @@ pub(crate) fn cell_rate(s: &State) -> Option<CellRate> {
     Some(CellRate {
         rate: DVec3::from_array(p.strain_rate),
         centre,
+        shear: p.shear.and_then(|sh| sh.field()),
     })
 }
 
@@ -59,6 +87,16 @@ pub(crate) fn deform(s: &mut State) -> Result<(), EngineError> {
         return Ok(());
     };
     let dt = s.dt;
+    if let Some(sh) = cr.shear.filter(|sh| (sh.rate * dt).abs() > MAX_STRAIN_STEP) {
+        return Err(invalid(
+            "simulation.periodic.shear.rate",
+            format!("{:e} with Δt = {dt:e} s", sh.rate),
+            &format!(
+                "|γ̇ Δt| at most {MAX_STRAIN_STEP:e} (it is {:e})",
+                sh.rate * dt
+            ),
+        ));
+    }
     if let Some(k) = (0..3).find(|&k| (cr.rate[k] * dt).abs() > MAX_STRAIN_STEP) {
         return Err(invalid(
             "simulation.periodic.strain_rate",
@@ -71,14 +109,33 @@ pub(crate) fn deform(s: &mut State) -> Result<(), EngineError> {
         ));
     }
     let f = DVec3::ONE + cr.rate * dt;
-    let map = |x: DVec3| cr.centre + (x - cr.centre) * f;
+    let map = |x: DVec3| {
+        let mut y = cr.centre + (x - cr.centre) * f;
+        if let Some(sh) = cr.shear {
+            y[sh.flow] += sh.rate * dt * (x[sh.gradient] - cr.centre[sh.gradient]);
+        }
+        y
+    };
     let p = s.config.periodic.as_mut().expect("a deforming cell");
+    let before = p.image();
     for (k, span) in [&mut p.x, &mut p.y, &mut p.z].into_iter().enumerate() {
         if let Some([lo, hi]) = span.as_mut() {
             let c = cr.centre[k];
             (*lo, *hi) = (c + (*lo - c) * f[k], c + (*hi - c) * f[k]);
         }
     }
+    if let Some(sh) = p.shear.as_mut() {
+        // The image lattice's vector L_j e_j + δ e_i mapped as the balls are.
+        let (i, j) = (sh.flow.index(), sh.gradient.index());
+        let delta = sh.offset * f[i] + sh.rate * dt * before.length[j];
+        s.cell_move += (delta - sh.offset).abs();
+        let li = c_length(p.x, p.y, p.z, i);
+        sh.offset = crate::shear::wrap_offset(delta, li);
+    }
+    // Through a face the image lattice moves by the change of the lengths (and of the offset):
+    // the neighbour rebuild counts it ([`crate::sim`]).
+    let after = p.image();
+    s.cell_move += (after.length - before.length).abs().max_element();
     let b = &mut s.balls;
     for (x, &fix) in b.position.iter_mut().zip(&b.fixity) {
         if fix & CLUMP_MEMBER == 0 {
@@ -93,6 +150,11 @@ pub(crate) fn deform(s: &mut State) -> Result<(), EngineError> {
         }
     }
     Ok(())
+}
+
+/// The length of axis `k` of the spans `x`, `y`, `z` [m] (0 where it is not periodic).
+fn c_length(x: Option<[f64; 2]>, y: Option<[f64; 2]>, z: Option<[f64; 2]>, k: usize) -> f64 {
+    [x, y, z][k].map_or(0.0, |[lo, hi]| hi - lo)
 }
 
 /// The cell's servo ([`crate::periodic::CellServo`]): each axis with a target stress gets
@@ -128,6 +190,7 @@ fn dyads(s: &State) -> (DMat3, DVec3) {
     let hertz = s.config.contact.stiffness.is_hertz();
     let bonds = s.bond_params();
     let r = &s.balls.radius;
+    let image = crate::periodic::image_of(&s.config);
     let (mut sum, mut k) = (DMat3::ZERO, DVec3::ZERO);
     for ((c, slot), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
         let (mut f, mut kc) = (DVec3::ZERO, 0.0);
@@ -149,9 +212,20 @@ fn dyads(s: &State) -> (DMat3, DVec3) {
         if kc == 0.0 && f == DVec3::ZERO {
             continue;
         }
-        let d = c.normal * (r[c.a as usize] + r[c.b as usize] + c.gap);
+        let (d, n) = if c.gap.is_finite() {
+            (
+                c.normal * (r[c.a as usize] + r[c.b as usize] + c.gap),
+                c.normal,
+            )
+        } else {
+            // A bond installed on a pair apart since the laws last looked at it: its record has
+            // no gap yet (it carries nothing, but stiffens the servo's axes).
+            let x = &s.balls.position;
+            let d = crate::periodic::nearest_in(image.as_ref(), x[c.b as usize] - x[c.a as usize]);
+            (d, d.normalize_or_zero())
+        };
         sum += DMat3::from_cols(f * d.x, f * d.y, f * d.z);
-        let nd = c.normal * d;
+        let nd = n * d;
         k += nd * nd * kc;
     }
     (sum, k)
@@ -190,8 +264,7 @@ impl Simulation {
             return;
         }
         let Some(cr) = cell_rate(s) else { return };
-        let m = self.contact_dyad_sum();
-        let work = -(m.x_axis.x * cr.rate.x + m.y_axis.y * cr.rate.y + m.z_axis.z * cr.rate.z);
+        let work = -cr.power(&self.contact_dyad_sum());
         self.state.energy.boundary_work += work * self.state.dt;
     }
 }

@@ -398,10 +398,15 @@ pub fn engaged_lanes<L: Lanes, const BONDS: bool, const ROLL: bool, const HERTZ:
     };
     if let (true, Some(cell)) = (ROLL, p.cell) {
         // A deforming cell (in the rolling copies, so that the others compile as they did): the
-        // field's share of the relative velocity, ε̇ ⊙ d.
+        // field's share of the relative velocity, ε̇ ⊙ d (and γ̇ d_j along i in simple shear).
         let d = |c: &[f64; GROUP + 8], r: f64| L::load(&c[l0..]) * L::splat(r);
         let r = cell.rate;
-        state.vb = state.vb + V3::new(d(&group.dx, r.x), d(&group.dy, r.y), d(&group.dz, r.z));
+        let mut v = [d(&group.dx, r.x), d(&group.dy, r.y), d(&group.dz, r.z)];
+        if let Some(sh) = cell.shear {
+            let dj = [&group.dx, &group.dy, &group.dz][sh.gradient];
+            v[sh.flow] = v[sh.flow] + d(dj, sh.rate);
+        }
+        state.vb = state.vb + V3::new(v[0], v[1], v[2]);
     }
     if HERTZ && p.hertz_displacement {
         // The stored force follows the stiffness: k_s(U)/k_s(U_old) = √(U/U_old).

@@ -13,10 +13,10 @@
 //! (a floor) or keeps clear of its faces, and [`Periodic::check_walls`] refuses any other.
 
 use crate::balls::CLUMP_MEMBER;
-use crate::detect::{cell_sort, pairs_within, sorted_pairs, CellSort};
 use crate::error::{invalid, EngineError};
+pub use crate::periodic_list::candidate_pairs;
+pub use crate::shear::{Axis, CellShear, ImageShear};
 use crate::sim::{Simulation, State};
-use crate::team::Team;
 use crate::walls::{Wall, WallShape};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -45,6 +45,10 @@ pub struct Periodic {
     /// stress has its strain rate set every step ([`crate::cell`]); the others keep theirs.
     #[serde(default)]
     pub servo: Option<CellServo>,
+    /// Simple shear of the cell (Lees–Edwards boundaries, [`crate::shear`]): the images up the
+    /// gradient axis slide along the flow axis; `None` (the default): none.
+    #[serde(default)]
+    pub shear: Option<CellShear>,
 }
 
 /// A stress servo for a periodic cell (the walls' servo of physics.md §4.2 on the cell's
@@ -91,14 +95,18 @@ impl Periodic {
         self.spans().iter().any(Option::is_some)
     }
 
-    /// True when the cell deforms (some strain rate is not 0, or a servo drives it).
+    /// True when the cell deforms (some strain rate is not 0, a servo drives it, or it is sheared
+    /// at a rate other than 0).
     pub fn deforms(&self) -> bool {
-        self.strain_rate.iter().any(|&r| r != 0.0) || self.servo.is_some()
+        self.strain_rate.iter().any(|&r| r != 0.0)
+            || self.servo.is_some()
+            || self.shear.is_some_and(|sh| sh.rate != 0.0)
     }
 
-    /// Checks every span: finite, min < max, and the strain rates: finite, 0 on an axis that is
-    /// not periodic. The error names `simulation.periodic.x` (y, z) or
-    /// `simulation.periodic.strain_rate`.
+    /// Checks every span: finite, min < max, the strain rates: finite, 0 on an axis that is not
+    /// periodic, the servo and the shear ([`CellShear::validate`]). The error names the key:
+    /// `simulation.periodic.x` (y, z), `simulation.periodic.strain_rate`, `...servo.*` or
+    /// `...shear.*`.
     pub fn validate(&self) -> Result<(), EngineError> {
         for ((axis, span), rate) in ["x", "y", "z"]
             .iter()
@@ -148,6 +156,9 @@ impl Periodic {
                 }
             }
         }
+        if let Some(sh) = &self.shear {
+            sh.validate(self.spans())?;
+        }
         Ok(())
     }
 
@@ -158,6 +169,7 @@ impl Periodic {
             length: DVec3::ZERO,
             half: DVec3::ZERO,
             axes: [false; 3],
+            shear: self.shear.map(|sh| sh.image()),
         };
         for (k, span) in self.spans().into_iter().enumerate() {
             if let Some([lo, hi]) = span {
@@ -297,14 +309,23 @@ pub struct Image {
     pub half: DVec3,
     /// Which axes are periodic (x, y, z).
     pub axes: [bool; 3],
+    /// The sliding images of a sheared cell ([`crate::shear`]); `None`: none.
+    pub shear: Option<ImageShear>,
 }
 
 impl Image {
     /// The nearest image of a centre-to-centre vector `d` [m]: on each periodic axis one length
     /// L is taken off (or added) where |d_i| > L/2. Exact for |d_i| < 3L/2, which every pair of
-    /// balls in or near the cell satisfies.
+    /// balls in or near the cell satisfies. In a sheared cell the gradient axis j goes first, and
+    /// a length L_j taken off takes the offset δ off the flow axis with it.
     #[inline(always)]
     pub fn nearest(&self, mut d: DVec3) -> DVec3 {
+        if let Some(sh) = self.shear {
+            let j = sh.gradient;
+            let shift = f64::from(i8::from(d[j] > self.half[j]) - i8::from(d[j] < -self.half[j]));
+            d[j] -= shift * self.length[j];
+            d[sh.flow] -= shift * sh.offset;
+        }
         for k in 0..3 {
             if self.axes[k] {
                 let (l, h) = (self.length[k], self.half[k]);
@@ -316,24 +337,52 @@ impl Image {
     }
 
     /// The shift [m] that brings `p` into the cell [min, min + L) on every periodic axis (zero
-    /// where it is inside).
+    /// where it is inside). In a sheared cell the gradient axis goes first: n lengths L_j carry
+    /// n offsets δ along the flow axis, which is then brought in.
     pub fn into_cell(&self, p: DVec3) -> DVec3 {
         let mut s = DVec3::ZERO;
+        let mut p = p;
+        let mut done = usize::MAX;
+        if let Some(sh) = self.shear {
+            let j = sh.gradient;
+            let n = self.lengths_into(p[j], j);
+            s[j] = n * self.length[j];
+            s[sh.flow] = n * sh.offset;
+            p += s;
+            done = j;
+        }
         for k in 0..3 {
-            if self.axes[k] {
+            if self.axes[k] && k != done {
                 let (lo, l) = (self.min[k], self.length[k]);
                 if !(p[k] >= lo && p[k] < lo + l) && p[k].is_finite() {
-                    s[k] = -((p[k] - lo) / l).floor() * l;
-                    // Rounding may leave p + s on the far face: one more length.
-                    if p[k] + s[k] >= lo + l {
-                        s[k] -= l;
-                    } else if p[k] + s[k] < lo {
-                        s[k] += l;
+                    let mut t = -((p[k] - lo) / l).floor() * l;
+                    // Rounding may leave p + t on the far face: one more length.
+                    if p[k] + t >= lo + l {
+                        t -= l;
+                    } else if p[k] + t < lo {
+                        t += l;
                     }
+                    s[k] += t;
                 }
             }
         }
         s
+    }
+
+    /// The whole number n of lengths L_k that brings the coordinate `x` on axis `k` into
+    /// [min, min + L) (0 inside or not finite).
+    fn lengths_into(&self, x: f64, k: usize) -> f64 {
+        let (lo, l) = (self.min[k], self.length[k]);
+        if (x >= lo && x < lo + l) || !x.is_finite() {
+            return 0.0;
+        }
+        let mut n = -((x - lo) / l).floor();
+        if x + n * l >= lo + l {
+            n -= 1.0;
+        } else if x + n * l < lo {
+            n += 1.0;
+        }
+        n
     }
 }
 
@@ -397,232 +446,9 @@ impl Simulation {
     }
 }
 
-/// Candidate ball–ball pairs (i < j) whose nearest images lie within `R_i + R_j + extra`, sorted
-/// by (i, j), in a model with periodic axes: [`crate::detect::candidate_pairs`] with cells that
-/// wrap round the periodic faces. The cell's lengths must pass [`Periodic::check_length`]. The
-/// same list for any number of threads.
-pub fn candidate_pairs(
-    x: &[DVec3],
-    r: &[f64],
-    extra: f64,
-    im: &Image,
-    team: Option<&Team>,
-) -> Vec<(u32, u32)> {
-    let n = x.len();
-    if n < 2 {
-        return Vec::new();
-    }
-    let rmax = r.iter().cloned().fold(0.0, f64::max);
-    let cell = (2.0 * rmax + extra).max(1e-12);
-    // Positions brought into the cell on the periodic axes; the box of the balls on the others.
-    let xs: Vec<DVec3> = x.iter().map(|p| *p + im.into_cell(*p)).collect();
-    let (mut lo, mut hi) = (xs[0], xs[0]);
-    for p in &xs {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
-    let mut size = cell;
-    let cap = (8 * n).max(64) as f64;
-    let dims_for = |size: f64| -> [usize; 3] {
-        std::array::from_fn(|k| {
-            if im.axes[k] {
-                ((im.length[k] / size).floor() as usize).max(3)
-            } else {
-                ((hi[k] - lo[k]) / size).floor() as usize + 1
-            }
-        })
-    };
-    while dims_for(size).iter().map(|&d| d as f64).product::<f64>() > cap {
-        size *= 1.5;
-    }
-    let dims = dims_for(size);
-    let mut origin = lo;
-    let mut side = DVec3::splat(size);
-    for k in 0..3 {
-        if im.axes[k] {
-            origin[k] = im.min[k];
-            side[k] = im.length[k] / dims[k] as f64;
-        }
-    }
-    let cell_of = |p: DVec3| -> [usize; 3] {
-        std::array::from_fn(|k| {
-            (((p[k] - origin[k]) / side[k]).floor().max(0.0) as usize).min(dims[k] - 1)
-        })
-    };
-    let flat = |c: [usize; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
-    // The balls sorted into cells, their positions (in the cell) and radii in that order.
-    let cells: Vec<usize> = xs.iter().map(|p| flat(cell_of(*p))).collect();
-    let CellSort {
-        start,
-        sorted,
-        x: xo,
-        r: ro,
-    } = cell_sort(&cells, dims[0] * dims[1] * dims[2], &xs, r);
-    // The neighbour of cell `c` at offset `o`, wrapped on the periodic axes, with the shift [m]
-    // that carries its balls to their images beside `c`; `None` past the edge of a non-periodic
-    // axis. With at least three cells on each periodic axis, each pair of neighbouring cells is
-    // one cell and one of the 13 offsets of the upper half, and the shift gives the nearest image.
-    let neighbour = |c: [usize; 3], o: [i64; 3]| -> Option<(usize, DVec3)> {
-        let mut out = [0usize; 3];
-        let mut shift = DVec3::ZERO;
-        for k in 0..3 {
-            let (d, v) = (dims[k] as i64, c[k] as i64 + o[k]);
-            out[k] = if im.axes[k] {
-                if v < 0 {
-                    shift[k] = -im.length[k];
-                    (v + d) as usize
-                } else if v >= d {
-                    shift[k] = im.length[k];
-                    (v - d) as usize
-                } else {
-                    v as usize
-                }
-            } else if (0..d).contains(&v) {
-                v as usize
-            } else {
-                return None;
-            };
-        }
-        Some((flat(out), shift))
-    };
-    let mut offsets = Vec::with_capacity(13);
-    for dz in -1i64..=1 {
-        for dy in -1i64..=1 {
-            for dx in -1i64..=1 {
-                if dz > 0 || (dz == 0 && dy > 0) || (dz == 0 && dy == 0 && dx > 0) {
-                    offsets.push([dx, dy, dz]);
-                }
-            }
-        }
-    }
-    let layer_pairs = |ck: usize| {
-        let mut out: Vec<(u32, u32)> = Vec::new();
-        // The balls of a cell's upper-half neighbours at their images beside it, gathered once a
-        // cell.
-        let (mut nx, mut nr, mut nid) = (Vec::new(), Vec::new(), Vec::new());
-        for cj in 0..dims[1] {
-            for ci in 0..dims[0] {
-                let c = [ci, cj, ck];
-                let (lo, hi) = (start[flat(c)] as usize, start[flat(c) + 1] as usize);
-                if lo == hi {
-                    continue;
-                }
-                nx.clear();
-                nr.clear();
-                nid.clear();
-                for o in &offsets {
-                    if let Some((f, shift)) = neighbour(c, *o) {
-                        let range = start[f] as usize..start[f + 1] as usize;
-                        nx.extend(xo[range.clone()].iter().map(|q| *q + shift));
-                        nr.extend_from_slice(&ro[range.clone()]);
-                        nid.extend_from_slice(&sorted[range]);
-                    }
-                }
-                for p in lo..hi {
-                    let (xp, rp, a) = (xo[p], ro[p], sorted[p]);
-                    let rest = p + 1..hi;
-                    let (x, rr, ids) = (&xo[rest.clone()], &ro[rest.clone()], &sorted[rest]);
-                    // The cell with itself (each pair once), then the neighbours.
-                    pairs_within(xp, rp, a, x, rr, ids, extra, &mut out);
-                    pairs_within(xp, rp, a, &nx, &nr, &nid, extra, &mut out);
-                }
-            }
-        }
-        out
-    };
-    let found = crate::detect::map_on(team, dims[2], layer_pairs).concat();
-    sorted_pairs(&found, n)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A uniform number in [0, 1) from a splitmix64 state.
-    fn unit(state: &mut u64) -> f64 {
-        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Every pair the brute-force nearest-image test finds, and none twice.
-    fn brute(x: &[DVec3], r: &[f64], extra: f64, im: &Image) -> Vec<(u32, u32)> {
-        let mut out = Vec::new();
-        for i in 0..x.len() {
-            for j in i + 1..x.len() {
-                let d = im.nearest(x[j] - x[i]);
-                let cut = r[i] + r[j] + extra;
-                if d.length_squared() < cut * cut {
-                    out.push((i as u32, j as u32));
-                }
-            }
-        }
-        out
-    }
-
-    #[test]
-    fn the_cell_list_finds_the_pairs_through_the_faces() {
-        let mut rng = 7u64;
-        for (case, cell) in [
-            Periodic {
-                x: Some([0.0, 0.03]),
-                y: None,
-                z: None,
-                ..Default::default()
-            },
-            Periodic {
-                x: Some([-0.01, 0.02]),
-                y: Some([0.0, 0.012]),
-                z: None,
-                ..Default::default()
-            },
-            Periodic {
-                x: Some([0.0, 0.012]),
-                y: Some([0.0, 0.012]),
-                z: Some([0.0, 0.012]),
-                ..Default::default()
-            },
-            // Three cells along x and y, the fewest the list allows.
-            Periodic {
-                x: Some([0.0, 0.0065]),
-                y: Some([0.0, 0.0065]),
-                z: None,
-                ..Default::default()
-            },
-        ]
-        .iter()
-        .enumerate()
-        {
-            let im = cell.image();
-            let n = 400;
-            let (r, extra) = (1e-3, 1e-4);
-            cell.check_length(r, extra).unwrap();
-            // Balls in and a little outside the cell (as between rebuilds), z from 0 to 0.02.
-            let x: Vec<DVec3> = (0..n)
-                .map(|_| {
-                    let mut p = DVec3::new(unit(&mut rng), unit(&mut rng), unit(&mut rng)) * 0.02;
-                    for k in 0..3 {
-                        if im.axes[k] {
-                            p[k] = im.min[k] + (unit(&mut rng) * 1.04 - 0.02) * im.length[k];
-                        }
-                    }
-                    p
-                })
-                .collect();
-            let radii = vec![r; n];
-            let want = brute(&x, &radii, extra, &im);
-            assert!(want.len() > 50, "case {case}: {} pairs", want.len());
-            assert_eq!(
-                candidate_pairs(&x, &radii, extra, &im, None),
-                want,
-                "case {case}"
-            );
-            let team = Team::new(2).unwrap();
-            assert_eq!(candidate_pairs(&x, &radii, extra, &im, Some(&team)), want);
-        }
-    }
 
     #[test]
     fn nearest_images_and_the_shift_into_the_cell() {

@@ -71,6 +71,10 @@ pub struct State {
     pub reference_walls: Vec<DVec3>,
     /// Largest ball displacement since the last rebuild [m].
     pub max_displacement: f64,
+    /// How far a deforming periodic cell's image lattice moved since the last rebuild [m]: the
+    /// changes of its lengths and of a sheared cell's offset, summed (a pair through a face
+    /// moves with it).
+    pub cell_move: f64,
     /// Steps done.
     pub step: u64,
     /// Simulated time [s].
@@ -189,6 +193,7 @@ impl Simulation {
             removed: Vec::new(),
             removed_count: 0,
             max_displacement: 0.0,
+            cell_move: 0.0,
             step: 0,
             time: 0.0,
             dt: 0.0,
@@ -422,10 +427,10 @@ impl Simulation {
     }
 
     /// Whether the balls' largest displacement since the last rebuild, with the walls'
-    /// `wall_move` [m], may have used up the skin.
+    /// `wall_move` [m] and a deforming cell's [`State::cell_move`], may have used up the skin.
     fn needs_rebuild(&self, wall_move: f64) -> bool {
         let d = self.state.max_displacement;
-        d + d.max(wall_move) > self.state.skin
+        d + d.max(wall_move) + self.state.cell_move > self.state.skin
     }
 
     /// (2) Detection: candidate pairs within the margin plus the skin, merged with the old arena.
@@ -500,6 +505,7 @@ impl Simulation {
         crate::walls::set_reach(&mut s.walls, &s.balls, extra + s.skin);
         self.walls_seen.rebuilt();
         s.max_displacement = 0.0;
+        s.cell_move = 0.0;
         s.rebuilds += 1;
         self.blocks = Blocks::build(s.balls.len(), &s.contacts, &s.wall_contacts);
         self.cross.clear();

@@ -44,9 +44,12 @@ impl Simulation {
             }
         };
         let mut e = 0.0;
+        // A pair through a periodic face by its nearest image.
+        let image = crate::periodic::image_of(&s.config);
         for (c, q) in s.contacts.iter().zip(&s.coefficients) {
             let (ia, ib) = (c.a as usize, c.b as usize);
-            let u = b.radius[ia] + b.radius[ib] - b.position[ia].distance(b.position[ib]);
+            let d = crate::periodic::nearest_in(image.as_ref(), b.position[ib] - b.position[ia]);
+            let u = b.radius[ia] + b.radius[ib] - d.length();
             if u > 0.0 {
                 e += spring(q.kn, u);
             }

@@ -193,16 +193,21 @@ pub fn wall_lanes<L: Lanes, const ROLL: bool, const MASSIVE: bool, const HERTZ: 
     }
     if let (true, Some(cell)) = (MASSIVE, p.cell) {
         // A deforming cell (in the copies for walls with mass, so that the others compile as they
-        // did): the ball moves with the field, ε̇ ⊙ (x − c), as well.
+        // did): the ball moves with the field, ε̇ ⊙ (x − c) (and γ̇ (x_j − c_j) along i in simple
+        // shear), as well.
         let (r, c) = (cell.rate, cell.centre);
         let field = |x: L, r: f64, c: f64| (x - L::splat(c)) * L::splat(r);
-        let xa = state.xa;
-        let v = V3::new(
-            field(xa.x, r.x, c.x),
-            field(xa.y, r.y, c.y),
-            field(xa.z, r.z, c.z),
-        );
-        state.va = state.va + v;
+        let xa = [state.xa.x, state.xa.y, state.xa.z];
+        let mut v = [
+            field(xa[0], r.x, c.x),
+            field(xa[1], r.y, c.y),
+            field(xa[2], r.z, c.z),
+        ];
+        if let Some(sh) = cell.shear {
+            let j = sh.gradient;
+            v[sh.flow] = v[sh.flow] + field(xa[j], sh.rate, c[j]);
+        }
+        state.va = state.va + V3::new(v[0], v[1], v[2]);
     }
     if p.moving_tubes {
         // A cylinder whose radius changes: its surface moves along the radius at x_C.

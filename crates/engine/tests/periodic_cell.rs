@@ -122,6 +122,7 @@ fn cubic(rate: f64, threads: usize) -> Simulation {
         z: Some([0.0, l]),
         strain_rate: [-rate; 3],
         servo: None,
+        shear: None,
     });
     let mut balls = Balls::new();
     for k in 0..n {
@@ -190,6 +191,7 @@ fn pressed_pack(threads: usize) -> Simulation {
         z: Some([0.0, l]),
         strain_rate: [-20.0, -20.0, 5.0],
         servo: None,
+        shear: None,
     });
     let mut balls = Balls::new();
     for k in 0..n {
