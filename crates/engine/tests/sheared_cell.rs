@@ -177,20 +177,7 @@ fn sheared_pack(threads: usize) -> Simulation {
         strain_rate: [-20.0; 3],
         ..Default::default()
     });
-    let mut balls = Balls::new();
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
-                let jitter = |s: usize| 0.02 * R * (((i * 7 + j * 3 + k * 5 + s) % 5) as f64 - 2.0);
-                let p = DVec3::new(
-                    (i as f64 + 0.5) * a + jitter(0),
-                    (j as f64 + 0.5) * a + jitter(1),
-                    (k as f64 + 0.5) * a + jitter(2),
-                );
-                balls.push((100 * k + 10 * j + i) as u64, p, R, RHO);
-            }
-        }
-    }
+    let balls = jittered_lattice(n, a, R, RHO);
     let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
     sim.run(1500).unwrap();
     sim.install_bonds(1e-5).unwrap();

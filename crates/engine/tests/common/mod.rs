@@ -167,3 +167,23 @@ pub fn cube_facets() -> Vec<[DVec3; 3]> {
         .map(|t| t.map(c))
         .collect()
 }
+
+/// n³ balls of radius `r` and density `rho` jittered (by up to ±0.04r, a fixed pattern) about a
+/// simple cubic lattice of spacing `a` that fills [0, n·a]³; ids 100k + 10j + i.
+pub fn jittered_lattice(n: usize, a: f64, r: f64, rho: f64) -> Balls {
+    let mut balls = Balls::new();
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let jitter = |s: usize| 0.02 * r * (((i * 7 + j * 3 + k * 5 + s) % 5) as f64 - 2.0);
+                let p = DVec3::new(
+                    (i as f64 + 0.5) * a + jitter(0),
+                    (j as f64 + 0.5) * a + jitter(1),
+                    (k as f64 + 0.5) * a + jitter(2),
+                );
+                balls.push((100 * k + 10 * j + i) as u64, p, r, rho);
+            }
+        }
+    }
+    balls
+}
