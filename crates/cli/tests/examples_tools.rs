@@ -5,7 +5,7 @@ mod common;
 
 use std::collections::HashMap;
 
-use common::examples::{last_wall, num, rows, run, run_json, stage_start, step};
+use common::examples::{last_wall, num, rows, run, run_json, run_with, stage_start, step};
 
 #[test]
 fn tine_cuts_the_bonded_bed_and_the_bed_s_walls_take_its_draft() {
@@ -378,7 +378,13 @@ fn periodic_press_brings_the_cell_to_its_target_stress() {
 #[test]
 fn periodic_shear_peaks_and_softens_at_a_constant_normal_stress() {
     let tmp = tempfile::tempdir().unwrap();
-    let out = run("periodic_shear", tmp.path());
+    // With checkpoints (results do not depend on them): the last, at step 70,000, is mid-shear.
+    let out = run_with(
+        "periodic_shear",
+        tmp.path(),
+        "periodic_shear",
+        &["--checkpoint-every", "35000"],
+    );
     let cell = rows(&out.join("cell.csv"));
     // The shear stage: the rows with a shear rate.
     let shear: Vec<_> = cell
@@ -424,4 +430,23 @@ fn periodic_shear_peaks_and_softens_at_a_constant_normal_stress() {
     let e = energy.last().unwrap();
     let work = num(e, "boundary_work");
     assert!(num(e, "residual").abs() < 5e-3 * work, "{e:?}");
+    // Resumed from the checkpoint at step 70,000 (the shear stage, the offset and the servo's
+    // rates in it): the rest of the run as the uninterrupted one, row for row.
+    let ck = out.join("checkpoint.bin");
+    let again = run_with(
+        "periodic_shear",
+        tmp.path(),
+        "resumed",
+        &["--resume", ck.to_str().unwrap()],
+    );
+    for f in ["cell.csv", "history.csv", "cracks.csv", "energy.csv"] {
+        let (a, b) = (rows(&out.join(f)), rows(&again.join(f)));
+        let after = |r: &&HashMap<String, String>| num(r, "step") >= 70500.0;
+        let (a, b): (Vec<_>, Vec<_>) = (
+            a.iter().filter(after).collect(),
+            b.iter().filter(after).collect(),
+        );
+        assert!(!a.is_empty() || f == "cracks.csv", "{f}");
+        assert_eq!(a, b, "{f} of the resumed run");
+    }
 }
