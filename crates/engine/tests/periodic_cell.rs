@@ -175,29 +175,9 @@ fn a_cubic_lattice_compressed_by_the_cell_has_its_analytic_stress_and_energy() {
     assert!(e.residual().abs() < 1.5e-3 * strain, "{}", e.residual());
 }
 
-/// 5³ balls jittered about a lattice of spacing 2.05R in a cell periodic on x, y and z, pressed
-/// on x and y and let out on z, with friction, local damping and bonds once they touch.
+/// The jittered bonded pack pressed on x and y and let out on z.
 fn pressed_pack(threads: usize) -> Simulation {
-    let n = 5;
-    let a = 2.05 * R;
-    let l = a * n as f64;
-    let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
-    cfg.threads = threads;
-    cfg.local_damping = 0.7;
-    cfg.bond = Some(bond_model(1.0, KBN, KBS, 2e5, 2e5, 1.0));
-    cfg.periodic = Some(Periodic {
-        x: Some([0.0, l]),
-        y: Some([0.0, l]),
-        z: Some([0.0, l]),
-        strain_rate: [-20.0, -20.0, 5.0],
-        servo: None,
-        shear: None,
-    });
-    let balls = jittered_lattice(n, a, R, RHO);
-    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
-    sim.run(1500).unwrap();
-    sim.install_bonds(1e-5).unwrap();
-    sim
+    pressed_bonded_cube(threads, [-20.0, -20.0, 5.0])
 }
 
 #[test]

@@ -160,27 +160,10 @@ fn a_cubic_lattice_sheared_by_the_cell_has_its_analytic_shear_stress_and_energy(
     assert!(e.residual().abs() < 1e-3 * strain, "{}", e.residual());
 }
 
-/// 5³ balls jittered about a lattice of spacing 2.05R in a cell periodic on x, y and z, pressed
-/// and bonded, then sheared at γ̇ = 200 /s on flow x, gradient z with friction and damping.
+/// The jittered bonded pack pressed on every axis, then sheared at γ̇ = 200 /s on flow x,
+/// gradient z with friction and damping.
 fn sheared_pack(threads: usize) -> Simulation {
-    let n = 5;
-    let a = 2.05 * R;
-    let l = a * n as f64;
-    let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
-    cfg.threads = threads;
-    cfg.local_damping = 0.7;
-    cfg.bond = Some(bond_model(1.0, KBN, KBS, 2e5, 2e5, 1.0));
-    cfg.periodic = Some(Periodic {
-        x: Some([0.0, l]),
-        y: Some([0.0, l]),
-        z: Some([0.0, l]),
-        strain_rate: [-20.0; 3],
-        ..Default::default()
-    });
-    let balls = jittered_lattice(n, a, R, RHO);
-    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
-    sim.run(1500).unwrap();
-    sim.install_bonds(1e-5).unwrap();
+    let mut sim = pressed_bonded_cube(threads, [-20.0; 3]);
     let mut p = sim.state.config.periodic.unwrap();
     p.strain_rate = [0.0; 3];
     p.shear = shear_xz(200.0);

@@ -187,3 +187,29 @@ pub fn jittered_lattice(n: usize, a: f64, r: f64, rho: f64) -> Balls {
     }
     balls
 }
+
+/// 5³ balls (R = 1 mm, 2600 kg/m³) jittered about a lattice of spacing 2.05R in a cell periodic
+/// on x, y and z, pressed for 1,500 steps of 1 µs at the strain rates `rate` [1/s] (k_n = 1e5,
+/// k_s = 5e4 N/m, μ = 0.5, local damping 0.7), then bonded on every pair within 10 µm
+/// (k̄_n = 1e9, k̄_s = 5e8 Pa/m, strengths 2e5 Pa); `threads` worker threads.
+pub fn pressed_bonded_cube(threads: usize, rate: [f64; 3]) -> Simulation {
+    let (n, r) = (5, 0.001);
+    let a = 2.05 * r;
+    let l = a * n as f64;
+    let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
+    cfg.threads = threads;
+    cfg.local_damping = 0.7;
+    cfg.bond = Some(bond_model(1.0, 1e9, 5e8, 2e5, 2e5, 1.0));
+    cfg.periodic = Some(Periodic {
+        x: Some([0.0, l]),
+        y: Some([0.0, l]),
+        z: Some([0.0, l]),
+        strain_rate: rate,
+        ..Default::default()
+    });
+    let balls = jittered_lattice(n, a, r, 2600.0);
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    sim.run(1500).unwrap();
+    sim.install_bonds(1e-5).unwrap();
+    sim
+}
