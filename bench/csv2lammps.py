@@ -11,11 +11,12 @@ The walls of the benchmark (fix wall/gran in the .in files) are planes at
 x = 0 and Lx, y = 0 and Ly, z = 0 and H.  With `boundary f f f` the simulation
 box must contain them, so the box written here is the wall box grown by
 --margin on every side (default 1 mm, a third of a ball radius). With --periodic the box is
-the cell [0, Lx] x [0, Ly] itself (`boundary p p f`), grown along z alone.
+the cell [0, Lx] x [0, Ly] itself (`boundary p p f`), grown along z alone; with --periodic-z as
+well, [0, Lx] x [0, Ly] x [0, H] (`boundary p p p`).
 
 Usage:
     python3 bench/csv2lammps.py PACK.csv OUT.data --lx LX [--ly LY] --h H
-        [--density 2600] [--margin 0.001] [--periodic]
+        [--density 2600] [--margin 0.001] [--periodic [--periodic-z]]
 Standard library only.
 """
 import argparse
@@ -36,6 +37,8 @@ def main(argv=None):
     ap.add_argument("--periodic", action="store_true",
                     help="the box is exactly [0, lx] x [0, ly] (a cell periodic on x and y); the "
                          "margin applies along z alone")
+    ap.add_argument("--periodic-z", action="store_true",
+                    help="with --periodic: z periodic too, the box exactly [0, h] along z")
     a = ap.parse_args(argv)
     ly = a.lx if a.ly is None else a.ly
     m = a.margin
@@ -61,12 +64,14 @@ def main(argv=None):
         mx = 0.0 if a.periodic else m
         f.write("%r %r xlo xhi\n" % (0.0 - mx, a.lx + mx))
         f.write("%r %r ylo yhi\n" % (0.0 - mx, ly + mx))
-        f.write("%r %r zlo zhi\n\n" % (-m, a.h + m))
+        mz = 0.0 if a.periodic and a.periodic_z else m
+        f.write("%r %r zlo zhi\n\n" % (-mz, a.h + mz))
         f.write("Atoms\n\n")
         f.writelines(out)
     mx = 0.0 if a.periodic else m
+    mz = 0.0 if a.periodic and a.periodic_z else m
     print("wrote %s: %d atoms, box [%g,%g]x[%g,%g]x[%g,%g]"
-          % (a.data, len(rows), 0.0 - mx, a.lx + mx, 0.0 - mx, ly + mx, -m, a.h + m), file=sys.stderr)
+          % (a.data, len(rows), 0.0 - mx, a.lx + mx, 0.0 - mx, ly + mx, -mz, a.h + mz), file=sys.stderr)
 
 
 if __name__ == "__main__":

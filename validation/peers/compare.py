@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Compare the ball trajectories of two codes on the same scene.
 
-    compare.py FIRST SECOND [--case NAME] [--mass KG] [--gravity GX,GY,GZ] [--periodic LX,LY]
-               [--no-header]
+    compare.py FIRST SECOND [--case NAME] [--mass KG] [--gravity GX,GY,GZ] [--periodic LX,LY[,LZ]]
+               [--shear RATE --dt DT] [--no-header]
 
 FIRST and SECOND are each either a CSV with the columns of soildem's history.csv
 (step,time,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,...; soildem, or Yade through yade_tilt.py) or a
@@ -13,8 +13,11 @@ root-mean-square displacement of the balls since step 0 in FIRST (the scale of t
 --spin, the displacement from a rigid spin of the initial positions), their ratio, the largest position
 difference, the kinetic energies of translation of both (with --mass, the mass of every ball), and
 the root-mean-square difference and size of the balls' summed contact forces, as CSV rows that
-start with the case name. With --periodic (a cell periodic on x and y, from 0 to LX and LY), a
-position difference or displacement is taken to the nearest image. Standard library only.
+start with the case name. With --periodic (a cell periodic on x and y, from 0 to LX and LY, and on
+z to LZ if given), a position difference or displacement is taken to the nearest image; with
+--shear as well, the cell is sheared at RATE (flow x, gradient z: the image one LZ up stands
+RATE * LZ * t along x, Lees-Edwards) and the displacement is measured from the start sheared
+affinely about the cell's centre (the fluctuation's scale). Standard library only.
 """
 import argparse
 import csv
@@ -70,14 +73,23 @@ def main():
                    help="measure the displacement from a rigid spin at OMEGA rad/s about the z axis "
                         "through (CX, CY) instead of from the start")
     p.add_argument("--dt", type=float, default=1e-5, help="timestep [s] (with --spin)")
-    p.add_argument("--periodic", default=None, metavar="LX,LY",
-                   help="positions differ by the nearest image in a cell periodic on x and y")
+    p.add_argument("--periodic", default=None, metavar="LX,LY[,LZ]",
+                   help="positions differ by the nearest image in a cell periodic on x and y (and z)")
+    p.add_argument("--shear", type=float, default=0.0, metavar="RATE",
+                   help="the cell periodic on x, y, z is sheared at RATE 1/s, flow x, gradient z")
     a = p.parse_args()
-    cell = [float(v) for v in a.periodic.split(",")] + [0.0] if a.periodic else [0.0, 0.0, 0.0]
+    cell = ([float(v) for v in a.periodic.split(",")] + [0.0, 0.0])[:3] if a.periodic else [0.0] * 3
 
-    def delta(p, q, k):
-        d = p[k] - q[k]
-        return d - cell[k] * round(d / cell[k]) if cell[k] > 0 else d
+    def diff(p, q, s):
+        d = [p[k] - q[k] for k in range(3)]
+        if cell[2] > 0:
+            n = round(d[2] / cell[2])
+            d[2] -= n * cell[2]
+            d[0] -= n * a.shear * cell[2] * s * a.dt
+        for k in (0, 1):
+            if cell[k] > 0:
+                d[k] -= cell[k] * round(d[k] / cell[k])
+        return d
 
     g = [float(x) for x in a.gravity.split(",")]
     load = lambda path: read_lammps(path, a.mass, g) if "*" in path else read_history(path)
@@ -94,14 +106,17 @@ def main():
         o, t = ours[s], theirs[s]
         ids = sorted(set(o) & set(t))
         n = len(ids)
-        d2 = [sum(delta(o[i], t[i], k) ** 2 for k in range(3)) for i in ids]
+        d2 = [sum(v * v for v in diff(o[i], t[i], s)) for i in ids]
         ref = x0
+        if a.shear:
+            g = a.shear * s * a.dt
+            ref = {i: [x0[i][0] + g * (x0[i][2] - 0.5 * cell[2]), x0[i][1], x0[i][2]] for i in ids}
         if a.spin:
             om, cx, cy = (float(v) for v in a.spin.split(","))
             c, si = math.cos(om * s * a.dt), math.sin(om * s * a.dt)
             ref = {i: [cx + c * (x0[i][0] - cx) - si * (x0[i][1] - cy),
                        cy + si * (x0[i][0] - cx) + c * (x0[i][1] - cy), x0[i][2]] for i in ids}
-        u2 = [sum(delta(o[i], ref[i], k) ** 2 for k in range(3)) for i in ids]
+        u2 = [sum(v * v for v in diff(o[i], ref[i], s)) for i in ids]
         f2 = [sum((o[i][k] - t[i][k]) ** 2 for k in range(6, 9)) for i in ids]
         fs = [sum(o[i][k] ** 2 for k in range(6, 9)) for i in ids]
         ke_o = 0.5 * a.mass * sum(sum(o[i][k] ** 2 for k in range(3, 6)) for i in ids)

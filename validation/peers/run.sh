@@ -27,6 +27,10 @@
 #   periodic       the pack settled in a cell periodic on x and y (bench/packs/periodic2000.csv),
 #                  on its floor under its lid, tilted, elastic: it flows through the x faces;
 #                  soildem and LAMMPS (boundary p p f, lammps-tilt-periodic.in).
+#   shear          simple shear at 2 /s of a cell periodic on x, y and z (sheared216.csv, flow x,
+#                  gradient z): soildem's Lees-Edwards boundaries against LAMMPS's tilting
+#                  triclinic box (fix deform xz erate, remap v; lammps-shear-periodic.in); also
+#                  the cell's stresses side by side (shear-stress.csv).
 # Needs target/release/soildem (cargo build --release -p soildem), and `lmp`, `liggghts` and `yade`
 # (Debian packages lammps, liggghts, yade); a code that is missing is skipped. Writes DIR (default out/validation)
 # and the summary DIR/cross-check.csv: for every pair of codes and every EVERY steps, the RMS
@@ -101,6 +105,38 @@ if have "$LMP"; then
     -var nsteps "$STEPS" -var every "$EVERY" -var dump "$OUT/lammps-periodic/lammps" \
     -log "$OUT/lammps-periodic/log.lammps" -screen none
 fi
+# The sheared cell (the spans of shear_periodic.toml).
+SLX=0.011299119199144805; SLY=0.011627167944465975; SLZ=0.010985786196533155
+python3 "$REPO/bench/csv2lammps.py" "$HERE/sheared216.csv" "$OUT/sheared216.data" --lx $SLX --ly $SLY \
+  --h $SLZ --periodic --periodic-z 2>/dev/null
+sed -e "s/^steps = .*/steps = $STEPS/" -e "s/^interval = .*/interval = $EVERY/" \
+    -e "s#^file = \"sheared216.csv\"#file = \"$HERE/sheared216.csv\"#" "$HERE/shear_periodic.toml" > "$OUT/shear_periodic.toml"
+echo "soildem: shear"
+"$SOILDEM" run "$OUT/shear_periodic.toml" --out "$OUT/soildem-shear" --quiet
+if have "$LMP"; then
+  echo "lammps: shear"
+  mkdir -p "$OUT/lammps-shear"
+  "$LMP" -in "$HERE/lammps-shear-periodic.in" -var data "$OUT/sheared216.data" -var LZ $SLZ \
+    -var rate 2.0 -var nsteps "$STEPS" -var every "$EVERY" -var dump "$OUT/lammps-shear/lammps" \
+    -log "$OUT/lammps-shear/log.lammps" -screen none
+  # soildem's cell.csv against LAMMPS's virial pressure (compression positive in both): the
+  # offset against the box's tilt, szz and sxz (sum f_x d_z; LAMMPS's pxz is sum d_x f_z).
+  python3 - "$OUT" > "$OUT/shear-stress.csv" <<'PY'
+import csv, sys
+out = sys.argv[1]
+cell = {int(r["step"]): r for r in csv.DictReader(open(out + "/soildem-shear/cell.csv"))}
+log = open(out + "/lammps-shear/log.lammps").read().split("\n")
+start = [k for k, l in enumerate(log) if l.split()[:1] == ["Step"]][-1]
+print("step,offset_m,lammps_tilt_m,szz_pa,lammps_pzz_pa,sxz_pa,lammps_pxz_pa")
+for l in log[start + 1:]:
+    v = l.split()
+    if len(v) < 9 or not v[0].isdigit():
+        break
+    r = cell.get(int(v[0]))
+    if r and int(v[0]) > 0:
+        print(",".join([v[0], r["shear_offset"], v[4], r["szz"], v[7], r["sxz"], v[8]]))
+PY
+fi
 for code in lammps liggghts; do
   exe=$([ $code = lammps ] && echo "$LMP" || echo "$LIGGGHTS")
   if ! have "$exe"; then echo "no $exe: $code skipped" >&2; continue; fi
@@ -164,6 +200,7 @@ cmp_pair hertz_frictionless:soildem-liggghts "$OUT/soildem-hertz_frictionless/hi
 cmp_pair clumps:soildem-lammps "$OUT/soildem-clumps/history.csv" "$OUT/lammps-clumps/lammps.*.dump" --gravity=$GRAV
 cmp_pair clumps_frictionless:soildem-lammps "$OUT/soildem-clumps_frictionless/history.csv" "$OUT/lammps-clumps_frictionless/lammps.*.dump" --gravity=$GRAV
 cmp_pair periodic:soildem-lammps "$OUT/soildem-periodic/history.csv" "$OUT/lammps-periodic/lammps.*.dump" --gravity=$GRAV --periodic $L,$L
+cmp_pair shear:soildem-lammps "$OUT/soildem-shear/history.csv" "$OUT/lammps-shear/lammps.*.dump" --periodic $SLX,$SLY,$SLZ --shear 2.0 --dt 1e-6
 # The spin axis passes through the pack's centre of mass (make_spin.py).
 AXIS=$(PYTHONDONTWRITEBYTECODE=1 python3 -c "import csv, sys; sys.path.insert(0, '$HERE'); import make_spin; c = make_spin.centre(list(csv.DictReader(open('$PACK')))); print('%r,%r' % c[:2])")
 cmp_pair bonded_wave:soildem-yade "$OUT/soildem-bonded_wave/history.csv" "$OUT/yade-bonded_wave.csv"
