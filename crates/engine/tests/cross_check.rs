@@ -36,6 +36,11 @@
 //! f`): the pack settled in a cell periodic on x and y (`bench/packs/periodic2000.csv`), on its
 //! floor under its lid, tilted: it flows through the x faces. After 500 steps soildem is 0.17 % of
 //! the motion (34 µm) off, the box pack's 0.19 %.
+//!
+//! Simple shear against LAMMPS (`validation/peers/lammps-shear-periodic.in`: a triclinic box
+//! tilting at 2 /s, `remap v`): 216 balls at rest at 50 kPa in a cell periodic on x, y and z
+//! (`validation/peers/sheared216.csv`), sheared through Lees–Edwards boundaries. LAMMPS's tilt and
+//! virial stresses after 500 and 5,000 steps are kept below.
 
 mod common;
 use common::*;
@@ -338,4 +343,59 @@ fn bonded_pack_follows_yade() {
 fn spinning_bonded_pack_follows_yade() {
     let r = bonded_against_reference(20.0, "tests/data/yade-bonded-spin-500.csv");
     check(r, 2e-5..3e-5, 1.5e-2); // ≈ 24 µm off the rigid spin
+}
+
+#[test]
+fn sheared_periodic_cell_follows_lammps_stresses() {
+    let (lx, ly, lz) = (
+        0.011299119199144805,
+        0.011627167944465975,
+        0.010985786196533155,
+    );
+    let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
+    cfg.periodic = Some(Periodic {
+        x: Some([0.0, lx]),
+        y: Some([0.0, ly]),
+        z: Some([0.0, lz]),
+        shear: Some(CellShear {
+            flow: Axis::X,
+            gradient: Axis::Z,
+            rate: 2.0,
+            offset: 0.0,
+        }),
+        ..Default::default()
+    });
+    let mut balls = Balls::new();
+    for (id, x, r) in read_csv(&repo("../../validation/peers/sheared216.csv")) {
+        balls.push(id, x, r, 2600.0);
+    }
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    // LAMMPS (29 Sep 2021): step, tilt xz [m], p_zz, p_xz [Pa] (virial, compression +).
+    for (steps, tilt, pzz, pxz) in [
+        (500, 1.0985786e-05, 49879.173, -10574.996),
+        (4500, 1.0985786e-04, 71795.1, -32309.534),
+    ] {
+        sim.run(steps).unwrap();
+        let s = sim.cell_stress().unwrap();
+        let offset = sim.state.config.periodic.unwrap().shear.unwrap().offset;
+        eprintln!(
+            "step {}: offset {offset:.8e} m against {tilt:e}; σ_zz {:.1} against {pzz}, σ_xz {:.1} against {pxz} Pa",
+            sim.step_count(),
+            s.z_axis.z,
+            s.z_axis.x
+        );
+        // (LAMMPS prints the tilt to 8 digits.)
+        assert!((offset / tilt - 1.0).abs() < 1e-7, "{offset} vs {tilt}");
+        // Measured: σ_xz 0.25 % and 0.11 % off, σ_zz 0.01 % and 0.12 %.
+        assert!(
+            (s.z_axis.x / pxz - 1.0).abs() < 5e-3,
+            "σ_xz {} vs {pxz}",
+            s.z_axis.x
+        );
+        assert!(
+            (s.z_axis.z / pzz - 1.0).abs() < 5e-3,
+            "σ_zz {} vs {pzz}",
+            s.z_axis.z
+        );
+    }
 }
