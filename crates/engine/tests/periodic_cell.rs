@@ -25,20 +25,9 @@ fn stretch_config(rate: f64) -> EngineConfig {
     cfg
 }
 
-/// Held balls (their fluctuations held at 0): pairs `(x_a, x_b)` at heights z = 0, 5 mm, ...,
-/// bonded where they touch.
+/// Held pairs of 1 mm balls, bonded where they touch ([`held_bonded_pairs`]).
 fn held_pairs(cfg: EngineConfig, pairs: &[(DVec3, DVec3)]) -> Simulation {
-    let mut balls = Balls::new();
-    for (k, (a, b)) in pairs.iter().enumerate() {
-        for (j, p) in [a, b].into_iter().enumerate() {
-            let i = balls.push((2 * k + j) as u64 + 1, *p, R, RHO);
-            balls.fixity[i] = FIX_TRANSLATION | FIX_ROTATION;
-        }
-    }
-    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
-    sim.install_bonds(1e-9).unwrap();
-    assert_eq!(sim.intact_bond_count(), pairs.len());
-    sim
+    held_bonded_pairs(cfg, pairs, R, RHO)
 }
 
 #[test]

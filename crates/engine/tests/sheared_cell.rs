@@ -42,16 +42,7 @@ fn a_bonded_pair_sheared_inside_the_cell_and_through_the_sliding_face() {
         (DVec3::new(0.01, 0.0, 0.009), DVec3::new(0.01, 0.0, 0.011)),
         (DVec3::new(0.005, 0.0, 0.019), DVec3::new(0.005, 0.0, 0.001)),
     ];
-    let mut balls = Balls::new();
-    for (k, (a, b)) in pairs.iter().enumerate() {
-        for (j, p) in [a, b].into_iter().enumerate() {
-            let i = balls.push((2 * k + j) as u64 + 1, *p, R, RHO);
-            balls.fixity[i] = FIX_TRANSLATION | FIX_ROTATION;
-        }
-    }
-    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
-    sim.install_bonds(1e-9).unwrap();
-    assert_eq!(sim.intact_bond_count(), 2);
+    let mut sim = held_bonded_pairs(cfg, &pairs, R, RHO);
     sim.run(steps).unwrap();
     let gamma = rate * 1e-6 * steps as f64;
     // The offset is γ L_z.

@@ -213,3 +213,25 @@ pub fn pressed_bonded_cube(threads: usize, rate: [f64; 3]) -> Simulation {
     sim.install_bonds(1e-5).unwrap();
     sim
 }
+
+/// Held balls of radius `r` and density `rho` (translation and rotation fixed, so their velocities,
+/// a deforming cell's fluctuations, stay 0): the pairs `(x_a, x_b)`, ids 1, 2, 3, ..., bonded where
+/// they touch (gap 1e-9 m; every pair must be).
+pub fn held_bonded_pairs(
+    cfg: EngineConfig,
+    pairs: &[(DVec3, DVec3)],
+    r: f64,
+    rho: f64,
+) -> Simulation {
+    let mut balls = Balls::new();
+    for (k, (a, b)) in pairs.iter().enumerate() {
+        for (j, p) in [a, b].into_iter().enumerate() {
+            let i = balls.push((2 * k + j) as u64 + 1, *p, r, rho);
+            balls.fixity[i] = FIX_TRANSLATION | FIX_ROTATION;
+        }
+    }
+    let mut sim = Simulation::new(cfg, balls, vec![]).unwrap();
+    sim.install_bonds(1e-9).unwrap();
+    assert_eq!(sim.intact_bond_count(), pairs.len());
+    sim
+}
