@@ -211,6 +211,34 @@ pub fn set_vector_lanes(enabled: bool) {
     VECTOR_LANES.store(enabled, Ordering::Relaxed);
 }
 
+/// Whether the step takes the paths of a model far larger than the caches: `0` by the size of
+/// its contact arena ([`crate::contacts::PREFETCH_ARENA`]), `1` always, `2` never.
+static LARGE_MODEL: AtomicU8 = AtomicU8::new(0);
+
+/// Makes the step take the paths of a model far larger than the processor's caches
+/// (`Some(true)`: the approach test prefetches the records ahead, and on one thread each block's
+/// balls are moved right after its own contact laws), the paths of a small one
+/// (`Some(false)`), or choose by the size of the contact arena (`None`, the default).
+/// Process-wide; results are bit-identical either way (the switch exists to show that).
+pub fn set_large_model(large: Option<bool>) {
+    let v = match large {
+        None => 0,
+        Some(true) => 1,
+        Some(false) => 2,
+    };
+    LARGE_MODEL.store(v, Ordering::Relaxed);
+}
+
+/// True when a model whose ball–ball contact arena holds `arena_bytes` takes the large-model
+/// paths (see [`set_large_model`]).
+pub fn large_model(arena_bytes: usize) -> bool {
+    match LARGE_MODEL.load(Ordering::Relaxed) {
+        1 => true,
+        2 => false,
+        _ => arena_bytes > crate::contacts::PREFETCH_ARENA,
+    }
+}
+
 /// Whether the eight-lane path loads with the gather instruction: `0` as the processor suits
 /// ([`gathers_are_quick`]), `1` with gathers, `2` without.
 static GATHERS: AtomicU8 = AtomicU8::new(0);

@@ -508,9 +508,10 @@ pub struct StepParams<'a> {
     /// Under the Hertz law, the shear springs keep their displacement, not their force
     /// ([`crate::law::hertz::ShearHistory::Displacement`]).
     pub hertz_displacement: bool,
-    /// Prefetch the contact records ahead of the one-contact approach test (the four-lane path's):
-    /// only for arenas far larger than a processor's caches (see [`PREFETCH_ARENA`]). The
-    /// eight-lane test always prefetches.
+    /// The paths of a model far larger than a processor's caches ([`PREFETCH_ARENA`],
+    /// [`crate::blocks::set_large_model`]): prefetch the contact records ahead of the one-contact
+    /// approach test (the four-lane path's; the eight-lane test always prefetches), and, on one
+    /// thread, move each block's balls right after its own contact laws ([`crate::pass`]).
     pub prefetch: bool,
     /// The minimum-image rule of a model with periodic boundaries ([`crate::periodic`]).
     pub periodic: Option<crate::periodic::Image>,
@@ -520,7 +521,8 @@ pub struct StepParams<'a> {
 }
 
 /// Above this size of the ball–ball contact arena [bytes] the approach test prefetches the
-/// records ahead (measured with `bench/ab.sh`: a gain at N = 200,000, a loss at 2,000 and 20,000).
+/// records ahead (measured with `bench/ab.sh`: a gain at N = 200,000, a loss at 2,000 and 20,000)
+/// and each block is moved right after its contact laws (BENCHMARKS.md, 2026-12-25).
 pub const PREFETCH_ARENA: usize = 16 << 20;
 
 /// The first half of a ball–ball contact's update: the centre-to-centre vector d = x_B − x_A [m],

@@ -4,7 +4,8 @@
 //! the runs cost about the same (each block's time is measured and smoothed over the steps). A
 //! member first applies the contact laws of its blocks in ascending order ([`crate::blocks`]), then
 //! moves their balls ([`crate::motion`]), and then any other member's block that is ready and not
-//! yet taken (so that a member done early takes over some of a busier one's motion); keeping the
+//! yet taken; one thread alone, in a model far larger than the caches, moves each block right after
+//! the block's own laws instead, while its balls are still in the last-level cache (so that a member done early takes over some of a busier one's motion); keeping the
 //! same blocks from step to step keeps each thread's balls and contacts in its own cache. A
 //! block's balls move once the contact laws of every block that reads them are done: the block
 //! itself and the blocks from
@@ -116,6 +117,58 @@ pub(crate) fn step_pass(
     let moving: Vec<AtomicBool> = (0..nb).map(|_| AtomicBool::new(false)).collect();
 
     let scratch = wall_sums.scratch(members, walls.len());
+    // On one thread, a model far larger than the caches ([`StepParams::prefetch`]) moves each
+    // block right after its contact laws (its readers are then done): its balls are read from
+    // the last-level cache, not from memory (BENCHMARKS.md, 2026-12-25). A smaller model, or two
+    // threads, move the blocks after all of a member's laws, which measured faster there.
+    let fuse = p.prefetch && members == 1;
+    let ready = |k: usize| {
+        contacted[blocks.cross_from[k] as usize..=k]
+            .iter()
+            .all(|c| c.get().is_some())
+    };
+    let move_block = |k: usize| {
+        let start = timed.then(Instant::now);
+        let done = contacted[k].get().expect("ready");
+        let (force, moment) = take(&done.sums);
+        let base = k * blocks.size;
+        let range = base..base + force.len();
+        // SAFETY: every block whose contact laws read these balls is done (checked ready
+        // above), the others never read them this step, and each block is moved once.
+        let state = unsafe {
+            (
+                balls.x.block_mut(range.clone()),
+                balls.v.block_mut(range.clone()),
+                balls.w.block_mut(range),
+            )
+        };
+        let block = MotionBlock {
+            base,
+            state,
+            force,
+            moment,
+        };
+        // The block j that owns the slot (j < k, done), then its piece of the buffer; the
+        // last block found is tried first (a ball's slots mostly come from one block).
+        let owner = std::cell::Cell::new((u32::MAX, 0u32, &[][..]));
+        let cross = |slot: u32| {
+            let (mut lo, mut hi, mut piece) = owner.get();
+            if !(lo..hi).contains(&slot) {
+                let j = blocks.cross_start.partition_point(|&s| s <= slot) - 1;
+                piece = contacted[j].get().expect("ready").cross;
+                (lo, hi) = (blocks.cross_start[j], blocks.cross_start[j + 1]);
+                owner.set((lo, hi, piece));
+            }
+            &piece[(slot - lo) as usize]
+        };
+        let report = integrate_block(block, blocks, cross, motion);
+        if reports[k].set(report).is_err() {
+            unreachable!("block {k} moved twice");
+        }
+        if let Some(t) = start {
+            let _ = spent_moving[k].set(t.elapsed().as_secs_f64());
+        }
+    };
     let work = |member: usize| {
         // A thread that panics tells the others, which would otherwise wait for it forever.
         let _flag = PanicFlag(&failed);
@@ -167,17 +220,15 @@ pub(crate) fn step_pass(
             if let Some(t) = start {
                 let _ = spent[k].set(t.elapsed().as_secs_f64());
             }
+            if fuse && ready(k) && !moving[k].swap(true, Ordering::AcqRel) {
+                move_block(k);
+            }
         }
         // (4)–(5) Law of motion, block by block, once the blocks that read it are done: first
         // this member's own blocks, then, from the far end, any block another member has not yet
         // begun to move (a member that finished its contact laws early takes work from a busier
         // one; whoever moves a block, the result is the same).
         let mut plan = motion_plan(&shares, member);
-        let ready = |k: usize| {
-            contacted[blocks.cross_from[k] as usize..=k]
-                .iter()
-                .all(|c| c.get().is_some())
-        };
         let mut spins = 0u32;
         while !plan.is_empty() {
             // The first block of the plan that nobody moves yet and whose readers are done.
@@ -193,46 +244,7 @@ pub(crate) fn step_pass(
                 continue;
             }
             spins = 0;
-            let start = timed.then(Instant::now);
-            let done = contacted[k].get().expect("ready");
-            let (force, moment) = take(&done.sums);
-            let base = k * blocks.size;
-            let range = base..base + force.len();
-            // SAFETY: every block whose contact laws read these balls is done (checked ready
-            // above), the others never read them this step, and each block is moved once.
-            let state = unsafe {
-                (
-                    balls.x.block_mut(range.clone()),
-                    balls.v.block_mut(range.clone()),
-                    balls.w.block_mut(range),
-                )
-            };
-            let block = MotionBlock {
-                base,
-                state,
-                force,
-                moment,
-            };
-            // The block j that owns the slot (j < k, done), then its piece of the buffer; the
-            // last block found is tried first (a ball's slots mostly come from one block).
-            let owner = std::cell::Cell::new((u32::MAX, 0u32, &[][..]));
-            let cross = |slot: u32| {
-                let (mut lo, mut hi, mut piece) = owner.get();
-                if !(lo..hi).contains(&slot) {
-                    let j = blocks.cross_start.partition_point(|&s| s <= slot) - 1;
-                    piece = contacted[j].get().expect("ready").cross;
-                    (lo, hi) = (blocks.cross_start[j], blocks.cross_start[j + 1]);
-                    owner.set((lo, hi, piece));
-                }
-                &piece[(slot - lo) as usize]
-            };
-            let report = integrate_block(block, blocks, cross, motion);
-            if reports[k].set(report).is_err() {
-                unreachable!("block {k} moved twice");
-            }
-            if let Some(t) = start {
-                let _ = spent_moving[k].set(t.elapsed().as_secs_f64());
-            }
+            move_block(k);
         }
     };
     if members > 1 {

@@ -5,7 +5,7 @@ use crate::blocks::{Blocks, CrossForce, ForcePass};
 use crate::config::{EngineConfig, Timestep};
 use crate::contacts::{
     BallContact, BallView, BondModels, Coefficients, Column, StepParams, Tally, WallContact,
-    ACTIVE, HAS_BOND, PREFETCH_ARENA,
+    ACTIVE, HAS_BOND,
 };
 use crate::detect::{candidate_pairs, merge_ball_contacts, wall_contacts, Dropped};
 use crate::domain::RemovedBall;
@@ -573,7 +573,7 @@ impl Simulation {
             wall_rolling,
             hertz: s.config.contact.stiffness.is_hertz(),
             hertz_displacement: s.config.contact.stiffness.keeps_shear_displacement(),
-            prefetch: std::mem::size_of_val(s.contacts.as_slice()) > PREFETCH_ARENA,
+            prefetch: crate::blocks::large_model(std::mem::size_of_val(s.contacts.as_slice())),
             periodic: crate::periodic::image_of(&s.config),
             cell,
         };

@@ -16,7 +16,15 @@ fn torn_pack() -> soildem_engine::Simulation {
 
 /// [`torn_pack`] after `change` has been applied to the settled, bonded pack.
 fn torn_pack_with(change: impl Fn(&mut soildem_engine::Simulation)) -> soildem_engine::Simulation {
-    let mut sim = pack_sim(1);
+    torn_pack_on(1, change)
+}
+
+/// [`torn_pack_with`] on `threads` threads.
+fn torn_pack_on(
+    threads: usize,
+    change: impl Fn(&mut soildem_engine::Simulation),
+) -> soildem_engine::Simulation {
+    let mut sim = pack_sim(threads);
     change(&mut sim);
     let b = sim.balls_mut();
     for i in 0..b.len() {
@@ -113,6 +121,28 @@ fn rolling_resistance_in_lanes_and_one_lane_is_bit_identical() {
                 "gathers {gathers}, own {own}"
             );
         }
+    }
+}
+
+/// The paths of a model far larger than the caches (records prefetched ahead; on one thread each
+/// of the pack's two blocks moved right after its own contact laws) give the bits of the small
+/// model's paths, on one thread and on two.
+#[test]
+fn large_and_small_model_paths_are_bit_identical() {
+    let _turn = SWITCH.lock().unwrap_or_else(|e| e.into_inner());
+    let small = torn_pack();
+    assert!(small.crack_count() > 10);
+    for threads in [1, 2] {
+        soildem_engine::blocks::set_large_model(Some(true));
+        let large = torn_pack_on(threads, |_| {});
+        soildem_engine::blocks::set_large_model(None);
+        assert_eq!(
+            fingerprint(&small),
+            fingerprint(&large),
+            "{threads} threads"
+        );
+        assert_eq!(small.crack_count(), large.crack_count());
+        assert_eq!(small.energy(), large.energy());
     }
 }
 
