@@ -29,6 +29,7 @@ mod labout;
 mod labrun;
 mod measurements;
 mod output;
+mod part_file;
 mod plots;
 mod progress;
 mod run;
