@@ -4,8 +4,9 @@
 //! the runs cost about the same (each block's time is measured and smoothed over the steps). A
 //! member first applies the contact laws of its blocks in ascending order ([`crate::blocks`]), then
 //! moves their balls ([`crate::motion`]), and then any other member's block that is ready and not
-//! yet taken; one thread alone, in a model far larger than the caches, moves each block right after
-//! the block's own laws instead, while its balls are still in the last-level cache (so that a member done early takes over some of a busier one's motion); keeping the
+//! yet taken (so that a member done early takes over some of a busier one's motion). One thread
+//! alone, in a model far larger than the caches, moves each block right after the block's own laws
+//! instead, while its balls are still in the last-level cache. Keeping the
 //! same blocks from step to step keeps each thread's balls and contacts in its own cache. A
 //! block's balls move once the contact laws of every block that reads them are done: the block
 //! itself and the blocks from
@@ -127,14 +128,16 @@ pub(crate) fn step_pass(
             .iter()
             .all(|c| c.get().is_some())
     };
+    // The law of motion of block `k`, which the caller has checked ready and claimed.
     let move_block = |k: usize| {
         let start = timed.then(Instant::now);
         let done = contacted[k].get().expect("ready");
         let (force, moment) = take(&done.sums);
         let base = k * blocks.size;
         let range = base..base + force.len();
-        // SAFETY: every block whose contact laws read these balls is done (checked ready
-        // above), the others never read them this step, and each block is moved once.
+        // SAFETY: every block whose contact laws read these balls is done (the callers check
+        // `ready(k)`), the others never read them this step, and each block is moved once (the
+        // callers claim it in `moving` first).
         let state = unsafe {
             (
                 balls.x.block_mut(range.clone()),
