@@ -19,7 +19,7 @@ use glam::DVec3;
 /// The box of the bulk of the balls at `x`: on each axis from the (k+1)-th smallest to the
 /// (k+1)-th largest coordinate, k = n/1000 (at least 1, at most (n − 1)/2), so that a few far
 /// outliers do not stretch it.
-fn bulk_box(x: &[DVec3]) -> (DVec3, DVec3) {
+pub(crate) fn bulk_box(x: &[DVec3]) -> (DVec3, DVec3) {
     let n = x.len();
     let k = (n / 1000).max(1).min((n - 1) / 2);
     let mut lo = DVec3::ZERO;

@@ -417,6 +417,35 @@ pub(crate) fn wrap_balls(s: &mut State, im: &Image) {
     }
 }
 
+/// How far from its periodic cell a ball may start, in cell lengths: the faces bring it in with
+/// an error of about 2·10⁻¹⁰ cell lengths (the rounding of a coordinate 10⁶ lengths out).
+pub const FAR_IMAGES: f64 = 1e6;
+
+/// Refuses a ball whose coordinate on a periodic axis lies more than [`FAR_IMAGES`] cell lengths
+/// from the cell (or is not finite): bringing it in would leave it nowhere in particular.
+fn check_wrappable(s: &State, im: &Image) -> Result<(), EngineError> {
+    for (i, x) in s.balls.position.iter().enumerate() {
+        for k in (0..3).filter(|&k| im.axes[k]) {
+            let centre = im.min[k] + 0.5 * im.length[k];
+            if !((x[k] - centre).abs() <= FAR_IMAGES * im.length[k]) {
+                return Err(EngineError::InvalidBall {
+                    id: s.balls.id[i],
+                    key: "position",
+                    value: format!("[{}, {}, {}]", x.x, x.y, x.z),
+                    allowed: format!(
+                        "on the periodic {} axis, within {FAR_IMAGES:e} cell lengths ({:e} m) of the cell [{}, {}] m",
+                        ["x", "y", "z"][k],
+                        FAR_IMAGES * im.length[k],
+                        im.min[k],
+                        im.min[k] + im.length[k]
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 impl Simulation {
     /// Brings the balls into the periodic cell ([`wrap_balls`]); nothing without one.
     pub(crate) fn wrap_periodic(&mut self) {
@@ -437,6 +466,7 @@ impl Simulation {
         let s = &self.state;
         match s.config.periodic.filter(Periodic::any) {
             Some(p) => {
+                check_wrappable(s, &p.image())?;
                 let rmax = s.balls.radius.iter().cloned().fold(0.0, f64::max);
                 p.check_length(rmax, margin + s.skin)?;
                 p.check_walls(&s.walls, rmax + margin + s.skin, s.step)

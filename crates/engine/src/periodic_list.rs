@@ -2,7 +2,7 @@
 //! neighbour rebuild through the faces of the cell, and through the sheared faces of a cell in
 //! simple shear (Lees–Edwards, [`crate::periodic::CellShear`]).
 
-use crate::detect::{cell_sort, pairs_within, sorted_pairs, CellSort};
+use crate::detect::{bulk_box, cell_sort, pairs_within, sorted_pairs, CellSort};
 use crate::periodic::Image;
 use crate::team::Team;
 use glam::DVec3;
@@ -33,19 +33,29 @@ pub fn candidate_pairs(
     }
     let mut size = cell;
     let cap = (8 * n).max(64) as f64;
-    let dims_for = |size: f64| -> [usize; 3] {
+    // The cells along each axis at cell size `size` (counted in f64: a ball far out along a
+    // non-periodic axis must not overflow the count).
+    let cells_along = |size: f64, lo: DVec3, hi: DVec3| -> [f64; 3] {
         std::array::from_fn(|k| {
             if im.axes[k] {
-                ((im.length[k] / size).floor() as usize).max(3)
+                (im.length[k] / size).floor().max(3.0)
             } else {
-                ((hi[k] - lo[k]) / size).floor() as usize + 1
+                ((hi[k] - lo[k]) / size).floor() + 1.0
             }
         })
     };
-    while dims_for(size).iter().map(|&d| d as f64).product::<f64>() > cap {
+    let cells_over = |size: f64, lo: DVec3, hi: DVec3| -> bool {
+        cells_along(size, lo, hi).iter().product::<f64>() > cap
+    };
+    if cells_over(size, lo, hi) {
+        // As in the open cell list: a few balls far from the rest along a non-periodic axis lie
+        // in the border cells of a grid over the bulk (clamped below; no pair is lost).
+        (lo, hi) = bulk_box(&xs);
+    }
+    while cells_over(size, lo, hi) {
         size *= 1.5;
     }
-    let dims = dims_for(size);
+    let dims = cells_along(size, lo, hi).map(|d| d as usize);
     let mut origin = lo;
     let mut side = DVec3::splat(size);
     for k in 0..3 {

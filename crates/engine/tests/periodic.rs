@@ -461,6 +461,66 @@ fn bad_cells_are_refused_by_name() {
     );
 }
 
+/// A ball that the faces cannot bring into the cell (10⁶ cell lengths out or more along a
+/// periodic axis) is refused by id, key and allowed range; one far out along a non-periodic axis
+/// (a ball thrown out of a bin periodic on x) is a valid model, whose neighbour search finds the
+/// pairs of the others as before (it once overflowed the count of cells and panicked).
+#[test]
+fn balls_far_from_the_cell_are_refused_or_searched_without_overflow() {
+    let l = 0.016;
+    let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
+    cfg.periodic = periodic_x(0.0, l);
+    let chain = |far: DVec3| {
+        let mut b = Balls::new();
+        for i in 0..8u64 {
+            b.push(
+                i + 1,
+                DVec3::new(0.001 + 0.002 * i as f64, 0.0, 0.0),
+                RB,
+                RHO,
+            );
+        }
+        b.push(9, far, RB, RHO);
+        b
+    };
+    for x in [1e300, -2e4, f64::NAN] {
+        let e = Simulation::new(cfg.clone(), chain(DVec3::new(x, 0.0, 0.0)), vec![])
+            .err()
+            .expect("refused")
+            .to_string();
+        let allowed = if x.is_nan() {
+            "allowed: finite"
+        } else {
+            "on the periodic x axis, within 1e6 cell lengths (1.6e4 m)"
+        };
+        assert!(
+            e.contains("ball 9") && e.contains("`position`") && e.contains(allowed),
+            "{e}"
+        );
+    }
+    // 1.5e4 m is within 10⁶ lengths (1.6e4 m): brought in.
+    let sim = Simulation::new(
+        cfg.clone(),
+        chain(DVec3::new(1.5e4 + 0.008, 0.05, 0.0)),
+        vec![],
+    )
+    .unwrap();
+    let x9 = sim.balls().position[8].x;
+    assert!((0.0..l).contains(&x9), "{x9}");
+    for z in [1e300, 1e6, -3.0] {
+        let mut sim =
+            Simulation::new(cfg.clone(), chain(DVec3::new(0.008, 0.0, z)), vec![]).unwrap();
+        // The eight touching pairs of the ring (one through the faces), none with ball 9.
+        let pairs: Vec<(u32, u32)> = sim.state.contacts.iter().map(|c| (c.a, c.b)).collect();
+        assert_eq!(pairs.len(), 8, "z = {z}: {pairs:?}");
+        assert!(
+            pairs.iter().all(|&(a, b)| a < 8 && b < 8),
+            "z = {z}: {pairs:?}"
+        );
+        sim.run(10).unwrap();
+    }
+}
+
 /// A rectangle of normal `normal` and in-plane axis `axis_u` about `center`, half sizes `hu`, `hv`.
 fn rectangle(id: u64, center: DVec3, normal: DVec3, axis_u: DVec3, hu: f64, hv: f64) -> Wall {
     let shape = WallShape::Rectangle {
