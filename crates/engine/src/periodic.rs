@@ -427,7 +427,9 @@ fn check_wrappable(s: &State, im: &Image) -> Result<(), EngineError> {
     for (i, x) in s.balls.position.iter().enumerate() {
         for k in (0..3).filter(|&k| im.axes[k]) {
             let centre = im.min[k] + 0.5 * im.length[k];
-            if !((x[k] - centre).abs() <= FAR_IMAGES * im.length[k]) {
+            // (written so that a NaN is refused too)
+            let near = (x[k] - centre).abs() <= FAR_IMAGES * im.length[k];
+            if !near {
                 return Err(EngineError::InvalidBall {
                     id: s.balls.id[i],
                     key: "position",
