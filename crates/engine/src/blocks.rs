@@ -221,21 +221,32 @@ static LARGE_MODEL: AtomicU8 = AtomicU8::new(0);
 /// (`Some(false)`), or choose by the size of the contact arena (`None`, the default).
 /// Process-wide; results are bit-identical either way (the switch exists to show that).
 pub fn set_large_model(large: Option<bool>) {
-    let v = match large {
-        None => 0,
-        Some(true) => 1,
-        Some(false) => 2,
-    };
-    LARGE_MODEL.store(v, Ordering::Relaxed);
+    store_switch(&LARGE_MODEL, large);
 }
 
 /// True when a model whose ball–ball contact arena holds `arena_bytes` takes the large-model
 /// paths (see [`set_large_model`]).
 pub fn large_model(arena_bytes: usize) -> bool {
-    match LARGE_MODEL.load(Ordering::Relaxed) {
-        1 => true,
-        2 => false,
-        _ => arena_bytes > crate::contacts::PREFETCH_ARENA,
+    load_switch(&LARGE_MODEL).unwrap_or(arena_bytes > crate::contacts::PREFETCH_ARENA)
+}
+
+/// Stores a forced switch: `0` for `None` (the default rule), `1` for `Some(true)`, `2` for
+/// `Some(false)`.
+fn store_switch(switch: &AtomicU8, forced: Option<bool>) {
+    let v = match forced {
+        None => 0,
+        Some(true) => 1,
+        Some(false) => 2,
+    };
+    switch.store(v, Ordering::Relaxed);
+}
+
+/// The forced value of a switch that [`store_switch`] set; `None` for the default rule.
+fn load_switch(switch: &AtomicU8) -> Option<bool> {
+    match switch.load(Ordering::Relaxed) {
+        1 => Some(true),
+        2 => Some(false),
+        _ => None,
     }
 }
 
@@ -249,23 +260,14 @@ static GATHERS: AtomicU8 = AtomicU8::new(0);
 /// (`None`, the default). Process-wide; results are bit-identical either way (the switch exists
 /// to show that).
 pub fn set_gathers(gathers: Option<bool>) {
-    let v = match gathers {
-        None => 0,
-        Some(true) => 1,
-        Some(false) => 2,
-    };
-    GATHERS.store(v, Ordering::Relaxed);
+    store_switch(&GATHERS, gathers);
 }
 
 /// True when the eight-lane path uses the gather instruction: by default on every processor
 /// but AMD's, whose gathers are slow (measured on a Zen 5, BENCHMARKS.md: without them the
 /// unbonded pack of 2,000 balls runs 10 % faster, the bonded one 18 %).
 pub fn gathers_are_quick() -> bool {
-    match GATHERS.load(Ordering::Relaxed) {
-        1 => true,
-        2 => false,
-        _ => !amd(),
-    }
+    load_switch(&GATHERS).unwrap_or_else(|| !amd())
 }
 
 /// True on an AMD processor (asked once: CPUID traps to the hypervisor in a virtual machine).
