@@ -487,7 +487,12 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
              run would do no step",
             sim.dt()
         ),
-        Some(_) => {}
+        Some(End::Duration(d)) => crate::run_end::check_steps(
+            &format!("`simulation.duration` = {d:?} s"),
+            (d - sim.time()) / sim.dt(),
+            sim.dt(),
+        )?,
+        Some(End::Steps(_)) => {}
     }
     if let Some(input) = &packing_file {
         refuse_overwrite(input, &dir)?;

@@ -6,6 +6,24 @@ use soildem_engine::{Simulation, Timestep};
 use std::io::IsTerminal;
 use std::time::Instant;
 
+/// The most steps a run (or one stage) may take (10¹²); a duration is held to it at the Δt the run
+/// (or the stage) starts with.
+pub(crate) const MAX_STEPS: u64 = soildem_lab::MAX_STEPS;
+
+/// Refuses a length of `steps` steps (a duration over Δt, so possibly huge or not finite) above
+/// [`MAX_STEPS`]; `what` names the key and its value for the message (`` `simulation.duration` = 1e300 s ``).
+pub(crate) fn check_steps(what: &str, steps: f64, dt: f64) -> anyhow::Result<()> {
+    if steps.is_nan() || steps > MAX_STEPS as f64 {
+        anyhow::bail!(
+            "{what} is {steps:.3e} steps at Δt = {dt:.4e} s (allowed: at most {:e} steps, {:.4e} s \
+             at this Δt)",
+            MAX_STEPS as f64,
+            MAX_STEPS as f64 * dt
+        );
+    }
+    Ok(())
+}
+
 /// When the run ends.
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum End {

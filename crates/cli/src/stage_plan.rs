@@ -223,6 +223,13 @@ impl Plan {
                 sim.step_count(),
                 sim.time()
             ));
+            if let Length::Duration(d) = s.length() {
+                crate::run_end::check_steps(
+                    &format!("stage `{}`: `duration` = {d:?} s", s.name),
+                    d / sim.dt(),
+                    sim.dt(),
+                )?;
+            }
             self.applied += 1;
             self.start = (sim.step_count(), sim.time());
             self.save(sim);

@@ -7,6 +7,7 @@
 
 use crate::bond_rules::{BondOverride, BondRules};
 use crate::groups::{GroupEntry, Members};
+use crate::run_end::MAX_STEPS;
 use crate::scene::{three_opt, ConventionName, ServoEntry, WallKind};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
@@ -190,7 +191,11 @@ pub fn validate(
             bail!("stage name `{}` is used by two [[stage]] entries", s.name);
         }
         match (s.steps, s.duration, s.until) {
-            (Some(0), None, None) => bail!("{} = 0 (allowed: >= 1)", key("steps")),
+            (Some(n), None, None) if n == 0 || n > MAX_STEPS => bail!(
+                "{} = {n} (allowed: 1 to {:e})",
+                key("steps"),
+                MAX_STEPS as f64
+            ),
             (None, Some(d), None) if !(d.is_finite() && d > 0.0) => {
                 bail!("{} = {d:?} (allowed: > 0 s)", key("duration"))
             }
@@ -201,8 +206,13 @@ pub fn validate(
                 if u.check_every == 0 {
                     bail!("{} = 0 (allowed: >= 1 steps)", key("until.check_every"));
                 }
-                if u.max_steps == 0 {
-                    bail!("{} = 0 (allowed: >= 1 steps)", key("until.max_steps"));
+                if u.max_steps == 0 || u.max_steps > MAX_STEPS {
+                    bail!(
+                        "{} = {} (allowed: 1 to {:e} steps)",
+                        key("until.max_steps"),
+                        u.max_steps,
+                        MAX_STEPS as f64
+                    );
                 }
             }
             (Some(_), None, None) | (None, Some(_), None) => {}

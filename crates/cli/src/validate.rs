@@ -1,6 +1,7 @@
 //! Validation of a parsed [`Scene`]: signs, ranges and keys that belong together. Every error names
 //! the key (and the ball or wall), the value and the allowed range.
 
+use crate::run_end::MAX_STEPS;
 use crate::scene::{
     BondSection, ConventionName, HistoryBalls, Scene, ServoEntry, StrengthName, TimestepSpec,
     WallEntry, WallKind,
@@ -158,8 +159,11 @@ impl Scene {
             ),
             (Some(d), None) => check("simulation.duration", d, d > 0.0, "> 0 s")?,
             (None, Some(n)) => {
-                if n == 0 {
-                    bail!("invalid value for `simulation.steps`: 0 (allowed: >= 1)");
+                if n == 0 || n > MAX_STEPS {
+                    bail!(
+                        "invalid value for `simulation.steps`: {n} (allowed: 1 to {:e})",
+                        MAX_STEPS as f64
+                    );
                 }
             }
         }

@@ -268,3 +268,59 @@ fn a_wall_within_reach_of_a_periodic_face_is_refused_by_its_id() {
         "{err}"
     );
 }
+
+#[test]
+fn runs_longer_than_1e12_steps_are_refused_by_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = format!(
+        "[simulation]\ntimestep = 1.0e-6\nsteps = 10\n[contact]\nconvention = \"contact\"\nkn = 1.0e5\nks = 5.0e4\n{BALL}"
+    );
+    assert!(check(tmp.path(), &base).status.success());
+    let err = refused(tmp.path(), &base.replace("steps = 10", "steps = 1000000000001"));
+    assert!(
+        err.contains("`simulation.steps`: 1000000000001 (allowed: 1 to 1e12)"),
+        "{err}"
+    );
+    // 1e6 s at Δt = 1 µs is exactly the limit; one second more is refused, and so is a duration
+    // that a huge stiffness's automatic Δt stretches past it.
+    assert!(check(tmp.path(), &base.replace("steps = 10", "duration = 1.0e6"))
+        .status
+        .success());
+    let err = refused(tmp.path(), &base.replace("steps = 10", "duration = 1.000001e6"));
+    assert!(
+        err.contains("`simulation.duration` = 1000001.0 s is 1.000e12 steps at Δt = 1.0000e-6 s (allowed: at most 1e12 steps"),
+        "{err}"
+    );
+    let auto = base
+        .replace("timestep = 1.0e-6", "timestep = \"auto\"")
+        .replace("steps = 10", "duration = 1.0")
+        .replace("kn = 1.0e5", "kn = 1.0e300");
+    let err = refused(tmp.path(), &auto);
+    assert!(err.contains("`simulation.duration` = 1.0 s is 5.989e152 steps"), "{err}");
+    // Stages: a step count or an `until` limit at once; a duration when its stage begins, at the Δt
+    // then (here after the first stage's 10 steps, in a real run).
+    let staged = |stages: &str| base.replace("steps = 10\n", "") + stages;
+    let err = refused(
+        tmp.path(),
+        &staged("[[stage]]\nname = \"a\"\nsteps = 2000000000000\n"),
+    );
+    assert!(err.contains("stage `a`: `steps` = 2000000000000 (allowed: 1 to 1e12)"), "{err}");
+    let err = refused(
+        tmp.path(),
+        &staged("[[stage]]\nname = \"a\"\nuntil = { ratio = 1e-4, max_steps = 2000000000000 }\n"),
+    );
+    assert!(err.contains("stage `a`: `until.max_steps` = 2000000000000"), "{err}");
+    let two = staged("[[stage]]\nname = \"a\"\nsteps = 10\n[[stage]]\nname = \"b\"\nduration = 1e300\n");
+    std::fs::write(tmp.path().join("two.toml"), &two).unwrap();
+    let o = Command::new(BIN)
+        .args(["run", "two.toml", "--out", "two", "-q"])
+        .current_dir(tmp.path())
+        .output()
+        .expect("run soildem");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("stage `b`: `duration` = 1e300 s is 1.000e306 steps at Δt = 1.0000e-6 s"),
+        "{err}"
+    );
+}

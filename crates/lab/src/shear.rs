@@ -78,7 +78,8 @@ pub struct ShearConfig {
     pub half_height: f64,
     /// Normal stresses σ_n of the series [Pa] (paper: 48.7, 54.1, 66.7, 79.4 kPa).
     pub normal_stresses: Vec<f64>,
-    /// Shear velocity v of the lower half in +x [m/s] (Table 1: 300 mm/min = 5e-3 m/s).
+    /// Shear velocity v of the lower half in +x [m/s] (Table 1: 300 mm/min = 5e-3 m/s); the
+    /// shearing, δ_max/(v Δt) steps, may take at most [`crate::MAX_STEPS`].
     pub shear_velocity: f64,
     /// Total shear displacement δ_max [m] (paper: 30 mm).
     pub shear_displacement: f64,
@@ -192,6 +193,23 @@ fn positive(key: &str, v: f64) -> Result<(), LabError> {
 }
 
 impl ShearConfig {
+    /// Refuses a shearing phase, δ_max/(v Δt) steps at the timestep `dt` [s], above
+    /// [`crate::MAX_STEPS`] (naming `shear_velocity`).
+    pub fn check_shearing_steps(&self, dt: f64) -> Result<(), LabError> {
+        let timestep = if self.density_scaling {
+            "`shear.timestep`"
+        } else {
+            "automatic"
+        };
+        let steps = self.shear_displacement / (self.shear_velocity * dt);
+        crate::check_phase_steps(
+            ("shear.shear_velocity", self.shear_velocity),
+            "shear_displacement / (shear_velocity Δt):",
+            steps,
+            (dt, timestep),
+        )
+    }
+
     /// Checks every value; the error names the key (`shear.<key>`, `specimen.<key>`, `material.<key>`),
     /// the value and the allowed range.
     pub fn validate(&self) -> Result<(), LabError> {
@@ -262,8 +280,12 @@ impl ShearConfig {
         if !(r > 0.0 && r < 1.0) {
             return Err(bad("equilibrium_ratio", r, "0 < ratio < 1"));
         }
-        if self.consolidation_max_steps == 0 {
-            return Err(bad("consolidation_max_steps", 0, ">= 1"));
+        if self.consolidation_max_steps == 0 || self.consolidation_max_steps > crate::MAX_STEPS {
+            return Err(bad(
+                "consolidation_max_steps",
+                self.consolidation_max_steps,
+                &format!("1 to {:e}", crate::MAX_STEPS as f64),
+            ));
         }
         if self.density_scaling {
             positive("timestep", self.timestep)?;
@@ -280,6 +302,7 @@ impl ShearConfig {
                     ),
                 ));
             }
+            self.check_shearing_steps(self.timestep)?;
         }
         let o = self.output_interval;
         if !(o.is_finite() && o > 0.0 && o <= s) {

@@ -487,6 +487,7 @@ pub fn run_shear_test_from(
         for &i in &rig.lower {
             sim.walls_mut()[i].velocity = DVec3::new(cfg.shear_velocity, 0.0, 0.0);
         }
+        cfg.check_shearing_steps(sim.dt())?;
         rig.platen_z0 = c.platen_z;
         rig.step0 = sim.step_count();
         p.consolidated = Some(Consolidated {

@@ -87,8 +87,9 @@ impl SpecimenConfig {
         if !(self.equilibrium_ratio > 0.0 && self.equilibrium_ratio < 1.0) {
             return bad("equilibrium_ratio", self.equilibrium_ratio, "0 < r < 1");
         }
-        if self.max_steps == 0 {
-            return bad("max_steps", 0.0, ">= 1");
+        if self.max_steps == 0 || self.max_steps > crate::MAX_STEPS {
+            let range = format!("1 to {:e}", crate::MAX_STEPS as f64);
+            return bad("max_steps", self.max_steps as f64, &range);
         }
         Ok(())
     }

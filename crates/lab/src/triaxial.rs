@@ -560,6 +560,7 @@ pub fn run_triaxial_test_from(
             cracks: consolidation_cracks,
         };
         // Phase 2 starts: axial loading.
+        cfg.check_loading_steps(start.h, rig.sim.dt())?;
         rig.start_axial_loading(cfg.platen_velocity, sigma3)?;
         p.loading = Some(Loading {
             consolidation,

@@ -101,7 +101,8 @@ pub struct TriaxialConfig {
     pub material: Material,
     /// Confining stresses σ₃ of the envelope [Pa].
     pub confining_stresses: Vec<f64>,
-    /// Speed of each platen towards the other, v [m/s]; ε̇_a = 2v/H.
+    /// Speed of each platen towards the other, v [m/s]; ε̇_a = 2v/H. The loading, ε_a H/(2v Δt)
+    /// steps, may take at most [`crate::MAX_STEPS`].
     pub platen_velocity: f64,
     /// Axial strain ε_a at which loading stops [-].
     pub final_axial_strain: f64,
@@ -256,6 +257,24 @@ fn de_material<'de, D: Deserializer<'de>>(d: D) -> Result<Material, D::Error> {
 }
 
 impl TriaxialConfig {
+    /// Refuses an axial loading to `final_axial_strain`, ε_a H/(2 v Δt) steps for a specimen of
+    /// height `h` [m] at the timestep `dt` [s], above [`crate::MAX_STEPS`] (naming
+    /// `platen_velocity`).
+    pub fn check_loading_steps(&self, h: f64, dt: f64) -> Result<(), LabError> {
+        let timestep = if self.density_scaling {
+            "`triaxial.timestep`"
+        } else {
+            "automatic"
+        };
+        let steps = self.final_axial_strain * h / (2.0 * self.platen_velocity * dt);
+        crate::check_phase_steps(
+            ("triaxial.platen_velocity", self.platen_velocity),
+            &format!("final_axial_strain × H / (2 platen_velocity Δt), H = {h:.4e} m:"),
+            steps,
+            (dt, timestep),
+        )
+    }
+
     /// Checks every value; errors name the key (`triaxial.<key>`), the value and the allowed range.
     pub fn validate(&self) -> Result<(), LabError> {
         let bad = |k: &str, v: &dyn std::fmt::Debug, a: &str| {
@@ -326,8 +345,9 @@ impl TriaxialConfig {
         if c.check_interval == 0 {
             return bad("consolidation.check_interval", &0, ">= 1 step");
         }
-        if c.max_steps == 0 {
-            return bad("consolidation.max_steps", &0, ">= 1 step");
+        if c.max_steps == 0 || c.max_steps > crate::MAX_STEPS {
+            let range = format!("1 to {:e} steps", crate::MAX_STEPS as f64);
+            return bad("consolidation.max_steps", &c.max_steps, &range);
         }
         if !pos(self.timestep) {
             return bad("timestep", &self.timestep, "> 0 s");
@@ -343,6 +363,9 @@ impl TriaxialConfig {
                      of specimen.radius_min"
                 ),
             );
+        }
+        if self.density_scaling {
+            self.check_loading_steps(self.size.z, self.timestep)?;
         }
         if !(self.output_interval > 0.0 && self.output_interval <= self.final_axial_strain) {
             return bad(

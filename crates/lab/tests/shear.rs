@@ -452,6 +452,28 @@ fn bad_configs_are_rejected_with_the_key() {
             },
             "shear.threads",
         ),
+        (
+            // 0.03 m at 1e-10 m/s with Δt = 1.5e-4 s: 2e12 steps, past the 1e12 a run may take.
+            ShearConfig {
+                shear_velocity: 1e-10,
+                ..Default::default()
+            },
+            "shear.shear_velocity`: 1e-10 (allowed: shear_displacement / (shear_velocity Δt): at most 1e12 steps; with Δt = 1.5000e-4 s (`shear.timestep`) it makes 2.000e12)",
+        ),
+        (
+            ShearConfig {
+                timestep: 1e-300,
+                ..Default::default()
+            },
+            "it makes 6.000e300",
+        ),
+        (
+            ShearConfig {
+                consolidation_max_steps: 2_000_000_000_000,
+                ..Default::default()
+            },
+            "shear.consolidation_max_steps`: 2000000000000 (allowed: 1 to 1e12)",
+        ),
     ];
     for (c, key) in cases {
         let m = message(c.validate());
