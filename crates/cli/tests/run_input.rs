@@ -276,17 +276,25 @@ fn runs_longer_than_1e12_steps_are_refused_by_key() {
         "[simulation]\ntimestep = 1.0e-6\nsteps = 10\n[contact]\nconvention = \"contact\"\nkn = 1.0e5\nks = 5.0e4\n{BALL}"
     );
     assert!(check(tmp.path(), &base).status.success());
-    let err = refused(tmp.path(), &base.replace("steps = 10", "steps = 1000000000001"));
+    let err = refused(
+        tmp.path(),
+        &base.replace("steps = 10", "steps = 1000000000001"),
+    );
     assert!(
         err.contains("`simulation.steps`: 1000000000001 (allowed: 1 to 1e12)"),
         "{err}"
     );
     // 1e6 s at Δt = 1 µs is exactly the limit; one second more is refused, and so is a duration
     // that a huge stiffness's automatic Δt stretches past it.
-    assert!(check(tmp.path(), &base.replace("steps = 10", "duration = 1.0e6"))
-        .status
-        .success());
-    let err = refused(tmp.path(), &base.replace("steps = 10", "duration = 1.000001e6"));
+    assert!(
+        check(tmp.path(), &base.replace("steps = 10", "duration = 1.0e6"))
+            .status
+            .success()
+    );
+    let err = refused(
+        tmp.path(),
+        &base.replace("steps = 10", "duration = 1.000001e6"),
+    );
     assert!(
         err.contains("`simulation.duration` = 1000001.0 s is 1.000e12 steps at Δt = 1.0000e-6 s (allowed: at most 1e12 steps"),
         "{err}"
@@ -296,7 +304,10 @@ fn runs_longer_than_1e12_steps_are_refused_by_key() {
         .replace("steps = 10", "duration = 1.0")
         .replace("kn = 1.0e5", "kn = 1.0e300");
     let err = refused(tmp.path(), &auto);
-    assert!(err.contains("`simulation.duration` = 1.0 s is 5.989e152 steps"), "{err}");
+    assert!(
+        err.contains("`simulation.duration` = 1.0 s is 5.989e152 steps"),
+        "{err}"
+    );
     // Stages: a step count or an `until` limit at once; a duration when its stage begins, at the Δt
     // then (here after the first stage's 10 steps, in a real run).
     let staged = |stages: &str| base.replace("steps = 10\n", "") + stages;
@@ -304,13 +315,20 @@ fn runs_longer_than_1e12_steps_are_refused_by_key() {
         tmp.path(),
         &staged("[[stage]]\nname = \"a\"\nsteps = 2000000000000\n"),
     );
-    assert!(err.contains("stage `a`: `steps` = 2000000000000 (allowed: 1 to 1e12)"), "{err}");
+    assert!(
+        err.contains("stage `a`: `steps` = 2000000000000 (allowed: 1 to 1e12)"),
+        "{err}"
+    );
     let err = refused(
         tmp.path(),
         &staged("[[stage]]\nname = \"a\"\nuntil = { ratio = 1e-4, max_steps = 2000000000000 }\n"),
     );
-    assert!(err.contains("stage `a`: `until.max_steps` = 2000000000000"), "{err}");
-    let two = staged("[[stage]]\nname = \"a\"\nsteps = 10\n[[stage]]\nname = \"b\"\nduration = 1e300\n");
+    assert!(
+        err.contains("stage `a`: `until.max_steps` = 2000000000000"),
+        "{err}"
+    );
+    let two =
+        staged("[[stage]]\nname = \"a\"\nsteps = 10\n[[stage]]\nname = \"b\"\nduration = 1e300\n");
     std::fs::write(tmp.path().join("two.toml"), &two).unwrap();
     let o = Command::new(BIN)
         .args(["run", "two.toml", "--out", "two", "-q"])

@@ -146,11 +146,18 @@ pub enum EngineError {
     },
 }
 
-/// Shorthand for an [`EngineError::InvalidParameter`].
+/// Shorthand for an [`EngineError::InvalidParameter`]. A number written out in more than 24
+/// digits (an f64 such as 1e300 shown by `Display`) is shown in exponent form.
 pub fn invalid(key: &str, value: impl std::fmt::Display, allowed: &str) -> EngineError {
+    let mut value = value.to_string();
+    if value.len() > 24 {
+        if let Ok(x) = value.parse::<f64>() {
+            value = format!("{x:?}");
+        }
+    }
     EngineError::InvalidParameter {
         key: key.to_string(),
-        value: value.to_string(),
+        value,
         allowed: allowed.to_string(),
     }
 }

@@ -529,3 +529,41 @@ fn bonds_go_only_between_members() {
         .to_string();
     assert!(e.contains("bond members") && e.contains("5 balls"), "{e}");
 }
+
+/// A bond gap (the detection margin) or a skin wider than the largest ball's diameter is refused
+/// by key: such a gap would bond balls with another between them, and either would make nearly
+/// every pair a candidate contact (a search that grows as the number of balls squared; a gap of
+/// 1e300 m once ran without end). A gap of one diameter is accepted and bonds the pair 2R apart.
+#[test]
+fn bond_gaps_and_skins_wider_than_a_ball_are_refused_by_key() {
+    let r = 0.001;
+    let two_apart = || {
+        let mut balls = Balls::new();
+        balls.push(1, DVec3::ZERO, r, 2600.0);
+        balls.push(2, DVec3::new(4.0 * r, 0.0, 0.0), r, 2600.0);
+        balls
+    };
+    let mut cfg = config(1e5, 5e4, 0.5, 1e-6);
+    cfg.bond = Some(bond_model(1.0, 1e9, 5e8, 1e6, 1e6, 1.0));
+    let mut sim = Simulation::new(cfg.clone(), two_apart(), vec![]).unwrap();
+    let e = sim.install_bonds(1e300).unwrap_err().to_string();
+    assert!(
+        e.contains("`bond.gap`: 1e300")
+            && e.contains("at most the largest ball's diameter 2 R_max = 2e-3 m"),
+        "{e}"
+    );
+    assert_eq!(sim.install_bonds(2.0 * r).unwrap(), 1);
+    for (margin, skin, key) in [
+        (2.5 * r, None, "`bond.gap`: 0.0025"),
+        (0.0, Some(1e300), "`simulation.skin`: 1e300"),
+    ] {
+        let mut c = cfg.clone();
+        c.detection_margin = margin;
+        c.skin = skin;
+        let e = Simulation::new(c, two_apart(), vec![])
+            .err()
+            .expect("refused")
+            .to_string();
+        assert!(e.contains(key) && e.contains("2 R_max = 2e-3 m"), "{e}");
+    }
+}

@@ -215,6 +215,7 @@ impl ShearConfig {
     pub fn validate(&self) -> Result<(), LabError> {
         self.specimen.validate()?;
         self.material.validate()?;
+        self.material.check_gap(self.specimen.radius_max)?;
         let d_max = 2.0 * self.specimen.radius_max;
         positive("box_side", self.box_side)?;
         positive("half_height", self.half_height)?;

@@ -286,6 +286,7 @@ impl TriaxialConfig {
         }
         self.specimen.validate()?;
         self.material.validate()?;
+        self.material.check_gap(self.specimen.radius_max)?;
         if self.confining_stresses.is_empty() {
             return bad(
                 "confining_stresses",

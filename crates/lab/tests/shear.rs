@@ -483,6 +483,13 @@ fn bad_configs_are_rejected_with_the_key() {
     let mut c = ShearConfig::default();
     c.material.contact.friction = -0.1;
     assert!(message(c.validate()).contains("material.contact.friction"));
+    let mut c = ShearConfig::default();
+    c.material.bond.gap = 1e300;
+    let m = message(c.validate());
+    assert!(
+        m.contains("`material.bond.gap`: 1e300") && m.contains("2 R_max = 6.9e-3 m"),
+        "{m}"
+    );
     // Bad input to the test itself: a specimen of another box, a negative σ_n.
     let spec = specimen();
     assert!(message(run_shear_test(

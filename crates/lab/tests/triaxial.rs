@@ -538,8 +538,14 @@ fn config_validation_names_the_key() {
     );
     check(r#"{"specimen": {"porosity": 0.95}}"#, "specimen.porosity");
     // Runs past the 1e12 steps a run may take.
-    check(r#"{"platen_velocity": 1e-300}"#, "triaxial.platen_velocity`: 1e-300");
-    check(r#"{"timestep": 1e-300}"#, "with Δt = 1.0000e-300 s (`triaxial.timestep`)");
+    check(
+        r#"{"platen_velocity": 1e-300}"#,
+        "triaxial.platen_velocity`: 1e-300",
+    );
+    check(
+        r#"{"timestep": 1e-300}"#,
+        "with Δt = 1.0000e-300 s (`triaxial.timestep`)",
+    );
     check(
         r#"{"consolidation": {"max_steps": 2000000000000}}"#,
         "triaxial.consolidation.max_steps`: 2000000000000 (allowed: 1 to 1e12 steps)",
