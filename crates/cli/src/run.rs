@@ -472,7 +472,11 @@ pub fn run(opts: &RunOptions) -> Result<PathBuf> {
         RunLength::Staged(_) => None,
     };
     match plain {
-        None => {}
+        None => {
+            if let RunLength::Staged(plan) = &length {
+                plan.check_durations(&sim)?;
+            }
+        }
         Some(End::Steps(n)) if sim.step_count() > n => bail!(
             "the checkpoint is at step {}, past the scene's end (`simulation.steps` = {n})",
             sim.step_count()

@@ -181,7 +181,7 @@ impl Progress {
     ) {
         match self {
             Progress::Bar(pb) => {
-                pb.set_length(step + remaining());
+                pb.set_length(step.saturating_add(remaining()));
                 pb.set_position(step);
             }
             Progress::Log { next, t0 } => {

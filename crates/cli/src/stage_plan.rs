@@ -169,9 +169,19 @@ impl Plan {
         };
         let mut total = left(&self.stages[self.applied - 1], n, self.start.1);
         for s in &self.stages[self.applied..] {
-            total += left(s, 0, sim.time());
+            total = total.saturating_add(left(s, 0, sim.time()));
         }
         total
+    }
+
+    /// Refuses, before the run, any stage from the one in progress on whose `duration` is more
+    /// than [`crate::run_end::MAX_STEPS`] steps at the present Δt (each is checked again when it
+    /// begins, at the Δt then).
+    pub fn check_durations(&self, sim: &Simulation) -> Result<()> {
+        let from = self.applied.saturating_sub(1);
+        self.stages[from..]
+            .iter()
+            .try_for_each(|s| check_duration(s, sim))
     }
 
     /// The stages for the start banner.
@@ -223,13 +233,7 @@ impl Plan {
                 sim.step_count(),
                 sim.time()
             ));
-            if let Length::Duration(d) = s.length() {
-                crate::run_end::check_steps(
-                    &format!("stage `{}`: `duration` = {d:?} s", s.name),
-                    d / sim.dt(),
-                    sim.dt(),
-                )?;
-            }
+            check_duration(s, sim)?;
             self.applied += 1;
             self.start = (sim.step_count(), sim.time());
             self.save(sim);
@@ -252,6 +256,16 @@ impl Plan {
             unsettled_line(&last.name, ratio, u.ratio, u.max_steps)
         })
     }
+}
+
+/// Refuses a stage whose `duration` is more than [`crate::run_end::MAX_STEPS`] steps at the
+/// present Δt.
+fn check_duration(s: &StageEntry, sim: &Simulation) -> Result<()> {
+    let Length::Duration(d) = s.length() else {
+        return Ok(());
+    };
+    let what = format!("stage `{}`: `duration` = {d:?} s", s.name);
+    crate::run_end::check_steps(&what, d / sim.dt(), sim.dt())
 }
 
 fn unsettled_line(name: &str, ratio: f64, target: f64, max_steps: u64) -> String {

@@ -308,8 +308,9 @@ fn runs_longer_than_1e12_steps_are_refused_by_key() {
         err.contains("`simulation.duration` = 1.0 s is 5.989e152 steps"),
         "{err}"
     );
-    // Stages: a step count or an `until` limit at once; a duration when its stage begins, at the Δt
-    // then (here after the first stage's 10 steps, in a real run).
+    // Stages: a step count or an `until` limit with the scene; a duration before the run, at the
+    // Δt it starts with (and again when its stage begins, at the Δt then): here a real run that
+    // would reach stage `b` after 10 steps stops before its first.
     let staged = |stages: &str| base.replace("steps = 10\n", "") + stages;
     let err = refused(
         tmp.path(),
@@ -331,7 +332,7 @@ fn runs_longer_than_1e12_steps_are_refused_by_key() {
         staged("[[stage]]\nname = \"a\"\nsteps = 10\n[[stage]]\nname = \"b\"\nduration = 1e300\n");
     std::fs::write(tmp.path().join("two.toml"), &two).unwrap();
     let o = Command::new(BIN)
-        .args(["run", "two.toml", "--out", "two", "-q"])
+        .args(["run", "two.toml", "--out", "two"])
         .current_dir(tmp.path())
         .output()
         .expect("run soildem");
@@ -341,4 +342,5 @@ fn runs_longer_than_1e12_steps_are_refused_by_key() {
         err.contains("stage `b`: `duration` = 1e300 s is 1.000e306 steps at Δt = 1.0000e-6 s"),
         "{err}"
     );
+    assert!(!err.contains("stage `a` from step"), "{err}");
 }

@@ -68,7 +68,7 @@ impl Simulation {
         if !(gap.is_finite() && gap >= 0.0) {
             return Err(invalid("bond.gap", gap, ">= 0 m"));
         }
-        crate::validate::check_reach(&self.state.balls.radius, gap, None)?;
+        crate::validate::check_reach(&self.state.balls.radius, ("bond.gap", gap), None)?;
         self.check_periodic_with(gap.max(self.state.config.detection_margin))?;
         if gap > self.state.config.detection_margin {
             self.state.config.detection_margin = gap;

@@ -162,7 +162,8 @@ impl Simulation {
     ) -> Result<Self, EngineError> {
         config.validate()?;
         crate::validate::validate_balls(&balls, &config.contact.stiffness)?;
-        crate::validate::check_reach(&balls.radius, config.detection_margin, config.skin)?;
+        let margin = ("bond.gap", config.detection_margin);
+        crate::validate::check_reach(&balls.radius, margin, config.skin)?;
         let mut walls = walls;
         for w in &mut walls {
             crate::validate::validate_wall(w)?;

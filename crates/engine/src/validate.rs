@@ -59,12 +59,16 @@ pub fn check_wall_overlaps(s: &State) -> Result<(), EngineError> {
     Ok(())
 }
 
-/// Refuses a detection margin (the bond gap, key `bond.gap`) or a neighbour skin
+/// Refuses a detection margin (the bond gap, named `gap_key`: `bond.gap`) or a neighbour skin
 /// (`simulation.skin`) wider than the largest ball's diameter 2 R_max of `radius` [m]: a wider
 /// gap would bond balls with another ball between them, and either would make nearly every pair
 /// of balls a candidate contact (a search and an arena that grow as the number of balls squared).
 /// Nothing is refused without balls.
-pub fn check_reach(radius: &[f64], margin: f64, skin: Option<f64>) -> Result<(), EngineError> {
+pub fn check_reach(
+    radius: &[f64],
+    (gap_key, margin): (&str, f64),
+    skin: Option<f64>,
+) -> Result<(), EngineError> {
     let d = 2.0 * radius.iter().cloned().fold(0.0, f64::max);
     if radius.is_empty() || !d.is_finite() {
         return Ok(());
@@ -72,7 +76,7 @@ pub fn check_reach(radius: &[f64], margin: f64, skin: Option<f64>) -> Result<(),
     let allowed =
         |what: &str| format!("{what}, at most the largest ball's diameter 2 R_max = {d:e} m");
     if margin > d {
-        return Err(invalid("bond.gap", margin, &allowed(">= 0 m")));
+        return Err(invalid(gap_key, margin, &allowed(">= 0 m")));
     }
     match skin {
         Some(s) if s > d => Err(invalid("simulation.skin", s, &allowed("> 0 m"))),

@@ -369,16 +369,8 @@ impl Material {
     /// Refuses a bond gap wider than the largest ball's diameter 2 `radius_max` [m] (key
     /// `material.bond.gap`; see [`soildem_engine::validate::check_reach`]).
     pub fn check_gap(&self, radius_max: f64) -> Result<(), EngineError> {
-        let d = 2.0 * radius_max;
-        if self.bond.gap > d {
-            let allowed = format!(">= 0 m, at most the largest ball's diameter 2 R_max = {d:e} m");
-            return Err(soildem_engine::error::invalid(
-                "material.bond.gap",
-                self.bond.gap,
-                &allowed,
-            ));
-        }
-        Ok(())
+        let gap = ("material.bond.gap", self.bond.gap);
+        soildem_engine::validate::check_reach(&[radius_max], gap, None)
     }
 
     /// Checks the values; errors name the key (`material.<key>`), the value and the allowed range.
