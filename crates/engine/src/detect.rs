@@ -34,9 +34,82 @@ pub(crate) fn bulk_box(x: &[DVec3]) -> (DVec3, DVec3) {
     (lo, hi)
 }
 
+/// The cell grid of a cell list: the box from `lo` [m] in cubic cells of edge `size` [m],
+/// `dims` cells along x, y and z; a ball outside the box lies in its border cells.
+pub(crate) struct Grid {
+    /// The grid's lowest corner [m].
+    pub lo: DVec3,
+    /// The cells' edge [m].
+    pub size: f64,
+    /// Cells along x, y, z.
+    pub dims: [usize; 3],
+}
+
+impl Grid {
+    /// The grid of cells of edge at least `cell` [m] over the balls at `x` (at least one): their
+    /// bounding box, or the box of their bulk ([`bulk_box`]) when a few far outliers would make
+    /// it more than ~8 cells a ball, and then cells grown by factors of 1.5 until there are at
+    /// most that many.
+    pub fn new(x: &[DVec3], cell: f64) -> Grid {
+        let n = x.len();
+        let (mut lo, mut hi) = (x[0], x[0]);
+        for p in x {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        // Limit the grid to ~8 cells per ball on very sparse scenes.
+        let mut size = cell;
+        let cap = (8 * n).max(64) as f64;
+        let cells_over = |lo: DVec3, hi: DVec3, size: f64| {
+            ((hi - lo) / size + DVec3::ONE).element_product() > cap
+        };
+        if cells_over(lo, hi, size) {
+            // A few balls far from the rest (escaped through a wall, thrown) would make every
+            // cell coarse: the grid spans the bulk of the balls instead, and those outside it lie
+            // in its border cells (clamped in `cell_of`; clamping keeps balls within a cell of
+            // each other in the same or neighbouring cells, so no pair is lost).
+            (lo, hi) = bulk_box(x);
+        }
+        while cells_over(lo, hi, size) {
+            size *= 1.5;
+        }
+        let d = ((hi - lo) / size).floor().as_uvec3() + glam::UVec3::ONE;
+        Grid {
+            lo,
+            size,
+            dims: [d.x as usize, d.y as usize, d.z as usize],
+        }
+    }
+
+    /// The cell of the point `p` [m], clamped into the grid (so never decreasing along an axis
+    /// as `p` grows along it).
+    #[inline(always)]
+    pub fn cell_of(&self, p: DVec3) -> (usize, usize, usize) {
+        let c = ((p - self.lo) / self.size).floor();
+        (
+            (c.x as usize).min(self.dims[0] - 1),
+            (c.y as usize).min(self.dims[1] - 1),
+            (c.z as usize).min(self.dims[2] - 1),
+        )
+    }
+
+    /// The index of cell (i, j, k), x fastest.
+    #[inline(always)]
+    pub fn flat(&self, (i, j, k): (usize, usize, usize)) -> usize {
+        (k * self.dims[1] + j) * self.dims[0] + i
+    }
+
+    /// The number of cells.
+    pub fn count(&self) -> usize {
+        self.dims[0] * self.dims[1] * self.dims[2]
+    }
+}
+
 /// Candidate ball–ball pairs (i < j) within `R_i + R_j + extra`, sorted by (i, j); the layers of
 /// the cell grid shared out among the members of `team` (one thread without it). The same list for
-/// any number of threads.
+/// any number of threads. Cells of edge 2R_max + `extra`; for a wide size distribution, whose
+/// small balls would each test hundreds in such a cell, the search of [`crate::detect_wide`] in
+/// cells of a small ball's size, where it is expected to be quicker ([`crate::detect_wide::wide_cell`]).
 pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64, team: Option<&Team>) -> Vec<(u32, u32)> {
     let n = x.len();
     if n < 2 {
@@ -44,37 +117,13 @@ pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64, team: Option<&Team>) 
     }
     let rmax = r.iter().cloned().fold(0.0, f64::max);
     let cell = (2.0 * rmax + extra).max(1e-12);
-    let (mut lo, mut hi) = (x[0], x[0]);
-    for p in x {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
+    if let Some(small) = crate::detect_wide::wide_cell(x, r, extra, cell) {
+        return crate::detect_wide::candidate_pairs_wide(x, r, extra, small, team);
     }
-    // Limit the grid to ~8 cells per ball on very sparse scenes.
-    let mut size = cell;
-    let cap = (8 * n).max(64) as f64;
-    let cells_over =
-        |lo: DVec3, hi: DVec3, size: f64| ((hi - lo) / size + DVec3::ONE).element_product() > cap;
-    if cells_over(lo, hi, size) {
-        // A few balls far from the rest (escaped through a wall, thrown) would make every cell
-        // coarse: the grid spans the bulk of the balls instead, and those outside it lie in its
-        // border cells (clamped below; clamping keeps balls within a cell of each other in the
-        // same or neighbouring cells, so no pair is lost).
-        (lo, hi) = bulk_box(x);
-    }
-    while cells_over(lo, hi, size) {
-        size *= 1.5;
-    }
-    let dims = ((hi - lo) / size).floor().as_uvec3() + glam::UVec3::ONE;
-    let (nx, ny, nz) = (dims.x as usize, dims.y as usize, dims.z as usize);
-    let cell_of = |p: DVec3| -> (usize, usize, usize) {
-        let c = ((p - lo) / size).floor();
-        (
-            (c.x as usize).min(nx - 1),
-            (c.y as usize).min(ny - 1),
-            (c.z as usize).min(nz - 1),
-        )
-    };
-    let flat = |(i, j, k): (usize, usize, usize)| (k * ny + j) * nx + i;
+    let grid = Grid::new(x, cell);
+    let [nx, ny, nz] = grid.dims;
+    let cell_of = |p: DVec3| grid.cell_of(p);
+    let flat = |c: (usize, usize, usize)| grid.flat(c);
     // The balls sorted into cells, so that the balls of a run of neighbouring cells along x lie
     // side by side.
     let cells: Vec<usize> = x.iter().map(|p| flat(cell_of(*p))).collect();
@@ -83,7 +132,7 @@ pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64, team: Option<&Team>) 
         sorted,
         x: xs,
         r: rs,
-    } = cell_sort(&cells, nx * ny * nz, x, r);
+    } = cell_sort(&cells, grid.count(), x, r);
     // Each pair of cells once (a cell with itself and with the 13 neighbours of its upper half),
     // layer by layer in parallel; the neighbours of one (dy, dz) row are one run of the sorted
     // balls. A pair is kept as (lower index, higher index).

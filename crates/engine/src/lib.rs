@@ -32,6 +32,7 @@ pub mod clump;
 pub mod config;
 pub mod contacts;
 pub mod detect;
+pub mod detect_wide;
 pub mod domain;
 pub mod energy;
 pub mod error;

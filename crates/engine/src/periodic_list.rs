@@ -9,8 +9,9 @@ use glam::DVec3;
 
 /// Candidate ball–ball pairs (i < j) whose nearest images lie within `R_i + R_j + extra`, sorted
 /// by (i, j), in a model with periodic axes: [`crate::detect::candidate_pairs`] with cells that
-/// wrap round the periodic faces. The cell's lengths must pass [`Periodic::check_length`]. The
-/// same list for any number of threads.
+/// wrap round the periodic faces (for a wide size distribution, the search of
+/// [`crate::detect_wide::periodic_pairs_wide`], as in the open cell list). The cell's lengths
+/// must pass [`Periodic::check_length`]. The same list for any number of threads.
 pub fn candidate_pairs(
     x: &[DVec3],
     r: &[f64],
@@ -26,6 +27,9 @@ pub fn candidate_pairs(
     let cell = (2.0 * rmax + extra).max(1e-12);
     // Positions brought into the cell on the periodic axes; the box of the balls on the others.
     let xs: Vec<DVec3> = x.iter().map(|p| *p + im.into_cell(*p)).collect();
+    if let Some(small) = crate::detect_wide::wide_cell(&xs, r, extra, cell) {
+        return crate::detect_wide::periodic_pairs_wide(&xs, r, extra, im, small, team);
+    }
     let (mut lo, mut hi) = (xs[0], xs[0]);
     for p in &xs {
         lo = lo.min(*p);
