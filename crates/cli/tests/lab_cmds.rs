@@ -227,6 +227,42 @@ fn bad_config_is_rejected_naming_the_key() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("bond.kn"), "{err}");
+    // A graded specimen: a class outside [radius_min, radius_max], shares not adding up to 1, an
+    // unknown key in a class.
+    let class = |lo: f64, hi: f64, f: f64| {
+        format!("[[specimen.gradation]]\nradius_min = {lo:e}\nradius_max = {hi:e}\nvolume_fraction = {f}\n")
+    };
+    let head = "[specimen]\nradius_min = 0.008\nradius_max = 0.026\n";
+    for (classes, want) in [
+        (
+            class(0.008, 0.01, 0.3) + &class(0.02, 0.03, 0.7),
+            "specimen.gradation[2].radius_max",
+        ),
+        (
+            class(0.008, 0.01, 0.3) + &class(0.02, 0.026, 0.6),
+            "a sum of 1",
+        ),
+        (
+            class(0.008, 0.01, 1.0).replace("volume_fraction", "mass_fraction"),
+            "mass_fraction",
+        ),
+    ] {
+        write(&f, &format!("{head}{classes}"));
+        let o = soildem()
+            .args(["specimen", "triaxial", "--quiet", "--config"])
+            .arg(&f)
+            .arg("--out")
+            .arg(d.join("graded"))
+            .output()
+            .unwrap();
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(want) && !err.contains("panicked"),
+            "{want}: {err}"
+        );
+        assert!(!d.join("graded.json").exists());
+    }
 }
 
 #[test]

@@ -26,7 +26,7 @@ pub mod stress;
 pub use error::LabError;
 pub use genesis::{generate, generate_from};
 pub use material::Material;
-pub use specimen::{Method, Specimen, SpecimenConfig, SpecimenReport};
+pub use specimen::{GradationBin, Method, Specimen, SpecimenConfig, SpecimenReport};
 pub mod triaxial;
 pub mod triaxial_config;
 pub mod triaxial_rig;

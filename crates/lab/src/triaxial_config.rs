@@ -130,6 +130,7 @@ fn default_specimen() -> SpecimenConfig {
         method: Method::Expand,
         radius_min: 0.020,
         radius_max: 0.026,
+        gradation: Vec::new(),
         porosity: 0.3736,
         seed: 1,
         genesis_friction: 0.0,
