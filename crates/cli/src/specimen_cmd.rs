@@ -78,8 +78,16 @@ pub fn specimen(o: &SpecimenOptions) -> Result<()> {
     let mut obs = TestObserver::new("specimen", multi_progress(true).as_ref(), None, o.quiet);
     obs.note(&format!("written {} and {}", csv.display(), json.display()));
     obs.finish()?;
+    // A graded specimen: each class's share of the solid as made.
+    let graded = match spec.report.gradation.as_slice() {
+        [] => String::new(),
+        shares => {
+            let s: Vec<String> = shares.iter().map(|f| format!("{f:.3}")).collect();
+            format!(", classes {} of the solid", s.join(" / "))
+        }
+    };
     println!(
-        "specimen: {} balls, porosity {:.4}, coordination {:.2}, bulk density {:.0} kg/m3 ({:.1} s) -> {}",
+        "specimen: {} balls, porosity {:.4}, coordination {:.2}, bulk density {:.0} kg/m3{graded} ({:.1} s) -> {}",
         spec.report.balls,
         spec.report.porosity,
         spec.report.coordination_number,

@@ -265,6 +265,47 @@ fn bad_config_is_rejected_naming_the_key() {
     }
 }
 
+/// A graded specimen (a small box: about a hundred balls) is made, and its classes' shares of the
+/// solid printed and written into its file.
+#[test]
+fn a_graded_specimen_is_made_and_its_classes_reported() {
+    let d = tmp("graded");
+    let f = d.join("graded.toml");
+    let class = |lo: f64, hi: f64, f: f64| {
+        format!("[[specimen.gradation]]\nradius_min = {lo:e}\nradius_max = {hi:e}\nvolume_fraction = {f}\n")
+    };
+    let good = class(0.008, 0.01, 0.3) + &class(0.02, 0.026, 0.7);
+    let small = "size = [0.1, 0.1, 0.15]\n[specimen]\nradius_min = 0.008\nradius_max = 0.026\n";
+    write(
+        &f,
+        &format!("{small}min_coordination = 0\nequilibrium_ratio = 0.05\n{good}"),
+    );
+    let o = soildem()
+        .args(["specimen", "triaxial", "--quiet", "--config"])
+        .arg(&f)
+        .arg("--out")
+        .arg(d.join("graded"))
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out} {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(out.contains(" of the solid"), "{out}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("graded.json")).unwrap()).unwrap();
+    let shares: Vec<f64> = json["report"]["gradation"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(shares.len(), 2);
+    assert!((shares[0] + shares[1] - 1.0).abs() < 1e-12, "{shares:?}");
+}
+
 #[test]
 fn specimen_file_round_trips_into_a_test() {
     let d = tmp("spec");
