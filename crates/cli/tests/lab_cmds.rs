@@ -193,6 +193,24 @@ fn config_prints_commented_defaults() {
     }
 }
 
+/// One class of a graded specimen, as a `[[specimen.gradation]]` table.
+fn class(lo: f64, hi: f64, f: f64) -> String {
+    format!(
+        "[[specimen.gradation]]\nradius_min = {lo:e}\nradius_max = {hi:e}\nvolume_fraction = {f}\n"
+    )
+}
+
+/// `soildem specimen triaxial --quiet --config CONFIG --out STEM`.
+fn make_specimen(config: &Path, stem: &Path) -> std::process::Output {
+    soildem()
+        .args(["specimen", "triaxial", "--quiet", "--config"])
+        .arg(config)
+        .arg("--out")
+        .arg(stem)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn bad_config_is_rejected_naming_the_key() {
     let d = tmp("bad");
@@ -229,9 +247,6 @@ fn bad_config_is_rejected_naming_the_key() {
     assert!(err.contains("bond.kn"), "{err}");
     // A graded specimen: a class outside [radius_min, radius_max], shares not adding up to 1, an
     // unknown key in a class.
-    let class = |lo: f64, hi: f64, f: f64| {
-        format!("[[specimen.gradation]]\nradius_min = {lo:e}\nradius_max = {hi:e}\nvolume_fraction = {f}\n")
-    };
     let head = "[specimen]\nradius_min = 0.008\nradius_max = 0.026\n";
     for (classes, want) in [
         (
@@ -248,13 +263,7 @@ fn bad_config_is_rejected_naming_the_key() {
         ),
     ] {
         write(&f, &format!("{head}{classes}"));
-        let o = soildem()
-            .args(["specimen", "triaxial", "--quiet", "--config"])
-            .arg(&f)
-            .arg("--out")
-            .arg(d.join("graded"))
-            .output()
-            .unwrap();
+        let o = make_specimen(&f, &d.join("graded"));
         assert!(!o.status.success());
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(
@@ -271,22 +280,13 @@ fn bad_config_is_rejected_naming_the_key() {
 fn a_graded_specimen_is_made_and_its_classes_reported() {
     let d = tmp("graded");
     let f = d.join("graded.toml");
-    let class = |lo: f64, hi: f64, f: f64| {
-        format!("[[specimen.gradation]]\nradius_min = {lo:e}\nradius_max = {hi:e}\nvolume_fraction = {f}\n")
-    };
     let good = class(0.008, 0.01, 0.3) + &class(0.02, 0.026, 0.7);
     let small = "size = [0.1, 0.1, 0.15]\n[specimen]\nradius_min = 0.008\nradius_max = 0.026\n";
     write(
         &f,
         &format!("{small}min_coordination = 0\nequilibrium_ratio = 0.05\n{good}"),
     );
-    let o = soildem()
-        .args(["specimen", "triaxial", "--quiet", "--config"])
-        .arg(&f)
-        .arg("--out")
-        .arg(d.join("graded"))
-        .output()
-        .unwrap();
+    let o = make_specimen(&f, &d.join("graded"));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
         o.status.success(),

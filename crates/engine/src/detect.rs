@@ -574,14 +574,14 @@ pub fn wall_contacts(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::candidate_pairs;
     use crate::team::Team;
     use glam::DVec3;
     use proptest::prelude::*;
 
     /// Every pair i < j with |x_i − x_j|² < (R_i + R_j + extra)², by brute force.
-    fn brute_force(x: &[DVec3], r: &[f64], extra: f64) -> Vec<(u32, u32)> {
+    pub(crate) fn brute_force(x: &[DVec3], r: &[f64], extra: f64) -> Vec<(u32, u32)> {
         let mut out = Vec::new();
         for i in 0..x.len() {
             for j in i + 1..x.len() {

@@ -235,23 +235,11 @@ fn smaller_within(
 mod tests {
     use super::{candidate_pairs_wide, periodic_pairs_wide, wide_cell};
     use crate::detect::candidate_pairs;
+    use crate::detect::tests::brute_force;
+    use crate::periodic_list::tests::{brute, unit};
     use crate::team::Team;
     use glam::DVec3;
     use proptest::prelude::*;
-
-    /// Every pair i < j with |x_i − x_j|² < (R_i + R_j + extra)², by brute force.
-    fn brute_force(x: &[DVec3], r: &[f64], extra: f64) -> Vec<(u32, u32)> {
-        let mut out = Vec::new();
-        for i in 0..x.len() {
-            for j in i + 1..x.len() {
-                let cut = r[i] + r[j] + extra;
-                if x[i].distance_squared(x[j]) < cut * cut {
-                    out.push((i as u32, j as u32));
-                }
-            }
-        }
-        out
-    }
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
@@ -350,32 +338,11 @@ mod tests {
         assert_eq!(candidate_pairs(&x, &r, 1e-5, None), want);
     }
 
-    /// A uniform number in [0, 1) from a splitmix64 state.
-    fn unit(state: &mut u64) -> f64 {
-        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
     #[test]
     fn the_periodic_wide_search_finds_the_pairs_through_plain_and_sliding_faces() {
-        use crate::periodic::{Axis, CellShear, Image, Periodic};
+        use crate::periodic::{Axis, CellShear, Periodic};
         let (rmin, rmax, extra) = (2e-4, 2e-3, 1e-4);
         let mut rng = 5u64;
-        let brute = |x: &[DVec3], r: &[f64], im: &Image| {
-            let mut out = Vec::new();
-            for i in 0..x.len() {
-                for j in i + 1..x.len() {
-                    let cut = r[i] + r[j] + extra;
-                    if im.nearest(x[j] - x[i]).length_squared() < cut * cut {
-                        out.push((i as u32, j as u32));
-                    }
-                }
-            }
-            out
-        };
         let span = |lo: f64, len: f64| Some([lo, lo + len]);
         let mut cells = vec![
             Periodic {
@@ -442,7 +409,7 @@ mod tests {
                     rmin * (rmax / rmin).powf(unit(&mut rng))
                 });
             }
-            let want = brute(&x, &r, &im);
+            let want = brute(&x, &r, extra, &im);
             assert!(want.len() > 100, "case {case}: {} pairs", want.len());
             widest = widest.max(want.iter().filter(|(a, _)| *a == 0).count());
             let team = crate::team::Team::new(2).unwrap();

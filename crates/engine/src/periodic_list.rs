@@ -209,12 +209,12 @@ pub fn candidate_pairs(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::periodic::Periodic;
 
     /// A uniform number in [0, 1) from a splitmix64 state.
-    fn unit(state: &mut u64) -> f64 {
+    pub(crate) fn unit(state: &mut u64) -> f64 {
         *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = *state;
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
@@ -223,7 +223,7 @@ mod tests {
     }
 
     /// Every pair the brute-force nearest-image test finds, and none twice.
-    fn brute(x: &[DVec3], r: &[f64], extra: f64, im: &Image) -> Vec<(u32, u32)> {
+    pub(crate) fn brute(x: &[DVec3], r: &[f64], extra: f64, im: &Image) -> Vec<(u32, u32)> {
         let mut out = Vec::new();
         for i in 0..x.len() {
             for j in i + 1..x.len() {
