@@ -304,6 +304,27 @@ fn a_graded_specimen_is_made_and_its_classes_reported() {
         .collect();
     assert_eq!(shares.len(), 2);
     assert!((shares[0] + shares[1] - 1.0).abs() < 1e-12, "{shares:?}");
+    // The same classes read off a sieve curve (8–10 mm 30 %, 20–26 mm 70 %, nothing between):
+    // the same specimen: the packing byte for byte, the same report.
+    let curve = "sieve_curve = [[0.016, 0.0], [0.02, 30.0], [0.04, 30.0], [0.052, 100.0]]\n";
+    write(
+        &f,
+        &format!("{small}min_coordination = 0\nequilibrium_ratio = 0.05\n{curve}"),
+    );
+    let o = make_specimen(&f, &d.join("sieved"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |name: &str| std::fs::read(d.join(name)).unwrap();
+    assert!(read("graded.csv") == read("sieved.csv"), "packings differ");
+    let report = |name: &str| {
+        let v: serde_json::Value = serde_json::from_slice(&read(name)).unwrap();
+        v["report"].clone()
+    };
+    assert_eq!(report("graded.json"), report("sieved.json"));
+    // Both at once are refused.
+    write(&f, &format!("{small}{curve}{good}"));
+    let o = make_specimen(&f, &d.join("both"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("not both"), "{err}");
 }
 
 #[test]

@@ -215,7 +215,7 @@ pub fn generate_from(
             floaters: g.floaters,
             steps: g.steps,
             method: format!("{:?}", cfg.method).to_lowercase(),
-            gradation: crate::specimen::gradation_achieved(cfg, &b.radius),
+            gradation: crate::gradation::gradation_achieved(cfg, &b.radius),
         },
     })
 }
@@ -237,13 +237,7 @@ fn start(
             // Start at porosity 0.75 with shrunken radii, then grow to the target (physics.md §5.2).
             let shrink = ((1.0 - 0.75) / (1.0 - cfg.porosity)).cbrt();
             let small: Vec<f64> = radii.iter().map(|r| r * shrink).collect();
-            let pos = random_positions(
-                &small,
-                DVec3::ZERO,
-                size,
-                &mut rng,
-                !cfg.gradation.is_empty(),
-            )?;
+            let pos = random_positions(&small, DVec3::ZERO, size, &mut rng, cfg.is_graded())?;
             // Number the balls in space-filling-curve order: neighbours get nearby indices, which
             // keeps the engine's contact sums within its blocks and its memory accesses local.
             let order = spatial_order(&pos, 2.0 * cfg.radius_max);
@@ -335,7 +329,7 @@ fn enter(
                 size.y,
                 top + cfg.radius_max + h + 2.0 * cfg.radius_max,
             );
-            let pos = random_positions(&radii, lo, hi, &mut g.rng, !cfg.gradation.is_empty())?;
+            let pos = random_positions(&radii, lo, hi, &mut g.rng, cfg.is_graded())?;
             for (p, r) in pos.iter().zip(&radii) {
                 sim.balls_mut().push(g.next_id, *p, *r, material.density);
                 g.next_id += 1;

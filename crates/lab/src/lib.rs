@@ -10,6 +10,7 @@
 
 pub mod error;
 pub mod genesis;
+pub mod gradation;
 pub mod material;
 pub mod measure;
 pub mod observer;

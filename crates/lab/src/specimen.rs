@@ -3,6 +3,7 @@
 //! one specimen serves many tests. The generation procedure itself is in [`crate::genesis`].
 
 use crate::error::LabError;
+pub use crate::gradation::GradationBin;
 use crate::material::Material;
 use glam::DVec3;
 use rand_core::Rng;
@@ -31,13 +32,20 @@ pub struct SpecimenConfig {
     /// Smallest radius R_min [m].
     pub radius_min: f64,
     /// Largest radius R_max [m]; radii are uniform in [R_min, R_max] (equal: mono-sized), or
-    /// drawn from the bins of `gradation`, which must lie within [R_min, R_max].
+    /// drawn from the size classes of `gradation` or `sieve_curve`, which must lie within
+    /// [R_min, R_max].
     pub radius_max: f64,
     /// A graded specimen (PFC's `ball distribute` bins): size classes, each with radii uniform
     /// in its own range and a share of the solid volume; empty (the default): radii uniform in
     /// [R_min, R_max]. In a file, one `[[specimen.gradation]]` table a class.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub gradation: Vec<GradationBin>,
+    /// A graded specimen from a sieve curve: points [d, P] of sieve size d [m] (ascending) and
+    /// percent passing P [%] (by mass, not decreasing, 100 at the last); the classes lie between
+    /// consecutive sieves (radii d/2, uniform), the fraction finer than the first sieve left out.
+    /// Either this or `gradation`; empty (the default): neither.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub sieve_curve: Vec<[f64; 2]>,
     /// Target porosity n [-].
     pub porosity: f64,
     /// Seed of the random generator (positions and radii) [-].
@@ -53,31 +61,6 @@ pub struct SpecimenConfig {
     pub max_steps: u64,
 }
 
-/// One size class of a graded specimen ([`SpecimenConfig::gradation`]).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct GradationBin {
-    /// Smallest radius of the class [m].
-    pub radius_min: f64,
-    /// Largest radius of the class [m]; its radii are uniform in [radius_min, radius_max].
-    pub radius_max: f64,
-    /// The class's share of the solid volume (of the mass, for one grain density) [-]; the
-    /// shares of all classes add up to 1.
-    pub volume_fraction: f64,
-}
-
-impl GradationBin {
-    /// Mean ball volume E[(4/3)πR³] for R uniform in the class [m³].
-    fn mean_volume(&self) -> f64 {
-        mean_volume(self.radius_min, self.radius_max)
-    }
-}
-
-/// Mean ball volume E[(4/3)πR³] for R uniform in [`a`, `b`] [m³].
-fn mean_volume(a: f64, b: f64) -> f64 {
-    4.0 / 3.0 * std::f64::consts::PI * (a + b) * (a * a + b * b) / 4.0
-}
-
 impl Default for SpecimenConfig {
     /// The direct-shear specimen: r uniform in 2.55–3.45 mm, n = 0.40, gravitational settling.
     fn default() -> Self {
@@ -86,6 +69,7 @@ impl Default for SpecimenConfig {
             radius_min: 2.55e-3,
             radius_max: 3.45e-3,
             gradation: Vec::new(),
+            sieve_curve: Vec::new(),
             porosity: 0.40,
             seed: 1,
             genesis_friction: 0.0,
@@ -107,7 +91,7 @@ impl SpecimenConfig {
             let at_least = format!(">= radius_min = {} m", self.radius_min);
             return bad("radius_max", self.radius_max, &at_least);
         }
-        self.validate_gradation()?;
+        crate::gradation::validate(self)?;
         if !(self.porosity > 0.2 && self.porosity < 0.9) {
             return bad("porosity", self.porosity, "0.2 < n < 0.9");
         }
@@ -127,68 +111,30 @@ impl SpecimenConfig {
         Ok(())
     }
 
-    /// Checks the classes of `gradation` (keys `specimen.gradation[k].<key>`, k from 1): each
-    /// range within [R_min, R_max], each share above 0, the shares adding up to 1 (to 1e-6).
-    fn validate_gradation(&self) -> Result<(), LabError> {
-        let (lo, hi) = (self.radius_min, self.radius_max);
-        for (k, bin) in self.gradation.iter().enumerate() {
-            let key = |name: &str| format!("specimen.gradation[{}].{name}", k + 1);
-            if !(bin.radius_min >= lo && bin.radius_min <= hi) {
-                let within = format!("within [radius_min, radius_max] = [{lo}, {hi}] m");
-                return Err(LabError::config(
-                    &key("radius_min"),
-                    bin.radius_min,
-                    &within,
-                ));
-            }
-            if !(bin.radius_max >= bin.radius_min && bin.radius_max <= hi) {
-                let within = format!(
-                    "within [this class's radius_min, specimen.radius_max] = [{}, {hi}] m",
-                    bin.radius_min
-                );
-                return Err(LabError::config(
-                    &key("radius_max"),
-                    bin.radius_max,
-                    &within,
-                ));
-            }
-            if !(bin.volume_fraction > 0.0 && bin.volume_fraction <= 1.0) {
-                let f = bin.volume_fraction;
-                return Err(LabError::config(&key("volume_fraction"), f, "0 < f <= 1"));
-            }
-        }
-        let total: f64 = self.gradation.iter().map(|b| b.volume_fraction).sum();
-        if !self.gradation.is_empty() && (total - 1.0).abs() > 1e-6 {
-            return Err(LabError::config(
-                "specimen.gradation (the volume_fraction of all classes)",
-                total,
-                "a sum of 1 (to 1e-6)",
-            ));
-        }
-        Ok(())
-    }
-
     /// Mean ball volume E[(4/3)πR³] [m³] for R uniform in [R_min, R_max], or of the graded
     /// specimen: 1/Σ_k (f_k/V̄_k), the classes' shares f_k of the solid volume over their mean
     /// ball volumes V̄_k.
     pub fn mean_ball_volume(&self) -> f64 {
-        if self.gradation.is_empty() {
-            return mean_volume(self.radius_min, self.radius_max);
+        let classes = self.classes();
+        if classes.is_empty() {
+            return crate::gradation::mean_volume(self.radius_min, self.radius_max);
         }
-        1.0 / self
-            .gradation
-            .iter()
-            .map(|b| b.volume_fraction / b.mean_volume())
-            .sum::<f64>()
+        crate::gradation::mean_ball_volume(&classes)
     }
 
-    /// The share of the balls (by number) in each class of `gradation`: f_k/V̄_k normalised.
-    pub fn number_fractions(&self) -> Vec<f64> {
-        let v = self.mean_ball_volume();
-        self.gradation
-            .iter()
-            .map(|b| b.volume_fraction / b.mean_volume() * v)
-            .collect()
+    /// True when the radii come from size classes (`gradation` or `sieve_curve`).
+    pub fn is_graded(&self) -> bool {
+        !(self.gradation.is_empty() && self.sieve_curve.is_empty())
+    }
+
+    /// The size classes: `gradation`'s, or those between consecutive sieves of `sieve_curve`
+    /// (radii half the sieve sizes, shares the differences of percent passing over the curve's
+    /// span, intervals of no share left out); empty for radii uniform in [R_min, R_max].
+    pub fn classes(&self) -> Vec<GradationBin> {
+        if self.sieve_curve.is_empty() {
+            return self.gradation.clone();
+        }
+        crate::gradation::from_sieve_curve(&self.sieve_curve)
     }
 }
 
@@ -371,57 +317,15 @@ pub fn spatial_order(pos: &[DVec3], cell: f64) -> Vec<usize> {
     order
 }
 
-/// `n` radii [m]: uniform in [R_min, R_max], one draw a ball; or, for a graded specimen, a class
-/// drawn by its share of the balls' number, then the radius uniform in the class (two draws).
+/// `n` radii [m]: uniform in [R_min, R_max], one draw a ball; or, for a graded specimen,
+/// [`crate::gradation::draw`] (two draws a ball).
 pub(crate) fn draw_radii(cfg: &SpecimenConfig, n: usize, rng: &mut Pcg64) -> Vec<f64> {
-    if cfg.gradation.is_empty() {
+    if !cfg.is_graded() {
         return (0..n)
             .map(|_| cfg.radius_min + (cfg.radius_max - cfg.radius_min) * uniform(rng))
             .collect();
     }
-    let mut upto = 0.0;
-    let cumulative: Vec<f64> = cfg
-        .number_fractions()
-        .iter()
-        .map(|p| {
-            upto += p;
-            upto
-        })
-        .collect();
-    (0..n)
-        .map(|_| {
-            let u = uniform(rng) * upto;
-            let k = cumulative
-                .iter()
-                .position(|&c| u < c)
-                .unwrap_or(cumulative.len() - 1);
-            let b = &cfg.gradation[k];
-            b.radius_min + (b.radius_max - b.radius_min) * uniform(rng)
-        })
-        .collect()
-}
-
-/// The share of the solid volume in each class of `cfg.gradation` of the balls of radii `radii`
-/// [m]: a ball counts in the first class whose range holds it, or, grown out of its class by
-/// floater elimination (at most 10 %), in the class whose range lies nearest; empty without
-/// gradation.
-pub fn gradation_achieved(cfg: &SpecimenConfig, radii: &[f64]) -> Vec<f64> {
-    let mut v = vec![0.0; cfg.gradation.len()];
-    if v.is_empty() {
-        return v;
-    }
-    let off = |b: &GradationBin, r: f64| (b.radius_min - r).max(r - b.radius_max).max(0.0);
-    for &r in radii {
-        let mut k = 0;
-        for (j, b) in cfg.gradation.iter().enumerate() {
-            if off(b, r) < off(&cfg.gradation[k], r) {
-                k = j;
-            }
-        }
-        v[k] += r * r * r;
-    }
-    let total: f64 = radii.iter().map(|r| r * r * r).sum();
-    v.iter().map(|x| x / total).collect()
+    crate::gradation::draw(&cfg.classes(), n, &mut || uniform(rng))
 }
 
 /// Solid volume of the balls below height `h` (spherical caps cut at z = h) [m³], and the top of
@@ -497,101 +401,16 @@ mod tests {
         assert!(after < 200.0, "Morton order: {after} (shuffled {before})");
     }
 
-    fn graded() -> SpecimenConfig {
-        let bin = |radius_min, radius_max, volume_fraction| GradationBin {
-            radius_min,
-            radius_max,
-            volume_fraction,
-        };
-        SpecimenConfig {
-            radius_min: 3e-4,
-            radius_max: 3e-3,
-            gradation: vec![
-                bin(3e-4, 6e-4, 0.2),
-                bin(1e-3, 1.5e-3, 0.3),
-                bin(2e-3, 3e-3, 0.5),
-            ],
-            ..SpecimenConfig::default()
-        }
-    }
-
-    /// A graded specimen's radii fall in their classes with the classes' shares of the solid
-    /// volume (200,000 draws: the fine class's share of the number, 0.9171 here, and every
-    /// share of the volume to within 1 % of its target); the mean ball volume is the shares'
-    /// harmonic mean; without gradation the radii are drawn as before, one draw a ball.
+    /// Without classes the radii are drawn as they always were: uniform in [R_min, R_max], one
+    /// draw a ball (so an ungraded specimen is the same ball for ball).
     #[test]
-    fn graded_radii_follow_the_classes_shares_of_the_volume() {
-        let cfg = graded();
-        cfg.validate().unwrap();
-        let p = cfg.number_fractions();
-        assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-12);
-        // By hand: V̄_k = (π/3)(a + b)(a² + b²); p_k ∝ f_k/V̄_k.
-        let vbar = |a: f64, b: f64| std::f64::consts::PI / 3.0 * (a + b) * (a * a + b * b);
-        let w = [
-            0.2 / vbar(3e-4, 6e-4),
-            0.3 / vbar(1e-3, 1.5e-3),
-            0.5 / vbar(2e-3, 3e-3),
-        ];
-        let sum: f64 = w.iter().sum();
-        assert!(
-            (p[0] - w[0] / sum).abs() < 1e-12 && (p[0] - 0.9171).abs() < 1e-4,
-            "{p:?}"
-        );
-        assert!((cfg.mean_ball_volume() - 1.0 / sum).abs() < 1e-12 / sum);
-        let mut rng = Pcg64::seed_from_u64(7);
-        let radii = draw_radii(&cfg, 200_000, &mut rng);
-        for r in &radii {
-            assert!(cfg
-                .gradation
-                .iter()
-                .any(|b| *r >= b.radius_min && *r <= b.radius_max));
-        }
-        let shares = gradation_achieved(&cfg, &radii);
-        for (got, bin) in shares.iter().zip(&cfg.gradation) {
-            let want = bin.volume_fraction;
-            assert!((got - want).abs() < 0.01 * want, "share {got} for {want}");
-        }
-        // Without gradation: the uniform radii of old, draw for draw.
+    fn ungraded_radii_take_one_draw_a_ball() {
         let plain = SpecimenConfig::default();
+        assert!(!plain.is_graded() && plain.classes().is_empty());
         let (mut a, mut b) = (Pcg64::seed_from_u64(3), Pcg64::seed_from_u64(3));
-        let radii = draw_radii(&plain, 10, &mut a);
-        for r in radii {
-            assert_eq!(
-                r,
-                plain.radius_min + (plain.radius_max - plain.radius_min) * uniform(&mut b)
-            );
+        for r in draw_radii(&plain, 10, &mut a) {
+            let want = plain.radius_min + (plain.radius_max - plain.radius_min) * uniform(&mut b);
+            assert_eq!(r, want);
         }
-        assert!(gradation_achieved(&plain, &[1e-3]).is_empty());
-    }
-
-    #[test]
-    fn a_bad_gradation_is_refused_by_key() {
-        let refused = |edit: &dyn Fn(&mut SpecimenConfig), key: &str| {
-            let mut cfg = graded();
-            edit(&mut cfg);
-            let msg = cfg.validate().unwrap_err().to_string();
-            assert!(msg.contains(key), "{key}: {msg}");
-        };
-        refused(
-            &|c| c.gradation[0].radius_min = 1e-4,
-            "specimen.gradation[1].radius_min",
-        );
-        refused(
-            &|c| c.gradation[2].radius_max = 4e-3,
-            "specimen.gradation[3].radius_max",
-        );
-        refused(
-            &|c| c.gradation[1].radius_max = 0.9e-3,
-            "specimen.gradation[2].radius_max",
-        );
-        refused(
-            &|c| c.gradation[1].volume_fraction = 0.0,
-            "specimen.gradation[2].volume_fraction",
-        );
-        refused(
-            &|c| c.gradation[1].volume_fraction = f64::NAN,
-            "gradation[2].volume_fraction",
-        );
-        refused(&|c| c.gradation[2].volume_fraction = 0.4, "a sum of 1");
     }
 }

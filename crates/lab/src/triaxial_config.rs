@@ -131,6 +131,7 @@ fn default_specimen() -> SpecimenConfig {
         radius_min: 0.020,
         radius_max: 0.026,
         gradation: Vec::new(),
+        sieve_curve: Vec::new(),
         porosity: 0.3736,
         seed: 1,
         genesis_friction: 0.0,
