@@ -3,12 +3,14 @@
 //!
 //! The plain cell list ([`crate::detect::candidate_pairs`]) takes cells of the largest ball's
 //! reach, 2R_max + margin + skin, and tests each ball against every ball of its own and the 13
-//! neighbouring cells of the upper half. With balls of one size a cell holds one or two. A soil
-//! with fines among coarse grains (R_max/R_min = 10) packs a thousand small balls into such a
-//! cell: each small ball tests tens of thousands, and a rebuild of 20,000 balls takes twenty
-//! times as long (BENCHMARKS.md, "Neighbour rebuilds: wide size distributions").
+//! neighbouring cells of the upper half. With balls of one size a cell holds one or two. With
+//! fines among coarse grains (R_max/R_min = 10) such a cell holds tens of fines (about 50 in the
+//! benchmark's pack at a solid fraction of 0.30; several hundred in a dense one): each small ball
+//! tests hundreds of balls or more, and a rebuild of 20,000 balls took 16–22 times as long as
+//! for balls of one size (BENCHMARKS.md, "Neighbour rebuilds: wide size distributions").
 //!
-//! Here the cells have the median ball's reach, 2R_med + margin + skin, and each pair is found
+//! Here the cells have a small ball's reach, 2R_q + margin + skin with R_q the radius at the
+//! 50th, 75th or 90th percentile ([`wide_cell`]), and each pair is found
 //! once, from its larger ball (by radius, then by index): that ball tests every ball of the cells
 //! within its own reach 2R_i + margin + skin, which holds every partner no larger than itself. A
 //! small ball so tests the balls of about 27 small cells; a large one, those of the block of cells
