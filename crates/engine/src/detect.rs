@@ -109,7 +109,7 @@ impl Grid {
 /// the cell grid shared out among the members of `team` (one thread without it). The same list for
 /// any number of threads. Cells of edge 2R_max + `extra`; for a wide size distribution, whose
 /// small balls would each test hundreds in such a cell, the search of [`crate::detect_wide`] in
-/// cells of a small ball's size, where it is expected to be quicker ([`crate::detect_wide::wide_cell`]).
+/// cells of a small ball's size, where it is expected to be quicker (`detect_wide::wide_cell`).
 pub fn candidate_pairs(x: &[DVec3], r: &[f64], extra: f64, team: Option<&Team>) -> Vec<(u32, u32)> {
     let n = x.len();
     if n < 2 {

@@ -10,7 +10,7 @@
 //! for balls of one size (BENCHMARKS.md, "Neighbour rebuilds: wide size distributions").
 //!
 //! Here the cells have a small ball's reach, 2R_q + margin + skin with R_q the radius at the
-//! 50th, 75th or 90th percentile ([`wide_cell`]), and each pair is found
+//! 50th, 75th or 90th percentile (`wide_cell`), and each pair is found
 //! once, from its larger ball (by radius, then by index): that ball tests every ball of the cells
 //! within its own reach 2R_i + margin + skin, which holds every partner no larger than itself. A
 //! small ball so tests the balls of about 27 small cells; a large one, those of the block of cells
@@ -72,8 +72,9 @@ pub(crate) fn wide_cell(x: &[DVec3], r: &[f64], extra: f64, cell: f64) -> Option
 
 /// Candidate ball–ball pairs (i < j) within `R_i + R_j + extra`, sorted by (i, j), by the search
 /// of this module in cubic cells of edge at least `cell` [m] (any edge above 0 gives the same
-/// list; the cell-count limit of [`Grid::new`] applies); the layers of the grid shared out
-/// among the members of `team` (one thread without it). The same list for any number of threads.
+/// list; the cells grow where there would be more than ~8 a ball); the layers of the grid
+/// shared out among the members of `team` (one thread without it). The same list for any number
+/// of threads.
 pub fn candidate_pairs_wide(
     x: &[DVec3],
     r: &[f64],
