@@ -42,7 +42,9 @@ pub struct StageShear {
     pub flow: Axis,
     /// Gradient axis j ("x", "y" or "z").
     pub gradient: Axis,
-    /// Shear rate γ̇ = ∂v_i/∂x_j [1/s].
+    /// Shear rate γ̇ = ∂v_i/∂x_j [1/s]; default 0 (a cell servo's `shear` target sets it every
+    /// step).
+    #[serde(default)]
     pub rate: f64,
 }
 
@@ -111,6 +113,7 @@ mod tests {
                 x: Some(5e4),
                 y: Some(5e4),
                 z: Some(5e4),
+                shear: None,
                 gain_factor: 0.5,
                 max_rate: 10.0,
             }),
@@ -183,6 +186,32 @@ mod tests {
             let e = format!("{:#}", bad.apply_to(&mut Some(cube), "s").unwrap_err());
             assert!(e.contains(want) && e.contains("stage `s`"), "{e}");
         }
+        // A shear-stress servo: the shear's axes without a rate (the servo sets it); refused on
+        // a cell not sheared.
+        let servo: StagePeriodic = toml::from_str(
+            "servo = { z = 5.0e4, shear = 2.0e4, max_rate = 5.0 }\n\
+             shear = { flow = \"x\", gradient = \"z\" }",
+        )
+        .unwrap();
+        let mut cell = Some(cube);
+        servo.apply_to(&mut cell, "hold").unwrap();
+        let p = cell.unwrap();
+        assert_eq!(
+            (p.shear.unwrap().rate, p.servo.unwrap().shear),
+            (0.0, Some(2e4))
+        );
+        let unsheared = StagePeriodic {
+            shear: None,
+            ..servo
+        };
+        let e = format!(
+            "{:#}",
+            unsheared.apply_to(&mut Some(cube), "s").unwrap_err()
+        );
+        assert!(
+            e.contains("simulation.periodic.servo.shear") && e.contains("stage `s`"),
+            "{e}"
+        );
         let e = StagePeriodic::default()
             .apply_to(&mut None, "s")
             .unwrap_err()

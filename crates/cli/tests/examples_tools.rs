@@ -450,3 +450,58 @@ fn periodic_shear_peaks_and_softens_at_a_constant_normal_stress() {
         assert_eq!(a, b, "{f} of the resumed run");
     }
 }
+
+#[test]
+fn periodic_shear_servo_holds_its_shear_stress_then_fails_above_the_peak() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("periodic_shear_servo", tmp.path());
+    let cell = rows(&out.join("cell.csv"));
+    let cracks = rows(&out.join("cracks.csv"));
+    let stage = |lo: f64, hi: f64| -> Vec<&HashMap<String, String>> {
+        cell.iter()
+            .filter(|r| !r["shear_rate"].is_empty() && (lo..hi).contains(&num(r, "time")))
+            .collect()
+    };
+    // "hold" (from t ≈ 0.069 s, 0.05 s): once the servo has closed in, τ = −σ_xz and σ_zz at
+    // their 50 kPa, the rate gone, no bond broken.
+    let hold = stage(0.08, 0.118);
+    let fail = stage(0.1191, 1.0);
+    assert!(
+        hold.len() > 10 && fail.len() > 10,
+        "{} {}",
+        hold.len(),
+        fail.len()
+    );
+    for r in &hold {
+        let (tau, szz) = (-num(r, "sxz"), num(r, "szz"));
+        assert!(
+            (tau / 5e4 - 1.0).abs() < 1e-3,
+            "τ = {tau} at step {}",
+            r["step"]
+        );
+        assert!(
+            (szz / 5e4 - 1.0).abs() < 1e-3,
+            "σ_zz = {szz} at step {}",
+            r["step"]
+        );
+        assert!(num(r, "shear_rate").abs() < 1e-3, "{r:?}");
+    }
+    let first_fail = fail[0];
+    let held = cracks
+        .iter()
+        .filter(|c| num(c, "time") < num(first_fail, "time") - 0.002)
+        .count();
+    // "fail": 150 kPa is above the peak, so the servo shears at its largest rate and the bonds
+    // break; the stress stays below the target.
+    for r in &fail[1..] {
+        assert_eq!(num(r, "shear_rate"), 5.0, "{r:?}");
+        assert!(-num(r, "sxz") < 1.5e5, "{r:?}");
+    }
+    let peak = fail.iter().map(|r| -num(r, "sxz")).fold(0.0, f64::max);
+    eprintln!(
+        "cracks {} ({held} before \"fail\"), peak τ in \"fail\" {peak:.0} Pa",
+        cracks.len()
+    );
+    assert!(held == 0 && cracks.len() > 50, "{held} of {}", cracks.len());
+    assert!(peak > 5e4, "{peak}");
+}

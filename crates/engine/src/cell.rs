@@ -87,10 +87,25 @@ pub(crate) fn deform(s: &mut State) -> Result<(), EngineError> {
         return Ok(());
     };
     let dt = s.dt;
+    // A rate the servo set is its largest rate's doing: the error names that.
+    let servo = s.config.periodic.and_then(|p| p.servo);
+    let named = |driven: bool, own: &str, value: String| match servo.filter(|_| driven) {
+        Some(sv) => (
+            "simulation.periodic.servo.max_rate".to_string(),
+            format!("{:e} (the servo set the rate {value})", sv.max_rate),
+        ),
+        None => (format!("simulation.periodic.{own}"), value),
+    };
     if let Some(sh) = cr.shear.filter(|sh| (sh.rate * dt).abs() > MAX_STRAIN_STEP) {
-        return Err(invalid(
-            "simulation.periodic.shear.rate",
+        let driven = servo.is_some_and(|sv| sv.shear.is_some());
+        let (key, value) = named(
+            driven,
+            "shear.rate",
             format!("{:e} with Δt = {dt:e} s", sh.rate),
+        );
+        return Err(invalid(
+            &key,
+            value,
             &format!(
                 "|γ̇ Δt| at most {MAX_STRAIN_STEP:e} (it is {:e})",
                 sh.rate * dt
@@ -98,9 +113,12 @@ pub(crate) fn deform(s: &mut State) -> Result<(), EngineError> {
         ));
     }
     if let Some(k) = (0..3).find(|&k| (cr.rate[k] * dt).abs() > MAX_STRAIN_STEP) {
+        let driven = servo.is_some_and(|sv| sv.targets()[k].is_some());
+        let value = format!("{:?} with Δt = {dt:e} s", cr.rate.to_array());
+        let (key, value) = named(driven, "strain_rate", value);
         return Err(invalid(
-            "simulation.periodic.strain_rate",
-            format!("{:?} with Δt = {dt:e} s", cr.rate.to_array()),
+            &key,
+            value,
             &format!(
                 "|ε̇ Δt| at most {MAX_STRAIN_STEP:e} on each axis ({} has {:e})",
                 ["x", "y", "z"][k],
@@ -158,8 +176,10 @@ fn c_length(x: Option<[f64; 2]>, y: Option<[f64; 2]>, z: Option<[f64; 2]>, k: us
 }
 
 /// The cell's servo ([`crate::periodic::CellServo`]): each axis with a target stress gets
-/// ε̇_i = α(σ_ii − σ^t_i)/(K_i Δt), clamped to ± the servo's largest rate, from the contacts as
-/// the last step left them (−max where the axis has no stiffness and the target is higher).
+/// ε̇_i = α(σ_ii − σ^t_i)/(K_i Δt), and a target shear stress τ^t the shear rate
+/// γ̇ = α(τ^t − τ)/(G Δt) (τ = −σ_ij on the flow axis i and the gradient axis j), each clamped to
+/// ± the servo's largest rate, from the contacts as the last step left them (± max where there
+/// is no stiffness, towards the target).
 fn drive_servo(s: &mut State) {
     let Some(p) = s.config.periodic else { return };
     let Some(sv) = p.servo else { return };
@@ -167,33 +187,59 @@ fn drive_servo(s: &mut State) {
         return;
     };
     let volume = (x[1] - x[0]) * (y[1] - y[0]) * (z[1] - z[0]);
-    let (sum, k) = dyads(s);
-    let p = s.config.periodic.as_mut().expect("a periodic cell");
-    for (i, target) in sv.targets().into_iter().enumerate() {
-        let Some(target) = target else { continue };
-        let (sigma, stiff) = (sum.col(i)[i] / volume, k[i] / volume);
-        let rate = if stiff > 0.0 {
-            sv.gain_factor * (sigma - target) / (stiff * s.dt)
-        } else if sigma < target {
-            -sv.max_rate
+    let axes = p.shear.filter(|_| sv.shear.is_some());
+    let axes = axes.map(|sh| (sh.flow.index(), sh.gradient.index()));
+    let d = dyads(s, axes);
+    let rate = |error: f64, stiff: f64| {
+        let r = if stiff > 0.0 {
+            sv.gain_factor * error / (stiff * s.dt)
         } else {
-            sv.max_rate
+            sv.max_rate.copysign(error)
         };
-        p.strain_rate[i] = rate.clamp(-sv.max_rate, sv.max_rate);
+        r.clamp(-sv.max_rate, sv.max_rate)
+    };
+    let mut rates = p.strain_rate;
+    for (i, target) in sv.targets().into_iter().enumerate() {
+        if let Some(target) = target {
+            rates[i] = rate(d.sum.col(i)[i] / volume - target, d.k[i] / volume);
+        }
     }
+    let shear_rate = sv.shear.zip(axes).map(|(target, (i, j))| {
+        let tau = -d.sum.col(j)[i] / volume;
+        rate(target - tau, d.g / volume)
+    });
+    let p = s.config.periodic.as_mut().expect("a periodic cell");
+    p.strain_rate = rates;
+    if let (Some(r), Some(sh)) = (shear_rate, p.shear.as_mut()) {
+        sh.rate = r;
+    }
+}
+
+/// What the servo reads of the contacts ([`dyads`]).
+struct Dyads {
+    /// Σ_c f_B ⊗ d [N·m].
+    sum: DMat3,
+    /// Σ_c k_c (n_i d_i)² on each axis [N·m].
+    k: DVec3,
+    /// Σ_c (k_c n_i² + k_c^s (1 − n_i²)) d_j² on the shear's flow axis i and gradient axis j
+    /// [N·m] (0 unless asked for).
+    g: f64,
 }
 
 /// Σ_c f_B ⊗ d over the ball–ball contacts [N·m] (see [`Simulation::contact_dyad_sum`]), and
 /// Σ_c k_c (n_i d_i)² on each axis [N·m], k_c the contact's normal stiffness (k_n, or the
-/// secant of a Hertz contact, while it touches) plus an intact bond's k̄_n Ā.
-fn dyads(s: &State) -> (DMat3, DVec3) {
+/// secant of a Hertz contact, while it touches) plus an intact bond's k̄_n Ā; with `shear`
+/// (the flow axis i and the gradient axis j) also the stiffness of σ_ij against the shear
+/// strain, Σ_c (k_c n_i² + k_c^s (1 − n_i²)) d_j², k_c^s the shear stiffness (k_s or the Hertz
+/// secant while it touches, plus a bond's k̄_s Ā): the affine estimate.
+fn dyads(s: &State, shear: Option<(usize, usize)>) -> Dyads {
     let hertz = s.config.contact.stiffness.is_hertz();
     let bonds = s.bond_params();
     let r = &s.balls.radius;
     let image = crate::periodic::image_of(&s.config);
-    let (mut sum, mut k) = (DMat3::ZERO, DVec3::ZERO);
+    let (mut sum, mut k, mut g) = (DMat3::ZERO, DVec3::ZERO, 0.0);
     for ((c, slot), q) in s.contacts.iter().zip(&s.bonds).zip(&s.coefficients) {
-        let (mut f, mut kc) = (DVec3::ZERO, 0.0);
+        let (mut f, mut kc, mut ks) = (DVec3::ZERO, 0.0, 0.0);
         if c.is_active() {
             f += c.normal * c.normal_force(q, hertz) + c.fs;
         }
@@ -203,11 +249,15 @@ fn dyads(s: &State) -> (DMat3, DVec3) {
             } else {
                 q.kn
             };
+            if shear.is_some() {
+                ks += q.shear_stiffness(c.gap.min(0.0), hertz);
+            }
         }
         if let (true, Some(model)) = (c.is_bonded(), bonds.of(c)) {
             let b = c.bond(slot, &bonds, r);
             f += c.normal * b.fn_ + b.fs;
             kc += model.kn * b.area();
+            ks += model.ks * b.area();
         }
         if kc == 0.0 && f == DVec3::ZERO {
             continue;
@@ -227,8 +277,12 @@ fn dyads(s: &State) -> (DMat3, DVec3) {
         sum += DMat3::from_cols(f * d.x, f * d.y, f * d.z);
         let nd = n * d;
         k += nd * nd * kc;
+        if let Some((i, j)) = shear {
+            let ni2 = n[i] * n[i];
+            g += (kc * ni2 + ks * (1.0 - ni2)) * d[j] * d[j];
+        }
     }
-    (sum, k)
+    Dyads { sum, k, g }
 }
 
 impl Simulation {
@@ -239,7 +293,7 @@ impl Simulation {
     /// positive (Love–Weber: a compressed contact pushes B along d); [`Simulation::cell_stress`]
     /// turns it into the cell's.
     pub fn contact_dyad_sum(&self) -> DMat3 {
-        dyads(&self.state).0
+        dyads(&self.state, None).sum
     }
 
     /// The average stress σ [Pa] of a model periodic on all three axes, compression positive

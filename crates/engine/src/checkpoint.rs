@@ -15,7 +15,7 @@ use std::path::Path;
 /// Magic bytes at the start of every checkpoint.
 pub const MAGIC: &[u8; 8] = b"SOILDEMC";
 /// Format version written by this build.
-pub const VERSION: u32 = 24;
+pub const VERSION: u32 = 25;
 
 /// Bytes before the body: magic, version, body length.
 const HEADER: usize = 8 + 4 + 8;

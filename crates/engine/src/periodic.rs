@@ -66,10 +66,16 @@ pub struct CellServo {
     /// Target stress σ^t_zz [Pa] (compression +); `None`: z keeps its strain rate.
     #[serde(default)]
     pub z: Option<f64>,
+    /// Target shear stress τ^t [Pa] of the cell's simple shear ([`Periodic::shear`], which must
+    /// be given for its axes): τ = −σ_ij, i the flow axis and j the gradient axis (positive
+    /// where a positive γ̇ loads the cell). The servo sets the shear rate γ̇ every step;
+    /// `None`: the shear keeps its rate.
+    #[serde(default)]
+    pub shear: Option<f64>,
     /// Gain factor α, 0 < α ≤ 1 [-].
     #[serde(default = "default_cell_gain")]
     pub gain_factor: f64,
-    /// Largest |ε̇_i| the servo sets [1/s].
+    /// Largest |ε̇_i| (and |γ̇|) the servo sets [1/s].
     pub max_rate: f64,
 }
 
@@ -133,10 +139,21 @@ impl Periodic {
                     "a cell periodic on x, y and z (its stress is taken over its volume)",
                 ));
             }
-            for (axis, t) in ["x", "y", "z"].iter().zip(sv.targets()) {
+            for (axis, t) in ["x", "y", "z", "shear"]
+                .iter()
+                .zip(sv.targets().iter().chain([&sv.shear]))
+            {
                 if let Some(t) = t.filter(|t| !t.is_finite()) {
                     return Err(invalid(&key(axis), t, "a finite stress [Pa]"));
                 }
+            }
+            if let (Some(t), None) = (sv.shear, self.shear) {
+                return Err(invalid(
+                    &key("shear"),
+                    t,
+                    "a target shear stress of a sheared cell (give its axes with \
+                     `simulation.periodic.shear = { flow, gradient }`)",
+                ));
             }
             if !(sv.gain_factor > 0.0 && sv.gain_factor <= 1.0) {
                 return Err(invalid(&key("gain_factor"), sv.gain_factor, "0 < α ≤ 1"));

@@ -260,6 +260,7 @@ fn the_cell_servo_brings_the_stress_to_its_target_geometrically() {
         x: Some(target),
         y: Some(target),
         z: Some(target),
+        shear: None,
         gain_factor: alpha,
         max_rate: 500.0,
     });

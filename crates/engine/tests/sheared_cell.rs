@@ -232,3 +232,122 @@ fn a_shear_rate_too_fast_for_the_step_is_refused_by_name() {
         .to_string();
     assert!(e.contains("simulation.periodic.shear.gradient"), "{e}");
 }
+
+/// The cubic lattice of [`cubic`] with the cell's servo on its shear alone: target τ^t [Pa],
+/// gain α, largest rate `max_rate` [1/s].
+fn servo_cubic(target: f64, alpha: f64, max_rate: f64) -> (Simulation, f64) {
+    let (mut sim, a) = cubic(0.0);
+    let mut p = sim.state.config.periodic.unwrap();
+    p.servo = Some(CellServo {
+        x: None,
+        y: None,
+        z: None,
+        shear: Some(target),
+        gain_factor: alpha,
+        max_rate,
+    });
+    sim.state.config.periodic = Some(p);
+    (sim, a)
+}
+
+#[test]
+fn the_shear_servo_brings_the_shear_stress_to_its_target_geometrically() {
+    // τ = −σ_xz = γ(k_s a − k_n U)/a² in the lattice (the test above), while the servo's affine
+    // estimate of the stiffness is G = k_s/a (the contacts along z, rotations held): each step
+    // the error shrinks by 1 − α(1 − k_n U/(k_s a)).
+    let (kn, ks, u0) = (1e5, 5e4, 1e-5);
+    let (target, alpha) = (1e4, 0.5);
+    let (mut sim, a) = servo_cubic(target, alpha, 500.0);
+    let ratio = 1.0 - alpha * (1.0 - kn * u0 / (ks * a));
+    let (mut errors, mut booked) = (Vec::new(), 0.0);
+    let cell = |sim: &Simulation| {
+        let p = sim.state.config.periodic.unwrap();
+        let (x, z) = (p.x.unwrap(), p.z.unwrap());
+        (
+            p.shear.unwrap().offset,
+            (x[1] - x[0]).powi(2) * (z[1] - z[0]),
+            z[1] - z[0],
+        )
+    };
+    for _ in 0..60 {
+        let (before, _, _) = cell(&sim);
+        sim.step().unwrap();
+        let (after, volume, lz) = cell(&sim);
+        let tau = -sim.cell_stress().unwrap().z_axis.x;
+        errors.push((tau - target) / target);
+        // The cell's work is booked from the stress at the end of each step (the bookkeeping's
+        // end-point rule, as the walls' F·v Δt).
+        booked += tau * volume * (after - before) / lz;
+    }
+    eprintln!("relative errors: {:?}", &errors[..12]);
+    for w in errors[1..20].windows(2) {
+        assert!(
+            (w[1] / w[0] - ratio).abs() < 1e-5,
+            "{} against {ratio} ({errors:?})",
+            w[1] / w[0]
+        );
+    }
+    assert!(errors.last().unwrap().abs() < 1e-12, "{errors:?}");
+    // At the target the rate has died away, the strain is τ^t a²/(k_s a − k_n U) and the offset
+    // γ L_z; the cell's work is the strain energy it added.
+    let p = sim.state.config.periodic.unwrap();
+    let sh = p.shear.unwrap();
+    let gamma = target * a * a / (ks * a - kn * u0);
+    let lz = p.z.unwrap()[1] - p.z.unwrap()[0];
+    eprintln!(
+        "γ̇ = {:e} /s, δ = {:e} m (γ L_z = {:e} m)",
+        sh.rate,
+        sh.offset,
+        gamma * lz
+    );
+    assert!(sh.rate.abs() < 1e-9, "{}", sh.rate);
+    assert!(
+        (sh.offset / (gamma * lz) - 1.0).abs() < 1e-6,
+        "{}",
+        sh.offset
+    );
+    // The strain energy added is the shear springs' ½ k_s (γa)², less the normal springs'
+    // share as the tilted contacts open (the test above); the booked work is the end-point rule's sum, which runs ahead
+    // of it by τ^t γ (1/(1 + r) − ½) V while the servo closes in geometrically (r the ratio
+    // above): the residual is that, not an error of the servo.
+    let e = sim.energy();
+    let open = a * ((1.0 + gamma * gamma).sqrt() - 1.0);
+    let added = 216.0 * 0.5 * (ks * (gamma * a).powi(2) + kn * ((u0 - open).powi(2) - u0 * u0));
+    let (_, volume, _) = cell(&sim);
+    let lead = target * gamma * (1.0 / (1.0 + ratio) - 0.5) * volume;
+    eprintln!(
+        "strain added {:.6e} J (analytic {added:.6e} J), boundary work {:.6e} J \
+         (booked {booked:.6e} J), residual {:.6e} J against {lead:.6e} J",
+        e.contact_strain - e.initial,
+        e.boundary_work,
+        e.residual()
+    );
+    assert!(
+        ((e.contact_strain - e.initial) / added - 1.0).abs() < 1e-5,
+        "{e:?}"
+    );
+    assert!((e.boundary_work / booked - 1.0).abs() < 1e-9, "{e:?}");
+    assert!((e.residual().abs() / lead - 1.0).abs() < 1e-4, "{e:?}");
+}
+
+#[test]
+fn the_shear_servo_is_refused_without_a_shear_and_its_rates_by_its_largest_rate() {
+    // A target with no sheared axes: refused before the run, naming the key.
+    let (sim, _) = servo_cubic(1e4, 0.5, 500.0);
+    let mut cfg = sim.state.config.clone();
+    cfg.periodic.as_mut().unwrap().shear = None;
+    let e = Simulation::new(cfg, sim.balls().clone(), vec![])
+        .err()
+        .unwrap()
+        .to_string();
+    eprintln!("{e}");
+    assert!(e.contains("simulation.periodic.servo.shear"), "{e}");
+    // A largest rate the step cannot take: the servo's rate is named, not the shear's.
+    let (mut sim, _) = servo_cubic(1e6, 0.5, 5000.0);
+    let e = sim.step().unwrap_err().to_string();
+    eprintln!("{e}");
+    assert!(
+        e.contains("simulation.periodic.servo.max_rate") && e.contains("1e-3"),
+        "{e}"
+    );
+}
