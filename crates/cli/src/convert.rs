@@ -291,11 +291,13 @@ pub fn build(scene: &Scene, scene_dir: &Path) -> Result<Model> {
         load_packing(&path, p.density, &mut balls)?;
         packing_file = Some(path);
     }
+    crate::generate::apply(&scene.generate, scene.simulation.seed, &mut balls)?;
     let mut ids: Vec<u64> = balls.id.clone();
     ids.sort_unstable();
     if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
         bail!(
-            "ball id {} is used twice (in [[ball]] entries and/or the packing file)",
+            "ball id {} is used twice (in [[ball]] entries, the packing file and/or [[generate]] \
+             entries' first_id)",
             w[0]
         );
     }

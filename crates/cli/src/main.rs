@@ -23,6 +23,7 @@ mod commented;
 mod config_cmd;
 mod config_docs;
 mod convert;
+mod generate;
 mod groups;
 mod interrupt;
 mod labout;

@@ -210,7 +210,7 @@ fn fresh(
     let dir = scene_path.parent().unwrap_or(Path::new("."));
     let mut model = convert::build(scene, dir)?;
     if model.balls.is_empty() {
-        bail!("the scene has no balls: add [[ball]] entries or a [packing] table");
+        bail!("the scene has no balls: add [[ball]] entries, a [packing] table or [[generate]] entries");
     }
     model.config.threads = threads;
     // The clumps are made before the bonds go in: bonds form only between clumps and free balls.

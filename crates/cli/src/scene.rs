@@ -7,6 +7,7 @@
 //! The reference is `docs/scene-files.md`.
 
 use crate::clumps::ClumpEntry;
+use crate::generate::GenerateEntry;
 use crate::groups::GroupEntry;
 use crate::measurements::MeasureEntry;
 use crate::stages::StageEntry;
@@ -30,6 +31,9 @@ pub struct Scene {
     /// `[[ball]]` entries.
     #[serde(default, rename = "ball", skip_serializing_if = "Vec::is_empty")]
     pub balls: Vec<BallEntry>,
+    /// `[[generate]]` entries: balls placed at random in a region (see [`crate::generate`]).
+    #[serde(default, rename = "generate", skip_serializing_if = "Vec::is_empty")]
+    pub generate: Vec<GenerateEntry>,
     /// `[[clump]]` entries: rigid bodies of balls (see [`crate::clumps`]).
     #[serde(default, rename = "clump", skip_serializing_if = "Vec::is_empty")]
     pub clumps: Vec<ClumpEntry>,

@@ -205,6 +205,12 @@ impl Scene {
             }
         }
         self.validate_balls()?;
+        crate::generate::validate(&self.generate)?;
+        // The seeds' default, printed with the resolved scene.
+        for (k, g) in self.generate.iter_mut().enumerate() {
+            g.seed
+                .get_or_insert(self.simulation.seed.wrapping_add(k as u64));
+        }
         crate::clumps::validate(self)?;
         self.validate_walls()?;
         self.validate_groups()?;

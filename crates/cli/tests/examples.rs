@@ -410,3 +410,54 @@ fn dead_weight_rests_the_plate_on_its_weight_then_on_its_load() {
     let last = e.last().unwrap();
     assert!(num(last, "residual").abs() < 2e-3 * num(last, "body_work"));
 }
+
+#[test]
+fn generated_box_places_its_balls_to_the_porosity_and_settles_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("generated_box", tmp.path());
+    let packing = rows(&out.join("packing.csv"));
+    let radius: HashMap<String, f64> = packing
+        .iter()
+        .map(|r| (r["id"].clone(), num(r, "radius")))
+        .collect();
+    let ball = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    // The solid volume asked, (1 − 0.75) of the 26.4 × 26.4 × 50 mm box, to within half a ball.
+    let solid: f64 = radius.values().map(|&r| ball(r)).sum();
+    let target = 0.25 * 0.0264 * 0.0264 * 0.05;
+    eprintln!(
+        "{} balls, solid {solid:e} m³ for {target:e} m³",
+        radius.len()
+    );
+    assert!(radius.len() > 200);
+    assert!((solid - target).abs() <= 0.5 * ball(0.0025), "{solid}");
+    // At the start: every ball whole inside the box and clear of the others.
+    let start: Vec<_> = rows(&out.join("history.csv"))
+        .into_iter()
+        .filter(|r| r["step"] == "0")
+        .collect();
+    assert_eq!(start.len(), radius.len());
+    let at = |r: &HashMap<String, String>| [num(r, "x"), num(r, "y"), num(r, "z")];
+    for (i, a) in start.iter().enumerate() {
+        let (p, ra) = (at(a), radius[&a["id"]]);
+        let top = [0.0264, 0.0264, 0.05];
+        assert!((0..3).all(|k| p[k] >= ra && p[k] <= top[k] - ra), "{a:?}");
+        for b in &start[..i] {
+            let q = at(b);
+            let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+            assert!(d >= ra + radius[&b["id"]], "{} {}", a["id"], b["id"]);
+        }
+    }
+    // At rest on the floor, the frictionless sides carrying nothing: fz(1) = −Σ m g.
+    let weight: f64 = radius.values().map(|&r| 2600.0 * ball(r) * 9.81).sum();
+    let floor = last_wall(&out, "1");
+    assert!(
+        (num(&floor, "fz") / -weight - 1.0).abs() < 1e-6,
+        "{floor:?}"
+    );
+    let e = rows(&out.join("energy.csv")).pop().unwrap();
+    assert!(num(&e, "kinetic") < 1e-12, "{e:?}");
+    assert!(
+        num(&e, "residual").abs() < 1e-2 * num(&e, "body_work"),
+        "{e:?}"
+    );
+}

@@ -14,6 +14,7 @@ pub mod gradation;
 pub mod material;
 pub mod measure;
 pub mod observer;
+pub mod placement;
 pub mod resume;
 pub mod rig;
 pub mod scatter;

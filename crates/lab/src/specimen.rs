@@ -240,58 +240,15 @@ pub(crate) fn random_positions(
         }
         return Ok(pos);
     }
-    let rmax = radii.iter().cloned().fold(0.0, f64::max);
-    let cell = 2.0 * rmax;
-    let dims = ((hi - lo) / cell).ceil().as_uvec3().max(glam::UVec3::ONE);
-    let (nx, ny, nz) = (dims.x as usize, dims.y as usize, dims.z as usize);
-    let mut grid: Vec<Vec<usize>> = vec![Vec::new(); nx * ny * nz];
-    let cell_of = |p: DVec3| {
-        let c = ((p - lo) / cell).floor();
-        (
-            (c.x.max(0.0) as usize).min(nx - 1),
-            (c.y.max(0.0) as usize).min(ny - 1),
-            (c.z.max(0.0) as usize).min(nz - 1),
-        )
-    };
-    let mut pos: Vec<DVec3> = Vec::with_capacity(radii.len());
-    for (k, &r) in radii.iter().enumerate() {
-        let mut placed = false;
-        for _ in 0..20_000 {
-            let p = DVec3::new(
-                lo.x + r + (hi.x - lo.x - 2.0 * r) * uniform(rng),
-                lo.y + r + (hi.y - lo.y - 2.0 * r) * uniform(rng),
-                lo.z + r + (hi.z - lo.z - 2.0 * r) * uniform(rng),
-            );
-            let (ci, cj, ck) = cell_of(p);
-            let mut ok = true;
-            'search: for z in ck.saturating_sub(1)..=(ck + 1).min(nz - 1) {
-                for y in cj.saturating_sub(1)..=(cj + 1).min(ny - 1) {
-                    for x in ci.saturating_sub(1)..=(ci + 1).min(nx - 1) {
-                        for &j in &grid[(z * ny + y) * nx + x] {
-                            if pos[j].distance_squared(p) < (r + radii[j]).powi(2) {
-                                ok = false;
-                                break 'search;
-                            }
-                        }
-                    }
-                }
-            }
-            if ok {
-                grid[(ck * ny + cj) * nx + ci].push(k);
-                pos.push(p);
-                placed = true;
-                break;
-            }
-        }
-        if !placed {
-            return Err(LabError::Generation(format!(
-                "could not place ball {} of {} without overlap: the region is too full",
-                k + 1,
-                radii.len()
-            )));
-        }
-    }
-    Ok(pos)
+    let region = crate::placement::Region::Box { lo, hi };
+    let none = crate::placement::Obstacles::default();
+    crate::placement::place(radii, &region, none, &mut || uniform(rng)).map_err(|full| {
+        LabError::Generation(format!(
+            "could not place ball {} of {} without overlap: the region is too full",
+            full.index + 1,
+            radii.len()
+        ))
+    })
 }
 
 /// The permutation that sorts `pos` along a Morton (Z-order) curve over cells of size `cell` [m];

@@ -1,0 +1,274 @@
+//! Random placement of balls without overlap in a region (random sequential addition, PFC's
+//! `ball generate`): each ball takes random centres until one leaves it whole inside the region
+//! and clear of every ball placed before it and of the obstacles (balls already in the model).
+//! Used by the specimens' generation (a box) and by the scenes' `[[generate]]` entries (a box or
+//! a cylinder).
+//!
+//! Such placement fills a region only so far: a solid fraction of about 0.25–0.35 (the less, the
+//! smaller the region, whose faces keep the centres a radius in), far below a packing's
+//! 0.55–0.64. Denser packs are made by placing loose and compacting (gravity, a servo, the cell's
+//! servo, or the lab's radius expansion).
+
+use glam::DVec3;
+
+/// Tries of random centres for one ball before the region counts as full.
+pub const TRIES: usize = 20_000;
+
+/// A region the balls are placed in, each whole inside it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Region {
+    /// The box [lo, hi] [m].
+    Box {
+        /// Lower corner [m].
+        lo: DVec3,
+        /// Upper corner [m].
+        hi: DVec3,
+    },
+    /// The upright cylinder along coordinate axis `axis` (0, 1, 2) from `base` (the centre of
+    /// its lower disc) [m], of radius `radius` [m] and length `length` [m].
+    Cylinder {
+        /// Centre of the lower disc [m].
+        base: DVec3,
+        /// Coordinate axis along which it stands (0 x, 1 y, 2 z).
+        axis: usize,
+        /// Radius [m].
+        radius: f64,
+        /// Length [m].
+        length: f64,
+    },
+}
+
+impl Region {
+    /// The bounding box (lower and upper corners) [m].
+    pub fn bounds(&self) -> (DVec3, DVec3) {
+        match *self {
+            Region::Box { lo, hi } => (lo, hi),
+            Region::Cylinder {
+                base,
+                axis,
+                radius,
+                length,
+            } => {
+                let mut half = DVec3::splat(radius);
+                half[axis] = 0.0;
+                let mut top = base;
+                top[axis] += length;
+                (base - half, top + half)
+            }
+        }
+    }
+
+    /// The volume [m³].
+    pub fn volume(&self) -> f64 {
+        match *self {
+            Region::Box { lo, hi } => (hi - lo).element_product(),
+            Region::Cylinder { radius, length, .. } => {
+                std::f64::consts::PI * radius * radius * length
+            }
+        }
+    }
+
+    /// A centre for a ball of radius `r` [m] from three uniform draws in [0, 1) (x, y, z), or
+    /// `None` where it would stick out (a cylinder's corners; a region narrower than 2r).
+    fn sample(&self, r: f64, u: [f64; 3]) -> Option<DVec3> {
+        let (lo, hi) = self.bounds();
+        let p = DVec3::new(
+            lo.x + r + (hi.x - lo.x - 2.0 * r) * u[0],
+            lo.y + r + (hi.y - lo.y - 2.0 * r) * u[1],
+            lo.z + r + (hi.z - lo.z - 2.0 * r) * u[2],
+        );
+        if (hi - lo).min_element() < 2.0 * r {
+            return None;
+        }
+        match *self {
+            Region::Box { .. } => Some(p),
+            Region::Cylinder {
+                base, axis, radius, ..
+            } => {
+                let mut off = p - base;
+                off[axis] = 0.0;
+                (off.length_squared() <= (radius - r) * (radius - r)).then_some(p)
+            }
+        }
+    }
+}
+
+/// Balls already in the model that the placed ones must keep clear of: centres [m] and radii
+/// [m].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Obstacles<'a> {
+    /// Centres [m].
+    pub position: &'a [DVec3],
+    /// Radii [m].
+    pub radius: &'a [f64],
+}
+
+/// Why a placement stopped: ball `index` (from 0, in the order of the radii; the balls before it
+/// were placed) found no room in [`TRIES`] tries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RegionFull {
+    /// The ball that found no room (its index in the radii) [-].
+    pub index: usize,
+}
+
+/// Places balls of radii `radii` [m] at random in `region`, each whole inside it and clear of the
+/// balls before it and of `obstacles`, drawing uniform numbers in [0, 1) from `unit` (three a
+/// try); returns the centres in the order of `radii`.
+pub fn place(
+    radii: &[f64],
+    region: &Region,
+    obstacles: Obstacles,
+    unit: &mut dyn FnMut() -> f64,
+) -> Result<Vec<DVec3>, RegionFull> {
+    let (lo, hi) = region.bounds();
+    let rmax = radii.iter().cloned().fold(0.0, f64::max);
+    // The obstacles that could touch a ball in the region, and the cell that finds every pair
+    // within reach in the 27 cells about a ball's own.
+    let near: Vec<usize> = (0..obstacles.position.len())
+        .filter(|&k| {
+            let (p, r) = (obstacles.position[k], obstacles.radius[k]);
+            let gap = (lo - p).max(p - hi).max(DVec3::ZERO);
+            gap.length() < r + rmax
+        })
+        .collect();
+    let omax = near
+        .iter()
+        .map(|&k| obstacles.radius[k])
+        .fold(0.0, f64::max);
+    let cell = rmax + rmax.max(omax);
+    let dims = ((hi - lo) / cell).ceil().as_uvec3().max(glam::UVec3::ONE);
+    let (nx, ny, nz) = (dims.x as usize, dims.y as usize, dims.z as usize);
+    let mut grid: Vec<Vec<usize>> = vec![Vec::new(); nx * ny * nz];
+    let cell_of = |p: DVec3| {
+        let c = ((p - lo) / cell).floor();
+        (
+            (c.x.max(0.0) as usize).min(nx - 1),
+            (c.y.max(0.0) as usize).min(ny - 1),
+            (c.z.max(0.0) as usize).min(nz - 1),
+        )
+    };
+    // Every ball the grid knows: the near obstacles first, then the placed balls.
+    let mut pos: Vec<DVec3> = near.iter().map(|&k| obstacles.position[k]).collect();
+    let mut rad: Vec<f64> = near.iter().map(|&k| obstacles.radius[k]).collect();
+    for (j, &p) in pos.iter().enumerate() {
+        let (ci, cj, ck) = cell_of(p);
+        grid[(ck * ny + cj) * nx + ci].push(j);
+    }
+    let first = pos.len();
+    for (k, &r) in radii.iter().enumerate() {
+        let mut placed = false;
+        for _ in 0..TRIES {
+            let u = [unit(), unit(), unit()];
+            let Some(p) = region.sample(r, u) else {
+                continue;
+            };
+            let (ci, cj, ck) = cell_of(p);
+            let mut ok = true;
+            'search: for z in ck.saturating_sub(1)..=(ck + 1).min(nz - 1) {
+                for y in cj.saturating_sub(1)..=(cj + 1).min(ny - 1) {
+                    for x in ci.saturating_sub(1)..=(ci + 1).min(nx - 1) {
+                        for &j in &grid[(z * ny + y) * nx + x] {
+                            if pos[j].distance_squared(p) < (r + rad[j]).powi(2) {
+                                ok = false;
+                                break 'search;
+                            }
+                        }
+                    }
+                }
+            }
+            if ok {
+                grid[(ck * ny + cj) * nx + ci].push(pos.len());
+                pos.push(p);
+                rad.push(r);
+                placed = true;
+                break;
+            }
+        }
+        if !placed {
+            return Err(RegionFull { index: k });
+        }
+    }
+    Ok(pos.split_off(first))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand_core::{Rng, SeedableRng};
+
+    fn unit(rng: &mut rand_pcg::Pcg64) -> f64 {
+        (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    fn clear(pos: &[DVec3], radii: &[f64], others: Obstacles) {
+        for i in 0..pos.len() {
+            for j in 0..i {
+                let d = pos[i].distance(pos[j]);
+                assert!(d >= radii[i] + radii[j], "{i} {j}: {d}");
+            }
+            for (p, r) in others.position.iter().zip(others.radius) {
+                assert!(
+                    pos[i].distance(*p) >= radii[i] + r,
+                    "{i} against an obstacle"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn balls_are_placed_whole_inside_clear_of_each_other_and_of_the_obstacles() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        let radii: Vec<f64> = (0..300).map(|_| 0.001 + 0.001 * unit(&mut rng)).collect();
+        // A big ball across the box's face and a small one inside it.
+        let (op, or) = (
+            [DVec3::new(0.0, 0.02, 0.02), DVec3::new(0.02, 0.02, 0.02)],
+            [0.008, 0.0015],
+        );
+        let obstacles = Obstacles {
+            position: &op,
+            radius: &or,
+        };
+        let cylinder = Region::Cylinder {
+            base: DVec3::new(0.02, 0.02, 0.0),
+            axis: 2,
+            radius: 0.02,
+            length: 0.04,
+        };
+        let cube = Region::Box {
+            lo: DVec3::ZERO,
+            hi: DVec3::splat(0.04),
+        };
+        for region in [cube, cylinder] {
+            let pos = place(&radii, &region, obstacles, &mut || unit(&mut rng)).unwrap();
+            clear(&pos, &radii, obstacles);
+            let (lo, hi) = region.bounds();
+            for (p, r) in pos.iter().zip(&radii) {
+                assert!((p - *r).cmpge(lo).all() && (p + *r).cmple(hi).all(), "{p}");
+                if let Region::Cylinder { base, radius, .. } = region {
+                    let off = DVec3::new(p.x - base.x, p.y - base.y, 0.0);
+                    assert!(off.length() + r <= radius * (1.0 + 1e-12), "{p}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_full_region_says_which_ball_found_no_room() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(1);
+        // Eight balls of 5 mm in a 2 cm cube fit (in its corners) at best; 40 do not.
+        let region = Region::Box {
+            lo: DVec3::ZERO,
+            hi: DVec3::splat(0.02),
+        };
+        let e = place(&[0.005; 40], &region, Obstacles::default(), &mut || {
+            unit(&mut rng)
+        });
+        let full = e.unwrap_err();
+        assert!(full.index >= 1 && full.index <= 8, "{full:?}");
+        // A ball wider than the region has no room at all.
+        let e = place(&[0.011], &region, Obstacles::default(), &mut || {
+            unit(&mut rng)
+        });
+        assert_eq!(e.unwrap_err(), RegionFull { index: 0 });
+    }
+}
