@@ -10,6 +10,7 @@ use rand_core::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 use soildem_engine::{Axis, Balls, DVec3};
+use soildem_lab::gradation::{self, GradationBin};
 use soildem_lab::placement::{self, Obstacles, Region};
 
 /// The most balls one entry may generate (about 10 GB of model).
@@ -32,8 +33,15 @@ pub struct GenerateEntry {
     /// Number of balls [-]. One of `porosity` and `count`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub count: Option<u64>,
-    /// Radii [R_min, R_max] [m], drawn uniformly.
-    pub radius: [f64; 2],
+    /// Radii [R_min, R_max] [m], drawn uniformly. One of `radius` and `gradation`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<[f64; 2]>,
+    /// Size classes (the lab's `specimen.gradation`): each a radius range [m] and a share of the
+    /// solid volume; a ball draws its class by the classes' shares of the number of balls, then
+    /// its radius uniformly in the class, and the balls are placed largest first. One of
+    /// `radius` and `gradation`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gradation: Vec<GradationBin>,
     /// Solid density ρ [kg/m³].
     pub density: f64,
     /// Identifier of the first ball; the others follow one by one (default: one past the largest
@@ -70,6 +78,15 @@ pub struct CylinderRegion {
 }
 
 impl GenerateEntry {
+    /// The largest radius it may draw [m].
+    fn largest(&self) -> f64 {
+        self.gradation
+            .iter()
+            .map(|c| c.radius_max)
+            .chain(self.radius.map(|r| r[1]))
+            .fold(0.0, f64::max)
+    }
+
     /// The region.
     fn region(&self) -> Region {
         match (self.cuboid, self.cylinder) {
@@ -126,14 +143,43 @@ pub fn validate(entries: &[GenerateEntry]) -> Result<()> {
                 }
             }
         }
-        let [rmin, rmax] = g.radius;
-        if !(rmin.is_finite() && rmax.is_finite() && 0.0 < rmin && rmin <= rmax) {
+        let ok = |[a, b]: [f64; 2]| a.is_finite() && b.is_finite() && 0.0 < a && a <= b;
+        match (g.radius, g.gradation.is_empty()) {
+            (Some(_), false) | (None, true) => {
+                bail!("`generate[{k}]`: give one of `radius` and `gradation`")
+            }
+            (Some(r), true) if !ok(r) => bail!(
+                "{} = {r:?} (allowed: [R_min, R_max] with 0 < R_min ≤ R_max [m])",
+                key("radius")
+            ),
+            _ => {}
+        }
+        for (j, c) in g.gradation.iter().enumerate() {
+            let class = |s: &str| key(&format!("gradation[{}].{s}", j + 1));
+            if !ok([c.radius_min, c.radius_max]) {
+                bail!(
+                    "{} = [{}, {}] (allowed: 0 < radius_min ≤ radius_max [m])",
+                    class("radius_min, radius_max"),
+                    c.radius_min,
+                    c.radius_max
+                );
+            }
+            if !(c.volume_fraction > 0.0 && c.volume_fraction <= 1.0) {
+                bail!(
+                    "{} = {} (allowed: 0 < f ≤ 1)",
+                    class("volume_fraction"),
+                    c.volume_fraction
+                );
+            }
+        }
+        let total: f64 = g.gradation.iter().map(|c| c.volume_fraction).sum();
+        if !g.gradation.is_empty() && (total - 1.0).abs() > 1e-6 {
             bail!(
-                "{} = {:?} (allowed: [R_min, R_max] with 0 < R_min ≤ R_max [m])",
-                key("radius"),
-                g.radius
+                "{} (the volume_fraction of all classes) = {total} (allowed: a sum of 1, to 1e-6)",
+                key("gradation")
             );
         }
+        let rmax = g.largest();
         if !(g.density.is_finite() && g.density > 0.0) {
             bail!("{} = {} (allowed: > 0 kg/m3)", key("density"), g.density);
         }
@@ -153,10 +199,13 @@ pub fn validate(entries: &[GenerateEntry]) -> Result<()> {
         let least = (hi - lo).min_element();
         if 2.0 * rmax > least {
             bail!(
-                "{} = {:?}: the largest ball is wider than the region ({least} m across; allowed: \
-                 2 R_max ≤ that)",
-                key("radius"),
-                g.radius
+                "{}: the largest ball, R = {rmax} m, is wider than the region ({least} m across; \
+                 allowed: 2 R_max ≤ that)",
+                key(if g.gradation.is_empty() {
+                    "radius"
+                } else {
+                    "gradation"
+                })
             );
         }
     }
@@ -171,15 +220,21 @@ fn uniform(rng: &mut Pcg64) -> f64 {
 /// The radii of entry `g` in its region of volume `volume` [m³]: `count` of them, or as many as
 /// keep the solid volume within half a ball of (1 − n) V.
 fn radii(g: &GenerateEntry, volume: f64, rng: &mut Pcg64, key: &str) -> Result<Vec<f64>> {
-    let [rmin, rmax] = g.radius;
-    let mut draw = || rmin + (rmax - rmin) * uniform(rng);
+    let mut draw = || match g.radius {
+        Some([rmin, rmax]) => rmin + (rmax - rmin) * uniform(rng),
+        None => gradation::draw(&g.gradation, 1, &mut || uniform(rng))[0],
+    };
     if let Some(c) = g.count {
         return Ok((0..c).map(|_| draw()).collect());
     }
     let n = g.porosity.expect("validated: porosity or count");
     let target = (1.0 - n) * volume;
     let ball = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
-    let expected = target / ball(0.5 * (rmin + rmax));
+    let mean = match g.radius {
+        Some([a, b]) => std::f64::consts::PI / 3.0 * (a + b) * (a * a + b * b),
+        None => gradation::mean_ball_volume(&g.gradation),
+    };
+    let expected = target / mean;
     if expected > MAX_BALLS {
         bail!(
             "{key}: about {expected:.3e} balls for porosity {n} (allowed: at most {MAX_BALLS:e}; \
@@ -208,7 +263,17 @@ pub fn apply(entries: &[GenerateEntry], seed: u64, balls: &mut Balls) -> Result<
             position: &balls.position,
             radius: &balls.radius,
         };
-        let pos = placement::place(&radii, &region, obstacles, &mut || uniform(&mut rng))
+        // The radii in the order they are placed (for the message of a full region).
+        let mut in_order = radii.clone();
+        if !g.gradation.is_empty() {
+            in_order.sort_by(|a, b| b.total_cmp(a));
+        }
+        let place = if g.gradation.is_empty() {
+            placement::place
+        } else {
+            placement::place_largest_first
+        };
+        let pos = place(&radii, &region, obstacles, &mut || uniform(&mut rng))
             .map_err(|full| {
                 let v = |r: &[f64]| {
                     r.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)).sum::<f64>()
@@ -223,7 +288,7 @@ pub fn apply(entries: &[GenerateEntry], seed: u64, balls: &mut Balls) -> Result<
                     full.index + 1,
                     radii.len(),
                     placement::TRIES,
-                    v(&radii[..full.index]),
+                    v(&in_order[..full.index]),
                     v(&radii)
                 )
             })?;
@@ -322,6 +387,56 @@ mod tests {
     }
 
     #[test]
+    fn a_graded_entry_draws_its_classes_by_their_shares() {
+        // 30 % of the solid in 4–5 mm grains, 70 % in 1–1.25 mm ones, in a 6 cm cube.
+        let g = entry(
+            "box = { min = [0.0, 0.0, 0.0], max = [0.06, 0.06, 0.06] }\ndensity = 2600.0\n\
+             porosity = 0.8\ngradation = [\n\
+             { radius_min = 0.004, radius_max = 0.005, volume_fraction = 0.3 },\n\
+             { radius_min = 0.001, radius_max = 0.00125, volume_fraction = 0.7 }]",
+        );
+        validate(std::slice::from_ref(&g)).unwrap();
+        let mut balls = Balls::new();
+        apply(std::slice::from_ref(&g), 1, &mut balls).unwrap();
+        let ball = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+        let coarse: f64 = balls
+            .radius
+            .iter()
+            .filter(|&&r| r >= 0.004)
+            .map(|&r| ball(r))
+            .sum();
+        let all: f64 = balls.radius.iter().map(|&r| ball(r)).sum();
+        let n = balls.radius.iter().filter(|&&r| r >= 0.004).count();
+        eprintln!(
+            "{} balls, {n} coarse, coarse share {:.3}",
+            balls.len(),
+            coarse / all
+        );
+        assert!(balls
+            .radius
+            .iter()
+            .all(|&r| (0.001..=0.00125).contains(&r) || (0.004..=0.005).contains(&r)));
+        // Each ball is coarse with the classes' number share p: the count is binomial, within
+        // three of its standard deviations of N p (the volume share, from 30-odd grains,
+        // scatters too much to test closely).
+        let p = gradation::number_fractions(&g.gradation)[0];
+        let (big_n, mean) = (balls.len() as f64, balls.len() as f64 * p);
+        let sd = (big_n * p * (1.0 - p)).sqrt();
+        assert!(
+            (n as f64 - mean).abs() < 3.0 * sd,
+            "{n} coarse against {mean} ± {sd}"
+        );
+        assert!((coarse / all - 0.3).abs() < 0.1, "{}", coarse / all);
+        assert!((all - 0.2 * 0.06f64.powi(3)).abs() <= 0.5 * ball(0.005));
+        for i in 0..balls.len() {
+            for j in 0..i {
+                let d = balls.position[i].distance(balls.position[j]);
+                assert!(d >= balls.radius[i] + balls.radius[j]);
+            }
+        }
+    }
+
+    #[test]
     fn bad_entries_and_a_full_region_are_named() {
         for (text, want) in [
             (CUBE.to_string(), "one of `porosity` and `count`"),
@@ -353,6 +468,29 @@ mod tests {
             (
                 "radius = [0.001, 0.001]\ndensity = 1.0\ncount = 1".to_string(),
                 "give one region",
+            ),
+            (
+                CUBE.replace("radius = [0.001, 0.0015]\n", "") + "count = 3",
+                "one of `radius` and `gradation`",
+            ),
+            (
+                format!("{CUBE}count = 3\ngradation = [{{ radius_min = 0.001, radius_max = 0.002, volume_fraction = 1.0 }}]"),
+                "one of `radius` and `gradation`",
+            ),
+            (
+                CUBE.replace("radius = [0.001, 0.0015]\n", "")
+                    + "count = 3\ngradation = [{ radius_min = 0.001, radius_max = 0.002, volume_fraction = 0.5 }]",
+                "the volume_fraction of all classes",
+            ),
+            (
+                CUBE.replace("radius = [0.001, 0.0015]\n", "")
+                    + "count = 3\ngradation = [{ radius_min = 0.003, radius_max = 0.002, volume_fraction = 1.0 }]",
+                "`generate[0].gradation[1].radius_min, radius_max`",
+            ),
+            (
+                CUBE.replace("radius = [0.001, 0.0015]\n", "")
+                    + "count = 3\ngradation = [{ radius_min = 0.003, radius_max = 0.012, volume_fraction = 1.0 }]",
+                "`generate[0].gradation`: the largest ball",
             ),
         ] {
             let e = validate(&[entry(&text)]).unwrap_err().to_string();

@@ -33,7 +33,7 @@ pub(crate) fn mean_volume(a: f64, b: f64) -> f64 {
 
 /// Mean ball volume of the classes [m³]: 1/Σ_k (f_k/V̄_k), the shares f_k of the solid volume
 /// over the classes' mean ball volumes V̄_k.
-pub(crate) fn mean_ball_volume(classes: &[GradationBin]) -> f64 {
+pub fn mean_ball_volume(classes: &[GradationBin]) -> f64 {
     1.0 / classes
         .iter()
         .map(|b| b.volume_fraction / b.mean_volume())
@@ -158,7 +158,7 @@ fn validate_curve(curve: &[[f64; 2]], lo: f64, hi: f64) -> Result<(), LabError> 
 
 /// `n` radii [m] of the `classes`: a class drawn by its share of the balls' number, then the
 /// radius uniform in the class; `unit` gives uniform numbers in [0, 1), two a ball.
-pub(crate) fn draw(classes: &[GradationBin], n: usize, unit: &mut dyn FnMut() -> f64) -> Vec<f64> {
+pub fn draw(classes: &[GradationBin], n: usize, unit: &mut dyn FnMut() -> f64) -> Vec<f64> {
     let mut upto = 0.0;
     let cumulative: Vec<f64> = number_fractions(classes)
         .iter()

@@ -191,6 +191,26 @@ pub fn place(
     Ok(pos.split_off(first))
 }
 
+/// [`place`] with the balls placed in order of decreasing radius (ties in their order), the
+/// centres returned in the order of `radii`: a graded pack's coarse grains would find no room
+/// among the fines placed before them. [`RegionFull::index`] counts in the order of placement.
+pub fn place_largest_first(
+    radii: &[f64],
+    region: &Region,
+    obstacles: Obstacles,
+    unit: &mut dyn FnMut() -> f64,
+) -> Result<Vec<DVec3>, RegionFull> {
+    let mut order: Vec<usize> = (0..radii.len()).collect();
+    order.sort_by(|&a, &b| radii[b].total_cmp(&radii[a]));
+    let sorted: Vec<f64> = order.iter().map(|&k| radii[k]).collect();
+    let placed = place(&sorted, region, obstacles, unit)?;
+    let mut pos = vec![DVec3::ZERO; radii.len()];
+    for (&k, p) in order.iter().zip(placed) {
+        pos[k] = p;
+    }
+    Ok(pos)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

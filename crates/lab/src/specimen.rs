@@ -229,20 +229,14 @@ pub(crate) fn random_positions(
     rng: &mut Pcg64,
     largest_first: bool,
 ) -> Result<Vec<DVec3>, LabError> {
-    if largest_first {
-        let mut order: Vec<usize> = (0..radii.len()).collect();
-        order.sort_by(|&a, &b| radii[b].total_cmp(&radii[a]));
-        let sorted: Vec<f64> = order.iter().map(|&k| radii[k]).collect();
-        let placed = random_positions(&sorted, lo, hi, rng, false)?;
-        let mut pos = vec![DVec3::ZERO; radii.len()];
-        for (&k, p) in order.iter().zip(placed) {
-            pos[k] = p;
-        }
-        return Ok(pos);
-    }
     let region = crate::placement::Region::Box { lo, hi };
     let none = crate::placement::Obstacles::default();
-    crate::placement::place(radii, &region, none, &mut || uniform(rng)).map_err(|full| {
+    let place = if largest_first {
+        crate::placement::place_largest_first
+    } else {
+        crate::placement::place
+    };
+    place(radii, &region, none, &mut || uniform(rng)).map_err(|full| {
         LabError::Generation(format!(
             "could not place ball {} of {} without overlap: the region is too full",
             full.index + 1,
