@@ -175,6 +175,7 @@ pub fn check_stage_group(sim: &Simulation, g: &GroupEntry, chosen: &[usize]) -> 
         ("fixed", g.fixed.is_some()),
         ("fix_translation", g.fix_translation.is_some()),
         ("fix_rotation", g.fix_rotation.is_some()),
+        ("radius_factor", g.radius_factor.is_some()),
     ];
     let Some((k, _)) = settings.iter().find(|(_, given)| *given) else {
         return Ok(());

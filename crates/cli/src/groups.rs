@@ -96,6 +96,13 @@ pub struct GroupEntry {
     /// balls' halves in series, k_n = π min(R)²/(R_A/E_A + R_B/E_B).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub emod: Option<f64>,
+    /// Multiplies the balls' radii by f, 0 < f ≤ 10 [-], keeping their density (mass and moment
+    /// of inertia follow; PFC's `ball attribute radius multiply`; default: left as they are). A
+    /// loose pack (`[[generate]]`) grows towards a target porosity, a stage at a time, as the
+    /// lab's radius expansion does; the contacts and the timestep are taken afresh. Not for
+    /// clump members.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius_factor: Option<f64>,
     /// Deletes the balls, with their contacts and bonds (PFC's `ball delete range`: a pack
     /// trimmed to its specimen), instead of setting anything (default false). Their energy is
     /// booked in `energy.csv`'s `removed`.
@@ -216,6 +223,12 @@ impl GroupEntry {
         let own = [self.friction, self.kn, self.ks, self.emod];
         check_own(&|k| self.key(k), own, convention)?;
         check_rolling(&|k| self.key(k), self.rolling_friction)?;
+        if let Some(f) = self.radius_factor.filter(|f| !(*f > 0.0 && *f <= 10.0)) {
+            bail!(
+                "{} = {f:?} (allowed: 0 < f <= 10)",
+                self.key("radius_factor")
+            );
+        }
         if self.delete {
             let settings = [
                 ("velocity", self.velocity.is_some()),
@@ -229,6 +242,7 @@ impl GroupEntry {
                 ("kn", self.kn.is_some()),
                 ("ks", self.ks.is_some()),
                 ("emod", self.emod.is_some()),
+                ("radius_factor", self.radius_factor.is_some()),
                 ("bond", self.bond.is_some()),
             ];
             if let Some((k, _)) = settings.iter().find(|(_, given)| *given) {
@@ -470,6 +484,9 @@ impl GroupEntry {
             if let Some(e) = self.emod {
                 balls.emod[i] = e;
             }
+            if let Some(f) = self.radius_factor {
+                balls.set_radius(i, balls.radius[i] * f);
+            }
             let fixity = &mut balls.fixity[i];
             set(fixity, FIX_TRANSLATION, self.fix_translation.or(self.fixed));
             set(fixity, FIX_ROTATION, self.fix_rotation.or(self.fixed));
@@ -523,6 +540,25 @@ mod tests {
         assert_eq!(b.fixity[1], FIX_TRANSLATION);
         assert_eq!(b.velocity[2], DVec3::new(0.0, 0.0, -0.01));
         assert_eq!((b.fixity[2], b.fixity[3]), (0, 0));
+    }
+
+    #[test]
+    fn a_radius_factor_grows_the_balls_at_their_density() {
+        let mut b = balls();
+        let (m0, i0) = (b.mass[1], b.inertia[1]);
+        apply(&[group("ids = [2, 3]\nradius_factor = 1.1")], &mut b).unwrap();
+        assert_eq!(b.radius[..], [0.005, 0.005 * 1.1, 0.005 * 1.1, 0.005]);
+        assert!((b.mass[1] / m0 - 1.1f64.powi(3)).abs() < 1e-12);
+        assert!((b.inertia[1] / i0 - 1.1f64.powi(5)).abs() < 1e-12);
+        assert_eq!(b.mass[0], m0);
+        for bad in ["0.0", "-1.0", "11.0", "nan"] {
+            let g = group(&format!("ids = [2]\nradius_factor = {bad}"));
+            let e = g
+                .validate(true, ConventionName::Contact)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("group `g`: `radius_factor`"), "{e}");
+        }
     }
 
     #[test]

@@ -404,6 +404,12 @@ pub fn apply(
         if g.kn.is_some() || g.ks.is_some() || g.emod.is_some() {
             sim.refresh_stiffness()?;
         }
+        if g.radius_factor.is_some() {
+            // New sizes: the contacts (their overlaps checked) and the timestep afresh.
+            sim.refresh().with_context(|| {
+                format!("stage `{}`: group `{}`: radius_factor", s.name, g.name)
+            })?;
+        }
     }
     if s.install_bonds {
         let bond = bond.context("`install_bonds` needs a [bond] table")?;

@@ -332,6 +332,12 @@ fn bad_clumps_are_refused_by_name() {
         ),
         "{err}"
     );
+    // Nor grow them: a clump keeps the mass properties it was made with.
+    let err = refused(tmp.path(), &staged("radius_factor = 1.1\n"));
+    assert!(
+        err.contains("`radius_factor` is given, and the group holds ball 2, a member of clump 1"),
+        "{err}"
+    );
     // A stage may push them, though: the clump sums its members' applied forces.
     let o = soildem(
         &[

@@ -461,3 +461,40 @@ fn generated_box_places_its_balls_to_the_porosity_and_settles_them() {
         "{e:?}"
     );
 }
+
+#[test]
+fn grown_box_grows_a_generated_pack_to_its_porosity() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("grown_box", tmp.path());
+    let packing = rows(&out.join("packing.csv"));
+    let ball = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let solid: f64 = packing.iter().map(|r| ball(num(r, "radius"))).sum();
+    let volume = 0.0264 * 0.0264 * 0.05;
+    // Five stages of × 1.0601 on every radius: the generated solid volume (0.25 V to within half
+    // a ball) times 1.0601¹⁵; the masses follow.
+    let grown = 1.0601f64.powi(15);
+    eprintln!(
+        "{} balls, solid fraction {:.4}",
+        packing.len(),
+        solid / volume
+    );
+    assert!(
+        (solid / grown - 0.25 * volume).abs() <= 0.5 * ball(0.0025),
+        "{solid}"
+    );
+    assert!(packing
+        .iter()
+        .all(|r| num(r, "radius") <= 0.0025 * grown * (1.0 + 1e-12)));
+    let weight: f64 = packing
+        .iter()
+        .map(|r| 2600.0 * ball(num(r, "radius")) * 9.81)
+        .sum();
+    let wall = |id: &str, k: &str| num(&last_wall(&out, id), k);
+    assert!(wall("2", "fx") < -1.0, "the grown pack presses the walls");
+    assert!((wall("2", "fx") + wall("3", "fx")).abs() < 1e-4 * wall("3", "fx"));
+    let carried = -wall("1", "fz") - wall("6", "fz");
+    assert!(
+        (carried / weight - 1.0).abs() < 0.01,
+        "{carried} against {weight}"
+    );
+}
