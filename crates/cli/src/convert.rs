@@ -291,7 +291,8 @@ pub fn build(scene: &Scene, scene_dir: &Path) -> Result<Model> {
         load_packing(&path, p.density, &mut balls)?;
         packing_file = Some(path);
     }
-    crate::generate::apply(&scene.generate, scene.simulation.seed, &mut balls)?;
+    let cell = scene.simulation.periodic.as_ref();
+    crate::generate::apply(&scene.generate, scene.simulation.seed, cell, &mut balls)?;
     let mut ids: Vec<u64> = balls.id.clone();
     ids.sort_unstable();
     if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {

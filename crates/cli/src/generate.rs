@@ -1,7 +1,8 @@
 //! `[[generate]]`: balls placed at random without overlap in a box or a cylinder (PFC's `ball
 //! generate`), to a target porosity of the region or a number of balls, with radii uniform in
-//! [R_min, R_max]. Each generated ball keeps clear of the `[[ball]]` entries, the packing's balls
-//! and the balls of the entries before it ([`soildem_lab::placement`]). Such placement reaches a
+//! [R_min, R_max] or by size classes. Each generated ball keeps clear of the `[[ball]]` entries,
+//! the packing's balls and the balls of the entries before it ([`soildem_lab::placement`]); a box
+//! that spans a periodic cell on an axis is filled across the cell's faces there. Such placement reaches a
 //! solid fraction of about 0.25–0.35; a denser pack is compacted in stages (gravity, a servo platen or
 //! the periodic cell's servo).
 
@@ -9,7 +10,7 @@ use anyhow::{bail, Result};
 use rand_core::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
-use soildem_engine::{Axis, Balls, DVec3};
+use soildem_engine::{Axis, Balls, DVec3, Periodic};
 use soildem_lab::gradation::{self, GradationBin};
 use soildem_lab::placement::{self, Obstacles, Region};
 
@@ -252,8 +253,24 @@ fn radii(g: &GenerateEntry, volume: f64, rng: &mut Pcg64, key: &str) -> Result<V
     }
 }
 
-/// Adds the balls of every entry to `balls`, at rest and free; `seed` is `simulation.seed`.
-pub fn apply(entries: &[GenerateEntry], seed: u64, balls: &mut Balls) -> Result<()> {
+/// The axes on which a box region spans the periodic cell `cell` exactly (the same min and max):
+/// there the balls fill the cell across its faces.
+fn wrapped(region: &Region, cell: Option<&Periodic>) -> [bool; 3] {
+    let (Region::Box { lo, hi }, Some(p)) = (region, cell) else {
+        return [false; 3];
+    };
+    let spans = [p.x, p.y, p.z];
+    [0, 1, 2].map(|a| spans[a] == Some([lo[a], hi[a]]))
+}
+
+/// Adds the balls of every entry to `balls`, at rest and free; `seed` is `simulation.seed`,
+/// `cell` the periodic cell (a box spanning it on an axis fills it across the faces).
+pub fn apply(
+    entries: &[GenerateEntry],
+    seed: u64,
+    cell: Option<&Periodic>,
+    balls: &mut Balls,
+) -> Result<()> {
     for (k, g) in entries.iter().enumerate() {
         let key = format!("`generate[{k}]`");
         let region = g.region();
@@ -268,13 +285,14 @@ pub fn apply(entries: &[GenerateEntry], seed: u64, balls: &mut Balls) -> Result<
         if !g.gradation.is_empty() {
             in_order.sort_by(|a, b| b.total_cmp(a));
         }
-        let place = if g.gradation.is_empty() {
-            placement::place
+        let wrap = wrapped(&region, cell);
+        let unit = &mut || uniform(&mut rng);
+        let placed = if g.gradation.is_empty() {
+            placement::place_wrapped(&radii, &region, obstacles, wrap, unit)
         } else {
-            placement::place_largest_first
+            placement::place_largest_first(&radii, &region, obstacles, wrap, unit)
         };
-        let pos = place(&radii, &region, obstacles, &mut || uniform(&mut rng))
-            .map_err(|full| {
+        let pos = placed.map_err(|full| {
                 let v = |r: &[f64]| {
                     r.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)).sum::<f64>()
                         / region.volume()
@@ -326,7 +344,7 @@ mod tests {
         balls.push(7, DVec3::splat(0.01), 0.004, 2600.0);
         let g = entry(&format!("{CUBE}porosity = 0.8"));
         validate(std::slice::from_ref(&g)).unwrap();
-        apply(std::slice::from_ref(&g), 1, &mut balls).unwrap();
+        apply(std::slice::from_ref(&g), 1, None, &mut balls).unwrap();
         let n = balls.len();
         let ball = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
         let solid: f64 = balls.radius[1..].iter().map(|&r| ball(r)).sum();
@@ -352,7 +370,7 @@ mod tests {
         let again = |seed: u64| {
             let mut b = Balls::new();
             b.push(7, DVec3::splat(0.01), 0.004, 2600.0);
-            apply(std::slice::from_ref(&g), seed, &mut b).unwrap();
+            apply(std::slice::from_ref(&g), seed, None, &mut b).unwrap();
             b
         };
         assert_eq!(again(1).position, balls.position);
@@ -365,8 +383,43 @@ mod tests {
         };
         let mut b = Balls::new();
         b.push(7, DVec3::splat(0.01), 0.004, 2600.0);
-        apply(&[own], 5, &mut b).unwrap();
+        apply(&[own], 5, None, &mut b).unwrap();
         assert_eq!(b.position, balls.position);
+    }
+
+    #[test]
+    fn a_box_spanning_the_periodic_cell_is_filled_across_its_faces() {
+        let g = entry(&format!("{CUBE}count = 200"));
+        let cell = Periodic {
+            x: Some([0.0, 0.02]),
+            z: Some([0.0, 0.02]),
+            ..Default::default()
+        };
+        assert_eq!(wrapped(&g.region(), Some(&cell)), [true, false, true]);
+        let shifted = Periodic {
+            x: Some([0.0, 0.021]),
+            ..cell
+        };
+        assert_eq!(wrapped(&g.region(), Some(&shifted)), [false, false, true]);
+        let mut balls = Balls::new();
+        apply(std::slice::from_ref(&g), 1, Some(&cell), &mut balls).unwrap();
+        let near = |d: f64| d - 0.02 * (d / 0.02).round();
+        let across = (0..balls.len())
+            .filter(|&i| {
+                let (p, r) = (balls.position[i], balls.radius[i]);
+                p.x < r || p.x > 0.02 - r || p.z < r || p.z > 0.02 - r
+            })
+            .count();
+        for i in 0..balls.len() {
+            let p = balls.position[i];
+            assert!(p.y >= balls.radius[i] && p.y <= 0.02 - balls.radius[i]);
+            for j in 0..i {
+                let d = balls.position[j] - p;
+                let d = DVec3::new(near(d.x), d.y, near(d.z)).length();
+                assert!(d >= balls.radius[i] + balls.radius[j], "{i} {j}");
+            }
+        }
+        assert!(across > 10, "{across}");
     }
 
     #[test]
@@ -377,7 +430,7 @@ mod tests {
         );
         validate(std::slice::from_ref(&g)).unwrap();
         let mut balls = Balls::new();
-        apply(&[g], 3, &mut balls).unwrap();
+        apply(&[g], 3, None, &mut balls).unwrap();
         assert_eq!(balls.len(), 150);
         assert_eq!((balls.id[0], balls.id[149]), (100, 249));
         for p in &balls.position {
@@ -397,7 +450,7 @@ mod tests {
         );
         validate(std::slice::from_ref(&g)).unwrap();
         let mut balls = Balls::new();
-        apply(std::slice::from_ref(&g), 1, &mut balls).unwrap();
+        apply(std::slice::from_ref(&g), 1, None, &mut balls).unwrap();
         let ball = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
         let coarse: f64 = balls
             .radius
@@ -503,7 +556,9 @@ mod tests {
         // Porosity 0.5 asks for a solid fraction random placement cannot reach.
         let g = entry(&format!("{CUBE}porosity = 0.5"));
         validate(std::slice::from_ref(&g)).unwrap();
-        let e = apply(&[g], 1, &mut Balls::new()).unwrap_err().to_string();
+        let e = apply(&[g], 1, None, &mut Balls::new())
+            .unwrap_err()
+            .to_string();
         eprintln!("{e}");
         assert!(
             e.contains("`generate[0]`: the region is full") && e.contains("0.500 asked"),

@@ -505,3 +505,52 @@ fn periodic_shear_servo_holds_its_shear_stress_then_fails_above_the_peak() {
     assert!(held == 0 && cracks.len() > 50, "{held} of {}", cracks.len());
     assert!(peak > 5e4, "{peak}");
 }
+
+#[test]
+fn periodic_generated_fills_the_cell_across_its_faces_and_consolidates() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run("periodic_generated", tmp.path());
+    let packing = rows(&out.join("packing.csv"));
+    let radius: HashMap<String, f64> = packing
+        .iter()
+        .map(|r| (r["id"].clone(), num(r, "radius")))
+        .collect();
+    let l = 0.0132;
+    let ball = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let solid: f64 = radius.values().map(|&r| ball(r)).sum();
+    assert!(
+        (solid - 0.25 * l * l * l).abs() <= 0.5 * ball(0.0011),
+        "{solid}"
+    );
+    // At the start: inside the cell, clear of every other ball's nearest image, and some
+    // straddling the faces (placed across them).
+    let start: Vec<_> = rows(&out.join("history.csv"))
+        .into_iter()
+        .filter(|r| r["step"] == "0")
+        .collect();
+    let at = |r: &HashMap<String, String>| [num(r, "x"), num(r, "y"), num(r, "z")];
+    let mut across = 0;
+    for (i, a) in start.iter().enumerate() {
+        let (p, ra) = (at(a), radius[&a["id"]]);
+        assert!(p.iter().all(|&x| (0.0..l).contains(&x)), "{a:?}");
+        across += usize::from(p.iter().any(|&x| x < ra || x > l - ra));
+        for b in &start[..i] {
+            let q = at(b);
+            let d: f64 = (0..3)
+                .map(|k| {
+                    let d = p[k] - q[k];
+                    (d - l * (d / l).round()).powi(2)
+                })
+                .sum::<f64>()
+                .sqrt();
+            assert!(d >= ra + radius[&b["id"]], "{} {}", a["id"], b["id"]);
+        }
+    }
+    eprintln!("{} balls, {across} across a face", start.len());
+    assert!(across > 20, "{across}");
+    // The servo's 50 kPa on every axis.
+    let last = rows(&out.join("cell.csv")).pop().unwrap();
+    for s in ["sxx", "syy", "szz"] {
+        assert!((num(&last, s) / 5e4 - 1.0).abs() < 1e-3, "{last:?}");
+    }
+}

@@ -69,13 +69,15 @@ impl Region {
     }
 
     /// A centre for a ball of radius `r` [m] from three uniform draws in [0, 1) (x, y, z), or
-    /// `None` where it would stick out (a cylinder's corners; a region narrower than 2r).
-    fn sample(&self, r: f64, u: [f64; 3]) -> Option<DVec3> {
+    /// `None` where it would stick out (a cylinder's corners; a region narrower than 2r). On the
+    /// axes of `wrap` (a box's periodic axes) the centre may lie anywhere in the span.
+    fn sample(&self, r: f64, u: [f64; 3], wrap: [bool; 3]) -> Option<DVec3> {
         let (lo, hi) = self.bounds();
+        let m = DVec3::from_array(wrap.map(|w| if w { 0.0 } else { r }));
         let p = DVec3::new(
-            lo.x + r + (hi.x - lo.x - 2.0 * r) * u[0],
-            lo.y + r + (hi.y - lo.y - 2.0 * r) * u[1],
-            lo.z + r + (hi.z - lo.z - 2.0 * r) * u[2],
+            lo.x + m.x + (hi.x - lo.x - 2.0 * m.x) * u[0],
+            lo.y + m.y + (hi.y - lo.y - 2.0 * m.y) * u[1],
+            lo.z + m.z + (hi.z - lo.z - 2.0 * m.z) * u[2],
         );
         if (hi - lo).min_element() < 2.0 * r {
             return None;
@@ -120,6 +122,23 @@ pub fn place(
     obstacles: Obstacles,
     unit: &mut dyn FnMut() -> f64,
 ) -> Result<Vec<DVec3>, RegionFull> {
+    place_wrapped(radii, region, obstacles, [false; 3], unit)
+}
+
+/// [`place`] in a box that is a periodic cell on the axes of `wrap`: on those the centres lie
+/// anywhere in the box's span (a ball may straddle its faces) and every ball keeps clear of the
+/// others' images one span away. `wrap` must be all false for a cylinder.
+pub fn place_wrapped(
+    radii: &[f64],
+    region: &Region,
+    obstacles: Obstacles,
+    wrap: [bool; 3],
+    unit: &mut dyn FnMut() -> f64,
+) -> Result<Vec<DVec3>, RegionFull> {
+    assert!(
+        matches!(region, Region::Box { .. }) || wrap == [false; 3],
+        "periodic placement in a box only"
+    );
     let (lo, hi) = region.bounds();
     let rmax = radii.iter().cloned().fold(0.0, f64::max);
     // The obstacles that could touch a ball in the region, and the cell that finds every pair
@@ -127,7 +146,10 @@ pub fn place(
     let near: Vec<usize> = (0..obstacles.position.len())
         .filter(|&k| {
             let (p, r) = (obstacles.position[k], obstacles.radius[k]);
-            let gap = (lo - p).max(p - hi).max(DVec3::ZERO);
+            let mut gap = (lo - p).max(p - hi).max(DVec3::ZERO);
+            for a in (0..3).filter(|&a| wrap[a]) {
+                gap[a] = 0.0;
+            }
             gap.length() < r + rmax
         })
         .collect();
@@ -135,51 +157,21 @@ pub fn place(
         .iter()
         .map(|&k| obstacles.radius[k])
         .fold(0.0, f64::max);
-    let cell = rmax + rmax.max(omax);
-    let dims = ((hi - lo) / cell).ceil().as_uvec3().max(glam::UVec3::ONE);
-    let (nx, ny, nz) = (dims.x as usize, dims.y as usize, dims.z as usize);
-    let mut grid: Vec<Vec<usize>> = vec![Vec::new(); nx * ny * nz];
-    let cell_of = |p: DVec3| {
-        let c = ((p - lo) / cell).floor();
-        (
-            (c.x.max(0.0) as usize).min(nx - 1),
-            (c.y.max(0.0) as usize).min(ny - 1),
-            (c.z.max(0.0) as usize).min(nz - 1),
-        )
-    };
-    // Every ball the grid knows: the near obstacles first, then the placed balls.
-    let mut pos: Vec<DVec3> = near.iter().map(|&k| obstacles.position[k]).collect();
-    let mut rad: Vec<f64> = near.iter().map(|&k| obstacles.radius[k]).collect();
-    for (j, &p) in pos.iter().enumerate() {
-        let (ci, cj, ck) = cell_of(p);
-        grid[(ck * ny + cj) * nx + ci].push(j);
+    let mut grid = Grid::new(lo, hi, rmax + rmax.max(omax), wrap);
+    for &k in &near {
+        grid.insert(obstacles.position[k], obstacles.radius[k]);
     }
-    let first = pos.len();
+    let mut out = Vec::with_capacity(radii.len());
     for (k, &r) in radii.iter().enumerate() {
         let mut placed = false;
         for _ in 0..TRIES {
             let u = [unit(), unit(), unit()];
-            let Some(p) = region.sample(r, u) else {
+            let Some(p) = region.sample(r, u, wrap) else {
                 continue;
             };
-            let (ci, cj, ck) = cell_of(p);
-            let mut ok = true;
-            'search: for z in ck.saturating_sub(1)..=(ck + 1).min(nz - 1) {
-                for y in cj.saturating_sub(1)..=(cj + 1).min(ny - 1) {
-                    for x in ci.saturating_sub(1)..=(ci + 1).min(nx - 1) {
-                        for &j in &grid[(z * ny + y) * nx + x] {
-                            if pos[j].distance_squared(p) < (r + rad[j]).powi(2) {
-                                ok = false;
-                                break 'search;
-                            }
-                        }
-                    }
-                }
-            }
-            if ok {
-                grid[(ck * ny + cj) * nx + ci].push(pos.len());
-                pos.push(p);
-                rad.push(r);
+            if grid.clear(p, r) {
+                grid.insert(p, r);
+                out.push(p);
                 placed = true;
                 break;
             }
@@ -188,22 +180,101 @@ pub fn place(
             return Err(RegionFull { index: k });
         }
     }
-    Ok(pos.split_off(first))
+    Ok(out)
 }
 
-/// [`place`] with the balls placed in order of decreasing radius (ties in their order), the
+/// The cells of a placement: the balls it knows (obstacles, placed balls and, on periodic axes,
+/// their images one span away) by the cell of their centre, clamped into the box's cells.
+struct Grid {
+    lo: DVec3,
+    hi: DVec3,
+    cell: f64,
+    dims: [usize; 3],
+    wrap: [bool; 3],
+    cells: Vec<Vec<usize>>,
+    pos: Vec<DVec3>,
+    rad: Vec<f64>,
+}
+
+impl Grid {
+    fn new(lo: DVec3, hi: DVec3, cell: f64, wrap: [bool; 3]) -> Self {
+        let d = ((hi - lo) / cell).ceil().as_uvec3().max(glam::UVec3::ONE);
+        let dims = [d.x as usize, d.y as usize, d.z as usize];
+        Self {
+            lo,
+            hi,
+            cell,
+            dims,
+            wrap,
+            cells: vec![Vec::new(); dims[0] * dims[1] * dims[2]],
+            pos: Vec::new(),
+            rad: Vec::new(),
+        }
+    }
+
+    /// The cell of `p`, clamped into the grid.
+    fn cell_of(&self, p: DVec3) -> [usize; 3] {
+        let c = ((p - self.lo) / self.cell).floor();
+        [0, 1, 2].map(|a| (c[a].max(0.0) as usize).min(self.dims[a] - 1))
+    }
+
+    /// Adds a ball, and on the periodic axes its images one span away where it lies within a
+    /// cell of a face (those images reach into the box's edge cells).
+    fn insert(&mut self, p: DVec3, r: f64) {
+        let mut shifts = vec![DVec3::ZERO];
+        for a in (0..3).filter(|&a| self.wrap[a]) {
+            let mut step = DVec3::ZERO;
+            if p[a] - self.lo[a] < self.cell {
+                step[a] = self.hi[a] - self.lo[a];
+            } else if self.hi[a] - p[a] < self.cell {
+                step[a] = self.lo[a] - self.hi[a];
+            } else {
+                continue;
+            }
+            let more: Vec<DVec3> = shifts.iter().map(|&s| s + step).collect();
+            shifts.extend(more);
+        }
+        for s in shifts {
+            let [i, j, k] = self.cell_of(p + s);
+            self.cells[(k * self.dims[1] + j) * self.dims[0] + i].push(self.pos.len());
+            self.pos.push(p + s);
+            self.rad.push(r);
+        }
+    }
+
+    /// True when a ball of radius `r` at `p` overlaps none of the balls known.
+    fn clear(&self, p: DVec3, r: f64) -> bool {
+        let [ci, cj, ck] = self.cell_of(p);
+        let [nx, ny, nz] = self.dims;
+        for z in ck.saturating_sub(1)..=(ck + 1).min(nz - 1) {
+            for y in cj.saturating_sub(1)..=(cj + 1).min(ny - 1) {
+                for x in ci.saturating_sub(1)..=(ci + 1).min(nx - 1) {
+                    for &j in &self.cells[(z * ny + y) * nx + x] {
+                        if self.pos[j].distance_squared(p) < (r + self.rad[j]).powi(2) {
+                            return false;
+                        }
+                    }
+                }
+            }
+        }
+        true
+    }
+}
+
+/// [`place_wrapped`] with the balls placed in order of decreasing radius (ties in their order), the
 /// centres returned in the order of `radii`: a graded pack's coarse grains would find no room
 /// among the fines placed before them. [`RegionFull::index`] counts in the order of placement.
 pub fn place_largest_first(
     radii: &[f64],
     region: &Region,
     obstacles: Obstacles,
+    wrap: [bool; 3],
     unit: &mut dyn FnMut() -> f64,
 ) -> Result<Vec<DVec3>, RegionFull> {
     let mut order: Vec<usize> = (0..radii.len()).collect();
     order.sort_by(|&a, &b| radii[b].total_cmp(&radii[a]));
     let sorted: Vec<f64> = order.iter().map(|&k| radii[k]).collect();
-    let placed = place(&sorted, region, obstacles, unit)?;
+    let placed = place_wrapped(&sorted, region, obstacles, wrap, unit)?;
     let mut pos = vec![DVec3::ZERO; radii.len()];
     for (&k, p) in order.iter().zip(placed) {
         pos[k] = p;
@@ -270,6 +341,52 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_periodic_box_is_filled_across_its_faces_clear_of_the_images() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+        let radii: Vec<f64> = (0..400).map(|_| 0.001 + 0.0005 * unit(&mut rng)).collect();
+        let l = 0.03;
+        let region = Region::Box {
+            lo: DVec3::ZERO,
+            hi: DVec3::new(l, l, 0.02),
+        };
+        // x and y periodic, z between faces; an obstacle straddling the x faces.
+        let (op, or) = ([DVec3::new(0.0005, 0.015, 0.01)], [0.003]);
+        let obstacles = Obstacles {
+            position: &op,
+            radius: &or,
+        };
+        let wrap = [true, true, false];
+        let pos = place_wrapped(&radii, &region, obstacles, wrap, &mut || unit(&mut rng)).unwrap();
+        let nearest = |d: DVec3| {
+            DVec3::new(
+                d.x - l * (d.x / l).round(),
+                d.y - l * (d.y / l).round(),
+                d.z,
+            )
+        };
+        let mut straddle = 0;
+        for i in 0..pos.len() {
+            let (p, r) = (pos[i], radii[i]);
+            assert!(
+                p.z >= r && p.z <= 0.02 - r && (0.0..l).contains(&p.x) && (0.0..l).contains(&p.y)
+            );
+            if p.x < r || p.x > l - r || p.y < r || p.y > l - r {
+                straddle += 1;
+            }
+            for j in 0..i {
+                let d = nearest(pos[j] - p).length();
+                assert!(d >= r + radii[j], "{i} {j}: {d}");
+            }
+            assert!(
+                nearest(op[0] - p).length() >= r + or[0],
+                "{i} against the obstacle"
+            );
+        }
+        eprintln!("{straddle} of {} straddle a periodic face", pos.len());
+        assert!(straddle > 20, "{straddle}");
     }
 
     #[test]

@@ -231,12 +231,13 @@ pub(crate) fn random_positions(
 ) -> Result<Vec<DVec3>, LabError> {
     let region = crate::placement::Region::Box { lo, hi };
     let none = crate::placement::Obstacles::default();
-    let place = if largest_first {
-        crate::placement::place_largest_first
+    let unit = &mut || uniform(rng);
+    let placed = if largest_first {
+        crate::placement::place_largest_first(radii, &region, none, [false; 3], unit)
     } else {
-        crate::placement::place
+        crate::placement::place(radii, &region, none, unit)
     };
-    place(radii, &region, none, &mut || uniform(rng)).map_err(|full| {
+    placed.map_err(|full| {
         LabError::Generation(format!(
             "could not place ball {} of {} without overlap: the region is too full",
             full.index + 1,
