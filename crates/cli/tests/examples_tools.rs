@@ -367,12 +367,13 @@ fn periodic_press_brings_the_cell_to_its_target_stress() {
         let s = num(last, &format!("s{axis}{axis}"));
         assert!((s / 5e4 - 1.0).abs() < 1e-4, "σ_{axis}{axis} = {s}");
     }
-    // The cell's work is the boundary work; the balance closes to its first-order rule.
+    // The cell's work is the boundary work, booked by the trapezoidal rule: the balance closes
+    // to 0.058 % (0.12 % with the forces of each step's end alone).
     let energy = rows(&out.join("energy.csv"));
     let e = energy.last().unwrap();
     let work = num(e, "boundary_work");
     assert!(work > 0.0);
-    assert!(num(e, "residual").abs() < 5e-3 * work, "{e:?}");
+    assert!(num(e, "residual").abs() < 1e-3 * work, "{e:?}");
 }
 
 #[test]
@@ -429,7 +430,7 @@ fn periodic_shear_peaks_and_softens_at_a_constant_normal_stress() {
     let energy = rows(&out.join("energy.csv"));
     let e = energy.last().unwrap();
     let work = num(e, "boundary_work");
-    assert!(num(e, "residual").abs() < 5e-3 * work, "{e:?}");
+    assert!(num(e, "residual").abs() < 1e-3 * work, "{e:?}");
     // Resumed from the checkpoint at step 70,000 (the shear stage, the offset and the servo's
     // rates in it): the rest of the run as the uninterrupted one, row for row.
     let ck = out.join("checkpoint.bin");

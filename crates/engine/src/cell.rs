@@ -82,10 +82,16 @@ pub(crate) fn cell_rate(s: &State) -> Option<CellRate> {
 /// centre ([`crate::cell`]); nothing for a fixed cell. Refused, naming the key, where |ε̇_i Δt|
 /// exceeds [`MAX_STRAIN_STEP`].
 pub(crate) fn deform(s: &mut State) -> Result<(), EngineError> {
-    drive_servo(s);
+    let start = drive_servo(s);
     let Some(cr) = cell_rate(s) else {
+        s.cell_dyads = None;
         return Ok(());
     };
+    // The forces the deformation starts from, for the booking of its work.
+    s.cell_dyads = s
+        .config
+        .track_energy
+        .then(|| start.unwrap_or_else(|| dyads(s, None).sum));
     let dt = s.dt;
     // A rate the servo set is its largest rate's doing: the error names that.
     let servo = s.config.periodic.and_then(|p| p.servo);
@@ -179,12 +185,13 @@ fn c_length(x: Option<[f64; 2]>, y: Option<[f64; 2]>, z: Option<[f64; 2]>, k: us
 /// ε̇_i = α(σ_ii − σ^t_i)/(K_i Δt), and a target shear stress τ^t the shear rate
 /// γ̇ = α(τ^t − τ)/(G Δt) (τ = −σ_ij on the flow axis i and the gradient axis j), each clamped to
 /// ± the servo's largest rate, from the contacts as the last step left them (± max where there
-/// is no stiffness, towards the target).
-fn drive_servo(s: &mut State) {
-    let Some(p) = s.config.periodic else { return };
-    let Some(sv) = p.servo else { return };
+/// is no stiffness, towards the target). Returns the contact dyad sum it read (`None` without a
+/// servo).
+fn drive_servo(s: &mut State) -> Option<DMat3> {
+    let p = s.config.periodic?;
+    let sv = p.servo?;
     let (Some(x), Some(y), Some(z)) = (p.x, p.y, p.z) else {
-        return;
+        return None;
     };
     let volume = (x[1] - x[0]) * (y[1] - y[0]) * (z[1] - z[0]);
     let axes = p.shear.filter(|_| sv.shear.is_some());
@@ -213,6 +220,7 @@ fn drive_servo(s: &mut State) {
     if let (Some(r), Some(sh)) = (shear_rate, p.shear.as_mut()) {
         sh.rate = r;
     }
+    Some(d.sum)
 }
 
 /// What the servo reads of the contacts ([`dyads`]).
@@ -309,16 +317,20 @@ impl Simulation {
         Some(self.contact_dyad_sum() * (1.0 / volume))
     }
 
-    /// Books the work the deformation of a deforming cell did on the model this step,
-    /// −Σ_c f_B·(ε̇ ⊙ d)Δt, as boundary work (nothing for a fixed cell or without energy
-    /// bookkeeping).
+    /// Books the work the deformation of a deforming cell did on the model this step as
+    /// boundary work, by the trapezoidal rule: −½(P₀ + P₁)Δt with P = Σ_c f_B·(ε̇ ⊙ d) (and
+    /// γ̇ f_B,i d_j) from the contacts' forces at the step's start (before the map) and at its
+    /// end; exact for linear springs in an affine deformation. Nothing for a fixed cell or
+    /// without energy bookkeeping.
     pub(crate) fn book_cell_work(&mut self) {
         let s = &self.state;
         if !s.config.track_energy {
             return;
         }
         let Some(cr) = cell_rate(s) else { return };
-        let work = -cr.power(&self.contact_dyad_sum());
+        let end = self.contact_dyad_sum();
+        let start = self.state.cell_dyads.take().unwrap_or(end);
+        let work = -0.5 * (cr.power(&start) + cr.power(&end));
         self.state.energy.boundary_work += work * self.state.dt;
     }
 }

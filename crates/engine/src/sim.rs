@@ -75,6 +75,11 @@ pub struct State {
     /// changes of its lengths and of a sheared cell's offset, summed (a pair through a face
     /// moves with it).
     pub cell_move: f64,
+    /// A deforming cell's contact dyad sum Σ f_B ⊗ d at the start of this step [N·m], for the
+    /// trapezoidal booking of its work (energy bookkeeping on); not saved: each step takes it
+    /// anew ([`crate::cell`]).
+    #[serde(skip)]
+    pub cell_dyads: Option<glam::DMat3>,
     /// Steps done.
     pub step: u64,
     /// Simulated time [s].
@@ -196,6 +201,7 @@ impl Simulation {
             removed_count: 0,
             max_displacement: 0.0,
             cell_move: 0.0,
+            cell_dyads: None,
             step: 0,
             time: 0.0,
             dt: 0.0,

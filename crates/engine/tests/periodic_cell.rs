@@ -151,7 +151,8 @@ fn a_cubic_lattice_compressed_by_the_cell_has_its_analytic_stress_and_energy() {
     // The lattice stays a lattice: no ball moves off its mapped site.
     let ke = sim.kinetic_energy();
     assert!(ke < 1e-20, "{ke}");
-    // The cell's work is the contacts' strain, 3 × 216 × ½ k_n U², to its first-order rule.
+    // The cell's work is the contacts' strain, 3 × 216 × ½ k_n U², booked by the trapezoidal
+    // rule (5e-4 off with the forces of the step's end alone).
     let e = sim.energy();
     let strain = 3.0 * 216.0 * 0.5 * 1e5 * u * u;
     eprintln!(
@@ -161,7 +162,7 @@ fn a_cubic_lattice_compressed_by_the_cell_has_its_analytic_stress_and_energy() {
         e.residual()
     );
     assert!((e.contact_strain / strain - 1.0).abs() < 1e-9);
-    assert!(e.residual().abs() < 1.5e-3 * strain, "{}", e.residual());
+    assert!(e.residual().abs() < 1e-6 * strain, "{}", e.residual());
 }
 
 /// The jittered bonded pack pressed on x and y and let out on z.

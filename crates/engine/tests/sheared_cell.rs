@@ -148,7 +148,8 @@ fn a_cubic_lattice_sheared_by_the_cell_has_its_analytic_shear_stress_and_energy(
         e.residual()
     );
     assert!(((e.contact_strain - e0) / strain - 1.0).abs() < 1e-3);
-    assert!(e.residual().abs() < 1e-3 * strain, "{}", e.residual());
+    // The trapezoidal rule: exact for these linear springs (5e-4 off with the end's forces).
+    assert!(e.residual().abs() < 1e-8 * strain, "{}", e.residual());
 }
 
 /// The jittered bonded pack pressed on every axis, then sheared at γ̇ = 200 /s on flow x,
@@ -271,13 +272,14 @@ fn the_shear_servo_brings_the_shear_stress_to_its_target_geometrically() {
     };
     for _ in 0..60 {
         let (before, _, _) = cell(&sim);
+        let tau0 = -sim.cell_stress().unwrap().z_axis.x;
         sim.step().unwrap();
         let (after, volume, lz) = cell(&sim);
         let tau = -sim.cell_stress().unwrap().z_axis.x;
         errors.push((tau - target) / target);
-        // The cell's work is booked from the stress at the end of each step (the bookkeeping's
-        // end-point rule, as the walls' F·v Δt).
-        booked += tau * volume * (after - before) / lz;
+        // The cell's work is booked from the stresses at the start and the end of each step
+        // (the trapezoidal rule).
+        booked += 0.5 * (tau0 + tau) * volume * (after - before) / lz;
     }
     eprintln!("relative errors: {:?}", &errors[..12]);
     for w in errors[1..20].windows(2) {
@@ -307,17 +309,15 @@ fn the_shear_servo_brings_the_shear_stress_to_its_target_geometrically() {
         sh.offset
     );
     // The strain energy added is the shear springs' ½ k_s (γa)², less the normal springs'
-    // share as the tilted contacts open (the test above); the booked work is the end-point rule's sum, which runs ahead
-    // of it by τ^t γ (1/(1 + r) − ½) V while the servo closes in geometrically (r the ratio
-    // above): the residual is that, not an error of the servo.
+    // share as the tilted contacts open (the test above); the booked work is the trapezoidal
+    // sum, which for these linear springs is the strain energy itself however fast the servo
+    // moves (an end-point rule would run ahead by τ^t γ (1/(1 + r) − ½) V, a third of it here).
     let e = sim.energy();
     let open = a * ((1.0 + gamma * gamma).sqrt() - 1.0);
     let added = 216.0 * 0.5 * (ks * (gamma * a).powi(2) + kn * ((u0 - open).powi(2) - u0 * u0));
-    let (_, volume, _) = cell(&sim);
-    let lead = target * gamma * (1.0 / (1.0 + ratio) - 0.5) * volume;
     eprintln!(
         "strain added {:.6e} J (analytic {added:.6e} J), boundary work {:.6e} J \
-         (booked {booked:.6e} J), residual {:.6e} J against {lead:.6e} J",
+         (trapezoidal sum {booked:.6e} J), residual {:.3e} J",
         e.contact_strain - e.initial,
         e.boundary_work,
         e.residual()
@@ -327,7 +327,7 @@ fn the_shear_servo_brings_the_shear_stress_to_its_target_geometrically() {
         "{e:?}"
     );
     assert!((e.boundary_work / booked - 1.0).abs() < 1e-9, "{e:?}");
-    assert!((e.residual().abs() / lead - 1.0).abs() < 1e-4, "{e:?}");
+    assert!(e.residual().abs() < 1e-6 * added, "{e:?}");
 }
 
 #[test]
