@@ -7,12 +7,12 @@
 //! the periodic cell's servo).
 
 use anyhow::{bail, Result};
-use rand_core::{Rng, SeedableRng};
+use rand_core::SeedableRng;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 use soildem_engine::{Axis, Balls, DVec3, Periodic};
 use soildem_lab::gradation::{self, GradationBin};
-use soildem_lab::placement::{self, Obstacles, Region};
+use soildem_lab::placement::{self, uniform, Obstacles, Region};
 
 /// The most balls one entry may generate (about 10 GB of model).
 const MAX_BALLS: f64 = 1.0e7;
@@ -213,9 +213,9 @@ pub fn validate(entries: &[GenerateEntry]) -> Result<()> {
     Ok(())
 }
 
-/// A uniform number in [0, 1) (53 bits).
-fn uniform(rng: &mut Pcg64) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+/// The volume (4/3)πR³ of a ball of radius `r` [m³].
+fn ball_volume(r: f64) -> f64 {
+    4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
 }
 
 /// The radii of entry `g` in its region of volume `volume` [m³]: `count` of them, or as many as
@@ -230,9 +230,8 @@ fn radii(g: &GenerateEntry, volume: f64, rng: &mut Pcg64, key: &str) -> Result<V
     }
     let n = g.porosity.expect("validated: porosity or count");
     let target = (1.0 - n) * volume;
-    let ball = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
     let mean = match g.radius {
-        Some([a, b]) => std::f64::consts::PI / 3.0 * (a + b) * (a * a + b * b),
+        Some([a, b]) => gradation::mean_volume(a, b),
         None => gradation::mean_ball_volume(&g.gradation),
     };
     let expected = target / mean;
@@ -245,10 +244,10 @@ fn radii(g: &GenerateEntry, volume: f64, rng: &mut Pcg64, key: &str) -> Result<V
     let (mut out, mut solid) = (Vec::new(), 0.0);
     loop {
         let r = draw();
-        if solid + 0.5 * ball(r) > target {
+        if solid + 0.5 * ball_volume(r) > target {
             return Ok(out);
         }
-        solid += ball(r);
+        solid += ball_volume(r);
         out.push(r);
     }
 }
@@ -280,11 +279,6 @@ pub fn apply(
             position: &balls.position,
             radius: &balls.radius,
         };
-        // The radii in the order they are placed (for the message of a full region).
-        let mut in_order = radii.clone();
-        if !g.gradation.is_empty() {
-            in_order.sort_by(|a, b| b.total_cmp(a));
-        }
         let wrap = wrapped(&region, cell);
         let unit = &mut || uniform(&mut rng);
         let placed = if g.gradation.is_empty() {
@@ -293,23 +287,26 @@ pub fn apply(
             placement::place_largest_first(&radii, &region, obstacles, wrap, unit)
         };
         let pos = placed.map_err(|full| {
-                let v = |r: &[f64]| {
-                    r.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)).sum::<f64>()
-                        / region.volume()
-                };
-                anyhow::anyhow!(
-                    "{key}: the region is full: ball {} of {} found no room in {} tries (solid \
-                     fraction {:.3} reached of {:.3} asked). Random placement without overlap \
-                     fills a region to a solid fraction of about 0.25–0.35 (the less, the smaller the region): ask for a larger \
-                     porosity or fewer balls, and compact the pack in stages (gravity, a servo \
-                     platen, the periodic cell's servo)",
-                    full.index + 1,
-                    radii.len(),
-                    placement::TRIES,
-                    v(&in_order[..full.index]),
-                    v(&radii)
-                )
-            })?;
+            // The balls placed before the one that found no room (largest first when graded).
+            let mut in_order = radii.clone();
+            if !g.gradation.is_empty() {
+                in_order.sort_by(|a, b| b.total_cmp(a));
+            }
+            let fraction =
+                |r: &[f64]| r.iter().map(|&r| ball_volume(r)).sum::<f64>() / region.volume();
+            anyhow::anyhow!(
+                "{key}: the region is full: ball {} of {} found no room in {} tries (solid \
+                 fraction {:.3} reached of {:.3} asked). Random placement without overlap fills \
+                 a region to a solid fraction of about 0.25–0.35 (the less, the smaller the \
+                 region): ask for a larger porosity or fewer balls, and compact the pack in \
+                 stages (gravity, a servo platen, the periodic cell's servo)",
+                full.index + 1,
+                radii.len(),
+                placement::TRIES,
+                fraction(&in_order[..full.index]),
+                fraction(&radii)
+            )
+        })?;
         let first = g
             .first_id
             .unwrap_or_else(|| balls.id.iter().max().map_or(1, |m| m + 1));

@@ -27,7 +27,7 @@ impl GradationBin {
 }
 
 /// Mean ball volume E[(4/3)πR³] for R uniform in [`a`, `b`] [m³].
-pub(crate) fn mean_volume(a: f64, b: f64) -> f64 {
+pub fn mean_volume(a: f64, b: f64) -> f64 {
     4.0 / 3.0 * std::f64::consts::PI * (a + b) * (a * a + b * b) / 4.0
 }
 

@@ -11,6 +11,13 @@
 
 use glam::DVec3;
 
+/// A uniform number in [0, 1) from the top 53 bits of `rng`'s next u64: the draw of every
+/// placement and of the specimens' radii.
+pub fn uniform(rng: &mut rand_pcg::Pcg64) -> f64 {
+    use rand_core::Rng;
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
 /// Tries of random centres for one ball before the region counts as full.
 pub const TRIES: usize = 20_000;
 
@@ -285,11 +292,7 @@ pub fn place_largest_first(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand_core::{Rng, SeedableRng};
-
-    fn unit(rng: &mut rand_pcg::Pcg64) -> f64 {
-        (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
+    use rand_core::SeedableRng;
 
     fn clear(pos: &[DVec3], radii: &[f64], others: Obstacles) {
         for i in 0..pos.len() {
@@ -309,7 +312,9 @@ mod tests {
     #[test]
     fn balls_are_placed_whole_inside_clear_of_each_other_and_of_the_obstacles() {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
-        let radii: Vec<f64> = (0..300).map(|_| 0.001 + 0.001 * unit(&mut rng)).collect();
+        let radii: Vec<f64> = (0..300)
+            .map(|_| 0.001 + 0.001 * uniform(&mut rng))
+            .collect();
         // A big ball across the box's face and a small one inside it.
         let (op, or) = (
             [DVec3::new(0.0, 0.02, 0.02), DVec3::new(0.02, 0.02, 0.02)],
@@ -330,7 +335,7 @@ mod tests {
             hi: DVec3::splat(0.04),
         };
         for region in [cube, cylinder] {
-            let pos = place(&radii, &region, obstacles, &mut || unit(&mut rng)).unwrap();
+            let pos = place(&radii, &region, obstacles, &mut || uniform(&mut rng)).unwrap();
             clear(&pos, &radii, obstacles);
             let (lo, hi) = region.bounds();
             for (p, r) in pos.iter().zip(&radii) {
@@ -346,7 +351,9 @@ mod tests {
     #[test]
     fn a_periodic_box_is_filled_across_its_faces_clear_of_the_images() {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
-        let radii: Vec<f64> = (0..400).map(|_| 0.001 + 0.0005 * unit(&mut rng)).collect();
+        let radii: Vec<f64> = (0..400)
+            .map(|_| 0.001 + 0.0005 * uniform(&mut rng))
+            .collect();
         let l = 0.03;
         let region = Region::Box {
             lo: DVec3::ZERO,
@@ -359,7 +366,8 @@ mod tests {
             radius: &or,
         };
         let wrap = [true, true, false];
-        let pos = place_wrapped(&radii, &region, obstacles, wrap, &mut || unit(&mut rng)).unwrap();
+        let pos =
+            place_wrapped(&radii, &region, obstacles, wrap, &mut || uniform(&mut rng)).unwrap();
         let nearest = |d: DVec3| {
             DVec3::new(
                 d.x - l * (d.x / l).round(),
@@ -398,13 +406,13 @@ mod tests {
             hi: DVec3::splat(0.02),
         };
         let e = place(&[0.005; 40], &region, Obstacles::default(), &mut || {
-            unit(&mut rng)
+            uniform(&mut rng)
         });
         let full = e.unwrap_err();
         assert!(full.index >= 1 && full.index <= 8, "{full:?}");
         // A ball wider than the region has no room at all.
         let e = place(&[0.011], &region, Obstacles::default(), &mut || {
-            unit(&mut rng)
+            uniform(&mut rng)
         });
         assert_eq!(e.unwrap_err(), RegionFull { index: 0 });
     }

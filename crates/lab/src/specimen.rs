@@ -5,8 +5,8 @@
 use crate::error::LabError;
 pub use crate::gradation::GradationBin;
 use crate::material::Material;
+use crate::placement::uniform;
 use glam::DVec3;
-use rand_core::Rng;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 use soildem_engine::{Balls, EngineConfig, Simulation, Timestep};
@@ -178,10 +178,6 @@ pub struct Specimen {
     pub report: SpecimenReport,
 }
 
-fn uniform(rng: &mut Pcg64) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-}
-
 /// Mean unbalanced-force ratio Σ|F_unbal| / Σ|F_contact| (PFC `model solve` convention); see
 /// [`Simulation::unbalanced_ratio`].
 pub fn unbalanced_ratio(sim: &Simulation) -> f64 {
@@ -305,7 +301,7 @@ pub fn solid_in_box(b: &Balls, h: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand_core::SeedableRng;
+    use rand_core::{Rng, SeedableRng};
 
     /// The Morton order is a permutation and keeps neighbours close in index: on a shuffled
     /// 16³ lattice, the mean index distance of face neighbours drops from ≈ N/3 to a few dozen.
